@@ -1,0 +1,44 @@
+cmake_minimum_required(VERSION 3.20)
+project(romface VERSION 0.1.0 LANGUAGES C CXX
+        DESCRIPTION "Drive bone-based faces from optical facial motion capture by range-of-motion matching")
+
+set(CMAKE_C_STANDARD 99)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(ROMFACE_BUILD_TOOLS   "Build the romface command-line editor tools" ON)
+option(ROMFACE_BUILD_SAMPLES "Build the sample host applications"         ON)
+option(ROMFACE_BUILD_TESTS   "Build the test suite (Catch2 v2, CTest)"      ON)
+option(ROMFACE_BUILD_BENCH   "Build the benchmarks (Google Benchmark)"      ON)
+option(ROMFACE_WARNINGS_AS_ERRORS "Treat warnings in romface's own targets as errors" ON)
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(RomfaceWarnings)
+include(GNUInstallDirs)
+
+# Where the tests find the shared data set (read only by tests, never at run time).
+set(ROMFACE_SHARED_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" CACHE PATH
+    "Directory holding the shared reference data (tests only)")
+
+add_subdirectory(runtime)
+
+if(ROMFACE_BUILD_TOOLS AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/editor_tools/CMakeLists.txt")
+  add_subdirectory(editor_tools)
+endif()
+if(ROMFACE_BUILD_SAMPLES AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/samples/CMakeLists.txt")
+  add_subdirectory(samples)
+endif()
+if(ROMFACE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(ROMFACE_BUILD_BENCH AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt")
+  add_subdirectory(bench)
+endif()

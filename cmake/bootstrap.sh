@@ -1,0 +1,51 @@
+#!/bin/sh
+# romface set-up on a fresh Debian 12 machine (run as root): installs the missing Debian packages,
+# configures, builds and then runs the demo or the whole test suite.
+#   sh cmake/bootstrap.sh demo   # the demo on the bundled sample data
+#   sh cmake/bootstrap.sh test   # every test (CTest)
+# Environment: ROMFACE_BUILD_DIR (default: build), ROMFACE_JOBS (default: nproc).
+set -eu
+mode="${1:-}"
+case "$mode" in
+  demo|test|build) ;;
+  *) echo "usage: sh cmake/bootstrap.sh demo|test|build" >&2; exit 2 ;;
+esac
+cd "$(dirname "$0")/.."
+root="$(pwd)"
+build="${ROMFACE_BUILD_DIR:-build}"
+jobs="${ROMFACE_JOBS:-$(nproc 2>/dev/null || echo 2)}"
+
+packages="build-essential cmake pkg-config git ca-certificates
+  libglm-dev nlohmann-json3-dev libtinygltf-dev catch2 libcli11-dev libfast-float-dev libstb-dev
+  libbenchmark-dev libglfw3-dev libgl1-mesa-dev libgl1-mesa-dri libegl-mesa0 libepoxy-dev
+  libimgui-dev xvfb xauth"
+
+missing=""
+for p in $packages; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing="$missing $p"
+  fi
+done
+if [ -n "$missing" ]; then
+  echo "romface: installing Debian packages:$missing"
+  if [ "$(id -u)" -ne 0 ]; then
+    echo "romface: missing packages and not root; run as root (or: sudo apt-get install$missing)" >&2
+    exit 1
+  fi
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -q
+  # shellcheck disable=SC2086
+  apt-get install -y -q --no-install-recommends $missing
+fi
+
+cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release
+cmake --build "$build" -j "$jobs"
+
+case "$mode" in
+  test)
+    ctest --test-dir "$build" --output-on-failure -j "$jobs"
+    ;;
+  demo)
+    sh "$root/samples/demo.sh" "$build"
+    ;;
+esac
