@@ -5,6 +5,7 @@ find_package(nlohmann_json 3.9 REQUIRED)
 
 add_library(romface_runtime
   src/result.cpp
+  src/common.cpp
 )
 add_library(romface::runtime ALIAS romface_runtime)
 set_target_properties(romface_runtime PROPERTIES

@@ -1,0 +1,124 @@
+// Allocator defaults, error formatting, name suggestions, file reading.
+#include "common.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <cstdio>
+#include <cstdlib>
+
+namespace romface {
+
+namespace {
+void* default_allocate(size_t size, size_t alignment, void*) {
+  if (alignment < alignof(std::max_align_t)) alignment = alignof(std::max_align_t);
+  size = (size + alignment - 1) & ~(alignment - 1);
+  return std::aligned_alloc(alignment, size);
+}
+void default_deallocate(void* ptr, void*) { std::free(ptr); }
+
+size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<size_t> prev(b.size() + 1), cur(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j) {
+      const bool same = std::tolower(static_cast<unsigned char>(a[i - 1])) ==
+                        std::tolower(static_cast<unsigned char>(b[j - 1]));
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (same ? 0 : 1)});
+    }
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+}  // namespace
+
+Allocator resolve_allocator(const romface_allocator* user) {
+  if (user && user->allocate && user->deallocate)
+    return Allocator{user->allocate, user->deallocate, user->user_data};
+  return Allocator{default_allocate, default_deallocate, nullptr};
+}
+
+romface_result fail(romface_error* error, romface_result code, const std::string& source,
+                    const std::string& path, int line, int column, const char* format, ...) {
+  if (!error) return code;
+  error->code = code;
+  error->line = line;
+  error->column = column;
+  std::snprintf(error->path, sizeof error->path, "%s", path.c_str());
+  char what[sizeof error->message];
+  va_list args;
+  va_start(args, format);
+  std::vsnprintf(what, sizeof what, format, args);
+  va_end(args);
+  std::string prefix = source.empty() ? std::string() : source;
+  if (line > 0) {
+    prefix += ":" + std::to_string(line);
+    if (column > 0) prefix += ":" + std::to_string(column);
+  }
+  if (!path.empty()) prefix += (prefix.empty() ? "" : ": ") + path;
+  std::snprintf(error->message, sizeof error->message, "%s%s%s", prefix.c_str(),
+                prefix.empty() ? "" : ": ", what);
+  return code;
+}
+
+void succeed(romface_error* error) {
+  if (!error) return;
+  error->code = ROMFACE_OK;
+  error->line = 0;
+  error->column = 0;
+  error->path[0] = '\0';
+  error->message[0] = '\0';
+}
+
+std::string suggest(const std::string& name, const std::vector<std::string>& candidates) {
+  std::string best;
+  size_t best_distance = SIZE_MAX;
+  for (const std::string& candidate : candidates) {
+    const size_t d = edit_distance(name, candidate);
+    if (d < best_distance) {
+      best_distance = d;
+      best = candidate;
+    }
+  }
+  // Close enough: at most a third of the name's length (and at least 1 edit) away.
+  const size_t allowed = std::max<size_t>(1, name.size() / 3);
+  return best_distance <= allowed ? best : std::string();
+}
+
+std::string did_you_mean(const std::string& name, const std::vector<std::string>& candidates) {
+  const std::string best = suggest(name, candidates);
+  return best.empty() ? std::string() : " (did you mean \"" + best + "\"?)";
+}
+
+bool read_file(const char* path, std::string& out, std::string& why) {
+  std::FILE* file = std::fopen(path, "rb");
+  if (!file) {
+    why = std::strerror(errno);
+    return false;
+  }
+  out.clear();
+  char buffer[1 << 16];
+  size_t n;
+  while ((n = std::fread(buffer, 1, sizeof buffer, file)) > 0) out.append(buffer, n);
+  const bool ok = !std::ferror(file);
+  if (!ok) why = std::strerror(errno);
+  std::fclose(file);
+  return ok;
+}
+
+std::string source_name_for_path(const char* path) {
+  const std::string p = path ? path : "";
+  const size_t slash = p.find_last_of("/\\");
+  return slash == std::string::npos ? p : p.substr(slash + 1);
+}
+
+double metres_per_unit(const char* units) {
+  if (!units) return 0.0;
+  if (std::strcmp(units, "mm") == 0) return 0.001;
+  if (std::strcmp(units, "cm") == 0) return 0.01;
+  if (std::strcmp(units, "m") == 0) return 1.0;
+  return 0.0;
+}
+
+}  // namespace romface

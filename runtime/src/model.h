@@ -1,0 +1,123 @@
+// The in-memory form of a loaded profile and mapping. Each object lives in ONE allocation (the
+// struct first, then its arrays and strings); loaders parse into temporaries, validate, then pack.
+#pragma once
+
+#include <cstdint>
+
+#include "common.h"
+
+// ---- profile ------------------------------------------------------------------------------------
+
+namespace romface {
+
+struct ProfileMarker {
+  const char* name;
+  float rest[3];
+  float min[3];
+  float max[3];
+};
+
+enum HierarchyMethod : uint32_t { HIERARCHY_NONE = 0, HIERARCHY_RIGID = 1, HIERARCHY_THESIS = 2 };
+
+}  // namespace romface
+
+struct romface_profile {
+  romface::Allocator allocator;
+  size_t memory_size;
+  const char* source_name;  // for messages
+
+  char units[4];          // "mm", "cm", "m"
+  double metres_per_unit; // 0.001 for "mm"
+  double rate_hz;         // 0 if unknown
+
+  uint32_t marker_count;
+  romface::ProfileMarker* markers;
+
+  // Head stabilisation: stable markers (indices into markers) and their reference positions
+  // (stable_count * 3 doubles, capture units). stable_count == 0: none.
+  uint32_t stable_count;
+  const uint32_t* stable_markers;
+  const double* stable_reference;
+
+  // Jaw / lower-lip hierarchy. jaw_markers[0] is the chin; jaw_reference holds jaw_count * 3
+  // doubles (rest positions). children are the markers riding on the jaw.
+  romface::HierarchyMethod hierarchy_method;
+  uint32_t jaw_count;
+  const uint32_t* jaw_markers;
+  const double* jaw_reference;
+  uint32_t child_count;
+  const uint32_t* child_markers;
+  // HIERARCHY_THESIS: the fraction of the chin's displacement removed from each child
+  // (child_count floats, 0..1), derived from the child's distance to the jaw's hinge axis.
+  const float* child_weights;
+};
+
+// ---- mapping ------------------------------------------------------------------------------------
+
+namespace romface {
+
+enum DriveBits : uint32_t { DRIVE_POSITION = 1u << 0, DRIVE_ROTATION = 1u << 1 };
+enum LimitSpace : uint32_t { LIMITS_MODEL = 0, LIMITS_LOCAL = 1 };
+enum Saturation : uint32_t { SATURATION_HARD = 0, SATURATION_SOFT = 1 };
+
+// A signed axis permutation: output axis j = sign[j] * input axis source[j].
+struct AxisMap {
+  uint8_t source[3];
+  float sign[3];
+};
+
+struct MarkerRef {
+  const char* name;
+  float weight;  // > 0; weights of a bone are normalised when the rig is created
+};
+
+// One rotation channel: the bone turns about `axis` (unit, parent space, through the bone's own
+// pivot) by an angle driven by the marker's motion along model axis `driver_axis` (times
+// driver_sign), mapped rest->0, driver min->min_degrees, driver max->max_degrees.
+struct RotationChannel {
+  float axis[3];
+  uint8_t driver_axis;  // 0, 1, 2 = model x, y, z (after the capture-to-model remap)
+  float driver_sign;    // +1 or -1
+  float min_degrees;
+  float max_degrees;
+  // displacement method: degrees per capture unit of driver motion; 0 = derive from the ROM
+  // (max_degrees / (driver_max - driver_rest)).
+  float degrees_per_unit;
+};
+
+struct MappingBone {
+  const char* bone;      // bone name in the skeleton
+  uint32_t drive;        // DRIVE_* bits
+  romface_method method; // resolved: the bone's override or the mapping's default
+  uint32_t marker_count;
+  const MarkerRef* markers;
+  bool marker_shorthand; // written as "marker": "X" (path "bones[i].marker")
+
+  // Position limits (present when drive has DRIVE_POSITION).
+  LimitSpace limit_space;
+  float limit_min[3];
+  float limit_max[3];
+  float gain[3];              // per-axis exaggeration around rest, default 1
+  Saturation saturation;      // how the gained offset meets the limit
+  float soft_knee;            // SATURATION_SOFT: fraction of the range that stays linear (0.8)
+  AxisMap axes;               // capture-to-limit-space axes for this bone (mapping's by default)
+
+  uint32_t rotation_count;    // 0..3, when drive has DRIVE_ROTATION
+  RotationChannel rotation[3];
+};
+
+}  // namespace romface
+
+struct romface_mapping {
+  romface::Allocator allocator;
+  size_t memory_size;
+  const char* source_name;
+
+  romface_method default_method;
+  romface::AxisMap axes;  // capture axes -> model axes
+  float scale;            // model units per capture unit (0.001 for mm -> m)
+  float offset[3];        // model-space offset added by the direct method (model units)
+
+  uint32_t bone_count;
+  const romface::MappingBone* bones;
+};
