@@ -45,7 +45,9 @@ romface_result fail(romface_error* error, romface_result code, const std::string
   error->code = code;
   error->line = line;
   error->column = column;
-  std::snprintf(error->path, sizeof error->path, "%s", path.c_str());
+  const size_t path_length = std::min(path.size(), sizeof error->path - 1);
+  std::memcpy(error->path, path.data(), path_length);
+  error->path[path_length] = '\0';
   char what[sizeof error->message];
   va_list args;
   va_start(args, format);
@@ -57,8 +59,10 @@ romface_result fail(romface_error* error, romface_result code, const std::string
     if (column > 0) prefix += ":" + std::to_string(column);
   }
   if (!path.empty()) prefix += (prefix.empty() ? "" : ": ") + path;
-  std::snprintf(error->message, sizeof error->message, "%s%s%s", prefix.c_str(),
-                prefix.empty() ? "" : ": ", what);
+  const std::string message = prefix.empty() ? std::string(what) : prefix + ": " + what;
+  const size_t n = std::min(message.size(), sizeof error->message - 1);
+  std::memcpy(error->message, message.data(), n);
+  error->message[n] = '\0';
   return code;
 }
 
