@@ -6,6 +6,15 @@ find_package(nlohmann_json 3.9 REQUIRED)
 add_library(romface_runtime
   src/result.cpp
   src/common.cpp
+  src/json_reader.cpp
+  src/profile.cpp
+  src/mapping.cpp
+  src/take.cpp
+  src/rigid.cpp
+  src/rom_map.cpp
+  src/prepare.cpp
+  src/rig.cpp
+  src/solver.cpp
 )
 add_library(romface::runtime ALIAS romface_runtime)
 set_target_properties(romface_runtime PROPERTIES

@@ -1,0 +1,414 @@
+// Validating JSON access for the loaders: a SAX-built document (so syntax errors, overflowing
+// numbers and duplicate keys are reported with their place), and typed field readers that name
+// the JSON path of whatever is wrong.
+#include "json_reader.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cfloat>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+namespace romface {
+
+std::string field_path(const std::string& parent, const char* key) {
+  return parent.empty() ? std::string(key) : parent + "." + key;
+}
+
+std::string index_path(const std::string& parent, size_t index) {
+  return parent + "[" + std::to_string(index) + "]";
+}
+
+std::string string_printf(const char* format, ...) {
+  char buffer[512];
+  va_list args;
+  va_start(args, format);
+  std::vsnprintf(buffer, sizeof buffer, format, args);
+  va_end(args);
+  return buffer;
+}
+
+std::string number_text(double value) {
+  if (std::isnan(value)) return "nan";
+  if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
+  char buffer[40];
+  for (int precision = 6; precision <= 17; ++precision) {
+    std::snprintf(buffer, sizeof buffer, "%.*g", precision, value);
+    if (std::strtod(buffer, nullptr) == value) break;
+  }
+  return buffer;
+}
+
+std::string number_text(float value) {
+  if (!std::isfinite(value)) return number_text(double(value));
+  char buffer[40];
+  for (int precision = 6; precision <= 9; ++precision) {
+    std::snprintf(buffer, sizeof buffer, "%.*g", precision, double(value));
+    if (std::strtof(buffer, nullptr) == value) break;
+  }
+  return buffer;
+}
+
+std::string in_quotes(const std::string& text) { return "\"" + text + "\""; }
+
+std::string describe(const Json& value) {
+  switch (value.type()) {
+    case Json::value_t::null:
+      return "null";
+    case Json::value_t::boolean:
+      return value.get<bool>() ? "true" : "false";
+    case Json::value_t::string:
+      return "a string";
+    case Json::value_t::number_integer:
+    case Json::value_t::number_unsigned:
+    case Json::value_t::number_float:
+      return "a number";
+    case Json::value_t::object:
+      return "an object";
+    case Json::value_t::array:
+      return value.size() == 1 ? "an array of 1 element"
+                               : "an array of " + std::to_string(value.size()) + " elements";
+    default:
+      return "a " + std::string(value.type_name());
+  }
+}
+
+romface_result fail_quietly(romface_error* error, romface_result code, const char* source,
+                            const char* what) noexcept {
+  if (!error) return code;
+  error->code = code;
+  error->line = 0;
+  error->column = 0;
+  error->path[0] = '\0';
+  std::snprintf(error->message, sizeof error->message, "%s: %s", source ? source : "", what);
+  return code;
+}
+
+// ---- parsing ------------------------------------------------------------------------------------
+
+namespace {
+
+// Builds the document like nlohmann's own DOM parser, but knows the JSON path of the value being
+// read, so an error inside the text can name it, and refuses duplicate keys.
+class DocumentBuilder final : public nlohmann::json_sax<Json> {
+ public:
+  explicit DocumentBuilder(Json& root) : root_(root) {}
+
+  bool null() override { return insert(Json(nullptr)) != nullptr; }
+  bool boolean(bool value) override { return insert(Json(value)) != nullptr; }
+  bool number_integer(number_integer_t value) override { return insert(Json(value)) != nullptr; }
+  bool number_unsigned(number_unsigned_t value) override { return insert(Json(value)) != nullptr; }
+  bool number_float(number_float_t value, const string_t&) override {
+    return insert(Json(value)) != nullptr;
+  }
+  bool string(string_t& value) override { return insert(Json(std::move(value))) != nullptr; }
+  bool binary(binary_t&) override { return false; }  // never produced by JSON text
+
+  bool start_object(std::size_t) override { return open(Json::object()); }
+  bool key(string_t& key) override {
+    Open& top = open_.back();
+    if (top.value->contains(key)) {
+      duplicate_key_ = key;
+      duplicate_path_ = top.path;
+      return false;
+    }
+    top.key = std::move(key);
+    return true;
+  }
+  bool end_object() override {
+    open_.pop_back();
+    return true;
+  }
+  bool start_array(std::size_t) override { return open(Json::array()); }
+  bool end_array() override {
+    open_.pop_back();
+    return true;
+  }
+
+  bool parse_error(std::size_t position, const std::string& last_token,
+                   const nlohmann::detail::exception& ex) override {
+    error_position_ = position;
+    error_id_ = ex.id;
+    error_token_ = last_token;
+    error_text_ = ex.what();
+    error_path_ = next_path();
+    return false;
+  }
+
+  const std::string& duplicate_key() const { return duplicate_key_; }
+  const std::string& duplicate_path() const { return duplicate_path_; }
+  std::size_t error_position() const { return error_position_; }
+  int error_id() const { return error_id_; }
+  const std::string& error_token() const { return error_token_; }
+  const std::string& error_text() const { return error_text_; }
+  const std::string& error_path() const { return error_path_; }
+
+ private:
+  struct Open {
+    Json* value;
+    std::string path;
+    std::string key;  // objects: the key whose value comes next
+  };
+
+  // Path of the value that would be read next.
+  std::string next_path() const {
+    if (open_.empty()) return std::string();
+    const Open& top = open_.back();
+    if (top.value->is_array()) return index_path(top.path, top.value->size());
+    return top.key.empty() ? top.path : field_path(top.path, top.key.c_str());
+  }
+
+  Json* insert(Json&& value) {
+    if (open_.empty()) {
+      root_ = std::move(value);
+      return &root_;
+    }
+    Open& top = open_.back();
+    if (top.value->is_array()) {
+      top.value->push_back(std::move(value));
+      return &top.value->back();
+    }
+    Json& slot = (*top.value)[top.key];
+    slot = std::move(value);
+    return &slot;
+  }
+
+  bool open(Json&& container) {
+    std::string path = next_path();
+    Json* value = insert(std::move(container));
+    open_.push_back(Open{value, std::move(path), std::string()});
+    return true;
+  }
+
+  Json& root_;
+  std::vector<Open> open_;
+  std::string duplicate_key_, duplicate_path_;
+  std::size_t error_position_ = 0;
+  int error_id_ = 0;
+  std::string error_token_, error_text_, error_path_;
+};
+
+// nlohmann's text after its own "[json.exception.parse_error.101] parse error at line 1, column 2:
+// "
+std::string syntax_reason(const std::string& what) {
+  const size_t prefix = what.find("parse error");
+  if (prefix != std::string::npos) {
+    const size_t colon = what.find(": ", prefix);
+    if (colon != std::string::npos) return what.substr(colon + 2);
+  }
+  const size_t bracket = what.find("] ");
+  return bracket == std::string::npos ? what : what.substr(bracket + 2);
+}
+
+// Start of the token that ends at `end` (a string's closing quote, or the last character of a
+// number or literal); other tokens are one character long.
+size_t token_start(const char* data, size_t end) {
+  auto is_literal = [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '+' || c == '-';
+  };
+  if (data[end] == '"') {
+    for (size_t i = end; i-- > 0;) {
+      if (data[i] != '"') continue;
+      size_t backslashes = 0;
+      while (backslashes < i && data[i - 1 - backslashes] == '\\') ++backslashes;
+      if (backslashes % 2 == 0) return i;
+    }
+    return end;
+  }
+  if (!is_literal(data[end])) return end;
+  size_t start = end;
+  while (start > 0 && is_literal(data[start - 1])) --start;
+  return start;
+}
+
+}  // namespace
+
+void Reader::fail(romface_result code, const std::string& path, const std::string& what, int line,
+                  int column) const {
+  romface::fail(error_, code, source_, path, line, column, "%s", what.c_str());
+  throw LoadFailure{code};
+}
+
+Json Reader::parse(const char* data, size_t size) const {
+  Json document;
+  DocumentBuilder builder(document);
+  const bool ok = Json::sax_parse(data, data + size, &builder, nlohmann::json::input_format_t::json,
+                                  /*strict=*/true);
+  if (ok) return document;
+
+  if (builder.error_id() == 0) {  // the builder stopped: a duplicate key
+    const std::string& key = builder.duplicate_key();
+    fail(ROMFACE_ERROR_DUPLICATE_NAME, field_path(builder.duplicate_path(), key.c_str()),
+         "key " + in_quotes(key) + " appears twice in the same object");
+  }
+
+  // nlohmann reports the count of bytes read, the offending one included: 1-based. A well-formed
+  // but unexpected token ("version" where a comma belongs) has been read whole: point at its start.
+  size_t offset = std::min(builder.error_position() > 0 ? builder.error_position() - 1 : 0, size);
+  const std::string& text = builder.error_text();
+  const bool whole_token =
+      builder.error_id() == 406 || (text.find("- unexpected ") != std::string::npos &&
+                                    text.find("unexpected end of input") == std::string::npos);
+  if (whole_token && offset < size) offset = token_start(data, offset);
+  int line = 1;
+  size_t line_start = 0;
+  for (size_t i = 0; i < offset; ++i)
+    if (data[i] == '\n') {
+      ++line;
+      line_start = i + 1;
+    }
+  const int column = static_cast<int>(offset - line_start) + 1;
+
+  if (builder.error_id() == 406)  // "number overflow": a literal beyond the double range
+    fail(ROMFACE_ERROR_NOT_FINITE, builder.error_path(),
+         "number " + builder.error_token() + " is not finite (it overflows a double)", line,
+         column);
+  fail(ROMFACE_ERROR_JSON_SYNTAX, std::string(), syntax_reason(text), line, column);
+}
+
+// ---- typed access -------------------------------------------------------------------------------
+
+void Reader::check_header(const Json& document, const char* expected_format) const {
+  if (!document.is_object())
+    fail(ROMFACE_ERROR_WRONG_TYPE, std::string(),
+         "expected a JSON object at the top level, found " + describe(document));
+  const Json* format = optional(document, "format");
+  if (!format)
+    fail(
+        ROMFACE_ERROR_MISSING_FIELD, "format",
+        "required field \"format\" is missing (expected \"" + std::string(expected_format) + "\")");
+  const std::string found = string(*format, "format");
+  if (found != expected_format)
+    fail(ROMFACE_ERROR_WRONG_FORMAT, "format",
+         "format is " + in_quotes(found) + ", expected " + in_quotes(expected_format));
+  const Json& version = required(document, std::string(), "version");
+  if (!version.is_number())
+    fail(ROMFACE_ERROR_WRONG_TYPE, "version", "expected a number, found " + describe(version));
+  const double v = version.get<double>();
+  if (v != 1.0)
+    fail(ROMFACE_ERROR_UNSUPPORTED_VERSION, "version",
+         "version " + number_text(v) + " is not supported (this library reads version 1)");
+}
+
+void Reader::check_keys(const Json& object, const std::string& path,
+                        std::initializer_list<const char*> allowed) const {
+  for (auto it = object.begin(); it != object.end(); ++it) {
+    const std::string& key = it.key();
+    if (!key.empty() && key[0] == '_') continue;
+    if (key == "extras") {
+      if (!it.value().is_object())
+        fail(ROMFACE_ERROR_WRONG_TYPE, field_path(path, "extras"),
+             "expected an object, found " + describe(it.value()));
+      continue;
+    }
+    bool known = false;
+    for (const char* name : allowed) known = known || key == name;
+    if (known) continue;
+    std::vector<std::string> candidates(allowed.begin(), allowed.end());
+    std::string list;
+    for (const char* name : allowed) list += (list.empty() ? "" : ", ") + std::string(name);
+    fail(ROMFACE_ERROR_INVALID_VALUE, field_path(path, key.c_str()),
+         "unknown key " + in_quotes(key) + did_you_mean(key, candidates) +
+             " (allowed here: " + list + ", extras, _comments)");
+  }
+}
+
+const Json& Reader::required(const Json& object, const std::string& object_path,
+                             const char* key) const {
+  auto it = object.find(key);
+  if (it == object.end())
+    fail(ROMFACE_ERROR_MISSING_FIELD, field_path(object_path, key),
+         "required field " + in_quotes(key) + " is missing");
+  return *it;
+}
+
+const Json* Reader::optional(const Json& object, const char* key, bool null_is_absent) {
+  auto it = object.find(key);
+  if (it == object.end()) return nullptr;
+  if (null_is_absent && it->is_null()) return nullptr;
+  return &*it;
+}
+
+const Json& Reader::object(const Json& value, const std::string& path) const {
+  if (!value.is_object())
+    fail(ROMFACE_ERROR_WRONG_TYPE, path, "expected an object, found " + describe(value));
+  return value;
+}
+
+const Json& Reader::array(const Json& value, const std::string& path) const {
+  if (!value.is_array())
+    fail(ROMFACE_ERROR_WRONG_TYPE, path, "expected an array, found " + describe(value));
+  return value;
+}
+
+const Json& Reader::array(const Json& value, const std::string& path, size_t min_count) const {
+  array(value, path);
+  if (value.size() < min_count)
+    fail(ROMFACE_ERROR_INVALID_VALUE, path,
+         "needs at least " + std::to_string(min_count) + (min_count == 1 ? " entry" : " entries") +
+             ", found " + std::to_string(value.size()));
+  return value;
+}
+
+std::string Reader::string(const Json& value, const std::string& path) const {
+  if (!value.is_string())
+    fail(ROMFACE_ERROR_WRONG_TYPE, path, "expected a string, found " + describe(value));
+  return value.get<std::string>();
+}
+
+std::string Reader::name(const Json& value, const std::string& path, const char* what) const {
+  std::string text = string(value, path);
+  if (text.empty()) fail(ROMFACE_ERROR_INVALID_VALUE, path, std::string(what) + " is empty");
+  if (text.find('\0') != std::string::npos)
+    fail(ROMFACE_ERROR_INVALID_VALUE, path,
+         std::string(what) + " " + in_quotes(text.c_str()) + " contains a NUL character");
+  return text;
+}
+
+double Reader::number(const Json& value, const std::string& path) const {
+  if (!value.is_number())
+    fail(ROMFACE_ERROR_WRONG_TYPE, path, "expected a number, found " + describe(value));
+  const double v = value.get<double>();
+  if (!std::isfinite(v))
+    fail(ROMFACE_ERROR_NOT_FINITE, path, "value " + number_text(v) + " is not finite");
+  return v;
+}
+
+float Reader::number_float(const Json& value, const std::string& path) const {
+  const double v = number(value, path);
+  if (std::fabs(v) > double(FLT_MAX))
+    fail(ROMFACE_ERROR_NOT_FINITE, path,
+         "value " + number_text(v) + " is not finite as a 32-bit float (it overflows)");
+  return static_cast<float>(v);
+}
+
+void Reader::expect_vec3(const Json& value, const std::string& path) const {
+  if (!value.is_array() || value.size() != 3)
+    fail(ROMFACE_ERROR_WRONG_TYPE, path,
+         "expected an array of 3 numbers, found " + describe(value));
+}
+
+void Reader::vec3(const Json& value, const std::string& path, float out[3]) const {
+  expect_vec3(value, path);
+  for (size_t a = 0; a < 3; ++a) out[a] = number_float(value[a], index_path(path, a));
+}
+
+void Reader::vec3(const Json& value, const std::string& path, double out[3]) const {
+  expect_vec3(value, path);
+  for (size_t a = 0; a < 3; ++a) out[a] = number(value[a], index_path(path, a));
+}
+
+size_t Reader::choice(const Json& value, const std::string& path, const char* what,
+                      const std::vector<std::string>& options) const {
+  const std::string text = string(value, path);
+  for (size_t i = 0; i < options.size(); ++i)
+    if (text == options[i]) return i;
+  std::string list;
+  for (const std::string& option : options) list += (list.empty() ? "" : ", ") + option;
+  fail(ROMFACE_ERROR_INVALID_VALUE, path,
+       std::string(what) + " " + in_quotes(text) + " is not one of " + list +
+           did_you_mean(text, options));
+}
+
+}  // namespace romface

@@ -1,0 +1,123 @@
+// Typed, validating access to a parsed JSON document, shared by the profile and mapping loaders.
+// Every check reports the exact result code and the JSON path of the culprit
+// ("bones[3].limits.min[1]"); the first failure fills the romface_error and unwinds the loader
+// with a LoadFailure, which guarded() turns back into a result code at the C boundary.
+#pragma once
+
+#include <initializer_list>
+#include <new>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "common.h"
+
+namespace romface {
+
+using Json = nlohmann::json;
+
+// Internal only: thrown after the error struct has been filled; never crosses the C boundary.
+struct LoadFailure {
+  romface_result code;
+};
+
+// "a" + "b" -> "a.b" ("" + "b" -> "b"); "a" + 3 -> "a[3]".
+std::string field_path(const std::string& parent, const char* key);
+std::string index_path(const std::string& parent, size_t index);
+
+// printf into a std::string.
+std::string string_printf(const char* format, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 1, 2)))
+#endif
+    ;
+
+// The shortest decimal form that reads back as the same double ("0.1", not "0.10000000000000001").
+std::string number_text(double value);
+// The same for a float: the shortest form that reads back as the same float ("0.03").
+std::string number_text(float value);
+
+// "\"name\"".
+std::string in_quotes(const std::string& text);
+
+// What a JSON value is, for "expected X, found Y" messages: "a string", "an array of 2 elements".
+std::string describe(const Json& value);
+
+class Reader {
+ public:
+  Reader(romface_error* error, std::string source) : error_(error), source_(std::move(source)) {}
+
+  const std::string& source() const { return source_; }
+
+  // Fills the error and throws LoadFailure.
+  [[noreturn]] void fail(romface_result code, const std::string& path, const std::string& what,
+                         int line = 0, int column = 0) const;
+
+  // Parses strict JSON text. Syntax errors -> ROMFACE_ERROR_JSON_SYNTAX with line and column;
+  // numbers that overflow a double (1e999) -> ROMFACE_ERROR_NOT_FINITE with their path; a key that
+  // appears twice in one object -> ROMFACE_ERROR_DUPLICATE_NAME.
+  Json parse(const char* data, size_t size) const;
+
+  // Top level: an object whose "format" is `expected_format` and whose "version" is 1.
+  void check_header(const Json& document, const char* expected_format) const;
+
+  // Unknown keys of `object` -> ROMFACE_ERROR_INVALID_VALUE with a suggestion among `allowed`.
+  // Keys starting with "_" (comments) are ignored; "extras" is allowed and must be an object.
+  void check_keys(const Json& object, const std::string& path,
+                  std::initializer_list<const char*> allowed) const;
+
+  // The member `key` of `object` (at `object_path`); MISSING_FIELD if absent.
+  const Json& required(const Json& object, const std::string& object_path, const char* key) const;
+  // The member `key` or nullptr if absent. `null_is_absent`: an explicit null counts as absent.
+  static const Json* optional(const Json& object, const char* key, bool null_is_absent = false);
+
+  // Type checks (ROMFACE_ERROR_WRONG_TYPE "expected ..., found ...").
+  const Json& object(const Json& value, const std::string& path) const;
+  const Json& array(const Json& value, const std::string& path) const;
+  // An array with at least `min_count` elements (INVALID_VALUE if fewer).
+  const Json& array(const Json& value, const std::string& path, size_t min_count) const;
+  std::string string(const Json& value, const std::string& path) const;
+  // A non-empty string without NUL characters (INVALID_VALUE otherwise).
+  std::string name(const Json& value, const std::string& path, const char* what) const;
+  // A finite number (NOT_FINITE otherwise).
+  double number(const Json& value, const std::string& path) const;
+  // A finite number that fits a float.
+  float number_float(const Json& value, const std::string& path) const;
+  // An array of exactly 3 finite numbers.
+  void vec3(const Json& value, const std::string& path, float out[3]) const;
+  void vec3(const Json& value, const std::string& path, double out[3]) const;
+  // One of `options` (INVALID_VALUE with a suggestion otherwise); returns its index.
+  // `what` names the field in the message ("method").
+  size_t choice(const Json& value, const std::string& path, const char* what,
+                const std::vector<std::string>& options) const;
+
+ private:
+  void expect_vec3(const Json& value, const std::string& path) const;
+
+  romface_error* error_;
+  std::string source_;
+};
+
+// Fills `error` (may be NULL) without allocating: for failures while handling failures.
+romface_result fail_quietly(romface_error* error, romface_result code, const char* source,
+                            const char* what) noexcept;
+
+// Runs `body` (which returns romface_result) and turns every escaping exception into a result
+// code: LoadFailure -> its code (error already filled), std::bad_alloc -> OUT_OF_MEMORY, anything
+// else -> INVALID_VALUE with its text. Nothing is ever thrown across the C boundary.
+template <typename Body>
+romface_result guarded(romface_error* error, const char* source, Body&& body) noexcept {
+  try {
+    return body();
+  } catch (const LoadFailure& failure) {
+    return failure.code;
+  } catch (const std::bad_alloc&) {
+    return fail_quietly(error, ROMFACE_ERROR_OUT_OF_MEMORY, source, "out of memory while loading");
+  } catch (const std::exception& e) {
+    return fail_quietly(error, ROMFACE_ERROR_INVALID_VALUE, source, e.what());
+  } catch (...) {
+    return fail_quietly(error, ROMFACE_ERROR_INVALID_VALUE, source, "unexpected failure");
+  }
+}
+
+}  // namespace romface

@@ -1,0 +1,516 @@
+// The mapping loader ("romface.mapping", version 1; docs/formats.md), its queries and the method
+// names. Bone and marker names are only checked against the skeleton and the profile when the rig
+// is created; everything else is validated here, before the mapping exists.
+#include <algorithm>
+#include <cmath>
+#include <new>
+#include <unordered_map>
+
+#include "json_reader.h"
+#include "model.h"
+
+namespace romface {
+namespace {
+
+const char* const kMethodNames[ROMFACE_METHOD_COUNT_] = {"default", "rom", "rom_thesis",
+                                                         "displacement", "direct"};
+const std::vector<std::string> kMethods{"rom", "rom_thesis", "displacement", "direct"};
+const std::vector<std::string> kSpaces{"local", "model"};
+const std::vector<std::string> kDrives{"position", "rotation", "both"};
+const std::vector<std::string> kSaturations{"hard", "soft"};
+const std::vector<std::string> kSignedAxes{"x", "y", "z", "+x", "+y", "+z", "-x", "-y", "-z"};
+const char* const kAxisNames[3] = {"x", "y", "z"};
+
+romface_method method_at(size_t index) { return static_cast<romface_method>(index + 1); }
+LimitSpace space_at(size_t index) { return index == 0 ? LIMITS_LOCAL : LIMITS_MODEL; }
+
+struct SignedAxis {
+  uint8_t axis;
+  float sign;
+};
+
+struct ParsedBone {
+  std::string bone;
+  std::vector<std::string> marker_names;
+  std::vector<float> marker_weights;
+  MappingBone bone_data{};  // everything but the pointers
+};
+
+struct ParsedMapping {
+  romface_method default_method = ROMFACE_METHOD_ROM;
+  AxisMap axes{{0, 1, 2}, {1.0f, 1.0f, 1.0f}};
+  float scale = 0.0f;
+  float offset[3] = {0.0f, 0.0f, 0.0f};
+  std::vector<ParsedBone> bones;
+};
+
+class MappingParser {
+ public:
+  explicit MappingParser(const Reader& reader) : r_(reader) {}
+
+  ParsedMapping parse(const Json& doc) {
+    r_.check_header(doc, "romface.mapping");
+    r_.check_keys(doc, "",
+                  {"format", "version", "name", "description", "method", "capture_to_model",
+                   "limits_space", "bones"});
+    ParsedMapping m;
+    for (const char* text : {"name", "description"})
+      if (const Json* v = Reader::optional(doc, text)) r_.string(*v, text);
+    if (const Json* method = Reader::optional(doc, "method"))
+      m.default_method = method_at(r_.choice(*method, "method", "method", kMethods));
+    if (const Json* c2m = Reader::optional(doc, "capture_to_model")) parse_capture(*c2m, m);
+    LimitSpace default_space = LIMITS_LOCAL;
+    if (const Json* space = Reader::optional(doc, "limits_space"))
+      default_space = space_at(r_.choice(*space, "limits_space", "limits_space", kSpaces));
+
+    const Json& bones = r_.array(r_.required(doc, "", "bones"), "bones");
+    std::unordered_map<std::string, size_t> seen;
+    for (size_t j = 0; j < bones.size(); ++j) {
+      ParsedBone bone = parse_bone(bones[j], index_path("bones", j), m, default_space);
+      auto earlier = seen.find(bone.bone);
+      if (earlier != seen.end())
+        r_.fail(ROMFACE_ERROR_BONE_DRIVEN_TWICE, field_path(index_path("bones", j), "bone"),
+                "bone " + in_quotes(bone.bone) + " is already driven by " +
+                    index_path("bones", earlier->second));
+      seen.emplace(bone.bone, j);
+      m.bones.push_back(std::move(bone));
+    }
+    return m;
+  }
+
+ private:
+  SignedAxis signed_axis(const Json& value, const std::string& path, const char* what) const {
+    const size_t i = r_.choice(value, path, what, kSignedAxes);
+    return SignedAxis{static_cast<uint8_t>(i % 3), i >= 6 ? -1.0f : 1.0f};
+  }
+
+  // A signed permutation of the capture axes: ["x", "-z", "y"].
+  AxisMap axis_map(const Json& value, const std::string& path) const {
+    if (!value.is_array() || value.size() != 3)
+      r_.fail(ROMFACE_ERROR_WRONG_TYPE, path,
+              "expected an array of 3 axis names (\"x\", \"-y\", ...), found " + describe(value));
+    AxisMap map{};
+    int used_by[3] = {-1, -1, -1};
+    for (size_t j = 0; j < 3; ++j) {
+      const std::string item = index_path(path, j);
+      const SignedAxis axis = signed_axis(value[j], item, "axis");
+      if (used_by[axis.axis] >= 0)
+        r_.fail(ROMFACE_ERROR_INVALID_VALUE, item,
+                std::string("capture axis ") + kAxisNames[axis.axis] + " is already used by " +
+                    index_path(path, size_t(used_by[axis.axis])) +
+                    ": axes must be a signed permutation of x, y, z");
+      used_by[axis.axis] = static_cast<int>(j);
+      map.source[j] = axis.axis;
+      map.sign[j] = axis.sign;
+    }
+    return map;
+  }
+
+  void parse_capture(const Json& c2m, ParsedMapping& m) const {
+    const std::string path = "capture_to_model";
+    r_.object(c2m, path);
+    r_.check_keys(c2m, path, {"axes", "scale", "offset"});
+    if (const Json* axes = Reader::optional(c2m, "axes")) m.axes = axis_map(*axes, path + ".axes");
+    if (const Json* scale = Reader::optional(c2m, "scale")) {
+      m.scale = r_.number_float(*scale, path + ".scale");
+      if (!(m.scale > 0.0f))
+        r_.fail(ROMFACE_ERROR_INVALID_VALUE, path + ".scale",
+                "scale " + number_text(scale->get<double>()) +
+                    " must be greater than 0 (leave it out to use the profile's units)");
+    }
+    if (const Json* offset = Reader::optional(c2m, "offset"))
+      r_.vec3(*offset, path + ".offset", m.offset);
+  }
+
+  ParsedBone parse_bone(const Json& value, const std::string& path, const ParsedMapping& m,
+                        LimitSpace default_space) {
+    const Json& b = r_.object(value, path);
+    r_.check_keys(b, path,
+                  {"bone", "drive", "marker", "markers", "method", "limits", "gain", "saturation",
+                   "axes", "rotation"});
+    ParsedBone bone;
+    MappingBone& data = bone.bone_data;
+    bone.bone = r_.name(r_.required(b, path, "bone"), field_path(path, "bone"), "bone name");
+
+    size_t drive = 0;
+    if (const Json* d = Reader::optional(b, "drive"))
+      drive = r_.choice(*d, field_path(path, "drive"), "drive", kDrives);
+    data.drive = drive == 0   ? DRIVE_POSITION
+                 : drive == 1 ? DRIVE_ROTATION
+                              : uint32_t(DRIVE_POSITION | DRIVE_ROTATION);
+    const std::string drive_name = kDrives[drive];
+
+    parse_markers(b, path, bone);
+
+    data.method = m.default_method;
+    if (const Json* method = Reader::optional(b, "method"))
+      data.method = method_at(r_.choice(*method, field_path(path, "method"), "method", kMethods));
+
+    // Position limits.
+    data.limit_space = default_space;
+    const Json* limits = Reader::optional(b, "limits");
+    if ((data.drive & DRIVE_POSITION) && !limits)
+      r_.fail(
+          ROMFACE_ERROR_MISSING_FIELD, field_path(path, "limits"),
+          "bone " + in_quotes(bone.bone) + " is driven by " + drive_name + " and needs \"limits\"");
+    if (!(data.drive & DRIVE_POSITION) && limits)
+      r_.fail(ROMFACE_ERROR_INVALID_VALUE, field_path(path, "limits"),
+              "bone " + in_quotes(bone.bone) +
+                  " has position limits but drive is \"rotation\" (use drive \"both\")");
+    if (limits) parse_limits(*limits, field_path(path, "limits"), bone);
+
+    for (size_t a = 0; a < 3; ++a) data.gain[a] = 1.0f;
+    if (const Json* gain = Reader::optional(b, "gain"))
+      parse_gain(*gain, field_path(path, "gain"), data);
+
+    data.saturation = SATURATION_HARD;
+    data.soft_knee = 0.8f;
+    if (const Json* saturation = Reader::optional(b, "saturation"))
+      parse_saturation(*saturation, field_path(path, "saturation"), data);
+
+    data.axes = m.axes;
+    if (const Json* axes = Reader::optional(b, "axes"))
+      data.axes = axis_map(*axes, field_path(path, "axes"));
+
+    const Json* rotation = Reader::optional(b, "rotation");
+    if ((data.drive & DRIVE_ROTATION) && !rotation)
+      r_.fail(ROMFACE_ERROR_MISSING_FIELD, field_path(path, "rotation"),
+              "bone " + in_quotes(bone.bone) + " is driven by " + drive_name +
+                  " and needs \"rotation\" channels");
+    if (!(data.drive & DRIVE_ROTATION) && rotation)
+      r_.fail(ROMFACE_ERROR_INVALID_VALUE, field_path(path, "rotation"),
+              "bone " + in_quotes(bone.bone) +
+                  " has rotation channels but drive is \"position\" (use drive \"both\")");
+    if (rotation) parse_rotation(*rotation, field_path(path, "rotation"), bone);
+    return bone;
+  }
+
+  void parse_markers(const Json& b, const std::string& path, ParsedBone& bone) {
+    const Json* single = Reader::optional(b, "marker");
+    const Json* list = Reader::optional(b, "markers");
+    if (single && list)
+      r_.fail(ROMFACE_ERROR_INVALID_VALUE, field_path(path, "markers"),
+              "bone " + in_quotes(bone.bone) + " has both \"marker\" and \"markers\": give one");
+    if (!single && !list)
+      r_.fail(ROMFACE_ERROR_MISSING_FIELD, field_path(path, "marker"),
+              "bone " + in_quotes(bone.bone) + " needs \"marker\" or \"markers\"");
+    if (single) {
+      bone.marker_names.push_back(r_.name(*single, field_path(path, "marker"), "marker name"));
+      bone.marker_weights.push_back(1.0f);
+      bone.bone_data.marker_shorthand = true;
+      return;
+    }
+    const std::string list_path = field_path(path, "markers");
+    r_.array(*list, list_path, 1);
+    for (size_t k = 0; k < list->size(); ++k) {
+      const Json& item = (*list)[k];
+      std::string item_path = index_path(list_path, k);
+      std::string name;
+      float weight = 1.0f;
+      if (item.is_object()) {
+        r_.check_keys(item, item_path, {"name", "weight"});
+        name = r_.name(r_.required(item, item_path, "name"), field_path(item_path, "name"),
+                       "marker name");
+        if (const Json* w = Reader::optional(item, "weight")) {
+          const std::string weight_path = field_path(item_path, "weight");
+          weight = r_.number_float(*w, weight_path);
+          if (!(weight > 0.0f))
+            r_.fail(ROMFACE_ERROR_INVALID_VALUE, weight_path,
+                    "weight " + number_text(w->get<double>()) + " of marker " + in_quotes(name) +
+                        " must be greater than 0");
+        }
+        item_path = field_path(item_path, "name");
+      } else if (item.is_string()) {
+        name = r_.name(item, item_path, "marker name");
+      } else {
+        r_.fail(
+            ROMFACE_ERROR_WRONG_TYPE, item_path,
+            "expected a marker name or {\"name\": ..., \"weight\": ...}, found " + describe(item));
+      }
+      for (size_t earlier = 0; earlier < bone.marker_names.size(); ++earlier)
+        if (bone.marker_names[earlier] == name)
+          r_.fail(ROMFACE_ERROR_DUPLICATE_NAME, item_path,
+                  "marker " + in_quotes(name) + " is listed twice for bone " +
+                      in_quotes(bone.bone) + " (also " + index_path(list_path, earlier) + ")");
+      bone.marker_names.push_back(std::move(name));
+      bone.marker_weights.push_back(weight);
+    }
+  }
+
+  void parse_limits(const Json& value, const std::string& path, ParsedBone& bone) const {
+    MappingBone& data = bone.bone_data;
+    const Json& limits = r_.object(value, path);
+    r_.check_keys(limits, path, {"space", "min", "max"});
+    if (const Json* space = Reader::optional(limits, "space"))
+      data.limit_space = space_at(r_.choice(*space, field_path(path, "space"), "space", kSpaces));
+    const std::string min_path = field_path(path, "min"), max_path = field_path(path, "max");
+    r_.vec3(r_.required(limits, path, "min"), min_path, data.limit_min);
+    r_.vec3(r_.required(limits, path, "max"), max_path, data.limit_max);
+    for (size_t a = 0; a < 3; ++a)
+      if (data.limit_min[a] > data.limit_max[a])
+        r_.fail(ROMFACE_ERROR_MIN_GREATER_THAN_MAX, index_path(min_path, a),
+                string_printf("bone \"%s\": min %s %s is greater than max %s %s", bone.bone.c_str(),
+                              kAxisNames[a], number_text(data.limit_min[a]).c_str(), kAxisNames[a],
+                              number_text(data.limit_max[a]).c_str()));
+    // Local limits are offsets from the bone's rest translation, so the rest (0) is known here.
+    if (data.limit_space == LIMITS_LOCAL)
+      for (size_t a = 0; a < 3; ++a)
+        if (data.limit_min[a] > 0.0f || data.limit_max[a] < 0.0f)
+          r_.fail(ROMFACE_ERROR_REST_OUTSIDE_LIMITS,
+                  index_path(data.limit_min[a] > 0.0f ? min_path : max_path, a),
+                  string_printf("bone \"%s\": local limits %s [%s, %s] exclude the rest offset 0",
+                                bone.bone.c_str(), kAxisNames[a],
+                                number_text(data.limit_min[a]).c_str(),
+                                number_text(data.limit_max[a]).c_str()));
+  }
+
+  void parse_gain(const Json& gain, const std::string& path, MappingBone& data) const {
+    if (gain.is_array()) {
+      r_.vec3(gain, path, data.gain);
+      for (size_t a = 0; a < 3; ++a)
+        if (data.gain[a] < 0.0f)
+          r_.fail(ROMFACE_ERROR_INVALID_VALUE, index_path(path, a),
+                  "gain " + number_text(data.gain[a]) + " is negative");
+      return;
+    }
+    if (!gain.is_number())
+      r_.fail(ROMFACE_ERROR_WRONG_TYPE, path,
+              "expected a number or an array of 3 numbers, found " + describe(gain));
+    const float g = r_.number_float(gain, path);
+    if (g < 0.0f)
+      r_.fail(ROMFACE_ERROR_INVALID_VALUE, path, "gain " + number_text(g) + " is negative");
+    for (size_t a = 0; a < 3; ++a) data.gain[a] = g;
+  }
+
+  void parse_saturation(const Json& value, const std::string& path, MappingBone& data) const {
+    if (value.is_string()) {
+      data.saturation = r_.choice(value, path, "saturation", kSaturations) == 0 ? SATURATION_HARD
+                                                                                : SATURATION_SOFT;
+      return;
+    }
+    if (!value.is_object())
+      r_.fail(ROMFACE_ERROR_WRONG_TYPE, path,
+              "expected \"hard\", \"soft\" or {\"type\": \"soft\", \"knee\": 0.8}, found " +
+                  describe(value));
+    r_.check_keys(value, path, {"type", "knee"});
+    const std::string type_path = field_path(path, "type");
+    data.saturation =
+        r_.choice(r_.required(value, path, "type"), type_path, "saturation type", kSaturations) == 0
+            ? SATURATION_HARD
+            : SATURATION_SOFT;
+    if (const Json* knee = Reader::optional(value, "knee")) {
+      const std::string knee_path = field_path(path, "knee");
+      data.soft_knee = r_.number_float(*knee, knee_path);
+      if (!(data.soft_knee > 0.0f && data.soft_knee < 1.0f))
+        r_.fail(ROMFACE_ERROR_INVALID_VALUE, knee_path,
+                "knee " + number_text(knee->get<double>()) +
+                    " must lie strictly between 0 and 1 (the fraction of the range kept linear)");
+    }
+  }
+
+  float degrees(const Json& channel, const std::string& path, const char* key) const {
+    const std::string item = field_path(path, key);
+    const float deg = r_.number_float(r_.required(channel, path, key), item);
+    if (std::fabs(deg) > 180.0f)
+      r_.fail(ROMFACE_ERROR_INVALID_VALUE, item,
+              std::string(key) + " " + number_text(deg) + " is beyond +-180 degrees");
+    return deg;
+  }
+
+  void parse_rotation(const Json& value, const std::string& path, ParsedBone& bone) const {
+    MappingBone& data = bone.bone_data;
+    r_.array(value, path, 1);
+    if (value.size() > 3)
+      r_.fail(ROMFACE_ERROR_INVALID_VALUE, path,
+              "has " + std::to_string(value.size()) + " channels; at most 3 are allowed");
+    data.rotation_count = static_cast<uint32_t>(value.size());
+    for (size_t c = 0; c < value.size(); ++c) {
+      const std::string item = index_path(path, c);
+      const Json& channel = r_.object(value[c], item);
+      r_.check_keys(channel, item, {"axis", "driver", "min_deg", "max_deg", "degrees_per_unit"});
+      RotationChannel& out = data.rotation[c];
+
+      const std::string axis_path = field_path(item, "axis");
+      const Json& axis = r_.required(channel, item, "axis");
+      if (axis.is_string()) {
+        const SignedAxis a = signed_axis(axis, axis_path, "axis");
+        out.axis[0] = out.axis[1] = out.axis[2] = 0.0f;
+        out.axis[a.axis] = a.sign;
+      } else if (axis.is_array()) {
+        double v[3];
+        r_.vec3(axis, axis_path, v);
+        const double length = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+        if (!(length > 1e-12) || !std::isfinite(length))
+          r_.fail(ROMFACE_ERROR_INVALID_VALUE, axis_path,
+                  "rotation axis [" + number_text(v[0]) + ", " + number_text(v[1]) + ", " +
+                      number_text(v[2]) + "] has no direction (zero length)");
+        for (size_t a = 0; a < 3; ++a) out.axis[a] = static_cast<float>(v[a] / length);
+      } else {
+        r_.fail(ROMFACE_ERROR_WRONG_TYPE, axis_path,
+                "expected an axis name (\"x\", \"-y\", ...) or an array of 3 numbers, found " +
+                    describe(axis));
+      }
+
+      const SignedAxis driver =
+          signed_axis(r_.required(channel, item, "driver"), field_path(item, "driver"), "driver");
+      out.driver_axis = driver.axis;
+      out.driver_sign = driver.sign;
+
+      out.min_degrees = degrees(channel, item, "min_deg");
+      out.max_degrees = degrees(channel, item, "max_deg");
+      if (out.min_degrees > out.max_degrees)
+        r_.fail(ROMFACE_ERROR_MIN_GREATER_THAN_MAX, field_path(item, "min_deg"),
+                string_printf("bone \"%s\": min_deg %s is greater than max_deg %s",
+                              bone.bone.c_str(), number_text(out.min_degrees).c_str(),
+                              number_text(out.max_degrees).c_str()));
+      if (out.min_degrees > 0.0f || out.max_degrees < 0.0f)
+        r_.fail(ROMFACE_ERROR_REST_OUTSIDE_LIMITS,
+                field_path(item, out.min_degrees > 0.0f ? "min_deg" : "max_deg"),
+                string_printf("bone \"%s\": angle range [%s, %s] excludes the rest angle 0",
+                              bone.bone.c_str(), number_text(out.min_degrees).c_str(),
+                              number_text(out.max_degrees).c_str()));
+
+      out.degrees_per_unit = 0.0f;
+      if (const Json* dpu = Reader::optional(channel, "degrees_per_unit")) {
+        const std::string dpu_path = field_path(item, "degrees_per_unit");
+        out.degrees_per_unit = r_.number_float(*dpu, dpu_path);
+        if (out.degrees_per_unit < 0.0f)
+          r_.fail(ROMFACE_ERROR_INVALID_VALUE, dpu_path,
+                  "degrees_per_unit " + number_text(out.degrees_per_unit) + " is negative");
+      }
+    }
+  }
+
+  const Reader& r_;
+};
+
+romface_result pack(const ParsedMapping& m, const std::string& source,
+                    const romface_load_desc* desc, romface_mapping** out, romface_error* error) {
+  size_t marker_total = 0, string_bytes = source.size() + 1;
+  for (const ParsedBone& bone : m.bones) {
+    marker_total += bone.marker_names.size();
+    string_bytes += bone.bone.size() + 1;
+    for (const std::string& name : bone.marker_names) string_bytes += name.size() + 1;
+  }
+  Layout layout;
+  const size_t at_mapping = layout.add<romface_mapping>(1);
+  const size_t at_bones = layout.add<MappingBone>(m.bones.size());
+  const size_t at_refs = layout.add<MarkerRef>(marker_total);
+  const size_t at_strings = layout.add<char>(string_bytes);
+
+  const Allocator allocator = resolve_allocator(desc ? &desc->allocator : nullptr);
+  char* base = static_cast<char*>(allocator.alloc(layout.size(), 16));
+  if (!base)
+    return fail(error, ROMFACE_ERROR_OUT_OF_MEMORY, source, "", 0, 0,
+                "could not allocate %zu bytes for the mapping", layout.size());
+  std::memset(base, 0, layout.size());
+
+  romface_mapping* mapping = new (base + at_mapping) romface_mapping{};
+  char* strings = base + at_strings;
+  auto store = [&strings](const std::string& text) {
+    char* at = copy_string(strings, text);
+    strings += text.size() + 1;
+    return at;
+  };
+  mapping->allocator = allocator;
+  mapping->memory_size = layout.size();
+  mapping->source_name = store(source);
+  mapping->default_method = m.default_method;
+  mapping->axes = m.axes;
+  mapping->scale = m.scale;
+  std::copy(m.offset, m.offset + 3, mapping->offset);
+  mapping->bone_count = static_cast<uint32_t>(m.bones.size());
+
+  MappingBone* bones = m.bones.empty() ? nullptr : reinterpret_cast<MappingBone*>(base + at_bones);
+  MarkerRef* refs = marker_total == 0 ? nullptr : reinterpret_cast<MarkerRef*>(base + at_refs);
+  for (size_t j = 0; j < m.bones.size(); ++j) {
+    const ParsedBone& parsed = m.bones[j];
+    MappingBone& bone = bones[j];
+    bone = parsed.bone_data;
+    bone.bone = store(parsed.bone);
+    bone.marker_count = static_cast<uint32_t>(parsed.marker_names.size());
+    bone.markers = refs;
+    for (size_t k = 0; k < parsed.marker_names.size(); ++k) {
+      refs->name = store(parsed.marker_names[k]);
+      refs->weight = parsed.marker_weights[k];
+      ++refs;
+    }
+  }
+  mapping->bones = bones;
+
+  *out = mapping;
+  succeed(error);
+  return ROMFACE_OK;
+}
+
+romface_result load(const char* data, size_t size, const std::string& source,
+                    const romface_load_desc* desc, romface_mapping** out, romface_error* error) {
+  const Reader reader(error, source);
+  const Json doc = reader.parse(data, size);
+  MappingParser parser(reader);
+  const ParsedMapping parsed = parser.parse(doc);
+  return pack(parsed, source, desc, out, error);
+}
+
+}  // namespace
+}  // namespace romface
+
+using namespace romface;
+
+extern "C" const char* romface_method_name(romface_method method) {
+  const int index = static_cast<int>(method);
+  if (index < 0 || index >= ROMFACE_METHOD_COUNT_) return "unknown";
+  return kMethodNames[index];
+}
+
+extern "C" romface_method romface_method_from_name(const char* name) {
+  if (!name) return ROMFACE_METHOD_COUNT_;
+  for (int i = 0; i < ROMFACE_METHOD_COUNT_; ++i)
+    if (std::strcmp(kMethodNames[i], name) == 0) return static_cast<romface_method>(i);
+  return ROMFACE_METHOD_COUNT_;
+}
+
+extern "C" romface_result romface_mapping_load_file(const char* path, const romface_load_desc* desc,
+                                                    romface_mapping** out_mapping,
+                                                    romface_error* error) {
+  if (out_mapping) *out_mapping = nullptr;
+  if (!path || !out_mapping)
+    return fail_quietly(error, ROMFACE_ERROR_INVALID_ARGUMENT, "romface_mapping_load_file",
+                        !path ? "path is NULL" : "out_mapping is NULL");
+  return guarded(error, path, [&] {
+    std::string text, why;
+    if (!read_file(path, text, why))
+      return fail(error, ROMFACE_ERROR_IO, path, "", 0, 0, "cannot read the mapping: %s",
+                  why.c_str());
+    return load(text.data(), text.size(), path, desc, out_mapping, error);
+  });
+}
+
+extern "C" romface_result romface_mapping_load_memory(const void* json, size_t size,
+                                                      const romface_load_desc* desc,
+                                                      romface_mapping** out_mapping,
+                                                      romface_error* error) {
+  if (out_mapping) *out_mapping = nullptr;
+  if (!json || !out_mapping)
+    return fail_quietly(error, ROMFACE_ERROR_INVALID_ARGUMENT, "romface_mapping_load_memory",
+                        !json ? "json is NULL" : "out_mapping is NULL");
+  const char* source = desc && desc->source_name ? desc->source_name : "<memory>";
+  return guarded(error, source, [&] {
+    return load(static_cast<const char*>(json), size, source, desc, out_mapping, error);
+  });
+}
+
+extern "C" void romface_mapping_destroy(romface_mapping* mapping) {
+  if (!mapping) return;
+  const Allocator allocator = mapping->allocator;
+  allocator.free(mapping);
+}
+
+extern "C" size_t romface_mapping_bone_count(const romface_mapping* mapping) {
+  return mapping ? mapping->bone_count : 0;
+}
+
+extern "C" const char* romface_mapping_bone_name(const romface_mapping* mapping, size_t index) {
+  if (!mapping || index >= mapping->bone_count) return nullptr;
+  return mapping->bones[index].bone;
+}

@@ -1,0 +1,96 @@
+// The rig: profile + mapping bound to a skeleton, precomputed for the solver. One allocation;
+// immutable after creation, so any number of solvers on any threads may read it.
+#pragma once
+
+#include "model.h"
+#include "prepare.h"
+#include "rom_map.h"
+
+namespace romface {
+
+constexpr int kMethodSlots = ROMFACE_METHOD_COUNT_ - 1;  // ROM, ROM_THESIS, DISPLACEMENT, DIRECT
+inline int method_slot(romface_method m) { return int(m) - 1; }
+
+struct RigBone {
+  const char* name;
+  int32_t parent;              // -1 for roots
+  int32_t driven;              // index into DrivenBone array, or -1
+  uint32_t needs_model;        // a strict ancestor of a model-limit bone: model kept per frame
+  romface_transform rest;      // local rest pose
+  float rest_model_linear[9];  // column-major 3x3 of the rest model transform (R * S chain)
+  float rest_model_t[3];
+};
+
+// One marker's contribution to a driven bone. Lines give the OFFSET from the bone's rest value
+// (limit space) or the angle (radians), per method slot, so a marker at rest yields exactly 0.
+struct DriveTerm {
+  uint32_t marker;
+  float weight;  // normalised: the terms of a bone sum to 1
+  AxisLine position[kMethodSlots][3];
+  AxisLine rotation[kMethodSlots][3];
+};
+
+struct DrivenBone {
+  uint32_t bone;  // skeleton index
+  uint32_t drive; // DRIVE_* bits
+  uint32_t space; // LIMITS_MODEL or LIMITS_LOCAL
+  uint32_t saturation;
+  romface_method method;  // the mapping's (resolved per bone)
+  uint32_t term_begin;
+  uint32_t term_count;
+  uint8_t source[3];      // capture axis feeding limit axis j
+  float sign[3];
+  float offset_min[3];    // limit_min - rest value (<= 0)
+  float offset_max[3];    // limit_max - rest value (>= 0)
+  float gain[3];
+  float soft_knee;
+  float rest_model_t[3];  // the bone's rest position in model space (model limits)
+  float parent_rest_inverse[9];  // inverse of the parent's rest model linear (identity: root)
+  uint32_t rotation_count;
+  float rotation_axis[3][3];
+  uint8_t rotation_source[3];  // capture axis of each channel's driver
+  float rotation_sign[3];      // driver sign (model sign times the mapping's driver sign)
+  float rotation_min[3];       // radians
+  float rotation_max[3];
+};
+
+// The common case, packed for a tight loop: one marker, position only, local limits, hard clamp,
+// and no model-limit bone below it (so nothing waits for its result).
+struct SimpleDrive {
+  uint32_t bone;
+  uint32_t driven;  // index into DrivenBone (method and filter state are per driven bone)
+  uint32_t marker;
+  uint8_t source[3];
+  float sign[3];
+  float gain[3];
+  float offset_min[3];
+  float offset_max[3];
+  AxisLine position[kMethodSlots][3];
+};
+
+}  // namespace romface
+
+struct romface_rig {
+  romface::Allocator allocator;
+  size_t memory_size;
+
+  uint32_t marker_count;
+  const char* const* marker_names;
+  const float* marker_rest;  // marker_count * 3 (prepared space: where a lost marker eases to)
+
+  uint32_t bone_count;
+  const romface::RigBone* bones;
+  const romface_transform* rest_poses;  // bone_count local rest poses, contiguous (one memcpy)
+  const uint32_t* order;  // bones to visit each frame, parent before child: driven bones and
+  uint32_t order_count;   // the ancestors whose model transform a model-limit bone needs
+
+  uint32_t driven_count;
+  const romface::DrivenBone* driven;
+  const romface::DriveTerm* terms;
+  uint32_t simple_count;  // driven bones solved by the tight loop (not in `order`)
+  const romface::SimpleDrive* simple;
+  uint32_t active_marker_count;  // markers any bone, fit or hierarchy reads
+  const uint32_t* active_markers;
+
+  romface::PrepareSpec prepare;  // points into this rig's block
+};

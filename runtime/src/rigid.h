@@ -1,0 +1,35 @@
+// Least-squares rigid fit (Horn 1987, unit quaternions), shared by the tools (through the public
+// romface_rigid_fit) and the solver's live head stabilisation and jaw removal. Allocation-free.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "romface/romface.h"
+
+namespace romface {
+
+// Most points one fit uses (stable markers, jaw markers). Loaders and the rig enforce it.
+constexpr uint32_t kMaxFitPoints = 64;
+
+// Gathers the points to fit: point i is current[i] (3 values read through `get`) against
+// reference + 3*i. Points with a non-finite coordinate are skipped.
+struct FitInput {
+  const float* frame_xyz;        // marker frame (float), indexed by `indices`, or NULL
+  const uint32_t* indices;       // marker indices into frame_xyz (when frame_xyz is set)
+  const double* current_xyz;     // or: plain double points (when frame_xyz is NULL)
+  const double* reference_xyz;   // count * 3
+  size_t count;
+};
+
+// Returns ROMFACE_OK or ROMFACE_ERROR_DEGENERATE (< 3 usable points, or collinear); on failure
+// `out` is the identity with rms 0 and points_used the usable count.
+romface_result fit_rigid(const FitInput& input, romface_rigid* out);
+
+// Applies `rigid` to a float point in place (double math).
+void apply_rigid(const romface_rigid& rigid, float* xyz);
+
+// The identity transform.
+romface_rigid identity_rigid();
+
+}  // namespace romface

@@ -1,0 +1,548 @@
+// The per-frame solve (METHOD.md section 4): prepare the frame, hold/ease missing markers, map
+// every driven bone (parent before child), clamp, convert model targets to parent space with the
+// parent's solved transform, smooth. All state lives in the solver's one allocation: no
+// allocation, no locks, no OS calls while solving.
+#include <cmath>
+#include <cstring>
+#include <new>
+
+#include "rig.h"
+
+namespace romface {
+namespace {
+
+constexpr double kTwoPi = 6.28318530717958647692;
+
+enum MarkerMode : uint8_t {
+  MARKER_NEVER_SEEN = 0,  // no valid sample yet: sits at rest
+  MARKER_LIVE = 1,
+  MARKER_MISSING = 2,     // holding, then easing to rest
+};
+
+struct MarkerState {
+  float out[3];         // the value the solver used last frame
+  float from[3];        // hold value (when missing) or blend start (when coming back)
+  double since;         // time the marker went missing / came back
+  float blend_seconds;  // coming back: duration of the blend in (0: none)
+  uint8_t mode;
+};
+
+struct OneEuro {
+  float value[6];
+  float derivative[6];
+};
+
+float smoothstep(float u) {
+  u = u < 0.0f ? 0.0f : (u > 1.0f ? 1.0f : u);
+  return u * u * (3.0f - 2.0f * u);
+}
+
+// The column-major 3x3 product a * b.
+void mul33(const float* a, const float* b, float* out) {
+  for (int c = 0; c < 3; ++c)
+    for (int r = 0; r < 3; ++r)
+      out[3 * c + r] = a[r] * b[3 * c] + a[3 + r] * b[3 * c + 1] + a[6 + r] * b[3 * c + 2];
+}
+void mul33v(const float* m, const float* v, float* out) {
+  for (int r = 0; r < 3; ++r) out[r] = m[r] * v[0] + m[3 + r] * v[1] + m[6 + r] * v[2];
+}
+// Inverse of a column-major 3x3 (identity if singular: a zero-scale parent cannot be undone).
+void inverse33(const float* m, float* out) {
+  const double a = double(m[0]), b = double(m[3]), c = double(m[6]), d = double(m[1]),
+               e = double(m[4]), f = double(m[7]), g = double(m[2]), h = double(m[5]),
+               i = double(m[8]);
+  const double A = e * i - f * h, B = -(d * i - f * g), C = d * h - e * g;
+  const double det = a * A + b * B + c * C;
+  if (!(std::fabs(det) > 1e-30) || !std::isfinite(det)) {
+    for (int k = 0; k < 9; ++k) out[k] = (k % 4 == 0) ? 1.0f : 0.0f;
+    return;
+  }
+  const double s = 1.0 / det;
+  const double inv[9] = {A * s, -(b * i - c * h) * s, (b * f - c * e) * s,
+                         B * s, (a * i - c * g) * s,  -(a * f - c * d) * s,
+                         C * s, -(a * h - b * g) * s, (a * e - b * d) * s};
+  // inv is row-major (r, c); store column-major.
+  for (int r = 0; r < 3; ++r)
+    for (int col = 0; col < 3; ++col) out[3 * col + r] = float(inv[3 * r + col]);
+}
+void linear_of(const romface_transform& t, float* out) {
+  const float x = t.rotation[0], y = t.rotation[1], z = t.rotation[2], w = t.rotation[3];
+  const float r[9] = {1 - 2 * (y * y + z * z), 2 * (x * y + z * w),     2 * (x * z - y * w),
+                      2 * (x * y - z * w),     1 - 2 * (x * x + z * z), 2 * (y * z + x * w),
+                      2 * (x * z + y * w),     2 * (y * z - x * w),     1 - 2 * (x * x + y * y)};
+  for (int c = 0; c < 3; ++c)
+    for (int k = 0; k < 3; ++k) out[3 * c + k] = r[3 * c + k] * t.scale[c];
+}
+// q = a * b (x, y, z, w)
+void quat_mul(const float* a, const float* b, float* out) {
+  const float x = a[3] * b[0] + a[0] * b[3] + a[1] * b[2] - a[2] * b[1];
+  const float y = a[3] * b[1] - a[0] * b[2] + a[1] * b[3] + a[2] * b[0];
+  const float z = a[3] * b[2] + a[0] * b[1] - a[1] * b[0] + a[2] * b[3];
+  const float w = a[3] * b[3] - a[0] * b[0] - a[1] * b[1] - a[2] * b[2];
+  out[0] = x;
+  out[1] = y;
+  out[2] = z;
+  out[3] = w;
+}
+
+}  // namespace
+}  // namespace romface
+
+struct romface_solver {
+  romface::Allocator allocator;
+  size_t memory_size;
+  const romface_rig* rig;
+  romface_solver_desc desc;
+
+  // per marker
+  romface::MarkerState* markers;
+  uint32_t* marker_status;  // ROMFACE_BONE_HELD / _EASING of every marker this frame
+  float* frame;  // prepared frame, marker_count * 3
+  // per bone
+  uint32_t* status;
+  uint8_t* changed;      // pose differs from rest (self or an ancestor) this frame
+  uint8_t* lin_changed;  // rotation/scale chain differs from rest this frame
+  float* model_linear;   // 9 per bone (only for bones in the visit order)
+  float* model_t;        // 3 per bone
+  // per driven bone
+  uint8_t* method_slot;
+  romface::OneEuro* filters;
+
+  romface_rigid last_head;
+  bool has_head;
+  bool has_time;
+  double last_time;
+  romface_frame_info info;
+};
+
+namespace romface {
+namespace {
+
+void reset_state(romface_solver* s) {
+  const romface_rig* rig = s->rig;
+  for (uint32_t m = 0; m < rig->marker_count; ++m) {
+    MarkerState& st = s->markers[m];
+    std::memset(&st, 0, sizeof st);
+    for (int k = 0; k < 3; ++k) st.out[k] = st.from[k] = rig->marker_rest[3 * m + k];
+    st.mode = MARKER_NEVER_SEEN;
+  }
+  std::memset(s->status, 0, sizeof(uint32_t) * rig->bone_count);
+  s->last_head = identity_rigid();
+  s->has_head = false;
+  s->has_time = false;
+  s->last_time = 0.0;
+  s->info = romface_frame_info{};
+}
+
+void set_methods(romface_solver* s, romface_method method) {
+  for (uint32_t d = 0; d < s->rig->driven_count; ++d) {
+    const romface_method m = method == ROMFACE_METHOD_DEFAULT ? s->rig->driven[d].method : method;
+    s->method_slot[d] = uint8_t(method_slot(m));
+  }
+}
+
+// Missing markers hold, then ease to rest; markers coming back blend in. Fills marker_status
+// and returns the number of markers substituted this frame.
+uint32_t update_markers(romface_solver* s, double time, uint32_t& missing) {
+  const romface_rig* rig = s->rig;
+  const float hold = s->desc.hold_seconds, ease = s->desc.ease_seconds;
+  const float limit = s->desc.max_abs_coordinate;
+  uint32_t substituted = 0;
+  missing = 0;
+  for (uint32_t a = 0; a < rig->active_marker_count; ++a) {
+    const uint32_t m = rig->active_markers[a];
+    MarkerState& st = s->markers[m];
+    float* p = s->frame + 3 * size_t(m);
+    // One comparison per coordinate rejects NaN, infinities and absurd values alike.
+    const bool valid =
+        std::fabs(p[0]) <= limit && std::fabs(p[1]) <= limit && std::fabs(p[2]) <= limit;
+    if (valid && st.mode == MARKER_LIVE && st.blend_seconds == 0.0f) {  // the common case
+      st.out[0] = p[0];
+      st.out[1] = p[1];
+      st.out[2] = p[2];
+      s->marker_status[m] = 0;
+      continue;
+    }
+    if (valid) {
+      uint32_t status = 0;
+      if (st.mode == MARKER_MISSING) {
+        // Blend in over as long as it was gone (at most ease_seconds): no jump back.
+        const double gone = time - st.since;
+        st.blend_seconds = float(gone < double(ease) ? gone : double(ease));
+        for (int k = 0; k < 3; ++k) st.from[k] = st.out[k];
+        st.since = time;
+      }
+      st.mode = MARKER_LIVE;
+      if (st.blend_seconds > 0.0f) {
+        const float u = float((time - st.since) / double(st.blend_seconds));
+        if (u >= 1.0f) {
+          st.blend_seconds = 0.0f;
+        } else {
+          const float w = smoothstep(u);
+          for (int k = 0; k < 3; ++k) p[k] = st.from[k] + (p[k] - st.from[k]) * w;
+          ++substituted;
+          status = ROMFACE_BONE_EASING;
+        }
+      }
+      for (int k = 0; k < 3; ++k) st.out[k] = p[k];
+      s->marker_status[m] = status;
+      continue;
+    }
+    ++missing;
+    ++substituted;
+    if (st.mode == MARKER_LIVE) {
+      st.mode = MARKER_MISSING;
+      st.since = time;
+      st.blend_seconds = 0.0f;
+      for (int k = 0; k < 3; ++k) st.from[k] = st.out[k];
+    }
+    if (st.mode == MARKER_NEVER_SEEN) {
+      for (int k = 0; k < 3; ++k) p[k] = st.out[k] = rig->marker_rest[3 * m + k];
+      s->marker_status[m] = ROMFACE_BONE_EASING;
+      continue;
+    }
+    const double gone = time - st.since;
+    const bool holding = gone <= double(hold);
+    const float w = holding ? 0.0f
+                    : (ease > 0.0f ? smoothstep(float((gone - double(hold)) / double(ease))) : 1.0f);
+    for (int k = 0; k < 3; ++k) {
+      const float rest = rig->marker_rest[3 * m + k];
+      p[k] = st.out[k] = st.from[k] + (rest - st.from[k]) * w;
+    }
+    s->marker_status[m] = holding ? ROMFACE_BONE_HELD : ROMFACE_BONE_EASING;
+  }
+  return substituted;
+}
+
+float one_euro(float x, float& value, float& derivative, bool first, float dt,
+               const romface_smoothing_desc& sm) {
+  if (first || !(dt > 0.0f)) {
+    if (first) {
+      value = x;
+      derivative = 0.0f;
+    }
+    return value;
+  }
+  const auto alpha = [dt](float cutoff) {
+    const float tau = float(1.0 / (kTwoPi * double(cutoff)));
+    return 1.0f / (1.0f + tau / dt);
+  };
+  const float dx = (x - value) / dt;
+  derivative += alpha(sm.d_cutoff) * (dx - derivative);
+  const float cutoff = sm.min_cutoff + sm.beta * std::fabs(derivative);
+  value += alpha(cutoff) * (x - value);
+  return value;
+}
+
+}  // namespace
+}  // namespace romface
+
+using namespace romface;
+
+extern "C" romface_solver_desc romface_default_solver_desc(void) {
+  romface_solver_desc d{};
+  d.method = ROMFACE_METHOD_DEFAULT;
+  d.stabilise = 1;
+  d.hold_seconds = 0.25f;
+  d.ease_seconds = 0.5f;
+  d.max_abs_coordinate = 1e6f;
+  d.smoothing.enabled = 0;
+  d.smoothing.min_cutoff = 1.5f;
+  d.smoothing.beta = 0.5f;
+  d.smoothing.d_cutoff = 1.0f;
+  return d;
+}
+
+extern "C" romface_result romface_solver_create(const romface_rig* rig,
+                                                const romface_solver_desc* desc,
+                                                romface_solver** out_solver,
+                                                romface_error* error) {
+  if (out_solver) *out_solver = nullptr;
+  if (!rig || !out_solver)
+    return fail(error, ROMFACE_ERROR_INVALID_ARGUMENT, "romface_solver_create", "", 0, 0,
+                "rig and out_solver must not be NULL");
+  romface_solver_desc d = desc ? *desc : romface_default_solver_desc();
+  const char* bad = nullptr;
+  if (d.method < ROMFACE_METHOD_DEFAULT || d.method >= ROMFACE_METHOD_COUNT_) bad = "method";
+  else if (!std::isfinite(d.hold_seconds) || d.hold_seconds < 0.0f) bad = "hold_seconds";
+  else if (!std::isfinite(d.ease_seconds) || d.ease_seconds < 0.0f) bad = "ease_seconds";
+  else if (!(d.max_abs_coordinate > 0.0f)) bad = "max_abs_coordinate";
+  else if (d.smoothing.enabled &&
+           (!(d.smoothing.min_cutoff > 0.0f) || !std::isfinite(d.smoothing.min_cutoff) ||
+            !(d.smoothing.beta >= 0.0f) || !std::isfinite(d.smoothing.beta) ||
+            !(d.smoothing.d_cutoff > 0.0f) || !std::isfinite(d.smoothing.d_cutoff)))
+    bad = "smoothing";
+  if (bad)
+    return fail(error, ROMFACE_ERROR_INVALID_VALUE, "romface_solver_desc", bad, 0, 0,
+                "solver setting %s is out of range", bad);
+
+  const size_t markers = rig->marker_count, bones = rig->bone_count, driven = rig->driven_count;
+  Layout layout;
+  const size_t at_solver = layout.add<romface_solver>(1);
+  const size_t at_markers = layout.add<MarkerState>(markers);
+  const size_t at_marker_status = layout.add<uint32_t>(markers);
+  const size_t at_frame = layout.add<float>(3 * markers);
+  const size_t at_status = layout.add<uint32_t>(bones);
+  const size_t at_changed = layout.add<uint8_t>(bones);
+  const size_t at_lin = layout.add<uint8_t>(bones);
+  const size_t at_model_linear = layout.add<float>(9 * bones);
+  const size_t at_model_t = layout.add<float>(3 * bones);
+  const size_t at_method = layout.add<uint8_t>(driven);
+  const size_t at_filters = layout.add<OneEuro>(driven);
+  const Allocator allocator = resolve_allocator(&d.allocator);
+  char* block = static_cast<char*>(allocator.alloc(layout.size(), 64));
+  if (!block)
+    return fail(error, ROMFACE_ERROR_OUT_OF_MEMORY, "romface_solver_create", "", 0, 0,
+                "could not allocate %zu bytes for the solver", layout.size());
+  std::memset(block, 0, layout.size());
+  romface_solver* s = new (block + at_solver) romface_solver{};
+  s->allocator = allocator;
+  s->memory_size = layout.size();
+  s->rig = rig;
+  s->desc = d;
+  s->markers = reinterpret_cast<MarkerState*>(block + at_markers);
+  s->marker_status = reinterpret_cast<uint32_t*>(block + at_marker_status);
+  s->frame = reinterpret_cast<float*>(block + at_frame);
+  s->status = reinterpret_cast<uint32_t*>(block + at_status);
+  s->changed = reinterpret_cast<uint8_t*>(block + at_changed);
+  s->lin_changed = reinterpret_cast<uint8_t*>(block + at_lin);
+  s->model_linear = reinterpret_cast<float*>(block + at_model_linear);
+  s->model_t = reinterpret_cast<float*>(block + at_model_t);
+  s->method_slot = reinterpret_cast<uint8_t*>(block + at_method);
+  s->filters = reinterpret_cast<OneEuro*>(block + at_filters);
+  set_methods(s, d.method);
+  reset_state(s);
+  *out_solver = s;
+  succeed(error);
+  return ROMFACE_OK;
+}
+
+extern "C" void romface_solver_destroy(romface_solver* solver) {
+  if (!solver) return;
+  const Allocator allocator = solver->allocator;
+  solver->~romface_solver();
+  allocator.free(solver);
+}
+
+extern "C" void romface_solver_reset(romface_solver* solver) {
+  if (solver) reset_state(solver);
+}
+
+extern "C" romface_result romface_solver_set_method(romface_solver* solver,
+                                                    romface_method method) {
+  if (!solver || method < ROMFACE_METHOD_DEFAULT || method >= ROMFACE_METHOD_COUNT_)
+    return ROMFACE_ERROR_INVALID_ARGUMENT;
+  solver->desc.method = method;
+  set_methods(solver, method);
+  return ROMFACE_OK;
+}
+
+extern "C" size_t romface_solver_memory_size(const romface_solver* solver) {
+  return solver ? solver->memory_size : 0;
+}
+
+extern "C" const uint32_t* romface_solver_bone_status(const romface_solver* solver) {
+  return solver ? solver->status : nullptr;
+}
+
+extern "C" void romface_solver_frame_info(const romface_solver* solver,
+                                          romface_frame_info* out_info) {
+  if (!out_info) return;
+  *out_info = solver ? solver->info : romface_frame_info{};
+}
+
+extern "C" romface_result romface_solve(romface_solver* s, const romface_frame* frame,
+                                        romface_transform* out_poses, size_t out_count) {
+  if (!s || !frame || !out_poses || (!frame->markers && frame->marker_count > 0))
+    return ROMFACE_ERROR_INVALID_ARGUMENT;
+  const romface_rig* rig = s->rig;
+  if (out_count < rig->bone_count) return ROMFACE_ERROR_BUFFER_TOO_SMALL;
+  if (frame->marker_count != rig->marker_count) return ROMFACE_ERROR_MARKER_COUNT_MISMATCH;
+
+  double time = std::isfinite(frame->time) ? frame->time : (s->has_time ? s->last_time : 0.0);
+  if (s->has_time && time < s->last_time) reset_state(s);  // time went back: start over
+  const bool first = !s->has_time;
+  const float dt = first ? 0.0f : float(time - s->last_time);
+  s->has_time = true;
+  s->last_time = time;
+
+  // 1. Prepare: copy, stabilise the head, remove the jaw from its children.
+  std::memcpy(s->frame, frame->markers, sizeof(float) * 3 * rig->marker_count);
+  romface_frame_info info{};
+  uint32_t frame_flags = 0;
+  if (!(frame->flags & ROMFACE_FRAME_CLEANED)) {
+    // Non-finite or absurd coordinates must not reach the fits.
+    const float limit = s->desc.max_abs_coordinate;
+    for (size_t k = 0; k < 3 * size_t(rig->marker_count); ++k)
+      if (!(std::fabs(s->frame[k]) <= limit)) s->frame[k] = NAN;
+    const bool stabilise = s->desc.stabilise && rig->prepare.stable_count > 0;
+    const PrepareResult prep =
+        prepare_frame(rig->prepare, s->frame, stabilise, s->has_head ? &s->last_head : nullptr);
+    if (stabilise) {
+      if (prep.stabilise_failed) {
+        frame_flags |= ROMFACE_BONE_UNSTABILISED;
+      } else {
+        s->last_head = prep.head;
+        s->has_head = true;
+        info.stabilised = 1;
+        info.stabilise_rms = float(prep.head.rms);
+      }
+    }
+  }
+  // 2. Hold / ease / blend missing markers.
+  info.held_markers = update_markers(s, time, info.missing_markers);
+
+  // 3. Rest pose for every bone, then the driven ones.
+  std::memcpy(out_poses, rig->rest_poses, sizeof(romface_transform) * rig->bone_count);
+  std::memset(s->status, 0, sizeof(uint32_t) * rig->bone_count);
+  const romface_smoothing_desc& smoothing = s->desc.smoothing;
+  // 3a. The common bones: one marker, local limits, nothing below waits for them.
+  for (uint32_t k = 0; k < rig->simple_count; ++k) {
+    const SimpleDrive& d = rig->simple[k];
+    const AxisLine* line = d.position[s->method_slot[d.driven]];
+    const float* m = s->frame + 3 * size_t(d.marker);
+    float offset[3];
+    bool clamped = false;
+    for (int j = 0; j < 3; ++j) {
+      const float v = line[j].eval(d.sign[j] * m[d.source[j]]) * d.gain[j];
+      const float lo = d.offset_min[j], hi = d.offset_max[j];
+      clamped |= (v < lo) | (v > hi);
+      offset[j] = v < lo ? lo : (v > hi ? hi : v);
+    }
+    if (smoothing.enabled) {
+      OneEuro& f = s->filters[d.driven];
+      for (int j = 0; j < 3; ++j)
+        offset[j] = one_euro(offset[j], f.value[j], f.derivative[j], first, dt, smoothing);
+    }
+    float* t = out_poses[d.bone].translation;
+    t[0] += offset[0];
+    t[1] += offset[1];
+    t[2] += offset[2];
+    s->status[d.bone] = ROMFACE_BONE_DRIVEN | frame_flags | s->marker_status[d.marker] |
+                        (clamped ? uint32_t(ROMFACE_BONE_CLAMPED) : 0u);
+    info.clamped_bones += clamped ? 1u : 0u;
+  }
+  // 3b. Everything else, parent before child.
+  for (uint32_t o = 0; o < rig->order_count; ++o) {
+    const uint32_t b = rig->order[o];
+    const RigBone& bone = rig->bones[b];
+    const int32_t p = bone.parent;
+    const bool parent_changed = p >= 0 && s->changed[p];
+    const bool parent_lin_changed = p >= 0 && s->lin_changed[p];
+    romface_transform& pose = out_poses[b];
+    bool changed = parent_changed, lin_changed = parent_lin_changed;
+
+    if (bone.driven >= 0) {
+      const DrivenBone& d = rig->driven[bone.driven];
+      const int slot = s->method_slot[bone.driven];
+      uint32_t status = ROMFACE_BONE_DRIVEN | frame_flags;
+      float offset[3] = {0, 0, 0};
+      float angle[3] = {0, 0, 0};
+      const DriveTerm* term = rig->terms + d.term_begin;
+      for (uint32_t t = 0; t < d.term_count; ++t, ++term) {
+        const float* m = s->frame + 3 * size_t(term->marker);
+        status |= s->marker_status[term->marker];
+        if (d.drive & DRIVE_POSITION)
+          for (int j = 0; j < 3; ++j)
+            offset[j] += term->weight * term->position[slot][j].eval(d.sign[j] * m[d.source[j]]);
+        for (uint32_t c = 0; c < d.rotation_count; ++c)
+          angle[c] += term->weight *
+                      term->rotation[slot][c].eval(d.rotation_sign[c] * m[d.rotation_source[c]]);
+      }
+      if (d.drive & DRIVE_POSITION) {
+        for (int j = 0; j < 3; ++j) {
+          float v = offset[j] * d.gain[j];
+          const float lo = d.offset_min[j], hi = d.offset_max[j];
+          if (v > hi || v < lo) status |= ROMFACE_BONE_CLAMPED;
+          if (d.saturation == SATURATION_SOFT && (v > 0.0f ? hi : -lo) > 0.0f) {
+            const float range = v > 0.0f ? hi : -lo;
+            const float u = std::fabs(v) / range, knee = d.soft_knee;
+            if (u > knee) {
+              const float soft = knee + (1.0f - knee) * std::tanh((u - knee) / (1.0f - knee));
+              v = (v > 0.0f ? range : -range) * soft;
+            }
+          }
+          offset[j] = v < lo ? lo : (v > hi ? hi : v);
+        }
+      }
+      for (uint32_t c = 0; c < d.rotation_count; ++c) {
+        const float a = angle[c];
+        if (a > d.rotation_max[c] || a < d.rotation_min[c]) status |= ROMFACE_BONE_CLAMPED;
+        angle[c] = a < d.rotation_min[c] ? d.rotation_min[c]
+                                         : (a > d.rotation_max[c] ? d.rotation_max[c] : a);
+      }
+      if (smoothing.enabled) {
+        OneEuro& f = s->filters[bone.driven];
+        for (int j = 0; j < 3; ++j)
+          offset[j] = one_euro(offset[j], f.value[j], f.derivative[j], first, dt, smoothing);
+        for (uint32_t c = 0; c < d.rotation_count; ++c)
+          angle[c] = one_euro(angle[c], f.value[3 + c], f.derivative[3 + c], first, dt, smoothing);
+      }
+      // Rotation about the bone's own pivot, in parent space, before children are solved.
+      bool rotated = false;
+      for (uint32_t c = 0; c < d.rotation_count; ++c) {
+        if (angle[c] == 0.0f) continue;
+        const float half = 0.5f * angle[c], sh = std::sin(half);
+        const float q[4] = {d.rotation_axis[c][0] * sh, d.rotation_axis[c][1] * sh,
+                            d.rotation_axis[c][2] * sh, std::cos(half)};
+        quat_mul(q, pose.rotation, pose.rotation);
+        lin_changed = changed = rotated = true;
+      }
+      if (d.drive & DRIVE_POSITION) {
+        if (offset[0] != 0.0f || offset[1] != 0.0f || offset[2] != 0.0f) changed = true;
+        float local_offset[3];
+        if (d.space == LIMITS_LOCAL) {
+          for (int j = 0; j < 3; ++j) local_offset[j] = offset[j];
+        } else if (!parent_lin_changed) {
+          // Parent's rotation and scale at rest: exact at rest, cheap otherwise.
+          float delta[3] = {offset[0], offset[1], offset[2]};
+          if (parent_changed)
+            for (int j = 0; j < 3; ++j)
+              delta[j] -= s->model_t[3 * p + j] - rig->bones[p].rest_model_t[j];
+          mul33v(d.parent_rest_inverse, delta, local_offset);
+        } else {
+          // Parent rotated this frame (e.g. lips under an open jaw): local = P^-1 * target.
+          float inverse[9], target[3];
+          inverse33(s->model_linear + 9 * p, inverse);
+          for (int j = 0; j < 3; ++j)
+            target[j] = d.rest_model_t[j] + offset[j] - s->model_t[3 * p + j];
+          mul33v(inverse, target, local_offset);
+          for (int j = 0; j < 3; ++j) local_offset[j] -= bone.rest.translation[j];
+        }
+        for (int j = 0; j < 3; ++j) pose.translation[j] = bone.rest.translation[j] + local_offset[j];
+      }
+      // Rotations composed in float drift from unit length: keep the output a unit quaternion.
+      if (rotated) {
+        float* q = pose.rotation;
+        const float n = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+        if (n > 0.0f && n != 1.0f)
+          for (int k = 0; k < 4; ++k) q[k] /= n;
+      }
+      if (status & ROMFACE_BONE_CLAMPED) ++info.clamped_bones;
+      s->status[b] = status;
+    }
+    s->changed[b] = changed;
+    s->lin_changed[b] = lin_changed;
+    if (bone.needs_model) {
+      float* lin = s->model_linear + 9 * b;
+      float* t = s->model_t + 3 * b;
+      if (!changed) {
+        std::memcpy(lin, bone.rest_model_linear, sizeof(float) * 9);
+        std::memcpy(t, bone.rest_model_t, sizeof(float) * 3);
+      } else {
+        float local[9];
+        linear_of(pose, local);
+        if (p < 0) {
+          std::memcpy(lin, local, sizeof local);
+          std::memcpy(t, pose.translation, sizeof(float) * 3);
+        } else {
+          mul33(s->model_linear + 9 * p, local, lin);
+          mul33v(s->model_linear + 9 * p, pose.translation, t);
+          for (int j = 0; j < 3; ++j) t[j] += s->model_t[3 * p + j];
+        }
+      }
+    }
+  }
+  s->info = info;
+  return ROMFACE_OK;
+}
