@@ -1,0 +1,201 @@
+#include "gltf_accessor.h"
+
+#include <algorithm>
+#include <cstdint>
+#include <cstring>
+
+#include <tiny_gltf.h>
+
+namespace romface_viewer {
+namespace {
+
+const char* type_name(int type) {
+  switch (type) {
+    case TINYGLTF_TYPE_SCALAR: return "SCALAR";
+    case TINYGLTF_TYPE_VEC2: return "VEC2";
+    case TINYGLTF_TYPE_VEC3: return "VEC3";
+    case TINYGLTF_TYPE_VEC4: return "VEC4";
+    case TINYGLTF_TYPE_MAT2: return "MAT2";
+    case TINYGLTF_TYPE_MAT3: return "MAT3";
+    case TINYGLTF_TYPE_MAT4: return "MAT4";
+    default: return "unknown";
+  }
+}
+
+const char* component_type_name(int component_type) {
+  switch (component_type) {
+    case TINYGLTF_COMPONENT_TYPE_BYTE: return "BYTE";
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return "UNSIGNED_BYTE";
+    case TINYGLTF_COMPONENT_TYPE_SHORT: return "SHORT";
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return "UNSIGNED_SHORT";
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: return "UNSIGNED_INT";
+    case TINYGLTF_COMPONENT_TYPE_FLOAT: return "FLOAT";
+    default: return "unknown";
+  }
+}
+
+size_t component_size(int component_type) {
+  switch (component_type) {
+    case TINYGLTF_COMPONENT_TYPE_BYTE:
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return 1;
+    case TINYGLTF_COMPONENT_TYPE_SHORT:
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return 2;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
+    case TINYGLTF_COMPONENT_TYPE_FLOAT: return 4;
+    default: return 0;
+  }
+}
+
+double read_component(const unsigned char* bytes, int component_type, bool normalized) {
+  switch (component_type) {
+    case TINYGLTF_COMPONENT_TYPE_BYTE: {
+      std::int8_t v;
+      std::memcpy(&v, bytes, 1);
+      return normalized ? std::max(v / 127.0, -1.0) : v;
+    }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+      return normalized ? bytes[0] / 255.0 : bytes[0];
+    case TINYGLTF_COMPONENT_TYPE_SHORT: {
+      std::int16_t v;
+      std::memcpy(&v, bytes, 2);
+      return normalized ? std::max(v / 32767.0, -1.0) : v;
+    }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+      std::uint16_t v;
+      std::memcpy(&v, bytes, 2);
+      return normalized ? v / 65535.0 : v;
+    }
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: {
+      std::uint32_t v;
+      std::memcpy(&v, bytes, 4);
+      return v;
+    }
+    default: {
+      float v;
+      std::memcpy(&v, bytes, 4);
+      return static_cast<double>(v);
+    }
+  }
+}
+
+// Checks that `count` elements of `element_size` bytes, `stride` apart, starting `offset` bytes
+// into the view, lie inside the view and its buffer; returns the first byte or nullptr.
+const unsigned char* view_data(const tinygltf::Model& model, int view_index, size_t offset,
+                               size_t stride, size_t element_size, size_t count,
+                               std::string& error) {
+  if (view_index < 0 || view_index >= static_cast<int>(model.bufferViews.size())) {
+    error = "bufferView " + std::to_string(view_index) + " does not exist";
+    return nullptr;
+  }
+  const tinygltf::BufferView& view = model.bufferViews[static_cast<size_t>(view_index)];
+  if (view.buffer < 0 || view.buffer >= static_cast<int>(model.buffers.size())) {
+    error = "bufferViews[" + std::to_string(view_index) + "]: buffer " +
+            std::to_string(view.buffer) + " does not exist";
+    return nullptr;
+  }
+  const std::vector<unsigned char>& data = model.buffers[static_cast<size_t>(view.buffer)].data;
+  const size_t needed = count == 0 ? 0 : offset + stride * (count - 1) + element_size;
+  if (view.byteOffset > data.size() || view.byteLength > data.size() - view.byteOffset ||
+      needed > view.byteLength) {
+    error = "bufferViews[" + std::to_string(view_index) + "]: " + std::to_string(needed) +
+            " bytes needed, the view has " + std::to_string(view.byteLength) +
+            " (buffer " + std::to_string(data.size()) + " bytes)";
+    return nullptr;
+  }
+  return data.data() + view.byteOffset + offset;
+}
+
+}  // namespace
+
+bool read_accessor(const tinygltf::Model& model, int accessor_index,
+                   std::initializer_list<int> allowed_types,
+                   std::initializer_list<int> allowed_component_types, AccessorData& out,
+                   std::string& error) {
+  const std::string where = "accessors[" + std::to_string(accessor_index) + "]";
+  if (accessor_index < 0 || accessor_index >= static_cast<int>(model.accessors.size())) {
+    error = where + " does not exist";
+    return false;
+  }
+  const tinygltf::Accessor& accessor = model.accessors[static_cast<size_t>(accessor_index)];
+  if (std::find(allowed_types.begin(), allowed_types.end(), accessor.type) ==
+      allowed_types.end()) {
+    error = where + ": type " + type_name(accessor.type) + " is not expected here (expected " +
+            type_name(*allowed_types.begin()) + ")";
+    return false;
+  }
+  if (std::find(allowed_component_types.begin(), allowed_component_types.end(),
+                accessor.componentType) == allowed_component_types.end()) {
+    error = where + ": component type " + component_type_name(accessor.componentType) +
+            " is not allowed here";
+    return false;
+  }
+  out = AccessorData();
+  out.count = accessor.count;
+  out.components = tinygltf::GetNumComponentsInType(static_cast<std::uint32_t>(accessor.type));
+  out.component_type = accessor.componentType;
+  out.normalized = accessor.normalized;
+  const size_t components = static_cast<size_t>(out.components);
+  const size_t size = component_size(accessor.componentType);
+  const size_t element_size = size * components;
+  out.values.assign(out.count * components, 0.0);
+
+  if (accessor.bufferView >= 0) {
+    const tinygltf::BufferView* view =
+        accessor.bufferView < static_cast<int>(model.bufferViews.size())
+            ? &model.bufferViews[static_cast<size_t>(accessor.bufferView)]
+            : nullptr;
+    const size_t stride = view && view->byteStride != 0 ? view->byteStride : element_size;
+    const unsigned char* bytes = view_data(model, accessor.bufferView, accessor.byteOffset,
+                                           stride, element_size, out.count, error);
+    if (!bytes) {
+      error = where + ": " + error;
+      return false;
+    }
+    for (size_t element = 0; element < out.count; ++element)
+      for (size_t component = 0; component < components; ++component)
+        out.values[element * components + component] = read_component(
+            bytes + element * stride + component * size, accessor.componentType,
+            accessor.normalized);
+  }
+
+  if (accessor.sparse.isSparse) {
+    const size_t sparse_count = static_cast<size_t>(std::max(accessor.sparse.count, 0));
+    const int index_type = accessor.sparse.indices.componentType;
+    const size_t index_size = component_size(index_type);
+    if (index_size == 0 || index_type == TINYGLTF_COMPONENT_TYPE_FLOAT ||
+        index_type == TINYGLTF_COMPONENT_TYPE_BYTE || index_type == TINYGLTF_COMPONENT_TYPE_SHORT) {
+      error = where + ".sparse.indices: component type " + component_type_name(index_type) +
+              " is not an unsigned integer type";
+      return false;
+    }
+    const unsigned char* indices = view_data(
+        model, accessor.sparse.indices.bufferView,
+        static_cast<size_t>(std::max(accessor.sparse.indices.byteOffset, 0)), index_size,
+        index_size, sparse_count, error);
+    const unsigned char* values =
+        indices ? view_data(model, accessor.sparse.values.bufferView,
+                            static_cast<size_t>(std::max(accessor.sparse.values.byteOffset, 0)),
+                            element_size, element_size, sparse_count, error)
+                : nullptr;
+    if (!values) {
+      error = where + ".sparse: " + error;
+      return false;
+    }
+    for (size_t entry = 0; entry < sparse_count; ++entry) {
+      const double target = read_component(indices + entry * index_size, index_type, false);
+      if (target >= static_cast<double>(out.count)) {
+        error = where + ".sparse.indices[" + std::to_string(entry) + "]: element " +
+                std::to_string(static_cast<std::uint64_t>(target)) + " is out of range";
+        return false;
+      }
+      const size_t element = static_cast<size_t>(target);
+      for (size_t component = 0; component < components; ++component)
+        out.values[element * components + component] =
+            read_component(values + entry * element_size + component * size,
+                           accessor.componentType, accessor.normalized);
+    }
+  }
+  return true;
+}
+
+}  // namespace romface_viewer

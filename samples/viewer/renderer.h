@@ -1,0 +1,51 @@
+// Draws one skinned mesh with GL 3.3 core: one VAO, GPU skinning with 8 influences from a
+// std140 block of joint matrices, key + fill + rim lighting on a neutral background.
+// Every call needs the GL context current; destroy() before the context goes.
+#ifndef ROMFACE_VIEWER_RENDERER_H
+#define ROMFACE_VIEWER_RENDERER_H
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include <epoxy/gl.h>
+#include <glm/glm.hpp>
+
+namespace romface_viewer {
+
+struct SkinnedMesh;
+
+// sRGB-encoded clear colour; tests read it back from the image corners.
+constexpr unsigned char kBackgroundRgb[3] = {56, 60, 66};
+
+class Renderer {
+ public:
+  Renderer() = default;
+  Renderer(const Renderer&) = delete;
+  Renderer& operator=(const Renderer&) = delete;
+  ~Renderer() { destroy(); }
+
+  // Uploads the mesh. Fails if joint_count exceeds the shader's joint block.
+  bool create(const SkinnedMesh& mesh, size_t joint_count, std::string& error);
+  void destroy();
+
+  // Clears the bound framebuffer (viewport width x height) and draws the mesh posed by
+  // `skinning` (joint_count matrices, model space).
+  void draw(const glm::mat4& view, const glm::mat4& projection,
+            const std::vector<glm::mat4>& skinning, int width, int height);
+
+ private:
+  GLuint program_ = 0;
+  GLuint vertex_array_ = 0;
+  GLuint buffers_[6] = {};  // position, normal, joints0, joints1, weights0, weights1
+  GLuint index_buffer_ = 0;
+  GLuint joint_block_ = 0;
+  GLint view_location_ = -1;
+  GLint projection_location_ = -1;
+  GLsizei index_count_ = 0;
+  size_t joint_count_ = 0;
+};
+
+}  // namespace romface_viewer
+
+#endif

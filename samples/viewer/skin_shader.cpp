@@ -1,0 +1,126 @@
+#include "skin_shader.h"
+
+#include <vector>
+
+namespace romface_viewer {
+namespace {
+
+const char* const kVertexShader = R"(#version 330 core
+layout(location = 0) in vec3 a_position;
+layout(location = 1) in vec3 a_normal;
+layout(location = 2) in uvec4 a_joints0;
+layout(location = 3) in uvec4 a_joints1;
+layout(location = 4) in vec4 a_weights0;
+layout(location = 5) in vec4 a_weights1;
+
+layout(std140) uniform Joints { mat4 u_joints[256]; };
+uniform mat4 u_view;
+uniform mat4 u_projection;
+
+out vec3 v_normal_view;
+out vec3 v_position_view;
+
+void main() {
+  mat4 skin = a_weights0.x * u_joints[a_joints0.x] + a_weights0.y * u_joints[a_joints0.y]
+            + a_weights0.z * u_joints[a_joints0.z] + a_weights0.w * u_joints[a_joints0.w]
+            + a_weights1.x * u_joints[a_joints1.x] + a_weights1.y * u_joints[a_joints1.y]
+            + a_weights1.z * u_joints[a_joints1.z] + a_weights1.w * u_joints[a_joints1.w];
+  vec4 position_view = u_view * skin * vec4(a_position, 1.0);
+  // Skinning matrices are rigid or uniformly scaled here, so mat3 transforms normals too.
+  v_normal_view = mat3(u_view) * mat3(skin) * a_normal;
+  v_position_view = position_view.xyz;
+  gl_Position = u_projection * position_view;
+}
+)";
+
+// Lights are fixed in view space so the face stays lit as the camera orbits.
+const char* const kFragmentShader = R"(#version 330 core
+in vec3 v_normal_view;
+in vec3 v_position_view;
+out vec4 f_colour;
+
+const vec3 kSkin = vec3(0.72, 0.44, 0.33);
+const vec3 kKeyDirection = normalize(vec3(0.65, 0.50, 0.55));
+const vec3 kKeyColour = vec3(1.00, 0.96, 0.90) * 1.05;
+const vec3 kFillDirection = normalize(vec3(-0.70, 0.10, 0.55));
+const vec3 kFillColour = vec3(0.55, 0.62, 0.75) * 0.30;
+const vec3 kRimDirection = normalize(vec3(-0.30, 0.50, -0.85));
+const vec3 kRimColour = vec3(0.90, 0.90, 1.00) * 0.8;
+const vec3 kAmbient = vec3(0.05, 0.045, 0.05);
+
+void main() {
+  vec3 normal = normalize(v_normal_view);
+  vec3 to_eye = normalize(-v_position_view);
+  if (dot(normal, to_eye) < 0.0) normal = -normal;  // open mesh edges show their inside lit
+  // Wrapped diffuse softens the terminator, as light scattering in skin does.
+  float key = max((dot(normal, kKeyDirection) + 0.15) / 1.15, 0.0);
+  float fill = max(dot(normal, kFillDirection), 0.0);
+  float rim = pow(1.0 - max(dot(normal, to_eye), 0.0), 3.0) *
+              max(dot(normal, kRimDirection) + 0.6, 0.0);
+  vec3 half_vector = normalize(kKeyDirection + to_eye);
+  float specular = pow(max(dot(normal, half_vector), 0.0), 40.0) * 0.12;
+  vec3 linear = kSkin * (kAmbient + key * kKeyColour + fill * kFillColour)
+              + rim * kRimColour * 0.35 + specular * kKeyColour;
+  f_colour = vec4(pow(clamp(linear, 0.0, 1.0), vec3(1.0 / 2.2)), 1.0);
+}
+)";
+
+std::string info_log(GLuint object, bool is_program) {
+  GLint length = 0;
+  if (is_program) glGetProgramiv(object, GL_INFO_LOG_LENGTH, &length);
+  else glGetShaderiv(object, GL_INFO_LOG_LENGTH, &length);
+  std::vector<char> log(static_cast<size_t>(length > 1 ? length : 1), '\0');
+  if (is_program) glGetProgramInfoLog(object, length, nullptr, log.data());
+  else glGetShaderInfoLog(object, length, nullptr, log.data());
+  return std::string(log.data());
+}
+
+GLuint compile(GLenum stage, const char* source, std::string& error) {
+  const GLuint shader = glCreateShader(stage);
+  glShaderSource(shader, 1, &source, nullptr);
+  glCompileShader(shader);
+  GLint ok = GL_FALSE;
+  glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
+  if (ok != GL_TRUE) {
+    error = std::string(stage == GL_VERTEX_SHADER ? "vertex" : "fragment") +
+            " shader does not compile: " + info_log(shader, false);
+    glDeleteShader(shader);
+    return 0;
+  }
+  return shader;
+}
+
+}  // namespace
+
+GLuint create_skin_program(std::string& error) {
+  const GLuint vertex = compile(GL_VERTEX_SHADER, kVertexShader, error);
+  if (!vertex) return 0;
+  const GLuint fragment = compile(GL_FRAGMENT_SHADER, kFragmentShader, error);
+  if (!fragment) {
+    glDeleteShader(vertex);
+    return 0;
+  }
+  const GLuint program = glCreateProgram();
+  glAttachShader(program, vertex);
+  glAttachShader(program, fragment);
+  glLinkProgram(program);
+  glDeleteShader(vertex);
+  glDeleteShader(fragment);
+  GLint ok = GL_FALSE;
+  glGetProgramiv(program, GL_LINK_STATUS, &ok);
+  if (ok != GL_TRUE) {
+    error = "skin program does not link: " + info_log(program, true);
+    glDeleteProgram(program);
+    return 0;
+  }
+  const GLuint block = glGetUniformBlockIndex(program, "Joints");
+  if (block == GL_INVALID_INDEX) {
+    error = "skin program has no Joints uniform block";
+    glDeleteProgram(program);
+    return 0;
+  }
+  glUniformBlockBinding(program, block, kJointBlockBinding);
+  return program;
+}
+
+}  // namespace romface_viewer
