@@ -1,0 +1,789 @@
+// TRC reader. The header (5 lines) is parsed with simple, forgiving tokenisers; the data rows,
+// which are >99% of the bytes, go through one hand-written pass: no line splitting, no per-field
+// allocation, numbers parsed in place (a Clinger fast path for plain decimals, fast_float for the
+// rest), each field's terminator checked right where the number ends.
+#include "trc.h"
+
+#include <fast_float/fast_float.h>
+
+#include <algorithm>
+#include <cassert>
+#include <cerrno>
+#include <charconv>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <limits>
+#include <system_error>
+#include <utility>
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
+
+namespace romface::tools {
+
+double millimetres_per_unit(LengthUnit unit) {
+  switch (unit) {
+    case LengthUnit::millimetres: return 1.0;
+    case LengthUnit::centimetres: return 10.0;
+    case LengthUnit::metres: return 1000.0;
+  }
+  return 1.0;
+}
+
+const char* unit_name(LengthUnit unit) {
+  switch (unit) {
+    case LengthUnit::millimetres: return "mm";
+    case LengthUnit::centimetres: return "cm";
+    case LengthUnit::metres: return "m";
+  }
+  return "mm";
+}
+
+double* Take::position(std::size_t frame, std::size_t marker) {
+  assert(frame < frame_count() && marker < marker_count());
+  return positions.data() + (frame * marker_count() + marker) * 3;
+}
+
+const double* Take::position(std::size_t frame, std::size_t marker) const {
+  assert(frame < frame_count() && marker < marker_count());
+  return positions.data() + (frame * marker_count() + marker) * 3;
+}
+
+bool Take::present(std::size_t frame, std::size_t marker) const {
+  const double* p = position(frame, marker);
+  return !std::isnan(p[0]) && !std::isnan(p[1]) && !std::isnan(p[2]);
+}
+
+std::optional<std::size_t> Take::find_marker(std::string_view name) const {
+  for (std::size_t i = 0; i < marker_names.size(); ++i) {
+    if (marker_names[i] == name) return i;
+  }
+  return std::nullopt;
+}
+
+void Take::resize(std::size_t frames, std::size_t markers) {
+  marker_names.resize(markers);
+  frame_numbers.resize(frames);
+  times.resize(frames);
+  positions.assign(frames * markers * 3, std::numeric_limits<double>::quiet_NaN());
+}
+
+std::string TrcError::to_string() const {
+  std::string out = file.empty() ? std::string("<trc>") : file;
+  if (line > 0) {
+    out += ':';
+    out += std::to_string(line);
+    if (column > 0) {
+      out += ':';
+      out += std::to_string(column);
+    }
+  }
+  out += ": ";
+  out += message;
+  return out;
+}
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\v' || c == '\f'; }
+bool is_eol(char c) { return c == '\n' || c == '\r'; }
+
+bool iequals(std::string_view a, std::string_view b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    char x = a[i], y = b[i];
+    if (x >= 'A' && x <= 'Z') x = static_cast<char>(x - 'A' + 'a');
+    if (y >= 'A' && y <= 'Z') y = static_cast<char>(y - 'A' + 'a');
+    if (x != y) return false;
+  }
+  return true;
+}
+
+// Printable excerpt of untrusted text for messages: at most 24 characters, bytes escaped.
+std::string excerpt(std::string_view text) {
+  std::string out;
+  const std::size_t limit = 24;
+  for (std::size_t i = 0; i < text.size() && i < limit; ++i) {
+    const unsigned char c = static_cast<unsigned char>(text[i]);
+    if (c >= 0x20 && c < 0x7f && c != '"' && c != '\\') {
+      out += static_cast<char>(c);
+    } else {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\x%02x", c);
+      out += buf;
+    }
+  }
+  if (text.size() > limit) out += "...";
+  return out;
+}
+
+// 1-based column of `at` in the line starting at line_begin.
+std::size_t column(const char* line_begin, const char* at) {
+  return static_cast<std::size_t>(at - line_begin) + 1;
+}
+
+std::string_view span(const char* first, const char* last) {
+  return std::string_view(first, static_cast<std::size_t>(last - first));
+}
+
+struct Token {
+  std::string_view text;
+  std::size_t column;  // 1-based
+};
+
+// Whitespace-separated tokens (runs of tabs and spaces are one separator).
+std::vector<Token> split_whitespace(std::string_view line) {
+  std::vector<Token> tokens;
+  std::size_t i = 0;
+  while (i < line.size()) {
+    while (i < line.size() && is_space(line[i])) ++i;
+    if (i == line.size()) break;
+    const std::size_t start = i;
+    while (i < line.size() && !is_space(line[i])) ++i;
+    tokens.push_back({line.substr(start, i - start), start + 1});
+  }
+  return tokens;
+}
+
+// Non-empty tab-separated fields, trimmed of spaces.
+std::vector<Token> split_tabs_nonempty(std::string_view line) {
+  std::vector<Token> tokens;
+  std::size_t i = 0;
+  while (i <= line.size()) {
+    std::size_t stop = line.find('\t', i);
+    if (stop == std::string_view::npos) stop = line.size();
+    std::size_t a = i, b = stop;
+    while (a < b && is_space(line[a])) ++a;
+    while (b > a && is_space(line[b - 1])) --b;
+    if (b > a) tokens.push_back({line.substr(a, b - a), a + 1});
+    i = stop + 1;
+  }
+  return tokens;
+}
+
+// Powers of ten exactly representable as doubles (10^0 .. 10^22).
+constexpr double kPow10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8,  1e9,  1e10, 1e11,
+                             1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+
+constexpr std::uint64_t kPow10Int[] = {1, 10, 100, 1000, 10000, 100000, 1000000, 10000000, 100000000};
+
+std::uint64_t load8(const char* p) {
+  std::uint64_t v;
+  std::memcpy(&v, p, 8);
+#if defined(__BYTE_ORDER__) && defined(__ORDER_BIG_ENDIAN__) && __BYTE_ORDER__ == __ORDER_BIG_ENDIAN__
+  v = __builtin_bswap64(v);
+#endif
+  return v;  // first character in the low byte
+}
+
+// Number of leading ASCII digits (0..8) in 8 characters loaded by load8.
+int leading_digits(std::uint64_t word) {
+  const std::uint64_t x = word ^ 0x3030303030303030ull;  // digits become 0x00..0x09
+  const std::uint64_t non_digit =
+      (((x & 0x7F7F7F7F7F7F7F7Full) + 0x7676767676767676ull) | x) & 0x8080808080808080ull;
+  if (non_digit == 0) return 8;
+#if defined(__GNUC__) || defined(__clang__)
+  return __builtin_ctzll(non_digit) >> 3;
+#else
+  int n = 0;
+  while (!(non_digit & (0x80ull << (8 * n)))) ++n;
+  return n;
+#endif
+}
+
+// Value of the first n (0..8) digits of word (fast_float's 8-digit multiply trick after moving
+// the n digits to the top so the unused bytes become leading zeros).
+std::uint64_t digits_value(std::uint64_t word, int n) {
+  if (n == 0) return 0;
+  std::uint64_t v = (word - 0x3030303030303030ull) << (8 * (8 - n));
+  v = (v * 10) + (v >> 8);
+  v = (((v & 0x000000FF000000FFull) * (100 + (1000000ull << 32))) +
+       (((v >> 16) & 0x000000FF000000FFull) * (1 + (10000ull << 32)))) >> 32;
+  return v;
+}
+
+enum class NumberStatus { ok, empty, not_a_number, not_finite };
+
+// Parse one field starting at p (spaces allowed around the number). On return *field_end points
+// at the field's terminator (tab, CR, LF or end) when the status is ok/empty, or at the first
+// offending character otherwise; *number_begin at the first non-space character.
+inline NumberStatus parse_number_field(const char* p, const char* end, double& value,
+                                       const char** number_begin, const char** field_end) {
+  while (p != end && *p == ' ') ++p;
+  *number_begin = p;
+  if (p == end || *p == '\t' || is_eol(*p)) {
+    *field_end = p;
+    value = kNaN;
+    return NumberStatus::empty;
+  }
+  // SWAR path (>= 24 bytes left; it reads at most 17): [-]d{0,7}[.d{0,7}] read 8 bytes at a time, digit runs
+  // counted and converted without a branch per character (the run lengths vary field to field,
+  // so per-character branches mispredict). The mantissa is < 10^14, so the division below is
+  // exact-over-exact and correctly rounded (Clinger), equal to what fast_float returns.
+  if (end - p >= 24) {
+    const char* q = p;
+    const bool negative = (*q == '-');
+    q += negative;
+    const std::uint64_t int_word = load8(q);
+    const int int_digits = leading_digits(int_word);
+    if (int_digits < 8) {
+      std::uint64_t mantissa = digits_value(int_word, int_digits);
+      q += int_digits;
+      int frac_digits = 0;
+      if (*q == '.') {
+        ++q;
+        const std::uint64_t frac_word = load8(q);
+        frac_digits = leading_digits(frac_word);
+        mantissa = mantissa * kPow10Int[frac_digits] + digits_value(frac_word, frac_digits);
+        q += frac_digits;
+      }
+      const char t = *q;
+      if (frac_digits < 8 && (int_digits + frac_digits) > 0 &&
+          (t == '\t' || t == '\n' || t == '\r')) {
+        const double v = static_cast<double>(mantissa) / kPow10[frac_digits];
+        value = negative ? -v : v;
+        *field_end = q;
+        return NumberStatus::ok;
+      }
+    }
+  }
+  // Scalar path: [-]digits[.digits] with at most 19 digits -> exact integer / exact power of
+  // ten, correctly rounded as above.
+  const char* q = p;
+  const bool negative = (*q == '-');
+  if (negative || *q == '+') ++q;
+  std::uint64_t mantissa = 0;
+  const char* digits_begin = q;
+  while (q != end && static_cast<unsigned char>(*q - '0') < 10) {
+    mantissa = mantissa * 10 + static_cast<unsigned>(*q - '0');
+    ++q;
+  }
+  std::ptrdiff_t int_digits = q - digits_begin;
+  std::ptrdiff_t frac_digits = 0;
+  if (q != end && *q == '.') {
+    ++q;
+    const char* frac_begin = q;
+    while (q != end && static_cast<unsigned char>(*q - '0') < 10) {
+      mantissa = mantissa * 10 + static_cast<unsigned>(*q - '0');
+      ++q;
+    }
+    frac_digits = q - frac_begin;
+  }
+  const std::ptrdiff_t digits = int_digits + frac_digits;
+  const bool terminated = (q == end || *q == '\t' || *q == ' ' || is_eol(*q));
+  if (terminated && digits > 0 && digits <= 19 && mantissa <= (std::uint64_t{1} << 53)) {
+    double v = static_cast<double>(mantissa) / kPow10[frac_digits];
+    value = negative ? -v : v;
+  } else {
+    // General path: E-notation, long mantissas, NaN in any case, junk.
+    const char* start = (*p == '+') ? p + 1 : p;  // fast_float rejects a leading '+'
+    if (start != p && start != end && (*start == '+' || *start == '-')) {
+      *field_end = p;
+      return NumberStatus::not_a_number;
+    }
+    double parsed = 0.0;
+    const fast_float::from_chars_result r = fast_float::from_chars(start, end, parsed);
+    if (r.ec != std::errc()) {
+      *field_end = p;
+      return NumberStatus::not_a_number;
+    }
+    q = r.ptr;
+    if (std::isinf(parsed)) {
+      *field_end = p;
+      return NumberStatus::not_finite;
+    }
+    value = parsed;
+  }
+  while (q != end && *q == ' ') ++q;
+  *field_end = q;
+  if (q != end && *q != '\t' && !is_eol(*q)) return NumberStatus::not_a_number;
+  if (std::isnan(value)) {
+    value = kNaN;
+    return NumberStatus::empty;
+  }
+  return NumberStatus::ok;
+}
+
+// reserve() that asks for transparent huge pages on big buffers: a 50 MB take is 12,000 page
+// faults with 4 KiB pages, which on a VM can cost as much as parsing the text.
+template <typename T>
+void reserve_large(std::vector<T>& v, std::size_t n) {
+  if (v.capacity() >= n) return;
+  std::vector<T> fresh;
+  fresh.reserve(n);
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+  const std::size_t bytes = n * sizeof(T);
+  if (bytes >= (std::size_t{8} << 20)) {
+    const std::uintptr_t page = 4096;
+    const std::uintptr_t first = (reinterpret_cast<std::uintptr_t>(fresh.data()) + page - 1) & ~(page - 1);
+    const std::uintptr_t last = (reinterpret_cast<std::uintptr_t>(fresh.data()) + bytes) & ~(page - 1);
+    if (last > first) madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);
+  }
+#endif
+  v.swap(fresh);
+}
+
+class Parser {
+ public:
+  Parser(std::string_view text, std::string_view file_name, Take& take, TrcError& error)
+      : begin_(text.data()), end_(text.data() + text.size()), take_(take), error_(error) {
+    error_ = TrcError{};
+    error_.file = std::string(file_name);
+  }
+
+  bool run() {
+    // Start from a fresh take but keep the big buffers' capacity: re-parsing into the same Take
+    // (the CLI's batch mode, the benchmark) then costs no allocation and no page faults.
+    std::vector<double> positions = std::move(take_.positions);
+    std::vector<long> frames = std::move(take_.frame_numbers);
+    std::vector<double> times = std::move(take_.times);
+    take_ = Take{};
+    take_.positions = std::move(positions);
+    take_.frame_numbers = std::move(frames);
+    take_.times = std::move(times);
+    take_.positions.clear();
+    take_.frame_numbers.clear();
+    take_.times.clear();
+    if (begin_ == end_) return fail(1, 1, "empty file");
+    cursor_ = begin_;
+    if (end_ - cursor_ >= 3 && std::memcmp(cursor_, "\xEF\xBB\xBF", 3) == 0) cursor_ += 3;
+    if (!parse_path_row()) return false;
+    if (!parse_key_rows()) return false;
+    if (!parse_marker_row()) return false;
+    if (!parse_component_row()) return false;
+    if (!parse_rows()) return false;
+    check_counts();
+    return true;
+  }
+
+ private:
+  struct Line {
+    std::string_view text;  // without the line ending
+    std::size_t number = 0;
+    bool terminated = false;
+  };
+
+  bool fail(std::size_t line, std::size_t column, std::string message) {
+    error_.line = line;
+    error_.column = column;
+    error_.message = std::move(message);
+    return false;
+  }
+
+  void warn(std::size_t line, const std::string& message) {
+    take_.warnings.push_back(error_.file + ":" + std::to_string(line) + ": " + message);
+  }
+
+  bool at_end() const { return cursor_ == end_; }
+
+  Line next_line() {
+    Line line;
+    line.number = ++line_number_;
+    const void* nl = std::memchr(cursor_, '\n', static_cast<std::size_t>(end_ - cursor_));
+    const char* stop = nl ? static_cast<const char*>(nl) : end_;
+    const char* text_end = stop;
+    if (text_end != cursor_ && text_end[-1] == '\r') --text_end;
+    line.text = std::string_view(cursor_, static_cast<std::size_t>(text_end - cursor_));
+    line.terminated = (nl != nullptr);
+    cursor_ = nl ? stop + 1 : end_;
+    return line;
+  }
+
+  bool parse_path_row() {
+    const Line line = next_line();
+    const std::vector<Token> tokens = split_whitespace(line.text);
+    if (tokens.empty() || !iequals(tokens[0].text, "PathFileType")) {
+      const std::string_view found = tokens.empty() ? line.text : tokens[0].text;
+      return fail(line.number, tokens.empty() ? 1 : tokens[0].column,
+                  "not a TRC file: expected \"PathFileType\" at the start, found \"" +
+                      excerpt(found) + "\"");
+    }
+    const std::size_t xyz = line.text.find("(X/Y/Z)");
+    if (xyz != std::string_view::npos) {
+      std::string_view rest = line.text.substr(xyz + 7);
+      while (!rest.empty() && is_space(rest.front())) rest.remove_prefix(1);
+      while (!rest.empty() && is_space(rest.back())) rest.remove_suffix(1);
+      take_.source_name = std::string(rest);
+    }
+    return true;
+  }
+
+  bool parse_header_number(const Token& value, std::size_t line, std::string_view key,
+                           double& out) {
+    double v = 0.0;
+    const char* first = value.text.data();
+    const char* last = first + value.text.size();
+    if (first != last && *first == '+') ++first;
+    const fast_float::from_chars_result r = fast_float::from_chars(first, last, v);
+    if (r.ec != std::errc() || r.ptr != last || !std::isfinite(v)) {
+      return fail(line, value.column,
+                  "header value \"" + excerpt(value.text) + "\" for " + std::string(key) +
+                      " is not a number");
+    }
+    out = v;
+    return true;
+  }
+
+  bool parse_key_rows() {
+    if (at_end()) {
+      return fail(line_number_ + 1, 1, "file ends in the header (expected the DataRate CameraRate ... row)");
+    }
+    const Line keys_line = next_line();
+    const std::vector<Token> keys = split_whitespace(keys_line.text);
+    if (keys.empty()) {
+      return fail(keys_line.number, 1,
+                  "expected the header key row (DataRate CameraRate NumFrames ...), found an empty line");
+    }
+    if (at_end()) {
+      return fail(keys_line.number + 1, 1, "file ends in the header (expected the row of header values)");
+    }
+    const Line values_line = next_line();
+    const std::vector<Token> values = split_whitespace(values_line.text);
+
+    bool have_data_rate = false, have_camera_rate = false, have_units = false;
+    for (std::size_t i = 0; i < keys.size(); ++i) {
+      const std::string_view key = keys[i].text;
+      if (i >= values.size()) {
+        return fail(values_line.number, values_line.text.size() + 1,
+                    "header has " + std::to_string(keys.size()) + " keys but " +
+                        std::to_string(values.size()) + " values (no value for " +
+                        excerpt(key) + ")");
+      }
+      const Token& value = values[i];
+      double number = 0.0;
+      if (iequals(key, "Units")) {
+        const std::string_view u = value.text;
+        if (iequals(u, "mm")) take_.units = LengthUnit::millimetres;
+        else if (iequals(u, "cm")) take_.units = LengthUnit::centimetres;
+        else if (iequals(u, "m")) take_.units = LengthUnit::metres;
+        else
+          return fail(values_line.number, value.column,
+                      "units \"" + excerpt(u) + "\" are not supported (expected mm, cm or m)");
+        take_.units_text = std::string(u);
+        have_units = true;
+      } else if (iequals(key, "DataRate")) {
+        if (!parse_header_number(value, values_line.number, key, number)) return false;
+        if (!(number > 0.0)) return fail(values_line.number, value.column, "DataRate must be positive");
+        take_.data_rate_hz = number;
+        have_data_rate = true;
+      } else if (iequals(key, "CameraRate")) {
+        if (!parse_header_number(value, values_line.number, key, number)) return false;
+        take_.camera_rate_hz = number;
+        have_camera_rate = true;
+      } else if (iequals(key, "NumFrames")) {
+        if (!parse_header_number(value, values_line.number, key, number)) return false;
+        take_.header_num_frames = static_cast<long>(number);
+      } else if (iequals(key, "NumMarkers")) {
+        if (!parse_header_number(value, values_line.number, key, number)) return false;
+        take_.header_num_markers = static_cast<long>(number);
+      } else if (iequals(key, "OrigDataRate")) {
+        if (!parse_header_number(value, values_line.number, key, number)) return false;
+        take_.orig_data_rate_hz = number;
+      } else if (iequals(key, "OrigDataStartFrame")) {
+        if (!parse_header_number(value, values_line.number, key, number)) return false;
+        take_.orig_data_start_frame = static_cast<long>(number);
+      } else if (iequals(key, "OrigNumFrames")) {
+        if (!parse_header_number(value, values_line.number, key, number)) return false;
+        take_.orig_num_frames = static_cast<long>(number);
+      }
+    }
+    if (!have_data_rate) {
+      if (!have_camera_rate || !(take_.camera_rate_hz > 0.0)) {
+        return fail(keys_line.number, 1, "header has no DataRate (nor a positive CameraRate)");
+      }
+      take_.data_rate_hz = take_.camera_rate_hz;
+      warn(keys_line.number, "no DataRate; using CameraRate");
+    }
+    if (!have_camera_rate) take_.camera_rate_hz = take_.data_rate_hz;
+    if (take_.orig_data_rate_hz <= 0.0) take_.orig_data_rate_hz = take_.data_rate_hz;
+    if (!have_units) warn(keys_line.number, "no Units in the header; assuming mm");
+    values_line_ = values_line.number;
+    return true;
+  }
+
+  bool parse_marker_row() {
+    if (at_end()) {
+      return fail(line_number_ + 1, 1, "file ends in the header (expected the Frame# Time <markers> row)");
+    }
+    const Line line = next_line();
+    const std::vector<Token> fields = split_tabs_nonempty(line.text);
+    if (fields.empty() || !iequals(fields[0].text, "Frame#")) {
+      return fail(line.number, fields.empty() ? 1 : fields[0].column,
+                  "expected \"Frame#\" to start the marker-name row, found \"" +
+                      excerpt(fields.empty() ? line.text : fields[0].text) + "\"");
+    }
+    if (fields.size() < 2 || !iequals(fields[1].text, "Time")) {
+      return fail(line.number, fields.size() < 2 ? line.text.size() + 1 : fields[1].column,
+                  "expected \"Time\" after \"Frame#\" in the marker-name row");
+    }
+    if (fields.size() == 2) {
+      return fail(line.number, line.text.size() + 1, "the marker-name row names no markers");
+    }
+    for (std::size_t i = 2; i < fields.size(); ++i) {
+      const std::string name(fields[i].text);
+      for (std::size_t j = 0; j < take_.marker_names.size(); ++j) {
+        if (take_.marker_names[j] == name) {
+          return fail(line.number, fields[i].column,
+                      "marker \"" + excerpt(name) + "\" is named twice (markers " +
+                          std::to_string(j + 1) + " and " + std::to_string(i - 1) + ")");
+        }
+      }
+      take_.marker_names.push_back(name);
+    }
+    marker_line_ = line.number;
+    return true;
+  }
+
+  // The X1 Y1 Z1 ... row. Its alignment is not checked (it is misaligned in real files); a file
+  // without it (first token numeric) goes straight to the data.
+  bool parse_component_row() {
+    if (at_end()) return fail(line_number_ + 1, 1, "file ends in the header (expected the X1 Y1 Z1 ... row)");
+    const char* save = cursor_;
+    const std::size_t save_number = line_number_;
+    const Line line = next_line();
+    const std::vector<Token> tokens = split_whitespace(line.text);
+    if (!tokens.empty() && tokens[0].text[0] != 'X' && tokens[0].text[0] != 'x') {
+      warn(line.number, "no X1 Y1 Z1 row after the marker names");
+      cursor_ = save;
+      line_number_ = save_number;
+    }
+    return true;
+  }
+
+  // Slow path for a row that does not start with a digit: blank (skip) or an error.
+  // Returns 1 to skip the line, 0 on error, 2 to parse it as a row.
+  int classify_row_start(const char* line_begin, std::size_t line_number) {
+    const char* p = line_begin;
+    bool saw_tab = false;
+    while (p != end_ && *p != '\n' && is_space(*p)) {
+      if (*p == '\t') saw_tab = true;
+      ++p;
+    }
+    if (p == end_ || *p == '\n') return 1;
+    if (saw_tab) {
+      fail(line_number, 1, "row has no frame number (first field is empty)");
+      return 0;
+    }
+    return 2;
+  }
+
+  bool field_error(NumberStatus status, const char* line_begin, std::size_t line_number,
+                   const char* number_begin, std::size_t column_index) {
+    const char* stop = number_begin;
+    while (stop != end_ && *stop != '\t' && !is_eol(*stop)) ++stop;
+    const std::string text = excerpt(span(number_begin, stop));
+    std::string where;
+    if (column_index == 0) {
+      where = "time";
+    } else {
+      const std::size_t c = column_index - 1;
+      static const char* const axes[] = {"X", "Y", "Z"};
+      where = "marker " + take_.marker_names[c / 3] + ", " + axes[c % 3];
+    }
+    const char* what = (status == NumberStatus::not_finite) ? "is not finite" : "is not a number";
+    return fail(line_number, column(line_begin, number_begin),
+                "field \"" + text + "\" " + what + " (" + where + ")");
+  }
+
+  bool parse_rows() {
+    const std::size_t markers = take_.marker_names.size();
+    const std::size_t columns = markers * 3;
+    // Upper bound on the rows: one per remaining newline, plus an unterminated last line.
+    std::size_t max_rows = 1;
+    for (const char* p = cursor_;;) {
+      const void* nl = std::memchr(p, '\n', static_cast<std::size_t>(end_ - p));
+      if (!nl) break;
+      ++max_rows;
+      p = static_cast<const char*>(nl) + 1;
+    }
+    std::vector<double>& positions = take_.positions;
+    std::vector<long>& frames = take_.frame_numbers;
+    std::vector<double>& times = take_.times;
+    reserve_large(positions, max_rows * columns);
+    reserve_large(frames, max_rows);
+    reserve_large(times, max_rows);
+
+    const char* p = cursor_;
+    const char* const end = end_;
+    std::size_t line_number = line_number_;
+    std::size_t rows = 0;
+    double* out = nullptr;
+    while (p != end) {
+      ++line_number;
+      const char* const line_begin = p;
+      if (static_cast<unsigned char>(*p - '0') >= 10) {
+        const int kind = classify_row_start(p, line_number);
+        if (kind == 0) return false;
+        if (kind == 1) {
+          const void* nl = std::memchr(p, '\n', static_cast<std::size_t>(end - p));
+          p = nl ? static_cast<const char*>(nl) + 1 : end;
+          continue;
+        }
+        while (*p == ' ') ++p;
+      }
+      // This row's slots: within the reserved capacity, so no reallocation; the value-init is an
+      // L1-resident memset, cheaper than zeroing the whole array up front.
+      positions.resize(positions.size() + columns);
+      out = positions.data() + positions.size() - columns;
+      // Frame#
+      long frame = 0;
+      const std::from_chars_result fr = std::from_chars(p, end, frame);
+      if (fr.ec != std::errc()) {
+        const char* stop = p;
+        while (stop != end && *stop != '\t' && !is_eol(*stop)) ++stop;
+        return fail(line_number, column(line_begin, p),
+                    "frame number \"" + excerpt(span(p, stop)) +
+                        "\" is not an integer");
+      }
+      p = fr.ptr;
+      while (p != end && *p == ' ') ++p;
+      if (p == end || *p != '\t') {
+        if (p == end || is_eol(*p)) {
+          return fail(line_number, column(line_begin, p), "row ends after the frame number (no time)");
+        }
+        const char* stop = p;
+        while (stop != end && *stop != '\t' && !is_eol(*stop)) ++stop;
+        const char* first = line_begin;
+        while (*first == ' ') ++first;
+        return fail(line_number, column(line_begin, first),
+                    "frame number \"" + excerpt(span(first, stop)) +
+                        "\" is not an integer");
+      }
+      ++p;
+      // Time
+      double time = 0.0;
+      const char* number_begin = nullptr;
+      const char* field_end = nullptr;
+      NumberStatus status = parse_number_field(p, end, time, &number_begin, &field_end);
+      if (status != NumberStatus::ok) {
+        if (status == NumberStatus::empty) {
+          return fail(line_number, column(line_begin, number_begin), "time is missing");
+        }
+        return field_error(status, line_begin, line_number, number_begin, 0);
+      }
+      p = field_end;
+      // Coordinates
+      std::size_t c = 0;
+      bool short_row = false;
+      if (p != end && *p == '\t') {
+        ++p;
+        for (; c < columns; ++c) {
+          status = parse_number_field(p, end, out[c], &number_begin, &field_end);
+          if (status > NumberStatus::empty) {
+            return field_error(status, line_begin, line_number, number_begin, c + 1);
+          }
+          p = field_end;
+          if (p != end && *p == '\t') {
+            ++p;
+          } else {
+            ++c;
+            break;
+          }
+        }
+      }
+      if (c < columns) {
+        short_row = true;
+        std::fill(out + c, out + columns, kNaN);
+      } else if (p != end && !is_eol(*p)) {
+        // Past the last column: only empty fields (trailing tabs, spaces) are allowed.
+        const char* q = p;
+        std::size_t extra = 0;
+        while (q != end && !is_eol(*q)) {
+          const char* field_begin = q;
+          while (q != end && *q == ' ') ++q;
+          if (q != end && *q != '\t' && !is_eol(*q)) {
+            std::size_t total = 2 + columns + 1 + extra;
+            while (q != end && !is_eol(*q)) total += (*q++ == '\t');
+            return fail(line_number, column(line_begin, field_begin),
+                        "row has " + std::to_string(total) + " fields, expected at most " +
+                            std::to_string(2 + columns) + " (Frame#, Time, 3 x " +
+                            std::to_string(markers) + " markers)");
+          }
+          if (q != end && *q == '\t') ++q;
+          ++extra;
+        }
+        p = q;
+      }
+      // Line ending.
+      if (p != end && *p == '\r') ++p;
+      if (p != end && *p == '\n') {
+        ++p;
+      } else if (p != end) {
+        return fail(line_number, column(line_begin, p), "unexpected carriage return inside a row");
+      } else if (short_row) {
+        return fail(line_number, column(line_begin, p),
+                    "file ends in the middle of a row (" + std::to_string(2 + c) + " of " +
+                        std::to_string(2 + columns) + " fields); is it truncated?");
+      }
+      frames.push_back(frame);
+      times.push_back(time);
+      ++rows;
+    }
+    assert(positions.size() == rows * columns);
+    line_number_ = line_number;
+    cursor_ = p;
+    return true;
+  }
+
+  void check_counts() {
+    if (take_.header_num_frames != static_cast<long>(take_.frame_count())) {
+      warn(values_line_, "NumFrames is " + std::to_string(take_.header_num_frames) + " but " +
+                             std::to_string(take_.frame_count()) + " rows are present; using the rows");
+    }
+    if (take_.header_num_markers != static_cast<long>(take_.marker_count())) {
+      warn(marker_line_, "NumMarkers is " + std::to_string(take_.header_num_markers) + " but " +
+                             std::to_string(take_.marker_count()) + " markers are named; using the names");
+    }
+  }
+
+  const char* begin_;
+  const char* end_;
+  const char* cursor_ = nullptr;
+  std::size_t line_number_ = 0;
+  std::size_t values_line_ = 0;
+  std::size_t marker_line_ = 0;
+  Take& take_;
+  TrcError& error_;
+};
+
+}  // namespace
+
+bool parse_trc(std::string_view text, std::string_view file_name, Take& take, TrcError& error) {
+  Parser parser(text, file_name, take, error);
+  return parser.run();
+}
+
+bool load_trc(const std::string& path, Take& take, TrcError& error) {
+  error = TrcError{};
+  error.file = path;
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) {
+    error.message = std::string("cannot open: ") + std::strerror(errno);
+    return false;
+  }
+  std::string text;
+  if (std::fseek(f, 0, SEEK_END) == 0) {
+    const long size = std::ftell(f);
+    if (size > 0) text.reserve(static_cast<std::size_t>(size));
+    std::rewind(f);
+  }
+  char buffer[1 << 16];
+  for (;;) {
+    const std::size_t n = std::fread(buffer, 1, sizeof buffer, f);
+    text.append(buffer, n);
+    if (n < sizeof buffer) break;
+  }
+  const bool read_failed = std::ferror(f) != 0;
+  std::fclose(f);
+  if (read_failed) {
+    error.message = "read error";
+    return false;
+  }
+  return parse_trc(text, path, take, error);
+}
+
+}  // namespace romface::tools

@@ -1,0 +1,12 @@
+# Editor-tools core tests: every tests/tools/*.cpp is one Catch2 executable named tools_<file>.
+find_package(nlohmann_json 3.9 REQUIRED)
+file(GLOB ROMFACE_TOOLS_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+foreach(src ${ROMFACE_TOOLS_TESTS})
+  get_filename_component(name ${src} NAME_WE)
+  set(target tools_${name})
+  add_executable(${target} ${src})
+  target_link_libraries(${target} PRIVATE romface_test_main romface_tools_core
+                        nlohmann_json::nlohmann_json)
+  romface_target_warnings(${target})
+  catch_discover_tests(${target} TEST_PREFIX "tools_${name}: ")
+endforeach()

@@ -1,0 +1,267 @@
+// Malformed TRC input: each case asserts the line, the column and the part of the message that
+// names the culprit; truncating or corrupting valid files at many offsets never crashes.
+#include <catch2/catch.hpp>
+
+#include <cstdint>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "trc.h"
+
+using romface::tools::Take;
+using romface::tools::TrcError;
+
+namespace {
+
+// Lines 1-6 header, rows on lines 7, 8, 9.
+const std::string kValid =
+    "PathFileType\t4\t(X/Y/Z)\ttake.trc\n"
+    "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame\tOrigNumFrames\n"
+    "60\t60\t3\t2\tmm\t60\t1\t3\n"
+    "Frame#\tTime\tChin\t\t\tNose\t\t\n"
+    "\t\tX1\tY1\tZ1\tX2\tY2\tZ2\n"
+    "\n"
+    "1\t0.000\t1.5\t2.5\t3.5\t4.5\t5.5\t6.5\n"
+    "2\t0.017\t1.6\t2.6\t3.6\t4.6\t5.6\t6.6\n"
+    "3\t0.033\t1.7\t2.7\t3.7\t4.7\t5.7\t6.7\n";
+
+TrcError parse_error(const std::string& text) {
+  Take take;
+  TrcError error;
+  const bool ok = romface::tools::parse_trc(text, "take.trc", take, error);
+  REQUIRE_FALSE(ok);
+  INFO(error.to_string());
+  CHECK(error.file == "take.trc");
+  CHECK(!error.message.empty());
+  return error;
+}
+
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  const std::size_t at = text.find(from);
+  REQUIRE(at != std::string::npos);
+  text.replace(at, from.size(), to);
+  return text;
+}
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+}  // namespace
+
+TEST_CASE("the valid base text parses") {
+  Take take;
+  TrcError error;
+  REQUIRE(romface::tools::parse_trc(kValid, "take.trc", take, error));
+  CHECK(take.frame_count() == 3);
+}
+
+TEST_CASE("empty file") {
+  const TrcError e = parse_error("");
+  CHECK(e.line == 1);
+  CHECK(e.column == 1);
+  CHECK(e.to_string() == "take.trc:1:1: empty file");
+}
+
+TEST_CASE("binary junk") {
+  const std::string junk("\x7f" "ELF\x02\x01\x01\0\0\0\0\0\0\0\0\0\x03\0>\0\x01\0\0\0", 24);
+  const TrcError e = parse_error(junk);
+  CHECK(e.line == 1);
+  CHECK(e.column == 1);
+  CHECK_THAT(e.message, Catch::StartsWith("not a TRC file: expected \"PathFileType\""));
+  CHECK_THAT(e.message, Catch::Contains("\\x7fELF"));
+}
+
+TEST_CASE("a field that is not a number names line, column, marker and axis") {
+  const TrcError e = parse_error(replaced(kValid, "2\t0.017\t1.6\t2.6", "2\t0.017\t1.6\tabc"));
+  CHECK(e.to_string() == "take.trc:8:13: field \"abc\" is not a number (marker Chin, Y)");
+}
+
+TEST_CASE("a number followed by junk in the same field") {
+  const TrcError e = parse_error(replaced(kValid, "4.6\t5.6", "4.6\t5.6x"));
+  CHECK(e.line == 8);
+  CHECK(e.column == 25);
+  CHECK(e.message == "field \"5.6x\" is not a number (marker Nose, Y)");
+}
+
+TEST_CASE("a malformed exponent") {
+  const TrcError e = parse_error(replaced(kValid, "3.7\t4.7", "3.7e+\t4.7"));
+  CHECK(e.line == 9);
+  CHECK(e.message == "field \"3.7e+\" is not a number (marker Chin, Z)");
+}
+
+TEST_CASE("infinite values are rejected") {
+  const TrcError e = parse_error(replaced(kValid, "1.5\t2.5", "inf\t2.5"));
+  CHECK(e.line == 7);
+  CHECK(e.column == 9);
+  CHECK(e.message == "field \"inf\" is not finite (marker Chin, X)");
+  CHECK(parse_error(replaced(kValid, "1.5\t2.5", "1.5\t1e999")).message ==
+        "field \"1e999\" is not finite (marker Chin, Y)");
+}
+
+TEST_CASE("a bad time") {
+  const TrcError e = parse_error(replaced(kValid, "0.017", "0.0x7"));
+  CHECK(e.to_string() == "take.trc:8:3: field \"0.0x7\" is not a number (time)");
+  const TrcError missing = parse_error(replaced(kValid, "2\t0.017\t", "2\t \t"));
+  CHECK(missing.line == 8);
+  CHECK(missing.message == "time is missing");
+}
+
+TEST_CASE("a bad frame number") {
+  const TrcError e = parse_error(replaced(kValid, "3\t0.033", "3.5\t0.033"));
+  CHECK(e.to_string() == "take.trc:9:1: frame number \"3.5\" is not an integer");
+  const TrcError lead = parse_error(replaced(kValid, "3\t0.033", "x3\t0.033"));
+  CHECK(lead.line == 9);
+  CHECK(lead.message == "frame number \"x3\" is not an integer");
+  const TrcError none = parse_error(replaced(kValid, "3\t0.033", "\t0.033"));
+  CHECK(none.line == 9);
+  CHECK(none.message == "row has no frame number (first field is empty)");
+}
+
+TEST_CASE("a row with too many fields") {
+  const TrcError e = parse_error(replaced(kValid, "5.6\t6.6\n", "5.6\t6.6\t\t7.7\n"));
+  CHECK(e.line == 8);
+  CHECK(e.column == 34);
+  CHECK(e.message == "row has 10 fields, expected at most 8 (Frame#, Time, 3 x 2 markers)");
+}
+
+TEST_CASE("a NUL byte inside the data") {
+  const TrcError e = parse_error(replaced(kValid, "2.7\t3.7", std::string("2.\0" "7\t3.7", 6)));
+  CHECK(e.line == 9);
+  CHECK(e.column == 13);
+  CHECK_THAT(e.message, Catch::Contains("\\x00") && Catch::Contains("(marker Chin, Y)"));
+}
+
+TEST_CASE("header errors") {
+  SECTION("units") {
+    const TrcError e = parse_error(replaced(kValid, "\tmm\t", "\tft\t"));
+    CHECK(e.to_string() == "take.trc:3:11: units \"ft\" are not supported (expected mm, cm or m)");
+  }
+  SECTION("DataRate not a number") {
+    const TrcError e = parse_error(replaced(kValid, "60\t60\t3", "6O\t60\t3"));
+    CHECK(e.to_string() == "take.trc:3:1: header value \"6O\" for DataRate is not a number");
+  }
+  SECTION("DataRate not positive") {
+    const TrcError e = parse_error(replaced(kValid, "60\t60\t3", "0\t60\t3"));
+    CHECK(e.to_string() == "take.trc:3:1: DataRate must be positive");
+  }
+  SECTION("fewer values than keys") {
+    const TrcError e = parse_error(replaced(kValid, "60\t1\t3\n", "60\t1\n"));
+    CHECK(e.line == 3);
+    CHECK_THAT(e.message, Catch::StartsWith("header has 8 keys but 7 values (no value for OrigNumFrames)"));
+  }
+  SECTION("no Frame# row") {
+    const TrcError e = parse_error(replaced(kValid, "Frame#\tTime", "Frame\tTime"));
+    CHECK(e.to_string() == "take.trc:4:1: expected \"Frame#\" to start the marker-name row, found \"Frame\"");
+  }
+  SECTION("no marker names") {
+    const TrcError e = parse_error(replaced(kValid, "Frame#\tTime\tChin\t\t\tNose\t\t\n", "Frame#\tTime\t\t\n"));
+    CHECK(e.line == 4);
+    CHECK(e.message == "the marker-name row names no markers");
+  }
+  SECTION("duplicate marker") {
+    const TrcError e = parse_error(replaced(kValid, "\tNose\t", "\tChin\t"));
+    CHECK(e.to_string() == "take.trc:4:20: marker \"Chin\" is named twice (markers 1 and 2)");
+  }
+  SECTION("no PathFileType") {
+    const TrcError e = parse_error(replaced(kValid, "PathFileType", "  PathType"));
+    CHECK(e.to_string() == "take.trc:1:3: not a TRC file: expected \"PathFileType\" at the start, found \"PathType\"");
+  }
+}
+
+TEST_CASE("truncated files") {
+  SECTION("in the header") {
+    const TrcError e = parse_error(kValid.substr(0, kValid.find("Frame#")));
+    CHECK(e.line == 4);
+    CHECK_THAT(e.message, Catch::StartsWith("file ends in the header"));
+    CHECK(parse_error(kValid.substr(0, kValid.find("\t\tX1"))).message ==
+          "file ends in the header (expected the X1 Y1 Z1 ... row)");
+    CHECK(parse_error(kValid.substr(0, kValid.find("60\t60"))).line == 3);
+  }
+  SECTION("in the middle of a row") {
+    const std::string cut = kValid.substr(0, kValid.find("3.7\t4.7"));  // line 9 ends after Y
+    const TrcError e = parse_error(cut);
+    CHECK(e.line == 9);
+    CHECK(e.column == cut.size() - cut.rfind('\n'));
+    CHECK(e.message == "file ends in the middle of a row (5 of 8 fields); is it truncated?");
+  }
+  SECTION("after the frame number") {
+    const TrcError e = parse_error(kValid.substr(0, kValid.find("\t0.033")));
+    CHECK(e.line == 9);
+    CHECK(e.message == "row ends after the frame number (no time)");
+  }
+}
+
+TEST_CASE("truncating every variant file at many offsets never crashes") {
+  const char* files[] = {"exampleFormat.trc", "dataWithEformat.trc", "dataWithNaNsOfDifferentCases.trc",
+                         "gait10dof18musc_walk_CRLF_line_ending.trc", "std_walking2_markers.trc",
+                         "markers_walk.trc", "dataWithNaNsWithSpaces.trc",
+                         "dataWithBlanksForMissingMarkers.trc"};
+  std::size_t parsed = 0, rejected = 0;
+  for (const char* name : files) {
+    const std::string full = read_file(std::string(ROMFACE_TEST_DATA_DIR) + "/trc-variants/" + name);
+    REQUIRE(!full.empty());
+    // Every offset in the header and the first rows, then a stride through the rest.
+    const std::size_t dense = std::min<std::size_t>(full.size(), 6000);
+    const std::size_t stride = std::max<std::size_t>(1, full.size() / 400);
+    for (std::size_t cut = 0; cut < full.size(); cut += (cut < dense ? 1 : stride)) {
+      // A copy of exactly cut bytes, so reading past the end is caught by sanitizers.
+      const std::string text = full.substr(0, cut);
+      Take take;
+      TrcError error;
+      if (romface::tools::parse_trc(text, name, take, error)) {
+        ++parsed;
+      } else {
+        ++rejected;
+        INFO(name << " cut at " << cut << ": " << error.to_string());
+        CHECK(error.line >= 1);
+        CHECK(error.column >= 1);
+        CHECK(!error.message.empty());
+      }
+    }
+  }
+  CHECK(parsed > 0);
+  CHECK(rejected > 0);
+}
+
+TEST_CASE("corrupting bytes of a valid file never crashes") {
+  const std::string full =
+      read_file(std::string(ROMFACE_TEST_DATA_DIR) + "/trc-variants/dataWithNaNsOfDifferentCases.trc");
+  REQUIRE(!full.empty());
+  std::uint64_t state = 0x9E3779B97F4A7C15ull;
+  auto next = [&state] {
+    state ^= state << 13;
+    state ^= state >> 7;
+    state ^= state << 17;
+    return state;
+  };
+  const char nasty[] = {'\0', '\t', '\n', '\r', ' ', '-', '+', '.', 'e', 'E', 'N', 'x', '\xff', '9'};
+  for (int trial = 0; trial < 3000; ++trial) {
+    std::string text = full;
+    const int edits = 1 + static_cast<int>(next() % 4);
+    for (int k = 0; k < edits; ++k) {
+      const std::size_t at = next() % text.size();
+      text[at] = nasty[next() % sizeof nasty];
+    }
+    Take take;
+    TrcError error;
+    if (!romface::tools::parse_trc(text, "fuzz.trc", take, error)) {
+      CHECK(error.line >= 1);
+      CHECK(!error.message.empty());
+    } else {
+      CHECK(take.positions.size() == take.frame_count() * take.marker_count() * 3);
+    }
+  }
+}
+
+TEST_CASE("load_trc on a missing file") {
+  Take take;
+  TrcError error;
+  REQUIRE_FALSE(romface::tools::load_trc("/nonexistent/dir/x.trc", take, error));
+  CHECK(error.line == 0);
+  CHECK_THAT(error.to_string(), Catch::StartsWith("/nonexistent/dir/x.trc: cannot open: "));
+}

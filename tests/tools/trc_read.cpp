@@ -1,0 +1,367 @@
+// TRC reading: every real variant file (OpenSim's test files, the AnimFace takes) with asserted
+// counts, header fields and sample values (taken from the files with awk), plus synthetic
+// variants for the oddities the real files do not cover.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <vector>
+#include <string>
+
+#include "trc.h"
+
+using romface::tools::LengthUnit;
+using romface::tools::Take;
+using romface::tools::TrcError;
+
+namespace {
+
+const std::string kVariants = std::string(ROMFACE_TEST_DATA_DIR) + "/trc-variants/";
+const std::string kAnimFace = std::string(ROMFACE_SAMPLE_DATA_DIR) + "/animface/";
+const double kMissing = std::nan("");
+
+Take load(const std::string& path) {
+  Take take;
+  TrcError error;
+  const bool ok = romface::tools::load_trc(path, take, error);
+  INFO(error.to_string());
+  REQUIRE(ok);
+  return take;
+}
+
+Take parse(const std::string& text) {
+  Take take;
+  TrcError error;
+  const bool ok = romface::tools::parse_trc(text, "mem.trc", take, error);
+  INFO(error.to_string());
+  REQUIRE(ok);
+  return take;
+}
+
+std::size_t missing_samples(const Take& take) {
+  std::size_t n = 0;
+  for (double v : take.positions) n += std::isnan(v) ? 1 : 0;
+  return n;
+}
+
+struct Sample {
+  std::size_t row;
+  const char* marker;
+  int axis;
+  double value;  // NaN: missing
+};
+
+void check_samples(const Take& take, std::initializer_list<Sample> samples) {
+  for (const Sample& s : samples) {
+    const auto marker = take.find_marker(s.marker);
+    INFO("row " << s.row << " marker " << s.marker << " axis " << s.axis);
+    REQUIRE(marker.has_value());
+    REQUIRE(s.row < take.frame_count());
+    const double v = take.position(s.row, *marker)[s.axis];
+    if (std::isnan(s.value)) {
+      CHECK(std::isnan(v));
+    } else {
+      CHECK(v == s.value);  // correctly rounded parse: exactly the literal
+    }
+  }
+}
+
+const char* kSmallHeader =
+    "PathFileType\t4\t(X/Y/Z)\tsmall.trc\n"
+    "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame\tOrigNumFrames\n"
+    "60\t60\t3\t2\tmm\t60\t1\t3\n"
+    "Frame#\tTime\tChin\t\t\tNose\t\t\n"
+    "\t\tX1\tY1\tZ1\tX2\tY2\tZ2\n"
+    "\n";
+
+}  // namespace
+
+TEST_CASE("exampleFormat.trc: blanks and NaN/nan/NAN are missing, units m") {
+  const Take take = load(kVariants + "exampleFormat.trc");
+  CHECK(take.frame_count() == 5);
+  CHECK(take.marker_count() == 3);
+  CHECK(take.units == LengthUnit::metres);
+  CHECK(take.units_text == "m");
+  CHECK(take.data_rate_hz == 100.0);
+  CHECK(take.source_name == "example.trc");
+  CHECK(take.marker_names[0] == "marker1");
+  CHECK(take.marker_names[2] == "marker3");
+  CHECK(take.frame_numbers[4] == 5);
+  CHECK(take.times[0] == 0.01);
+  CHECK(take.times[4] == 0.05);
+  check_samples(take, {{0, "marker1", 0, kMissing},  // blank fields
+                       {0, "marker1", 2, kMissing},
+                       {0, "marker2", 1, 0.245},
+                       {2, "marker2", 0, kMissing},  // "Nan"
+                       {2, "marker2", 1, kMissing},  // "nan"
+                       {2, "marker2", 2, kMissing},  // "NAN"
+                       {2, "marker3", 2, -1.7},
+                       {4, "marker3", 0, -0.0517},   // last row, no final newline
+                       {4, "marker1", 2, -1.57}});
+  CHECK(missing_samples(take) == 6);
+  CHECK(take.warnings.empty());
+}
+
+TEST_CASE("dataWithEformat.trc: E-notation, trailing tabs on every line") {
+  const Take take = load(kVariants + "dataWithEformat.trc");
+  CHECK(take.frame_count() == 5);
+  CHECK(take.marker_count() == 14);
+  CHECK(take.units == LengthUnit::metres);
+  CHECK(take.data_rate_hz == 119.88012);
+  CHECK(take.times[0] == 0.008342);
+  check_samples(take, {{0, "RFAsuperior", 0, -2.73E-01},
+                       {0, "RUA1", 1, 2.45E-01},
+                       {2, "RFAulna", 2, -1.42E+00},
+                       {4, "RFAulna", 0, -1.64E-01},
+                       {4, "RFAsuperior", 2, -1.57E+00}});
+  CHECK(missing_samples(take) == 0);
+}
+
+TEST_CASE("dataWithNaNsOfDifferentCases.trc: NaN NAN Nan naN nan") {
+  const Take take = load(kVariants + "dataWithNaNsOfDifferentCases.trc");
+  CHECK(take.frame_count() == 5);
+  CHECK(take.marker_count() == 14);
+  CHECK(take.units == LengthUnit::millimetres);
+  CHECK(take.data_rate_hz == 250.0);
+  check_samples(take, {{0, "toe", 0, 175.798014},
+                       {0, "footS", 1, -346.4095},
+                       {2, "lASIS", 2, 196.953386},
+                       {4, "lASIS", 0, -33.771392},
+                       {4, "toe", 2, 33.201382},
+                       {0, "thigh", 0, kMissing},  // NaN
+                       {1, "thigh", 0, kMissing},  // NAN
+                       {1, "thigh", 2, kMissing},  // Nan
+                       {2, "thigh", 0, kMissing},  // naN
+                       {3, "thigh", 0, kMissing}});  // nan
+  CHECK(missing_samples(take) == 15);
+}
+
+TEST_CASE("dataWithNaNsWithSpaces.trc: space-padded NaN, an all-tab line before the data") {
+  const Take take = load(kVariants + "dataWithNaNsWithSpaces.trc");
+  CHECK(take.frame_count() == 427);
+  CHECK(take.marker_count() == 42);
+  CHECK(take.data_rate_hz == 100.0);
+  CHECK(take.orig_num_frames == 128);
+  CHECK(take.source_name == "Run_500 02");
+  CHECK(take.times[426] == 4.26);
+  check_samples(take, {{0, "LASI", 0, kMissing},  // "       NaN"
+                       {0, "RASI", 1, 1016.496277},
+                       {213, "LFAulna", 2, -600.035278},
+                       {426, "LFAulna", 0, 1080.263306},
+                       {426, "LASI", 2, -482.820679}});
+  CHECK(missing_samples(take) == 66);
+  CHECK(take.warnings.empty());
+}
+
+TEST_CASE("dataWithBlanksForMissingMarkers.trc: long runs of blank fields, a space field") {
+  const Take take = load(kVariants + "dataWithBlanksForMissingMarkers.trc");
+  CHECK(take.frame_count() == 464);
+  CHECK(take.marker_count() == 40);
+  CHECK(take.data_rate_hz == 250.0);
+  CHECK(take.orig_num_frames == 1103);
+  CHECK(take.marker_names.back() == "RKJC");
+  check_samples(take, {{0, "LTH3", 0, kMissing},
+                       {0, "T10", 1, kMissing},
+                       {232, "RKJC", 2, kMissing},
+                       {57, "LTH3", 0, 4302.32861},  // first present sample (frame 58)
+                       {463, "RKJC", 0, 1770.61169},
+                       {463, "LTH3", 2, 636.57843}});
+  CHECK(missing_samples(take) == 45015);
+}
+
+TEST_CASE("gait10dof18musc_walk_CRLF_line_ending.trc: CRLF, space-padded header numbers") {
+  const Take take = load(kVariants + "gait10dof18musc_walk_CRLF_line_ending.trc");
+  CHECK(take.frame_count() == 10);
+  CHECK(take.header_num_frames == 10);
+  CHECK(take.marker_count() == 41);
+  CHECK(take.data_rate_hz == 60.0);
+  CHECK(take.marker_names.front() == "R.ASIS");
+  CHECK(take.marker_names.back() == "Top.Head");
+  CHECK(take.times[9] == 0.15);
+  check_samples(take, {{0, "R.ASIS", 0, 617.24762},
+                       {0, "L.ASIS", 1, 1044.25842},
+                       {5, "Top.Head", 2, 19.81245},
+                       {9, "Top.Head", 0, 752.89178},  // last field before "\r\n"
+                       {9, "R.ASIS", 2, 144.71632}});
+  CHECK(missing_samples(take) == 0);
+  CHECK(take.warnings.empty());
+}
+
+TEST_CASE("markers_walk.trc: header with spaces and doubled tabs") {
+  const Take take = load(kVariants + "markers_walk.trc");
+  CHECK(take.frame_count() == 238);
+  CHECK(take.header_num_frames == 238);
+  CHECK(take.marker_count() == 41);
+  CHECK(take.header_num_markers == 41);
+  CHECK(take.units == LengthUnit::millimetres);
+  CHECK(take.data_rate_hz == 100.0);
+  CHECK(take.orig_data_start_frame == 1);
+  CHECK(take.marker_names.back() == "L.Toe");
+  check_samples(take, {{0, "R.Shoulder", 0, -652.63},
+                       {0, "L.Shoulder", 1, 1534.957},
+                       {119, "L.Toe", 2, -287.042},
+                       {237, "L.Toe", 0, 2461.683},
+                       {237, "R.Shoulder", 2, -100.799}});
+  CHECK(take.warnings.empty());
+}
+
+TEST_CASE("std_walking2_markers.trc: misaligned marker-name row, mostly NaN") {
+  const Take take = load(kVariants + "std_walking2_markers.trc");
+  CHECK(take.frame_count() == 126);
+  CHECK(take.marker_count() == 44);
+  CHECK(take.marker_names.front() == "RTH1");
+  CHECK(take.marker_names[1] == "RFHD");
+  CHECK(take.marker_names.back() == "RKJC");
+  CHECK(take.times[125] == 4.992);
+  check_samples(take, {{0, "RTH1", 0, kMissing},
+                       {63, "RKJC", 2, 551.08},
+                       {125, "RKJC", 0, kMissing}});
+  CHECK(missing_samples(take) == 8427);
+  CHECK(take.warnings.empty());
+}
+
+TEST_CASE("AnimFace takes: 41 facial markers at 60 Hz") {
+  struct Expect {
+    const char* file;
+    std::size_t frames;
+    std::size_t mid_row;
+    double mid_chin_l2_z;
+    double last_chin_l2_x;
+    double first_forehead_x;
+  };
+  const Expect expects[] = {
+      {"AnimFace_CheeksMoCap.trc", 1499, 749, 9.4366, 191.0497, 137.0183},
+      {"AnimFace_EyebrowsMoCap.trc", 902, 451, 4.4503, 194.6405, 136.2642},
+      {"AnimFace_JawMoCap.trc", 1590, 795, -2.3256, 195.9302, 141.2384},
+      {"AnimFace_NoseMoCap.trc", 962, 481, -1.0515, 192.758, 143.5201},
+  };
+  for (const Expect& e : expects) {
+    INFO(e.file);
+    const Take take = load(kAnimFace + e.file);
+    CHECK(take.frame_count() == e.frames);
+    CHECK(take.marker_count() == 41);
+    CHECK(take.data_rate_hz == 60.0);
+    CHECK(take.units == LengthUnit::millimetres);
+    CHECK(take.marker_names.front() == "ForeHead_M");
+    CHECK(take.marker_names.back() == "Chin_L2");
+    check_samples(take, {{0, "ForeHead_M", 0, e.first_forehead_x},
+                         {e.mid_row, "Chin_L2", 2, e.mid_chin_l2_z},
+                         {e.frames - 1, "Chin_L2", 0, e.last_chin_l2_x}});
+    CHECK(missing_samples(take) == 0);
+    CHECK(take.warnings.empty());
+  }
+}
+
+TEST_CASE("synthetic: units cm and case-insensitive units") {
+  std::string text = kSmallHeader;
+  text.replace(text.find("\tmm\t"), 4, "\tCM\t");
+  text += "1\t0\t1\t2\t3\t4\t5\t6\n";
+  const Take take = parse(text);
+  CHECK(take.units == LengthUnit::centimetres);
+  CHECK(take.units_text == "CM");
+  CHECK(romface::tools::millimetres_per_unit(take.units) == 10.0);
+}
+
+TEST_CASE("synthetic: NumFrames and NumMarkers that disagree: rows and names win, with warnings") {
+  std::string text = kSmallHeader;
+  text.replace(text.find("60\t60\t3\t2"), 9, "60\t60\t9\t5");
+  text += "1\t0\t1\t2\t3\t4\t5\t6\n2\t0.1\t1\t2\t3\t4\t5\t6\n";
+  const Take take = parse(text);
+  CHECK(take.frame_count() == 2);
+  CHECK(take.header_num_frames == 9);
+  CHECK(take.marker_count() == 2);
+  REQUIRE(take.warnings.size() == 2);
+  CHECK(take.warnings[0] == "mem.trc:3: NumFrames is 9 but 2 rows are present; using the rows");
+  CHECK(take.warnings[1] == "mem.trc:4: NumMarkers is 5 but 2 markers are named; using the names");
+}
+
+TEST_CASE("synthetic: short rows leave trailing markers missing, blank lines between rows are skipped") {
+  const Take take = parse(std::string(kSmallHeader) +
+                          "1\t0\t1\t2\t3\n"        // Nose absent
+                          "\n  \t \r\n"            // blank lines (spaces, tabs, CR)
+                          "2\t0.1\t1\t2\n"         // Chin Z and Nose absent
+                          "3\t0.2\n"               // only frame and time
+                          "4\t0.3\t1\t2\t3\t4\t5\t6\t\t \t\n");  // trailing empty fields
+  REQUIRE(take.frame_count() == 4);
+  CHECK(take.present(0, 0));
+  CHECK_FALSE(take.present(0, 1));
+  CHECK(take.position(1, 0)[1] == 2.0);
+  CHECK(std::isnan(take.position(1, 0)[2]));
+  CHECK(std::isnan(take.position(2, 0)[0]));
+  CHECK(take.position(3, 1)[2] == 6.0);
+  CHECK(take.frame_numbers[3] == 4);
+}
+
+TEST_CASE("synthetic: space-separated header, padded fields, '+', E, BOM, CRLF, no final newline") {
+  const std::string text =
+      "\xEF\xBB\xBFPathFileType 4 (X/Y/Z) x.trc\r\n"
+      "DataRate CameraRate NumFrames NumMarkers Units\r\n"
+      "  120   120   2   1   mm\r\n"
+      "Frame#\tTime\tA\r\n"
+      "\t\tX1\tY1\tZ1\r\n"
+      "\r\n"
+      "  1 \t 0.0 \t +1.5\t  -2.5E+2 \t3e-3\r\n"
+      "2\t0.008333\t.5\t1.\t-0";
+  const Take take = parse(text);
+  CHECK(take.data_rate_hz == 120.0);
+  CHECK(take.source_name == "x.trc");
+  REQUIRE(take.frame_count() == 2);
+  CHECK(take.frame_numbers[0] == 1);
+  CHECK(take.position(0, 0)[0] == 1.5);
+  CHECK(take.position(0, 0)[1] == -250.0);
+  CHECK(take.position(0, 0)[2] == 0.003);
+  CHECK(take.position(1, 0)[0] == 0.5);
+  CHECK(take.position(1, 0)[1] == 1.0);
+  CHECK(take.position(1, 0)[2] == 0.0);
+}
+
+TEST_CASE("synthetic: long mantissas and many decimals parse exactly (fast path vs fallback)") {
+  const Take take = parse(std::string(kSmallHeader) +
+                          "1\t0\t0.1234567890123456789\t12345678901234567890\t9007199254740993\t"
+                          "123.456789\t-0.000001\t1e-300\n");
+  CHECK(take.position(0, 0)[0] == 0.1234567890123456789);
+  CHECK(take.position(0, 0)[1] == 12345678901234567890.0);
+  CHECK(take.position(0, 0)[2] == 9007199254740993.0);
+  CHECK(take.position(0, 1)[0] == 123.456789);
+  CHECK(take.position(0, 1)[1] == -0.000001);
+  CHECK(take.position(0, 1)[2] == 1e-300);
+}
+
+TEST_CASE("every parsed value equals strtod of its text (random widths, signs, exponents)") {
+  std::uint64_t state = 0x853C49E6748FEA9Bull;
+  auto next = [&state] {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    return static_cast<std::uint32_t>(state >> 33);
+  };
+  const std::size_t markers = 5, rows = 400;
+  std::string text =
+      "PathFileType\t4\t(X/Y/Z)\tr.trc\nDataRate\tUnits\n100\tmm\nFrame#\tTime\tA\tB\tC\tD\tE\n\t\tX1\n";
+  std::vector<std::string> fields;
+  char buffer[64];
+  for (std::size_t r = 0; r < rows; ++r) {
+    text += std::to_string(r + 1) + "\t" + std::to_string(r) + ".5";
+    for (std::size_t c = 0; c < markers * 3; ++c) {
+      const double magnitude = std::pow(10.0, static_cast<double>(next() % 12) - 4.0);
+      const double v = (next() % 2 ? -1.0 : 1.0) * magnitude * static_cast<double>(next()) / 4294967296.0;
+      const unsigned style = next() % 10;
+      if (style < 7) std::snprintf(buffer, sizeof buffer, "%.*f", static_cast<int>(next() % 10), v);
+      else if (style < 9) std::snprintf(buffer, sizeof buffer, "%.*e", static_cast<int>(next() % 17), v);
+      else std::snprintf(buffer, sizeof buffer, "%.17g", v);
+      fields.emplace_back(buffer);
+      text += '\t';
+      text += buffer;
+    }
+    text += (r % 3 == 0) ? "\r\n" : "\n";
+  }
+  const Take take = parse(text);
+  REQUIRE(take.frame_count() == rows);
+  std::size_t mismatches = 0;
+  for (std::size_t i = 0; i < fields.size(); ++i) {
+    if (take.positions[i] != std::strtod(fields[i].c_str(), nullptr)) {
+      if (mismatches++ < 5) FAIL_CHECK("field " << i << " \"" << fields[i] << "\" parsed as " << take.positions[i]);
+    }
+  }
+  CHECK(mismatches == 0);
+}

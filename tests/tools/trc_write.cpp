@@ -1,0 +1,111 @@
+// TRC writing: round trips through save_trc/load_trc, atomic replace, I/O errors.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <string>
+
+#include "trc.h"
+
+using romface::tools::Take;
+using romface::tools::TrcError;
+using romface::tools::TrcWriteOptions;
+
+namespace {
+
+Take load(const std::string& path) {
+  Take take;
+  TrcError error;
+  const bool ok = romface::tools::load_trc(path, take, error);
+  INFO(error.to_string());
+  REQUIRE(ok);
+  return take;
+}
+
+void require_same_layout(const Take& a, const Take& b) {
+  REQUIRE(a.frame_count() == b.frame_count());
+  REQUIRE(a.marker_count() == b.marker_count());
+  CHECK(a.marker_names == b.marker_names);
+  CHECK(a.frame_numbers == b.frame_numbers);
+  CHECK(a.times == b.times);
+  CHECK(a.data_rate_hz == b.data_rate_hz);
+  CHECK(a.units == b.units);
+  CHECK(a.source_name == b.source_name);
+}
+
+}  // namespace
+
+TEST_CASE("round trip with shortest round-trip numbers is exact, missing stays missing") {
+  const std::string tmp = std::string(ROMFACE_TEST_TMP_DIR) + "/roundtrip_exact.trc";
+  for (const char* name : {"dataWithNaNsWithSpaces.trc", "exampleFormat.trc", "std_walking2_markers.trc"}) {
+    INFO(name);
+    const Take original = load(std::string(ROMFACE_TEST_DATA_DIR) + "/trc-variants/" + name);
+    TrcError error;
+    TrcWriteOptions options;
+    options.decimals = -1;
+    REQUIRE(romface::tools::save_trc(tmp, original, error, options));
+    const Take back = load(tmp);
+    require_same_layout(original, back);
+    REQUIRE(back.positions.size() == original.positions.size());
+    std::size_t mismatches = 0;
+    for (std::size_t i = 0; i < original.positions.size(); ++i) {
+      const double a = original.positions[i], b = back.positions[i];
+      if (std::isnan(a) != std::isnan(b) || (!std::isnan(a) && a != b)) ++mismatches;
+    }
+    CHECK(mismatches == 0);
+    CHECK(back.warnings.empty());
+    CHECK_FALSE(std::filesystem::exists(tmp + ".tmp"));
+  }
+}
+
+TEST_CASE("round trip with 6 decimals and NaN for missing") {
+  const std::string tmp = std::string(ROMFACE_TEST_TMP_DIR) + "/roundtrip_6.trc";
+  const Take original = load(std::string(ROMFACE_TEST_DATA_DIR) + "/trc-variants/dataWithEformat.trc");
+  Take edited = original;
+  edited.position(2, 3)[1] = std::nan("");
+  edited.position(0, 0)[0] = 1.0 / 3.0;
+  TrcError error;
+  TrcWriteOptions options;
+  options.missing_as_nan = true;
+  REQUIRE(romface::tools::save_trc(tmp, edited, error, options));
+  // Overwrite an existing file: the rename replaces it.
+  REQUIRE(romface::tools::save_trc(tmp, edited, error, options));
+  const Take back = load(tmp);
+  require_same_layout(edited, back);
+  CHECK(std::isnan(back.position(2, 3)[1]));
+  CHECK(back.position(0, 0)[0] == Approx(1.0 / 3.0).margin(5e-7));
+  CHECK(back.position(0, 0)[0] == 0.333333);
+  CHECK(back.position(4, 13)[0] == original.position(4, 13)[0]);
+}
+
+TEST_CASE("format_trc writes the standard header") {
+  Take take;
+  take.marker_names = {"Chin", "Nose"};
+  take.data_rate_hz = 60.0;
+  take.frame_numbers = {1, 2};
+  take.times = {0.0, 1.0 / 60.0};
+  take.positions = {1, 2, 3, 4, 5, 6, 7, 8, 9, std::nan(""), 11, 12};
+  const std::string text = romface::tools::format_trc(take);
+  CHECK(text ==
+        "PathFileType\t4\t(X/Y/Z)\t\n"
+        "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame\tOrigNumFrames\n"
+        "60\t60\t2\t2\tmm\t60\t1\t2\n"
+        "Frame#\tTime\tChin\t\t\tNose\t\t\n"
+        "\t\tX1\tY1\tZ1\tX2\tY2\tZ2\n"
+        "\n"
+        "1\t0\t1.000000\t2.000000\t3.000000\t4.000000\t5.000000\t6.000000\n"
+        "2\t0.016666666666666666\t7.000000\t8.000000\t9.000000\t\t11.000000\t12.000000\n");
+}
+
+TEST_CASE("save_trc into a missing directory fails cleanly") {
+  Take take;
+  take.marker_names = {"A"};
+  take.data_rate_hz = 60.0;
+  take.frame_numbers = {1};
+  take.times = {0.0};
+  take.positions = {1, 2, 3};
+  TrcError error;
+  REQUIRE_FALSE(romface::tools::save_trc("/nonexistent/dir/out.trc", take, error));
+  CHECK(error.file == "/nonexistent/dir/out.trc");
+  CHECK_THAT(error.message, Catch::StartsWith("cannot create /nonexistent/dir/out.trc.tmp"));
+}
