@@ -29,7 +29,9 @@ set(ROMFACE_SHARED_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" CACHE P
 
 add_subdirectory(runtime)
 
-if(ROMFACE_BUILD_TOOLS AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/editor_tools/CMakeLists.txt")
+# The tools' libraries serve the samples too (TRC and glTF reading), so they build for either.
+if((ROMFACE_BUILD_TOOLS OR ROMFACE_BUILD_SAMPLES) AND
+   EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/editor_tools/CMakeLists.txt")
   add_subdirectory(editor_tools)
 endif()
 if(ROMFACE_BUILD_SAMPLES AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/samples/CMakeLists.txt")

@@ -1,26 +1,18 @@
 # romface_viewer: GLFW + OpenGL 3.3 core sample that skins a glTF head on the GPU and renders it
 # interactively or headless to PNG. Uses the runtime only through its public C API.
 find_package(glfw3 3.3 REQUIRED)
-find_package(TinyGLTF REQUIRED)  # Debian's libtinygltf.so carries the implementation
 find_package(glm REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
 find_path(ROMFACE_STB_INCLUDE_DIR stb/stb_image_write.h REQUIRED)
 
-# GL-free model, pose and camera code, shared with the tests.
+# GL-free camera code, shared with the tests; glTF loading and posing come from the editor
+# tools' romface_gltf library (the same code the tools bake with).
 add_library(romface_viewer_model STATIC
-  local_transform.cpp
-  gltf_accessor.cpp
-  gltf_model.cpp
-  gltf_mesh.cpp
-  gltf_animations.cpp
-  skeleton_pose.cpp
-  animation_sampler.cpp
-  runtime_skeleton.cpp
   orbit_camera.cpp
 )
 target_include_directories(romface_viewer_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(romface_viewer_model PUBLIC glm::glm romface::runtime PRIVATE TinyGLTF::TinyGLTF)
+target_link_libraries(romface_viewer_model PUBLIC glm::glm romface::runtime romface_gltf)
 romface_target_warnings(romface_viewer_model)
 
 add_executable(romface_viewer

@@ -24,6 +24,7 @@
 namespace {
 
 using namespace romface_viewer;
+using namespace romface_gltf;
 
 int fail(const std::string& message) {
   std::fprintf(stderr, "romface_viewer: %s\n", message.c_str());

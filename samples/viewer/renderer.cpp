@@ -6,6 +6,7 @@
 #include "skin_shader.h"
 
 namespace romface_viewer {
+using namespace romface_gltf;
 namespace {
 
 template <typename T>

@@ -11,9 +11,12 @@
 #include <epoxy/gl.h>
 #include <glm/glm.hpp>
 
-namespace romface_viewer {
-
+namespace romface_gltf {
 struct SkinnedMesh;
+}
+
+namespace romface_viewer {
+using romface_gltf::SkinnedMesh;
 
 // sRGB-encoded clear colour; tests read it back from the image corners.
 constexpr unsigned char kBackgroundRgb[3] = {56, 60, 66};

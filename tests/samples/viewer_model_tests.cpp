@@ -16,7 +16,7 @@
 #include "runtime_skeleton.h"
 #include "skeleton_pose.h"
 
-using namespace romface_viewer;
+using namespace romface_gltf;
 
 namespace {
 

@@ -9,7 +9,7 @@
 #include "gltf_model.h"
 #include "gltf_readers.h"
 
-namespace romface_viewer {
+namespace romface_gltf {
 
 bool read_gltf_animations(const tinygltf::Model& gltf, GltfModel& out, std::string& error) {
   for (size_t animation_index = 0; animation_index < gltf.animations.size(); ++animation_index) {
@@ -112,4 +112,4 @@ bool read_gltf_animations(const tinygltf::Model& gltf, GltfModel& out, std::stri
   return true;
 }
 
-}  // namespace romface_viewer
+}  // namespace romface_gltf

@@ -2,7 +2,7 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
-namespace romface_viewer {
+namespace romface_gltf {
 
 glm::mat4 to_matrix(const LocalTransform& transform) {
   glm::mat4 matrix = glm::mat4_cast(transform.rotation);
@@ -37,4 +37,4 @@ LocalTransform make_local_transform(const float translation[3], const float rota
   return result;
 }
 
-}  // namespace romface_viewer
+}  // namespace romface_gltf

@@ -12,7 +12,7 @@ namespace tinygltf {
 class Model;
 }
 
-namespace romface_viewer {
+namespace romface_gltf {
 
 struct AccessorData {
   size_t count = 0;        // elements
@@ -28,6 +28,6 @@ bool read_accessor(const tinygltf::Model& model, int accessor_index,
                    std::initializer_list<int> allowed_component_types, AccessorData& out,
                    std::string& error);
 
-}  // namespace romface_viewer
+}  // namespace romface_gltf
 
 #endif

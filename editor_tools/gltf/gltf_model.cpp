@@ -11,7 +11,7 @@
 #include "gltf_accessor.h"
 #include "gltf_readers.h"
 
-namespace romface_viewer {
+namespace romface_gltf {
 namespace {
 
 enum class FileKind { unreadable, glb, other };
@@ -235,4 +235,4 @@ bool load_gltf_model(const std::string& path, GltfModel& out, std::string& error
   return ok;
 }
 
-}  // namespace romface_viewer
+}  // namespace romface_gltf

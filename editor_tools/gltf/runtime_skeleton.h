@@ -12,7 +12,7 @@
 
 #include "local_transform.h"
 
-namespace romface_viewer {
+namespace romface_gltf {
 
 struct GltfModel;
 
@@ -40,6 +40,6 @@ LocalTransform from_romface_transform(const romface_transform& transform);
 void from_romface_pose(const romface_transform* pose, size_t count,
                        std::vector<LocalTransform>& out);
 
-}  // namespace romface_viewer
+}  // namespace romface_gltf
 
 #endif

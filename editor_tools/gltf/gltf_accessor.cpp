@@ -6,7 +6,7 @@
 
 #include <tiny_gltf.h>
 
-namespace romface_viewer {
+namespace romface_gltf {
 namespace {
 
 const char* type_name(int type) {
@@ -198,4 +198,4 @@ bool read_accessor(const tinygltf::Model& model, int accessor_index,
   return true;
 }
 
-}  // namespace romface_viewer
+}  // namespace romface_gltf

@@ -9,7 +9,7 @@
 #include "gltf_model.h"
 #include "gltf_readers.h"
 
-namespace romface_viewer {
+namespace romface_gltf {
 namespace {
 
 const char* const kJointAttributes[] = {"JOINTS_0", "JOINTS_1", "JOINTS_2", "JOINTS_3"};
@@ -240,4 +240,4 @@ bool read_gltf_mesh(const tinygltf::Model& gltf, int mesh_index, size_t joint_co
   return true;
 }
 
-}  // namespace romface_viewer
+}  // namespace romface_gltf

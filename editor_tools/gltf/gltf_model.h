@@ -12,7 +12,7 @@
 
 #include "local_transform.h"
 
-namespace romface_viewer {
+namespace romface_gltf {
 
 constexpr int kMaxInfluences = 8;  // JOINTS_0/1 + WEIGHTS_0/1
 
@@ -86,6 +86,6 @@ struct GltfModel {
 // "<path>: <what is wrong>"; `out` is then unspecified.
 bool load_gltf_model(const std::string& path, GltfModel& out, std::string& error);
 
-}  // namespace romface_viewer
+}  // namespace romface_gltf
 
 #endif

@@ -12,7 +12,7 @@
 
 #include "local_transform.h"
 
-namespace romface_viewer {
+namespace romface_gltf {
 
 struct GltfModel;
 
@@ -46,6 +46,6 @@ class SkeletonPoser {
   std::vector<glm::mat4> skinning_;
 };
 
-}  // namespace romface_viewer
+}  // namespace romface_gltf
 
 #endif

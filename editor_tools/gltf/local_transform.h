@@ -5,7 +5,7 @@
 #include <glm/glm.hpp>
 #include <glm/gtc/quaternion.hpp>
 
-namespace romface_viewer {
+namespace romface_gltf {
 
 struct LocalTransform {
   glm::vec3 translation{0.0f};
@@ -23,6 +23,6 @@ LocalTransform decompose(const glm::mat4& matrix);
 LocalTransform make_local_transform(const float translation[3], const float rotation_xyzw[4],
                                     const float scale[3]);
 
-}  // namespace romface_viewer
+}  // namespace romface_gltf
 
 #endif

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cstdlib>
 
-namespace romface_viewer {
+namespace romface_gltf {
 namespace {
 
 // The channel's value at `time`, components_per_key floats, written into `out` (up to 4).
@@ -82,4 +82,4 @@ void sample_animation(const GltfModel& model, const Animation& animation, float 
   }
 }
 
-}  // namespace romface_viewer
+}  // namespace romface_gltf

@@ -2,7 +2,7 @@
 
 #include "gltf_model.h"
 
-namespace romface_viewer {
+namespace romface_gltf {
 
 RuntimeSkeleton::RuntimeSkeleton(const GltfModel& model) {
   for (const Joint& joint : model.joints) {
@@ -40,4 +40,4 @@ void from_romface_pose(const romface_transform* pose, size_t count,
   for (size_t bone = 0; bone < count; ++bone) out[bone] = from_romface_transform(pose[bone]);
 }
 
-}  // namespace romface_viewer
+}  // namespace romface_gltf

@@ -9,7 +9,7 @@
 
 #include "gltf_model.h"
 
-namespace romface_viewer {
+namespace romface_gltf {
 
 // Index of the animation named `name_or_index` (or given by its decimal index), -1 if none.
 int find_animation(const GltfModel& model, const std::string& name_or_index);
@@ -20,6 +20,6 @@ int find_animation(const GltfModel& model, const std::string& name_or_index);
 void sample_animation(const GltfModel& model, const Animation& animation, float time_seconds,
                       std::vector<LocalTransform>& pose);
 
-}  // namespace romface_viewer
+}  // namespace romface_gltf
 
 #endif

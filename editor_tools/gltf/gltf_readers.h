@@ -10,7 +10,7 @@ namespace tinygltf {
 class Model;
 }
 
-namespace romface_viewer {
+namespace romface_gltf {
 
 struct GltfModel;
 struct SkinnedMesh;
@@ -22,6 +22,6 @@ bool read_gltf_mesh(const tinygltf::Model& gltf, int mesh_index, size_t joint_co
 // Every animation; channel targets must be existing nodes (out.nodes is filled first).
 bool read_gltf_animations(const tinygltf::Model& gltf, GltfModel& out, std::string& error);
 
-}  // namespace romface_viewer
+}  // namespace romface_gltf
 
 #endif

@@ -4,7 +4,7 @@
 
 #include "gltf_model.h"
 
-namespace romface_viewer {
+namespace romface_gltf {
 
 bool build_evaluation_order(const std::vector<int>& parents, std::vector<int>& order,
                             std::string& error) {
@@ -82,4 +82,4 @@ void SkeletonPoser::pose(const LocalTransform* locals, size_t count) {
   }
 }
 
-}  // namespace romface_viewer
+}  // namespace romface_gltf
