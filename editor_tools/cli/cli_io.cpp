@@ -1,0 +1,73 @@
+#include "cli_io.h"
+
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+
+#include "command.h"
+
+namespace romface::cli {
+
+namespace {
+bool same_file(const std::string& a, const std::string& b) {
+  struct stat sa, sb;
+  if (stat(a.c_str(), &sa) != 0 || stat(b.c_str(), &sb) != 0) return false;
+  return sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
+}
+}  // namespace
+
+void refuse_to_overwrite_inputs(const std::string& output, const std::vector<std::string>& inputs) {
+  for (const std::string& input : inputs)
+    if (input == output || same_file(input, output))
+      throw UsageError{"output " + output + " is also an input: refusing to overwrite it"};
+}
+
+void write_file_atomic(const std::string& path, const std::string& bytes,
+                       const std::vector<std::string>& inputs) {
+  refuse_to_overwrite_inputs(path, inputs);
+  const std::string temp = path + ".tmp." + std::to_string(getpid());
+  std::FILE* file = std::fopen(temp.c_str(), "wb");
+  if (!file) throw DataError{path + ": cannot write: " + std::strerror(errno)};
+  bool ok = std::fwrite(bytes.data(), 1, bytes.size(), file) == bytes.size();
+  ok = (std::fflush(file) == 0) && ok;
+  ok = (fsync(fileno(file)) == 0) && ok;
+  const int saved = errno;
+  ok = (std::fclose(file) == 0) && ok;
+  if (!ok) {
+    std::remove(temp.c_str());
+    throw DataError{path + ": cannot write: " + std::strerror(saved ? saved : EIO)};
+  }
+  if (std::rename(temp.c_str(), path.c_str()) != 0) {
+    const int e = errno;
+    std::remove(temp.c_str());
+    throw DataError{path + ": cannot write: " + std::strerror(e)};
+  }
+}
+
+Progress::Progress(const std::string& label, size_t total)
+    : label_(label), total_(total ? total : 1), enabled_(isatty(STDERR_FILENO) != 0) {}
+
+Progress::~Progress() { finish(); }
+
+void Progress::update(size_t done) {
+  if (!enabled_ || finished_) return;
+  const size_t percent = done >= total_ ? 100 : done * 100 / total_;
+  if (percent == shown_) return;
+  shown_ = percent;
+  const size_t width = 30, filled = percent * width / 100;
+  std::fprintf(stderr, "\r%s [%s%s] %3zu%%", label_.c_str(), std::string(filled, '#').c_str(),
+               std::string(width - filled, ' ').c_str(), percent);
+  std::fflush(stderr);
+}
+
+void Progress::finish() {
+  if (!enabled_ || finished_) return;
+  update(total_);
+  std::fprintf(stderr, "\n");
+  finished_ = true;
+}
+
+}  // namespace romface::cli

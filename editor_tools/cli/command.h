@@ -1,0 +1,55 @@
+// The subcommand registry: every cmd_*.cpp adds its subcommand to the CLI11 app from a static
+// Registration, so subcommands live in their own files and main.cpp never changes.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace romface::cli {
+
+// Exit codes of every subcommand.
+enum ExitCode : int {
+  kExitOk = 0,     // success
+  kExitData = 1,   // a data error: bad input file, failed check (message names file and culprit)
+  kExitUsage = 2,  // a usage error: unknown flag, missing argument, bad flag value
+};
+
+// Thrown by a subcommand's run function for a data error; main prints "romface <cmd>: <what>"
+// to stderr and exits 1.
+struct DataError {
+  std::string message;
+};
+
+// Thrown for a usage error detected after parsing (e.g. conflicting flags); exits 2.
+struct UsageError {
+  std::string message;
+};
+
+// What a subcommand's setup returns: its (leaf) CLI11 app and the function to run when it was
+// chosen, returning the exit code.
+struct Command {
+  CLI::App* app;
+  std::function<int()> run;
+};
+
+// A subcommand adds itself to `app` (app.add_subcommand(...), or under a group such as
+// `mapping` via group_subcommand()) and returns its Command.
+using Setup = std::function<Command(CLI::App& app)>;
+
+// The group subcommand `name` (e.g. "mapping"), created on first use.
+CLI::App& group_subcommand(CLI::App& app, const std::string& name, const std::string& help);
+
+struct Registration {
+  Registration(int order, Setup setup);  // order: position in --help (10, 20, ...)
+};
+
+struct RegisteredCommand {
+  int order;
+  Setup setup;
+};
+std::vector<RegisteredCommand>& registry();
+
+}  // namespace romface::cli

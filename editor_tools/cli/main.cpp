@@ -1,0 +1,78 @@
+// romface: the editor tools. `romface --help` lists the subcommands; each has its own --help.
+#include <cstdio>
+#include <algorithm>
+
+#include "command.h"
+#include "romface/romface.h"
+
+namespace romface::cli {
+
+std::vector<RegisteredCommand>& registry() {
+  static std::vector<RegisteredCommand> commands;
+  return commands;
+}
+
+Registration::Registration(int order, Setup setup) {
+  registry().push_back({order, std::move(setup)});
+}
+
+CLI::App& group_subcommand(CLI::App& app, const std::string& name, const std::string& help) {
+  for (CLI::App* existing : app.get_subcommands({}))
+    if (existing->get_name() == name) return *existing;
+  CLI::App* group = app.add_subcommand(name, help);
+  group->require_subcommand(1);
+  return *group;
+}
+
+}  // namespace romface::cli
+
+int main(int argc, char** argv) {
+  using namespace romface::cli;
+  CLI::App app{"romface: clean facial mocap takes, build performance profiles, check mappings "
+               "and bake animations for bone-driven faces"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", [] {
+    const uint32_t v = romface_version();
+    return "romface " + std::to_string(v >> 16) + "." + std::to_string((v >> 8) & 0xff) + "." +
+           std::to_string(v & 0xff);
+  });
+  std::vector<RegisteredCommand> commands = registry();
+  std::stable_sort(commands.begin(), commands.end(),
+                   [](const RegisteredCommand& a, const RegisteredCommand& b) { return a.order < b.order; });
+  std::vector<Command> chosen;
+  for (const RegisteredCommand& c : commands) chosen.push_back(c.setup(app));
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return kExitUsage;
+  }
+  // Run the deepest chosen subcommand's function (e.g. `mapping check`).
+  std::string name;
+  try {
+    for (const Command& c : chosen) {
+      if (!c.app || !c.run || !c.app->parsed()) continue;
+      name = c.app->get_parent() && c.app->get_parent() != &app
+                 ? c.app->get_parent()->get_name() + " " + c.app->get_name()
+                 : c.app->get_name();
+      return c.run();
+    }
+  } catch (const DataError& e) {
+    std::fprintf(stderr, "romface %s: %s\n", name.c_str(), e.message.c_str());
+    return kExitData;
+  } catch (const UsageError& e) {
+    std::fprintf(stderr, "romface %s: %s\n", name.c_str(), e.message.c_str());
+    return kExitUsage;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "romface %s: internal error: %s\n", name.c_str(), e.what());
+    return kExitData;
+  }
+  std::fprintf(stderr, "romface: choose a subcommand (see --help)\n");
+  return kExitUsage;
+}
