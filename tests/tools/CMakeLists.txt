@@ -5,8 +5,14 @@ foreach(src ${ROMFACE_TOOLS_TESTS})
   get_filename_component(name ${src} NAME_WE)
   set(target tools_${name})
   add_executable(${target} ${src})
-  target_link_libraries(${target} PRIVATE romface_test_main romface_tools_core
+  target_link_libraries(${target} PRIVATE romface_test_main romface_tools_core romface_gltf
                         nlohmann_json::nlohmann_json)
+  target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+  # CLI tests run the real executable.
+  if(TARGET romface_cli)
+    target_compile_definitions(${target} PRIVATE ROMFACE_CLI="$<TARGET_FILE:romface_cli>")
+    add_dependencies(${target} romface_cli)
+  endif()
   romface_target_warnings(${target})
   catch_discover_tests(${target} TEST_PREFIX "tools_${name}: ")
 endforeach()

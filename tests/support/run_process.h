@@ -1,0 +1,44 @@
+// Test support: run a command line, capture its exit code, stdout and stderr.
+#pragma once
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace romface_test {
+
+struct ProcessResult {
+  int exit_code = -1;
+  std::string out;
+  std::string err;
+};
+
+inline std::string read_text_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Runs `command` through /bin/sh with stdout and stderr sent to temporary files.
+inline ProcessResult run_process(const std::string& command) {
+  static int counter = 0;
+  const std::string base = std::string(ROMFACE_TEST_TMP_DIR) + "/proc." + std::to_string(getpid()) +
+                           "." + std::to_string(counter++);
+  const std::string full = command + " >" + base + ".out 2>" + base + ".err </dev/null";
+  const int status = std::system(full.c_str());
+  ProcessResult r;
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  r.out = read_text_file(base + ".out");
+  r.err = read_text_file(base + ".err");
+  std::remove((base + ".out").c_str());
+  std::remove((base + ".err").c_str());
+  return r;
+}
+
+}  // namespace romface_test
