@@ -216,7 +216,9 @@ uint32_t update_markers(romface_solver* s, double time, uint32_t& missing) {
 
 float one_euro(float x, float& value, float& derivative, bool first, float dt,
                const romface_smoothing_desc& sm) {
-  if (first || !(dt > 0.0f)) {
+  // Less than a microsecond between frames carries no speed information (and would overflow
+  // tau / dt): keep the last value.
+  if (first || !(dt > 1e-6f)) {
     if (first) {
       value = x;
       derivative = 0.0f;

@@ -456,3 +456,19 @@ TEST_CASE("switching the method changes the solve and switching back restores it
   CHECK(romface_solver_set_method(b.solver.s, ROMFACE_METHOD_COUNT_) ==
         ROMFACE_ERROR_INVALID_ARGUMENT);
 }
+
+TEST_CASE("smoothing survives tiny, huge and backward time steps", "[solver][robust]") {
+  // Found by fuzz_solve: a 1e-42 s step made the One-Euro filter compute 0 * inf.
+  RandomRig rr(21, 12);
+  romface_solver_desc desc = romface_default_solver_desc();
+  desc.smoothing.enabled = 1;
+  Built b;
+  build(rr, b, "rom", &desc);
+  std::mt19937 rng(5);
+  const double times[] = {2e-320, 1e-42, 7e-304, 1e-7, 1e300, 1e300, -5.0, 0.0, 1e-300, 3.0};
+  for (double t : times) {
+    std::vector<romface_transform> poses;
+    REQUIRE(solve(b, rr.random_frame(rng), t, poses) == ROMFACE_OK);
+    for (const romface_transform& p : poses) REQUIRE(finite_pose(p));
+  }
+}

@@ -377,7 +377,7 @@ typedef struct romface_frame_info {
 void romface_solver_frame_info(const romface_solver* solver, romface_frame_info* out_info);
 
 /* ===========================================================================================
- * Baked takes (binary ".take" files, format in docs/formats.md)
+ * Baked takes (binary ".take" files, byte-exact format in docs/take-format.md)
  * =========================================================================================== */
 typedef struct romface_take romface_take;
 
