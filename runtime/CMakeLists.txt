@@ -31,6 +31,11 @@ target_include_directories(romface_runtime PUBLIC
 # Header-only and private: not part of the installed link interface.
 target_link_libraries(romface_runtime PRIVATE $<BUILD_INTERFACE:glm::glm>
                       $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
+# A static runtime is C++ inside: C consumers of the installed package must link the C++ standard
+# library (and libm) too, even from a project that enables only C.
+if(NOT BUILD_SHARED_LIBS AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_link_libraries(romface_runtime INTERFACE $<INSTALL_INTERFACE:stdc++> m)
+endif()
 # Bit-identical results across builds: no fused multiply-add contraction.
 target_compile_options(romface_runtime PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-contract=off>)
 if(BUILD_SHARED_LIBS)

@@ -54,3 +54,15 @@ endif()
 if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/samples/CMakeLists.txt" AND ROMFACE_BUILD_SAMPLES)
   add_subdirectory(samples)
 endif()
+
+# The README's C example, extracted from README.md, built against the installed package and run
+# on the bundled data: the jaw must open (its rotation's x reaches 0.1) during the jaw take.
+add_test(NAME "package: the README's C example builds against the installed package and runs"
+  COMMAND ${CMAKE_COMMAND}
+    -DBUILD_DIR=${PROJECT_BINARY_DIR}
+    -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/readme_example_work
+    -DCONSUMER_SOURCE=${PROJECT_SOURCE_DIR}/README.md
+    "-DCONSUMER_ARGS=${ROMFACE_SAMPLE_DATA_DIR}/animface.profile.json ${ROMFACE_SAMPLE_DATA_DIR}/animface-makehuman.mapping.json ${ROMFACE_SAMPLE_DATA_DIR}/animface/AnimFace_JawMoCap.take"
+    "-DEXPECT_REGEX=jaw rotation x=\\+0\\.1"
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
