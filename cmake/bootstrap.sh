@@ -38,6 +38,26 @@ if [ -n "$missing" ]; then
   apt-get install -y -q --no-install-recommends $missing
 fi
 
+# The tests check baked glTF files with the Khronos glTF Validator (npm package gltf-validator),
+# installed into "$build/npm" before CMake configures (the tests find node and the module then).
+if [ "$mode" = test ]; then
+  if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
+    echo "romface: installing Debian packages: nodejs npm"
+    if [ "$(id -u)" -ne 0 ]; then
+      echo "romface: node/npm missing and not root; run as root (or: sudo apt-get install nodejs npm)" >&2
+      exit 1
+    fi
+    export DEBIAN_FRONTEND=noninteractive
+    apt-get update -q
+    apt-get install -y -q --no-install-recommends nodejs npm
+  fi
+  if [ ! -d "$build/npm/node_modules/gltf-validator" ]; then
+    echo "romface: installing the glTF Validator (npm gltf-validator) into $build/npm"
+    mkdir -p "$build/npm"
+    npm install --prefix "$build/npm" --no-audit --no-fund gltf-validator
+  fi
+fi
+
 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release
 cmake --build "$build" -j "$jobs"
 

@@ -8,6 +8,9 @@ add_library(romface_tools_core STATIC
   core/trc_write.cpp
   core/gapfill.cpp
   core/butterworth.cpp
+  core/clean.cpp
+  core/stream_packet.cpp
+  core/stream_receiver.cpp
 )
 target_compile_features(romface_tools_core PUBLIC cxx_std_17)
 target_include_directories(romface_tools_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/core)

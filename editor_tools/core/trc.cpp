@@ -309,15 +309,16 @@ inline NumberStatus parse_number_field(const char* p, const char* end, double& v
 }
 
 // reserve() that asks for transparent huge pages on big buffers: a 50 MB take is 12,000 page
-// faults with 4 KiB pages, which on a VM can cost as much as parsing the text.
+// faults with 4 KiB pages, which on a VM can cost as much as parsing the text. Keeps the contents.
 template <typename T>
 void reserve_large(std::vector<T>& v, std::size_t n) {
   if (v.capacity() >= n) return;
   std::vector<T> fresh;
   fresh.reserve(n);
+  fresh.insert(fresh.end(), v.begin(), v.end());
 #if defined(__linux__) && defined(MADV_HUGEPAGE)
   const std::size_t bytes = n * sizeof(T);
-  if (bytes >= (std::size_t{8} << 20)) {
+  if (bytes >= (std::size_t{2} << 20)) {
     const std::uintptr_t page = 4096;
     const std::uintptr_t first = (reinterpret_cast<std::uintptr_t>(fresh.data()) + page - 1) & ~(page - 1);
     const std::uintptr_t last = (reinterpret_cast<std::uintptr_t>(fresh.data()) + bytes) & ~(page - 1);
@@ -327,10 +328,67 @@ void reserve_large(std::vector<T>& v, std::size_t n) {
   v.swap(fresh);
 }
 
+// A file read in chunks into one buffer. The parser consumes whole lines and hands back the
+// unconsumed tail, so a take is never held whole as text (a 64 MB take costs its positions plus
+// about one chunk, not 64 MB more).
+class ChunkSource {
+ public:
+  static constexpr std::size_t kChunk = std::size_t{256} << 10;
+
+  explicit ChunkSource(std::FILE* file) : file_(file) {
+    buffer_.resize(kChunk);
+    if (std::fseek(file, 0, SEEK_END) == 0) {
+      const long size = std::ftell(file);
+      if (size >= 0) file_size_ = static_cast<long long>(size);
+      if (std::fseek(file, 0, SEEK_SET) != 0) file_size_ = -1;
+    }
+  }
+
+  // Moves [keep, data() + size()) to the front, then reads until the buffer is full or the file
+  // ends. A buffer that is full of kept bytes (a line longer than it) doubles first. False on a
+  // read error.
+  bool refill(const char* keep) {
+    const std::size_t kept = size_ - static_cast<std::size_t>(keep - buffer_.data());
+    offset_ += size_ - kept;
+    if (kept > 0 && keep != buffer_.data()) std::memmove(buffer_.data(), keep, kept);
+    size_ = kept;
+    if (size_ == buffer_.size()) buffer_.resize(buffer_.size() * 2);
+    while (size_ < buffer_.size() && !eof_) {
+      const std::size_t n = std::fread(buffer_.data() + size_, 1, buffer_.size() - size_, file_);
+      size_ += n;
+      if (n == 0 || size_ < buffer_.size()) {
+        if (std::ferror(file_)) return false;
+        if (std::feof(file_)) eof_ = true;
+      }
+    }
+    return true;
+  }
+
+  const char* data() const { return buffer_.data(); }
+  std::size_t size() const { return size_; }
+  bool eof() const { return eof_; }
+  // File offset of data()[0].
+  std::size_t offset() const { return offset_; }
+  // Bytes in the file, or -1 when it cannot be told (a pipe).
+  long long file_size() const { return file_size_; }
+
+ private:
+  std::FILE* file_;
+  std::vector<char> buffer_;
+  std::size_t size_ = 0;
+  std::size_t offset_ = 0;
+  long long file_size_ = -1;
+  bool eof_ = false;
+};
+
 class Parser {
  public:
-  Parser(std::string_view text, std::string_view file_name, Take& take, TrcError& error)
-      : begin_(text.data()), end_(text.data() + text.size()), take_(take), error_(error) {
+  // Parses `text` whole, or (source != NULL) the file behind it chunk by chunk: `text` is then
+  // the source's first buffer, holding at least the 5 header lines (or the whole file).
+  Parser(std::string_view text, std::string_view file_name, Take& take, TrcError& error,
+         ChunkSource* source = nullptr)
+      : begin_(text.data()), end_(text.data() + text.size()), source_(source), take_(take),
+        error_(error) {
     error_ = TrcError{};
     error_.file = std::string(file_name);
   }
@@ -589,29 +647,93 @@ class Parser {
                 "field \"" + text + "\" " + what + " (" + where + ")");
   }
 
-  bool parse_rows() {
-    const std::size_t markers = take_.marker_names.size();
-    const std::size_t columns = markers * 3;
-    // Upper bound on the rows: one per remaining newline, plus an unterminated last line.
-    std::size_t max_rows = 1;
-    for (const char* p = cursor_;;) {
-      const void* nl = std::memchr(p, '\n', static_cast<std::size_t>(end_ - p));
-      if (!nl) break;
-      ++max_rows;
+  static std::size_t count_newlines(const char* first, const char* last) {
+    std::size_t n = 0;
+    for (const char* p = first;;) {
+      const void* nl = std::memchr(p, '\n', static_cast<std::size_t>(last - p));
+      if (!nl) return n;
+      ++n;
       p = static_cast<const char*>(nl) + 1;
     }
+  }
+
+  void reserve_rows(std::size_t rows) {
+    reserve_large(take_.positions, rows * take_.marker_names.size() * 3);
+    reserve_large(take_.frame_numbers, rows);
+    reserve_large(take_.times, rows);
+  }
+
+  // Rows of a file read in chunks, estimated from the first window's bytes per row and the file
+  // size (NumFrames, when plausible, is trusted a little further): the position array is then
+  // allocated once, at about its final size.
+  std::size_t estimate_rows(const char* first, const char* window_end) const {
+    const std::size_t newlines = count_newlines(first, window_end);
+    const long long size = source_->file_size();
+    const std::size_t offset = source_->offset() + static_cast<std::size_t>(first - source_->data());
+    if (size < 0 || newlines == 0 || static_cast<std::size_t>(size) <= offset) return newlines + 1;
+    const double bytes_per_row = double(window_end - first) / double(newlines);
+    const double remaining = double(static_cast<std::size_t>(size) - offset);
+    std::size_t rows = static_cast<std::size_t>(remaining / bytes_per_row);
+    rows += rows / 32 + 16;
+    const long header = take_.header_num_frames;
+    if (header > 0 && static_cast<std::size_t>(header) >= rows &&
+        static_cast<std::size_t>(header) <= 2 * rows)
+      rows = static_cast<std::size_t>(header) + 1;
+    return rows;
+  }
+
+  bool refill_from(const char* keep) {
+    if (!source_->refill(keep)) return fail(0, 0, std::string("read error: ") + std::strerror(errno));
+    begin_ = cursor_ = source_->data();
+    end_ = source_->data() + source_->size();
+    return true;
+  }
+
+  bool parse_rows() {
+    if (!source_) {
+      // Upper bound on the rows: one per remaining newline, plus an unterminated last line.
+      reserve_rows(count_newlines(cursor_, end_) + 1);
+      return parse_window(end_, true);
+    }
+    bool reserved = false;
+    for (;;) {
+      const bool final = source_->eof();
+      const char* window_end = end_;
+      if (!final) {
+        const char* last_nl = end_;
+        while (last_nl != cursor_ && last_nl[-1] != '\n') --last_nl;
+        if (last_nl == cursor_) {  // not one whole line in the buffer: read more (grows it if full)
+          if (!refill_from(cursor_)) return false;
+          continue;
+        }
+        window_end = last_nl;
+      }
+      if (!reserved) {
+        reserve_rows(final ? count_newlines(cursor_, end_) + 1 : estimate_rows(cursor_, window_end));
+        reserved = true;
+      }
+      if (!parse_window(window_end, final)) return false;
+      if (final) return true;
+      if (!refill_from(cursor_)) return false;
+    }
+  }
+
+  // Rows in [cursor_, window_end). The window ends after a newline unless it is the last one
+  // (`final`), where an unterminated last row is allowed.
+  bool parse_window(const char* const window_end, bool final) {
+    const std::size_t markers = take_.marker_names.size();
+    const std::size_t columns = markers * 3;
     std::vector<double>& positions = take_.positions;
     std::vector<long>& frames = take_.frame_numbers;
     std::vector<double>& times = take_.times;
-    reserve_large(positions, max_rows * columns);
-    reserve_large(frames, max_rows);
-    reserve_large(times, max_rows);
 
     const char* p = cursor_;
-    const char* const end = end_;
+    const char* const end = window_end;
     std::size_t line_number = line_number_;
-    std::size_t rows = 0;
+    std::size_t rows = frames.size();
     double* out = nullptr;
+    assert(final || (end != cursor_ && end[-1] == '\n'));
+    (void)final;
     while (p != end) {
       ++line_number;
       const char* const line_begin = p;
@@ -626,7 +748,10 @@ class Parser {
         while (*p == ' ') ++p;
       }
       // This row's slots: within the reserved capacity, so no reallocation; the value-init is an
-      // L1-resident memset, cheaper than zeroing the whole array up front.
+      // L1-resident memset, cheaper than zeroing the whole array up front. (A streamed file's
+      // estimate may fall short: grow by a quarter, not the vector's doubling.)
+      if (positions.size() + columns > positions.capacity())
+        reserve_large(positions, positions.capacity() + positions.capacity() / 4 + 1024 * columns);
       positions.resize(positions.size() + columns);
       out = positions.data() + positions.size() - columns;
       // Frame#
@@ -742,6 +867,7 @@ class Parser {
 
   const char* begin_;
   const char* end_;
+  ChunkSource* source_;
   const char* cursor_ = nullptr;
   std::size_t line_number_ = 0;
   std::size_t values_line_ = 0;
@@ -765,25 +891,22 @@ bool load_trc(const std::string& path, Take& take, TrcError& error) {
     error.message = std::string("cannot open: ") + std::strerror(errno);
     return false;
   }
-  std::string text;
-  if (std::fseek(f, 0, SEEK_END) == 0) {
-    const long size = std::ftell(f);
-    if (size > 0) text.reserve(static_cast<std::size_t>(size));
-    std::rewind(f);
+  // The header is parsed from the first buffer, which holds its 5 lines (or the whole file);
+  // the rows are then parsed chunk by chunk.
+  ChunkSource source(f);
+  bool read_ok = source.refill(source.data());
+  while (read_ok && !source.eof() &&
+         std::count(source.data(), source.data() + source.size(), '\n') < 5)
+    read_ok = source.refill(source.data());
+  bool ok = false;
+  if (!read_ok) {
+    error.message = std::string("read error: ") + std::strerror(errno);
+  } else {
+    Parser parser(std::string_view(source.data(), source.size()), path, take, error, &source);
+    ok = parser.run();
   }
-  char buffer[1 << 16];
-  for (;;) {
-    const std::size_t n = std::fread(buffer, 1, sizeof buffer, f);
-    text.append(buffer, n);
-    if (n < sizeof buffer) break;
-  }
-  const bool read_failed = std::ferror(f) != 0;
   std::fclose(f);
-  if (read_failed) {
-    error.message = "read error";
-    return false;
-  }
-  return parse_trc(text, path, take, error);
+  return ok;
 }
 
 }  // namespace romface::tools

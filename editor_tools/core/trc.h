@@ -94,7 +94,9 @@ struct TrcError {
 // and leaves take in an unspecified (but valid) state.
 bool parse_trc(std::string_view text, std::string_view file_name, Take& take, TrcError& error);
 
-// Read and parse a file.
+// Read and parse a file. The file is streamed in 1 MiB chunks (never held whole as text), so
+// loading costs the positions (frames x markers x 3 doubles) plus about one chunk; the result,
+// warnings and errors (with their line numbers) equal parse_trc's on the whole text.
 bool load_trc(const std::string& path, Take& take, TrcError& error);
 
 struct TrcWriteOptions {

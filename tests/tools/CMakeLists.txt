@@ -16,3 +16,15 @@ foreach(src ${ROMFACE_TOOLS_TESTS})
   romface_target_warnings(${target})
   catch_discover_tests(${target} TEST_PREFIX "tools_${name}: ")
 endforeach()
+
+# `romface bake` output is checked with the Khronos glTF Validator (npm package gltf-validator,
+# installed by `sh cmake/bootstrap.sh test` into <build>/npm) through tests/tools/validate_gltf.js.
+find_program(ROMFACE_NODE_EXECUTABLE NAMES node nodejs)
+set(ROMFACE_GLTF_VALIDATOR_DIR "${PROJECT_BINARY_DIR}/npm/node_modules/gltf-validator" CACHE PATH
+    "The gltf-validator npm module the bake tests run")
+if(TARGET tools_cli_bake AND ROMFACE_NODE_EXECUTABLE)
+  target_compile_definitions(tools_cli_bake PRIVATE
+    ROMFACE_NODE="${ROMFACE_NODE_EXECUTABLE}"
+    ROMFACE_GLTF_VALIDATOR_DIR="${ROMFACE_GLTF_VALIDATOR_DIR}"
+    ROMFACE_VALIDATE_GLTF_JS="${CMAKE_CURRENT_SOURCE_DIR}/validate_gltf.js")
+endif()

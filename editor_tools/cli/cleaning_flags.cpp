@@ -1,0 +1,300 @@
+#include "cleaning_flags.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+#include <cstdlib>
+
+#include "command.h"
+
+namespace romface::cli {
+
+namespace {
+
+// A --rest-range value "A:B" (0-based, inclusive).
+bool parse_range(const std::string& text, std::size_t& first, std::size_t& last) {
+  const std::size_t colon = text.find(':');
+  if (colon == std::string::npos || colon == 0 || colon + 1 == text.size()) return false;
+  auto parse_index = [](const std::string& part, std::size_t& out) {
+    if (part.empty() || part.size() > 18) return false;
+    for (char c : part)
+      if (c < '0' || c > '9') return false;
+    out = static_cast<std::size_t>(std::stoull(part));
+    return true;
+  };
+  return parse_index(text.substr(0, colon), first) && parse_index(text.substr(colon + 1), last);
+}
+
+const char* gap_outcome_name(tools::GapOutcome outcome) {
+  switch (outcome) {
+    case tools::GapOutcome::filled: return "filled";
+    case tools::GapOutcome::too_long: return "too long";
+    case tools::GapOutcome::touches_edge: return "at the take's start or end";
+  }
+  return "";
+}
+
+// Gaps of whole markers (all three axes share a gap in real data): the X-axis entries.
+std::vector<tools::Gap> marker_gaps(const tools::CleanReport& report, bool filled) {
+  std::vector<tools::Gap> out;
+  for (const tools::Gap& gap : report.gaps)
+    if (gap.axis == 0 && (gap.outcome == tools::GapOutcome::filled) == filled) out.push_back(gap);
+  return out;
+}
+
+// Checks on the flag's text, before CLI11 converts it (a "-3" would wrap into a size_t).
+std::string check_count(const std::string& text) {
+  if (text.empty() || text.find_first_not_of("0123456789") != std::string::npos)
+    return "expected a non-negative whole number, found \"" + text + "\"";
+  return {};
+}
+
+std::string check_positive(const std::string& text) {
+  char* end = nullptr;
+  const double value = std::strtod(text.c_str(), &end);
+  if (text.empty() || end != text.c_str() + text.size() || !std::isfinite(value) || !(value > 0))
+    return "expected a positive number, found \"" + text + "\"";
+  return {};
+}
+
+}  // namespace
+
+const std::vector<std::string>& facerobot_stable_markers() {
+  static const std::vector<std::string> names{
+      "FaceRobot_LEar",      "FaceRobot_REar",      "FaceRobot_RBHD",       "FaceRobot_LBHD",
+      "FaceRobot_LForehead", "FaceRobot_RForehead", "FaceRobot_NoseBridge", "FaceRobot_NoseTip"};
+  return names;
+}
+
+const std::vector<std::string>& facerobot_jaw_markers() {
+  static const std::vector<std::string> names{"FaceRobot_Chin", "FaceRobot_LJawEnd",
+                                              "FaceRobot_RJawEnd"};
+  return names;
+}
+
+const std::vector<std::string>& facerobot_lower_lip_markers() {
+  static const std::vector<std::string> names{"FaceRobot_LipLower", "FaceRobot_LLipLowerBend",
+                                              "FaceRobot_RLipLowerBend"};
+  return names;
+}
+
+void add_cleaning_flags(CLI::App& app, CleaningFlags& flags) {
+  const std::string group = "Cleaning (in this order; a step runs only when asked for)";
+  auto add = [&](CLI::Option* option) {
+    option->group(group);
+    flags.options.push_back(option);
+    return option;
+  };
+  add(app.add_option("--max-gap", flags.max_gap,
+                     "Fill gaps of at most N frames per marker axis with a cubic spline "
+                     "(not-a-knot, through all valid samples); longer gaps stay missing")
+          ->type_name("N")
+          ->check(check_count));
+  CLI::Option* cutoff =
+      add(app.add_option("--cutoff", flags.cutoff_hz,
+                         "Zero-phase Butterworth low-pass at HZ (below half the take's rate)")
+              ->type_name("HZ")
+              ->check(check_positive));
+  add(app.add_option("--order", flags.order, "Butterworth order (default 4)")
+          ->type_name("N")
+          ->check(CLI::Range(1, 12))
+          ->needs(cutoff));
+  CLI::Option* stable =
+      add(app.add_option("--stable", flags.stable,
+                         "Head stabilisation: least-squares rigid fit of these head-rigid markers "
+                         "(>= 3, comma separated) to their positions at rest")
+              ->type_name("A,B,C,...")
+              ->delimiter(',')
+              ->expected(1)
+              ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll));
+  add(app.add_option("--stable-preset", flags.stable_preset,
+                     "Stable markers of a marker set: facerobot (LEar, REar, RBHD, LBHD, "
+                     "LForehead, RForehead, NoseBridge, NoseTip)")
+          ->type_name("SET")
+          ->check(CLI::IsMember({"facerobot"}))
+          ->excludes(stable));
+  CLI::Option* jaw =
+      add(app.add_option("--jaw", flags.jaw,
+                         "Jaw removal: the jaw markers, chin first, then the left and right jaw "
+                         "ends (>= 3, comma separated)")
+              ->type_name("CHIN,LJAW,RJAW")
+              ->delimiter(',')
+              ->expected(1)
+              ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll));
+  CLI::Option* lip =
+      add(app.add_option("--lower-lip", flags.lower_lip,
+                         "Markers riding on the jaw (comma separated): expressed in the jaw's rest "
+                         "frame")
+              ->type_name("M1,M2,...")
+              ->delimiter(',')
+              ->expected(1)
+              ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll));
+  add(app.add_option("--jaw-preset", flags.jaw_preset,
+                     "Jaw and lower-lip markers of a marker set: facerobot (Chin, LJawEnd, "
+                     "RJawEnd; LipLower, LLipLowerBend, RLipLowerBend)")
+          ->type_name("SET")
+          ->check(CLI::IsMember({"facerobot"}))
+          ->excludes(jaw)
+          ->excludes(lip));
+  add(app.add_option("--jaw-method", flags.jaw_method,
+                     "rigid (default): undo the jaw's rigid motion since rest; thesis: subtract a "
+                     "weighted part of the chin's displacement (Foley 2012)")
+          ->type_name("rigid|thesis")
+          ->check(CLI::IsMember({"rigid", "thesis"})));
+}
+
+void add_rest_flags(CLI::App& app, CleaningFlags& flags) {
+  const std::string group = "Rest (neutral) pose";
+  flags.rest_frame_option =
+      app.add_option("--rest-frame", flags.rest_frame,
+                     "The neutral frame: 0-based row of the (first) take (default 0, the first "
+                     "frame). Stabilisation references and profile rests come from it")
+          ->type_name("N")
+          ->check(check_count)
+          ->group(group);
+  flags.rest_range_option =
+      app.add_option("--rest-range", flags.rest_range,
+                     "The neutral pose is the mean over frames A..B (0-based, inclusive): one "
+                     "noisy frame then biases nothing")
+          ->type_name("A:B")
+          ->group(group)
+          ->excludes(flags.rest_frame_option);
+  flags.options.push_back(flags.rest_frame_option);
+  flags.options.push_back(flags.rest_range_option);
+}
+
+bool any_cleaning_flag_given(const CleaningFlags& flags) {
+  return std::any_of(flags.options.begin(), flags.options.end(),
+                     [](const CLI::Option* option) { return option->count() > 0; });
+}
+
+tools::CleanSettings cleaning_settings(const CleaningFlags& flags) {
+  tools::CleanSettings s;
+  s.max_gap = flags.max_gap;
+  s.cutoff_hz = flags.cutoff_hz;
+  s.order = flags.order;
+  s.stable = flags.stable_preset == "facerobot" ? facerobot_stable_markers() : flags.stable;
+  if (flags.jaw_preset == "facerobot") {
+    s.jaw = facerobot_jaw_markers();
+    s.lower_lip = facerobot_lower_lip_markers();
+  } else {
+    s.jaw = flags.jaw;
+    s.lower_lip = flags.lower_lip;
+  }
+  for (const std::vector<std::string>* list : {&s.stable, &s.jaw, &s.lower_lip})
+    for (const std::string& name : *list)
+      if (name.empty()) throw UsageError{"empty marker name in a marker list (a stray comma?)"};
+  if (!s.stable.empty() && s.stable.size() < 3)
+    throw UsageError{"--stable needs at least 3 markers, " + std::to_string(s.stable.size()) +
+                     " given"};
+  if (!s.jaw.empty() && s.jaw.size() < 3)
+    throw UsageError{"--jaw needs at least 3 markers (chin, left and right jaw ends), " +
+                     std::to_string(s.jaw.size()) + " given"};
+  if (!s.jaw.empty() && s.lower_lip.empty()) throw UsageError{"--jaw needs --lower-lip"};
+  if (s.jaw.empty() && !s.lower_lip.empty()) throw UsageError{"--lower-lip needs --jaw"};
+  s.jaw_method = flags.jaw_method == "thesis" ? tools::JawMethod::thesis : tools::JawMethod::rigid;
+  if (flags.rest_range_option && flags.rest_range_option->count() > 0) {
+    if (!parse_range(flags.rest_range, s.rest.first, s.rest.last))
+      throw UsageError{"--rest-range \"" + flags.rest_range +
+                       "\": expected A:B, two 0-based frame numbers (e.g. 0:59)"};
+    if (s.rest.last < s.rest.first)
+      throw UsageError{"--rest-range \"" + flags.rest_range + "\": B is before A"};
+  } else {
+    s.rest.first = s.rest.last = flags.rest_frame;
+  }
+  return s;
+}
+
+void keep_heap_for_batch_work() {
+#if defined(__GLIBC__)
+  mallopt(M_TRIM_THRESHOLD, 512 << 20);
+  mallopt(M_TOP_PAD, 4 << 20);
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+#endif
+}
+
+void check_settings_against(const tools::Take& take, const std::string& path,
+                            const tools::CleanSettings& settings) {
+  std::string error;
+  if (!tools::check_settings(take, settings, error)) throw DataError{path + ": " + error};
+}
+
+void print_clean_report(std::FILE* out, const tools::Take& take,
+                        const tools::CleanSettings& s, const tools::CleanReport& r) {
+  const std::string unit = tools::unit_name(take.units);
+  if (s.max_gap > 0)
+    std::fprintf(out, "  gap fill (cubic spline, max %zu frames): %zu gaps filled (%zu samples), "
+                      "%zu left (%zu samples), per marker axis\n",
+                 s.max_gap, r.gaps_filled, r.samples_filled, r.gaps_left, r.samples_left);
+  else
+    std::fprintf(out, "  gap fill: off (%zu gaps, %zu samples missing, per marker axis)\n", r.gaps_left,
+                 r.samples_left);
+  const std::vector<tools::Gap> left = marker_gaps(r, false);
+  const std::size_t shown = std::min<std::size_t>(left.size(), 8);
+  for (std::size_t i = 0; i < shown; ++i) {
+    const tools::Gap& g = left[i];
+    std::fprintf(out, "    left: %s frames %zu..%zu (%zu frames, %s)\n",
+                 take.marker_names[g.marker].c_str(), g.start, g.start + g.length - 1, g.length,
+                 gap_outcome_name(g.outcome));
+  }
+  if (left.size() > shown) std::fprintf(out, "    ... and %zu more\n", left.size() - shown);
+  if (s.cutoff_hz > 0.0)
+    std::fprintf(out, "  low-pass (Butterworth order %d, %g Hz, zero-phase): %zu runs filtered "
+                      "(%zu shorter than the padding)\n",
+                 s.order, s.cutoff_hz, r.filter_runs, r.filter_runs_short);
+  else
+    std::fprintf(out, "  low-pass: off\n");
+  if (!s.stable.empty()) {
+    std::fprintf(out, "  stabilisation (%zu markers): %zu frames stabilised, %zu failed; residual "
+                      "RMS per frame median %.4f %s, max %.4f %s\n",
+                 s.stable.size(), r.frames_stabilised, r.frames_unstabilised,
+                 tools::median_of(r.stabilise_rms), unit.c_str(), tools::max_of(r.stabilise_rms),
+                 unit.c_str());
+    if (r.frames_unstabilised > 0) {
+      std::fprintf(out, "    unstabilised frames (fewer than 3 stable markers):");
+      for (std::size_t i = 0; i < r.unstabilised_frames.size() && i < 10; ++i)
+        std::fprintf(out, " %zu", r.unstabilised_frames[i]);
+      std::fprintf(out, "%s\n", r.frames_unstabilised > 10 ? " ..." : "");
+    }
+  } else {
+    std::fprintf(out, "  stabilisation: off\n");
+  }
+  if (!s.jaw.empty())
+    std::fprintf(out, "  jaw removal (%s, %zu jaw markers, %zu children): %zu frames failed\n",
+                 tools::jaw_method_name(s.jaw_method), s.jaw.size(), s.lower_lip.size(),
+                 r.frames_jaw_failed);
+  else
+    std::fprintf(out, "  jaw removal: off\n");
+}
+
+std::string clean_report_json(const tools::Take& take, const tools::CleanSettings& s,
+                              const tools::CleanReport& r) {
+  nlohmann::ordered_json j;
+  j["frames"] = take.frame_count();
+  j["markers"] = take.marker_count();
+  j["gap_fill"] = {{"max_gap", s.max_gap},          {"gaps_filled", r.gaps_filled},
+                   {"samples_filled", r.samples_filled}, {"gaps_left", r.gaps_left},
+                   {"samples_left", r.samples_left}};
+  j["filter"] = s.cutoff_hz > 0.0
+                    ? nlohmann::ordered_json{{"order", s.order},
+                                             {"cutoff_hz", s.cutoff_hz},
+                                             {"runs", r.filter_runs},
+                                             {"runs_short_padding", r.filter_runs_short}}
+                    : nlohmann::ordered_json();
+  j["stabilisation"] =
+      s.stable.empty() ? nlohmann::ordered_json()
+                       : nlohmann::ordered_json{{"frames_stabilised", r.frames_stabilised},
+                                                {"frames_failed", r.frames_unstabilised},
+                                                {"rms_median", tools::median_of(r.stabilise_rms)},
+                                                {"rms_max", tools::max_of(r.stabilise_rms)}};
+  j["hierarchy"] = s.jaw.empty() ? nlohmann::ordered_json()
+                                 : nlohmann::ordered_json{{"method", tools::jaw_method_name(s.jaw_method)},
+                                                          {"frames_failed", r.frames_jaw_failed}};
+  return j.dump(2) + "\n";
+}
+
+}  // namespace romface::cli

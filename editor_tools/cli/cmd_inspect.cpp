@@ -1,0 +1,91 @@
+// `romface inspect TAKE.trc [--json]`: what a take holds before cleaning it: rate, frames,
+// units, markers, and per marker the missing frames and the longest gap (what --max-gap must
+// bridge).
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cstdio>
+#include <string>
+
+#include "command.h"
+#include "trc.h"
+
+namespace romface::cli {
+namespace {
+
+struct MarkerGaps {
+  std::size_t missing_frames = 0;
+  std::size_t longest_gap = 0;
+};
+
+// A frame misses a marker when any of its coordinates is missing.
+std::vector<MarkerGaps> marker_gaps(const tools::Take& take) {
+  std::vector<MarkerGaps> out(take.marker_count());
+  std::vector<std::size_t> run(take.marker_count(), 0);
+  for (std::size_t f = 0; f < take.frame_count(); ++f) {
+    for (std::size_t m = 0; m < take.marker_count(); ++m) {
+      if (take.present(f, m)) {
+        run[m] = 0;
+        continue;
+      }
+      ++out[m].missing_frames;
+      out[m].longest_gap = std::max(out[m].longest_gap, ++run[m]);
+    }
+  }
+  return out;
+}
+
+int run_inspect(const std::string& path, bool json) {
+  tools::Take take;
+  tools::TrcError error;
+  if (!tools::load_trc(path, take, error)) throw DataError{error.to_string()};
+  for (const std::string& warning : take.warnings) std::fprintf(stderr, "warning: %s\n", warning.c_str());
+  const std::vector<MarkerGaps> gaps = marker_gaps(take);
+  if (json) {
+    nlohmann::ordered_json doc;
+    doc["frames"] = take.frame_count();
+    doc["rate_hz"] = take.data_rate_hz;
+    doc["units"] = tools::unit_name(take.units);
+    nlohmann::ordered_json markers = nlohmann::ordered_json::array();
+    for (std::size_t m = 0; m < take.marker_count(); ++m)
+      markers.push_back({{"name", take.marker_names[m]},
+                         {"missing_frames", gaps[m].missing_frames},
+                         {"longest_gap", gaps[m].longest_gap}});
+    doc["markers"] = std::move(markers);
+    std::printf("%s\n", doc.dump(2).c_str());
+    return kExitOk;
+  }
+  const double seconds = take.data_rate_hz > 0 ? double(take.frame_count()) / take.data_rate_hz : 0;
+  std::printf("%s\n", path.c_str());
+  std::printf("  rate     %g Hz\n", take.data_rate_hz);
+  std::printf("  frames   %zu (%.3f s)\n", take.frame_count(), seconds);
+  std::printf("  units    %s\n", tools::unit_name(take.units));
+  std::printf("  markers  %zu\n\n", take.marker_count());
+  std::size_t width = 6;
+  for (const std::string& name : take.marker_names) width = std::max(width, name.size());
+  std::printf("  %-*s  %14s  %11s\n", int(width), "marker", "missing frames", "longest gap");
+  std::size_t complete = 0;
+  for (std::size_t m = 0; m < take.marker_count(); ++m) {
+    std::printf("  %-*s  %14zu  %11zu\n", int(width), take.marker_names[m].c_str(),
+                gaps[m].missing_frames, gaps[m].longest_gap);
+    complete += gaps[m].missing_frames == 0 ? 1 : 0;
+  }
+  std::printf("\n  %zu of %zu markers complete\n", complete, take.marker_count());
+  return kExitOk;
+}
+
+const Registration registration(10, [](CLI::App& app) {
+  CLI::App* sub = app.add_subcommand(
+      "inspect", "Show a take's rate, frames, units and markers, with each marker's missing "
+                 "frames and longest gap");
+  auto path = std::make_shared<std::string>();
+  auto json = std::make_shared<bool>(false);
+  sub->add_option("take", *path, "The take (TRC)")->required()->type_name("TAKE.trc");
+  sub->add_flag("--json", *json,
+                "Print one JSON object: {\"frames\", \"rate_hz\", \"units\", \"markers\": "
+                "[{\"name\", \"missing_frames\", \"longest_gap\"}]}");
+  return Command{sub, [path, json] { return run_inspect(*path, *json); }};
+});
+
+}  // namespace
+}  // namespace romface::cli

@@ -1,0 +1,117 @@
+// `romface profile TAKE.trc [MORE.trc ...] -o PROFILE.json [cleaning flags] [rest] [--range]`:
+// the performance profile (per marker rest, min and max after cleaning) with every setting the
+// runtime and `bake` need to clean frames exactly as the profile was built.
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "cleaning_flags.h"
+#include "cli_io.h"
+#include "command.h"
+#include "profile_cleaning.h"
+
+namespace romface::cli {
+namespace {
+
+struct ProfileOptions {
+  std::vector<std::string> take_paths;
+  std::string out_path;
+  std::string range = "minmax";
+  bool quiet = false;
+  CleaningFlags flags;
+};
+
+int run_profile(ProfileOptions& o) {
+  keep_heap_for_batch_work();
+  refuse_to_overwrite_inputs(o.out_path, o.take_paths);
+  tools::RangeChoice range;
+  std::string error;
+  if (!tools::range_choice_from_string(o.range, range, error)) throw UsageError{"--range " + error};
+  const tools::CleanSettings settings = cleaning_settings(o.flags);
+
+  // Every take is cleaned with the same preparation: stabilisation and jaw references from the
+  // first take's rest choice, so all takes share the first take's neutral axes.
+  std::vector<tools::Take> takes(o.take_paths.size());
+  nlohmann::json preparation;
+  bool preparing = !settings.stable.empty() || !settings.jaw.empty();
+  for (std::size_t t = 0; t < takes.size(); ++t) {
+    const std::string& path = o.take_paths[t];
+    tools::Take& take = takes[t];
+    take = load_take(path);
+    for (const std::string& warning : take.warnings) std::fprintf(stderr, "warning: %s\n", warning.c_str());
+    tools::CleanSettings checked = settings;
+    if (t > 0) checked.rest = tools::RestChoice{};  // the rest choice is the first take's
+    check_settings_against(take, path, checked);
+    tools::CleanReport report;
+    if (!tools::clean_signal(take, settings, report, error)) throw DataError{path + ": " + error};
+    if (t == 0 && preparing && !tools::preparation_profile(take, settings, preparation, error))
+      throw DataError{path + ": " + error};
+    if (preparing) {
+      Progress progress("cleaning " + path, take.frame_count());
+      const tools::ProgressFn on_progress = [&progress](std::size_t done, std::size_t) {
+        progress.update(done);
+      };
+      if (!tools::prepare_take(take, preparation, report, error, on_progress))
+        throw DataError{path + ": " + error};
+    }
+    if (!o.quiet) {
+      std::printf("%s: %zu frames, %zu markers, %g Hz, %s\n", path.c_str(), take.frame_count(),
+                  take.marker_count(), take.data_rate_hz, tools::unit_name(take.units));
+      print_clean_report(stdout, take, settings, report);
+    }
+  }
+
+  std::vector<const tools::Take*> cleaned;
+  for (const tools::Take& take : takes) cleaned.push_back(&take);
+  nlohmann::ordered_json profile;
+  std::vector<std::string> warnings;
+  if (!tools::build_profile(cleaned, o.take_paths, settings, preparation, range, profile, error,
+                            &warnings))
+    throw DataError{error};
+  for (const std::string& warning : warnings) std::fprintf(stderr, "warning: %s\n", warning.c_str());
+  write_file_atomic(o.out_path, profile.dump(2) + "\n", o.take_paths);
+  if (!o.quiet) {
+    const tools::RestChoice& rest = settings.rest;
+    const std::string rest_text = rest.first == rest.last
+                                      ? "frame " + std::to_string(rest.first)
+                                      : "frames " + std::to_string(rest.first) + ".." +
+                                            std::to_string(rest.last);
+    std::printf("profile: %zu markers, rest %s of %s, range %s\n", takes[0].marker_count(),
+                rest_text.c_str(), o.take_paths[0].c_str(),
+                tools::range_choice_to_string(range).c_str());
+    std::printf("wrote %s\n", o.out_path.c_str());
+  }
+  return kExitOk;
+}
+
+const Registration registration(30, [](CLI::App& app) {
+  CLI::App* sub = app.add_subcommand(
+      "profile", "Build a performance profile (per marker rest, min and max after cleaning) "
+                 "from one or more takes");
+  sub->footer(
+      "With several takes, every take is stabilised to the first take's rest pose and the "
+      "ranges span all of them.\n"
+      "Example:\n"
+      "  romface profile rom.trc speech.trc -o actor.profile.json --max-gap 10 --cutoff 10 "
+      "--stable-preset facerobot --jaw-preset facerobot --rest-range 0:59 --range "
+      "percentile:0.5");
+  auto o = std::make_shared<ProfileOptions>();
+  sub->add_option("takes", o->take_paths, "The takes (TRC); rest frames refer to the first")
+      ->required()
+      ->type_name("TAKE.trc ...");
+  sub->add_option("-o,--output", o->out_path, "The profile to write (JSON)")
+      ->required()
+      ->type_name("PROFILE.json");
+  sub->add_option("--range", o->range,
+                  "minmax (default): absolute extremes; percentile:P: the P and 100-P "
+                  "percentiles (robust to spikes), widened to contain the rest")
+      ->type_name("minmax|percentile:P");
+  sub->add_flag("-q,--quiet", o->quiet, "Print nothing but errors and warnings");
+  add_cleaning_flags(*sub, o->flags);
+  add_rest_flags(*sub, o->flags);
+  return Command{sub, [o] { return run_profile(*o); }};
+});
+
+}  // namespace
+}  // namespace romface::cli

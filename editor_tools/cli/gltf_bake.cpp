@@ -1,0 +1,298 @@
+#include "gltf_bake.h"
+
+#include <tiny_gltf.h>
+
+#include <cstring>
+#include <exception>
+#include <fstream>
+#include <sstream>
+
+#include "gltf_model.h"
+#include "local_transform.h"
+
+namespace romface::cli {
+namespace {
+
+bool is_glb(const std::string& path) {
+  std::ifstream file(path, std::ios::binary);
+  char magic[4] = {};
+  file.read(magic, 4);
+  return file.gcount() == 4 && std::memcmp(magic, "glTF", 4) == 0;
+}
+
+// Appends `bytes` to the buffer, first padding it to a multiple of 4 (float alignment);
+// returns the offset the bytes start at.
+size_t append_aligned(std::vector<unsigned char>& buffer, const void* bytes, size_t size) {
+  while (buffer.size() % 4 != 0) buffer.push_back(0);
+  const size_t offset = buffer.size();
+  const auto* begin = static_cast<const unsigned char*>(bytes);
+  buffer.insert(buffer.end(), begin, begin + size);
+  return offset;
+}
+
+int add_buffer_view(tinygltf::Model& model, size_t offset, size_t length,
+                    const std::string& name) {
+  tinygltf::BufferView view;
+  view.buffer = 0;
+  view.byteOffset = offset;
+  view.byteLength = length;
+  view.name = name;
+  model.bufferViews.push_back(view);
+  return static_cast<int>(model.bufferViews.size() - 1);
+}
+
+int add_float_accessor(tinygltf::Model& model, int view, size_t offset_in_view, size_t count,
+                       int type, const std::string& name) {
+  tinygltf::Accessor accessor;
+  accessor.bufferView = view;
+  accessor.byteOffset = offset_in_view;
+  accessor.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
+  accessor.count = count;
+  accessor.type = type;
+  accessor.name = name;
+  model.accessors.push_back(accessor);
+  return static_cast<int>(model.accessors.size() - 1);
+}
+
+romface_gltf::LocalTransform node_rest_local(const tinygltf::Node& node) {
+  if (node.matrix.size() == 16) {
+    glm::mat4 matrix(1.0f);
+    for (int column = 0; column < 4; ++column)
+      for (int row = 0; row < 4; ++row)
+        matrix[column][row] = static_cast<float>(node.matrix[static_cast<size_t>(column * 4 + row)]);
+    return romface_gltf::decompose(matrix);
+  }
+  float translation[3] = {0, 0, 0}, rotation[4] = {0, 0, 0, 1}, scale[3] = {1, 1, 1};
+  for (size_t i = 0; i < 3 && node.translation.size() == 3; ++i)
+    translation[i] = static_cast<float>(node.translation[i]);
+  for (size_t i = 0; i < 4 && node.rotation.size() == 4; ++i)
+    rotation[i] = static_cast<float>(node.rotation[i]);
+  for (size_t i = 0; i < 3 && node.scale.size() == 3; ++i) scale[i] = static_cast<float>(node.scale[i]);
+  romface_gltf::LocalTransform local = romface_gltf::make_local_transform(translation, rotation, scale);
+  local.rotation = glm::normalize(local.rotation);
+  return local;
+}
+
+}  // namespace
+
+bool read_gltf_skeleton(const tinygltf::Model& gltf, romface_gltf::GltfModel& out,
+                        std::string& error) {
+  const int node_count = static_cast<int>(gltf.nodes.size());
+  out.nodes.assign(gltf.nodes.size(), romface_gltf::Node());
+  for (int index = 0; index < node_count; ++index) {
+    const tinygltf::Node& source = gltf.nodes[static_cast<size_t>(index)];
+    romface_gltf::Node& node = out.nodes[static_cast<size_t>(index)];
+    node.name = source.name.empty() ? "node_" + std::to_string(index) : source.name;
+    node.rest_local = node_rest_local(source);
+    node.mesh = source.mesh;
+    node.skin = source.skin;
+    node.children = source.children;
+  }
+  for (int index = 0; index < node_count; ++index)
+    for (const int child : out.nodes[static_cast<size_t>(index)].children) {
+      if (child < 0 || child >= node_count) {
+        error = "nodes[" + std::to_string(index) + "].children: node " + std::to_string(child) +
+                " does not exist";
+        return false;
+      }
+      romface_gltf::Node& child_node = out.nodes[static_cast<size_t>(child)];
+      if (child_node.parent != -1) {
+        error = "nodes[" + std::to_string(child) + "] (\"" + child_node.name + "\") has two parents";
+        return false;
+      }
+      child_node.parent = index;
+    }
+  for (int index = 0; index < node_count; ++index) {
+    int steps = 0;
+    for (int at = out.nodes[static_cast<size_t>(index)].parent; at != -1;
+         at = out.nodes[static_cast<size_t>(at)].parent)
+      if (++steps > node_count) {
+        error = "nodes[" + std::to_string(index) + "]: the node hierarchy has a cycle";
+        return false;
+      }
+  }
+  int skin = -1;
+  for (const tinygltf::Node& node : gltf.nodes)
+    if (node.mesh >= 0 && node.skin >= 0) {
+      skin = node.skin;
+      break;
+    }
+  if (skin < 0) {
+    error = "no node has both a mesh and a skin (bake needs a skinned mesh)";
+    return false;
+  }
+  if (skin >= static_cast<int>(gltf.skins.size())) {
+    error = "skins[" + std::to_string(skin) + "] does not exist";
+    return false;
+  }
+  const std::vector<int>& joints = gltf.skins[static_cast<size_t>(skin)].joints;
+  const std::string where = "skins[" + std::to_string(skin) + "]";
+  if (joints.empty()) {
+    error = where + ": the skin has no joints";
+    return false;
+  }
+  std::vector<int> joint_of_node(gltf.nodes.size(), -1);
+  out.joints.assign(joints.size(), romface_gltf::Joint());
+  for (size_t joint = 0; joint < joints.size(); ++joint) {
+    const int node = joints[joint];
+    if (node < 0 || node >= node_count) {
+      error = where + ".joints[" + std::to_string(joint) + "]: node " + std::to_string(node) +
+              " does not exist";
+      return false;
+    }
+    if (joint_of_node[static_cast<size_t>(node)] != -1) {
+      error = where + ".joints[" + std::to_string(joint) + "]: node " + std::to_string(node) +
+              " (\"" + out.nodes[static_cast<size_t>(node)].name + "\") is listed twice";
+      return false;
+    }
+    joint_of_node[static_cast<size_t>(node)] = static_cast<int>(joint);
+    out.joints[joint].node = node;
+    out.joints[joint].name = out.nodes[static_cast<size_t>(node)].name;
+    out.joints[joint].rest_local = out.nodes[static_cast<size_t>(node)].rest_local;
+  }
+  for (romface_gltf::Joint& joint : out.joints) {
+    const int parent = out.nodes[static_cast<size_t>(joint.node)].parent;
+    joint.parent = parent == -1 ? -1 : joint_of_node[static_cast<size_t>(parent)];
+  }
+  return true;
+}
+
+bool read_gltf(const std::string& path, tinygltf::Model& model, std::string& error) {
+  std::ifstream probe(path, std::ios::binary);
+  if (!probe) {
+    error = path + ": cannot open the file";
+    return false;
+  }
+  probe.close();
+  tinygltf::TinyGLTF loader;
+  std::string warning;
+  bool ok = false;
+  try {
+    ok = is_glb(path) ? loader.LoadBinaryFromFile(&model, &error, &warning, path)
+                      : loader.LoadASCIIFromFile(&model, &error, &warning, path);
+  } catch (const std::exception& exception) {
+    error = exception.what();
+  }
+  if (!ok) {
+    while (!error.empty() && (error.back() == '\n' || error.back() == ' ')) error.pop_back();
+    error = path + ": " + (error.empty() ? "tinygltf could not load the file" : error);
+  }
+  return ok;
+}
+
+bool add_baked_animation(tinygltf::Model& model, const BakedAnimation& animation,
+                         std::string& error) {
+  const size_t keys = animation.times.size();
+  if (keys == 0) {
+    error = "the animation has no keys";
+    return false;
+  }
+  for (size_t key = 1; key < keys; ++key)
+    if (!(animation.times[key] > animation.times[key - 1])) {
+      error = "key times are not strictly increasing at key " + std::to_string(key);
+      return false;
+    }
+  if (!(animation.times[0] >= 0.0f)) {
+    error = "the first key time is negative";
+    return false;
+  }
+  for (const BakedChannel& channel : animation.channels) {
+    const size_t components = channel.path == BakedPath::rotation ? 4 : 3;
+    if (channel.node < 0 || channel.node >= static_cast<int>(model.nodes.size())) {
+      error = "channel targets node " + std::to_string(channel.node) + ", which does not exist";
+      return false;
+    }
+    if (channel.values.size() != keys * components) {
+      error = "channel of node \"" + model.nodes[static_cast<size_t>(channel.node)].name +
+              "\" holds " + std::to_string(channel.values.size()) + " floats, " +
+              std::to_string(keys) + " keys need " + std::to_string(keys * components);
+      return false;
+    }
+  }
+
+  if (model.buffers.empty()) model.buffers.emplace_back();
+  tinygltf::Buffer& buffer = model.buffers[0];
+  // Buffer 0 becomes the GLB binary chunk (it holds its data whatever its URI was).
+  buffer.uri.clear();
+  size_t channel_bytes = 0;
+  for (const BakedChannel& channel : animation.channels)
+    channel_bytes += channel.values.size() * sizeof(float);
+  buffer.data.reserve(buffer.data.size() + 8 + keys * sizeof(float) + channel_bytes);
+
+  const std::string& name = animation.name;
+  const size_t times_offset =
+      append_aligned(buffer.data, animation.times.data(), keys * sizeof(float));
+  const int times_view = add_buffer_view(model, times_offset, keys * sizeof(float), name + " times");
+  const int times_accessor =
+      add_float_accessor(model, times_view, 0, keys, TINYGLTF_TYPE_SCALAR, name + " times");
+  model.accessors.back().minValues = {static_cast<double>(animation.times.front())};
+  model.accessors.back().maxValues = {static_cast<double>(animation.times.back())};
+
+  // Every channel's values back to back in one buffer view.
+  while (buffer.data.size() % 4 != 0) buffer.data.push_back(0);
+  const size_t values_offset = buffer.data.size();
+  for (const BakedChannel& channel : animation.channels)
+    append_aligned(buffer.data, channel.values.data(), channel.values.size() * sizeof(float));
+  const int values_view =
+      channel_bytes ? add_buffer_view(model, values_offset, channel_bytes, name + " values") : -1;
+
+  tinygltf::Animation out;
+  out.name = name;
+  size_t offset_in_view = 0;
+  for (const BakedChannel& channel : animation.channels) {
+    const bool rotation = channel.path == BakedPath::rotation;
+    const std::string& node_name = model.nodes[static_cast<size_t>(channel.node)].name;
+    const int output = add_float_accessor(
+        model, values_view, offset_in_view, keys,
+        rotation ? TINYGLTF_TYPE_VEC4 : TINYGLTF_TYPE_VEC3,
+        node_name + (rotation ? " rotation" : " translation"));
+    offset_in_view += channel.values.size() * sizeof(float);
+    tinygltf::AnimationSampler sampler;
+    sampler.input = times_accessor;
+    sampler.output = output;
+    sampler.interpolation = "LINEAR";
+    out.samplers.push_back(sampler);
+    tinygltf::AnimationChannel target;
+    target.sampler = static_cast<int>(out.samplers.size() - 1);
+    target.target_node = channel.node;
+    target.target_path = rotation ? "rotation" : "translation";
+    out.channels.push_back(target);
+  }
+  model.animations.push_back(std::move(out));
+  return true;
+}
+
+namespace {
+// An output stream buffer appending straight into a string (no copy out, as ostringstream needs).
+class StringSink : public std::streambuf {
+ public:
+  explicit StringSink(std::string& out) : out_(out) {}
+
+ protected:
+  int_type overflow(int_type c) override {
+    if (c != traits_type::eof()) out_.push_back(static_cast<char>(c));
+    return c;
+  }
+  std::streamsize xsputn(const char* data, std::streamsize count) override {
+    out_.append(data, static_cast<size_t>(count));
+    return count;
+  }
+
+ private:
+  std::string& out_;
+};
+}  // namespace
+
+std::string glb_bytes(const tinygltf::Model& model) {
+  std::string bytes;
+  size_t buffer_bytes = 0;
+  for (const tinygltf::Buffer& buffer : model.buffers) buffer_bytes += buffer.data.size();
+  bytes.reserve(buffer_bytes + 64 * 1024);
+  StringSink sink(bytes);
+  std::ostream stream(&sink);
+  tinygltf::TinyGLTF writer;
+  writer.WriteGltfSceneToStream(&model, stream, false, true);
+  return bytes;
+}
+
+}  // namespace romface::cli

@@ -1,0 +1,44 @@
+// `romface mapping check`'s engine: walks a mapping document and lists every problem it finds
+// (the runtime loader stops at the first), each with its JSON path, in the runtime's words.
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include <romface/romface.h>
+
+namespace romface::cli {
+
+enum class Severity { error, warning, info };
+const char* severity_name(Severity severity);
+
+struct Problem {
+  Severity severity = Severity::error;
+  std::string path;     // JSON path ("bones[3].limits.min[1]"), "" for the whole file
+  std::string message;  // what is wrong, naming the culprit
+  // The message is a runtime error, verbatim ("<file>: <path>: ..."): printed as it is.
+  bool verbatim = false;
+};
+
+// The skeleton the mapping is checked against: names and model-space rest translations,
+// composed exactly as romface_rig_create composes them (joint locals from the skin's roots).
+struct SkeletonInfo {
+  std::vector<std::string> names;
+  std::vector<std::array<double, 3>> rest_model;
+};
+SkeletonInfo skeleton_info(const romface_skeleton_desc& skeleton);
+
+struct CheckOptions {
+  const SkeletonInfo* skeleton = nullptr;                // null: bone names are not checked
+  const std::vector<std::string>* profile_markers = nullptr;  // null: marker names not checked
+  bool verbose = false;                                  // list the model's undriven bones
+};
+
+// Every problem of the mapping JSON `text` (`source` names it in runtime messages). A syntax
+// error (or a number overflowing a double) is reported alone, with the runtime's message and its
+// line:column.
+std::vector<Problem> check_mapping_text(const std::string& text, const std::string& source,
+                                        const CheckOptions& options);
+
+}  // namespace romface::cli

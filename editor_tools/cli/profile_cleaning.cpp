@@ -1,0 +1,61 @@
+#include "profile_cleaning.h"
+
+#include <fstream>
+#include <sstream>
+
+#include "cli_io.h"
+#include "command.h"
+
+namespace romface::cli {
+
+LoadedProfile load_profile(const std::string& path) {
+  LoadedProfile out;
+  out.path = path;
+  romface_profile* profile = nullptr;
+  romface_error error;
+  if (romface_profile_load_file(path.c_str(), nullptr, &profile, &error) != ROMFACE_OK)
+    throw DataError{error.message};
+  out.runtime.reset(profile);
+  // The runtime accepted the file, so it is strict JSON with a valid structure.
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  try {
+    out.json = nlohmann::json::parse(text.str());
+  } catch (const std::exception& exception) {
+    throw DataError{path + ": " + exception.what()};
+  }
+  return out;
+}
+
+tools::Take load_take(const std::string& path) {
+  tools::Take take;
+  tools::TrcError error;
+  if (!tools::load_trc(path, take, error)) throw DataError{error.to_string()};
+  if (take.frame_count() == 0) throw DataError{path + ": the take has no frames"};
+  return take;
+}
+
+tools::CleanReport clean_take_like_profile(tools::Take& take, const std::string& take_path,
+                                           const LoadedProfile& profile) {
+  tools::CleanSettings settings;
+  const auto cleaning = profile.json.find("cleaning");
+  if (cleaning != profile.json.end() && !cleaning->is_null()) {
+    std::string error;
+    if (!tools::cleaning_from_json(*cleaning, settings, error))
+      throw DataError{profile.path + ": cleaning: " + error};
+  }
+  tools::CleanReport report;
+  std::string error;
+  Progress progress("clean", 1000);
+  const auto advance = [&progress](size_t done, size_t total) {
+    if (total) progress.update(done * 1000 / total);
+  };
+  const bool cleaned = tools::clean_take(take, settings, &profile.json, report, error, advance);
+  progress.finish();
+  if (!cleaned)
+    throw DataError{take_path + ": cleaning with the settings of " + profile.path + ": " + error};
+  return report;
+}
+
+}  // namespace romface::cli

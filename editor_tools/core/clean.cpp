@@ -1,0 +1,818 @@
+// The cleaning pipeline and the profile builder. Signal steps (gap fill, low-pass) are the tools'
+// own; head stabilisation and jaw removal go through the runtime (romface_profile_prepare_frame)
+// with a provisional profile, so the tools never re-implement the runtime's math.
+#include "clean.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <limits>
+#include <memory>
+#include <set>
+
+#include "butterworth.h"
+#include "romface/romface.h"
+
+namespace romface::tools {
+
+namespace {
+
+using Json = nlohmann::json;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+struct ProfileDeleter {
+  void operator()(romface_profile* profile) const { romface_profile_destroy(profile); }
+};
+using ProfilePtr = std::unique_ptr<romface_profile, ProfileDeleter>;
+
+std::string quote(const std::string& text) { return "\"" + text + "\""; }
+
+std::string frames_text(const RestChoice& rest) {
+  return rest.first == rest.last ? "frame " + std::to_string(rest.first)
+                                 : "frames " + std::to_string(rest.first) + ".." +
+                                       std::to_string(rest.last);
+}
+
+std::string not_in_take(const Take& take, const std::string& what, const std::string& name) {
+  std::string message = what + " marker " + quote(name) + " is not in the take";
+  const std::string near = closest_name(take.marker_names, name);
+  if (!near.empty()) message += " (did you mean " + quote(near) + "?)";
+  return message;
+}
+
+bool finite3(const double* p) {
+  return std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]);
+}
+
+Json vec3(const double* p) { return Json::array({p[0], p[1], p[2]}); }
+
+// Mean of marker m over frames [first, last] where it is present. False if it never is.
+bool mean_position(const Take& take, std::size_t m, const RestChoice& rest, double out[3]) {
+  double sum[3] = {0, 0, 0};
+  std::size_t n = 0;
+  for (std::size_t f = rest.first; f <= rest.last && f < take.frame_count(); ++f) {
+    const double* p = take.position(f, m);
+    if (!finite3(p)) continue;
+    for (int k = 0; k < 3; ++k) sum[k] += p[k];
+    ++n;
+  }
+  if (n == 0) return false;
+  for (int k = 0; k < 3; ++k) out[k] = sum[k] / double(n);
+  return true;
+}
+
+// The frame nearest to the rest choice where marker m is present, or false.
+bool nearest_present(const Take& take, std::size_t m, const RestChoice& rest, std::size_t& frame) {
+  const std::size_t frames = take.frame_count();
+  for (std::size_t d = 1; d < frames; ++d) {
+    if (rest.first >= d && take.present(rest.first - d, m)) {
+      frame = rest.first - d;
+      return true;
+    }
+    if (rest.last + d < frames && take.present(rest.last + d, m)) {
+      frame = rest.last + d;
+      return true;
+    }
+    if (rest.first < d && rest.last + d >= frames) break;
+  }
+  return false;
+}
+
+// Indices in `take` of `names` (all known: check_settings ran).
+std::vector<std::size_t> indices_of(const Take& take, const std::vector<std::string>& names) {
+  std::vector<std::size_t> out;
+  for (const std::string& name : names) out.push_back(*take.find_marker(name));
+  return out;
+}
+
+bool check_marker_list(const Take& take, const std::vector<std::string>& names,
+                       const std::string& what, std::size_t minimum, std::string& error) {
+  if (names.size() < minimum) {
+    error = what + " markers: " + std::to_string(names.size()) + " given, at least " +
+            std::to_string(minimum) + " needed";
+    return false;
+  }
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    if (!take.find_marker(names[i])) {
+      error = not_in_take(take, what, names[i]);
+      return false;
+    }
+    for (std::size_t j = 0; j < i; ++j)
+      if (names[j] == names[i]) {
+        error = what + " marker " + quote(names[i]) + " is listed twice";
+        return false;
+      }
+  }
+  return true;
+}
+
+// Loads a runtime profile from JSON; the runtime's message on failure.
+bool load_runtime_profile(const Json& json, ProfilePtr& out, std::string& error) {
+  const std::string text = json.dump();
+  romface_load_desc desc{};
+  desc.source_name = "preparation profile";
+  romface_profile* profile = nullptr;
+  romface_error runtime_error{};
+  if (romface_profile_load_memory(text.data(), text.size(), &desc, &profile, &runtime_error) !=
+      ROMFACE_OK) {
+    error = runtime_error.message;
+    return false;
+  }
+  out.reset(profile);
+  return true;
+}
+
+// --- cleaning block (JSON) helpers -------------------------------------------------------------
+
+struct BlockReader {
+  std::string& error;
+
+  bool fail(const std::string& path, const std::string& what) {
+    error = path + ": " + what;
+    return false;
+  }
+
+  bool keys(const Json& object, const std::string& path, std::initializer_list<const char*> known) {
+    if (!object.is_object()) return fail(path, "expected an object");
+    for (auto it = object.begin(); it != object.end(); ++it) {
+      const std::string& key = it.key();
+      if (!key.empty() && key[0] == '_') continue;
+      bool found = false;
+      for (const char* k : known) found = found || key == k;
+      if (!found) {
+        std::vector<std::string> names(known.begin(), known.end());
+        std::string message = "unknown key " + quote(key);
+        const std::string near = closest_name(names, key);
+        if (!near.empty()) message += " (did you mean " + quote(near) + "?)";
+        return fail(path, message);
+      }
+    }
+    return true;
+  }
+
+  bool count(const Json& value, const std::string& path, std::size_t& out) {
+    if (!value.is_number_integer() && !value.is_number_unsigned())
+      return fail(path, "expected a non-negative integer");
+    if (value.is_number_integer() && value.get<long long>() < 0)
+      return fail(path, "expected a non-negative integer, found " + value.dump());
+    out = value.get<std::size_t>();
+    return true;
+  }
+
+  bool number(const Json& value, const std::string& path, double& out) {
+    if (!value.is_number()) return fail(path, "expected a number");
+    out = value.get<double>();
+    if (!std::isfinite(out)) return fail(path, "expected a finite number");
+    return true;
+  }
+
+  bool names(const Json& value, const std::string& path, std::vector<std::string>& out) {
+    if (!value.is_array()) return fail(path, "expected an array of marker names");
+    out.clear();
+    for (std::size_t i = 0; i < value.size(); ++i) {
+      if (!value[i].is_string() || value[i].get<std::string>().empty())
+        return fail(path + "[" + std::to_string(i) + "]", "expected a non-empty marker name");
+      out.push_back(value[i].get<std::string>());
+    }
+    return true;
+  }
+
+  bool string_is(const Json& value, const std::string& path, std::initializer_list<const char*> allowed,
+                 std::string& out) {
+    if (!value.is_string()) return fail(path, "expected a string");
+    out = value.get<std::string>();
+    std::string list;
+    for (const char* a : allowed) {
+      if (out == a) return true;
+      list += (list.empty() ? "" : ", ") + quote(a);
+    }
+    return fail(path, quote(out) + " is not one of " + list);
+  }
+};
+
+const Json* member(const Json& object, const char* key) {
+  const auto it = object.find(key);
+  return it == object.end() || it->is_null() ? nullptr : &*it;
+}
+
+// numpy.percentile (linear) of the valid values in `values` (reordered).
+double percentile(std::vector<double>& values, double p) {
+  const double rank = p / 100.0 * double(values.size() - 1);
+  const std::size_t below = static_cast<std::size_t>(std::floor(rank));
+  const double fraction = rank - double(below);
+  std::nth_element(values.begin(), values.begin() + std::ptrdiff_t(below), values.end());
+  const double low = values[below];
+  if (fraction == 0.0 || below + 1 >= values.size()) return low;
+  const double high = *std::min_element(values.begin() + std::ptrdiff_t(below) + 1, values.end());
+  return low + (high - low) * fraction;
+}
+
+}  // namespace
+
+const char* jaw_method_name(JawMethod method) {
+  return method == JawMethod::thesis ? "thesis" : "rigid";
+}
+
+// Compares what takes effect: the filter order only with a filter, the jaw method only with a
+// jaw (the cleaning block does not record settings of a step that is off).
+bool CleanSettings::operator==(const CleanSettings& o) const {
+  return max_gap == o.max_gap && cutoff_hz == o.cutoff_hz &&
+         (cutoff_hz <= 0.0 || order == o.order) && stable == o.stable && jaw == o.jaw &&
+         lower_lip == o.lower_lip && (jaw.empty() || jaw_method == o.jaw_method) &&
+         rest == o.rest;
+}
+
+double median_of(std::vector<float> values) {
+  if (values.empty()) return 0.0;
+  const std::size_t mid = values.size() / 2;
+  std::nth_element(values.begin(), values.begin() + std::ptrdiff_t(mid), values.end());
+  const double upper = values[mid];
+  if (values.size() % 2 == 1) return upper;
+  const double lower = *std::max_element(values.begin(), values.begin() + std::ptrdiff_t(mid));
+  return 0.5 * (lower + upper);
+}
+
+double max_of(const std::vector<float>& values) {
+  return values.empty() ? 0.0 : double(*std::max_element(values.begin(), values.end()));
+}
+
+std::string closest_name(const std::vector<std::string>& names, const std::string& name) {
+  auto lower = [](char c) { return static_cast<char>(std::tolower(static_cast<unsigned char>(c))); };
+  std::string best;
+  std::size_t best_distance = std::numeric_limits<std::size_t>::max();
+  std::vector<std::size_t> previous2, previous, current;
+  for (const std::string& candidate : names) {
+    // Optimal string alignment distance (a swap of neighbours counts one).
+    const std::size_t n = name.size(), m = candidate.size();
+    previous2.assign(m + 1, 0);
+    previous.resize(m + 1);
+    current.resize(m + 1);
+    for (std::size_t j = 0; j <= m; ++j) previous[j] = j;
+    for (std::size_t i = 1; i <= n; ++i) {
+      current[0] = i;
+      for (std::size_t j = 1; j <= m; ++j) {
+        const bool same = lower(name[i - 1]) == lower(candidate[j - 1]);
+        std::size_t d = std::min({previous[j] + 1, current[j - 1] + 1, previous[j - 1] + (same ? 0 : 1)});
+        if (i > 1 && j > 1 && lower(name[i - 1]) == lower(candidate[j - 2]) &&
+            lower(name[i - 2]) == lower(candidate[j - 1]))
+          d = std::min(d, previous2[j - 2] + 1);
+        current[j] = d;
+      }
+      std::swap(previous2, previous);
+      std::swap(previous, current);
+    }
+    const std::size_t distance = previous[m];
+    if (distance < best_distance) {
+      best_distance = distance;
+      best = candidate;
+    }
+  }
+  const std::size_t limit = std::max<std::size_t>(2, name.size() / 4);
+  return best_distance <= limit && best != name ? best : std::string();
+}
+
+nlohmann::json cleaning_to_json(const CleanSettings& s) {
+  Json out = Json::object();
+  out["gap_fill"] = s.max_gap > 0 ? Json{{"method", "cubic_spline"}, {"max_gap", s.max_gap}} : Json();
+  out["filter"] = s.cutoff_hz > 0.0 ? Json{{"type", "butterworth"},
+                                           {"order", s.order},
+                                           {"cutoff_hz", s.cutoff_hz},
+                                           {"zero_phase", true}}
+                                     : Json();
+  out["stabilisation"] = s.stable.empty() ? Json() : Json{{"markers", s.stable}};
+  out["hierarchy"] = s.jaw.empty() ? Json()
+                                   : Json{{"method", jaw_method_name(s.jaw_method)},
+                                          {"jaw_markers", s.jaw},
+                                          {"children", s.lower_lip}};
+  out["rest"] = Json{{"first_frame", s.rest.first}, {"last_frame", s.rest.last}};
+  return out;
+}
+
+bool cleaning_from_json(const nlohmann::json& cleaning, CleanSettings& out, std::string& error) {
+  BlockReader r{error};
+  const std::string root = "cleaning";
+  CleanSettings s;
+  if (!r.keys(cleaning, root, {"gap_fill", "filter", "stabilisation", "hierarchy", "rest"}))
+    return false;
+  if (const Json* g = member(cleaning, "gap_fill")) {
+    const std::string path = root + ".gap_fill";
+    std::string method;
+    if (!r.keys(*g, path, {"method", "max_gap"})) return false;
+    if (const Json* m = member(*g, "method"))
+      if (!r.string_is(*m, path + ".method", {"cubic_spline"}, method)) return false;
+    const Json* max_gap = member(*g, "max_gap");
+    if (!max_gap) return r.fail(path, "missing \"max_gap\"");
+    if (!r.count(*max_gap, path + ".max_gap", s.max_gap)) return false;
+  }
+  if (const Json* f = member(cleaning, "filter")) {
+    const std::string path = root + ".filter";
+    std::string type;
+    if (!r.keys(*f, path, {"type", "order", "cutoff_hz", "zero_phase"})) return false;
+    if (const Json* t = member(*f, "type"))
+      if (!r.string_is(*t, path + ".type", {"butterworth"}, type)) return false;
+    const Json* order = member(*f, "order");
+    const Json* cutoff = member(*f, "cutoff_hz");
+    if (!cutoff) return r.fail(path, "missing \"cutoff_hz\"");
+    if (!r.number(*cutoff, path + ".cutoff_hz", s.cutoff_hz)) return false;
+    if (!(s.cutoff_hz > 0.0)) return r.fail(path + ".cutoff_hz", "must be positive");
+    if (order) {
+      std::size_t n = 0;
+      if (!r.count(*order, path + ".order", n)) return false;
+      if (n < 1 || n > 12) return r.fail(path + ".order", "must be between 1 and 12");
+      s.order = static_cast<int>(n);
+    }
+    if (const Json* z = member(*f, "zero_phase")) {
+      if (!z->is_boolean()) return r.fail(path + ".zero_phase", "expected true or false");
+      if (!z->get<bool>()) return r.fail(path + ".zero_phase", "only zero-phase filtering is supported");
+    }
+  }
+  if (const Json* st = member(cleaning, "stabilisation")) {
+    const std::string path = root + ".stabilisation";
+    if (!r.keys(*st, path, {"markers"})) return false;
+    const Json* markers = member(*st, "markers");
+    if (!markers) return r.fail(path, "missing \"markers\"");
+    if (!r.names(*markers, path + ".markers", s.stable)) return false;
+  }
+  if (const Json* h = member(cleaning, "hierarchy")) {
+    const std::string path = root + ".hierarchy";
+    if (!r.keys(*h, path, {"method", "jaw_markers", "children"})) return false;
+    std::string method = "rigid";
+    if (const Json* m = member(*h, "method"))
+      if (!r.string_is(*m, path + ".method", {"rigid", "thesis"}, method)) return false;
+    s.jaw_method = method == "thesis" ? JawMethod::thesis : JawMethod::rigid;
+    const Json* jaw = member(*h, "jaw_markers");
+    const Json* children = member(*h, "children");
+    if (!jaw) return r.fail(path, "missing \"jaw_markers\"");
+    if (!children) return r.fail(path, "missing \"children\"");
+    if (!r.names(*jaw, path + ".jaw_markers", s.jaw)) return false;
+    if (!r.names(*children, path + ".children", s.lower_lip)) return false;
+  }
+  if (const Json* rest = member(cleaning, "rest")) {
+    const std::string path = root + ".rest";
+    if (!r.keys(*rest, path, {"first_frame", "last_frame"})) return false;
+    const Json* first = member(*rest, "first_frame");
+    const Json* last = member(*rest, "last_frame");
+    if (!first) return r.fail(path, "missing \"first_frame\"");
+    if (!r.count(*first, path + ".first_frame", s.rest.first)) return false;
+    s.rest.last = s.rest.first;
+    if (last && !r.count(*last, path + ".last_frame", s.rest.last)) return false;
+    if (s.rest.last < s.rest.first)
+      return r.fail(path + ".last_frame", "is before first_frame");
+  }
+  out = s;
+  return true;
+}
+
+bool check_settings(const Take& take, const CleanSettings& s, std::string& error) {
+  const std::size_t frames = take.frame_count();
+  if (frames == 0) {
+    error = "the take has no frames";
+    return false;
+  }
+  if (s.rest.last < s.rest.first) {
+    error = "rest range " + std::to_string(s.rest.first) + ":" + std::to_string(s.rest.last) +
+            " ends before it starts";
+    return false;
+  }
+  if (s.rest.last >= frames) {
+    error = "rest " + frames_text(s.rest) + " is outside the take (frames 0.." +
+            std::to_string(frames - 1) + ")";
+    return false;
+  }
+  if (s.cutoff_hz > 0.0) {
+    IirFilter filter;
+    std::string why;
+    if (!design_butterworth_lowpass(s.order, s.cutoff_hz, take.data_rate_hz, filter, &why)) {
+      error = "low-pass filter: " + why;
+      return false;
+    }
+  }
+  if (!s.stable.empty() && !check_marker_list(take, s.stable, "stable", 3, error)) return false;
+  if (!s.jaw.empty() || !s.lower_lip.empty()) {
+    if (s.jaw.empty()) {
+      error = "lower-lip markers are given but no jaw markers";
+      return false;
+    }
+    if (s.lower_lip.empty()) {
+      error = "jaw markers are given but no lower-lip markers";
+      return false;
+    }
+    if (!check_marker_list(take, s.jaw, "jaw", 3, error)) return false;
+    if (!check_marker_list(take, s.lower_lip, "lower-lip", 1, error)) return false;
+    for (const std::string& child : s.lower_lip)
+      if (std::find(s.jaw.begin(), s.jaw.end(), child) != s.jaw.end()) {
+        error = "lower-lip marker " + quote(child) + " is also a jaw marker";
+        return false;
+      }
+  }
+  return true;
+}
+
+// Gap fill and low-pass work per marker axis, but positions are frame-major: an axis is a
+// stride-3M walk through the whole take. Axes are gathered kColumnBlock at a time into a
+// column-major scratch (a frame's slice of the block is one cache line), processed contiguously
+// and scattered back; axes without a missing sample skip the gap fill. Results equal
+// fill_gaps_cubic(Take&) and lowpass_take (the same per-series functions, same order).
+bool clean_signal(Take& take, const CleanSettings& s, CleanReport& report, std::string& error) {
+  constexpr std::size_t kColumnBlock = 8;
+  const std::size_t frames = take.frame_count();
+  const std::size_t columns = take.marker_count() * 3;
+  report.gaps.clear();
+  report.gaps_filled = report.gaps_left = report.samples_filled = report.samples_left = 0;
+  report.filter_runs = report.filter_runs_short = 0;
+  IirFilter filter;
+  if (s.cutoff_hz > 0.0) {
+    std::string why;
+    if (!design_butterworth_lowpass(s.order, s.cutoff_hz, take.data_rate_hz, filter, &why)) {
+      error = "low-pass filter: " + why;
+      return false;
+    }
+  }
+  // The spline's abscissa: frame numbers when they strictly increase, else the row index.
+  std::vector<double> abscissa(frames);
+  bool increasing = true;
+  for (std::size_t f = 1; f < frames && increasing; ++f)
+    increasing = take.frame_numbers[f] > take.frame_numbers[f - 1];
+  for (std::size_t f = 0; f < frames; ++f)
+    abscissa[f] = increasing ? static_cast<double>(take.frame_numbers[f]) : static_cast<double>(f);
+
+  std::vector<double> scratch(kColumnBlock * frames);
+  for (std::size_t first = 0; first < columns; first += kColumnBlock) {
+    const std::size_t n = std::min(kColumnBlock, columns - first);
+    bool missing[kColumnBlock] = {};
+    for (std::size_t f = 0; f < frames; ++f) {
+      const double* row = take.positions.data() + f * columns + first;
+      for (std::size_t j = 0; j < n; ++j) {
+        scratch[j * frames + f] = row[j];
+        missing[j] = missing[j] || std::isnan(row[j]);
+      }
+    }
+    for (std::size_t j = 0; j < n; ++j) {
+      double* series = scratch.data() + j * frames;
+      if (missing[j]) {
+        const std::size_t first_gap = report.gaps.size();
+        const GapFillStats g = fill_gaps_cubic(series, frames, 1, abscissa.data(), s.max_gap, &report.gaps);
+        for (std::size_t k = first_gap; k < report.gaps.size(); ++k) {
+          report.gaps[k].marker = (first + j) / 3;
+          report.gaps[k].axis = static_cast<int>((first + j) % 3);
+        }
+        report.gaps_filled += g.gaps_filled;
+        report.gaps_left += g.gaps_left;
+        report.samples_filled += g.samples_filled;
+        report.samples_left += g.samples_left;
+      }
+      if (s.cutoff_hz > 0.0) {
+        const FilterStats fs = filtfilt_with_gaps(filter, series, frames, 1);
+        report.filter_runs += fs.runs_filtered + fs.runs_short_padding;
+        report.filter_runs_short += fs.runs_short_padding;
+      }
+    }
+    for (std::size_t f = 0; f < frames; ++f) {
+      double* row = take.positions.data() + f * columns + first;
+      for (std::size_t j = 0; j < n; ++j) row[j] = scratch[j * frames + f];
+    }
+  }
+  return true;
+}
+
+bool preparation_profile(const Take& take, const CleanSettings& s, nlohmann::json& out,
+                         std::string& error) {
+  if (!check_settings(take, s, error)) return false;
+  const std::size_t markers = take.marker_count();
+  std::vector<double> rest(markers * 3, 0.0);
+  std::vector<bool> has_rest(markers, false);
+  for (std::size_t m = 0; m < markers; ++m) has_rest[m] = mean_position(take, m, s.rest, &rest[3 * m]);
+
+  Json doc{{"format", "romface.profile"}, {"version", 1}, {"units", unit_name(take.units)},
+           {"rate_hz", take.data_rate_hz}};
+  auto markers_block = [&]() {
+    Json list = Json::array();
+    for (std::size_t m = 0; m < markers; ++m) {
+      const Json p = vec3(&rest[3 * m]);
+      list.push_back(Json{{"name", take.marker_names[m]}, {"rest", p}, {"min", p}, {"max", p}});
+    }
+    return list;
+  };
+  auto reference = [&](const std::vector<std::string>& names, const char* what, Json& list) {
+    list = Json::array();
+    for (const std::string& name : names) {
+      const std::size_t m = *take.find_marker(name);
+      if (!has_rest[m]) {
+        error = what + std::string(" marker ") + quote(name) + " is missing at rest (" +
+                frames_text(s.rest) + "): choose another --rest-frame or --rest-range";
+        return false;
+      }
+      list.push_back(vec3(&rest[3 * m]));
+    }
+    return true;
+  };
+
+  if (!s.stable.empty()) {
+    Json stable_reference;
+    if (!reference(s.stable, "stable", stable_reference)) return false;
+    doc["stabilisation"] = Json{{"markers", s.stable}, {"reference", stable_reference}};
+  }
+  if (!s.jaw.empty()) {
+    // The jaw reference lives in stabilised space: average the jaw markers over the rest frames
+    // once they went through the runtime's stabilisation.
+    if (!s.stable.empty()) {
+      doc["markers"] = markers_block();
+      ProfilePtr stabiliser;
+      if (!load_runtime_profile(doc, stabiliser, error)) return false;
+      const std::vector<std::size_t> jaw = indices_of(take, s.jaw);
+      std::vector<float> frame(markers * 3);
+      std::vector<double> sum(jaw.size() * 3, 0.0);
+      std::vector<std::size_t> count(jaw.size(), 0);
+      for (std::size_t f = s.rest.first; f <= s.rest.last; ++f) {
+        const double* row = take.position(f, 0);
+        for (std::size_t c = 0; c < markers * 3; ++c) frame[c] = static_cast<float>(row[c]);
+        if (romface_profile_prepare_frame(stabiliser.get(), frame.data(), frame.data(), markers, 1,
+                                          nullptr) != ROMFACE_OK)
+          continue;  // an unstabilised rest frame would bias the reference
+        for (std::size_t j = 0; j < jaw.size(); ++j) {
+          const float* p = &frame[3 * jaw[j]];
+          if (!(std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]))) continue;
+          for (std::size_t k = 0; k < 3; ++k) sum[3 * j + k] += double(p[k]);
+          ++count[j];
+        }
+      }
+      for (std::size_t j = 0; j < jaw.size(); ++j) {
+        if (count[j] == 0) continue;  // reported below as missing at rest
+        for (int k = 0; k < 3; ++k) rest[3 * jaw[j] + k] = sum[3 * j + k] / double(count[j]);
+      }
+      for (std::size_t j = 0; j < jaw.size(); ++j) has_rest[jaw[j]] = count[j] > 0;
+    }
+    Json jaw_reference;
+    if (!reference(s.jaw, "jaw", jaw_reference)) return false;
+    doc["hierarchy"] = Json{{"method", jaw_method_name(s.jaw_method)},
+                            {"jaw_markers", s.jaw},
+                            {"jaw_reference", jaw_reference},
+                            {"children", s.lower_lip}};
+  }
+  doc["markers"] = markers_block();
+  // Load it once here so a bad setting (collinear references, a chin on the hinge) is reported
+  // by the runtime's own checks before any frame is touched.
+  ProfilePtr check;
+  if (!load_runtime_profile(doc, check, error)) return false;
+  out = std::move(doc);
+  return true;
+}
+
+bool prepare_take(Take& take, const nlohmann::json& profile_json, CleanReport& report,
+                  std::string& error, const ProgressFn& progress) {
+  ProfilePtr profile;
+  if (!load_runtime_profile(profile_json, profile, error)) return false;
+  const romface_profile* p = profile.get();
+  const std::size_t profile_markers = romface_profile_marker_count(p);
+  const std::size_t take_markers = take.marker_count();
+  // Slot i of the runtime frame is take marker slot_to_take[i] (-1: the take lacks it).
+  std::vector<long> slot_to_take(profile_markers, -1);
+  std::vector<bool> in_profile(take_markers, false);
+  for (std::size_t i = 0; i < profile_markers; ++i) {
+    if (const auto m = take.find_marker(romface_profile_marker_name(p, i))) {
+      slot_to_take[i] = static_cast<long>(*m);
+      in_profile[*m] = true;
+    }
+  }
+  std::vector<std::size_t> extras;  // take markers the profile lacks: head transform only
+  for (std::size_t m = 0; m < take_markers; ++m)
+    if (!in_profile[m]) extras.push_back(m);
+  std::vector<std::size_t> children;  // to notice a failed jaw fit (children become missing)
+  if (const auto h = profile_json.find("hierarchy"); h != profile_json.end() && h->is_object())
+    for (const Json& name : h->value("children", Json::array()))
+      if (name.is_string())
+        if (const auto m = take.find_marker(name.get<std::string>())) children.push_back(*m);
+  const bool stabilising = romface_profile_stable_marker_count(p) > 0;
+
+  std::vector<float> frame(profile_markers * 3);
+  std::vector<bool> child_present(children.size());
+  const std::size_t frames = take.frame_count();
+  report.stabilise_rms.reserve(report.stabilise_rms.size() + frames);
+  for (std::size_t f = 0; f < frames; ++f) {
+    double* row = take.position(f, 0);
+    for (std::size_t i = 0; i < profile_markers; ++i) {
+      const long m = slot_to_take[i];
+      for (int k = 0; k < 3; ++k)
+        frame[3 * i + std::size_t(k)] =
+            m < 0 ? NAN : static_cast<float>(row[3 * std::size_t(m) + std::size_t(k)]);
+    }
+    for (std::size_t c = 0; c < children.size(); ++c) child_present[c] = finite3(row + 3 * children[c]);
+    romface_rigid head;
+    const romface_result result =
+        romface_profile_prepare_frame(p, frame.data(), frame.data(), profile_markers, 1, &head);
+    if (stabilising) {
+      if (result == ROMFACE_OK) {
+        ++report.frames_stabilised;
+        report.stabilise_rms.push_back(static_cast<float>(head.rms));
+      } else {
+        ++report.frames_unstabilised;
+        if (report.unstabilised_frames.size() < 1000) report.unstabilised_frames.push_back(f);
+      }
+    } else if (result != ROMFACE_OK) {
+      error = std::string("frame ") + std::to_string(f) + ": " + romface_result_string(result);
+      return false;
+    }
+    for (std::size_t i = 0; i < profile_markers; ++i) {
+      const long m = slot_to_take[i];
+      if (m < 0) continue;
+      const float* q = &frame[3 * i];
+      double* out = row + 3 * std::size_t(m);
+      const bool present = std::isfinite(q[0]) && std::isfinite(q[1]) && std::isfinite(q[2]);
+      for (int k = 0; k < 3; ++k) out[k] = present ? double(q[k]) : kNaN;
+    }
+    if (stabilising)
+      for (const std::size_t m : extras) romface_rigid_apply(&head, row + 3 * m, row + 3 * m, 1);
+    bool jaw_failed = false;
+    for (std::size_t c = 0; c < children.size(); ++c)
+      jaw_failed = jaw_failed || (child_present[c] && !finite3(row + 3 * children[c]));
+    report.frames_jaw_failed += jaw_failed ? 1 : 0;
+    if (progress && (f % 1024 == 0 || f + 1 == frames)) progress(f + 1, frames);
+  }
+  return true;
+}
+
+bool clean_take(Take& take, const CleanSettings& settings, const nlohmann::json* reference_profile,
+                CleanReport& report, std::string& error, const ProgressFn& progress) {
+  if (reference_profile) {
+    // The profile carries the preparation: its rest frames belong to the takes it was built
+    // from, and markers it names that this take lacks are simply missing.
+    CleanSettings signal_only;
+    signal_only.max_gap = settings.max_gap;
+    signal_only.cutoff_hz = settings.cutoff_hz;
+    signal_only.order = settings.order;
+    if (!check_settings(take, signal_only, error)) return false;
+  } else if (!check_settings(take, settings, error)) {
+    return false;
+  }
+  if (!clean_signal(take, settings, report, error)) return false;
+  Json preparation;
+  if (reference_profile) {
+    preparation = *reference_profile;
+  } else {
+    if (settings.stable.empty() && settings.jaw.empty()) return true;
+    if (!preparation_profile(take, settings, preparation, error)) return false;
+  }
+  const bool has_steps = (preparation.contains("stabilisation") && !preparation["stabilisation"].is_null()) ||
+                         (preparation.contains("hierarchy") && !preparation["hierarchy"].is_null());
+  if (!has_steps) return true;
+  return prepare_take(take, preparation, report, error, progress);
+}
+
+std::string range_choice_to_string(const RangeChoice& range) {
+  if (!range.percentile) return "minmax";
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "percentile:%.17g", range.p);
+  // Shortest form that reads back the same.
+  for (int digits = 1; digits <= 17; ++digits) {
+    char shorter[64];
+    std::snprintf(shorter, sizeof shorter, "%.*g", digits, range.p);
+    if (std::strtod(shorter, nullptr) == range.p) return std::string("percentile:") + shorter;
+  }
+  return buffer;
+}
+
+bool range_choice_from_string(const std::string& text, RangeChoice& out, std::string& error) {
+  const std::string usage = "expected minmax or percentile:P with 0 <= P < 50 (e.g. percentile:0.5)";
+  if (text == "minmax") {
+    out = RangeChoice{};
+    return true;
+  }
+  const std::string prefix = "percentile:";
+  if (text.compare(0, prefix.size(), prefix) != 0 || text.size() == prefix.size()) {
+    error = quote(text) + ": " + usage;
+    return false;
+  }
+  const std::string number = text.substr(prefix.size());
+  char* end = nullptr;
+  const double p = std::strtod(number.c_str(), &end);
+  if (end != number.c_str() + number.size() || !std::isfinite(p) || p < 0.0 || p >= 50.0 ||
+      std::isspace(static_cast<unsigned char>(number[0]))) {
+    error = quote(text) + ": " + usage;
+    return false;
+  }
+  out.percentile = true;
+  out.p = p;
+  return true;
+}
+
+bool build_profile(const std::vector<const Take*>& takes, const std::vector<std::string>& files,
+                   const CleanSettings& settings, const nlohmann::json& preparation,
+                   const RangeChoice& range, nlohmann::ordered_json& out, std::string& error,
+                   std::vector<std::string>* warnings) {
+  if (takes.empty() || takes.size() != files.size()) {
+    error = "no takes to profile";
+    return false;
+  }
+  const Take& first = *takes[0];
+  const std::size_t markers = first.marker_count();
+  if (settings.rest.last >= first.frame_count() || settings.rest.last < settings.rest.first) {
+    error = files[0] + ": rest " + frames_text(settings.rest) + " is outside the take (frames 0.." +
+            std::to_string(first.frame_count() - 1) + ")";
+    return false;
+  }
+  // Column of every first-take marker in every take.
+  std::vector<std::vector<std::size_t>> columns(takes.size());
+  for (std::size_t t = 0; t < takes.size(); ++t) {
+    if (takes[t]->units != first.units) {
+      error = files[t] + ": units " + unit_name(takes[t]->units) + " differ from " + files[0] +
+              "'s " + unit_name(first.units);
+      return false;
+    }
+    for (std::size_t m = 0; m < markers; ++m) {
+      const auto found = takes[t]->find_marker(first.marker_names[m]);
+      if (!found) {
+        error = files[t] + ": marker " + quote(first.marker_names[m]) + " of " + files[0] +
+                " is not in this take";
+        return false;
+      }
+      columns[t].push_back(*found);
+    }
+  }
+
+  nlohmann::ordered_json list = nlohmann::ordered_json::array();
+  std::vector<double> values;
+  for (std::size_t m = 0; m < markers; ++m) {
+    const std::string& name = first.marker_names[m];
+    double rest[3];
+    if (!mean_position(first, m, settings.rest, rest)) {
+      std::size_t frame = 0;
+      if (!nearest_present(first, m, settings.rest, frame)) {
+        error = files[0] + ": marker " + quote(name) + " has no valid sample (after cleaning)";
+        return false;
+      }
+      const double* p = first.position(frame, m);
+      for (int k = 0; k < 3; ++k) rest[k] = p[k];
+      if (warnings)
+        warnings->push_back(files[0] + ": marker " + quote(name) + " is missing at rest (" +
+                            frames_text(settings.rest) + "): its rest is frame " +
+                            std::to_string(frame) + ", the nearest where it is present");
+    }
+    double low[3], high[3];
+    for (int k = 0; k < 3; ++k) {
+      values.clear();
+      for (std::size_t t = 0; t < takes.size(); ++t) {
+        const Take& take = *takes[t];
+        const std::size_t stride = take.marker_count() * 3;
+        const double* v = take.positions.data() + columns[t][m] * 3 + std::size_t(k);
+        for (std::size_t f = 0, frames = take.frame_count(); f < frames; ++f, v += stride)
+          if (!std::isnan(*v)) values.push_back(*v);
+      }
+      if (range.percentile) {
+        low[k] = percentile(values, range.p);
+        high[k] = percentile(values, 100.0 - range.p);
+      } else {
+        const auto mm = std::minmax_element(values.begin(), values.end());
+        low[k] = *mm.first;
+        high[k] = *mm.second;
+      }
+      // The runtime requires min <= rest <= max; a robust range must still contain the rest.
+      low[k] = std::min(low[k], rest[k]);
+      high[k] = std::max(high[k], rest[k]);
+    }
+    list.push_back(nlohmann::ordered_json{{"name", name},
+                                          {"rest", {rest[0], rest[1], rest[2]}},
+                                          {"min", {low[0], low[1], low[2]}},
+                                          {"max", {high[0], high[1], high[2]}}});
+  }
+
+  nlohmann::ordered_json doc;
+  doc["format"] = "romface.profile";
+  doc["version"] = 1;
+  doc["units"] = unit_name(first.units);
+  doc["rate_hz"] = first.data_rate_hz;
+  doc["markers"] = std::move(list);
+  for (const char* block : {"stabilisation", "hierarchy"})
+    if (const Json* b = member(preparation, block)) doc[block] = nlohmann::ordered_json(*b);
+  doc["cleaning"] = nlohmann::ordered_json(cleaning_to_json(settings));
+  nlohmann::ordered_json provenance;
+  const uint32_t version = romface_version();
+  provenance["tool"] = "romface profile";
+  provenance["tool_version"] = std::to_string(version >> 16) + "." +
+                               std::to_string((version >> 8) & 0xffu) + "." +
+                               std::to_string(version & 0xffu);
+  nlohmann::ordered_json take_list = nlohmann::ordered_json::array();
+  for (std::size_t t = 0; t < takes.size(); ++t)
+    take_list.push_back({{"file", files[t]},
+                         {"frames", takes[t]->frame_count()},
+                         {"markers", takes[t]->marker_count()},
+                         {"rate_hz", takes[t]->data_rate_hz}});
+  provenance["takes"] = std::move(take_list);
+  provenance["rest"] = {{"take", files[0]},
+                        {"first_frame", settings.rest.first},
+                        {"last_frame", settings.rest.last}};
+  if (range.percentile)
+    provenance["range"] = {{"method", "percentile"}, {"low", range.p}, {"high", 100.0 - range.p}};
+  else
+    provenance["range"] = {{"method", "minmax"}};
+  doc["provenance"] = std::move(provenance);
+
+  // The profile must load in the runtime.
+  ProfilePtr check;
+  if (!load_runtime_profile(Json(doc), check, error)) return false;
+  out = std::move(doc);
+  return true;
+}
+
+}  // namespace romface::tools

@@ -1,0 +1,160 @@
+// Cleaning a take and building a performance profile (METHOD.md sections 2 and 3).
+//
+// Order: gap fill -> low-pass filter -> head stabilisation -> jaw/lower-lip hierarchy removal.
+// Stabilisation and hierarchy removal are NOT implemented here: the settings are turned into a
+// runtime profile (romface_profile_load_memory) and every frame goes through the runtime's
+// romface_profile_prepare_frame(), so offline cleaning, `bake` and live solving transform frames
+// with exactly the same code and the same reference positions.
+//
+// Usage (what `romface profile` does; `romface clean` stops after clean_take):
+//   CleanSettings settings;                        // zero: no step runs
+//   settings.max_gap = 10; settings.cutoff_hz = 10; settings.stable = {...};
+//   nlohmann::json preparation;                    // references from take 1's rest choice
+//   clean_signal(take, settings, report, error);
+//   preparation_profile(take, settings, preparation, error);
+//   prepare_take(take, preparation, report, error);   // every take, same preparation
+//   build_profile({&take}, {"take.trc"}, settings, preparation, range, profile, error);
+//
+// Memory: every step works in place on the Take's positions (per frame or per marker axis
+// scratch only). Errors are plain messages naming the culprit (marker, frame, JSON path); the
+// caller prefixes the file name. Threading: reentrant, nothing is global.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <cstddef>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "gapfill.h"
+#include "trc.h"
+
+namespace romface::tools {
+
+// Which frames are the neutral (rest) pose: one frame, or the mean over a range [first, last]
+// (0-based frame indices into the first take).
+struct RestChoice {
+  std::size_t first = 0;
+  std::size_t last = 0;  // == first for a single frame
+
+  bool operator==(const RestChoice& o) const { return first == o.first && last == o.last; }
+  bool operator!=(const RestChoice& o) const { return !(*this == o); }
+};
+
+// How min/max per axis are taken: absolute extremes, or robust percentiles (p, 100 - p), with
+// linear interpolation between order statistics (numpy.percentile's default), widened to
+// contain the rest.
+struct RangeChoice {
+  bool percentile = false;
+  double p = 0.0;  // e.g. 0.5 for 0.5 / 99.5; 0 <= p < 50
+};
+
+enum class JawMethod { rigid, thesis };
+
+// "rigid" / "thesis"
+const char* jaw_method_name(JawMethod method);
+
+struct CleanSettings {
+  std::size_t max_gap = 0;  // frames; 0 = no gap filling
+  double cutoff_hz = 0.0;   // 0 = no low-pass filter
+  int order = 4;            // Butterworth order (1..12)
+  std::vector<std::string> stable;     // stable (head-rigid) markers; empty = no stabilisation
+  std::vector<std::string> jaw;        // chin, jaw L, jaw R (>= 3); empty = no hierarchy removal
+  std::vector<std::string> lower_lip;  // markers riding on the jaw
+  JawMethod jaw_method = JawMethod::rigid;
+  RestChoice rest;
+
+  bool operator==(const CleanSettings& o) const;
+  bool operator!=(const CleanSettings& o) const { return !(*this == o); }
+};
+
+// What cleaning did, for the tools' reports.
+struct CleanReport {
+  std::size_t gaps_filled = 0;
+  std::size_t gaps_left = 0;
+  std::size_t samples_filled = 0;
+  std::size_t samples_left = 0;
+  std::vector<Gap> gaps;                // every gap found (filled or left), in marker order
+  std::size_t filter_runs = 0;          // valid runs low-passed
+  std::size_t filter_runs_short = 0;    // of which too short for scipy's default padding
+  std::size_t frames_stabilised = 0;    // frames whose head fit succeeded
+  std::size_t frames_unstabilised = 0;  // frames whose head fit failed (fewer than 3 stable)
+  std::vector<std::size_t> unstabilised_frames;  // their indices (the first 1000)
+  std::vector<float> stabilise_rms;     // per stabilised frame, capture units
+  std::size_t frames_jaw_failed = 0;    // frames whose jaw fit failed (children set missing)
+  std::vector<std::string> warnings;    // tolerated oddities ("marker X missing at rest ...")
+};
+
+// Median and maximum of report.stabilise_rms (0 when empty).
+double median_of(std::vector<float> values);
+double max_of(const std::vector<float>& values);
+
+// Called with (done, total) as a long step advances (may be empty).
+using ProgressFn = std::function<void(std::size_t done, std::size_t total)>;
+
+// The "cleaning" block a profile records, and back (so `bake` and the viewer re-clean a take
+// exactly as the profile was built). cleaning_from_json accepts exactly what cleaning_to_json
+// writes (unknown keys are errors, "_" keys are comments); `error` names the JSON path
+// ("cleaning.filter.order: ...").
+nlohmann::json cleaning_to_json(const CleanSettings& settings);
+bool cleaning_from_json(const nlohmann::json& cleaning, CleanSettings& out, std::string& error);
+
+// Checks the settings against a take: every named marker is in it (with a "did you mean"),
+// names are listed once, at least 3 stable / jaw markers, children are not jaw markers, the
+// rest choice lies within the take, the filter can be designed at the take's rate.
+bool check_settings(const Take& take, const CleanSettings& settings, std::string& error);
+
+// The closest of `names` to `name` (edit distance, case-insensitive, swaps count one), or ""
+// when none is close enough to suggest.
+std::string closest_name(const std::vector<std::string>& names, const std::string& name);
+
+// Gap fill + low-pass filter, in place (the offline-only steps).
+bool clean_signal(Take& take, const CleanSettings& settings, CleanReport& report,
+                  std::string& error);
+
+// The runtime profile JSON that carries the preparation settings: stabilisation markers with
+// their reference positions (the mean of the stable markers over the rest choice of `take`), and
+// the hierarchy with its jaw reference (the jaw markers' mean over the rest frames once
+// stabilised). `take` must already be signal-cleaned. Markers get rest = min = max = their rest
+// choice mean (a provisional profile: ranges come later).
+bool preparation_profile(const Take& take, const CleanSettings& settings, nlohmann::json& out,
+                         std::string& error);
+
+// Applies the profile's stabilisation and hierarchy removal to every frame through
+// romface_profile_prepare_frame (markers matched by name, double -> float -> double per frame).
+// `profile_json` is a romface profile (provisional or final). Profile markers the take lacks
+// are missing (NaN) for the runtime; take markers the profile lacks get the head transform only.
+bool prepare_take(Take& take, const nlohmann::json& profile_json, CleanReport& report,
+                  std::string& error, const ProgressFn& progress = {});
+
+// The whole clean: check_settings, clean_signal, then preparation with references from
+// `reference_profile` if given (e.g. the profile a take is baked with: its stabilisation and
+// hierarchy blocks are used as they are, the rest choice and marker names of `settings` are not
+// checked against this take) or from this take's rest choice.
+bool clean_take(Take& take, const CleanSettings& settings, const nlohmann::json* reference_profile,
+                CleanReport& report, std::string& error, const ProgressFn& progress = {});
+
+// Where a profile came from, recorded in its "provenance" block.
+struct TakeInfo {
+  std::string file;
+  std::size_t frames = 0;
+};
+
+// A performance profile from cleaned takes (the first take's markers; every other take must
+// have them all): rest from the rest choice of the first take (a marker missing there falls back
+// to its nearest valid frame, with a warning), min/max per axis over all frames of all takes
+// (absolute or percentile, widened to include the rest), the preparation blocks, the cleaning
+// block and provenance (take files and frame counts, rest and range choice, tool version).
+// `warnings` (may be NULL) receives tolerated oddities.
+bool build_profile(const std::vector<const Take*>& cleaned_takes,
+                   const std::vector<std::string>& take_files, const CleanSettings& settings,
+                   const nlohmann::json& preparation, const RangeChoice& range,
+                   nlohmann::ordered_json& out, std::string& error,
+                   std::vector<std::string>* warnings = nullptr);
+
+// "minmax" or "percentile:P" (P as given, shortest form); and back (false on bad syntax).
+std::string range_choice_to_string(const RangeChoice& range);
+bool range_choice_from_string(const std::string& text, RangeChoice& out, std::string& error);
+
+}  // namespace romface::tools

@@ -1,0 +1,263 @@
+// `romface inspect`: real files (AnimFace takes, OpenSim's file with blanks) with asserted counts,
+// the --json schema's exact keys, exit codes and messages. Also the streamed load_trc behind it:
+// a file far larger than one read chunk loads exactly as parse_trc parses its whole text
+// (values, CRLF, errors with their line and column past the first chunk).
+#include <catch2/catch.hpp>
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "run_process.h"
+#include "synthetic_face.h"
+#include "trc.h"
+
+using nlohmann::json;
+using romface::tools::Take;
+using romface::tools::TrcError;
+
+namespace {
+
+const std::string kTmp = std::string(ROMFACE_TEST_TMP_DIR) + "/cli_inspect";
+const std::string kAnimFace = std::string(ROMFACE_SAMPLE_DATA_DIR) + "/animface/";
+const std::string kBlanks =
+    std::string(ROMFACE_TEST_DATA_DIR) + "/trc-variants/dataWithBlanksForMissingMarkers.trc";
+
+std::string cli() { return std::string("'") + ROMFACE_CLI + "'"; }
+
+std::string tmp(const std::string& name) {
+  std::filesystem::create_directories(kTmp);
+  return kTmp + "/" + name;
+}
+
+void write_text(const std::string& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+  REQUIRE(out.good());
+}
+
+json inspect_json(const std::string& path) {
+  const auto r = romface_test::run_process(cli() + " inspect '" + path + "' --json");
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  return json::parse(r.out);  // throws (fails the test) unless stdout is exactly one JSON value
+}
+
+std::string big_take_text(std::size_t frames) {
+  romface_test::SyntheticFaceOptions options;
+  options.frames = frames;
+  romface_test::SyntheticFace face = romface_test::make_synthetic_face(options);
+  romface_test::blank(face.take, 3, 1200, 40);
+  return romface::tools::format_trc(face.take);
+}
+
+}  // namespace
+
+TEST_CASE("inspect --help and usage errors") {
+  auto r = romface_test::run_process(cli() + " inspect --help");
+  CHECK(r.exit_code == 0);
+  CHECK(r.out.find("--json") != std::string::npos);
+  r = romface_test::run_process(cli() + " inspect");
+  CHECK(r.exit_code == 2);
+  CHECK(r.err.find("take is required") != std::string::npos);
+  r = romface_test::run_process(cli() + " inspect '" + kBlanks + "' --jsn");
+  CHECK(r.exit_code == 2);
+  r = romface_test::run_process(cli() + " inspect '" + kBlanks + "' '" + kBlanks + "'");
+  CHECK(r.exit_code == 2);
+}
+
+TEST_CASE("inspect: data errors exit 1 and name the file, line and column") {
+  auto r = romface_test::run_process(cli() + " inspect " + tmp("missing.trc"));
+  CHECK(r.exit_code == 1);
+  CHECK(r.err.find("romface inspect: " + tmp("missing.trc") + ": cannot open") != std::string::npos);
+  const std::string bad = tmp("bad.trc");
+  write_text(bad,
+             "PathFileType\t4\t(X/Y/Z)\tbad.trc\n"
+             "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\n"
+             "120\t120\t2\t1\tmm\n"
+             "Frame#\tTime\tChin\t\t\n"
+             "\t\tX1\tY1\tZ1\n"
+             "\n"
+             "1\t0.0\t1\t2\t3\n"
+             "2\t0.008\t1\t2.5q\t3\n");
+  r = romface_test::run_process(cli() + " inspect '" + bad + "'");
+  CHECK(r.exit_code == 1);
+  CHECK(r.err.find(bad + ":8:11: field \"2.5q\" is not a number (marker Chin, Y)") != std::string::npos);
+  CHECK(r.out.empty());
+}
+
+TEST_CASE("inspect: the AnimFace takes (41 markers, 60 Hz, no gaps)") {
+  const struct {
+    const char* file;
+    std::size_t frames;
+  } takes[] = {{"AnimFace_CheeksMoCap.trc", 1499},
+               {"AnimFace_EyebrowsMoCap.trc", 902},
+               {"AnimFace_JawMoCap.trc", 1590},
+               {"AnimFace_NoseMoCap.trc", 962}};
+  for (const auto& t : takes) {
+    INFO(t.file);
+    const json j = inspect_json(kAnimFace + t.file);
+    CHECK(j["frames"] == t.frames);
+    CHECK(j["rate_hz"] == 60.0);
+    CHECK(j["units"] == "mm");
+    REQUIRE(j["markers"].size() == 41);
+    CHECK(j["markers"][0]["name"] == "ForeHead_M");
+    for (const json& m : j["markers"]) {
+      CHECK(m["missing_frames"] == 0);
+      CHECK(m["longest_gap"] == 0);
+    }
+  }
+  const auto r = romface_test::run_process(cli() + " inspect '" + kAnimFace + "AnimFace_JawMoCap.trc'");
+  CHECK(r.exit_code == 0);
+  CHECK(r.out.find("frames   1590 (26.500 s)") != std::string::npos);
+  CHECK(r.out.find("rate     60 Hz") != std::string::npos);
+  CHECK(r.out.find("markers  41") != std::string::npos);
+  CHECK(r.out.find("41 of 41 markers complete") != std::string::npos);
+}
+
+TEST_CASE("inspect: a file with blank fields counts missing frames and the longest gap") {
+  const json j = inspect_json(kBlanks);
+  CHECK(j["frames"] == 464);
+  CHECK(j["rate_hz"] == 250.0);
+  REQUIRE(j["markers"].size() == 40);
+  auto marker = [&](const std::string& name) {
+    for (const json& m : j["markers"])
+      if (m["name"] == name) return m;
+    FAIL("no marker " << name);
+    return json();
+  };
+  CHECK(marker("LTH3")["missing_frames"] == 57);
+  CHECK(marker("LTH3")["longest_gap"] == 57);
+  CHECK(marker("T10")["missing_frames"] == 99);
+  CHECK(marker("LASI")["missing_frames"] == 451);
+  CHECK(marker("STRN")["missing_frames"] == 463);
+  CHECK(marker("RKJC")["longest_gap"] == 463);
+  const auto r = romface_test::run_process(cli() + " inspect '" + kBlanks + "'");
+  CHECK(r.out.find("0 of 40 markers complete") != std::string::npos);
+}
+
+TEST_CASE("inspect --json: exactly one object with exactly the documented keys") {
+  const std::string path = tmp("gappy.trc");
+  romface_test::SyntheticFace face = romface_test::make_synthetic_face();
+  romface_test::blank(face.take, 2, 10, 4);
+  romface_test::blank(face.take, 2, 100, 9);
+  romface_test::blank(face.take, 5, 0, 1);
+  TrcError error;
+  REQUIRE(romface::tools::save_trc(path, face.take, error));
+  const auto r = romface_test::run_process(cli() + " inspect '" + path + "' --json");
+  REQUIRE(r.exit_code == 0);
+  const json j = json::parse(r.out);
+  REQUIRE(j.is_object());
+  std::vector<std::string> keys;
+  for (auto it = j.begin(); it != j.end(); ++it) keys.push_back(it.key());
+  std::sort(keys.begin(), keys.end());
+  CHECK(keys == std::vector<std::string>{"frames", "markers", "rate_hz", "units"});
+  CHECK(j["frames"] == 600);
+  CHECK(j["rate_hz"] == 120.0);
+  CHECK(j["units"] == "mm");
+  REQUIRE(j["markers"].size() == 37);
+  for (const json& m : j["markers"]) {
+    std::vector<std::string> marker_keys;
+    for (auto it = m.begin(); it != m.end(); ++it) marker_keys.push_back(it.key());
+    std::sort(marker_keys.begin(), marker_keys.end());
+    CHECK(marker_keys == std::vector<std::string>{"longest_gap", "missing_frames", "name"});
+  }
+  CHECK(j["markers"][2]["name"] == "FaceRobot_RBHD");
+  CHECK(j["markers"][2]["missing_frames"] == 13);
+  CHECK(j["markers"][2]["longest_gap"] == 9);
+  CHECK(j["markers"][5]["missing_frames"] == 1);
+  CHECK(j["markers"][0]["missing_frames"] == 0);
+}
+
+TEST_CASE("load_trc streams: a file of many chunks loads exactly as parse_trc parses it") {
+  std::string text = big_take_text(6000);  // ~8 MB: several 1 MiB read chunks
+  REQUIRE(text.size() > 4u << 20);
+  SECTION("LF") {}
+  SECTION("CRLF") {
+    std::string crlf;
+    for (char c : text) {
+      if (c == '\n') crlf += '\r';
+      crlf += c;
+    }
+    text.swap(crlf);
+  }
+  const std::string path = tmp("big.trc");
+  write_text(path, text);
+  Take streamed, whole;
+  TrcError error;
+  REQUIRE(romface::tools::load_trc(path, streamed, error));
+  REQUIRE(romface::tools::parse_trc(text, path, whole, error));
+  CHECK(streamed.frame_count() == 6000);
+  CHECK(streamed.frame_numbers == whole.frame_numbers);
+  CHECK(streamed.times == whole.times);
+  REQUIRE(streamed.positions.size() == whole.positions.size());
+  std::size_t different = 0;
+  for (std::size_t i = 0; i < whole.positions.size(); ++i) {
+    const double a = streamed.positions[i], b = whole.positions[i];
+    different += (a == b || (std::isnan(a) && std::isnan(b))) ? 0 : 1;
+  }
+  CHECK(different == 0);
+  CHECK(streamed.warnings == whole.warnings);
+  // No copy-per-chunk growth: the estimate reserved about the final size.
+  CHECK(streamed.positions.capacity() < whole.positions.size() * 11 / 10);
+}
+
+TEST_CASE("load_trc streams: errors past the first chunk keep their line and column") {
+  std::string text = big_take_text(3000);
+  // Corrupt a field of frame 2500 (line 6 + 2500), and cut the file inside its last row.
+  std::size_t line_start = 0;
+  for (int line = 1; line < 6 + 2500; ++line) line_start = text.find('\n', line_start) + 1;
+  const std::size_t field = text.find('\t', text.find('\t', text.find('\t', line_start) + 1) + 1) + 1;
+  text.insert(field, "#");
+  const std::string path = tmp("corrupt.trc");
+  write_text(path, text);
+  Take streamed, whole;
+  TrcError streamed_error, whole_error;
+  CHECK_FALSE(romface::tools::load_trc(path, streamed, streamed_error));
+  CHECK_FALSE(romface::tools::parse_trc(text, path, whole, whole_error));
+  CHECK(streamed_error.to_string() == whole_error.to_string());
+  CHECK(streamed_error.line == 2506);
+  CHECK(streamed_error.column == field - line_start + 1);
+
+  std::string truncated = big_take_text(3000);
+  truncated.resize(truncated.size() - 200);
+  write_text(path, truncated);
+  CHECK_FALSE(romface::tools::load_trc(path, streamed, streamed_error));
+  CHECK_FALSE(romface::tools::parse_trc(truncated, path, whole, whole_error));
+  CHECK(streamed_error.to_string() == whole_error.to_string());
+  CHECK(streamed_error.message.find("file ends in the middle of a row") == 0);
+}
+
+TEST_CASE("load_trc streams: a line longer than a chunk, and a header-only file") {
+  // 40,000 markers: the name row alone is > 1 MiB.
+  std::string text = "PathFileType\t4\t(X/Y/Z)\twide.trc\nDataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\n"
+                     "100\t100\t2\t40000\tmm\nFrame#\tTime";
+  for (int m = 0; m < 40000; ++m) text += "\tMarker" + std::to_string(m) + "\t\t";
+  text += "\n\t\tX1\tY1\tZ1\n\n";
+  for (int f = 1; f <= 2; ++f) {
+    text += std::to_string(f) + "\t0.0" + std::to_string(f);
+    for (int c = 0; c < 120000; ++c) text += "\t1.5";
+    text += "\n";
+  }
+  const std::string path = tmp("wide.trc");
+  write_text(path, text);
+  Take take;
+  TrcError error;
+  REQUIRE(romface::tools::load_trc(path, take, error));
+  CHECK(take.marker_count() == 40000);
+  CHECK(take.frame_count() == 2);
+  CHECK(take.position(1, 39999)[2] == 1.5);
+
+  write_text(path, "PathFileType\t4\t(X/Y/Z)\th.trc\nDataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\n"
+                   "100\t100\t0\t1\tmm\nFrame#\tTime\tA\n\t\tX1\tY1\tZ1\n");
+  REQUIRE(romface::tools::load_trc(path, take, error));
+  CHECK(take.frame_count() == 0);
+  write_text(path, "");
+  CHECK_FALSE(romface::tools::load_trc(path, take, error));
+  CHECK(error.to_string() == path + ":1:1: empty file");
+}

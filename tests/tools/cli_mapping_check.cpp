@@ -1,0 +1,264 @@
+// `romface mapping check`: every problem of a mapping is listed with its JSON path and severity
+// (not just the first), in the runtime's words with its "did you mean" suggestions; --json gives
+// the same as one object; with no error the runtime loads the mapping and, with --profile, binds
+// it to the model's skeleton; exit 1 on any error, 0 otherwise, 2 on usage errors.
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "run_process.h"
+
+using nlohmann::json;
+using romface_test::read_text_file;
+using romface_test::run_process;
+
+namespace {
+
+const std::string kCases = std::string(ROMFACE_TEST_DATA_DIR) + "/mapping-cases/";
+const std::string kModel =
+    std::string(ROMFACE_SAMPLE_DATA_DIR) + "/makehuman/makehuman_head_default_rig.glb";
+const std::string kProfile = std::string(ROMFACE_TEST_DATA_DIR) + "/fixtures/facerobot.profile.json";
+const std::string kTmp = std::string(ROMFACE_TEST_TMP_DIR) + "/cli_mapping_check";
+
+romface_test::ProcessResult check(const std::string& mapping, const std::string& extra = "") {
+  return run_process(std::string(ROMFACE_CLI) + " mapping check '" + mapping + "' --model '" +
+                     kModel + "'" + extra);
+}
+
+romface_test::ProcessResult check_case(const std::string& name, const std::string& extra = "") {
+  return check(kCases + name, extra);
+}
+
+bool has(const std::string& text, const std::string& part) {
+  return text.find(part) != std::string::npos;
+}
+
+size_t count_of(const std::string& text, const std::string& part) {
+  size_t n = 0;
+  for (size_t at = text.find(part); at != std::string::npos; at = text.find(part, at + 1)) ++n;
+  return n;
+}
+
+// A line of `text` that starts with `prefix` and contains `part`.
+bool has_line(const std::string& text, const std::string& prefix, const std::string& part) {
+  size_t start = 0;
+  while (start < text.size()) {
+    size_t end = text.find('\n', start);
+    if (end == std::string::npos) end = text.size();
+    const std::string line = text.substr(start, end - start);
+    if (line.rfind(prefix, 0) == 0 && line.find(part) != std::string::npos) return true;
+    start = end + 1;
+  }
+  return false;
+}
+
+struct Expected {
+  const char* severity;
+  const char* path;
+  const char* message_part;
+};
+
+}  // namespace
+
+TEST_CASE("mapping check: --help exits 0 and lists what is checked") {
+  const auto r = run_process(std::string(ROMFACE_CLI) + " mapping check --help");
+  CHECK(r.exit_code == 0);
+  CHECK(has(r.out, "--profile"));
+  CHECK(has(r.out, "--json"));
+  CHECK(has(r.out, "locked axes"));
+}
+
+TEST_CASE("mapping check: a valid mapping passes, and passes the runtime with the profile") {
+  const std::string good = kCases + "makehuman_good.mapping.json";
+  SECTION("with the profile: loaded and bound") {
+    const auto r = check(good, " --profile '" + kProfile + "'");
+    INFO(r.out << r.err);
+    CHECK(r.exit_code == 0);
+    CHECK(has(r.out, "0 errors, 2 warnings, 1 info; loads in the runtime and binds to the skeleton"));
+    CHECK(has(r.out, "warning: " + good + ": bones[4].limits.min[0]: bone \"orbicularis03.L\": "
+                     "axis x is locked (min == max == 0)"));
+    CHECK(has(r.out, "warning: " + good + ": bones[4].limits.min[2]:"));
+    CHECK(has(r.out, "info: " + good + ": bones[2].marker: marker \"FaceRobot_LipUpper\" drives 2 "
+                     "bones (bones[2], bones[3])"));
+  }
+  SECTION("without the profile: loaded") {
+    const auto r = check(good);
+    INFO(r.out << r.err);
+    CHECK(r.exit_code == 0);
+    CHECK(has(r.out, "loads in the runtime (give --profile"));
+  }
+  SECTION("--verbose lists the model's bones the mapping does not drive") {
+    const auto r = check(good, " --verbose");
+    CHECK(r.exit_code == 0);
+    CHECK(count_of(r.out, "is not driven by the mapping") == 63 - 5);
+    CHECK(has(r.out, "info: " + good + ": bones: model bone \"tongue00\" is not driven by the mapping"));
+  }
+  SECTION("a rotation and position bone (drive both) binds too") {
+    const auto r = check_case("both_drive.mapping.json", " --profile '" + kProfile + "'");
+    INFO(r.out);
+    CHECK(r.exit_code == 0);
+    CHECK(has(r.out, "binds to the skeleton"));
+  }
+}
+
+TEST_CASE("mapping check: every problem is listed with its path, severity and culprit") {
+  const std::vector<Expected> expected = {
+      {"error", "limit_space", "unknown key \"limit_space\" (did you mean \"limits_space\"?)"},
+      {"error", "bones[0].bone", "bone \"jw\" is not in the model's skin joints (did you mean \"jaw\"?)"},
+      {"error", "bones[0].rotation[0].max_deg", "bone \"jw\": rotation about \"x\" has no angle limits (min_deg == max_deg == 0)"},
+      {"error", "bones[1].marker", "marker \"FaceRobot_LipLowr\" is not in the profile (did you mean \"FaceRobot_LipLower\"?)"},
+      {"error", "bones[1].limits.min[0]", "bone \"oris01\": local limits x [0.001, 0.004] exclude the rest offset 0"},
+      {"error", "bones[2].limits.min[1]", "bone \"oris05\" rests at y = 0.67502"},
+      {"error", "bones[2].limits.min[1]", "in the model, outside its model-space limits [0.68, 0.69]"},
+      {"error", "bones[3].bone", "bone \"oris01\" is already driven by bones[1]"},
+      {"error", "bones[3].limits.maxx", "unknown key \"maxx\" (did you mean \"max\"?)"},
+      {"error", "bones[3].limits.max", "required field \"max\" is missing"},
+      {"error", "bones[4].limits.min[1]", "bone \"oris03.L\": min y 0.005 is greater than max y 0.004"},
+      {"error", "bones[4].gain", "gain -1 is negative"},
+      {"info", "bones[2].marker", "marker \"FaceRobot_LipUpper\" drives 2 bones (bones[2], bones[3])"},
+  };
+  const std::string file = kCases + "many_problems.mapping.json";
+  SECTION("text") {
+    const auto r = check(file, " --profile '" + kProfile + "'");
+    INFO(r.out << r.err);
+    CHECK(r.exit_code == 1);
+    for (const Expected& e : expected)
+      CHECK(has_line(r.out, std::string(e.severity) + ": " + file + ": " + e.path + ": ",
+                     e.message_part));
+    CHECK(has(r.out, "11 errors, 0 warnings, 1 info"));
+  }
+  SECTION("--json") {
+    const auto r = check(file, " --profile '" + kProfile + "' --json");
+    INFO(r.out << r.err);
+    CHECK(r.exit_code == 1);
+    const json out = json::parse(r.out);
+    CHECK(out["errors"] == 11);
+    CHECK(out["warnings"] == 0);
+    REQUIRE(out["problems"].size() == expected.size() - 1);
+    for (const json& p : out["problems"]) {
+      CHECK(p.size() == 3);
+      CHECK(p.contains("severity"));
+      CHECK(p.contains("path"));
+      CHECK(p.contains("message"));
+    }
+    for (const Expected& e : expected) {
+      bool found = false;
+      for (const json& p : out["problems"])
+        found = found || (p["severity"] == e.severity && p["path"] == e.path &&
+                          has(p["message"].get<std::string>(), e.message_part));
+      INFO(e.path << ": " << e.message_part);
+      CHECK(found);
+    }
+  }
+  SECTION("without --profile, marker names are not checked") {
+    const auto r = check(file);
+    CHECK(r.exit_code == 1);
+    CHECK_FALSE(has(r.out, "is not in the profile"));
+    CHECK(has(r.out, "10 errors"));
+  }
+}
+
+TEST_CASE("mapping check: wrong types and values, each with its path") {
+  const std::string file = kCases + "wrong_values.mapping.json";
+  const auto r = check(file);
+  INFO(r.out);
+  CHECK(r.exit_code == 1);
+  const std::vector<std::pair<const char*, const char*>> expected = {
+      {"extras", "expected an object, found a number"},
+      {"method", "method \"rom_thesiss\" is not one of rom, rom_thesis, displacement, direct (did you mean \"rom_thesis\"?)"},
+      {"capture_to_model.axes[1]", "capture axis x is already used by capture_to_model.axes[0]"},
+      {"capture_to_model.scale", "scale -1 must be greater than 0"},
+      {"bones[0]", "expected an object, found a string"},
+      {"bones[1].drive", "drive \"rotate\" is not one of position, rotation, both"},
+      {"bones[2].markers", "needs at least 1 entry, found 0"},
+      {"bones[2].limits.max[2]", "expected a number, found a string"},
+      {"bones[3].rotation[0].axis", "rotation axis [0, 0, 0] has no direction (zero length)"},
+      {"bones[3].rotation[0].driver", "driver \"-w\" is not one of x, y, z"},
+      {"bones[3].rotation[0].max_deg", "max_deg 200 is beyond +-180 degrees"},
+      {"bones[4].limits.space", "space \"modle\" is not one of local, model (did you mean \"model\"?)"},
+      {"bones[4].saturation.knee", "knee 1.5 must lie strictly between 0 and 1"},
+      {"bones[5].rotation", "bone \"oris03.R\" has rotation channels but drive is \"position\" (use drive \"both\")"},
+  };
+  for (const auto& [path, message] : expected)
+    CHECK(has(r.out, "error: " + file + ": " + path + ": " + message));
+  CHECK(has(r.out, std::to_string(expected.size()) + " errors"));
+}
+
+TEST_CASE("mapping check: syntax, format and version errors stop the listing") {
+  SECTION("JSON syntax: line and column") {
+    const std::string file = kCases + "syntax_error.mapping.json";
+    const auto r = check(file);
+    CHECK(r.exit_code == 1);
+    CHECK(has(r.out, "error: " + file + ":5:20: syntax error"));
+    const json out = json::parse(check(file, " --json").out);
+    CHECK(out["errors"] == 1);
+  }
+  SECTION("a profile is not a mapping") {
+    const auto r = check_case("wrong_format.mapping.json");
+    CHECK(r.exit_code == 1);
+    CHECK(has(r.out, "format: format is \"romface.profile\", expected \"romface.mapping\""));
+    CHECK(has(r.out, "1 error,"));
+  }
+  SECTION("unsupported version") {
+    const auto r = check_case("wrong_version.mapping.json");
+    CHECK(r.exit_code == 1);
+    CHECK(has(r.out, "version: version 2 is not supported"));
+  }
+  SECTION("a key written twice") {
+    const auto r = check_case("duplicate_key.mapping.json");
+    CHECK(r.exit_code == 1);
+    CHECK(has(r.out, "bones[0].bone: key \"bone\" appears twice in the same object"));
+  }
+}
+
+TEST_CASE("mapping check: runtime errors are reported verbatim") {
+  // A profile that does not load: the runtime's own message.
+  const auto r = check(kCases + "makehuman_good.mapping.json",
+                       " --profile '" + kCases + "makehuman_good.mapping.json'");
+  INFO(r.out);
+  CHECK(r.exit_code == 1);
+  CHECK(has(r.out, "error: " + kCases + "makehuman_good.mapping.json: format: format is "
+                   "\"romface.mapping\", expected \"romface.profile\""));
+}
+
+TEST_CASE("mapping check: the imported thesis mapping names its problems on the MakeHuman head") {
+  std::filesystem::create_directories(kTmp);
+  const std::string imported = kTmp + "/appendix_b.mapping.json";
+  const auto import = run_process(std::string(ROMFACE_CLI) + " mapping import '" +
+                                  std::string(ROMFACE_TEST_DATA_DIR) +
+                                  "/thesis/appendix_b_mapping.txt' -o '" + imported + "'");
+  REQUIRE(import.exit_code == 0);
+  const auto r = check(imported, " --profile '" + kProfile + "' --json");
+  CHECK(r.exit_code == 1);
+  const json out = json::parse(r.out);
+  // 21 bones unknown to this model, the jaw without angle limits; the locked axes warned.
+  CHECK(out["errors"] == 22);
+  CHECK(out["warnings"] == 10);
+}
+
+TEST_CASE("mapping check: usage and input errors") {
+  SECTION("--model is required") {
+    const auto r = run_process(std::string(ROMFACE_CLI) + " mapping check '" + kCases +
+                               "makehuman_good.mapping.json'");
+    CHECK(r.exit_code == 2);
+  }
+  SECTION("unknown flag") {
+    CHECK(check_case("makehuman_good.mapping.json", " --bogus").exit_code == 2);
+  }
+  SECTION("a missing mapping file") {
+    const auto r = check(kCases + "nope.json");
+    CHECK(r.exit_code == 1);
+    CHECK(has(r.err, "nope.json: cannot read"));
+  }
+  SECTION("a model that is not glTF") {
+    const auto r = run_process(std::string(ROMFACE_CLI) + " mapping check '" + kCases +
+                               "makehuman_good.mapping.json' --model '" + kProfile + "'");
+    CHECK(r.exit_code == 1);
+    CHECK(has(r.err, "facerobot.profile.json"));
+  }
+}

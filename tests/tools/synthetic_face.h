@@ -1,0 +1,192 @@
+// A synthetic FaceRobot take with known motion, for the cleaning tests: 37 markers laid out as
+// tests/data/fixtures/facerobot.profile.json (head frame: mm, y up, face toward +z), rigid head
+// motion (rotation and translation, already non-zero at frame 0), smooth expression motion of the
+// face markers, a rigid jaw rotation about the hinge through the jaw ends that carries the chin
+// and the lower lip, and a lip-only motion of the lower lip in the jaw's frame. The truth of
+// every stage is kept: the head-frame positions and the head pose per frame.
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "trc.h"
+
+namespace romface_test {
+
+using Vec3 = std::array<double, 3>;
+
+struct Mat3 {
+  double m[3][3];
+  Vec3 operator*(const Vec3& v) const {
+    return {m[0][0] * v[0] + m[0][1] * v[1] + m[0][2] * v[2],
+            m[1][0] * v[0] + m[1][1] * v[1] + m[1][2] * v[2],
+            m[2][0] * v[0] + m[2][1] * v[1] + m[2][2] * v[2]};
+  }
+  Mat3 operator*(const Mat3& o) const {
+    Mat3 r{};
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        for (int k = 0; k < 3; ++k) r.m[i][j] += m[i][k] * o.m[k][j];
+    return r;
+  }
+};
+
+inline Vec3 add(const Vec3& a, const Vec3& b) { return {a[0] + b[0], a[1] + b[1], a[2] + b[2]}; }
+inline Vec3 sub(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
+inline Vec3 scale(const Vec3& a, double s) { return {a[0] * s, a[1] * s, a[2] * s}; }
+inline double distance(const Vec3& a, const Vec3& b) {
+  const Vec3 d = sub(a, b);
+  return std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+}
+
+// Rotation by `angle` radians about the unit `axis` (Rodrigues).
+inline Mat3 axis_angle(const Vec3& axis, double angle) {
+  const double c = std::cos(angle), s = std::sin(angle), t = 1 - c;
+  const double x = axis[0], y = axis[1], z = axis[2];
+  return Mat3{{{t * x * x + c, t * x * y - s * z, t * x * z + s * y},
+               {t * x * y + s * z, t * y * y + c, t * y * z - s * x},
+               {t * x * z - s * y, t * y * z + s * x, t * z * z + c}}};
+}
+
+struct FaceMarker {
+  const char* name;
+  Vec3 rest;
+};
+
+inline const std::vector<FaceMarker>& facerobot_layout() {
+  static const std::vector<FaceMarker> layout{
+      {"LEar", {74.83, 0.12, -10.39}},          {"REar", {-74.57, 0.14, -10.20}},
+      {"RBHD", {-54.88, 59.93, -80.12}},        {"LBHD", {54.99, 60.16, -80.18}},
+      {"LForehead", {30.09, 62.25, 86.42}},     {"RForehead", {-30.25, 61.65, 85.56}},
+      {"NoseBridge", {0.29, 30.27, 94.62}},     {"REyebrowMid", {-23.81, 43.06, 91.85}},
+      {"REyebrowEnd", {-46.28, 38.45, 80.41}},  {"ROrbitalUpper", {-33.43, 31.42, 87.63}},
+      {"LEyebrowEnd", {45.93, 37.78, 80.22}},   {"LOrbitalUpper", {32.63, 31.36, 88.36}},
+      {"LEyebrowMid", {24.05, 43.09, 92.09}},   {"LOrbitalLower", {35.85, 5.14, 84.95}},
+      {"LEyelidLower", {32.02, 18.02, 89.86}},  {"LEyelidUpper", {31.69, 25.70, 90.65}},
+      {"ROrbitalLower", {-36.48, 5.16, 84.99}}, {"REyelidLower", {-32.45, 18.26, 90.39}},
+      {"REyelidUpper", {-32.04, 25.98, 91.36}}, {"LNostrilBulge", {14.14, -4.99, 99.58}},
+      {"RNostrilBulge", {-13.70, -4.96, 99.75}}, {"LNostrilBase", {7.84, -13.92, 100.94}},
+      {"NoseTip", {0.18, -4.93, 112.25}},       {"RNostrilBase", {-8.31, -14.30, 101.12}},
+      {"LLipUpperBend", {12.21, -28.37, 97.88}}, {"LLipLowerBend", {11.53, -42.76, 95.69}},
+      {"LPuffer", {39.91, -29.72, 80.05}},      {"LMouthCorner", {25.47, -36.33, 90.39}},
+      {"Chin", {-0.21, -70.10, 90.10}},         {"LJawEnd", {60.42, -41.63, 20.07}},
+      {"RLipLowerBend", {-12.35, -43.02, 95.97}}, {"LipLower", {0.12, -45.24, 97.50}},
+      {"RPuffer", {-40.13, -29.53, 80.44}},     {"RMouthCorner", {-24.61, -36.21, 90.49}},
+      {"LipUpper", {-0.23, -25.61, 100.11}},    {"RLipUpperBend", {-12.01, -27.58, 98.16}},
+      {"RJawEnd", {-60.40, -42.37, 19.78}}};
+  return layout;
+}
+
+inline bool is_one_of(const std::string& name, std::initializer_list<const char*> names) {
+  for (const char* n : names)
+    if (name == n) return true;
+  return false;
+}
+
+struct SyntheticFaceOptions {
+  std::size_t frames = 600;
+  double rate_hz = 120.0;
+  bool head_motion = true;
+  double expression_mm = 3.0;   // amplitude of the face markers' own motion
+  double jaw_degrees = 15.0;    // jaw opening amplitude (0 at frame 0)
+  double lip_only_mm = 2.0;     // the lower lip's motion in the jaw's frame (0 at frame 0)
+};
+
+struct SyntheticFace {
+  romface::tools::Take take;      // world positions (what a capture records)
+  std::vector<Vec3> head_local;   // frames x markers: head frame, jaw motion included
+  std::vector<Vec3> jaw_local;    // frames x markers: head frame, jaw motion removed (children)
+  std::vector<Mat3> head_rotation;
+  std::vector<Vec3> head_translation;
+  std::size_t markers = 0;
+
+  // Where marker m of frame f sits once stabilised to frame `rest`'s head pose.
+  Vec3 stabilised(std::size_t f, std::size_t m, std::size_t rest = 0) const {
+    return add(head_rotation[rest] * head_local[f * markers + m], head_translation[rest]);
+  }
+  // ... and with the jaw's motion removed from the lower lip too.
+  Vec3 jaw_removed(std::size_t f, std::size_t m, std::size_t rest = 0) const {
+    return add(head_rotation[rest] * jaw_local[f * markers + m], head_translation[rest]);
+  }
+  std::size_t index(const std::string& short_name) const {
+    return *take.find_marker("FaceRobot_" + short_name);
+  }
+};
+
+inline SyntheticFace make_synthetic_face(const SyntheticFaceOptions& o = {}) {
+  SyntheticFace s;
+  const std::vector<FaceMarker>& layout = facerobot_layout();
+  const std::size_t markers = layout.size();
+  s.markers = markers;
+  s.take.marker_names.clear();
+  for (const FaceMarker& m : layout) s.take.marker_names.push_back(std::string("FaceRobot_") + m.name);
+  s.take.resize(o.frames, markers);
+  s.take.data_rate_hz = s.take.camera_rate_hz = s.take.orig_data_rate_hz = o.rate_hz;
+  s.take.units = romface::tools::LengthUnit::millimetres;
+  s.take.source_name = "synthetic_face.trc";
+  s.head_local.resize(o.frames * markers);
+  s.jaw_local.resize(o.frames * markers);
+  const double pi = 3.14159265358979323846;
+  const Vec3 left_jaw = layout[29].rest, right_jaw = layout[36].rest;
+  Vec3 hinge = sub(left_jaw, right_jaw);
+  hinge = scale(hinge, 1.0 / distance(left_jaw, right_jaw));
+  for (std::size_t f = 0; f < o.frames; ++f) {
+    const double t = double(f) / o.rate_hz;
+    s.take.frame_numbers[f] = long(f) + 1;
+    s.take.times[f] = t;
+    Mat3 rotation = axis_angle({0, 1, 0}, 0.0);
+    Vec3 translation{10.0, 1600.0, -20.0};
+    if (o.head_motion) {
+      const double yaw = 0.35 * std::sin(2 * pi * 0.21 * t + 0.4);
+      const double pitch = 0.17 * std::sin(2 * pi * 0.13 * t + 1.1);
+      const double roll = 0.09 * std::sin(2 * pi * 0.31 * t + 2.0);
+      rotation = axis_angle({0, 1, 0}, yaw) * axis_angle({1, 0, 0}, pitch) * axis_angle({0, 0, 1}, roll);
+      translation = add(translation, {50 * std::sin(2 * pi * 0.07 * t + 0.3),
+                                      20 * std::sin(2 * pi * 0.11 * t + 0.9),
+                                      40 * std::sin(2 * pi * 0.05 * t + 1.7)});
+    }
+    s.head_rotation.push_back(rotation);
+    s.head_translation.push_back(translation);
+    const double jaw_angle = o.jaw_degrees * pi / 180.0 * 0.5 * (1 - std::cos(2 * pi * 0.8 * t));
+    const Mat3 jaw = axis_angle(hinge, jaw_angle);
+    for (std::size_t m = 0; m < markers; ++m) {
+      const std::string name = layout[m].name;
+      Vec3 local = layout[m].rest;
+      Vec3 without_jaw = local;
+      const bool stable = is_one_of(name, {"LEar", "REar", "RBHD", "LBHD", "LForehead", "RForehead",
+                                           "NoseBridge", "NoseTip"});
+      const bool jaw_marker = is_one_of(name, {"Chin", "LJawEnd", "RJawEnd"});
+      const bool lower_lip = is_one_of(name, {"LipLower", "LLipLowerBend", "RLipLowerBend"});
+      if (lower_lip) {
+        const double w = std::sin(2 * pi * 1.7 * t);
+        without_jaw = add(local, {0.3 * o.lip_only_mm * w, o.lip_only_mm * w, 0.5 * o.lip_only_mm * w});
+        local = add(jaw * sub(without_jaw, right_jaw), right_jaw);
+      } else if (jaw_marker) {
+        local = add(jaw * sub(local, right_jaw), right_jaw);
+        without_jaw = local;
+      } else if (!stable) {
+        const double phase = 0.37 * double(m);
+        local = add(local, {0.4 * o.expression_mm * std::sin(2 * pi * 0.9 * t + phase),
+                            o.expression_mm * std::sin(2 * pi * 1.3 * t + 2 * phase),
+                            0.3 * o.expression_mm * std::sin(2 * pi * 0.5 * t + phase)});
+        without_jaw = local;
+      }
+      s.head_local[f * markers + m] = local;
+      s.jaw_local[f * markers + m] = without_jaw;
+      const Vec3 world = add(rotation * local, translation);
+      double* p = s.take.position(f, m);
+      for (int k = 0; k < 3; ++k) p[k] = world[std::size_t(k)];
+    }
+  }
+  return s;
+}
+
+// Blank `length` frames of marker m from `start` (all three axes).
+inline void blank(romface::tools::Take& take, std::size_t m, std::size_t start, std::size_t length) {
+  for (std::size_t f = start; f < start + length; ++f)
+    for (int k = 0; k < 3; ++k) take.position(f, m)[k] = std::nan("");
+}
+
+}  // namespace romface_test
