@@ -1,6 +1,49 @@
 #!/bin/sh
-# The demo: the best end-to-end run available. Called by `sh cmake/bootstrap.sh demo`.
+# The demo: the MakeHuman head performing the bundled AnimFace jaw take (rest -> open -> rest),
+# retargeted by the runtime with the rom method. Called by `sh cmake/bootstrap.sh demo`.
+#   sh samples/demo.sh BUILD_DIR      (ROMFACE_DEMO_PROFILE=... to use another profile)
+# With a display ($DISPLAY or $WAYLAND_DISPLAY) it opens the viewer, looping; without one it
+# renders a short sequence offscreen under xvfb-run and prints where the images are.
 set -eu
 build="${1:-build}"
-echo "romface demo: the runtime is built; the end-to-end demo lands with the runtime's solver."
-"$build/tests/header_compiles_as_c99" && echo "romface demo: library linked and called OK"
+samples="$(cd "$(dirname "$0")" && pwd)"
+data="$samples/data"
+viewer="$build/samples/viewer/romface_viewer"
+model="$data/makehuman/makehuman_head_default_rig.glb"
+profile="${ROMFACE_DEMO_PROFILE:-$data/animface.profile.json}"  # override to try another
+mapping="$data/animface-makehuman.mapping.json"
+take="$data/animface/AnimFace_JawMoCap.trc"
+
+if [ ! -x "$viewer" ]; then
+  echo "romface demo: $viewer is not built (cmake --build $build --target romface_viewer)" >&2
+  exit 1
+fi
+if [ ! -f "$profile" ]; then
+  echo "romface demo: the performance profile $profile is missing." >&2
+  echo "romface demo: build it first from the AnimFace takes with the romface tool:" >&2
+  echo "  $build/editor_tools/cli/romface profile $data/animface/*.trc -o $profile" >&2
+  echo "romface demo: (see romface profile --help for the cleaning options)" >&2
+  exit 1
+fi
+
+set -- "$model" --profile "$profile" --mapping "$mapping" --take "$take" --method rom
+
+if [ -n "${DISPLAY:-}" ] || [ -n "${WAYLAND_DISPLAY:-}" ]; then
+  echo "romface demo: opening the viewer (Space play/pause, M method, C compare, O markers, Esc quit)"
+  exec "$viewer" "$@" --loop
+fi
+
+out="$build/demo_frames"
+if ! command -v xvfb-run >/dev/null 2>&1; then
+  echo "romface demo: no display and no xvfb-run (apt-get install xvfb xauth)" >&2
+  exit 1
+fi
+echo "romface demo: no display: rendering 24 frames of the jaw take offscreen (xvfb-run)"
+rm -rf "$out"
+xvfb-run -a -s "-screen 0 1280x720x24" "$viewer" "$@" --markers --width 640 --height 480 \
+  --frames 24 --out-dir "$out" >"$build/demo_frames.log"
+tail -n 1 "$build/demo_frames.log"
+echo "romface demo: 24 frames in $out/"
+echo "romface demo:   $out/frame_0000.png  (rest)"
+echo "romface demo:   $out/frame_0006.png  (jaw open)"
+echo "romface demo:   $out/frame_0023.png  (rest again)"

@@ -1,7 +1,12 @@
-// romface_viewer: shows a skinned glTF head, or renders it headless to a PNG (--screenshot).
-// Later the runtime's solved local poses replace the rest/test pose handed to SkeletonPoser.
+// romface_viewer: a sample host of the romface runtime. Loads a glTF head, a profile, a mapping
+// and a take (TRC or baked), solves every frame through the public C API and draws the posed
+// face (two side by side to compare methods) with the markers beside it. Interactive with a
+// Dear ImGui panel, or headless to PNG (--screenshot, --frames).
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -9,6 +14,9 @@
 #define GLFW_INCLUDE_NONE
 #include <GLFW/glfw3.h>
 #include <glm/gtc/quaternion.hpp>
+#include <imgui.h>
+#include <imgui_impl_glfw.h>
+#include <imgui_impl_opengl3.h>
 
 #include <romface/romface.h>
 
@@ -17,9 +25,11 @@
 #include "offscreen_target.h"
 #include "orbit_camera.h"
 #include "png_writer.h"
-#include "renderer.h"
-#include "skeleton_pose.h"
+#include "runtime_host.h"
+#include "runtime_skeleton.h"
+#include "scene.h"
 #include "viewer_options.h"
+#include "viewer_ui.h"
 
 namespace {
 
@@ -51,43 +61,185 @@ bool apply_test_pose(const GltfModel& model, const std::vector<TestPoseRotation>
   return true;
 }
 
-// What the viewer shows: rest pose, then the animation at a time, then the test rotations.
-// (The runtime's solved poses will take the animation's place.)
-struct PoseSource {
-  const GltfModel* model = nullptr;
+// Everything one run shows: the model, the runtime host (when a take or stream is given) and
+// the scene. Without a host the face shows the rest pose or the model's own animation.
+struct Viewer {
   const ViewerOptions* options = nullptr;
+  GltfModel model;
+  std::unique_ptr<RuntimeHost> host;
+  Scene scene;
+  OrbitCamera camera;
+  UiState ui;
   int animation = -1;
+  std::vector<MarkerRegion> regions;  // per rig marker
+  std::vector<LocalTransform> locals;
 
-  bool pose_at(float time_seconds, SkeletonPoser& poser, std::string& error) const {
-    std::vector<LocalTransform> pose = model->rest_pose();
-    if (animation >= 0)
-      sample_animation(*model, model->animations[static_cast<size_t>(animation)], time_seconds,
-                       pose);
-    if (!apply_test_pose(*model, options->test_pose, pose, error)) return false;
-    poser.pose(pose.data(), pose.size());
+  bool load(const ViewerOptions& viewer_options, std::string& error) {
+    options = &viewer_options;
+    if (!load_gltf_model(options->model_path, model, error)) return false;
+    if (!scene.create(model, error)) return false;
+    if (!options->animation.empty()) {
+      animation = find_animation(model, options->animation);
+      if (animation < 0) {
+        error = "--animation: \"" + options->animation + "\" is not an animation of " +
+                options->model_path + " (it has " + std::to_string(model.animations.size()) + ")";
+        return false;
+      }
+    }
+    // Check the test pose before any window opens.
+    locals = model.rest_pose();
+    if (!apply_test_pose(model, options->test_pose, locals, error)) return false;
+    ui.compare = !options->compare_method.empty();
+    ui.overlay = options->markers;
+    if (options->hosts_runtime()) {
+      host = std::make_unique<RuntimeHost>(model);
+      std::string warning;
+      if (!host->open(*options, warning, error)) return false;
+      if (!warning.empty()) std::fprintf(stderr, "romface_viewer: warning: %s\n", warning.c_str());
+      for (size_t marker = 0; marker < host->driver().marker_count(); ++marker)
+        regions.push_back(marker_region(romface_rig_marker_name(host->driver().rig(), marker)));
+      scene.set_overlay_placement(fit_overlay(host->rest_markers().data(),
+                                              host->driver().marker_count(), scene.head_min(),
+                                              scene.head_max()));
+    }
     return true;
   }
-  float duration() const {
-    return animation < 0 ? 0.0f : model->animations[static_cast<size_t>(animation)].duration;
+
+  // Poses the scene from the host's last solve (or the rest pose / animation at `time`).
+  bool update_scene(float time, std::string& error) {
+    const size_t faces = host && ui.compare ? 2 : 1;
+    scene.set_face_count(faces);
+    for (size_t face = 0; face < faces; ++face) {
+      if (host) {
+        const Face& solved = host->driver().face(face);
+        from_romface_pose(solved.poses.data(), solved.poses.size(), locals);
+        scene.set_highlight(face, solved.clamped);
+      } else {
+        locals = model.rest_pose();
+        if (animation >= 0)
+          sample_animation(model, model.animations[static_cast<size_t>(animation)], time, locals);
+      }
+      if (!apply_test_pose(model, options->test_pose, locals, error)) return false;
+      scene.poser(face).pose(locals.data(), locals.size());
+    }
+    if (host)
+      scene.set_overlay(ui.overlay, host->prepared_markers(), host->rest_markers(), regions);
+    return true;
+  }
+
+  float animation_duration() const {
+    return animation < 0 ? 0.0f : model.animations[static_cast<size_t>(animation)].duration;
+  }
+
+  void frame_camera(int width, int height) {
+    glm::vec3 low, high;
+    scene.bounds(low, high);
+    const float yaw = camera.yaw_degrees(), pitch = camera.pitch_degrees();
+    camera.frame(low, high, static_cast<float>(width) / static_cast<float>(height));
+    camera.set_angles(yaw, pitch);
+  }
+
+  void print_faces() const {
+    if (!host) return;
+    std::printf("romface_viewer: %s\n", host->source().description().c_str());
+    if (ui.compare)
+      std::printf("romface_viewer: left face: %s, right face: %s\n",
+                  method_label(host->driver().face(0).method),
+                  method_label(host->driver().face(1).method));
+    else
+      std::printf("romface_viewer: method %s\n", method_label(host->driver().face(0).method));
+  }
+
+  void print_solve_times() const {
+    if (!host) return;
+    const Face& face = host->driver().face(0);
+    if (face.solves == 0) return;
+    std::printf("romface_viewer: solved %zu frames, %.0f ns per frame per face on average\n",
+                face.solves, face.total_solve_nanoseconds / static_cast<double>(face.solves));
   }
 };
 
-struct InteractiveState {
+bool render_to_png(Viewer& viewer, OffscreenTarget& target, const std::string& path,
+                   std::string& error) {
+  const ViewerOptions& options = *viewer.options;
+  target.bind();
+  viewer.scene.render(options.width, options.height, viewer.camera);
+  std::vector<unsigned char> pixels;
+  target.read_rgba(pixels);
+  const GLenum gl_error = glGetError();
+  if (gl_error != GL_NO_ERROR) {
+    error = "GL error " + std::to_string(gl_error) + " rendering";
+    return false;
+  }
+  return write_png(path, options.width, options.height, pixels, error);
+}
+
+// --screenshot: solves every take frame up to --time (as playback does), renders, writes.
+// --frames: N frames spread over the take (or --fps apart), solved in order.
+int run_headless(Viewer& viewer) {
+  const ViewerOptions& options = *viewer.options;
+  OffscreenTarget target;
+  std::string error;
+  if (!target.create(options.width, options.height, options.samples, error)) return fail(error);
+  viewer.print_faces();
+  if (options.frame_count == 0) {
+    if (viewer.host) viewer.host->show_time(options.time_seconds);
+    if (!viewer.update_scene(options.time_seconds, error)) return fail(error);
+    viewer.frame_camera(options.width, options.height);
+    if (!render_to_png(viewer, target, options.screenshot_path, error)) return fail(error);
+    std::printf("romface_viewer: wrote %s (%dx%d, %d MSAA samples", options.screenshot_path.c_str(),
+                options.width, options.height, target.samples());
+    if (viewer.host)
+      std::printf(", frame %zu at %.3f s", viewer.host->shown_frame(),
+                  viewer.host->source().frame_time(viewer.host->shown_frame()));
+    std::printf(")\n");
+    viewer.print_solve_times();
+    return 0;
+  }
+  std::error_code filesystem_error;
+  std::filesystem::create_directories(options.out_dir, filesystem_error);
+  if (filesystem_error)
+    return fail(options.out_dir + ": cannot create the folder (" + filesystem_error.message() + ")");
+  RuntimeHost& host = *viewer.host;
+  const double duration = host.source().duration();
+  viewer.update_scene(0.0f, error);
+  viewer.frame_camera(options.width, options.height);
+  for (int index = 0; index < options.frame_count; ++index) {
+    double time = options.fps > 0.0f ? index / static_cast<double>(options.fps)
+                  : options.frame_count > 1 ? duration * index / (options.frame_count - 1)
+                                            : 0.0;
+    host.show_time(std::min(time, duration));
+    if (!viewer.update_scene(static_cast<float>(time), error)) return fail(error);
+    char name[32];
+    std::snprintf(name, sizeof name, "frame_%04d.png", index);
+    const std::string path = (std::filesystem::path(options.out_dir) / name).string();
+    if (!render_to_png(viewer, target, path, error)) return fail(error);
+    std::printf("%s\n", path.c_str());
+  }
+  std::printf("romface_viewer: wrote %d frames (%dx%d) to %s\n", options.frame_count,
+              options.width, options.height, options.out_dir.c_str());
+  viewer.print_solve_times();
+  return 0;
+}
+
+struct MouseState {
   OrbitCamera* camera = nullptr;
   bool dragging = false;
   double last_x = 0.0;
   double last_y = 0.0;
 };
 
+// Installed before ImGui's backend, which chains to them; they stand back while ImGui has the
+// mouse (dragging a slider must not orbit the camera).
 void on_mouse_button(GLFWwindow* window, int button, int action, int /*mods*/) {
-  auto* state = static_cast<InteractiveState*>(glfwGetWindowUserPointer(window));
+  auto* state = static_cast<MouseState*>(glfwGetWindowUserPointer(window));
   if (button != GLFW_MOUSE_BUTTON_LEFT) return;
-  state->dragging = action == GLFW_PRESS;
+  state->dragging = action == GLFW_PRESS && !ImGui::GetIO().WantCaptureMouse;
   glfwGetCursorPos(window, &state->last_x, &state->last_y);
 }
 
 void on_cursor(GLFWwindow* window, double x, double y) {
-  auto* state = static_cast<InteractiveState*>(glfwGetWindowUserPointer(window));
+  auto* state = static_cast<MouseState*>(glfwGetWindowUserPointer(window));
   if (!state->dragging) return;
   const float degrees_per_pixel = 0.3f;
   state->camera->orbit(-static_cast<float>(x - state->last_x) * degrees_per_pixel,
@@ -97,90 +249,147 @@ void on_cursor(GLFWwindow* window, double x, double y) {
 }
 
 void on_scroll(GLFWwindow* window, double /*x_offset*/, double y_offset) {
-  static_cast<InteractiveState*>(glfwGetWindowUserPointer(window))
+  if (ImGui::GetIO().WantCaptureMouse) return;
+  static_cast<MouseState*>(glfwGetWindowUserPointer(window))
       ->camera->zoom(static_cast<float>(y_offset));
 }
 
-void on_key(GLFWwindow* window, int key, int /*scancode*/, int action, int /*mods*/) {
-  if (key == GLFW_KEY_ESCAPE && action == GLFW_PRESS) glfwSetWindowShouldClose(window, GLFW_TRUE);
+// Window pixels of the point above each face where its method label goes.
+void face_label_anchors(const Viewer& viewer, int window_width, int window_height,
+                        glm::vec2 anchors[2]) {
+  const float aspect = static_cast<float>(window_width) / static_cast<float>(window_height);
+  const glm::mat4 view_projection = viewer.camera.projection(aspect) * viewer.camera.view();
+  const glm::vec3 low = viewer.scene.head_min(), high = viewer.scene.head_max();
+  for (size_t face = 0; face < 2; ++face) {
+    const glm::vec3 top = glm::vec3(0.5f * (low.x + high.x), high.y, 0.5f * (low.z + high.z)) +
+                          viewer.scene.face_offset(face);
+    const glm::vec4 clip = view_projection * glm::vec4(top, 1.0f);
+    const glm::vec2 ndc = glm::vec2(clip) / std::max(clip.w, 1e-6f);
+    anchors[face] = glm::vec2((ndc.x * 0.5f + 0.5f) * static_cast<float>(window_width),
+                              (0.5f - ndc.y * 0.5f) * static_cast<float>(window_height));
+  }
 }
 
-int render_screenshot(const ViewerOptions& options, Renderer& renderer, OrbitCamera& camera,
-                      const SkeletonPoser& poser) {
-  OffscreenTarget target;
+// The back buffer as a PNG, before it is swapped.
+bool write_window(const std::string& path, int width, int height) {
+  std::vector<unsigned char> pixels(static_cast<size_t>(width) * static_cast<size_t>(height) * 4);
+  glReadBuffer(GL_BACK);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, pixels.data());
+  const size_t row = static_cast<size_t>(width) * 4;
+  std::vector<unsigned char> flipped(pixels.size());
+  for (int y = 0; y < height; ++y)
+    std::copy_n(&pixels[static_cast<size_t>(height - 1 - y) * row], row,
+                &flipped[static_cast<size_t>(y) * row]);
   std::string error;
-  if (!target.create(options.width, options.height, options.samples, error)) return fail(error);
-  target.bind();
-  const float aspect = static_cast<float>(options.width) / static_cast<float>(options.height);
-  renderer.draw(camera.view(), camera.projection(aspect), poser.skinning_matrices(),
-                options.width, options.height);
-  std::vector<unsigned char> pixels;
-  target.read_rgba(pixels);
-  const GLenum gl_error = glGetError();
-  if (gl_error != GL_NO_ERROR) return fail("GL error " + std::to_string(gl_error) + " rendering");
-  if (!write_png(options.screenshot_path, options.width, options.height, pixels, error))
-    return fail(error);
-  std::printf("romface_viewer: wrote %s (%dx%d, %d MSAA samples)\n",
-              options.screenshot_path.c_str(), options.width, options.height, target.samples());
-  return 0;
+  if (!write_png(path, width, height, flipped, error)) {
+    fail(error);
+    return false;
+  }
+  std::printf("romface_viewer: wrote %s (%dx%d, the window)\n", path.c_str(), width, height);
+  return true;
 }
 
-int run_interactive(GLFWwindow* window, Renderer& renderer, OrbitCamera& camera,
-                    SkeletonPoser& poser, const PoseSource& source) {
-  InteractiveState state;
-  state.camera = &camera;
-  glfwSetWindowUserPointer(window, &state);
+int run_interactive(GLFWwindow* window, Viewer& viewer) {
+  MouseState mouse;
+  mouse.camera = &viewer.camera;
+  glfwSetWindowUserPointer(window, &mouse);
   glfwSetMouseButtonCallback(window, on_mouse_button);
   glfwSetCursorPosCallback(window, on_cursor);
   glfwSetScrollCallback(window, on_scroll);
-  glfwSetKeyCallback(window, on_key);
   glfwSwapInterval(1);
   glEnable(GL_MULTISAMPLE);
-  const bool animated = source.duration() > 0.0f;
+
+  IMGUI_CHECKVERSION();
+  ImGui::CreateContext();
+  ImGui::GetIO().IniFilename = nullptr;  // no imgui.ini beside the user's files
+  ImGui::StyleColorsDark();
+  ImGui_ImplGlfw_InitForOpenGL(window, true);
+  ImGui_ImplOpenGL3_Init("#version 330 core");
+
+  viewer.print_faces();
+  if (viewer.host && !viewer.host->live()) {
+    viewer.host->timeline().seek(viewer.options->time_seconds);
+    viewer.host->timeline().set_playing(true);
+  }
   std::string error;
-  while (!glfwWindowShouldClose(window)) {
-    if (animated &&
-        !source.pose_at(std::fmod(static_cast<float>(glfwGetTime()), source.duration()), poser,
-                        error))
-      return fail(error);
-    int width = 0, height = 0;
+  int result = 0;
+  double last_time = glfwGetTime();
+  bool first = true;
+  int last_scene_left = -1;
+  // --ui-screenshot steps a fixed 1/60 s per frame so the picture does not depend on the machine.
+  const bool capture = !viewer.options->ui_screenshot_path.empty();
+  const int capture_frame = 60;
+  for (int frame = 0; !glfwWindowShouldClose(window) && !viewer.ui.quit; ++frame) {
+    glfwPollEvents();
+    const double now = glfwGetTime();
+    const double elapsed = first ? 0.0 : capture ? 1.0 / 60.0 : now - last_time;
+    last_time = now;
+
+    ImGui_ImplOpenGL3_NewFrame();
+    ImGui_ImplGlfw_NewFrame();
+    ImGui::NewFrame();
+    handle_shortcuts(viewer.host.get(), viewer.ui);
+    draw_panel(viewer.host.get(), viewer.ui);
+
+    if (viewer.host) {
+      viewer.host->update(elapsed);
+      record_solve_times(*viewer.host, viewer.ui);
+    }
+    const float animation_time =
+        viewer.animation >= 0
+            ? std::fmod(static_cast<float>(now), std::max(viewer.animation_duration(), 1e-3f))
+            : 0.0f;
+    if (!viewer.update_scene(animation_time, error)) {
+      result = fail(error);
+      break;
+    }
+    int width = 0, height = 0, window_width = 0, window_height = 0;
     glfwGetFramebufferSize(window, &width, &height);
+    glfwGetWindowSize(window, &window_width, &window_height);
+    // The faces go right of the panel; window and framebuffer pixels differ on HiDPI screens.
+    const float pixels_per_point =
+        window_width > 0 ? static_cast<float>(width) / static_cast<float>(window_width) : 1.0f;
+    const float panel_points = std::min(kPanelWidth + 16.0f, 0.5f * static_cast<float>(window_width));
+    const int scene_left = static_cast<int>(panel_points * pixels_per_point);
+    if (first || viewer.ui.reframe || scene_left != last_scene_left) {
+      viewer.frame_camera(std::max(width - scene_left, 1), std::max(height, 1));
+      viewer.ui.reframe = false;
+      first = false;
+      last_scene_left = scene_left;
+    }
+    if (viewer.host && viewer.ui.compare && window_width > 0 && window_height > 0) {
+      glm::vec2 anchors[2];
+      face_label_anchors(viewer, window_width - static_cast<int>(panel_points), window_height,
+                         anchors);
+      for (glm::vec2& anchor : anchors) anchor.x += panel_points;
+      draw_face_labels(*viewer.host, viewer.ui, anchors, 2);
+    }
+    ImGui::Render();
     if (width > 0 && height > 0) {
-      const float aspect = static_cast<float>(width) / static_cast<float>(height);
-      renderer.draw(camera.view(), camera.projection(aspect), poser.skinning_matrices(), width,
-                    height);
+      glBindFramebuffer(GL_FRAMEBUFFER, 0);
+      viewer.scene.render(width, height, viewer.camera, scene_left);
+    }
+    ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+    if (capture && frame == capture_frame) {
+      result = write_window(viewer.options->ui_screenshot_path, width, height) ? 0 : 1;
+      break;
     }
     glfwSwapBuffers(window);
-    if (animated) glfwPollEvents();
-    else glfwWaitEvents();
   }
-  return 0;
+  ImGui_ImplOpenGL3_Shutdown();
+  ImGui_ImplGlfw_Shutdown();
+  ImGui::DestroyContext();
+  return result;
 }
 
 int run(const ViewerOptions& options) {
-  GltfModel model;
+  Viewer viewer;
   std::string error;
-  if (!load_gltf_model(options.model_path, model, error)) return fail(error);
-  SkeletonPoser poser;
-  if (!poser.create(model, error)) return fail(options.model_path + ": " + error);
-  PoseSource source;
-  source.model = &model;
-  source.options = &options;
-  if (!options.animation.empty()) {
-    source.animation = find_animation(model, options.animation);
-    if (source.animation < 0)
-      return fail("--animation: \"" + options.animation + "\" is not an animation of " +
-                  options.model_path + " (it has " + std::to_string(model.animations.size()) +
-                  ")");
-  }
-  if (!source.pose_at(options.time_seconds, poser, error)) return fail(error);
+  if (!viewer.load(options, error)) return fail(error);
+  viewer.camera.set_angles(options.yaw_degrees, options.pitch_degrees);
 
-  OrbitCamera camera;
-  camera.frame(model.mesh.bounds_min, model.mesh.bounds_max,
-               static_cast<float>(options.width) / static_cast<float>(options.height));
-  camera.set_angles(options.yaw_degrees, options.pitch_degrees);
-
-  const bool headless = !options.screenshot_path.empty();
+  const bool headless = options.headless();
   glfwSetErrorCallback(print_glfw_error);
   if (!glfwInit()) return fail("cannot initialise GLFW (no display? try xvfb-run -a)");
   glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
@@ -199,19 +408,16 @@ int run(const ViewerOptions& options) {
   glfwMakeContextCurrent(window);
 
   int result = 1;
-  {
-    Renderer renderer;
-    if (epoxy_gl_version() < 33) {
-      result = fail("OpenGL 3.3 is required, the context has " +
-                    std::to_string(epoxy_gl_version() / 10) + "." +
-                    std::to_string(epoxy_gl_version() % 10));
-    } else if (!renderer.create(model.mesh, model.joints.size(), error)) {
-      result = fail(options.model_path + ": " + error);
-    } else {
-      result = headless ? render_screenshot(options, renderer, camera, poser)
-                        : run_interactive(window, renderer, camera, poser, source);
-    }
-  }  // GL objects go while the context is current
+  if (epoxy_gl_version() < 33) {
+    result = fail("OpenGL 3.3 is required, the context has " +
+                  std::to_string(epoxy_gl_version() / 10) + "." +
+                  std::to_string(epoxy_gl_version() % 10));
+  } else if (!viewer.scene.create_gl(error)) {
+    result = fail(error);
+  } else {
+    result = headless ? run_headless(viewer) : run_interactive(window, viewer);
+  }
+  viewer.scene.destroy_gl();  // GL objects go while the context is current
   glfwDestroyWindow(window);
   glfwTerminate();
   return result;

@@ -33,6 +33,8 @@ bool Renderer::create(const SkinnedMesh& mesh, size_t joint_count, std::string& 
   if (!program_) return false;
   view_location_ = glGetUniformLocation(program_, "u_view");
   projection_location_ = glGetUniformLocation(program_, "u_projection");
+  model_location_ = glGetUniformLocation(program_, "u_model");
+  highlight_location_ = glGetUniformLocation(program_, "u_highlight");
 
   glGenVertexArrays(1, &vertex_array_);
   glBindVertexArray(vertex_array_);
@@ -75,17 +77,20 @@ void Renderer::destroy() {
   if (program_) glDeleteProgram(program_);
   program_ = vertex_array_ = index_buffer_ = joint_block_ = 0;
   for (GLuint& buffer : buffers_) buffer = 0;
-  view_location_ = projection_location_ = -1;
+  view_location_ = projection_location_ = model_location_ = highlight_location_ = -1;
   index_count_ = 0;
   joint_count_ = 0;
 }
 
-void Renderer::draw(const glm::mat4& view, const glm::mat4& projection,
-                    const std::vector<glm::mat4>& skinning, int width, int height) {
+void Renderer::clear(int width, int height) {
   glViewport(0, 0, width, height);
   glClearColor(kBackgroundRgb[0] / 255.0f, kBackgroundRgb[1] / 255.0f,
                kBackgroundRgb[2] / 255.0f, 1.0f);
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+}
+
+void Renderer::draw(const glm::mat4& view, const glm::mat4& projection, const glm::mat4& model,
+                    const std::vector<glm::mat4>& skinning, const std::vector<float>& highlight) {
   if (!program_) return;
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LESS);
@@ -101,6 +106,11 @@ void Renderer::draw(const glm::mat4& view, const glm::mat4& projection,
   glUseProgram(program_);
   glUniformMatrix4fv(view_location_, 1, GL_FALSE, glm::value_ptr(view));
   glUniformMatrix4fv(projection_location_, 1, GL_FALSE, glm::value_ptr(projection));
+  glUniformMatrix4fv(model_location_, 1, GL_FALSE, glm::value_ptr(model));
+  float joint_highlight[kMaxShaderJoints] = {};
+  for (size_t joint = 0; joint < highlight.size() && joint < count; ++joint)
+    joint_highlight[joint] = highlight[joint];
+  glUniform4fv(highlight_location_, kMaxShaderJoints / 4, joint_highlight);
   glBindVertexArray(vertex_array_);
   glDrawElements(GL_TRIANGLES, index_count_, GL_UNSIGNED_INT, nullptr);
   glBindVertexArray(0);

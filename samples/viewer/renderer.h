@@ -1,5 +1,6 @@
-// Draws one skinned mesh with GL 3.3 core: one VAO, GPU skinning with 8 influences from a
-// std140 block of joint matrices, key + fill + rim lighting on a neutral background.
+// Draws a skinned mesh with GL 3.3 core: one VAO, GPU skinning with 8 influences from a
+// std140 block of joint matrices, key + fill + rim lighting on a neutral background, as many
+// times per frame as there are faces (each with its own pose and placement).
 // Every call needs the GL context current; destroy() before the context goes.
 #ifndef ROMFACE_VIEWER_RENDERER_H
 #define ROMFACE_VIEWER_RENDERER_H
@@ -32,10 +33,13 @@ class Renderer {
   bool create(const SkinnedMesh& mesh, size_t joint_count, std::string& error);
   void destroy();
 
-  // Clears the bound framebuffer (viewport width x height) and draws the mesh posed by
-  // `skinning` (joint_count matrices, model space).
-  void draw(const glm::mat4& view, const glm::mat4& projection,
-            const std::vector<glm::mat4>& skinning, int width, int height);
+  // Sets the viewport and clears the bound framebuffer to the background.
+  void clear(int width, int height);
+  // Draws the mesh posed by `skinning` (joint_count matrices, model space), placed in the scene
+  // by `model`. `highlight` (empty, or one 0..1 value per joint) tints the vertices the joints
+  // move: the bones that hit a limit.
+  void draw(const glm::mat4& view, const glm::mat4& projection, const glm::mat4& model,
+            const std::vector<glm::mat4>& skinning, const std::vector<float>& highlight);
 
  private:
   GLuint program_ = 0;
@@ -45,6 +49,8 @@ class Renderer {
   GLuint joint_block_ = 0;
   GLint view_location_ = -1;
   GLint projection_location_ = -1;
+  GLint model_location_ = -1;
+  GLint highlight_location_ = -1;
   GLsizei index_count_ = 0;
   size_t joint_count_ = 0;
 };

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <string>
 
 namespace romface_viewer {
 namespace {
@@ -27,21 +28,92 @@ bool parse_int(const char* text, int minimum, int maximum, int& value) {
   return true;
 }
 
+bool is_method_name(const std::string& name, bool allow_default) {
+  return (allow_default && name == "default") || name == "rom" || name == "rom_thesis" ||
+         name == "displacement" || name == "direct";
+}
+
+bool check_combinations(const ViewerOptions& options, std::string& error) {
+  const bool runtime_option = !options.profile_path.empty() || !options.mapping_path.empty();
+  if (runtime_option || options.hosts_runtime()) {
+    if (options.profile_path.empty() || options.mapping_path.empty() ||
+        !options.hosts_runtime()) {
+      error = "--profile, --mapping and --take (or --listen) go together";
+      return false;
+    }
+    if (!options.take_path.empty() && !options.listen_address.empty()) {
+      error = "--take and --listen exclude each other";
+      return false;
+    }
+    if (!options.animation.empty()) {
+      error = "--animation is for models without a take";
+      return false;
+    }
+  }
+  if (options.frame_count > 0 && options.out_dir.empty()) {
+    error = "--frames needs --out-dir";
+    return false;
+  }
+  if (options.frame_count == 0 && (!options.out_dir.empty() || options.fps > 0.0f)) {
+    error = "--out-dir and --fps need --frames";
+    return false;
+  }
+  if (options.frame_count > 0 && !options.screenshot_path.empty()) {
+    error = "--screenshot and --frames exclude each other";
+    return false;
+  }
+  if (!options.listen_address.empty() && options.headless()) {
+    error = "--listen is interactive (live frames have no time to render at)";
+    return false;
+  }
+  if (!options.ui_screenshot_path.empty() && options.headless()) {
+    error = "--ui-screenshot is for the window, not with --screenshot or --frames";
+    return false;
+  }
+  if (options.frame_count > 0 && options.take_path.empty()) {
+    error = "--frames needs a take (--take)";
+    return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 const char* viewer_usage() {
-  return "usage: romface_viewer MODEL.glb [--screenshot OUT.png] [--width W] [--height H]\n"
-         "                      [--yaw DEG] [--pitch DEG] [--samples N] [--test-pose JOINT=DEG]...\n"
-         "                      [--animation NAME|INDEX [--time SECONDS]]\n"
+  return "usage: romface_viewer MODEL.glb [--profile P.json --mapping M.json --take T.trc|T.take]\n"
+         "                      [--method M] [--compare M] [--speed X] [--loop] [--markers]\n"
+         "                      [--screenshot OUT.png [--time T]] [--frames N --out-dir DIR [--fps F]]\n"
+         "                      [--listen HOST:PORT] [--width W] [--height H] [--yaw DEG] [--pitch DEG]\n"
+         "                      [--samples N] [--test-pose JOINT=DEG]... [--animation NAME|INDEX]\n"
+         "  --profile P.json      performance profile (romface profile)\n"
+         "  --mapping M.json      mapping from the profile's markers to the model's bones\n"
+         "  --take T.trc|T.take   marker take to play: a TRC (raw frames, stabilised by the solver)\n"
+         "                        or a baked .take (romface bake)\n"
+         "  --listen HOST:PORT    live marker frames over UDP instead of a take\n"
+         "  --method M            default (the mapping's), rom, rom_thesis, displacement or direct\n"
+         "  --compare M           a second face solved with method M, to the right of the first\n"
+         "  --speed X             playback speed (default 1)\n"
+         "  --loop                loop the take\n"
+         "  --markers             show the stabilised markers left of the face, coloured by region\n"
          "  --screenshot OUT.png  render one frame offscreen (hidden window), write it, exit\n"
+         "  --time T              take (or animation) time in seconds of --screenshot, or where the\n"
+         "                        window starts playing (default 0); every take frame up to T is\n"
+         "                        solved first, as in playback\n"
+         "  --frames N            render N frames spread over the take (or --fps apart) to\n"
+         "  --out-dir DIR         DIR/frame_0000.png ..., print their paths, exit\n"
+         "  --fps F               spacing of --frames (default: N frames over the whole take)\n"
+         "  --ui-screenshot OUT.png  open the window with its panel, play 60 frames at 60 Hz, write\n"
+         "                        what the window shows, exit (for documentation)\n"
          "  --width W, --height H image or window size in pixels (default 960 x 720)\n"
          "  --yaw DEG, --pitch DEG camera orbit; yaw 0, pitch 0 looks at the face from the front\n"
-         "  --samples N           MSAA samples for --screenshot (default 4, 0 disables)\n"
+         "  --samples N           MSAA samples for offscreen renders (default 4, 0 disables)\n"
          "  --test-pose JOINT=DEG rotate JOINT about its local X axis by DEG degrees\n"
-         "                        (repeatable; jaw=15 opens the mouth; applied after --animation)\n"
-         "  --animation NAME      pose from the model's animation NAME (or its index); the window\n"
-         "                        loops it, --screenshot samples it at --time (default 0 s)\n"
-         "Interactive: drag with the left mouse button to orbit, wheel to zoom, Esc to quit.\n";
+         "                        (repeatable; jaw=15 opens the mouth; applied last)\n"
+         "  --animation NAME      pose from the model's animation NAME (or its index) when no take\n"
+         "                        is given; the window loops it, --screenshot samples it at --time\n"
+         "Interactive: drag with the left mouse button to orbit, wheel to zoom. Keys: Space play/pause,\n"
+         "Left/Right frame step, Home rest (first frame), M cycle method, C compare, O marker overlay,\n"
+         "L loop, +/- speed, Esc quit.\n";
 }
 
 bool parse_viewer_options(int argc, const char* const* argv, ViewerOptions& options,
@@ -56,9 +128,10 @@ bool parse_viewer_options(int argc, const char* const* argv, ViewerOptions& opti
     };
     if (argument == "--help" || argument == "-h") {
       options.show_help = true;
-    } else if (argument == "--screenshot") {
+    } else if (argument == "--screenshot" || argument == "--ui-screenshot") {
       if (!has_value) return value_missing();
-      options.screenshot_path = argv[++index];
+      (argument == "--screenshot" ? options.screenshot_path : options.ui_screenshot_path) =
+          argv[++index];
     } else if (argument == "--width" || argument == "--height") {
       if (!has_value) return value_missing();
       int& target = argument == "--width" ? options.width : options.height;
@@ -88,6 +161,42 @@ bool parse_viewer_options(int argc, const char* const* argv, ViewerOptions& opti
         error = argument + ": \"" + argv[index] + "\" is not a number of seconds";
         return false;
       }
+    } else if (argument == "--profile" || argument == "--mapping" || argument == "--take" ||
+               argument == "--listen" || argument == "--out-dir") {
+      if (!has_value) return value_missing();
+      std::string& target = argument == "--profile"   ? options.profile_path
+                            : argument == "--mapping" ? options.mapping_path
+                            : argument == "--take"    ? options.take_path
+                            : argument == "--listen"  ? options.listen_address
+                                                      : options.out_dir;
+      target = argv[++index];
+    } else if (argument == "--method" || argument == "--compare") {
+      if (!has_value) return value_missing();
+      const std::string name = argv[++index];
+      if (!is_method_name(name, argument == "--method")) {
+        error = argument + ": \"" + name + "\" is not a method (" +
+                (argument == "--method" ? "default, " : "") +
+                "rom, rom_thesis, displacement, direct)";
+        return false;
+      }
+      (argument == "--method" ? options.method : options.compare_method) = name;
+    } else if (argument == "--speed" || argument == "--fps") {
+      if (!has_value) return value_missing();
+      float& target = argument == "--speed" ? options.speed : options.fps;
+      if (!parse_float(argv[++index], target) || target <= 0.0f || target > 1000.0f) {
+        error = argument + ": \"" + argv[index] + "\" is not a positive number";
+        return false;
+      }
+    } else if (argument == "--frames") {
+      if (!has_value) return value_missing();
+      if (!parse_int(argv[++index], 1, 100000, options.frame_count)) {
+        error = argument + ": \"" + argv[index] + "\" is not a frame count from 1 to 100000";
+        return false;
+      }
+    } else if (argument == "--loop") {
+      options.loop = true;
+    } else if (argument == "--markers") {
+      options.markers = true;
     } else if (argument == "--test-pose") {
       if (!has_value) return value_missing();
       const std::string spec = argv[++index];
@@ -111,11 +220,12 @@ bool parse_viewer_options(int argc, const char* const* argv, ViewerOptions& opti
       return false;
     }
   }
-  if (options.model_path.empty() && !options.show_help) {
+  if (options.show_help) return true;
+  if (options.model_path.empty()) {
     error = "no model given";
     return false;
   }
-  return true;
+  return check_combinations(options, error);
 }
 
 }  // namespace romface_viewer

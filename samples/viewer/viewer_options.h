@@ -15,7 +15,7 @@ struct TestPoseRotation {
 
 struct ViewerOptions {
   std::string model_path;
-  std::string screenshot_path;  // empty: interactive window
+  std::string screenshot_path;  // --screenshot: render one image and exit
   int width = 960;
   int height = 720;
   float yaw_degrees = 0.0f;
@@ -23,8 +23,26 @@ struct ViewerOptions {
   int samples = 4;  // MSAA
   std::vector<TestPoseRotation> test_pose;
   std::string animation;     // name or index; empty: no animation
-  float time_seconds = 0.0f; // animation time for --screenshot (interactive mode loops)
+  float time_seconds = 0.0f; // --time: animation or take time for --screenshot
   bool show_help = false;
+
+  // Hosting the runtime: all three of profile, mapping and a source (take or listen) together.
+  std::string profile_path;
+  std::string mapping_path;
+  std::string take_path;        // .trc (raw frames) or .take (baked)
+  std::string listen_address;   // --listen HOST:PORT (live frames)
+  std::string method = "default";  // default (the mapping's), rom, rom_thesis, displacement, direct
+  std::string compare_method;   // empty: one face
+  float speed = 1.0f;
+  bool loop = false;
+  bool markers = false;         // marker overlay
+  int frame_count = 0;          // --frames N: render N images into out_dir and exit
+  std::string out_dir;
+  float fps = 0.0f;             // --fps: spacing of --frames; 0 spreads them over the take
+  std::string ui_screenshot_path;  // --ui-screenshot: the interactive window after 60 frames
+
+  bool headless() const { return !screenshot_path.empty() || frame_count > 0; }
+  bool hosts_runtime() const { return !take_path.empty() || !listen_address.empty(); }
 };
 
 const char* viewer_usage();

@@ -76,3 +76,93 @@ viewer_expect_failure("an unknown option exits 1 naming it" "unknown option --fr
   ${model} --frobnicate)
 viewer_expect_failure("a bad size exits 1" "--width: \"0\" is not a size"
   ${model} --width 0 --screenshot ${shots}/never.png)
+
+# ---- Hosting the runtime on the bundled data --------------------------------------------------
+# The AnimFace jaw take (rest -> open -> rest, 60 Hz): the chin is lowest over frames 360-440
+# (6.0-7.3 s), so 1.0 s is neutral and 6.75 s has the jaw open. The profile is built from the
+# takes by `romface profile` (samples/data/animface.profile.json); override it for a local try.
+set(ROMFACE_VIEWER_TEST_PROFILE "${ROMFACE_SAMPLE_DATA_DIR}/animface.profile.json" CACHE FILEPATH
+    "Profile the viewer's take tests play the bundled takes with")
+set(profile "${ROMFACE_VIEWER_TEST_PROFILE}")
+set(mapping "${ROMFACE_SAMPLE_DATA_DIR}/animface-makehuman.mapping.json")
+set(jaw_take "${ROMFACE_SAMPLE_DATA_DIR}/animface/AnimFace_JawMoCap.trc")
+set(hosted --profile ${profile} --mapping ${mapping} --take ${jaw_take})
+
+add_test(NAME "viewer: the sample profile exists"
+  COMMAND ${CMAKE_COMMAND} -E cat ${profile})
+set_tests_properties("viewer: the sample profile exists" PROPERTIES FIXTURES_SETUP viewer_profile
+  FAIL_REGULAR_EXPRESSION "Error")
+
+function(viewer_take_render name fixture)
+  viewer_render("${name}" ${fixture} ${hosted} ${ARGN})
+  set_tests_properties("viewer: ${name}" PROPERTIES FIXTURES_REQUIRED viewer_profile)
+endfunction()
+viewer_take_render("jaw take, neutral frame (1.0 s), rom" viewer_take_neutral
+  --method rom --time 1.0 --screenshot ${shots}/take_neutral.png)
+viewer_take_render("jaw take, jaw open (6.75 s), rom" viewer_take_open
+  --method rom --time 6.75 --screenshot ${shots}/take_open.png)
+viewer_take_render("jaw take, jaw open again" viewer_take_open_again
+  --method rom --time 6.75 --screenshot ${shots}/take_open_again.png)
+viewer_take_render("jaw take, rom beside direct" viewer_take_compare
+  --method rom --compare direct --time 6.75 --screenshot ${shots}/take_compare.png)
+viewer_take_render("jaw take with the marker overlay" viewer_take_markers
+  --method rom --markers --time 6.75 --screenshot ${shots}/take_markers.png)
+
+viewer_check("take, neutral: the face covers 10-70% of the frame" viewer_take_neutral
+  coverage ${shots}/take_neutral.png 0.10 0.70)
+viewer_check("take, jaw open: the face covers 10-70% of the frame" viewer_take_open
+  coverage ${shots}/take_open.png 0.10 0.70)
+viewer_check("take: the jaw opening changes the mouth region" "viewer_take_neutral;viewer_take_open"
+  differ ${shots}/take_neutral.png ${shots}/take_open.png 0.30,0.70,0.70,0.95 0.15 1.0)
+viewer_check("take: the jaw opening barely changes the forehead"
+  "viewer_take_neutral;viewer_take_open"
+  differ ${shots}/take_neutral.png ${shots}/take_open.png 0.20,0.03,0.80,0.30 0.0 0.005)
+viewer_check("take: two runs give identical images" "viewer_take_open;viewer_take_open_again"
+  identical ${shots}/take_open.png ${shots}/take_open_again.png)
+viewer_check("take, compare: a face in the left half" viewer_take_compare
+  foreground ${shots}/take_compare.png 0.0,0.0,0.5,1.0 0.10 0.90)
+viewer_check("take, compare: a face in the right half" viewer_take_compare
+  foreground ${shots}/take_compare.png 0.5,0.0,1.0,1.0 0.10 0.90)
+viewer_check("take, overlay: markers left of the face" viewer_take_markers
+  foreground ${shots}/take_markers.png 0.0,0.0,0.30,1.0 0.003 0.30)
+
+# The .take path gives the same picture as the TRC path on the same (raw) frames.
+add_executable(trc_to_take trc_to_take.cpp)
+target_link_libraries(trc_to_take PRIVATE romface_tools_core romface::runtime)
+romface_target_warnings(trc_to_take)
+add_test(NAME "viewer: bake the jaw take to a raw .take" COMMAND trc_to_take ${jaw_take}
+  ${shots}/jaw_raw.take)
+set_tests_properties("viewer: bake the jaw take to a raw .take" PROPERTIES
+  FIXTURES_SETUP viewer_raw_take)
+viewer_render("baked .take, jaw open" viewer_baked_open --profile ${profile} --mapping ${mapping}
+  --take ${shots}/jaw_raw.take --method rom --time 6.75 --screenshot ${shots}/baked_open.png)
+set_tests_properties("viewer: baked .take, jaw open" PROPERTIES
+  FIXTURES_REQUIRED "viewer_profile;viewer_raw_take")
+viewer_check("a baked .take renders as its TRC does" "viewer_take_open;viewer_baked_open"
+  identical ${shots}/take_open.png ${shots}/baked_open.png)
+
+add_test(NAME "viewer: --frames writes N numbered images and prints them"
+  COMMAND ${CMAKE_COMMAND}
+    "-DCOMMAND=${headless};$<TARGET_FILE:romface_viewer>;${model};--width;320;--height;240;${hosted};--frames;6;--out-dir;${shots}/frames"
+    "-DDIR=${shots}/frames" -DCOUNT=6 -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_frames.cmake)
+set_tests_properties("viewer: --frames writes N numbered images and prints them" PROPERTIES
+  RESOURCE_LOCK xvfb TIMEOUT 120 FIXTURES_REQUIRED viewer_profile)
+
+viewer_expect_failure("a missing profile exits 1 naming the file" "no_such\\.profile\\.json"
+  ${model} --profile ${shots}/no_such.profile.json --mapping ${mapping} --take ${jaw_take}
+  --screenshot ${shots}/never.png)
+viewer_expect_failure("a mapping bone not in the model exits 1 with the runtime's suggestion"
+  "bone \"jaww\" is not in the skeleton \\(did you mean \"jaw\"\\?\\)"
+  ${model} --profile ${profile} --mapping ${CMAKE_CURRENT_SOURCE_DIR}/data/misspelt_bone.mapping.json
+  --take ${jaw_take} --screenshot ${shots}/never.png)
+set_tests_properties("viewer: a mapping bone not in the model exits 1 with the runtime's suggestion"
+  PROPERTIES FIXTURES_REQUIRED viewer_profile)
+viewer_expect_failure("an unknown method exits 1 naming it" "--method: \"romm\" is not a method"
+  ${model} ${hosted} --method romm --screenshot ${shots}/never.png)
+viewer_expect_failure("a take without a profile exits 1" "--profile, --mapping and --take"
+  ${model} --take ${jaw_take} --screenshot ${shots}/never.png)
+
+add_executable(viewer_host_tests viewer_host_tests.cpp)
+target_link_libraries(viewer_host_tests PRIVATE romface_test_main romface_viewer_model)
+romface_target_warnings(viewer_host_tests)
+catch_discover_tests(viewer_host_tests TEST_PREFIX "viewer_host: ")

@@ -4,6 +4,9 @@
 //   png_check differ A B REGION MIN MAX  fraction of REGION's pixels that differ between A and B
 //                                        lies within [MIN, MAX]
 //   png_check identical A B              byte-identical pixels
+//   png_check foreground IMAGE REGION MIN MAX
+//                                        foreground fraction of REGION (fractions of the whole
+//                                        image here, not of the face box) within [MIN, MAX]
 // The background is the colour of A's top-left pixel. REGION is "x0,y0,x1,y1" in fractions of
 // the foreground bounding box of A (0,0 its top-left), so it follows the framing of the face.
 #include <algorithm>
@@ -161,6 +164,33 @@ int identical(const char* path_a, const char* path_b) {
   return 0;
 }
 
+int foreground(const char* path, const char* region_text, double minimum, double maximum) {
+  Image image;
+  if (!load(path, image)) return 1;
+  double region[4];
+  if (!parse_region(region_text, region)) {
+    std::fprintf(stderr, "png_check: region \"%s\" is not x0,y0,x1,y1\n", region_text);
+    return 1;
+  }
+  const int x0 = static_cast<int>(region[0] * image.width), x1 = static_cast<int>(region[2] * image.width);
+  const int y0 = static_cast<int>(region[1] * image.height), y1 = static_cast<int>(region[3] * image.height);
+  long count = 0, total = 0;
+  for (int y = std::max(y0, 0); y < std::min(y1, image.height); ++y)
+    for (int x = std::max(x0, 0); x < std::min(x1, image.width); ++x) {
+      ++total;
+      count += is_foreground(image, x, y);
+    }
+  const double fraction = total ? static_cast<double>(count) / static_cast<double>(total) : 0.0;
+  std::printf("%s: region [%d,%d)-[%d,%d): foreground %.2f%% (expected %.2f%%..%.2f%%)\n", path,
+              x0, y0, x1, y1, 100.0 * fraction, 100.0 * minimum, 100.0 * maximum);
+  if (total == 0 || fraction < minimum || fraction > maximum) {
+    std::fprintf(stderr, "png_check: foreground fraction %.4f outside [%.4f, %.4f]\n", fraction,
+                 minimum, maximum);
+    return 1;
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -169,9 +199,12 @@ int main(int argc, char** argv) {
   if (mode == "differ" && argc == 7)
     return differ(argv[2], argv[3], argv[4], std::atof(argv[5]), std::atof(argv[6]));
   if (mode == "identical" && argc == 4) return identical(argv[2], argv[3]);
+  if (mode == "foreground" && argc == 6)
+    return foreground(argv[2], argv[3], std::atof(argv[4]), std::atof(argv[5]));
   std::fprintf(stderr,
                "usage: png_check coverage IMAGE MIN MAX\n"
                "       png_check differ A B x0,y0,x1,y1 MIN MAX\n"
-               "       png_check identical A B\n");
+               "       png_check identical A B\n"
+               "       png_check foreground IMAGE x0,y0,x1,y1 MIN MAX\n");
   return 2;
 }

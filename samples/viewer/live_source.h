@@ -1,0 +1,23 @@
+// Live marker frames over UDP as a FrameSource, on the editor tools' StreamReceiver
+// (docs/stream.md). It has no timeline: the host polls it once per display frame and solves
+// at its own clock; a stalled stream delivers all-NaN frames, so the solver's dropout policy
+// (hold, then ease to rest) applies.
+#ifndef ROMFACE_VIEWER_LIVE_SOURCE_H
+#define ROMFACE_VIEWER_LIVE_SOURCE_H
+
+#include <memory>
+#include <string>
+
+#include <romface/romface.h>
+
+#include "frame_source.h"
+
+namespace romface_viewer {
+
+// Listens on "HOST:PORT" for frames of `rig`'s markers. Null with `error` on failure.
+std::unique_ptr<FrameSource> open_live_source(const std::string& address, const romface_rig* rig,
+                                              double profile_metres_per_unit, std::string& error);
+
+}  // namespace romface_viewer
+
+#endif

@@ -1,0 +1,118 @@
+#include "marker_renderer.h"
+
+#include <cstddef>
+
+#include <glm/gtc/type_ptr.hpp>
+
+namespace romface_viewer {
+namespace {
+
+const char* const kVertexShader = R"(#version 330 core
+layout(location = 0) in vec3 a_position;
+layout(location = 1) in vec3 a_colour;
+uniform mat4 u_view_projection;
+uniform float u_size;
+out vec3 v_colour;
+void main() {
+  v_colour = a_colour;
+  gl_Position = u_view_projection * vec4(a_position, 1.0);
+  gl_PointSize = u_size;
+}
+)";
+
+const char* const kFragmentShader = R"(#version 330 core
+in vec3 v_colour;
+out vec4 f_colour;
+void main() {
+  vec2 offset = gl_PointCoord - vec2(0.5);
+  float radius_squared = dot(offset, offset);
+  if (radius_squared > 0.25) discard;
+  // A dark rim keeps light markers visible on light skin.
+  vec3 colour = radius_squared > 0.16 ? v_colour * 0.35 : v_colour;
+  f_colour = vec4(pow(colour, vec3(1.0 / 2.2)), 1.0);
+}
+)";
+
+GLuint compile(GLenum stage, const char* source, std::string& error) {
+  const GLuint shader = glCreateShader(stage);
+  glShaderSource(shader, 1, &source, nullptr);
+  glCompileShader(shader);
+  GLint ok = GL_FALSE;
+  glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
+  if (ok != GL_TRUE) {
+    char log[1024] = {};
+    glGetShaderInfoLog(shader, sizeof log, nullptr, log);
+    error = std::string("marker shader does not compile: ") + log;
+    glDeleteShader(shader);
+    return 0;
+  }
+  return shader;
+}
+
+}  // namespace
+
+bool MarkerRenderer::create(std::string& error) {
+  destroy();
+  const GLuint vertex = compile(GL_VERTEX_SHADER, kVertexShader, error);
+  if (!vertex) return false;
+  const GLuint fragment = compile(GL_FRAGMENT_SHADER, kFragmentShader, error);
+  if (!fragment) {
+    glDeleteShader(vertex);
+    return false;
+  }
+  program_ = glCreateProgram();
+  glAttachShader(program_, vertex);
+  glAttachShader(program_, fragment);
+  glLinkProgram(program_);
+  glDeleteShader(vertex);
+  glDeleteShader(fragment);
+  GLint ok = GL_FALSE;
+  glGetProgramiv(program_, GL_LINK_STATUS, &ok);
+  if (ok != GL_TRUE) {
+    error = "marker program does not link";
+    destroy();
+    return false;
+  }
+  view_projection_location_ = glGetUniformLocation(program_, "u_view_projection");
+  size_location_ = glGetUniformLocation(program_, "u_size");
+  glGenVertexArrays(1, &vertex_array_);
+  glGenBuffers(1, &buffer_);
+  glBindVertexArray(vertex_array_);
+  glBindBuffer(GL_ARRAY_BUFFER, buffer_);
+  glEnableVertexAttribArray(0);
+  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, sizeof(OverlayPoint),
+                        reinterpret_cast<const void*>(offsetof(OverlayPoint, position)));
+  glEnableVertexAttribArray(1);
+  glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, sizeof(OverlayPoint),
+                        reinterpret_cast<const void*>(offsetof(OverlayPoint, colour)));
+  glBindVertexArray(0);
+  return true;
+}
+
+void MarkerRenderer::destroy() {
+  if (buffer_) glDeleteBuffers(1, &buffer_);
+  if (vertex_array_) glDeleteVertexArrays(1, &vertex_array_);
+  if (program_) glDeleteProgram(program_);
+  buffer_ = vertex_array_ = program_ = 0;
+}
+
+void MarkerRenderer::draw(const glm::mat4& view, const glm::mat4& projection,
+                          const std::vector<OverlayPoint>& points, float size_pixels) {
+  if (!program_ || points.empty()) return;
+  glEnable(GL_DEPTH_TEST);
+  glEnable(GL_PROGRAM_POINT_SIZE);
+  glUseProgram(program_);
+  const glm::mat4 view_projection = projection * view;
+  glUniformMatrix4fv(view_projection_location_, 1, GL_FALSE, glm::value_ptr(view_projection));
+  glUniform1f(size_location_, size_pixels);
+  glBindVertexArray(vertex_array_);
+  glBindBuffer(GL_ARRAY_BUFFER, buffer_);
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(points.size() * sizeof(OverlayPoint)),
+               points.data(), GL_STREAM_DRAW);
+  glDrawArrays(GL_POINTS, 0, static_cast<GLsizei>(points.size()));
+  glBindVertexArray(0);
+  glUseProgram(0);
+  glDisable(GL_PROGRAM_POINT_SIZE);
+}
+
+}  // namespace romface_viewer

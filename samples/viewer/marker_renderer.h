@@ -1,0 +1,41 @@
+// Draws the marker overlay: round points of a fixed size in pixels, one colour each, depth-
+// tested against the faces. GL 3.3 core; destroy() before the context goes.
+#ifndef ROMFACE_VIEWER_MARKER_RENDERER_H
+#define ROMFACE_VIEWER_MARKER_RENDERER_H
+
+#include <string>
+#include <vector>
+
+#include <epoxy/gl.h>
+#include <glm/glm.hpp>
+
+namespace romface_viewer {
+
+struct OverlayPoint {
+  glm::vec3 position;  // model space
+  glm::vec3 colour;    // linear RGB
+};
+
+class MarkerRenderer {
+ public:
+  MarkerRenderer() = default;
+  MarkerRenderer(const MarkerRenderer&) = delete;
+  MarkerRenderer& operator=(const MarkerRenderer&) = delete;
+  ~MarkerRenderer() { destroy(); }
+
+  bool create(std::string& error);
+  void destroy();
+  void draw(const glm::mat4& view, const glm::mat4& projection,
+            const std::vector<OverlayPoint>& points, float size_pixels);
+
+ private:
+  GLuint program_ = 0;
+  GLuint vertex_array_ = 0;
+  GLuint buffer_ = 0;
+  GLint view_projection_location_ = -1;
+  GLint size_location_ = -1;
+};
+
+}  // namespace romface_viewer
+
+#endif

@@ -1,0 +1,64 @@
+#include "runtime_host.h"
+
+#include "live_source.h"
+#include "take_source.h"
+
+namespace romface_viewer {
+
+bool RuntimeHost::open(const ViewerOptions& options, std::string& warning, std::string& error) {
+  const romface_method method = method_from_option(options.method);
+  romface_method compare = method_from_option(options.compare_method);
+  if (options.compare_method.empty())
+    compare = method == ROMFACE_METHOD_ROM_THESIS ? ROMFACE_METHOD_ROM : ROMFACE_METHOD_ROM_THESIS;
+  if (!driver_.create(options.profile_path, options.mapping_path, skeleton_.desc(), method,
+                      compare, error))
+    return false;
+  const double metres_per_unit = romface_profile_metres_per_unit(driver_.profile());
+  if (!options.listen_address.empty()) {
+    source_ = open_live_source(options.listen_address, driver_.rig(), metres_per_unit, error);
+    if (!source_) return false;
+    live_markers_.resize(driver_.marker_count() * 3);
+    live_prepared_.resize(driver_.marker_count() * 3);
+  } else {
+    source_ = open_take_source(options.take_path, driver_.rig(), metres_per_unit, warning, error);
+    if (!source_) return false;
+    timeline_ = std::make_unique<Timeline>(*source_);
+    timeline_->set_speed(options.speed);
+    timeline_->set_loop(options.loop);
+    playback_ = std::make_unique<TakePlayback>(*source_, driver_);
+  }
+  // Rig markers are the profile's, in its order.
+  rest_markers_.resize(driver_.marker_count() * 3);
+  for (size_t marker = 0; marker < driver_.marker_count(); ++marker)
+    romface_profile_marker_range(driver_.profile(), marker, &rest_markers_[marker * 3], nullptr,
+                                 nullptr);
+  return true;
+}
+
+void RuntimeHost::update(double wall_seconds) {
+  if (live()) {
+    double time = 0.0;
+    frames_solved_ = 0;
+    if (source_->poll(live_markers_.data(), time)) {
+      driver_.solve(live_markers_.data(), time, source_->frame_flags());
+      driver_.prepare(live_markers_.data(), source_->frame_flags(), live_prepared_.data());
+      frames_solved_ = 1;
+    }
+    return;
+  }
+  timeline_->advance(wall_seconds);
+  playback_->show(timeline_->frame());
+  frames_solved_ = playback_->frames_solved();
+}
+
+void RuntimeHost::show_time(double time) {
+  timeline_->seek(time);
+  playback_->show(timeline_->frame());
+  frames_solved_ = playback_->frames_solved();
+}
+
+const std::vector<float>& RuntimeHost::prepared_markers() const {
+  return live() ? live_prepared_ : playback_->prepared_markers();
+}
+
+}  // namespace romface_viewer

@@ -1,0 +1,65 @@
+// Everything the viewer needs to host the runtime for one model: the skeleton description from
+// the glTF skin, the FaceDriver (profile, mapping, rig, solvers) and the frame source with its
+// timeline (a take) or its live stream.
+#ifndef ROMFACE_VIEWER_RUNTIME_HOST_H
+#define ROMFACE_VIEWER_RUNTIME_HOST_H
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "face_driver.h"
+#include "frame_source.h"
+#include "playback.h"
+#include "runtime_skeleton.h"
+#include "viewer_options.h"
+
+namespace romface_gltf {
+struct GltfModel;
+}
+
+namespace romface_viewer {
+
+class RuntimeHost {
+ public:
+  explicit RuntimeHost(const romface_gltf::GltfModel& model) : skeleton_(model) {}
+
+  // Loads what `options` names. `warning` receives notes (markers the take lacks).
+  bool open(const ViewerOptions& options, std::string& warning, std::string& error);
+
+  FaceDriver& driver() { return driver_; }
+  const FaceDriver& driver() const { return driver_; }
+  const FrameSource& source() const { return *source_; }
+  bool live() const { return source_->frame_count() == 0; }
+  // Takes only.
+  Timeline& timeline() { return *timeline_; }
+  const Timeline& timeline() const { return *timeline_; }
+
+  // Takes: moves the play head by `wall_seconds` and solves up to the frame it shows.
+  // Live: solves the newest frame.
+  void update(double wall_seconds);
+  // Takes: solves up to the frame shown at `time` (headless renders).
+  void show_time(double time);
+  // Solves done by the last update / show_time.
+  size_t frames_solved() const { return frames_solved_; }
+  size_t shown_frame() const { return live() ? 0 : playback_->shown_frame(); }
+  // The shown frame as the solver prepared it (stabilised, jaw removed), rig marker order.
+  const std::vector<float>& prepared_markers() const;
+  // The profile's rest positions, rig marker order (the overlay's fixed reference).
+  const std::vector<float>& rest_markers() const { return rest_markers_; }
+
+ private:
+  romface_gltf::RuntimeSkeleton skeleton_;
+  FaceDriver driver_;
+  std::unique_ptr<FrameSource> source_;
+  std::unique_ptr<Timeline> timeline_;
+  std::unique_ptr<TakePlayback> playback_;
+  std::vector<float> rest_markers_;
+  std::vector<float> live_markers_;
+  std::vector<float> live_prepared_;
+  size_t frames_solved_ = 0;
+};
+
+}  // namespace romface_viewer
+
+#endif

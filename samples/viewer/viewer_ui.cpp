@@ -1,0 +1,176 @@
+#include "viewer_ui.h"
+
+#include <cstdio>
+#include <string>
+
+#define GLFW_INCLUDE_NONE
+#include <GLFW/glfw3.h>
+#include <imgui.h>
+
+#include "runtime_host.h"
+
+namespace romface_viewer {
+namespace {
+
+constexpr romface_method kMethods[] = {ROMFACE_METHOD_DEFAULT, ROMFACE_METHOD_ROM,
+                                       ROMFACE_METHOD_ROM_THESIS, ROMFACE_METHOD_DISPLACEMENT,
+                                       ROMFACE_METHOD_DIRECT};
+constexpr int kMethodCount = static_cast<int>(sizeof kMethods / sizeof kMethods[0]);
+
+int method_slot(romface_method method) {
+  for (int slot = 0; slot < kMethodCount; ++slot)
+    if (kMethods[slot] == method) return slot;
+  return 0;
+}
+
+bool pressed(int key) { return ImGui::IsKeyPressed(key, true); }
+
+void method_combo(const char* label, RuntimeHost& host, size_t face) {
+  const romface_method current = host.driver().face(face).method;
+  if (!ImGui::BeginCombo(label, method_label(current))) return;
+  for (const romface_method method : kMethods) {
+    const bool selected = method == current;
+    if (ImGui::Selectable(method_label(method), selected)) host.driver().set_method(face, method);
+    if (selected) ImGui::SetItemDefaultFocus();
+  }
+  ImGui::EndCombo();
+}
+
+void timeline_controls(RuntimeHost& host) {
+  Timeline& timeline = host.timeline();
+  const FrameSource& source = host.source();
+  ImGui::Text("frame %zu of 0..%zu at %.2f s", host.shown_frame(), source.frame_count() - 1,
+              source.frame_time(host.shown_frame()));
+  float time = static_cast<float>(timeline.time());
+  ImGui::SetNextItemWidth(-1.0f);
+  if (ImGui::SliderFloat("##time", &time, 0.0f, static_cast<float>(timeline.duration()),
+                         "%.2f s"))
+    timeline.seek(time);
+  if (ImGui::Button("|<")) timeline.seek(0.0);
+  ImGui::SameLine();
+  if (ImGui::Button("<")) timeline.step(-1);
+  ImGui::SameLine();
+  if (ImGui::Button(timeline.playing() ? "pause" : "play", ImVec2(60.0f, 0.0f)))
+    timeline.toggle_playing();
+  ImGui::SameLine();
+  if (ImGui::Button(">")) timeline.step(1);
+  ImGui::SameLine();
+  bool loop = timeline.loop();
+  if (ImGui::Checkbox("loop", &loop)) timeline.set_loop(loop);
+  float speed = timeline.speed();
+  if (ImGui::SliderFloat("speed", &speed, Timeline::kMinSpeed, Timeline::kMaxSpeed, "%.2fx",
+                         ImGuiSliderFlags_Logarithmic))
+    timeline.set_speed(speed);
+}
+
+void face_status(const RuntimeHost& host, const UiState& state, size_t face_index) {
+  const Face& face = host.driver().face(face_index);
+  ImGui::Text("%s: solve %.0f ns (avg %.0f ns)", method_label(face.method),
+              face.solve_nanoseconds, state.solve_nanoseconds_average[face_index]);
+  ImGui::Text("markers missing %u, held %u; bones clamped %u", face.info.missing_markers,
+              face.info.held_markers, face.info.clamped_bones);
+  if (face.info.stabilised)
+    ImGui::Text("head fit rms %.3f", static_cast<double>(face.info.stabilise_rms));
+  else
+    ImGui::Text("head fit: none this frame");
+  const romface_rig* rig = host.driver().rig();
+  std::string clamped;
+  for (size_t bone = 0; bone < face.clamped.size(); ++bone)
+    if (face.clamped[bone] > 0.0f)
+      clamped += std::string(clamped.empty() ? "" : ", ") + romface_rig_bone_name(rig, bone);
+  ImGui::TextWrapped("at a limit: %s", clamped.empty() ? "none" : clamped.c_str());
+}
+
+}  // namespace
+
+void handle_shortcuts(RuntimeHost* host, UiState& state) {
+  if (ImGui::GetIO().WantCaptureKeyboard) return;
+  if (ImGui::IsKeyPressed(GLFW_KEY_ESCAPE, false)) state.quit = true;
+  if (!host) return;
+  if (ImGui::IsKeyPressed(GLFW_KEY_O, false)) {
+    state.overlay = !state.overlay;
+    state.reframe = true;
+  }
+  if (ImGui::IsKeyPressed(GLFW_KEY_C, false)) {
+    state.compare = !state.compare;
+    state.reframe = true;
+  }
+  if (ImGui::IsKeyPressed(GLFW_KEY_M, false)) {
+    const int next = (method_slot(host->driver().face(0).method) + 1) % kMethodCount;
+    host->driver().set_method(0, kMethods[next]);
+  }
+  if (host->live()) return;
+  Timeline& timeline = host->timeline();
+  if (ImGui::IsKeyPressed(GLFW_KEY_SPACE, false)) timeline.toggle_playing();
+  if (pressed(GLFW_KEY_LEFT)) timeline.step(-1);
+  if (pressed(GLFW_KEY_RIGHT)) timeline.step(1);
+  if (ImGui::IsKeyPressed(GLFW_KEY_HOME, false)) timeline.seek(0.0);
+  if (ImGui::IsKeyPressed(GLFW_KEY_L, false)) timeline.set_loop(!timeline.loop());
+  if (ImGui::IsKeyPressed(GLFW_KEY_EQUAL, false) || ImGui::IsKeyPressed(GLFW_KEY_KP_ADD, false))
+    timeline.faster();
+  if (ImGui::IsKeyPressed(GLFW_KEY_MINUS, false) ||
+      ImGui::IsKeyPressed(GLFW_KEY_KP_SUBTRACT, false))
+    timeline.slower();
+}
+
+void draw_panel(RuntimeHost* host, UiState& state) {
+  ImGui::SetNextWindowPos(ImVec2(8.0f, 8.0f), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowSizeConstraints(ImVec2(kPanelWidth, 0.0f), ImVec2(kPanelWidth, 1e6f));
+  ImGui::Begin("romface", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
+  if (!host) {
+    ImGui::TextWrapped("No take: pass --profile, --mapping and --take to drive the face.");
+    ImGui::End();
+    return;
+  }
+  ImGui::TextWrapped("%s", host->source().description().c_str());
+  if (host->live()) {
+    ImGui::TextWrapped("%s", host->source().status().c_str());
+  } else {
+    timeline_controls(*host);
+  }
+  ImGui::Separator();
+  method_combo("method", *host, 0);
+  if (ImGui::Checkbox("compare", &state.compare)) state.reframe = true;
+  if (state.compare) {
+    ImGui::SameLine();
+    ImGui::SetNextItemWidth(-1.0f);
+    method_combo("##compare method", *host, 1);
+  }
+  if (ImGui::Checkbox("marker overlay", &state.overlay)) state.reframe = true;
+  ImGui::Separator();
+  face_status(*host, state, 0);
+  if (state.compare) {
+    ImGui::Separator();
+    face_status(*host, state, 1);
+  }
+  ImGui::Separator();
+  ImGui::PushStyleColor(ImGuiCol_Text, ImGui::GetStyle().Colors[ImGuiCol_TextDisabled]);
+  ImGui::TextWrapped(
+      "Space play/pause, Left/Right frame step, Home rest, M method, C compare, O markers, "
+      "L loop, +/- speed, Esc quit. Drag to orbit, wheel to zoom.");
+  ImGui::PopStyleColor();
+  ImGui::End();
+}
+
+void draw_face_labels(const RuntimeHost& host, const UiState& state, const glm::vec2* anchors,
+                      size_t count) {
+  ImDrawList* draw_list = ImGui::GetForegroundDrawList();
+  for (size_t face = 0; face < count && face < (state.compare ? 2u : 1u); ++face) {
+    const char* text = method_label(host.driver().face(face).method);
+    const ImVec2 size = ImGui::CalcTextSize(text);
+    const ImVec2 position(anchors[face].x - 0.5f * size.x, anchors[face].y - size.y);
+    draw_list->AddText(ImVec2(position.x + 1.0f, position.y + 1.0f), IM_COL32(0, 0, 0, 200), text);
+    draw_list->AddText(position, IM_COL32(255, 255, 255, 255), text);
+  }
+}
+
+void record_solve_times(const RuntimeHost& host, UiState& state) {
+  if (host.frames_solved() == 0) return;
+  for (size_t face = 0; face < 2; ++face) {
+    double& average = state.solve_nanoseconds_average[face];
+    const double latest = host.driver().face(face).solve_nanoseconds;
+    average = average == 0.0 ? latest : 0.95 * average + 0.05 * latest;
+  }
+}
+
+}  // namespace romface_viewer

@@ -1,0 +1,238 @@
+// The viewer's runtime hosting, GL-free: timeline, frame lookup, playback replay after a scrub,
+// marker regions and the overlay placement. The profile is made here from the jaw take (rest =
+// frame 0, min/max over the take), so the tests do not depend on `romface profile`.
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <catch2/catch.hpp>
+#include <romface/romface.h>
+
+#include "face_driver.h"
+#include "frame_source.h"
+#include "gltf_model.h"
+#include "marker_overlay.h"
+#include "playback.h"
+#include "runtime_skeleton.h"
+#include "take_source.h"
+#include "trc.h"
+
+using namespace romface_viewer;
+
+namespace {
+
+const std::string kData = ROMFACE_SAMPLE_DATA_DIR;
+const std::string kHead = kData + "/makehuman/makehuman_head_default_rig.glb";
+const std::string kMapping = kData + "/animface-makehuman.mapping.json";
+const std::string kJawTake = kData + "/animface/AnimFace_JawMoCap.trc";
+
+// count frames at rate_hz, one marker.
+class EvenSource final : public FrameSource {
+ public:
+  EvenSource(size_t count, double rate_hz) : count_(count), rate_(rate_hz) {}
+  std::string description() const override { return "even"; }
+  uint32_t frame_flags() const override { return ROMFACE_FRAME_RAW; }
+  size_t marker_count() const override { return 1; }
+  size_t frame_count() const override { return count_; }
+  double rate_hz() const override { return rate_; }
+  double frame_time(size_t frame) const override { return static_cast<double>(frame) / rate_; }
+  void read_frame(size_t frame, float* markers) const override {
+    markers[0] = markers[1] = markers[2] = static_cast<float>(frame);
+  }
+
+ private:
+  size_t count_;
+  double rate_;
+};
+
+std::string write_jaw_profile() {
+  romface::tools::Take take;
+  romface::tools::TrcError error;
+  REQUIRE(romface::tools::load_trc(kJawTake, take, error));
+  std::string json = "{\"format\": \"romface.profile\", \"version\": 1, \"units\": \"mm\", \"markers\": [";
+  for (size_t marker = 0; marker < take.marker_count(); ++marker) {
+    double rest[3], low[3], high[3];
+    for (int axis = 0; axis < 3; ++axis) {
+      rest[axis] = low[axis] = high[axis] = take.position(0, marker)[axis];
+      for (size_t frame = 0; frame < take.frame_count(); ++frame) {
+        const double value = take.position(frame, marker)[axis];
+        if (std::isnan(value)) continue;
+        low[axis] = std::fmin(low[axis], value);
+        high[axis] = std::fmax(high[axis], value);
+      }
+    }
+    char entry[512];
+    std::snprintf(entry, sizeof entry,
+                  "%s{\"name\": \"%s\", \"rest\": [%.6f, %.6f, %.6f], \"min\": [%.6f, %.6f, %.6f], "
+                  "\"max\": [%.6f, %.6f, %.6f]}",
+                  marker ? ", " : "", take.marker_names[marker].c_str(), rest[0], rest[1], rest[2],
+                  low[0], low[1], low[2], high[0], high[1], high[2]);
+    json += entry;
+  }
+  json += "]}";
+  const std::string path = std::string(ROMFACE_TEST_TMP_DIR) + "/viewer_jaw.profile.json";
+  std::ofstream(path) << json;
+  return path;
+}
+
+float max_pose_difference(const Face& a, const Face& b) {
+  float largest = 0.0f;
+  for (size_t bone = 0; bone < a.poses.size(); ++bone)
+    for (int axis = 0; axis < 4; ++axis) {
+      largest = std::fmax(largest, std::fabs(a.poses[bone].rotation[axis] - b.poses[bone].rotation[axis]));
+      if (axis < 3)
+        largest = std::fmax(largest, std::fabs(a.poses[bone].translation[axis] -
+                                               b.poses[bone].translation[axis]));
+    }
+  return largest;
+}
+
+}  // namespace
+
+TEST_CASE("frame_at finds the last frame at or before a time") {
+  const EvenSource source(10, 10.0);
+  CHECK(source.duration() == Approx(0.9));
+  CHECK(source.frame_at(-1.0) == 0);
+  CHECK(source.frame_at(0.0) == 0);
+  CHECK(source.frame_at(0.3) == 3);  // 0.3 is not exactly 3 / 10.0 in binary
+  CHECK(source.frame_at(0.349) == 3);
+  CHECK(source.frame_at(5.0) == 9);
+}
+
+TEST_CASE("the timeline plays, stops or loops at the end, steps and clamps") {
+  const EvenSource source(10, 10.0);
+  Timeline timeline(source);
+  timeline.advance(0.5);
+  CHECK(timeline.time() == 0.0);  // paused
+  timeline.toggle_playing();
+  timeline.set_speed(2.0f);
+  timeline.advance(0.2);
+  CHECK(timeline.frame() == 4);
+  timeline.advance(10.0);
+  CHECK(timeline.time() == Approx(0.9));
+  CHECK_FALSE(timeline.playing());
+  timeline.toggle_playing();  // at the end without loop: from the start
+  CHECK(timeline.time() == 0.0);
+  timeline.set_loop(true);
+  timeline.advance(0.5);  // 1.0 s at 2x wraps past 0.9
+  CHECK(timeline.time() == Approx(0.1));
+  CHECK(timeline.playing());
+  timeline.step(-5);
+  CHECK(timeline.frame() == 0);
+  CHECK_FALSE(timeline.playing());
+  timeline.step(3);
+  CHECK(timeline.frame() == 3);
+  timeline.set_speed(100.0f);
+  CHECK(timeline.speed() == Timeline::kMaxSpeed);
+  timeline.seek(-3.0);
+  CHECK(timeline.time() == 0.0);
+}
+
+TEST_CASE("playback of the jaw take: the jaw opens, and a scrub back replays to the same pose") {
+  romface_gltf::GltfModel model;
+  std::string error;
+  REQUIRE(romface_gltf::load_gltf_model(kHead, model, error));
+  const romface_gltf::RuntimeSkeleton skeleton(model);
+  const std::string profile = write_jaw_profile();
+  FaceDriver scrubbed, fresh;
+  REQUIRE(scrubbed.create(profile, kMapping, skeleton.desc(), ROMFACE_METHOD_ROM,
+                          ROMFACE_METHOD_DIRECT, error));
+  REQUIRE(fresh.create(profile, kMapping, skeleton.desc(), ROMFACE_METHOD_ROM,
+                       ROMFACE_METHOD_DIRECT, error));
+  std::string warning;
+  const auto source = open_take_source(kJawTake, scrubbed.rig(),
+                                       romface_profile_metres_per_unit(scrubbed.profile()),
+                                       warning, error);
+  REQUIRE(source);
+  CHECK(warning.empty());
+  CHECK(source->frame_count() == 1590);
+  CHECK(source->rate_hz() == 60.0);
+
+  const int32_t jaw = romface_rig_bone_index(scrubbed.rig(), "jaw");
+  REQUIRE(jaw >= 0);
+  TakePlayback playback(*source, scrubbed);
+  playback.show(60);
+  CHECK(playback.frames_solved() == 61);
+  const float neutral_w = scrubbed.face(0).poses[static_cast<size_t>(jaw)].rotation[3];
+  playback.show(405);
+  CHECK(playback.frames_solved() == 345);
+  const float open_w = scrubbed.face(0).poses[static_cast<size_t>(jaw)].rotation[3];
+  const auto degrees = [](float w) {
+    return 2.0 * std::acos(std::fmin(1.0, static_cast<double>(w))) * 180.0 / M_PI;
+  };
+  const double open_degrees = degrees(open_w);
+  const double neutral_degrees = degrees(neutral_w);
+  INFO("jaw at frame 60: " << neutral_degrees << " deg, at frame 405: " << open_degrees << " deg");
+  CHECK(neutral_degrees < 2.0);
+  CHECK(open_degrees > 8.0);
+
+  playback.show(100);  // back: reset and replay 0..100
+  CHECK(playback.frames_solved() == 101);
+  TakePlayback straight(*source, fresh);
+  straight.show(100);
+  CHECK(max_pose_difference(scrubbed.face(0), fresh.face(0)) == 0.0f);
+  CHECK(max_pose_difference(scrubbed.face(1), fresh.face(1)) == 0.0f);
+  playback.show(100);
+  CHECK(playback.frames_solved() == 0);
+}
+
+TEST_CASE("a take that lacks profile markers warns; one without any fails naming the file") {
+  romface_gltf::GltfModel model;
+  std::string error;
+  REQUIRE(romface_gltf::load_gltf_model(kHead, model, error));
+  const romface_gltf::RuntimeSkeleton skeleton(model);
+  FaceDriver driver;
+  REQUIRE(driver.create(write_jaw_profile(), kMapping, skeleton.desc(), ROMFACE_METHOD_DEFAULT,
+                        ROMFACE_METHOD_ROM, error));
+  romface::tools::Take take;
+  romface::tools::TrcError trc_error;
+  REQUIRE(romface::tools::load_trc(kJawTake, take, trc_error));
+  take.marker_names[0] = "Renamed_ForeHead_M";
+  const std::string partial = std::string(ROMFACE_TEST_TMP_DIR) + "/viewer_partial.trc";
+  REQUIRE(romface::tools::save_trc(partial, take, trc_error));
+  std::string warning;
+  auto source = open_take_source(partial, driver.rig(), 0.001, warning, error);
+  REQUIRE(source);
+  CHECK(warning.find("lacks 1 of the profile's 41 markers (ForeHead_M)") != std::string::npos);
+  std::vector<float> markers(source->marker_count() * 3);
+  source->read_frame(0, markers.data());
+  CHECK(std::isnan(markers[0]));
+  CHECK_FALSE(std::isnan(markers[3]));
+
+  for (std::string& name : take.marker_names) name = "X_" + name;
+  const std::string none = std::string(ROMFACE_TEST_TMP_DIR) + "/viewer_no_markers.trc";
+  REQUIRE(romface::tools::save_trc(none, take, trc_error));
+  CHECK_FALSE(open_take_source(none, driver.rig(), 0.001, warning, error));
+  CHECK(error.find("viewer_no_markers.trc: none of the profile's 41 markers") != std::string::npos);
+}
+
+TEST_CASE("marker regions come from the names of both marker sets") {
+  CHECK(marker_region("Leyebrow_Inside") == MarkerRegion::brow);
+  CHECK(marker_region("Eyebrow_Center") == MarkerRegion::brow);
+  CHECK(marker_region("FaceRobot_LEyebrowMid") == MarkerRegion::brow);
+  CHECK(marker_region("Reye_Down") == MarkerRegion::eye);
+  CHECK(marker_region("NoseHead_L") == MarkerRegion::nose);
+  CHECK(marker_region("Lcheek_Outside") == MarkerRegion::cheek);
+  CHECK(marker_region("Mouth_UpL1") == MarkerRegion::mouth);
+  CHECK(marker_region("FaceRobot_LipLower") == MarkerRegion::mouth);
+  CHECK(marker_region("Chin_R2") == MarkerRegion::jaw);
+  CHECK(marker_region("FaceRobot_LJawEnd") == MarkerRegion::jaw);
+  CHECK(marker_region("ForeHead_M") == MarkerRegion::other);
+  CHECK(std::string(marker_region_name(MarkerRegion::jaw)) == "chin/jaw");
+}
+
+TEST_CASE("the overlay fits the rest markers beside the head") {
+  const float rest[] = {-60.0f, 800.0f, 30.0f, 60.0f, 800.0f, 30.0f, 0.0f, 600.0f, 90.0f,
+                        NAN, 0.0f, 0.0f};
+  const glm::vec3 head_min(-0.1f, 1.4f, -0.1f), head_max(0.1f, 1.7f, 0.12f);
+  const OverlayPlacement placement = fit_overlay(rest, 4, head_min, head_max);
+  CHECK(placement.scale == Approx(0.7f * 0.3f / 200.0f));
+  const glm::vec3 top = placement.to_model(&rest[0]);
+  const glm::vec3 chin = placement.to_model(&rest[6]);
+  CHECK(top.y - chin.y == Approx(0.21f));
+  CHECK(placement.model_max.x < head_min.x);
+  CHECK(placement.model_min.y < chin.y);
+  CHECK(placement.model_max.y > top.y);
+}
