@@ -296,12 +296,10 @@ romface_result create_rig(const romface_profile& profile, const romface_mapping&
       order.push_back(b);
     }
   }
-  // Markers the solver must look at each frame: driving, stable, jaw and child markers.
+  // Markers whose hold/ease state the solver keeps: the driving ones. (Stabilisation and jaw
+  // removal read the raw frame; a marker that drives nothing needs no dropout state.)
   std::vector<uint8_t> used(profile.marker_count, 0);
   for (const DriveTerm& t : terms) used[t.marker] = 1;
-  for (uint32_t k = 0; k < profile.stable_count; ++k) used[profile.stable_markers[k]] = 1;
-  for (uint32_t k = 0; k < profile.jaw_count; ++k) used[profile.jaw_markers[k]] = 1;
-  for (uint32_t k = 0; k < profile.child_count; ++k) used[profile.child_markers[k]] = 1;
   std::vector<uint32_t> active;
   for (uint32_t m = 0; m < profile.marker_count; ++m)
     if (used[m]) active.push_back(m);

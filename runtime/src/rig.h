@@ -89,7 +89,7 @@ struct romface_rig {
   const romface::DriveTerm* terms;
   uint32_t simple_count;  // driven bones solved by the tight loop (not in `order`)
   const romface::SimpleDrive* simple;
-  uint32_t active_marker_count;  // markers any bone, fit or hierarchy reads
+  uint32_t active_marker_count;  // markers that drive a bone (they keep hold/ease state)
   const uint32_t* active_markers;
 
   romface::PrepareSpec prepare;  // points into this rig's block
