@@ -23,7 +23,7 @@ using romface::tools::TrcError;
 
 namespace {
 
-const std::string kTmp = std::string(ROMFACE_TEST_TMP_DIR) + "/cli_clean";
+const std::string kTmp = std::string(ROMFACE_TEST_TMP_DIR) + "/cli_clean." + std::to_string(getpid());  // per process: cases run in parallel
 const std::string kJawTake = std::string(ROMFACE_SAMPLE_DATA_DIR) + "/animface/AnimFace_JawMoCap.trc";
 
 std::string cli() { return std::string("'") + ROMFACE_CLI + "'"; }

@@ -23,7 +23,7 @@ using romface::tools::TrcError;
 
 namespace {
 
-const std::string kTmp = std::string(ROMFACE_TEST_TMP_DIR) + "/cli_inspect";
+const std::string kTmp = std::string(ROMFACE_TEST_TMP_DIR) + "/cli_inspect." + std::to_string(getpid());  // per process: cases run in parallel
 const std::string kAnimFace = std::string(ROMFACE_SAMPLE_DATA_DIR) + "/animface/";
 const std::string kBlanks =
     std::string(ROMFACE_TEST_DATA_DIR) + "/trc-variants/dataWithBlanksForMissingMarkers.trc";

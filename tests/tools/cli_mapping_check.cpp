@@ -23,7 +23,7 @@ const std::string kCases = std::string(ROMFACE_TEST_DATA_DIR) + "/mapping-cases/
 const std::string kModel =
     std::string(ROMFACE_SAMPLE_DATA_DIR) + "/makehuman/makehuman_head_default_rig.glb";
 const std::string kProfile = std::string(ROMFACE_TEST_DATA_DIR) + "/fixtures/facerobot.profile.json";
-const std::string kTmp = std::string(ROMFACE_TEST_TMP_DIR) + "/cli_mapping_check";
+const std::string kTmp = std::string(ROMFACE_TEST_TMP_DIR) + "/cli_mapping_check." + std::to_string(getpid());  // per process: cases run in parallel
 
 romface_test::ProcessResult check(const std::string& mapping, const std::string& extra = "") {
   return run_process(std::string(ROMFACE_CLI) + " mapping check '" + mapping + "' --model '" +

@@ -19,7 +19,7 @@ using romface_test::run_process;
 
 namespace {
 
-const std::string kTmp = std::string(ROMFACE_TEST_TMP_DIR) + "/cli_mapping_import";
+const std::string kTmp = std::string(ROMFACE_TEST_TMP_DIR) + "/cli_mapping_import." + std::to_string(getpid());  // per process: cases run in parallel
 const std::string kLegacy = std::string(ROMFACE_TEST_DATA_DIR) + "/thesis/appendix_b_mapping.txt";
 const std::string kFixture =
     std::string(ROMFACE_TEST_DATA_DIR) + "/fixtures/thesis_appendix_b.mapping.json";

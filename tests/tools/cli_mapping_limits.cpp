@@ -30,7 +30,7 @@ constexpr double kPi = 3.14159265358979323846;
 const std::string kModel =
     std::string(ROMFACE_SAMPLE_DATA_DIR) + "/makehuman/makehuman_head_default_rig.glb";
 const std::string kProfile = std::string(ROMFACE_TEST_DATA_DIR) + "/fixtures/facerobot.profile.json";
-const std::string kTmp = std::string(ROMFACE_TEST_TMP_DIR) + "/cli_mapping_limits";
+const std::string kTmp = std::string(ROMFACE_TEST_TMP_DIR) + "/cli_mapping_limits." + std::to_string(getpid());  // per process: cases run in parallel
 
 // Offsets of the lip bones at their keys (metres): oris01 local, oris05 model space (its
 // parents do not rotate, so a local offset is a model offset).

@@ -17,7 +17,7 @@ using nlohmann::json;
 
 namespace {
 
-const std::string kTmp = std::string(ROMFACE_TEST_TMP_DIR) + "/cli_report";
+const std::string kTmp = std::string(ROMFACE_TEST_TMP_DIR) + "/cli_report." + std::to_string(getpid());  // per process: cases run in parallel
 const std::string kJawTake = std::string(ROMFACE_SAMPLE_DATA_DIR) + "/animface/AnimFace_JawMoCap.trc";
 
 std::string shell_quote(const std::string& s) { return "'" + s + "'"; }

@@ -35,7 +35,8 @@ struct Baked {
 };
 
 Baked bake(const std::string& take_name) {
-  const std::string out = std::string(ROMFACE_TEST_TMP_DIR) + "/real_" + take_name + ".glb";
+  const std::string out = std::string(ROMFACE_TEST_TMP_DIR) + "/real_" + take_name + "." +
+                          std::to_string(getpid()) + ".glb";
   std::remove(out.c_str());
   const auto r = run_process(std::string(ROMFACE_CLI) + " bake " + kData + "/animface/" +
                              take_name + ".trc --profile " + kProfile + " --mapping " + kMapping +
@@ -182,7 +183,7 @@ TEST_CASE("cheek and nose takes bake within limits", "[real][bake]") {
 
 TEST_CASE("the bundled profile is the one the tools build from the four takes", "[real][profile]") {
   // The command recorded in samples/data/README.md, run from the repository root.
-  const std::string out = std::string(ROMFACE_TEST_TMP_DIR) + "/rebuilt.profile.json";
+  const std::string out = std::string(ROMFACE_TEST_TMP_DIR) + "/rebuilt." + std::to_string(getpid()) + ".profile.json";
   const std::string takes = "samples/data/animface/AnimFace_JawMoCap.trc "
                             "samples/data/animface/AnimFace_EyebrowsMoCap.trc "
                             "samples/data/animface/AnimFace_CheeksMoCap.trc "
