@@ -27,9 +27,10 @@ PrepareResult prepare_frame(const PrepareSpec& spec, float* xyz, bool stabilise,
       result.stabilise_failed = true;
       result.head = fallback ? *fallback : identity_rigid();
     }
+    const RigidMatrix head = rigid_matrix(result.head);
     for (uint32_t m = 0; m < spec.marker_count; ++m) {
       float* p = xyz + 3 * size_t(m);
-      if (finite3(p)) apply_rigid(result.head, p);
+      if (finite3(p)) head.apply(p);
     }
   }
   if (spec.hierarchy_method == HIERARCHY_RIGID) {
@@ -38,12 +39,13 @@ PrepareResult prepare_frame(const PrepareSpec& spec, float* xyz, bool stabilise,
     FitInput input{xyz, spec.jaw_markers, nullptr, spec.jaw_reference, spec.jaw_count};
     const bool ok = fit_rigid(input, &jaw) == ROMFACE_OK;
     result.jaw_failed = !ok;
+    const RigidMatrix jaw_matrix = rigid_matrix(jaw);
     for (uint32_t c = 0; c < spec.child_count; ++c) {
       float* p = xyz + 3 * size_t(spec.child_markers[c]);
       if (!ok) {
         p[0] = p[1] = p[2] = NAN;
       } else if (finite3(p)) {
-        apply_rigid(jaw, p);
+        jaw_matrix.apply(p);
       }
     }
   } else if (spec.hierarchy_method == HIERARCHY_THESIS) {

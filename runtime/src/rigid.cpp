@@ -239,12 +239,16 @@ romface_result fit_rigid(const FitInput& input, romface_rigid* out) {
   return ROMFACE_OK;
 }
 
-void apply_rigid(const romface_rigid& rigid, float* xyz) {
-  const double p[3] = {double(xyz[0]), double(xyz[1]), double(xyz[2])};
-  double r[3];
-  rotate(rigid.rotation, p, r);
-  for (int k = 0; k < 3; ++k) xyz[k] = float(r[k] + rigid.translation[k]);
+RigidMatrix rigid_matrix(const romface_rigid& rigid) {
+  const double x = rigid.rotation[0], y = rigid.rotation[1], z = rigid.rotation[2],
+               w = rigid.rotation[3];
+  RigidMatrix r{{1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w),
+                 2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w),
+                 2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)},
+                {rigid.translation[0], rigid.translation[1], rigid.translation[2]}};
+  return r;
 }
+
 
 }  // namespace romface
 

@@ -26,8 +26,18 @@ struct FitInput {
 // `out` is the identity with rms 0 and points_used the usable count.
 romface_result fit_rigid(const FitInput& input, romface_rigid* out);
 
-// Applies `rigid` to a float point in place (double math).
-void apply_rigid(const romface_rigid& rigid, float* xyz);
+// The same transform as a 3x3 matrix + translation, for applying it to many points.
+struct RigidMatrix {
+  double m[9];  // row-major
+  double t[3];
+  void apply(float* xyz) const {
+    const double x = double(xyz[0]), y = double(xyz[1]), z = double(xyz[2]);
+    xyz[0] = float(m[0] * x + m[1] * y + m[2] * z + t[0]);
+    xyz[1] = float(m[3] * x + m[4] * y + m[5] * z + t[1]);
+    xyz[2] = float(m[6] * x + m[7] * y + m[8] * z + t[2]);
+  }
+};
+RigidMatrix rigid_matrix(const romface_rigid& rigid);
 
 // The identity transform.
 romface_rigid identity_rigid();
