@@ -1,5 +1,7 @@
 #include "mapping_json.h"
 
+#include "romface/romface.h"
+
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
@@ -67,27 +69,6 @@ void dump_into(const OrderedJson& value, int depth, std::string& out) {
   }
 }
 
-// Optimal string alignment distance, letters compared case-insensitively (as the runtime does).
-size_t edit_distance(const std::string& a, const std::string& b) {
-  const auto same = [](char x, char y) {
-    return std::tolower(static_cast<unsigned char>(x)) ==
-           std::tolower(static_cast<unsigned char>(y));
-  };
-  const size_t w = b.size() + 1;
-  std::vector<size_t> d((a.size() + 1) * w);
-  for (size_t i = 0; i <= a.size(); ++i) d[i * w] = i;
-  for (size_t j = 0; j <= b.size(); ++j) d[j] = j;
-  for (size_t i = 1; i <= a.size(); ++i)
-    for (size_t j = 1; j <= b.size(); ++j) {
-      size_t best = std::min({d[(i - 1) * w + j] + 1, d[i * w + j - 1] + 1,
-                              d[(i - 1) * w + j - 1] + (same(a[i - 1], b[j - 1]) ? 0 : 1)});
-      if (i > 1 && j > 1 && same(a[i - 1], b[j - 2]) && same(a[i - 2], b[j - 1]))
-        best = std::min(best, d[(i - 2) * w + j - 2] + 1);
-      d[i * w + j] = best;
-    }
-  return d[a.size() * w + b.size()];
-}
-
 }  // namespace
 
 std::string dump_mapping_json(const OrderedJson& value) {
@@ -111,18 +92,11 @@ std::string float_text(double value) {
 double round_to_float(double value) { return std::strtod(float_text(value).c_str(), nullptr); }
 
 std::string did_you_mean(const std::string& name, const std::vector<std::string>& candidates) {
-  std::string best;
-  size_t best_distance = SIZE_MAX;
-  for (const std::string& candidate : candidates) {
-    const size_t d = edit_distance(name, candidate);
-    if (d < best_distance) {
-      best_distance = d;
-      best = candidate;
-    }
-  }
-  const size_t allowed = std::max<size_t>(1, name.size() / 3);
-  if (best.empty() || best_distance > allowed) return std::string();
-  return " (did you mean \"" + best + "\"?)";
+  // The runtime's own rule, so the check lists the same suggestions the runtime prints.
+  std::vector<const char*> names;
+  for (const std::string& c : candidates) names.push_back(c.c_str());
+  const int32_t best = romface_suggest_name(name.c_str(), names.data(), names.size());
+  return best < 0 ? std::string() : " (did you mean \"" + candidates[size_t(best)] + "\"?)";
 }
 
 std::string in_quotes(const std::string& text) { return "\"" + text + "\""; }

@@ -132,3 +132,23 @@ double metres_per_unit(const char* units) {
 }
 
 }  // namespace romface
+
+extern "C" int32_t romface_suggest_name(const char* name, const char* const* candidates,
+                                        size_t count) {
+  if (!name || !candidates) return -1;
+  try {
+    std::vector<std::string> names;
+    std::vector<int32_t> index;
+    for (size_t i = 0; i < count; ++i)
+      if (candidates[i]) {
+        names.emplace_back(candidates[i]);
+        index.push_back(int32_t(i));
+      }
+    const std::string best = romface::suggest(name, names);
+    if (best.empty()) return -1;
+    for (size_t i = 0; i < names.size(); ++i)
+      if (names[i] == best) return index[i];
+  } catch (...) {
+  }
+  return -1;
+}

@@ -210,3 +210,12 @@ TEST_CASE("the thesis' own mapping binds to a FaceRobot profile and solves", "[r
   REQUIRE(jaw >= 0);
   CHECK(poses[size_t(jaw)].rotation[3] == 1.0f);
 }
+
+TEST_CASE("romface_suggest_name is the rule behind the runtime's suggestions", "[rig][suggest]") {
+  const char* names[] = {"FaceRobot_LEyebrowMid", nullptr, "FaceRobot_LEyebrowEnd", "jaw"};
+  CHECK(romface_suggest_name("FaceRobot_LEyebrowMidd", names, 4) == 0);
+  CHECK(romface_suggest_name("FaceRobot_LEyebrwoEnd", names, 4) == 2);  // swapped letters
+  CHECK(romface_suggest_name("JAW", names, 4) == 3);                    // case-insensitive
+  CHECK(romface_suggest_name("Zygomatic", names, 4) == -1);
+  CHECK(romface_suggest_name(nullptr, names, 4) == -1);
+}

@@ -472,6 +472,12 @@ double romface_rom_map(romface_method method, double marker, double marker_min,
                        double marker_rest, double marker_max, double bone_min, double bone_rest,
                        double bone_max);
 
+/* The index of the candidate closest to `name` (case-insensitive edit distance, a swap of two
+ * neighbouring letters counting one), or -1 when none is close enough to suggest (more than a
+ * third of the name's length away). The rule behind every "did you mean" this library prints, for
+ * tools that want the same suggestions. NULL candidates are skipped. */
+int32_t romface_suggest_name(const char* name, const char* const* candidates, size_t count);
+
 /* Prepare a raw frame exactly as the profile's cleaning did: head stabilisation (if
  * `stabilise`) then jaw/lower-lip hierarchy removal. in/out hold marker_count * 3 floats in the
  * profile's marker order (may alias). `out_rigid` (may be NULL) receives the head fit.
