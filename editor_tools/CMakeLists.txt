@@ -4,6 +4,7 @@
 find_package(FastFloat REQUIRED)
 
 add_library(romface_tools_core STATIC
+  core/big_alloc.cpp
   core/trc.cpp
   core/trc_write.cpp
   core/gapfill.cpp
@@ -21,8 +22,18 @@ romface_target_warnings(romface_tools_core)
 
 # romface_gltf: glTF/GLB models (tinygltf): skinned mesh, skeleton, animations, posing. The tools
 # read and bake with it; the sample viewer renders with it.
-find_package(TinyGLTF REQUIRED)  # Debian's libtinygltf.so carries the implementation
 find_package(glm REQUIRED)
+find_package(nlohmann_json 3.9 REQUIRED)
+# tinygltf from Debian's header (libtinygltf-dev), its implementation compiled here (one TU,
+# not our code: no strict warnings); stb_image/stb_image_write from Debian's libstb.
+find_path(ROMFACE_TINYGLTF_INCLUDE_DIR tiny_gltf.h REQUIRED)
+find_path(ROMFACE_STB_IMAGE_INCLUDE_DIR stb_image.h PATH_SUFFIXES stb REQUIRED)
+find_library(ROMFACE_STB_LIBRARY NAMES stb REQUIRED)
+add_library(romface_tinygltf STATIC gltf/tinygltf_impl.cpp)
+target_include_directories(romface_tinygltf SYSTEM PUBLIC ${ROMFACE_TINYGLTF_INCLUDE_DIR}
+                           PRIVATE ${ROMFACE_STB_IMAGE_INCLUDE_DIR})
+target_link_libraries(romface_tinygltf PUBLIC nlohmann_json::nlohmann_json ${ROMFACE_STB_LIBRARY})
+set_target_properties(romface_tinygltf PROPERTIES POSITION_INDEPENDENT_CODE ON)
 add_library(romface_gltf STATIC
   gltf/local_transform.cpp
   gltf/gltf_accessor.cpp
@@ -34,7 +45,7 @@ add_library(romface_gltf STATIC
   gltf/runtime_skeleton.cpp
 )
 target_include_directories(romface_gltf PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/gltf)
-target_link_libraries(romface_gltf PUBLIC glm::glm romface::runtime TinyGLTF::TinyGLTF)
+target_link_libraries(romface_gltf PUBLIC glm::glm romface::runtime romface_tinygltf)
 romface_target_warnings(romface_gltf)
 
 # The command-line tools.

@@ -4,6 +4,8 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <chrono>
+#include <cstdlib>
 #include <cstdio>
 #include <cstring>
 
@@ -45,6 +47,29 @@ void write_file_atomic(const std::string& path, const std::string& bytes,
     std::remove(temp.c_str());
     throw DataError{path + ": cannot write: " + std::strerror(e)};
   }
+}
+
+namespace {
+using Clock = std::chrono::steady_clock;
+struct Laps {
+  bool enabled = std::getenv("ROMFACE_TIMINGS") != nullptr;
+  Clock::time_point start = Clock::now();
+  Clock::time_point last = start;
+};
+Laps& laps() {
+  static Laps l;
+  return l;
+}
+}  // namespace
+
+void timing_lap(const char* stage) {
+  Laps& l = laps();
+  if (!l.enabled) return;
+  const Clock::time_point now = Clock::now();
+  const auto ms = [](Clock::duration d) { return std::chrono::duration<double, std::milli>(d).count(); };
+  std::fprintf(stderr, "romface timing: %s %.2f ms (total %.2f ms)\n", stage, ms(now - l.last),
+               ms(now - l.start));
+  l.last = now;
 }
 
 Progress::Progress(const std::string& label, size_t total)

@@ -33,4 +33,9 @@ class Progress {
   bool finished_ = false;
 };
 
+// Stage timings for benchmarks and the curious: with ROMFACE_TIMINGS=1 in the environment, every
+// lap("stage") prints "romface timing: stage 7.81 ms (total 12.40 ms)" to stderr, measured from
+// the previous lap (the first from the start of main). Costs one getenv otherwise.
+void timing_lap(const char* stage);
+
 }  // namespace romface::cli

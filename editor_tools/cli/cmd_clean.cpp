@@ -105,7 +105,7 @@ void write_trc_atomic(const std::string& path, const tools::Take& take, int deci
   const std::size_t columns = take.marker_count() * 3;
   // A row needs at most 24 + 24 + columns * 342 bytes (a fixed double can be ~330 digits).
   const std::size_t row_bytes = 64 + columns * 342;
-  std::vector<char> buffer(std::max<std::size_t>(std::size_t{1} << 20, 2 * row_bytes));
+  tools::BigVector<char> buffer(std::max<std::size_t>(std::size_t{1} << 20, 2 * row_bytes));
   char* const begin = buffer.data();
   char* const limit = begin + buffer.size() - row_bytes;
   char* const end = begin + buffer.size();
@@ -154,7 +154,7 @@ void write_baked_take(const std::string& path, tools::Take& take,
   refuse_to_overwrite_inputs(path, inputs);
   std::vector<float> markers(take.positions.size());
   for (std::size_t i = 0; i < markers.size(); ++i) markers[i] = static_cast<float>(take.positions[i]);
-  std::vector<double>().swap(take.positions);
+  tools::BigVector<double>().swap(take.positions);
   std::vector<const char*> names;
   for (const std::string& name : take.marker_names) names.push_back(name.c_str());
   bool increasing = true;

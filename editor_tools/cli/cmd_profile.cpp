@@ -39,14 +39,17 @@ int run_profile(ProfileOptions& o) {
     const std::string& path = o.take_paths[t];
     tools::Take& take = takes[t];
     take = load_take(path);
+    timing_lap("parse");
     for (const std::string& warning : take.warnings) std::fprintf(stderr, "warning: %s\n", warning.c_str());
     tools::CleanSettings checked = settings;
     if (t > 0) checked.rest = tools::RestChoice{};  // the rest choice is the first take's
     check_settings_against(take, path, checked);
     tools::CleanReport report;
     if (!tools::clean_signal(take, settings, report, error)) throw DataError{path + ": " + error};
+    timing_lap("gap fill + filter");
     if (t == 0 && preparing && !tools::preparation_profile(take, settings, preparation, error))
       throw DataError{path + ": " + error};
+    timing_lap("preparation references");
     if (preparing) {
       Progress progress("cleaning " + path, take.frame_count());
       const tools::ProgressFn on_progress = [&progress](std::size_t done, std::size_t) {
@@ -54,6 +57,7 @@ int run_profile(ProfileOptions& o) {
       };
       if (!tools::prepare_take(take, preparation, report, error, on_progress))
         throw DataError{path + ": " + error};
+      timing_lap("stabilise + jaw");
     }
     if (!o.quiet) {
       std::printf("%s: %zu frames, %zu markers, %g Hz, %s\n", path.c_str(), take.frame_count(),
@@ -69,8 +73,10 @@ int run_profile(ProfileOptions& o) {
   if (!tools::build_profile(cleaned, o.take_paths, settings, preparation, range, profile, error,
                             &warnings))
     throw DataError{error};
+  timing_lap("ranges");
   for (const std::string& warning : warnings) std::fprintf(stderr, "warning: %s\n", warning.c_str());
   write_file_atomic(o.out_path, profile.dump(2) + "\n", o.take_paths);
+  timing_lap("write");
   if (!o.quiet) {
     const tools::RestChoice& rest = settings.rest;
     const std::string rest_text = rest.first == rest.last

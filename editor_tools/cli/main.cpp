@@ -2,6 +2,7 @@
 #include <cstdio>
 #include <algorithm>
 
+#include "cli_io.h"
 #include "command.h"
 #include "romface/romface.h"
 
@@ -28,6 +29,7 @@ CLI::App& group_subcommand(CLI::App& app, const std::string& name, const std::st
 
 int main(int argc, char** argv) {
   using namespace romface::cli;
+  timing_lap("start");
   CLI::App app{"romface: clean facial mocap takes, build performance profiles, check mappings "
                "and bake animations for bone-driven faces"};
   app.require_subcommand(1);
@@ -41,6 +43,7 @@ int main(int argc, char** argv) {
                    [](const RegisteredCommand& a, const RegisteredCommand& b) { return a.order < b.order; });
   std::vector<Command> chosen;
   for (const RegisteredCommand& c : commands) chosen.push_back(c.setup(app));
+  timing_lap("set-up");
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -6,6 +6,7 @@
 #include <cassert>
 #include <cmath>
 #include <complex>
+#include <utility>
 
 namespace romface::tools {
 
@@ -35,6 +36,36 @@ void lfilter(const IirFilter& f, const double* x, double* y, std::size_t count, 
     state[n - 2] = b[n - 1] * xi - a[n - 1] * yi;
     y[i] = yi;
   }
+}
+
+// lfilter over kFilterLanes interleaved series, in place, rows first..last (backward: from the
+// last row down), state (n-1) x lanes. Per lane: exactly lfilter()'s arithmetic.
+template <std::size_t N>
+void lfilter_lanes_fixed(const double* b, const double* a, double* rows, std::size_t total,
+                         bool backward, double (*state)[kFilterLanes]) {
+  constexpr std::size_t L = kFilterLanes;
+  double s[N - 1][L];
+  for (std::size_t k = 0; k + 1 < N; ++k)
+    for (std::size_t j = 0; j < L; ++j) s[k][j] = state[k][j];
+  for (std::size_t step = 0; step < total; ++step) {
+    double* x = rows + (backward ? total - 1 - step : step) * L;
+    double y[L];
+    for (std::size_t j = 0; j < L; ++j) y[j] = b[0] * x[j] + s[0][j];
+    for (std::size_t k = 0; k + 2 < N; ++k)
+      for (std::size_t j = 0; j < L; ++j) s[k][j] = b[k + 1] * x[j] + s[k + 1][j] - a[k + 1] * y[j];
+    for (std::size_t j = 0; j < L; ++j) s[N - 2][j] = b[N - 1] * x[j] - a[N - 1] * y[j];
+    for (std::size_t j = 0; j < L; ++j) x[j] = y[j];
+  }
+}
+
+using LanesFn = void (*)(const double*, const double*, double*, std::size_t, bool,
+                         double (*)[kFilterLanes]);
+
+template <std::size_t... N>
+LanesFn lanes_for(std::size_t n, std::index_sequence<N...>) {
+  LanesFn fn = nullptr;
+  ((n == N + 2 ? (fn = &lfilter_lanes_fixed<N + 2>, 0) : 0), ...);
+  return fn;
 }
 
 }  // namespace
@@ -131,6 +162,52 @@ void filtfilt(const IirFilter& filter, const double* input, double* output, std:
   for (std::size_t k = 0; k < zi.size(); ++k) state[k] = zi[k] * ext[0];
   lfilter(filter, ext.data(), y.data(), total, state.data());
   for (std::size_t i = 0; i < count; ++i) output[i] = y[total - 1 - padlen - i];
+}
+
+void filtfilt_lanes(const IirFilter& filter, double* rows, std::size_t count, std::size_t padlen) {
+  constexpr std::size_t L = kFilterLanes;
+  assert(filter.a.size() == filter.b.size() && filter.a.size() >= 2 && filter.a.size() <= 13 &&
+         filter.a[0] == 1.0);
+  assert(count > padlen);
+  const std::size_t n = filter.b.size();
+  const std::size_t total = count + 2 * padlen;
+  // Odd extension at both ends (filtfilt's padding).
+  const double* first = rows + padlen * L;
+  const double* last = rows + (padlen + count - 1) * L;
+  for (std::size_t i = 0; i < padlen; ++i) {
+    double* head = rows + i * L;
+    const double* head_src = rows + (2 * padlen - i) * L;
+    double* tail = rows + (padlen + count + i) * L;
+    const double* tail_src = rows + (padlen + count - 2 - i) * L;
+    for (std::size_t j = 0; j < L; ++j) {
+      head[j] = 2.0 * first[j] - head_src[j];
+      tail[j] = 2.0 * last[j] - tail_src[j];
+    }
+  }
+  // lfilter_zi without its vectors (no allocation): the same arithmetic.
+  double zi[12];
+  {
+    const double* a = filter.a.data();
+    const double* b = filter.b.data();
+    double b_sum = 0.0, a_sum = 0.0;
+    for (std::size_t k = 1; k < n; ++k) b_sum += b[k] - a[k] * b[0];
+    for (std::size_t k = 0; k < n; ++k) a_sum += a[k];
+    zi[0] = b_sum / a_sum;
+    double asum = 1.0, csum = 0.0;
+    for (std::size_t k = 1; k + 1 < n; ++k) {
+      asum += a[k];
+      csum += b[k] - a[k] * b[0];
+      zi[k] = asum * zi[0] - csum;
+    }
+  }
+  const LanesFn run = lanes_for(n, std::make_index_sequence<12>{});
+  double state[12][L];
+  for (std::size_t k = 0; k + 1 < n; ++k)
+    for (std::size_t j = 0; j < L; ++j) state[k][j] = zi[k] * rows[j];
+  run(filter.b.data(), filter.a.data(), rows, total, false, state);
+  for (std::size_t k = 0; k + 1 < n; ++k)
+    for (std::size_t j = 0; j < L; ++j) state[k][j] = zi[k] * rows[(total - 1) * L + j];
+  run(filter.b.data(), filter.a.data(), rows, total, true, state);
 }
 
 FilterStats filtfilt_with_gaps(const IirFilter& filter, double* values, std::size_t count,

@@ -45,6 +45,16 @@ std::vector<double> lfilter_zi(const IirFilter& filter);
 void filtfilt(const IirFilter& filter, const double* input, double* output, std::size_t count,
               std::size_t padlen);
 
+// filtfilt of kFilterLanes series at once, interleaved: `rows` holds count + 2 * padlen rows of
+// kFilterLanes doubles (lane j of row r at rows[r * kFilterLanes + j]); on entry rows
+// [padlen, padlen + count) hold the series, on return they hold the filtered series (the pad
+// rows are scratch). Every lane's result equals filtfilt() of that series alone, bit for bit (the
+// same operations in the same order); the lanes only break filtfilt's serial dependency, which
+// is what limits the one-series loop. Needs count > padlen (else use filtfilt with a shorter
+// padding). Lanes are independent: a NaN in one lane never reaches another. No allocation.
+constexpr std::size_t kFilterLanes = 8;
+void filtfilt_lanes(const IirFilter& filter, double* rows, std::size_t count, std::size_t padlen);
+
 struct FilterStats {
   std::size_t runs_filtered = 0;       // valid runs filtered with the default padding
   std::size_t runs_short_padding = 0;  // valid runs <= default padlen (filtered with L - 1)

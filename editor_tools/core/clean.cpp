@@ -12,6 +12,7 @@
 #include <memory>
 #include <set>
 
+#include "big_alloc.h"
 #include "butterworth.h"
 #include "romface/romface.h"
 
@@ -197,16 +198,68 @@ const Json* member(const Json& object, const char* key) {
   return it == object.end() || it->is_null() ? nullptr : &*it;
 }
 
-// numpy.percentile (linear) of the valid values in `values` (reordered).
-double percentile(std::vector<double>& values, double p) {
+// The order statistics sorted[k] and sorted[k + 1] (the latter only if k + 1 < size) of
+// `values`, exactly as sorting would give them. A tail rank (k or size - k small, as for the
+// 0.5 / 99.5 percentiles) keeps the candidates in a bounded heap: one pass, nearly every value
+// rejected by a single comparison. Other ranks use nth_element. `values` may be reordered;
+// `heap` is scratch.
+void order_statistics(std::vector<double>& values, std::size_t k, std::vector<double>& heap,
+                      double& at_k, double& after_k) {
+  const std::size_t n = values.size();
+  const std::size_t from_top = n - 1 - k;  // sorted[k] is the from_top-th largest (0-based)
+  const std::size_t tail = std::min(k, from_top) + 2;
+  if (tail <= n / 16) {
+    heap.clear();
+    if (k <= from_top) {
+      // Keep the k + 2 smallest in a max-heap (the top is the largest kept).
+      const std::size_t keep = std::min(k + 2, n);
+      heap.assign(values.begin(), values.begin() + std::ptrdiff_t(keep));
+      std::make_heap(heap.begin(), heap.end());
+      for (std::size_t i = keep; i < n; ++i) {
+        if (values[i] < heap.front()) {
+          std::pop_heap(heap.begin(), heap.end());
+          heap.back() = values[i];
+          std::push_heap(heap.begin(), heap.end());
+        }
+      }
+      std::sort_heap(heap.begin(), heap.end());  // ascending: sorted[0 .. keep)
+      at_k = heap[k];
+      after_k = k + 1 < keep ? heap[k + 1] : at_k;
+    } else {
+      // Keep the from_top + 1 largest in a min-heap: sorted[k .. n).
+      const std::size_t keep = from_top + 1;
+      const auto greater = std::greater<double>();
+      heap.assign(values.begin(), values.begin() + std::ptrdiff_t(keep));
+      std::make_heap(heap.begin(), heap.end(), greater);
+      for (std::size_t i = keep; i < n; ++i) {
+        if (values[i] > heap.front()) {
+          std::pop_heap(heap.begin(), heap.end(), greater);
+          heap.back() = values[i];
+          std::push_heap(heap.begin(), heap.end(), greater);
+        }
+      }
+      std::sort_heap(heap.begin(), heap.end(), greater);  // descending: sorted[n-1] .. sorted[k]
+      at_k = heap[keep - 1];
+      after_k = keep >= 2 ? heap[keep - 2] : at_k;
+    }
+    return;
+  }
+  std::nth_element(values.begin(), values.begin() + std::ptrdiff_t(k), values.end());
+  at_k = values[k];
+  after_k = k + 1 < n ? *std::min_element(values.begin() + std::ptrdiff_t(k) + 1, values.end()) : at_k;
+}
+
+// numpy.percentile (linear) of `values` (valid samples only; reordered). `heap` is scratch.
+double percentile(std::vector<double>& values, double p, std::vector<double>& heap) {
   const double rank = p / 100.0 * double(values.size() - 1);
   const std::size_t below = static_cast<std::size_t>(std::floor(rank));
   const double fraction = rank - double(below);
-  std::nth_element(values.begin(), values.begin() + std::ptrdiff_t(below), values.end());
-  const double low = values[below];
+  double low = 0.0, high = 0.0;
+  order_statistics(values, below, heap, low, high);
   if (fraction == 0.0 || below + 1 >= values.size()) return low;
-  const double high = *std::min_element(values.begin() + std::ptrdiff_t(below) + 1, values.end());
-  return low + (high - low) * fraction;
+  // numpy's _lerp: from the nearer end, so the result is exact at both ends and monotonic.
+  const double step = high - low;
+  return fraction >= 0.5 ? high - step * (1.0 - fraction) : low + step * fraction;
 }
 
 }  // namespace
@@ -411,25 +464,31 @@ bool check_settings(const Take& take, const CleanSettings& s, std::string& error
 }
 
 // Gap fill and low-pass work per marker axis, but positions are frame-major: an axis is a
-// stride-3M walk through the whole take. Axes are gathered kColumnBlock at a time into a
-// column-major scratch (a frame's slice of the block is one cache line), processed contiguously
-// and scattered back; axes without a missing sample skip the gap fill. Results equal
-// fill_gaps_cubic(Take&) and lowpass_take (the same per-series functions, same order).
+// stride-3M walk through the whole take. Axes are gathered kFilterLanes at a time into an
+// interleaved block (a frame's slice of the block is one cache line, framed by filtfilt's pad
+// rows) and written back once. Axes with missing samples are gap filled as a contiguous series;
+// an axis that is whole then (the usual case) is low-passed with the others in the block's lanes
+// (filtfilt_lanes: the same result as one series at a time, several times faster), an axis that
+// still has gaps is low-passed run by run on its own (filtfilt_with_gaps). Results equal
+// fill_gaps_cubic(Take&) and lowpass_take (the same per-series arithmetic, same order).
 bool clean_signal(Take& take, const CleanSettings& s, CleanReport& report, std::string& error) {
-  constexpr std::size_t kColumnBlock = 8;
+  constexpr std::size_t L = kFilterLanes;
   const std::size_t frames = take.frame_count();
   const std::size_t columns = take.marker_count() * 3;
   report.gaps.clear();
   report.gaps_filled = report.gaps_left = report.samples_filled = report.samples_left = 0;
   report.filter_runs = report.filter_runs_short = 0;
+  const bool filtering = s.cutoff_hz > 0.0;
   IirFilter filter;
-  if (s.cutoff_hz > 0.0) {
+  if (filtering) {
     std::string why;
     if (!design_butterworth_lowpass(s.order, s.cutoff_hz, take.data_rate_hz, filter, &why)) {
       error = "low-pass filter: " + why;
       return false;
     }
   }
+  const std::size_t padlen = filtering ? default_padlen(filter) : 0;
+  const bool lanes_fit = filtering && frames > padlen;  // else every axis goes alone
   // The spline's abscissa: frame numbers when they strictly increase, else the row index.
   std::vector<double> abscissa(frames);
   bool increasing = true;
@@ -438,20 +497,29 @@ bool clean_signal(Take& take, const CleanSettings& s, CleanReport& report, std::
   for (std::size_t f = 0; f < frames; ++f)
     abscissa[f] = increasing ? static_cast<double>(take.frame_numbers[f]) : static_cast<double>(f);
 
-  std::vector<double> scratch(kColumnBlock * frames);
-  for (std::size_t first = 0; first < columns; first += kColumnBlock) {
-    const std::size_t n = std::min(kColumnBlock, columns - first);
-    bool missing[kColumnBlock] = {};
+  BigVector<double> block((frames + 2 * padlen) * L);  // interleaved lanes with pad rows
+  BigVector<double> alone;                             // axes that go alone: L contiguous series
+  double* const body = block.data() + padlen * L;      // row f of the take's block
+  for (std::size_t first = 0; first < columns; first += L) {
+    const std::size_t n = std::min(L, columns - first);
+    bool missing[L] = {};
+    bool single[L] = {};  // low-passed (or kept) as its own series, in `alone`
     for (std::size_t f = 0; f < frames; ++f) {
       const double* row = take.positions.data() + f * columns + first;
+      double* lanes = body + f * L;
       for (std::size_t j = 0; j < n; ++j) {
-        scratch[j * frames + f] = row[j];
+        lanes[j] = row[j];
         missing[j] = missing[j] || std::isnan(row[j]);
       }
+      for (std::size_t j = n; j < L; ++j) lanes[j] = 0.0;
     }
     for (std::size_t j = 0; j < n; ++j) {
-      double* series = scratch.data() + j * frames;
-      if (missing[j]) {
+      if (!missing[j] && (lanes_fit || !filtering)) continue;  // the lane is final as it is
+      if (alone.empty()) alone.resize(L * frames);
+      double* series = alone.data() + j * frames;
+      for (std::size_t f = 0; f < frames; ++f) series[f] = body[f * L + j];
+      bool whole = !missing[j];
+      if (missing[j]) {  // (max_gap 0 fills nothing but counts the gaps)
         const std::size_t first_gap = report.gaps.size();
         const GapFillStats g = fill_gaps_cubic(series, frames, 1, abscissa.data(), s.max_gap, &report.gaps);
         for (std::size_t k = first_gap; k < report.gaps.size(); ++k) {
@@ -462,16 +530,27 @@ bool clean_signal(Take& take, const CleanSettings& s, CleanReport& report, std::
         report.gaps_left += g.gaps_left;
         report.samples_filled += g.samples_filled;
         report.samples_left += g.samples_left;
+        whole = g.gaps_left == 0;
       }
-      if (s.cutoff_hz > 0.0) {
+      if (whole && lanes_fit) {  // back into its lane
+        for (std::size_t f = 0; f < frames; ++f) body[f * L + j] = series[f];
+        continue;
+      }
+      single[j] = true;
+      if (filtering) {
         const FilterStats fs = filtfilt_with_gaps(filter, series, frames, 1);
         report.filter_runs += fs.runs_filtered + fs.runs_short_padding;
         report.filter_runs_short += fs.runs_short_padding;
       }
     }
+    if (lanes_fit) {
+      filtfilt_lanes(filter, block.data(), frames, padlen);
+      for (std::size_t j = 0; j < n; ++j) report.filter_runs += single[j] ? 0 : 1;
+    }
     for (std::size_t f = 0; f < frames; ++f) {
       double* row = take.positions.data() + f * columns + first;
-      for (std::size_t j = 0; j < n; ++j) row[j] = scratch[j * frames + f];
+      const double* lanes = body + f * L;
+      for (std::size_t j = 0; j < n; ++j) row[j] = single[j] ? alone[j * frames + f] : lanes[j];
     }
   }
   return true;
@@ -732,7 +811,10 @@ bool build_profile(const std::vector<const Take*>& takes, const std::vector<std:
   }
 
   nlohmann::ordered_json list = nlohmann::ordered_json::array();
-  std::vector<double> values;
+  std::vector<double> values[3], heap;
+  std::size_t all_frames = 0;
+  for (const Take* take : takes) all_frames += take->frame_count();
+  for (std::vector<double>& v : values) v.reserve(all_frames);
   for (std::size_t m = 0; m < markers; ++m) {
     const std::string& name = first.marker_names[m];
     double rest[3];
@@ -749,21 +831,23 @@ bool build_profile(const std::vector<const Take*>& takes, const std::vector<std:
                             frames_text(settings.rest) + "): its rest is frame " +
                             std::to_string(frame) + ", the nearest where it is present");
     }
+    // The marker's three axes in one pass over every take (one row slice per frame).
+    for (std::vector<double>& v : values) v.clear();
+    for (std::size_t t = 0; t < takes.size(); ++t) {
+      const Take& take = *takes[t];
+      const std::size_t stride = take.marker_count() * 3;
+      const double* p = take.positions.data() + columns[t][m] * 3;
+      for (std::size_t f = 0, frames = take.frame_count(); f < frames; ++f, p += stride)
+        for (std::size_t k = 0; k < 3; ++k)
+          if (!std::isnan(p[k])) values[k].push_back(p[k]);
+    }
     double low[3], high[3];
-    for (int k = 0; k < 3; ++k) {
-      values.clear();
-      for (std::size_t t = 0; t < takes.size(); ++t) {
-        const Take& take = *takes[t];
-        const std::size_t stride = take.marker_count() * 3;
-        const double* v = take.positions.data() + columns[t][m] * 3 + std::size_t(k);
-        for (std::size_t f = 0, frames = take.frame_count(); f < frames; ++f, v += stride)
-          if (!std::isnan(*v)) values.push_back(*v);
-      }
+    for (std::size_t k = 0; k < 3; ++k) {
       if (range.percentile) {
-        low[k] = percentile(values, range.p);
-        high[k] = percentile(values, 100.0 - range.p);
+        low[k] = percentile(values[k], range.p, heap);
+        high[k] = percentile(values[k], 100.0 - range.p, heap);
       } else {
-        const auto mm = std::minmax_element(values.begin(), values.end());
+        const auto mm = std::minmax_element(values[k].begin(), values[k].end());
         low[k] = *mm.first;
         high[k] = *mm.second;
       }

@@ -17,10 +17,6 @@
 #include <system_error>
 #include <utility>
 
-#if defined(__linux__)
-#include <sys/mman.h>
-#endif
-
 namespace romface::tools {
 
 double millimetres_per_unit(LengthUnit unit) {
@@ -308,23 +304,14 @@ inline NumberStatus parse_number_field(const char* p, const char* end, double& v
   return NumberStatus::ok;
 }
 
-// reserve() that asks for transparent huge pages on big buffers: a 50 MB take is 12,000 page
-// faults with 4 KiB pages, which on a VM can cost as much as parsing the text. Keeps the contents.
-template <typename T>
-void reserve_large(std::vector<T>& v, std::size_t n) {
+// reserve() that keeps the contents. Big buffers are BigVectors (huge pages: a 50 MB take would
+// otherwise be 12,000 page faults, which on a VM cost as much as parsing the text).
+template <typename V>
+void reserve_large(V& v, std::size_t n) {
   if (v.capacity() >= n) return;
-  std::vector<T> fresh;
+  V fresh;
   fresh.reserve(n);
   fresh.insert(fresh.end(), v.begin(), v.end());
-#if defined(__linux__) && defined(MADV_HUGEPAGE)
-  const std::size_t bytes = n * sizeof(T);
-  if (bytes >= (std::size_t{2} << 20)) {
-    const std::uintptr_t page = 4096;
-    const std::uintptr_t first = (reinterpret_cast<std::uintptr_t>(fresh.data()) + page - 1) & ~(page - 1);
-    const std::uintptr_t last = (reinterpret_cast<std::uintptr_t>(fresh.data()) + bytes) & ~(page - 1);
-    if (last > first) madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);
-  }
-#endif
   v.swap(fresh);
 }
 
@@ -333,7 +320,7 @@ void reserve_large(std::vector<T>& v, std::size_t n) {
 // about one chunk, not 64 MB more).
 class ChunkSource {
  public:
-  static constexpr std::size_t kChunk = std::size_t{256} << 10;
+  static constexpr std::size_t kChunk = std::size_t{1} << 20;  // within one huge page
 
   explicit ChunkSource(std::FILE* file) : file_(file) {
     buffer_.resize(kChunk);
@@ -374,7 +361,7 @@ class ChunkSource {
 
  private:
   std::FILE* file_;
-  std::vector<char> buffer_;
+  BigVector<char> buffer_;
   std::size_t size_ = 0;
   std::size_t offset_ = 0;
   long long file_size_ = -1;
@@ -396,7 +383,7 @@ class Parser {
   bool run() {
     // Start from a fresh take but keep the big buffers' capacity: re-parsing into the same Take
     // (the CLI's batch mode, the benchmark) then costs no allocation and no page faults.
-    std::vector<double> positions = std::move(take_.positions);
+    BigVector<double> positions = std::move(take_.positions);
     std::vector<long> frames = std::move(take_.frame_numbers);
     std::vector<double> times = std::move(take_.times);
     take_ = Take{};
@@ -723,7 +710,7 @@ class Parser {
   bool parse_window(const char* const window_end, bool final) {
     const std::size_t markers = take_.marker_names.size();
     const std::size_t columns = markers * 3;
-    std::vector<double>& positions = take_.positions;
+    BigVector<double>& positions = take_.positions;
     std::vector<long>& frames = take_.frame_numbers;
     std::vector<double>& times = take_.times;
 

@@ -36,6 +36,8 @@
 #include <string_view>
 #include <vector>
 
+#include "big_alloc.h"
+
 namespace romface::tools {
 
 enum class LengthUnit { millimetres, centimetres, metres };
@@ -61,7 +63,7 @@ struct Take {
   long header_num_markers = 0;    // NumMarkers as written (may disagree with marker_count())
   std::vector<long> frame_numbers;  // Frame# column, one per row
   std::vector<double> times;        // Time column in seconds, one per row
-  std::vector<double> positions;    // frame_count() * marker_count() * 3
+  BigVector<double> positions;      // frame_count() * marker_count() * 3 (huge-page backed)
   std::vector<std::string> warnings;  // "file:line: ..." for tolerated oddities
 
   std::size_t frame_count() const { return frame_numbers.size(); }

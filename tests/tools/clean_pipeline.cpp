@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -514,6 +515,58 @@ TEST_CASE("check_settings: unknown markers get a suggestion; rest and filter are
   s.lower_lip = {"FaceRobot_Chin"};
   CHECK_FALSE(romface::tools::check_settings(face.take, s, error));
   CHECK(error == "lower-lip marker \"FaceRobot_Chin\" is also a jaw marker");
+}
+
+TEST_CASE("profile percentiles equal numpy's linear percentile of the sorted samples, exactly") {
+  // Tails (0.5 / 99.5) go through a bounded heap, middle ranks through nth_element: both must be
+  // the exact order statistics. Duplicates, gaps (NaN) and two takes included.
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<int> coarse(-40, 40);  // many ties
+  std::normal_distribution<double> fine(0.0, 10.0);
+  Take a, b;
+  for (Take* t : {&a, &b}) {
+    const std::size_t frames = t == &a ? 3001 : 1234;
+    t->marker_names = {"M", "N"};
+    t->resize(frames, 2);
+    t->data_rate_hz = t->camera_rate_hz = 100.0;
+    for (std::size_t f = 0; f < frames; ++f) {
+      t->frame_numbers[f] = long(f) + 1;
+      t->times[f] = double(f) / 100.0;
+      double* m = t->position(f, 0);
+      m[0] = fine(rng);
+      m[1] = double(coarse(rng));
+      m[2] = f % 97 == 5 ? std::nan("") : fine(rng) * 1e-3 + 7.0;
+      double* n = t->position(f, 1);
+      n[0] = n[1] = n[2] = double(f % 13);
+    }
+  }
+  auto numpy_percentile = [](std::vector<double> v, double p) {
+    std::sort(v.begin(), v.end());
+    const double rank = p / 100.0 * double(v.size() - 1);
+    const std::size_t below = static_cast<std::size_t>(std::floor(rank));
+    const double fraction = rank - double(below);
+    if (fraction == 0.0 || below + 1 >= v.size()) return v[below];
+    const double diff = v[below + 1] - v[below];  // numpy's _lerp
+    return fraction >= 0.5 ? v[below + 1] - diff * (1.0 - fraction) : v[below] + diff * fraction;
+  };
+  CleanSettings settings;
+  settings.rest = RestChoice{0, 0};
+  for (double p : {0.0, 0.05, 0.5, 2.0, 7.5, 25.0, 49.5}) {
+    INFO("p = " << p);
+    const auto profile = profile_of({&a, &b}, settings, RangeChoice{true, p});
+    for (std::size_t m = 0; m < 2; ++m)
+      for (std::size_t k = 0; k < 3; ++k) {
+        std::vector<double> samples;
+        for (const Take* t : {&a, &b})
+          for (std::size_t f = 0; f < t->frame_count(); ++f)
+            if (!std::isnan(t->position(f, m)[k])) samples.push_back(t->position(f, m)[k]);
+        const double rest = a.position(0, m)[k];
+        const double low = std::min(numpy_percentile(samples, p), rest);
+        const double high = std::max(numpy_percentile(samples, 100.0 - p), rest);
+        CHECK(profile["markers"][m]["min"][k].get<double>() == low);
+        CHECK(profile["markers"][m]["max"][k].get<double>() == high);
+      }
+  }
 }
 
 TEST_CASE("range choice: minmax and percentile:P") {

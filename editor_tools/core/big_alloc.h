@@ -1,0 +1,58 @@
+// Allocation of big take-sized buffers (positions, I/O buffers, per-axis scratch).
+//
+// Every new 4 KiB page costs a page fault on first touch; on a virtual machine one fault can
+// cost 5-10 us, so a 6 MB take spends more time faulting its positions in (~1,500 faults,
+// ~18 ms measured) than parsing them (~8 ms). BigAllocator maps blocks of >= 256 KiB directly
+// with 2 MiB alignment and asks for transparent huge pages (madvise MADV_HUGEPAGE): the same
+// 6 MB then faults in with 3 faults (~0.7 ms measured). Smaller blocks come from malloc. Where
+// the kernel has no huge pages (THP "never", other systems) it degrades to ordinary pages.
+//
+// Usage:
+//   BigVector<double> positions;           // std::vector with BigAllocator
+//   positions.reserve(frames * columns);   // one mapping, huge-page backed
+//
+// Stateless: any two BigAllocators compare equal. Threading: reentrant (mmap/munmap/malloc).
+#pragma once
+
+#include <cstddef>
+#include <new>
+#include <vector>
+
+namespace romface::tools {
+
+// Raw blocks: big_allocate(bytes) never returns NULL (throws std::bad_alloc); big_free needs
+// the same byte count.
+void* big_allocate(std::size_t bytes);
+void big_free(void* block, std::size_t bytes);
+
+// Blocks from this size up are mapped with huge pages.
+constexpr std::size_t kBigBlockBytes = std::size_t{256} << 10;
+
+template <typename T>
+struct BigAllocator {
+  using value_type = T;
+
+  BigAllocator() noexcept = default;
+  template <typename U>
+  BigAllocator(const BigAllocator<U>&) noexcept {}
+
+  T* allocate(std::size_t n) {
+    if (n > static_cast<std::size_t>(-1) / sizeof(T)) throw std::bad_alloc();
+    return static_cast<T*>(big_allocate(n * sizeof(T)));
+  }
+  void deallocate(T* p, std::size_t n) noexcept { big_free(p, n * sizeof(T)); }
+
+  template <typename U>
+  bool operator==(const BigAllocator<U>&) const noexcept {
+    return true;
+  }
+  template <typename U>
+  bool operator!=(const BigAllocator<U>&) const noexcept {
+    return false;
+  }
+};
+
+template <typename T>
+using BigVector = std::vector<T, BigAllocator<T>>;
+
+}  // namespace romface::tools
