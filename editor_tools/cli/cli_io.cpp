@@ -27,26 +27,61 @@ void refuse_to_overwrite_inputs(const std::string& output, const std::vector<std
       throw UsageError{"output " + output + " is also an input: refusing to overwrite it"};
 }
 
+namespace {
+bool g_sync_outputs = false;
+unsigned g_threads = 0;
+}  // namespace
+
+void set_thread_count(unsigned threads) { g_threads = threads; }
+
+tools::Parallel& worker_pool() {
+  static tools::Parallel pool(g_threads);
+  return pool;
+}
+
+void set_sync_outputs(bool sync) { g_sync_outputs = sync; }
+bool sync_outputs() { return g_sync_outputs; }
+
+AtomicFile::AtomicFile(const std::string& path)
+    : path_(path), temp_(path + ".tmp." + std::to_string(getpid())) {
+  file_ = std::fopen(temp_.c_str(), "wb");
+  if (!file_) throw DataError{path_ + ": cannot write: " + std::strerror(errno)};
+}
+
+AtomicFile::~AtomicFile() {
+  if (committed_) return;
+  if (file_) std::fclose(file_);
+  std::remove(temp_.c_str());
+}
+
+void AtomicFile::fail(int error) {
+  if (file_) std::fclose(file_);
+  file_ = nullptr;
+  std::remove(temp_.c_str());
+  committed_ = true;  // nothing left to clean up
+  throw DataError{path_ + ": cannot write: " + std::strerror(error ? error : EIO)};
+}
+
+void AtomicFile::write(const void* bytes, std::size_t size) {
+  if (size > 0 && std::fwrite(bytes, 1, size, file_) != size) fail(errno);
+}
+
+void AtomicFile::commit() {
+  if (std::fflush(file_) != 0) fail(errno);
+  if (g_sync_outputs && fsync(fileno(file_)) != 0) fail(errno);
+  const int closed = std::fclose(file_);
+  file_ = nullptr;
+  if (closed != 0) fail(errno);
+  if (std::rename(temp_.c_str(), path_.c_str()) != 0) fail(errno);
+  committed_ = true;
+}
+
 void write_file_atomic(const std::string& path, const std::string& bytes,
                        const std::vector<std::string>& inputs) {
   refuse_to_overwrite_inputs(path, inputs);
-  const std::string temp = path + ".tmp." + std::to_string(getpid());
-  std::FILE* file = std::fopen(temp.c_str(), "wb");
-  if (!file) throw DataError{path + ": cannot write: " + std::strerror(errno)};
-  bool ok = std::fwrite(bytes.data(), 1, bytes.size(), file) == bytes.size();
-  ok = (std::fflush(file) == 0) && ok;
-  ok = (fsync(fileno(file)) == 0) && ok;
-  const int saved = errno;
-  ok = (std::fclose(file) == 0) && ok;
-  if (!ok) {
-    std::remove(temp.c_str());
-    throw DataError{path + ": cannot write: " + std::strerror(saved ? saved : EIO)};
-  }
-  if (std::rename(temp.c_str(), path.c_str()) != 0) {
-    const int e = errno;
-    std::remove(temp.c_str());
-    throw DataError{path + ": cannot write: " + std::strerror(e)};
-  }
+  AtomicFile file(path);
+  file.write(bytes.data(), bytes.size());
+  file.commit();
 }
 
 namespace {

@@ -3,16 +3,50 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdio>
 #include <string>
 #include <vector>
 
+#include "parallel.h"
+
 namespace romface::cli {
 
-// Writes `bytes` to `path` through a temporary file in the same folder, then renames it over
-// `path`: a failure never leaves a half-written file. Throws DataError naming the path and the
-// OS reason. Throws UsageError if `path` is one of `inputs` (an input is never overwritten).
+// An output file written through a temporary file in the same folder ("PATH.tmp.PID") and
+// renamed over PATH by commit(): readers see the old file or the whole new one, never a part,
+// and a failure (or an exception before commit) removes the temporary file. Errors throw
+// DataError naming PATH and the OS reason. With sync_outputs() the data is fsync'ed before the
+// rename (durable across a power loss, at a cost of several ms per file); without, the rename
+// is still atomic, and ext4/xfs order a replacing rename after its data.
+class AtomicFile {
+ public:
+  explicit AtomicFile(const std::string& path);
+  ~AtomicFile();
+  AtomicFile(const AtomicFile&) = delete;
+  AtomicFile& operator=(const AtomicFile&) = delete;
+
+  void write(const void* bytes, std::size_t size);
+  void commit();
+
+ private:
+  [[noreturn]] void fail(int error);
+  std::string path_, temp_;
+  std::FILE* file_ = nullptr;
+  bool committed_ = false;
+};
+
+// Writes `bytes` to `path` as an AtomicFile. Throws UsageError if `path` is one of `inputs`
+// (an input is never overwritten).
 void write_file_atomic(const std::string& path, const std::string& bytes,
                        const std::vector<std::string>& inputs = {});
+
+// The global --threads option (0: one per hardware thread) and the process's worker pool,
+// started on first use (start it early: its threads come up while the caller reads input).
+void set_thread_count(unsigned threads);
+tools::Parallel& worker_pool();
+
+// The global --sync flag: fsync outputs before renaming them into place.
+void set_sync_outputs(bool sync);
+bool sync_outputs();
 
 // Throws UsageError if `output` names the same file as any of `inputs`.
 void refuse_to_overwrite_inputs(const std::string& output, const std::vector<std::string>& inputs);

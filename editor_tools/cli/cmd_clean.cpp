@@ -98,10 +98,8 @@ void write_trc_atomic(const std::string& path, const tools::Take& take, int deci
     const std::size_t end = header.find('\t', field3);
     header.replace(field3, end - field3, std::to_string(take.frame_count()));
   }
-  const std::string temp = path + ".tmp." + std::to_string(getpid());
-  std::FILE* file = std::fopen(temp.c_str(), "wb");
-  if (!file) throw DataError{path + ": cannot write: " + std::strerror(errno)};
-  bool ok = std::fwrite(header.data(), 1, header.size(), file) == header.size();
+  AtomicFile file(path);
+  file.write(header.data(), header.size());
   const std::size_t columns = take.marker_count() * 3;
   // A row needs at most 24 + 24 + columns * 342 bytes (a fixed double can be ~330 digits).
   const std::size_t row_bytes = 64 + columns * 342;
@@ -110,7 +108,7 @@ void write_trc_atomic(const std::string& path, const tools::Take& take, int deci
   char* const limit = begin + buffer.size() - row_bytes;
   char* const end = begin + buffer.size();
   char* at = begin;
-  for (std::size_t f = 0; ok && f < take.frame_count(); ++f) {
+  for (std::size_t f = 0; f < take.frame_count(); ++f) {
     at = std::to_chars(at, end, take.frame_numbers[f]).ptr;
     *at++ = '\t';
     std::to_chars_result t = std::to_chars(at, end, take.times[f], std::chars_format::fixed);
@@ -123,24 +121,11 @@ void write_trc_atomic(const std::string& path, const tools::Take& take, int deci
     }
     *at++ = '\n';
     if (at >= limit || f + 1 == take.frame_count()) {
-      const std::size_t size = static_cast<std::size_t>(at - begin);
-      ok = std::fwrite(begin, 1, size, file) == size;
+      file.write(begin, static_cast<std::size_t>(at - begin));
       at = begin;
     }
   }
-  ok = std::fflush(file) == 0 && ok;
-  ok = fsync(fileno(file)) == 0 && ok;
-  const int saved = errno;
-  ok = std::fclose(file) == 0 && ok;
-  if (!ok) {
-    std::remove(temp.c_str());
-    throw DataError{path + ": cannot write: " + std::strerror(saved ? saved : EIO)};
-  }
-  if (std::rename(temp.c_str(), path.c_str()) != 0) {
-    const int e = errno;
-    std::remove(temp.c_str());
-    throw DataError{path + ": cannot write: " + std::strerror(e)};
-  }
+  file.commit();
 }
 
 struct TakeDeleter {
@@ -206,7 +191,9 @@ int run_clean(CleanOptions& o) {
     settings = cleaning_settings(o.flags);
   }
 
+  tools::Parallel& pool = worker_pool();
   tools::Take take = load_take(o.take_path);
+  timing_lap("parse");
   for (const std::string& warning : take.warnings) std::fprintf(stderr, "warning: %s\n", warning.c_str());
   tools::CleanReport report;
   std::string error;
@@ -216,10 +203,12 @@ int run_clean(CleanOptions& o) {
       progress.update(done);
     };
     if (!tools::clean_take(take, settings, o.profile_path.empty() ? nullptr : &profile.json,
-                           report, error, on_progress))
+                           report, error, on_progress, &pool))
       throw DataError{o.take_path + ": " + error};
   }
+  timing_lap("clean");
   if (!o.out_path.empty()) write_trc_atomic(o.out_path, take, o.decimals, inputs);
+  timing_lap("write");
   if (o.json) {
     std::fputs(clean_report_json(take, settings, report).c_str(), stdout);
   } else {

@@ -29,6 +29,7 @@ int run_profile(ProfileOptions& o) {
   std::string error;
   if (!tools::range_choice_from_string(o.range, range, error)) throw UsageError{"--range " + error};
   const tools::CleanSettings settings = cleaning_settings(o.flags);
+  tools::Parallel& pool = worker_pool();
 
   // Every take is cleaned with the same preparation: stabilisation and jaw references from the
   // first take's rest choice, so all takes share the first take's neutral axes.
@@ -45,7 +46,7 @@ int run_profile(ProfileOptions& o) {
     if (t > 0) checked.rest = tools::RestChoice{};  // the rest choice is the first take's
     check_settings_against(take, path, checked);
     tools::CleanReport report;
-    if (!tools::clean_signal(take, settings, report, error)) throw DataError{path + ": " + error};
+    if (!tools::clean_signal(take, settings, report, error, &pool)) throw DataError{path + ": " + error};
     timing_lap("gap fill + filter");
     if (t == 0 && preparing && !tools::preparation_profile(take, settings, preparation, error))
       throw DataError{path + ": " + error};
@@ -55,7 +56,7 @@ int run_profile(ProfileOptions& o) {
       const tools::ProgressFn on_progress = [&progress](std::size_t done, std::size_t) {
         progress.update(done);
       };
-      if (!tools::prepare_take(take, preparation, report, error, on_progress))
+      if (!tools::prepare_take(take, preparation, report, error, on_progress, &pool))
         throw DataError{path + ": " + error};
       timing_lap("stabilise + jaw");
     }
@@ -71,7 +72,7 @@ int run_profile(ProfileOptions& o) {
   nlohmann::ordered_json profile;
   std::vector<std::string> warnings;
   if (!tools::build_profile(cleaned, o.take_paths, settings, preparation, range, profile, error,
-                            &warnings))
+                            &warnings, &pool))
     throw DataError{error};
   timing_lap("ranges");
   for (const std::string& warning : warnings) std::fprintf(stderr, "warning: %s\n", warning.c_str());

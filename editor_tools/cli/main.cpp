@@ -38,6 +38,16 @@ int main(int argc, char** argv) {
     return "romface " + std::to_string(v >> 16) + "." + std::to_string((v >> 8) & 0xff) + "." +
            std::to_string(v & 0xff);
   });
+  bool sync = false;
+  app.add_flag("--sync", sync,
+               "fsync every output before renaming it into place (durable across a power loss; "
+               "costs several ms per file)");
+  unsigned threads = 0;
+  app.add_option("--threads", threads,
+                 "Worker threads for cleaning and profiling (default 0: one per hardware "
+                 "thread); results do not depend on it")
+      ->check(CLI::Range(0u, 64u));
+  app.fallthrough();  // --sync and --threads may follow the subcommand
   std::vector<RegisteredCommand> commands = registry();
   std::stable_sort(commands.begin(), commands.end(),
                    [](const RegisteredCommand& a, const RegisteredCommand& b) { return a.order < b.order; });
@@ -56,6 +66,8 @@ int main(int argc, char** argv) {
     app.exit(e);
     return kExitUsage;
   }
+  set_sync_outputs(sync);
+  set_thread_count(threads);
   // Run the deepest chosen subcommand's function (e.g. `mapping check`).
   std::string name;
   try {

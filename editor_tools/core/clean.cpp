@@ -4,6 +4,7 @@
 #include "clean.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cctype>
 #include <cmath>
 #include <cstdio>
@@ -14,6 +15,7 @@
 
 #include "big_alloc.h"
 #include "butterworth.h"
+#include "parallel.h"
 #include "romface/romface.h"
 
 namespace romface::tools {
@@ -471,7 +473,8 @@ bool check_settings(const Take& take, const CleanSettings& s, std::string& error
 // (filtfilt_lanes: the same result as one series at a time, several times faster), an axis that
 // still has gaps is low-passed run by run on its own (filtfilt_with_gaps). Results equal
 // fill_gaps_cubic(Take&) and lowpass_take (the same per-series arithmetic, same order).
-bool clean_signal(Take& take, const CleanSettings& s, CleanReport& report, std::string& error) {
+bool clean_signal(Take& take, const CleanSettings& s, CleanReport& report, std::string& error,
+                  Parallel* parallel) {
   constexpr std::size_t L = kFilterLanes;
   const std::size_t frames = take.frame_count();
   const std::size_t columns = take.marker_count() * 3;
@@ -497,13 +500,33 @@ bool clean_signal(Take& take, const CleanSettings& s, CleanReport& report, std::
   for (std::size_t f = 0; f < frames; ++f)
     abscissa[f] = increasing ? static_cast<double>(take.frame_numbers[f]) : static_cast<double>(f);
 
-  BigVector<double> block((frames + 2 * padlen) * L);  // interleaved lanes with pad rows
-  BigVector<double> alone;                             // axes that go alone: L contiguous series
-  double* const body = block.data() + padlen * L;      // row f of the take's block
-  for (std::size_t first = 0; first < columns; first += L) {
+  // What each block did, merged in block order afterwards (the report does not depend on how
+  // blocks were spread over threads).
+  struct BlockReport {
+    std::vector<Gap> gaps;
+    GapFillStats fill;
+    std::size_t runs = 0, runs_short = 0;
+  };
+  struct Scratch {
+    BigVector<double> block;    // interleaved lanes with pad rows
+    std::vector<double> series; // one axis alone
+  };
+  const std::size_t blocks = (columns + L - 1) / L;
+  std::vector<BlockReport> block_reports(blocks);
+  std::vector<Scratch> scratch(parallel ? parallel->threads() : 1);
+
+  // One block: gather its axes into the lanes; gap fill the axes with missing samples (as a
+  // contiguous series); the axes that are whole then are low-passed together in the lanes; an
+  // axis that still has gaps is redone alone afterwards (gap fill again, then filtfilt run by
+  // run) and put into its lane; scatter the lanes back.
+  auto run_block = [&](std::size_t b, Scratch& mine) {
+    const std::size_t first = b * L;
     const std::size_t n = std::min(L, columns - first);
+    BlockReport& out = block_reports[b];
+    if (mine.block.empty()) mine.block.resize((frames + 2 * padlen) * L);
+    double* const body = mine.block.data() + padlen * L;  // row f of the take's block
     bool missing[L] = {};
-    bool single[L] = {};  // low-passed (or kept) as its own series, in `alone`
+    bool single[L] = {};  // handled as its own series, after the lanes
     for (std::size_t f = 0; f < frames; ++f) {
       const double* row = take.positions.data() + f * columns + first;
       double* lanes = body + f * L;
@@ -513,45 +536,67 @@ bool clean_signal(Take& take, const CleanSettings& s, CleanReport& report, std::
       }
       for (std::size_t j = n; j < L; ++j) lanes[j] = 0.0;
     }
+    auto load_series = [&](std::size_t j) {  // the axis as read, from the take itself
+      mine.series.resize(frames);
+      for (std::size_t f = 0; f < frames; ++f) mine.series[f] = take.positions[f * columns + first + j];
+    };
+    auto store_series = [&](std::size_t j) {
+      for (std::size_t f = 0; f < frames; ++f) body[f * L + j] = mine.series[f];
+    };
     for (std::size_t j = 0; j < n; ++j) {
-      if (!missing[j] && (lanes_fit || !filtering)) continue;  // the lane is final as it is
-      if (alone.empty()) alone.resize(L * frames);
-      double* series = alone.data() + j * frames;
-      for (std::size_t f = 0; f < frames; ++f) series[f] = body[f * L + j];
-      bool whole = !missing[j];
-      if (missing[j]) {  // (max_gap 0 fills nothing but counts the gaps)
-        const std::size_t first_gap = report.gaps.size();
-        const GapFillStats g = fill_gaps_cubic(series, frames, 1, abscissa.data(), s.max_gap, &report.gaps);
-        for (std::size_t k = first_gap; k < report.gaps.size(); ++k) {
-          report.gaps[k].marker = (first + j) / 3;
-          report.gaps[k].axis = static_cast<int>((first + j) % 3);
-        }
-        report.gaps_filled += g.gaps_filled;
-        report.gaps_left += g.gaps_left;
-        report.samples_filled += g.samples_filled;
-        report.samples_left += g.samples_left;
-        whole = g.gaps_left == 0;
-      }
-      if (whole && lanes_fit) {  // back into its lane
-        for (std::size_t f = 0; f < frames; ++f) body[f * L + j] = series[f];
+      if (!missing[j]) {
+        single[j] = !lanes_fit && filtering;  // too short for the lanes' padding
         continue;
       }
-      single[j] = true;
-      if (filtering) {
-        const FilterStats fs = filtfilt_with_gaps(filter, series, frames, 1);
-        report.filter_runs += fs.runs_filtered + fs.runs_short_padding;
-        report.filter_runs_short += fs.runs_short_padding;
+      // (max_gap 0 fills nothing but counts the gaps.)
+      load_series(j);
+      const std::size_t first_gap = out.gaps.size();
+      const GapFillStats g = fill_gaps_cubic(mine.series.data(), frames, 1, abscissa.data(), s.max_gap, &out.gaps);
+      for (std::size_t k = first_gap; k < out.gaps.size(); ++k) {
+        out.gaps[k].marker = (first + j) / 3;
+        out.gaps[k].axis = static_cast<int>((first + j) % 3);
+      }
+      out.fill.gaps_filled += g.gaps_filled;
+      out.fill.gaps_left += g.gaps_left;
+      out.fill.samples_filled += g.samples_filled;
+      out.fill.samples_left += g.samples_left;
+      if ((g.gaps_left == 0 && lanes_fit) || !filtering) {
+        store_series(j);  // whole now: low-passed in its lane (or no filter at all)
+      } else {
+        single[j] = true;
       }
     }
     if (lanes_fit) {
-      filtfilt_lanes(filter, block.data(), frames, padlen);
-      for (std::size_t j = 0; j < n; ++j) report.filter_runs += single[j] ? 0 : 1;
+      filtfilt_lanes(filter, mine.block.data(), frames, padlen);
+      for (std::size_t j = 0; j < n; ++j) out.runs += single[j] ? 0 : 1;
+    }
+    for (std::size_t j = 0; j < n; ++j) {
+      if (!single[j]) continue;
+      load_series(j);
+      if (missing[j]) fill_gaps_cubic(mine.series.data(), frames, 1, abscissa.data(), s.max_gap, nullptr);
+      const FilterStats fs = filtfilt_with_gaps(filter, mine.series.data(), frames, 1);
+      out.runs += fs.runs_filtered + fs.runs_short_padding;
+      out.runs_short += fs.runs_short_padding;
+      store_series(j);
     }
     for (std::size_t f = 0; f < frames; ++f) {
       double* row = take.positions.data() + f * columns + first;
       const double* lanes = body + f * L;
-      for (std::size_t j = 0; j < n; ++j) row[j] = single[j] ? alone[j * frames + f] : lanes[j];
+      for (std::size_t j = 0; j < n; ++j) row[j] = lanes[j];
     }
+  };
+  for_each_chunk(parallel, blocks, 1, [&](std::size_t begin, std::size_t end, unsigned worker) {
+    for (std::size_t b = begin; b < end; ++b) run_block(b, scratch[worker]);
+  });
+
+  for (BlockReport& b : block_reports) {
+    report.gaps.insert(report.gaps.end(), b.gaps.begin(), b.gaps.end());
+    report.gaps_filled += b.fill.gaps_filled;
+    report.gaps_left += b.fill.gaps_left;
+    report.samples_filled += b.fill.samples_filled;
+    report.samples_left += b.fill.samples_left;
+    report.filter_runs += b.runs;
+    report.filter_runs_short += b.runs_short;
   }
   return true;
 }
@@ -640,7 +685,7 @@ bool preparation_profile(const Take& take, const CleanSettings& s, nlohmann::jso
 }
 
 bool prepare_take(Take& take, const nlohmann::json& profile_json, CleanReport& report,
-                  std::string& error, const ProgressFn& progress) {
+                  std::string& error, const ProgressFn& progress, Parallel* parallel) {
   ProfilePtr profile;
   if (!load_runtime_profile(profile_json, profile, error)) return false;
   const romface_profile* p = profile.get();
@@ -665,55 +710,84 @@ bool prepare_take(Take& take, const nlohmann::json& profile_json, CleanReport& r
         if (const auto m = take.find_marker(name.get<std::string>())) children.push_back(*m);
   const bool stabilising = romface_profile_stable_marker_count(p) > 0;
 
-  std::vector<float> frame(profile_markers * 3);
-  std::vector<bool> child_present(children.size());
+  // Frames are independent: chunks of frames run on the pool, each frame's outcome lands in its
+  // own slot, and the report is assembled in frame order.
+  enum : unsigned char { kStabilised = 1, kJawFailed = 2, kFailed = 4 };
   const std::size_t frames = take.frame_count();
+  std::vector<unsigned char> outcome(frames, 0);
+  std::vector<float> rms(frames, 0.0f);
+  std::vector<romface_result> results(frames, ROMFACE_OK);
+  const unsigned threads = parallel ? parallel->threads() : 1;
+  std::vector<std::vector<float>> frame_scratch(threads, std::vector<float>(profile_markers * 3));
+  std::vector<std::vector<char>> present_scratch(threads, std::vector<char>(children.size()));
+  std::atomic<std::size_t> done{0};
+  constexpr std::size_t kChunk = 256;
+  for_each_chunk(parallel, frames, kChunk, [&](std::size_t begin, std::size_t end, unsigned worker) {
+    std::vector<float>& frame = frame_scratch[worker];
+    std::vector<char>& child_present = present_scratch[worker];
+    for (std::size_t f = begin; f < end; ++f) {
+      double* row = take.position(f, 0);
+      for (std::size_t i = 0; i < profile_markers; ++i) {
+        const long m = slot_to_take[i];
+        for (int k = 0; k < 3; ++k)
+          frame[3 * i + std::size_t(k)] =
+              m < 0 ? NAN : static_cast<float>(row[3 * std::size_t(m) + std::size_t(k)]);
+      }
+      for (std::size_t c = 0; c < children.size(); ++c) child_present[c] = finite3(row + 3 * children[c]);
+      romface_rigid head;
+      const romface_result result =
+          romface_profile_prepare_frame(p, frame.data(), frame.data(), profile_markers, 1, &head);
+      results[f] = result;
+      if (result == ROMFACE_OK && stabilising) {
+        outcome[f] |= kStabilised;
+        rms[f] = static_cast<float>(head.rms);
+      } else if (result != ROMFACE_OK && !stabilising) {
+        outcome[f] |= kFailed;
+        continue;
+      }
+      for (std::size_t i = 0; i < profile_markers; ++i) {
+        const long m = slot_to_take[i];
+        if (m < 0) continue;
+        const float* q = &frame[3 * i];
+        double* out = row + 3 * std::size_t(m);
+        const bool present = std::isfinite(q[0]) && std::isfinite(q[1]) && std::isfinite(q[2]);
+        for (int k = 0; k < 3; ++k) out[k] = present ? double(q[k]) : kNaN;
+      }
+      if (stabilising)
+        for (const std::size_t m : extras) romface_rigid_apply(&head, row + 3 * m, row + 3 * m, 1);
+      bool jaw_failed = false;
+      for (std::size_t c = 0; c < children.size(); ++c)
+        jaw_failed = jaw_failed || (child_present[c] && !finite3(row + 3 * children[c]));
+      if (jaw_failed) outcome[f] |= kJawFailed;
+    }
+    const std::size_t so_far = done.fetch_add(end - begin) + (end - begin);
+    if (progress && worker == 0) progress(so_far, frames);
+  });
+
   report.stabilise_rms.reserve(report.stabilise_rms.size() + frames);
   for (std::size_t f = 0; f < frames; ++f) {
-    double* row = take.position(f, 0);
-    for (std::size_t i = 0; i < profile_markers; ++i) {
-      const long m = slot_to_take[i];
-      for (int k = 0; k < 3; ++k)
-        frame[3 * i + std::size_t(k)] =
-            m < 0 ? NAN : static_cast<float>(row[3 * std::size_t(m) + std::size_t(k)]);
+    if (outcome[f] & kFailed) {
+      error = std::string("frame ") + std::to_string(f) + ": " + romface_result_string(results[f]);
+      return false;
     }
-    for (std::size_t c = 0; c < children.size(); ++c) child_present[c] = finite3(row + 3 * children[c]);
-    romface_rigid head;
-    const romface_result result =
-        romface_profile_prepare_frame(p, frame.data(), frame.data(), profile_markers, 1, &head);
     if (stabilising) {
-      if (result == ROMFACE_OK) {
+      if (outcome[f] & kStabilised) {
         ++report.frames_stabilised;
-        report.stabilise_rms.push_back(static_cast<float>(head.rms));
+        report.stabilise_rms.push_back(rms[f]);
       } else {
         ++report.frames_unstabilised;
         if (report.unstabilised_frames.size() < 1000) report.unstabilised_frames.push_back(f);
       }
-    } else if (result != ROMFACE_OK) {
-      error = std::string("frame ") + std::to_string(f) + ": " + romface_result_string(result);
-      return false;
     }
-    for (std::size_t i = 0; i < profile_markers; ++i) {
-      const long m = slot_to_take[i];
-      if (m < 0) continue;
-      const float* q = &frame[3 * i];
-      double* out = row + 3 * std::size_t(m);
-      const bool present = std::isfinite(q[0]) && std::isfinite(q[1]) && std::isfinite(q[2]);
-      for (int k = 0; k < 3; ++k) out[k] = present ? double(q[k]) : kNaN;
-    }
-    if (stabilising)
-      for (const std::size_t m : extras) romface_rigid_apply(&head, row + 3 * m, row + 3 * m, 1);
-    bool jaw_failed = false;
-    for (std::size_t c = 0; c < children.size(); ++c)
-      jaw_failed = jaw_failed || (child_present[c] && !finite3(row + 3 * children[c]));
-    report.frames_jaw_failed += jaw_failed ? 1 : 0;
-    if (progress && (f % 1024 == 0 || f + 1 == frames)) progress(f + 1, frames);
+    report.frames_jaw_failed += (outcome[f] & kJawFailed) ? 1 : 0;
   }
+  if (progress) progress(frames, frames);
   return true;
 }
 
 bool clean_take(Take& take, const CleanSettings& settings, const nlohmann::json* reference_profile,
-                CleanReport& report, std::string& error, const ProgressFn& progress) {
+                CleanReport& report, std::string& error, const ProgressFn& progress,
+                Parallel* parallel) {
   if (reference_profile) {
     // The profile carries the preparation: its rest frames belong to the takes it was built
     // from, and markers it names that this take lacks are simply missing.
@@ -725,7 +799,7 @@ bool clean_take(Take& take, const CleanSettings& settings, const nlohmann::json*
   } else if (!check_settings(take, settings, error)) {
     return false;
   }
-  if (!clean_signal(take, settings, report, error)) return false;
+  if (!clean_signal(take, settings, report, error, parallel)) return false;
   Json preparation;
   if (reference_profile) {
     preparation = *reference_profile;
@@ -736,7 +810,7 @@ bool clean_take(Take& take, const CleanSettings& settings, const nlohmann::json*
   const bool has_steps = (preparation.contains("stabilisation") && !preparation["stabilisation"].is_null()) ||
                          (preparation.contains("hierarchy") && !preparation["hierarchy"].is_null());
   if (!has_steps) return true;
-  return prepare_take(take, preparation, report, error, progress);
+  return prepare_take(take, preparation, report, error, progress, parallel);
 }
 
 std::string range_choice_to_string(const RangeChoice& range) {
@@ -779,7 +853,7 @@ bool range_choice_from_string(const std::string& text, RangeChoice& out, std::st
 bool build_profile(const std::vector<const Take*>& takes, const std::vector<std::string>& files,
                    const CleanSettings& settings, const nlohmann::json& preparation,
                    const RangeChoice& range, nlohmann::ordered_json& out, std::string& error,
-                   std::vector<std::string>* warnings) {
+                   std::vector<std::string>* warnings, Parallel* parallel) {
   if (takes.empty() || takes.size() != files.size()) {
     error = "no takes to profile";
     return false;
@@ -810,29 +884,38 @@ bool build_profile(const std::vector<const Take*>& takes, const std::vector<std:
     }
   }
 
-  nlohmann::ordered_json list = nlohmann::ordered_json::array();
-  std::vector<double> values[3], heap;
+  // Markers are independent: each one's rest and range land in its own slot (in parallel on the
+  // pool), then the list, warnings and errors are assembled in marker order.
+  struct MarkerRange {
+    double rest[3], low[3], high[3];
+    bool rest_fallback = false;  // missing at rest: rest is frame `fallback`
+    bool no_sample = false;
+    std::size_t fallback = 0;
+  };
+  std::vector<MarkerRange> ranges(markers);
   std::size_t all_frames = 0;
   for (const Take* take : takes) all_frames += take->frame_count();
-  for (std::vector<double>& v : values) v.reserve(all_frames);
-  for (std::size_t m = 0; m < markers; ++m) {
-    const std::string& name = first.marker_names[m];
-    double rest[3];
-    if (!mean_position(first, m, settings.rest, rest)) {
-      std::size_t frame = 0;
-      if (!nearest_present(first, m, settings.rest, frame)) {
-        error = files[0] + ": marker " + quote(name) + " has no valid sample (after cleaning)";
-        return false;
+  struct Scratch {
+    std::vector<double> values[3], heap;
+  };
+  std::vector<Scratch> scratch(parallel ? parallel->threads() : 1);
+  auto range_of = [&](std::size_t m, Scratch& mine) {
+    MarkerRange& r = ranges[m];
+    if (!mean_position(first, m, settings.rest, r.rest)) {
+      if (!nearest_present(first, m, settings.rest, r.fallback)) {
+        r.no_sample = true;
+        return;
       }
-      const double* p = first.position(frame, m);
-      for (int k = 0; k < 3; ++k) rest[k] = p[k];
-      if (warnings)
-        warnings->push_back(files[0] + ": marker " + quote(name) + " is missing at rest (" +
-                            frames_text(settings.rest) + "): its rest is frame " +
-                            std::to_string(frame) + ", the nearest where it is present");
+      const double* p = first.position(r.fallback, m);
+      for (int k = 0; k < 3; ++k) r.rest[k] = p[k];
+      r.rest_fallback = true;
     }
     // The marker's three axes in one pass over every take (one row slice per frame).
-    for (std::vector<double>& v : values) v.clear();
+    std::vector<double>* values = mine.values;
+    for (std::size_t k = 0; k < 3; ++k) {
+      values[k].clear();
+      values[k].reserve(all_frames);
+    }
     for (std::size_t t = 0; t < takes.size(); ++t) {
       const Take& take = *takes[t];
       const std::size_t stride = take.marker_count() * 3;
@@ -841,24 +924,40 @@ bool build_profile(const std::vector<const Take*>& takes, const std::vector<std:
         for (std::size_t k = 0; k < 3; ++k)
           if (!std::isnan(p[k])) values[k].push_back(p[k]);
     }
-    double low[3], high[3];
     for (std::size_t k = 0; k < 3; ++k) {
       if (range.percentile) {
-        low[k] = percentile(values[k], range.p, heap);
-        high[k] = percentile(values[k], 100.0 - range.p, heap);
+        r.low[k] = percentile(values[k], range.p, mine.heap);
+        r.high[k] = percentile(values[k], 100.0 - range.p, mine.heap);
       } else {
         const auto mm = std::minmax_element(values[k].begin(), values[k].end());
-        low[k] = *mm.first;
-        high[k] = *mm.second;
+        r.low[k] = *mm.first;
+        r.high[k] = *mm.second;
       }
       // The runtime requires min <= rest <= max; a robust range must still contain the rest.
-      low[k] = std::min(low[k], rest[k]);
-      high[k] = std::max(high[k], rest[k]);
+      r.low[k] = std::min(r.low[k], r.rest[k]);
+      r.high[k] = std::max(r.high[k], r.rest[k]);
     }
+  };
+  for_each_chunk(parallel, markers, 4, [&](std::size_t begin, std::size_t end, unsigned worker) {
+    for (std::size_t m = begin; m < end; ++m) range_of(m, scratch[worker]);
+  });
+
+  nlohmann::ordered_json list = nlohmann::ordered_json::array();
+  for (std::size_t m = 0; m < markers; ++m) {
+    const std::string& name = first.marker_names[m];
+    const MarkerRange& r = ranges[m];
+    if (r.no_sample) {
+      error = files[0] + ": marker " + quote(name) + " has no valid sample (after cleaning)";
+      return false;
+    }
+    if (r.rest_fallback && warnings)
+      warnings->push_back(files[0] + ": marker " + quote(name) + " is missing at rest (" +
+                          frames_text(settings.rest) + "): its rest is frame " +
+                          std::to_string(r.fallback) + ", the nearest where it is present");
     list.push_back(nlohmann::ordered_json{{"name", name},
-                                          {"rest", {rest[0], rest[1], rest[2]}},
-                                          {"min", {low[0], low[1], low[2]}},
-                                          {"max", {high[0], high[1], high[2]}}});
+                                          {"rest", {r.rest[0], r.rest[1], r.rest[2]}},
+                                          {"min", {r.low[0], r.low[1], r.low[2]}},
+                                          {"max", {r.high[0], r.high[1], r.high[2]}}});
   }
 
   nlohmann::ordered_json doc;

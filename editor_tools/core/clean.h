@@ -17,7 +17,9 @@
 //
 // Memory: every step works in place on the Take's positions (per frame or per marker axis
 // scratch only). Errors are plain messages naming the culprit (marker, frame, JSON path); the
-// caller prefixes the file name. Threading: reentrant, nothing is global.
+// caller prefixes the file name. Threading: reentrant, nothing is global. The heavy steps take
+// an optional Parallel pool (per axis block, per frame chunk, per marker); results and reports
+// are identical for any thread count (each item writes its own slots, merged in order).
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -28,6 +30,7 @@
 #include <vector>
 
 #include "gapfill.h"
+#include "parallel.h"
 #include "trc.h"
 
 namespace romface::tools {
@@ -111,7 +114,7 @@ std::string closest_name(const std::vector<std::string>& names, const std::strin
 
 // Gap fill + low-pass filter, in place (the offline-only steps).
 bool clean_signal(Take& take, const CleanSettings& settings, CleanReport& report,
-                  std::string& error);
+                  std::string& error, Parallel* parallel = nullptr);
 
 // The runtime profile JSON that carries the preparation settings: stabilisation markers with
 // their reference positions (the mean of the stable markers over the rest choice of `take`), and
@@ -126,14 +129,15 @@ bool preparation_profile(const Take& take, const CleanSettings& settings, nlohma
 // `profile_json` is a romface profile (provisional or final). Profile markers the take lacks
 // are missing (NaN) for the runtime; take markers the profile lacks get the head transform only.
 bool prepare_take(Take& take, const nlohmann::json& profile_json, CleanReport& report,
-                  std::string& error, const ProgressFn& progress = {});
+                  std::string& error, const ProgressFn& progress = {}, Parallel* parallel = nullptr);
 
 // The whole clean: check_settings, clean_signal, then preparation with references from
 // `reference_profile` if given (e.g. the profile a take is baked with: its stabilisation and
 // hierarchy blocks are used as they are, the rest choice and marker names of `settings` are not
 // checked against this take) or from this take's rest choice.
 bool clean_take(Take& take, const CleanSettings& settings, const nlohmann::json* reference_profile,
-                CleanReport& report, std::string& error, const ProgressFn& progress = {});
+                CleanReport& report, std::string& error, const ProgressFn& progress = {},
+                Parallel* parallel = nullptr);
 
 // Where a profile came from, recorded in its "provenance" block.
 struct TakeInfo {
@@ -151,7 +155,7 @@ bool build_profile(const std::vector<const Take*>& cleaned_takes,
                    const std::vector<std::string>& take_files, const CleanSettings& settings,
                    const nlohmann::json& preparation, const RangeChoice& range,
                    nlohmann::ordered_json& out, std::string& error,
-                   std::vector<std::string>* warnings = nullptr);
+                   std::vector<std::string>* warnings = nullptr, Parallel* parallel = nullptr);
 
 // "minmax" or "percentile:P" (P as given, shortest form); and back (false on bad syntax).
 std::string range_choice_to_string(const RangeChoice& range);

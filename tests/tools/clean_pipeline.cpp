@@ -5,6 +5,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include <atomic>
+#include <algorithm>
+#include <stdexcept>
 #include <cmath>
 #include <random>
 #include <string>
@@ -12,6 +15,7 @@
 
 #include "butterworth.h"
 #include "clean.h"
+#include "parallel.h"
 #include "romface/romface.h"
 #include "synthetic_face.h"
 
@@ -515,6 +519,113 @@ TEST_CASE("check_settings: unknown markers get a suggestion; rest and filter are
   s.lower_lip = {"FaceRobot_Chin"};
   CHECK_FALSE(romface::tools::check_settings(face.take, s, error));
   CHECK(error == "lower-lip marker \"FaceRobot_Chin\" is also a jaw marker");
+}
+
+namespace {
+bool same_bits(const Take& a, const Take& b) {
+  if (a.positions.size() != b.positions.size()) return false;
+  for (std::size_t i = 0; i < a.positions.size(); ++i) {
+    const double x = a.positions[i], y = b.positions[i];
+    if (!(x == y || (std::isnan(x) && std::isnan(y)))) return false;
+  }
+  return true;
+}
+}  // namespace
+
+TEST_CASE("clean_signal: short takes, filter or gap fill alone, still the per-axis result") {
+  struct Case {
+    std::size_t frames;
+    std::size_t max_gap;
+    double cutoff;
+  };
+  // 10 frames < the order-3 padding (12): every axis goes alone; 40 frames: lanes.
+  for (const Case c : {Case{10, 3, 15.0}, Case{40, 3, 15.0}, Case{40, 3, 0.0}, Case{40, 0, 15.0}}) {
+    INFO("frames " << c.frames << ", max_gap " << c.max_gap << ", cutoff " << c.cutoff);
+    romface_test::SyntheticFaceOptions options;
+    options.frames = c.frames;
+    SyntheticFace face = romface_test::make_synthetic_face(options);
+    romface_test::blank(face.take, 2, 3, 2);   // fillable
+    romface_test::blank(face.take, 9, 1, 30 < c.frames ? 30 : 5);  // too long
+    Take expected = face.take;
+    const romface::tools::GapFillStats stats = romface::tools::fill_gaps_cubic(expected, c.max_gap, nullptr);
+    romface::tools::FilterStats filter;
+    std::string error;
+    if (c.cutoff > 0) REQUIRE(romface::tools::lowpass_take(expected, 3, c.cutoff, &filter, &error));
+    CleanSettings settings;
+    settings.max_gap = c.max_gap;
+    settings.cutoff_hz = c.cutoff;
+    settings.order = 3;
+    CleanReport report;
+    REQUIRE(romface::tools::clean_signal(face.take, settings, report, error));
+    CHECK(report.gaps_filled == stats.gaps_filled);
+    CHECK(report.gaps_left == stats.gaps_left);
+    CHECK(report.filter_runs == filter.runs_filtered + filter.runs_short_padding);
+    CHECK(report.filter_runs_short == filter.runs_short_padding);
+    CHECK(same_bits(face.take, expected));
+  }
+}
+
+TEST_CASE("clean, prepare and profile give the same bits and reports on any number of threads") {
+  SyntheticFace face = romface_test::make_synthetic_face();
+  romface_test::blank(face.take, 3, 20, 4);
+  romface_test::blank(face.take, 30, 300, 25);
+  CleanSettings settings;
+  settings.max_gap = 8;
+  settings.cutoff_hz = 12;
+  settings.stable = kStable;
+  settings.jaw = {"FaceRobot_Chin", "FaceRobot_LJawEnd", "FaceRobot_RJawEnd"};
+  settings.lower_lip = {"FaceRobot_LipLower", "FaceRobot_LLipLowerBend", "FaceRobot_RLipLowerBend"};
+  settings.rest = RestChoice{0, 9};
+  auto run = [&](romface::tools::Parallel* parallel, Take& take, CleanReport& report,
+                 nlohmann::ordered_json& profile) {
+    take = face.take;
+    report = CleanReport{};
+    std::string error;
+    REQUIRE(romface::tools::clean_take(take, settings, nullptr, report, error, {}, parallel));
+    nlohmann::json preparation;
+    Take again = face.take;
+    CleanReport unused;
+    REQUIRE(romface::tools::clean_signal(again, settings, unused, error, parallel));
+    REQUIRE(romface::tools::preparation_profile(again, settings, preparation, error));
+    REQUIRE(romface::tools::build_profile({&take}, {"take.trc"}, settings, preparation,
+                                          RangeChoice{true, 0.5}, profile, error, nullptr, parallel));
+  };
+  Take serial, threaded;
+  CleanReport serial_report, threaded_report;
+  nlohmann::ordered_json serial_profile, threaded_profile;
+  run(nullptr, serial, serial_report, serial_profile);
+  for (unsigned threads : {1u, 2u, 3u, 8u}) {
+    INFO(threads << " threads");
+    romface::tools::Parallel pool(threads);
+    CHECK(pool.threads() == threads);
+    run(&pool, threaded, threaded_report, threaded_profile);
+    CHECK(same_bits(serial, threaded));
+    CHECK(threaded_report.gaps.size() == serial_report.gaps.size());
+    CHECK(threaded_report.gaps_filled == serial_report.gaps_filled);
+    CHECK(threaded_report.filter_runs == serial_report.filter_runs);
+    CHECK(threaded_report.frames_stabilised == serial_report.frames_stabilised);
+    CHECK(threaded_report.stabilise_rms == serial_report.stabilise_rms);
+    CHECK(threaded_profile.dump() == serial_profile.dump());
+  }
+  CHECK(serial_report.frames_stabilised == face.take.frame_count());
+}
+
+TEST_CASE("Parallel: every item once, the caller's exception rethrown, the pool reusable") {
+  romface::tools::Parallel pool(3);
+  std::vector<int> hits(1000, 0);
+  pool.for_each(hits.size(), 7, [&](std::size_t begin, std::size_t end, unsigned worker) {
+    REQUIRE(worker < 3);
+    for (std::size_t i = begin; i < end; ++i) ++hits[i];
+  });
+  CHECK(std::count(hits.begin(), hits.end(), 1) == 1000);
+  CHECK_THROWS_WITH(pool.for_each(100, 1,
+                                  [&](std::size_t begin, std::size_t, unsigned) {
+                                    if (begin == 42) throw std::runtime_error("item 42");
+                                  }),
+                    "item 42");
+  std::atomic<std::size_t> sum{0};
+  pool.for_each(10, 3, [&](std::size_t begin, std::size_t end, unsigned) { sum += end - begin; });
+  CHECK(sum == 10);
 }
 
 TEST_CASE("profile percentiles equal numpy's linear percentile of the sorted samples, exactly") {

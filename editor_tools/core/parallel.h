@@ -1,0 +1,66 @@
+// A small fork-join pool for the tools' data-parallel steps (per axis block, per frame, per
+// marker). Work is split into chunks; the calling thread works too; for_each returns when every
+// chunk is done. Results never depend on the thread count: callers write each chunk's results
+// to the chunk's own slots and merge them in chunk order.
+//
+// Usage:
+//   Parallel parallel(Parallel::default_threads());   // workers start once, live with the pool
+//   parallel.for_each(items, 64, [&](std::size_t begin, std::size_t end, unsigned worker) {
+//     for (std::size_t i = begin; i < end; ++i) out[i] = work(i, scratch[worker]);
+//   });
+//
+// A pool of 1 thread (or a NULL Parallel* where functions take one) runs everything inline.
+// `worker` is 0..threads()-1, stable within a chunk: index per-thread scratch with it. An
+// exception thrown by the function is rethrown by for_each (the first one; the remaining chunks
+// are skipped). One for_each at a time per pool; not reentrant.
+#pragma once
+
+#include <condition_variable>
+#include <cstddef>
+#include <exception>
+#include <functional>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+namespace romface::tools {
+
+class Parallel {
+ public:
+  using ChunkFn = std::function<void(std::size_t begin, std::size_t end, unsigned worker)>;
+
+  // threads >= 1 (0 means default_threads()); threads - 1 workers are started.
+  explicit Parallel(unsigned threads);
+  ~Parallel();
+  Parallel(const Parallel&) = delete;
+  Parallel& operator=(const Parallel&) = delete;
+
+  unsigned threads() const { return static_cast<unsigned>(workers_.size()) + 1; }
+
+  // fn over [0, count) in chunks of `grain` items (the last may be shorter).
+  void for_each(std::size_t count, std::size_t grain, const ChunkFn& fn);
+
+  // The hardware's thread count, 1 if unknown, at most 64.
+  static unsigned default_threads();
+
+ private:
+  void worker_loop(unsigned worker);
+  void run_chunks(unsigned worker);
+
+  std::vector<std::thread> workers_;
+  std::mutex mutex_;
+  std::condition_variable wake_, done_;
+  std::size_t generation_ = 0;
+  bool stopping_ = false;
+  // The current job, all guarded by mutex_.
+  const ChunkFn* fn_ = nullptr;
+  std::size_t count_ = 0, grain_ = 1, next_ = 0, chunks_left_ = 0;
+  unsigned busy_ = 0;  // workers inside run_chunks
+  std::exception_ptr error_;
+};
+
+// for_each on `parallel`, or inline (worker 0, one chunk) when it is NULL.
+void for_each_chunk(Parallel* parallel, std::size_t count, std::size_t grain,
+                    const Parallel::ChunkFn& fn);
+
+}  // namespace romface::tools
