@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <string>
 
+#include "cli_io.h"
 #include "command.h"
 #include "trc.h"
 
@@ -38,7 +39,7 @@ std::vector<MarkerGaps> marker_gaps(const tools::Take& take) {
 int run_inspect(const std::string& path, bool json) {
   tools::Take take;
   tools::TrcError error;
-  if (!tools::load_trc(path, take, error)) throw DataError{error.to_string()};
+  if (!tools::load_trc(path, take, error, &worker_pool())) throw DataError{error.to_string()};
   for (const std::string& warning : take.warnings) std::fprintf(stderr, "warning: %s\n", warning.c_str());
   const std::vector<MarkerGaps> gaps = marker_gaps(take);
   if (json) {

@@ -11,11 +11,14 @@
 //   BigVector<double> positions;           // std::vector with BigAllocator
 //   positions.reserve(frames * columns);   // one mapping, huge-page backed
 //
+// Unlike std::vector's default, resize(n) leaves new trivial elements uninitialised.
 // Stateless: any two BigAllocators compare equal. Threading: reentrant (mmap/munmap/malloc).
 #pragma once
 
 #include <cstddef>
 #include <new>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace romface::tools {
@@ -41,6 +44,18 @@ struct BigAllocator {
     return static_cast<T*>(big_allocate(n * sizeof(T)));
   }
   void deallocate(T* p, std::size_t n) noexcept { big_free(p, n * sizeof(T)); }
+
+  // resize(n) default-initialises (like new T[n]: doubles are left unset, no memset); a take's
+  // arrays are written whole right after, by the thread that parses them. resize(n, value) and
+  // assign() fill as usual.
+  template <typename U>
+  void construct(U* p) noexcept(std::is_nothrow_default_constructible<U>::value) {
+    ::new (static_cast<void*>(p)) U;
+  }
+  template <typename U, typename... Args>
+  void construct(U* p, Args&&... args) {
+    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+  }
 
   template <typename U>
   bool operator==(const BigAllocator<U>&) const noexcept {

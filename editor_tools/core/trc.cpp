@@ -4,6 +4,8 @@
 // rest), each field's terminator checked right where the number ends.
 #include "trc.h"
 
+#include "parallel.h"
+
 #include <fast_float/fast_float.h>
 
 #include <algorithm>
@@ -373,9 +375,9 @@ class Parser {
   // Parses `text` whole, or (source != NULL) the file behind it chunk by chunk: `text` is then
   // the source's first buffer, holding at least the 5 header lines (or the whole file).
   Parser(std::string_view text, std::string_view file_name, Take& take, TrcError& error,
-         ChunkSource* source = nullptr)
-      : begin_(text.data()), end_(text.data() + text.size()), source_(source), take_(take),
-        error_(error) {
+         ChunkSource* source, Parallel* parallel)
+      : begin_(text.data()), end_(text.data() + text.size()), source_(source), parallel_(parallel),
+        take_(take), error_(error) {
     error_ = TrcError{};
     error_.file = std::string(file_name);
   }
@@ -413,9 +415,13 @@ class Parser {
   };
 
   bool fail(std::size_t line, std::size_t column, std::string message) {
-    error_.line = line;
-    error_.column = column;
-    error_.message = std::move(message);
+    return set_error(error_, line, column, std::move(message));
+  }
+
+  static bool set_error(TrcError& error, std::size_t line, std::size_t column, std::string message) {
+    error.line = line;
+    error.column = column;
+    error.message = std::move(message);
     return false;
   }
 
@@ -601,7 +607,7 @@ class Parser {
 
   // Slow path for a row that does not start with a digit: blank (skip) or an error.
   // Returns 1 to skip the line, 0 on error, 2 to parse it as a row.
-  int classify_row_start(const char* line_begin, std::size_t line_number) {
+  int classify_row_start(const char* line_begin, std::size_t line_number, TrcError& error) const {
     const char* p = line_begin;
     bool saw_tab = false;
     while (p != end_ && *p != '\n' && is_space(*p)) {
@@ -610,14 +616,14 @@ class Parser {
     }
     if (p == end_ || *p == '\n') return 1;
     if (saw_tab) {
-      fail(line_number, 1, "row has no frame number (first field is empty)");
+      set_error(error, line_number, 1, "row has no frame number (first field is empty)");
       return 0;
     }
     return 2;
   }
 
   bool field_error(NumberStatus status, const char* line_begin, std::size_t line_number,
-                   const char* number_begin, std::size_t column_index) {
+                   const char* number_begin, std::size_t column_index, TrcError& error) const {
     const char* stop = number_begin;
     while (stop != end_ && *stop != '\t' && !is_eol(*stop)) ++stop;
     const std::string text = excerpt(span(number_begin, stop));
@@ -630,8 +636,8 @@ class Parser {
       where = "marker " + take_.marker_names[c / 3] + ", " + axes[c % 3];
     }
     const char* what = (status == NumberStatus::not_finite) ? "is not finite" : "is not a number";
-    return fail(line_number, column(line_begin, number_begin),
-                "field \"" + text + "\" " + what + " (" + where + ")");
+    return set_error(error, line_number, column(line_begin, number_begin),
+                     "field \"" + text + "\" " + what + " (" + where + ")");
   }
 
   static std::size_t count_newlines(const char* first, const char* last) {
@@ -705,27 +711,125 @@ class Parser {
     }
   }
 
+  // One contiguous piece of a window, parsed on its own (possibly on a worker thread): rows go
+  // to slots [first_row, first_row + max_rows) of the take's arrays, errors to `error`.
+  struct Piece {
+    const char* begin = nullptr;
+    const char* end = nullptr;
+    std::size_t first_line = 0;  // line number of the line before `begin`
+    std::size_t first_row = 0;
+    std::size_t max_rows = 0;    // newlines in the piece (+1 for an unterminated last line)
+    std::size_t rows = 0;        // rows parsed
+    std::size_t last_line = 0;   // line number of the piece's last line
+    bool ok = true;
+    TrcError error;
+  };
+
   // Rows in [cursor_, window_end). The window ends after a newline unless it is the last one
-  // (`final`), where an unterminated last row is allowed.
+  // (`final`), where an unterminated last row is allowed. A big window is cut at newlines into
+  // one piece per thread of the pool; pieces write to disjoint slots (one per newline, an upper
+  // bound on their rows), are checked in file order (the first error in the file wins) and
+  // closed up when a piece had blank lines. Results are the same for any thread count.
   bool parse_window(const char* const window_end, bool final) {
+    const std::size_t columns = take_.marker_names.size() * 3;
+    assert(final || (window_end != cursor_ && window_end[-1] == '\n'));
+    (void)final;
+    const std::size_t rows_before = take_.frame_numbers.size();
+    constexpr std::size_t kMinPiece = std::size_t{96} << 10;
+    const std::size_t bytes = static_cast<std::size_t>(window_end - cursor_);
+    std::size_t count = parallel_ ? std::min<std::size_t>(parallel_->threads(), bytes / kMinPiece) : 1;
+    count = std::max<std::size_t>(count, 1);
+    std::vector<Piece>& pieces = pieces_;
+    pieces.assign(count, Piece{});
+    const char* at = cursor_;
+    std::size_t line = line_number_, row = rows_before;
+    for (std::size_t k = 0; k < count; ++k) {
+      Piece& piece = pieces[k];
+      piece.begin = at;
+      if (k + 1 == count) {
+        piece.end = window_end;
+      } else {
+        const char* cut = cursor_ + bytes * (k + 1) / count;
+        const void* nl = std::memchr(cut, '\n', static_cast<std::size_t>(window_end - cut));
+        piece.end = nl ? static_cast<const char*>(nl) + 1 : window_end;
+      }
+      piece.first_line = line;
+      piece.first_row = row;
+      const std::size_t newlines = count_newlines(piece.begin, piece.end);
+      const bool open_end = piece.end != piece.begin && piece.end[-1] != '\n';
+      piece.max_rows = newlines + (open_end ? 1 : 0);
+      line += newlines;
+      row += piece.max_rows;
+      at = piece.end;
+    }
+    // Slots for every piece's rows (within the reserved capacity unless the streamed estimate
+    // fell short: then grow by a quarter, not the vector's doubling).
+    BigVector<double>& positions = take_.positions;
+    if (row * columns > positions.capacity())
+      reserve_large(positions, std::max(row * columns, positions.capacity() + positions.capacity() / 4 + 1024 * columns));
+    if (row > take_.frame_numbers.capacity()) {
+      reserve_large(take_.frame_numbers, std::max(row, take_.frame_numbers.capacity() * 5 / 4 + 1024));
+      reserve_large(take_.times, std::max(row, take_.times.capacity() * 5 / 4 + 1024));
+    }
+    positions.resize(row * columns);
+    take_.frame_numbers.resize(row);
+    take_.times.resize(row);
+
+    auto run_piece = [&](Piece& piece) {
+      piece.error.file = error_.file;
+      piece.ok = parse_piece(piece);
+    };
+    if (count == 1) {
+      run_piece(pieces[0]);
+    } else {
+      parallel_->for_each(count, 1, [&](std::size_t begin, std::size_t end, unsigned) {
+        for (std::size_t k = begin; k < end; ++k) run_piece(pieces[k]);
+      });
+    }
+    // In file order: the first failing piece holds the file's first error; close up the gaps
+    // left by blank lines.
+    std::size_t write = rows_before;
+    for (Piece& piece : pieces) {
+      if (!piece.ok) {
+        error_ = std::move(piece.error);
+        return false;
+      }
+      if (piece.first_row != write && piece.rows > 0) {
+        std::memmove(positions.data() + write * columns, positions.data() + piece.first_row * columns,
+                     piece.rows * columns * sizeof(double));
+        std::memmove(take_.frame_numbers.data() + write, take_.frame_numbers.data() + piece.first_row,
+                     piece.rows * sizeof(long));
+        std::memmove(take_.times.data() + write, take_.times.data() + piece.first_row,
+                     piece.rows * sizeof(double));
+      }
+      write += piece.rows;
+      line_number_ = piece.last_line;
+    }
+    positions.resize(write * columns);
+    take_.frame_numbers.resize(write);
+    take_.times.resize(write);
+    cursor_ = window_end;
+    return true;
+  }
+
+  // The rows of one piece; reads only the header's results (marker names) and the buffer.
+  bool parse_piece(Piece& piece) const {
     const std::size_t markers = take_.marker_names.size();
     const std::size_t columns = markers * 3;
-    BigVector<double>& positions = take_.positions;
-    std::vector<long>& frames = take_.frame_numbers;
-    std::vector<double>& times = take_.times;
+    TrcError& error = piece.error;
+    double* const positions = take_.positions.data();
+    long* const frames = take_.frame_numbers.data();
+    double* const times = take_.times.data();
 
-    const char* p = cursor_;
-    const char* const end = window_end;
-    std::size_t line_number = line_number_;
-    std::size_t rows = frames.size();
-    double* out = nullptr;
-    assert(final || (end != cursor_ && end[-1] == '\n'));
-    (void)final;
+    const char* p = piece.begin;
+    const char* const end = piece.end;
+    std::size_t line_number = piece.first_line;
+    std::size_t row = piece.first_row;
     while (p != end) {
       ++line_number;
       const char* const line_begin = p;
       if (static_cast<unsigned char>(*p - '0') >= 10) {
-        const int kind = classify_row_start(p, line_number);
+        const int kind = classify_row_start(p, line_number, error);
         if (kind == 0) return false;
         if (kind == 1) {
           const void* nl = std::memchr(p, '\n', static_cast<std::size_t>(end - p));
@@ -734,36 +838,29 @@ class Parser {
         }
         while (*p == ' ') ++p;
       }
-      // This row's slots: within the reserved capacity, so no reallocation; the value-init is an
-      // L1-resident memset, cheaper than zeroing the whole array up front. (A streamed file's
-      // estimate may fall short: grow by a quarter, not the vector's doubling.)
-      if (positions.size() + columns > positions.capacity())
-        reserve_large(positions, positions.capacity() + positions.capacity() / 4 + 1024 * columns);
-      positions.resize(positions.size() + columns);
-      out = positions.data() + positions.size() - columns;
+      double* const out = positions + row * columns;
       // Frame#
       long frame = 0;
       const std::from_chars_result fr = std::from_chars(p, end, frame);
       if (fr.ec != std::errc()) {
         const char* stop = p;
         while (stop != end && *stop != '\t' && !is_eol(*stop)) ++stop;
-        return fail(line_number, column(line_begin, p),
-                    "frame number \"" + excerpt(span(p, stop)) +
-                        "\" is not an integer");
+        return set_error(error, line_number, column(line_begin, p),
+                         "frame number \"" + excerpt(span(p, stop)) + "\" is not an integer");
       }
       p = fr.ptr;
       while (p != end && *p == ' ') ++p;
       if (p == end || *p != '\t') {
         if (p == end || is_eol(*p)) {
-          return fail(line_number, column(line_begin, p), "row ends after the frame number (no time)");
+          return set_error(error, line_number, column(line_begin, p),
+                           "row ends after the frame number (no time)");
         }
         const char* stop = p;
         while (stop != end && *stop != '\t' && !is_eol(*stop)) ++stop;
         const char* first = line_begin;
         while (*first == ' ') ++first;
-        return fail(line_number, column(line_begin, first),
-                    "frame number \"" + excerpt(span(first, stop)) +
-                        "\" is not an integer");
+        return set_error(error, line_number, column(line_begin, first),
+                         "frame number \"" + excerpt(span(first, stop)) + "\" is not an integer");
       }
       ++p;
       // Time
@@ -773,9 +870,9 @@ class Parser {
       NumberStatus status = parse_number_field(p, end, time, &number_begin, &field_end);
       if (status != NumberStatus::ok) {
         if (status == NumberStatus::empty) {
-          return fail(line_number, column(line_begin, number_begin), "time is missing");
+          return set_error(error, line_number, column(line_begin, number_begin), "time is missing");
         }
-        return field_error(status, line_begin, line_number, number_begin, 0);
+        return field_error(status, line_begin, line_number, number_begin, 0, error);
       }
       p = field_end;
       // Coordinates
@@ -786,7 +883,7 @@ class Parser {
         for (; c < columns; ++c) {
           status = parse_number_field(p, end, out[c], &number_begin, &field_end);
           if (status > NumberStatus::empty) {
-            return field_error(status, line_begin, line_number, number_begin, c + 1);
+            return field_error(status, line_begin, line_number, number_begin, c + 1, error);
           }
           p = field_end;
           if (p != end && *p == '\t') {
@@ -810,10 +907,10 @@ class Parser {
           if (q != end && *q != '\t' && !is_eol(*q)) {
             std::size_t total = 2 + columns + 1 + extra;
             while (q != end && !is_eol(*q)) total += (*q++ == '\t');
-            return fail(line_number, column(line_begin, field_begin),
-                        "row has " + std::to_string(total) + " fields, expected at most " +
-                            std::to_string(2 + columns) + " (Frame#, Time, 3 x " +
-                            std::to_string(markers) + " markers)");
+            return set_error(error, line_number, column(line_begin, field_begin),
+                             "row has " + std::to_string(total) + " fields, expected at most " +
+                                 std::to_string(2 + columns) + " (Frame#, Time, 3 x " +
+                                 std::to_string(markers) + " markers)");
           }
           if (q != end && *q == '\t') ++q;
           ++extra;
@@ -825,19 +922,19 @@ class Parser {
       if (p != end && *p == '\n') {
         ++p;
       } else if (p != end) {
-        return fail(line_number, column(line_begin, p), "unexpected carriage return inside a row");
+        return set_error(error, line_number, column(line_begin, p),
+                         "unexpected carriage return inside a row");
       } else if (short_row) {
-        return fail(line_number, column(line_begin, p),
-                    "file ends in the middle of a row (" + std::to_string(2 + c) + " of " +
-                        std::to_string(2 + columns) + " fields); is it truncated?");
+        return set_error(error, line_number, column(line_begin, p),
+                         "file ends in the middle of a row (" + std::to_string(2 + c) + " of " +
+                             std::to_string(2 + columns) + " fields); is it truncated?");
       }
-      frames.push_back(frame);
-      times.push_back(time);
-      ++rows;
+      frames[row] = frame;
+      times[row] = time;
+      ++row;
     }
-    assert(positions.size() == rows * columns);
-    line_number_ = line_number;
-    cursor_ = p;
+    piece.rows = row - piece.first_row;
+    piece.last_line = line_number;
     return true;
   }
 
@@ -855,6 +952,8 @@ class Parser {
   const char* begin_;
   const char* end_;
   ChunkSource* source_;
+  Parallel* parallel_;
+  std::vector<Piece> pieces_;
   const char* cursor_ = nullptr;
   std::size_t line_number_ = 0;
   std::size_t values_line_ = 0;
@@ -865,12 +964,13 @@ class Parser {
 
 }  // namespace
 
-bool parse_trc(std::string_view text, std::string_view file_name, Take& take, TrcError& error) {
-  Parser parser(text, file_name, take, error);
+bool parse_trc(std::string_view text, std::string_view file_name, Take& take, TrcError& error,
+               Parallel* parallel) {
+  Parser parser(text, file_name, take, error, nullptr, parallel);
   return parser.run();
 }
 
-bool load_trc(const std::string& path, Take& take, TrcError& error) {
+bool load_trc(const std::string& path, Take& take, TrcError& error, Parallel* parallel) {
   error = TrcError{};
   error.file = path;
   std::FILE* f = std::fopen(path.c_str(), "rb");
@@ -889,7 +989,8 @@ bool load_trc(const std::string& path, Take& take, TrcError& error) {
   if (!read_ok) {
     error.message = std::string("read error: ") + std::strerror(errno);
   } else {
-    Parser parser(std::string_view(source.data(), source.size()), path, take, error, &source);
+    Parser parser(std::string_view(source.data(), source.size()), path, take, error, &source,
+                  parallel);
     ok = parser.run();
   }
   std::fclose(f);

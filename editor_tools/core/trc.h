@@ -40,6 +40,8 @@
 
 namespace romface::tools {
 
+class Parallel;
+
 enum class LengthUnit { millimetres, centimetres, metres };
 
 // Millimetres per one unit (1, 10 or 1000).
@@ -63,7 +65,7 @@ struct Take {
   long header_num_markers = 0;    // NumMarkers as written (may disagree with marker_count())
   std::vector<long> frame_numbers;  // Frame# column, one per row
   std::vector<double> times;        // Time column in seconds, one per row
-  BigVector<double> positions;      // frame_count() * marker_count() * 3 (huge-page backed)
+  BigVector<double> positions;      // frame_count() * marker_count() * 3 (huge pages; see big_alloc.h)
   std::vector<std::string> warnings;  // "file:line: ..." for tolerated oddities
 
   std::size_t frame_count() const { return frame_numbers.size(); }
@@ -93,13 +95,16 @@ struct TrcError {
 // Parse a whole TRC file held in memory. file_name is used only in messages. take is replaced;
 // the capacity of its position/frame/time arrays is reused, so parsing many files into one Take
 // allocates only when a file is larger than any before. On failure returns false, fills error
-// and leaves take in an unspecified (but valid) state.
-bool parse_trc(std::string_view text, std::string_view file_name, Take& take, TrcError& error);
+// and leaves take in an unspecified (but valid) state. With a Parallel pool, big stretches of
+// rows are cut at newlines and parsed on its threads; the take, warnings and the error reported
+// (the first in the file) are the same as without.
+bool parse_trc(std::string_view text, std::string_view file_name, Take& take, TrcError& error,
+               Parallel* parallel = nullptr);
 
 // Read and parse a file. The file is streamed in 1 MiB chunks (never held whole as text), so
 // loading costs the positions (frames x markers x 3 doubles) plus about one chunk; the result,
 // warnings and errors (with their line numbers) equal parse_trc's on the whole text.
-bool load_trc(const std::string& path, Take& take, TrcError& error);
+bool load_trc(const std::string& path, Take& take, TrcError& error, Parallel* parallel = nullptr);
 
 struct TrcWriteOptions {
   int decimals = 6;              // fixed decimals for positions; < 0: shortest round-trip form
