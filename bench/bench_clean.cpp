@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "clean.h"
+#include "parallel.h"
 #include "trc.h"
 
 namespace {
@@ -218,17 +219,20 @@ void clean_and_profile(benchmark::State& state) {
   }
   const romface::tools::CleanSettings settings = bench_settings();
   const romface::tools::RangeChoice range{true, 0.5};
+  romface::tools::Parallel pool(static_cast<unsigned>(state.range(1)));
+  romface::tools::Parallel* parallel = state.range(1) > 1 ? &pool : nullptr;
+  romface::tools::Take take;
   for (auto _ : state) {
-    romface::tools::Take take = parsed;
+    take = parsed;  // into the same buffers: what a long-running tool pays, not first-touch
     romface::tools::CleanReport report;
     std::string error;
     nlohmann::json preparation;
     nlohmann::ordered_json profile;
-    const bool ok = romface::tools::clean_signal(take, settings, report, error) &&
+    const bool ok = romface::tools::clean_signal(take, settings, report, error, parallel) &&
                     romface::tools::preparation_profile(take, settings, preparation, error) &&
-                    romface::tools::prepare_take(take, preparation, report, error) &&
+                    romface::tools::prepare_take(take, preparation, report, error, {}, parallel) &&
                     romface::tools::build_profile({&take}, {"bench.trc"}, settings, preparation,
-                                                  range, profile, error);
+                                                  range, profile, error, nullptr, parallel);
     if (!ok) {
       state.SkipWithError(error.c_str());
       return;
@@ -274,7 +278,12 @@ void stage_profile_percentile(benchmark::State& state) { stage(state, 3); }
 
 }  // namespace
 
-BENCHMARK(clean_and_profile)->Arg(5747)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(clean_and_profile)
+    ->ArgNames({"frames", "threads"})
+    ->Args({5747, 1})
+    ->Args({5747, 2})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 BENCHMARK(stage_gap_fill)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(stage_filter)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(stage_stabilise_and_jaw)->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -7,9 +7,9 @@
 #
 #   bench/bench_tools.sh [BUILD_DIR]       (default: build; a Release build with bench_clean)
 #
-# Needs: /usr/bin/time (apt-get install -y time); hyperfine if installed (else repeated runs and
-# the median); the peer needs python3-numpy python3-scipy python3-pandas. Machines are shared and
-# noisy: compare the ratio, not the absolute times.
+# Needs: /usr/bin/time (apt-get install -y time); the peer needs python3-numpy python3-scipy
+# python3-pandas. Times are medians of whole-process runs measured by bench_exec (posix_spawn, no
+# shell). Machines are shared and noisy: compare the ratio, not the absolute times.
 set -euo pipefail
 
 here="$(cd "$(dirname "$0")" && pwd)"
@@ -17,11 +17,12 @@ root="$(cd "$here/.." && pwd)"
 build="${1:-$root/build}"
 romface="$build/editor_tools/cli/romface"
 generate="$build/bench/bench_clean"
+exec="$build/bench/bench_exec"
 peer="$root/../shared/peers/python_pipeline.py"
 python=/usr/bin/python3
 runs="${RUNS:-15}"
 
-for tool in "$romface" "$generate"; do
+for tool in "$romface" "$generate" "$exec"; do
   [ -x "$tool" ] || { echo "missing $tool: build $build in Release first" >&2; exit 2; }
 done
 [ -x /usr/bin/time ] || { echo "missing /usr/bin/time: apt-get install -y time" >&2; exit 2; }
@@ -34,31 +35,18 @@ trap 'rm -rf "$work"' EXIT
 flags="--max-gap 10 --cutoff 10 --order 4 --stable-preset facerobot --jaw-preset facerobot --rest-range 0:9"
 clean_cmd="$romface clean $work/take.trc -o $work/clean.trc $flags"
 profile_cmd="$romface profile $work/take.trc -o $work/profile.json $flags --range percentile:0.5 -q"
-both_cmd="$clean_cmd >/dev/null && $profile_cmd"
 peer_cmd="$python $peer process $work/take.trc"
 
 have_peer=1
 "$python" -c "import numpy, scipy, pandas" 2>/dev/null || have_peer=0
 
-# Median wall time (ms) of a shell command, `runs` times after 2 warm-ups.
+# Median wall time (ms) of `runs` whole-process runs after 2 warm-ups, measured by bench_exec
+# (posix_spawn, no shell in the measurement). Arguments: the run count, then the command(s),
+# sequences separated by --then.
 median_ms() {
-  local cmd="$1" n="$2"
-  if command -v hyperfine >/dev/null 2>&1; then
-    hyperfine --warmup 2 --runs "$n" --export-json "$work/h.json" --style none "$cmd" >/dev/null 2>&1
-    "$python" -c "import json,sys; r=json.load(open(sys.argv[1]))['results'][0]; print('%.1f' % (r['median']*1e3))" "$work/h.json" 2>/dev/null ||
-      python3 -c "import json,sys; r=json.load(open(sys.argv[1]))['results'][0]; print('%.1f' % (r['median']*1e3))" "$work/h.json"
-    return
-  fi
-  local times=()
-  for i in 1 2; do bash -c "$cmd" >/dev/null 2>&1; done
-  for ((i = 0; i < n; ++i)); do
-    local t0 t1
-    t0=$(date +%s%N)
-    bash -c "$cmd" >/dev/null 2>&1
-    t1=$(date +%s%N)
-    times+=($(((t1 - t0) / 1000)))
-  done
-  printf '%s\n' "${times[@]}" | sort -n | awk '{a[NR]=$1} END {m=(NR%2)?a[(NR+1)/2]:(a[NR/2]+a[NR/2+1])/2; printf "%.1f\n", m/1000}'
+  local n="$1"
+  shift
+  "$exec" --runs "$n" --warmup 2 -- "$@" | cut -d' ' -f1
 }
 
 # Peak RSS (MB) of a command.
@@ -67,15 +55,21 @@ peak_mb() {
   awk '{printf "%.1f\n", $1/1024}' "$work/rss"
 }
 
-clean_ms=$(median_ms "$clean_cmd" "$runs")
-profile_ms=$(median_ms "$profile_cmd" "$runs")
-both_ms=$(median_ms "$both_cmd" "$runs")
-version_ms=$(median_ms "$romface version" "$runs")
+# shellcheck disable=SC2086  # the commands are word lists on purpose
+{
+  true_ms=$(median_ms "$runs" /bin/true)
+  version_ms=$(median_ms "$runs" $romface version)
+  clean_ms=$(median_ms "$runs" $clean_cmd)
+  profile_ms=$(median_ms "$runs" $profile_cmd)
+  profile1_ms=$(median_ms "$runs" $profile_cmd --threads 1)
+  both_ms=$(median_ms "$runs" $clean_cmd --then $profile_cmd)
+}
 peer_ms="n/a"
 ratio="n/a"
 if [ "$have_peer" = 1 ]; then
-  peer_ms=$(median_ms "$peer_cmd" 5)
-  ratio=$(awk -v a="$peer_ms" -v b="$both_ms" 'BEGIN {printf "%.1fx", a/b}')
+  # shellcheck disable=SC2086
+  peer_ms=$(median_ms 5 $peer_cmd)
+  ratio=$(awk -v a="$peer_ms" -v b="$profile_ms" 'BEGIN {printf "%.1fx", a/b}')
 fi
 
 frames10=57470
@@ -91,19 +85,21 @@ rss_peer10="n/a"
 
 echo
 echo "romface clean + profile vs the numpy/scipy peer ($(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg))"
-echo "5747 frames x 37 markers ($(awk -v b="$(stat -c %s "$work/take.trc")" 'BEGIN {printf "%.1f", b/1048576}') MB of text), median of $runs whole-process runs:"
-printf '  %-44s %10s\n' "command" "wall ms"
-printf '  %-44s %10s\n' "romface version (process start only)" "$version_ms"
-printf '  %-44s %10s\n' "romface clean (writes the cleaned TRC)" "$clean_ms"
-printf '  %-44s %10s\n' "romface profile (percentile:0.5)" "$profile_ms"
-printf '  %-44s %10s\n' "romface clean + profile (budget 40 ms)" "$both_ms"
-printf '  %-44s %10s\n' "python peer: process (one pass, 5 runs)" "$peer_ms"
-printf '  %-44s %10s\n' "peer / romface clean+profile" "$ratio"
+echo "5747 frames x 37 markers ($(awk -v b="$(stat -c %s "$work/take.trc")" 'BEGIN {printf "%.1f", b/1048576}') MB of text), median of $runs whole-process runs (bench_exec, no shell):"
+printf '  %-58s %10s\n' "command" "wall ms"
+printf '  %-58s %10s\n' "/bin/true (what starting any process costs here)" "$true_ms"
+printf '  %-58s %10s\n' "romface version (process start only)" "$version_ms"
+printf '  %-58s %10s\n' "romface profile, cleaning flags: clean + profile, one pass" "$profile_ms"
+printf '  %-58s %10s\n' "  the same on one thread (--threads 1)" "$profile1_ms"
+printf '  %-58s %10s\n' "romface clean (writes the cleaned TRC)" "$clean_ms"
+printf '  %-58s %10s\n' "romface clean, then romface profile (two processes)" "$both_ms"
+printf '  %-58s %10s\n' "python peer: process (one pass, 5 runs)" "$peer_ms"
+printf '  %-58s %10s\n' "peer / romface profile (one pass each)" "$ratio"
 echo
 echo "Peak RSS, 57,470 frames ($text_mb MB of text; float data $float_mb MB, budget 4x = $(awk -v f="$float_mb" 'BEGIN {printf "%.1f", 4*f}') MB):"
-printf '  %-44s %10s\n' "command" "peak MB"
-printf '  %-44s %10s\n' "romface inspect" "$rss_inspect"
-printf '  %-44s %10s\n' "romface clean" "$rss_clean"
-printf '  %-44s %10s\n' "romface profile" "$rss_profile"
-printf '  %-44s %10s\n' "python peer (5747 frames)" "$rss_peer"
-printf '  %-44s %10s\n' "python peer (57,470 frames)" "$rss_peer10"
+printf '  %-58s %10s\n' "command" "peak MB"
+printf '  %-58s %10s\n' "romface inspect" "$rss_inspect"
+printf '  %-58s %10s\n' "romface clean" "$rss_clean"
+printf '  %-58s %10s\n' "romface profile" "$rss_profile"
+printf '  %-58s %10s\n' "python peer (5747 frames)" "$rss_peer"
+printf '  %-58s %10s\n' "python peer (57,470 frames)" "$rss_peer10"

@@ -103,12 +103,7 @@ void write_trc_atomic(const std::string& path, const tools::Take& take, int deci
   const std::size_t columns = take.marker_count() * 3;
   // A row needs at most 24 + 24 + columns * 342 bytes (a fixed double can be ~330 digits).
   const std::size_t row_bytes = 64 + columns * 342;
-  tools::BigVector<char> buffer(std::max<std::size_t>(std::size_t{1} << 20, 2 * row_bytes));
-  char* const begin = buffer.data();
-  char* const limit = begin + buffer.size() - row_bytes;
-  char* const end = begin + buffer.size();
-  char* at = begin;
-  for (std::size_t f = 0; f < take.frame_count(); ++f) {
+  auto format_row = [&](std::size_t f, char* at, char* end) {
     at = std::to_chars(at, end, take.frame_numbers[f]).ptr;
     *at++ = '\t';
     std::to_chars_result t = std::to_chars(at, end, take.times[f], std::chars_format::fixed);
@@ -120,10 +115,41 @@ void write_trc_atomic(const std::string& path, const tools::Take& take, int deci
       if (!std::isnan(row[c])) at = put_number(at, end, row[c], decimals);
     }
     *at++ = '\n';
-    if (at >= limit || f + 1 == take.frame_count()) {
-      file.write(begin, static_cast<std::size_t>(at - begin));
-      at = begin;
-    }
+    return at;
+  };
+  // Rows are formatted in pieces of kRows on the worker pool (one buffer per piece, grown as
+  // needed, reused), and written in order: the bytes do not depend on the thread count.
+  // Fresh memory is what costs (page faults, zeroing): size the buffers once, from the first
+  // row's length, instead of growing them by doubling.
+  constexpr std::size_t kRows = 256;
+  tools::Parallel& pool = worker_pool();
+  struct Piece {
+    tools::BigVector<char> text;
+    std::size_t size = 0;
+  };
+  std::vector<Piece> pieces(pool.threads());
+  const std::size_t frames = take.frame_count();
+  if (frames > 0) {
+    std::vector<char> probe(row_bytes);
+    const std::size_t typical = static_cast<std::size_t>(format_row(0, probe.data(), probe.data() + probe.size()) - probe.data());
+    for (Piece& piece : pieces) piece.text.resize(kRows * (typical + typical / 4) + row_bytes);
+  }
+  for (std::size_t first = 0; first < frames; first += kRows * pieces.size()) {
+    const std::size_t count = std::min(pieces.size(), (frames - first + kRows - 1) / kRows);
+    pool.for_each(count, 1, [&](std::size_t begin, std::size_t end, unsigned) {
+      for (std::size_t k = begin; k < end; ++k) {
+        Piece& piece = pieces[k];
+        piece.size = 0;
+        const std::size_t from = first + k * kRows, to = std::min(frames, from + kRows);
+        for (std::size_t f = from; f < to; ++f) {
+          if (piece.text.size() < piece.size + row_bytes)
+            piece.text.resize(std::max(piece.size + row_bytes, piece.text.size() * 2));
+          char* const at = piece.text.data() + piece.size;
+          piece.size += static_cast<std::size_t>(format_row(f, at, piece.text.data() + piece.text.size()) - at);
+        }
+      }
+    });
+    for (std::size_t k = 0; k < count; ++k) file.write(pieces[k].text.data(), pieces[k].size);
   }
   file.commit();
 }

@@ -2,7 +2,7 @@
 //
 // Every new 4 KiB page costs a page fault on first touch; on a virtual machine one fault can
 // cost 5-10 us, so a 6 MB take spends more time faulting its positions in (~1,500 faults,
-// ~18 ms measured) than parsing them (~8 ms). BigAllocator maps blocks of >= 256 KiB directly
+// ~18 ms measured) than parsing them (~8 ms). BigAllocator maps blocks of >= 1 MiB directly
 // with 2 MiB alignment and asks for transparent huge pages (madvise MADV_HUGEPAGE): the same
 // 6 MB then faults in with 3 faults (~0.7 ms measured). Smaller blocks come from malloc. Where
 // the kernel has no huge pages (THP "never", other systems) it degrades to ordinary pages.
@@ -29,7 +29,7 @@ void* big_allocate(std::size_t bytes);
 void big_free(void* block, std::size_t bytes);
 
 // Blocks from this size up are mapped with huge pages.
-constexpr std::size_t kBigBlockBytes = std::size_t{256} << 10;
+constexpr std::size_t kBigBlockBytes = std::size_t{1} << 20;
 
 template <typename T>
 struct BigAllocator {
