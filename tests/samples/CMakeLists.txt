@@ -164,5 +164,6 @@ viewer_expect_failure("a take without a profile exits 1" "--profile, --mapping a
 
 add_executable(viewer_host_tests viewer_host_tests.cpp)
 target_link_libraries(viewer_host_tests PRIVATE romface_test_main romface_viewer_model)
+target_include_directories(viewer_host_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 romface_target_warnings(viewer_host_tests)
 catch_discover_tests(viewer_host_tests TEST_PREFIX "viewer_host: ")

@@ -17,6 +17,7 @@
 #include "playback.h"
 #include "runtime_skeleton.h"
 #include "take_source.h"
+#include "temp_dir.h"
 #include "trc.h"
 
 using namespace romface_viewer;
@@ -72,7 +73,8 @@ std::string write_jaw_profile() {
     json += entry;
   }
   json += "]}";
-  const std::string path = std::string(ROMFACE_TEST_TMP_DIR) + "/viewer_jaw.profile.json";
+  // Per process: CTest runs the cases of this file in parallel processes.
+  const std::string path = romface_test::TempDir("viewer_host").file("viewer_jaw.profile.json");
   std::ofstream(path) << json;
   return path;
 }
@@ -178,7 +180,7 @@ TEST_CASE("playback of the jaw take: the jaw opens, and a scrub back replays to 
   CHECK(playback.frames_solved() == 0);
 }
 
-TEST_CASE("a take that lacks profile markers warns; one without any fails naming the file") {
+TEST_CASE("a take that lacks profile markers warns, one without any fails naming the file") {
   romface_gltf::GltfModel model;
   std::string error;
   REQUIRE(romface_gltf::load_gltf_model(kHead, model, error));
@@ -190,7 +192,7 @@ TEST_CASE("a take that lacks profile markers warns; one without any fails naming
   romface::tools::TrcError trc_error;
   REQUIRE(romface::tools::load_trc(kJawTake, take, trc_error));
   take.marker_names[0] = "Renamed_ForeHead_M";
-  const std::string partial = std::string(ROMFACE_TEST_TMP_DIR) + "/viewer_partial.trc";
+  const std::string partial = romface_test::TempDir("viewer_host").file("viewer_partial.trc");
   REQUIRE(romface::tools::save_trc(partial, take, trc_error));
   std::string warning;
   auto source = open_take_source(partial, driver.rig(), 0.001, warning, error);
@@ -202,7 +204,7 @@ TEST_CASE("a take that lacks profile markers warns; one without any fails naming
   CHECK_FALSE(std::isnan(markers[3]));
 
   for (std::string& name : take.marker_names) name = "X_" + name;
-  const std::string none = std::string(ROMFACE_TEST_TMP_DIR) + "/viewer_no_markers.trc";
+  const std::string none = romface_test::TempDir("viewer_host").file("viewer_no_markers.trc");
   REQUIRE(romface::tools::save_trc(none, take, trc_error));
   CHECK_FALSE(open_take_source(none, driver.rig(), 0.001, warning, error));
   CHECK(error.find("viewer_no_markers.trc: none of the profile's 41 markers") != std::string::npos);

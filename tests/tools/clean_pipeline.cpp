@@ -490,7 +490,7 @@ TEST_CASE("cleaning block: errors name the JSON path and the culprit") {
   CHECK(s.max_gap == 0);
 }
 
-TEST_CASE("check_settings: unknown markers get a suggestion; rest and filter are checked against the take") {
+TEST_CASE("check_settings: unknown markers get a suggestion, rest and filter are checked against the take") {
   const SyntheticFace face = romface_test::make_synthetic_face();
   CleanSettings s;
   std::string error;

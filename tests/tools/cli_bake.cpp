@@ -364,7 +364,7 @@ TEST_CASE("bake: usage and data errors", "[bake]") {
   }
 }
 
-TEST_CASE("bake: a 5747-frame x 37-marker take bakes (whole process; time printed)", "[bake][speed]") {
+TEST_CASE("bake: a 5747-frame x 37-marker take bakes (whole process, time printed)", "[bake][speed]") {
   // The thesis' take size, built from the AnimFace jaw take: 37 of its markers, played forwards
   // and backwards, at 120 Hz.
   const Fixture& f = fixture();

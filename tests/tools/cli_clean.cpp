@@ -283,6 +283,36 @@ TEST_CASE("clean: the real AnimFace jaw take with its own stable markers") {
   CHECK(cleaned.marker_count() == 41);
 }
 
+TEST_CASE("clean: the same bytes and statistics on 1, 2 or 5 threads, with --sync, and --threads checked") {
+  // The AnimFace jaw take: 1590 frames, so rows are written in several pieces per thread.
+  const std::string flags =
+      " --max-gap 10 --cutoff 12 --stable ForeHead_M,ForeHead_L,ForeHead_R,NoseTop --rest-range 0:9 "
+      "--jaw Chin,Chin_L2,Chin_R2 --lower-lip Mouth_Down,Mouth_DownL,Mouth_DownR";
+  std::string first_text, first_out;
+  for (const char* threads : {"1", "2", "5"}) {
+    INFO(threads << " threads");
+    const std::string out = tmp(std::string("jaw.threads") + threads + ".trc");
+    const auto r = romface_test::run_process(cli() + " clean " + q(kJawTake) + " -o " + q(out) + flags +
+                                             " --threads " + threads + (threads[0] == '2' ? " --sync" : ""));
+    INFO(r.err);
+    REQUIRE(r.exit_code == 0);
+    const std::string text = romface_test::read_text_file(out);
+    const std::string report = r.out.substr(0, r.out.find("wrote "));
+    if (first_text.empty()) {
+      first_text = text;
+      first_out = report;
+    }
+    CHECK(text == first_text);
+    CHECK(report == first_out);
+  }
+  CHECK(first_text.size() > 500000);
+  const auto bad = romface_test::run_process(cli() + " clean " + q(kJawTake) + " -o " +
+                                             q(tmp("never.trc")) + " --threads 65");
+  CHECK(bad.exit_code == 2);
+  CHECK(bad.err.find("--threads") != std::string::npos);
+  CHECK_FALSE(exists(tmp("never.trc")));
+}
+
 TEST_CASE("clean: the streamed writer writes exactly what format_trc writes") {
   const Fixture fixture;
   for (const char* decimals : {"6", "3"}) {
