@@ -289,7 +289,49 @@ BENCHMARK(stage_filter)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(stage_stabilise_and_jaw)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(stage_profile_percentile)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// `loop SOURCE.trc --frames N --out OUT.trc`: SOURCE played forwards and backwards until N
+// frames (a real take stretched to a benchmark length, with its markers and rate).
+int loop_take(int argc, char** argv) {
+  std::size_t frames = 5747;
+  const char* source = argc >= 3 ? argv[2] : nullptr;
+  const char* out = nullptr;
+  for (int i = 3; i + 1 < argc; i += 2) {
+    if (std::strcmp(argv[i], "--frames") == 0) frames = std::strtoul(argv[i + 1], nullptr, 10);
+    else if (std::strcmp(argv[i], "--out") == 0) out = argv[i + 1];
+  }
+  if (!source || !out || frames < 1) {
+    std::fprintf(stderr, "usage: %s loop SOURCE.trc --frames N --out OUT.trc\n", argv[0]);
+    return 2;
+  }
+  romface::tools::Take raw, big;
+  romface::tools::TrcError error;
+  if (!romface::tools::load_trc(source, raw, error) || raw.frame_count() == 0) {
+    std::fprintf(stderr, "%s\n", error.to_string().c_str());
+    return 1;
+  }
+  big = raw;
+  big.resize(frames, raw.marker_count());
+  big.marker_names = raw.marker_names;
+  const std::size_t n = raw.frame_count(), columns = raw.marker_count() * 3;
+  for (std::size_t f = 0; f < frames; ++f) {
+    const std::size_t cycle = n > 1 ? f % (2 * n) : 0;
+    const std::size_t from = cycle < n ? cycle : 2 * n - 1 - cycle;
+    big.frame_numbers[f] = long(f + 1);
+    big.times[f] = double(f) / raw.data_rate_hz;
+    std::copy(raw.positions.begin() + std::ptrdiff_t(from * columns),
+              raw.positions.begin() + std::ptrdiff_t((from + 1) * columns),
+              big.positions.begin() + std::ptrdiff_t(f * columns));
+  }
+  big.orig_num_frames = long(frames);
+  if (!romface::tools::save_trc(out, big, error)) {
+    std::fprintf(stderr, "%s\n", error.to_string().c_str());
+    return 1;
+  }
+  return 0;
+}
+
 int main(int argc, char** argv) {
+  if (argc >= 2 && std::strcmp(argv[1], "loop") == 0) return loop_take(argc, argv);
   if (argc >= 2 && std::strcmp(argv[1], "generate") == 0) {
     std::size_t frames = 5747;
     const char* out = nullptr;

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <string>
 
+#include "parallel.h"
 #include "trc.h"
 
 namespace {
@@ -58,11 +59,13 @@ void parse(benchmark::State& state, bool reuse_take) {
   const std::string text = make_take(frames, 37);
   romface::tools::Take kept;
   romface::tools::TrcError error;
+  romface::tools::Parallel pool(static_cast<unsigned>(state.range(1)));
+  romface::tools::Parallel* parallel = state.range(1) > 1 ? &pool : nullptr;
   std::size_t frames_read = 0;
   for (auto _ : state) {
     romface::tools::Take fresh;
     romface::tools::Take& take = reuse_take ? kept : fresh;
-    if (!romface::tools::parse_trc(text, "synthetic.trc", take, error)) {
+    if (!romface::tools::parse_trc(text, "synthetic.trc", take, error, parallel)) {
       state.SkipWithError(error.to_string().c_str());
       break;
     }
@@ -80,7 +83,16 @@ void parse_trc_fresh_take(benchmark::State& state) { parse(state, false); }
 
 }  // namespace
 
-BENCHMARK(parse_trc_reuse_take)->Arg(5747)->Arg(57470)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(parse_trc_fresh_take)->Arg(5747)->Arg(57470)->Unit(benchmark::kMillisecond)->UseRealTime();
+// Arguments: frames, threads (1: no pool).
+BENCHMARK(parse_trc_reuse_take)
+    ->ArgNames({"frames", "threads"})
+    ->ArgsProduct({{5747, 57470}, {1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK(parse_trc_fresh_take)
+    ->ArgNames({"frames", "threads"})
+    ->ArgsProduct({{5747, 57470}, {1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 BENCHMARK_MAIN();

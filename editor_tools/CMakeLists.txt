@@ -27,10 +27,22 @@ romface_target_warnings(romface_tools_core)
 find_package(glm REQUIRED)
 find_package(nlohmann_json 3.9 REQUIRED)
 # tinygltf from Debian's header (libtinygltf-dev), its implementation compiled here (one TU,
-# not our code: no strict warnings); stb_image/stb_image_write from Debian's libstb.
+# not our code: no strict warnings); stb_image/stb_image_write from Debian's libstb (the one
+# copy of stb's implementation in every program: the viewer and tests use it too).
 find_path(ROMFACE_TINYGLTF_INCLUDE_DIR tiny_gltf.h REQUIRED)
 find_path(ROMFACE_STB_IMAGE_INCLUDE_DIR stb_image.h PATH_SUFFIXES stb REQUIRED)
-find_library(ROMFACE_STB_LIBRARY NAMES stb REQUIRED)
+# Debian's libstb: the static archive when there is one (a static `romface` needs it; it links
+# into PIE executables too), else the shared library.
+find_library(ROMFACE_STB_STATIC_LIBRARY NAMES libstb.a)
+find_library(ROMFACE_STB_SHARED_LIBRARY NAMES stb)
+if(ROMFACE_STB_STATIC_LIBRARY)
+  set(ROMFACE_STB_LIBRARY ${ROMFACE_STB_STATIC_LIBRARY})
+elseif(ROMFACE_STB_SHARED_LIBRARY)
+  set(ROMFACE_STB_LIBRARY ${ROMFACE_STB_SHARED_LIBRARY})
+else()
+  message(FATAL_ERROR "libstb not found: apt-get install libstb-dev")
+endif()
+set(ROMFACE_STB_LIBRARY ${ROMFACE_STB_LIBRARY} PARENT_SCOPE)
 add_library(romface_tinygltf STATIC gltf/tinygltf_impl.cpp)
 target_include_directories(romface_tinygltf SYSTEM PUBLIC ${ROMFACE_TINYGLTF_INCLUDE_DIR}
                            PRIVATE ${ROMFACE_STB_IMAGE_INCLUDE_DIR})

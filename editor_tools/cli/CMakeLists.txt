@@ -9,10 +9,24 @@ target_include_directories(romface_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(romface_cli PRIVATE romface_tools_core romface_gltf romface::runtime
                       CLI11::CLI11 nlohmann_json::nlohmann_json)
 romface_target_warnings(romface_cli)
-# A static C++ runtime: the tool's only shared libraries are then libc, libm and libstb (each
-# shared library costs start-up time: loading, relocations, page faults; ~2 ms per process on a
-# VM, where the tools run in pipelines of many short processes).
-if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" OR CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+# A static executable: `romface` runs in pipelines of many short processes, and every shared
+# library costs start-up time (loading, relocations, page faults: ~2 ms per process measured on
+# this project's VM). Needs static libc/libstdc++ (Debian: libc6-dev, libstdc++-12-dev) and is
+# off under sanitizers (they need the shared runtime); the fallback is a static C++ runtime only.
+include(CheckCXXSourceCompiles)
+set(ROMFACE_STATIC_TOOLS_DEFAULT OFF)
+if(CMAKE_SYSTEM_NAME STREQUAL "Linux" AND (CMAKE_CXX_COMPILER_ID STREQUAL "GNU" OR
+   CMAKE_CXX_COMPILER_ID MATCHES "Clang") AND NOT CMAKE_CXX_FLAGS MATCHES "-fsanitize" AND
+   ROMFACE_STB_STATIC_LIBRARY)
+  set(CMAKE_REQUIRED_LINK_OPTIONS -static -pthread)
+  check_cxx_source_compiles("#include <thread>\nint main() { std::thread t([] {}); t.join(); }"
+                            ROMFACE_CAN_LINK_STATIC)
+  unset(CMAKE_REQUIRED_LINK_OPTIONS)
+  set(ROMFACE_STATIC_TOOLS_DEFAULT ${ROMFACE_CAN_LINK_STATIC})
+endif()
+option(ROMFACE_STATIC_TOOLS "Link the romface tool statically" ${ROMFACE_STATIC_TOOLS_DEFAULT})
+if(ROMFACE_STATIC_TOOLS)
+  target_link_options(romface_cli PRIVATE -static -pthread)
+elseif(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" OR CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   target_link_options(romface_cli PRIVATE -static-libstdc++ -static-libgcc)
 endif()
-install(TARGETS romface_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -325,6 +325,7 @@ class ChunkSource {
   static constexpr std::size_t kChunk = std::size_t{1} << 20;  // within one huge page
 
   explicit ChunkSource(std::FILE* file) : file_(file) {
+    std::setvbuf(file, nullptr, _IONBF, 0);  // fread straight into our buffers
     buffer_.resize(kChunk);
     if (std::fseek(file, 0, SEEK_END) == 0) {
       const long size = std::ftell(file);
@@ -353,6 +354,33 @@ class ChunkSource {
     return true;
   }
 
+  // Fills the second buffer with [keep, data() + size()) followed by the file's next bytes, while
+  // the caller may still read the current buffer below `keep` (a worker reads ahead while the
+  // window is parsed). swap_prefetched() then makes it current. False on a read error.
+  bool prefetch(const char* keep) {
+    const std::size_t kept = size_ - static_cast<std::size_t>(keep - buffer_.data());
+    back_offset_ = offset_ + (size_ - kept);
+    if (back_.size() < std::max(buffer_.size(), 2 * kept)) back_.resize(std::max(buffer_.size(), 2 * kept));
+    if (kept > 0) std::memcpy(back_.data(), keep, kept);
+    back_size_ = kept;
+    back_eof_ = eof_;
+    while (back_size_ < back_.size() && !back_eof_) {
+      const std::size_t n = std::fread(back_.data() + back_size_, 1, back_.size() - back_size_, file_);
+      back_size_ += n;
+      if (n == 0 || back_size_ < back_.size()) {
+        if (std::ferror(file_)) return false;
+        if (std::feof(file_)) back_eof_ = true;
+      }
+    }
+    return true;
+  }
+  void swap_prefetched() {
+    buffer_.swap(back_);
+    size_ = back_size_;
+    offset_ = back_offset_;
+    eof_ = back_eof_;
+  }
+
   const char* data() const { return buffer_.data(); }
   std::size_t size() const { return size_; }
   bool eof() const { return eof_; }
@@ -363,11 +391,11 @@ class ChunkSource {
 
  private:
   std::FILE* file_;
-  BigVector<char> buffer_;
-  std::size_t size_ = 0;
-  std::size_t offset_ = 0;
+  BigVector<char> buffer_, back_;
+  std::size_t size_ = 0, back_size_ = 0;
+  std::size_t offset_ = 0, back_offset_ = 0;
   long long file_size_ = -1;
-  bool eof_ = false;
+  bool eof_ = false, back_eof_ = false;
 };
 
 class Parser {
@@ -686,7 +714,7 @@ class Parser {
     if (!source_) {
       // Upper bound on the rows: one per remaining newline, plus an unterminated last line.
       reserve_rows(count_newlines(cursor_, end_) + 1);
-      return parse_window(end_, true);
+      return parse_window(end_, true, false);
     }
     bool reserved = false;
     for (;;) {
@@ -705,9 +733,18 @@ class Parser {
         reserve_rows(final ? count_newlines(cursor_, end_) + 1 : estimate_rows(cursor_, window_end));
         reserved = true;
       }
-      if (!parse_window(window_end, final)) return false;
+      // With a pool, the next chunk is read while this window is parsed.
+      const bool read_ahead = !final && parallel_ && parallel_->threads() > 1;
+      if (!parse_window(window_end, final, read_ahead)) return false;
       if (final) return true;
-      if (!refill_from(cursor_)) return false;
+      if (read_ahead) {
+        if (!read_ahead_ok_) return fail(0, 0, std::string("read error: ") + std::strerror(errno));
+        source_->swap_prefetched();
+        begin_ = cursor_ = source_->data();
+        end_ = source_->data() + source_->size();
+      } else if (!refill_from(cursor_)) {
+        return false;
+      }
     }
   }
 
@@ -730,7 +767,7 @@ class Parser {
   // one piece per thread of the pool; pieces write to disjoint slots (one per newline, an upper
   // bound on their rows), are checked in file order (the first error in the file wins) and
   // closed up when a piece had blank lines. Results are the same for any thread count.
-  bool parse_window(const char* const window_end, bool final) {
+  bool parse_window(const char* const window_end, bool final, bool read_ahead) {
     const std::size_t columns = take_.marker_names.size() * 3;
     assert(final || (window_end != cursor_ && window_end[-1] == '\n'));
     (void)final;
@@ -779,11 +816,16 @@ class Parser {
       piece.error.file = error_.file;
       piece.ok = parse_piece(piece);
     };
-    if (count == 1) {
+    // Item `count` (with read_ahead) reads the next chunk behind the window.
+    const std::size_t items = count + (read_ahead ? 1 : 0);
+    if (items == 1) {
       run_piece(pieces[0]);
     } else {
-      parallel_->for_each(count, 1, [&](std::size_t begin, std::size_t end, unsigned) {
-        for (std::size_t k = begin; k < end; ++k) run_piece(pieces[k]);
+      parallel_->for_each(items, 1, [&](std::size_t begin, std::size_t end, unsigned) {
+        for (std::size_t k = begin; k < end; ++k) {
+          if (k == count) read_ahead_ok_ = source_->prefetch(window_end);
+          else run_piece(pieces[k]);
+        }
       });
     }
     // In file order: the first failing piece holds the file's first error; close up the gaps
@@ -954,6 +996,7 @@ class Parser {
   ChunkSource* source_;
   Parallel* parallel_;
   std::vector<Piece> pieces_;
+  bool read_ahead_ok_ = true;
   const char* cursor_ = nullptr;
   std::size_t line_number_ = 0;
   std::size_t values_line_ = 0;

@@ -1,6 +1,5 @@
 #include "png_writer.h"
 
-#define STB_IMAGE_WRITE_IMPLEMENTATION
 #include <stb/stb_image_write.h>
 
 namespace romface_viewer {

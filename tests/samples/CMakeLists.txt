@@ -11,6 +11,7 @@ catch_discover_tests(viewer_model_tests TEST_PREFIX "viewer_model: ")
 find_path(ROMFACE_STB_INCLUDE_DIR stb/stb_image.h REQUIRED)
 add_executable(png_check png_check.cpp)
 target_include_directories(png_check SYSTEM PRIVATE ${ROMFACE_STB_INCLUDE_DIR})
+target_link_libraries(png_check PRIVATE ${ROMFACE_STB_LIBRARY} m)  # Debian's libstb
 romface_target_warnings(png_check)
 
 # Renders run under Xvfb with Mesa. xvfb-run -a races when two start at once: one at a time.
