@@ -6,6 +6,7 @@ find_package(nlohmann_json 3.9 REQUIRED)
 add_library(romface_runtime
   src/result.cpp
   src/common.cpp
+  src/crc32.cpp
   src/json_reader.cpp
   src/profile.cpp
   src/mapping.cpp

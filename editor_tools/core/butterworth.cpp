@@ -118,14 +118,11 @@ std::size_t default_padlen(const IirFilter& filter) {
   return 3 * std::max(filter.a.size(), filter.b.size());
 }
 
-std::vector<double> lfilter_zi(const IirFilter& filter) {
+namespace {
+
+// scipy's lfilter_zi on normalised coefficients (a[0] == 1), both of length n >= 2: zi[0..n-2].
+void lfilter_zi_into(const double* a, const double* b, std::size_t n, double* zi) {
   // Solve zi = A zi + B for the companion matrix A (scipy's explicit form of the same system).
-  const std::size_t n = std::max(filter.a.size(), filter.b.size());
-  std::vector<double> a(n, 0.0), b(n, 0.0);
-  for (std::size_t i = 0; i < filter.a.size(); ++i) a[i] = filter.a[i] / filter.a[0];
-  for (std::size_t i = 0; i < filter.b.size(); ++i) b[i] = filter.b[i] / filter.a[0];
-  std::vector<double> zi(n - 1, 0.0);
-  if (n < 2) return zi;
   double b_sum = 0.0, a_sum = 0.0;
   for (std::size_t k = 1; k < n; ++k) b_sum += b[k] - a[k] * b[0];
   for (std::size_t k = 0; k < n; ++k) a_sum += a[k];
@@ -136,6 +133,17 @@ std::vector<double> lfilter_zi(const IirFilter& filter) {
     csum += b[k] - a[k] * b[0];
     zi[k] = asum * zi[0] - csum;
   }
+}
+
+}  // namespace
+
+std::vector<double> lfilter_zi(const IirFilter& filter) {
+  const std::size_t n = std::max(filter.a.size(), filter.b.size());
+  std::vector<double> a(n, 0.0), b(n, 0.0);
+  for (std::size_t i = 0; i < filter.a.size(); ++i) a[i] = filter.a[i] / filter.a[0];
+  for (std::size_t i = 0; i < filter.b.size(); ++i) b[i] = filter.b[i] / filter.a[0];
+  std::vector<double> zi(n - 1, 0.0);
+  if (n >= 2) lfilter_zi_into(a.data(), b.data(), n, zi.data());
   return zi;
 }
 
@@ -184,22 +192,8 @@ void filtfilt_lanes(const IirFilter& filter, double* rows, std::size_t count, st
       tail[j] = 2.0 * last[j] - tail_src[j];
     }
   }
-  // lfilter_zi without its vectors (no allocation): the same arithmetic.
   double zi[12];
-  {
-    const double* a = filter.a.data();
-    const double* b = filter.b.data();
-    double b_sum = 0.0, a_sum = 0.0;
-    for (std::size_t k = 1; k < n; ++k) b_sum += b[k] - a[k] * b[0];
-    for (std::size_t k = 0; k < n; ++k) a_sum += a[k];
-    zi[0] = b_sum / a_sum;
-    double asum = 1.0, csum = 0.0;
-    for (std::size_t k = 1; k + 1 < n; ++k) {
-      asum += a[k];
-      csum += b[k] - a[k] * b[0];
-      zi[k] = asum * zi[0] - csum;
-    }
-  }
+  lfilter_zi_into(filter.a.data(), filter.b.data(), n, zi);  // a[0] == 1: already normalised
   const LanesFn run = lanes_for(n, std::make_index_sequence<12>{});
   double state[12][L];
   for (std::size_t k = 0; k + 1 < n; ++k)

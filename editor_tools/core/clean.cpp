@@ -294,38 +294,12 @@ double max_of(const std::vector<float>& values) {
 }
 
 std::string closest_name(const std::vector<std::string>& names, const std::string& name) {
-  auto lower = [](char c) { return static_cast<char>(std::tolower(static_cast<unsigned char>(c))); };
-  std::string best;
-  std::size_t best_distance = std::numeric_limits<std::size_t>::max();
-  std::vector<std::size_t> previous2, previous, current;
-  for (const std::string& candidate : names) {
-    // Optimal string alignment distance (a swap of neighbours counts one).
-    const std::size_t n = name.size(), m = candidate.size();
-    previous2.assign(m + 1, 0);
-    previous.resize(m + 1);
-    current.resize(m + 1);
-    for (std::size_t j = 0; j <= m; ++j) previous[j] = j;
-    for (std::size_t i = 1; i <= n; ++i) {
-      current[0] = i;
-      for (std::size_t j = 1; j <= m; ++j) {
-        const bool same = lower(name[i - 1]) == lower(candidate[j - 1]);
-        std::size_t d = std::min({previous[j] + 1, current[j - 1] + 1, previous[j - 1] + (same ? 0 : 1)});
-        if (i > 1 && j > 1 && lower(name[i - 1]) == lower(candidate[j - 2]) &&
-            lower(name[i - 2]) == lower(candidate[j - 1]))
-          d = std::min(d, previous2[j - 2] + 1);
-        current[j] = d;
-      }
-      std::swap(previous2, previous);
-      std::swap(previous, current);
-    }
-    const std::size_t distance = previous[m];
-    if (distance < best_distance) {
-      best_distance = distance;
-      best = candidate;
-    }
-  }
-  const std::size_t limit = std::max<std::size_t>(2, name.size() / 4);
-  return best_distance <= limit && best != name ? best : std::string();
+  // The runtime's rule, so the tools and the library suggest the same names.
+  std::vector<const char*> candidates;
+  candidates.reserve(names.size());
+  for (const std::string& n : names) candidates.push_back(n.c_str());
+  const int32_t best = romface_suggest_name(name.c_str(), candidates.data(), candidates.size());
+  return best < 0 || names[std::size_t(best)] == name ? std::string() : names[std::size_t(best)];
 }
 
 nlohmann::json cleaning_to_json(const CleanSettings& s) {

@@ -108,8 +108,8 @@ bool cleaning_from_json(const nlohmann::json& cleaning, CleanSettings& out, std:
 // rest choice lies within the take, the filter can be designed at the take's rate.
 bool check_settings(const Take& take, const CleanSettings& settings, std::string& error);
 
-// The closest of `names` to `name` (edit distance, case-insensitive, swaps count one), or ""
-// when none is close enough to suggest.
+// The closest of `names` to `name` by the runtime's rule (romface_suggest_name: edit distance,
+// case-insensitive, swaps count one), or "" when none is close enough or it is `name` itself.
 std::string closest_name(const std::vector<std::string>& names, const std::string& name);
 
 // Gap fill + low-pass filter, in place (the offline-only steps).

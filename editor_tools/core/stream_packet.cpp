@@ -2,6 +2,8 @@
 // the code is the same on every host and never reads unaligned words.
 #include "stream_packet.h"
 
+#include "romface/romface.h"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -16,21 +18,6 @@ constexpr std::size_t kOffsetType = 6;
 constexpr std::size_t kOffsetSession = 8;
 constexpr std::size_t kOffsetPacketSize = 12;
 constexpr std::size_t kOffsetCount = 16;
-
-// Slicing-by-8 tables: table[0] is the classic byte-wise table, table[k] advances k more bytes.
-using CrcTables = std::array<std::array<uint32_t, 256>, 8>;
-constexpr CrcTables make_crc_tables() {
-  CrcTables t{};
-  for (uint32_t n = 0; n < 256; ++n) {
-    uint32_t c = n;
-    for (int k = 0; k < 8; ++k) c = (c & 1u) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-    t[0][n] = c;
-  }
-  for (std::size_t k = 1; k < 8; ++k)
-    for (std::size_t n = 0; n < 256; ++n) t[k][n] = (t[k - 1][n] >> 8) ^ t[0][t[k - 1][n] & 0xFFu];
-  return t;
-}
-constexpr CrcTables kCrc = make_crc_tables();
 
 uint16_t load_u16(const uint8_t* p) { return uint16_t(p[0] | (p[1] << 8)); }
 uint32_t load_u32(const uint8_t* p) {
@@ -153,17 +140,7 @@ FailureClass failure_class(DecodeStatus status) {
   }
 }
 
-uint32_t crc32(const void* data, std::size_t size) {
-  const uint8_t* p = static_cast<const uint8_t*>(data);
-  uint32_t c = 0xFFFFFFFFu;
-  for (; size >= 8; p += 8, size -= 8) {
-    const uint32_t lo = load_u32(p) ^ c, hi = load_u32(p + 4);
-    c = kCrc[7][lo & 0xFFu] ^ kCrc[6][(lo >> 8) & 0xFFu] ^ kCrc[5][(lo >> 16) & 0xFFu] ^ kCrc[4][lo >> 24] ^
-        kCrc[3][hi & 0xFFu] ^ kCrc[2][(hi >> 8) & 0xFFu] ^ kCrc[1][(hi >> 16) & 0xFFu] ^ kCrc[0][hi >> 24];
-  }
-  for (; size > 0; ++p, --size) c = kCrc[0][(c ^ *p) & 0xFFu] ^ (c >> 8);
-  return c ^ 0xFFFFFFFFu;
-}
+uint32_t crc32(const void* data, std::size_t size) { return romface_crc32(0, data, size); }
 
 DecodeStatus decode_packet(const void* data, std::size_t size, Packet& out) {
   const uint8_t* p = static_cast<const uint8_t*>(data);

@@ -343,15 +343,7 @@ class ChunkSource {
     if (kept > 0 && keep != buffer_.data()) std::memmove(buffer_.data(), keep, kept);
     size_ = kept;
     if (size_ == buffer_.size()) buffer_.resize(buffer_.size() * 2);
-    while (size_ < buffer_.size() && !eof_) {
-      const std::size_t n = std::fread(buffer_.data() + size_, 1, buffer_.size() - size_, file_);
-      size_ += n;
-      if (n == 0 || size_ < buffer_.size()) {
-        if (std::ferror(file_)) return false;
-        if (std::feof(file_)) eof_ = true;
-      }
-    }
-    return true;
+    return fill(buffer_, size_, eof_);
   }
 
   // Fills the second buffer with [keep, data() + size()) followed by the file's next bytes, while
@@ -364,15 +356,7 @@ class ChunkSource {
     if (kept > 0) std::memcpy(back_.data(), keep, kept);
     back_size_ = kept;
     back_eof_ = eof_;
-    while (back_size_ < back_.size() && !back_eof_) {
-      const std::size_t n = std::fread(back_.data() + back_size_, 1, back_.size() - back_size_, file_);
-      back_size_ += n;
-      if (n == 0 || back_size_ < back_.size()) {
-        if (std::ferror(file_)) return false;
-        if (std::feof(file_)) back_eof_ = true;
-      }
-    }
-    return true;
+    return fill(back_, back_size_, back_eof_);
   }
   void swap_prefetched() {
     buffer_.swap(back_);
@@ -390,6 +374,19 @@ class ChunkSource {
   long long file_size() const { return file_size_; }
 
  private:
+  // Reads into buffer[size, buffer.size()) until it is full or the file ends.
+  bool fill(BigVector<char>& buffer, std::size_t& size, bool& eof) {
+    while (size < buffer.size() && !eof) {
+      const std::size_t n = std::fread(buffer.data() + size, 1, buffer.size() - size, file_);
+      size += n;
+      if (n == 0 || size < buffer.size()) {
+        if (std::ferror(file_)) return false;
+        if (std::feof(file_)) eof = true;
+      }
+    }
+    return true;
+  }
+
   std::FILE* file_;
   BigVector<char> buffer_, back_;
   std::size_t size_ = 0, back_size_ = 0;

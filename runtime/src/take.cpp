@@ -66,24 +66,11 @@ constexpr uint32_t kTagTime = make_tag("TIME");
 constexpr uint32_t kTagData = make_tag("DATA");
 constexpr uint32_t kTagEnd = make_tag("END ");
 
-// ---- CRC-32 (IEEE 802.3 / zlib: reflected polynomial 0xEDB88320, init and xorout ~0) --------
-
-struct Crc32Table {
-  uint32_t entry[256];
-  constexpr Crc32Table() : entry() {
-    for (uint32_t i = 0; i < 256; ++i) {
-      uint32_t c = i;
-      for (int k = 0; k < 8; ++k) c = (c & 1u) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-      entry[i] = c;
-    }
-  }
-};
-constexpr Crc32Table kCrcTable;
+// ---- CRC-32: romface_crc32 (crc32.cpp) ---------------------------------------------------------
 
 // Running CRC state (not yet finalised): start at 0xFFFFFFFF, finish with ~state.
 uint32_t crc32_update(uint32_t state, const uint8_t* bytes, size_t size) {
-  for (size_t i = 0; i < size; ++i) state = kCrcTable.entry[(state ^ bytes[i]) & 0xFFu] ^ (state >> 8);
-  return state;
+  return ~romface_crc32(~state, bytes, size);
 }
 
 // ---- little-endian decoding -------------------------------------------------------------------

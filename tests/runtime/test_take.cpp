@@ -1081,3 +1081,24 @@ TEST_CASE("take: a failing allocator gives OUT_OF_MEMORY", "[take][memory]") {
   CHECK(take == nullptr);
   CHECK(counter.frees == 0);
 }
+
+TEST_CASE("romface_crc32 is zlib's CRC-32, continuable, and NULL-safe") {
+  const char* text = "123456789";
+  CHECK(romface_crc32(0, text, 9) == 0xCBF43926u);
+  CHECK(romface_crc32(0, text, 0) == 0u);
+  CHECK(romface_crc32(0x1234u, nullptr, 5) == 0x1234u);
+  // Any split gives the CRC of the whole (the 8-byte fast path and the byte tail agree).
+  std::vector<unsigned char> bytes(1000);
+  for (size_t i = 0; i < bytes.size(); ++i) bytes[i] = static_cast<unsigned char>(i * 131u + 7u);
+  const uint32_t whole = romface_crc32(0, bytes.data(), bytes.size());
+  for (size_t split : {size_t(0), size_t(1), size_t(7), size_t(8), size_t(9), size_t(500), size_t(999)})
+    CHECK(romface_crc32(romface_crc32(0, bytes.data(), split), bytes.data() + split, bytes.size() - split) ==
+          whole);
+  // A bit-at-a-time reference.
+  uint32_t c = 0xFFFFFFFFu;
+  for (unsigned char b : bytes) {
+    c ^= b;
+    for (int k = 0; k < 8; ++k) c = (c & 1u) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
+  }
+  CHECK(whole == ~c);
+}

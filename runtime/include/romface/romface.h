@@ -478,6 +478,12 @@ double romface_rom_map(romface_method method, double marker, double marker_min,
  * tools that want the same suggestions. NULL candidates are skipped. */
 int32_t romface_suggest_name(const char* name, const char* const* candidates, size_t count);
 
+/* CRC-32 (IEEE 802.3, as zlib's crc32()) of `size` bytes, continuing from `crc` (0 to start):
+ * romface_crc32(romface_crc32(0, a, n), b, m) is the CRC of a then b. The checksum of the .take
+ * format and of the live stream's packets (docs/stream.md), for senders written elsewhere.
+ * romface_crc32(0, "123456789", 9) == 0xCBF43926. NULL data returns `crc`. */
+uint32_t romface_crc32(uint32_t crc, const void* data, size_t size);
+
 /* Prepare a raw frame exactly as the profile's cleaning did: head stabilisation (if
  * `stabilise`) then jaw/lower-lip hierarchy removal. in/out hold marker_count * 3 floats in the
  * profile's marker order (may alias). `out_rigid` (may be NULL) receives the head fit.
