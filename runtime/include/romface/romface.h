@@ -62,8 +62,10 @@
  *   }
  *
  * THREADING
- *   Loading, rig creation and solver creation are re-entrant (no global state). A rig is
- *   read-only after creation. A solver must not be used by two threads at once.
+ *   Loading, rig creation and solver creation are re-entrant (no global state). Profiles,
+ *   mappings and rigs are read-only once created: any number of threads may use one at once
+ *   (romface_profile_prepare_frame on one profile from many threads, as the tools do). A solver
+ *   must not be used by two threads at once.
  * ---------------------------------------------------------------------------------------------
  */
 #ifndef ROMFACE_ROMFACE_H
