@@ -40,6 +40,8 @@ bake_cmd="$romface bake $work/jaw5747.trc --profile $data/animface.profile.json 
 flags="--max-gap 10 --cutoff 10 --order 4 --stable-preset facerobot --jaw-preset facerobot --rest-range 0:9"
 clean_cmd="$romface clean $work/take.trc -o $work/clean.trc $flags"
 profile_cmd="$romface profile $work/take.trc -o $work/profile.json $flags --range percentile:0.5 -q"
+both_out_cmd="$profile_cmd --clean-out $work/cleaned"
+mkdir -p "$work/cleaned"
 peer_cmd="$python $peer process $work/take.trc"
 
 have_peer=1
@@ -67,6 +69,7 @@ peak_mb() {
   clean_ms=$(median_ms "$runs" $clean_cmd)
   profile_ms=$(median_ms "$runs" $profile_cmd)
   profile1_ms=$(median_ms "$runs" $profile_cmd --threads 1)
+  both_out_ms=$(median_ms "$runs" $both_out_cmd)
   both_ms=$(median_ms "$runs" $clean_cmd --then $profile_cmd)
   bake_ms=$(median_ms "$runs" $bake_cmd)
   bake1_ms=$(median_ms "$runs" $bake_cmd --threads 1)
@@ -98,6 +101,7 @@ printf '  %-58s %10s\n' "/bin/true (what starting any process costs here)" "$tru
 printf '  %-58s %10s\n' "romface version (process start only)" "$version_ms"
 printf '  %-58s %10s\n' "romface profile, cleaning flags: clean + profile, one pass" "$profile_ms"
 printf '  %-58s %10s\n' "  the same on one thread (--threads 1)" "$profile1_ms"
+printf '  %-58s %10s\n' "  the same writing the cleaned TRC too (--clean-out)" "$both_out_ms"
 printf '  %-58s %10s\n' "romface clean (writes the cleaned TRC)" "$clean_ms"
 printf '  %-58s %10s\n' "romface clean, then romface profile (two processes)" "$both_ms"
 printf '  %-58s %10s\n' "romface bake, 5747 x 41 AnimFace frames, 21 bones (100 ms)" "$bake_ms"

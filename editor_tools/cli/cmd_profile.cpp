@@ -1,7 +1,9 @@
 // `romface profile TAKE.trc [MORE.trc ...] -o PROFILE.json [cleaning flags] [rest] [--range]`:
 // the performance profile (per marker rest, min and max after cleaning) with every setting the
 // runtime and `bake` need to clean frames exactly as the profile was built.
+#include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <string>
 #include <vector>
@@ -10,6 +12,7 @@
 #include "cli_io.h"
 #include "command.h"
 #include "profile_cleaning.h"
+#include "trc_output.h"
 
 namespace romface::cli {
 namespace {
@@ -18,6 +21,8 @@ struct ProfileOptions {
   std::vector<std::string> take_paths;
   std::string out_path;
   std::string range = "minmax";
+  std::string clean_out;  // folder for the cleaned takes (optional)
+  int decimals = 6;
   bool quiet = false;
   CleaningFlags flags;
 };
@@ -25,6 +30,22 @@ struct ProfileOptions {
 int run_profile(ProfileOptions& o) {
   keep_heap_for_batch_work();
   refuse_to_overwrite_inputs(o.out_path, o.take_paths);
+  // --clean-out DIR: DIR/<take name>.clean.trc per take, checked before any work.
+  std::vector<std::string> clean_paths;
+  if (!o.clean_out.empty()) {
+    std::error_code ec;
+    if (!std::filesystem::is_directory(o.clean_out, ec))
+      throw UsageError{"--clean-out " + o.clean_out + ": not a folder"};
+    for (const std::string& path : o.take_paths) {
+      const std::string out =
+          (std::filesystem::path(o.clean_out) / (std::filesystem::path(path).stem().string() + ".clean.trc")).string();
+      if (std::find(clean_paths.begin(), clean_paths.end(), out) != clean_paths.end())
+        throw UsageError{"--clean-out: two takes would both be written to " + out};
+      refuse_to_overwrite_inputs(out, o.take_paths);
+      if (out == o.out_path) throw UsageError{"--clean-out: " + out + " is also the profile's path"};
+      clean_paths.push_back(out);
+    }
+  }
   tools::RangeChoice range;
   std::string error;
   if (!tools::range_choice_from_string(o.range, range, error)) throw UsageError{"--range " + error};
@@ -76,6 +97,11 @@ int run_profile(ProfileOptions& o) {
     throw DataError{error};
   timing_lap("ranges");
   for (const std::string& warning : warnings) std::fprintf(stderr, "warning: %s\n", warning.c_str());
+  // Outputs only once everything succeeded: the cleaned takes, then the profile.
+  for (std::size_t t = 0; t < clean_paths.size(); ++t) {
+    write_trc_atomic(clean_paths[t], takes[t], o.decimals, o.take_paths);
+    timing_lap("write cleaned take");
+  }
   write_file_atomic(o.out_path, profile.dump(2) + "\n", o.take_paths);
   timing_lap("write");
   if (!o.quiet) {
@@ -87,6 +113,7 @@ int run_profile(ProfileOptions& o) {
     std::printf("profile: %zu markers, rest %s of %s, range %s\n", takes[0].marker_count(),
                 rest_text.c_str(), o.take_paths[0].c_str(),
                 tools::range_choice_to_string(range).c_str());
+    for (const std::string& path : clean_paths) std::printf("wrote %s\n", path.c_str());
     std::printf("wrote %s\n", o.out_path.c_str());
   }
   return kExitOk;
@@ -114,6 +141,12 @@ const Registration registration(30, [](CLI::App& app) {
                   "minmax (default): absolute extremes; percentile:P: the P and 100-P "
                   "percentiles (robust to spikes), widened to contain the rest")
       ->type_name("minmax|percentile:P");
+  sub->add_option("--clean-out", o->clean_out,
+                  "Also write every take as it was cleaned for the profile, as "
+                  "FOLDER/<take>.clean.trc (one pass: the takes are parsed and cleaned once)")
+      ->type_name("FOLDER");
+  sub->add_option("--decimals", o->decimals, "Decimals of the --clean-out positions (default 6)")
+      ->check(CLI::Range(0, 12));
   sub->add_flag("-q,--quiet", o->quiet, "Print nothing but errors and warnings");
   add_cleaning_flags(*sub, o->flags);
   add_rest_flags(*sub, o->flags);

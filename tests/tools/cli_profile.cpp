@@ -262,3 +262,45 @@ TEST_CASE("profile: the real AnimFace jaw take") {
   CHECK(romface_profile_rate_hz(profile) == 60.0);
   romface_profile_destroy(profile);
 }
+
+TEST_CASE("profile --clean-out: the cleaned takes of the same pass, written only on success") {
+  const std::string face = write_face("cleanout_face.trc");
+  const std::string flags = " --max-gap 10 --cutoff 12 --stable-preset facerobot --jaw-preset facerobot --rest-range 0:9";
+  const std::string folder = tmp("cleaned");
+  std::filesystem::create_directories(folder);
+  const std::string cleaned = folder + "/cleanout_face.clean.trc";
+  std::filesystem::remove(cleaned);
+  auto r = romface_test::run_process(cli() + " profile " + q(face) + " -o " + q(tmp("cleanout.profile.json")) +
+                                     flags + " --clean-out " + q(folder));
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  CHECK(r.out.find("wrote " + cleaned) != std::string::npos);
+  // The first take's cleaned TRC is byte for byte what `romface clean` writes with the same flags.
+  const std::string alone = tmp("cleanout_face.alone.trc");
+  r = romface_test::run_process(cli() + " clean " + q(face) + " -o " + q(alone) + flags);
+  REQUIRE(r.exit_code == 0);
+  CHECK(romface_test::read_text_file(cleaned) == romface_test::read_text_file(alone));
+
+  SECTION("usage errors exit 2: not a folder, two takes onto one file") {
+    r = romface_test::run_process(cli() + " profile " + q(face) + " -o " + q(tmp("x.json")) +
+                                  " --clean-out " + q(tmp("no-such-folder")));
+    CHECK(r.exit_code == 2);
+    CHECK(r.err.find("--clean-out " + tmp("no-such-folder") + ": not a folder") != std::string::npos);
+    std::filesystem::create_directories(tmp("other"));
+    std::filesystem::copy_file(face, tmp("other/cleanout_face.trc"),
+                               std::filesystem::copy_options::overwrite_existing);
+    r = romface_test::run_process(cli() + " profile " + q(face) + " " + q(tmp("other/cleanout_face.trc")) +
+                                  " -o " + q(tmp("x.json")) + " --clean-out " + q(folder));
+    CHECK(r.exit_code == 2);
+    CHECK(r.err.find("two takes would both be written to") != std::string::npos);
+  }
+  SECTION("a data error writes no cleaned take") {
+    std::filesystem::remove(cleaned);
+    r = romface_test::run_process(cli() + " profile " + q(face) + " -o " + q(tmp("x.json")) +
+                                  " --max-gap 10 --stable FaceRobot_Nope,FaceRobot_LEar,FaceRobot_REar"
+                                  " --clean-out " + q(folder));
+    CHECK(r.exit_code == 1);
+    CHECK(r.err.find("stable marker \"FaceRobot_Nope\" is not in the take") != std::string::npos);
+    CHECK_FALSE(std::filesystem::exists(cleaned));
+  }
+}
