@@ -44,6 +44,13 @@ if(BUILD_SHARED_LIBS)
 endif()
 romface_target_warnings(romface_runtime)
 
+# Internal headers the runtime shares with the in-tree tools (JSON message text); not installed.
+add_library(romface_runtime_shared INTERFACE)
+target_include_directories(romface_runtime_shared INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/shared>)
+target_link_libraries(romface_runtime_shared INTERFACE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
+target_link_libraries(romface_runtime PRIVATE $<BUILD_INTERFACE:romface_runtime_shared>)
+
 # ---- install + export: find_package(romface CONFIG) -> romface::runtime; romface.pc ----------
 include(CMakePackageConfigHelpers)
 install(TARGETS romface_runtime EXPORT romfaceTargets

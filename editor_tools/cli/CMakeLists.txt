@@ -7,7 +7,7 @@ add_executable(romface_cli ${ROMFACE_CLI_SOURCES})
 set_target_properties(romface_cli PROPERTIES OUTPUT_NAME romface)
 target_include_directories(romface_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(romface_cli PRIVATE romface_tools_core romface_gltf romface::runtime
-                      CLI11::CLI11 nlohmann_json::nlohmann_json)
+                      romface_runtime_shared CLI11::CLI11 nlohmann_json::nlohmann_json)
 romface_target_warnings(romface_cli)
 # A static executable: `romface` runs in pipelines of many short processes, and every shared
 # library costs start-up time (loading, relocations, page faults: ~2 ms per process measured on

@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include "json_text.h"
 #include "mapping_json.h"
 
 namespace romface::cli {
@@ -88,44 +89,11 @@ const std::vector<std::string> kDrives{"position", "rotation", "both"};
 const std::vector<std::string> kSaturations{"hard", "soft"};
 const std::vector<std::string> kSignedAxes{"x", "y", "z", "+x", "+y", "+z", "-x", "-y", "-z"};
 
-std::string field(const std::string& parent, const std::string& key) {
-  return parent.empty() ? key : parent + "." + key;
-}
-std::string index(const std::string& parent, size_t i) {
-  return parent + "[" + std::to_string(i) + "]";
-}
-
-std::string describe(const Json& value) {
-  switch (value.type()) {
-    case Json::value_t::null:
-      return "null";
-    case Json::value_t::boolean:
-      return value.get<bool>() ? "true" : "false";
-    case Json::value_t::string:
-      return "a string";
-    case Json::value_t::number_integer:
-    case Json::value_t::number_unsigned:
-    case Json::value_t::number_float:
-      return "a number";
-    case Json::value_t::object:
-      return "an object";
-    case Json::value_t::array:
-      return value.size() == 1 ? "an array of 1 element"
-                               : "an array of " + std::to_string(value.size()) + " elements";
-    default:
-      return std::string("a ") + value.type_name();
-  }
-}
-
-std::string number_text(double value) {
-  if (!std::isfinite(value)) return float_text(value);
-  char buffer[40];
-  for (int precision = 6; precision <= 17; ++precision) {
-    std::snprintf(buffer, sizeof buffer, "%.*g", precision, value);
-    if (std::strtod(buffer, nullptr) == value) break;
-  }
-  return buffer;
-}
+// Paths, values and types worded as the runtime's loaders word them.
+using json_text::describe;
+using json_text::number_text;
+std::string field(const std::string& parent, const std::string& key) { return json_text::field_path(parent, key); }
+std::string index(const std::string& parent, size_t i) { return json_text::index_path(parent, i); }
 
 // Builds the document in key order, remembering keys written twice (the first value is kept
 // out of the way: the second overwrites it, as the problem is reported anyway).

@@ -1,5 +1,7 @@
 #include "mapping_json.h"
 
+#include "json_text.h"
+
 #include "romface/romface.h"
 
 #include <algorithm>
@@ -78,16 +80,7 @@ std::string dump_mapping_json(const OrderedJson& value) {
   return out;
 }
 
-std::string float_text(double value) {
-  if (!std::isfinite(value)) return value != value ? "nan" : (value > 0 ? "inf" : "-inf");
-  const float f = static_cast<float>(value);
-  char buffer[40];
-  for (int precision = 6; precision <= 9; ++precision) {
-    std::snprintf(buffer, sizeof buffer, "%.*g", precision, double(f));
-    if (std::strtof(buffer, nullptr) == f) break;
-  }
-  return buffer;
-}
+std::string float_text(double value) { return json_text::number_text(static_cast<float>(value)); }
 
 double round_to_float(double value) { return std::strtod(float_text(value).c_str(), nullptr); }
 

@@ -12,14 +12,6 @@
 
 namespace romface {
 
-std::string field_path(const std::string& parent, const char* key) {
-  return parent.empty() ? std::string(key) : parent + "." + key;
-}
-
-std::string index_path(const std::string& parent, size_t index) {
-  return parent + "[" + std::to_string(index) + "]";
-}
-
 std::string string_printf(const char* format, ...) {
   char buffer[512];
   va_list args;
@@ -27,51 +19,6 @@ std::string string_printf(const char* format, ...) {
   std::vsnprintf(buffer, sizeof buffer, format, args);
   va_end(args);
   return buffer;
-}
-
-std::string number_text(double value) {
-  if (std::isnan(value)) return "nan";
-  if (std::isinf(value)) return value > 0 ? "inf" : "-inf";
-  char buffer[40];
-  for (int precision = 6; precision <= 17; ++precision) {
-    std::snprintf(buffer, sizeof buffer, "%.*g", precision, value);
-    if (std::strtod(buffer, nullptr) == value) break;
-  }
-  return buffer;
-}
-
-std::string number_text(float value) {
-  if (!std::isfinite(value)) return number_text(double(value));
-  char buffer[40];
-  for (int precision = 6; precision <= 9; ++precision) {
-    std::snprintf(buffer, sizeof buffer, "%.*g", precision, double(value));
-    if (std::strtof(buffer, nullptr) == value) break;
-  }
-  return buffer;
-}
-
-std::string in_quotes(const std::string& text) { return "\"" + text + "\""; }
-
-std::string describe(const Json& value) {
-  switch (value.type()) {
-    case Json::value_t::null:
-      return "null";
-    case Json::value_t::boolean:
-      return value.get<bool>() ? "true" : "false";
-    case Json::value_t::string:
-      return "a string";
-    case Json::value_t::number_integer:
-    case Json::value_t::number_unsigned:
-    case Json::value_t::number_float:
-      return "a number";
-    case Json::value_t::object:
-      return "an object";
-    case Json::value_t::array:
-      return value.size() == 1 ? "an array of 1 element"
-                               : "an array of " + std::to_string(value.size()) + " elements";
-    default:
-      return "a " + std::string(value.type_name());
-  }
 }
 
 romface_result fail_quietly(romface_error* error, romface_result code, const char* source,

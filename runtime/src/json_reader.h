@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "common.h"
+#include "json_text.h"
 
 namespace romface {
 
@@ -21,9 +22,12 @@ struct LoadFailure {
   romface_result code;
 };
 
-// "a" + "b" -> "a.b" ("" + "b" -> "b"); "a" + 3 -> "a[3]".
-std::string field_path(const std::string& parent, const char* key);
-std::string index_path(const std::string& parent, size_t index);
+// Message text shared with the tools (runtime/shared/json_text.h).
+using json_text::describe;
+using json_text::field_path;
+using json_text::in_quotes;
+using json_text::index_path;
+using json_text::number_text;
 
 // printf into a std::string.
 std::string string_printf(const char* format, ...)
@@ -31,17 +35,6 @@ std::string string_printf(const char* format, ...)
     __attribute__((format(printf, 1, 2)))
 #endif
     ;
-
-// The shortest decimal form that reads back as the same double ("0.1", not "0.10000000000000001").
-std::string number_text(double value);
-// The same for a float: the shortest form that reads back as the same float ("0.03").
-std::string number_text(float value);
-
-// "\"name\"".
-std::string in_quotes(const std::string& text);
-
-// What a JSON value is, for "expected X, found Y" messages: "a string", "an array of 2 elements".
-std::string describe(const Json& value);
 
 class Reader {
  public:
