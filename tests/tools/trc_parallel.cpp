@@ -133,3 +133,46 @@ TEST_CASE("parallel TRC parse: the first error in the file is reported, wherever
   CHECK(cut.to_string() == error_of(truncated, nullptr).to_string());
   CHECK(cut.message.find("is it truncated?") != std::string::npos);
 }
+
+TEST_CASE("parallel TRC parse: randomly damaged files give the serial result, success or error") {
+  // A differential check of the piece logic: byte edits, CRs, blank lines, NaNs, cut rows and
+  // truncations anywhere in a ~1 MB take (several pieces on 3 threads).
+  const std::string base = make_text(2500, false);
+  REQUIRE(base.size() > 3 * 96 * 1024);
+  Parallel pool(3);
+  std::uint32_t state = 12345;
+  auto next = [&state](std::uint32_t n) {
+    state = state * 1664525u + 1013904223u;
+    return (state >> 8) % n;
+  };
+  const char* inserts[] = {"\n", "\r\n", "\t", " ", "x", "NaN", "\n\t\t\n", "1e400", "-", "\r"};
+  std::size_t failures = 0, successes = 0;
+  for (int round = 0; round < 150; ++round) {
+    std::string text = base;
+    const std::uint32_t edits = 1 + next(4);
+    for (std::uint32_t e = 0; e < edits; ++e) {
+      const std::size_t at = 600 + next(static_cast<std::uint32_t>(text.size() - 600));
+      switch (next(4)) {
+        case 0: text.insert(at, inserts[next(10)]); break;
+        case 1: text.erase(at, 1 + next(40)); break;
+        case 2: text[at] = static_cast<char>(next(256)); break;
+        default: if (next(4) == 0) text.resize(at); break;  // truncated
+      }
+    }
+    Take serial, threaded;
+    TrcError serial_error, threaded_error;
+    const bool serial_ok = romface::tools::parse_trc(text, "damaged.trc", serial, serial_error);
+    const bool threaded_ok = romface::tools::parse_trc(text, "damaged.trc", threaded, threaded_error, &pool);
+    INFO("round " << round << ": " << serial_error.to_string());
+    REQUIRE(serial_ok == threaded_ok);
+    if (serial_ok) {
+      ++successes;
+      require_same(serial, threaded);
+    } else {
+      ++failures;
+      CHECK(threaded_error.to_string() == serial_error.to_string());
+    }
+  }
+  CHECK(failures > 20);   // the damage mostly breaks the file...
+  CHECK(successes > 10);  // ...but not always (blank lines, spaces, NaNs are fine)
+}
