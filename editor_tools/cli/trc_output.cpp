@@ -28,14 +28,33 @@ tools::Take header_only(const tools::Take& take) {
   return out;
 }
 
+// n / 10^D "." n % 10^D (D digits, zero padded).
+template <int D>
+char* put_scaled(char* at, char* end, unsigned long long n) {
+  constexpr unsigned long long kUnit = [] {
+    unsigned long long u = 1;
+    for (int i = 0; i < D; ++i) u *= 10;
+    return u;
+  }();
+  at = std::to_chars(at, end, n / kUnit).ptr;
+  if constexpr (D > 0) {
+    *at++ = '.';
+    unsigned long long rest = n % kUnit;
+    for (int d = D - 1; d >= 0; --d) {
+      at[d] = static_cast<char>('0' + rest % 10);
+      rest /= 10;
+    }
+    at += D;
+  }
+  return at;
+}
+
 // Appends `value` as format_trc writes it: fixed with `decimals` (< 0: shortest round trip),
 // falling back to the shortest form when fixed does not fit.
 char* put_number(char* at, char* end, double value, int decimals) {
   // Fast path, byte-identical to to_chars: scale to an integer and print it, unless the scaled
   // value sits so near a rounding tie that the product's own rounding could decide it.
   static const double kScale[] = {1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9};
-  static const unsigned long long kScaleInt[] = {1ull, 10ull, 100ull, 1000ull, 10000ull, 100000ull,
-                                                 1000000ull, 10000000ull, 100000000ull, 1000000000ull};
   if (decimals >= 0 && decimals <= 9 && std::abs(value) < 1e15 / kScale[decimals]) {
     const double scaled = std::abs(value) * kScale[decimals];
     const double whole = std::floor(scaled);
@@ -43,18 +62,18 @@ char* put_number(char* at, char* end, double value, int decimals) {
     if (std::abs(fraction - 0.5) > 8 * scaled * 2.220446049250313e-16 + 1e-300) {
       const unsigned long long n = static_cast<unsigned long long>(whole) + (fraction > 0.5 ? 1 : 0);
       if (std::signbit(value)) *at++ = '-';
-      const unsigned long long unit = kScaleInt[decimals];
-      at = std::to_chars(at, end, n / unit).ptr;
-      if (decimals > 0) {
-        *at++ = '.';
-        unsigned long long rest = n % unit;
-        for (int d = decimals - 1; d >= 0; --d) {
-          at[d] = static_cast<char>('0' + rest % 10);
-          rest /= 10;
-        }
-        at += decimals;
+      switch (decimals) {  // constant divisors: multiplications, not divisions
+        case 0: return put_scaled<0>(at, end, n);
+        case 1: return put_scaled<1>(at, end, n);
+        case 2: return put_scaled<2>(at, end, n);
+        case 3: return put_scaled<3>(at, end, n);
+        case 4: return put_scaled<4>(at, end, n);
+        case 5: return put_scaled<5>(at, end, n);
+        case 6: return put_scaled<6>(at, end, n);
+        case 7: return put_scaled<7>(at, end, n);
+        case 8: return put_scaled<8>(at, end, n);
+        default: return put_scaled<9>(at, end, n);
       }
-      return at;
     }
   }
   std::to_chars_result r = decimals < 0 ? std::to_chars(at, end, value)
