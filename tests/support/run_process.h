@@ -25,6 +25,18 @@ inline std::string read_text_file(const std::string& path) {
   return s.str();
 }
 
+// `text` as one /bin/sh word: in single quotes, each ' written as '\''.
+inline std::string shell_quote(const std::string& text) {
+  std::string out = "'";
+  for (char c : text) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+#ifdef ROMFACE_CLI
+// The romface executable under test, quoted for a command line.
+inline std::string cli_command() { return shell_quote(ROMFACE_CLI); }
+#endif
+
 // Runs `command` through /bin/sh with stdout and stderr sent to temporary files.
 inline ProcessResult run_process(const std::string& command) {
   static int counter = 0;

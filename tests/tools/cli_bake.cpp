@@ -37,7 +37,7 @@ const std::string kModel =
     std::string(ROMFACE_SAMPLE_DATA_DIR) + "/makehuman/makehuman_head_default_rig.glb";
 const std::vector<std::string> kStable = {"ForeHead_M", "ForeHead_L", "ForeHead_R", "NoseTop"};
 
-std::string shell_quote(const std::string& s) { return "'" + s + "'"; }
+using romface_test::shell_quote;
 
 void write_text(const std::string& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary);

@@ -14,6 +14,7 @@
 
 #include "romface/romface.h"
 #include "run_process.h"
+#include "temp_dir.h"
 #include "synthetic_face.h"
 #include "trc.h"
 
@@ -23,16 +24,14 @@ using romface::tools::TrcError;
 
 namespace {
 
-const std::string kTmp = std::string(ROMFACE_TEST_TMP_DIR) + "/cli_clean." + std::to_string(getpid());  // per process: cases run in parallel
+const romface_test::TempDir kTemp("cli_clean");  // per process: cases run in parallel
+const std::string& kTmp = kTemp.path();
 const std::string kJawTake = std::string(ROMFACE_SAMPLE_DATA_DIR) + "/animface/AnimFace_JawMoCap.trc";
 
-std::string cli() { return std::string("'") + ROMFACE_CLI + "'"; }
-std::string q(const std::string& s) { return "'" + s + "'"; }
+std::string cli() { return romface_test::cli_command(); }
+std::string q(const std::string& s) { return romface_test::shell_quote(s); }
 
-std::string tmp(const std::string& name) {
-  std::filesystem::create_directories(kTmp);
-  return kTmp + "/" + name;
-}
+std::string tmp(const std::string& name) { return kTemp.file(name); }
 
 bool exists(const std::string& path) { return std::filesystem::exists(path); }
 

@@ -14,6 +14,7 @@
 #include <string>
 
 #include "run_process.h"
+#include "temp_dir.h"
 #include "synthetic_face.h"
 #include "trc.h"
 
@@ -23,17 +24,15 @@ using romface::tools::TrcError;
 
 namespace {
 
-const std::string kTmp = std::string(ROMFACE_TEST_TMP_DIR) + "/cli_inspect." + std::to_string(getpid());  // per process: cases run in parallel
+const romface_test::TempDir kTemp("cli_inspect");  // per process: cases run in parallel
+const std::string& kTmp = kTemp.path();
 const std::string kAnimFace = std::string(ROMFACE_SAMPLE_DATA_DIR) + "/animface/";
 const std::string kBlanks =
     std::string(ROMFACE_TEST_DATA_DIR) + "/trc-variants/dataWithBlanksForMissingMarkers.trc";
 
-std::string cli() { return std::string("'") + ROMFACE_CLI + "'"; }
+std::string cli() { return romface_test::cli_command(); }
 
-std::string tmp(const std::string& name) {
-  std::filesystem::create_directories(kTmp);
-  return kTmp + "/" + name;
-}
+std::string tmp(const std::string& name) { return kTemp.file(name); }
 
 void write_text(const std::string& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary);

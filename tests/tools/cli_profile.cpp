@@ -13,6 +13,7 @@
 #include "clean.h"
 #include "romface/romface.h"
 #include "run_process.h"
+#include "temp_dir.h"
 #include "synthetic_face.h"
 #include "trc.h"
 
@@ -22,16 +23,14 @@ using romface::tools::TrcError;
 
 namespace {
 
-const std::string kTmp = std::string(ROMFACE_TEST_TMP_DIR) + "/cli_profile." + std::to_string(getpid());  // per process: cases run in parallel
+const romface_test::TempDir kTemp("cli_profile");  // per process: cases run in parallel
+const std::string& kTmp = kTemp.path();
 const std::string kJawTake = std::string(ROMFACE_SAMPLE_DATA_DIR) + "/animface/AnimFace_JawMoCap.trc";
 
-std::string cli() { return std::string("'") + ROMFACE_CLI + "'"; }
-std::string q(const std::string& s) { return "'" + s + "'"; }
+std::string cli() { return romface_test::cli_command(); }
+std::string q(const std::string& s) { return romface_test::shell_quote(s); }
 
-std::string tmp(const std::string& name) {
-  std::filesystem::create_directories(kTmp);
-  return kTmp + "/" + name;
-}
+std::string tmp(const std::string& name) { return kTemp.file(name); }
 
 std::string write_face(const std::string& name, const romface_test::SyntheticFaceOptions& options = {}) {
   romface_test::SyntheticFace face = romface_test::make_synthetic_face(options);

@@ -20,7 +20,7 @@ namespace {
 const std::string kTmp = std::string(ROMFACE_TEST_TMP_DIR) + "/cli_report." + std::to_string(getpid());  // per process: cases run in parallel
 const std::string kJawTake = std::string(ROMFACE_SAMPLE_DATA_DIR) + "/animface/AnimFace_JawMoCap.trc";
 
-std::string shell_quote(const std::string& s) { return "'" + s + "'"; }
+using romface_test::shell_quote;
 
 void write_text(const std::string& path, const std::string& text) {
   std::system(("mkdir -p " + shell_quote(kTmp)).c_str());
