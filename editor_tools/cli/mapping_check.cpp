@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include "json_document.h"
 #include "json_text.h"
 #include "mapping_json.h"
 
@@ -97,75 +98,6 @@ std::string index(const std::string& parent, size_t i) { return json_text::index
 
 // Builds the document in key order, remembering keys written twice (the first value is kept
 // out of the way: the second overwrites it, as the problem is reported anyway).
-class Builder final : public nlohmann::json_sax<Json> {
- public:
-  explicit Builder(Json& root) : root_(root) {}
-  bool null() override { return insert(Json(nullptr)); }
-  bool boolean(bool value) override { return insert(Json(value)); }
-  bool number_integer(number_integer_t value) override { return insert(Json(value)); }
-  bool number_unsigned(number_unsigned_t value) override { return insert(Json(value)); }
-  bool number_float(number_float_t value, const string_t&) override { return insert(Json(value)); }
-  bool string(string_t& value) override { return insert(Json(std::move(value))); }
-  bool binary(binary_t&) override { return false; }
-  bool start_object(std::size_t) override { return open(Json::object()); }
-  bool key(string_t& key) override {
-    Open& top = open_.back();
-    if (top.value->contains(key)) duplicates.push_back(field(top.path, key));
-    top.key = std::move(key);
-    return true;
-  }
-  bool end_object() override {
-    open_.pop_back();
-    return true;
-  }
-  bool start_array(std::size_t) override { return open(Json::array()); }
-  bool end_array() override {
-    open_.pop_back();
-    return true;
-  }
-  bool parse_error(std::size_t, const std::string&, const nlohmann::detail::exception&) override {
-    return false;
-  }
-
-  std::vector<std::string> duplicates;  // paths of keys written twice
-
- private:
-  struct Open {
-    Json* value;
-    std::string path;
-    std::string key;
-  };
-  std::string next_path() const {
-    if (open_.empty()) return std::string();
-    const Open& top = open_.back();
-    if (top.value->is_array()) return index(top.path, top.value->size());
-    return top.key.empty() ? top.path : field(top.path, top.key);
-  }
-  Json* place(Json&& value) {
-    if (open_.empty()) {
-      root_ = std::move(value);
-      return &root_;
-    }
-    Open& top = open_.back();
-    if (top.value->is_array()) {
-      top.value->push_back(std::move(value));
-      return &top.value->back();
-    }
-    Json& slot = (*top.value)[top.key];
-    slot = std::move(value);
-    return &slot;
-  }
-  bool insert(Json&& value) { return place(std::move(value)) != nullptr; }
-  bool open(Json&& container) {
-    std::string path = next_path();
-    Json* value = place(std::move(container));
-    open_.push_back(Open{value, std::move(path), std::string()});
-    return true;
-  }
-  Json& root_;
-  std::vector<Open> open_;
-};
-
 class Walker {
  public:
   Walker(const CheckOptions& options) : options_(options) {}
@@ -728,7 +660,8 @@ class Walker {
 std::vector<Problem> check_mapping_text(const std::string& text, const std::string& source,
                                         const CheckOptions& options) {
   Json doc;
-  Builder builder(doc);
+  using Builder = json_text::PathTrackingBuilder<Json>;
+  Builder builder(doc, Builder::Duplicates::record);
   const bool parsed = Json::sax_parse(text.begin(), text.end(), &builder,
                                       nlohmann::json::input_format_t::json, /*strict=*/true);
   if (!parsed) {
@@ -745,14 +678,10 @@ std::vector<Problem> check_mapping_text(const std::string& text, const std::stri
     return {Problem{Severity::error, error.path, error.message, true}};
   }
   Walker walker(options);
-  for (const std::string& path : builder.duplicates) {
-    const size_t dot = path.rfind('.');
-    const std::string key = dot == std::string::npos ? path : path.substr(dot + 1);
-    walker.problems.push_back(Problem{Severity::error, path,
-                                      "key " + in_quotes(key) +
-                                          " appears twice in the same object",
+  for (const Builder::Duplicate& d : builder.duplicates())
+    walker.problems.push_back(Problem{Severity::error, json_text::field_path(d.object_path, d.key),
+                                      "key " + in_quotes(d.key) + " appears twice in the same object",
                                       false});
-  }
   walker.walk(doc);
   return walker.problems;
 }

@@ -3,6 +3,8 @@
 // the JSON path of whatever is wrong.
 #include "json_reader.h"
 
+#include "json_document.h"
+
 #include <algorithm>
 #include <cctype>
 #include <cfloat>
@@ -35,106 +37,6 @@ romface_result fail_quietly(romface_error* error, romface_result code, const cha
 // ---- parsing ------------------------------------------------------------------------------------
 
 namespace {
-
-// Builds the document like nlohmann's own DOM parser, but knows the JSON path of the value being
-// read, so an error inside the text can name it, and refuses duplicate keys.
-class DocumentBuilder final : public nlohmann::json_sax<Json> {
- public:
-  explicit DocumentBuilder(Json& root) : root_(root) {}
-
-  bool null() override { return insert(Json(nullptr)) != nullptr; }
-  bool boolean(bool value) override { return insert(Json(value)) != nullptr; }
-  bool number_integer(number_integer_t value) override { return insert(Json(value)) != nullptr; }
-  bool number_unsigned(number_unsigned_t value) override { return insert(Json(value)) != nullptr; }
-  bool number_float(number_float_t value, const string_t&) override {
-    return insert(Json(value)) != nullptr;
-  }
-  bool string(string_t& value) override { return insert(Json(std::move(value))) != nullptr; }
-  bool binary(binary_t&) override { return false; }  // never produced by JSON text
-
-  bool start_object(std::size_t) override { return open(Json::object()); }
-  bool key(string_t& key) override {
-    Open& top = open_.back();
-    if (top.value->contains(key)) {
-      duplicate_key_ = key;
-      duplicate_path_ = top.path;
-      return false;
-    }
-    top.key = std::move(key);
-    return true;
-  }
-  bool end_object() override {
-    open_.pop_back();
-    return true;
-  }
-  bool start_array(std::size_t) override { return open(Json::array()); }
-  bool end_array() override {
-    open_.pop_back();
-    return true;
-  }
-
-  bool parse_error(std::size_t position, const std::string& last_token,
-                   const nlohmann::detail::exception& ex) override {
-    error_position_ = position;
-    error_id_ = ex.id;
-    error_token_ = last_token;
-    error_text_ = ex.what();
-    error_path_ = next_path();
-    return false;
-  }
-
-  const std::string& duplicate_key() const { return duplicate_key_; }
-  const std::string& duplicate_path() const { return duplicate_path_; }
-  std::size_t error_position() const { return error_position_; }
-  int error_id() const { return error_id_; }
-  const std::string& error_token() const { return error_token_; }
-  const std::string& error_text() const { return error_text_; }
-  const std::string& error_path() const { return error_path_; }
-
- private:
-  struct Open {
-    Json* value;
-    std::string path;
-    std::string key;  // objects: the key whose value comes next
-  };
-
-  // Path of the value that would be read next.
-  std::string next_path() const {
-    if (open_.empty()) return std::string();
-    const Open& top = open_.back();
-    if (top.value->is_array()) return index_path(top.path, top.value->size());
-    return top.key.empty() ? top.path : field_path(top.path, top.key.c_str());
-  }
-
-  Json* insert(Json&& value) {
-    if (open_.empty()) {
-      root_ = std::move(value);
-      return &root_;
-    }
-    Open& top = open_.back();
-    if (top.value->is_array()) {
-      top.value->push_back(std::move(value));
-      return &top.value->back();
-    }
-    Json& slot = (*top.value)[top.key];
-    slot = std::move(value);
-    return &slot;
-  }
-
-  bool open(Json&& container) {
-    std::string path = next_path();
-    Json* value = insert(std::move(container));
-    open_.push_back(Open{value, std::move(path), std::string()});
-    return true;
-  }
-
-  Json& root_;
-  std::vector<Open> open_;
-  std::string duplicate_key_, duplicate_path_;
-  std::size_t error_position_ = 0;
-  int error_id_ = 0;
-  std::string error_token_, error_text_, error_path_;
-};
 
 // nlohmann's text after its own "[json.exception.parse_error.101] parse error at line 1, column 2:
 // "
@@ -179,14 +81,16 @@ void Reader::fail(romface_result code, const std::string& path, const std::strin
 
 Json Reader::parse(const char* data, size_t size) const {
   Json document;
-  DocumentBuilder builder(document);
+  // nlohmann's DOM, but with the path of the value being read and duplicate keys refused.
+  using Builder = json_text::PathTrackingBuilder<Json>;
+  Builder builder(document, Builder::Duplicates::refuse);
   const bool ok = Json::sax_parse(data, data + size, &builder, nlohmann::json::input_format_t::json,
                                   /*strict=*/true);
   if (ok) return document;
 
-  if (builder.error_id() == 0) {  // the builder stopped: a duplicate key
-    const std::string& key = builder.duplicate_key();
-    fail(ROMFACE_ERROR_DUPLICATE_NAME, field_path(builder.duplicate_path(), key.c_str()),
+  if (builder.error_id() == 0 && !builder.duplicates().empty()) {  // stopped at a duplicate key
+    const std::string& key = builder.duplicates().front().key;
+    fail(ROMFACE_ERROR_DUPLICATE_NAME, field_path(builder.duplicates().front().object_path, key),
          "key " + in_quotes(key) + " appears twice in the same object");
   }
 
