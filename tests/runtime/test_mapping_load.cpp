@@ -13,6 +13,7 @@
 
 #include "../../runtime/src/model.h"  // white-box checks: the mapping has few public queries
 #include "romface/romface.h"
+#include "test_rigs.h"
 
 using nlohmann::json;
 
@@ -90,23 +91,8 @@ const romface::MappingBone& bone_of(const Loaded& loaded, size_t index) {
   return loaded.mapping->bones[index];
 }
 
-struct Counter {
-  int allocations = 0;
-  int frees = 0;
-  size_t bytes = 0;
-  bool refuse = false;
-};
-void* counting_allocate(size_t size, size_t alignment, void* user) {
-  Counter& c = *static_cast<Counter*>(user);
-  if (c.refuse) return nullptr;
-  ++c.allocations;
-  c.bytes += size;
-  return std::aligned_alloc(alignment, (size + alignment - 1) / alignment * alignment);
-}
-void counting_deallocate(void* ptr, void* user) {
-  ++static_cast<Counter*>(user)->frees;
-  std::free(ptr);
-}
+// Counts the calls through a user allocator.
+using Counter = romface_test::AllocationCounter;
 
 }  // namespace
 
@@ -961,7 +947,7 @@ TEST_CASE("mapping: load_memory names the source, or <memory>", "[mapping]") {
 TEST_CASE("mapping: one allocation through the user allocator, freed on destroy", "[mapping]") {
   Counter counter;
   romface_load_desc desc{};
-  desc.allocator = {counting_allocate, counting_deallocate, &counter};
+  desc.allocator = counter.allocator();
   romface_mapping* mapping = nullptr;
   REQUIRE(romface_mapping_load_file(kThesis.c_str(), &desc, &mapping, nullptr) == ROMFACE_OK);
   CHECK(counter.allocations == 1);

@@ -13,6 +13,7 @@
 
 #include "../../runtime/src/model.h"  // white-box checks of what the queries do not expose
 #include "romface/romface.h"
+#include "test_rigs.h"
 
 using nlohmann::json;
 
@@ -86,23 +87,7 @@ json with(std::function<void(json&)> edit) {
 }
 
 // Counts the calls through a user allocator.
-struct Counter {
-  int allocations = 0;
-  int frees = 0;
-  size_t bytes = 0;
-  bool refuse = false;
-};
-void* counting_allocate(size_t size, size_t alignment, void* user) {
-  Counter& c = *static_cast<Counter*>(user);
-  if (c.refuse) return nullptr;
-  ++c.allocations;
-  c.bytes += size;
-  return std::aligned_alloc(alignment, (size + alignment - 1) / alignment * alignment);
-}
-void counting_deallocate(void* ptr, void* user) {
-  ++static_cast<Counter*>(user)->frees;
-  std::free(ptr);
-}
+using Counter = romface_test::AllocationCounter;
 
 }  // namespace
 
@@ -789,7 +774,7 @@ TEST_CASE("profile: load_memory names the source, or <memory>", "[profile]") {
 TEST_CASE("profile: one allocation through the user allocator, freed on destroy", "[profile]") {
   Counter counter;
   romface_load_desc desc{};
-  desc.allocator = {counting_allocate, counting_deallocate, &counter};
+  desc.allocator = counter.allocator();
   romface_profile* profile = nullptr;
   REQUIRE(romface_profile_load_file(kFixture.c_str(), &desc, &profile, nullptr) == ROMFACE_OK);
   CHECK(counter.allocations == 1);

@@ -19,14 +19,20 @@ namespace romface_test {
 using json = nlohmann::json;
 
 // ---- allocation counting ----------------------------------------------------------------------
+// allocator() hands out hooks that count calls and bytes; with `refuse` set, allocation fails.
 struct AllocationCounter {
   long allocations = 0;
   long frees = 0;
+  size_t bytes = 0;
+  bool refuse = false;
   long live() const { return allocations - frees; }
   romface_allocator allocator() {
     romface_allocator a;
     a.allocate = [](size_t size, size_t alignment, void* user) -> void* {
-      static_cast<AllocationCounter*>(user)->allocations++;
+      AllocationCounter& c = *static_cast<AllocationCounter*>(user);
+      if (c.refuse) return nullptr;
+      c.allocations++;
+      c.bytes += size;
       if (alignment < alignof(std::max_align_t)) alignment = alignof(std::max_align_t);
       return std::aligned_alloc(alignment, (size + alignment - 1) / alignment * alignment);
     };
