@@ -89,6 +89,15 @@ void add_cleaning_flags(CLI::App& app, CleaningFlags& flags) {
     flags.options.push_back(option);
     return option;
   };
+  // A comma-separated marker list, given once.
+  auto add_names = [&](const char* name, std::vector<std::string>& names, const char* help,
+                       const char* type) {
+    return add(app.add_option(name, names, help)
+                   ->type_name(type)
+                   ->delimiter(',')
+                   ->expected(1)
+                   ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll));
+  };
   add(app.add_option("--max-gap", flags.max_gap,
                      "Fill gaps of at most N frames per marker axis with a cubic spline "
                      "(not-a-knot, through all valid samples); longer gaps stay missing")
@@ -104,35 +113,24 @@ void add_cleaning_flags(CLI::App& app, CleaningFlags& flags) {
           ->check(CLI::Range(1, 12))
           ->needs(cutoff));
   CLI::Option* stable =
-      add(app.add_option("--stable", flags.stable,
-                         "Head stabilisation: least-squares rigid fit of these head-rigid markers "
-                         "(>= 3, comma separated) to their positions at rest")
-              ->type_name("A,B,C,...")
-              ->delimiter(',')
-              ->expected(1)
-              ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll));
+      add_names("--stable", flags.stable,
+                "Head stabilisation: least-squares rigid fit of these head-rigid markers "
+                "(>= 3, comma separated) to their positions at rest",
+                "A,B,C,...");
   add(app.add_option("--stable-preset", flags.stable_preset,
                      "Stable markers of a marker set: facerobot (LEar, REar, RBHD, LBHD, "
                      "LForehead, RForehead, NoseBridge, NoseTip)")
           ->type_name("SET")
           ->check(CLI::IsMember({"facerobot"}))
           ->excludes(stable));
-  CLI::Option* jaw =
-      add(app.add_option("--jaw", flags.jaw,
-                         "Jaw removal: the jaw markers, chin first, then the left and right jaw "
-                         "ends (>= 3, comma separated)")
-              ->type_name("CHIN,LJAW,RJAW")
-              ->delimiter(',')
-              ->expected(1)
-              ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll));
-  CLI::Option* lip =
-      add(app.add_option("--lower-lip", flags.lower_lip,
-                         "Markers riding on the jaw (comma separated): expressed in the jaw's rest "
-                         "frame")
-              ->type_name("M1,M2,...")
-              ->delimiter(',')
-              ->expected(1)
-              ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll));
+  CLI::Option* jaw = add_names("--jaw", flags.jaw,
+                               "Jaw removal: the jaw markers, chin first, then the left and right "
+                               "jaw ends (>= 3, comma separated)",
+                               "CHIN,LJAW,RJAW");
+  CLI::Option* lip = add_names("--lower-lip", flags.lower_lip,
+                               "Markers riding on the jaw (comma separated): expressed in the jaw's "
+                               "rest frame",
+                               "M1,M2,...");
   add(app.add_option("--jaw-preset", flags.jaw_preset,
                      "Jaw and lower-lip markers of a marker set: facerobot (Chin, LJawEnd, "
                      "RJawEnd; LipLower, LLipLowerBend, RLipLowerBend)")
