@@ -212,7 +212,7 @@ romface::tools::CleanSettings bench_settings() {
 void clean_and_profile(benchmark::State& state) {
   const std::string text = make_take_text(static_cast<std::size_t>(state.range(0)));
   romface::tools::Take parsed;
-  romface::tools::TrcError trc_error;
+  romface::tools::TakeError trc_error;
   if (!romface::tools::parse_trc(text, "bench.trc", parsed, trc_error)) {
     state.SkipWithError(trc_error.to_string().c_str());
     return;
@@ -244,7 +244,7 @@ void clean_and_profile(benchmark::State& state) {
 void stage(benchmark::State& state, int which) {
   const std::string text = make_take_text(5747);
   romface::tools::Take parsed;
-  romface::tools::TrcError trc_error;
+  romface::tools::TakeError trc_error;
   romface::tools::parse_trc(text, "bench.trc", parsed, trc_error);
   romface::tools::CleanSettings settings = bench_settings();
   romface::tools::CleanReport report;
@@ -304,7 +304,7 @@ int loop_take(int argc, char** argv) {
     return 2;
   }
   romface::tools::Take raw, big;
-  romface::tools::TrcError error;
+  romface::tools::TakeError error;
   if (!romface::tools::load_trc(source, raw, error) || raw.frame_count() == 0) {
     std::fprintf(stderr, "%s\n", error.to_string().c_str());
     return 1;

@@ -58,7 +58,7 @@ void parse(benchmark::State& state, bool reuse_take) {
   const std::size_t frames = static_cast<std::size_t>(state.range(0));
   const std::string text = make_take(frames, 37);
   romface::tools::Take kept;
-  romface::tools::TrcError error;
+  romface::tools::TakeError error;
   romface::tools::Parallel pool(static_cast<unsigned>(state.range(1)));
   romface::tools::Parallel* parallel = state.range(1) > 1 ? &pool : nullptr;
   std::size_t frames_read = 0;

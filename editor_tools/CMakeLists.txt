@@ -7,6 +7,10 @@ find_package(Threads REQUIRED)
 add_library(romface_tools_core STATIC
   core/big_alloc.cpp
   core/parallel.cpp
+  core/take.cpp
+  core/take_io.cpp
+  core/c3d_read.cpp
+  core/c3d_write.cpp
   core/trc.cpp
   core/trc_write.cpp
   core/gapfill.cpp

@@ -10,7 +10,8 @@ target_link_libraries(romface_test_main PUBLIC Catch2::Catch2)
 target_compile_definitions(romface_test_main PUBLIC
   ROMFACE_TEST_DATA_DIR="${ROMFACE_TEST_DATA_DIR}"
   ROMFACE_SAMPLE_DATA_DIR="${ROMFACE_SAMPLE_DATA_DIR}"
-  ROMFACE_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/tmp")
+  ROMFACE_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/tmp"
+  ROMFACE_SHARED_DATA_DIR="${ROMFACE_SHARED_DATA_DIR}")
 file(MAKE_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}/tmp")
 
 # Runtime tests: every file tests/runtime/*.cpp is one Catch2 executable.

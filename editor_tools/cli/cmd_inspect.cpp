@@ -38,7 +38,7 @@ std::vector<MarkerGaps> marker_gaps(const tools::Take& take) {
 
 int run_inspect(const std::string& path, bool json) {
   tools::Take take;
-  tools::TrcError error;
+  tools::TakeError error;
   if (!tools::load_trc(path, take, error, &worker_pool())) throw DataError{error.to_string()};
   for (const std::string& warning : take.warnings) std::fprintf(stderr, "warning: %s\n", warning.c_str());
   const std::vector<MarkerGaps> gaps = marker_gaps(take);

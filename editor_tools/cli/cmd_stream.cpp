@@ -63,7 +63,7 @@ int run(const Options& o) {
   if (o.frames == 0 || o.frames < -1) throw UsageError{"--frames: must be >= 1"};
 
   tools::Take take;
-  tools::TrcError trc_error;
+  tools::TakeError trc_error;
   if (!tools::load_trc(o.take_path, take, trc_error)) throw DataError{trc_error.to_string()};
   if (take.frame_count() == 0) throw DataError{o.take_path + ": the take has no frames"};
   if (take.marker_count() == 0) throw DataError{o.take_path + ": the take has no markers"};

@@ -30,7 +30,7 @@ LoadedProfile load_profile(const std::string& path) {
 
 tools::Take load_take(const std::string& path) {
   tools::Take take;
-  tools::TrcError error;
+  tools::TakeError error;
   if (!tools::load_trc(path, take, error, &worker_pool())) throw DataError{error.to_string()};
   if (take.frame_count() == 0) throw DataError{path + ": the take has no frames"};
   return take;

@@ -21,68 +21,6 @@
 
 namespace romface::tools {
 
-double millimetres_per_unit(LengthUnit unit) {
-  switch (unit) {
-    case LengthUnit::millimetres: return 1.0;
-    case LengthUnit::centimetres: return 10.0;
-    case LengthUnit::metres: return 1000.0;
-  }
-  return 1.0;
-}
-
-const char* unit_name(LengthUnit unit) {
-  switch (unit) {
-    case LengthUnit::millimetres: return "mm";
-    case LengthUnit::centimetres: return "cm";
-    case LengthUnit::metres: return "m";
-  }
-  return "mm";
-}
-
-double* Take::position(std::size_t frame, std::size_t marker) {
-  assert(frame < frame_count() && marker < marker_count());
-  return positions.data() + (frame * marker_count() + marker) * 3;
-}
-
-const double* Take::position(std::size_t frame, std::size_t marker) const {
-  assert(frame < frame_count() && marker < marker_count());
-  return positions.data() + (frame * marker_count() + marker) * 3;
-}
-
-bool Take::present(std::size_t frame, std::size_t marker) const {
-  const double* p = position(frame, marker);
-  return !std::isnan(p[0]) && !std::isnan(p[1]) && !std::isnan(p[2]);
-}
-
-std::optional<std::size_t> Take::find_marker(std::string_view name) const {
-  for (std::size_t i = 0; i < marker_names.size(); ++i) {
-    if (marker_names[i] == name) return i;
-  }
-  return std::nullopt;
-}
-
-void Take::resize(std::size_t frames, std::size_t markers) {
-  marker_names.resize(markers);
-  frame_numbers.resize(frames);
-  times.resize(frames);
-  positions.assign(frames * markers * 3, std::numeric_limits<double>::quiet_NaN());
-}
-
-std::string TrcError::to_string() const {
-  std::string out = file.empty() ? std::string("<trc>") : file;
-  if (line > 0) {
-    out += ':';
-    out += std::to_string(line);
-    if (column > 0) {
-      out += ':';
-      out += std::to_string(column);
-    }
-  }
-  out += ": ";
-  out += message;
-  return out;
-}
-
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -399,11 +337,11 @@ class Parser {
  public:
   // Parses `text` whole, or (source != NULL) the file behind it chunk by chunk: `text` is then
   // the source's first buffer, holding at least the 5 header lines (or the whole file).
-  Parser(std::string_view text, std::string_view file_name, Take& take, TrcError& error,
+  Parser(std::string_view text, std::string_view file_name, Take& take, TakeError& error,
          ChunkSource* source, Parallel* parallel)
       : begin_(text.data()), end_(text.data() + text.size()), source_(source), parallel_(parallel),
         take_(take), error_(error) {
-    error_ = TrcError{};
+    error_ = TakeError{};
     error_.file = std::string(file_name);
   }
 
@@ -443,7 +381,7 @@ class Parser {
     return set_error(error_, line, column, std::move(message));
   }
 
-  static bool set_error(TrcError& error, std::size_t line, std::size_t column, std::string message) {
+  static bool set_error(TakeError& error, std::size_t line, std::size_t column, std::string message) {
     error.line = line;
     error.column = column;
     error.message = std::move(message);
@@ -632,7 +570,7 @@ class Parser {
 
   // Slow path for a row that does not start with a digit: blank (skip) or an error.
   // Returns 1 to skip the line, 0 on error, 2 to parse it as a row.
-  int classify_row_start(const char* line_begin, std::size_t line_number, TrcError& error) const {
+  int classify_row_start(const char* line_begin, std::size_t line_number, TakeError& error) const {
     const char* p = line_begin;
     bool saw_tab = false;
     while (p != end_ && *p != '\n' && is_space(*p)) {
@@ -648,7 +586,7 @@ class Parser {
   }
 
   bool field_error(NumberStatus status, const char* line_begin, std::size_t line_number,
-                   const char* number_begin, std::size_t column_index, TrcError& error) const {
+                   const char* number_begin, std::size_t column_index, TakeError& error) const {
     const char* stop = number_begin;
     while (stop != end_ && *stop != '\t' && !is_eol(*stop)) ++stop;
     const std::string text = excerpt(span(number_begin, stop));
@@ -756,7 +694,7 @@ class Parser {
     std::size_t rows = 0;        // rows parsed
     std::size_t last_line = 0;   // line number of the piece's last line
     bool ok = true;
-    TrcError error;
+    TakeError error;
   };
 
   // Rows in [cursor_, window_end). The window ends after a newline unless it is the last one
@@ -855,7 +793,7 @@ class Parser {
   bool parse_piece(Piece& piece) const {
     const std::size_t markers = take_.marker_names.size();
     const std::size_t columns = markers * 3;
-    TrcError& error = piece.error;
+    TakeError& error = piece.error;
     double* const positions = take_.positions.data();
     long* const frames = take_.frame_numbers.data();
     double* const times = take_.times.data();
@@ -999,19 +937,20 @@ class Parser {
   std::size_t values_line_ = 0;
   std::size_t marker_line_ = 0;
   Take& take_;
-  TrcError& error_;
+  TakeError& error_;
 };
 
 }  // namespace
 
-bool parse_trc(std::string_view text, std::string_view file_name, Take& take, TrcError& error,
-               Parallel* parallel) {
+bool parse_trc(std::string_view text, std::string_view file_name, Take& take, TakeError& error,
+               Parallel* parallel, const TrcReadOptions& /*options*/) {
   Parser parser(text, file_name, take, error, nullptr, parallel);
   return parser.run();
 }
 
-bool load_trc(const std::string& path, Take& take, TrcError& error, Parallel* parallel) {
-  error = TrcError{};
+bool load_trc(const std::string& path, Take& take, TakeError& error, Parallel* parallel,
+              const TrcReadOptions& /*options*/) {
+  error = TakeError{};
   error.file = path;
   std::FILE* f = std::fopen(path.c_str(), "rb");
   if (!f) {

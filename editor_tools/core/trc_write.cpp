@@ -91,9 +91,9 @@ std::string format_trc(const Take& take, const TrcWriteOptions& options) {
   return out;
 }
 
-bool save_trc(const std::string& path, const Take& take, TrcError& error,
+bool save_trc(const std::string& path, const Take& take, TakeError& error,
               const TrcWriteOptions& options) {
-  error = TrcError{};
+  error = TakeError{};
   error.file = path;
   const std::string text = format_trc(take, options);
   const std::string temp = path + ".tmp";

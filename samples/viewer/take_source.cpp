@@ -52,7 +52,7 @@ class TrcSource final : public FrameSource {
  public:
   bool open(const std::string& path, const romface_rig* rig, double profile_metres_per_unit,
             std::string& warning, std::string& error) {
-    romface::tools::TrcError trc_error;
+    romface::tools::TakeError trc_error;
     if (!romface::tools::load_trc(path, take_, trc_error)) {
       error = trc_error.to_string();
       return false;

@@ -14,7 +14,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   romface::tools::Take trc;
-  romface::tools::TrcError trc_error;
+  romface::tools::TakeError trc_error;
   if (!romface::tools::load_trc(argv[1], trc, trc_error)) {
     std::fprintf(stderr, "%s\n", trc_error.to_string().c_str());
     return 1;

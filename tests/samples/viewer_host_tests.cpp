@@ -50,7 +50,7 @@ class EvenSource final : public FrameSource {
 
 std::string write_jaw_profile() {
   romface::tools::Take take;
-  romface::tools::TrcError error;
+  romface::tools::TakeError error;
   REQUIRE(romface::tools::load_trc(kJawTake, take, error));
   std::string json = "{\"format\": \"romface.profile\", \"version\": 1, \"units\": \"mm\", \"markers\": [";
   for (size_t marker = 0; marker < take.marker_count(); ++marker) {
@@ -189,7 +189,7 @@ TEST_CASE("a take that lacks profile markers warns, one without any fails naming
   REQUIRE(driver.create(write_jaw_profile(), kMapping, skeleton.desc(), ROMFACE_METHOD_DEFAULT,
                         ROMFACE_METHOD_ROM, error));
   romface::tools::Take take;
-  romface::tools::TrcError trc_error;
+  romface::tools::TakeError trc_error;
   REQUIRE(romface::tools::load_trc(kJawTake, take, trc_error));
   take.marker_names[0] = "Renamed_ForeHead_M";
   const std::string partial = romface_test::TempDir("viewer_host").file("viewer_partial.trc");

@@ -47,7 +47,7 @@ void write_text(const std::string& path, const std::string& text) {
 
 Take load_take(const std::string& path) {
   Take take;
-  romface::tools::TrcError error;
+  romface::tools::TakeError error;
   const bool ok = romface::tools::load_trc(path, take, error);
   INFO(error.to_string());
   REQUIRE(ok);
@@ -382,7 +382,7 @@ TEST_CASE("bake: a 5747-frame x 37-marker take bakes (whole process, time printe
       for (int a = 0; a < 3; ++a) big.positions.push_back(f.raw.position(source, m)[a]);
   }
   const std::string take = kTmp + "/big.trc";
-  romface::tools::TrcError error;
+  romface::tools::TakeError error;
   REQUIRE(romface::tools::save_trc(take, big, error));
   const std::string out = kTmp + "/big.glb";
   // CPU time (user + system) of the whole process, which a shared, loaded machine does not

@@ -20,7 +20,7 @@
 
 using nlohmann::json;
 using romface::tools::Take;
-using romface::tools::TrcError;
+using romface::tools::TakeError;
 
 namespace {
 
@@ -46,7 +46,7 @@ bool no_leftovers(const std::string& stem) {
 
 Take load(const std::string& path) {
   Take take;
-  TrcError error;
+  TakeError error;
   const bool ok = romface::tools::load_trc(path, take, error);
   INFO(error.to_string());
   REQUIRE(ok);
@@ -60,7 +60,7 @@ struct Fixture {
   Fixture() {
     romface_test::blank(face.take, face.index("LEyebrowMid"), 100, 5);  // filled by --max-gap 10
     romface_test::blank(face.take, face.index("LPuffer"), 200, 30);     // left
-    TrcError error;
+    TakeError error;
     REQUIRE(romface::tools::save_trc(path, face.take, error));
   }
 };
@@ -348,7 +348,7 @@ TEST_CASE("clean: the fast number writer matches to_chars on awkward values") {
     }
   }
   const std::string path = tmp("awkward.trc");
-  TrcError error;
+  TakeError error;
   romface::tools::TrcWriteOptions shortest;
   shortest.decimals = -1;  // the input keeps every bit
   REQUIRE(romface::tools::save_trc(path, take, error, shortest));

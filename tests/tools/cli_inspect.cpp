@@ -20,7 +20,7 @@
 
 using nlohmann::json;
 using romface::tools::Take;
-using romface::tools::TrcError;
+using romface::tools::TakeError;
 
 namespace {
 
@@ -146,7 +146,7 @@ TEST_CASE("inspect --json: exactly one object with exactly the documented keys")
   romface_test::blank(face.take, 2, 10, 4);
   romface_test::blank(face.take, 2, 100, 9);
   romface_test::blank(face.take, 5, 0, 1);
-  TrcError error;
+  TakeError error;
   REQUIRE(romface::tools::save_trc(path, face.take, error));
   const auto r = romface_test::run_process(cli() + " inspect '" + path + "' --json");
   REQUIRE(r.exit_code == 0);
@@ -188,7 +188,7 @@ TEST_CASE("load_trc streams: a file of many chunks loads exactly as parse_trc pa
   const std::string path = tmp("big.trc");
   write_text(path, text);
   Take streamed, whole;
-  TrcError error;
+  TakeError error;
   REQUIRE(romface::tools::load_trc(path, streamed, error));
   REQUIRE(romface::tools::parse_trc(text, path, whole, error));
   CHECK(streamed.frame_count() == 6000);
@@ -216,7 +216,7 @@ TEST_CASE("load_trc streams: errors past the first chunk keep their line and col
   const std::string path = tmp("corrupt.trc");
   write_text(path, text);
   Take streamed, whole;
-  TrcError streamed_error, whole_error;
+  TakeError streamed_error, whole_error;
   CHECK_FALSE(romface::tools::load_trc(path, streamed, streamed_error));
   CHECK_FALSE(romface::tools::parse_trc(text, path, whole, whole_error));
   CHECK(streamed_error.to_string() == whole_error.to_string());
@@ -246,7 +246,7 @@ TEST_CASE("load_trc streams: a line longer than a chunk, and a header-only file"
   const std::string path = tmp("wide.trc");
   write_text(path, text);
   Take take;
-  TrcError error;
+  TakeError error;
   REQUIRE(romface::tools::load_trc(path, take, error));
   CHECK(take.marker_count() == 40000);
   CHECK(take.frame_count() == 2);

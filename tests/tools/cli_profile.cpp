@@ -19,7 +19,7 @@
 
 using nlohmann::json;
 using romface::tools::Take;
-using romface::tools::TrcError;
+using romface::tools::TakeError;
 
 namespace {
 
@@ -36,7 +36,7 @@ std::string write_face(const std::string& name, const romface_test::SyntheticFac
   romface_test::SyntheticFace face = romface_test::make_synthetic_face(options);
   romface_test::blank(face.take, face.index("LPuffer"), 100, 6);
   const std::string path = tmp(name);
-  TrcError error;
+  TakeError error;
   REQUIRE(romface::tools::save_trc(path, face.take, error));
   return path;
 }
@@ -62,7 +62,7 @@ std::string write_ramp(const std::string& name) {
     b[2] = 2.0;
   }
   const std::string path = tmp(name);
-  TrcError error;
+  TakeError error;
   REQUIRE(romface::tools::save_trc(path, take, error));
   return path;
 }

@@ -33,7 +33,7 @@ void write_text(const std::string& path, const std::string& text) {
 const romface::tools::Take& jaw_take() {
   static const romface::tools::Take take = [] {
     romface::tools::Take t;
-    romface::tools::TrcError error;
+    romface::tools::TakeError error;
     const bool ok = romface::tools::load_trc(kJawTake, t, error);
     INFO(error.to_string());
     REQUIRE(ok);

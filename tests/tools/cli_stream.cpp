@@ -12,7 +12,7 @@
 
 using romface::tools::StreamReceiver;
 using romface::tools::Take;
-using romface::tools::TrcError;
+using romface::tools::TakeError;
 using romface_test::run_process;
 
 namespace {
@@ -41,7 +41,7 @@ std::vector<Received> read_frames(StreamReceiver& receiver) {
 
 Take load(const std::string& path) {
   Take take;
-  TrcError error;
+  TakeError error;
   INFO(error.to_string());
   REQUIRE(romface::tools::load_trc(path, take, error));
   return take;

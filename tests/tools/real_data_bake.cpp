@@ -123,7 +123,7 @@ TEST_CASE("jaw take: the jaw opens when the chin drops and rests at the neutral 
           "[real][bake]") {
   const Baked b = bake("AnimFace_JawMoCap");
   romface::tools::Take take;
-  romface::tools::TrcError error;
+  romface::tools::TakeError error;
   REQUIRE(romface::tools::load_trc(kData + "/animface/AnimFace_JawMoCap.trc", take, error));
   const size_t chin = *take.find_marker("Chin");
   REQUIRE(b.angle_x.count("jaw") == 1);

@@ -88,7 +88,7 @@ Stats stats(std::vector<double> seconds) {
 
 TEST_CASE("latency on loopback: send -> poll() -> posed skeleton, 1,000 frames", "[latency]") {
   romface::tools::Take take;
-  romface::tools::TrcError trc_error;
+  romface::tools::TakeError trc_error;
   REQUIRE(romface::tools::load_trc(std::string(ROMFACE_SAMPLE_DATA_DIR) + "/animface/AnimFace_JawMoCap.trc",
                                    take, trc_error));
   TakeRig rig(take);

@@ -10,7 +10,7 @@
 #include "trc.h"
 
 using romface::tools::Take;
-using romface::tools::TrcError;
+using romface::tools::TakeError;
 
 namespace {
 
@@ -26,9 +26,9 @@ const std::string kValid =
     "2\t0.017\t1.6\t2.6\t3.6\t4.6\t5.6\t6.6\n"
     "3\t0.033\t1.7\t2.7\t3.7\t4.7\t5.7\t6.7\n";
 
-TrcError parse_error(const std::string& text) {
+TakeError parse_error(const std::string& text) {
   Take take;
-  TrcError error;
+  TakeError error;
   const bool ok = romface::tools::parse_trc(text, "take.trc", take, error);
   REQUIRE_FALSE(ok);
   INFO(error.to_string());
@@ -55,13 +55,13 @@ std::string read_file(const std::string& path) {
 
 TEST_CASE("the valid base text parses") {
   Take take;
-  TrcError error;
+  TakeError error;
   REQUIRE(romface::tools::parse_trc(kValid, "take.trc", take, error));
   CHECK(take.frame_count() == 3);
 }
 
 TEST_CASE("empty file") {
-  const TrcError e = parse_error("");
+  const TakeError e = parse_error("");
   CHECK(e.line == 1);
   CHECK(e.column == 1);
   CHECK(e.to_string() == "take.trc:1:1: empty file");
@@ -69,7 +69,7 @@ TEST_CASE("empty file") {
 
 TEST_CASE("binary junk") {
   const std::string junk("\x7f" "ELF\x02\x01\x01\0\0\0\0\0\0\0\0\0\x03\0>\0\x01\0\0\0", 24);
-  const TrcError e = parse_error(junk);
+  const TakeError e = parse_error(junk);
   CHECK(e.line == 1);
   CHECK(e.column == 1);
   CHECK_THAT(e.message, Catch::StartsWith("not a TRC file: expected \"PathFileType\""));
@@ -77,25 +77,25 @@ TEST_CASE("binary junk") {
 }
 
 TEST_CASE("a field that is not a number names line, column, marker and axis") {
-  const TrcError e = parse_error(replaced(kValid, "2\t0.017\t1.6\t2.6", "2\t0.017\t1.6\tabc"));
+  const TakeError e = parse_error(replaced(kValid, "2\t0.017\t1.6\t2.6", "2\t0.017\t1.6\tabc"));
   CHECK(e.to_string() == "take.trc:8:13: field \"abc\" is not a number (marker Chin, Y)");
 }
 
 TEST_CASE("a number followed by junk in the same field") {
-  const TrcError e = parse_error(replaced(kValid, "4.6\t5.6", "4.6\t5.6x"));
+  const TakeError e = parse_error(replaced(kValid, "4.6\t5.6", "4.6\t5.6x"));
   CHECK(e.line == 8);
   CHECK(e.column == 25);
   CHECK(e.message == "field \"5.6x\" is not a number (marker Nose, Y)");
 }
 
 TEST_CASE("a malformed exponent") {
-  const TrcError e = parse_error(replaced(kValid, "3.7\t4.7", "3.7e+\t4.7"));
+  const TakeError e = parse_error(replaced(kValid, "3.7\t4.7", "3.7e+\t4.7"));
   CHECK(e.line == 9);
   CHECK(e.message == "field \"3.7e+\" is not a number (marker Chin, Z)");
 }
 
 TEST_CASE("infinite values are rejected") {
-  const TrcError e = parse_error(replaced(kValid, "1.5\t2.5", "inf\t2.5"));
+  const TakeError e = parse_error(replaced(kValid, "1.5\t2.5", "inf\t2.5"));
   CHECK(e.line == 7);
   CHECK(e.column == 9);
   CHECK(e.message == "field \"inf\" is not finite (marker Chin, X)");
@@ -104,33 +104,33 @@ TEST_CASE("infinite values are rejected") {
 }
 
 TEST_CASE("a bad time") {
-  const TrcError e = parse_error(replaced(kValid, "0.017", "0.0x7"));
+  const TakeError e = parse_error(replaced(kValid, "0.017", "0.0x7"));
   CHECK(e.to_string() == "take.trc:8:3: field \"0.0x7\" is not a number (time)");
-  const TrcError missing = parse_error(replaced(kValid, "2\t0.017\t", "2\t \t"));
+  const TakeError missing = parse_error(replaced(kValid, "2\t0.017\t", "2\t \t"));
   CHECK(missing.line == 8);
   CHECK(missing.message == "time is missing");
 }
 
 TEST_CASE("a bad frame number") {
-  const TrcError e = parse_error(replaced(kValid, "3\t0.033", "3.5\t0.033"));
+  const TakeError e = parse_error(replaced(kValid, "3\t0.033", "3.5\t0.033"));
   CHECK(e.to_string() == "take.trc:9:1: frame number \"3.5\" is not an integer");
-  const TrcError lead = parse_error(replaced(kValid, "3\t0.033", "x3\t0.033"));
+  const TakeError lead = parse_error(replaced(kValid, "3\t0.033", "x3\t0.033"));
   CHECK(lead.line == 9);
   CHECK(lead.message == "frame number \"x3\" is not an integer");
-  const TrcError none = parse_error(replaced(kValid, "3\t0.033", "\t0.033"));
+  const TakeError none = parse_error(replaced(kValid, "3\t0.033", "\t0.033"));
   CHECK(none.line == 9);
   CHECK(none.message == "row has no frame number (first field is empty)");
 }
 
 TEST_CASE("a row with too many fields") {
-  const TrcError e = parse_error(replaced(kValid, "5.6\t6.6\n", "5.6\t6.6\t\t7.7\n"));
+  const TakeError e = parse_error(replaced(kValid, "5.6\t6.6\n", "5.6\t6.6\t\t7.7\n"));
   CHECK(e.line == 8);
   CHECK(e.column == 34);
   CHECK(e.message == "row has 10 fields, expected at most 8 (Frame#, Time, 3 x 2 markers)");
 }
 
 TEST_CASE("a NUL byte inside the data") {
-  const TrcError e = parse_error(replaced(kValid, "2.7\t3.7", std::string("2.\0" "7\t3.7", 6)));
+  const TakeError e = parse_error(replaced(kValid, "2.7\t3.7", std::string("2.\0" "7\t3.7", 6)));
   CHECK(e.line == 9);
   CHECK(e.column == 13);
   CHECK_THAT(e.message, Catch::Contains("\\x00") && Catch::Contains("(marker Chin, Y)"));
@@ -138,44 +138,44 @@ TEST_CASE("a NUL byte inside the data") {
 
 TEST_CASE("header errors") {
   SECTION("units") {
-    const TrcError e = parse_error(replaced(kValid, "\tmm\t", "\tft\t"));
+    const TakeError e = parse_error(replaced(kValid, "\tmm\t", "\tft\t"));
     CHECK(e.to_string() == "take.trc:3:11: units \"ft\" are not supported (expected mm, cm or m)");
   }
   SECTION("DataRate not a number") {
-    const TrcError e = parse_error(replaced(kValid, "60\t60\t3", "6O\t60\t3"));
+    const TakeError e = parse_error(replaced(kValid, "60\t60\t3", "6O\t60\t3"));
     CHECK(e.to_string() == "take.trc:3:1: header value \"6O\" for DataRate is not a number");
   }
   SECTION("DataRate not positive") {
-    const TrcError e = parse_error(replaced(kValid, "60\t60\t3", "0\t60\t3"));
+    const TakeError e = parse_error(replaced(kValid, "60\t60\t3", "0\t60\t3"));
     CHECK(e.to_string() == "take.trc:3:1: DataRate must be positive");
   }
   SECTION("fewer values than keys") {
-    const TrcError e = parse_error(replaced(kValid, "60\t1\t3\n", "60\t1\n"));
+    const TakeError e = parse_error(replaced(kValid, "60\t1\t3\n", "60\t1\n"));
     CHECK(e.line == 3);
     CHECK_THAT(e.message, Catch::StartsWith("header has 8 keys but 7 values (no value for OrigNumFrames)"));
   }
   SECTION("no Frame# row") {
-    const TrcError e = parse_error(replaced(kValid, "Frame#\tTime", "Frame\tTime"));
+    const TakeError e = parse_error(replaced(kValid, "Frame#\tTime", "Frame\tTime"));
     CHECK(e.to_string() == "take.trc:4:1: expected \"Frame#\" to start the marker-name row, found \"Frame\"");
   }
   SECTION("no marker names") {
-    const TrcError e = parse_error(replaced(kValid, "Frame#\tTime\tChin\t\t\tNose\t\t\n", "Frame#\tTime\t\t\n"));
+    const TakeError e = parse_error(replaced(kValid, "Frame#\tTime\tChin\t\t\tNose\t\t\n", "Frame#\tTime\t\t\n"));
     CHECK(e.line == 4);
     CHECK(e.message == "the marker-name row names no markers");
   }
   SECTION("duplicate marker") {
-    const TrcError e = parse_error(replaced(kValid, "\tNose\t", "\tChin\t"));
+    const TakeError e = parse_error(replaced(kValid, "\tNose\t", "\tChin\t"));
     CHECK(e.to_string() == "take.trc:4:20: marker \"Chin\" is named twice (markers 1 and 2)");
   }
   SECTION("no PathFileType") {
-    const TrcError e = parse_error(replaced(kValid, "PathFileType", "  PathType"));
+    const TakeError e = parse_error(replaced(kValid, "PathFileType", "  PathType"));
     CHECK(e.to_string() == "take.trc:1:3: not a TRC file: expected \"PathFileType\" at the start, found \"PathType\"");
   }
 }
 
 TEST_CASE("truncated files") {
   SECTION("in the header") {
-    const TrcError e = parse_error(kValid.substr(0, kValid.find("Frame#")));
+    const TakeError e = parse_error(kValid.substr(0, kValid.find("Frame#")));
     CHECK(e.line == 4);
     CHECK_THAT(e.message, Catch::StartsWith("file ends in the header"));
     CHECK(parse_error(kValid.substr(0, kValid.find("\t\tX1"))).message ==
@@ -184,13 +184,13 @@ TEST_CASE("truncated files") {
   }
   SECTION("in the middle of a row") {
     const std::string cut = kValid.substr(0, kValid.find("3.7\t4.7"));  // line 9 ends after Y
-    const TrcError e = parse_error(cut);
+    const TakeError e = parse_error(cut);
     CHECK(e.line == 9);
     CHECK(e.column == cut.size() - cut.rfind('\n'));
     CHECK(e.message == "file ends in the middle of a row (5 of 8 fields); is it truncated?");
   }
   SECTION("after the frame number") {
-    const TrcError e = parse_error(kValid.substr(0, kValid.find("\t0.033")));
+    const TakeError e = parse_error(kValid.substr(0, kValid.find("\t0.033")));
     CHECK(e.line == 9);
     CHECK(e.message == "row ends after the frame number (no time)");
   }
@@ -212,7 +212,7 @@ TEST_CASE("truncating every variant file at many offsets never crashes") {
       // A copy of exactly cut bytes, so reading past the end is caught by sanitizers.
       const std::string text = full.substr(0, cut);
       Take take;
-      TrcError error;
+      TakeError error;
       if (romface::tools::parse_trc(text, name, take, error)) {
         ++parsed;
       } else {
@@ -248,7 +248,7 @@ TEST_CASE("corrupting bytes of a valid file never crashes") {
       text[at] = nasty[next() % sizeof nasty];
     }
     Take take;
-    TrcError error;
+    TakeError error;
     if (!romface::tools::parse_trc(text, "fuzz.trc", take, error)) {
       CHECK(error.line >= 1);
       CHECK(!error.message.empty());
@@ -260,7 +260,7 @@ TEST_CASE("corrupting bytes of a valid file never crashes") {
 
 TEST_CASE("load_trc on a missing file") {
   Take take;
-  TrcError error;
+  TakeError error;
   REQUIRE_FALSE(romface::tools::load_trc("/nonexistent/dir/x.trc", take, error));
   CHECK(error.line == 0);
   CHECK_THAT(error.to_string(), Catch::StartsWith("/nonexistent/dir/x.trc: cannot open: "));

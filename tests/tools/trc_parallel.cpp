@@ -15,7 +15,7 @@
 
 using romface::tools::Parallel;
 using romface::tools::Take;
-using romface::tools::TrcError;
+using romface::tools::TakeError;
 
 namespace {
 
@@ -61,9 +61,9 @@ void require_same(const Take& a, const Take& b) {
   CHECK(different == 0);
 }
 
-TrcError error_of(const std::string& text, Parallel* parallel) {
+TakeError error_of(const std::string& text, Parallel* parallel) {
   Take take;
-  TrcError error;
+  TakeError error;
   CHECK_FALSE(romface::tools::parse_trc(text, "big.trc", take, error, parallel));
   return error;
 }
@@ -76,7 +76,7 @@ TEST_CASE("parallel TRC parse: the same take for any thread count, blank lines a
       INFO("blank lines " << blank << ", final newline " << final_newline);
       const std::string text = make_text(12000, blank, final_newline);  // ~5 MB: many pieces
       Take serial;
-      TrcError error;
+      TakeError error;
       REQUIRE(romface::tools::parse_trc(text, "big.trc", serial, error));
       CHECK(serial.frame_count() == 12000);
       for (unsigned threads : {2u, 3u, 7u}) {
@@ -96,7 +96,7 @@ TEST_CASE("parallel TRC parse: streamed from a file, the same as whole in memory
   const std::string path = dir.file("big.trc");
   std::ofstream(path, std::ios::binary) << text;
   Take whole, streamed;
-  TrcError error;
+  TakeError error;
   REQUIRE(romface::tools::parse_trc(text, path, whole, error));
   Parallel pool(3);
   REQUIRE(romface::tools::load_trc(path, streamed, error, &pool));
@@ -118,8 +118,8 @@ TEST_CASE("parallel TRC parse: the first error in the file is reported, wherever
   const std::string late = break_row(good, 11000, "1.2.3");
   const std::string two = break_row(break_row(good, 11000, "abc"), 4000, "x9");
   for (const std::string* text : {&late, &two}) {
-    const TrcError serial = error_of(*text, nullptr);
-    const TrcError threaded = error_of(*text, &pool);
+    const TakeError serial = error_of(*text, nullptr);
+    const TakeError threaded = error_of(*text, &pool);
     CHECK(threaded.line == serial.line);
     CHECK(threaded.column == serial.column);
     CHECK(threaded.message == serial.message);
@@ -129,7 +129,7 @@ TEST_CASE("parallel TRC parse: the first error in the file is reported, wherever
   CHECK(error_of(late, &pool).message.find("\"1.2.3\" is not a number (marker M0, X)") != std::string::npos);
   // A truncated file: the last row is cut in the middle.
   const std::string truncated = good.substr(0, good.size() - 300);
-  const TrcError cut = error_of(truncated, &pool);
+  const TakeError cut = error_of(truncated, &pool);
   CHECK(cut.to_string() == error_of(truncated, nullptr).to_string());
   CHECK(cut.message.find("is it truncated?") != std::string::npos);
 }
@@ -160,7 +160,7 @@ TEST_CASE("parallel TRC parse: randomly damaged files give the serial result, su
       }
     }
     Take serial, threaded;
-    TrcError serial_error, threaded_error;
+    TakeError serial_error, threaded_error;
     const bool serial_ok = romface::tools::parse_trc(text, "damaged.trc", serial, serial_error);
     const bool threaded_ok = romface::tools::parse_trc(text, "damaged.trc", threaded, threaded_error, &pool);
     INFO("round " << round << ": " << serial_error.to_string());

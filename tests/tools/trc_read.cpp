@@ -14,7 +14,7 @@
 
 using romface::tools::LengthUnit;
 using romface::tools::Take;
-using romface::tools::TrcError;
+using romface::tools::TakeError;
 
 namespace {
 
@@ -24,7 +24,7 @@ const double kMissing = std::nan("");
 
 Take load(const std::string& path) {
   Take take;
-  TrcError error;
+  TakeError error;
   const bool ok = romface::tools::load_trc(path, take, error);
   INFO(error.to_string());
   REQUIRE(ok);
@@ -33,7 +33,7 @@ Take load(const std::string& path) {
 
 Take parse(const std::string& text) {
   Take take;
-  TrcError error;
+  TakeError error;
   const bool ok = romface::tools::parse_trc(text, "mem.trc", take, error);
   INFO(error.to_string());
   REQUIRE(ok);

@@ -8,14 +8,14 @@
 #include "trc.h"
 
 using romface::tools::Take;
-using romface::tools::TrcError;
+using romface::tools::TakeError;
 using romface::tools::TrcWriteOptions;
 
 namespace {
 
 Take load(const std::string& path) {
   Take take;
-  TrcError error;
+  TakeError error;
   const bool ok = romface::tools::load_trc(path, take, error);
   INFO(error.to_string());
   REQUIRE(ok);
@@ -40,7 +40,7 @@ TEST_CASE("round trip with shortest round-trip numbers is exact, missing stays m
   for (const char* name : {"dataWithNaNsWithSpaces.trc", "exampleFormat.trc", "std_walking2_markers.trc"}) {
     INFO(name);
     const Take original = load(std::string(ROMFACE_TEST_DATA_DIR) + "/trc-variants/" + name);
-    TrcError error;
+    TakeError error;
     TrcWriteOptions options;
     options.decimals = -1;
     REQUIRE(romface::tools::save_trc(tmp, original, error, options));
@@ -64,7 +64,7 @@ TEST_CASE("round trip with 6 decimals and NaN for missing") {
   Take edited = original;
   edited.position(2, 3)[1] = std::nan("");
   edited.position(0, 0)[0] = 1.0 / 3.0;
-  TrcError error;
+  TakeError error;
   TrcWriteOptions options;
   options.missing_as_nan = true;
   REQUIRE(romface::tools::save_trc(tmp, edited, error, options));
@@ -104,7 +104,7 @@ TEST_CASE("save_trc into a missing directory fails cleanly") {
   take.frame_numbers = {1};
   take.times = {0.0};
   take.positions = {1, 2, 3};
-  TrcError error;
+  TakeError error;
   REQUIRE_FALSE(romface::tools::save_trc("/nonexistent/dir/out.trc", take, error));
   CHECK(error.file == "/nonexistent/dir/out.trc");
   CHECK_THAT(error.message, Catch::StartsWith("cannot create /nonexistent/dir/out.trc.tmp"));

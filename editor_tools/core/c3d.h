@@ -1,0 +1,122 @@
+// C3D motion-capture files (c3d.org, "The C3D File Format User Guide"): the 3D points, read into
+// a Take and written from one. Analog data, events, force plates and every other group are
+// skipped (their bytes are stepped over by their real size).
+//
+// Usage:
+//   romface::tools::Take take;
+//   romface::tools::TakeError error;
+//   romface::tools::C3dReadOptions options;
+//   options.subject = "Matt";                  // several subjects in one file: keep one
+//   if (!romface::tools::load_c3d("take.c3d", take, error, options)) {
+//     std::fprintf(stderr, "%s\n", error.to_string().c_str());  // take.c3d: no 3D points ...
+//   }
+//
+// What the reader accepts:
+//   - the header and the parameter section wherever the header's pointers put them (word 1: the
+//     parameter block; word 9 / POINT:DATA_START: the data block), with the parameter section's
+//     processor byte: 84 Intel (little-endian IEEE), 85 DEC (little-endian integers, VAX-F
+//     floats), 86 MIPS/SGI (big-endian IEEE). The header is read in the same encoding.
+//   - int16 (POINT:SCALE > 0: coordinate = value x scale) and float storage (POINT:SCALE < 0);
+//     per frame, points x (X, Y, Z, residual word), then the frame's analog samples (skipped).
+//   - labels from POINT:LABELS, LABELS2, LABELS3, ... (more than 255 points), trailing spaces and
+//     NULs trimmed; an empty label becomes "Point<N>" (N 1-based) and a repeated one "<label>_2",
+//     "<label>_3", ... (a warning each); POINT:DESCRIPTIONS kept in Take::marker_descriptions.
+//   - subject prefixes ("Matt:C7"): with one subject the prefix is stripped; with several the
+//     labels keep their prefixes (a warning lists the subjects) unless C3dReadOptions::subject
+//     picks one, whose points alone are kept, prefix stripped. SUBJECTS:LABEL_PREFIXES is used
+//     when present, else the text before the first ':' of the labels.
+//   - POINT:UNITS mm, cm, m (padded with spaces or NULs); missing: mm, with a warning.
+//   - missing samples: a negative residual word, NaN coordinates, and (unless
+//     C3dReadOptions::origin_is_missing is false) exactly (0, 0, 0) with a valid residual, which
+//     py-c3d and others write for a marker that was not seen (a counted warning says so).
+//   - the frame count from TRIAL:ACTUAL_START_FIELD/END_FIELD (32-bit), else POINT:FRAMES read
+//     as unsigned, else the header's first/last frame; header and parameters that disagree
+//     (frames, rate, scale, data start, point count) are warned about and the value that fits
+//     the file is used; a data section shorter than declared is read as far as whole frames go
+//     (warned); broken parameter sections are walked as far as they make sense: an offset that
+//     is byte-swapped, negative or points past the data start ends the section or falls back to
+//     the record's own length, parameters may run past the declared blocks up to the data
+//     start, and parameters of an undeclared group are ignored. Nothing is read out of bounds.
+//   - times are (frame number - 1) / rate, frame numbers from the header's first frame, so a
+//     C3D frame and the TRC row written from it carry the same Frame# and Time.
+// What it rejects, with the file and the culprit (and the byte offset where one applies): an
+// empty file, a file that is not C3D (no 0x50 key), a pointer outside the file, a file with no
+// 3D points (analog-only or rotation-only files), no whole frame of data, a subject that is not
+// in the file.
+//
+// Threading: every function is reentrant; nothing is global.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "take.h"
+
+namespace romface::tools {
+
+struct C3dReadOptions {
+  // Keep only this subject's points (its prefix stripped from their labels). Empty: every point
+  // (see the header comment for prefixes).
+  std::string subject;
+  // Exactly (0, 0, 0) with a valid residual is a missing sample.
+  bool origin_is_missing = true;
+};
+
+// What the file said about itself, beyond the Take (for inspect, tests and messages).
+struct C3dInfo {
+  enum class Processor { intel, dec, mips };
+  Processor processor = Processor::intel;
+  bool float_storage = false;
+  double point_scale = 0.0;          // POINT:SCALE (or the header's), sign as stored
+  std::size_t parameter_block = 0;   // 1-based 512-byte block numbers
+  std::size_t data_block = 0;
+  std::size_t points_per_frame = 0;  // in the data (before --subject)
+  std::size_t analog_words_per_frame = 0;
+  long first_frame = 0;              // header word 4 (or TRIAL:ACTUAL_START_FIELD)
+  std::size_t declared_frames = 0;   // what the file declares
+  std::vector<std::string> subjects; // subject names (or prefixes without ':'), in file order
+  std::size_t origin_samples = 0;    // point-frames at exactly (0, 0, 0) with a valid residual
+};
+
+// True when `data` starts like a C3D file: byte 1 is the 0x50 key and byte 0 a parameter block
+// number >= 2. (A TRC starts with "PathFileType", a .take with "RFTAKE".)
+bool looks_like_c3d(const void* data, std::size_t size);
+
+// Parse a whole C3D file held in memory. file_name is used only in messages. take is replaced;
+// the capacity of its position array is reused. On failure returns false and fills error.
+bool parse_c3d(const void* data, std::size_t size, std::string_view file_name, Take& take,
+               TakeError& error, const C3dReadOptions& options = {}, C3dInfo* info = nullptr);
+
+// Read and parse a file: the header and parameters are read first, then the data section in
+// chunks straight into the positions (the file is never held whole), so loading costs the
+// positions plus about one chunk. The result equals parse_c3d's on the whole file.
+bool load_c3d(const std::string& path, Take& take, TakeError& error,
+              const C3dReadOptions& options = {}, C3dInfo* info = nullptr);
+
+// Writing: Intel (processor byte 84), float storage (POINT:SCALE -1... see c3d_write.cpp),
+// residual word -1 for missing samples (NaN in the take), labels (LABELS2... past 255 points),
+// DESCRIPTIONS, UNITS, RATE, FRAMES (TRIAL:ACTUAL_START_FIELD/END_FIELD past 65,535 frames),
+// ANALOG:USED 0, MANUFACTURER (romface). Reading the bytes back gives the same floats.
+struct C3dWriteOptions {
+  long first_frame = 0;  // <= 0: the take's first frame number (1 when it has none)
+};
+
+// Streams the file's bytes to `sink` in pieces (header, parameters, then the data a block of
+// frames at a time); a sink returning false stops the write. False with `error` filled on a take
+// that cannot be written (no markers, a rate that is not positive) or a sink failure.
+bool write_c3d(const Take& take, const std::function<bool(const void*, std::size_t)>& sink,
+               std::string& error, const C3dWriteOptions& options = {});
+
+// The whole file in memory (convenience for tests and small takes).
+bool format_c3d(const Take& take, std::string& out, std::string& error,
+                const C3dWriteOptions& options = {});
+
+// Write atomically ("path.tmp" renamed over path). On failure returns false and fills error.
+bool save_c3d(const std::string& path, const Take& take, TakeError& error,
+              const C3dWriteOptions& options = {});
+
+}  // namespace romface::tools

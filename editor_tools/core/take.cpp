@@ -1,0 +1,109 @@
+// Take: the editor tools' in-memory take, shared by every format's reader and writer.
+#include "take.h"
+
+#include <cassert>
+#include <limits>
+
+namespace romface::tools {
+
+double millimetres_per_unit(LengthUnit unit) {
+  switch (unit) {
+    case LengthUnit::millimetres: return 1.0;
+    case LengthUnit::centimetres: return 10.0;
+    case LengthUnit::metres: return 1000.0;
+  }
+  return 1.0;
+}
+
+const char* unit_name(LengthUnit unit) {
+  switch (unit) {
+    case LengthUnit::millimetres: return "mm";
+    case LengthUnit::centimetres: return "cm";
+    case LengthUnit::metres: return "m";
+  }
+  return "mm";
+}
+
+double* Take::position(std::size_t frame, std::size_t marker) {
+  assert(frame < frame_count() && marker < marker_count());
+  return positions.data() + (frame * marker_count() + marker) * 3;
+}
+
+const double* Take::position(std::size_t frame, std::size_t marker) const {
+  assert(frame < frame_count() && marker < marker_count());
+  return positions.data() + (frame * marker_count() + marker) * 3;
+}
+
+bool Take::present(std::size_t frame, std::size_t marker) const {
+  const double* p = position(frame, marker);
+  return !std::isnan(p[0]) && !std::isnan(p[1]) && !std::isnan(p[2]);
+}
+
+std::optional<std::size_t> Take::find_marker(std::string_view name) const {
+  for (std::size_t i = 0; i < marker_names.size(); ++i) {
+    if (marker_names[i] == name) return i;
+  }
+  return std::nullopt;
+}
+
+void Take::resize(std::size_t frames, std::size_t markers) {
+  marker_names.resize(markers);
+  frame_numbers.resize(frames);
+  times.resize(frames);
+  positions.assign(frames * markers * 3, std::numeric_limits<double>::quiet_NaN());
+}
+
+std::string TakeError::to_string() const {
+  std::string out = file.empty() ? std::string("<take>") : file;
+  if (line > 0) {
+    out += ':';
+    out += std::to_string(line);
+    if (column > 0) {
+      out += ':';
+      out += std::to_string(column);
+    }
+  }
+  out += ": ";
+  out += message;
+  return out;
+}
+
+namespace {
+
+char lower(char c) { return (c >= 'A' && c <= 'Z') ? static_cast<char>(c - 'A' + 'a') : c; }
+
+bool iequals(std::string_view a, std::string_view b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (lower(a[i]) != lower(b[i])) return false;
+  return true;
+}
+
+}  // namespace
+
+std::optional<LengthUnit> parse_unit(std::string_view text) {
+  auto pad = [](char c) { return c == ' ' || c == '\t' || c == '\0' || c == '\r' || c == '\n'; };
+  while (!text.empty() && pad(text.front())) text.remove_prefix(1);
+  while (!text.empty() && pad(text.back())) text.remove_suffix(1);
+  if (iequals(text, "mm") || iequals(text, "millimeters") || iequals(text, "millimetres") ||
+      iequals(text, "millimeter") || iequals(text, "millimetre"))
+    return LengthUnit::millimetres;
+  if (iequals(text, "cm") || iequals(text, "centimeters") || iequals(text, "centimetres") ||
+      iequals(text, "centimeter") || iequals(text, "centimetre"))
+    return LengthUnit::centimetres;
+  if (iequals(text, "m") || iequals(text, "meters") || iequals(text, "metres") ||
+      iequals(text, "meter") || iequals(text, "metre"))
+    return LengthUnit::metres;
+  return std::nullopt;
+}
+
+const char* format_name(TakeFormat format) {
+  switch (format) {
+    case TakeFormat::trc: return "TRC";
+    case TakeFormat::c3d: return "C3D";
+    case TakeFormat::baked: return ".take";
+  }
+  return "TRC";
+}
+
+}  // namespace romface::tools

@@ -1,0 +1,91 @@
+// A motion-capture take as the editor tools hold it, whatever file it came from (TRC, C3D or the
+// runtime's .take), and the error every take reader and writer reports.
+//
+// Positions are kept in the file's units (Take::units); readers never rescale. Missing samples
+// are NaN. take_io.h opens and saves a take by its content / the output's extension; trc.h and
+// c3d.h are the per-format readers and writers underneath.
+//
+// Threading: plain data; every function is reentrant.
+#pragma once
+
+#include <cmath>
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "big_alloc.h"
+
+namespace romface::tools {
+
+enum class LengthUnit { millimetres, centimetres, metres };
+
+// Millimetres per one unit (1, 10 or 1000).
+double millimetres_per_unit(LengthUnit unit);
+// "mm", "cm" or "m".
+const char* unit_name(LengthUnit unit);
+// "mm", "cm", "m" in any letter case, with surrounding spaces and NULs ignored (C3D pads them);
+// "millimeters"/"millimetres" etc. too. nullopt for anything else.
+std::optional<LengthUnit> parse_unit(std::string_view text);
+
+// The file format a take was read from or is written to.
+enum class TakeFormat { trc, c3d, baked };
+// "TRC", "C3D" or ".take".
+const char* format_name(TakeFormat format);
+
+// Where a take's frame rate comes from when the file gives it twice (TRC: the header's DataRate
+// and the Time column).
+enum class RateSource { header, time };
+
+// One motion-capture take. Positions are frames x markers x 3 (X, Y, Z), in the file's units,
+// NaN where the sample is missing.
+struct Take {
+  std::vector<std::string> marker_names;
+  // One per marker when the file has them (C3D POINT:DESCRIPTIONS), else empty.
+  std::vector<std::string> marker_descriptions;
+  double data_rate_hz = 0.0;     // DataRate (frames per second)
+  double camera_rate_hz = 0.0;   // CameraRate; equals data_rate_hz when the file has none
+  LengthUnit units = LengthUnit::millimetres;
+  std::string units_text = "mm";  // as written in the file
+  std::string source_name;        // TRC: the 4th field of the PathFileType row (may be empty)
+  TakeFormat format = TakeFormat::trc;  // what it was read from
+  // The capture system and software that wrote the file, when it says (C3D MANUFACTURER:
+  // "COMPANY, SOFTWARE VERSION"); empty otherwise.
+  std::string system;
+  double orig_data_rate_hz = 0.0;
+  long orig_data_start_frame = 1;
+  long orig_num_frames = 0;
+  long header_num_frames = 0;     // NumFrames as written (may disagree with frame_count())
+  long header_num_markers = 0;    // NumMarkers as written (may disagree with marker_count())
+  std::vector<long> frame_numbers;  // Frame# column (C3D: first frame + index), one per frame
+  std::vector<double> times;        // seconds, one per frame
+  BigVector<double> positions;      // frame_count() * marker_count() * 3 (huge pages; see big_alloc.h)
+  std::vector<std::string> warnings;  // "file:line: ..." (C3D: "file: ...") for tolerated oddities
+
+  std::size_t frame_count() const { return frame_numbers.size(); }
+  std::size_t marker_count() const { return marker_names.size(); }
+  // Pointer to the 3 coordinates of marker m in frame f (no bounds check beyond an assert).
+  double* position(std::size_t frame, std::size_t marker);
+  const double* position(std::size_t frame, std::size_t marker) const;
+  // True when all three coordinates are present.
+  bool present(std::size_t frame, std::size_t marker) const;
+  std::optional<std::size_t> find_marker(std::string_view name) const;
+  // Resize the position array for the current frame and marker counts (new samples are NaN).
+  void resize(std::size_t frames, std::size_t markers);
+};
+
+// A data error: where it is and what is wrong. line/column are 1-based; 0 means "not known"
+// (e.g. an I/O error, or a binary file, whose messages give the byte offset instead). column
+// counts bytes from the start of the line.
+struct TakeError {
+  std::string file;
+  std::size_t line = 0;
+  std::size_t column = 0;
+  std::string message;
+
+  // "file:line:column: message" (parts that are unknown are left out).
+  std::string to_string() const;
+};
+
+}  // namespace romface::tools

@@ -1,0 +1,221 @@
+// One take I/O: the reader picked by content, the writer by the output's extension.
+#include "take_io.h"
+
+#include <romface/romface.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <memory>
+
+namespace romface::tools {
+
+namespace {
+
+constexpr char kTakeMagic[8] = {'R', 'F', 'T', 'A', 'K', 'E', 0, 0};
+
+char lower(char c) { return (c >= 'A' && c <= 'Z') ? static_cast<char>(c - 'A' + 'a') : c; }
+
+bool ends_with_nocase(std::string_view text, std::string_view suffix) {
+  if (text.size() < suffix.size()) return false;
+  text.remove_prefix(text.size() - suffix.size());
+  for (std::size_t i = 0; i < suffix.size(); ++i)
+    if (lower(text[i]) != suffix[i]) return false;
+  return true;
+}
+
+// What a file that is no take starts with, for the message: printable bytes, others escaped.
+std::string describe_start(const unsigned char* data, std::size_t size) {
+  std::string out;
+  for (std::size_t i = 0; i < size && i < 16; ++i) {
+    const unsigned char c = data[i];
+    if (c >= 0x20 && c < 0x7f && c != '"' && c != '\\') {
+      out += static_cast<char>(c);
+    } else {
+      char buffer[8];
+      std::snprintf(buffer, sizeof buffer, "\\x%02x", c);
+      out += buffer;
+    }
+  }
+  return out;
+}
+
+struct TakeDeleter {
+  void operator()(romface_take* take) const { romface_take_destroy(take); }
+};
+
+bool load_baked(const std::string& path, Take& take, TakeError& error) {
+  romface_take* loaded = nullptr;
+  romface_error runtime_error{};
+  if (romface_take_load_file(path.c_str(), nullptr, &loaded, &runtime_error) != ROMFACE_OK) {
+    error.message = runtime_error.message;
+    // The runtime's messages already name the file; keep them as they are.
+    error.file.clear();
+    return false;
+  }
+  std::unique_ptr<romface_take, TakeDeleter> baked(loaded);
+  const std::size_t markers = romface_take_marker_count(loaded);
+  const std::size_t frames = romface_take_frame_count(loaded);
+  take = Take{};
+  take.format = TakeFormat::baked;
+  take.marker_names.resize(markers);
+  for (std::size_t m = 0; m < markers; ++m) take.marker_names[m] = romface_take_marker_name(loaded, m);
+  take.data_rate_hz = romface_take_rate_hz(loaded);
+  take.camera_rate_hz = take.data_rate_hz;
+  take.orig_data_rate_hz = take.data_rate_hz;
+  take.units_text = romface_take_units(loaded);
+  take.units = parse_unit(take.units_text).value_or(LengthUnit::millimetres);
+  take.header_num_frames = static_cast<long>(frames);
+  take.header_num_markers = static_cast<long>(markers);
+  take.orig_num_frames = static_cast<long>(frames);
+  take.resize(frames, markers);
+  for (std::size_t f = 0; f < frames; ++f) {
+    take.frame_numbers[f] = static_cast<long>(f) + 1;
+    take.times[f] = romface_take_frame_time(loaded, f);
+    const float* row = romface_take_frame_markers(loaded, f);
+    double* out = take.positions.data() + f * markers * 3;
+    for (std::size_t i = 0; i < markers * 3; ++i) out[i] = static_cast<double>(row[i]);
+  }
+  return true;
+}
+
+bool save_baked(const std::string& path, const Take& take, TakeError& error, bool cleaned) {
+  std::vector<float> markers(take.positions.size());
+  for (std::size_t i = 0; i < markers.size(); ++i) markers[i] = static_cast<float>(take.positions[i]);
+  std::vector<const char*> names;
+  names.reserve(take.marker_names.size());
+  for (const std::string& name : take.marker_names) names.push_back(name.c_str());
+  bool increasing = true;
+  for (std::size_t f = 0; f < take.times.size(); ++f)
+    increasing = increasing && std::isfinite(take.times[f]) &&
+                 (f == 0 || take.times[f] >= take.times[f - 1]);
+  romface_take_desc desc{};
+  desc.marker_count = names.size();
+  desc.marker_names = names.data();
+  desc.frame_count = take.frame_count();
+  desc.rate_hz = take.data_rate_hz;
+  desc.times = increasing && take.times.size() == take.frame_count() ? take.times.data() : nullptr;
+  desc.markers = markers.data();
+  desc.units = unit_name(take.units);
+  desc.flags = cleaned ? static_cast<uint32_t>(ROMFACE_TAKE_CLEANED) : 0u;
+  romface_take* created = nullptr;
+  romface_error runtime_error{};
+  if (romface_take_create(&desc, &created, &runtime_error) != ROMFACE_OK) {
+    error.message = runtime_error.message;
+    return false;
+  }
+  std::unique_ptr<romface_take, TakeDeleter> baked(created);
+  std::vector<float>().swap(markers);
+  if (romface_take_save_file(created, path.c_str(), &runtime_error) != ROMFACE_OK) {
+    error.message = runtime_error.message;
+    error.file.clear();
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+std::optional<TakeFormat> detect_take_format(const void* data, std::size_t size) {
+  const auto* bytes = static_cast<const unsigned char*>(data);
+  if (size >= sizeof kTakeMagic && std::memcmp(bytes, kTakeMagic, sizeof kTakeMagic) == 0)
+    return TakeFormat::baked;
+  if (looks_like_c3d(data, size)) return TakeFormat::c3d;
+  // TRC: "PathFileType" after an optional UTF-8 byte-order mark and spaces.
+  std::size_t i = 0;
+  if (size >= 3 && bytes[0] == 0xEF && bytes[1] == 0xBB && bytes[2] == 0xBF) i = 3;
+  while (i < size && (bytes[i] == ' ' || bytes[i] == '\t')) ++i;
+  static constexpr char kTrc[] = "pathfiletype";
+  std::size_t k = 0;
+  while (k < sizeof kTrc - 1 && i + k < size && lower(static_cast<char>(bytes[i + k])) == kTrc[k]) ++k;
+  if (k == sizeof kTrc - 1) return TakeFormat::trc;
+  return std::nullopt;
+}
+
+std::optional<TakeFormat> take_format_for_path(std::string_view path) {
+  if (ends_with_nocase(path, ".trc")) return TakeFormat::trc;
+  if (ends_with_nocase(path, ".c3d")) return TakeFormat::c3d;
+  if (ends_with_nocase(path, ".take")) return TakeFormat::baked;
+  return std::nullopt;
+}
+
+bool load_take(const std::string& path, Take& take, TakeError& error,
+               const TakeReadOptions& options, Parallel* parallel) {
+  error = TakeError{};
+  error.file = path;
+  unsigned char head[512];
+  std::size_t got = 0;
+  {
+    std::FILE* file = std::fopen(path.c_str(), "rb");
+    if (!file) {
+      error.message = std::string("cannot open: ") + std::strerror(errno);
+      return false;
+    }
+    got = std::fread(head, 1, sizeof head, file);
+    const bool failed = std::ferror(file) != 0;
+    const int saved = errno;
+    std::fclose(file);
+    if (failed) {
+      error.message = std::string("read error: ") + std::strerror(saved);
+      return false;
+    }
+  }
+  if (got == 0) {
+    error.message = "empty file (0 bytes): not a take";
+    return false;
+  }
+  const std::optional<TakeFormat> format = detect_take_format(head, got);
+  if (!format) {
+    error.message = "not a take: neither C3D (no 0x50 key in byte 2), TRC (no \"PathFileType\" "
+                    "first line) nor .take (no RFTAKE magic); it starts with \"" +
+                    describe_start(head, got) + "\"";
+    return false;
+  }
+  bool ok = false;
+  switch (*format) {
+    case TakeFormat::trc: {
+      TrcReadOptions trc;
+      trc.rate_from = options.rate_from;
+      ok = load_trc(path, take, error, parallel, trc);
+      break;
+    }
+    case TakeFormat::c3d: {
+      C3dReadOptions c3d;
+      c3d.subject = options.subject;
+      c3d.origin_is_missing = options.origin_is_missing;
+      ok = load_c3d(path, take, error, c3d);
+      break;
+    }
+    case TakeFormat::baked:
+      ok = load_baked(path, take, error);
+      break;
+  }
+  if (ok) take.format = *format;
+  return ok;
+}
+
+bool save_take(const std::string& path, const Take& take, TakeError& error,
+               const TakeWriteOptions& options) {
+  error = TakeError{};
+  error.file = path;
+  const std::optional<TakeFormat> format = take_format_for_path(path);
+  if (!format) {
+    error.message = "unknown take format: the output's name must end in .trc, .c3d or .take";
+    return false;
+  }
+  switch (*format) {
+    case TakeFormat::trc: {
+      TrcWriteOptions trc;
+      trc.decimals = options.trc_decimals;
+      return save_trc(path, take, error, trc);
+    }
+    case TakeFormat::c3d:
+      return save_c3d(path, take, error);
+    case TakeFormat::baked:
+      return save_baked(path, take, error, options.cleaned);
+  }
+  return false;
+}
+
+}  // namespace romface::tools

@@ -1,0 +1,64 @@
+// One take I/O for every command: open a take whatever wrote it, save it in the format the
+// output's name asks for.
+//
+// Usage:
+//   romface::tools::Take take;
+//   romface::tools::TakeError error;
+//   romface::tools::TakeReadOptions options;   // --rate-from, --subject
+//   if (!romface::tools::load_take(path, take, error, options)) { ... error.to_string() ... }
+//   romface::tools::save_take("out.c3d", take, error);   // by extension: .trc, .c3d, .take
+//
+// The reader is picked by content, never by extension: C3D by its header's 0x50 key, the
+// runtime's .take by its "RFTAKE" magic, TRC by its first line ("PathFileType"); anything else is
+// refused naming what the file starts with.
+//
+// Threading: every function is reentrant; nothing is global.
+#pragma once
+
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "c3d.h"
+#include "take.h"
+#include "trc.h"
+
+namespace romface::tools {
+
+class Parallel;
+
+struct TakeReadOptions {
+  // TRC: the rate from the header's DataRate or from the Time column (trc.h).
+  RateSource rate_from = RateSource::header;
+  // C3D: keep one subject's points (c3d.h).
+  std::string subject;
+  // C3D: exactly (0, 0, 0) with a valid residual is missing (c3d.h).
+  bool origin_is_missing = true;
+};
+
+// The format of a file from its first bytes; nullopt when it is none of them.
+std::optional<TakeFormat> detect_take_format(const void* data, std::size_t size);
+
+// The format an output path asks for by its extension (.trc, .c3d, .take; any letter case);
+// nullopt for any other.
+std::optional<TakeFormat> take_format_for_path(std::string_view path);
+
+// Opens `path`, detects its format and reads it with that format's reader. take.format says
+// which. On failure returns false and fills error (file, line/column or byte offset, culprit).
+// A subject given for a file that is not C3D is ignored.
+bool load_take(const std::string& path, Take& take, TakeError& error,
+               const TakeReadOptions& options = {}, Parallel* parallel = nullptr);
+
+struct TakeWriteOptions {
+  int trc_decimals = 6;  // TRC positions' fixed decimals (trc.h)
+  bool cleaned = false;  // .take: set ROMFACE_TAKE_CLEANED (the solver then skips stabilisation)
+};
+
+// Writes `take` atomically in the format of the path's extension (take_format_for_path). The
+// .take is the runtime's baked-take format (romface_take_save_file). False with error filled on
+// an unknown extension or a write failure.
+bool save_take(const std::string& path, const Take& take, TakeError& error,
+               const TakeWriteOptions& options = {});
+
+}  // namespace romface::tools
