@@ -1,0 +1,154 @@
+// C3D reading of files built byte by byte from the format guide (tests/support/c3d_builder.h,
+// independent of romface's writer): what the real set does not hold, such as more than 255
+// points (LABELS2), more than 65,535 frames (TRIAL:ACTUAL_START_FIELD/END_FIELD), POINT:FRAMES
+// past 32,767 read as unsigned, big-endian int16, and the load/parse equality on them.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "c3d.h"
+#include "c3d_builder.h"
+#include "temp_dir.h"
+
+using romface::tools::C3dInfo;
+using romface::tools::Take;
+using romface::tools::TakeError;
+using romface_test::C3dBuilder;
+
+namespace {
+
+Take parse(const std::vector<unsigned char>& bytes, C3dInfo* info = nullptr) {
+  Take take;
+  TakeError error;
+  const bool ok = romface::tools::parse_c3d(bytes.data(), bytes.size(), "built.c3d", take, error, {}, info);
+  INFO(error.to_string());
+  REQUIRE(ok);
+  return take;
+}
+
+Take load(const std::vector<unsigned char>& bytes, const std::string& name) {
+  const romface_test::TempDir dir("c3d_synthetic");
+  const std::string path = dir.file(name);
+  {
+    std::ofstream out(path, std::ios::binary);
+    out.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+  }
+  Take take;
+  TakeError error;
+  const bool ok = romface::tools::load_c3d(path, take, error);
+  INFO(error.to_string());
+  REQUIRE(ok);
+  std::remove(path.c_str());
+  return take;
+}
+
+bool same(const Take& a, const Take& b) {
+  if (a.positions.size() != b.positions.size() || a.marker_names != b.marker_names) return false;
+  for (std::size_t i = 0; i < a.positions.size(); ++i) {
+    const double x = a.positions[i], y = b.positions[i];
+    if (!(x == y || (std::isnan(x) && std::isnan(y)))) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+TEST_CASE("more than 255 points: labels from LABELS, LABELS2 and LABELS3") {
+  C3dBuilder b;
+  b.points = 600;
+  b.frames = 3;
+  for (std::size_t i = 0; i < b.points; ++i) b.labels.push_back("M" + std::to_string(i));
+  const std::vector<unsigned char> bytes = b.build();
+  const Take take = parse(bytes);
+  REQUIRE(take.marker_count() == 600);
+  CHECK(take.marker_names[0] == "M0");
+  CHECK(take.marker_names[254] == "M254");
+  CHECK(take.marker_names[255] == "M255");  // first of LABELS2
+  CHECK(take.marker_names[599] == "M599");  // LABELS3
+  CHECK(take.position(2, 599)[0] == 2.25);
+  CHECK(take.position(2, 599)[1] == 599.5);
+  CHECK(take.warnings.empty());
+  CHECK(same(take, load(bytes, "labels.c3d")));
+}
+
+TEST_CASE("more than 65,535 frames: TRIAL:ACTUAL_START_FIELD/END_FIELD give the count") {
+  C3dBuilder b;
+  b.points = 2;
+  b.frames = 70000;
+  b.first_frame = 5;
+  b.trial_fields = true;
+  const std::vector<unsigned char> bytes = b.build();
+  C3dInfo info;
+  const Take take = parse(bytes, &info);
+  CHECK(info.declared_frames == 70000);
+  REQUIRE(take.frame_count() == 70000);
+  CHECK(take.frame_numbers.front() == 5);
+  CHECK(take.frame_numbers.back() == 70004);
+  CHECK(take.position(69999, 1)[0] == 69999.25);
+  CHECK(take.times.back() == Approx(70003.0 / 60.0));
+  CHECK(take.warnings.empty());
+  CHECK(same(take, load(bytes, "long.c3d")));  // read in chunks: the same
+}
+
+TEST_CASE("POINT:FRAMES past 32,767 is unsigned, header/parameter disagreements are warned") {
+  C3dBuilder b;
+  b.points = 1;
+  b.frames = 40000;  // POINT:FRAMES 40000 stored as int16 -25536
+  Take take = parse(b.build());
+  CHECK(take.frame_count() == 40000);
+  CHECK(take.warnings.empty());
+  // The header says 10 frames, POINT:FRAMES 40,000, the data holds 40,000: the header's count.
+  b.header_frames_override = 10;
+  take = parse(b.build());
+  CHECK(take.frame_count() == 10);
+  REQUIRE(take.warnings.size() == 1);
+  CHECK(take.warnings[0] ==
+        "built.c3d: POINT:FRAMES is 40000 but the header's frames 1..10 are 10; the header's count is used");
+}
+
+TEST_CASE("big-endian int16 with analog words between frames, missing by residual") {
+  C3dBuilder b;
+  b.big_endian = true;
+  b.float_storage = false;
+  b.scale = 0.05f;
+  b.points = 3;
+  b.frames = 20;
+  b.analog_words = 7;
+  b.sample = [](std::size_t f, std::size_t p, float out[4]) {
+    out[0] = 100.0f + float(f);
+    out[1] = -50.0f * float(p);
+    out[2] = 12.5f;
+    out[3] = (f == 4 && p == 1) ? -1.0f : 3.0f;
+  };
+  C3dInfo info;
+  const std::vector<unsigned char> bytes = b.build();
+  const Take take = parse(bytes, &info);
+  CHECK(info.processor == C3dInfo::Processor::mips);
+  CHECK_FALSE(info.float_storage);
+  CHECK(info.analog_words_per_frame == 7);
+  REQUIRE(take.frame_count() == 20);
+  CHECK(take.position(19, 2)[0] == Approx(119.0).margin(0.05));
+  CHECK(take.position(19, 2)[1] == Approx(-100.0).margin(0.05));
+  CHECK(take.position(19, 2)[2] == Approx(12.5).margin(0.05));
+  CHECK_FALSE(take.present(4, 1));
+  CHECK(take.present(4, 0));
+  CHECK(take.present(5, 1));
+  CHECK(same(take, load(bytes, "mips.c3d")));
+}
+
+TEST_CASE("units cm and m, unknown units warned and read as mm") {
+  C3dBuilder b;
+  b.units = "cm";
+  CHECK(parse(b.build()).units == romface::tools::LengthUnit::centimetres);
+  b.units = "m ";
+  CHECK(parse(b.build()).units == romface::tools::LengthUnit::metres);
+  b.units = "in";
+  const Take take = parse(b.build());
+  CHECK(take.units == romface::tools::LengthUnit::millimetres);
+  REQUIRE(take.warnings.size() == 1);
+  CHECK(take.warnings[0] == "built.c3d: POINT:UNITS \"in\" is not mm, cm or m; read as mm");
+}
