@@ -10,7 +10,7 @@ foreach(src ${ROMFACE_BENCHES})
   if(TARGET romface_tools_core)
     target_link_libraries(${name} PRIVATE romface_tools_core)
   endif()
-  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests/support)
   target_compile_definitions(${name} PRIVATE
     ROMFACE_SAMPLE_DATA_DIR="${PROJECT_SOURCE_DIR}/samples/data"
     ROMFACE_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")

@@ -97,6 +97,16 @@ bool parse_c3d(const void* data, std::size_t size, std::string_view file_name, T
 bool load_c3d(const std::string& path, Take& take, TakeError& error,
               const C3dReadOptions& options = {}, C3dInfo* info = nullptr);
 
+// One pass over a file without keeping its positions: like load_c3d, but each chunk of decoded
+// frames (frames [first, first + count), count x markers x 3 doubles, NaN = missing) goes to
+// `visit` and is then dropped; `take` gets everything but positions (left empty). For statistics
+// over takes of any length (inspect) in about 2 MB of memory. A visitor returning false stops
+// the read (returns false).
+using C3dFrameVisitor =
+    std::function<bool(std::size_t first, std::size_t count, const double* positions)>;
+bool scan_c3d(const std::string& path, Take& take, TakeError& error, const C3dFrameVisitor& visit,
+              const C3dReadOptions& options = {}, C3dInfo* info = nullptr);
+
 // Writing: Intel (processor byte 84), float storage (POINT:SCALE -1... see c3d_write.cpp),
 // residual word -1 for missing samples (NaN in the take), labels (LABELS2... past 255 points),
 // DESCRIPTIONS, UNITS, RATE, FRAMES (TRIAL:ACTUAL_START_FIELD/END_FIELD past 65,535 frames),

@@ -900,7 +900,7 @@ void reset_take(Take& take) {
 }
 
 // Fills the take's names, counts, frame numbers and times from the layout, sizes positions.
-void shape_take(const Layout& layout, Take& take) {
+void shape_take(const Layout& layout, Take& take, bool with_positions = true) {
   const std::size_t kept = layout.keep.size();
   take.marker_names.clear();
   take.marker_descriptions.clear();
@@ -925,7 +925,7 @@ void shape_take(const Layout& layout, Take& take) {
     take.frame_numbers[f] = frame;
     take.times[f] = static_cast<double>(frame - 1) / layout.rate;
   }
-  take.positions.resize(layout.frames * kept * 3);
+  if (with_positions) take.positions.resize(layout.frames * kept * 3);
 }
 
 void finish(const Layout& layout, std::size_t origin, const C3dReadOptions& options,
@@ -967,8 +967,10 @@ bool parse_c3d(const void* data, std::size_t size, std::string_view file_name, T
   return true;
 }
 
-bool load_c3d(const std::string& path, Take& take, TakeError& error, const C3dReadOptions& options,
-              C3dInfo* info) {
+namespace {
+
+bool read_file(const std::string& path, Take& take, TakeError& error, const C3dReadOptions& options,
+               C3dInfo* info, const C3dFrameVisitor* visit) {
   error = TakeError{};
   error.file = path;
   C3dInfo local_info;
@@ -1038,12 +1040,13 @@ bool load_c3d(const std::string& path, Take& take, TakeError& error, const C3dRe
   MetaReader meta(prefix.data(), prefix_size, file_size, path, options, take, error, out_info);
   if (!meta.read(layout)) return false;
   std::vector<unsigned char>().swap(prefix);
-  shape_take(layout, take);
+  shape_take(layout, take, visit == nullptr);
   // The data section a chunk of whole frames at a time, straight into the positions.
   const std::size_t frames_per_chunk = std::max<std::size_t>(1, (std::size_t{1} << 20) / layout.frame_bytes);
   BigVector<unsigned char> chunk;
   chunk.resize(frames_per_chunk * layout.frame_bytes);
   const DecodeFn decode = decoder(layout);
+  std::vector<double> scratch(visit ? frames_per_chunk * layout.keep.size() * 3 : 0);
   std::size_t origin = 0;
   if (std::fseek(file, static_cast<long>(layout.data_offset), SEEK_SET) != 0) {
     error.message = std::string("cannot seek to the data section: ") + std::strerror(errno);
@@ -1057,10 +1060,31 @@ bool load_c3d(const std::string& path, Take& take, TakeError& error, const C3dRe
                       (std::ferror(file) ? std::strerror(errno) : "the file is shorter than it was");
       return false;
     }
-    origin += decode(layout, chunk.data(), f, count, take.positions.data(), options.origin_is_missing);
+    if (visit) {
+      // Decoded into a chunk-sized buffer (frame indices relative to it), then handed over.
+      origin += decode(layout, chunk.data(), 0, count, scratch.data(), options.origin_is_missing);
+      if (!(*visit)(f, count, scratch.data())) {
+        error.message = "reading stopped at frame " + std::to_string(f + 1);
+        return false;
+      }
+    } else {
+      origin += decode(layout, chunk.data(), f, count, take.positions.data(), options.origin_is_missing);
+    }
   }
   finish(layout, origin, options, path, take, out_info);
   return true;
+}
+
+}  // namespace
+
+bool load_c3d(const std::string& path, Take& take, TakeError& error, const C3dReadOptions& options,
+              C3dInfo* info) {
+  return read_file(path, take, error, options, info, nullptr);
+}
+
+bool scan_c3d(const std::string& path, Take& take, TakeError& error, const C3dFrameVisitor& visit,
+              const C3dReadOptions& options, C3dInfo* info) {
+  return read_file(path, take, error, options, info, &visit);
 }
 
 }  // namespace romface::tools

@@ -152,3 +152,51 @@ TEST_CASE("units cm and m, unknown units warned and read as mm") {
   REQUIRE(take.warnings.size() == 1);
   CHECK(take.warnings[0] == "built.c3d: POINT:UNITS \"in\" is not mm, cm or m; read as mm");
 }
+
+TEST_CASE("scan_c3d visits every frame once, in order, with the positions load_c3d keeps") {
+  C3dBuilder b;
+  b.points = 5;
+  b.frames = 100000;  // several chunks
+  b.trial_fields = true;
+  b.sample = [](std::size_t f, std::size_t p, float out[4]) {
+    out[0] = float(f % 1000);
+    out[1] = float(p);
+    out[2] = 1.0f;
+    out[3] = (f % 7 == 0 && p == 2) ? -1.0f : 0.0f;
+  };
+  const std::vector<unsigned char> bytes = b.build();
+  const romface_test::TempDir dir("c3d_synthetic");
+  const std::string path = dir.file("scan.c3d");
+  {
+    std::ofstream out(path, std::ios::binary);
+    out.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+  }
+  Take loaded, scanned;
+  TakeError error;
+  REQUIRE(romface::tools::load_c3d(path, loaded, error));
+  std::size_t next = 0, calls = 0, mismatches = 0;
+  const bool ok = romface::tools::scan_c3d(
+      path, scanned, error, [&](std::size_t first, std::size_t count, const double* positions) {
+        ++calls;
+        if (first != next) ++mismatches;
+        for (std::size_t i = 0; i < count * 5 * 3; ++i) {
+          const double a = positions[i], c = loaded.positions[first * 15 + i];
+          if (!(a == c || (std::isnan(a) && std::isnan(c)))) ++mismatches;
+        }
+        next = first + count;
+        return true;
+      });
+  INFO(error.to_string());
+  REQUIRE(ok);
+  CHECK(next == 100000);
+  CHECK(calls > 1);
+  CHECK(mismatches == 0);
+  CHECK(scanned.positions.empty());
+  CHECK(scanned.frame_count() == 100000);
+  CHECK(scanned.marker_names == loaded.marker_names);
+  // A visitor that says stop.
+  CHECK_FALSE(romface::tools::scan_c3d(path, scanned, error,
+                                      [](std::size_t, std::size_t, const double*) { return false; }));
+  CHECK(error.to_string() == path + ": reading stopped at frame 1");
+  std::remove(path.c_str());
+}
