@@ -160,6 +160,15 @@ class Parameters {
     }
   }
 
+  // A non-negative count (int16 read unsigned; floats truncated), nullopt when absent or not a
+  // count (negative, NaN, beyond 32 bits).
+  std::optional<std::size_t> count(std::string_view group, std::string_view name,
+                                   std::size_t index = 0) const {
+    const std::optional<double> v = scalar(group, name, true, index);
+    if (!v || !std::isfinite(*v) || *v < 0.0 || *v > 4294967295.0) return std::nullopt;
+    return static_cast<std::size_t>(*v);
+  }
+
   // A char parameter as strings: dims [width, count...] give count strings of width chars;
   // one dimension gives one string. Untrimmed.
   std::vector<std::string> strings(std::string_view group, std::string_view name) const {
@@ -444,19 +453,19 @@ class MetaReader {
 
     // Points per frame.
     std::size_t points = header_points;
-    const std::optional<double> used = params_.scalar("POINT", "USED", true);
-    if (used && static_cast<std::size_t>(*used) != header_points) {
-      warn("POINT:USED is " + number(*used) + " but the header says " + std::to_string(header_points) +
+    const std::optional<std::size_t> used = params_.count("POINT", "USED");
+    if (used && *used != header_points) {
+      warn("POINT:USED is " + std::to_string(*used) + " but the header says " + std::to_string(header_points) +
            " points per frame; the header's count is used");
     }
     layout.points = points;
     info_.points_per_frame = points;
     if (points == 0) {
       std::string what = "no 3D points (the header and POINT:USED say 0)";
-      const std::optional<double> analog_used = params_.scalar("ANALOG", "USED", true);
+      const std::optional<std::size_t> analog_used = params_.count("ANALOG", "USED");
       if ((analog_used && *analog_used > 0) || header_analog > 0) {
-        const double channels = analog_used ? *analog_used : double(header_analog);
-        what += ": the file holds only analog data (" + number(channels) + " channels)";
+        const std::size_t channels = analog_used ? *analog_used : header_analog;
+        what += ": the file holds only analog data (" + std::to_string(channels) + " channels)";
       } else if (params_.has_group("ROTATION")) {
         what += ": it holds a ROTATION group (segment rotations, not markers)";
       }
@@ -488,19 +497,19 @@ class MetaReader {
     info_.point_scale = scale;
 
     // Data start.
-    const std::optional<double> parameter_data_start = params_.scalar("POINT", "DATA_START", true);
+    const std::optional<std::size_t> parameter_data_start = params_.count("POINT", "DATA_START");
     std::size_t data_block = header_data_block;
     if (data_block <= parameter_block) {
-      if (parameter_data_start && *parameter_data_start > double(parameter_block)) {
-        data_block = static_cast<std::size_t>(*parameter_data_start);
+      if (parameter_data_start && *parameter_data_start > parameter_block && *parameter_data_start < 65536) {
+        data_block = *parameter_data_start;
         warn("the header's data start (block " + std::to_string(header_data_block) +
              ") is not after the parameters; POINT:DATA_START (block " + std::to_string(data_block) + ") is used");
       } else {
         return fail("the data start (header word 9: block " + std::to_string(header_data_block) +
                     ") does not lie after the parameter section (block " + std::to_string(parameter_block) + ")");
       }
-    } else if (parameter_data_start && static_cast<std::size_t>(*parameter_data_start) != data_block) {
-      warn("POINT:DATA_START is " + number(*parameter_data_start) + " but the header says block " +
+    } else if (parameter_data_start && *parameter_data_start != data_block) {
+      warn("POINT:DATA_START is " + std::to_string(*parameter_data_start) + " but the header says block " +
            std::to_string(data_block) + "; the header's is used");
     }
     layout.data_offset = (data_block - 1) * kBlock;
@@ -513,15 +522,18 @@ class MetaReader {
     // Frames: TRIAL's 32-bit fields, else POINT:FRAMES unsigned, else the header.
     long first = header_first;
     std::size_t declared = header_last >= header_first ? std::size_t(header_last - header_first + 1) : 0;
-    const std::optional<double> point_frames = params_.scalar("POINT", "FRAMES", true);
-    const std::optional<double> start_lo = params_.scalar("TRIAL", "ACTUAL_START_FIELD", true, 0);
-    const std::optional<double> start_hi = params_.scalar("TRIAL", "ACTUAL_START_FIELD", true, 1);
-    const std::optional<double> end_lo = params_.scalar("TRIAL", "ACTUAL_END_FIELD", true, 0);
-    const std::optional<double> end_hi = params_.scalar("TRIAL", "ACTUAL_END_FIELD", true, 1);
+    const std::optional<std::size_t> point_frames = params_.count("POINT", "FRAMES");
+    const std::optional<std::size_t> start_lo = params_.count("TRIAL", "ACTUAL_START_FIELD", 0);
+    const std::optional<std::size_t> start_hi = params_.count("TRIAL", "ACTUAL_START_FIELD", 1);
+    const std::optional<std::size_t> end_lo = params_.count("TRIAL", "ACTUAL_END_FIELD", 0);
+    const std::optional<std::size_t> end_hi = params_.count("TRIAL", "ACTUAL_END_FIELD", 1);
     bool from_trial = false;
     if (start_lo && end_lo) {
-      const long long start = static_cast<long long>(*start_lo) + (start_hi ? static_cast<long long>(*start_hi) * 65536 : 0);
-      const long long end = static_cast<long long>(*end_lo) + (end_hi ? static_cast<long long>(*end_hi) * 65536 : 0);
+      // Two unsigned 16-bit words each: low, high (a float writer's values are truncated).
+      const long long start = static_cast<long long>(*start_lo & 0xFFFF) +
+                              (start_hi ? static_cast<long long>(*start_hi & 0xFFFF) * 65536 : 0);
+      const long long end = static_cast<long long>(*end_lo & 0xFFFF) +
+                            (end_hi ? static_cast<long long>(*end_hi & 0xFFFF) * 65536 : 0);
       if (end >= start && start >= 0) {
         const std::size_t trial = static_cast<std::size_t>(end - start + 1);
         if (trial != declared) {
@@ -539,7 +551,7 @@ class MetaReader {
       }
     }
     if (!from_trial && point_frames) {
-      const std::size_t frames = static_cast<std::size_t>(*point_frames);
+      const std::size_t frames = *point_frames;
       if (frames != declared) {
         if (header_last < header_first || (header_last == 65535 && frames > declared)) {
           declared = frames;
@@ -567,18 +579,19 @@ class MetaReader {
         const std::size_t needed = declared * (layout.points * 4 + analog) * word;
         return declared > 0 && needed <= data_bytes && data_bytes - needed < kBlock;
       };
-      const std::optional<double> analog_used = params_.scalar("ANALOG", "USED", true);
+      const std::optional<std::size_t> analog_used = params_.count("ANALOG", "USED");
       const std::optional<double> analog_rate = params_.scalar("ANALOG", "RATE");
       const double point_rate = params_.scalar("POINT", "RATE").value_or(header_rate);
       std::vector<std::pair<std::size_t, std::string>> candidates;
-      if (analog_used && analog_rate && point_rate > 0 && *analog_rate > 0) {
-        const double per_frame = *analog_used * (*analog_rate / point_rate);
-        if (std::fabs(per_frame - std::round(per_frame)) < 1e-6 && per_frame >= 0)
+      if (analog_used && analog_rate && std::isfinite(point_rate) && point_rate > 0 &&
+          std::isfinite(*analog_rate) && *analog_rate > 0) {
+        const double per_frame = double(*analog_used) * (*analog_rate / point_rate);
+        if (per_frame >= 0 && per_frame < 1e7 && std::fabs(per_frame - std::round(per_frame)) < 1e-6)
           candidates.push_back({static_cast<std::size_t>(std::lround(per_frame)),
                                 "ANALOG:USED x ANALOG:RATE / POINT:RATE"});
       }
-      if (analog_used && header_samples_per_frame > 0)
-        candidates.push_back({static_cast<std::size_t>(*analog_used) * header_samples_per_frame,
+      if (analog_used && header_samples_per_frame > 0 && *analog_used * header_samples_per_frame < 10000000)
+        candidates.push_back({*analog_used * header_samples_per_frame,
                               "ANALOG:USED x the header's samples per frame"});
       if (!fits(header_analog)) {
         for (const auto& [analog, source] : candidates) {
