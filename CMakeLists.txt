@@ -18,6 +18,9 @@ option(ROMFACE_BUILD_SAMPLES "Build the sample host applications"         ON)
 option(ROMFACE_BUILD_TESTS   "Build the test suite (Catch2 v2, CTest)"      ON)
 option(ROMFACE_BUILD_BENCH   "Build the benchmarks (Google Benchmark)"      ON)
 option(ROMFACE_WARNINGS_AS_ERRORS "Treat warnings in romface's own targets as errors" ON)
+# The fuzz build (tests/fuzz) needs the tools' core library (TRC/C3D readers) and nothing else of
+# editor_tools: no CLI, no glTF.
+option(ROMFACE_BUILD_TOOLS_CORE_ONLY "Build only romface_tools_core of editor_tools" OFF)
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(RomfaceWarnings)
@@ -30,7 +33,7 @@ set(ROMFACE_SHARED_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" CACHE P
 add_subdirectory(runtime)
 
 # The tools' libraries serve the samples too (TRC and glTF reading), so they build for either.
-if((ROMFACE_BUILD_TOOLS OR ROMFACE_BUILD_SAMPLES) AND
+if((ROMFACE_BUILD_TOOLS OR ROMFACE_BUILD_SAMPLES OR ROMFACE_BUILD_TOOLS_CORE_ONLY) AND
    EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/editor_tools/CMakeLists.txt")
   add_subdirectory(editor_tools)
 endif()

@@ -25,6 +25,9 @@ target_link_libraries(romface_tools_core
   PUBLIC romface::runtime Threads::Threads
   PRIVATE FastFloat::fast_float)
 romface_target_warnings(romface_tools_core)
+if(ROMFACE_BUILD_TOOLS_CORE_ONLY)
+  return()  # the fuzz build: no glTF, no CLI
+endif()
 
 # romface_gltf: glTF/GLB models (tinygltf): skinned mesh, skeleton, animations, posing. The tools
 # read and bake with it; the sample viewer renders with it.

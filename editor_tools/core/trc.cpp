@@ -14,6 +14,7 @@
 #include <charconv>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <limits>
 #include <system_error>
@@ -71,26 +72,28 @@ struct Token {
   std::size_t column;  // 1-based
 };
 
-// Whitespace-separated tokens (runs of tabs and spaces are one separator).
-std::vector<Token> split_whitespace(std::string_view line) {
+// Whitespace-separated tokens (runs of tabs and spaces are one separator); in a comma-separated
+// file (sep ',') commas separate too, so the padding ",,,," of its header lines is skipped.
+std::vector<Token> split_whitespace(std::string_view line, char sep = '\t') {
   std::vector<Token> tokens;
+  auto separates = [sep](char c) { return is_space(c) || c == sep; };
   std::size_t i = 0;
   while (i < line.size()) {
-    while (i < line.size() && is_space(line[i])) ++i;
+    while (i < line.size() && separates(line[i])) ++i;
     if (i == line.size()) break;
     const std::size_t start = i;
-    while (i < line.size() && !is_space(line[i])) ++i;
+    while (i < line.size() && !separates(line[i])) ++i;
     tokens.push_back({line.substr(start, i - start), start + 1});
   }
   return tokens;
 }
 
-// Non-empty tab-separated fields, trimmed of spaces.
-std::vector<Token> split_tabs_nonempty(std::string_view line) {
+// Non-empty sep-separated fields, trimmed of spaces.
+std::vector<Token> split_nonempty(std::string_view line, char sep) {
   std::vector<Token> tokens;
   std::size_t i = 0;
   while (i <= line.size()) {
-    std::size_t stop = line.find('\t', i);
+    std::size_t stop = line.find(sep, i);
     if (stop == std::string_view::npos) stop = line.size();
     std::size_t a = i, b = stop;
     while (a < b && is_space(line[a])) ++a;
@@ -99,6 +102,37 @@ std::vector<Token> split_tabs_nonempty(std::string_view line) {
     i = stop + 1;
   }
   return tokens;
+}
+
+// A double in messages: shortest of %.{precision}g.
+std::string number_text(double v, int precision = 6) {
+  char buffer[40];
+  std::snprintf(buffer, sizeof buffer, "%.*g", precision, v);
+  return buffer;
+}
+
+// A double in its shortest round-trip form ("0.5", "4.408", "1e-300").
+std::string shortest_text(double v) {
+  char buffer[40];
+  for (int precision = 1; precision <= 17; ++precision) {
+    std::snprintf(buffer, sizeof buffer, "%.*g", precision, v);
+    if (std::strtod(buffer, nullptr) == v) break;
+  }
+  return buffer;
+}
+
+// "1 named marker", "33 named markers".
+std::string named_markers_text(std::size_t n) {
+  return std::to_string(n) + (n == 1 ? " named marker" : " named markers");
+}
+
+// A header count (NumFrames ...) as a long, clamped (a header may say 1e300).
+long clamp_to_long(double v) {
+  const double limit = -static_cast<double>(std::numeric_limits<long>::min());  // 2^63 or 2^31
+  if (std::isnan(v)) return 0;
+  if (v >= limit) return std::numeric_limits<long>::max();
+  if (v <= -limit) return std::numeric_limits<long>::min();
+  return static_cast<long>(v);
 }
 
 // Powers of ten exactly representable as doubles (10^0 .. 10^22).
@@ -145,13 +179,14 @@ std::uint64_t digits_value(std::uint64_t word, int n) {
 enum class NumberStatus { ok, empty, not_a_number, not_finite };
 
 // Parse one field starting at p (spaces allowed around the number). On return *field_end points
-// at the field's terminator (tab, CR, LF or end) when the status is ok/empty, or at the first
-// offending character otherwise; *number_begin at the first non-space character.
+// at the field's terminator (Sep: tab or comma, CR, LF or end) when the status is ok/empty, or at
+// the first offending character otherwise; *number_begin at the first non-space character.
+template <char Sep>
 inline NumberStatus parse_number_field(const char* p, const char* end, double& value,
                                        const char** number_begin, const char** field_end) {
   while (p != end && *p == ' ') ++p;
   *number_begin = p;
-  if (p == end || *p == '\t' || is_eol(*p)) {
+  if (p == end || *p == Sep || is_eol(*p)) {
     *field_end = p;
     value = kNaN;
     return NumberStatus::empty;
@@ -179,7 +214,7 @@ inline NumberStatus parse_number_field(const char* p, const char* end, double& v
       }
       const char t = *q;
       if (frac_digits < 8 && (int_digits + frac_digits) > 0 &&
-          (t == '\t' || t == '\n' || t == '\r')) {
+          (t == Sep || t == '\n' || t == '\r')) {
         const double v = static_cast<double>(mantissa) / kPow10[frac_digits];
         value = negative ? -v : v;
         *field_end = q;
@@ -210,7 +245,7 @@ inline NumberStatus parse_number_field(const char* p, const char* end, double& v
     frac_digits = q - frac_begin;
   }
   const std::ptrdiff_t digits = int_digits + frac_digits;
-  const bool terminated = (q == end || *q == '\t' || *q == ' ' || is_eol(*q));
+  const bool terminated = (q == end || *q == Sep || *q == ' ' || is_eol(*q));
   if (terminated && digits > 0 && digits <= 19 && mantissa <= (std::uint64_t{1} << 53)) {
     double v = static_cast<double>(mantissa) / kPow10[frac_digits];
     value = negative ? -v : v;
@@ -236,7 +271,7 @@ inline NumberStatus parse_number_field(const char* p, const char* end, double& v
   }
   while (q != end && *q == ' ') ++q;
   *field_end = q;
-  if (q != end && *q != '\t' && !is_eol(*q)) return NumberStatus::not_a_number;
+  if (q != end && *q != Sep && !is_eol(*q)) return NumberStatus::not_a_number;
   if (std::isnan(value)) {
     value = kNaN;
     return NumberStatus::empty;
@@ -338,9 +373,9 @@ class Parser {
   // Parses `text` whole, or (source != NULL) the file behind it chunk by chunk: `text` is then
   // the source's first buffer, holding at least the 5 header lines (or the whole file).
   Parser(std::string_view text, std::string_view file_name, Take& take, TakeError& error,
-         ChunkSource* source, Parallel* parallel)
+         ChunkSource* source, Parallel* parallel, const TrcReadOptions& options)
       : begin_(text.data()), end_(text.data() + text.size()), source_(source), parallel_(parallel),
-        take_(take), error_(error) {
+        options_(options), take_(take), error_(error) {
     error_ = TakeError{};
     error_.file = std::string(file_name);
   }
@@ -367,6 +402,8 @@ class Parser {
     if (!parse_component_row()) return false;
     if (!parse_rows()) return false;
     check_counts();
+    report_row_checks();
+    check_rate();
     return true;
   }
 
@@ -409,7 +446,14 @@ class Parser {
 
   bool parse_path_row() {
     const Line line = next_line();
-    const std::vector<Token> tokens = split_whitespace(line.text);
+    // "PathFileType," (a spreadsheet's export): the whole file is comma-separated.
+    constexpr std::string_view kKey = "PathFileType";
+    std::size_t lead = 0;
+    while (lead < line.text.size() && is_space(line.text[lead])) ++lead;
+    if (line.text.size() - lead > kKey.size() && iequals(line.text.substr(lead, kKey.size()), kKey) &&
+        line.text[lead + kKey.size()] == ',')
+      sep_ = ',';
+    const std::vector<Token> tokens = split_whitespace(line.text, sep_);
     if (tokens.empty() || !iequals(tokens[0].text, "PathFileType")) {
       const std::string_view found = tokens.empty() ? line.text : tokens[0].text;
       return fail(line.number, tokens.empty() ? 1 : tokens[0].column,
@@ -419,8 +463,8 @@ class Parser {
     const std::size_t xyz = line.text.find("(X/Y/Z)");
     if (xyz != std::string_view::npos) {
       std::string_view rest = line.text.substr(xyz + 7);
-      while (!rest.empty() && is_space(rest.front())) rest.remove_prefix(1);
-      while (!rest.empty() && is_space(rest.back())) rest.remove_suffix(1);
+      while (!rest.empty() && (is_space(rest.front()) || rest.front() == sep_)) rest.remove_prefix(1);
+      while (!rest.empty() && (is_space(rest.back()) || rest.back() == sep_)) rest.remove_suffix(1);
       take_.source_name = std::string(rest);
     }
     return true;
@@ -444,19 +488,21 @@ class Parser {
 
   bool parse_key_rows() {
     if (at_end()) {
-      return fail(line_number_ + 1, 1, "file ends in the header (expected the DataRate CameraRate ... row)");
+      return fail(line_number_ + 1, 1,
+                  "file ends in the header (expected the DataRate CameraRate ... row); is it truncated?");
     }
     const Line keys_line = next_line();
-    const std::vector<Token> keys = split_whitespace(keys_line.text);
+    const std::vector<Token> keys = split_whitespace(keys_line.text, sep_);
     if (keys.empty()) {
       return fail(keys_line.number, 1,
                   "expected the header key row (DataRate CameraRate NumFrames ...), found an empty line");
     }
     if (at_end()) {
-      return fail(keys_line.number + 1, 1, "file ends in the header (expected the row of header values)");
+      return fail(keys_line.number + 1, 1,
+                  "file ends in the header (expected the row of header values); is it truncated?");
     }
     const Line values_line = next_line();
-    const std::vector<Token> values = split_whitespace(values_line.text);
+    const std::vector<Token> values = split_whitespace(values_line.text, sep_);
 
     bool have_data_rate = false, have_camera_rate = false, have_units = false;
     for (std::size_t i = 0; i < keys.size(); ++i) {
@@ -490,19 +536,19 @@ class Parser {
         have_camera_rate = true;
       } else if (iequals(key, "NumFrames")) {
         if (!parse_header_number(value, values_line.number, key, number)) return false;
-        take_.header_num_frames = static_cast<long>(number);
+        take_.header_num_frames = clamp_to_long(number);
       } else if (iequals(key, "NumMarkers")) {
         if (!parse_header_number(value, values_line.number, key, number)) return false;
-        take_.header_num_markers = static_cast<long>(number);
+        take_.header_num_markers = clamp_to_long(number);
       } else if (iequals(key, "OrigDataRate")) {
         if (!parse_header_number(value, values_line.number, key, number)) return false;
         take_.orig_data_rate_hz = number;
       } else if (iequals(key, "OrigDataStartFrame")) {
         if (!parse_header_number(value, values_line.number, key, number)) return false;
-        take_.orig_data_start_frame = static_cast<long>(number);
+        take_.orig_data_start_frame = clamp_to_long(number);
       } else if (iequals(key, "OrigNumFrames")) {
         if (!parse_header_number(value, values_line.number, key, number)) return false;
-        take_.orig_num_frames = static_cast<long>(number);
+        take_.orig_num_frames = clamp_to_long(number);
       }
     }
     if (!have_data_rate) {
@@ -510,6 +556,7 @@ class Parser {
         return fail(keys_line.number, 1, "header has no DataRate (nor a positive CameraRate)");
       }
       take_.data_rate_hz = take_.camera_rate_hz;
+      rate_key_ = "CameraRate";
       warn(keys_line.number, "no DataRate; using CameraRate");
     }
     if (!have_camera_rate) take_.camera_rate_hz = take_.data_rate_hz;
@@ -521,10 +568,11 @@ class Parser {
 
   bool parse_marker_row() {
     if (at_end()) {
-      return fail(line_number_ + 1, 1, "file ends in the header (expected the Frame# Time <markers> row)");
+      return fail(line_number_ + 1, 1,
+                  "file ends in the header (expected the Frame# Time <markers> row); is it truncated?");
     }
     const Line line = next_line();
-    const std::vector<Token> fields = split_tabs_nonempty(line.text);
+    const std::vector<Token> fields = split_nonempty(line.text, sep_);
     if (fields.empty() || !iequals(fields[0].text, "Frame#")) {
       return fail(line.number, fields.empty() ? 1 : fields[0].column,
                   "expected \"Frame#\" to start the marker-name row, found \"" +
@@ -535,7 +583,10 @@ class Parser {
                   "expected \"Time\" after \"Frame#\" in the marker-name row");
     }
     if (fields.size() == 2) {
-      return fail(line.number, line.text.size() + 1, "the marker-name row names no markers");
+      return fail(line.number, line.text.size() + 1,
+                  "the file names no markers (nothing after Frame# and Time in the marker-name row; "
+                  "NumMarkers " + std::to_string(take_.header_num_markers) +
+                      "), so nothing can be matched to a profile");
     }
     for (std::size_t i = 2; i < fields.size(); ++i) {
       const std::string name(fields[i].text);
@@ -555,11 +606,14 @@ class Parser {
   // The X1 Y1 Z1 ... row. Its alignment is not checked (it is misaligned in real files); a file
   // without it (first token numeric) goes straight to the data.
   bool parse_component_row() {
-    if (at_end()) return fail(line_number_ + 1, 1, "file ends in the header (expected the X1 Y1 Z1 ... row)");
+    if (at_end()) {
+      return fail(line_number_ + 1, 1,
+                  "file ends in the header (expected the X1 Y1 Z1 ... row); is it truncated?");
+    }
     const char* save = cursor_;
     const std::size_t save_number = line_number_;
     const Line line = next_line();
-    const std::vector<Token> tokens = split_whitespace(line.text);
+    const std::vector<Token> tokens = split_whitespace(line.text, sep_);
     if (!tokens.empty() && tokens[0].text[0] != 'X' && tokens[0].text[0] != 'x') {
       warn(line.number, "no X1 Y1 Z1 row after the marker names");
       cursor_ = save;
@@ -572,13 +626,13 @@ class Parser {
   // Returns 1 to skip the line, 0 on error, 2 to parse it as a row.
   int classify_row_start(const char* line_begin, std::size_t line_number, TakeError& error) const {
     const char* p = line_begin;
-    bool saw_tab = false;
-    while (p != end_ && *p != '\n' && is_space(*p)) {
-      if (*p == '\t') saw_tab = true;
+    bool saw_separator = false;  // a line of separators only (",,,," in a CSV export) is blank
+    while (p != end_ && *p != '\n' && (is_space(*p) || *p == sep_)) {
+      if (*p == sep_) saw_separator = true;
       ++p;
     }
     if (p == end_ || *p == '\n') return 1;
-    if (saw_tab) {
+    if (saw_separator) {
       set_error(error, line_number, 1, "row has no frame number (first field is empty)");
       return 0;
     }
@@ -588,11 +642,14 @@ class Parser {
   bool field_error(NumberStatus status, const char* line_begin, std::size_t line_number,
                    const char* number_begin, std::size_t column_index, TakeError& error) const {
     const char* stop = number_begin;
-    while (stop != end_ && *stop != '\t' && !is_eol(*stop)) ++stop;
+    while (stop != end_ && *stop != sep_ && !is_eol(*stop)) ++stop;
     const std::string text = excerpt(span(number_begin, stop));
     std::string where;
+    const std::size_t markers = take_.marker_names.size();
     if (column_index == 0) {
       where = "time";
+    } else if (column_index > markers * 3) {
+      where = "field " + std::to_string(2 + column_index) + ", past the " + named_markers_text(markers);
     } else {
       const std::size_t c = column_index - 1;
       static const char* const axes[] = {"X", "Y", "Z"};
@@ -683,6 +740,62 @@ class Parser {
     }
   }
 
+  // What the rows' checks found (one kind per member group: how many rows, the first's line and
+  // what it held). Pieces gather their own; they are merged in file order.
+  struct RowStats {
+    std::size_t extra_rows = 0, extra_line = 0, extra_fields = 0;  // data past the named markers
+    std::size_t repeat_rows = 0, repeat_line = 0;                   // time equal to the previous row's
+    double repeat_time = 0.0;
+    std::size_t break_rows = 0, break_line = 0;                     // Frame# not the previous + 1
+    long break_from = 0, break_to = 0;
+
+    void note_repeat(std::size_t line, double time) {
+      if (repeat_rows++ == 0) {
+        repeat_line = line;
+        repeat_time = time;
+      }
+    }
+    void note_break(std::size_t line, long from, long to) {
+      if (break_rows++ == 0) {
+        break_line = line;
+        break_from = from;
+        break_to = to;
+      }
+    }
+    // Appends `later` (the stats of rows after these).
+    void merge(const RowStats& later) {
+      if (later.extra_rows > 0) {
+        if (extra_rows == 0) extra_line = later.extra_line;
+        extra_rows += later.extra_rows;
+        extra_fields = std::max(extra_fields, later.extra_fields);
+      }
+      if (later.repeat_rows > 0) {
+        if (repeat_rows == 0) {
+          repeat_line = later.repeat_line;
+          repeat_time = later.repeat_time;
+        }
+        repeat_rows += later.repeat_rows;
+      }
+      if (later.break_rows > 0) {
+        if (break_rows == 0) {
+          break_line = later.break_line;
+          break_from = later.break_from;
+          break_to = later.break_to;
+        }
+        break_rows += later.break_rows;
+      }
+    }
+  };
+
+  // A parsed row's frame number and time, where it is (time_column: of its Time field; set only
+  // for a piece's first row, the one checked against the previous piece).
+  struct RowMark {
+    double time = 0.0;
+    long frame = 0;
+    std::size_t line = 0;
+    std::size_t time_column = 0;
+  };
+
   // One contiguous piece of a window, parsed on its own (possibly on a worker thread): rows go
   // to slots [first_row, first_row + max_rows) of the take's arrays, errors to `error`.
   struct Piece {
@@ -695,21 +808,51 @@ class Parser {
     std::size_t last_line = 0;   // line number of the piece's last line
     bool ok = true;
     TakeError error;
+    RowStats stats;              // of its rows after the first (the first's are found on merging)
+    bool has_first = false;      // its first row was parsed whole (it may fail later)
+    RowMark first, last;         // its first and last rows
   };
+
+  // Checks a row against the one before it (order of times, Frame# sequence). Returns false
+  // with `error` set when the time goes back.
+  static bool check_order(const RowMark& previous, double time, long frame, std::size_t line,
+                          std::size_t time_column, RowStats& stats, TakeError& error) {
+    if (time < previous.time) {
+      return set_error(error, line, time_column,
+                       "time " + shortest_text(time) + " is less than the previous row's time " +
+                           shortest_text(previous.time) + " (line " + std::to_string(previous.line) +
+                           "): times must not decrease");
+    }
+    if (time == previous.time) stats.note_repeat(line, time);
+    if (frame <= previous.frame || frame - 1 != previous.frame) stats.note_break(line, previous.frame, frame);
+    return true;
+  }
+
+  // 1-based column of the Time field of a row that parsed (a separator follows Frame#).
+  template <char Sep>
+  static std::size_t time_column_of(const char* line_begin) {
+    const char* p = line_begin;
+    while (*p != Sep) ++p;
+    ++p;
+    while (*p == ' ') ++p;
+    return column(line_begin, p);
+  }
 
   // Rows in [cursor_, window_end). The window ends after a newline unless it is the last one
   // (`final`), where an unterminated last row is allowed. A big window is cut at newlines into
   // one piece per thread of the pool; pieces write to disjoint slots (one per newline, an upper
   // bound on their rows), are checked in file order (the first error in the file wins) and
-  // closed up when a piece had blank lines. Results are the same for any thread count.
+  // closed up when a piece had blank lines. Each piece's first row is checked against the row
+  // before it (the previous piece's or window's last) here. Results are the same for any
+  // thread count.
   bool parse_window(const char* const window_end, bool final, bool read_ahead) {
     const std::size_t columns = take_.marker_names.size() * 3;
     assert(final || (window_end != cursor_ && window_end[-1] == '\n'));
     (void)final;
     const std::size_t rows_before = take_.frame_numbers.size();
-    constexpr std::size_t kMinPiece = std::size_t{96} << 10;
+    const std::size_t min_piece = std::max<std::size_t>(options_.min_piece_bytes, 1);
     const std::size_t bytes = static_cast<std::size_t>(window_end - cursor_);
-    std::size_t count = parallel_ ? std::min<std::size_t>(parallel_->threads(), bytes / kMinPiece) : 1;
+    std::size_t count = parallel_ ? std::min<std::size_t>(parallel_->threads(), bytes / min_piece) : 1;
     count = std::max<std::size_t>(count, 1);
     std::vector<Piece>& pieces = pieces_;
     pieces.assign(count, Piece{});
@@ -749,7 +892,7 @@ class Parser {
 
     auto run_piece = [&](Piece& piece) {
       piece.error.file = error_.file;
-      piece.ok = parse_piece(piece);
+      piece.ok = (sep_ == ',') ? parse_piece<','>(piece) : parse_piece<'\t'>(piece);
     };
     // Item `count` (with read_ahead) reads the next chunk behind the window.
     const std::size_t items = count + (read_ahead ? 1 : 0);
@@ -763,13 +906,24 @@ class Parser {
         }
       });
     }
-    // In file order: the first failing piece holds the file's first error; close up the gaps
-    // left by blank lines.
+    // In file order: a piece's first row against the row before it, then the piece's own first
+    // error (the first failing piece holds the file's first error); close up the gaps left by
+    // blank lines.
     std::size_t write = rows_before;
     for (Piece& piece : pieces) {
+      if (piece.has_first && have_last_row_) {
+        if (!check_order(last_row_, piece.first.time, piece.first.frame, piece.first.line,
+                         piece.first.time_column, stats_, error_))
+          return false;
+      }
       if (!piece.ok) {
         error_ = std::move(piece.error);
         return false;
+      }
+      stats_.merge(piece.stats);
+      if (piece.rows > 0) {
+        last_row_ = piece.last;
+        have_last_row_ = true;
       }
       if (piece.first_row != write && piece.rows > 0) {
         std::memmove(positions.data() + write * columns, positions.data() + piece.first_row * columns,
@@ -789,11 +943,43 @@ class Parser {
     return true;
   }
 
+  // Fields past the named markers, from p (the start of the first) to the end of the line:
+  // empty fields (trailing separators, spaces) are fine; numbers are data of markers the file
+  // does not name (Motion Analysis writes them): checked like any field, counted, not kept.
+  template <char Sep>
+  bool parse_extra_fields(const char*& p, const char* end, const char* line_begin,
+                          std::size_t line_number, RowStats& stats, TakeError& error) const {
+    const std::size_t columns = take_.marker_names.size() * 3;
+    std::size_t index = 0, data_fields = 0;  // fields past the markers; up to the last number
+    const char* q = p;
+    while (q != end && !is_eol(*q)) {
+      double ignored = 0.0;
+      const char* number_begin = nullptr;
+      const char* field_end = nullptr;
+      const NumberStatus status = parse_number_field<Sep>(q, end, ignored, &number_begin, &field_end);
+      ++index;
+      if (status > NumberStatus::empty) {
+        return field_error(status, line_begin, line_number, number_begin, columns + index, error);
+      }
+      if (status == NumberStatus::ok) data_fields = index;
+      q = field_end;
+      if (q != end && *q == Sep) ++q;
+    }
+    p = q;
+    if (data_fields > 0) {
+      if (stats.extra_rows++ == 0) stats.extra_line = line_number;
+      stats.extra_fields = std::max(stats.extra_fields, data_fields);
+    }
+    return true;
+  }
+
   // The rows of one piece; reads only the header's results (marker names) and the buffer.
+  template <char Sep>
   bool parse_piece(Piece& piece) const {
     const std::size_t markers = take_.marker_names.size();
     const std::size_t columns = markers * 3;
     TakeError& error = piece.error;
+    RowStats& stats = piece.stats;
     double* const positions = take_.positions.data();
     long* const frames = take_.frame_numbers.data();
     double* const times = take_.times.data();
@@ -802,6 +988,7 @@ class Parser {
     const char* const end = piece.end;
     std::size_t line_number = piece.first_line;
     std::size_t row = piece.first_row;
+    RowMark previous;  // the previous row of this piece (valid when row != piece.first_row)
     while (p != end) {
       ++line_number;
       const char* const line_begin = p;
@@ -816,24 +1003,39 @@ class Parser {
         while (*p == ' ') ++p;
       }
       double* const out = positions + row * columns;
-      // Frame#
+      // Frame#: up to 18 digits inline, longer (or overflowing) ones through from_chars.
       long frame = 0;
-      const std::from_chars_result fr = std::from_chars(p, end, frame);
+      std::from_chars_result fr{p, std::errc()};
+      {
+        const char* q = p + (*p == '-');
+        const char* const digits = q;
+        unsigned long v = 0;
+        while (q != end && static_cast<unsigned char>(*q - '0') < 10 && q - digits < 18) {
+          v = v * 10 + static_cast<unsigned>(*q - '0');
+          ++q;
+        }
+        if (q != digits && (q == end || static_cast<unsigned char>(*q - '0') >= 10)) {
+          frame = (*p == '-') ? -static_cast<long>(v) : static_cast<long>(v);
+          fr.ptr = q;
+        } else {
+          fr = std::from_chars(p, end, frame);
+        }
+      }
       if (fr.ec != std::errc()) {
         const char* stop = p;
-        while (stop != end && *stop != '\t' && !is_eol(*stop)) ++stop;
+        while (stop != end && *stop != Sep && !is_eol(*stop)) ++stop;
         return set_error(error, line_number, column(line_begin, p),
                          "frame number \"" + excerpt(span(p, stop)) + "\" is not an integer");
       }
       p = fr.ptr;
       while (p != end && *p == ' ') ++p;
-      if (p == end || *p != '\t') {
+      if (p == end || *p != Sep) {
         if (p == end || is_eol(*p)) {
           return set_error(error, line_number, column(line_begin, p),
                            "row ends after the frame number (no time)");
         }
         const char* stop = p;
-        while (stop != end && *stop != '\t' && !is_eol(*stop)) ++stop;
+        while (stop != end && *stop != Sep && !is_eol(*stop)) ++stop;
         const char* first = line_begin;
         while (*first == ' ') ++first;
         return set_error(error, line_number, column(line_begin, first),
@@ -844,7 +1046,7 @@ class Parser {
       double time = 0.0;
       const char* number_begin = nullptr;
       const char* field_end = nullptr;
-      NumberStatus status = parse_number_field(p, end, time, &number_begin, &field_end);
+      NumberStatus status = parse_number_field<Sep>(p, end, time, &number_begin, &field_end);
       if (status != NumberStatus::ok) {
         if (status == NumberStatus::empty) {
           return set_error(error, line_number, column(line_begin, number_begin), "time is missing");
@@ -855,15 +1057,15 @@ class Parser {
       // Coordinates
       std::size_t c = 0;
       bool short_row = false;
-      if (p != end && *p == '\t') {
+      if (p != end && *p == Sep) {
         ++p;
         for (; c < columns; ++c) {
-          status = parse_number_field(p, end, out[c], &number_begin, &field_end);
+          status = parse_number_field<Sep>(p, end, out[c], &number_begin, &field_end);
           if (status > NumberStatus::empty) {
             return field_error(status, line_begin, line_number, number_begin, c + 1, error);
           }
           p = field_end;
-          if (p != end && *p == '\t') {
+          if (p != end && *p == Sep) {
             ++p;
           } else {
             ++c;
@@ -875,24 +1077,7 @@ class Parser {
         short_row = true;
         std::fill(out + c, out + columns, kNaN);
       } else if (p != end && !is_eol(*p)) {
-        // Past the last column: only empty fields (trailing tabs, spaces) are allowed.
-        const char* q = p;
-        std::size_t extra = 0;
-        while (q != end && !is_eol(*q)) {
-          const char* field_begin = q;
-          while (q != end && *q == ' ') ++q;
-          if (q != end && *q != '\t' && !is_eol(*q)) {
-            std::size_t total = 2 + columns + 1 + extra;
-            while (q != end && !is_eol(*q)) total += (*q++ == '\t');
-            return set_error(error, line_number, column(line_begin, field_begin),
-                             "row has " + std::to_string(total) + " fields, expected at most " +
-                                 std::to_string(2 + columns) + " (Frame#, Time, 3 x " +
-                                 std::to_string(markers) + " markers)");
-          }
-          if (q != end && *q == '\t') ++q;
-          ++extra;
-        }
-        p = q;
+        if (!parse_extra_fields<Sep>(p, end, line_begin, line_number, stats, error)) return false;
       }
       // Line ending.
       if (p != end && *p == '\r') ++p;
@@ -906,12 +1091,27 @@ class Parser {
                          "file ends in the middle of a row (" + std::to_string(2 + c) + " of " +
                              std::to_string(2 + columns) + " fields); is it truncated?");
       }
+      // Order against the previous row (the piece's first row is checked on merging).
+      if (row != piece.first_row) {
+        if (!(time > previous.time) || frame <= previous.frame || frame - 1 != previous.frame) {
+          if (!check_order(previous, time, frame, line_number, time_column_of<Sep>(line_begin), stats,
+                           error))
+            return false;
+        }
+      } else {
+        piece.first = RowMark{time, frame, line_number, time_column_of<Sep>(line_begin)};
+        piece.has_first = true;
+      }
+      previous.time = time;
+      previous.frame = frame;
+      previous.line = line_number;
       frames[row] = frame;
       times[row] = time;
       ++row;
     }
     piece.rows = row - piece.first_row;
     piece.last_line = line_number;
+    piece.last = previous;
     return true;
   }
 
@@ -926,16 +1126,123 @@ class Parser {
     }
   }
 
+  static std::string rows_text(std::size_t n) { return std::to_string(n) + (n == 1 ? " row" : " rows"); }
+
+  // One warning per kind of odd row, at the first such row's line, with their count.
+  void report_row_checks() {
+    const RowStats& s = stats_;
+    if (s.extra_rows > 0) {
+      warn(s.extra_line, rows_text(s.extra_rows) + (s.extra_rows == 1 ? " holds" : " hold") +
+                             " data past the " + named_markers_text(take_.marker_count()) +
+                             ", the first here (up to " + std::to_string(s.extra_fields) +
+                             " more fields: " + std::to_string((s.extra_fields + 2) / 3) +
+                             " unnamed markers); only the named markers are read");
+    }
+    if (s.break_rows > 0) {
+      warn(s.break_line, rows_text(s.break_rows) + (s.break_rows == 1 ? " breaks" : " break") +
+                             " the Frame# sequence, the first here (Frame# " +
+                             std::to_string(s.break_to) + " after " + std::to_string(s.break_from) +
+                             "); frame numbers are kept as written");
+    }
+    if (s.repeat_rows > 0) {
+      warn(s.repeat_line, rows_text(s.repeat_rows) + (s.repeat_rows == 1 ? " repeats" : " repeat") +
+                              " the previous row's time, the first here (time " +
+                              shortest_text(s.repeat_time) + "); kept as written");
+    }
+  }
+
+  // Smallest step 10^-d (d <= 9) of which every time is a multiple: the Time column's rounding.
+  static double time_resolution(const std::vector<double>& times) {
+    for (int d = 0; d < 9; ++d) {
+      const double scale = kPow10[d];
+      bool all = true;
+      for (const double t : times) {
+        const double x = t * scale;
+        if (std::fabs(x - std::nearbyint(x)) > 1e-6 + std::fabs(x) * 1e-15) {
+          all = false;
+          break;
+        }
+      }
+      if (all) return 1.0 / scale;
+    }
+    return 1e-9;
+  }
+
+  // The rate the Time column implies against DataRate. Robust to repeated times, gaps and
+  // stray rows: the median step picks the regular steps (within 50% of it), whose mean is the
+  // implied step. They agree within 1% plus the Time column's rounding (a rounded time is off
+  // by up to half its last digit, so a run of k steps by up to one digit in all).
+  void check_rate() {
+    const std::vector<double>& times = take_.times;
+    if (times.size() < 2) return;
+    std::vector<double> steps(times.size() - 1);
+    for (std::size_t i = 0; i + 1 < times.size(); ++i) steps[i] = times[i + 1] - times[i];
+    std::vector<double> sorted = steps;
+    const auto middle = sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2);
+    std::nth_element(sorted.begin(), middle, sorted.end());
+    const double median = *middle;
+    if (!(median > 0.0)) return;  // mostly repeated times: nothing to compare
+    double sum = 0.0;
+    std::size_t regular = 0, runs = 0;
+    bool in_run = false;
+    for (const double step : steps) {
+      const bool ok = std::fabs(step - median) <= 0.5 * median;
+      if (ok) {
+        sum += step;
+        ++regular;
+        runs += in_run ? 0 : 1;
+      }
+      in_run = ok;
+    }
+    const double mean = sum / static_cast<double>(regular);
+    // Times near the ends of the double range (steps that overflow, or so small that their rate
+    // does): nothing sensible to compare.
+    if (!(std::isfinite(mean) && mean > 0.0 && std::isfinite(1.0 / mean))) return;
+    const double header_step = 1.0 / take_.data_rate_hz;
+    const double tolerance = 0.01 * header_step;
+    if (std::fabs(mean - header_step) <= tolerance) return;
+    // Rounding explains it only when the times are fine enough to tell the header's steps apart
+    // (times in whole seconds at 60 Hz would mostly repeat: the median step would be 0).
+    const double resolution = time_resolution(times);
+    if (resolution <= header_step &&
+        std::fabs(mean - header_step) <=
+            tolerance + static_cast<double>(runs) * resolution / static_cast<double>(regular))
+      return;
+    double implied = 1.0 / mean;
+    const double rounded = std::nearbyint(implied * 1e6) / 1e6;  // float noise off: 25, not 25.000000000000004
+    if (std::fabs(rounded - implied) <= 1e-9 * implied) implied = rounded;
+    const double header_rate = take_.data_rate_hz;
+    std::string message = std::string(rate_key_) + " is " + number_text(header_rate) +
+                          " Hz but the Time column steps by " + number_text(mean) + " s (" +
+                          number_text(implied) +
+                          " Hz, the mean of the steps within 50% of the median step: " +
+                          std::to_string(regular) + " of " + std::to_string(steps.size()) + "); ";
+    if (options_.rate_from == RateSource::time) {
+      take_.data_rate_hz = implied;
+      message += "using the Time column, " + number_text(implied) + " Hz";
+    } else {
+      message += "using " + std::string(rate_key_) + ", " + number_text(header_rate) +
+                 " Hz (--rate-from time would use " + number_text(implied) + " Hz)";
+    }
+    warn(values_line_, message);
+  }
+
   const char* begin_;
   const char* end_;
   ChunkSource* source_;
   Parallel* parallel_;
+  TrcReadOptions options_;
   std::vector<Piece> pieces_;
   bool read_ahead_ok_ = true;
   const char* cursor_ = nullptr;
   std::size_t line_number_ = 0;
   std::size_t values_line_ = 0;
   std::size_t marker_line_ = 0;
+  char sep_ = '\t';                     // the field separator: tab, or comma ("PathFileType,")
+  const char* rate_key_ = "DataRate";   // where take_.data_rate_hz came from
+  RowStats stats_;                      // of the rows merged so far
+  RowMark last_row_;                    // the last row merged so far
+  bool have_last_row_ = false;
   Take& take_;
   TakeError& error_;
 };
@@ -943,13 +1250,13 @@ class Parser {
 }  // namespace
 
 bool parse_trc(std::string_view text, std::string_view file_name, Take& take, TakeError& error,
-               Parallel* parallel, const TrcReadOptions& /*options*/) {
-  Parser parser(text, file_name, take, error, nullptr, parallel);
+               Parallel* parallel, const TrcReadOptions& options) {
+  Parser parser(text, file_name, take, error, nullptr, parallel, options);
   return parser.run();
 }
 
 bool load_trc(const std::string& path, Take& take, TakeError& error, Parallel* parallel,
-              const TrcReadOptions& /*options*/) {
+              const TrcReadOptions& options) {
   error = TakeError{};
   error.file = path;
   std::FILE* f = std::fopen(path.c_str(), "rb");
@@ -969,7 +1276,7 @@ bool load_trc(const std::string& path, Take& take, TakeError& error, Parallel* p
     error.message = std::string("read error: ") + std::strerror(errno);
   } else {
     Parser parser(std::string_view(source.data(), source.size()), path, take, error, &source,
-                  parallel);
+                  parallel, options);
     ok = parser.run();
   }
   std::fclose(f);

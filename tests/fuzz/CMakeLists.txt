@@ -1,14 +1,34 @@
-# libFuzzer target for the .take loader. Not part of the top-level build: configure this folder
-# on its own with clang, and it builds the runtime (instrumented) from the source tree above:
+# libFuzzer targets: the .take loader (fuzz_take), the runtime's JSON loaders and solve, and the
+# editor tools' TRC and C3D readers (fuzz_trc, fuzz_c3d). Not part of the top-level build:
+# configure this folder on its own with clang; it builds the runtime and the tools' core library
+# (romface_tools_core only: no CLI, glTF or tests) from the source tree above, instrumented with
+# -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+# (targets: -fsanitize=fuzzer,address,undefined; ROMFACE_FUZZ_SANITIZERS changes the list):
 #
 #   cmake -S tests/fuzz -B build-fuzz -DROMFACE_BUILD_FUZZERS=ON \
 #         -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14
-#   cmake --build build-fuzz -j2 --target fuzz_take
+#   cmake --build build-fuzz -j2 --target fuzz_take fuzz_trc fuzz_c3d
+#
 #   mkdir -p corpus && ./build-fuzz/fuzz_take -dict=tests/fuzz/take.dict -max_total_time=120 corpus
 #
-# Seeds: any .take file (the test suite leaves some under <build>/tests/tmp/take_*/).
-# Added with add_subdirectory() from a project that already defines romface::runtime, it only
-# defines the target (instrument that project yourself with -fsanitize=fuzzer-no-link).
+#   sh tests/fuzz/make_seeds.sh build-fuzz/seeds      # seeds from the real TRC and C3D files
+#   mkdir -p build-fuzz/corpus-trc build-fuzz/corpus-c3d
+#   ./build-fuzz/fuzz_trc -dict=tests/fuzz/trc.dict -max_len=16384 -runs=10000000 \
+#       -jobs=1 -workers=1 -print_final_stats=1 build-fuzz/corpus-trc build-fuzz/seeds/trc
+#   ./build-fuzz/fuzz_c3d -max_len=65536 -max_total_time=600 build-fuzz/corpus-c3d build-fuzz/seeds/c3d
+#
+# (the first corpus directory receives new inputs; the seed directory is only read. -jobs=1
+# -workers=1: one process, the machine's cores are shared. A long run: prefix with nohup and
+# redirect to a log, e.g. `nohup ./build-fuzz/fuzz_trc ... > fuzz_trc.log 2>&1 &`; libFuzzer's
+# -jobs mode writes fuzz-0.log itself.)
+#
+# Seeds: fuzz_take: any .take file (the test suite leaves some under <build>/tests/tmp/take_*/);
+# fuzz_trc/fuzz_c3d: make_seeds.sh copies ../shared/data/real-marker-files/{trc,c3d} (and the
+# project's own TRC test files). A crash writes crash-<sha1> in the working directory: rerun it
+# with `./build-fuzz/fuzz_trc crash-<sha1>` and add it to the reader's tests.
+# Added with add_subdirectory() from a project that already defines romface::runtime (and
+# romface_tools_core for fuzz_trc/fuzz_c3d), it only defines the targets (instrument that
+# project yourself with -fsanitize=fuzzer-no-link).
 cmake_minimum_required(VERSION 3.20)
 
 if(CMAKE_SOURCE_DIR STREQUAL CMAKE_CURRENT_SOURCE_DIR)
@@ -40,6 +60,7 @@ if(ROMFACE_FUZZ_STANDALONE)
   set(ROMFACE_BUILD_TESTS OFF CACHE BOOL "" FORCE)
   set(ROMFACE_BUILD_TOOLS OFF CACHE BOOL "" FORCE)
   set(ROMFACE_BUILD_SAMPLES OFF CACHE BOOL "" FORCE)
+  set(ROMFACE_BUILD_TOOLS_CORE_ONLY ON CACHE BOOL "" FORCE)  # romface_tools_core for fuzz_trc/c3d
   set(ROMFACE_BUILD_BENCH OFF CACHE BOOL "" FORCE)
   # Other compilers' warnings in files under development must not stop a fuzz run.
   set(ROMFACE_WARNINGS_AS_ERRORS OFF CACHE BOOL "" FORCE)
@@ -57,3 +78,13 @@ foreach(fuzzer fuzz_json_loaders fuzz_solve)
   target_compile_options(${fuzzer} PRIVATE -fsanitize=fuzzer,${ROMFACE_FUZZ_SANITIZERS})
   target_link_options(${fuzzer} PRIVATE -fsanitize=fuzzer,${ROMFACE_FUZZ_SANITIZERS})
 endforeach()
+
+# The editor tools' readers (when the project defines romface_tools_core).
+if(TARGET romface_tools_core)
+  foreach(fuzzer fuzz_trc fuzz_c3d)
+    add_executable(${fuzzer} ${fuzzer}.cpp)
+    target_link_libraries(${fuzzer} PRIVATE romface_tools_core)
+    target_compile_options(${fuzzer} PRIVATE -fsanitize=fuzzer,${ROMFACE_FUZZ_SANITIZERS})
+    target_link_options(${fuzzer} PRIVATE -fsanitize=fuzzer,${ROMFACE_FUZZ_SANITIZERS})
+  endforeach()
+endif()

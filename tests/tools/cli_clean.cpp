@@ -146,11 +146,11 @@ TEST_CASE("clean: data errors exit 1, name the culprit and leave no output") {
   {
     std::ofstream f(bad, std::ios::binary);
     f << "PathFileType\t4\t(X/Y/Z)\tbad.trc\nDataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\n"
-         "120\t120\t1\t1\tmm\nFrame#\tTime\tA\t\t\n\t\tX1\tY1\tZ1\n\n1\t0\t1\t2\t3\t4\n";
+         "120\t120\t1\t1\tmm\nFrame#\tTime\tA\t\t\n\t\tX1\tY1\tZ1\n\n1\t0\t1\t2\tx\n";
   }
   const auto r = romface_test::run_process(cli() + " clean " + q(bad) + " -o " + out);
   CHECK(r.exit_code == 1);
-  CHECK(r.err.find(bad + ":7:11: row has 6 fields, expected at most 5") != std::string::npos);
+  CHECK(r.err.find(bad + ":7:9: field \"x\" is not a number (marker A, Z)") != std::string::npos);
   CHECK_FALSE(exists(out));
   // An unwritable output: exit 1, nothing left behind.
   const auto w = romface_test::run_process(cli() + " clean " + q(fixture.path) + " -o " +

@@ -122,11 +122,13 @@ TEST_CASE("a bad frame number") {
   CHECK(none.message == "row has no frame number (first field is empty)");
 }
 
-TEST_CASE("a row with too many fields") {
-  const TakeError e = parse_error(replaced(kValid, "5.6\t6.6\n", "5.6\t6.6\t\t7.7\n"));
+TEST_CASE("fields past the named markers must be numbers (they are unnamed markers' data)") {
+  const TakeError e = parse_error(replaced(kValid, "5.6\t6.6\n", "5.6\t6.6\t\t7.x\n"));
   CHECK(e.line == 8);
   CHECK(e.column == 34);
-  CHECK(e.message == "row has 10 fields, expected at most 8 (Frame#, Time, 3 x 2 markers)");
+  CHECK(e.message == "field \"7.x\" is not a number (field 10, past the 2 named markers)");
+  CHECK(parse_error(replaced(kValid, "6.5\n", "6.5\tinf\n")).to_string() ==
+        "take.trc:7:33: field \"inf\" is not finite (field 9, past the 2 named markers)");
 }
 
 TEST_CASE("a NUL byte inside the data") {
@@ -161,7 +163,9 @@ TEST_CASE("header errors") {
   SECTION("no marker names") {
     const TakeError e = parse_error(replaced(kValid, "Frame#\tTime\tChin\t\t\tNose\t\t\n", "Frame#\tTime\t\t\n"));
     CHECK(e.line == 4);
-    CHECK(e.message == "the marker-name row names no markers");
+    CHECK(e.message ==
+          "the file names no markers (nothing after Frame# and Time in the marker-name row; "
+          "NumMarkers 2), so nothing can be matched to a profile");
   }
   SECTION("duplicate marker") {
     const TakeError e = parse_error(replaced(kValid, "\tNose\t", "\tChin\t"));
@@ -179,7 +183,12 @@ TEST_CASE("truncated files") {
     CHECK(e.line == 4);
     CHECK_THAT(e.message, Catch::StartsWith("file ends in the header"));
     CHECK(parse_error(kValid.substr(0, kValid.find("\t\tX1"))).message ==
-          "file ends in the header (expected the X1 Y1 Z1 ... row)");
+          "file ends in the header (expected the X1 Y1 Z1 ... row); is it truncated?");
+    CHECK(parse_error(kValid.substr(0, kValid.find("60\t60"))).to_string() ==
+          "take.trc:3:1: file ends in the header (expected the row of header values); is it truncated?");
+    CHECK(parse_error(kValid.substr(0, kValid.find("DataRate"))).to_string() ==
+          "take.trc:2:1: file ends in the header (expected the DataRate CameraRate ... row); is it "
+          "truncated?");
     CHECK(parse_error(kValid.substr(0, kValid.find("60\t60"))).line == 3);
   }
   SECTION("in the middle of a row") {

@@ -1,13 +1,19 @@
 // TRC parsing on a thread pool: a big stretch of rows is cut at newlines into one piece per
 // thread. The take, its warnings and the first error in the file must be exactly what parsing
 // on one thread gives, wherever the cuts fall (blank lines inside pieces, errors in several
-// pieces, an unterminated last row, files streamed from disk).
+// pieces, an unterminated last row, files streamed from disk), and the row checks (repeated and
+// decreasing times, Frame# breaks) must see across the cuts.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <fstream>
+#include <functional>
+#include <iterator>
 #include <string>
+#include <vector>
 
 #include "parallel.h"
 #include "temp_dir.h"
@@ -175,4 +181,210 @@ TEST_CASE("parallel TRC parse: randomly damaged files give the serial result, su
   }
   CHECK(failures > 20);   // the damage mostly breaks the file...
   CHECK(successes > 10);  // ...but not always (blank lines, spaces, NaNs are fine)
+}
+
+namespace {
+
+// Offset of the start of line `line` (1-based) in text.
+std::size_t line_offset(const std::string& text, std::size_t line) {
+  std::size_t at = 0;
+  for (std::size_t l = 1; l < line; ++l) at = text.find('\n', at) + 1;
+  return at;
+}
+
+// make_text's row r (line 7 + r) with its Frame# and Time fields replaced.
+std::string with_row(std::string text, std::size_t r, const std::string& frame, const std::string& time) {
+  const std::size_t at = line_offset(text, 7 + r);
+  const std::size_t second_tab = text.find('\t', text.find('\t', at) + 1);
+  text.replace(at, second_tab - at, frame + "\t" + time);
+  return text;
+}
+
+// The rows that start a piece when make_text(frames) is parsed on `threads` threads: parse_window
+// cuts the rows (from line 6, the blank line after the header) at bytes * k / threads, then at
+// the next newline. The tests put their odd rows at and around these.
+std::vector<std::size_t> piece_start_rows(const std::string& text, unsigned threads) {
+  const std::size_t begin = line_offset(text, 6);
+  const std::size_t bytes = text.size() - begin;
+  std::vector<std::size_t> rows;
+  for (unsigned k = 1; k < threads; ++k) {
+    const std::size_t cut = text.find('\n', begin + bytes * k / threads) + 1;
+    const std::size_t line = 1 + static_cast<std::size_t>(std::count(text.begin(), text.begin() + cut, '\n'));
+    rows.push_back(line - 7);
+  }
+  return rows;
+}
+
+std::string time_text(std::size_t row) { return std::to_string(double(row) / 100.0); }
+
+// make_text's rows (lines from 7, no blank lines) in one pass: edit(r, frame, time) may change
+// the Frame# and Time fields of row r.
+std::string rewrite_rows(const std::string& text,
+                         const std::function<void(std::size_t, std::string&, std::string&)>& edit) {
+  std::size_t at = line_offset(text, 7);
+  std::string out = text.substr(0, at);
+  for (std::size_t r = 0; at < text.size(); ++r) {
+    const std::size_t tab = text.find('\t', at);
+    const std::size_t tab2 = text.find('\t', tab + 1);
+    std::size_t end = text.find('\n', at);
+    end = (end == std::string::npos) ? text.size() : end + 1;
+    std::string frame = text.substr(at, tab - at), time = text.substr(tab + 1, tab2 - tab - 1);
+    edit(r, frame, time);
+    out += frame + "\t" + time;
+    out.append(text, tab2, end - tab2);
+    at = end;
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("parallel TRC parse: Frame# breaks, repeated and decreasing times at piece boundaries") {
+  const std::string base = make_text(1500, false);  // ~900 KB: 2 and 3 pieces of >= 96 KiB
+  Parallel two(2), three(3);
+  std::size_t checked = 0;
+  for (Parallel* pool : {&two, &three}) {
+    for (const std::size_t boundary : piece_start_rows(base, pool->threads())) {
+      for (std::size_t r = boundary - 2; r <= boundary + 2; ++r) {
+        INFO(pool->threads() << " threads, odd row " << r << " (a piece starts at row " << boundary << ")");
+        const std::string variants[] = {
+            with_row(base, r, std::to_string(r + 1), time_text(r - 1)),       // repeats the time
+            with_row(base, r, std::to_string(r + 50), time_text(r)),          // Frame# jumps
+            with_row(with_row(base, r, std::to_string(r + 1), time_text(r - 1)), r + 1, std::to_string(r + 2),
+                     time_text(r - 1)),                                         // two repeats
+            with_row(base, r, std::to_string(r + 1), time_text(r - 2)),       // goes back: refused
+        };
+        for (const std::string& text : variants) {
+          Take serial, threaded;
+          TakeError serial_error, threaded_error;
+          const bool ok = romface::tools::parse_trc(text, "big.trc", serial, serial_error);
+          REQUIRE(romface::tools::parse_trc(text, "big.trc", threaded, threaded_error, pool) == ok);
+          if (ok) {
+            require_same(serial, threaded);
+            CHECK(serial.warnings.size() == 1);
+          } else {
+            CHECK(threaded_error.to_string() == serial_error.to_string());
+            CHECK(serial_error.line == 7 + r);
+            CHECK_THAT(serial_error.message, Catch::Contains("times must not decrease"));
+          }
+          ++checked;
+        }
+      }
+    }
+  }
+  CHECK(checked == (1 + 2) * 5 * 4);
+  // The counts: every row repeating its time and breaking the sequence (so every piece's first
+  // row does too), on 1, 2, 3 threads.
+  const std::string flat = rewrite_rows(base, [](std::size_t, std::string& frame, std::string& time) {
+    frame = "7";
+    time = "0.5";
+  });
+  Take serial;
+  TakeError error;
+  REQUIRE(romface::tools::parse_trc(flat, "big.trc", serial, error));
+  REQUIRE(serial.warnings.size() == 2);
+  CHECK(serial.warnings[0] ==
+        "big.trc:8: 1499 rows break the Frame# sequence, the first here (Frame# 7 after 7); frame numbers "
+        "are kept as written");
+  CHECK(serial.warnings[1] ==
+        "big.trc:8: 1499 rows repeat the previous row's time, the first here (time 0.5); kept as written");
+  for (Parallel* pool : {&two, &three}) {
+    Take threaded;
+    REQUIRE(romface::tools::parse_trc(flat, "big.trc", threaded, error, pool));
+    require_same(serial, threaded);
+  }
+}
+
+TEST_CASE("parallel TRC parse: row checks across streamed windows equal the whole-text ones") {
+  // ~12 MB: the 1 MiB windows of load_trc fall at rows the text does not know; a repeated time
+  // every 1000 rows and a Frame# break every 1500 land in many of them, and a file where every
+  // row repeats its time and frame number checks each window's first row.
+  const std::string base = make_text(20000, false);
+  romface_test::TempDir dir("trc_parallel_checks");
+  Parallel pool(3);
+  for (const bool everywhere : {false, true}) {
+    INFO((everywhere ? "every row odd" : "some rows odd"));
+    const std::string odd = rewrite_rows(base, [everywhere](std::size_t r, std::string& frame, std::string& time) {
+      if (r == 0) return;
+      if (everywhere) {
+        frame = "1";
+        time = time_text(0);
+      } else if (r % 1000 == 0) {
+        time = time_text(r - 1);  // 19 rows: 1000, 2000, ... 19000
+      } else if (r % 1500 == 0) {
+        frame = std::to_string(r + 3);  // 7 rows (1500, 4500, ... 19500), each 2 breaks
+      }
+    });
+    const std::string path = dir.file(everywhere ? "flat.trc" : "odd.trc");
+    std::ofstream(path, std::ios::binary) << odd;
+    Take whole, streamed, streamed_threads;
+    TakeError error;
+    REQUIRE(romface::tools::parse_trc(odd, path, whole, error));
+    REQUIRE(romface::tools::load_trc(path, streamed, error));
+    REQUIRE(romface::tools::load_trc(path, streamed_threads, error, &pool));
+    require_same(whole, streamed);
+    require_same(whole, streamed_threads);
+    REQUIRE(whole.warnings.size() == 2);
+    CHECK_THAT(whole.warnings[0], Catch::Contains(everywhere ? "19999 rows break the Frame# sequence"
+                                                             : "14 rows break the Frame# sequence"));
+    CHECK_THAT(whole.warnings[1], Catch::Contains(everywhere ? "19999 rows repeat the previous row's time"
+                                                             : "19 rows repeat the previous row's time"));
+  }
+}
+
+TEST_CASE("parallel TRC parse: small files cut into tiny pieces (min_piece_bytes) give the serial result") {
+  const std::string data = ROMFACE_TEST_DATA_DIR;
+  const std::string files[] = {data + "/real-trc/opynsim_duplicate_time_row.trc",
+                               data + "/real-trc/osimcore_std_walking5_markers.trc",
+                               data + "/real-trc/pyomeca_markers.trc",
+                               data + "/trc-variants/exampleFormat.trc",
+                               data + "/trc-variants/dataWithNaNsOfDifferentCases.trc",
+                               data + "/trc-variants/gait10dof18musc_walk_CRLF_line_ending.trc"};
+  Parallel two(2), seven(7);
+  std::uint32_t state = 99;
+  auto next = [&state](std::uint32_t n) {
+    state = state * 1664525u + 1013904223u;
+    return (state >> 8) % n;
+  };
+  std::size_t ok_count = 0, error_count = 0;
+  for (const std::string& file : files) {
+    std::ifstream in(file, std::ios::binary);
+    const std::string full((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    REQUIRE(!full.empty());
+    for (int round = 0; round < 40; ++round) {
+      // Whole, then damaged: cut anywhere, a line repeated (a repeated time and a Frame# break,
+      // or a header line twice), a blank line, a row split in two, a time that goes back.
+      std::string text = full;
+      if (round > 0) {
+        const std::size_t at = next(static_cast<std::uint32_t>(full.size()));
+        const std::size_t line = full.rfind('\n', at) == std::string::npos ? 0 : full.rfind('\n', at) + 1;
+        const std::size_t line_end = std::min(full.find('\n', at), full.size() - 1) + 1;
+        switch (round % 5) {
+          case 0: text.resize(at); break;
+          case 1: text.insert(line, full.substr(line, line_end - line)); break;
+          case 2: text.insert(line, "\n"); break;
+          case 3: text[at] = '\n'; break;
+          default: text.insert(line, "1\t0\n"); break;
+        }
+      }
+      for (const std::size_t piece : {std::size_t{1}, std::size_t{7}, std::size_t{1000}}) {
+        romface::tools::TrcReadOptions options;
+        options.min_piece_bytes = piece;
+        Take serial;
+        TakeError serial_error;
+        const bool ok = romface::tools::parse_trc(text, "small.trc", serial, serial_error, nullptr, options);
+        (ok ? ok_count : error_count) += 1;
+        for (Parallel* pool : {&two, &seven}) {
+          INFO(file << " round " << round << ", pieces of " << piece << " bytes, " << pool->threads() << " threads");
+          Take threaded;
+          TakeError threaded_error;
+          REQUIRE(romface::tools::parse_trc(text, "small.trc", threaded, threaded_error, pool, options) == ok);
+          if (ok) require_same(serial, threaded);
+          else CHECK(threaded_error.to_string() == serial_error.to_string());
+        }
+      }
+    }
+  }
+  CHECK(ok_count > 50);
+  CHECK(error_count > 50);
 }

@@ -7,8 +7,10 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
-#include <vector>
+#include <limits>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include "trc.h"
 
@@ -219,7 +221,13 @@ TEST_CASE("std_walking2_markers.trc: misaligned marker-name row, mostly NaN") {
                        {63, "RKJC", 2, 551.08},
                        {125, "RKJC", 0, kMissing}});
   CHECK(missing_samples(take) == 8427);
-  CHECK(take.warnings.empty());
+  // Its Time column steps by about 0.04 s (4.992 s over 125 steps) at DataRate 250.
+  REQUIRE(take.warnings.size() == 1);
+  CHECK(take.warnings[0] ==
+        kVariants + "std_walking2_markers.trc:3: DataRate is 250 Hz but the Time column steps by "
+                    "0.039936 s (25.0401 Hz, the mean of the steps within 50% of the median step: 125 "
+                    "of 125); using DataRate, 250 Hz (--rate-from time would use 25.0401 Hz)");
+  CHECK(take.data_rate_hz == 250.0);
 }
 
 TEST_CASE("AnimFace takes: 41 facial markers at 60 Hz") {
@@ -267,7 +275,7 @@ TEST_CASE("synthetic: units cm and case-insensitive units") {
 TEST_CASE("synthetic: NumFrames and NumMarkers that disagree: rows and names win, with warnings") {
   std::string text = kSmallHeader;
   text.replace(text.find("60\t60\t3\t2"), 9, "60\t60\t9\t5");
-  text += "1\t0\t1\t2\t3\t4\t5\t6\n2\t0.1\t1\t2\t3\t4\t5\t6\n";
+  text += "1\t0\t1\t2\t3\t4\t5\t6\n2\t0.016667\t1\t2\t3\t4\t5\t6\n";
   const Take take = parse(text);
   CHECK(take.frame_count() == 2);
   CHECK(take.header_num_frames == 9);
@@ -364,4 +372,175 @@ TEST_CASE("every parsed value equals strtod of its text (random widths, signs, e
     }
   }
   CHECK(mismatches == 0);
+}
+
+TEST_CASE("synthetic: data past the named markers is checked, not kept, and warned about once") {
+  const Take take = parse(std::string(kSmallHeader) +
+                          "1\t0\t1\t2\t3\t4\t5\t6\n"                    // line 7: exact
+                          "2\t0.016667\t1\t2\t3\t4\t5\t6\t7\t8\t9\n"    // line 8: one unnamed marker
+                          "3\t0.033333\t1\t2\t3\t4\t5\t6\t\t\t\t\t \n"  // line 9: empty fields only
+                          "4\t0.05\t1\t2\t3\t4\t5\t6\t\t\t\tNaN\t1e3\n");  // line 10: 5 more fields
+  REQUIRE(take.frame_count() == 4);
+  CHECK(take.marker_count() == 2);
+  CHECK(take.positions.size() == 4 * 2 * 3);
+  CHECK(take.position(1, 1)[2] == 6.0);
+  CHECK(take.position(3, 1)[2] == 6.0);
+  REQUIRE(take.warnings.size() == 2);
+  CHECK(take.warnings[0] == "mem.trc:3: NumFrames is 3 but 4 rows are present; using the rows");
+  CHECK(take.warnings[1] ==
+        "mem.trc:8: 2 rows hold data past the 2 named markers, the first here (up to 5 more fields: "
+        "2 unnamed markers); only the named markers are read");
+}
+
+TEST_CASE("synthetic: breaks in the Frame# sequence: one warning, the first break and a count") {
+  const Take take = parse(std::string(kSmallHeader) +
+                          "5\t0\n"
+                          "6\t0.016667\n"
+                          "8\t0.033333\n"    // line 9: a gap
+                          "8\t0.05\n"        // line 10: a repeat
+                          "\n"
+                          "2\t0.066667\n"    // line 12: going back
+                          "3\t0.083333\n");
+  CHECK(take.frame_numbers == std::vector<long>{5, 6, 8, 8, 2, 3});
+  REQUIRE(take.warnings.size() == 2);
+  CHECK(take.warnings[0] == "mem.trc:3: NumFrames is 3 but 6 rows are present; using the rows");
+  CHECK(take.warnings[1] ==
+        "mem.trc:9: 3 rows break the Frame# sequence, the first here (Frame# 8 after 6); frame numbers "
+        "are kept as written");
+}
+
+TEST_CASE("synthetic: frame numbers at the limits of long do not overflow the sequence check") {
+  const std::string max = std::to_string(std::numeric_limits<long>::max());
+  const std::string min = std::to_string(std::numeric_limits<long>::min());
+  const Take take = parse(std::string(kSmallHeader) + min + "\t0\n" + max + "\t0.016667\n" + max +
+                          "\t0.033333\n" + min + "\t0.05\n");
+  CHECK(take.frame_numbers.front() == std::numeric_limits<long>::min());
+  CHECK(take.frame_numbers[1] == std::numeric_limits<long>::max());
+  REQUIRE(take.warnings.size() == 2);
+  CHECK_THAT(take.warnings[1], Catch::StartsWith("mem.trc:8: 3 rows break the Frame# sequence"));
+  Take rejected;
+  TakeError error;
+  CHECK_FALSE(romface::tools::parse_trc(std::string(kSmallHeader) + max + "0\t0\n", "mem.trc", rejected, error));
+  CHECK(error.to_string() == "mem.trc:7:1: frame number \"" + max + "0\" is not an integer");
+}
+
+TEST_CASE("synthetic: repeated times: one warning with the first line and the count") {
+  const Take take = parse(std::string(kSmallHeader) +
+                          "1\t0.5\n"
+                          "2\t0.5\n"       // line 8
+                          "3\t0.516667\n"
+                          "4\t0.516667\n"  // line 10
+                          "5\t0.516667\n");  // line 11
+  REQUIRE(take.warnings.size() == 2);
+  CHECK(take.warnings[1] ==
+        "mem.trc:8: 3 rows repeat the previous row's time, the first here (time 0.5); kept as written");
+}
+
+TEST_CASE("synthetic: a time less than the previous row's is refused, naming both lines") {
+  Take take;
+  TakeError error;
+  REQUIRE_FALSE(romface::tools::parse_trc(std::string(kSmallHeader) +
+                                              "1\t0.1\t1\n"
+                                              "\n"
+                                              "2\t 0.05\t1\n",  // line 9, time at column 4
+                                          "mem.trc", take, error));
+  CHECK(error.to_string() ==
+        "mem.trc:9:4: time 0.05 is less than the previous row's time 0.1 (line 7): times must not decrease");
+}
+
+TEST_CASE("synthetic: comma-separated TRC, with CRLF, NaN, blank and short rows") {
+  const Take take = parse(
+      "PathFileType,4,(X/Y/Z),c.trc,,,,\r\n"
+      "DataRate,CameraRate,NumFrames,NumMarkers,Units,,,\r\n"
+      "50,50,3,2,m,,,\r\n"
+      "Frame#,Time,Chin,,,Nose,,\r\n"
+      ",,X1,Y1,Z1,X2,Y2,Z2\r\n"
+      ",,,,,,,\r\n"
+      "1,0,0.5,-1.25,2e-3,NaN,,7\r\n"
+      " , ,\r\n"
+      "2,0.02,1,2,3,4,5,6,,\r\n"
+      "3,0.04,1,2\n");
+  CHECK(take.data_rate_hz == 50.0);
+  CHECK(take.units == LengthUnit::metres);
+  CHECK(take.source_name == "c.trc");
+  CHECK(take.marker_names == std::vector<std::string>{"Chin", "Nose"});
+  REQUIRE(take.frame_count() == 3);
+  CHECK(take.frame_numbers == std::vector<long>{1, 2, 3});
+  CHECK(take.times == std::vector<double>{0.0, 0.02, 0.04});
+  CHECK(take.position(0, 0)[0] == 0.5);
+  CHECK(take.position(0, 0)[1] == -1.25);
+  CHECK(take.position(0, 0)[2] == 0.002);
+  CHECK(std::isnan(take.position(0, 1)[0]));
+  CHECK(std::isnan(take.position(0, 1)[1]));
+  CHECK(take.position(0, 1)[2] == 7.0);
+  CHECK(take.position(1, 1)[2] == 6.0);
+  CHECK(take.position(2, 0)[1] == 2.0);
+  CHECK(std::isnan(take.position(2, 0)[2]));
+  CHECK(take.warnings.empty());
+}
+
+TEST_CASE("synthetic: comma-separated TRC errors name line, column and culprit") {
+  const std::string header =
+      "PathFileType,4,(X/Y/Z),c.trc\nDataRate,NumFrames,Units\n50,1,mm\nFrame#,Time,A\n,,X1,Y1,Z1\n";
+  Take take;
+  TakeError error;
+  CHECK_FALSE(romface::tools::parse_trc(header + "1,0,1,2\t3\n", "c.trc", take, error));
+  CHECK(error.to_string() == "c.trc:6:7: field \"2\\x093\" is not a number (marker A, Y)");
+  CHECK_FALSE(romface::tools::parse_trc(header + ",0,1,2,3\n", "c.trc", take, error));
+  CHECK(error.to_string() == "c.trc:6:1: row has no frame number (first field is empty)");
+  CHECK_FALSE(romface::tools::parse_trc(header + "1,0,1,2,3,4,x\n", "c.trc", take, error));
+  CHECK(error.to_string() == "c.trc:6:13: field \"x\" is not a number (field 7, past the 1 named marker)");
+}
+
+TEST_CASE("synthetic: Time column against DataRate: rounding tolerated, a real disagreement warned") {
+  auto take_at = [](const std::string& rate, const std::string& times) {
+    std::istringstream in(times);
+    std::string t, rows;
+    int frames = 0;
+    while (in >> t) rows += std::to_string(++frames) + "\t" + t + "\t1\t2\t3\n";
+    return parse("PathFileType\t4\t(X/Y/Z)\tr.trc\nDataRate\tNumFrames\tNumMarkers\tUnits\n" + rate + "\t" +
+                 std::to_string(frames) + "\t1\tmm\nFrame#\tTime\tA\n\t\tX1\tY1\tZ1\n" + rows);
+  };
+  // 60 Hz in 3 decimals: 2 steps of 0.017 / 0.016 are 60 Hz rounded.
+  CHECK(take_at("60", "0 0.017 0.033").warnings.empty());
+  CHECK(take_at("60", "0 0.017").warnings.empty());
+  CHECK(take_at("30", "0.000 0.033 0.067 0.100").warnings.empty());
+  // 2% off on a long, finely written column is a disagreement.
+  std::string long_column;
+  for (int i = 0; i < 200; ++i) long_column += std::to_string(i * 0.0170) + " ";
+  const Take off = take_at("60", long_column);
+  REQUIRE(off.warnings.size() == 1);
+  CHECK(off.warnings[0] ==
+        "mem.trc:3: DataRate is 60 Hz but the Time column steps by 0.017 s (58.8235 Hz, the mean of the "
+        "steps within 50% of the median step: 199 of 199); using DataRate, 60 Hz (--rate-from time "
+        "would use 58.8235 Hz)");
+  // One frame, or every time equal: nothing to compare.
+  CHECK(take_at("60", "5").warnings.empty());
+  CHECK(take_at("60", "5 5 5").warnings.size() == 1);  // the repeated times only
+  // A gap (a dropped row) and a stray last step do not move the estimate.
+  CHECK(take_at("100", "0 0.01 0.02 0.05 0.06 0.07 0.08 0.0801").warnings.empty());
+}
+
+TEST_CASE("synthetic: --rate-from time where the Time column agrees keeps DataRate, CameraRate named when used") {
+  romface::tools::TrcReadOptions from_time;
+  from_time.rate_from = romface::tools::RateSource::time;
+  Take take;
+  TakeError error;
+  std::string text = std::string(kSmallHeader) + "1\t0\n2\t0.017\n3\t0.033\n";
+  REQUIRE(romface::tools::parse_trc(text, "mem.trc", take, error, nullptr, from_time));
+  CHECK(take.data_rate_hz == 60.0);
+  CHECK(take.warnings.empty());
+  // No DataRate: CameraRate is the header's rate, and the warning says so.
+  const std::string no_data_rate =
+      "PathFileType\t4\t(X/Y/Z)\tr.trc\nCameraRate\tNumFrames\tNumMarkers\tUnits\n100\t3\t1\tmm\n"
+      "Frame#\tTime\tA\n\t\tX1\tY1\tZ1\n"
+      "1\t0\t1\t2\t3\n2\t0.1\t1\t2\t3\n3\t0.2\t1\t2\t3\n";
+  REQUIRE(romface::tools::parse_trc(no_data_rate, "mem.trc", take, error, nullptr, from_time));
+  CHECK(take.data_rate_hz == 10.0);
+  CHECK(take.camera_rate_hz == 100.0);
+  REQUIRE(take.warnings.size() == 2);
+  CHECK(take.warnings[0] == "mem.trc:2: no DataRate; using CameraRate");
+  CHECK(take.warnings[1] ==
+        "mem.trc:3: CameraRate is 100 Hz but the Time column steps by 0.1 s (10 Hz, the mean of the steps "
+        "within 50% of the median step: 2 of 2); using the Time column, 10 Hz");
 }

@@ -53,7 +53,7 @@ TEST_CASE("round trip with shortest round-trip numbers is exact, missing stays m
       if (std::isnan(a) != std::isnan(b) || (!std::isnan(a) && a != b)) ++mismatches;
     }
     CHECK(mismatches == 0);
-    CHECK(back.warnings.empty());
+    CHECK(back.warnings.size() == original.warnings.size());  // std_walking2's Time column vs DataRate
     CHECK_FALSE(std::filesystem::exists(tmp + ".tmp"));
   }
 }
