@@ -97,25 +97,58 @@ bool parse_c3d(const void* data, std::size_t size, std::string_view file_name, T
 bool load_c3d(const std::string& path, Take& take, TakeError& error,
               const C3dReadOptions& options = {}, C3dInfo* info = nullptr);
 
-// Writing: Intel (processor byte 84), float storage (POINT:SCALE -1... see c3d_write.cpp),
-// residual word -1 for missing samples (NaN in the take), labels (LABELS2... past 255 points),
-// DESCRIPTIONS, UNITS, RATE, FRAMES (TRIAL:ACTUAL_START_FIELD/END_FIELD past 65,535 frames),
-// ANALOG:USED 0, MANUFACTURER (romface). Reading the bytes back gives the same floats.
+// Writing (c3d_write.cpp): what a C3D reader needs for the 3D points, nothing else.
+//   - Intel: the parameter section's processor byte is 84, every number little-endian IEEE.
+//   - the header block (words 1-12: parameter block 2 + the 0x50 key, points, 0 analog words,
+//     first and last frame (both at most 65535), 0 interpolation gap, the scale, the data block,
+//     0 analog samples, the rate; no label/range section (word 148 = 0) and no events (words
+//     150-151 = 0)), the parameter section from block 2, the data from the block after it, its
+//     last block padded with zeros.
+//   - float storage: POINT:SCALE (and the header's scale) is negative, -(largest |coordinate| /
+//     32000): the scale integer storage would need, as the C3D user guide asks for float files
+//     (-1 for a take whose samples are all missing or 0). Coordinates are written as they are, the
+//     take's doubles rounded to the nearest float, so reading the file back and writing it again
+//     gives the same bytes (double -> float -> double -> float is stable).
+//   - per frame, per point X, Y, Z and the residual word as floats: residual 0 (a valid,
+//     processed point, no camera mask) for a present sample; -1 with X = Y = Z = 0 for a missing
+//     one (any NaN coordinate in the take). Note that the reader takes a present sample at
+//     exactly (0, 0, 0) for missing unless told otherwise (C3dReadOptions::origin_is_missing).
+//   - POINT: USED, FRAMES (the count when it is at most 65535, else 65535), DATA_START, SCALE,
+//     RATE (float), UNITS ("mm", "cm" or "m" from Take::units), LABELS and DESCRIPTIONS (char
+//     arrays [width, count], padded with spaces; DESCRIPTIONS from Take::marker_descriptions when
+//     it has one per marker, else empty). Past 255 points the next ones go to LABELS2 /
+//     DESCRIPTIONS2, LABELS3 / DESCRIPTIONS3, ...; a parameter record is at most 32767 bytes, so
+//     with labels longer than 128 bytes fewer than 255 go in each.
+//   - ANALOG: USED 0, RATE = the point rate. MANUFACTURER: COMPANY "romface", SOFTWARE
+//     "romface", VERSION (romface_version(), "0.1.0").
+//   - TRIAL: ACTUAL_START_FIELD and ACTUAL_END_FIELD (two int16 words each: low word, high word),
+//     only when the last frame number is past 65535 (the header and POINT:FRAMES cannot hold it).
+//   - the first frame: C3dWriteOptions::first_frame, else the take's first frame number, else 1
+//     (frame numbers below 1, e.g. a TRC counting from 0, start the file at 1). The frames are
+//     numbered on from it and C3D keeps no times: a reader gives (frame number - 1) / rate.
+// The writer refuses (false, with the culprit in `error`): a take without markers or frames, a
+// rate that is not a positive float, more than 65,535 markers, a name or description longer than
+// 255 bytes, a coordinate beyond the float range, a last frame number past 2^31 - 1, parameters
+// (labels) that need more than 255 blocks of 512 bytes.
 struct C3dWriteOptions {
   long first_frame = 0;  // <= 0: the take's first frame number (1 when it has none)
 };
 
-// Streams the file's bytes to `sink` in pieces (header, parameters, then the data a block of
-// frames at a time); a sink returning false stops the write. False with `error` filled on a take
-// that cannot be written (no markers, a rate that is not positive) or a sink failure.
+// Streams the file's bytes to `sink` in pieces (the header, the parameters, then the data at most
+// 256 KiB at a time: a long take is never held twice); a sink returning false stops the write
+// ("write failed"). The take is checked before the first byte goes out. False with `error`
+// filled (empty on success) on a take that cannot be written or a sink failure; the bytes the
+// sink got by then are to be thrown away.
 bool write_c3d(const Take& take, const std::function<bool(const void*, std::size_t)>& sink,
                std::string& error, const C3dWriteOptions& options = {});
 
-// The whole file in memory (convenience for tests and small takes).
+// The whole file in memory (convenience for tests and small takes); `out` is empty on failure.
 bool format_c3d(const Take& take, std::string& out, std::string& error,
                 const C3dWriteOptions& options = {});
 
-// Write atomically ("path.tmp" renamed over path). On failure returns false and fills error.
+// Write atomically ("path.tmp" renamed over path; removed on failure). On failure returns false
+// and fills error (file = path; the message names the temp file and the OS reason on an I/O
+// failure).
 bool save_c3d(const std::string& path, const Take& take, TakeError& error,
               const C3dWriteOptions& options = {});
 
