@@ -1,0 +1,97 @@
+// The take writers shared by `convert`, `clean -o` and `profile --clean-out`.
+#include "take_output.h"
+
+#include <cmath>
+#include <memory>
+
+#include "c3d.h"
+#include "cli_io.h"
+#include "command.h"
+#include "romface/romface.h"
+#include "take_io.h"
+#include "trc_output.h"
+
+namespace romface::cli {
+
+namespace {
+struct TakeDeleter {
+  void operator()(romface_take* take) const { romface_take_destroy(take); }
+};
+}  // namespace
+
+tools::TakeFormat output_take_format(const std::string& path, const std::string& option) {
+  const std::optional<tools::TakeFormat> format = tools::take_format_for_path(path);
+  if (!format)
+    throw UsageError{option + " " + path + ": unknown take format: the name must end in .trc, .c3d or .take"};
+  return *format;
+}
+
+void write_c3d_atomic(const std::string& path, const tools::Take& take,
+                      const std::vector<std::string>& inputs) {
+  refuse_to_overwrite_inputs(path, inputs);
+  AtomicFile file(path);
+  std::string error;
+  const bool written = tools::write_c3d(take, [&file](const void* bytes, std::size_t size) {
+    file.write(bytes, size);  // throws DataError on failure (and removes the temporary file)
+    return true;
+  }, error);
+  if (!written) throw DataError{path + ": " + error};
+  file.commit();
+}
+
+namespace {
+
+// `release`: the take's own positions, freed once converted.
+void save_baked(const std::string& path, const tools::Take& take, bool cleaned,
+                tools::BigVector<double>* release, const std::vector<std::string>& inputs) {
+  refuse_to_overwrite_inputs(path, inputs);
+  std::vector<float> markers(take.positions.size());
+  for (std::size_t i = 0; i < markers.size(); ++i) markers[i] = static_cast<float>(take.positions[i]);
+  if (release) tools::BigVector<double>().swap(*release);
+  std::vector<const char*> names;
+  for (const std::string& name : take.marker_names) names.push_back(name.c_str());
+  bool increasing = take.times.size() == take.frame_count();
+  for (std::size_t f = 0; increasing && f < take.times.size(); ++f)
+    increasing = std::isfinite(take.times[f]) && (f == 0 || take.times[f] >= take.times[f - 1]);
+  romface_take_desc desc{};
+  desc.marker_count = names.size();
+  desc.marker_names = names.data();
+  desc.frame_count = take.frame_count();
+  desc.rate_hz = take.data_rate_hz;
+  desc.times = increasing ? take.times.data() : nullptr;
+  desc.markers = markers.data();
+  desc.units = tools::unit_name(take.units);
+  desc.flags = cleaned ? static_cast<uint32_t>(ROMFACE_TAKE_CLEANED) : 0u;
+  romface_take* created = nullptr;
+  romface_error error{};
+  if (romface_take_create(&desc, &created, &error) != ROMFACE_OK)
+    throw DataError{path + ": " + error.message};
+  std::unique_ptr<romface_take, TakeDeleter> baked(created);
+  std::vector<float>().swap(markers);
+  if (romface_take_save_file(baked.get(), path.c_str(), &error) != ROMFACE_OK)
+    throw DataError{path + ": " + error.message};
+}
+
+}  // namespace
+
+void write_baked_take(const std::string& path, tools::Take& take, bool cleaned, bool release,
+                      const std::vector<std::string>& inputs) {
+  save_baked(path, take, cleaned, release ? &take.positions : nullptr, inputs);
+}
+
+void write_take_atomic(const std::string& path, const tools::Take& take, tools::TakeFormat format,
+                       int decimals, bool cleaned, const std::vector<std::string>& inputs) {
+  switch (format) {
+    case tools::TakeFormat::trc:
+      write_trc_atomic(path, take, decimals, inputs);
+      return;
+    case tools::TakeFormat::c3d:
+      write_c3d_atomic(path, take, inputs);
+      return;
+    case tools::TakeFormat::baked:
+      save_baked(path, take, cleaned, nullptr, inputs);
+      return;
+  }
+}
+
+}  // namespace romface::cli
