@@ -20,6 +20,7 @@
 #include "profile_cleaning.h"
 #include "romface/romface.h"
 #include "runtime_skeleton.h"
+#include "take_flags.h"
 
 namespace romface::cli {
 namespace {
@@ -45,6 +46,7 @@ struct BakeOptions {
   std::string out_path;
   std::string method = "default";
   std::string take_out_path;
+  TakeReadFlags reading;
 };
 
 // A driven bone as the mapping drives it: which skeleton bone and which properties.
@@ -176,7 +178,7 @@ int run_bake(const BakeOptions& options) {
     throw DataError{error.message};
   const std::unique_ptr<romface_solver, SolverDeleter> solver(solver_raw);
 
-  tools::Take take = load_take(options.take_path);
+  tools::Take take = read_take(options.take_path, options.reading);
   if (!(take.data_rate_hz > 0.0) || !std::isfinite(take.data_rate_hz))
     throw DataError{options.take_path + ": DataRate " + std::to_string(take.data_rate_hz) +
                     " is not a positive rate"};
@@ -325,7 +327,7 @@ const Registration registration(60, [](CLI::App& app) {
       "(a LINEAR channel per driven bone property at the take's rate). The take is cleaned exactly "
       "as the profile was built (its \"cleaning\" block, its stabilisation references) and solved "
       "as ROMFACE_FRAME_CLEANED.");
-  sub->add_option("take", options->take_path, "Take to bake (.trc)")->required();
+  sub->add_option("take", options->take_path, "Take to bake (TRC, C3D or .take)")->required();
   sub->add_option("--profile", options->profile_path, "Performance profile (.json)")->required();
   sub->add_option("--mapping", options->mapping_path, "Mapping (.json)")->required();
   sub->add_option("--model", options->model_path,
@@ -338,6 +340,7 @@ const Registration registration(60, [](CLI::App& app) {
       ->check(CLI::IsMember({"default", "rom", "rom_thesis", "displacement", "direct"}));
   sub->add_option("--take-out", options->take_out_path,
                   "Also write the cleaned take in the runtime's baked-take format (.take)");
+  add_take_read_flags(*sub, options->reading);
   return Command{sub, [options] { return run_bake(*options); }};
 });
 

@@ -1,7 +1,8 @@
-// `romface clean TAKE.trc -o OUT.trc [cleaning flags]`: gap fill, low-pass, head stabilisation
-// and jaw removal (the last two through the runtime), with per-step statistics. `--profile`
-// cleans exactly as a profile was built (its cleaning block and reference positions);
-// `--take-out` also writes the runtime's baked-take format.
+// `romface clean TAKE -o OUT [cleaning flags]`: gap fill, low-pass, head stabilisation and jaw
+// removal (the last two through the runtime), with per-step statistics. The take is a TRC, C3D
+// or .take (told apart by content); OUT is written as its extension says (.trc, .c3d, .take).
+// `--profile` cleans exactly as a profile was built (its cleaning block and reference
+// positions); `--take-out` also writes the runtime's baked-take format.
 #include <unistd.h>
 
 #include <algorithm>
@@ -18,8 +19,9 @@
 #include "cli_io.h"
 #include "command.h"
 #include "profile_cleaning.h"
-#include "trc_output.h"
 #include "romface/romface.h"
+#include "take_flags.h"
+#include "take_output.h"
 
 namespace romface::cli {
 namespace {
@@ -32,48 +34,15 @@ struct CleanOptions {
   int decimals = 6;
   bool json = false;
   CleaningFlags flags;
+  TakeReadFlags reading;
 };
-
-struct TakeDeleter {
-  void operator()(romface_take* take) const { romface_take_destroy(take); }
-};
-
-// The runtime's baked-take format, flagged cleaned. Frees the take's doubles first (the floats
-// are the only copy left), so a long take never exists three times over.
-void write_baked_take(const std::string& path, tools::Take& take,
-                      const std::vector<std::string>& inputs) {
-  refuse_to_overwrite_inputs(path, inputs);
-  std::vector<float> markers(take.positions.size());
-  for (std::size_t i = 0; i < markers.size(); ++i) markers[i] = static_cast<float>(take.positions[i]);
-  tools::BigVector<double>().swap(take.positions);
-  std::vector<const char*> names;
-  for (const std::string& name : take.marker_names) names.push_back(name.c_str());
-  bool increasing = true;
-  for (std::size_t f = 0; f < take.times.size(); ++f)
-    increasing = increasing && std::isfinite(take.times[f]) && (f == 0 || take.times[f] >= take.times[f - 1]);
-  romface_take_desc desc{};
-  desc.marker_count = names.size();
-  desc.marker_names = names.data();
-  desc.frame_count = take.frame_count();
-  desc.rate_hz = take.data_rate_hz;
-  desc.times = increasing ? take.times.data() : nullptr;
-  desc.markers = markers.data();
-  desc.units = tools::unit_name(take.units);
-  desc.flags = ROMFACE_TAKE_CLEANED;
-  romface_take* created = nullptr;
-  romface_error error{};
-  if (romface_take_create(&desc, &created, &error) != ROMFACE_OK)
-    throw DataError{path + ": " + error.message};
-  std::unique_ptr<romface_take, TakeDeleter> baked(created);
-  std::vector<float>().swap(markers);
-  if (romface_take_save_file(baked.get(), path.c_str(), &error) != ROMFACE_OK)
-    throw DataError{path + ": " + error.message};
-}
 
 int run_clean(CleanOptions& o) {
   keep_heap_for_batch_work();
   if (o.out_path.empty() && o.take_out_path.empty())
-    throw UsageError{"nothing to write: give -o OUT.trc and/or --take-out OUT.take"};
+    throw UsageError{"nothing to write: give -o OUT.trc|OUT.c3d|OUT.take and/or --take-out OUT.take"};
+  const tools::TakeFormat out_format =
+      o.out_path.empty() ? tools::TakeFormat::trc : output_take_format(o.out_path, "-o");
   std::vector<std::string> inputs{o.take_path};
   if (!o.profile_path.empty()) inputs.push_back(o.profile_path);
   if (!o.out_path.empty()) refuse_to_overwrite_inputs(o.out_path, inputs);
@@ -98,9 +67,8 @@ int run_clean(CleanOptions& o) {
   }
 
   tools::Parallel& pool = worker_pool();
-  tools::Take take = load_take(o.take_path);
+  tools::Take take = read_take(o.take_path, o.reading);
   timing_lap("parse");
-  for (const std::string& warning : take.warnings) std::fprintf(stderr, "warning: %s\n", warning.c_str());
   tools::CleanReport report;
   std::string error;
   {
@@ -113,7 +81,7 @@ int run_clean(CleanOptions& o) {
       throw DataError{o.take_path + ": " + error};
   }
   timing_lap("clean");
-  if (!o.out_path.empty()) write_trc_atomic(o.out_path, take, o.decimals, inputs);
+  if (!o.out_path.empty()) write_take_atomic(o.out_path, take, out_format, o.decimals, true, inputs);
   timing_lap("write");
   if (o.json) {
     std::fputs(clean_report_json(take, settings, report).c_str(), stdout);
@@ -123,7 +91,7 @@ int run_clean(CleanOptions& o) {
     if (!o.profile_path.empty()) std::printf("  settings and references of %s\n", o.profile_path.c_str());
     print_clean_report(stdout, take, settings, report);
   }
-  if (!o.take_out_path.empty()) write_baked_take(o.take_out_path, take, inputs);
+  if (!o.take_out_path.empty()) write_baked_take(o.take_out_path, take, true, true, inputs);
   if (!o.json) {
     if (!o.out_path.empty()) std::printf("wrote %s\n", o.out_path.c_str());
     if (!o.take_out_path.empty()) std::printf("wrote %s\n", o.take_out_path.c_str());
@@ -133,17 +101,19 @@ int run_clean(CleanOptions& o) {
 
 const Registration registration(20, [](CLI::App& app) {
   CLI::App* sub = app.add_subcommand(
-      "clean", "Clean a take: gap fill, low-pass, head stabilisation, jaw removal (in this "
-               "order), and print what each step did");
+      "clean", "Clean a take (TRC or C3D): gap fill, low-pass, head stabilisation, jaw removal "
+               "(in this order), and print what each step did");
   sub->footer(
       "Examples:\n"
       "  romface clean take.trc -o take.clean.trc --max-gap 10 --cutoff 10 "
       "--stable-preset facerobot --jaw-preset facerobot\n"
-      "  romface clean take.trc -o take.clean.trc --profile actor.profile.json "
+      "  romface clean take.c3d -o take.clean.c3d --profile actor.profile.json "
       "--take-out take.take");
   auto o = std::make_shared<CleanOptions>();
-  sub->add_option("take", o->take_path, "The take (TRC)")->required()->type_name("TAKE.trc");
-  sub->add_option("-o,--output", o->out_path, "Write the cleaned take (TRC)")->type_name("OUT.trc");
+  sub->add_option("take", o->take_path, "The take (TRC or C3D; or .take)")->required()->type_name("TAKE");
+  sub->add_option("-o,--output", o->out_path,
+                  "Write the cleaned take: TRC or C3D (or .take, flagged cleaned) by the extension")
+      ->type_name("OUT.trc|OUT.c3d|OUT.take");
   sub->add_option("--take-out", o->take_out_path,
                   "Also write the cleaned take in the runtime's baked-take format (flagged "
                   "cleaned)")
@@ -152,11 +122,12 @@ const Registration registration(20, [](CLI::App& app) {
                   "Clean exactly as this profile was built: its cleaning block and reference "
                   "positions (no cleaning flags then)")
       ->type_name("PROFILE.json");
-  sub->add_option("--decimals", o->decimals, "Decimals of the written positions (default 6)")
+  sub->add_option("--decimals", o->decimals, "Decimals of the written TRC positions (default 6)")
       ->check(CLI::Range(0, 12));
   sub->add_flag("--json", o->json, "Print the statistics as one JSON object");
   add_cleaning_flags(*sub, o->flags);
   add_rest_flags(*sub, o->flags);
+  add_take_read_flags(*sub, o->reading);
   return Command{sub, [o] { return run_clean(*o); }};
 });
 

@@ -1,6 +1,6 @@
-// `romface inspect TAKE.trc [--json]`: what a take holds before cleaning it: rate, frames,
-// units, markers, and per marker the missing frames and the longest gap (what --max-gap must
-// bridge).
+// `romface inspect TAKE [--json] [reading flags]`: what a take (TRC, C3D or .take) holds before
+// cleaning it: format, the system that wrote it, rate, frames, units, markers, and per marker
+// the missing frames and the longest gap (what --max-gap must bridge).
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -9,7 +9,7 @@
 
 #include "cli_io.h"
 #include "command.h"
-#include "trc.h"
+#include "take_flags.h"
 
 namespace romface::cli {
 namespace {
@@ -36,17 +36,16 @@ std::vector<MarkerGaps> marker_gaps(const tools::Take& take) {
   return out;
 }
 
-int run_inspect(const std::string& path, bool json) {
-  tools::Take take;
-  tools::TakeError error;
-  if (!tools::load_trc(path, take, error, &worker_pool())) throw DataError{error.to_string()};
-  for (const std::string& warning : take.warnings) std::fprintf(stderr, "warning: %s\n", warning.c_str());
+int run_inspect(const std::string& path, bool json, const TakeReadFlags& reading) {
+  const tools::Take take = read_take(path, reading, false);
   const std::vector<MarkerGaps> gaps = marker_gaps(take);
   if (json) {
     nlohmann::ordered_json doc;
     doc["frames"] = take.frame_count();
     doc["rate_hz"] = take.data_rate_hz;
     doc["units"] = tools::unit_name(take.units);
+    doc["format"] = tools::format_name(take.format);
+    doc["system"] = take.system.empty() ? nlohmann::ordered_json() : nlohmann::ordered_json(take.system);
     nlohmann::ordered_json markers = nlohmann::ordered_json::array();
     for (std::size_t m = 0; m < take.marker_count(); ++m)
       markers.push_back({{"name", take.marker_names[m]},
@@ -58,6 +57,8 @@ int run_inspect(const std::string& path, bool json) {
   }
   const double seconds = take.data_rate_hz > 0 ? double(take.frame_count()) / take.data_rate_hz : 0;
   std::printf("%s\n", path.c_str());
+  std::printf("  format   %s\n", tools::format_name(take.format));
+  if (!take.system.empty()) std::printf("  system   %s\n", take.system.c_str());
   std::printf("  rate     %g Hz\n", take.data_rate_hz);
   std::printf("  frames   %zu (%.3f s)\n", take.frame_count(), seconds);
   std::printf("  units    %s\n", tools::unit_name(take.units));
@@ -77,15 +78,18 @@ int run_inspect(const std::string& path, bool json) {
 
 const Registration registration(10, [](CLI::App& app) {
   CLI::App* sub = app.add_subcommand(
-      "inspect", "Show a take's rate, frames, units and markers, with each marker's missing "
-                 "frames and longest gap");
+      "inspect", "Show a take's format, rate, frames, units and markers, with each marker's "
+                 "missing frames and longest gap");
   auto path = std::make_shared<std::string>();
   auto json = std::make_shared<bool>(false);
-  sub->add_option("take", *path, "The take (TRC)")->required()->type_name("TAKE.trc");
+  auto reading = std::make_shared<TakeReadFlags>();
+  sub->add_option("take", *path, "The take (TRC, C3D or .take)")->required()->type_name("TAKE");
   sub->add_flag("--json", *json,
-                "Print one JSON object: {\"frames\", \"rate_hz\", \"units\", \"markers\": "
-                "[{\"name\", \"missing_frames\", \"longest_gap\"}]}");
-  return Command{sub, [path, json] { return run_inspect(*path, *json); }};
+                "Print one JSON object: {\"frames\", \"rate_hz\", \"units\", \"format\" "
+                "(\"TRC\", \"C3D\" or \".take\"), \"system\" (the software that wrote it, or "
+                "null), \"markers\": [{\"name\", \"missing_frames\", \"longest_gap\"}]}");
+  add_take_read_flags(*sub, *reading);
+  return Command{sub, [path, json, reading] { return run_inspect(*path, *json, *reading); }};
 });
 
 }  // namespace

@@ -1,6 +1,7 @@
-// `romface profile TAKE.trc [MORE.trc ...] -o PROFILE.json [cleaning flags] [rest] [--range]`:
-// the performance profile (per marker rest, min and max after cleaning) with every setting the
-// runtime and `bake` need to clean frames exactly as the profile was built.
+// `romface profile TAKE [MORE ...] -o PROFILE.json [cleaning flags] [rest] [--range]`: the
+// performance profile (per marker rest, min and max after cleaning) with every setting the
+// runtime and `bake` need to clean frames exactly as the profile was built. Takes are TRC, C3D
+// or .take (told apart by content); --clean-out writes them cleaned as --clean-format says.
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
@@ -12,7 +13,8 @@
 #include "cli_io.h"
 #include "command.h"
 #include "profile_cleaning.h"
-#include "trc_output.h"
+#include "take_flags.h"
+#include "take_output.h"
 
 namespace romface::cli {
 namespace {
@@ -22,23 +24,31 @@ struct ProfileOptions {
   std::string out_path;
   std::string range = "minmax";
   std::string clean_out;  // folder for the cleaned takes (optional)
+  std::string clean_format = "trc";
+  CLI::Option* clean_format_option = nullptr;
   int decimals = 6;
   bool quiet = false;
   CleaningFlags flags;
+  TakeReadFlags reading;
 };
 
 int run_profile(ProfileOptions& o) {
   keep_heap_for_batch_work();
   refuse_to_overwrite_inputs(o.out_path, o.take_paths);
-  // --clean-out DIR: DIR/<take name>.clean.trc per take, checked before any work.
+  // --clean-out DIR: DIR/<take name>.clean.<trc|c3d|take> per take, checked before any work.
   std::vector<std::string> clean_paths;
+  if (o.clean_out.empty() && o.clean_format_option->count() > 0)
+    throw UsageError{"--clean-format needs --clean-out FOLDER"};
+  const tools::TakeFormat clean_format = o.clean_format == "c3d"    ? tools::TakeFormat::c3d
+                                         : o.clean_format == "take" ? tools::TakeFormat::baked
+                                                                    : tools::TakeFormat::trc;
   if (!o.clean_out.empty()) {
     std::error_code ec;
     if (!std::filesystem::is_directory(o.clean_out, ec))
       throw UsageError{"--clean-out " + o.clean_out + ": not a folder"};
     for (const std::string& path : o.take_paths) {
       const std::string out =
-          (std::filesystem::path(o.clean_out) / (std::filesystem::path(path).stem().string() + ".clean.trc")).string();
+          (std::filesystem::path(o.clean_out) / (std::filesystem::path(path).stem().string() + ".clean." + o.clean_format)).string();
       if (std::find(clean_paths.begin(), clean_paths.end(), out) != clean_paths.end())
         throw UsageError{"--clean-out: two takes would both be written to " + out};
       refuse_to_overwrite_inputs(out, o.take_paths);
@@ -60,9 +70,8 @@ int run_profile(ProfileOptions& o) {
   for (std::size_t t = 0; t < takes.size(); ++t) {
     const std::string& path = o.take_paths[t];
     tools::Take& take = takes[t];
-    take = load_take(path);
+    take = read_take(path, o.reading);
     timing_lap("parse");
-    for (const std::string& warning : take.warnings) std::fprintf(stderr, "warning: %s\n", warning.c_str());
     tools::CleanSettings checked = settings;
     if (t > 0) checked.rest = tools::RestChoice{};  // the rest choice is the first take's
     check_settings_against(take, path, checked);
@@ -99,7 +108,7 @@ int run_profile(ProfileOptions& o) {
   for (const std::string& warning : warnings) std::fprintf(stderr, "warning: %s\n", warning.c_str());
   // Outputs only once everything succeeded: the cleaned takes, then the profile.
   for (std::size_t t = 0; t < clean_paths.size(); ++t) {
-    write_trc_atomic(clean_paths[t], takes[t], o.decimals, o.take_paths);
+    write_take_atomic(clean_paths[t], takes[t], clean_format, o.decimals, true, o.take_paths);
     timing_lap("write cleaned take");
   }
   write_file_atomic(o.out_path, profile.dump(2) + "\n", o.take_paths);
@@ -131,9 +140,9 @@ const Registration registration(30, [](CLI::App& app) {
       "--stable-preset facerobot --jaw-preset facerobot --rest-range 0:59 --range "
       "percentile:0.5");
   auto o = std::make_shared<ProfileOptions>();
-  sub->add_option("takes", o->take_paths, "The takes (TRC); rest frames refer to the first")
+  sub->add_option("takes", o->take_paths, "The takes (TRC, C3D or .take); rest frames refer to the first")
       ->required()
-      ->type_name("TAKE.trc ...");
+      ->type_name("TAKE ...");
   sub->add_option("-o,--output", o->out_path, "The profile to write (JSON)")
       ->required()
       ->type_name("PROFILE.json");
@@ -143,13 +152,21 @@ const Registration registration(30, [](CLI::App& app) {
       ->type_name("minmax|percentile:P");
   sub->add_option("--clean-out", o->clean_out,
                   "Also write every take as it was cleaned for the profile, as "
-                  "FOLDER/<take>.clean.trc (one pass: the takes are parsed and cleaned once)")
+                  "FOLDER/<take>.clean.trc (or .c3d, .take: --clean-format) (one pass: the takes "
+                  "are parsed and cleaned once)")
       ->type_name("FOLDER");
-  sub->add_option("--decimals", o->decimals, "Decimals of the --clean-out positions (default 6)")
+  o->clean_format_option =
+      sub->add_option("--clean-format", o->clean_format,
+                      "Format of the --clean-out takes: trc (default), c3d, or take (the runtime's "
+                      "baked format, flagged cleaned)")
+          ->type_name("trc|c3d|take")
+          ->check(CLI::IsMember({"trc", "c3d", "take"}));
+  sub->add_option("--decimals", o->decimals, "Decimals of the --clean-out TRC positions (default 6)")
       ->check(CLI::Range(0, 12));
   sub->add_flag("-q,--quiet", o->quiet, "Print nothing but errors and warnings");
   add_cleaning_flags(*sub, o->flags);
   add_rest_flags(*sub, o->flags);
+  add_take_read_flags(*sub, o->reading);
   return Command{sub, [o] { return run_profile(*o); }};
 });
 

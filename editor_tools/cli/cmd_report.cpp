@@ -9,6 +9,7 @@
 #include "command.h"
 #include "profile_cleaning.h"
 #include "svg_report.h"
+#include "take_flags.h"
 
 namespace romface::cli {
 namespace {
@@ -17,6 +18,7 @@ struct ReportOptions {
   std::string profile_path;
   std::string take_path;
   std::string out_path;
+  TakeReadFlags reading;
 };
 
 std::string file_name(const std::string& path) {
@@ -48,9 +50,9 @@ std::vector<ReportMarker> profile_markers(const LoadedProfile& profile) {
 }
 
 // The cleaned take as offsets from the profile's rest, in the profile's marker order.
-ReportTake report_take(const std::string& path, const LoadedProfile& profile,
-                       const std::vector<ReportMarker>& markers) {
-  tools::Take take = load_take(path);
+ReportTake report_take(const std::string& path, const TakeReadFlags& reading,
+                       const LoadedProfile& profile, const std::vector<ReportMarker>& markers) {
+  tools::Take take = read_take(path, reading);
   clean_take_like_profile(take, path, profile);
   const std::string profile_units = romface_profile_units(profile.runtime.get());
   if (profile_units != tools::unit_name(take.units))
@@ -99,7 +101,7 @@ int run_report(const ReportOptions& options) {
   input.markers = profile_markers(profile);
   ReportTake take;
   if (!options.take_path.empty()) {
-    take = report_take(options.take_path, profile, input.markers);
+    take = report_take(options.take_path, options.reading, profile, input.markers);
     input.take = &take;
   }
   write_file_atomic(options.out_path, render_svg_report(input), inputs);
@@ -117,8 +119,10 @@ const Registration registration(70, [](CLI::App& app) {
       "region");
   sub->add_option("profile", options->profile_path, "Performance profile (.json)")->required();
   sub->add_option("take", options->take_path,
-                  "Take to draw against the profile (.trc), cleaned as the profile was built");
+                  "Take to draw against the profile (TRC, C3D or .take), cleaned as the profile "
+                  "was built");
   sub->add_option("-o,--output", options->out_path, "Output picture (.svg)")->required();
+  add_take_read_flags(*sub, options->reading);
   return Command{sub, [options] { return run_report(*options); }};
 });
 

@@ -1,4 +1,4 @@
-// `romface stream TAKE.trc --to HOST:PORT`: replays a take over UDP as a live capture system would
+// `romface stream TAKE --to HOST:PORT`: replays a take (TRC, C3D or .take) over UDP as a live capture system would
 // (docs/stream.md): NAMES first and once a second, FRAME packets paced by the steady clock.
 #include <algorithm>
 #include <chrono>
@@ -13,7 +13,7 @@
 #include "command.h"
 #include "stream_packet.h"
 #include "stream_receiver.h"
-#include "trc.h"
+#include "take_flags.h"
 
 namespace romface::cli {
 namespace {
@@ -33,6 +33,7 @@ struct Options {
   long long start = 0;
   double names_interval = 1.0;
   bool cleaned = false;
+  TakeReadFlags reading;
 };
 
 uint32_t random_session() {
@@ -62,10 +63,7 @@ int run(const Options& o) {
   if (o.start < 0) throw UsageError{"--start: must be >= 0"};
   if (o.frames == 0 || o.frames < -1) throw UsageError{"--frames: must be >= 1"};
 
-  tools::Take take;
-  tools::TakeError trc_error;
-  if (!tools::load_trc(o.take_path, take, trc_error)) throw DataError{trc_error.to_string()};
-  if (take.frame_count() == 0) throw DataError{o.take_path + ": the take has no frames"};
+  const tools::Take take = read_take(o.take_path, o.reading);
   if (take.marker_count() == 0) throw DataError{o.take_path + ": the take has no markers"};
   if (take.marker_count() > stream::kMaxMarkers)
     throw DataError{o.take_path + ": " + std::to_string(take.marker_count()) +
@@ -157,7 +155,7 @@ const Registration registration(80, [](CLI::App& app) {
   auto options = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand(
       "stream", "Replay a take over UDP as a live capture system would (packet format: docs/stream.md)");
-  sub->add_option("take", options->take_path, "TRC take to send")->required();
+  sub->add_option("take", options->take_path, "Take to send (TRC, C3D or .take)")->required();
   sub->add_option("--to", options->to, "Receiver address HOST:PORT (IPv4, e.g. 127.0.0.1:9763)")
       ->required();
   sub->add_option("--rate", options->rate_hz, "Frames per second (default: the take's DataRate)");
@@ -169,6 +167,7 @@ const Registration registration(80, [](CLI::App& app) {
   sub->add_flag("--cleaned", options->cleaned,
                 "Flag frames as already cleaned (ROMFACE_FRAME_CLEANED): for takes written by "
                 "`romface clean`");
+  add_take_read_flags(*sub, options->reading);
   return Command{sub, [options] { return run(*options); }};
 });
 

@@ -28,14 +28,6 @@ LoadedProfile load_profile(const std::string& path) {
   return out;
 }
 
-tools::Take load_take(const std::string& path) {
-  tools::Take take;
-  tools::TakeError error;
-  if (!tools::load_trc(path, take, error, &worker_pool())) throw DataError{error.to_string()};
-  if (take.frame_count() == 0) throw DataError{path + ": the take has no frames"};
-  return take;
-}
-
 tools::CleanReport clean_take_like_profile(tools::Take& take, const std::string& take_path,
                                            const LoadedProfile& profile) {
   tools::CleanSettings settings;

@@ -11,7 +11,7 @@
 
 #include "clean.h"
 #include "romface/romface.h"
-#include "trc.h"
+#include "take.h"
 
 namespace romface::cli {
 
@@ -26,8 +26,6 @@ struct LoadedProfile {
 };
 
 LoadedProfile load_profile(const std::string& path);
-
-tools::Take load_take(const std::string& path);
 
 // Cleans `take` in place with the profile's "cleaning" block (none: no gap fill, no filter) and
 // the profile's stabilisation and hierarchy.

@@ -1,6 +1,6 @@
 // Where marker frames come from. A FrameSource delivers frames in the rig's marker order
 // (romface_rig_marker_name), capture units of the profile, NaN for a missing marker.
-//   TakeSource (take_source.h): a take on disk (TRC or baked .take), seekable, with a timeline.
+//   TakeSource (take_source.h): a take on disk (TRC, C3D or baked .take), seekable, with a timeline.
 //   LiveSource (to come, on editor_tools/core/stream_receiver.h): frames as they arrive over UDP;
 //   frame_count() is 0 and the host calls poll() once per display frame instead of seeking.
 #ifndef ROMFACE_VIEWER_FRAME_SOURCE_H

@@ -1,5 +1,5 @@
 // romface_viewer: a sample host of the romface runtime. Loads a glTF head, a profile, a mapping
-// and a take (TRC or baked), solves every frame through the public C API and draws the posed
+// and a take (TRC, C3D or baked), solves every frame through the public C API and draws the posed
 // face (two side by side to compare methods) with the markers beside it. Interactive with a
 // Dear ImGui panel, or headless to PNG (--screenshot, --frames).
 #include <algorithm>

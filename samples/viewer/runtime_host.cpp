@@ -20,7 +20,13 @@ bool RuntimeHost::open(const ViewerOptions& options, std::string& warning, std::
     live_markers_.resize(driver_.marker_count() * 3);
     live_prepared_.resize(driver_.marker_count() * 3);
   } else {
-    source_ = open_take_source(options.take_path, driver_.rig(), metres_per_unit, warning, error);
+    romface::tools::TakeReadOptions read_options;
+    read_options.subject = options.subject;
+    read_options.rate_from =
+        options.rate_from == "time" ? romface::tools::RateSource::time : romface::tools::RateSource::header;
+    read_options.origin_is_missing = !options.keep_origin;
+    source_ = open_take_source(options.take_path, driver_.rig(), metres_per_unit, warning, error,
+                               read_options);
     if (!source_) return false;
     timeline_ = std::make_unique<Timeline>(*source_);
     timeline_->set_speed(options.speed);

@@ -5,7 +5,7 @@
 #include <limits>
 #include <vector>
 
-#include "trc.h"
+#include "take_io.h"
 
 namespace romface_viewer {
 namespace {
@@ -48,13 +48,15 @@ std::string missing_markers_note(const std::string& path, const romface_rig* rig
          std::to_string(remap.size()) + " markers (" + names + "): they count as missing";
 }
 
-class TrcSource final : public FrameSource {
+// A TRC or C3D (or a .take under another name) read into a tools::Take.
+class RawTakeSource final : public FrameSource {
  public:
   bool open(const std::string& path, const romface_rig* rig, double profile_metres_per_unit,
-            std::string& warning, std::string& error) {
-    romface::tools::TakeError trc_error;
-    if (!romface::tools::load_trc(path, take_, trc_error)) {
-      error = trc_error.to_string();
+            const romface::tools::TakeReadOptions& read_options, std::string& warning,
+            std::string& error) {
+    romface::tools::TakeError take_error;
+    if (!romface::tools::load_take(path, take_, take_error, read_options)) {
+      error = take_error.to_string();
       return false;
     }
     if (take_.frame_count() == 0) {
@@ -96,7 +98,8 @@ class TrcSource final : public FrameSource {
   }
 
   std::string description() const override {
-    return name_ + " (TRC, raw, " + std::to_string(frame_count()) + " frames at " +
+    return name_ + " (" + romface::tools::format_name(take_.format) + ", raw, " +
+           std::to_string(frame_count()) + " frames at " +
            format_rate(rate_hz_) + ")";
   }
   uint32_t frame_flags() const override { return ROMFACE_FRAME_RAW; }
@@ -189,15 +192,16 @@ class BakedTakeSource final : public FrameSource {
 
 std::unique_ptr<FrameSource> open_take_source(const std::string& path, const romface_rig* rig,
                                               double profile_metres_per_unit,
-                                              std::string& warning, std::string& error) {
+                                              std::string& warning, std::string& error,
+                                              const romface::tools::TakeReadOptions& read_options) {
   warning.clear();
   if (ends_with(path, ".take")) {
     auto source = std::make_unique<BakedTakeSource>();
     if (!source->open(path, rig, profile_metres_per_unit, warning, error)) return nullptr;
     return source;
   }
-  auto source = std::make_unique<TrcSource>();
-  if (!source->open(path, rig, profile_metres_per_unit, warning, error)) return nullptr;
+  auto source = std::make_unique<RawTakeSource>();
+  if (!source->open(path, rig, profile_metres_per_unit, read_options, warning, error)) return nullptr;
   return source;
 }
 

@@ -80,15 +80,18 @@ bool check_combinations(const ViewerOptions& options, std::string& error) {
 }  // namespace
 
 const char* viewer_usage() {
-  return "usage: romface_viewer MODEL.glb [--profile P.json --mapping M.json --take T.trc|T.take]\n"
+  return "usage: romface_viewer MODEL.glb [--profile P.json --mapping M.json --take T.trc|T.c3d|T.take]\n"
          "                      [--method M] [--compare M] [--speed X] [--loop] [--markers]\n"
          "                      [--screenshot OUT.png [--time T]] [--frames N --out-dir DIR [--fps F]]\n"
          "                      [--listen HOST:PORT] [--width W] [--height H] [--yaw DEG] [--pitch DEG]\n"
          "                      [--samples N] [--test-pose JOINT=DEG]... [--animation NAME|INDEX]\n"
          "  --profile P.json      performance profile (romface profile)\n"
          "  --mapping M.json      mapping from the profile's markers to the model's bones\n"
-         "  --take T.trc|T.take   marker take to play: a TRC (raw frames, stabilised by the solver)\n"
-         "                        or a baked .take (romface bake)\n"
+         "  --take T.trc|T.c3d|T.take  marker take to play: a TRC or C3D (raw frames, stabilised\n"
+         "                        by the solver) or a baked .take (romface bake)\n"
+         "  --subject NAME        C3D: play this subject's points (a file with several subjects)\n"
+         "  --rate-from header|time  TRC: the rate from DataRate (default) or the Time column\n"
+         "  --keep-origin         C3D: samples at exactly (0, 0, 0) are data, not missing\n"
          "  --listen HOST:PORT    live marker frames over UDP instead of a take\n"
          "  --method M            default (the mapping's), rom, rom_thesis, displacement or direct\n"
          "  --compare M           a second face solved with method M, to the right of the first\n"
@@ -193,6 +196,18 @@ bool parse_viewer_options(int argc, const char* const* argv, ViewerOptions& opti
         error = argument + ": \"" + argv[index] + "\" is not a frame count from 1 to 100000";
         return false;
       }
+    } else if (argument == "--subject") {
+      if (!has_value) return value_missing();
+      options.subject = argv[++index];
+    } else if (argument == "--rate-from") {
+      if (!has_value) return value_missing();
+      options.rate_from = argv[++index];
+      if (options.rate_from != "header" && options.rate_from != "time") {
+        error = argument + ": \"" + options.rate_from + "\" is not header or time";
+        return false;
+      }
+    } else if (argument == "--keep-origin") {
+      options.keep_origin = true;
     } else if (argument == "--loop") {
       options.loop = true;
     } else if (argument == "--markers") {

@@ -29,7 +29,10 @@ struct ViewerOptions {
   // Hosting the runtime: all three of profile, mapping and a source (take or listen) together.
   std::string profile_path;
   std::string mapping_path;
-  std::string take_path;        // .trc (raw frames) or .take (baked)
+  std::string take_path;        // .trc or .c3d (raw frames) or .take (baked)
+  std::string subject;          // --subject NAME: one subject's points of a C3D
+  std::string rate_from = "header";  // --rate-from header|time (TRC)
+  bool keep_origin = false;     // --keep-origin: C3D (0, 0, 0) samples are data
   std::string listen_address;   // --listen HOST:PORT (live frames)
   std::string method = "default";  // default (the mapping's), rom, rom_thesis, displacement, direct
   std::string compare_method;   // empty: one face

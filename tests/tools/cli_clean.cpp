@@ -84,7 +84,7 @@ TEST_CASE("clean --help, and usage errors exit 2") {
     std::string message;
   } cases[] = {
       {"", "take is required"},
-      {q(kJawTake), "nothing to write: give -o OUT.trc and/or --take-out OUT.take"},
+      {q(kJawTake), "nothing to write: give -o OUT.trc|OUT.c3d|OUT.take and/or --take-out OUT.take"},
       {q(kJawTake) + " -o " + out + " --max-gap -3", "--max-gap"},
       {q(kJawTake) + " -o " + out + " --cutoff 0", "--cutoff"},
       {q(kJawTake) + " -o " + out + " --order 4", "--order requires --cutoff"},

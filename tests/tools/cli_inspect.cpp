@@ -155,7 +155,9 @@ TEST_CASE("inspect --json: exactly one object with exactly the documented keys")
   std::vector<std::string> keys;
   for (auto it = j.begin(); it != j.end(); ++it) keys.push_back(it.key());
   std::sort(keys.begin(), keys.end());
-  CHECK(keys == std::vector<std::string>{"frames", "markers", "rate_hz", "units"});
+  CHECK(keys == std::vector<std::string>{"format", "frames", "markers", "rate_hz", "system", "units"});
+  CHECK(j["format"] == "TRC");
+  CHECK(j["system"].is_null());
   CHECK(j["frames"] == 600);
   CHECK(j["rate_hz"] == 120.0);
   CHECK(j["units"] == "mm");
