@@ -114,7 +114,7 @@ bool scan_c3d(const std::string& path, Take& take, TakeError& error, const C3dFr
 //     0 analog samples, the rate; no label/range section (word 148 = 0) and no events (words
 //     150-151 = 0)), the parameter section from block 2, the data from the block after it, its
 //     last block padded with zeros.
-//   - float storage: POINT:SCALE (and the header's scale) is negative, -(largest |coordinate| /
+//   - float storage: POINT:SCALE (and the header's scale) is negative, -(largest |stored float| /
 //     32000): the scale integer storage would need, as the C3D user guide asks for float files
 //     (-1 for a take whose samples are all missing or 0). Coordinates are written as they are, the
 //     take's doubles rounded to the nearest float, so reading the file back and writing it again

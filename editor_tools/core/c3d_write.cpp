@@ -268,7 +268,8 @@ bool write_c3d(const Take& take, const std::function<bool(const void*, std::size
       const double* p = row + m * 3;
       if (std::isnan(p[0]) || std::isnan(p[1]) || std::isnan(p[2])) continue;
       for (int c = 0; c < 3; ++c) {
-        if (!std::isfinite(static_cast<float>(p[c]))) {
+        const float stored = static_cast<float>(p[c]);
+        if (!std::isfinite(stored)) {
           char text[64];
           std::snprintf(text, sizeof text, "%g", p[c]);
           error = "marker \"" + take.marker_names[m] + "\", frame " + std::to_string(take.frame_numbers[f]) +
@@ -276,7 +277,8 @@ bool write_c3d(const Take& take, const std::function<bool(const void*, std::size
                   " does not fit a 32-bit float";
           return false;
         }
-        largest = std::max(largest, std::abs(p[c]));
+        // From the stored floats: a take read back from this file gets the same scale.
+        largest = std::max(largest, static_cast<double>(std::abs(stored)));
       }
     }
   }

@@ -86,7 +86,8 @@ TEST_CASE("C3D header: Intel, float storage, points, frames, scale, data start, 
   CHECK(scale < 0.0f);  // float storage
   // The scale integer storage would need: the largest coordinate / 32000.
   double largest = 0.0;
-  for (std::size_t i = 0; i < take.positions.size(); ++i) largest = std::max(largest, std::abs(take.positions[i]));
+  for (std::size_t i = 0; i < take.positions.size(); ++i)
+    largest = std::max(largest, static_cast<double>(std::abs(static_cast<float>(take.positions[i]))));
   CHECK(largest == Approx(100.6));
   CHECK(scale == -static_cast<float>(largest / 32000.0));
   CHECK(c3d.word(10) == 0);  // analog samples per frame
