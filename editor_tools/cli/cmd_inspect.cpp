@@ -4,11 +4,15 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <memory>
 #include <string>
+#include <vector>
 
 #include "cli_io.h"
 #include "command.h"
+#include "c3d.h"
 #include "take_flags.h"
 
 namespace romface::cli {
@@ -19,26 +23,58 @@ struct MarkerGaps {
   std::size_t longest_gap = 0;
 };
 
-// A frame misses a marker when any of its coordinates is missing.
-std::vector<MarkerGaps> marker_gaps(const tools::Take& take) {
-  std::vector<MarkerGaps> out(take.marker_count());
-  std::vector<std::size_t> run(take.marker_count(), 0);
-  for (std::size_t f = 0; f < take.frame_count(); ++f) {
-    for (std::size_t m = 0; m < take.marker_count(); ++m) {
-      if (take.present(f, m)) {
-        run[m] = 0;
-        continue;
+// A frame misses a marker when any of its coordinates is missing. Fed a stretch of frames at a
+// time (frames x markers x 3 doubles), so a C3D is inspected without holding its positions.
+class GapCounter {
+ public:
+  explicit GapCounter(std::size_t markers) : gaps_(markers), run_(markers, 0) {}
+  void add(const double* positions, std::size_t frames) {
+    const std::size_t markers = gaps_.size();
+    for (std::size_t f = 0; f < frames; ++f)
+      for (std::size_t m = 0; m < markers; ++m) {
+        const double* p = positions + (f * markers + m) * 3;
+        if (!std::isnan(p[0]) && !std::isnan(p[1]) && !std::isnan(p[2])) {
+          run_[m] = 0;
+          continue;
+        }
+        ++gaps_[m].missing_frames;
+        gaps_[m].longest_gap = std::max(gaps_[m].longest_gap, ++run_[m]);
       }
-      ++out[m].missing_frames;
-      out[m].longest_gap = std::max(out[m].longest_gap, ++run[m]);
-    }
   }
-  return out;
-}
+  std::vector<MarkerGaps> release() { return std::move(gaps_); }
+
+ private:
+  std::vector<MarkerGaps> gaps_;
+  std::vector<std::size_t> run_;
+};
 
 int run_inspect(const std::string& path, bool json, const TakeReadFlags& reading) {
-  const tools::Take take = read_take(path, reading, false);
-  const std::vector<MarkerGaps> gaps = marker_gaps(take);
+  tools::Take take;
+  std::vector<MarkerGaps> gaps;
+  if (sniff_take_format(path) == tools::TakeFormat::c3d) {
+    // One pass, a chunk of frames at a time (tools::scan_c3d): a long C3D in ~2 MB.
+    tools::TakeError error;
+    std::unique_ptr<GapCounter> counter;
+    const tools::TakeReadOptions options = take_read_options(reading);
+    tools::C3dReadOptions c3d;
+    c3d.subject = options.subject;
+    c3d.origin_is_missing = options.origin_is_missing;
+    const bool ok = tools::scan_c3d(path, take, error, [&](std::size_t, std::size_t count, const double* positions) {
+      if (!counter) counter = std::make_unique<GapCounter>(take.marker_count());
+      counter->add(positions, count);
+      return true;
+    }, c3d);
+    if (!ok) throw DataError{error.to_string()};
+    take.format = tools::TakeFormat::c3d;
+    print_take_warnings(path, take, reading);
+    if (!counter) counter = std::make_unique<GapCounter>(take.marker_count());
+    gaps = counter->release();
+  } else {
+    take = read_take(path, reading, false);
+    GapCounter counter(take.marker_count());
+    counter.add(take.positions.data(), take.frame_count());
+    gaps = counter.release();
+  }
   if (json) {
     nlohmann::ordered_json doc;
     doc["frames"] = take.frame_count();

@@ -41,11 +41,16 @@ namespace {
 bool given(const CLI::Option* option) { return option && option->count() > 0; }
 }  // namespace
 
-tools::Take read_take(const std::string& path, const TakeReadFlags& flags, bool need_frames) {
-  tools::Take take;
-  tools::TakeError error;
-  if (!tools::load_take(path, take, error, take_read_options(flags), &worker_pool()))
-    throw DataError{error.to_string()};
+std::optional<tools::TakeFormat> sniff_take_format(const std::string& path) {
+  std::FILE* file = std::fopen(path.c_str(), "rb");
+  if (!file) return std::nullopt;
+  unsigned char head[512];
+  const std::size_t got = std::fread(head, 1, sizeof head, file);
+  std::fclose(file);
+  return tools::detect_take_format(head, got);
+}
+
+void print_take_warnings(const std::string& path, const tools::Take& take, const TakeReadFlags& flags) {
   const char* format = tools::format_name(take.format);
   if (take.format != tools::TakeFormat::c3d) {
     if (given(flags.subject_option))
@@ -56,6 +61,14 @@ tools::Take read_take(const std::string& path, const TakeReadFlags& flags, bool 
   if (take.format != tools::TakeFormat::trc && given(flags.rate_from_option))
     std::fprintf(stderr, "warning: --rate-from is for TRC files; %s is %s: ignored\n", path.c_str(), format);
   for (const std::string& warning : take.warnings) std::fprintf(stderr, "warning: %s\n", warning.c_str());
+}
+
+tools::Take read_take(const std::string& path, const TakeReadFlags& flags, bool need_frames) {
+  tools::Take take;
+  tools::TakeError error;
+  if (!tools::load_take(path, take, error, take_read_options(flags), &worker_pool()))
+    throw DataError{error.to_string()};
+  print_take_warnings(path, take, flags);
   if (need_frames && take.frame_count() == 0) throw DataError{path + ": the take has no frames"};
   return take;
 }

@@ -13,6 +13,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <optional>
 #include <string>
 
 #include "take_io.h"
@@ -33,6 +34,14 @@ void add_take_read_flags(CLI::App& app, TakeReadFlags& flags);
 
 // The reader options the flags describe.
 tools::TakeReadOptions take_read_options(const TakeReadFlags& flags);
+
+// The format of the file at `path` from its first bytes; nullopt when it cannot be read or is no
+// take (tools::load_take then says why).
+std::optional<tools::TakeFormat> sniff_take_format(const std::string& path);
+
+// What read_take prints after reading: a warning for each flag given that does not apply to
+// take.format, then the take's own warnings.
+void print_take_warnings(const std::string& path, const tools::Take& take, const TakeReadFlags& flags);
 
 // Reads `path` with tools::load_take (on the worker pool), prints its warnings to stderr
 // ("warning: ..."), and warns about a flag that does not apply to its format. Throws DataError
