@@ -16,6 +16,7 @@
 #include "run_process.h"
 #include "temp_dir.h"
 #include "synthetic_face.h"
+#include "take_io.h"
 #include "trc.h"
 
 using nlohmann::json;
@@ -362,4 +363,58 @@ TEST_CASE("clean: the fast number writer matches to_chars on awkward values") {
     options.decimals = std::stoi(decimals);
     CHECK(romface_test::read_text_file(out) == romface::tools::format_trc(load(path), options));
   }
+}
+
+TEST_CASE("clean -o OUT.c3d / OUT.take: the format by the extension, the same cleaned floats") {
+  const Fixture fixture;
+  const std::string flags = " --max-gap 10 --cutoff 10 --stable " + std::string(kStableList);
+  const std::string trc = tmp("fmt.clean.trc"), c3d = tmp("fmt.clean.c3d"), baked = tmp("fmt.clean.take");
+  for (const std::string& out : {trc, c3d, baked}) {
+    INFO(out);
+    const auto r = romface_test::run_process(cli() + " clean " + q(fixture.path) + " -o " + q(out) +
+                                             " --decimals 12" + flags);
+    INFO(r.err);
+    REQUIRE(r.exit_code == 0);
+    CHECK(r.out.find("wrote " + out) != std::string::npos);
+  }
+  romface::tools::Take from_c3d, from_take, from_trc;
+  TakeError error;
+  REQUIRE(romface::tools::load_take(c3d, from_c3d, error));
+  REQUIRE(romface::tools::load_take(baked, from_take, error));
+  REQUIRE(romface::tools::load_take(trc, from_trc, error));
+  CHECK(from_c3d.format == romface::tools::TakeFormat::c3d);
+  CHECK(from_take.format == romface::tools::TakeFormat::baked);
+  REQUIRE(from_c3d.positions.size() == from_trc.positions.size());
+  std::size_t different = 0;
+  for (std::size_t i = 0; i < from_trc.positions.size(); ++i) {
+    const double t = from_trc.positions[i], c = from_c3d.positions[i], b = from_take.positions[i];
+    if (std::isnan(t)) {
+      different += std::isnan(c) && std::isnan(b) ? 0 : 1;
+      continue;
+    }
+    // C3D and .take hold the float nearest the cleaned double (which 12 decimals all but keep).
+    different += c == b && c == static_cast<double>(static_cast<float>(t)) ? 0 : 1;
+  }
+  CHECK(different == 0);
+  // Cleaning a C3D writes the same TRC as cleaning the TRC it holds the floats of.
+  const std::string trc_of_c3d = tmp("fmt.of_c3d.trc"), from_c3d_trc = tmp("fmt.from_c3d.trc");
+  REQUIRE(romface::tools::save_trc(trc_of_c3d, from_c3d, error, {-1, false}));
+  auto r = romface_test::run_process(cli() + " clean " + q(c3d) + " -o " + q(from_c3d_trc) + flags);
+  REQUIRE(r.exit_code == 0);
+  const std::string from_its_trc = tmp("fmt.from_its_trc.trc");
+  r = romface_test::run_process(cli() + " clean " + q(trc_of_c3d) + " -o " + q(from_its_trc) + flags);
+  REQUIRE(r.exit_code == 0);
+  CHECK(romface_test::read_text_file(from_c3d_trc) == romface_test::read_text_file(from_its_trc));
+
+  // An unknown extension is a usage error, and --help says TRC or C3D.
+  r = romface_test::run_process(cli() + " clean " + q(fixture.path) + " -o " + q(tmp("fmt.csv")) + flags);
+  CHECK(r.exit_code == 2);
+  CHECK(r.err.find("-o " + tmp("fmt.csv") + ": unknown take format: the name must end in .trc, .c3d or .take") !=
+        std::string::npos);
+  CHECK_FALSE(exists(tmp("fmt.csv")));
+  r = romface_test::run_process(cli() + " clean --help");
+  CHECK(r.out.find("TRC or C3D") != std::string::npos);
+  CHECK(r.out.find("OUT.trc|OUT.c3d|OUT.take") != std::string::npos);
+  CHECK(r.out.find("--subject") != std::string::npos);
+  CHECK(r.out.find("--keep-origin") != std::string::npos);
 }

@@ -40,8 +40,8 @@ void write_text(const std::string& path, const std::string& text) {
   REQUIRE(out.good());
 }
 
-json inspect_json(const std::string& path) {
-  const auto r = romface_test::run_process(cli() + " inspect '" + path + "' --json");
+json inspect_json(const std::string& path, const std::string& flags = "") {
+  const auto r = romface_test::run_process(cli() + " inspect '" + path + "' --json" + flags);
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
   return json::parse(r.out);  // throws (fails the test) unless stdout is exactly one JSON value
@@ -261,4 +261,44 @@ TEST_CASE("load_trc streams: a line longer than a chunk, and a header-only file"
   write_text(path, "");
   CHECK_FALSE(romface::tools::load_trc(path, take, error));
   CHECK(error.to_string() == path + ":1:1: empty file");
+}
+
+TEST_CASE("inspect: a C3D shows its format and the system that wrote it, the same gaps as its TRC") {
+  const std::string trc = tmp("gaps.trc"), c3d = tmp("gaps.c3d");
+  romface_test::SyntheticFace face = romface_test::make_synthetic_face();
+  romface_test::blank(face.take, 2, 10, 4);
+  romface_test::blank(face.take, 7, 590, 10);  // to the end
+  TakeError error;
+  REQUIRE(romface::tools::save_trc(trc, face.take, error));
+  auto r = romface_test::run_process(cli() + " convert '" + trc + "' -o '" + c3d + "'");
+  INFO(r.err);
+  REQUIRE(r.exit_code == 0);
+  json from_trc = inspect_json(trc), from_c3d = inspect_json(c3d);
+  CHECK(from_c3d["format"] == "C3D");
+  CHECK(from_c3d["system"].get<std::string>().rfind("romface, romface ", 0) == 0);
+  CHECK(from_trc["format"] == "TRC");
+  from_trc.erase("format");
+  from_trc.erase("system");
+  from_c3d.erase("format");
+  from_c3d.erase("system");
+  CHECK(from_c3d == from_trc);
+  r = romface_test::run_process(cli() + " inspect '" + c3d + "'");
+  CHECK(r.exit_code == 0);
+  CHECK(r.out.find("  format   C3D\n  system   romface, romface ") != std::string::npos);
+  CHECK(r.out.find("frames   600 (5.000 s)") != std::string::npos);
+  r = romface_test::run_process(cli() + " inspect '" + trc + "'");
+  CHECK(r.out.find("  format   TRC\n  rate") != std::string::npos);  // a TRC names no system
+
+  // A real C3D written by py-c3d: (0, 0, 0) samples are missing unless --keep-origin.
+  const std::string looped = std::string(ROMFACE_TEST_DATA_DIR) + "/real-c3d/pyc3d_my-looped-motion.c3d";
+  const json missing = inspect_json(looped), kept = inspect_json(looped, " --keep-origin");
+  std::size_t missing_frames = 0, kept_frames = 0;
+  for (const json& m : missing["markers"]) missing_frames += m["missing_frames"].get<std::size_t>();
+  for (const json& m : kept["markers"]) kept_frames += m["missing_frames"].get<std::size_t>();
+  CHECK(missing_frames == 452);
+  CHECK(kept_frames == 0);
+  CHECK(missing["frames"] == 900);
+  CHECK(missing["rate_hz"] == 50.0);
+  r = romface_test::run_process(cli() + " inspect '" + looped + "' --json");
+  CHECK(r.err.find("warning: " + looped + ": 452 point-frame(s) at exactly (0, 0, 0)") != std::string::npos);
 }

@@ -303,3 +303,45 @@ TEST_CASE("profile --clean-out: the cleaned takes of the same pass, written only
     CHECK_FALSE(std::filesystem::exists(cleaned));
   }
 }
+
+TEST_CASE("profile --clean-format c3d|take: the same pass's cleaned takes as clean writes them") {
+  const std::string face = write_face("format_face.trc");
+  const std::string flags = " --max-gap 10 --cutoff 12 --stable-preset facerobot --rest-range 0:9";
+  const std::string folder = tmp("cleaned_formats");
+  std::filesystem::create_directories(folder);
+  for (const char* format : {"c3d", "take"}) {
+    INFO(format);
+    const std::string cleaned = folder + "/format_face.clean." + format;
+    std::filesystem::remove(cleaned);
+    auto r = romface_test::run_process(cli() + " profile " + q(face) + " -o " + q(tmp("format.profile.json")) +
+                                       flags + " --clean-out " + q(folder) + " --clean-format " + format);
+    INFO(r.err);
+    REQUIRE(r.exit_code == 0);
+    CHECK(r.out.find("wrote " + cleaned) != std::string::npos);
+    const std::string alone = tmp(std::string("format_face.alone.") + format);
+    r = romface_test::run_process(cli() + " clean " + q(face) + " -o " + q(alone) + flags);
+    REQUIRE(r.exit_code == 0);
+    CHECK(romface_test::read_text_file(cleaned) == romface_test::read_text_file(alone));
+  }
+  // The .take is flagged cleaned; the C3D reads back as C3D.
+  romface_take* baked = nullptr;
+  romface_error error;
+  REQUIRE(romface_take_load_file((folder + "/format_face.clean.take").c_str(), nullptr, &baked, &error) == ROMFACE_OK);
+  CHECK((romface_take_flags(baked) & ROMFACE_TAKE_CLEANED) != 0);
+  romface_take_destroy(baked);
+  const auto r = romface_test::run_process(cli() + " inspect " + q(folder + "/format_face.clean.c3d") + " --json");
+  REQUIRE(r.exit_code == 0);
+  CHECK(json::parse(r.out)["format"] == "C3D");
+
+  SECTION("usage errors exit 2: a format without --clean-out, an unknown format") {
+    auto bad = romface_test::run_process(cli() + " profile " + q(face) + " -o " + q(tmp("y.json")) +
+                                         " --clean-format c3d");
+    CHECK(bad.exit_code == 2);
+    CHECK(bad.err.find("--clean-format needs --clean-out FOLDER") != std::string::npos);
+    bad = romface_test::run_process(cli() + " profile " + q(face) + " -o " + q(tmp("y.json")) +
+                                    " --clean-out " + q(folder) + " --clean-format fbx");
+    CHECK(bad.exit_code == 2);
+    CHECK(bad.err.find("--clean-format") != std::string::npos);
+    CHECK_FALSE(std::filesystem::exists(tmp("y.json")));
+  }
+}
