@@ -77,6 +77,8 @@ viewer_expect_failure("an unknown option exits 1 naming it" "unknown option --fr
   ${model} --frobnicate)
 viewer_expect_failure("a bad size exits 1" "--width: \"0\" is not a size"
   ${model} --width 0 --screenshot ${shots}/never.png)
+viewer_expect_failure("a bad --rate-from exits 1" "--rate-from: \"frames\" is not header or time"
+  ${model} --rate-from frames --screenshot ${shots}/never.png)
 
 # ---- Hosting the runtime on the bundled data --------------------------------------------------
 # The AnimFace jaw take (rest -> open -> rest, 60 Hz): the chin is lowest over frames 360-440
@@ -141,6 +143,26 @@ set_tests_properties("viewer: baked .take, jaw open" PROPERTIES
   FIXTURES_REQUIRED "viewer_profile;viewer_raw_take")
 viewer_check("a baked .take renders as its TRC does" "viewer_take_open;viewer_baked_open"
   identical ${shots}/take_open.png ${shots}/baked_open.png)
+
+# A C3D of the jaw take (`romface convert`: the same floats, times (frame - 1) / 60) plays as
+# its TRC does.
+if(TARGET romface_cli)
+  add_test(NAME "viewer: convert the jaw take to C3D"
+    COMMAND $<TARGET_FILE:romface_cli> convert ${jaw_take} -o ${shots}/jaw.c3d)
+  set_tests_properties("viewer: convert the jaw take to C3D" PROPERTIES FIXTURES_SETUP viewer_c3d_take)
+  viewer_render("C3D take, jaw open" viewer_c3d_open --profile ${profile} --mapping ${mapping}
+    --take ${shots}/jaw.c3d --method rom --time 6.75 --screenshot ${shots}/c3d_open.png)
+  set_tests_properties("viewer: C3D take, jaw open" PROPERTIES
+    FIXTURES_REQUIRED "viewer_profile;viewer_c3d_take")
+  viewer_check("a C3D take renders as its TRC does" "viewer_take_open;viewer_c3d_open"
+    identical ${shots}/take_open.png ${shots}/c3d_open.png)
+  viewer_expect_failure("a C3D subject that is not in the take exits 1 naming it"
+    "subject \"Matt\" is not in the file"
+    ${model} --profile ${profile} --mapping ${mapping} --take ${shots}/jaw.c3d --subject Matt
+    --screenshot ${shots}/never.png)
+  set_tests_properties("viewer: a C3D subject that is not in the take exits 1 naming it" PROPERTIES
+    FIXTURES_REQUIRED "viewer_profile;viewer_c3d_take")
+endif()
 
 add_test(NAME "viewer: --frames writes N numbered images and prints them"
   COMMAND ${CMAKE_COMMAND}
