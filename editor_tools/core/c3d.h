@@ -156,7 +156,8 @@ bool write_c3d(const Take& take, const std::function<bool(const void*, std::size
 bool format_c3d(const Take& take, std::string& out, std::string& error,
                 const C3dWriteOptions& options = {});
 
-// Write atomically ("path.tmp" renamed over path; removed on failure). On failure returns false
+// Write atomically (take.h's write_file_atomically: a temporary beside path renamed over it;
+// removed on failure). On failure returns false
 // and fills error (file = path; the message names the temp file and the OS reason on an I/O
 // failure).
 bool save_c3d(const std::string& path, const Take& take, TakeError& error,

@@ -401,43 +401,9 @@ bool format_c3d(const Take& take, std::string& out, std::string& error, const C3
 }
 
 bool save_c3d(const std::string& path, const Take& take, TakeError& error, const C3dWriteOptions& options) {
-  error = TakeError{};
-  error.file = path;
-  const std::string temp = path + ".tmp";
-  std::FILE* file = std::fopen(temp.c_str(), "wb");
-  if (!file) {
-    error.message = "cannot create " + temp + ": " + std::strerror(errno);
-    return false;
-  }
-  int write_errno = 0;
-  std::string why;
-  bool ok = write_c3d(take, [&](const void* bytes, std::size_t size) {
-    if (std::fwrite(bytes, 1, size, file) == size) return true;
-    write_errno = errno ? errno : EIO;
-    return false;
-  }, why, options);
-  if (!ok && write_errno == 0) error.message = why;  // the take cannot be written
-  if (ok && std::fflush(file) != 0) {
-    ok = false;
-    write_errno = errno ? errno : EIO;
-  }
-  if (std::fclose(file) != 0 && ok) {
-    ok = false;
-    write_errno = errno ? errno : EIO;
-  }
-  if (!ok) {
-    if (write_errno != 0) error.message = "cannot write " + temp + ": " + std::strerror(write_errno);
-    std::remove(temp.c_str());
-    return false;
-  }
-  std::error_code ec;
-  std::filesystem::rename(temp, path, ec);
-  if (ec) {
-    error.message = "cannot rename " + temp + " to " + path + ": " + ec.message();
-    std::remove(temp.c_str());
-    return false;
-  }
-  return true;
+  return write_file_atomically(
+      path, [&](const ByteSink& sink, std::string& why) { return write_c3d(take, sink, why, options); },
+      error);
 }
 
 }  // namespace romface::tools

@@ -1,8 +1,16 @@
 // Take: the editor tools' in-memory take, shared by every format's reader and writer.
 #include "take.h"
 
+#include <unistd.h>
+
+#include <atomic>
 #include <cassert>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
 #include <limits>
+#include <system_error>
 
 namespace romface::tools {
 
@@ -104,6 +112,51 @@ const char* format_name(TakeFormat format) {
     case TakeFormat::baked: return ".take";
   }
   return "TRC";
+}
+
+bool write_file_atomically(const std::string& path,
+                           const std::function<bool(const ByteSink& sink, std::string& why)>& produce,
+                           TakeError& error) {
+  error = TakeError{};
+  error.file = path;
+  static std::atomic<unsigned> counter{0};
+  const std::string temp = path + ".tmp." + std::to_string(static_cast<long>(getpid())) + "." +
+                           std::to_string(counter.fetch_add(1));
+  std::FILE* file = std::fopen(temp.c_str(), "wb");
+  if (!file) {
+    error.message = "cannot create " + temp + ": " + std::strerror(errno);
+    return false;
+  }
+  int write_errno = 0;
+  std::string why;
+  bool ok = produce(
+      [&](const void* bytes, std::size_t size) {
+        if (size == 0 || std::fwrite(bytes, 1, size, file) == size) return true;
+        write_errno = errno ? errno : EIO;
+        return false;
+      },
+      why);
+  if (ok && std::fflush(file) != 0) {
+    ok = false;
+    write_errno = errno ? errno : EIO;
+  }
+  if (std::fclose(file) != 0 && ok) {
+    ok = false;
+    write_errno = errno ? errno : EIO;
+  }
+  if (!ok) {
+    error.message = write_errno != 0 ? "cannot write " + temp + ": " + std::strerror(write_errno) : why;
+    std::remove(temp.c_str());
+    return false;
+  }
+  std::error_code ec;
+  std::filesystem::rename(temp, path, ec);
+  if (ec) {
+    error.message = "cannot rename " + temp + " to " + path + ": " + ec.message();
+    std::remove(temp.c_str());
+    return false;
+  }
+  return true;
 }
 
 }  // namespace romface::tools

@@ -10,6 +10,7 @@
 
 #include <cmath>
 #include <cstddef>
+#include <functional>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -87,5 +88,17 @@ struct TakeError {
   // "file:line:column: message" (parts that are unknown are left out).
   std::string to_string() const;
 };
+
+// Bytes handed to a writer's sink; false stops the write.
+using ByteSink = std::function<bool(const void* bytes, std::size_t size)>;
+
+// Writes `path` atomically: `produce` streams the file's bytes into the sink it is given, which
+// writes them to a temporary file beside `path` ("path.tmp.<pid>.<n>", unique per process and
+// call), renamed over `path` once everything is written and closed; readers see the old file or
+// the whole new one. On failure the temporary is removed and error (file = path) says why: the
+// sink's ("cannot write TEMP: reason"), or produce's own (it returns false with `why` set).
+bool write_file_atomically(const std::string& path,
+                           const std::function<bool(const ByteSink& sink, std::string& why)>& produce,
+                           TakeError& error);
 
 }  // namespace romface::tools

@@ -98,7 +98,8 @@ struct TrcWriteOptions {
 // Times are written in their shortest round-trip form.
 std::string format_trc(const Take& take, const TrcWriteOptions& options = {});
 
-// Write atomically: the text goes to "path.tmp" which is then renamed over path, so a reader
+// Write atomically: the text goes to a temporary file beside path (take.h's
+// write_file_atomically) which is then renamed over path, so a reader
 // never sees a half-written file. On failure returns false and fills error (the temp is removed).
 bool save_trc(const std::string& path, const Take& take, TakeError& error,
               const TrcWriteOptions& options = {});

@@ -93,31 +93,9 @@ std::string format_trc(const Take& take, const TrcWriteOptions& options) {
 
 bool save_trc(const std::string& path, const Take& take, TakeError& error,
               const TrcWriteOptions& options) {
-  error = TakeError{};
-  error.file = path;
   const std::string text = format_trc(take, options);
-  const std::string temp = path + ".tmp";
-  std::FILE* f = std::fopen(temp.c_str(), "wb");
-  if (!f) {
-    error.message = "cannot create " + temp + ": " + std::strerror(errno);
-    return false;
-  }
-  const bool written = std::fwrite(text.data(), 1, text.size(), f) == text.size();
-  const bool flushed = std::fflush(f) == 0;
-  const bool closed = std::fclose(f) == 0;
-  if (!written || !flushed || !closed) {
-    error.message = "cannot write " + temp + ": " + std::strerror(errno);
-    std::remove(temp.c_str());
-    return false;
-  }
-  std::error_code ec;
-  std::filesystem::rename(temp, path, ec);
-  if (ec) {
-    error.message = "cannot rename " + temp + " to " + path + ": " + ec.message();
-    std::remove(temp.c_str());
-    return false;
-  }
-  return true;
+  return write_file_atomically(
+      path, [&text](const ByteSink& sink, std::string&) { return sink(text.data(), text.size()); }, error);
 }
 
 }  // namespace romface::tools

@@ -5,6 +5,8 @@
 // and save_c3d's atomic write.
 #include <catch2/catch.hpp>
 
+#include "no_temp_files.h"
+
 #include <romface/romface.h>
 
 #include <cmath>
@@ -334,13 +336,14 @@ TEST_CASE("save_c3d: atomic (the bytes of format_c3d, no temp file left), errors
   std::string bytes, why;
   REQUIRE(romface::tools::format_c3d(take, bytes, why));
   CHECK(romface_test::read_text_file(path) == bytes);
-  CHECK_FALSE(std::filesystem::exists(path + ".tmp"));
+  CHECK(romface_test::no_temp_files_of(path));
 
   const std::string missing = kTemp.path() + "/no/such/folder/x.c3d";
   CHECK_FALSE(romface::tools::save_c3d(missing, take, error));
-  CHECK(error.to_string().find(missing + ": cannot create " + missing + ".tmp: No such file or directory") == 0);
+  CHECK_THAT(error.to_string(), Catch::StartsWith(missing + ": cannot create " + missing + ".tmp."));
+  CHECK_THAT(error.to_string(), Catch::EndsWith(": No such file or directory"));
   CHECK_FALSE(romface::tools::save_c3d(path, make_take(0, 2), error));
   CHECK(error.to_string() == path + ": the take has no frames: a C3D needs at least one");
   CHECK(romface_test::read_text_file(path) == bytes);  // the old file stays
-  CHECK_FALSE(std::filesystem::exists(path + ".tmp"));
+  CHECK(romface_test::no_temp_files_of(path));
 }

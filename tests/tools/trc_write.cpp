@@ -1,6 +1,8 @@
 // TRC writing: round trips through save_trc/load_trc, atomic replace, I/O errors.
 #include <catch2/catch.hpp>
 
+#include "no_temp_files.h"
+
 #include <cmath>
 #include <filesystem>
 #include <string>
@@ -54,7 +56,7 @@ TEST_CASE("round trip with shortest round-trip numbers is exact, missing stays m
     }
     CHECK(mismatches == 0);
     CHECK(back.warnings.size() == original.warnings.size());  // std_walking2's Time column vs DataRate
-    CHECK_FALSE(std::filesystem::exists(tmp + ".tmp"));
+    CHECK(romface_test::no_temp_files_of(tmp));
   }
 }
 
