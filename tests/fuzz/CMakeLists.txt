@@ -13,14 +13,13 @@
 #
 #   sh tests/fuzz/make_seeds.sh build-fuzz/seeds      # seeds from the real TRC and C3D files
 #   mkdir -p build-fuzz/corpus-trc build-fuzz/corpus-c3d
-#   ./build-fuzz/fuzz_trc -dict=tests/fuzz/trc.dict -max_len=16384 -runs=10000000 \
-#       -jobs=1 -workers=1 -print_final_stats=1 build-fuzz/corpus-trc build-fuzz/seeds/trc
-#   ./build-fuzz/fuzz_c3d -max_len=65536 -max_total_time=600 build-fuzz/corpus-c3d build-fuzz/seeds/c3d
+#   (cd build-fuzz && nohup ./fuzz_trc -dict=../tests/fuzz/trc.dict -max_len=16384 -runs=10000000 \
+#       -print_final_stats=1 corpus-trc seeds/trc > fuzz_trc.log 2>&1 &)
+#   (cd build-fuzz && ./fuzz_c3d -max_len=65536 -max_total_time=600 corpus-c3d seeds/c3d)
 #
-# (the first corpus directory receives new inputs; the seed directory is only read. -jobs=1
-# -workers=1: one process, the machine's cores are shared. A long run: prefix with nohup and
-# redirect to a log, e.g. `nohup ./build-fuzz/fuzz_trc ... > fuzz_trc.log 2>&1 &`; libFuzzer's
-# -jobs mode writes fuzz-0.log itself.)
+# (the first corpus directory receives new inputs; the seed directory is only read. One process
+# (fuzz_trc runs a 2-thread pool inside); the machine's cores are shared, so no -jobs/-workers
+# above 1. fuzz_trc does ~3,500 runs/s on one core of this VM: 10M runs in about an hour.)
 #
 # Seeds: fuzz_take: any .take file (the test suite leaves some under <build>/tests/tmp/take_*/);
 # fuzz_trc/fuzz_c3d: make_seeds.sh copies ../shared/data/real-marker-files/{trc,c3d} (and the
