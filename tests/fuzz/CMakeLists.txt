@@ -15,11 +15,14 @@
 #   mkdir -p build-fuzz/corpus-trc build-fuzz/corpus-c3d
 #   (cd build-fuzz && nohup ./fuzz_trc -dict=../tests/fuzz/trc.dict -max_len=16384 -runs=10000000 \
 #       -print_final_stats=1 corpus-trc seeds/trc > fuzz_trc.log 2>&1 &)
-#   (cd build-fuzz && ./fuzz_c3d -max_len=65536 -max_total_time=600 corpus-c3d seeds/c3d)
+#   (cd build-fuzz && nohup ./fuzz_c3d -max_len=40000 -runs=10000000 -print_final_stats=1 \
+#       corpus-c3d seeds/c3d > fuzz_c3d.log 2>&1 &)
 #
 # (the first corpus directory receives new inputs; the seed directory is only read. One process
 # (fuzz_trc runs a 2-thread pool inside); the machine's cores are shared, so no -jobs/-workers
-# above 1. fuzz_trc does ~3,500 runs/s on one core of this VM: 10M runs in about an hour.)
+# above 1. fuzz_trc does ~3,500 runs/s on one core of this VM: 10M runs in about an hour;
+# fuzz_c3d ~1,300-2,600 runs/s (the header and parameters of every seed are in its first 40 kB):
+# 10M runs in 1-2 hours.)
 #
 # Seeds: fuzz_take: any .take file (the test suite leaves some under <build>/tests/tmp/take_*/);
 # fuzz_trc/fuzz_c3d: make_seeds.sh copies ../shared/data/real-marker-files/{trc,c3d} (and the
