@@ -186,9 +186,11 @@ class Parameters {
       return out;
     }
     if (width == 0) {
+      // Zero-width strings (Qualisys writes [0, n]): n empty strings. A count no C3D string
+      // array can mean (the dimensions of a damaged record) gives none.
       std::size_t count = 1;
-      for (std::size_t i = 1; i < p->dims.size(); ++i) count *= p->dims[i];
-      out.assign(count, std::string());
+      for (std::size_t i = 1; i < p->dims.size() && count <= 65535; ++i) count *= p->dims[i];
+      if (count <= 65535) out.assign(count, std::string());
       return out;
     }
     const std::size_t count = p->size / width;

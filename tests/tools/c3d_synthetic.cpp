@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -199,4 +200,31 @@ TEST_CASE("scan_c3d visits every frame once, in order, with the positions load_c
                                       [](std::size_t, std::size_t, const double*) { return false; }));
   CHECK(error.to_string() == path + ": reading stopped at frame 1");
   std::remove(path.c_str());
+}
+
+TEST_CASE("a damaged label array (zero width, 255^6 strings) is ignored, not allocated (found by fuzzing)") {
+  std::vector<unsigned char> b(2048, 0);
+  b[0] = 2;
+  b[1] = 0x50;
+  b[2] = 1;                                       // 1 point
+  b[6] = 1;                                       // first frame 1
+  b[8] = 1;                                       // last frame 1
+  const float scale = -1.0f, rate = 60.0f;
+  std::memcpy(&b[12], &scale, 4);
+  b[16] = 4;                                      // data at block 4
+  std::memcpy(&b[20], &rate, 4);
+  std::size_t at = 512;
+  for (int c : {1, 0x50, 2, 84}) b[at++] = static_cast<unsigned char>(c);
+  const auto put = [&](std::initializer_list<int> bytes) {
+    for (int c : bytes) b[at++] = static_cast<unsigned char>(c & 0xFF);
+  };
+  put({5, -1, 'P', 'O', 'I', 'N', 'T', 3, 0, 0});                                       // group 1
+  put({6, 1, 'L', 'A', 'B', 'E', 'L', 'S', 12, 0, -1, 7, 0, 255, 255, 255, 255, 255, 255, 0});
+  put({4, 1, 'U', 'S', 'E', 'D', 0, 0, 2, 0, 1, 0, 0});                                  // the last
+  const float point[4] = {1.5f, 2.5f, 3.5f, 0.0f};
+  std::memcpy(&b[1536], point, sizeof point);
+  const Take take = parse(b);
+  REQUIRE(take.marker_count() == 1);
+  CHECK(take.marker_names[0] == "Point1");
+  CHECK(take.position(0, 0)[2] == 3.5);
 }
