@@ -402,6 +402,11 @@ TEST_CASE("labels: duplicates made unique, NUL-padded and empty labels, descript
     CHECK(std::adjacent_find(sorted.begin(), sorted.end()) == sorted.end());
   }
   {
+    const Take take = load(kSet + "btk_c3dorg_s01_Eb015pr.c3d");
+    REQUIRE(take.marker_descriptions.size() == 26);
+    CHECK(take.marker_descriptions[0] == "DIST/LAT FOOT");
+  }
+  {
     const Take take = load(kSet + "btk_c3dorg_s24_MotionMonitorC3D.c3d");
     CHECK(take.marker_names[0] == "Point1");  // the first label is all NULs
     CHECK(has_warning(take, "1 empty label(s) became \"Point<N>\""));
@@ -409,9 +414,12 @@ TEST_CASE("labels: duplicates made unique, NUL-padded and empty labels, descript
   {
     const Take take = load(kSet + "btk_badParameterOffset.c3d");
     CHECK(take.marker_names[0] == "Point    1");  // inner spaces kept
+    CHECK(take.marker_descriptions.empty());       // DESCRIPTIONS [0, 0]: none
   }
   {
     const Take take = load(kSet + "btk_Gait_MotionAnalysis.c3d");
+    REQUIRE(take.marker_descriptions.size() == take.marker_count());
+    CHECK(take.marker_descriptions[0] == "R.Shoulder");  // RSHO, described in POINT:DESCRIPTIONS
     CHECK(take.units_text == "mm");  // "mm\0\0"
     CHECK(take.system == "Motion Analysis Corp., EVa RealTime 5.0.0");
   }

@@ -228,3 +228,15 @@ TEST_CASE("a damaged label array (zero width, 255^6 strings) is ignored, not all
   CHECK(take.marker_names[0] == "Point1");
   CHECK(take.position(0, 0)[2] == 3.5);
 }
+
+TEST_CASE("header and POINT:RATE disagree: POINT:RATE is used, with a warning naming both") {
+  C3dBuilder b;
+  b.rate = 60.0f;
+  std::vector<unsigned char> bytes = b.build();
+  const float header_rate = 50.0f;
+  std::memcpy(&bytes[20], &header_rate, 4);  // header words 11-12
+  const Take take = parse(bytes);
+  CHECK(take.data_rate_hz == 60.0);
+  REQUIRE(take.warnings.size() == 1);
+  CHECK(take.warnings[0] == "built.c3d: POINT:RATE is 60 Hz but the header says 50 Hz; POINT:RATE is used");
+}
