@@ -21,6 +21,7 @@
 #include "romface/romface.h"
 #include "runtime_skeleton.h"
 #include "take_flags.h"
+#include "take_io.h"
 
 namespace romface::cli {
 namespace {
@@ -33,9 +34,6 @@ struct RigDeleter {
 };
 struct SolverDeleter {
   void operator()(romface_solver* solver) const { romface_solver_destroy(solver); }
-};
-struct TakeDeleter {
-  void operator()(romface_take* take) const { romface_take_destroy(take); }
 };
 
 struct BakeOptions {
@@ -115,24 +113,10 @@ std::vector<double> key_times(const tools::Take& take) {
 }
 
 void save_cleaned_take(const tools::Take& take, const std::string& path) {
-  std::vector<const char*> names;
-  for (const std::string& name : take.marker_names) names.push_back(name.c_str());
-  std::vector<float> markers(take.positions.size());
-  for (size_t i = 0; i < markers.size(); ++i) markers[i] = static_cast<float>(take.positions[i]);
-  romface_take_desc desc{};
-  desc.marker_count = take.marker_count();
-  desc.marker_names = names.data();
-  desc.frame_count = take.frame_count();
-  desc.rate_hz = take.data_rate_hz;
-  desc.times = take.times.data();
-  desc.markers = markers.data();
-  desc.units = tools::unit_name(take.units);
-  desc.flags = ROMFACE_TAKE_CLEANED;
-  romface_take* created = nullptr;
+  std::string why;
+  const tools::BakedTake baked = tools::make_baked_take(take, true, why);
+  if (!baked) throw DataError{path + ": " + why};
   romface_error error;
-  if (romface_take_create(&desc, &created, &error) != ROMFACE_OK)
-    throw DataError{path + ": " + error.message};
-  std::unique_ptr<romface_take, TakeDeleter> baked(created);
   if (romface_take_save_file(baked.get(), path.c_str(), &error) != ROMFACE_OK)
     throw DataError{error.message};
 }

@@ -13,11 +13,6 @@
 
 namespace romface::cli {
 
-namespace {
-struct TakeDeleter {
-  void operator()(romface_take* take) const { romface_take_destroy(take); }
-};
-}  // namespace
 
 tools::TakeFormat output_take_format(const std::string& path, const std::string& option) {
   const std::optional<tools::TakeFormat> format = tools::take_format_for_path(path);
@@ -45,29 +40,10 @@ namespace {
 void save_baked(const std::string& path, const tools::Take& take, bool cleaned,
                 tools::BigVector<double>* release, const std::vector<std::string>& inputs) {
   refuse_to_overwrite_inputs(path, inputs);
-  std::vector<float> markers(take.positions.size());
-  for (std::size_t i = 0; i < markers.size(); ++i) markers[i] = static_cast<float>(take.positions[i]);
-  if (release) tools::BigVector<double>().swap(*release);
-  std::vector<const char*> names;
-  for (const std::string& name : take.marker_names) names.push_back(name.c_str());
-  bool increasing = take.times.size() == take.frame_count();
-  for (std::size_t f = 0; increasing && f < take.times.size(); ++f)
-    increasing = std::isfinite(take.times[f]) && (f == 0 || take.times[f] >= take.times[f - 1]);
-  romface_take_desc desc{};
-  desc.marker_count = names.size();
-  desc.marker_names = names.data();
-  desc.frame_count = take.frame_count();
-  desc.rate_hz = take.data_rate_hz;
-  desc.times = increasing ? take.times.data() : nullptr;
-  desc.markers = markers.data();
-  desc.units = tools::unit_name(take.units);
-  desc.flags = cleaned ? static_cast<uint32_t>(ROMFACE_TAKE_CLEANED) : 0u;
-  romface_take* created = nullptr;
+  std::string why;
+  const tools::BakedTake baked = tools::make_baked_take(take, cleaned, why, release);
+  if (!baked) throw DataError{path + ": " + why};
   romface_error error{};
-  if (romface_take_create(&desc, &created, &error) != ROMFACE_OK)
-    throw DataError{path + ": " + error.message};
-  std::unique_ptr<romface_take, TakeDeleter> baked(created);
-  std::vector<float>().swap(markers);
   if (romface_take_save_file(baked.get(), path.c_str(), &error) != ROMFACE_OK)
     throw DataError{path + ": " + error.message};
 }

@@ -41,9 +41,6 @@ std::string describe_start(const unsigned char* data, std::size_t size) {
   return out;
 }
 
-struct TakeDeleter {
-  void operator()(romface_take* take) const { romface_take_destroy(take); }
-};
 
 bool load_baked(const std::string& path, Take& take, TakeError& error) {
   romface_take* loaded = nullptr;
@@ -54,7 +51,7 @@ bool load_baked(const std::string& path, Take& take, TakeError& error) {
     error.file.clear();
     return false;
   }
-  std::unique_ptr<romface_take, TakeDeleter> baked(loaded);
+  const BakedTake baked(loaded);
   const std::size_t markers = romface_take_marker_count(loaded);
   const std::size_t frames = romface_take_frame_count(loaded);
   take = Take{};
@@ -81,33 +78,10 @@ bool load_baked(const std::string& path, Take& take, TakeError& error) {
 }
 
 bool save_baked(const std::string& path, const Take& take, TakeError& error, bool cleaned) {
-  std::vector<float> markers(take.positions.size());
-  for (std::size_t i = 0; i < markers.size(); ++i) markers[i] = static_cast<float>(take.positions[i]);
-  std::vector<const char*> names;
-  names.reserve(take.marker_names.size());
-  for (const std::string& name : take.marker_names) names.push_back(name.c_str());
-  bool increasing = true;
-  for (std::size_t f = 0; f < take.times.size(); ++f)
-    increasing = increasing && std::isfinite(take.times[f]) &&
-                 (f == 0 || take.times[f] >= take.times[f - 1]);
-  romface_take_desc desc{};
-  desc.marker_count = names.size();
-  desc.marker_names = names.data();
-  desc.frame_count = take.frame_count();
-  desc.rate_hz = take.data_rate_hz;
-  desc.times = increasing && take.times.size() == take.frame_count() ? take.times.data() : nullptr;
-  desc.markers = markers.data();
-  desc.units = unit_name(take.units);
-  desc.flags = cleaned ? static_cast<uint32_t>(ROMFACE_TAKE_CLEANED) : 0u;
-  romface_take* created = nullptr;
+  const BakedTake baked = make_baked_take(take, cleaned, error.message);
+  if (!baked) return false;
   romface_error runtime_error{};
-  if (romface_take_create(&desc, &created, &runtime_error) != ROMFACE_OK) {
-    error.message = runtime_error.message;
-    return false;
-  }
-  std::unique_ptr<romface_take, TakeDeleter> baked(created);
-  std::vector<float>().swap(markers);
-  if (romface_take_save_file(created, path.c_str(), &runtime_error) != ROMFACE_OK) {
+  if (romface_take_save_file(baked.get(), path.c_str(), &runtime_error) != ROMFACE_OK) {
     error.message = runtime_error.message;
     error.file.clear();
     return false;
@@ -116,6 +90,35 @@ bool save_baked(const std::string& path, const Take& take, TakeError& error, boo
 }
 
 }  // namespace
+
+BakedTake make_baked_take(const Take& take, bool cleaned, std::string& error,
+                          BigVector<double>* release) {
+  std::vector<float> markers(take.positions.size());
+  for (std::size_t i = 0; i < markers.size(); ++i) markers[i] = static_cast<float>(take.positions[i]);
+  if (release) BigVector<double>().swap(*release);
+  std::vector<const char*> names;
+  names.reserve(take.marker_names.size());
+  for (const std::string& name : take.marker_names) names.push_back(name.c_str());
+  bool increasing = take.times.size() == take.frame_count();
+  for (std::size_t f = 0; increasing && f < take.times.size(); ++f)
+    increasing = std::isfinite(take.times[f]) && (f == 0 || take.times[f] >= take.times[f - 1]);
+  romface_take_desc desc{};
+  desc.marker_count = names.size();
+  desc.marker_names = names.data();
+  desc.frame_count = take.frame_count();
+  desc.rate_hz = take.data_rate_hz;
+  desc.times = increasing ? take.times.data() : nullptr;
+  desc.markers = markers.data();
+  desc.units = unit_name(take.units);
+  desc.flags = cleaned ? static_cast<uint32_t>(ROMFACE_TAKE_CLEANED) : 0u;
+  romface_take* created = nullptr;
+  romface_error runtime_error{};
+  if (romface_take_create(&desc, &created, &runtime_error) != ROMFACE_OK) {
+    error = runtime_error.message;
+    return nullptr;
+  }
+  return BakedTake(created);
+}
 
 std::optional<TakeFormat> detect_take_format(const void* data, std::size_t size) {
   const auto* bytes = static_cast<const unsigned char*>(data);

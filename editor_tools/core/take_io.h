@@ -20,6 +20,10 @@
 #include <string>
 #include <string_view>
 
+#include <romface/romface.h>
+
+#include <memory>
+
 #include "c3d.h"
 #include "take.h"
 #include "trc.h"
@@ -60,5 +64,16 @@ struct TakeWriteOptions {
 // an unknown extension or a write failure.
 bool save_take(const std::string& path, const Take& take, TakeError& error,
                const TakeWriteOptions& options = {});
+
+// The runtime's baked take made from `take`: positions as floats, the take's times when they are
+// finite and non-decreasing (else frame / rate), ROMFACE_TAKE_CLEANED when `cleaned`. `release`
+// (the take's own positions, or NULL) is freed as soon as the floats exist, so a long take is
+// never held three times. NULL with `error` set (the runtime's message) when it is refused.
+struct BakedTakeDeleter {
+  void operator()(romface_take* take) const { romface_take_destroy(take); }
+};
+using BakedTake = std::unique_ptr<romface_take, BakedTakeDeleter>;
+BakedTake make_baked_take(const Take& take, bool cleaned, std::string& error,
+                          BigVector<double>* release = nullptr);
 
 }  // namespace romface::tools
