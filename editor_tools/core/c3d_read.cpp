@@ -330,7 +330,10 @@ void walk_parameters(const unsigned char* file, std::size_t begin, std::size_t l
     // section's end, a zero byte) must be.
     ++repaired;
     if (first_repair.empty())
-      first_repair = name + " at byte " + std::to_string(pos) + " (offset " + std::to_string(offset) + ")";
+      first_repair = name + " at byte " + std::to_string(pos) + " (offset " + std::to_string(offset) + ") " +
+                     (stated_next <= static_cast<long long>(body)
+                          ? std::string("points backwards")
+                          : "points past the section's end at byte " + std::to_string(limit));
     pos = std::max(natural_end, body);
   }
   if (repaired > 0)
