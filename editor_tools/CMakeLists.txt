@@ -18,6 +18,10 @@ add_library(romface_tools_core STATIC
   core/clean.cpp
   core/stream_packet.cpp
   core/stream_receiver.cpp
+  core/udp_socket.cpp
+  core/natnet_packet.cpp
+  core/natnet_client.cpp
+  core/natnet_server.cpp
 )
 target_compile_features(romface_tools_core PUBLIC cxx_std_17)
 target_include_directories(romface_tools_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/core)
