@@ -130,7 +130,7 @@ bool read_description(Reader& r, int32_t type, Layout layout, ModelDefinitions& 
       uint32_t bones = 0;
       if (!r.string(skeleton.name) || !r.value(skeleton.id) || !r.count(kMaxItems, bones))
         return false;
-      if (std::size_t(bones) * 33 > r.left()) return r.fail(DecodeStatus::truncated);
+      if (std::size_t(bones) * 25 > r.left()) return r.fail(DecodeStatus::truncated);
       skeleton.bones.resize(bones);
       for (uint32_t i = 0; i < bones; ++i)
         if (!read_rigid_body_description(r, layout, skeleton.bones[i])) return false;
@@ -159,12 +159,12 @@ bool read_description(Reader& r, int32_t type, Layout layout, ModelDefinitions& 
       if (!r.string(asset.name) || !r.value(asset.type) || !r.value(asset.id) ||
           !r.count(kMaxItems, bodies))
         return false;
-      if (std::size_t(bodies) * 33 > r.left()) return r.fail(DecodeStatus::truncated);
+      if (std::size_t(bodies) * 25 > r.left()) return r.fail(DecodeStatus::truncated);
       asset.rigid_bodies.resize(bodies);
       for (uint32_t i = 0; i < bodies; ++i)
         if (!read_rigid_body_description(r, layout, asset.rigid_bodies[i])) return false;
       if (!r.count(kMaxItems, markers)) return false;
-      if (std::size_t(markers) * 27 > r.left()) return r.fail(DecodeStatus::truncated);
+      if (std::size_t(markers) * 23 > r.left()) return r.fail(DecodeStatus::truncated);
       asset.markers.resize(markers);
       for (AssetMarkerDescription& m : asset.markers)
         if (!r.string(m.name) || !r.value(m.id) || !r.floats(m.position, 3) || !r.value(m.size) ||

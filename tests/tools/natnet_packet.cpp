@@ -500,3 +500,28 @@ TEST_CASE("10,000 random byte strings decode to a status in every layout, never 
   }
   CHECK(ok > 0);  // flipped floats still decode: the walk does not depend on values
 }
+
+TEST_CASE("NatNet model definitions of the smallest items (one-letter names, no markers) decode") {
+  // Regression: the pre-checks of item counts against the bytes left must use each item's
+  // smallest size (a rigid body 25 bytes, an asset marker 23), or valid definitions are refused.
+  natnet::ModelDefinitions models;
+  natnet::RigidBodyDescription bone;
+  bone.name = "b";
+  natnet::SkeletonDescription sk;
+  sk.name = "s";
+  sk.bones = {bone, bone, bone};
+  models.skeletons.push_back(sk);
+  natnet::AssetDescription asset;
+  asset.name = "F";
+  asset.rigid_bodies = {bone};
+  asset.markers = {{"A", 1, {0, 0, 0}, 0, 0}, {"B", 2, {0, 0, 0}, 0, 0}};
+  models.assets.push_back(asset);
+  for (Layout layout : kLayouts) {
+    std::vector<uint8_t> d;
+    REQUIRE(natnet::encode_model_definitions(models, layout, d));
+    natnet::ModelDefinitions back;
+    REQUIRE(natnet::decode_model_definitions(d.data() + 4, d.size() - 4, layout, back) == DecodeStatus::ok);
+    CHECK(back.skeletons.at(0).bones.size() == 3);
+    CHECK(back.assets.at(0).markers.size() == 2);
+  }
+}
