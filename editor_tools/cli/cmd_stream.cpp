@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "command.h"
+#include "natnet_server.h"
 #include "stream_packet.h"
 #include "stream_receiver.h"
 #include "take_flags.h"
@@ -34,6 +35,16 @@ struct Options {
   double names_interval = 1.0;
   bool cleaned = false;
   TakeReadFlags reading;
+  // --natnet-server
+  bool natnet = false;
+  std::string bind = "127.0.0.1";
+  int command_port = tools::natnet::kDefaultCommandPort;
+  int data_port = tools::natnet::kDefaultDataPort;
+  std::string bitstream = "4.1";
+  std::string marker_set = "Face";
+  std::string multicast;
+  std::string occluded = "flagged";
+  bool no_wait = false;
 };
 
 uint32_t random_session() {
@@ -52,10 +63,106 @@ void sleep_until(Clock::time_point when) {
   }
 }
 
+// `romface stream TAKE --natnet-server`: the take as Motive streams it (natnet_server.h).
+int run_natnet(const Options& o, const tools::Take& take, std::size_t first, uint64_t total, bool forever,
+               double rate) {
+  tools::NatNetServerOptions so;
+  so.address = o.bind;
+  if (o.command_port < 0 || o.command_port > 65535)
+    throw UsageError{"--command-port: " + std::to_string(o.command_port) + " is not a port (0..65535)"};
+  if (o.data_port < 0 || o.data_port > 65535)
+    throw UsageError{"--data-port: " + std::to_string(o.data_port) + " is not a port (0..65535)"};
+  so.command_port = uint16_t(o.command_port);
+  so.data_port = uint16_t(o.data_port);
+  if (!tools::natnet::parse_version(o.bitstream, so.bitstream))
+    throw UsageError{"--bitstream: \"" + o.bitstream + "\" is not a NatNet version romface writes (" +
+                     tools::natnet::supported_versions_text() + ")"};
+  so.application = "romface stream";
+  so.multicast_group = o.multicast;
+  so.marker_set = o.marker_set;
+  so.marker_names = take.marker_names;
+  so.frame_rate = float(rate);
+  if (o.occluded == "flagged") so.labeled = tools::LabeledOcclusion::flagged;
+  else if (o.occluded == "left-out") so.labeled = tools::LabeledOcclusion::left_out;
+  else if (o.occluded == "none") so.labeled = tools::LabeledOcclusion::none;
+  else throw UsageError{"--occluded: \"" + o.occluded + "\" is not flagged, left-out or none"};
+  tools::NatNetServer server;
+  std::string error;
+  if (!server.open(so, error)) throw DataError{error};
+
+  const std::size_t markers = take.marker_count();
+  const double metres = tools::millimetres_per_unit(take.units) / 1000.0;
+  std::printf("romface stream: %s: %zu markers, %zu frames at %g Hz (%s)\n", o.take_path.c_str(),
+              markers, take.frame_count(), take.data_rate_hz, tools::unit_name(take.units));
+  std::printf("NatNet %s server \"%s\" on %s: command port %u, data port %u, marker set \"%s\", %s\n",
+              o.bitstream.c_str(), so.application.c_str(), o.bind.c_str(), unsigned(server.command_port()),
+              unsigned(server.data_port()), o.marker_set.c_str(),
+              o.multicast.empty() ? "unicast to the clients that connect"
+                                  : ("multicast to " + o.multicast).c_str());
+  g_interrupted = 0;
+  void (*previous)(int) = std::signal(SIGINT, on_interrupt);
+  if (!o.no_wait) {
+    std::printf("waiting for a NatNet client (Ctrl-C stops)\n");
+    std::fflush(stdout);
+    while (!server.has_ready_client() && !g_interrupted) {
+      server.wait(50);
+      server.poll();
+    }
+  }
+  if (forever)
+    std::printf("sending frames from %zu in a loop at %g Hz (Ctrl-C stops)\n", first, rate);
+  else
+    std::printf("sending %llu frames from %zu%s at %g Hz\n", static_cast<unsigned long long>(total), first,
+                o.loop ? " in a loop" : "", rate);
+  std::fflush(stdout);
+
+  const std::size_t span = take.frame_count() - first;
+  std::vector<float> xyz(markers * 3);
+  uint64_t frames_sent = 0;
+  double worst_late = 0.0;
+  const Clock::time_point t0 = Clock::now();
+  const auto at = [&](double seconds) {
+    return t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
+  };
+  for (uint64_t k = 0; (forever || k < total) && !g_interrupted; ++k) {
+    const double when = double(k) / rate;
+    // Answer requests while waiting for the frame's time.
+    for (;;) {
+      server.poll();
+      const Clock::time_point now = Clock::now();
+      if (now >= at(when) || g_interrupted) break;
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(at(when) - now).count();
+      if (left > 1) server.wait(int(std::min<long long>(left - 1, 50)));
+      else std::this_thread::sleep_until(at(when));
+    }
+    if (g_interrupted) break;
+    worst_late = std::max(worst_late, std::chrono::duration<double>(Clock::now() - at(when)).count());
+    const std::size_t row = first + std::size_t(k % span);
+    for (std::size_t m = 0; m < markers; ++m)
+      for (std::size_t c = 0; c < 3; ++c) xyz[3 * m + c] = float(take.position(row, m)[c] * metres);
+    if (!server.send_frame(int32_t(uint64_t(first) + k), when, xyz.data(), error)) throw DataError{error};
+    ++frames_sent;
+  }
+  // Give late requests an answer before going away.
+  server.poll();
+  std::signal(SIGINT, previous);
+  const double elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
+  const tools::NatNetServerCounters& c = server.counters();
+  std::printf("sent %llu NatNet frames in %.3f s%s to %zu client(s); answered %llu connects, %llu "
+              "model requests, %llu commands; worst send %.2f ms behind schedule\n",
+              static_cast<unsigned long long>(frames_sent), elapsed, g_interrupted ? " (interrupted)" : "",
+              server.client_count(), static_cast<unsigned long long>(c.connects),
+              static_cast<unsigned long long>(c.model_requests), static_cast<unsigned long long>(c.requests),
+              worst_late * 1e3);
+  return kExitOk;
+}
+
 int run(const Options& o) {
   tools::StreamAddress to;
   std::string error;
-  if (!tools::parse_stream_address(o.to, false, to, error)) throw UsageError{"--to: " + error};
+  if (o.natnet && !o.to.empty()) throw UsageError{"--to and --natnet-server exclude each other"};
+  if (!o.natnet && o.to.empty()) throw UsageError{"--to HOST:PORT (or --natnet-server) is required"};
+  if (!o.natnet && !tools::parse_stream_address(o.to, false, to, error)) throw UsageError{"--to: " + error};
   if (o.rate_hz != 0.0 && !(o.rate_hz > 0.0 && o.rate_hz <= 100000.0))
     throw UsageError{"--rate: " + std::to_string(o.rate_hz) + " is not a rate in (0, 100000] Hz"};
   if (!(o.names_interval > 0.0 && o.names_interval <= 3600.0))
@@ -74,6 +181,15 @@ int run(const Options& o) {
   const double rate = o.rate_hz > 0.0 ? o.rate_hz : take.data_rate_hz;
   if (!(rate > 0.0 && std::isfinite(rate)))
     throw DataError{o.take_path + ": the take has no DataRate; give --rate"};
+
+  if (o.natnet) {
+    const std::size_t first_row = std::size_t(o.start);
+    const std::size_t rows = take.frame_count() - first_row;
+    const bool loop_forever = o.loop && o.frames < 0;
+    const uint64_t frames_total = o.frames < 0 ? uint64_t(rows)
+                                  : (o.loop ? uint64_t(o.frames) : std::min<uint64_t>(uint64_t(o.frames), rows));
+    return run_natnet(o, take, first_row, frames_total, loop_forever, rate);
+  }
 
   const uint32_t session = random_session();
   std::vector<uint8_t> names_packet;
@@ -156,8 +272,7 @@ const Registration registration(80, [](CLI::App& app) {
   CLI::App* sub = app.add_subcommand(
       "stream", "Replay a take over UDP as a live capture system would (packet format: docs/stream.md)");
   sub->add_option("take", options->take_path, "Take to send (TRC, C3D or .take)")->required();
-  sub->add_option("--to", options->to, "Receiver address HOST:PORT (IPv4, e.g. 127.0.0.1:9763)")
-      ->required();
+  sub->add_option("--to", options->to, "Receiver address HOST:PORT (IPv4, e.g. 127.0.0.1:9763)");
   sub->add_option("--rate", options->rate_hz, "Frames per second (default: the take's DataRate)");
   sub->add_flag("--loop", options->loop, "Start again after the last frame (forever without --frames)");
   sub->add_option("--frames", options->frames, "Number of frames to send (with --loop: in total)");
@@ -167,6 +282,22 @@ const Registration registration(80, [](CLI::App& app) {
   sub->add_flag("--cleaned", options->cleaned,
                 "Flag frames as already cleaned (ROMFACE_FRAME_CLEANED): for takes written by "
                 "`romface clean`");
+  sub->add_flag("--natnet-server", options->natnet,
+                "Be an OptiTrack NatNet server instead (as Motive streams: docs/natnet.md); waits for a "
+                "client, then plays");
+  sub->add_option("--bind", options->bind, "--natnet-server: local IPv4 to serve on (default 127.0.0.1)");
+  sub->add_option("--command-port", options->command_port,
+                  "--natnet-server: command port (default 1510; 0 = any free port)");
+  sub->add_option("--data-port", options->data_port, "--natnet-server: data port (default 1511)");
+  sub->add_option("--bitstream", options->bitstream,
+                  "--natnet-server: NatNet version of the packets: 3.0, 3.1, 4.0 or 4.1 (default)");
+  sub->add_option("--marker-set", options->marker_set, "--natnet-server: marker set name (default Face)");
+  sub->add_option("--multicast", options->multicast,
+                  "--natnet-server: send frames to this multicast group instead of unicast");
+  sub->add_option("--occluded", options->occluded,
+                  "--natnet-server: missing markers in the labeled list (4.1): flagged (default), "
+                  "left-out or none");
+  sub->add_flag("--no-wait", options->no_wait, "--natnet-server: play at once, without waiting for a client");
   add_take_read_flags(*sub, options->reading);
   return Command{sub, [options] { return run(*options); }};
 });

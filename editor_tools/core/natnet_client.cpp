@@ -112,7 +112,7 @@ void NatNetClient::close() {
   set_name_.clear();
   set_markers_.clear();
   model_id_ = -1;
-  labeled_ids_.clear();
+  labeled_index_.clear();
   labeled_seen_.clear();
   remap_.clear();
   matched_ = 0;
@@ -353,20 +353,20 @@ void NatNetClient::bind_marker_set() {
   set_name_ = chosen->name;
   set_markers_ = chosen->markers;
   model_id_ = models_.model_id(set_name_);
-  labeled_ids_.clear();
+  labeled_index_.clear();
   if (model_id_ >= 0) {
     // Asset markers carry ids; rigid bodies and skeletons number their markers from 1.
     const natnet::AssetDescription* asset = nullptr;
     for (const natnet::AssetDescription& a : models_.assets)
       if (a.name == set_name_) asset = &a;
     for (uint32_t i = 0; i < set_markers_.size(); ++i) {
-      uint16_t id = uint16_t(i + 1);
+      uint32_t id = i + 1;
       if (asset)
         for (const natnet::AssetMarkerDescription& m : asset->markers)
-          if (m.name == set_markers_[i]) id = uint16_t(m.id);
-      labeled_ids_.emplace_back(id, i);
+          if (m.name == set_markers_[i]) id = uint32_t(m.id) & 0xFFFFu;
+      if (id >= labeled_index_.size()) labeled_index_.resize(id + 1, -1);
+      labeled_index_[id] = int32_t(i);
     }
-    std::sort(labeled_ids_.begin(), labeled_ids_.end());
   }
   labeled_seen_.assign(set_markers_.size(), 0);
   rebuild_remap();
@@ -469,11 +469,10 @@ void NatNetClient::on_frame(const uint8_t* payload, std::size_t size, Clock::tim
     for (uint32_t i = 0; i < frame.labeled_count; ++i) {
       const natnet::LabeledMarker m = frame.labeled_marker(i);
       if (m.model_id() != uint16_t(model_id_)) continue;
-      const auto at = std::lower_bound(labeled_ids_.begin(), labeled_ids_.end(),
-                                       std::make_pair(m.marker_id(), uint32_t(0)));
-      if (at == labeled_ids_.end() || at->first != m.marker_id()) continue;
+      const int32_t index = m.marker_id() < labeled_index_.size() ? labeled_index_[m.marker_id()] : -1;
+      if (index < 0) continue;
       labeled_any = true;
-      labeled_seen_[at->second] = m.occluded() ? 2 : 1;
+      labeled_seen_[std::size_t(index)] = m.occluded() ? 2 : 1;
     }
   }
 

@@ -219,7 +219,7 @@ class NatNetClient {
   std::string set_name_;
   std::vector<std::string> set_markers_;
   int32_t model_id_ = -1;                   // labeled markers' model id of the set, or -1
-  std::vector<std::pair<uint16_t, uint32_t>> labeled_ids_;  // labeled marker id -> set index
+  std::vector<int32_t> labeled_index_;      // labeled marker id -> set marker index, or -1
   std::vector<uint8_t> labeled_seen_;       // per set marker: 0 absent, 1 seen, 2 occluded
 
   std::vector<std::string> order_;

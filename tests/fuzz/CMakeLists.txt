@@ -7,7 +7,7 @@
 #
 #   cmake -S tests/fuzz -B build-fuzz -DROMFACE_BUILD_FUZZERS=ON \
 #         -DCMAKE_C_COMPILER=clang-14 -DCMAKE_CXX_COMPILER=clang++-14
-#   cmake --build build-fuzz -j2 --target fuzz_take fuzz_trc fuzz_c3d
+#   cmake --build build-fuzz -j2 --target fuzz_take fuzz_trc fuzz_c3d fuzz_natnet natnet_seeds
 #
 #   mkdir -p corpus && ./build-fuzz/fuzz_take -dict=tests/fuzz/take.dict -max_total_time=120 corpus
 #
@@ -17,6 +17,10 @@
 #       -print_final_stats=1 corpus-trc seeds/trc > fuzz_trc.log 2>&1 &)
 #   (cd build-fuzz && nohup ./fuzz_c3d -max_len=40000 -runs=10000000 -print_final_stats=1 \
 #       corpus-c3d seeds/c3d > fuzz_c3d.log 2>&1 &)
+#   mkdir -p build-fuzz/seeds/natnet build-fuzz/corpus-natnet
+#   ./build-fuzz/natnet_seeds build-fuzz/seeds/natnet
+#   (cd build-fuzz && nohup ./fuzz_natnet -max_len=4096 -runs=10000000 -print_final_stats=1 \
+#       corpus-natnet seeds/natnet > fuzz_natnet.log 2>&1 &)
 #
 # (the first corpus directory receives new inputs; the seed directory is only read. One process
 # (fuzz_trc runs a 2-thread pool inside); the machine's cores are shared, so no -jobs/-workers
@@ -83,10 +87,13 @@ endforeach()
 
 # The editor tools' readers (when the project defines romface_tools_core).
 if(TARGET romface_tools_core)
-  foreach(fuzzer fuzz_trc fuzz_c3d)
+  foreach(fuzzer fuzz_trc fuzz_c3d fuzz_natnet)
     add_executable(${fuzzer} ${fuzzer}.cpp)
     target_link_libraries(${fuzzer} PRIVATE romface_tools_core)
     target_compile_options(${fuzzer} PRIVATE -fsanitize=fuzzer,${ROMFACE_FUZZ_SANITIZERS})
     target_link_options(${fuzzer} PRIVATE -fsanitize=fuzzer,${ROMFACE_FUZZ_SANITIZERS})
   endforeach()
+  # fuzz_natnet's seeds (frames, models and datagram sequences of every bitstream version).
+  add_executable(natnet_seeds natnet_seeds.cpp)
+  target_link_libraries(natnet_seeds PRIVATE romface_tools_core)
 endif()
