@@ -18,6 +18,7 @@ add_library(romface_tools_core STATIC
   core/clean.cpp
   core/stream_packet.cpp
   core/stream_receiver.cpp
+  core/live_recorder.cpp
 )
 target_compile_features(romface_tools_core PUBLIC cxx_std_17)
 target_include_directories(romface_tools_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/core)

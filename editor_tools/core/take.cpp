@@ -54,6 +54,14 @@ std::optional<std::size_t> Take::find_marker(std::string_view name) const {
   return std::nullopt;
 }
 
+void convert_units(Take& take, LengthUnit to) {
+  if (take.units == to) return;
+  const double scale = millimetres_per_unit(take.units) / millimetres_per_unit(to);
+  for (double& v : take.positions) v *= scale;
+  take.units = to;
+  take.units_text = unit_name(to);
+}
+
 void Take::resize(std::size_t frames, std::size_t markers) {
   marker_names.resize(markers);
   frame_numbers.resize(frames);

@@ -76,6 +76,9 @@ struct Take {
   void resize(std::size_t frames, std::size_t markers);
 };
 
+// Rescales a take's positions to `to` (units and units_text follow; NaN stays NaN).
+void convert_units(Take& take, LengthUnit to);
+
 // A data error: where it is and what is wrong. line/column are 1-based; 0 means "not known"
 // (e.g. an I/O error, or a binary file, whose messages give the byte offset instead). column
 // counts bytes from the start of the line.
