@@ -1,0 +1,306 @@
+// `romface record --listen HOST:PORT (--frames N | --seconds S) -o OUT.trc|.c3d|.take`: records a
+// live marker stream to a take (tools::LiveRecorder fed by a LiveInput, live_input.h).
+//
+// - The recording starts at the first frame after a NAMES packet binds the session, and holds
+//   that session's markers in its order and units (--units rescales).
+// - --frames N counts frames *received*: frames lost in transit are inserted as all-missing
+//   frames (the take stays evenly sampled) and do not count, so the take may have more than N
+//   rows. --seconds S records the frames captured in the first S seconds by the stream's own
+//   timestamps (at 60 Hz, --seconds 1 gives 60 frames: times 0 .. 59/60).
+// - A new binding (another session, or other names) before anything was recorded simply
+//   replaces the first; after, it stops with an error: one take holds one marker set.
+// - --timeout S (default 5): no frame within S seconds of starting, or none for S seconds once
+//   recording, is an error and nothing is written (a partial take is not what was asked for).
+//   To keep what was recorded during a stall, press Ctrl-C before the timeout.
+// - Ctrl-C stops early and writes what was recorded (the summary says "interrupted"), frames
+//   the OS had already queued included. A second Ctrl-C kills the recorder at once without
+//   writing (an output being written is left as it was; its temporary file may remain).
+// - Progress: one line on stderr, updated in place on a terminal, else one line per second.
+//   The summary (counters, output) goes to stdout.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <memory>
+#include <optional>
+#include <string>
+#include <unistd.h>
+
+#include "command.h"
+#include "live_input.h"
+#include "live_recorder.h"
+#include "take_output.h"
+
+namespace romface::cli {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+volatile std::sig_atomic_t g_interrupts = 0;
+void on_interrupt(int) {
+  if (g_interrupts > 0) {  // the second: die as the signal would have
+    std::signal(SIGINT, SIG_DFL);
+    std::raise(SIGINT);
+    return;
+  }
+  g_interrupts = 1;
+}
+
+struct Options {
+  std::string listen;
+  std::string natnet;
+  std::string local;
+  std::string multicast;
+  int data_port = 0;
+  std::string marker_set;
+  long long frames = 0;
+  double seconds = 0.0;
+  std::string out_path;
+  std::string units;    // empty: the stream's
+  double timeout = 5.0;
+  CLI::Option* frames_option = nullptr;
+  CLI::Option* seconds_option = nullptr;
+  CLI::Option* local_option = nullptr;
+  CLI::Option* multicast_option = nullptr;
+  CLI::Option* data_port_option = nullptr;
+  CLI::Option* marker_set_option = nullptr;
+};
+
+double seconds_between(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double>(b - a).count();
+}
+
+std::string number(uint64_t v) { return std::to_string(static_cast<unsigned long long>(v)); }
+
+// Checks every flag and opens nothing: a usage error never waits for a stream.
+std::unique_ptr<LiveInput> make_input(const Options& o) {
+  if (o.listen.empty() && o.natnet.empty())
+    throw UsageError{"give the source: --listen HOST:PORT (romface's UDP stream) or --natnet HOST"};
+  if (!o.listen.empty() && !o.natnet.empty()) throw UsageError{"--listen and --natnet: give one source"};
+  if (!o.natnet.empty()) throw UsageError{"--natnet: not built yet"};
+  for (const CLI::Option* natnet_only : {o.local_option, o.multicast_option, o.data_port_option,
+                                         o.marker_set_option})
+    if (natnet_only && natnet_only->count() > 0)
+      throw UsageError{natnet_only->get_name() + " is for --natnet; a --listen stream carries one "
+                       "marker set and needs no more"};
+  tools::StreamAddress address;
+  std::string error;
+  if (!tools::parse_stream_address(o.listen, true, address, error)) throw UsageError{"--listen: " + error};
+  return make_udp_input(address);
+}
+
+int run(const Options& o) {
+  const bool by_frames = o.frames_option->count() > 0;
+  const bool by_seconds = o.seconds_option->count() > 0;
+  if (by_frames && by_seconds) throw UsageError{"--frames and --seconds: give one"};
+  if (!by_frames && !by_seconds) throw UsageError{"give how much to record: --frames N or --seconds S"};
+  if (by_frames && o.frames < 1) throw UsageError{"--frames: must be >= 1"};
+  if (by_seconds && !(o.seconds > 0.0 && std::isfinite(o.seconds)))
+    throw UsageError{"--seconds: must be > 0"};
+  if (!(o.timeout > 0.0 && o.timeout <= 86400.0)) throw UsageError{"--timeout: must be in (0, 86400] seconds"};
+  const tools::TakeFormat format = output_take_format(o.out_path, "-o");
+  std::optional<tools::LengthUnit> out_units;
+  if (!o.units.empty()) out_units = tools::parse_unit(o.units);
+  std::unique_ptr<LiveInput> input = make_input(o);
+
+  std::string error;
+  if (!input->open(error)) throw DataError{error};
+  const std::string source = input->name();
+  char amount[64];
+  if (by_frames)
+    std::snprintf(amount, sizeof amount, "%lld frames", o.frames);
+  else
+    std::snprintf(amount, sizeof amount, "%g s", o.seconds);
+  std::printf("romface record: listening on %s; recording %s to %s (Ctrl-C stops early and writes "
+              "what was recorded)\n",
+              source.c_str(), amount, o.out_path.c_str());
+  std::fflush(stdout);
+
+  const bool terminal = isatty(STDERR_FILENO) == 1;
+  tools::LiveRecorder recorder;
+  LiveInput::MarkerSet bound;
+  bool has_set = false;
+  bool all_cleaned = true;
+  double first_timestamp = 0.0;
+  bool done = false;
+  const Clock::time_point start = Clock::now();
+  Clock::time_point last_frame_at = start;
+  Clock::time_point next_progress = start + std::chrono::seconds(1);
+  bool progress_shown = false;
+  const auto progress = [&](Clock::time_point now, bool last) {
+    if (!terminal && !last && now < next_progress) return;
+    if (terminal && !last && now < next_progress - std::chrono::milliseconds(900)) return;
+    next_progress = now + std::chrono::seconds(1);
+    if (recorder.counters().recorded == 0 && !last) {
+      if (terminal) {
+        std::fprintf(stderr, "\rwaiting for frames on %s (%.0f s)\x1b[K", source.c_str(), seconds_between(start, now));
+        progress_shown = true;
+      }
+      return;
+    }
+    const tools::LiveRecorderCounters& c = recorder.counters();
+    std::string target = by_frames ? "/" + number(uint64_t(o.frames)) : std::string();
+    std::fprintf(stderr, "%srecording: %s%s frames, %.2f s, %s lost, %s occluded%s", terminal ? "\r" : "",
+                 number(c.recorded).c_str(), target.c_str(), recorder.seconds(), number(c.gaps).c_str(),
+                 number(c.occluded).c_str(), terminal ? (last ? "\x1b[K\n" : "\x1b[K") : "\n");
+    progress_shown = !last && terminal;
+  };
+  const auto clear_progress = [&] {
+    if (progress_shown) std::fprintf(stderr, "\r\x1b[K");
+    progress_shown = false;
+  };
+
+  g_interrupts = 0;
+  void (*previous)(int) = std::signal(SIGINT, on_interrupt);
+  try {
+    // After Ctrl-C, what the OS has already queued is still recorded (for at most 0.1 s).
+    std::optional<Clock::time_point> drain_until;
+    while (!done) {
+      if (g_interrupts && !drain_until) drain_until = Clock::now() + std::chrono::milliseconds(100);
+      const LiveInput::Event event = input->next();
+      const Clock::time_point now = Clock::now();
+      if (drain_until && (event == LiveInput::Event::none || now >= *drain_until)) break;
+      if (event == LiveInput::Event::none) {
+        if (seconds_between(last_frame_at, now) >= o.timeout) {
+          clear_progress();
+          char within[64];
+          std::snprintf(within, sizeof within, "%g s", o.timeout);
+          if (recorder.counters().recorded == 0)
+            throw DataError{"no frames on " + source + " within " + within + ": is " + input->sender_hint() +
+                            " running?" +
+                            (input->received_anything() ? " (" + input->counters_line() + ")" : std::string())};
+          throw DataError{source + ": the stream stalled: no frame for " + within + " after " +
+                          number(recorder.counters().recorded) + " frames; nothing written (Ctrl-C during a "
+                          "stall writes what was recorded)"};
+        }
+        progress(now, false);
+        input->wait(std::chrono::milliseconds(1));
+        continue;
+      }
+      if (event == LiveInput::Event::marker_set) {
+        const LiveInput::MarkerSet& set = input->marker_set();
+        if (drain_until) break;  // interrupted: the new session is not this recording's
+        if (recorder.counters().recorded > 0) {
+          clear_progress();
+          throw DataError{source + ": the stream changed from " + bound.session + " (" +
+                          std::to_string(bound.names.size()) + " markers) to " + set.session + " (" +
+                          std::to_string(set.names.size()) + " markers" +
+                          (set.names == bound.names ? ", the same names" : ", other names") + ") after " +
+                          number(recorder.counters().recorded) + " frames; nothing written (a take holds "
+                          "one marker set: record each session on its own)"};
+        }
+        std::string units = set.units;
+        if (units.empty()) {
+          clear_progress();
+          std::fprintf(stderr, "warning: %s: %s gives no units; taking mm\n", source.c_str(), set.session.c_str());
+          units = "mm";
+        }
+        if (!recorder.begin(set.names, units, set.rate_hz, error))
+          throw DataError{source + ": " + set.session + ": " + error};
+        const double expected = by_frames ? double(o.frames) : o.seconds * (set.rate_hz > 0.0 ? set.rate_hz : 120.0);
+        recorder.reserve(std::size_t(std::min(expected, 1e7)) + 1);
+        bound = set;
+        has_set = true;
+        continue;
+      }
+      // A frame.
+      if (!has_set) continue;
+      const LiveInput::Frame& frame = input->frame();
+      const double period = bound.rate_hz > 0.0 ? 1.0 / bound.rate_hz : 0.0;
+      const bool first = recorder.counters().recorded == 0;
+      if (by_seconds && !first && frame.timestamp - first_timestamp >= o.seconds - 0.5 * period) {
+        done = true;  // the first frame past the span: not recorded
+        break;
+      }
+      const tools::LiveRecorder::AddResult added = recorder.add(frame.frame_number, frame.timestamp, frame.xyz);
+      if (added == tools::LiveRecorder::kGapTooLong) {
+        clear_progress();
+        throw DataError{source + ": frame " + number(frame.frame_number) + " came after frame " +
+                        number(recorder.last_frame_number()) + ": more than " +
+                        number(recorder.max_gap_frames()) + " frames missing (did the capture restart?); "
+                        "nothing written"};
+      }
+      if (added != tools::LiveRecorder::kRecorded) continue;
+      if (first) first_timestamp = frame.timestamp;
+      last_frame_at = now;
+      all_cleaned = all_cleaned && (frame.flags & tools::stream::kFrameCleaned) != 0;
+      if (by_frames && recorder.counters().recorded >= uint64_t(o.frames)) done = true;
+      if (by_seconds && frame.timestamp - first_timestamp + period >= o.seconds - 0.5 * period) done = true;
+      progress(now, false);
+    }
+  } catch (...) {
+    std::signal(SIGINT, previous);
+    throw;
+  }
+  const bool interrupted = !done;
+  const double elapsed = seconds_between(start, Clock::now());
+  const tools::LiveRecorderCounters counters = recorder.counters();
+  const double measured_rate = recorder.estimated_rate_hz();
+  clear_progress();
+  if (counters.recorded > 0) progress(Clock::now(), true);
+
+  tools::Take take;
+  if (!recorder.finish(take, error)) {
+    std::signal(SIGINT, previous);
+    throw DataError{source + ": " + error + (interrupted ? " (interrupted by Ctrl-C); nothing written"
+                                                         : "; nothing written")};
+  }
+  if (bound.rate_hz > 0.0 && measured_rate > 0.0 && std::fabs(measured_rate / bound.rate_hz - 1.0) > 0.02)
+    std::fprintf(stderr, "warning: %s: the stream says %g Hz but its timestamps run at %.3g Hz; the take "
+                 "says %g Hz\n", source.c_str(), bound.rate_hz, measured_rate, bound.rate_hz);
+  if (out_units) tools::convert_units(take, *out_units);
+  write_take_atomic(o.out_path, take, format, 6, all_cleaned, {});
+  std::signal(SIGINT, previous);
+
+  std::printf("recorded %s frames%s from %s, %s: %zu markers, %g Hz, %s%s\n", number(counters.recorded).c_str(),
+              interrupted ? " (interrupted by Ctrl-C)" : "", source.c_str(), bound.session.c_str(),
+              take.marker_count(), take.data_rate_hz, bound.units.empty() ? "mm" : bound.units.c_str(),
+              out_units && tools::unit_name(*out_units) != bound.units
+                  ? (std::string(" written as ") + tools::unit_name(*out_units)).c_str()
+                  : "");
+  std::printf("gaps: %s frames lost in transit, in %s holes (written as missing frames); occluded: %s "
+              "marker samples\n",
+              number(counters.gaps).c_str(), number(counters.gap_events).c_str(), number(counters.occluded).c_str());
+  std::printf("%s\n", input->counters_line().c_str());
+  std::printf("duration: %.3f s of capture (%zu frames), %.3f s listening\n",
+              take.frame_count() > 0 ? take.times.back() + 1.0 / take.data_rate_hz : 0.0, take.frame_count(),
+              elapsed);
+  std::printf("wrote %s: %s, %zu frames, %zu markers, %g Hz, %s\n", o.out_path.c_str(), tools::format_name(format),
+              take.frame_count(), take.marker_count(), take.data_rate_hz, tools::unit_name(take.units));
+  return kExitOk;
+}
+
+const Registration registration(85, [](CLI::App& app) {
+  auto o = std::make_shared<Options>();
+  CLI::App* sub = app.add_subcommand(
+      "record", "Record a live marker stream to a take (TRC, C3D or .take): romface's UDP stream "
+                "(docs/stream.md)");
+  sub->footer(
+      "Examples:\n"
+      "  romface record --listen 127.0.0.1:9763 --seconds 30 -o session.trc\n"
+      "  romface record --listen 0.0.0.0:9763 --frames 3600 -o take.c3d --units m\n"
+      "--frames counts frames received (lost ones are written as missing frames and do not "
+      "count). Ctrl-C stops early and writes what was recorded; twice aborts without writing.");
+  sub->add_option("--listen", o->listen,
+                  "Receive romface's UDP stream on HOST:PORT (IPv4, e.g. 127.0.0.1:9763; port 0: any "
+                  "free port, printed)");
+  sub->add_option("--natnet", o->natnet, "Record from an OptiTrack NatNet server HOST[:PORT] (not built yet)");
+  o->local_option = sub->add_option("--local", o->local, "NatNet: the local interface's IPv4 address");
+  o->multicast_option = sub->add_option("--multicast", o->multicast, "NatNet: the multicast group");
+  o->data_port_option = sub->add_option("--data-port", o->data_port, "NatNet: the data port");
+  o->marker_set_option = sub->add_option("--marker-set", o->marker_set, "NatNet: the marker set to record");
+  o->frames_option = sub->add_option("--frames", o->frames, "Stop after N frames received");
+  o->seconds_option = sub->add_option("--seconds", o->seconds, "Stop after S seconds of capture (by its timestamps)");
+  sub->add_option("-o,--output", o->out_path, "The take to write: OUT.trc, OUT.c3d or OUT.take")
+      ->required()
+      ->type_name("OUT");
+  sub->add_option("--units", o->units, "Write positions in mm, cm or m (default: the stream's units)")
+      ->check(CLI::IsMember({"mm", "cm", "m"}));
+  sub->add_option("--timeout", o->timeout,
+                  "Seconds to wait for the first frame, or for the next once recording (default 5)");
+  return Command{sub, [o] { return run(*o); }};
+});
+
+}  // namespace
+}  // namespace romface::cli
