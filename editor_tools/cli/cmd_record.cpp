@@ -198,8 +198,11 @@ int run(const Options& o) {
         }
         if (!recorder.begin(set.names, units, set.rate_hz, error))
           throw DataError{source + ": " + set.session + ": " + error};
+        // Room for what was asked (plus a few lost frames), up to 256 MB of positions: past that
+        // the take grows as it goes.
         const double expected = by_frames ? double(o.frames) : o.seconds * (set.rate_hz > 0.0 ? set.rate_hz : 120.0);
-        recorder.reserve(std::size_t(std::min(expected, 1e7)) + 1);
+        const double most = double(std::size_t(256) << 20) / (24.0 * double(set.names.size()));
+        recorder.reserve(std::size_t(std::min(expected * 1.01 + 16.0, most)));
         bound = set;
         has_set = true;
         continue;
