@@ -78,7 +78,24 @@ std::unique_ptr<LiveInput> make_input(const Options& o) {
   if (o.listen.empty() && o.natnet.empty())
     throw UsageError{"give the source: --listen HOST:PORT (romface's UDP stream) or --natnet HOST"};
   if (!o.listen.empty() && !o.natnet.empty()) throw UsageError{"--listen and --natnet: give one source"};
-  if (!o.natnet.empty()) throw UsageError{"--natnet: not built yet"};
+  if (!o.natnet.empty()) {
+    tools::NatNetClientOptions options;
+    options.server = o.natnet;
+    options.local = o.local;
+    options.marker_set = o.marker_set;
+    if (!o.multicast.empty()) {
+      options.multicast = true;
+      options.multicast_group = o.multicast;
+    }
+    if (o.data_port_option->count() > 0) {
+      if (o.data_port < 1 || o.data_port > 65535)
+        throw UsageError{"--data-port: " + std::to_string(o.data_port) + " is not a port (1..65535)"};
+      if (o.multicast.empty())
+        throw UsageError{"--data-port is for --multicast (unicast frames come to the command socket)"};
+      options.data_port = uint16_t(o.data_port);
+    }
+    return make_natnet_input(options);
+  }
   for (const CLI::Option* natnet_only : {o.local_option, o.multicast_option, o.data_port_option,
                                          o.marker_set_option})
     if (natnet_only && natnet_only->count() > 0)
@@ -288,11 +305,11 @@ const Registration registration(85, [](CLI::App& app) {
   sub->add_option("--listen", o->listen,
                   "Receive romface's UDP stream on HOST:PORT (IPv4, e.g. 127.0.0.1:9763; port 0: any "
                   "free port, printed)");
-  sub->add_option("--natnet", o->natnet, "Record from an OptiTrack NatNet server HOST[:PORT] (not built yet)");
+  sub->add_option("--natnet", o->natnet, "Record from an OptiTrack NatNet server HOST[:PORT] (Motive; command port 1510 by default)");
   o->local_option = sub->add_option("--local", o->local, "NatNet: the local interface's IPv4 address");
-  o->multicast_option = sub->add_option("--multicast", o->multicast, "NatNet: the multicast group");
-  o->data_port_option = sub->add_option("--data-port", o->data_port, "NatNet: the data port");
-  o->marker_set_option = sub->add_option("--marker-set", o->marker_set, "NatNet: the marker set to record");
+  o->multicast_option = sub->add_option("--multicast", o->multicast, "NatNet: receive multicast frames from this group (Motive's default 239.255.42.99)");
+  o->data_port_option = sub->add_option("--data-port", o->data_port, "NatNet multicast: the data port (default 1511)");
+  o->marker_set_option = sub->add_option("--marker-set", o->marker_set, "NatNet: the marker set to record (default: the only one besides all)");
   o->frames_option = sub->add_option("--frames", o->frames, "Stop after N frames received");
   o->seconds_option = sub->add_option("--seconds", o->seconds, "Stop after S seconds of capture (by its timestamps)");
   sub->add_option("-o,--output", o->out_path, "The take to write: OUT.trc, OUT.c3d or OUT.take")

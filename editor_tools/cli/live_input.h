@@ -1,6 +1,6 @@
 // Where `romface record` gets live frames from: one small interface per source, so the recorder
 // (cmd_record.cpp) does not care whether frames come from romface's UDP stream (--listen) or a
-// capture system's own protocol (NatNet, later).
+// capture system's own protocol (NatNet: live_input_natnet.cpp).
 //
 // Contract (the recorder's loop):
 //   std::unique_ptr<LiveInput> input = make_udp_input(address);
@@ -29,6 +29,7 @@
 #include <string>
 #include <vector>
 
+#include "natnet_client.h"
 #include "stream_receiver.h"
 
 namespace romface::cli {
@@ -78,5 +79,9 @@ class LiveInput {
 
 // romface's own UDP stream (docs/stream.md) on `address` (port 0: any free port).
 std::unique_ptr<LiveInput> make_udp_input(const tools::StreamAddress& address);
+// An OptiTrack NatNet server (docs/natnet.md). Frames in the marker set's order, in metres;
+// next() throws DataError when the client fails (unsupported version, marker set not found or
+// ambiguous) and tells "no server answered" once on stderr.
+std::unique_ptr<LiveInput> make_natnet_input(const tools::NatNetClientOptions& options);
 
 }  // namespace romface::cli
