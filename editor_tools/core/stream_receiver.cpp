@@ -4,6 +4,7 @@
 #include <arpa/inet.h>
 #include <fcntl.h>
 #include <netinet/in.h>
+#include <poll.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -236,6 +237,19 @@ void StreamReceiver::rebuild_remap() {
   missing_.assign(remap_.size() * 3, kNaN);
 }
 
+bool StreamReceiver::wait_readable(double timeout_seconds) const {
+  if (socket_ < 0) return false;
+  pollfd waiting{};
+  waiting.fd = socket_;
+  waiting.events = POLLIN;
+  const double milliseconds = std::ceil(std::clamp(timeout_seconds, 0.0, 3600.0) * 1e3);
+  for (;;) {
+    const int ready = ::poll(&waiting, 1, static_cast<int>(milliseconds));
+    if (ready < 0 && errno == EINTR) continue;  // a signal: waiting a little longer is harmless
+    return ready > 0 && (waiting.revents & POLLIN) != 0;
+  }
+}
+
 void StreamReceiver::accept_frame(const stream::FrameView& frame, Clock::time_point arrival) {
   ++counters_.accepted;
   has_last_number_ = true;
@@ -246,14 +260,19 @@ void StreamReceiver::accept_frame(const stream::FrameView& frame, Clock::time_po
   latest_.flags = frame.flags;
   latest_.arrival = arrival;
   latest_.sequence = counters_.accepted;
+  latest_.occluded = 0;
   float* out = latest_.markers.data();
   for (std::size_t slot = 0; slot < remap_.size(); ++slot, out += 3) {
     const int32_t m = remap_[slot];
+    bool missing = false;
     for (std::size_t k = 0; k < 3; ++k) {
       const float v = m < 0 ? kNaN : frame.coordinate(3 * std::size_t(m) + k);
       out[k] = std::isfinite(v) ? v : kNaN;
+      missing = missing || !std::isfinite(v);
     }
+    if (m >= 0 && missing) ++latest_.occluded;
   }
+  counters_.occluded += latest_.occluded;
 }
 
 double StreamReceiver::stale_seconds() const {

@@ -60,6 +60,9 @@ struct StreamCounters {
   uint64_t truncated = 0;      // shorter than the header or than the size the header gives
   uint64_t bad_crc = 0;        // CRC-32 mismatch
   uint64_t wrong_session = 0;  // FRAME before any NAMES, or of another session than the bound one
+  // Not a datagram outcome: NaN marker samples (occluded or not finite) summed over the accepted
+  // frames, counting only markers of marker_order() that the stream carries.
+  uint64_t occluded = 0;
 };
 
 // The latest accepted frame, remapped to the receiver's marker order.
@@ -70,6 +73,7 @@ struct StreamFrame {
   std::vector<float> markers;  // marker_count() * 3; NaN = occluded, not finite or not streamed
   std::chrono::steady_clock::time_point arrival{};  // when the datagram was read
   uint64_t sequence = 0;       // counters().accepted when it was accepted: changes iff a new frame
+  std::size_t occluded = 0;    // NaN markers among the matched ones (not those the stream lacks)
 };
 
 class StreamReceiver {
@@ -100,6 +104,9 @@ class StreamReceiver {
   // Reads every pending datagram (at most max_datagrams; the rest stay queued for the next
   // call). Returns the number of frames accepted. Never blocks.
   std::size_t poll(std::size_t max_datagrams = 65536);
+  // Blocks until a datagram is waiting (true) or `timeout_seconds` passed (false), for hosts
+  // without a frame loop (headless renders). Reads nothing: poll() then does.
+  bool wait_readable(double timeout_seconds) const;
 
   // One datagram from another transport (tests, fuzzers, a file): what poll() does per datagram.
   void process_datagram(const void* data, std::size_t size, Clock::time_point arrival);

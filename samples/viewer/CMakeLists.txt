@@ -21,7 +21,7 @@ add_library(romface_imgui_backends STATIC
 target_include_directories(romface_imgui_backends SYSTEM PUBLIC ${ROMFACE_IMGUI_BACKEND_INCLUDE_DIR})
 target_link_libraries(romface_imgui_backends PUBLIC PkgConfig::IMGUI glfw ${CMAKE_DL_LIBS})
 
-# GL-free code (camera, playback, hosting the runtime), shared with the tests; glTF loading and
+# GL-free code (options, camera, playback, hosting the runtime), shared with the tests; glTF loading and
 # posing come from the editor tools' romface_gltf library (the same code the tools bake with),
 # TRC reading and the UDP receiver from romface_tools_core.
 add_library(romface_viewer_model STATIC
@@ -33,6 +33,7 @@ add_library(romface_viewer_model STATIC
   playback.cpp
   runtime_host.cpp
   marker_overlay.cpp
+  viewer_options.cpp
 )
 target_include_directories(romface_viewer_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(romface_viewer_model PUBLIC glm::glm romface::runtime romface_gltf
@@ -41,7 +42,6 @@ romface_target_warnings(romface_viewer_model)
 
 add_executable(romface_viewer
   main.cpp
-  viewer_options.cpp
   viewer_ui.cpp
   scene.cpp
   skin_shader.cpp

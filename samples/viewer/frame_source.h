@@ -1,16 +1,49 @@
 // Where marker frames come from. A FrameSource delivers frames in the rig's marker order
 // (romface_rig_marker_name), capture units of the profile, NaN for a missing marker.
 //   TakeSource (take_source.h): a take on disk (TRC, C3D or baked .take), seekable, with a timeline.
-//   LiveSource (to come, on editor_tools/core/stream_receiver.h): frames as they arrive over UDP;
-//   frame_count() is 0 and the host calls poll() once per display frame instead of seeking.
+//   LiveSource (live_source.h, on editor_tools/core/stream_receiver.h): frames as they arrive
+//   over UDP; frame_count() is 0 and the host calls poll() once per display frame instead of
+//   seeking (headless renders call wait_for_frame() first), and shows live_status().
+// A new live transport (a NatNet client, say) is one more FrameSource with poll(),
+// wait_for_frame() and live_status(), opened by its own open_*_source() factory that
+// RuntimeHost::open() calls for its command-line option; the viewer needs nothing else.
 #ifndef ROMFACE_VIEWER_FRAME_SOURCE_H
 #define ROMFACE_VIEWER_FRAME_SOURCE_H
 
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <string>
 
 namespace romface_viewer {
+
+// What a live source shows in the panel's "Live" section and in headless messages. Counters
+// run from when the source was opened; a field a transport does not know stays at its default.
+struct LiveStatus {
+  std::string transport;   // what it listens on or talks to: "udp 127.0.0.1:9763"
+  std::string server;      // who sends, when the transport says: "Motive 3.1.0.0, NatNet 4.1"
+                           // ("" for romface's UDP stream, whose packets do not say)
+  bool connected = false;  // a sender or server is bound (UDP: a NAMES packet arrived)
+  // What the user should know or do now, "" when all is well: "nothing received yet: is ...",
+  // "no server answered within 2 s, retrying ...", "stalled 1.2 s". Headless errors quote it.
+  std::string message;
+  double rate_hz = 0.0;            // the sender's nominal frame rate, 0 if unknown
+  bool has_frame = false;          // a frame arrived (last_frame_number is valid)
+  uint64_t last_frame_number = 0;  // the sender's number of the latest frame
+  uint64_t frames = 0;             // frames accepted
+  uint64_t dropped = 0;            // frame numbers skipped between accepted frames (lost)
+  uint64_t occluded = 0;        // missing marker samples (NaN) in the latest frame, counting only
+                                // markers the sender carries (markers_matched of them)
+  uint64_t occluded_total = 0;  // the same summed over every accepted frame
+  size_t markers_matched = 0;   // rig markers the sender carries ...
+  size_t markers_expected = 0;  // ... of this many (the rig's markers)
+  // Since the latest frame arrived; infinity before the first.
+  double seconds_since_frame = std::numeric_limits<double>::infinity();
+  bool stale = false;  // the latest frame is too old to solve: the face goes through the
+                       // solver's dropout policy (hold, then ease to rest)
+  std::string details;  // transport counters for experts, one line ("" if none): UDP's
+                        // "received 1300 accepted 1240 dup 2 reord 1 lost 5 bad 0/0/0/0"
+};
 
 class FrameSource {
  public:
@@ -31,11 +64,16 @@ class FrameSource {
   // Writes marker_count() * 3 floats of frame `frame` (< frame_count()).
   virtual void read_frame(size_t frame, float* markers) const = 0;
 
-  // Live sources: the newest frame that arrived since the last call, with its time in seconds;
-  // false when none did.
+  // Live sources: drains what arrived and writes the markers to solve now (marker_count() * 3
+  // floats): the latest frame while it is fresh, all NaN once it is stale. `time` is the host's
+  // clock in seconds since the source was opened (non-decreasing: solve at it). False for takes.
   virtual bool poll(float* /*markers*/, double& /*time*/) { return false; }
-  // Counters for the UI (frames received, dropped ...); empty for takes.
-  virtual std::string status() const { return std::string(); }
+  // Live sources: blocks until a frame newer than the one the last poll() delivered has arrived
+  // (true; poll() then delivers it, or a newer one) or `timeout_seconds` passed (false). For
+  // hosts without a frame loop (headless renders). False at once for takes.
+  virtual bool wait_for_frame(double /*timeout_seconds*/) { return false; }
+  // Live sources: fills `status` and returns true; takes return false.
+  virtual bool live_status(LiveStatus& /*status*/) const { return false; }
 
   double duration() const { return frame_count() > 1 ? frame_time(frame_count() - 1) : 0.0; }
   // The last frame whose time is <= `time` (the first frame for earlier times).

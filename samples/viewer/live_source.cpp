@@ -2,6 +2,8 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <limits>
 #include <vector>
 
 #include "stream_receiver.h"
@@ -15,6 +17,8 @@ double metres_per_unit_of(const std::string& units) {
   if (units == "mm") return 0.001;
   return 0.0;  // unknown: take the profile's
 }
+
+std::string count(uint64_t value) { return std::to_string(static_cast<unsigned long long>(value)); }
 
 class LiveSource final : public FrameSource {
  public:
@@ -46,7 +50,7 @@ class LiveSource final : public FrameSource {
   double frame_time(size_t /*frame*/) const override { return 0.0; }
   void read_frame(size_t /*frame*/, float* /*markers*/) const override {}
 
-  // Every display frame yields a frame: the latest while fresh, else all missing.
+  // Every call yields a frame: the latest while fresh, else all missing.
   bool poll(float* markers, double& time) override {
     receiver_.poll();
     const Clock::time_point now = Clock::now();
@@ -58,16 +62,86 @@ class LiveSource final : public FrameSource {
                             : 1.0f;
     for (size_t value = 0; value < marker_count_ * 3; ++value)
       markers[value] = latest ? latest[value] * scale : NAN;
+    delivered_sequence_ = receiver_.has_frame() ? receiver_.latest().sequence : 0;
     return true;
   }
-  std::string status() const override { return receiver_.status_line(Clock::now()); }
+
+  bool wait_for_frame(double timeout_seconds) override {
+    const Clock::time_point deadline =
+        Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                           std::chrono::duration<double>(std::fmax(timeout_seconds, 0.0)));
+    for (;;) {
+      receiver_.poll();
+      if (receiver_.has_frame() && receiver_.latest().sequence != delivered_sequence_) return true;
+      const double remaining = std::chrono::duration<double>(deadline - Clock::now()).count();
+      if (remaining <= 0.0) return false;
+      receiver_.wait_readable(remaining);
+    }
+  }
+
+  bool live_status(LiveStatus& status) const override {
+    const Clock::time_point now = Clock::now();
+    const romface::tools::StreamCounters& counters = receiver_.counters();
+    status = LiveStatus();
+    status.transport = "udp " + receiver_.address();
+    status.connected = receiver_.has_session();
+    status.rate_hz = receiver_.stream_rate_hz();
+    status.has_frame = receiver_.has_frame();
+    status.last_frame_number = receiver_.latest().frame_number;
+    status.frames = counters.accepted;
+    status.dropped = counters.dropped;
+    status.occluded = receiver_.has_frame() ? receiver_.latest().occluded : 0;
+    status.occluded_total = counters.occluded;
+    status.markers_matched = receiver_.has_session() ? receiver_.matched_marker_count() : 0;
+    status.markers_expected = marker_count_;
+    status.seconds_since_frame = receiver_.seconds_since_frame(now);
+    status.stale = receiver_.has_frame() && receiver_.is_stale(now);
+    status.details = "received " + count(counters.received) + " accepted " +
+                     count(counters.accepted) + " dup " + count(counters.duplicates) +
+                     " reord " + count(counters.reordered) + " lost " + count(counters.dropped) +
+                     " bad " + count(counters.malformed) + "/" + count(counters.truncated) + "/" +
+                     count(counters.bad_crc) + "/" + count(counters.wrong_session) +
+                     " (malformed/truncated/CRC/session)";
+    status.message = message(status, counters);
+    return true;
+  }
 
  private:
   using Clock = romface::tools::StreamReceiver::Clock;
+
+  // The first thing wrong, with what to check.
+  std::string message(const LiveStatus& status,
+                      const romface::tools::StreamCounters& counters) const {
+    const std::string address = receiver_.address();
+    if (counters.received == 0)
+      return "nothing received yet: is a sender running and sending to " + address +
+             " (romface stream TAKE --to " + address + ", or the capture system's stream " +
+             "settings)? Check the port and any firewall.";
+    if (!status.connected) {
+      if (counters.wrong_session > 0)
+        return "frames arrive but no NAMES packet yet (a sender repeats it every second)";
+      return count(counters.received) +
+             " packets received, none of them romface stream packets (docs/stream.md): is " +
+             "another program sending to " + address + "?";
+    }
+    if (status.markers_matched == 0)
+      return "the stream carries none of the rig's " + std::to_string(marker_count_) +
+             " markers: is it the performer's marker set?";
+    if (!status.has_frame) return "NAMES received, waiting for frames";
+    if (status.stale) {
+      char text[96];
+      std::snprintf(text, sizeof text, "stalled %.1f s: the face holds, then eases to rest",
+                    status.seconds_since_frame);
+      return text;
+    }
+    return std::string();
+  }
+
   romface::tools::StreamReceiver receiver_;
   size_t marker_count_ = 0;
   double profile_metres_per_unit_ = 0.001;
   Clock::time_point start_;
+  uint64_t delivered_sequence_ = 0;  // latest().sequence at the last poll(); 0: none delivered
 };
 
 }  // namespace

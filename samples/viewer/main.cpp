@@ -1,8 +1,9 @@
 // romface_viewer: a sample host of the romface runtime. Loads a glTF head, a profile, a mapping
 // and a take (TRC, C3D or baked), solves every frame through the public C API and draws the posed
 // face (two side by side to compare methods) with the markers beside it. Interactive with a
-// Dear ImGui panel, or headless to PNG (--screenshot, --frames).
+// Dear ImGui panel, or headless to PNG (--screenshot, --frames), from a take or a live stream.
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -148,6 +149,7 @@ struct Viewer {
                   method_label(host->driver().face(1).method));
     else
       std::printf("romface_viewer: method %s\n", method_label(host->driver().face(0).method));
+    std::fflush(stdout);  // a live source's address (with port 0: its port) for whoever waits
   }
 
   void print_solve_times() const {
@@ -174,6 +176,96 @@ bool render_to_png(Viewer& viewer, OffscreenTarget& target, const std::string& p
   return write_png(path, options.width, options.height, pixels, error);
 }
 
+unsigned long long stream_frame(const RuntimeHost& host) {
+  LiveStatus status;
+  host.live_status(status);
+  return static_cast<unsigned long long>(status.last_frame_number);
+}
+
+// Headless live renders end with this when no frame arrives for --live-timeout seconds.
+int live_timeout(const Viewer& viewer, int images_written) {
+  LiveStatus status;
+  viewer.host->live_status(status);
+  char seconds[32];
+  std::snprintf(seconds, sizeof seconds, "%g s", static_cast<double>(viewer.options->live_timeout_seconds));
+  if (!status.has_frame)
+    return fail("no live frame arrived within " + std::string(seconds) + " on " + status.transport +
+                (status.message.empty() ? std::string() : ": " + status.message));
+  return fail("the live stream on " + status.transport + " stopped: no new frame for " + seconds +
+              " after stream frame " + std::to_string(status.last_frame_number) + " (" +
+              std::to_string(images_written) + " of " +
+              std::to_string(viewer.options->frame_count) + " images written)");
+}
+
+// Milliseconds from the arrival of the frame last solved to now.
+double milliseconds_since_frame(const RuntimeHost& host) {
+  LiveStatus status;
+  host.live_status(status);
+  return status.seconds_since_frame * 1e3;
+}
+
+// Live --screenshot: waits for the first frame, solves the stream as it arrives for
+// kLiveScreenshotSettleSeconds, renders the last frame solved. Live --frames: one image per newly
+// arrived frame, each solved from a poll right before it (frames that arrive while an image
+// renders are skipped: the newest is the one shown, as in the window).
+int run_headless_live(Viewer& viewer, OffscreenTarget& target) {
+  using Clock = std::chrono::steady_clock;
+  const ViewerOptions& options = *viewer.options;
+  RuntimeHost& host = *viewer.host;
+  const double timeout = options.live_timeout_seconds;
+  std::string error;
+  if (!viewer.update_scene(0.0f, error)) return fail(error);
+  viewer.frame_camera(options.width, options.height);
+  std::fflush(stdout);  // the address (port 0: the port) before the wait
+  if (options.frame_count == 0) {
+    if (!host.wait_for_live_frame(timeout)) return live_timeout(viewer, 0);
+    host.update(0.0);
+    const Clock::time_point settled =
+        Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                           std::chrono::duration<double>(kLiveScreenshotSettleSeconds));
+    for (;;) {
+      const double remaining = std::chrono::duration<double>(settled - Clock::now()).count();
+      if (remaining <= 0.0) break;
+      if (host.wait_for_live_frame(remaining)) host.update(0.0);
+    }
+    const double latency = milliseconds_since_frame(host);
+    if (!viewer.update_scene(0.0f, error)) return fail(error);
+    if (!render_to_png(viewer, target, options.screenshot_path, error)) return fail(error);
+    std::printf("romface_viewer: wrote %s (%dx%d, %d MSAA samples, stream frame %llu, solved %.2f ms "
+                "after it arrived)\n",
+                options.screenshot_path.c_str(), options.width, options.height, target.samples(),
+                stream_frame(host), latency);
+    viewer.print_solve_times();
+    return 0;
+  }
+  double latency_sum = 0.0, latency_max = 0.0;
+  for (int index = 0; index < options.frame_count; ++index) {
+    if (!host.wait_for_live_frame(timeout)) return live_timeout(viewer, index);
+    host.update(0.0);  // polls right before the solve: the newest frame
+    const double latency = milliseconds_since_frame(host);
+    latency_sum += latency;
+    latency_max = std::max(latency_max, latency);
+    if (!viewer.update_scene(0.0f, error)) return fail(error);
+    char name[32];
+    std::snprintf(name, sizeof name, "frame_%04d.png", index);
+    const std::string path = (std::filesystem::path(options.out_dir) / name).string();
+    if (!render_to_png(viewer, target, path, error)) return fail(error);
+    std::printf("%s stream frame %llu (solved %.2f ms after it arrived)\n", path.c_str(),
+                stream_frame(host), latency);
+    std::fflush(stdout);
+  }
+  LiveStatus status;
+  host.live_status(status);
+  std::printf("romface_viewer: wrote %d frames (%dx%d) to %s; %llu stream frames arrived, %llu "
+              "lost in transit; solved on average %.2f ms (at most %.2f ms) after arrival\n",
+              options.frame_count, options.width, options.height, options.out_dir.c_str(),
+              static_cast<unsigned long long>(status.frames),
+              static_cast<unsigned long long>(status.dropped), latency_sum / options.frame_count,
+              latency_max);
+  viewer.print_solve_times();
+  return 0;
+}
+
 // --screenshot: solves every take frame up to --time (as playback does), renders, writes.
 // --frames: N frames spread over the take (or --fps apart), solved in order.
 int run_headless(Viewer& viewer) {
@@ -182,6 +274,13 @@ int run_headless(Viewer& viewer) {
   std::string error;
   if (!target.create(options.width, options.height, options.samples, error)) return fail(error);
   viewer.print_faces();
+  if (options.frame_count > 0) {
+    std::error_code filesystem_error;
+    std::filesystem::create_directories(options.out_dir, filesystem_error);
+    if (filesystem_error)
+      return fail(options.out_dir + ": cannot create the folder (" + filesystem_error.message() + ")");
+  }
+  if (viewer.host && viewer.host->live()) return run_headless_live(viewer, target);
   if (options.frame_count == 0) {
     if (viewer.host) viewer.host->show_time(options.time_seconds);
     if (!viewer.update_scene(options.time_seconds, error)) return fail(error);
@@ -196,10 +295,6 @@ int run_headless(Viewer& viewer) {
     viewer.print_solve_times();
     return 0;
   }
-  std::error_code filesystem_error;
-  std::filesystem::create_directories(options.out_dir, filesystem_error);
-  if (filesystem_error)
-    return fail(options.out_dir + ": cannot create the folder (" + filesystem_error.message() + ")");
   RuntimeHost& host = *viewer.host;
   const double duration = host.source().duration();
   viewer.update_scene(0.0f, error);
@@ -318,8 +413,12 @@ int run_interactive(GLFWwindow* window, Viewer& viewer) {
   bool first = true;
   int last_scene_left = -1;
   // --ui-screenshot steps a fixed 1/60 s per frame so the picture does not depend on the machine.
+  // A live source counts the frames from the first live frame (for --live-timeout at most).
   const bool capture = !viewer.options->ui_screenshot_path.empty();
-  const int capture_frame = 60;
+  const bool capture_live = capture && viewer.host && viewer.host->live();
+  const double capture_give_up =
+      glfwGetTime() + static_cast<double>(viewer.options->live_timeout_seconds);
+  int capture_frame = capture_live ? -1 : 60;
   for (int frame = 0; !glfwWindowShouldClose(window) && !viewer.ui.quit; ++frame) {
     glfwPollEvents();
     const double now = glfwGetTime();
@@ -371,6 +470,15 @@ int run_interactive(GLFWwindow* window, Viewer& viewer) {
       viewer.scene.render(width, height, viewer.camera, scene_left);
     }
     ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+    if (capture_live && capture_frame < 0) {
+      LiveStatus status;
+      viewer.host->live_status(status);
+      if (status.has_frame) capture_frame = frame + 60;
+      else if (glfwGetTime() > capture_give_up) {
+        result = live_timeout(viewer, 0);
+        break;
+      }
+    }
     if (capture && frame == capture_frame) {
       result = write_window(viewer.options->ui_screenshot_path, width, height) ? 0 : 1;
       break;

@@ -36,8 +36,14 @@ class RuntimeHost {
   const Timeline& timeline() const { return *timeline_; }
 
   // Takes: moves the play head by `wall_seconds` and solves up to the frame it shows.
-  // Live: solves the newest frame.
+  // Live: polls the source and solves what it delivers (the newest frame, or all-missing once
+  // it is stale) at the host's clock, right away: nothing runs between the poll and the solve.
   void update(double wall_seconds);
+  // Live: blocks until a frame newer than the last solved one has arrived (true) or
+  // `timeout_seconds` passed (false); update() then solves it. Headless renders wait with it.
+  bool wait_for_live_frame(double timeout_seconds) { return source_->wait_for_frame(timeout_seconds); }
+  // Live: the source's status (false for takes).
+  bool live_status(LiveStatus& status) const { return source_->live_status(status); }
   // Takes: solves up to the frame shown at `time` (headless renders).
   void show_time(double time);
   // Solves done by the last update / show_time.

@@ -35,14 +35,15 @@ bool is_method_name(const std::string& name, bool allow_default) {
 
 bool check_combinations(const ViewerOptions& options, std::string& error) {
   const bool runtime_option = !options.profile_path.empty() || !options.mapping_path.empty();
+  const std::string live = options.live_option();
   if (runtime_option || options.hosts_runtime()) {
     if (options.profile_path.empty() || options.mapping_path.empty() ||
         !options.hosts_runtime()) {
       error = "--profile, --mapping and --take (or --listen) go together";
       return false;
     }
-    if (!options.take_path.empty() && !options.listen_address.empty()) {
-      error = "--take and --listen exclude each other";
+    if (!options.take_path.empty() && options.live()) {
+      error = "--take and " + live + " exclude each other";
       return false;
     }
     if (!options.animation.empty()) {
@@ -62,16 +63,22 @@ bool check_combinations(const ViewerOptions& options, std::string& error) {
     error = "--screenshot and --frames exclude each other";
     return false;
   }
-  if (!options.listen_address.empty() && options.headless()) {
-    error = "--listen is interactive (live frames have no time to render at)";
-    return false;
-  }
   if (!options.ui_screenshot_path.empty() && options.headless()) {
     error = "--ui-screenshot is for the window, not with --screenshot or --frames";
     return false;
   }
-  if (options.frame_count > 0 && options.take_path.empty()) {
-    error = "--frames needs a take (--take)";
+  if (options.frame_count > 0 && !options.hosts_runtime()) {
+    error = "--frames needs a take (--take) or a live source (--listen)";
+    return false;
+  }
+  if (options.live() && options.fps > 0.0f) {
+    error = "--fps is for takes: with " + live + ", --frames renders one image per arriving frame";
+    return false;
+  }
+  if (options.live_timeout_given &&
+      !(options.live() && (options.headless() || !options.ui_screenshot_path.empty()))) {
+    error = "--live-timeout is for live renders (--listen with --frames, --screenshot or "
+            "--ui-screenshot)";
     return false;
   }
   return true;
@@ -83,8 +90,9 @@ const char* viewer_usage() {
   return "usage: romface_viewer MODEL.glb [--profile P.json --mapping M.json --take T.trc|T.c3d|T.take]\n"
          "                      [--method M] [--compare M] [--speed X] [--loop] [--markers]\n"
          "                      [--screenshot OUT.png [--time T]] [--frames N --out-dir DIR [--fps F]]\n"
-         "                      [--listen HOST:PORT] [--width W] [--height H] [--yaw DEG] [--pitch DEG]\n"
-         "                      [--samples N] [--test-pose JOINT=DEG]... [--animation NAME|INDEX]\n"
+         "                      [--listen HOST:PORT [--live-timeout S]] [--width W] [--height H]\n"
+         "                      [--yaw DEG] [--pitch DEG]"
+         " [--samples N] [--test-pose JOINT=DEG]... [--animation NAME|INDEX]\n"
          "  --profile P.json      performance profile (romface profile)\n"
          "  --mapping M.json      mapping from the profile's markers to the model's bones\n"
          "  --take T.trc|T.c3d|T.take  marker take to play: a TRC or C3D (raw frames, stabilised\n"
@@ -92,7 +100,12 @@ const char* viewer_usage() {
          "  --subject NAME        C3D: play this subject's points (a file with several subjects)\n"
          "  --rate-from header|time  TRC: the rate from DataRate (default) or the Time column\n"
          "  --keep-origin         C3D: samples at exactly (0, 0, 0) are data, not missing\n"
-         "  --listen HOST:PORT    live marker frames over UDP instead of a take\n"
+         "  --listen HOST:PORT    live marker frames over UDP (romface stream, docs/stream.md) instead\n"
+         "                        of a take; port 0 listens on any free port (printed). Headless,\n"
+         "                        --frames N renders one image per newly arrived frame and prints\n"
+         "                        its stream frame number; --screenshot waits for the first frame,\n"
+         "                        plays 0.5 s of stream, then renders the latest\n"
+         "  --live-timeout S      live renders: fail when no frame arrives for S seconds (default 10)\n"
          "  --method M            default (the mapping's), rom, rom_thesis, displacement or direct\n"
          "  --compare M           a second face solved with method M, to the right of the first\n"
          "  --speed X             playback speed (default 1)\n"
@@ -102,11 +115,13 @@ const char* viewer_usage() {
          "  --time T              take (or animation) time in seconds of --screenshot, or where the\n"
          "                        window starts playing (default 0); every take frame up to T is\n"
          "                        solved first, as in playback\n"
-         "  --frames N            render N frames spread over the take (or --fps apart) to\n"
+         "  --frames N            render N frames spread over the take (or --fps apart; live: one per\n"
+         "                        arriving frame) to\n"
          "  --out-dir DIR         DIR/frame_0000.png ..., print their paths, exit\n"
          "  --fps F               spacing of --frames (default: N frames over the whole take)\n"
          "  --ui-screenshot OUT.png  open the window with its panel, play 60 frames at 60 Hz, write\n"
-         "                        what the window shows, exit (for documentation)\n"
+         "                        what the window shows, exit (for documentation); with --listen the\n"
+         "                        60 frames count from the first live frame\n"
          "  --width W, --height H image or window size in pixels (default 960 x 720)\n"
          "  --yaw DEG, --pitch DEG camera orbit; yaw 0, pitch 0 looks at the face from the front\n"
          "  --samples N           MSAA samples for offscreen renders (default 4, 0 disables)\n"
@@ -190,6 +205,14 @@ bool parse_viewer_options(int argc, const char* const* argv, ViewerOptions& opti
         error = argument + ": \"" + argv[index] + "\" is not a positive number";
         return false;
       }
+    } else if (argument == "--live-timeout") {
+      if (!has_value) return value_missing();
+      if (!parse_float(argv[++index], options.live_timeout_seconds) ||
+          options.live_timeout_seconds <= 0.0f || options.live_timeout_seconds > 3600.0f) {
+        error = argument + ": \"" + argv[index] + "\" is not a number of seconds in (0, 3600]";
+        return false;
+      }
+      options.live_timeout_given = true;
     } else if (argument == "--frames") {
       if (!has_value) return value_missing();
       if (!parse_int(argv[++index], 1, 100000, options.frame_count)) {

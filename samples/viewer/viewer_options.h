@@ -7,6 +7,10 @@
 
 namespace romface_viewer {
 
+// Headless live renders (--listen with --screenshot): the stream plays this long after its first
+// frame before the picture is taken, so the face shows the stream as it runs, not its first pose.
+constexpr double kLiveScreenshotSettleSeconds = 0.5;
+
 // A joint rotated about its local X axis on top of its rest rotation (`--test-pose jaw=15`).
 struct TestPoseRotation {
   std::string joint;
@@ -33,19 +37,27 @@ struct ViewerOptions {
   std::string subject;          // --subject NAME: one subject's points of a C3D
   std::string rate_from = "header";  // --rate-from header|time (TRC)
   bool keep_origin = false;     // --keep-origin: C3D (0, 0, 0) samples are data
-  std::string listen_address;   // --listen HOST:PORT (live frames)
+  std::string listen_address;   // --listen HOST:PORT (live frames over romface's UDP stream)
+  float live_timeout_seconds = 10.0f;  // --live-timeout: headless live renders give up after it
+  bool live_timeout_given = false;
   std::string method = "default";  // default (the mapping's), rom, rom_thesis, displacement, direct
   std::string compare_method;   // empty: one face
   float speed = 1.0f;
   bool loop = false;
   bool markers = false;         // marker overlay
-  int frame_count = 0;          // --frames N: render N images into out_dir and exit
+  int frame_count = 0;          // --frames N: render N images into out_dir and exit (live: one
+                                // per newly arrived frame)
   std::string out_dir;
   float fps = 0.0f;             // --fps: spacing of --frames; 0 spreads them over the take
   std::string ui_screenshot_path;  // --ui-screenshot: the interactive window after 60 frames
 
   bool headless() const { return !screenshot_path.empty() || frame_count > 0; }
-  bool hosts_runtime() const { return !take_path.empty() || !listen_address.empty(); }
+  // A live source is given. A new transport (--natnet) adds its address here and to
+  // live_option(); the checks and the headless modes then treat it as --listen.
+  bool live() const { return !listen_address.empty(); }
+  // The live source's option for messages ("--listen"), "" without one.
+  const char* live_option() const { return !listen_address.empty() ? "--listen" : ""; }
+  bool hosts_runtime() const { return !take_path.empty() || live(); }
 };
 
 const char* viewer_usage();

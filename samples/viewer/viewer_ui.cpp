@@ -81,6 +81,48 @@ void face_status(const RuntimeHost& host, const UiState& state, size_t face_inde
   ImGui::TextWrapped("at a limit: %s", clamped.empty() ? "none" : clamped.c_str());
 }
 
+// The "Live" section: who sends, how fast, what is lost or hidden, and what to check.
+void live_section(const RuntimeHost& host) {
+  LiveStatus status;
+  if (!host.live_status(status)) return;
+  ImGui::Separator();
+  ImGui::TextUnformatted("Live");
+  ImGui::SameLine();
+  const ImVec4 good(0.45f, 0.85f, 0.45f, 1.0f), warn(1.0f, 0.75f, 0.3f, 1.0f),
+      bad(1.0f, 0.4f, 0.4f, 1.0f);
+  const bool flowing = status.has_frame && !status.stale;
+  ImGui::TextColored(flowing ? good : status.stale ? bad : warn, "%s",
+                     flowing ? "receiving" : status.stale ? "stalled"
+                                          : status.connected ? "connected, no frames"
+                                                             : "waiting");
+  ImGui::SameLine();
+  ImGui::TextUnformatted(status.transport.c_str());
+  if (!status.server.empty()) ImGui::Text("server %s", status.server.c_str());
+  if (!status.message.empty()) {
+    ImGui::PushStyleColor(ImGuiCol_Text, status.stale || !status.connected ? bad : warn);
+    ImGui::TextWrapped("%s", status.message.c_str());
+    ImGui::PopStyleColor();
+  }
+  if (status.rate_hz > 0.0) ImGui::Text("rate %.1f Hz", status.rate_hz);
+  else ImGui::TextUnformatted("rate unknown");
+  ImGui::SameLine();
+  ImGui::Text("  markers %zu of %zu", status.markers_matched, status.markers_expected);
+  if (status.has_frame)
+    ImGui::Text("frame %llu, %.0f ms ago", static_cast<unsigned long long>(status.last_frame_number),
+                status.seconds_since_frame * 1e3);
+  else
+    ImGui::TextUnformatted("frame: none yet");
+  ImGui::Text("frames %llu, dropped %llu", static_cast<unsigned long long>(status.frames),
+              static_cast<unsigned long long>(status.dropped));
+  ImGui::Text("occluded %llu now, %llu in all", static_cast<unsigned long long>(status.occluded),
+              static_cast<unsigned long long>(status.occluded_total));
+  if (!status.details.empty()) {
+    ImGui::PushStyleColor(ImGuiCol_Text, ImGui::GetStyle().Colors[ImGuiCol_TextDisabled]);
+    ImGui::TextWrapped("%s", status.details.c_str());
+    ImGui::PopStyleColor();
+  }
+}
+
 }  // namespace
 
 void handle_shortcuts(RuntimeHost* host, UiState& state) {
@@ -124,7 +166,7 @@ void draw_panel(RuntimeHost* host, UiState& state) {
   }
   ImGui::TextWrapped("%s", host->source().description().c_str());
   if (host->live()) {
-    ImGui::TextWrapped("%s", host->source().status().c_str());
+    live_section(*host);
   } else {
     timeline_controls(*host);
   }

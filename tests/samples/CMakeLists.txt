@@ -171,6 +171,62 @@ add_test(NAME "viewer: --frames writes N numbered images and prints them"
 set_tests_properties("viewer: --frames writes N numbered images and prints them" PROPERTIES
   RESOURCE_LOCK xvfb TIMEOUT 120 FIXTURES_REQUIRED viewer_profile)
 
+# ---- Live streams, on loopback only -----------------------------------------------------------
+# live_stream_driver runs the viewer on --listen 127.0.0.1:0 (a free port, which it prints) and
+# feeds it with `romface stream`, restarting the sender until the viewer exits, so the tests do
+# not depend on when the viewer starts listening.
+add_executable(live_stream_driver live_stream_driver.cpp)
+romface_target_warnings(live_stream_driver)
+set(live_viewer ${headless} $<TARGET_FILE:romface_viewer> ${model} --width 640 --height 480
+    --profile ${profile} --mapping ${mapping} --method rom --listen 127.0.0.1:0)
+if(TARGET romface_cli)
+  # Frames 400-411 of the jaw take (6.67-6.85 s: the jaw wide open), again and again.
+  set(live_sender $<TARGET_FILE:romface_cli> stream ${jaw_take} --to 127.0.0.1:@PORT@ --start 400
+      --frames 12 --names-every 0.05)
+  add_test(NAME "viewer: live --frames renders one image per arriving stream frame"
+    COMMAND ${CMAKE_COMMAND}
+      "-DCOMMAND=$<TARGET_FILE:live_stream_driver>;--timeout;90;--run;${live_viewer};--frames;3;--out-dir;${shots}/live;--sender;${live_sender}"
+      "-DDIR=${shots}/live" -DCOUNT=3 "-DFRAME_LINE= stream frame 4(0[0-9]|1[01]) \\(solved"
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_frames.cmake)
+  set_tests_properties("viewer: live --frames renders one image per arriving stream frame"
+    PROPERTIES RESOURCE_LOCK xvfb TIMEOUT 120 FIXTURES_REQUIRED viewer_profile
+    FIXTURES_SETUP viewer_live_frames)
+  foreach(index 0 1 2)
+    set(live_frame ${shots}/live/frame_000${index}.png)
+    viewer_check("live frame ${index}: the jaw opening changes the mouth region"
+      "viewer_take_neutral;viewer_live_frames"
+      differ ${shots}/take_neutral.png ${live_frame} 0.30,0.70,0.70,0.95 0.15 1.0)
+    viewer_check("live frame ${index}: the forehead is unchanged"
+      "viewer_take_neutral;viewer_live_frames"
+      differ ${shots}/take_neutral.png ${live_frame} 0.20,0.03,0.80,0.30 0.0 0.005)
+  endforeach()
+
+  # Frame 405 alone (6.75 s), one session after another: the live picture is the take's.
+  add_test(NAME "viewer: live --screenshot renders after half a second of stream"
+    COMMAND $<TARGET_FILE:live_stream_driver> --timeout 90 --pause 0.02
+      --run ${live_viewer} --screenshot ${shots}/live_screenshot.png
+      --sender $<TARGET_FILE:romface_cli> stream ${jaw_take} --to 127.0.0.1:@PORT@ --start 405
+      --frames 1)
+  set_tests_properties("viewer: live --screenshot renders after half a second of stream"
+    PROPERTIES RESOURCE_LOCK xvfb TIMEOUT 120 FIXTURES_REQUIRED viewer_profile
+    FIXTURES_SETUP viewer_live_screenshot
+    PASS_REGULAR_EXPRESSION "wrote [^\n]*live_screenshot\\.png \\(640x480, [0-9]+ MSAA samples, stream frame 405, solved")
+  viewer_check("a live frame renders as the take's same frame does"
+    "viewer_take_open;viewer_live_screenshot"
+    identical ${shots}/take_open.png ${shots}/live_screenshot.png)
+endif()
+
+add_test(NAME "viewer: live --frames without a stream fails after --live-timeout naming the address"
+  COMMAND ${CMAKE_COMMAND}
+    "-DCOMMAND=${live_viewer};--frames;3;--out-dir;${shots}/live_never;--live-timeout;1"
+    "-DEXPECT=^romface_viewer: no live frame arrived within 1 s on udp 127\\.0\\.0\\.1:[0-9]+: nothing received yet: is a sender running and sending to 127\\.0\\.0\\.1:[0-9]+ \\(romface stream TAKE --to 127\\.0\\.0\\.1:[0-9]+, or the capture system's stream settings\\)\\? Check the port and any firewall\\.\n$"
+    -DMAX_SECONDS=4 -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_failure.cmake)
+set_tests_properties("viewer: live --frames without a stream fails after --live-timeout naming the address"
+  PROPERTIES RESOURCE_LOCK xvfb TIMEOUT 60 FIXTURES_REQUIRED viewer_profile)
+viewer_expect_failure("--fps with --listen exits 1" "--fps is for takes: with --listen"
+  ${model} --profile ${profile} --mapping ${mapping} --listen 127.0.0.1:0 --frames 3
+  --out-dir ${shots}/never --fps 30)
+
 viewer_expect_failure("a missing profile exits 1 naming the file" "no_such\\.profile\\.json"
   ${model} --profile ${shots}/no_such.profile.json --mapping ${mapping} --take ${jaw_take}
   --screenshot ${shots}/never.png)

@@ -1,5 +1,6 @@
 # Runs COMMAND (a ;-list) that must exit 0 and write COUNT files DIR/frame_NNNN.png, printing
-# each path. cmake -DCOMMAND=... -DDIR=... -DCOUNT=... -P expect_frames.cmake
+# each path (followed by what the regex FRAME_LINE matches, when given).
+# cmake -DCOMMAND=... -DDIR=... -DCOUNT=... [-DFRAME_LINE=regex] -P expect_frames.cmake
 file(REMOVE_RECURSE "${DIR}")
 execute_process(COMMAND ${COMMAND} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 if(NOT rc EQUAL 0)
@@ -19,8 +20,8 @@ foreach(index 0 ${last})
   if(NOT EXISTS "${DIR}/frame_${name}.png")
     message(FATAL_ERROR "${DIR}/frame_${name}.png is missing")
   endif()
-  if(NOT out MATCHES "frame_${name}\\.png")
-    message(FATAL_ERROR "stdout does not name frame_${name}.png:\n${out}")
+  if(NOT out MATCHES "frame_${name}\\.png${FRAME_LINE}")
+    message(FATAL_ERROR "stdout does not name frame_${name}.png${FRAME_LINE}:\n${out}")
   endif()
 endforeach()
 message(STATUS "${written} frames:\n${out}")

@@ -1,10 +1,12 @@
 // The viewer's runtime hosting, GL-free: timeline, frame lookup, playback replay after a scrub,
-// marker regions and the overlay placement. The profile is made here from the jaw take (rest =
+// marker regions and the overlay placement, the live source on loopback, the command line. The profile is made here from the jaw take (rest =
 // frame 0, min/max over the take), so the tests do not depend on `romface profile`.
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <catch2/catch.hpp>
@@ -13,12 +15,16 @@
 #include "face_driver.h"
 #include "frame_source.h"
 #include "gltf_model.h"
+#include "live_source.h"
 #include "marker_overlay.h"
 #include "playback.h"
 #include "runtime_skeleton.h"
+#include "stream_packet.h"
+#include "stream_receiver.h"
 #include "take_source.h"
 #include "temp_dir.h"
 #include "trc.h"
+#include "viewer_options.h"
 
 using namespace romface_viewer;
 
@@ -237,4 +243,155 @@ TEST_CASE("the overlay fits the rest markers beside the head") {
   CHECK(placement.model_max.x < head_min.x);
   CHECK(placement.model_min.y < chin.y);
   CHECK(placement.model_max.y > top.y);
+}
+
+TEST_CASE("a live source on loopback: status before and after frames, waiting, polling") {
+  romface_gltf::GltfModel model;
+  std::string error;
+  REQUIRE(romface_gltf::load_gltf_model(kHead, model, error));
+  const romface_gltf::RuntimeSkeleton skeleton(model);
+  FaceDriver driver;
+  REQUIRE(driver.create(write_jaw_profile(), kMapping, skeleton.desc(), ROMFACE_METHOD_ROM,
+                        ROMFACE_METHOD_DIRECT, error));
+  const romface_rig* rig = driver.rig();
+  const size_t rig_markers = romface_rig_marker_count(rig);
+  const auto source = open_live_source("127.0.0.1:0", rig,
+                                       romface_profile_metres_per_unit(driver.profile()), error);
+  INFO(error);
+  REQUIRE(source);
+  CHECK(source->frame_count() == 0);
+
+  LiveStatus status;
+  REQUIRE(source->live_status(status));
+  REQUIRE(status.transport.rfind("udp 127.0.0.1:", 0) == 0);
+  const std::string address = status.transport.substr(4);
+  CHECK(address != "127.0.0.1:0");
+  CHECK(status.message == "nothing received yet: is a sender running and sending to " + address +
+                              " (romface stream TAKE --to " + address +
+                              ", or the capture system's stream settings)? Check the port and "
+                              "any firewall.");
+  CHECK_FALSE(status.connected);
+  CHECK_FALSE(status.has_frame);
+  CHECK(std::isinf(status.seconds_since_frame));
+  CHECK(status.markers_expected == rig_markers);
+  CHECK(status.server.empty());
+  const auto waited_from = std::chrono::steady_clock::now();
+  CHECK_FALSE(source->wait_for_frame(0.05));
+  CHECK(std::chrono::steady_clock::now() - waited_from >= std::chrono::milliseconds(45));
+
+  // The rig's markers but the last, and one the rig lacks.
+  std::vector<std::string> names;
+  for (size_t marker = 0; marker + 1 < rig_markers; ++marker)
+    names.emplace_back(romface_rig_marker_name(rig, marker));
+  names.emplace_back("NotInTheRig");
+  namespace stream = romface::tools::stream;
+  romface::tools::StreamAddress to;
+  REQUIRE(romface::tools::parse_stream_address(address, false, to, error));
+  romface::tools::StreamSender sender;
+  REQUIRE(sender.open(to, error));
+  std::vector<uint8_t> packet;
+  REQUIRE(stream::encode_names(7, names, 60.0, "mm", packet));
+  REQUIRE(sender.send(packet, error));
+  std::vector<float> xyz(names.size() * 3);
+  for (size_t value = 0; value < xyz.size(); ++value) xyz[value] = static_cast<float>(value);
+  REQUIRE(stream::encode_frame(7, 10, 0.0, xyz.data(), names.size(), 0, packet));
+  REQUIRE(sender.send(packet, error));
+  xyz[3 * 2 + 1] = NAN;  // marker 2 occluded in frame 12; frame 11 is lost
+  REQUIRE(stream::encode_frame(7, 12, 2.0 / 60.0, xyz.data(), names.size(), 0, packet));
+  REQUIRE(sender.send(packet, error));
+
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (status.frames < 2 && std::chrono::steady_clock::now() < give_up) {
+    CHECK(source->wait_for_frame(5.0));
+    REQUIRE(source->live_status(status));
+  }
+  CHECK(status.connected);
+  CHECK(status.has_frame);
+  CHECK(status.frames == 2);
+  CHECK(status.last_frame_number == 12);
+  CHECK(status.dropped == 1);
+  CHECK(status.occluded == 1);
+  CHECK(status.occluded_total == 1);
+  CHECK(status.markers_matched == rig_markers - 1);
+  CHECK(status.rate_hz == 60.0);
+  CHECK(status.details.find("received 3 accepted 2") != std::string::npos);
+  if (!status.stale) CHECK(status.message.empty());
+
+  std::vector<float> markers(rig_markers * 3);
+  double time = -1.0;
+  REQUIRE(source->poll(markers.data(), time));
+  CHECK(time >= 0.0);
+  CHECK(markers[0] == 0.0f);  // profile and stream are both in millimetres
+  CHECK(markers[3 * 3 + 2] == 11.0f);
+  CHECK(std::isnan(markers[3 * (rig_markers - 1)]));  // the marker the stream lacks
+  CHECK_FALSE(source->wait_for_frame(0.0));  // delivered by poll()
+  REQUIRE(stream::encode_frame(7, 13, 3.0 / 60.0, xyz.data(), names.size(), 0, packet));
+  REQUIRE(sender.send(packet, error));
+  CHECK(source->wait_for_frame(5.0));
+
+  // No frame for longer than stale_seconds() (0.1 s at 60 Hz): stalled, all markers missing.
+  REQUIRE(source->poll(markers.data(), time));
+  std::this_thread::sleep_for(std::chrono::milliseconds(150));
+  REQUIRE(source->live_status(status));
+  CHECK(status.stale);
+  CHECK(status.message.rfind("stalled 0.", 0) == 0);
+  REQUIRE(source->poll(markers.data(), time));
+  CHECK(std::isnan(markers[0]));
+}
+
+namespace {
+
+// Parses `arguments` (after the program name) into `options`; the error when it fails.
+std::string parse(std::vector<std::string> arguments, ViewerOptions& options) {
+  arguments.insert(arguments.begin(), "romface_viewer");
+  std::vector<const char*> argv;
+  for (const std::string& argument : arguments) argv.push_back(argument.c_str());
+  std::string error;
+  const bool parsed = parse_viewer_options(static_cast<int>(argv.size()), argv.data(), options, error);
+  return parsed ? std::string() : error;
+}
+
+}  // namespace
+
+TEST_CASE("options: --listen renders headless, --live-timeout bounds the wait") {
+  const std::vector<std::string> live = {"head.glb", "--profile", "p.json", "--mapping", "m.json",
+                                         "--listen", "127.0.0.1:9763"};
+  auto with = [&](std::vector<std::string> more) {
+    std::vector<std::string> arguments = live;
+    arguments.insert(arguments.end(), more.begin(), more.end());
+    return arguments;
+  };
+  ViewerOptions options;
+  CHECK(parse(with({"--frames", "3", "--out-dir", "out"}), options).empty());
+  CHECK(options.live());
+  CHECK(options.headless());
+  CHECK(options.frame_count == 3);
+  CHECK(options.live_timeout_seconds == 10.0f);
+  CHECK(parse(with({"--screenshot", "live.png", "--live-timeout", "1.5"}), options).empty());
+  CHECK(options.live_timeout_seconds == 1.5f);
+  CHECK(parse(with({"--ui-screenshot", "panel.png", "--live-timeout", "5"}), options).empty());
+  CHECK(parse(with({}), options).empty());
+  CHECK_FALSE(options.headless());
+
+  CHECK(parse(with({"--frames", "3", "--out-dir", "out", "--live-timeout", "0"}), options) ==
+        "--live-timeout: \"0\" is not a number of seconds in (0, 3600]");
+  CHECK(parse(with({"--frames", "3", "--out-dir", "out", "--live-timeout", "soon"}), options) ==
+        "--live-timeout: \"soon\" is not a number of seconds in (0, 3600]");
+  CHECK(parse(with({"--frames", "3", "--out-dir", "out", "--live-timeout"}), options) ==
+        "--live-timeout needs a value");
+  CHECK(parse(with({"--live-timeout", "2"}), options) ==
+        "--live-timeout is for live renders (--listen with --frames, --screenshot or "
+        "--ui-screenshot)");
+  CHECK(parse({"head.glb", "--profile", "p.json", "--mapping", "m.json", "--take", "t.trc",
+               "--screenshot", "x.png", "--live-timeout", "2"},
+              options) ==
+        "--live-timeout is for live renders (--listen with --frames, --screenshot or "
+        "--ui-screenshot)");
+  CHECK(parse(with({"--frames", "3", "--out-dir", "out", "--fps", "30"}), options) ==
+        "--fps is for takes: with --listen, --frames renders one image per arriving frame");
+  CHECK(parse(with({"--take", "t.trc"}), options) == "--take and --listen exclude each other");
+  CHECK(parse({"head.glb", "--frames", "3", "--out-dir", "out"}, options) ==
+        "--frames needs a take (--take) or a live source (--listen)");
+  CHECK(parse({"head.glb", "--listen", "127.0.0.1:9763"}, options) ==
+        "--profile, --mapping and --take (or --listen) go together");
 }

@@ -320,3 +320,39 @@ TEST_CASE("a stalled stream: fresh frames are solved again, stale ones give an a
   receiver.set_stale_seconds(2.0);
   CHECK_FALSE(receiver.is_stale(later));
 }
+
+TEST_CASE("occluded markers are counted per frame and in total, not those the stream lacks") {
+  StreamReceiver receiver;
+  receiver.set_marker_order({"LipLower", "Brow", "Chin", "Nose"});  // Brow: not streamed
+  const auto now = StreamReceiver::Clock::now();
+  const std::vector<uint8_t> names = names_packet();
+  receiver.process_datagram(names.data(), names.size(), now);
+  auto feed_frame = [&](uint64_t number, std::vector<std::size_t> hidden) {
+    std::vector<float> xyz = markers_of(number);
+    for (const std::size_t marker : hidden) xyz[marker * 3 + 1] = NAN;  // one coordinate is enough
+    std::vector<uint8_t> p;
+    REQUIRE(stream::encode_frame(kSession, number, 0.0, xyz.data(), kNames.size(), 0, p));
+    receiver.process_datagram(p.data(), p.size(), now);
+  };
+  feed_frame(1, {0});        // Chin
+  CHECK(receiver.latest().occluded == 1);
+  feed_frame(2, {});
+  CHECK(receiver.latest().occluded == 0);
+  feed_frame(3, {1, 2, 3});  // Nose, LipLower; LipUpper is not in the order
+  CHECK(receiver.latest().occluded == 2);
+  CHECK(receiver.counters().occluded == 3);
+}
+
+TEST_CASE("wait_readable returns when a datagram waits, and after the timeout when none does") {
+  Loopback lo;
+  const auto start = std::chrono::steady_clock::now();
+  CHECK_FALSE(lo.receiver.wait_readable(0.05));
+  CHECK(std::chrono::steady_clock::now() - start >= std::chrono::milliseconds(45));
+  lo.send(names_packet());
+  CHECK(lo.receiver.wait_readable(5.0));
+  CHECK(lo.receiver.wait_readable(0.0));  // reads nothing: still waiting
+  lo.drain(1);
+  CHECK_FALSE(lo.receiver.wait_readable(0.0));
+  StreamReceiver closed;
+  CHECK_FALSE(closed.wait_readable(0.01));
+}
