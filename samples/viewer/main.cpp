@@ -429,12 +429,13 @@ int run_interactive(GLFWwindow* window, Viewer& viewer) {
     ImGui_ImplGlfw_NewFrame();
     ImGui::NewFrame();
     handle_shortcuts(viewer.host.get(), viewer.ui);
-    draw_panel(viewer.host.get(), viewer.ui);
-
+    // Poll (live) or advance (take) and solve first, so the panel describes the frame it is
+    // drawn with; the panel's own changes (method, seek) take effect on the next frame.
     if (viewer.host) {
       viewer.host->update(elapsed);
       record_solve_times(*viewer.host, viewer.ui);
     }
+    draw_panel(viewer.host.get(), viewer.ui);
     const float animation_time =
         viewer.animation >= 0
             ? std::fmod(static_cast<float>(now), std::max(viewer.animation_duration(), 1e-3f))
