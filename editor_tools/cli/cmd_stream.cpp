@@ -32,6 +32,7 @@ struct Options {
   bool loop = false;
   long long frames = -1;  // -1: to the end (forever with --loop)
   long long start = 0;
+  long long end = -1;  // last row sent (the loop's end); -1: the take's last
   double names_interval = 1.0;
   bool cleaned = false;
   TakeReadFlags reading;
@@ -64,8 +65,8 @@ void sleep_until(Clock::time_point when) {
 }
 
 // `romface stream TAKE --natnet-server`: the take as Motive streams it (natnet_server.h).
-int run_natnet(const Options& o, const tools::Take& take, std::size_t first, uint64_t total, bool forever,
-               double rate) {
+int run_natnet(const Options& o, const tools::Take& take, std::size_t first, std::size_t span,
+               uint64_t total, bool forever, double rate) {
   tools::NatNetServerOptions so;
   so.address = o.bind;
   if (o.command_port < 0 || o.command_port > 65535)
@@ -78,6 +79,7 @@ int run_natnet(const Options& o, const tools::Take& take, std::size_t first, uin
     throw UsageError{"--bitstream: \"" + o.bitstream + "\" is not a NatNet version romface writes (" +
                      tools::natnet::supported_versions_text() + ")"};
   so.application = "romface stream";
+  so.application_version = {ROMFACE_VERSION_MAJOR, ROMFACE_VERSION_MINOR, ROMFACE_VERSION_PATCH, 0};
   so.multicast_group = o.multicast;
   so.marker_set = o.marker_set;
   so.marker_names = take.marker_names;
@@ -116,7 +118,6 @@ int run_natnet(const Options& o, const tools::Take& take, std::size_t first, uin
                 o.loop ? " in a loop" : "", rate);
   std::fflush(stdout);
 
-  const std::size_t span = take.frame_count() - first;
   std::vector<float> xyz(markers * 3);
   uint64_t frames_sent = 0;
   double worst_late = 0.0;
@@ -178,17 +179,22 @@ int run(const Options& o) {
   if (std::size_t(o.start) >= take.frame_count())
     throw UsageError{"--start: " + std::to_string(o.start) + " is past the take's last frame (" +
                      std::to_string(take.frame_count() - 1) + ")"};
+  if (o.end >= 0 && (o.end < o.start || std::size_t(o.end) >= take.frame_count()))
+    throw UsageError{"--end: " + std::to_string(o.end) + " is not a row from --start (" +
+                     std::to_string(o.start) + ") to the take's last (" +
+                     std::to_string(take.frame_count() - 1) + ")"};
+  const std::size_t last_row = o.end >= 0 ? std::size_t(o.end) : take.frame_count() - 1;
   const double rate = o.rate_hz > 0.0 ? o.rate_hz : take.data_rate_hz;
   if (!(rate > 0.0 && std::isfinite(rate)))
     throw DataError{o.take_path + ": the take has no DataRate; give --rate"};
 
   if (o.natnet) {
     const std::size_t first_row = std::size_t(o.start);
-    const std::size_t rows = take.frame_count() - first_row;
+    const std::size_t rows = last_row + 1 - first_row;
     const bool loop_forever = o.loop && o.frames < 0;
     const uint64_t frames_total = o.frames < 0 ? uint64_t(rows)
                                   : (o.loop ? uint64_t(o.frames) : std::min<uint64_t>(uint64_t(o.frames), rows));
-    return run_natnet(o, take, first_row, frames_total, loop_forever, rate);
+    return run_natnet(o, take, first_row, rows, frames_total, loop_forever, rate);
   }
 
   const uint32_t session = random_session();
@@ -199,7 +205,7 @@ int run(const Options& o) {
 
   const std::size_t markers = take.marker_count();
   const std::size_t first = std::size_t(o.start);
-  const std::size_t span = take.frame_count() - first;
+  const std::size_t span = last_row + 1 - first;
   const bool forever = o.loop && o.frames < 0;
   const uint64_t total = o.frames < 0 ? uint64_t(span)
                                       : (o.loop ? uint64_t(o.frames) : std::min<uint64_t>(uint64_t(o.frames), span));
@@ -277,6 +283,7 @@ const Registration registration(80, [](CLI::App& app) {
   sub->add_flag("--loop", options->loop, "Start again after the last frame (forever without --frames)");
   sub->add_option("--frames", options->frames, "Number of frames to send (with --loop: in total)");
   sub->add_option("--start", options->start, "First frame to send (0-based row of the take)");
+  sub->add_option("--end", options->end, "Last frame to send (0-based row; with --loop, where the loop turns)");
   sub->add_option("--names-every", options->names_interval,
                   "Seconds between NAMES packets, so late listeners can start (default 1)");
   sub->add_flag("--cleaned", options->cleaned,

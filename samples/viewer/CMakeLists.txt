@@ -29,6 +29,7 @@ add_library(romface_viewer_model STATIC
   frame_source.cpp
   take_source.cpp
   live_source.cpp
+  natnet_source.cpp
   face_driver.cpp
   playback.cpp
   runtime_host.cpp

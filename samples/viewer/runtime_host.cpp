@@ -14,8 +14,17 @@ bool RuntimeHost::open(const ViewerOptions& options, std::string& warning, std::
                       compare, error))
     return false;
   const double metres_per_unit = romface_profile_metres_per_unit(driver_.profile());
-  if (!options.listen_address.empty()) {
-    source_ = open_live_source(options.listen_address, driver_.rig(), metres_per_unit, error);
+  if (options.live()) {
+    if (!options.natnet_address.empty()) {
+      NatNetSourceOptions natnet;
+      natnet.address = options.natnet_address;
+      natnet.marker_set = options.marker_set;
+      natnet.local = options.natnet_local;
+      natnet.multicast_group = options.natnet_multicast;
+      source_ = open_natnet_source(natnet, driver_.rig(), metres_per_unit, error);
+    } else {
+      source_ = open_live_source(options.listen_address, driver_.rig(), metres_per_unit, error);
+    }
     if (!source_) return false;
     live_markers_.resize(driver_.marker_count() * 3);
     live_prepared_.resize(driver_.marker_count() * 3);

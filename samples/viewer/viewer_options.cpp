@@ -42,6 +42,10 @@ bool check_combinations(const ViewerOptions& options, std::string& error) {
       error = "--profile, --mapping and --take (or --listen) go together";
       return false;
     }
+    if (!options.listen_address.empty() && !options.natnet_address.empty()) {
+      error = "--listen and --natnet exclude each other";
+      return false;
+    }
     if (!options.take_path.empty() && options.live()) {
       error = "--take and " + live + " exclude each other";
       return false;
@@ -50,6 +54,13 @@ bool check_combinations(const ViewerOptions& options, std::string& error) {
       error = "--animation is for models without a take";
       return false;
     }
+  }
+  if ((!options.marker_set.empty() || !options.natnet_local.empty() || !options.natnet_multicast.empty()) &&
+      options.natnet_address.empty()) {
+    error = !options.marker_set.empty() ? "--marker-set needs --natnet"
+            : !options.natnet_local.empty() ? "--local needs --natnet"
+                                            : "--multicast needs --natnet";
+    return false;
   }
   if (options.frame_count > 0 && options.out_dir.empty()) {
     error = "--frames needs --out-dir";
@@ -90,7 +101,9 @@ const char* viewer_usage() {
   return "usage: romface_viewer MODEL.glb [--profile P.json --mapping M.json --take T.trc|T.c3d|T.take]\n"
          "                      [--method M] [--compare M] [--speed X] [--loop] [--markers]\n"
          "                      [--screenshot OUT.png [--time T]] [--frames N --out-dir DIR [--fps F]]\n"
-         "                      [--listen HOST:PORT [--live-timeout S]] [--width W] [--height H]\n"
+         "                      [--listen HOST:PORT | --natnet HOST[:PORT] [--marker-set NAME]\n"
+         "                       [--local IP] [--multicast GROUP]] [--live-timeout S]\n"
+         "                      [--width W] [--height H]\n"
          "                      [--yaw DEG] [--pitch DEG] [--samples N] [--test-pose JOINT=DEG]...\n"
          "                      [--animation NAME|INDEX] [--ui-screenshot OUT.png]\n"
          "  --profile P.json      performance profile (romface profile)\n"
@@ -105,6 +118,13 @@ const char* viewer_usage() {
          "                        --frames N renders one image per newly arrived frame and prints\n"
          "                        its stream frame number; --screenshot waits for the first frame,\n"
          "                        plays 0.5 s of stream, then renders the latest\n"
+         "  --natnet HOST[:PORT]  live marker frames from an OptiTrack NatNet server (Motive, or\n"
+         "                        romface stream --natnet-server; docs/natnet.md): command port 1510\n"
+         "                        by default; the panel shows the server, rate, frames, drops and\n"
+         "                        occluded markers; headless modes as for --listen\n"
+         "  --marker-set NAME     NatNet: the face's marker set (default: the only one besides all)\n"
+         "  --local IP            NatNet: the local interface to use\n"
+         "  --multicast GROUP     NatNet: receive the frames multicast (Motive's 239.255.42.99)\n"
          "  --live-timeout S      live renders: fail when no frame arrives for S seconds (default 10)\n"
          "  --method M            default (the mapping's), rom, rom_thesis, displacement or direct\n"
          "  --compare M           a second face solved with method M, to the right of the first\n"
@@ -180,12 +200,17 @@ bool parse_viewer_options(int argc, const char* const* argv, ViewerOptions& opti
         return false;
       }
     } else if (argument == "--profile" || argument == "--mapping" || argument == "--take" ||
-               argument == "--listen" || argument == "--out-dir") {
+               argument == "--listen" || argument == "--out-dir" || argument == "--natnet" ||
+               argument == "--marker-set" || argument == "--local" || argument == "--multicast") {
       if (!has_value) return value_missing();
       std::string& target = argument == "--profile"   ? options.profile_path
                             : argument == "--mapping" ? options.mapping_path
                             : argument == "--take"    ? options.take_path
                             : argument == "--listen"  ? options.listen_address
+                            : argument == "--natnet"  ? options.natnet_address
+                            : argument == "--marker-set" ? options.marker_set
+                            : argument == "--local"   ? options.natnet_local
+                            : argument == "--multicast" ? options.natnet_multicast
                                                       : options.out_dir;
       target = argv[++index];
     } else if (argument == "--method" || argument == "--compare") {

@@ -38,6 +38,10 @@ struct ViewerOptions {
   std::string rate_from = "header";  // --rate-from header|time (TRC)
   bool keep_origin = false;     // --keep-origin: C3D (0, 0, 0) samples are data
   std::string listen_address;   // --listen HOST:PORT (live frames over romface's UDP stream)
+  std::string natnet_address;   // --natnet HOST[:PORT] (live frames from OptiTrack Motive)
+  std::string marker_set;       // --marker-set NAME (NatNet)
+  std::string natnet_local;     // --local IP (NatNet)
+  std::string natnet_multicast; // --multicast GROUP (NatNet)
   float live_timeout_seconds = 10.0f;  // --live-timeout: headless live renders give up after it
   bool live_timeout_given = false;
   std::string method = "default";  // default (the mapping's), rom, rom_thesis, displacement, direct
@@ -52,11 +56,12 @@ struct ViewerOptions {
   std::string ui_screenshot_path;  // --ui-screenshot: the interactive window after 60 frames
 
   bool headless() const { return !screenshot_path.empty() || frame_count > 0; }
-  // A live source is given. A new transport (--natnet) adds its address here and to
-  // live_option(); the checks and the headless modes then treat it as --listen.
-  bool live() const { return !listen_address.empty(); }
-  // The live source's option for messages ("--listen"), "" without one.
-  const char* live_option() const { return !listen_address.empty() ? "--listen" : ""; }
+  // A live source is given (--listen or --natnet).
+  bool live() const { return !listen_address.empty() || !natnet_address.empty(); }
+  // The live source's option for messages ("--listen", "--natnet"), "" without one.
+  const char* live_option() const {
+    return !listen_address.empty() ? "--listen" : !natnet_address.empty() ? "--natnet" : "";
+  }
   bool hosts_runtime() const { return !take_path.empty() || live(); }
 };
 

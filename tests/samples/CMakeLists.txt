@@ -214,7 +214,49 @@ if(TARGET romface_cli)
   viewer_check("a live frame renders as the take's same frame does"
     "viewer_take_open;viewer_live_screenshot"
     identical ${shots}/take_open.png ${shots}/live_screenshot.png)
+  # NatNet: `romface stream --natnet-server` on a free port (it prints it, then waits for a
+  # client); the viewer connects with --natnet. Frame 405 (the jaw open) again and again in 4.1:
+  # the picture must be the take's same frame; frames 400-411 in 3.0 for --frames.
+  set(natnet_viewer ${headless} $<TARGET_FILE:romface_viewer> ${model} --width 640 --height 480
+      --profile ${profile} --mapping ${mapping} --method rom --natnet 127.0.0.1:@PORT@)
+  add_test(NAME "viewer: NatNet 4.1 --screenshot renders the jaw open as the take does"
+    COMMAND $<TARGET_FILE:live_stream_driver> --timeout 90 --server-first
+      --run ${natnet_viewer} --marker-set Face --screenshot ${shots}/natnet_screenshot.png
+      --sender $<TARGET_FILE:romface_cli> stream ${jaw_take} --natnet-server --command-port 0
+      --data-port 0 --bitstream 4.1 --start 405 --end 405 --loop)
+  set_tests_properties("viewer: NatNet 4.1 --screenshot renders the jaw open as the take does"
+    PROPERTIES RESOURCE_LOCK xvfb TIMEOUT 120 FIXTURES_REQUIRED viewer_profile
+    FIXTURES_SETUP viewer_natnet_screenshot
+    PASS_REGULAR_EXPRESSION "wrote [^\n]*natnet_screenshot\\.png \\(640x480, [0-9]+ MSAA samples, stream frame [0-9]+, solved")
+  # NatNet carries float metres, so markers come back within float rounding of the take's
+  # millimetres (~1e-5 mm): a handful of edge pixels may differ, no more than 0.1 %.
+  viewer_check("a NatNet live frame renders as the take's same frame does"
+    "viewer_take_open;viewer_natnet_screenshot"
+    differ ${shots}/take_open.png ${shots}/natnet_screenshot.png 0,0,1,1 0.0 0.001)
+  add_test(NAME "viewer: NatNet 3.0 --frames renders one image per arriving frame"
+    COMMAND ${CMAKE_COMMAND}
+      "-DCOMMAND=$<TARGET_FILE:live_stream_driver>;--timeout;90;--server-first;--run;${natnet_viewer};--frames;3;--out-dir;${shots}/natnet;--sender;$<TARGET_FILE:romface_cli>;stream;${jaw_take};--natnet-server;--command-port;0;--data-port;0;--bitstream;3.0;--start;400;--end;411;--loop"
+      "-DDIR=${shots}/natnet" -DCOUNT=3 "-DFRAME_LINE= stream frame [0-9]+ \\(solved"
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_frames.cmake)
+  set_tests_properties("viewer: NatNet 3.0 --frames renders one image per arriving frame"
+    PROPERTIES RESOURCE_LOCK xvfb TIMEOUT 120 FIXTURES_REQUIRED viewer_profile
+    FIXTURES_SETUP viewer_natnet_frames)
+  foreach(index 0 1 2)
+    viewer_check("NatNet frame ${index}: the jaw opening changes the mouth region"
+      "viewer_take_neutral;viewer_natnet_frames"
+      differ ${shots}/take_neutral.png ${shots}/natnet/frame_000${index}.png 0.30,0.70,0.70,0.95 0.15 1.0)
+  endforeach()
 endif()
+
+# No NatNet server: a bound socket that never answers would need a helper; a free port where
+# nobody listens is the same to the client (its NAT_CONNECTs go unanswered).
+add_test(NAME "viewer: --natnet without a server fails after --live-timeout with the client's message"
+  COMMAND ${CMAKE_COMMAND}
+    "-DCOMMAND=${headless};$<TARGET_FILE:romface_viewer>;${model};--width;320;--height;240;--profile;${profile};--mapping;${mapping};--natnet;127.0.0.1:9;--frames;1;--out-dir;${shots}/natnet_never;--live-timeout;3"
+    "-DEXPECT=^romface_viewer: no live frame arrived within 3 s on natnet 127\\.0\\.0\\.1:9: no NatNet server answered at 127\\.0\\.0\\.1:9 within 2 s \\(still trying\\): is Motive running with streaming on \\(Settings > Streaming\\), and is this its address and command port\\?\n$"
+    -DMAX_SECONDS=6 -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_failure.cmake)
+set_tests_properties("viewer: --natnet without a server fails after --live-timeout with the client's message"
+  PROPERTIES RESOURCE_LOCK xvfb TIMEOUT 60 FIXTURES_REQUIRED viewer_profile)
 
 add_test(NAME "viewer: live --frames without a stream fails after --live-timeout naming the address"
   COMMAND ${CMAKE_COMMAND}

@@ -10,6 +10,11 @@
 // Exit status: the viewer's. 1 with a message when the viewer prints no port, the sender fails,
 // or both are still running after S seconds (default 60; both are then killed, with whatever
 // they started: each runs in its own process group).
+//
+//   live_stream_driver [--timeout S] --server-first --run CLIENT ARG... --sender SERVER ARG...
+// The other way round, for a server the client connects to (a NatNet server): SERVER starts
+// once, must print "command port PORT" on stdout (copied to ours), then CLIENT runs with every
+// "@PORT@" replaced; when CLIENT exits, SERVER is stopped with SIGINT. Exit status: CLIENT's.
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
@@ -85,9 +90,8 @@ int exit_code(int status) {
   return 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
 }
 
-// The port after "udp 127.0.0.1:" once the line is complete, else 0.
-int find_port(const std::string& output) {
-  const std::string key = "udp 127.0.0.1:";
+// The port after `key` once the line is complete, else 0.
+int find_port(const std::string& output, const std::string& key = "udp 127.0.0.1:") {
   const size_t at = output.find(key);
   if (at == std::string::npos) return 0;
   size_t end = at + key.size();
@@ -97,6 +101,59 @@ int find_port(const std::string& output) {
   return end < output.size() && port > 0 && port < 65536 ? port : 0;
 }
 
+std::vector<std::string> with_port(std::vector<std::string> arguments, int port) {
+  for (std::string& argument : arguments)
+    for (size_t at; (at = argument.find("@PORT@")) != std::string::npos;)
+      argument.replace(at, 6, std::to_string(port));
+  return arguments;
+}
+
+// --server-first: the server prints its port, the client runs against it.
+int run_server_first(const std::vector<std::string>& client, const std::vector<std::string>& server,
+                     double timeout_seconds) {
+  int pipe_fds[2];
+  if (pipe(pipe_fds) != 0) return fail(std::string("pipe: ") + std::strerror(errno));
+  const pid_t serving = start(server, pipe_fds[1], pipe_fds[0]);
+  close(pipe_fds[1]);
+  const Clock::time_point give_up = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                                       std::chrono::duration<double>(timeout_seconds));
+  std::string output;
+  int port = 0;
+  while (port == 0 && Clock::now() < give_up) {
+    pollfd readable{pipe_fds[0], POLLIN, 0};
+    if (poll(&readable, 1, 20) <= 0) continue;
+    char chunk[4096];
+    const ssize_t got = read(pipe_fds[0], chunk, sizeof chunk);
+    if (got <= 0) break;
+    fwrite(chunk, 1, static_cast<size_t>(got), stdout);
+    output.append(chunk, static_cast<size_t>(got));
+    port = find_port(output, "command port ");
+  }
+  std::fflush(stdout);
+  if (port == 0) {
+    stop(serving, SIGKILL);
+    reap(serving, 5.0);
+    return fail("the server printed no \"command port PORT\"");
+  }
+  // The server's further output is not needed; close our end so it never blocks on it.
+  close(pipe_fds[0]);
+  const pid_t running = start(with_port(client, port), kInheritStdout, -1);
+  int status = 0;
+  bool done = false;
+  while (!done && Clock::now() < give_up) {
+    if (waitpid(running, &status, WNOHANG) == running) done = true;
+    else usleep(10000);
+  }
+  if (!done) {
+    stop(running, SIGTERM);
+    status = reap(running, 5.0);
+  }
+  stop(serving, SIGINT);
+  reap(serving, 5.0);
+  if (!done) return fail("still running after " + std::to_string(timeout_seconds) + " s: stopped");
+  return exit_code(status);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -104,9 +161,12 @@ int main(int argc, char** argv) {
   double pause_seconds = 0.0;
   std::vector<std::string> run, sender;
   std::vector<std::string>* target = nullptr;
+  bool server_first = false;
   for (int index = 1; index < argc; ++index) {
     const std::string argument = argv[index];
-    if (!target && argument == "--timeout" && index + 1 < argc) {
+    if (!target && argument == "--server-first") {
+      server_first = true;
+    } else if (!target && argument == "--timeout" && index + 1 < argc) {
       timeout_seconds = std::atof(argv[++index]);
     } else if (!target && argument == "--pause" && index + 1 < argc) {
       pause_seconds = std::atof(argv[++index]);
@@ -122,6 +182,7 @@ int main(int argc, char** argv) {
   }
   if (run.empty() || sender.empty()) return fail("both --run and --sender need a command");
   signal(SIGPIPE, SIG_IGN);
+  if (server_first) return run_server_first(run, sender, timeout_seconds);
 
   int pipe_fds[2];
   if (pipe(pipe_fds) != 0) return fail(std::string("pipe: ") + std::strerror(errno));
@@ -175,10 +236,7 @@ int main(int argc, char** argv) {
       }
     }
     if (port > 0 && streaming == 0 && Clock::now() >= next_sender) {
-      std::vector<std::string> arguments = sender;
-      for (std::string& argument : arguments)
-        for (size_t at; (at = argument.find("@PORT@")) != std::string::npos;)
-          argument.replace(at, 6, std::to_string(port));
+      const std::vector<std::string> arguments = with_port(sender, port);
       // Its stdout is noise here (one banner per run): only the first run's is kept.
       streaming = start(arguments, sender_runs++ == 0 ? kInheritStdout : kDiscardStdout, -1);
     }

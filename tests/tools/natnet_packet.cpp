@@ -216,7 +216,7 @@ TEST_CASE("A NatNet 4.1 frame built by hand, byte by byte as the SDK reads it, d
   CHECK(std::vector<uint8_t>(d.begin() + 4, d.end()) == p.b);
 }
 
-TEST_CASE("A 3.x frame without the end-of-data tag decodes; one with stray bytes is refused") {
+TEST_CASE("A 3.x frame without the end-of-data tag decodes, one with stray bytes is refused") {
   std::vector<uint8_t> d;
   REQUIRE(natnet::encode_frame(natnet::FrameContent{}, Layout::v3, d));
   natnet::FrameView f;
