@@ -39,8 +39,9 @@ class NatNetInput final : public LiveInput {
       const Clock::time_point now = Clock::now();
       const std::size_t accepted = client_.poll(now, 1);
       check_state();
-      if (client_.state() == tools::NatNetState::streaming && !bound_now(now)) {
-        // Bound, but the nominal rate may be on its way: give it half a second.
+      if (client_.state() == tools::NatNetState::streaming && !accepted && !bound_now(now)) {
+        // Bound, but the nominal rate may be on its way: give it half a second (a frame does not
+        // wait: the recorder then estimates the rate from the timestamps).
       } else if (client_.state() == tools::NatNetState::streaming && set_changed()) {
         marker_set_.names = client_.stream_marker_names();
         marker_set_.units = "m";  // NatNet streams metres

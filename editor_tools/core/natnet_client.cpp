@@ -295,9 +295,10 @@ void NatNetClient::on_server_info(const uint8_t* payload, std::size_t size, Cloc
   if (changed || !has_models_) {
     has_models_ = false;
     set_state(NatNetState::waiting_models, "waiting for the model definitions of " + server_address());
-    request_models(now);
+    // The rate first: a server answers in order, so it is known when the models bind.
     natnet::encode_string_message(natnet::kRequest, "FrameRate", out_);
     send_message(out_);
+    request_models(now);
   }
   last_keepalive_ = now;
 }
@@ -492,7 +493,11 @@ void NatNetClient::on_frame(const uint8_t* payload, std::size_t size, Clock::tim
       out[slot * 3 + 0] = xyz[0] * scale_;
       out[slot * 3 + 1] = xyz[1] * scale_;
       out[slot * 3 + 2] = xyz[2] * scale_;
-    } else {
+      // A huge coordinate overflows in the output units (3e38 m in mm): missing, not infinite.
+      present = std::isfinite(out[slot * 3 + 0]) && std::isfinite(out[slot * 3 + 1]) &&
+                std::isfinite(out[slot * 3 + 2]);
+    }
+    if (!present) {
       out[slot * 3 + 0] = out[slot * 3 + 1] = out[slot * 3 + 2] = kNaN;
       if (index >= 0) ++occluded;
     }

@@ -460,3 +460,19 @@ TEST_CASE("NatNet client: bad addresses are refused with the culprit") {
   CHECK_FALSE(client.open(o, error));
   CHECK(error == "--local: \"eth0\" is not an IPv4 address of this machine");
 }
+
+TEST_CASE("NatNet client: a coordinate that overflows in the output units is missing, not infinite") {
+  // Found by fuzz_natnet: 3e38 m is a finite float, but not in millimetres.
+  NatNetServer server;
+  std::string error;
+  REQUIRE(server.open(server_options("4.1", {"A", "B"}), error));
+  NatNetClient client;
+  client.set_output_units_metres(0.001);
+  connect(client, server, client_options(server));
+  const float xyz[6] = {3e38f, 0.1f, 0.1f, 0.2f, 0.2f, 0.2f};
+  REQUIRE(send_and_receive(client, server, 1, xyz));
+  CHECK(std::isnan(client.latest().markers[0]));
+  CHECK(std::isnan(client.latest().markers[2]));
+  CHECK(client.latest().markers[3] == Approx(200.0f));
+  CHECK(client.latest().occluded == 1);
+}
