@@ -22,6 +22,7 @@ namespace romface_viewer {
 struct LiveStatus {
   std::string transport;   // what it listens on or talks to: "udp 127.0.0.1:9763"
   std::string server;      // who sends, when the transport says: "Motive 3.1.0.0, NatNet 4.1"
+  std::string marker_set;  // the stream's marker set, when it has names: "Face"
                            // ("" for romface's UDP stream, whose packets do not say)
   bool connected = false;  // a sender or server is bound (UDP: a NAMES packet arrived)
   // What the user should know or do now, "" when all is well: "nothing received yet: is ...",

@@ -81,7 +81,7 @@ class NatNetSource final : public FrameSource {
     status = LiveStatus();
     status.transport = "natnet " + client_.server_address() + (client_.multicast() ? " (multicast)" : "");
     status.server = client_.server_description();
-    if (!client_.marker_set_name().empty()) status.server += ", marker set " + client_.marker_set_name();
+    status.marker_set = client_.marker_set_name();
     status.connected = client_.state() == NatNetState::streaming;
     status.rate_hz = client_.frame_rate_hz();
     status.has_frame = client_.has_frame();

@@ -97,7 +97,8 @@ void live_section(const RuntimeHost& host) {
                                                              : "waiting");
   ImGui::SameLine();
   ImGui::TextUnformatted(status.transport.c_str());
-  if (!status.server.empty()) ImGui::Text("server %s", status.server.c_str());
+  if (!status.server.empty()) ImGui::TextWrapped("server %s", status.server.c_str());
+  if (!status.marker_set.empty()) ImGui::Text("marker set %s", status.marker_set.c_str());
   if (!status.message.empty()) {
     ImGui::PushStyleColor(ImGuiCol_Text, status.stale || !status.connected ? bad : warn);
     ImGui::TextWrapped("%s", status.message.c_str());
