@@ -171,13 +171,11 @@ TEST_CASE("romface record --natnet: no server answering says so, then times out 
   CHECK_FALSE(std::filesystem::exists(out));
 }
 
-TEST_CASE("romface record --natnet: flags refused before connecting") {
+TEST_CASE("romface record --natnet: a bad server address or multicast group is refused naming it") {
   romface_test::TempDir dir("cli_record_natnet");
   const std::string out = dir.file("x.trc");
-  ProcessResult r = run_process(kCli + " record --natnet 127.0.0.1 --data-port 1600 --frames 1 -o '" + out + "'");
-  CHECK(r.exit_code == 2);
-  CHECK(r.err == "romface record: --data-port is for --multicast (unicast frames come to the command socket)\n");
-  r = run_process(kCli + " record --natnet motive.local --frames 1 -o '" + out + "'");
+  // (usage errors, exit 2, are in cli_record.cpp; these fail when the client opens.)
+  ProcessResult r = run_process(kCli + " record --natnet motive.local --frames 1 -o '" + out + "'");
   CHECK(r.exit_code == 1);
   CHECK(r.err == "romface record: --natnet: \"motive.local\" is not an IPv4 address (use dotted form, e.g. "
                  "192.168.1.20; names are not looked up)\n");
