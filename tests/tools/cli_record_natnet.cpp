@@ -184,3 +184,28 @@ TEST_CASE("romface record --natnet: a bad server address or multicast group is r
   CHECK(r.err == "romface record: --multicast: \"10.0.0.1\" is not a multicast group (224.0.0.0 to "
                  "239.255.255.255; Motive's default is 239.255.42.99)\n");
 }
+
+TEST_CASE("romface stream --natnet-server: bad flags are refused before serving") {
+  struct Case {
+    std::string args, error;
+    int code;
+  };
+  const Case cases[] = {
+      {"--natnet-server --bitstream 2.0", "--bitstream: \"2.0\" is not a NatNet version romface writes "
+                                          "(3.0, 3.1, 4.0 and 4.1)", 2},
+      {"--natnet-server --occluded maybe", "--occluded: \"maybe\" is not flagged, left-out or none", 2},
+      {"--natnet-server --to 127.0.0.1:9763", "--to and --natnet-server exclude each other", 2},
+      {"", "--to HOST:PORT (or --natnet-server) is required", 2},
+      {"--natnet-server --command-port 70000", "--command-port: 70000 is not a port (0..65535)", 2},
+      {"--natnet-server --multicast 10.0.0.1 --command-port 0 --data-port 0",
+       "--multicast: \"10.0.0.1\" is not a multicast group (224.0.0.0 to 239.255.255.255)", 1},
+      {"--natnet-server --bind 10.1.2.3.4", "\"10.1.2.3.4\" is not an IPv4 address of this machine", 1},
+      {"--natnet-server --start 10 --end 5", "--end: 5 is not a row from --start (10) to the take's last (1589)", 2},
+  };
+  for (const Case& c : cases) {
+    INFO(c.args);
+    const ProcessResult r = run_process(kCli + " stream '" + kTake + "' " + c.args);
+    CHECK(r.exit_code == c.code);
+    CHECK(r.err == "romface stream: " + c.error + "\n");
+  }
+}
