@@ -412,57 +412,33 @@ void NatNetClient::rebuild_remap() {
   has_frame_ = false;
 }
 
-void NatNetClient::on_frame(const uint8_t* payload, std::size_t size, Clock::time_point now) {
-  if (!has_server_info_ || !has_models_ || state_ != NatNetState::streaming) {
-    // Decode anyway when the layout is known, so junk is counted as junk.
-    if (has_server_info_) {
-      natnet::FrameView probe;
-      const natnet::DecodeStatus status = natnet::decode_frame(payload, size, layout_, probe);
-      if (status != natnet::DecodeStatus::ok) {
-        ++(status == natnet::DecodeStatus::truncated ? counters_.truncated : counters_.malformed);
-        return;
-      }
-      if (probe.models_changed() && !models_wanted_) request_models(now);
+// Duplicates and reordered frames are dropped (false); gaps and restarts are counted.
+bool NatNetClient::accept_frame_number(int32_t frame_number) {
+  if (!has_frame_) return true;
+  const int64_t last = latest_.frame_number;
+  const int64_t number = frame_number;
+  const double rate = frame_rate_hz();
+  const int64_t restart_span = std::max<int64_t>(120, int64_t(2.0 * (rate > 0.0 ? rate : 60.0)));
+  if (number == last) {
+    ++counters_.duplicates;
+    return false;
+  }
+  if (number < last) {
+    if (last - number <= restart_span) {
+      ++counters_.reordered;
+      return false;
     }
-    ++counters_.before_models;
-    return;
+    ++counters_.restarts;
+  } else if (number > last + 1) {
+    counters_.dropped += uint64_t(number - last - 1);
+    ++counters_.gap_events;
   }
-  natnet::FrameView frame;
-  const natnet::DecodeStatus status = natnet::decode_frame(payload, size, layout_, frame);
-  if (status != natnet::DecodeStatus::ok) {
-    ++(status == natnet::DecodeStatus::truncated ? counters_.truncated : counters_.malformed);
-    return;
-  }
-  natnet::MarkerSetView set;
-  if (!frame.find_marker_set(set_name_, set) || set.marker_count != set_markers_.size()) {
-    ++counters_.model_mismatch;
-    if (!models_wanted_) request_models(now);
-    return;
-  }
-  if (frame.models_changed() && !models_wanted_) request_models(now);
+  return true;
+}
 
-  // Order.
-  if (has_frame_) {
-    const int64_t last = latest_.frame_number;
-    const int64_t number = frame.frame_number;
-    const double rate = frame_rate_hz();
-    const int64_t restart_span = std::max<int64_t>(120, int64_t(2.0 * (rate > 0.0 ? rate : 60.0)));
-    if (number == last) {
-      ++counters_.duplicates;
-      return;
-    }
-    if (number < last) {
-      if (last - number <= restart_span) {
-        ++counters_.reordered;
-        return;
-      }
-      ++counters_.restarts;
-    } else if (number > last + 1) {
-      counters_.dropped += uint64_t(number - last - 1);
-      ++counters_.gap_events;
-    }
-  }
-
+// The set's markers into latest_.markers in the output order and units; returns how many of
+// the mapped ones are missing.
+uint32_t NatNetClient::write_markers(const natnet::FrameView& frame, const natnet::MarkerSetView& set) {
   // Occlusion from the labeled list of the set's model.
   bool labeled_any = false;
   if (model_id_ >= 0) {
@@ -502,6 +478,40 @@ void NatNetClient::on_frame(const uint8_t* payload, std::size_t size, Clock::tim
       if (index >= 0) ++occluded;
     }
   }
+  return occluded;
+}
+
+void NatNetClient::on_frame(const uint8_t* payload, std::size_t size, Clock::time_point now) {
+  if (!has_server_info_ || !has_models_ || state_ != NatNetState::streaming) {
+    // Decode anyway when the layout is known, so junk is counted as junk.
+    if (has_server_info_) {
+      natnet::FrameView probe;
+      const natnet::DecodeStatus status = natnet::decode_frame(payload, size, layout_, probe);
+      if (status != natnet::DecodeStatus::ok) {
+        ++(status == natnet::DecodeStatus::truncated ? counters_.truncated : counters_.malformed);
+        return;
+      }
+      if (probe.models_changed() && !models_wanted_) request_models(now);
+    }
+    ++counters_.before_models;
+    return;
+  }
+  natnet::FrameView frame;
+  const natnet::DecodeStatus status = natnet::decode_frame(payload, size, layout_, frame);
+  if (status != natnet::DecodeStatus::ok) {
+    ++(status == natnet::DecodeStatus::truncated ? counters_.truncated : counters_.malformed);
+    return;
+  }
+  natnet::MarkerSetView set;
+  if (!frame.find_marker_set(set_name_, set) || set.marker_count != set_markers_.size()) {
+    ++counters_.model_mismatch;
+    if (!models_wanted_) request_models(now);
+    return;
+  }
+  if (frame.models_changed() && !models_wanted_) request_models(now);
+
+  if (!accept_frame_number(frame.frame_number)) return;
+  const uint32_t occluded = write_markers(frame, set);
   if (has_frame_) {
     const double period = seconds(now - last_arrival_);
     if (period > 0.0 && period < 1.0)

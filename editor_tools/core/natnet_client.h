@@ -187,6 +187,8 @@ class NatNetClient {
   void on_server_info(const uint8_t* payload, std::size_t size, Clock::time_point now);
   void on_model_definitions(const uint8_t* payload, std::size_t size);
   void on_frame(const uint8_t* payload, std::size_t size, Clock::time_point now);
+  bool accept_frame_number(int32_t frame_number);
+  uint32_t write_markers(const natnet::FrameView& frame, const natnet::MarkerSetView& set);
   void bind_marker_set();
   void rebuild_remap();
   void request_models(Clock::time_point now);
