@@ -2,11 +2,7 @@
 #include "stream_receiver.h"
 
 #include <arpa/inet.h>
-#include <fcntl.h>
 #include <netinet/in.h>
-#include <poll.h>
-#include <sys/socket.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -26,16 +22,6 @@ static_assert(stream::kFrameCleaned == ROMFACE_FRAME_CLEANED, "FRAME flag bit 0 
 
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 constexpr std::size_t kReceiveBufferSize = 65536;  // > the largest UDP payload over IPv4
-
-std::string os_reason() { return std::strerror(errno); }
-
-sockaddr_in to_sockaddr(const StreamAddress& a) {
-  sockaddr_in sa{};
-  sa.sin_family = AF_INET;
-  sa.sin_port = htons(a.port);
-  sa.sin_addr.s_addr = htonl(a.ipv4);
-  return sa;
-}
 
 }  // namespace
 
@@ -85,36 +71,9 @@ bool StreamReceiver::open(std::string_view address, std::string& error) {
   close();
   StreamAddress at;
   if (!parse_stream_address(address, true, at, error)) return false;
-  const int s = ::socket(AF_INET, SOCK_DGRAM, 0);
-  if (s < 0) {
-    error = "cannot create a UDP socket: " + os_reason();
-    return false;
-  }
-  const int flags = fcntl(s, F_GETFL, 0);
-  if (flags < 0 || fcntl(s, F_SETFL, flags | O_NONBLOCK) < 0) {
-    error = "cannot make the UDP socket non-blocking: " + os_reason();
-    ::close(s);
-    return false;
-  }
-  // A deeper queue rides out a slow rendered frame; the kernel may cap it (rmem_max).
-  const int wanted = 1 << 20;
-  (void)setsockopt(s, SOL_SOCKET, SO_RCVBUF, &wanted, sizeof wanted);
-  const sockaddr_in sa = to_sockaddr(at);
-  if (::bind(s, reinterpret_cast<const sockaddr*>(&sa), sizeof sa) != 0) {
-    error = "cannot listen on " + at.to_string() + ": " + os_reason();
-    ::close(s);
-    return false;
-  }
-  sockaddr_in bound{};
-  socklen_t length = sizeof bound;
-  if (getsockname(s, reinterpret_cast<sockaddr*>(&bound), &length) != 0) {
-    error = "cannot read the bound address of " + at.to_string() + ": " + os_reason();
-    ::close(s);
-    return false;
-  }
-  socket_ = s;
-  bound_.ipv4 = ntohl(bound.sin_addr.s_addr);
-  bound_.port = ntohs(bound.sin_port);
+  if (!socket_.open(at.ipv4, at.port, false, error)) return false;
+  bound_.ipv4 = socket_.address();
+  bound_.port = socket_.port();
   buffer_.assign(kReceiveBufferSize, 0);
   counters_ = StreamCounters{};
   has_session_ = false;
@@ -127,8 +86,7 @@ bool StreamReceiver::open(std::string_view address, std::string& error) {
 }
 
 void StreamReceiver::close() {
-  if (socket_ >= 0) ::close(socket_);
-  socket_ = -1;
+  socket_.close();
   bound_ = StreamAddress{};
 }
 
@@ -140,19 +98,15 @@ void StreamReceiver::set_marker_order(std::vector<std::string> names) {
 }
 
 std::size_t StreamReceiver::poll(std::size_t max_datagrams) {
-  if (socket_ < 0) return 0;
+  if (!socket_.is_open()) return 0;
   const uint64_t accepted_before = counters_.accepted;
   for (std::size_t n = 0; n < max_datagrams; ++n) {
-    int flags = MSG_DONTWAIT;
-#ifdef MSG_TRUNC
-    flags |= MSG_TRUNC;  // Linux: return the datagram's real length even if it was cut
-#endif
-    const ssize_t got = ::recv(socket_, buffer_.data(), buffer_.size(), flags);
-    if (got < 0) {
-      if (errno == EINTR) continue;
-      break;  // EAGAIN/EWOULDBLOCK: drained; anything else: try again next frame
-    }
+    uint32_t from = 0;
+    uint16_t port = 0;
+    const long got = socket_.receive(buffer_.data(), buffer_.size(), from, port);
+    if (got < 0) break;  // drained (or an error: try again next frame)
     const Clock::time_point arrival = Clock::now();
+    // A datagram cut to the buffer keeps its real length in `got`: it fails the size checks.
     const std::size_t size = std::min(std::size_t(got), buffer_.size());
     process_datagram(buffer_.data(), size, arrival);
   }
@@ -238,16 +192,8 @@ void StreamReceiver::rebuild_remap() {
 }
 
 bool StreamReceiver::wait_readable(double timeout_seconds) const {
-  if (socket_ < 0) return false;
-  pollfd waiting{};
-  waiting.fd = socket_;
-  waiting.events = POLLIN;
   const double milliseconds = std::ceil(std::clamp(timeout_seconds, 0.0, 3600.0) * 1e3);
-  for (;;) {
-    const int ready = ::poll(&waiting, 1, static_cast<int>(milliseconds));
-    if (ready < 0 && errno == EINTR) continue;  // a signal: waiting a little longer is harmless
-    return ready > 0 && (waiting.revents & POLLIN) != 0;
-  }
+  return socket_.wait_readable(static_cast<int>(milliseconds));
 }
 
 void StreamReceiver::accept_frame(const stream::FrameView& frame, Clock::time_point arrival) {
@@ -324,37 +270,20 @@ StreamSender::~StreamSender() { close(); }
 
 bool StreamSender::open(const StreamAddress& to, std::string& error) {
   close();
-  const int s = ::socket(AF_INET, SOCK_DGRAM, 0);
-  if (s < 0) {
-    error = "cannot create a UDP socket: " + os_reason();
-    return false;
-  }
-  socket_ = s;
+  // Any local port: the kernel would pick one at the first send anyway.
+  if (!socket_.open(0, 0, false, error)) return false;
   to_ = to;
   return true;
 }
 
-void StreamSender::close() {
-  if (socket_ >= 0) ::close(socket_);
-  socket_ = -1;
-}
+void StreamSender::close() { socket_.close(); }
 
 bool StreamSender::send(const void* data, std::size_t size, std::string& error) {
-  if (socket_ < 0) {
+  if (!socket_.is_open()) {
     error = "the sender is not open";
     return false;
   }
-  const sockaddr_in sa = to_sockaddr(to_);
-  for (;;) {
-    const ssize_t sent =
-        ::sendto(socket_, data, size, 0, reinterpret_cast<const sockaddr*>(&sa), sizeof sa);
-    if (sent == ssize_t(size)) return true;
-    if (sent < 0 && errno == EINTR) continue;
-    if (sent < 0 && errno == ECONNREFUSED) return true;
-    error = "cannot send " + std::to_string(size) + " bytes to " + to_.to_string() + ": " +
-            (sent < 0 ? os_reason() : "short send");
-    return false;
-  }
+  return socket_.send_to(to_.ipv4, to_.port, data, size, error);
 }
 
 }  // namespace romface::tools

@@ -33,6 +33,7 @@
 #include <vector>
 
 #include "stream_packet.h"
+#include "udp_socket.h"
 
 namespace romface::tools {
 
@@ -90,7 +91,7 @@ class StreamReceiver {
   // and session are reset.
   bool open(std::string_view address, std::string& error);
   void close();
-  bool is_open() const { return socket_ >= 0; }
+  bool is_open() const { return socket_.is_open(); }
   uint16_t port() const { return bound_.port; }             // the bound port (0 if closed)
   std::string address() const { return bound_.to_string(); }
 
@@ -148,7 +149,7 @@ class StreamReceiver {
   void rebuild_remap();
   void accept_frame(const stream::FrameView& frame, Clock::time_point arrival);
 
-  int socket_ = -1;
+  UdpSocket socket_;
   StreamAddress bound_;
   std::vector<uint8_t> buffer_;  // one datagram
   StreamCounters counters_;
@@ -191,7 +192,7 @@ class StreamSender {
   }
 
  private:
-  int socket_ = -1;
+  UdpSocket socket_;
   StreamAddress to_;
 };
 

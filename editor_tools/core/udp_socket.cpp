@@ -64,7 +64,7 @@ bool UdpSocket::open(uint32_t ipv4, uint16_t port, bool reuse_address, std::stri
   (void)setsockopt(s, SOL_SOCKET, SO_RCVBUF, &wanted, sizeof wanted);
   const sockaddr_in sa = to_sockaddr(ipv4, port);
   if (::bind(s, reinterpret_cast<const sockaddr*>(&sa), sizeof sa) != 0) {
-    error = "cannot bind a UDP socket to " + where + ": " + os_reason();
+    error = "cannot listen on " + where + ": " + os_reason();
     ::close(s);
     return false;
   }
@@ -149,7 +149,11 @@ long UdpSocket::receive(void* buffer, std::size_t capacity, uint32_t& from_ipv4,
 bool UdpSocket::wait_readable(int timeout_ms) const {
   if (fd_ < 0) return false;
   pollfd p{fd_, POLLIN, 0};
-  return ::poll(&p, 1, timeout_ms) > 0 && (p.revents & POLLIN);
+  for (;;) {
+    const int ready = ::poll(&p, 1, timeout_ms);
+    if (ready < 0 && errno == EINTR) continue;  // a signal: waiting a little longer is harmless
+    return ready > 0 && (p.revents & POLLIN) != 0;
+  }
 }
 
 bool parse_ipv4(const std::string& text, uint32_t& out) {
