@@ -39,7 +39,7 @@ bool check_combinations(const ViewerOptions& options, std::string& error) {
   if (runtime_option || options.hosts_runtime()) {
     if (options.profile_path.empty() || options.mapping_path.empty() ||
         !options.hosts_runtime()) {
-      error = "--profile, --mapping and --take (or --listen) go together";
+      error = "--profile, --mapping and --take (or --listen or --natnet) go together";
       return false;
     }
     if (!options.listen_address.empty() && !options.natnet_address.empty()) {
@@ -79,7 +79,7 @@ bool check_combinations(const ViewerOptions& options, std::string& error) {
     return false;
   }
   if (options.frame_count > 0 && !options.hosts_runtime()) {
-    error = "--frames needs a take (--take) or a live source (--listen)";
+    error = "--frames needs a take (--take) or a live source (--listen or --natnet)";
     return false;
   }
   if (options.live() && options.fps > 0.0f) {
@@ -88,7 +88,7 @@ bool check_combinations(const ViewerOptions& options, std::string& error) {
   }
   if (options.live_timeout_given &&
       !(options.live() && (options.headless() || !options.ui_screenshot_path.empty()))) {
-    error = "--live-timeout is for live renders (--listen with --frames, --screenshot or "
+    error = "--live-timeout is for live renders (--listen or --natnet with --frames, --screenshot or "
             "--ui-screenshot)";
     return false;
   }

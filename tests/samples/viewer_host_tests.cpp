@@ -380,18 +380,48 @@ TEST_CASE("options: --listen renders headless, --live-timeout bounds the wait") 
   CHECK(parse(with({"--frames", "3", "--out-dir", "out", "--live-timeout"}), options) ==
         "--live-timeout needs a value");
   CHECK(parse(with({"--live-timeout", "2"}), options) ==
-        "--live-timeout is for live renders (--listen with --frames, --screenshot or "
+        "--live-timeout is for live renders (--listen or --natnet with --frames, --screenshot or "
         "--ui-screenshot)");
   CHECK(parse({"head.glb", "--profile", "p.json", "--mapping", "m.json", "--take", "t.trc",
                "--screenshot", "x.png", "--live-timeout", "2"},
               options) ==
-        "--live-timeout is for live renders (--listen with --frames, --screenshot or "
+        "--live-timeout is for live renders (--listen or --natnet with --frames, --screenshot or "
         "--ui-screenshot)");
   CHECK(parse(with({"--frames", "3", "--out-dir", "out", "--fps", "30"}), options) ==
         "--fps is for takes: with --listen, --frames renders one image per arriving frame");
   CHECK(parse(with({"--take", "t.trc"}), options) == "--take and --listen exclude each other");
   CHECK(parse({"head.glb", "--frames", "3", "--out-dir", "out"}, options) ==
-        "--frames needs a take (--take) or a live source (--listen)");
+        "--frames needs a take (--take) or a live source (--listen or --natnet)");
   CHECK(parse({"head.glb", "--listen", "127.0.0.1:9763"}, options) ==
-        "--profile, --mapping and --take (or --listen) go together");
+        "--profile, --mapping and --take (or --listen or --natnet) go together");
+}
+
+TEST_CASE("options: --natnet is a live source, with its own flags") {
+  const std::vector<std::string> base = {"head.glb", "--profile", "p.json", "--mapping", "m.json"};
+  auto with = [&](std::vector<std::string> more) {
+    std::vector<std::string> arguments = base;
+    arguments.insert(arguments.end(), more.begin(), more.end());
+    return arguments;
+  };
+  ViewerOptions options;
+  CHECK(parse(with({"--natnet", "192.168.1.20", "--marker-set", "Face", "--local", "192.168.1.30",
+                    "--multicast", "239.255.42.99", "--frames", "2", "--out-dir", "out"}),
+              options)
+            .empty());
+  CHECK(options.live());
+  CHECK(options.headless());
+  CHECK(std::string(options.live_option()) == "--natnet");
+  CHECK(options.natnet_address == "192.168.1.20");
+  CHECK(options.marker_set == "Face");
+  CHECK(options.natnet_local == "192.168.1.30");
+  CHECK(options.natnet_multicast == "239.255.42.99");
+  CHECK(parse(with({"--natnet", "127.0.0.1", "--listen", "127.0.0.1:9763"}), options) ==
+        "--listen and --natnet exclude each other");
+  CHECK(parse(with({"--natnet", "127.0.0.1", "--take", "t.trc"}), options) ==
+        "--take and --natnet exclude each other");
+  CHECK(parse(with({"--take", "t.trc", "--marker-set", "Face"}), options) == "--marker-set needs --natnet");
+  CHECK(parse(with({"--take", "t.trc", "--local", "10.0.0.2"}), options) == "--local needs --natnet");
+  CHECK(parse(with({"--natnet", "127.0.0.1", "--frames", "3", "--out-dir", "o", "--fps", "30"}), options) ==
+        "--fps is for takes: with --natnet, --frames renders one image per arriving frame");
+  CHECK(parse(with({"--natnet"}), options) == "--natnet needs a value");
 }
