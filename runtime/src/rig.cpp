@@ -316,6 +316,8 @@ romface_result create_rig(const romface_profile& profile, const romface_mapping&
   const size_t at_active = layout.add<uint32_t>(active.size());
   const size_t at_marker_names = layout.add<const char*>(profile.marker_count);
   const size_t at_marker_rest = layout.add<float>(3 * size_t(profile.marker_count));
+  const size_t at_marker_min = layout.add<float>(3 * size_t(profile.marker_count));
+  const size_t at_marker_max = layout.add<float>(3 * size_t(profile.marker_count));
   const size_t at_stable = layout.add<uint32_t>(profile.stable_count);
   const size_t at_stable_ref = layout.add<double>(3 * size_t(profile.stable_count));
   const size_t at_jaw = layout.add<uint32_t>(profile.jaw_count);
@@ -353,10 +355,16 @@ romface_result create_rig(const romface_profile& profile, const romface_mapping&
   }
   const char** mnames = reinterpret_cast<const char**>(block + at_marker_names);
   float* mrest = reinterpret_cast<float*>(block + at_marker_rest);
+  float* mmin = reinterpret_cast<float*>(block + at_marker_min);
+  float* mmax = reinterpret_cast<float*>(block + at_marker_max);
   for (uint32_t m = 0; m < profile.marker_count; ++m) {
     mnames[m] = copy_string(names, marker_names[m]);
     names += marker_names[m].size() + 1;
-    for (int k = 0; k < 3; ++k) mrest[3 * m + k] = profile.markers[m].rest[k];
+    for (int k = 0; k < 3; ++k) {
+      mrest[3 * m + k] = profile.markers[m].rest[k];
+      mmin[3 * m + k] = profile.markers[m].min[k];
+      mmax[3 * m + k] = profile.markers[m].max[k];
+    }
   }
   uint32_t* order_out = reinterpret_cast<uint32_t*>(block + at_order);
   std::copy(order.begin(), order.end(), order_out);
@@ -394,6 +402,8 @@ romface_result create_rig(const romface_profile& profile, const romface_mapping&
   rig->marker_count = profile.marker_count;
   rig->marker_names = mnames;
   rig->marker_rest = mrest;
+  rig->marker_min = mmin;
+  rig->marker_max = mmax;
   rig->bone_count = uint32_t(n);
   rig->bones = bones;
   rig->rest_poses = rest_poses;

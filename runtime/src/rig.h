@@ -77,6 +77,8 @@ struct romface_rig {
   uint32_t marker_count;
   const char* const* marker_names;
   const float* marker_rest;  // marker_count * 3 (prepared space: where a lost marker eases to)
+  const float* marker_min;   // marker_count * 3: the profile's range (live ROM refinement)
+  const float* marker_max;
 
   uint32_t bone_count;
   const romface::RigBone* bones;

@@ -12,6 +12,9 @@ namespace romface {
 namespace {
 
 constexpr double kTwoPi = 6.28318530717958647692;
+// Method slots 0 and 1 (ROM, ROM_THESIS) map the profile's ranges: refinement applies to them.
+constexpr int kRomThesisSlot = 1;
+static_assert(ROMFACE_METHOD_ROM == 1 && ROMFACE_METHOD_ROM_THESIS == 2, "method slots");
 
 enum MarkerMode : uint8_t {
   MARKER_NEVER_SEEN = 0,  // no valid sample yet: sits at rest
@@ -30,6 +33,24 @@ struct MarkerState {
 struct OneEuro {
   float value[6];
   float derivative[6];
+};
+
+// Live ROM refinement of one marker axis (romface_refine_desc). Per side, the run of samples
+// beyond the range in use: its window of confirm_seconds in kRefineBuckets time buckets, each
+// the least extreme sample in it; the least of the window is the level held that long.
+constexpr int kRefineBuckets = 8;
+struct RefineSide {
+  float bucket[kRefineBuckets];
+  double run_since;
+  double bucket_since;
+  uint8_t in_run;
+  uint8_t current;
+  uint8_t filled;
+};
+struct RefineAxis {
+  float lo, hi;                // the range in use
+  float target_lo, target_hi;  // the range it moves to
+  RefineSide below, above;
 };
 
 float smoothstep(float u) {
@@ -107,6 +128,10 @@ struct romface_solver {
   // per driven bone
   uint8_t* method_slot;
   romface::OneEuro* filters;
+  // live ROM refinement (desc.refine.enabled): per marker axis, and the frame remapped to the
+  // profile's ranges for the ROM methods
+  romface::RefineAxis* refine;
+  float* refined;
 
   romface_rigid last_head;
   bool has_head;
@@ -127,6 +152,13 @@ void reset_state(romface_solver* s) {
     st.mode = MARKER_NEVER_SEEN;
   }
   std::memset(s->status, 0, sizeof(uint32_t) * rig->bone_count);
+  if (s->refine)
+    for (uint32_t i = 0; i < 3 * rig->marker_count; ++i) {
+      RefineAxis& r = s->refine[i];
+      std::memset(&r, 0, sizeof r);
+      r.lo = r.target_lo = rig->marker_min[i];
+      r.hi = r.target_hi = rig->marker_max[i];
+    }
   s->last_head = identity_rigid();
   s->has_head = false;
   s->has_time = false;
@@ -214,6 +246,88 @@ uint32_t update_markers(romface_solver* s, double time, uint32_t& missing) {
   return substituted;
 }
 
+// One sample beyond a side: extends the run (or starts it); once the run has lasted
+// confirm_seconds, returns true with the level held over the last confirm_seconds (the least
+// extreme sample of the window, `more` orders extremes: larger above, smaller below).
+template <typename More>
+bool extend_run(RefineSide& side, float v, double time, float confirm, More more, float& held) {
+  const double bucket_seconds = double(confirm) / kRefineBuckets;
+  if (!side.in_run) {
+    side.in_run = 1;
+    side.run_since = side.bucket_since = time;
+    side.current = 0;
+    side.filled = 1;
+    side.bucket[0] = v;
+  } else if (time - side.bucket_since >= bucket_seconds) {
+    side.bucket_since = time;
+    side.current = uint8_t((side.current + 1) % kRefineBuckets);
+    side.bucket[side.current] = v;
+    if (side.filled < kRefineBuckets) ++side.filled;
+  } else if (more(side.bucket[side.current], v)) {
+    side.bucket[side.current] = v;
+  }
+  if (time - side.run_since < double(confirm)) return false;
+  held = side.bucket[side.current];
+  for (uint8_t i = 0; i < side.filled; ++i)
+    if (more(held, side.bucket[i])) held = side.bucket[i];
+  return true;
+}
+
+// One live sample of a marker axis against its range: runs beyond a side widen the target to
+// the level they held for confirm_seconds; the range moves toward the target.
+void refine_axis(RefineAxis& r, float v, float rest, float profile_lo, float profile_hi, float dt,
+                 double time, const romface_refine_desc& desc) {
+  const float above = profile_hi - rest, below = rest - profile_lo;
+  // Beyond the outer gate: an outlier (a swapped or ghost marker), never part of a run.
+  const bool outlier = (v > rest && above > 0.0f && v - rest > (1.0f + desc.gate) * above) ||
+                       (v < rest && below > 0.0f && rest - v > (1.0f + desc.gate) * below);
+  float held = 0.0f;
+  if (!outlier && above > 0.0f && v > r.hi) {
+    if (extend_run(r.above, v, time, desc.confirm_seconds, [](float a, float b) { return a > b; }, held) &&
+        held > r.target_hi)
+      r.target_hi = held;
+  } else {
+    r.above.in_run = 0;
+  }
+  if (!outlier && below > 0.0f && v < r.lo) {
+    if (extend_run(r.below, v, time, desc.confirm_seconds, [](float a, float b) { return a < b; }, held) &&
+        held < r.target_lo)
+      r.target_lo = held;
+  } else {
+    r.below.in_run = 0;
+  }
+  const float k = desc.blend_seconds > 0.0f ? 1.0f - std::exp(-dt / desc.blend_seconds) : 1.0f;
+  r.hi += (r.target_hi - r.hi) * k;
+  r.lo += (r.target_lo - r.lo) * k;
+}
+
+// Updates the refinement from this frame's live markers and writes `refined`: every marker in
+// the profile's ranges (v -> rest + (v - rest) * profile_range / live_range per side).
+void refine_markers(romface_solver* s, double time, float dt) {
+  const romface_rig* rig = s->rig;
+  const romface_refine_desc& desc = s->desc.refine;
+  for (uint32_t a = 0; a < rig->active_marker_count; ++a) {
+    const uint32_t m = rig->active_markers[a];
+    const float* p = s->frame + 3 * size_t(m);
+    float* out = s->refined + 3 * size_t(m);
+    // Only samples the capture gave this frame teach the range (not held or blended ones).
+    const bool live = s->markers[m].mode == MARKER_LIVE && s->marker_status[m] == 0;
+    for (int k = 0; k < 3; ++k) {
+      const size_t i = 3 * size_t(m) + size_t(k);
+      RefineAxis& r = s->refine[i];
+      const float rest = rig->marker_rest[i];
+      if (live) refine_axis(r, p[k], rest, rig->marker_min[i], rig->marker_max[i], dt, time, desc);
+      const float v = p[k];
+      if (v > rest && r.hi > rest)
+        out[k] = rest + (v - rest) * ((rig->marker_max[i] - rest) / (r.hi - rest));
+      else if (v < rest && r.lo < rest)
+        out[k] = rest + (v - rest) * ((rest - rig->marker_min[i]) / (rest - r.lo));
+      else
+        out[k] = v;
+    }
+  }
+}
+
 float one_euro(float x, float& value, float& derivative, bool first, float dt,
                const romface_smoothing_desc& sm) {
   // Less than a microsecond between frames carries no speed information (and would overflow
@@ -252,6 +366,10 @@ extern "C" romface_solver_desc romface_default_solver_desc(void) {
   d.smoothing.min_cutoff = 1.5f;
   d.smoothing.beta = 0.5f;
   d.smoothing.d_cutoff = 1.0f;
+  d.refine.enabled = 0;
+  d.refine.confirm_seconds = 0.1f;
+  d.refine.gate = 1.0f;
+  d.refine.blend_seconds = 0.5f;
   return d;
 }
 
@@ -274,6 +392,11 @@ extern "C" romface_result romface_solver_create(const romface_rig* rig,
             !(d.smoothing.beta >= 0.0f) || !std::isfinite(d.smoothing.beta) ||
             !(d.smoothing.d_cutoff > 0.0f) || !std::isfinite(d.smoothing.d_cutoff)))
     bad = "smoothing";
+  else if (d.refine.enabled &&
+           (!(d.refine.confirm_seconds >= 0.0f) || !std::isfinite(d.refine.confirm_seconds) ||
+            !(d.refine.gate > 0.0f) || !std::isfinite(d.refine.gate) ||
+            !(d.refine.blend_seconds >= 0.0f) || !std::isfinite(d.refine.blend_seconds)))
+    bad = "refine";
   if (bad)
     return fail(error, ROMFACE_ERROR_INVALID_VALUE, "romface_solver_desc", bad, 0, 0,
                 "solver setting %s is out of range", bad);
@@ -291,6 +414,9 @@ extern "C" romface_result romface_solver_create(const romface_rig* rig,
   const size_t at_model_t = layout.add<float>(3 * bones);
   const size_t at_method = layout.add<uint8_t>(driven);
   const size_t at_filters = layout.add<OneEuro>(driven);
+  const size_t refine_axes = d.refine.enabled ? 3 * markers : 0;
+  const size_t at_refine = layout.add<RefineAxis>(refine_axes);
+  const size_t at_refined = layout.add<float>(refine_axes);
   const Allocator allocator = resolve_allocator(&d.allocator);
   char* block = static_cast<char*>(allocator.alloc(layout.size(), 64));
   if (!block)
@@ -312,6 +438,8 @@ extern "C" romface_result romface_solver_create(const romface_rig* rig,
   s->model_t = reinterpret_cast<float*>(block + at_model_t);
   s->method_slot = reinterpret_cast<uint8_t*>(block + at_method);
   s->filters = reinterpret_cast<OneEuro*>(block + at_filters);
+  s->refine = refine_axes ? reinterpret_cast<RefineAxis*>(block + at_refine) : nullptr;
+  s->refined = refine_axes ? reinterpret_cast<float*>(block + at_refined) : nullptr;
   set_methods(s, d.method);
   reset_state(s);
   *out_solver = s;
@@ -341,6 +469,18 @@ extern "C" romface_result romface_solver_set_method(romface_solver* solver,
 
 extern "C" size_t romface_solver_memory_size(const romface_solver* solver) {
   return solver ? solver->memory_size : 0;
+}
+
+extern "C" romface_result romface_solver_marker_range(const romface_solver* solver, size_t marker,
+                                                      float out_min[3], float out_max[3]) {
+  if (!solver || !out_min || !out_max || marker >= solver->rig->marker_count)
+    return ROMFACE_ERROR_INVALID_ARGUMENT;
+  for (size_t k = 0; k < 3; ++k) {
+    const size_t i = 3 * marker + k;
+    out_min[k] = solver->refine ? solver->refine[i].lo : solver->rig->marker_min[i];
+    out_max[k] = solver->refine ? solver->refine[i].hi : solver->rig->marker_max[i];
+  }
+  return ROMFACE_OK;
 }
 
 extern "C" const uint32_t* romface_solver_bone_status(const romface_solver* solver) {
@@ -393,6 +533,9 @@ extern "C" romface_result romface_solve(romface_solver* s, const romface_frame* 
   }
   // 2. Hold / ease / blend missing markers.
   info.held_markers = update_markers(s, time, info.missing_markers);
+  // 2b. Live ROM refinement: the ROM methods read the frame in the profile's ranges.
+  if (s->refine) refine_markers(s, time, dt);
+  const float* rom_frame = s->refine ? s->refined : s->frame;
 
   // 3. Rest pose for every bone, then the driven ones.
   std::memcpy(out_poses, rig->rest_poses, sizeof(romface_transform) * rig->bone_count);
@@ -401,8 +544,9 @@ extern "C" romface_result romface_solve(romface_solver* s, const romface_frame* 
   // 3a. The common bones: one marker, local limits, nothing below waits for them.
   for (uint32_t k = 0; k < rig->simple_count; ++k) {
     const SimpleDrive& d = rig->simple[k];
-    const AxisLine* line = d.position[s->method_slot[d.driven]];
-    const float* m = s->frame + 3 * size_t(d.marker);
+    const int slot = s->method_slot[d.driven];
+    const AxisLine* line = d.position[slot];
+    const float* m = (slot <= kRomThesisSlot ? rom_frame : s->frame) + 3 * size_t(d.marker);
     float offset[3];
     bool clamped = false;
     for (int j = 0; j < 3; ++j) {
@@ -441,8 +585,9 @@ extern "C" romface_result romface_solve(romface_solver* s, const romface_frame* 
       float offset[3] = {0, 0, 0};
       float angle[3] = {0, 0, 0};
       const DriveTerm* term = rig->terms + d.term_begin;
+      const float* source_frame = slot <= kRomThesisSlot ? rom_frame : s->frame;
       for (uint32_t t = 0; t < d.term_count; ++t, ++term) {
-        const float* m = s->frame + 3 * size_t(term->marker);
+        const float* m = source_frame + 3 * size_t(term->marker);
         status |= s->marker_status[term->marker];
         if (d.drive & DRIVE_POSITION)
           for (int j = 0; j < 3; ++j)

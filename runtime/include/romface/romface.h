@@ -288,6 +288,27 @@ typedef struct romface_smoothing_desc {
   float d_cutoff;    /* Hz, cutoff of the derivative filter. Default 1.0 */
 } romface_smoothing_desc;
 
+/* Live ROM refinement (opt-in). An actor on stage may go past the range-of-motion take the
+ * profile was built from; the ROM methods then clamp early. With refinement a marker's range
+ * per axis widens online while the solver runs:
+ *   - a new extreme counts once the marker has stayed beyond the current range for
+ *     `confirm_seconds` (a rolling window): the range widens to the least extreme value of that
+ *     run, so one bad frame (or a short burst) never widens it;
+ *   - samples beyond the rest by more than (1 + gate) times the profile's range on that side are
+ *     outliers (a swapped or ghost marker) and never count;
+ *   - the range moves to the new extreme with time constant `blend_seconds`, so bones never jump;
+ *   - it never narrows below the profile's range; romface_solver_reset (and time going back)
+ *     forgets it.
+ * Only the ROM methods (ROM, ROM_THESIS) use the widened range: a live value v beyond rest maps
+ * as rest + (v - rest) * profile_range / live_range, so the live extreme reaches the bone's
+ * limit. The state lives in the solver's one allocation (no allocation while solving). */
+typedef struct romface_refine_desc {
+  int enabled;            /* 0 (default): the profile's ranges as they are */
+  float confirm_seconds;  /* default 0.1 s */
+  float gate;             /* default 1: a widening up to twice the profile's range counts */
+  float blend_seconds;    /* default 0.5 s; 0 jumps to the new range at once */
+} romface_refine_desc;
+
 typedef struct romface_solver_desc {
   romface_allocator allocator;
   /* Method for every bone; ROMFACE_METHOD_DEFAULT uses the mapping's (per bone). */
@@ -303,11 +324,13 @@ typedef struct romface_solver_desc {
    * systems write 1e30 or 9999999 for occluded markers). */
   float max_abs_coordinate;
   romface_smoothing_desc smoothing;
+  romface_refine_desc refine;
 } romface_solver_desc;
 
 /* Defaults: method DEFAULT, stabilise 1, hold 0.25 s, ease 0.5 s, max_abs_coordinate 1e6,
- * smoothing disabled (min_cutoff 1.5 Hz, beta 0.5, d_cutoff 1.0 when enabled). Zero is a real
- * value for several fields, so start from this rather than from a zeroed struct. */
+ * smoothing disabled (min_cutoff 1.5 Hz, beta 0.5, d_cutoff 1.0 when enabled), refinement
+ * disabled (confirm 0.1 s, gate 1, blend 0.5 s when enabled). Zero is a real value for several
+ * fields, so start from this rather than from a zeroed struct. */
 romface_solver_desc romface_default_solver_desc(void);
 
 typedef struct romface_solver romface_solver;
@@ -322,6 +345,11 @@ void romface_solver_reset(romface_solver* solver);
 /* Switch the method of every bone (ROMFACE_METHOD_DEFAULT: back to the mapping's). */
 romface_result romface_solver_set_method(romface_solver* solver, romface_method method);
 size_t romface_solver_memory_size(const romface_solver* solver);
+/* The range the solver maps marker `marker` (rig order) with, per axis, in prepared capture
+ * space: the profile's, or wider with romface_solver_desc.refine. ROMFACE_ERROR_INVALID_ARGUMENT
+ * for a NULL solver or output, or a marker out of range. */
+romface_result romface_solver_marker_range(const romface_solver* solver, size_t marker,
+                                           float out_min[3], float out_max[3]);
 
 /* Frame flags. */
 enum {
