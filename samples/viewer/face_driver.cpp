@@ -12,7 +12,7 @@ FaceDriver::~FaceDriver() {
 
 bool FaceDriver::create(const std::string& profile_path, const std::string& mapping_path,
                         const romface_skeleton_desc& skeleton, romface_method method,
-                        romface_method compare_method, std::string& error) {
+                        romface_method compare_method, std::string& error, bool refine) {
   romface_error runtime_error;
   if (romface_profile_load_file(profile_path.c_str(), nullptr, &profile_, &runtime_error) !=
       ROMFACE_OK) {
@@ -35,6 +35,7 @@ bool FaceDriver::create(const std::string& profile_path, const std::string& mapp
   }
   romface_solver_desc solver_desc = romface_default_solver_desc();
   solver_desc.stabilise = 1;
+  solver_desc.refine.enabled = refine ? 1 : 0;
   const romface_method methods[kFaceCount] = {method, compare_method};
   for (size_t index = 0; index < kFaceCount; ++index) {
     Face& face = faces_[index];

@@ -34,11 +34,11 @@ class FaceDriver {
   FaceDriver& operator=(const FaceDriver&) = delete;
   ~FaceDriver();
 
-  // Loads both files and creates the rig and the solvers (stabilisation on). On failure returns
-  // false with the runtime's message verbatim in `error`.
+  // Loads both files and creates the rig and the solvers (stabilisation on; live ROM refinement
+  // when `refine`). On failure returns false with the runtime's message verbatim in `error`.
   bool create(const std::string& profile_path, const std::string& mapping_path,
               const romface_skeleton_desc& skeleton, romface_method method,
-              romface_method compare_method, std::string& error);
+              romface_method compare_method, std::string& error, bool refine = false);
 
   const romface_rig* rig() const { return rig_; }
   const romface_profile* profile() const { return profile_; }

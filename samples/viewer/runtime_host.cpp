@@ -11,7 +11,7 @@ bool RuntimeHost::open(const ViewerOptions& options, std::string& warning, std::
   if (options.compare_method.empty())
     compare = method == ROMFACE_METHOD_ROM_THESIS ? ROMFACE_METHOD_ROM : ROMFACE_METHOD_ROM_THESIS;
   if (!driver_.create(options.profile_path, options.mapping_path, skeleton_.desc(), method,
-                      compare, error))
+                      compare, error, options.refine))
     return false;
   const double metres_per_unit = romface_profile_metres_per_unit(driver_.profile());
   if (options.live()) {

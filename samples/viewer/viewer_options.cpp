@@ -62,6 +62,10 @@ bool check_combinations(const ViewerOptions& options, std::string& error) {
                                             : "--multicast needs --natnet";
     return false;
   }
+  if (options.refine && !options.hosts_runtime()) {
+    error = "--refine needs --profile, --mapping and a take or a live source";
+    return false;
+  }
   if (options.frame_count > 0 && options.out_dir.empty()) {
     error = "--frames needs --out-dir";
     return false;
@@ -102,7 +106,7 @@ const char* viewer_usage() {
          "                      [--method M] [--compare M] [--speed X] [--loop] [--markers]\n"
          "                      [--screenshot OUT.png [--time T]] [--frames N --out-dir DIR [--fps F]]\n"
          "                      [--listen HOST:PORT | --natnet HOST[:PORT] [--marker-set NAME]\n"
-         "                       [--local IP] [--multicast GROUP]] [--live-timeout S]\n"
+         "                       [--local IP] [--multicast GROUP]] [--live-timeout S] [--refine]\n"
          "                      [--width W] [--height H]\n"
          "                      [--yaw DEG] [--pitch DEG] [--samples N] [--test-pose JOINT=DEG]...\n"
          "                      [--animation NAME|INDEX] [--ui-screenshot OUT.png]\n"
@@ -126,6 +130,8 @@ const char* viewer_usage() {
          "  --local IP            NatNet: the local interface to use\n"
          "  --multicast GROUP     NatNet: receive the frames multicast (Motive's 239.255.42.99)\n"
          "  --live-timeout S      live renders: fail when no frame arrives for S seconds (default 10)\n"
+         "  --refine              live ROM refinement: widen the profile's ranges when the actor goes\n"
+         "                        past them (romface_refine_desc)\n"
          "  --method M            default (the mapping's), rom, rom_thesis, displacement or direct\n"
          "  --compare M           a second face solved with method M, to the right of the first\n"
          "  --speed X             playback speed (default 1)\n"
@@ -260,6 +266,8 @@ bool parse_viewer_options(int argc, const char* const* argv, ViewerOptions& opti
       options.loop = true;
     } else if (argument == "--markers") {
       options.markers = true;
+    } else if (argument == "--refine") {
+      options.refine = true;
     } else if (argument == "--test-pose") {
       if (!has_value) return value_missing();
       const std::string spec = argv[++index];

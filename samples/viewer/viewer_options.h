@@ -49,6 +49,7 @@ struct ViewerOptions {
   float speed = 1.0f;
   bool loop = false;
   bool markers = false;         // marker overlay
+  bool refine = false;          // --refine: live ROM refinement (romface_refine_desc)
   int frame_count = 0;          // --frames N: render N images into out_dir and exit (live: one
                                 // per newly arrived frame)
   std::string out_dir;

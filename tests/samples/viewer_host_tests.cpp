@@ -424,4 +424,8 @@ TEST_CASE("options: --natnet is a live source, with its own flags") {
   CHECK(parse(with({"--natnet", "127.0.0.1", "--frames", "3", "--out-dir", "o", "--fps", "30"}), options) ==
         "--fps is for takes: with --natnet, --frames renders one image per arriving frame");
   CHECK(parse(with({"--natnet"}), options) == "--natnet needs a value");
+  CHECK(parse(with({"--natnet", "127.0.0.1", "--refine"}), options).empty());
+  CHECK(options.refine);
+  CHECK(parse({"head.glb", "--refine"}, options) ==
+        "--refine needs --profile, --mapping and a take or a live source");
 }
