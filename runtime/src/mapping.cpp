@@ -19,6 +19,9 @@ const std::vector<std::string> kSpaces{"local", "model"};
 const std::vector<std::string> kDrives{"position", "rotation", "both"};
 const std::vector<std::string> kSaturations{"hard", "soft"};
 const std::vector<std::string> kSignedAxes{"x", "y", "z", "+x", "+y", "+z", "-x", "-y", "-z"};
+const std::vector<std::string> kConstraintTypes{"contact"};
+// A contact's axis always carries its sign: "+y" up, "-z" backwards.
+const std::vector<std::string> kContactAxes{"+x", "-x", "+y", "-y", "+z", "-z"};
 const char* const kAxisNames[3] = {"x", "y", "z"};
 
 romface_method method_at(size_t index) { return static_cast<romface_method>(index + 1); }
@@ -42,6 +45,8 @@ struct ParsedMapping {
   float scale = 0.0f;
   float offset[3] = {0.0f, 0.0f, 0.0f};
   std::vector<ParsedBone> bones;
+  std::vector<std::string> contact_bones;  // upper, lower of each contact
+  std::vector<MappingContact> contacts;    // everything but the names
 };
 
 class MappingParser {
@@ -52,7 +57,7 @@ class MappingParser {
     r_.check_header(doc, "romface.mapping");
     r_.check_keys(doc, "",
                   {"format", "version", "name", "description", "method", "capture_to_model",
-                   "limits_space", "bones"});
+                   "limits_space", "bones", "constraints"});
     ParsedMapping m;
     for (const char* text : {"name", "description"})
       if (const Json* v = Reader::optional(doc, text)) r_.string(*v, text);
@@ -75,6 +80,8 @@ class MappingParser {
       seen.emplace(bone.bone, j);
       m.bones.push_back(std::move(bone));
     }
+    if (const Json* constraints = Reader::optional(doc, "constraints"))
+      parse_constraints(*constraints, seen, m);
     return m;
   }
 
@@ -381,6 +388,70 @@ class MappingParser {
     }
   }
 
+  // "constraints": [{"type": "contact", "upper": ..., "lower": ..., "axis": "+y", "gap": 0,
+  // "weight": 0.5}]. Both bones must be position-driven entries of this mapping.
+  void parse_constraints(const Json& value, const std::unordered_map<std::string, size_t>& entries,
+                         ParsedMapping& m) const {
+    r_.array(value, "constraints");
+    std::vector<std::string> driven;
+    for (const ParsedBone& bone : m.bones) driven.push_back(bone.bone);
+    for (size_t c = 0; c < value.size(); ++c) {
+      const std::string path = index_path("constraints", c);
+      const Json& item = r_.object(value[c], path);
+      r_.choice(r_.required(item, path, "type"), field_path(path, "type"), "constraint type",
+                kConstraintTypes);
+      r_.check_keys(item, path, {"type", "upper", "lower", "axis", "gap", "weight"});
+      MappingContact contact{};
+      std::string names[2];
+      const char* const keys[2] = {"upper", "lower"};
+      for (int side = 0; side < 2; ++side) {
+        const std::string bone_path = field_path(path, keys[side]);
+        names[side] = r_.name(r_.required(item, path, keys[side]), bone_path, "bone name");
+        const auto entry = entries.find(names[side]);
+        if (entry == entries.end())
+          r_.fail(ROMFACE_ERROR_UNKNOWN_BONE, bone_path,
+                  "bone " + in_quotes(names[side]) + " is not driven by the mapping (a contact " +
+                      "needs two of its bones)" + did_you_mean(names[side], driven));
+        if (!(m.bones[entry->second].bone_data.drive & DRIVE_POSITION))
+          r_.fail(ROMFACE_ERROR_INVALID_VALUE, bone_path,
+                  "bone " + in_quotes(names[side]) + " (" + index_path("bones", entry->second) +
+                      ") is driven by rotation only: a contact needs a position-driven bone " +
+                      "(drive \"position\" or \"both\")");
+        (side == 0 ? contact.upper_entry : contact.lower_entry) = uint32_t(entry->second);
+      }
+      if (names[0] == names[1])
+        r_.fail(ROMFACE_ERROR_INVALID_VALUE, field_path(path, "lower"),
+                "upper and lower are the same bone " + in_quotes(names[0]) +
+                    ": a contact needs two bones");
+      const size_t axis = r_.choice(r_.required(item, path, "axis"), field_path(path, "axis"),
+                                    "axis", kContactAxes);
+      contact.axis = uint8_t(axis / 2);
+      contact.sign = axis % 2 == 0 ? 1.0f : -1.0f;
+      contact.gap = 0.0f;
+      if (const Json* gap = Reader::optional(item, "gap")) {
+        const std::string gap_path = field_path(path, "gap");
+        contact.gap = r_.number_float(*gap, gap_path);
+        if (contact.gap < 0.0f)
+          r_.fail(ROMFACE_ERROR_INVALID_VALUE, gap_path,
+                  "gap " + number_text(gap->get<double>()) +
+                      " is negative (it is the smallest distance, in model units, the upper " +
+                      "bone keeps above the lower one)");
+      }
+      contact.weight = 0.5f;
+      if (const Json* weight = Reader::optional(item, "weight")) {
+        const std::string weight_path = field_path(path, "weight");
+        contact.weight = r_.number_float(*weight, weight_path);
+        if (!(contact.weight >= 0.0f && contact.weight <= 1.0f))
+          r_.fail(ROMFACE_ERROR_INVALID_VALUE, weight_path,
+                  "weight " + number_text(weight->get<double>()) +
+                      " must lie between 0 and 1 (the upper bone's share of the correction)");
+      }
+      m.contact_bones.push_back(names[0]);
+      m.contact_bones.push_back(names[1]);
+      m.contacts.push_back(contact);
+    }
+  }
+
   const Reader& r_;
 };
 
@@ -392,10 +463,12 @@ romface_result pack(const ParsedMapping& m, const std::string& source,
     string_bytes += bone.bone.size() + 1;
     for (const std::string& name : bone.marker_names) string_bytes += name.size() + 1;
   }
+  for (const std::string& name : m.contact_bones) string_bytes += name.size() + 1;
   Layout layout;
   const size_t at_mapping = layout.add<romface_mapping>(1);
   const size_t at_bones = layout.add<MappingBone>(m.bones.size());
   const size_t at_refs = layout.add<MarkerRef>(marker_total);
+  const size_t at_contacts = layout.add<MappingContact>(m.contacts.size());
   const size_t at_strings = layout.add<char>(string_bytes);
 
   const Allocator allocator = resolve_allocator(desc ? &desc->allocator : nullptr);
@@ -437,6 +510,16 @@ romface_result pack(const ParsedMapping& m, const std::string& source,
     }
   }
   mapping->bones = bones;
+
+  MappingContact* contacts =
+      m.contacts.empty() ? nullptr : reinterpret_cast<MappingContact*>(base + at_contacts);
+  for (size_t c = 0; c < m.contacts.size(); ++c) {
+    contacts[c] = m.contacts[c];
+    contacts[c].upper = store(m.contact_bones[2 * c]);
+    contacts[c].lower = store(m.contact_bones[2 * c + 1]);
+  }
+  mapping->contact_count = static_cast<uint32_t>(m.contacts.size());
+  mapping->contacts = contacts;
 
   *out = mapping;
   succeed(error);

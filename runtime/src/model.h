@@ -106,6 +106,20 @@ struct MappingBone {
   RotationChannel rotation[3];
 };
 
+// A contact constraint (docs/formats.md, "constraints"): in model space, along `axis` (times
+// `sign`), the upper bone stays at least `gap` above the lower one. Both bones are position-driven
+// entries of the mapping (checked by the loader).
+struct MappingContact {
+  const char* upper;
+  const char* lower;
+  uint32_t upper_entry;  // index into the mapping's bones
+  uint32_t lower_entry;
+  uint8_t axis;          // 0, 1, 2 = model x, y, z
+  float sign;            // +1 or -1
+  float gap;             // >= 0, model units
+  float weight;          // [0, 1]: the upper bone's share of the correction
+};
+
 }  // namespace romface
 
 struct romface_mapping {
@@ -120,4 +134,7 @@ struct romface_mapping {
 
   uint32_t bone_count;
   const romface::MappingBone* bones;
+
+  uint32_t contact_count;
+  const romface::MappingContact* contacts;
 };

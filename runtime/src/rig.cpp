@@ -261,6 +261,50 @@ romface_result create_rig(const romface_profile& profile, const romface_mapping&
     driven.push_back(d);
   }
 
+  // ---- contact constraints ----
+  // A contact moves its bones after the whole skeleton is solved, so nothing below a contact
+  // bone may depend on its model position: no model-limit bone, no bone of a contact.
+  std::vector<RigContact> contacts;
+  std::vector<uint8_t> model_dependent(n, 0);  // model-limit bones and contact bones
+  for (const DrivenBone& d : driven)
+    if (d.space == LIMITS_MODEL && (d.drive & DRIVE_POSITION)) model_dependent[d.bone] = 1;
+  for (uint32_t c = 0; c < mapping.contact_count; ++c) {
+    const MappingContact& mc = mapping.contacts[c];
+    RigContact rc{};
+    // The loader checked that both bones are mapping entries; binding them resolved their names.
+    rc.upper = driven[mc.upper_entry].bone;
+    rc.lower = driven[mc.lower_entry].bone;
+    rc.upper_driven = mc.upper_entry;
+    rc.lower_driven = mc.lower_entry;
+    rc.axis = mc.axis;
+    rc.sign = mc.sign;
+    rc.gap = mc.gap;
+    rc.weight = mc.weight;
+    model_dependent[rc.upper] = model_dependent[rc.lower] = 1;
+    contacts.push_back(rc);
+  }
+  for (uint32_t c = 0; c < mapping.contact_count; ++c) {
+    const MappingContact& mc = mapping.contacts[c];
+    const char* const keys[2] = {"upper", "lower"};
+    const uint32_t ends[2] = {contacts[c].upper, contacts[c].lower};
+    const char* const names[2] = {mc.upper, mc.lower};
+    for (int side = 0; side < 2; ++side) {
+      for (uint32_t b = 0; b < n; ++b) {
+        if (!model_dependent[b] || b == ends[side]) continue;
+        bool below = false;
+        for (int32_t p = skeleton.parents[b]; p >= 0 && !below; p = skeleton.parents[size_t(p)])
+          below = uint32_t(p) == ends[side];
+        if (below)
+          return fail(error, ROMFACE_ERROR_INVALID_VALUE, src,
+                      "constraints[" + std::to_string(c) + "]." + keys[side], 0, 0,
+                      "bone \"%s\" is an ancestor of \"%s\", whose model position depends on it "
+                      "(a contact bone or a bone with model-space limits): a contact bone must "
+                      "not carry such bones",
+                      names[side], bone_names[b].c_str());
+      }
+    }
+  }
+
   // ---- which bones the solver visits, parent before child ----
   std::vector<uint32_t> needs_model(n, 0);
   for (const DrivenBone& d : driven) {
@@ -268,6 +312,12 @@ romface_result create_rig(const romface_profile& profile, const romface_mapping&
     for (int32_t p = skeleton.parents[d.bone]; p >= 0; p = skeleton.parents[size_t(p)])
       needs_model[size_t(p)] = 1;
   }
+  // Contacts compare model positions: contact bones and their ancestors keep their model
+  // transform (which also keeps them off the tight loop).
+  for (const RigContact& rc : contacts)
+    for (const uint32_t end : {rc.upper, rc.lower})
+      for (int32_t b = int32_t(end); b >= 0; b = skeleton.parents[size_t(b)])
+        needs_model[size_t(b)] = 1;
   std::vector<uint32_t> order;
   std::vector<SimpleDrive> simple;
   for (uint32_t b : topo) {
@@ -314,6 +364,7 @@ romface_result create_rig(const romface_profile& profile, const romface_mapping&
   const size_t at_terms = layout.add<DriveTerm>(terms.size());
   const size_t at_simple = layout.add<SimpleDrive>(simple.size());
   const size_t at_active = layout.add<uint32_t>(active.size());
+  const size_t at_contacts = layout.add<RigContact>(contacts.size());
   const size_t at_marker_names = layout.add<const char*>(profile.marker_count);
   const size_t at_marker_rest = layout.add<float>(3 * size_t(profile.marker_count));
   const size_t at_stable = layout.add<uint32_t>(profile.stable_count);
@@ -368,6 +419,8 @@ romface_result create_rig(const romface_profile& profile, const romface_mapping&
   std::copy(simple.begin(), simple.end(), simple_out);
   uint32_t* active_out = reinterpret_cast<uint32_t*>(block + at_active);
   std::copy(active.begin(), active.end(), active_out);
+  RigContact* contacts_out = reinterpret_cast<RigContact*>(block + at_contacts);
+  std::copy(contacts.begin(), contacts.end(), contacts_out);
 
   PrepareSpec& prep = rig->prepare;
   prep = prepare_spec_of(profile);
@@ -404,6 +457,8 @@ romface_result create_rig(const romface_profile& profile, const romface_mapping&
   rig->terms = terms_out;
   rig->simple_count = uint32_t(simple.size());
   rig->simple = simple_out;
+  rig->contact_count = uint32_t(contacts.size());
+  rig->contacts = contacts_out;
   rig->active_marker_count = uint32_t(active.size());
   rig->active_markers = active_out;
   *out_rig = rig;

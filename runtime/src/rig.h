@@ -15,7 +15,8 @@ struct RigBone {
   const char* name;
   int32_t parent;              // -1 for roots
   int32_t driven;              // index into DrivenBone array, or -1
-  uint32_t needs_model;        // a strict ancestor of a model-limit bone: model kept per frame
+  uint32_t needs_model;        // an ancestor of a model-limit bone, or a contact bone or its
+                               // ancestor: model transform kept per frame
   romface_transform rest;      // local rest pose
   float rest_model_linear[9];  // column-major 3x3 of the rest model transform (R * S chain)
   float rest_model_t[3];
@@ -68,6 +69,19 @@ struct SimpleDrive {
   AxisLine position[kMethodSlots][3];
 };
 
+// A contact constraint bound to the skeleton (MappingContact): resolved after every bone is
+// mapped, in model space, within both bones' limits.
+struct RigContact {
+  uint32_t upper;         // skeleton indices
+  uint32_t lower;
+  uint32_t upper_driven;  // indices into DrivenBone
+  uint32_t lower_driven;
+  uint32_t axis;          // model axis 0, 1, 2
+  float sign;             // +1 or -1
+  float gap;              // model units, >= 0
+  float weight;           // the upper bone's share of the correction
+};
+
 }  // namespace romface
 
 struct romface_rig {
@@ -89,6 +103,8 @@ struct romface_rig {
   const romface::DriveTerm* terms;
   uint32_t simple_count;  // driven bones solved by the tight loop (not in `order`)
   const romface::SimpleDrive* simple;
+  uint32_t contact_count;  // contact constraints, resolved in this order after the mapping
+  const romface::RigContact* contacts;
   uint32_t active_marker_count;  // markers that drive a bone (they keep hold/ease state)
   const uint32_t* active_markers;
 

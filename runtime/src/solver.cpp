@@ -107,6 +107,7 @@ struct romface_solver {
   // per driven bone
   uint8_t* method_slot;
   romface::OneEuro* filters;
+  float* offsets;  // 3 per driven bone: the clamped (smoothed) offset in limit space this frame
 
   romface_rigid last_head;
   bool has_head;
@@ -236,6 +237,77 @@ float one_euro(float x, float& value, float& derivative, bool first, float dt,
   return value;
 }
 
+// How far (model units) bone `b` may move along the model axis `axis` (times `sign`) before one
+// of its limits stops it, and the change of its local translation per model unit of that move.
+float contact_room(const romface_solver* s, uint32_t b, uint32_t axis, float sign,
+                   float local_step[3]) {
+  const romface_rig* rig = s->rig;
+  const RigBone& bone = rig->bones[b];
+  const DrivenBone& d = rig->driven[bone.driven];
+  float model_step[3] = {0.0f, 0.0f, 0.0f};
+  model_step[axis] = sign;
+  if (bone.parent < 0) {
+    std::memcpy(local_step, model_step, sizeof model_step);
+  } else {
+    float inverse[9];
+    inverse33(s->model_linear + 9 * size_t(bone.parent), inverse);
+    mul33v(inverse, model_step, local_step);
+  }
+  // Limits are boxes in limit space: local offsets move by local_step, model ones by model_step.
+  const float* step = d.space == LIMITS_LOCAL ? local_step : model_step;
+  const float* offset = s->offsets + 3 * size_t(bone.driven);
+  float room = INFINITY;
+  for (int j = 0; j < 3; ++j) {
+    if (!(std::fabs(step[j]) > 1e-12f)) continue;
+    const float bound = step[j] > 0.0f ? d.offset_max[j] : d.offset_min[j];
+    const float r = (bound - offset[j]) / step[j];
+    room = r < room ? r : room;
+  }
+  return room > 0.0f ? room : 0.0f;  // a float step past a limit leaves no room, not less
+}
+
+// Moves bone `b` by `distance` model units along its contact direction.
+void contact_move(romface_solver* s, uint32_t b, uint32_t axis, float sign, float distance,
+                  const float local_step[3], romface_transform* out_poses) {
+  const romface_rig* rig = s->rig;
+  const RigBone& bone = rig->bones[b];
+  float* offset = s->offsets + 3 * size_t(bone.driven);
+  float* t = out_poses[b].translation;
+  const bool local = rig->driven[bone.driven].space == LIMITS_LOCAL;
+  for (int j = 0; j < 3; ++j) {
+    t[j] += distance * local_step[j];
+    if (local) offset[j] += distance * local_step[j];
+  }
+  if (!local) offset[axis] += distance * sign;
+  s->model_t[3 * size_t(b) + axis] += distance * sign;
+}
+
+// Resolves one contact; returns the number of bones newly flagged ROMFACE_BONE_CONSTRAINED.
+uint32_t resolve_contact(romface_solver* s, const RigContact& c, romface_transform* out_poses) {
+  const float upper = c.sign * s->model_t[3 * size_t(c.upper) + c.axis];
+  const float lower = c.sign * s->model_t[3 * size_t(c.lower) + c.axis];
+  const float violation = lower + c.gap - upper;
+  if (!(violation > 0.0f)) return 0;  // also skips NaN (never produced, but never spread)
+  float upper_step[3], lower_step[3];
+  const float upper_room = contact_room(s, c.upper, c.axis, c.sign, upper_step);
+  const float lower_room = contact_room(s, c.lower, c.axis, -c.sign, lower_step);
+  // The upper bone's share first; whatever a limit keeps one bone from taking, the other takes.
+  float up = c.weight * violation;
+  up = up < upper_room ? up : upper_room;
+  float down = violation - up;
+  down = down < lower_room ? down : lower_room;
+  up = violation - down;
+  up = up < upper_room ? up : upper_room;
+  if (up > 0.0f) contact_move(s, c.upper, c.axis, c.sign, up, upper_step, out_poses);
+  if (down > 0.0f) contact_move(s, c.lower, c.axis, -c.sign, down, lower_step, out_poses);
+  uint32_t flagged = 0;
+  for (const uint32_t b : {c.upper, c.lower}) {
+    flagged += (s->status[b] & ROMFACE_BONE_CONSTRAINED) ? 0u : 1u;
+    s->status[b] |= ROMFACE_BONE_CONSTRAINED;
+  }
+  return flagged;
+}
+
 }  // namespace
 }  // namespace romface
 
@@ -291,6 +363,7 @@ extern "C" romface_result romface_solver_create(const romface_rig* rig,
   const size_t at_model_t = layout.add<float>(3 * bones);
   const size_t at_method = layout.add<uint8_t>(driven);
   const size_t at_filters = layout.add<OneEuro>(driven);
+  const size_t at_offsets = layout.add<float>(3 * driven);
   const Allocator allocator = resolve_allocator(&d.allocator);
   char* block = static_cast<char*>(allocator.alloc(layout.size(), 64));
   if (!block)
@@ -312,6 +385,7 @@ extern "C" romface_result romface_solver_create(const romface_rig* rig,
   s->model_t = reinterpret_cast<float*>(block + at_model_t);
   s->method_slot = reinterpret_cast<uint8_t*>(block + at_method);
   s->filters = reinterpret_cast<OneEuro*>(block + at_filters);
+  s->offsets = reinterpret_cast<float*>(block + at_offsets);
   set_methods(s, d.method);
   reset_state(s);
   *out_solver = s;
@@ -491,6 +565,7 @@ extern "C" romface_result romface_solve(romface_solver* s, const romface_frame* 
         lin_changed = changed = rotated = true;
       }
       if (d.drive & DRIVE_POSITION) {
+        std::memcpy(s->offsets + 3 * size_t(bone.driven), offset, sizeof offset);
         if (offset[0] != 0.0f || offset[1] != 0.0f || offset[2] != 0.0f) changed = true;
         float local_offset[3];
         if (d.space == LIMITS_LOCAL) {
@@ -545,6 +620,9 @@ extern "C" romface_result romface_solve(romface_solver* s, const romface_frame* 
       }
     }
   }
+  // 4. Contacts: push crossing pairs apart in model space, within their limits.
+  for (uint32_t c = 0; c < rig->contact_count; ++c)
+    info.constrained_bones += resolve_contact(s, rig->contacts[c], out_poses);
   s->info = info;
   return ROMFACE_OK;
 }

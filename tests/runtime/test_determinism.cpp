@@ -183,6 +183,64 @@ TEST_CASE("10,000 solves allocate nothing", "[solver][alloc]") {
   CHECK(info.stabilised == 0);  // reset cleared it
 }
 
+TEST_CASE("10,000 solves with contact constraints allocate nothing and repeat exactly",
+          "[solver][alloc][contact]") {
+  ClipRun run;
+  // Lip bones on the jaw (bone2, bone3) against bones on the head, all resting at the same
+  // height: the gap makes every frame resolve something.
+  run.clip.mapping["constraints"] = json::array(
+      {{{"type", "contact"}, {"upper", "bone5"}, {"lower", "bone2"}, {"axis", "+y"}, {"gap", 0.05}},
+       {{"type", "contact"}, {"upper", "bone6"}, {"lower", "bone3"}, {"axis", "+y"}, {"gap", 0.05}, {"weight", 0.8}},
+       {{"type", "contact"}, {"upper", "bone7"}, {"lower", "bone8"}, {"axis", "-x"}, {"gap", 0.004}}});
+  Mapping mapping;
+  Rig rig;
+  romface_error err{};
+  romface_load_desc load{};
+  load.allocator = run.counter.allocator();
+  REQUIRE(load_mapping(run.clip.mapping, &mapping.m, &err, &load) == ROMFACE_OK);
+  const romface_skeleton_desc sk = run.clip.skeleton.desc();
+  romface_rig_desc rd{};
+  rd.allocator = run.counter.allocator();
+  INFO(err.message);
+  REQUIRE(romface_rig_create(run.profile.p, mapping.m, &sk, &rd, &rig.r, &err) == ROMFACE_OK);
+  romface_solver_desc desc = clip_solver_desc(run.counter);
+  Solver solver, again;
+  REQUIRE(romface_solver_create(rig.r, &desc, &solver.s, &err) == ROMFACE_OK);
+  REQUIRE(romface_solver_create(rig.r, &desc, &again.s, &err) == ROMFACE_OK);
+  std::vector<romface_transform> poses(romface_rig_bone_count(rig.r));
+  const long hook_before = run.counter.allocations;
+  const long new_before = g_new_calls.load();
+  uint32_t constrained_frames = 0;
+  for (int f = 0; f < 10000; ++f) {
+    const std::vector<float>& markers = run.frames[size_t(f) % run.frames.size()];
+    romface_frame frame{markers.data(), markers.size() / 3, double(f) / 120.0, ROMFACE_FRAME_RAW};
+    REQUIRE(romface_solve(solver.s, &frame, poses.data(), poses.size()) == ROMFACE_OK);
+    romface_frame_info info;
+    romface_solver_frame_info(solver.s, &info);
+    constrained_frames += info.constrained_bones > 0 ? 1u : 0u;
+  }
+  CHECK(run.counter.allocations - hook_before == 0);
+  CHECK(g_new_calls.load() - new_before == 0);
+  CHECK(constrained_frames > 1000);  // the constraints really ran
+  // Deterministic: a second solver over the same frames gives the same bytes.
+  auto hash = [&](romface_solver* s) {
+    uint64_t h = 1469598103934665603ull;
+    romface_solver_reset(s);
+    for (int f = 0; f < 1000; ++f) {
+      const std::vector<float>& markers = run.frames[size_t(f)];
+      romface_frame frame{markers.data(), markers.size() / 3, double(f) / 120.0, ROMFACE_FRAME_RAW};
+      if (romface_solve(s, &frame, poses.data(), poses.size()) != ROMFACE_OK) return uint64_t(0);
+      h = fnv1a(h, poses.data(), sizeof(romface_transform) * poses.size());
+      h = fnv1a(h, romface_solver_bone_status(s), sizeof(uint32_t) * poses.size());
+    }
+    return h;
+  };
+  const uint64_t first = hash(solver.s);
+  CHECK(first != 0);
+  CHECK(first == hash(again.s));
+  CHECK(first == hash(solver.s));
+}
+
 TEST_CASE("a fixed clip always gives the same output (golden hash)", "[solver][determinism]") {
   ClipRun run;
   romface_solver_desc desc = clip_solver_desc(run.counter);

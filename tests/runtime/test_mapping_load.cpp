@@ -1008,12 +1008,15 @@ TEST_CASE("mapping: the JSON Schema and the loader know the same keys", "[mappin
       {&defs["limits"], json::json_pointer("/bones/2/limits")},
       {&defs["weighted_marker"], json::json_pointer("/bones/1/markers/1")},
       {&defs["saturation"]["oneOf"][1], json::json_pointer("/bones/2/saturation")},
-      {&defs["rotation_channel"], json::json_pointer("/bones/0/rotation/0")}};
+      {&defs["rotation_channel"], json::json_pointer("/bones/0/rotation/0")},
+      {&defs["contact"], json::json_pointer("/constraints/0")}};
   for (const auto& [object_schema, where] : objects) {
     REQUIRE(object_schema->at("additionalProperties") == false);
     json base = base_mapping();
     base["capture_to_model"] = json::object();
     base["bones"][2]["saturation"] = {{"type", "soft"}};
+    base["constraints"] = json::array(
+        {{{"type", "contact"}, {"upper", "brow_l"}, {"lower", "lip"}, {"axis", "+y"}}});
     for (const auto& [key, unused] : object_schema->at("properties").items()) {
       json doc = base;
       if (doc[where].contains(key)) continue;
@@ -1029,5 +1032,94 @@ TEST_CASE("mapping: the JSON Schema and the loader know the same keys", "[mappin
     Loaded loaded{};
     load_text(doc.dump(), loaded);
     CHECK(std::string(loaded.error.message).find("unknown key") != std::string::npos);
+  }
+}
+
+namespace {
+
+const std::string kConstraintCases =
+    std::string(ROMFACE_TEST_DATA_DIR) + "/mapping-cases/constraints_cases.json";
+
+romface_result result_named(const std::string& name) {
+#define ROMFACE_X_NAME_(code_name, value, text) \
+  if (name == #code_name) return code_name;
+  ROMFACE_RESULT_LIST(ROMFACE_X_NAME_)
+#undef ROMFACE_X_NAME_
+  FAIL("no result code named " << name);
+  return ROMFACE_OK;
+}
+
+}  // namespace
+
+TEST_CASE("mapping: contact constraints load with their defaults", "[mapping][constraints]") {
+  const json cases = json::parse(read_text(kConstraintCases));
+  Loaded loaded{};
+  load_text(cases["base"].dump(), loaded);
+  INFO(loaded.error.message);
+  REQUIRE(loaded.code == ROMFACE_OK);
+  const romface_mapping& m = *loaded.mapping;
+  REQUIRE(m.contact_count == 2);
+  const romface::MappingContact& centre = m.contacts[0];
+  CHECK(std::string(centre.upper) == "oris05");
+  CHECK(std::string(centre.lower) == "oris01");
+  CHECK(centre.upper_entry == 1);
+  CHECK(centre.lower_entry == 2);
+  CHECK(centre.axis == 1);
+  CHECK(centre.sign == 1.0f);
+  CHECK(centre.gap == 0.0f);     // default
+  CHECK(centre.weight == 0.5f);  // default
+  const romface::MappingContact& corner = m.contacts[1];
+  CHECK(corner.upper_entry == 3);  // drive "both" is a positional bone
+  CHECK(corner.gap == 0.001f);
+  CHECK(corner.weight == 0.7f);
+  SECTION("every signed axis") {
+    const char* const axes[6] = {"+x", "-x", "+y", "-y", "+z", "-z"};
+    for (int a = 0; a < 6; ++a) {
+      json doc = cases["base"];
+      doc["constraints"][0]["axis"] = axes[a];
+      Loaded axis_loaded{};
+      load_text(doc.dump(), axis_loaded);
+      REQUIRE(axis_loaded.code == ROMFACE_OK);
+      CHECK(axis_loaded.mapping->contacts[0].axis == uint8_t(a / 2));
+      CHECK(axis_loaded.mapping->contacts[0].sign == (a % 2 == 0 ? 1.0f : -1.0f));
+    }
+  }
+  SECTION("an empty array and no array are both no constraints") {
+    json doc = cases["base"];
+    doc["constraints"] = json::array();
+    Loaded empty{};
+    load_text(doc.dump(), empty);
+    REQUIRE(empty.code == ROMFACE_OK);
+    CHECK(empty.mapping->contact_count == 0);
+    doc.erase("constraints");
+    Loaded none{};
+    load_text(doc.dump(), none);
+    REQUIRE(none.code == ROMFACE_OK);
+    CHECK(none.mapping->contact_count == 0);
+  }
+}
+
+TEST_CASE("mapping: every invalid contact constraint fails with its code and path",
+          "[mapping][constraints]") {
+  const json cases = json::parse(read_text(kConstraintCases));
+  REQUIRE(cases["cases"].size() >= 20);
+  for (const json& c : cases["cases"]) {
+    INFO("case: " << c["name"].get<std::string>());
+    json doc = cases["base"];
+    doc["constraints"] = c["constraints"];
+    const std::string path = c["path"];
+    expect_failure(doc, result_named(c["code"]), path,
+                   {"face.mapping.json: " + path + ": " + c["message"].get<std::string>()});
+  }
+  SECTION("a gap that overflows a double") {
+    json doc = cases["base"];
+    std::string text = doc.dump();
+    const std::string from = "\"axis\":\"+y\"";
+    REQUIRE(text.find(from) != std::string::npos);
+    text.replace(text.find(from), from.size(), "\"axis\":\"+y\",\"gap\":1e999");
+    Loaded loaded{};
+    load_text(text, loaded);
+    CHECK(loaded.code == ROMFACE_ERROR_NOT_FINITE);
+    CHECK(std::string(loaded.error.path) == "constraints[0].gap");
   }
 }

@@ -214,7 +214,23 @@ const char* romface_method_name(romface_method method);
 romface_method romface_method_from_name(const char* name);
 
 /* Load a mapping (format "romface.mapping", version 1). Names of bones and markers are checked
- * against the skeleton and the profile when the rig is created; everything else here. */
+ * against the skeleton and the profile when the rig is created; everything else here.
+ *
+ * CONTACT CONSTRAINTS (the mapping's optional "constraints" array, docs/formats.md)
+ *   {"type": "contact", "upper": BONE, "lower": BONE, "axis": "+y", "gap": 0.0, "weight": 0.5}
+ *   keeps, in model space (the skeleton roots' space, where model-space limits live) and along
+ *   the signed axis, the upper bone's position at least `gap` (model units, >= 0, default 0)
+ *   above the lower bone's: lips that never cross. Each frame, after every bone is mapped,
+ *   clamped and smoothed, a violated contact moves the upper bone up by `weight` (0..1, default
+ *   0.5) of the violation and the lower bone down by the rest, each within its own limits: when
+ *   one bone reaches a limit the other takes what is left; when both do, the contact is resolved
+ *   as far as the limits allow and left so (limits win). Contacts are resolved once each, in
+ *   array order. Both bones are flagged ROMFACE_BONE_CONSTRAINED. Both must be position-driven
+ *   entries of the mapping (drive "position" or "both": a rotation-only bone such as a jaw is
+ *   refused, ROMFACE_ERROR_INVALID_VALUE). romface_rig_create also refuses
+ *   (ROMFACE_ERROR_INVALID_VALUE) a contact bone that is an ancestor of the other contact bone,
+ *   of another contact's bone or of a bone with model-space limits, whose targets a later
+ *   correction would displace. */
 romface_result romface_mapping_load_file(const char* path, const romface_load_desc* desc,
                                          romface_mapping** out_mapping, romface_error* error);
 romface_result romface_mapping_load_memory(const void* json, size_t size,
@@ -350,8 +366,11 @@ enum {
   ROMFACE_BONE_HELD = 1u << 2,    /* a driving marker was missing: held at its last value */
   ROMFACE_BONE_EASING = 1u << 3,  /* a driving marker has been missing past the hold time:
                                      easing to (or resting at) its rest position */
-  ROMFACE_BONE_UNSTABILISED = 1u << 4 /* head stabilisation failed this frame: the last good
-                                         head transform was used */
+  ROMFACE_BONE_UNSTABILISED = 1u << 4, /* head stabilisation failed this frame: the last good
+                                          head transform was used */
+  ROMFACE_BONE_CONSTRAINED = 1u << 5 /* a contact constraint of the mapping (upper or lower
+                                        bone) was violated by the mapped positions this frame
+                                        and moved this bone (as far as its limits allow) */
 };
 
 /* Solve one frame. Writes a local pose (parent space) for every skeleton bone, in skeleton
@@ -373,6 +392,7 @@ typedef struct romface_frame_info {
   uint32_t clamped_bones;    /* bones with ROMFACE_BONE_CLAMPED */
   int stabilised;            /* 1 if a head fit was computed this frame */
   float stabilise_rms;       /* RMS residual of that fit, capture units (0 if none) */
+  uint32_t constrained_bones; /* bones with ROMFACE_BONE_CONSTRAINED */
 } romface_frame_info;
 
 /* Summary of the last solved frame. */
