@@ -89,6 +89,8 @@ const std::vector<std::string> kSpaces{"local", "model"};
 const std::vector<std::string> kDrives{"position", "rotation", "both"};
 const std::vector<std::string> kSaturations{"hard", "soft"};
 const std::vector<std::string> kSignedAxes{"x", "y", "z", "+x", "+y", "+z", "-x", "-y", "-z"};
+const std::vector<std::string> kConstraintTypes{"contact"};
+const std::vector<std::string> kContactAxes{"+x", "-x", "+y", "-y", "+z", "-z"};
 
 // Paths, values and types worded as the runtime's loaders word them.
 using json_text::describe;
@@ -138,7 +140,7 @@ class Walker {
       return;
     }
     check_keys(doc, "", {"format", "version", "name", "description", "method",
-                         "capture_to_model", "limits_space", "bones"});
+                         "capture_to_model", "limits_space", "bones", "constraints"});
     for (const char* text : {"name", "description"})
       if (const Json* v = find(doc, text))
         if (!v->is_string()) error(text, "expected a string, found " + describe(*v));
@@ -158,7 +160,11 @@ class Walker {
       error("bones", "expected an array, found " + describe(*bones));
       return;
     }
-    for (size_t j = 0; j < bones->size(); ++j) bone((*bones)[j], index("bones", j));
+    for (size_t j = 0; j < bones->size(); ++j) {
+      entry_ = j;
+      bone((*bones)[j], index("bones", j));
+    }
+    if (const Json* constraints = find(doc, "constraints")) this->constraints(*constraints);
     cross_checks();
   }
 
@@ -327,6 +333,7 @@ class Walker {
       else drive = *i;
     }
     const bool position = drive == 0 || drive == 2, rotation = drive == 1 || drive == 2;
+    if (bone_field && bone_field->is_string()) entry_drive_.emplace(bone_name, std::make_pair(entry_, drive));
 
     markers(value, path, who);
 
@@ -606,6 +613,73 @@ class Walker {
     }
   }
 
+  // The runtime's contact rules (runtime/src/mapping.cpp, parse_constraints), every problem.
+  void constraints(const Json& value) {
+    if (!value.is_array()) {
+      error("constraints", "expected an array, found " + describe(value));
+      return;
+    }
+    std::vector<std::string> driven;
+    for (const auto& [name, entry] : entry_drive_) driven.push_back(name);
+    std::sort(driven.begin(), driven.end(), [this](const std::string& a, const std::string& b) {
+      return entry_drive_.at(a).first < entry_drive_.at(b).first;
+    });
+    for (size_t c = 0; c < value.size(); ++c) {
+      const std::string path = index("constraints", c);
+      const Json& item = value[c];
+      if (!is_object(item, path)) continue;
+      const Json* type = find(item, "type");
+      if (!type) {
+        error(field(path, "type"), "required field \"type\" is missing");
+        continue;
+      }
+      if (!choice(*type, field(path, "type"), "constraint type", kConstraintTypes)) continue;
+      check_keys(item, path, {"type", "upper", "lower", "axis", "gap", "weight"});
+      std::optional<std::string> names[2];
+      const char* const keys[2] = {"upper", "lower"};
+      for (int side = 0; side < 2; ++side) {
+        const std::string bone_path = field(path, keys[side]);
+        const Json* bone_field = find(item, keys[side]);
+        if (!bone_field) {
+          error(bone_path, std::string("required field \"") + keys[side] + "\" is missing");
+          continue;
+        }
+        names[side] = name(*bone_field, bone_path, "bone name");
+        if (!names[side]) continue;
+        const auto entry = entry_drive_.find(*names[side]);
+        if (entry == entry_drive_.end()) {
+          error(bone_path, "bone " + in_quotes(*names[side]) +
+                               " is not driven by the mapping (a contact needs two of its bones)" +
+                               did_you_mean(*names[side], driven));
+          names[side].reset();
+        } else if (entry->second.second == 1) {
+          error(bone_path, "bone " + in_quotes(*names[side]) + " (" +
+                               index("bones", entry->second.first) +
+                               ") is driven by rotation only: a contact needs a position-driven "
+                               "bone (drive \"position\" or \"both\")");
+        }
+      }
+      if (names[0] && names[1] && *names[0] == *names[1])
+        error(field(path, "lower"), "upper and lower are the same bone " + in_quotes(*names[0]) +
+                                        ": a contact needs two bones");
+      if (const Json* axis = find(item, "axis"))
+        choice(*axis, field(path, "axis"), "axis", kContactAxes);
+      else
+        error(field(path, "axis"), "required field \"axis\" is missing");
+      if (const Json* gap = find(item, "gap"))
+        if (const auto g = number(*gap, field(path, "gap")); g && *g < 0.0)
+          error(field(path, "gap"),
+                "gap " + number_text(gap->get<double>()) +
+                    " is negative (it is the smallest distance, in model units, the upper bone "
+                    "keeps above the lower one)");
+      if (const Json* weight = find(item, "weight"))
+        if (const auto w = number(*weight, field(path, "weight")); w && !(*w >= 0.0 && *w <= 1.0))
+          error(field(path, "weight"),
+                "weight " + number_text(weight->get<double>()) +
+                    " must lie between 0 and 1 (the upper bone's share of the correction)");
+    }
+  }
+
   static std::string describe_axis(const Json& channel) {
     const Json* axis = find(channel, "axis");
     if (axis && axis->is_string()) return in_quotes(axis->get<std::string>());
@@ -651,6 +725,9 @@ class Walker {
   const CheckOptions& options_;
   std::string default_space_ = "local";
   std::map<std::string, std::string> first_use_;  // bone name -> bones[i] driving it
+  size_t entry_ = 0;                              // index of the bone entry being walked
+  // bone name -> (first entry driving it, drive: 0 position, 1 rotation, 2 both, 3 unknown)
+  std::map<std::string, std::pair<size_t, size_t>> entry_drive_;
   std::map<std::string, std::vector<std::string>> marker_uses_;
   std::map<std::string, std::string> marker_first_path_;
 };

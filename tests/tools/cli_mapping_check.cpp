@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "romface/romface.h"
 #include "run_process.h"
 
 using nlohmann::json;
@@ -260,5 +261,55 @@ TEST_CASE("mapping check: usage and input errors") {
                                "makehuman_good.mapping.json' --model '" + kProfile + "'");
     CHECK(r.exit_code == 1);
     CHECK(has(r.err, "facerobot.profile.json"));
+  }
+}
+
+// The contact constraints cases (tests/data/mapping-cases/constraints_cases.json): the runtime
+// loader and `mapping check` report each with the same path and the same words; the runtime's
+// code is the one the case names (asserted in tests/runtime/test_mapping_load.cpp too).
+TEST_CASE("mapping check: every invalid contact constraint is reported as the runtime reports it") {
+  const json cases = json::parse(read_text_file(kCases + "constraints_cases.json"));
+  std::filesystem::create_directories(kTmp);
+  SECTION("the valid base passes both") {
+    const std::string file = kTmp + "/constraints_base.mapping.json";
+    std::ofstream(file) << cases["base"].dump(2);
+    const auto r = check(file);
+    INFO(r.out << r.err);
+    CHECK(r.exit_code == 0);
+    CHECK(has(r.out, "0 errors"));
+    CHECK(has(r.out, "loads in the runtime"));
+  }
+  size_t index = 0;
+  for (const json& c : cases["cases"]) {
+    const std::string name = c["name"];
+    INFO("case: " << name);
+    json doc = cases["base"];
+    doc["constraints"] = c["constraints"];
+    const std::string text = doc.dump(2);
+    // The runtime's verdict.
+    romface_load_desc desc{};
+    const std::string file = kTmp + "/constraints_case" + std::to_string(index++) + ".mapping.json";
+    desc.source_name = file.c_str();
+    romface_mapping* mapping = nullptr;
+    romface_error error{};
+    const romface_result code =
+        romface_mapping_load_memory(text.data(), text.size(), &desc, &mapping, &error);
+    romface_mapping_destroy(mapping);
+    CHECK(std::string(romface_result_string(code)) != "ok");
+    CHECK(std::string(error.path) == c["path"].get<std::string>());
+    const std::string prefix = file + ": " + c["path"].get<std::string>() + ": ";
+    REQUIRE(std::string(error.message).rfind(prefix, 0) == 0);
+    const std::string runtime_words = std::string(error.message).substr(prefix.size());
+    CHECK(runtime_words == c["message"].get<std::string>());
+    // The checker's: exactly one problem, at the same path, in the same words.
+    std::ofstream(file) << text;
+    const auto r = check(file, " --json");
+    INFO(r.out << r.err);
+    CHECK(r.exit_code == 1);
+    const json out = json::parse(r.out);
+    REQUIRE(out["problems"].size() == 1);
+    CHECK(out["problems"][0]["severity"] == "error");
+    CHECK(out["problems"][0]["path"] == error.path);
+    CHECK(out["problems"][0]["message"] == runtime_words);
   }
 }
