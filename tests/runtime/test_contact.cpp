@@ -150,7 +150,7 @@ TEST_CASE("contact: no effect while the bones do not cross", "[contact]") {
   }
 }
 
-TEST_CASE("contact: limits win; one bone at its limit leaves the rest to the other",
+TEST_CASE("contact: limits win, and one bone at its limit leaves the rest to the other",
           "[contact][limits]") {
   for (const char* axis : kAxes) {
     INFO("axis " << axis);
