@@ -15,6 +15,7 @@ add_library(romface_tools_core STATIC
   core/trc_write.cpp
   core/gapfill.cpp
   core/butterworth.cpp
+  core/event_filter.cpp
   core/clean.cpp
   core/stream_packet.cpp
   core/stream_receiver.cpp

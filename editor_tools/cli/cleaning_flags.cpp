@@ -10,6 +10,7 @@
 #include <cstdlib>
 
 #include "command.h"
+#include "event_filter.h"
 
 namespace romface::cli {
 
@@ -105,12 +106,20 @@ void add_cleaning_flags(CLI::App& app, CleaningFlags& flags) {
           ->check(check_count));
   CLI::Option* cutoff =
       add(app.add_option("--cutoff", flags.cutoff_hz,
-                         "Zero-phase Butterworth low-pass at HZ (below half the take's rate)")
+                         "Zero-phase low-pass at HZ (below half the take's rate); --filter "
+                         "says which")
               ->type_name("HZ")
               ->check(check_positive));
   add(app.add_option("--order", flags.order, "Butterworth order (default 4)")
           ->type_name("N")
           ->check(CLI::Range(1, 12))
+          ->needs(cutoff));
+  add(app.add_option("--filter", flags.filter,
+                     "adaptive (default): the Butterworth at rest and in slow motion, a 3x wider "
+                     "band (at most 0.8 Nyquist) inside fast events, so blinks close and lips "
+                     "meet; butterworth: the plain Butterworth everywhere. Both zero-phase")
+          ->type_name("adaptive|butterworth")
+          ->check(CLI::IsMember({"adaptive", "butterworth"}))
           ->needs(cutoff));
   CLI::Option* stable =
       add_names("--stable", flags.stable,
@@ -175,6 +184,8 @@ tools::CleanSettings cleaning_settings(const CleaningFlags& flags) {
   s.max_gap = flags.max_gap;
   s.cutoff_hz = flags.cutoff_hz;
   s.order = flags.order;
+  s.filter = flags.filter == "butterworth" ? tools::FilterType::butterworth
+                                           : tools::FilterType::adaptive;
   s.stable = flags.stable_preset == "facerobot" ? facerobot_stable_markers() : flags.stable;
   if (flags.jaw_preset == "facerobot") {
     s.jaw = facerobot_jaw_markers();
@@ -240,7 +251,15 @@ void print_clean_report(std::FILE* out, const tools::Take& take,
                  gap_outcome_name(g.outcome));
   }
   if (left.size() > shown) std::fprintf(out, "    ... and %zu more\n", left.size() - shown);
-  if (s.cutoff_hz > 0.0)
+  if (s.cutoff_hz > 0.0 && s.filter == tools::FilterType::adaptive) {
+    tools::EventFilter events;
+    tools::design_event_filter(s.order, s.cutoff_hz, take.data_rate_hz, events, nullptr);
+    std::fprintf(out, "  low-pass (adaptive: Butterworth order %d, %g Hz, %g Hz in fast events, "
+                      "zero-phase): %zu runs filtered (%zu shorter than the padding), %zu samples "
+                      "in fast events\n",
+                 s.order, s.cutoff_hz, events.fast_cutoff_hz, r.filter_runs, r.filter_runs_short,
+                 r.filter_event_samples);
+  } else if (s.cutoff_hz > 0.0)
     std::fprintf(out, "  low-pass (Butterworth order %d, %g Hz, zero-phase): %zu runs filtered "
                       "(%zu shorter than the padding)\n",
                  s.order, s.cutoff_hz, r.filter_runs, r.filter_runs_short);
@@ -278,10 +297,12 @@ std::string clean_report_json(const tools::Take& take, const tools::CleanSetting
                    {"samples_filled", r.samples_filled}, {"gaps_left", r.gaps_left},
                    {"samples_left", r.samples_left}};
   j["filter"] = s.cutoff_hz > 0.0
-                    ? nlohmann::ordered_json{{"order", s.order},
+                    ? nlohmann::ordered_json{{"type", tools::filter_type_name(s.filter)},
+                                             {"order", s.order},
                                              {"cutoff_hz", s.cutoff_hz},
                                              {"runs", r.filter_runs},
-                                             {"runs_short_padding", r.filter_runs_short}}
+                                             {"runs_short_padding", r.filter_runs_short},
+                                             {"event_samples", r.filter_event_samples}}
                     : nlohmann::ordered_json();
   j["stabilisation"] =
       s.stable.empty() ? nlohmann::ordered_json()

@@ -26,6 +26,7 @@ struct CleaningFlags {
   std::size_t max_gap = 0;
   double cutoff_hz = 0.0;
   int order = 4;
+  std::string filter = "adaptive";
   std::vector<std::string> stable;
   std::string stable_preset;
   std::vector<std::string> jaw;
@@ -40,7 +41,7 @@ struct CleaningFlags {
   CLI::Option* rest_range_option = nullptr;
 };
 
-// --max-gap, --cutoff, --order, --stable, --stable-preset, --jaw, --lower-lip, --jaw-preset,
+// --max-gap, --cutoff, --order, --filter, --stable, --stable-preset, --jaw, --lower-lip, --jaw-preset,
 // --jaw-method, in a "Cleaning" group.
 void add_cleaning_flags(CLI::App& app, CleaningFlags& flags);
 // --rest-frame N | --rest-range A:B (0-based frames of the (first) take).

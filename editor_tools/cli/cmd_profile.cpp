@@ -23,6 +23,7 @@ struct ProfileOptions {
   std::vector<std::string> take_paths;
   std::string out_path;
   std::string range = "minmax";
+  std::string minmax_markers = "auto";  // with a percentile: auto (eyelids), none, or a list
   std::string clean_out;  // folder for the cleaned takes (optional)
   std::string clean_format = "trc";
   CLI::Option* clean_format_option = nullptr;
@@ -59,6 +60,21 @@ int run_profile(ProfileOptions& o) {
   tools::RangeChoice range;
   std::string error;
   if (!tools::range_choice_from_string(o.range, range, error)) throw UsageError{"--range " + error};
+  if (o.minmax_markers == "none" || o.minmax_markers == "auto") {
+    range.eyelids_minmax = o.minmax_markers == "auto";
+  } else {
+    range.eyelids_minmax = false;
+    std::string name;
+    for (std::size_t i = 0; i <= o.minmax_markers.size(); ++i) {
+      if (i == o.minmax_markers.size() || o.minmax_markers[i] == ',') {
+        if (name.empty()) throw UsageError{"--minmax-markers: empty marker name (a stray comma?)"};
+        range.minmax_markers.push_back(name);
+        name.clear();
+      } else {
+        name += o.minmax_markers[i];
+      }
+    }
+  }
   const tools::CleanSettings settings = cleaning_settings(o.flags);
   tools::Parallel& pool = worker_pool();
 
@@ -75,6 +91,14 @@ int run_profile(ProfileOptions& o) {
     tools::CleanSettings checked = settings;
     if (t > 0) checked.rest = tools::RestChoice{};  // the rest choice is the first take's
     check_settings_against(take, path, checked);
+    if (t == 0)
+      for (const std::string& name : range.minmax_markers)
+        if (!take.find_marker(name)) {
+          std::string message = path + ": --minmax-markers: marker \"" + name + "\" is not in the take";
+          const std::string near = tools::closest_name(take.marker_names, name);
+          if (!near.empty()) message += " (did you mean \"" + near + "\"?)";
+          throw DataError{message};
+        }
     tools::CleanReport report;
     if (!tools::clean_signal(take, settings, report, error, &pool)) throw DataError{path + ": " + error};
     timing_lap("gap fill + filter");
@@ -122,6 +146,13 @@ int run_profile(ProfileOptions& o) {
     std::printf("profile: %zu markers, rest %s of %s, range %s\n", takes[0].marker_count(),
                 rest_text.c_str(), o.take_paths[0].c_str(),
                 tools::range_choice_to_string(range).c_str());
+    const std::vector<std::string> minmax =
+        tools::minmax_range_markers(range, takes[0].marker_names);
+    if (!minmax.empty()) {
+      std::string list;
+      for (const std::string& name : minmax) list += (list.empty() ? "" : ", ") + name;
+      std::printf("  min/max kept (blinks are extremes, not spikes): %s\n", list.c_str());
+    }
     for (const std::string& path : clean_paths) std::printf("wrote %s\n", path.c_str());
     std::printf("wrote %s\n", o.out_path.c_str());
   }
@@ -150,6 +181,11 @@ const Registration registration(30, [](CLI::App& app) {
                   "minmax (default): absolute extremes; percentile:P: the P and 100-P "
                   "percentiles (robust to spikes), widened to contain the rest")
       ->type_name("minmax|percentile:P");
+  sub->add_option("--minmax-markers", o->minmax_markers,
+                  "With --range percentile:P, markers that keep their absolute min/max: auto "
+                  "(default): the eyelids (names with \"lid\", \"eye_up\", \"eye_down\"), whose "
+                  "rare extreme is the blink, not a spike; none; or a comma-separated list")
+      ->type_name("auto|none|A,B,...");
   sub->add_option("--clean-out", o->clean_out,
                   "Also write every take as it was cleaned for the profile, as "
                   "FOLDER/<take>.clean.trc (or .c3d, .take: --clean-format) (one pass: the takes "

@@ -15,6 +15,7 @@
 
 #include "big_alloc.h"
 #include "butterworth.h"
+#include "event_filter.h"
 #include "parallel.h"
 #include "romface/romface.h"
 
@@ -270,11 +271,15 @@ const char* jaw_method_name(JawMethod method) {
   return method == JawMethod::thesis ? "thesis" : "rigid";
 }
 
+const char* filter_type_name(FilterType type) {
+  return type == FilterType::butterworth ? "butterworth" : "adaptive";
+}
+
 // Compares what takes effect: the filter order only with a filter, the jaw method only with a
 // jaw (the cleaning block does not record settings of a step that is off).
 bool CleanSettings::operator==(const CleanSettings& o) const {
   return max_gap == o.max_gap && cutoff_hz == o.cutoff_hz &&
-         (cutoff_hz <= 0.0 || order == o.order) && stable == o.stable && jaw == o.jaw &&
+         (cutoff_hz <= 0.0 || (order == o.order && filter == o.filter)) && stable == o.stable && jaw == o.jaw &&
          lower_lip == o.lower_lip && (jaw.empty() || jaw_method == o.jaw_method) &&
          rest == o.rest;
 }
@@ -305,7 +310,7 @@ std::string closest_name(const std::vector<std::string>& names, const std::strin
 nlohmann::json cleaning_to_json(const CleanSettings& s) {
   Json out = Json::object();
   out["gap_fill"] = s.max_gap > 0 ? Json{{"method", "cubic_spline"}, {"max_gap", s.max_gap}} : Json();
-  out["filter"] = s.cutoff_hz > 0.0 ? Json{{"type", "butterworth"},
+  out["filter"] = s.cutoff_hz > 0.0 ? Json{{"type", filter_type_name(s.filter)},
                                            {"order", s.order},
                                            {"cutoff_hz", s.cutoff_hz},
                                            {"zero_phase", true}}
@@ -337,10 +342,12 @@ bool cleaning_from_json(const nlohmann::json& cleaning, CleanSettings& out, std:
   }
   if (const Json* f = member(cleaning, "filter")) {
     const std::string path = root + ".filter";
-    std::string type;
+    // No "type": a profile written before the adaptive filter existed, a Butterworth.
+    std::string type = "butterworth";
     if (!r.keys(*f, path, {"type", "order", "cutoff_hz", "zero_phase"})) return false;
     if (const Json* t = member(*f, "type"))
-      if (!r.string_is(*t, path + ".type", {"butterworth"}, type)) return false;
+      if (!r.string_is(*t, path + ".type", {"adaptive", "butterworth"}, type)) return false;
+    s.filter = type == "adaptive" ? FilterType::adaptive : FilterType::butterworth;
     const Json* order = member(*f, "order");
     const Json* cutoff = member(*f, "cutoff_hz");
     if (!cutoff) return r.fail(path, "missing \"cutoff_hz\"");
@@ -446,7 +453,9 @@ bool check_settings(const Take& take, const CleanSettings& s, std::string& error
 // an axis that is whole then (the usual case) is low-passed with the others in the block's lanes
 // (filtfilt_lanes: the same result as one series at a time, several times faster), an axis that
 // still has gaps is low-passed run by run on its own (filtfilt_with_gaps). Results equal
-// fill_gaps_cubic(Take&) and lowpass_take (the same per-series arithmetic, same order).
+// fill_gaps_cubic(Take&) and lowpass_take (the same per-series arithmetic, same order). The
+// adaptive filter runs the lanes through both of its low-passes and blends each axis
+// (blend_events); an axis alone goes through event_filter_with_gaps (the same arithmetic).
 bool clean_signal(Take& take, const CleanSettings& s, CleanReport& report, std::string& error,
                   Parallel* parallel) {
   constexpr std::size_t L = kFilterLanes;
@@ -455,14 +464,21 @@ bool clean_signal(Take& take, const CleanSettings& s, CleanReport& report, std::
   report.gaps.clear();
   report.gaps_filled = report.gaps_left = report.samples_filled = report.samples_left = 0;
   report.filter_runs = report.filter_runs_short = 0;
+  report.filter_event_samples = 0;
   const bool filtering = s.cutoff_hz > 0.0;
+  const bool adaptive = filtering && s.filter == FilterType::adaptive;
   IirFilter filter;
+  EventFilter events;  // adaptive: its smooth filter is `filter` (same order: same padding)
   if (filtering) {
     std::string why;
-    if (!design_butterworth_lowpass(s.order, s.cutoff_hz, take.data_rate_hz, filter, &why)) {
+    const bool designed =
+        adaptive ? design_event_filter(s.order, s.cutoff_hz, take.data_rate_hz, events, &why)
+                 : design_butterworth_lowpass(s.order, s.cutoff_hz, take.data_rate_hz, filter, &why);
+    if (!designed) {
       error = "low-pass filter: " + why;
       return false;
     }
+    if (adaptive) filter = events.smooth;
   }
   const std::size_t padlen = filtering ? default_padlen(filter) : 0;
   const bool lanes_fit = filtering && frames > padlen;  // else every axis goes alone
@@ -479,11 +495,13 @@ bool clean_signal(Take& take, const CleanSettings& s, CleanReport& report, std::
   struct BlockReport {
     std::vector<Gap> gaps;
     GapFillStats fill;
-    std::size_t runs = 0, runs_short = 0;
+    std::size_t runs = 0, runs_short = 0, event_samples = 0;
   };
   struct Scratch {
     BigVector<double> block;    // interleaved lanes with pad rows
+    BigVector<double> fast;     // adaptive: the same lanes through the wider band
     std::vector<double> series; // one axis alone
+    EventScratch event;
   };
   const std::size_t blocks = (columns + L - 1) / L;
   std::vector<BlockReport> block_reports(blocks);
@@ -540,15 +558,30 @@ bool clean_signal(Take& take, const CleanSettings& s, CleanReport& report, std::
         single[j] = true;
       }
     }
+    if (lanes_fit && adaptive) {
+      if (mine.fast.empty()) mine.fast.resize(mine.block.size());
+      std::copy(body, body + frames * L, mine.fast.data() + padlen * L);
+      filtfilt_lanes(events.fast, mine.fast.data(), frames, padlen);
+    }
     if (lanes_fit) {
       filtfilt_lanes(filter, mine.block.data(), frames, padlen);
       for (std::size_t j = 0; j < n; ++j) out.runs += single[j] ? 0 : 1;
+    }
+    if (lanes_fit && adaptive) {
+      const double* fast_body = mine.fast.data() + padlen * L;
+      for (std::size_t j = 0; j < n; ++j)
+        if (!single[j])
+          out.event_samples +=
+              blend_events(events, body + j, fast_body + j, body + j, frames, L, mine.event);
     }
     for (std::size_t j = 0; j < n; ++j) {
       if (!single[j]) continue;
       load_series(j);
       if (missing[j]) fill_gaps_cubic(mine.series.data(), frames, 1, abscissa.data(), s.max_gap, nullptr);
-      const FilterStats fs = filtfilt_with_gaps(filter, mine.series.data(), frames, 1);
+      const FilterStats fs =
+          adaptive ? event_filter_with_gaps(events, mine.series.data(), frames, 1, mine.event,
+                                            &out.event_samples)
+                   : filtfilt_with_gaps(filter, mine.series.data(), frames, 1);
       out.runs += fs.runs_filtered + fs.runs_short_padding;
       out.runs_short += fs.runs_short_padding;
       store_series(j);
@@ -571,6 +604,7 @@ bool clean_signal(Take& take, const CleanSettings& s, CleanReport& report, std::
     report.samples_left += b.fill.samples_left;
     report.filter_runs += b.runs;
     report.filter_runs_short += b.runs_short;
+    report.filter_event_samples += b.event_samples;
   }
   return true;
 }
@@ -769,6 +803,7 @@ bool clean_take(Take& take, const CleanSettings& settings, const nlohmann::json*
     signal_only.max_gap = settings.max_gap;
     signal_only.cutoff_hz = settings.cutoff_hz;
     signal_only.order = settings.order;
+    signal_only.filter = settings.filter;
     if (!check_settings(take, signal_only, error)) return false;
   } else if (!check_settings(take, settings, error)) {
     return false;
@@ -785,6 +820,26 @@ bool clean_take(Take& take, const CleanSettings& settings, const nlohmann::json*
                          (preparation.contains("hierarchy") && !preparation["hierarchy"].is_null());
   if (!has_steps) return true;
   return prepare_take(take, preparation, report, error, progress, parallel);
+}
+
+bool is_eyelid_marker(const std::string& name) {
+  std::string lower;
+  for (const char c : name) lower += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  for (const char* word : {"lid", "eye_up", "eye_down", "eyeup", "eyedown"})
+    if (lower.find(word) != std::string::npos) return true;
+  return false;
+}
+
+std::vector<std::string> minmax_range_markers(const RangeChoice& range,
+                                              const std::vector<std::string>& names) {
+  std::vector<std::string> out;
+  if (!range.percentile) return out;
+  for (const std::string& name : names)
+    if ((range.eyelids_minmax && is_eyelid_marker(name)) ||
+        std::find(range.minmax_markers.begin(), range.minmax_markers.end(), name) !=
+            range.minmax_markers.end())
+      out.push_back(name);
+  return out;
 }
 
 std::string range_choice_to_string(const RangeChoice& range) {
@@ -867,6 +922,11 @@ bool build_profile(const std::vector<const Take*>& takes, const std::vector<std:
     std::size_t fallback = 0;
   };
   std::vector<MarkerRange> ranges(markers);
+  const std::vector<std::string> minmax_names = minmax_range_markers(range, first.marker_names);
+  std::vector<char> minmax(markers, 0);
+  for (std::size_t m = 0; m < markers; ++m)
+    minmax[m] = std::find(minmax_names.begin(), minmax_names.end(), first.marker_names[m]) !=
+                minmax_names.end();
   std::size_t all_frames = 0;
   for (const Take* take : takes) all_frames += take->frame_count();
   struct Scratch {
@@ -899,7 +959,7 @@ bool build_profile(const std::vector<const Take*>& takes, const std::vector<std:
           if (!std::isnan(p[k])) values[k].push_back(p[k]);
     }
     for (std::size_t k = 0; k < 3; ++k) {
-      if (range.percentile) {
+      if (range.percentile && !minmax[m]) {
         r.low[k] = percentile(values[k], range.p, mine.heap);
         r.high[k] = percentile(values[k], 100.0 - range.p, mine.heap);
       } else {
@@ -959,8 +1019,10 @@ bool build_profile(const std::vector<const Take*>& takes, const std::vector<std:
   provenance["rest"] = {{"take", files[0]},
                         {"first_frame", settings.rest.first},
                         {"last_frame", settings.rest.last}};
-  if (range.percentile)
+  if (range.percentile) {
     provenance["range"] = {{"method", "percentile"}, {"low", range.p}, {"high", 100.0 - range.p}};
+    if (!minmax_names.empty()) provenance["range"]["minmax_markers"] = minmax_names;
+  }
   else
     provenance["range"] = {{"method", "minmax"}};
   doc["provenance"] = std::move(provenance);

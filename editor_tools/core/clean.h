@@ -48,12 +48,37 @@ struct RestChoice {
 // How min/max per axis are taken: absolute extremes, or robust percentiles (p, 100 - p), with
 // linear interpolation between order statistics (numpy.percentile's default), widened to
 // contain the rest.
+//
+// A percentile treats rare extremes as spikes, but an eyelid's rare extreme is the blink: cut
+// out of the range, a lid that closes would be clamped short of closed. So with a percentile the
+// eyelid markers (is_eyelid_marker) keep their absolute min/max unless eyelids_minmax is false,
+// and so do the markers listed in minmax_markers.
 struct RangeChoice {
+  RangeChoice() = default;
+  RangeChoice(bool use_percentile, double percent) : percentile(use_percentile), p(percent) {}
+
   bool percentile = false;
   double p = 0.0;  // e.g. 0.5 for 0.5 / 99.5; 0 <= p < 50
+  bool eyelids_minmax = true;
+  std::vector<std::string> minmax_markers;
 };
 
+// An eyelid marker by its name, case-insensitive: it contains "lid" (FaceRobot's LEyelidUpper,
+// "UpperLid", ...) or "eye_up" / "eye_down" / "eyeup" / "eyedown" (AnimFace's Leye_Up).
+bool is_eyelid_marker(const std::string& name);
+
+// The markers of `names` whose range stays min/max under `range` (empty without a percentile).
+std::vector<std::string> minmax_range_markers(const RangeChoice& range,
+                                              const std::vector<std::string>& names);
+
 enum class JawMethod { rigid, thesis };
+
+// The low-pass: event-preserving (event_filter.h: the Butterworth at rest, a 3x wider band inside
+// blinks and lip closures; the default) or the plain zero-phase Butterworth.
+enum class FilterType { adaptive, butterworth };
+
+// "adaptive" / "butterworth"
+const char* filter_type_name(FilterType type);
 
 // "rigid" / "thesis"
 const char* jaw_method_name(JawMethod method);
@@ -62,6 +87,7 @@ struct CleanSettings {
   std::size_t max_gap = 0;  // frames; 0 = no gap filling
   double cutoff_hz = 0.0;   // 0 = no low-pass filter
   int order = 4;            // Butterworth order (1..12)
+  FilterType filter = FilterType::adaptive;  // with cutoff_hz > 0
   std::vector<std::string> stable;     // stable (head-rigid) markers; empty = no stabilisation
   std::vector<std::string> jaw;        // chin, jaw L, jaw R (>= 3); empty = no hierarchy removal
   std::vector<std::string> lower_lip;  // markers riding on the jaw
@@ -81,6 +107,7 @@ struct CleanReport {
   std::vector<Gap> gaps;                // every gap found (filled or left), in marker order
   std::size_t filter_runs = 0;          // valid runs low-passed
   std::size_t filter_runs_short = 0;    // of which too short for scipy's default padding
+  std::size_t filter_event_samples = 0; // adaptive: samples kept (partly) in the wider band
   std::size_t frames_stabilised = 0;    // frames whose head fit succeeded
   std::size_t frames_unstabilised = 0;  // frames whose head fit failed (fewer than 3 stable)
   std::vector<std::size_t> unstabilised_frames;  // their indices (the first 1000)
@@ -148,7 +175,8 @@ struct TakeInfo {
 // A performance profile from cleaned takes (the first take's markers; every other take must
 // have them all): rest from the rest choice of the first take (a marker missing there falls back
 // to its nearest valid frame, with a warning), min/max per axis over all frames of all takes
-// (absolute or percentile, widened to include the rest), the preparation blocks, the cleaning
+// (absolute or percentile, widened to include the rest; minmax_range_markers keep min/max), the
+// preparation blocks, the cleaning
 // block and provenance (take files and frame counts, rest and range choice, tool version).
 // `warnings` (may be NULL) receives tolerated oddities.
 bool build_profile(const std::vector<const Take*>& cleaned_takes,

@@ -15,12 +15,14 @@
 
 #include "butterworth.h"
 #include "clean.h"
+#include "event_filter.h"
 #include "parallel.h"
 #include "romface/romface.h"
 #include "synthetic_face.h"
 
 using romface::tools::CleanReport;
 using romface::tools::CleanSettings;
+using romface::tools::FilterType;
 using romface::tools::JawMethod;
 using romface::tools::RangeChoice;
 using romface::tools::RestChoice;
@@ -66,6 +68,26 @@ double lower_lip_error(const SyntheticFace& face, const Take& take) {
       ++n;
     }
   return std::sqrt(sum / double(n));
+}
+
+// The Take-level low-pass of `type`, axis by axis: lowpass_take, or event_filter_with_gaps.
+bool lowpass_take_as(Take& take, FilterType type, int order, double cutoff_hz,
+                     romface::tools::FilterStats& stats, std::string& error) {
+  if (type == FilterType::butterworth)
+    return romface::tools::lowpass_take(take, order, cutoff_hz, &stats, &error);
+  romface::tools::EventFilter filter;
+  if (!romface::tools::design_event_filter(order, cutoff_hz, take.data_rate_hz, filter, &error))
+    return false;
+  romface::tools::EventScratch scratch;
+  const std::size_t columns = take.marker_count() * 3;
+  for (std::size_t c = 0; c < columns; ++c) {
+    const romface::tools::FilterStats s = romface::tools::event_filter_with_gaps(
+        filter, take.positions.data() + c, take.frame_count(), columns, scratch);
+    stats.runs_filtered += s.runs_filtered;
+    stats.runs_short_padding += s.runs_short_padding;
+    stats.samples_filtered += s.samples_filtered;
+  }
+  return true;
 }
 
 // A take whose values are known exactly: marker A x = f, y = 100 - f, z = 5 over 101 frames;
@@ -443,6 +465,10 @@ TEST_CASE("cleaning block: cleaning_from_json(cleaning_to_json(s)) == s") {
     s.cutoff_hz = 12;
     s.order = 2;
   }
+  SECTION("the plain Butterworth") {
+    s.cutoff_hz = 10;
+    s.filter = FilterType::butterworth;
+  }
   SECTION("stabilisation and a rest frame") {
     s.stable = {"a", "b", "c"};
     s.rest = RestChoice{42, 42};
@@ -475,7 +501,7 @@ TEST_CASE("cleaning block: errors name the JSON path and the culprit") {
         "cleaning.filter.order: must be between 1 and 12");
   CHECK(fails(R"({"filter": {"cutoff_hz": -1}})") == "cleaning.filter.cutoff_hz: must be positive");
   CHECK(fails(R"({"filter": {"type": "bessel", "cutoff_hz": 3}})") ==
-        "cleaning.filter.type: \"bessel\" is not one of \"butterworth\"");
+        "cleaning.filter.type: \"bessel\" is not one of \"adaptive\", \"butterworth\"");
   CHECK(fails(R"({"hierarchy": {"method": "rigid", "jaw_markers": ["a", 3], "children": []}})") ==
         "cleaning.hierarchy.jaw_markers[1]: expected a non-empty marker name");
   CHECK(fails(R"({"rest": {"first_frame": 5, "last_frame": 2}})") ==
@@ -488,6 +514,65 @@ TEST_CASE("cleaning block: errors name the JSON path and the culprit") {
       s, error));
   CHECK(s.cutoff_hz == 10.0);
   CHECK(s.max_gap == 0);
+  CHECK(s.filter == FilterType::butterworth);
+  // A profile written before the adaptive filter has no "type": it was a Butterworth.
+  REQUIRE(romface::tools::cleaning_from_json(nlohmann::json::parse(R"({"filter": {"cutoff_hz": 8}})"), s, error));
+  CHECK(s.filter == FilterType::butterworth);
+  REQUIRE(romface::tools::cleaning_from_json(
+      nlohmann::json::parse(R"({"filter": {"type": "adaptive", "cutoff_hz": 8}})"), s, error));
+  CHECK(s.filter == FilterType::adaptive);
+  // What is written says which.
+  CleanSettings adaptive;
+  adaptive.cutoff_hz = 10;
+  CHECK(romface::tools::cleaning_to_json(adaptive)["filter"]["type"] == "adaptive");
+}
+
+TEST_CASE("profile range: with a percentile, eyelid markers keep their min/max (a blink is not a spike)") {
+  using romface::tools::is_eyelid_marker;
+  for (const char* lid : {"FaceRobot_LEyelidUpper", "REyelidLower", "Leye_Up", "Reye_Down", "UpperLid_L"})
+    CHECK(is_eyelid_marker(lid));
+  for (const char* other : {"Leye_Inside", "Reye_Outside", "FaceRobot_LOrbitalUpper", "Mouth_Up",
+                            "FaceRobot_LipLower", "Chin"})
+    CHECK_FALSE(is_eyelid_marker(other));
+
+  // The fast-event actor blinks 6 times in 13.5 s: about 2 % of the frames, which percentile:2.5
+  // treats as outliers.
+  romface_test::FastEventOptions still;  // no head motion: the lid's lowest y is its blink
+  still.head_motion = false;
+  const romface_test::FastEventFace actor = romface_test::make_fast_event_face(still);
+  Take take = actor.face.take;
+  CleanSettings settings;  // raw positions: the ranges are the takes' own
+  const std::size_t lid = actor.face.index("LEyelidUpper");
+  const std::size_t cheek = actor.face.index("LPuffer");
+  double lowest_lid = 1e300, lowest_cheek = 1e300;
+  for (std::size_t f = 0; f < take.frame_count(); ++f) {
+    lowest_lid = std::min(lowest_lid, take.position(f, lid)[1]);
+    lowest_cheek = std::min(lowest_cheek, take.position(f, cheek)[1]);
+  }
+  const auto lid_min = [&](const nlohmann::ordered_json& p, std::size_t m) {
+    return p["markers"][m]["min"][1].get<double>();
+  };
+  RangeChoice percentile{true, 2.5};
+  const auto p = profile_of({&take}, settings, percentile);
+  CHECK(lid_min(p, lid) == lowest_lid);     // the eyelid: absolute min
+  CHECK(lid_min(p, cheek) > lowest_cheek);  // the others: the percentile
+  const std::vector<std::string> kept = p["provenance"]["range"]["minmax_markers"];
+  CHECK(kept == std::vector<std::string>{"FaceRobot_LEyelidLower", "FaceRobot_LEyelidUpper",
+                                         "FaceRobot_REyelidLower", "FaceRobot_REyelidUpper"});
+  // Opting out: the lid's blink is cut out of its range like any rare extreme.
+  percentile.eyelids_minmax = false;
+  const auto cut = profile_of({&take}, settings, percentile);
+  CHECK(lid_min(cut, lid) > lowest_lid + 3.0);  // mm short of closed
+  CHECK_FALSE(cut["provenance"]["range"].contains("minmax_markers"));
+  // A listed marker keeps min/max too.
+  percentile.minmax_markers = {"FaceRobot_LPuffer"};
+  const auto listed = profile_of({&take}, settings, percentile);
+  CHECK(lid_min(listed, cheek) == lowest_cheek);
+  CHECK(lid_min(listed, lid) > lowest_lid + 3.0);
+  // Without a percentile nothing changes: min/max everywhere, nothing recorded.
+  const auto minmax = profile_of({&take}, settings, RangeChoice{});
+  CHECK(lid_min(minmax, lid) == lowest_lid);
+  CHECK_FALSE(minmax["provenance"]["range"].contains("minmax_markers"));
 }
 
 TEST_CASE("check_settings: unknown markers get a suggestion, rest and filter are checked against the take") {
@@ -539,8 +624,10 @@ TEST_CASE("clean_signal: short takes, filter or gap fill alone, still the per-ax
     double cutoff;
   };
   // 10 frames < the order-3 padding (12): every axis goes alone; 40 frames: lanes.
+  for (const FilterType type : {FilterType::butterworth, FilterType::adaptive})
   for (const Case c : {Case{10, 3, 15.0}, Case{40, 3, 15.0}, Case{40, 3, 0.0}, Case{40, 0, 15.0}}) {
-    INFO("frames " << c.frames << ", max_gap " << c.max_gap << ", cutoff " << c.cutoff);
+    INFO(romface::tools::filter_type_name(type) << ", frames " << c.frames << ", max_gap "
+                                                << c.max_gap << ", cutoff " << c.cutoff);
     romface_test::SyntheticFaceOptions options;
     options.frames = c.frames;
     SyntheticFace face = romface_test::make_synthetic_face(options);
@@ -550,11 +637,12 @@ TEST_CASE("clean_signal: short takes, filter or gap fill alone, still the per-ax
     const romface::tools::GapFillStats stats = romface::tools::fill_gaps_cubic(expected, c.max_gap, nullptr);
     romface::tools::FilterStats filter;
     std::string error;
-    if (c.cutoff > 0) REQUIRE(romface::tools::lowpass_take(expected, 3, c.cutoff, &filter, &error));
+    if (c.cutoff > 0) REQUIRE(lowpass_take_as(expected, type, 3, c.cutoff, filter, error));
     CleanSettings settings;
     settings.max_gap = c.max_gap;
     settings.cutoff_hz = c.cutoff;
     settings.order = 3;
+    settings.filter = type;
     CleanReport report;
     REQUIRE(romface::tools::clean_signal(face.take, settings, report, error));
     CHECK(report.gaps_filled == stats.gaps_filled);
@@ -705,6 +793,8 @@ TEST_CASE("closest_name suggests near names only") {
 }
 
 TEST_CASE("clean_signal equals the Take-level gap fill and low-pass (blocked by columns)") {
+  for (const FilterType type : {FilterType::butterworth, FilterType::adaptive}) {
+  INFO(romface::tools::filter_type_name(type));
   SyntheticFace face = romface_test::make_synthetic_face();
   romface_test::blank(face.take, 3, 20, 4);
   romface_test::blank(face.take, 30, 300, 25);
@@ -715,11 +805,12 @@ TEST_CASE("clean_signal equals the Take-level gap fill and low-pass (blocked by 
   const romface::tools::GapFillStats stats = romface::tools::fill_gaps_cubic(expected, 8, &gaps);
   romface::tools::FilterStats filter;
   std::string error;
-  REQUIRE(romface::tools::lowpass_take(expected, 3, 15.0, &filter, &error));
+  REQUIRE(lowpass_take_as(expected, type, 3, 15.0, filter, error));
   CleanSettings settings;
   settings.max_gap = 8;
   settings.cutoff_hz = 15;
   settings.order = 3;
+  settings.filter = type;
   CleanReport report;
   REQUIRE(romface::tools::clean_signal(face.take, settings, report, error));
   CHECK(report.gaps_filled == stats.gaps_filled);
@@ -739,4 +830,5 @@ TEST_CASE("clean_signal equals the Take-level gap fill and low-pass (blocked by 
     different += (a == b || (std::isnan(a) && std::isnan(b))) ? 0 : 1;
   }
   CHECK(different == 0);
+  }
 }

@@ -4,10 +4,15 @@
 // face markers, a rigid jaw rotation about the hinge through the jaw ends that carries the chin
 // and the lower lip, and a lip-only motion of the lower lip in the jaw's frame. The truth of
 // every stage is kept: the head-frame positions and the head pose per frame.
+//
+// make_fast_event_face() is the same actor performing the fast events of issue 10 ("blinks that
+// close"): blinks, B/P/M lip closures in speech, a jaw-only segment and held extremes, with white
+// marker jitter over noise-free truth (see FastEventOptions).
 #pragma once
 
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -181,6 +186,270 @@ inline SyntheticFace make_synthetic_face(const SyntheticFaceOptions& o = {}) {
     }
   }
   return s;
+}
+
+// Rotation transposed times v (the inverse of a rotation).
+inline Vec3 transpose_times(const Mat3& r, const Vec3& v) {
+  return {r.m[0][0] * v[0] + r.m[1][0] * v[1] + r.m[2][0] * v[2],
+          r.m[0][1] * v[0] + r.m[1][1] * v[1] + r.m[2][1] * v[2],
+          r.m[0][2] * v[0] + r.m[1][2] * v[1] + r.m[2][2] * v[2]};
+}
+inline double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+
+// --- fast events (issue 10) ----------------------------------------------------------------------
+//
+// The script, in seconds (at any rate):
+//   0.0-1.5    rest (head motion only): the jitter segment
+//   1.6-4.3    six blinks, both eyes: 80, 100, 120, 150, 200 ms full closures and a 120 ms 60 %
+//              one; the upper lid travels kLidClosed (to 0.9 mm from the lower lid) and back,
+//              closing in 40 % of the blink, held 15 %, opening in 45 % (raised-cosine ramps)
+//   4.6-8.6    speech: the mouth opens and closes at 4.5 syllables/s (2-9 mm lip gap, the jaw
+//              carrying most of it), with B/P/M closures of 60, 80, 100, 120, 150 ms at syllable
+//              peaks where the upper and lower lip markers meet (gap 0; 40 ms ramps in and out)
+//   8.8-10.3   jaw only: 12 degrees at 1 Hz, the lips riding on the jaw (no lip-only motion)
+//   10.5-12.0  held extremes: jaw 20 degrees open and brows 5 mm up, held 1 s
+//   12.0-13.5  rest
+// Slow expression motion (1 mm, 0.3 Hz) of the cheeks, nose and mouth corners from 4.6 to 12 s.
+// The lower-lip markers sit 1.5 mm under their upper partners at rest (LipLower under LipUpper,
+// the bends under theirs) so that "the lips meet" means the markers meet.
+struct FastEventOptions {
+  double rate_hz = 120.0;
+  bool head_motion = true;
+  double noise_mm = 0.15;  // white jitter (standard deviation per coordinate)
+  std::uint64_t seed = 1;
+};
+
+enum class FastEventKind { blink, lip_closure };
+
+struct FastEvent {
+  FastEventKind kind;
+  double start_s, end_s;            // the whole event (ramps included)
+  double hold_start_s, hold_end_s;  // closed (lips: gap 0; blink: lid at its extreme)
+  double closure;                   // blink: fraction of the full closure (1 = closed)
+};
+
+constexpr double kFastEventSeconds = 13.5;
+constexpr double kLipRestGap = 1.5;  // mm
+inline const Vec3& lid_closed_offset() {
+  static const Vec3 v{0.0, -6.8, 0.9};  // upper lid, closed minus rest (head frame, mm)
+  return v;
+}
+
+inline const std::vector<FastEvent>& fast_event_script() {
+  static const std::vector<FastEvent> events = [] {
+    std::vector<FastEvent> e;
+    const double blink_at[] = {1.6, 2.05, 2.5, 2.95, 3.45, 4.0};
+    const double blink_ms[] = {80, 100, 120, 150, 200, 120};
+    const double blink_closure[] = {1, 1, 1, 1, 1, 0.6};
+    for (int i = 0; i < 6; ++i) {
+      const double d = blink_ms[i] / 1000.0;
+      e.push_back({FastEventKind::blink, blink_at[i], blink_at[i] + d, blink_at[i] + 0.4 * d,
+                   blink_at[i] + 0.55 * d, blink_closure[i]});
+    }
+    // Centred on syllable peaks (the mouth wide open, 6-9 mm): the lips close from there.
+    const int syllable[] = {1, 4, 7, 10, 13};
+    const double lip_ms[] = {60, 80, 100, 120, 150};
+    for (int i = 0; i < 5; ++i) {
+      const double hold = lip_ms[i] / 1000.0;
+      const double at = 4.6 + (syllable[i] + 0.5) / 4.5 - 0.04 - hold / 2;
+      e.push_back({FastEventKind::lip_closure, at, at + hold + 0.08, at + 0.04, at + 0.04 + hold, 1.0});
+    }
+    return e;
+  }();
+  return events;
+}
+
+// 0 -> 1 over [a, a + ramp], 1 until b, 1 -> 0 over [b, b + ramp_out] (raised cosine).
+inline double plateau(double t, double a, double ramp, double b, double ramp_out) {
+  const double pi = 3.14159265358979323846;
+  if (t <= a || t >= b + ramp_out) return 0.0;
+  if (t < a + ramp) return 0.5 - 0.5 * std::cos(pi * (t - a) / ramp);
+  if (t <= b) return 1.0;
+  return 0.5 + 0.5 * std::cos(pi * (t - b) / ramp_out);
+}
+
+// Deterministic standard normal (splitmix64 + Box-Muller): the same jitter on every platform.
+struct NormalSequence {
+  std::uint64_t state;
+  double uniform() {
+    std::uint64_t z = (state += 0x9e3779b97f4a7c15ull);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    z ^= z >> 31;
+    return (double(z >> 11) + 0.5) * (1.0 / 9007199254740992.0);
+  }
+  double next() {
+    const double u = uniform(), v = uniform();
+    return std::sqrt(-2.0 * std::log(u)) * std::cos(6.283185307179586 * v);
+  }
+};
+
+struct FastEventFace {
+  SyntheticFace face;            // face.take: the recorded (noisy) take; head_local: truth
+  romface::tools::Take truth;    // noise-free world positions
+  std::vector<FastEvent> events;
+  double rest_first_s = 0.25, rest_last_s = 1.35;  // the jitter segment
+
+  // Marker m of frame f in the head frame of frame f, from a take's world positions.
+  Vec3 local(const romface::tools::Take& take, std::size_t f, std::size_t m) const {
+    const double* p = take.position(f, m);
+    return transpose_times(face.head_rotation[f], sub({p[0], p[1], p[2]}, face.head_translation[f]));
+  }
+  Vec3 true_local(std::size_t f, std::size_t m) const { return face.head_local[f * face.markers + m]; }
+  Vec3 rest_local(std::size_t m) const { return facerobot_layout_fast()[m].rest; }
+
+  static const std::vector<FaceMarker>& facerobot_layout_fast() {
+    static const std::vector<FaceMarker> layout = [] {
+      std::vector<FaceMarker> l = facerobot_layout();
+      auto at = [&](const char* name) -> FaceMarker& {
+        for (FaceMarker& m : l)
+          if (std::string(m.name) == name) return m;
+        return l[0];
+      };
+      const Vec3 down = scale({0.0, -1.0, -0.25}, kLipRestGap / std::sqrt(1.0625));
+      at("LipLower").rest = add(at("LipUpper").rest, down);
+      at("LLipLowerBend").rest = add(at("LLipUpperBend").rest, down);
+      at("RLipLowerBend").rest = add(at("RLipUpperBend").rest, down);
+      return l;
+    }();
+    return layout;
+  }
+};
+
+inline FastEventFace make_fast_event_face(const FastEventOptions& o = {}) {
+  FastEventFace out;
+  out.events = fast_event_script();
+  SyntheticFace& s = out.face;
+  const std::vector<FaceMarker>& layout = FastEventFace::facerobot_layout_fast();
+  const std::size_t markers = layout.size();
+  const std::size_t frames = std::size_t(std::lround(kFastEventSeconds * o.rate_hz));
+  s.markers = markers;
+  s.take.marker_names.clear();
+  for (const FaceMarker& m : layout) s.take.marker_names.push_back(std::string("FaceRobot_") + m.name);
+  s.take.resize(frames, markers);
+  s.take.data_rate_hz = s.take.camera_rate_hz = s.take.orig_data_rate_hz = o.rate_hz;
+  s.take.units = romface::tools::LengthUnit::millimetres;
+  s.take.source_name = "fast_events.trc";
+  s.head_local.resize(frames * markers);
+  s.jaw_local.resize(frames * markers);
+  const double pi = 3.14159265358979323846;
+  auto index = [&](const char* name) {
+    for (std::size_t m = 0; m < markers; ++m)
+      if (std::string(layout[m].name) == name) return m;
+    return markers;
+  };
+  const Vec3 left_jaw = layout[index("LJawEnd")].rest, right_jaw = layout[index("RJawEnd")].rest;
+  const Vec3 hinge = scale(sub(left_jaw, right_jaw), 1.0 / distance(left_jaw, right_jaw));
+  const Vec3 lip_down = scale({0.0, -1.0, -0.25}, 1.0 / std::sqrt(1.0625));
+  NormalSequence noise{o.seed};
+  for (std::size_t f = 0; f < frames; ++f) {
+    const double t = double(f) / o.rate_hz;
+    s.take.frame_numbers[f] = long(f) + 1;
+    s.take.times[f] = t;
+    Mat3 rotation = axis_angle({0, 1, 0}, 0.0);
+    Vec3 translation{10.0, 1600.0, -20.0};
+    if (o.head_motion) {
+      const double yaw = 0.35 * std::sin(2 * pi * 0.21 * t + 0.4);
+      const double pitch = 0.17 * std::sin(2 * pi * 0.13 * t + 1.1);
+      const double roll = 0.09 * std::sin(2 * pi * 0.31 * t + 2.0);
+      rotation = axis_angle({0, 1, 0}, yaw) * axis_angle({1, 0, 0}, pitch) * axis_angle({0, 0, 1}, roll);
+      translation = add(translation, {50 * std::sin(2 * pi * 0.07 * t + 0.3),
+                                      20 * std::sin(2 * pi * 0.11 * t + 0.9),
+                                      40 * std::sin(2 * pi * 0.05 * t + 1.7)});
+    }
+    s.head_rotation.push_back(rotation);
+    s.head_translation.push_back(translation);
+
+    // Eyelids: the blink envelope (0 open .. closure).
+    double lid = 0.0;
+    for (const FastEvent& e : out.events)
+      if (e.kind == FastEventKind::blink)
+        lid += e.closure * plateau(t, e.start_s, e.hold_start_s - e.start_s, e.hold_end_s,
+                                   e.end_s - e.hold_end_s);
+    // Mouth: the jaw's angle (degrees) and the lip gap (mm) beyond the rest gap.
+    double jaw_degrees = 0.0, gap = 0.0;
+    const double speech = plateau(t, 4.6, 0.2, 8.4, 0.2);
+    if (speech > 0.0) {
+      const double syllable = 0.5 - 0.5 * std::cos(2 * pi * 4.5 * (t - 4.6));
+      const double opening = speech * (0.5 + 7.5 * syllable * (0.75 + 0.25 * std::sin(2 * pi * 0.7 * t)));
+      double closed = 0.0;
+      for (const FastEvent& e : out.events)
+        if (e.kind == FastEventKind::lip_closure)
+          closed = std::max(closed, plateau(t, e.start_s, e.hold_start_s - e.start_s, e.hold_end_s,
+                                            e.end_s - e.hold_end_s));
+      // Open by `opening`; closed means gap 0 (kLipRestGap below rest).
+      gap = (1.0 - closed) * opening - closed * kLipRestGap;
+      jaw_degrees = 0.7 * std::max(0.0, gap);
+    }
+    if (t >= 8.8 && t < 10.3) {
+      jaw_degrees = 12.0 * (0.5 - 0.5 * std::cos(2 * pi * 1.0 * (t - 8.8)));
+      gap = 0.6 * jaw_degrees;
+    }
+    const double held = plateau(t, 10.5, 0.25, 11.5, 0.25);
+    if (held > 0.0) {
+      jaw_degrees = 20.0 * held;
+      gap = 0.6 * jaw_degrees;
+    }
+    const Mat3 jaw = axis_angle(hinge, jaw_degrees * pi / 180.0);
+    const Mat3 jaw_back = axis_angle(hinge, -jaw_degrees * pi / 180.0);
+    const double expression = plateau(t, 4.6, 0.5, 11.5, 0.5);
+    for (std::size_t m = 0; m < markers; ++m) {
+      const std::string name = layout[m].name;
+      Vec3 local = layout[m].rest;
+      Vec3 without_jaw = local;
+      const bool stable = is_one_of(name, {"LEar", "REar", "RBHD", "LBHD", "LForehead", "RForehead",
+                                           "NoseBridge", "NoseTip"});
+      const bool jaw_marker = is_one_of(name, {"Chin", "LJawEnd", "RJawEnd"});
+      const bool upper_lip = is_one_of(name, {"LipUpper", "LLipUpperBend", "RLipUpperBend"});
+      const bool lower_lip = is_one_of(name, {"LipLower", "LLipLowerBend", "RLipLowerBend"});
+      const bool lid_upper = is_one_of(name, {"LEyelidUpper", "REyelidUpper"});
+      const bool lid_lower = is_one_of(name, {"LEyelidLower", "REyelidLower"});
+      const bool brow = is_one_of(name, {"LEyebrowMid", "REyebrowMid", "LEyebrowEnd", "REyebrowEnd",
+                                         "LOrbitalUpper", "ROrbitalUpper"});
+      // The upper lip lifts a little as the mouth opens.
+      const Vec3 upper_lift{0.0, 0.08 * std::max(0.0, gap), 0.03 * std::max(0.0, gap)};
+      if (upper_lip) {
+        local = add(local, upper_lift);
+        without_jaw = local;
+      } else if (lower_lip) {
+        // Under its upper partner by the gap (the partner's rest + lift + (rest gap + gap) down).
+        local = add(add(local, upper_lift), scale(lip_down, gap));
+        without_jaw = add(jaw_back * sub(local, right_jaw), right_jaw);
+      } else if (jaw_marker) {
+        local = add(jaw * sub(local, right_jaw), right_jaw);
+        without_jaw = local;
+      } else if (lid_upper) {
+        local = add(local, scale(lid_closed_offset(), lid));
+        without_jaw = local;
+      } else if (lid_lower) {
+        local = add(local, {0.0, 0.4 * lid, 0.0});
+        without_jaw = local;
+      } else if (brow) {
+        local = add(local, {0.0, 5.0 * held, 0.5 * held});
+        without_jaw = local;
+      } else if (!stable) {
+        const double phase = 0.37 * double(m);
+        local = add(local, scale({0.4 * std::sin(2 * pi * 0.3 * t + phase),
+                                  std::sin(2 * pi * 0.3 * t + 2 * phase), 0.0},
+                                 expression));
+        without_jaw = local;
+      }
+      s.head_local[f * markers + m] = local;
+      s.jaw_local[f * markers + m] = without_jaw;
+    }
+  }
+  out.truth = s.take;
+  for (std::size_t f = 0; f < frames; ++f)
+    for (std::size_t m = 0; m < markers; ++m) {
+      const Vec3 world = add(s.head_rotation[f] * s.head_local[f * markers + m], s.head_translation[f]);
+      double* truth = out.truth.position(f, m);
+      double* recorded = s.take.position(f, m);
+      for (int k = 0; k < 3; ++k) {
+        truth[k] = world[std::size_t(k)];
+        recorded[k] = world[std::size_t(k)] + o.noise_mm * noise.next();
+      }
+    }
+  return out;
 }
 
 // Blank `length` frames of marker m from `start` (all three axes).

@@ -1,0 +1,67 @@
+// Event-preserving zero-phase low-pass: the default cleaning filter (issue 10, "blinks that close").
+//
+// A 10 Hz Butterworth filtfilt removes marker jitter but also flattens what is fast on purpose:
+// a 100 ms blink, a 60 ms B/P/M lip closure never reach their extreme once filtered. This filter
+// keeps both: per marker axis it computes
+//   smooth = filtfilt(Butterworth(order, cutoff))          the existing low-pass
+//   fast   = filtfilt(Butterworth(order, fast cutoff))     fast cutoff = min(3 cutoff, 0.8 Nyquist)
+//   d      = fast - smooth                                 what the low-pass removes above cutoff
+// Where |d| stands out of the axis' own noise (its robust scale, 1.4826 * median |d|), the motion
+// is a real fast event, not jitter: a weight w rises from 0 at 4 noise scales to 1 at 8, is
+// widened by `reach` = round(rate / (2 cutoff)) frames on each side (max filter: the low-pass
+// smears an event over about half its period) and smoothed by a centred box of 2 reach + 1
+// frames. The output is smooth + w * d: the plain Butterworth at rest and in slow motion (jitter
+// cut as before), the 3x wider band inside fast events.
+//
+// Every step is symmetric in time (filtfilt, the centred max and box), so the result has no lag:
+// the filter is zero-phase, and deterministic (no randomness, no thread dependence). Missing
+// samples: like filtfilt_with_gaps, every run of valid samples is filtered on its own (gap fill
+// comes first in clean_signal); runs too short for the padding use L - 1.
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <vector>
+
+#include "butterworth.h"
+
+namespace romface::tools {
+
+struct EventFilter {
+  IirFilter smooth;          // the low-pass (order, cutoff)
+  IirFilter fast;            // same order, the wider band kept inside events
+  double cutoff_hz = 0.0;
+  double fast_cutoff_hz = 0.0;
+  std::size_t reach = 1;     // frames each side the event weight is widened and smoothed over
+};
+
+// Ratio of the band kept inside events to the cutoff, and where it is capped (of Nyquist).
+constexpr double kEventBandRatio = 3.0;
+constexpr double kEventBandMaxOfNyquist = 0.8;
+// The event weight goes from 0 to 1 between these multiples of the axis' noise scale.
+constexpr double kEventThresholdLow = 4.0;
+constexpr double kEventThresholdHigh = 8.0;
+
+// Designs both low-passes (the checks of design_butterworth_lowpass). False and a message in
+// error (may be NULL) when the design is invalid at this rate.
+bool design_event_filter(int order, double cutoff_hz, double rate_hz, EventFilter& filter,
+                         std::string* error);
+
+// Scratch an axis needs (reused across calls: no allocation once sized).
+struct EventScratch {
+  std::vector<double> fast, magnitude, weight, widened;
+};
+
+// The blend of one axis: out[i] = smooth[i] + w[i] * (fast[i] - smooth[i]) (sample i at
+// [i * stride] of all three), w from |fast - smooth| as in the header comment. out may be smooth
+// (in place). Returns the number of samples with w > 0.
+std::size_t blend_events(const EventFilter& filter, const double* smooth, const double* fast,
+                         double* out, std::size_t count, std::size_t stride, EventScratch& scratch);
+
+// The event filter of a series with NaN holes, in place, run by run (values[i * stride]).
+// FilterStats counts runs as filtfilt_with_gaps does.
+FilterStats event_filter_with_gaps(const EventFilter& filter, double* values, std::size_t count,
+                                   std::size_t stride, EventScratch& scratch,
+                                   std::size_t* event_samples = nullptr);
+
+}  // namespace romface::tools
