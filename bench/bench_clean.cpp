@@ -2,7 +2,8 @@
 // a thesis-sized take: 5747 frames x 37 FaceRobot markers at 120 Hz, mm, with rigid head motion,
 // expressions, a rotating jaw, noise and a few gaps. Also the take generator bench_tools.sh uses:
 //   bench_clean generate --frames 5747 --out take.trc
-// Stages: gap fill (max 10), Butterworth order 4 at 10 Hz, stabilisation (8 stable markers, the
+// Stages: gap fill (max 10), the low-pass at 10 Hz order 4 (adaptive, the default; and the plain
+// Butterworth), stabilisation (8 stable markers, the
 // runtime's fit), rigid jaw removal, profile (percentile 0.5).
 #include <benchmark/benchmark.h>
 
@@ -217,7 +218,8 @@ void clean_and_profile(benchmark::State& state) {
     state.SkipWithError(trc_error.to_string().c_str());
     return;
   }
-  const romface::tools::CleanSettings settings = bench_settings();
+  romface::tools::CleanSettings settings = bench_settings();
+  if (state.range(2) == 0) settings.filter = romface::tools::FilterType::butterworth;
   const romface::tools::RangeChoice range{true, 0.5};
   romface::tools::Parallel pool(static_cast<unsigned>(state.range(1)));
   romface::tools::Parallel* parallel = state.range(1) > 1 ? &pool : nullptr;
@@ -255,12 +257,13 @@ void stage(benchmark::State& state, int which) {
   romface::tools::preparation_profile(signal, settings, preparation, error);
   for (auto _ : state) {
     state.PauseTiming();
-    romface::tools::Take take = which <= 1 ? parsed : signal;
+    romface::tools::Take take = which <= 1 || which == 4 ? parsed : signal;
     romface::tools::CleanSettings s = settings;
     if (which == 0) s.cutoff_hz = 0;
-    if (which == 1) s.max_gap = 0;
+    if (which == 1 || which == 4) s.max_gap = 0;
+    if (which == 4) s.filter = romface::tools::FilterType::butterworth;
     state.ResumeTiming();
-    if (which <= 1) romface::tools::clean_signal(take, s, report, error);
+    if (which <= 1 || which == 4) romface::tools::clean_signal(take, s, report, error);
     if (which == 2) romface::tools::prepare_take(take, preparation, report, error);
     if (which == 3) {
       nlohmann::ordered_json profile;
@@ -273,19 +276,23 @@ void stage(benchmark::State& state, int which) {
 
 void stage_gap_fill(benchmark::State& state) { stage(state, 0); }
 void stage_filter(benchmark::State& state) { stage(state, 1); }
+void stage_filter_butterworth(benchmark::State& state) { stage(state, 4); }
 void stage_stabilise_and_jaw(benchmark::State& state) { stage(state, 2); }
 void stage_profile_percentile(benchmark::State& state) { stage(state, 3); }
 
 }  // namespace
 
 BENCHMARK(clean_and_profile)
-    ->ArgNames({"frames", "threads"})
-    ->Args({5747, 1})
-    ->Args({5747, 2})
+    ->ArgNames({"frames", "threads", "adaptive"})
+    ->Args({5747, 1, 0})
+    ->Args({5747, 1, 1})
+    ->Args({5747, 2, 0})
+    ->Args({5747, 2, 1})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 BENCHMARK(stage_gap_fill)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(stage_filter)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(stage_filter_butterworth)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(stage_stabilise_and_jaw)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(stage_profile_percentile)->Unit(benchmark::kMillisecond)->UseRealTime();
 

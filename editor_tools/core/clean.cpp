@@ -559,20 +559,24 @@ bool clean_signal(Take& take, const CleanSettings& s, CleanReport& report, std::
       }
     }
     if (lanes_fit && adaptive) {
+      // The wide band has fewer taps, so a shorter padding: its pad rows end where the body starts.
       if (mine.fast.empty()) mine.fast.resize(mine.block.size());
       std::copy(body, body + frames * L, mine.fast.data() + padlen * L);
-      filtfilt_lanes(events.fast, mine.fast.data(), frames, padlen);
+      const std::size_t fast_padlen = default_padlen(events.fast);
+      filtfilt_lanes(events.fast, mine.fast.data() + (padlen - fast_padlen) * L, frames, fast_padlen);
     }
     if (lanes_fit) {
       filtfilt_lanes(filter, mine.block.data(), frames, padlen);
       for (std::size_t j = 0; j < n; ++j) out.runs += single[j] ? 0 : 1;
     }
     if (lanes_fit && adaptive) {
-      const double* fast_body = mine.fast.data() + padlen * L;
+      // The lanes blended together; an axis redone alone below (it still has gaps: NaN here) is
+      // zeroed first and overwritten there.
+      double* fast_body = mine.fast.data() + padlen * L;
       for (std::size_t j = 0; j < n; ++j)
-        if (!single[j])
-          out.event_samples +=
-              blend_events(events, body + j, fast_body + j, body + j, frames, L, mine.event);
+        if (single[j])
+          for (std::size_t f = 0; f < frames; ++f) body[f * L + j] = fast_body[f * L + j] = 0.0;
+      out.event_samples += blend_events(events, body, fast_body, frames, n, L, mine.event);
     }
     for (std::size_t j = 0; j < n; ++j) {
       if (!single[j]) continue;

@@ -1,4 +1,6 @@
 // The event-preserving low-pass (event_filter.h): two Butterworth filtfilts and a symmetric blend.
+// Fast events are rare, so the blend does its widening and smoothing only in the spans of frames
+// around them; elsewhere the output is the smooth signal untouched.
 #include "event_filter.h"
 
 #include <algorithm>
@@ -14,55 +16,96 @@ bool design_event_filter(int order, double cutoff_hz, double rate_hz, EventFilte
   filter.cutoff_hz = cutoff_hz;
   filter.fast_cutoff_hz =
       std::max(cutoff_hz, std::min(kEventBandRatio * cutoff_hz, kEventBandMaxOfNyquist * nyquist));
-  if (!design_butterworth_lowpass(order, filter.fast_cutoff_hz, rate_hz, filter.fast, error))
+  // Order 2 at most: the wide band only has to pass the event, and half the taps halve its cost.
+  if (!design_butterworth_lowpass(std::min(order, 2), filter.fast_cutoff_hz, rate_hz, filter.fast,
+                                  error))
     return false;
   filter.reach = std::max<std::size_t>(1, std::size_t(std::lround(rate_hz / (2.0 * cutoff_hz))));
   return true;
 }
 
-std::size_t blend_events(const EventFilter& filter, const double* smooth, const double* fast,
-                         double* out, std::size_t count, std::size_t stride, EventScratch& scratch) {
-  if (count == 0) return 0;
-  std::vector<double>& magnitude = scratch.magnitude;
+std::size_t blend_events(const EventFilter& filter, double* smooth, const double* fast,
+                         std::size_t count, std::size_t lanes, std::size_t stride,
+                         EventScratch& scratch) {
+  if (count == 0 || lanes == 0) return 0;
+  // Per lane: the noise scale of d = fast - smooth (1.4826 * median |d| over evenly spaced
+  // samples: fast events are a small share of a take) and the weight ramp 4..8 scales. The floor
+  // keeps a noise-free series finite (rounding only).
+  const std::size_t step = std::max<std::size_t>(1, count / kNoiseSamples);
+  scratch.low.resize(lanes);
+  scratch.span.resize(lanes);
+  for (std::size_t j = 0; j < lanes; ++j) {
+    scratch.sample.clear();
+    double largest = 0.0;
+    for (std::size_t i = 0; i < count; i += step) {
+      scratch.sample.push_back(std::fabs(fast[i * stride + j] - smooth[i * stride + j]));
+      largest = std::max(largest, std::fabs(smooth[i * stride + j]));
+    }
+    const std::size_t mid = scratch.sample.size() / 2;
+    std::nth_element(scratch.sample.begin(), scratch.sample.begin() + std::ptrdiff_t(mid),
+                     scratch.sample.end());
+    const double scale = std::max(1.4826 * scratch.sample[mid], 1e-12 * (1.0 + largest));
+    scratch.low[j] = kEventThresholdLow * scale;
+    scratch.span[j] = 1.0 / ((kEventThresholdHigh - kEventThresholdLow) * scale);
+  }
+  // The spans of rows within 2 reach of a non-zero raw weight: only there can the widened,
+  // smoothed weight be non-zero (the rest of the output is the smooth signal as it is).
+  const std::size_t reach = filter.reach;
+  auto raw_weight = [&](std::size_t i, std::size_t j) {
+    const double d = std::fabs(fast[i * stride + j] - smooth[i * stride + j]);
+    return std::clamp((d - scratch.low[j]) * scratch.span[j], 0.0, 1.0);
+  };
+  std::vector<std::size_t>& spans = scratch.spans;  // pairs [first, last]
+  spans.clear();
+  for (std::size_t i = 0; i < count; ++i) {
+    bool any = false;
+    for (std::size_t j = 0; j < lanes; ++j) any = any || raw_weight(i, j) > 0.0;
+    if (!any) continue;
+    const std::size_t first = i >= 2 * reach ? i - 2 * reach : 0;
+    const std::size_t last = std::min(count - 1, i + 2 * reach);
+    if (!spans.empty() && spans.back() + 1 >= first) {
+      spans.back() = last;
+    } else {
+      spans.push_back(first);
+      spans.push_back(last);
+    }
+  }
+  // Per span: the raw weights, widened (centred max over +-reach), smoothed (centred box of
+  // 2 reach + 1, shrunk at the take's ends) and blended where non-zero. Both the raw and the
+  // widened weights are zero outside the span, so the windows are cut to it; scratch is one
+  // span's rows only.
   std::vector<double>& weight = scratch.weight;
   std::vector<double>& widened = scratch.widened;
-  magnitude.resize(count);
-  double largest = 0.0;
-  for (std::size_t i = 0; i < count; ++i) {
-    magnitude[i] = std::fabs(fast[i * stride] - smooth[i * stride]);
-    largest = std::max(largest, std::fabs(smooth[i * stride]));
-  }
-  // The axis' noise scale: |d| is mostly jitter (fast events are a small share of a take), so its
-  // median is robust; 1.4826 * median |x| is a Gaussian's sigma. The floor keeps a noise-free
-  // series finite (rounding only).
-  weight.assign(magnitude.begin(), magnitude.end());
-  const std::size_t mid = count / 2;
-  std::nth_element(weight.begin(), weight.begin() + std::ptrdiff_t(mid), weight.end());
-  const double scale = std::max(1.4826 * weight[mid], 1e-12 * (1.0 + largest));
-  const double low = kEventThresholdLow * scale, high = kEventThresholdHigh * scale;
-  for (std::size_t i = 0; i < count; ++i)
-    weight[i] = std::clamp((magnitude[i] - low) / (high - low), 0.0, 1.0);
-  // Widen (centred max over +-reach), then smooth (centred box of 2 reach + 1, shrunk at the ends
-  // so both ends stay symmetric).
-  const std::size_t reach = filter.reach;
-  widened.resize(count);
-  for (std::size_t i = 0; i < count; ++i) {
-    const std::size_t first = i >= reach ? i - reach : 0;
-    const std::size_t last = std::min(count - 1, i + reach);
-    double w = 0.0;
-    for (std::size_t k = first; k <= last; ++k) w = std::max(w, weight[k]);
-    widened[i] = w;
-  }
   std::size_t events = 0;
-  for (std::size_t i = 0; i < count; ++i) {
-    const std::size_t first = i >= reach ? i - reach : 0;
-    const std::size_t last = std::min(count - 1, i + reach);
-    double sum = 0.0;
-    for (std::size_t k = first; k <= last; ++k) sum += widened[k];
-    const double w = sum / double(last - first + 1);
-    const double s = smooth[i * stride];
-    out[i * stride] = s + w * (fast[i * stride] - s);
-    events += w > 0.0 ? 1 : 0;
+  for (std::size_t s = 0; s < spans.size(); s += 2) {
+    const std::size_t a = spans[s], b = spans[s + 1], rows = b - a + 1;
+    weight.resize(rows * lanes);
+    widened.resize(rows * lanes);
+    for (std::size_t i = a; i <= b; ++i)
+      for (std::size_t j = 0; j < lanes; ++j) weight[(i - a) * lanes + j] = raw_weight(i, j);
+    for (std::size_t i = a; i <= b; ++i) {
+      const std::size_t first = std::max(a, i >= reach ? i - reach : 0);
+      const std::size_t last = std::min(b, i + reach);
+      for (std::size_t j = 0; j < lanes; ++j) {
+        double w = 0.0;
+        for (std::size_t k = first; k <= last; ++k) w = std::max(w, weight[(k - a) * lanes + j]);
+        widened[(i - a) * lanes + j] = w;
+      }
+    }
+    for (std::size_t i = a; i <= b; ++i) {
+      const double width = double(std::min(count - 1, i + reach) - (i >= reach ? i - reach : 0) + 1);
+      const std::size_t first = std::max(a, i >= reach ? i - reach : 0);
+      const std::size_t last = std::min(b, i + reach);
+      for (std::size_t j = 0; j < lanes; ++j) {
+        double sum = 0.0;
+        for (std::size_t k = first; k <= last; ++k) sum += widened[(k - a) * lanes + j];
+        if (!(sum > 0.0)) continue;
+        const double w = sum / width;
+        double& out = smooth[i * stride + j];
+        out = out + w * (fast[i * stride + j] - out);
+        ++events;
+      }
+    }
   }
   return events;
 }
@@ -73,6 +116,7 @@ FilterStats event_filter_with_gaps(const EventFilter& filter, double* values, st
   assert(stride >= 1);
   FilterStats stats;
   const std::size_t padlen = default_padlen(filter.smooth);
+  const std::size_t fast_padlen = default_padlen(filter.fast);
   std::vector<double> run;
   std::vector<double>& fast = scratch.fast;
   std::size_t events = 0;
@@ -86,11 +130,11 @@ FilterStats event_filter_with_gaps(const EventFilter& filter, double* values, st
     while (j < count && !std::isnan(values[j * stride])) run.push_back(values[j++ * stride]);
     const std::size_t length = run.size();
     fast.assign(run.begin(), run.end());
-    const std::size_t pad = length > padlen ? padlen : length - 1;
     if (length > 1) {
-      filtfilt(filter.smooth, run.data(), run.data(), length, pad);
-      filtfilt(filter.fast, fast.data(), fast.data(), length, pad);
-      events += blend_events(filter, run.data(), fast.data(), run.data(), length, 1, scratch);
+      filtfilt(filter.smooth, run.data(), run.data(), length, length > padlen ? padlen : length - 1);
+      filtfilt(filter.fast, fast.data(), fast.data(), length,
+               length > fast_padlen ? fast_padlen : length - 1);
+      events += blend_events(filter, run.data(), fast.data(), length, 1, 1, scratch);
     }
     if (length > padlen)
       ++stats.runs_filtered;

@@ -4,9 +4,11 @@
 // a 100 ms blink, a 60 ms B/P/M lip closure never reach their extreme once filtered. This filter
 // keeps both: per marker axis it computes
 //   smooth = filtfilt(Butterworth(order, cutoff))          the existing low-pass
-//   fast   = filtfilt(Butterworth(order, fast cutoff))     fast cutoff = min(3 cutoff, 0.8 Nyquist)
+//   fast   = filtfilt(Butterworth(min(order, 2), fast cutoff))
+//                                                          fast cutoff = min(3 cutoff, 0.8 Nyquist)
 //   d      = fast - smooth                                 what the low-pass removes above cutoff
-// Where |d| stands out of the axis' own noise (its robust scale, 1.4826 * median |d|), the motion
+// Where |d| stands out of the axis' own noise (its robust scale, 1.4826 * median |d| over at most
+// kNoiseSamples evenly spaced samples), the motion
 // is a real fast event, not jitter: a weight w rises from 0 at 4 noise scales to 1 at 8, is
 // widened by `reach` = round(rate / (2 cutoff)) frames on each side (max filter: the low-pass
 // smears an event over about half its period) and smoothed by a centred box of 2 reach + 1
@@ -29,7 +31,7 @@ namespace romface::tools {
 
 struct EventFilter {
   IirFilter smooth;          // the low-pass (order, cutoff)
-  IirFilter fast;            // same order, the wider band kept inside events
+  IirFilter fast;            // order min(order, 2), the wider band kept inside events
   double cutoff_hz = 0.0;
   double fast_cutoff_hz = 0.0;
   std::size_t reach = 1;     // frames each side the event weight is widened and smoothed over
@@ -41,6 +43,8 @@ constexpr double kEventBandMaxOfNyquist = 0.8;
 // The event weight goes from 0 to 1 between these multiples of the axis' noise scale.
 constexpr double kEventThresholdLow = 4.0;
 constexpr double kEventThresholdHigh = 8.0;
+// The noise scale's median is taken over at most this many samples of |d| (every k-th).
+constexpr std::size_t kNoiseSamples = 512;
 
 // Designs both low-passes (the checks of design_butterworth_lowpass). False and a message in
 // error (may be NULL) when the design is invalid at this rate.
@@ -49,14 +53,17 @@ bool design_event_filter(int order, double cutoff_hz, double rate_hz, EventFilte
 
 // Scratch an axis needs (reused across calls: no allocation once sized).
 struct EventScratch {
-  std::vector<double> fast, magnitude, weight, widened;
+  std::vector<double> fast, sample, weight, widened, low, span;  // span: 1 / the ramp width
+  std::vector<std::size_t> spans;
 };
 
-// The blend of one axis: out[i] = smooth[i] + w[i] * (fast[i] - smooth[i]) (sample i at
-// [i * stride] of all three), w from |fast - smooth| as in the header comment. out may be smooth
-// (in place). Returns the number of samples with w > 0.
-std::size_t blend_events(const EventFilter& filter, const double* smooth, const double* fast,
-                         double* out, std::size_t count, std::size_t stride, EventScratch& scratch);
+// The blend of `lanes` interleaved axes in place: smooth[i] += w[i] * (fast[i] - smooth[i]) where
+// w > 0 (sample i of lane j at [i * stride + j] of both), w from |fast - smooth| as in the header
+// comment, per lane. Each lane's result is the same as blending it alone (lanes = 1): the lanes
+// only share the passes. Returns the number of samples with w > 0.
+std::size_t blend_events(const EventFilter& filter, double* smooth, const double* fast,
+                         std::size_t count, std::size_t lanes, std::size_t stride,
+                         EventScratch& scratch);
 
 // The event filter of a series with NaN holes, in place, run by run (values[i * stride]).
 // FilterStats counts runs as filtfilt_with_gaps does.
