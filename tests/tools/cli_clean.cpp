@@ -75,7 +75,7 @@ const char* kStableList =
 TEST_CASE("clean --help, and usage errors exit 2") {
   auto r = romface_test::run_process(cli() + " clean --help");
   CHECK(r.exit_code == 0);
-  for (const char* flag : {"--max-gap", "--cutoff", "--order", "--stable", "--stable-preset", "--jaw",
+  for (const char* flag : {"--max-gap", "--cutoff", "--order", "--filter", "--stable", "--stable-preset", "--jaw",
                            "--lower-lip", "--jaw-method", "--rest-frame", "--rest-range", "--take-out",
                            "--profile"})
     CHECK(r.out.find(flag) != std::string::npos);
@@ -240,6 +240,8 @@ TEST_CASE("clean --json, jaw removal through the CLI, and --profile re-cleans as
   CHECK(stats["hierarchy"]["method"] == "rigid");
   CHECK(stats["hierarchy"]["frames_failed"] == 0);
   CHECK(stats["filter"]["order"] == 4);
+  CHECK(stats["filter"]["type"] == "adaptive");
+  CHECK(stats["filter"]["event_samples"].is_number_unsigned());
 
   // Build a profile with the same settings, then clean with --profile: the same take comes out.
   const std::string profile = tmp("face.profile.json");

@@ -72,7 +72,8 @@ std::string write_ramp(const std::string& name) {
 TEST_CASE("profile --help, and usage errors exit 2 and write nothing") {
   auto r = romface_test::run_process(cli() + " profile --help");
   CHECK(r.exit_code == 0);
-  for (const char* flag : {"--range", "--rest-frame", "--rest-range", "--stable-preset", "--max-gap"})
+  for (const char* flag : {"--range", "--rest-frame", "--rest-range", "--stable-preset", "--max-gap",
+                           "--filter", "--minmax-markers"})
     CHECK(r.out.find(flag) != std::string::npos);
   const std::string ramp = write_ramp("ramp.trc");
   const std::string out = tmp("usage.profile.json");
@@ -88,6 +89,9 @@ TEST_CASE("profile --help, and usage errors exit 2 and write nothing") {
       {q(ramp) + " -o " + q(out) + " --range percentile:60", "expected minmax or percentile:P"},
       {q(ramp) + " -o " + q(out) + " --rest-range 3-9", "--rest-range \"3-9\": expected A:B"},
       {q(ramp) + " -o " + q(out) + " --rest-frame x", "--rest-frame"},
+      {q(ramp) + " -o " + q(out) + " --filter adaptive", "--filter requires --cutoff"},
+      {q(ramp) + " -o " + q(out) + " --cutoff 5 --filter bessel", "--filter"},
+      {q(ramp) + " -o " + q(out) + " --minmax-markers A,,B", "--minmax-markers: empty marker name"},
       {q(ramp) + " -o " + q(ramp), "is also an input: refusing to overwrite it"},
       {q(ramp) + " " + q(out) + " -o " + q(out), "is also an input"},
   };
@@ -121,6 +125,9 @@ TEST_CASE("profile: data errors exit 1, name the culprit and leave no output") {
       {q(face) + " " + q(ramp) + " -o " + q(out),
        ramp + ": marker \"FaceRobot_LEar\" of " + face + " is not in this take"},
       {q(face) + " -o " + q(out) + " --cutoff 100", face + ": low-pass filter: "},
+      {q(face) + " -o " + q(out) + " --range percentile:1 --minmax-markers FaceRobot_LEyelidUper",
+       face + ": --minmax-markers: marker \"FaceRobot_LEyelidUper\" is not in the take (did you "
+              "mean \"FaceRobot_LEyelidUpper\"?)"},
   };
   for (const Case& c : cases) {
     INFO("romface profile " << c.args);
@@ -193,8 +200,16 @@ TEST_CASE("profile: a cleaned, stabilised FaceRobot profile loads in the runtime
                                          "rate_hz", "stabilisation", "units", "version"});
   CHECK(romface_test::read_text_file(out).rfind("{\n  \"format\": \"romface.profile\",\n  \"version\": 1,", 0) == 0);
   CHECK(p["cleaning"]["gap_fill"]["max_gap"] == 10);
+  CHECK(p["cleaning"]["filter"]["type"] == "adaptive");  // the default
   CHECK(p["cleaning"]["filter"]["order"] == 2);
   CHECK(p["cleaning"]["filter"]["cutoff_hz"] == 20.0);
+  CHECK(r.out.find("low-pass (adaptive: Butterworth order 2, 20 Hz, 48 Hz in fast events, zero-phase)") !=
+        std::string::npos);
+  // With a percentile the eyelids keep min/max, and the profile says so.
+  CHECK(r.out.find("min/max kept (blinks are extremes, not spikes): FaceRobot_LEyelidLower, "
+                   "FaceRobot_LEyelidUpper, FaceRobot_REyelidLower, FaceRobot_REyelidUpper") !=
+        std::string::npos);
+  CHECK(p["provenance"]["range"]["minmax_markers"].size() == 4);
   CHECK(p["cleaning"]["rest"] == json{{"first_frame", 0}, {"last_frame", 9}});
   CHECK(p["hierarchy"]["children"].size() == 3);
   CHECK(p["provenance"]["tool"] == "romface profile");
@@ -212,6 +227,28 @@ TEST_CASE("profile: a cleaned, stabilised FaceRobot profile loads in the runtime
       CHECK(m["min"][k].get<double>() <= m["rest"][k].get<double>());
       CHECK(m["rest"][k].get<double>() <= m["max"][k].get<double>());
     }
+}
+
+TEST_CASE("profile --filter butterworth: recorded, and differs from the adaptive default") {
+  const std::string face = write_face("filter_face.trc");
+  auto run = [&](const std::string& extra, const std::string& name) {
+    const std::string out = tmp(name);
+    const auto r = romface_test::run_process(cli() + " profile " + q(face) + " -o " + q(out) +
+                                             " --max-gap 10 --cutoff 10" + extra + " -q");
+    INFO(r.err);
+    REQUIRE(r.exit_code == 0);
+    return read_json(out);
+  };
+  const json butterworth = run(" --filter butterworth", "butterworth.profile.json");
+  const json adaptive = run("", "adaptive.profile.json");
+  CHECK(butterworth["cleaning"]["filter"]["type"] == "butterworth");
+  CHECK(adaptive["cleaning"]["filter"]["type"] == "adaptive");
+  romface::tools::CleanSettings settings;
+  std::string message;
+  REQUIRE(romface::tools::cleaning_from_json(butterworth["cleaning"], settings, message));
+  CHECK(settings.filter == romface::tools::FilterType::butterworth);
+  // Without a percentile no marker is singled out.
+  CHECK_FALSE(adaptive["provenance"]["range"].contains("minmax_markers"));
 }
 
 TEST_CASE("profile: several takes share the first take's stabilisation reference") {
