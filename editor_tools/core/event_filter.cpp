@@ -31,15 +31,21 @@ std::size_t blend_events(const EventFilter& filter, double* smooth, const double
   // Per lane: the noise scale of d = fast - smooth (1.4826 * median |d| over evenly spaced
   // samples: fast events are a small share of a take) and the weight ramp 4..8 scales. The floor
   // keeps a noise-free series finite (rounding only).
+  // The samples pair up from both ends (i and count - 1 - i): a time-reversed series samples the
+  // same values, so its scale is the same (the filter stays symmetric in time).
   const std::size_t step = std::max<std::size_t>(1, count / kNoiseSamples);
   scratch.low.resize(lanes);
   scratch.span.resize(lanes);
   for (std::size_t j = 0; j < lanes; ++j) {
     scratch.sample.clear();
     double largest = 0.0;
-    for (std::size_t i = 0; i < count; i += step) {
+    auto take = [&](std::size_t i) {
       scratch.sample.push_back(std::fabs(fast[i * stride + j] - smooth[i * stride + j]));
       largest = std::max(largest, std::fabs(smooth[i * stride + j]));
+    };
+    for (std::size_t i = 0; 2 * i <= count - 1; i += step) {
+      take(i);
+      if (count - 1 - i != i) take(count - 1 - i);
     }
     const std::size_t mid = scratch.sample.size() / 2;
     std::nth_element(scratch.sample.begin(), scratch.sample.begin() + std::ptrdiff_t(mid),

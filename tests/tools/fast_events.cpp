@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "clean.h"
+#include "event_filter.h"
 #include "synthetic_face.h"
 
 using romface::tools::CleanReport;
@@ -218,4 +219,40 @@ TEST_CASE("fast events: the default cleaning keeps blinks and lip closures, and 
     // Nothing is worse than the raw take overall.
     CHECK(new_filter.rms < raw.rms);
   }
+}
+
+TEST_CASE("fast events: the adaptive filter is zero-phase (time-reversed in, time-reversed out)") {
+  // One axis: jitter, a slow drift and a 100 ms blink-like pulse, at 120 Hz.
+  const std::size_t count = 1200;
+  std::vector<double> series(count);
+  romface_test::NormalSequence noise{7};
+  for (std::size_t i = 0; i < count; ++i) {
+    const double t = double(i) / 120.0;
+    series[i] = 3.0 * std::sin(2 * 3.14159265358979 * 0.4 * t) + 0.15 * noise.next() -
+                6.8 * romface_test::plateau(t, 4.0, 0.04, 4.055, 0.045);
+  }
+  romface::tools::EventFilter filter;
+  REQUIRE(romface::tools::design_event_filter(4, 10.0, 120.0, filter, nullptr));
+  romface::tools::EventScratch scratch;
+  std::vector<double> forward = series, backward(series.rbegin(), series.rend());
+  std::size_t events_forward = 0, events_backward = 0;
+  romface::tools::event_filter_with_gaps(filter, forward.data(), count, 1, scratch, &events_forward);
+  romface::tools::event_filter_with_gaps(filter, backward.data(), count, 1, scratch, &events_backward);
+  CHECK(events_forward > 0);
+  CHECK(events_forward == events_backward);
+  // filtfilt's two passes commute away from the ends (its padding and initial conditions differ
+  // there): compare the interior.
+  double worst = 0.0;
+  for (std::size_t i = 100; i + 100 < count; ++i)
+    worst = std::max(worst, std::fabs(forward[i] - backward[count - 1 - i]));
+  CHECK(worst < 1e-6);
+  // No lag: the pulse's extreme stays on its frame.
+  const auto lowest = [&](const std::vector<double>& v) {
+    return std::size_t(std::min_element(v.begin() + 400, v.begin() + 560) - v.begin());
+  };
+  std::vector<double> truth(count);
+  for (std::size_t i = 0; i < count; ++i)
+    truth[i] = 3.0 * std::sin(2 * 3.14159265358979 * 0.4 * double(i) / 120.0) -
+               6.8 * romface_test::plateau(double(i) / 120.0, 4.0, 0.04, 4.055, 0.045);
+  CHECK(std::abs(long(lowest(forward)) - long(lowest(truth))) <= 1);
 }
