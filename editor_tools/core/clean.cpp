@@ -924,6 +924,7 @@ bool build_profile(const std::vector<const Take*>& takes, const std::vector<std:
     bool rest_fallback = false;  // missing at rest: rest is frame `fallback`
     bool no_sample = false;
     std::size_t fallback = 0;
+    double lid_cut = 0.0;  // an eyelid under a percentile: how far its extremes were cut
   };
   std::vector<MarkerRange> ranges(markers);
   const std::vector<std::string> minmax_names = minmax_range_markers(range, first.marker_names);
@@ -964,8 +965,17 @@ bool build_profile(const std::vector<const Take*>& takes, const std::vector<std:
     }
     for (std::size_t k = 0; k < 3; ++k) {
       if (range.percentile && !minmax[m]) {
+        // An eyelid cut anyway (--minmax-markers none or a list): say how much it loses.
+        const bool lid = is_eyelid_marker(first.marker_names[m]);
+        double lowest = 0.0, highest = 0.0;
+        if (lid) {
+          const auto mm = std::minmax_element(values[k].begin(), values[k].end());
+          lowest = *mm.first;
+          highest = *mm.second;
+        }
         r.low[k] = percentile(values[k], range.p, mine.heap);
         r.high[k] = percentile(values[k], 100.0 - range.p, mine.heap);
+        if (lid) r.lid_cut = std::max({r.lid_cut, r.low[k] - lowest, highest - r.high[k]});
       } else {
         const auto mm = std::minmax_element(values[k].begin(), values[k].end());
         r.low[k] = *mm.first;
@@ -987,6 +997,14 @@ bool build_profile(const std::vector<const Take*>& takes, const std::vector<std:
     if (r.no_sample) {
       error = files[0] + ": marker " + quote(name) + " has no valid sample (after cleaning)";
       return false;
+    }
+    if (r.lid_cut > 0.0 && warnings) {
+      char cut[32];
+      std::snprintf(cut, sizeof cut, "%.3g", r.lid_cut);
+      warnings->push_back("eyelid marker " + quote(name) + ": " + range_choice_to_string(range) +
+                          " cuts " + cut + " " + unit_name(first.units) +
+                          " off its extremes (a blink is a rare extreme, not a spike: the lid "
+                          "would stop short of closed); --minmax-markers auto keeps them");
     }
     if (r.rest_fallback && warnings)
       warnings->push_back(files[0] + ": marker " + quote(name) + " is missing at rest (" +

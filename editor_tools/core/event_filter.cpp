@@ -34,8 +34,8 @@ std::size_t blend_events(const EventFilter& filter, double* smooth, const double
   // The samples pair up from both ends (i and count - 1 - i): a time-reversed series samples the
   // same values, so its scale is the same (the filter stays symmetric in time).
   const std::size_t step = std::max<std::size_t>(1, count / kNoiseSamples);
-  scratch.low.resize(lanes);
-  scratch.span.resize(lanes);
+  scratch.ramp_low.resize(lanes);
+  scratch.ramp_inverse_width.resize(lanes);
   for (std::size_t j = 0; j < lanes; ++j) {
     scratch.sample.clear();
     double largest = 0.0;
@@ -51,15 +51,15 @@ std::size_t blend_events(const EventFilter& filter, double* smooth, const double
     std::nth_element(scratch.sample.begin(), scratch.sample.begin() + std::ptrdiff_t(mid),
                      scratch.sample.end());
     const double scale = std::max(1.4826 * scratch.sample[mid], 1e-12 * (1.0 + largest));
-    scratch.low[j] = kEventThresholdLow * scale;
-    scratch.span[j] = 1.0 / ((kEventThresholdHigh - kEventThresholdLow) * scale);
+    scratch.ramp_low[j] = kEventThresholdLow * scale;
+    scratch.ramp_inverse_width[j] = 1.0 / ((kEventThresholdHigh - kEventThresholdLow) * scale);
   }
   // The spans of rows within 2 reach of a non-zero raw weight: only there can the widened,
   // smoothed weight be non-zero (the rest of the output is the smooth signal as it is).
   const std::size_t reach = filter.reach;
   auto raw_weight = [&](std::size_t i, std::size_t j) {
     const double d = std::fabs(fast[i * stride + j] - smooth[i * stride + j]);
-    return std::clamp((d - scratch.low[j]) * scratch.span[j], 0.0, 1.0);
+    return std::clamp((d - scratch.ramp_low[j]) * scratch.ramp_inverse_width[j], 0.0, 1.0);
   };
   std::vector<std::size_t>& spans = scratch.spans;  // pairs [first, last]
   spans.clear();

@@ -8,8 +8,8 @@
 //                                                          fast cutoff = min(3 cutoff, 0.8 Nyquist)
 //   d      = fast - smooth                                 what the low-pass removes above cutoff
 // Where |d| stands out of the axis' own noise (its robust scale, 1.4826 * median |d| over at most
-// kNoiseSamples evenly spaced samples), the motion
-// is a real fast event, not jitter: a weight w rises from 0 at 4 noise scales to 1 at 8, is
+// kNoiseSamples evenly spaced samples, paired from both ends), the motion is a real fast event,
+// not jitter: a weight w rises from 0 at 4 noise scales to 1 at 8, is
 // widened by `reach` = round(rate / (2 cutoff)) frames on each side (max filter: the low-pass
 // smears an event over about half its period) and smoothed by a centred box of 2 reach + 1
 // frames. The output is smooth + w * d: the plain Butterworth at rest and in slow motion (jitter
@@ -18,7 +18,8 @@
 // Every step is symmetric in time (filtfilt, the centred max and box), so the result has no lag:
 // the filter is zero-phase, and deterministic (no randomness, no thread dependence). Missing
 // samples: like filtfilt_with_gaps, every run of valid samples is filtered on its own (gap fill
-// comes first in clean_signal); runs too short for the padding use L - 1.
+// comes first in clean_signal); runs too short for the padding use L - 1. Cost: one more
+// (order-2) filtfilt per axis and a blend whose widening and smoothing run only around events.
 #pragma once
 
 #include <cstddef>
@@ -53,7 +54,8 @@ bool design_event_filter(int order, double cutoff_hz, double rate_hz, EventFilte
 
 // Scratch an axis needs (reused across calls: no allocation once sized).
 struct EventScratch {
-  std::vector<double> fast, sample, weight, widened, low, span;  // span: 1 / the ramp width
+  std::vector<double> fast, sample, weight, widened;
+  std::vector<double> ramp_low, ramp_inverse_width;  // per lane: where w leaves 0, 1 / its ramp
   std::vector<std::size_t> spans;
 };
 

@@ -553,7 +553,9 @@ TEST_CASE("profile range: with a percentile, eyelid markers keep their min/max (
     return p["markers"][m]["min"][1].get<double>();
   };
   RangeChoice percentile{true, 2.5};
-  const auto p = profile_of({&take}, settings, percentile);
+  std::vector<std::string> none;
+  const auto p = profile_of({&take}, settings, percentile, &none);
+  CHECK(none.empty());
   CHECK(lid_min(p, lid) == lowest_lid);     // the eyelid: absolute min
   CHECK(lid_min(p, cheek) > lowest_cheek);  // the others: the percentile
   const std::vector<std::string> kept = p["provenance"]["range"]["minmax_markers"];
@@ -561,8 +563,15 @@ TEST_CASE("profile range: with a percentile, eyelid markers keep their min/max (
                                          "FaceRobot_REyelidLower", "FaceRobot_REyelidUpper"});
   // Opting out: the lid's blink is cut out of its range like any rare extreme.
   percentile.eyelids_minmax = false;
-  const auto cut = profile_of({&take}, settings, percentile);
+  std::vector<std::string> warnings;
+  const auto cut = profile_of({&take}, settings, percentile, &warnings);
   CHECK(lid_min(cut, lid) > lowest_lid + 3.0);  // mm short of closed
+  // ... and the profile warns, for each eyelid.
+  REQUIRE(warnings.size() == 4);
+  CHECK(warnings[0].find("eyelid marker \"FaceRobot_LEyelidLower\": percentile:2.5 cuts ") == 0);
+  CHECK(warnings[1].find("mm off its extremes (a blink is a rare extreme, not a spike: the lid "
+                         "would stop short of closed); --minmax-markers auto keeps them") !=
+        std::string::npos);
   CHECK_FALSE(cut["provenance"]["range"].contains("minmax_markers"));
   // A listed marker keeps min/max too.
   percentile.minmax_markers = {"FaceRobot_LPuffer"};
