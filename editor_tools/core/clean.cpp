@@ -562,6 +562,7 @@ bool clean_signal(Take& take, const CleanSettings& s, CleanReport& report, std::
       // The wide band has fewer taps, so a shorter padding: its pad rows end where the body starts.
       if (mine.fast.empty()) mine.fast.resize(mine.block.size());
       std::copy(body, body + frames * L, mine.fast.data() + padlen * L);
+      median3(mine.fast.data() + padlen * L, frames, L, L);
       const std::size_t fast_padlen = default_padlen(events.fast);
       filtfilt_lanes(events.fast, mine.fast.data() + (padlen - fast_padlen) * L, frames, fast_padlen);
     }

@@ -24,6 +24,19 @@ bool design_event_filter(int order, double cutoff_hz, double rate_hz, EventFilte
   return true;
 }
 
+void median3(double* values, std::size_t count, std::size_t lanes, std::size_t stride) {
+  if (count < 3) return;
+  for (std::size_t j = 0; j < lanes; ++j) {
+    double previous = values[j];
+    for (std::size_t i = 1; i + 1 < count; ++i) {
+      const double current = values[i * stride + j], next = values[(i + 1) * stride + j];
+      values[i * stride + j] =
+          std::max(std::min(previous, current), std::min(std::max(previous, current), next));
+      previous = current;
+    }
+  }
+}
+
 std::size_t blend_events(const EventFilter& filter, double* smooth, const double* fast,
                          std::size_t count, std::size_t lanes, std::size_t stride,
                          EventScratch& scratch) {
@@ -136,6 +149,7 @@ FilterStats event_filter_with_gaps(const EventFilter& filter, double* values, st
     while (j < count && !std::isnan(values[j * stride])) run.push_back(values[j++ * stride]);
     const std::size_t length = run.size();
     fast.assign(run.begin(), run.end());
+    median3(fast.data(), length, 1, 1);
     if (length > 1) {
       filtfilt(filter.smooth, run.data(), run.data(), length, length > padlen ? padlen : length - 1);
       filtfilt(filter.fast, fast.data(), fast.data(), length,

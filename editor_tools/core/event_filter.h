@@ -4,7 +4,7 @@
 // a 100 ms blink, a 60 ms B/P/M lip closure never reach their extreme once filtered. This filter
 // keeps both: per marker axis it computes
 //   smooth = filtfilt(Butterworth(order, cutoff))          the existing low-pass
-//   fast   = filtfilt(Butterworth(min(order, 2), fast cutoff))
+//   fast   = filtfilt(Butterworth(min(order, 2), fast cutoff), median3(x))
 //                                                          fast cutoff = min(3 cutoff, 0.8 Nyquist)
 //   d      = fast - smooth                                 what the low-pass removes above cutoff
 // Where |d| stands out of the axis' own noise (its robust scale, 1.4826 * median |d| over at most
@@ -15,10 +15,12 @@
 // frames. The output is smooth + w * d: the plain Butterworth at rest and in slow motion (jitter
 // cut as before), the 3x wider band inside fast events.
 //
-// Every step is symmetric in time (filtfilt, the centred max and box), so the result has no lag:
-// the filter is zero-phase, and deterministic (no randomness, no thread dependence). Missing
-// samples: like filtfilt_with_gaps, every run of valid samples is filtered on its own (gap fill
-// comes first in clean_signal); runs too short for the padding use L - 1. Cost: one more
+// Every step is symmetric in time (filtfilt, the centred median, max and box): no lag.
+// The running median of 3 in the wide band drops one-frame spikes, which would otherwise read as
+// events (a 5 mm spike: 0.85 mm left by the Butterworth, 2.7 mm by the wide band alone, ~0 with
+// the median). The filter is zero-phase, and deterministic (no randomness, no thread
+// dependence). Missing samples: like filtfilt_with_gaps, every run of valid samples is filtered
+// on its own (gap fill comes first in clean_signal); runs too short for the padding use L - 1. Cost: one more
 // (order-2) filtfilt per axis and a blend whose widening and smoothing run only around events.
 #pragma once
 
@@ -46,6 +48,10 @@ constexpr double kEventThresholdLow = 4.0;
 constexpr double kEventThresholdHigh = 8.0;
 // The noise scale's median is taken over at most this many samples of |d| (every k-th).
 constexpr std::size_t kNoiseSamples = 512;
+
+// The running median of 3, in place, of `lanes` interleaved series (sample i of lane j at
+// [i * stride + j]); the end samples stay. Symmetric in time.
+void median3(double* values, std::size_t count, std::size_t lanes, std::size_t stride);
 
 // Designs both low-passes (the checks of design_butterworth_lowpass). False and a message in
 // error (may be NULL) when the design is invalid at this rate.

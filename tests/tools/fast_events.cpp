@@ -256,3 +256,23 @@ TEST_CASE("fast events: the adaptive filter is zero-phase (time-reversed in, tim
                6.8 * romface_test::plateau(double(i) / 120.0, 4.0, 0.04, 4.055, 0.045);
   CHECK(std::abs(long(lowest(forward)) - long(lowest(truth))) <= 1);
 }
+
+TEST_CASE("fast events: a one-frame spike is not an event") {
+  // A 5 mm one-frame spike on a still, jittery axis at 120 Hz: the Butterworth spreads it; the
+  // wide band alone would keep more of it (2.7 mm), but its running median of 3 drops it.
+  const std::size_t count = 600, at = 300;
+  romface_test::NormalSequence noise{11};
+  std::vector<double> series(count);
+  for (std::size_t i = 0; i < count; ++i) series[i] = 0.15 * noise.next() + (i == at ? 5.0 : 0.0);
+  std::vector<double> butterworth = series, adaptive = series;
+  romface::tools::IirFilter low;
+  REQUIRE(romface::tools::design_butterworth_lowpass(4, 10.0, 120.0, low, nullptr));
+  romface::tools::filtfilt_with_gaps(low, butterworth.data(), count, 1);
+  romface::tools::EventFilter filter;
+  REQUIRE(romface::tools::design_event_filter(4, 10.0, 120.0, filter, nullptr));
+  romface::tools::EventScratch scratch;
+  romface::tools::event_filter_with_gaps(filter, adaptive.data(), count, 1, scratch);
+  std::printf("5 mm one-frame spike at 120 Hz, peak left: Butterworth 10 Hz %.2f mm, adaptive %.2f mm\n",
+              butterworth[at], adaptive[at]);
+  CHECK(std::fabs(adaptive[at]) <= std::fabs(butterworth[at]));
+}
