@@ -19,6 +19,7 @@
 
 #include "clean.h"
 #include "event_filter.h"
+#include "fast_events_actor.h"
 #include "synthetic_face.h"
 
 using romface::tools::CleanReport;
@@ -29,6 +30,9 @@ using romface_test::FastEvent;
 using romface_test::FastEventFace;
 using romface_test::FastEventKind;
 using romface_test::Vec3;
+using romface_test::default_cleaning;
+using romface_test::frame_at;
+using romface_test::recorded_with_gaps;
 
 namespace {
 
@@ -51,10 +55,6 @@ Vec3 at(const Take& take, std::size_t f, std::size_t m) {
 }
 
 bool finite(const Vec3& v) { return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]); }
-
-std::size_t frame_at(const Take& take, double seconds) {
-  return std::min(take.frame_count() - 1, std::size_t(std::lround(seconds * take.data_rate_hz)));
-}
 
 double jitter_of(const FastEventFace& actor, const Take& take) {
   const std::size_t first = frame_at(take, actor.rest_first_s), last = frame_at(take, actor.rest_last_s);
@@ -132,26 +132,6 @@ Figures measure(const FastEventFace& actor, const Take& take) {
   out.rms_events = std::sqrt(sum_events / double(n_events));
   out.jitter = jitter_of(actor, take);
   return out;
-}
-
-// The recorded take with a few holes: a 3-frame gap in the left upper lid on the 150 ms blink's
-// closing ramp (filled), a 2 s long one in the left puffer (left: filtered run by run).
-Take recorded_with_gaps(const FastEventFace& actor) {
-  Take take = actor.face.take;
-  const double rate = take.data_rate_hz;
-  romface_test::blank(take, actor.face.index("LEyelidUpper"), frame_at(take, 2.96), 3);
-  romface_test::blank(take, actor.face.index("LPuffer"), frame_at(take, 5.0), std::size_t(2 * rate));
-  return take;
-}
-
-// The default cleaning of a take: gap fill 10 frames, 10 Hz order 4 (CleanSettings' default
-// filter, or the one given).
-CleanSettings default_cleaning() {
-  CleanSettings s;
-  s.max_gap = 10;
-  s.cutoff_hz = 10.0;
-  s.order = 4;
-  return s;
 }
 
 Take cleaned(const FastEventFace& actor, const CleanSettings& settings) {
