@@ -208,12 +208,14 @@ struct Solve {
     }
     std::vector<float> markers(count * 3);
     std::vector<std::array<romface_transform, bone_count>> poses(take.frame_count());
+    bool solved = true;
     for (std::size_t f = 0; f < take.frame_count(); ++f) {
       for (std::size_t i = 0; i < count; ++i)
         for (int k = 0; k < 3; ++k) markers[i * 3 + std::size_t(k)] = float(take.position(f, source[i])[k]);
       const romface_frame frame{markers.data(), count, take.times[f], flags};
-      REQUIRE(romface_solve(solver, &frame, poses[f].data(), bone_count) == ROMFACE_OK);
+      solved = solved && romface_solve(solver, &frame, poses[f].data(), bone_count) == ROMFACE_OK;
     }
+    REQUIRE(solved);
     return poses;
   }
 };
@@ -277,9 +279,10 @@ struct BoneFigures {
   std::vector<double> lip_gap;       // per closure, the widest (separation - gap) over the middle
                                      // half of its hold, metres
   std::size_t crossings = 0;         // frames with the upper lip below the lower lip + gap
-  double jaw_leak = 0.0;             // jaw-only segment: the lower lip's widest offset from its
-                                     // rest (relative to the jaw), fraction of its range
-  double jaw_leak_vs_truth = 0.0;    // ... and its widest distance from the true solve's
+  double lip_motion = 0.0;           // jaw-only segment: the lower lip bone's widest offset from
+                                     // its rest (relative to the jaw), fraction of its range
+  double jaw_leak = 0.0;             // ... its widest distance from the actor's true lip-only
+                                     // motion: the jaw motion left in it
   std::array<Accuracy, bone_count> bones{};
   Accuracy overall;
 
@@ -318,11 +321,20 @@ BoneFigures measure(const FastEventFace& actor, const Take& take, const Poses& s
     }
   }
   out.crossings = crossings_of(solved, gap);
+  // The jaw-only segment, up to 0.1 s before its end (the script steps the jaw from 12 degrees
+  // to 0 at 10.3 s; the low-pass spreads the step). With the jaw removed perfectly the lower
+  // lip bone (limits = its marker's range: 1:1 in metres) shows the actor's lip-only motion:
+  // the generator's jaw_local, which is not 0 there (the lips drop 0.6 mm per degree while the
+  // jaw carries them 1.4 mm per degree).
   const Vec3 lip_rest = translation(skeleton.rest[lip_lower]);
-  for (std::size_t f = frame_at(take, 8.8); f <= frame_at(take, 10.3); ++f) {
-    out.jaw_leak = std::max(out.jaw_leak, romface_test::distance(translation(solved[f][lip_lower]), lip_rest) /
-                                              limits.range[lip_lower]);
-    out.jaw_leak_vs_truth = std::max(out.jaw_leak_vs_truth, bone_error(solved, truth, f, lip_lower, limits));
+  const std::size_t lip_marker = actor.face.index("LipLower");
+  for (std::size_t f = frame_at(take, 8.8); f <= frame_at(take, 10.2); ++f) {
+    const Vec3 bone = translation(solved[f][lip_lower]);
+    const Vec3 lip_only = romface_test::sub(actor.face.jaw_local[f * actor.face.markers + lip_marker],
+                                            actor.rest_local(lip_marker));
+    const Vec3 ideal = romface_test::add(lip_rest, romface_test::scale(lip_only, kMetresPerMm));
+    out.lip_motion = std::max(out.lip_motion, romface_test::distance(bone, lip_rest) / limits.range[lip_lower]);
+    out.jaw_leak = std::max(out.jaw_leak, romface_test::distance(bone, ideal) / limits.range[lip_lower]);
   }
   // The truth is at rest in the two rest segments (head motion only).
   std::vector<bool> at_rest(take.frame_count(), false);
@@ -362,14 +374,20 @@ void print_events(const char* name, const BoneFigures& f, std::size_t crossings_
   std::printf(" )  crossings %zu (no constraint %zu)\n", f.crossings, crossings_unconstrained);
 }
 
-void print_accuracy(const BoneFigures& before, const BoneFigures& after) {
-  std::printf("  %-10s  %-26s  %-26s\n", "bone", "butterworth rms/p99/rest %", "adaptive rms/p99/rest %");
-  auto row = [](const char* name, const Accuracy& b, const Accuracy& a) {
-    std::printf("  %-10s  %6.2f %6.2f %6.2f       %6.2f %6.2f %6.2f\n", name, 100 * b.rms, 100 * b.p99,
-                100 * b.rest, 100 * a.rms, 100 * a.p99, 100 * a.rest);
+void print_accuracy(const BoneFigures& before, const BoneFigures& after, const Limits& limits) {
+  std::printf("  %-10s  %-12s  %-26s  %-26s\n", "bone", "range", "butterworth rms/p99/rest %",
+              "adaptive rms/p99/rest %");
+  auto row = [](const char* name, const char* range, const Accuracy& b, const Accuracy& a) {
+    std::printf("  %-10s  %-12s  %6.2f %6.2f %6.2f       %6.2f %6.2f %6.2f\n", name, range, 100 * b.rms,
+                100 * b.p99, 100 * b.rest, 100 * a.rms, 100 * a.p99, 100 * a.rest);
   };
-  for (int bone : kMeasured) row(kBoneNames[bone], before.bones[std::size_t(bone)], after.bones[std::size_t(bone)]);
-  row("overall", before.overall, after.overall);
+  for (int bone : kMeasured) {
+    char range[32];
+    std::snprintf(range, sizeof range, bone == jaw ? "%.1f deg" : "%.2f mm",
+                  bone == jaw ? limits.range[jaw] : 1000 * limits.range[std::size_t(bone)]);
+    row(kBoneNames[bone], range, before.bones[std::size_t(bone)], after.bones[std::size_t(bone)]);
+  }
+  row("overall", "", before.overall, after.overall);
 }
 
 }  // namespace
@@ -411,16 +429,22 @@ TEST_CASE("fast events through the runtime solve: lid bones close, lip bones mee
     print_events("butterworth", before, crossings_butterworth);
     print_events("adaptive", after, crossings_adaptive);
     std::printf("  jaw-only segment, lower lip bone off its rest (relative to the jaw): truth %.1f %%, "
-                "butterworth %.1f %%, adaptive %.1f %%; from the true solve: butterworth %.1f %%, adaptive %.1f %%\n",
-                100 * ideal.jaw_leak, 100 * before.jaw_leak, 100 * after.jaw_leak,
-                100 * before.jaw_leak_vs_truth, 100 * after.jaw_leak_vs_truth);
-    print_accuracy(before, after);
+                "butterworth %.1f %%, adaptive %.1f %%; jaw leak (off the true lip-only motion): truth "
+                "%.1f %%, butterworth %.1f %%, adaptive %.1f %%\n",
+                100 * ideal.lip_motion, 100 * before.lip_motion, 100 * after.lip_motion,
+                100 * ideal.jaw_leak, 100 * before.jaw_leak, 100 * after.jaw_leak);
+    print_accuracy(before, after, limits);
 
     // The contact holds in every frame of every solve.
     CHECK(ideal.crossings == 0);
     CHECK(before.crossings == 0);
     CHECK(after.crossings == 0);
+    CHECK(crossings_adaptive > 0);  // without it the lips do cross: the constraint is exercised
+    // Rigid jaw removal leaves <= 5 % of the lower lip's range of jaw motion in its bone; the
+    // thesis' chin subtraction leaves most of it (printed, not a bar: the default is rigid).
     if (method != JawMethod::rigid) continue;  // the default method carries the event bars
+    CHECK(after.jaw_leak <= 0.05);
+    CHECK(before.jaw_leak <= 0.05);
     for (std::size_t i = 0; i < after.blink_peak.size(); ++i) {
       INFO("blink " << i);
       CHECK(after.blink_peak[i] >= 0.90);
