@@ -321,14 +321,12 @@ BoneFigures measure(const FastEventFace& actor, const Take& take, const Poses& s
     }
   }
   out.crossings = crossings_of(solved, gap);
-  // The jaw-only segment, up to 0.1 s before its end (the script steps the jaw from 12 degrees
-  // to 0 at 10.3 s; the low-pass spreads the step). With the jaw removed perfectly the lower
-  // lip bone (limits = its marker's range: 1:1 in metres) shows the actor's lip-only motion:
-  // the generator's jaw_local, which is not 0 there (the lips drop 0.6 mm per degree while the
-  // jaw carries them 1.4 mm per degree).
+  // The jaw-only segment (8.8-9.8 s: the lower lip rides the jaw rigidly). With the jaw removed
+  // perfectly the lower lip bone (limits = its marker's range: 1:1 in metres) stays at rest: its
+  // lip-only motion (the generator's jaw_local) is its rest there.
   const Vec3 lip_rest = translation(skeleton.rest[lip_lower]);
   const std::size_t lip_marker = actor.face.index("LipLower");
-  for (std::size_t f = frame_at(take, 8.8); f <= frame_at(take, 10.2); ++f) {
+  for (std::size_t f = frame_at(take, 8.8); f <= frame_at(take, 9.8); ++f) {
     const Vec3 bone = translation(solved[f][lip_lower]);
     const Vec3 lip_only = romface_test::sub(actor.face.jaw_local[f * actor.face.markers + lip_marker],
                                             actor.rest_local(lip_marker));

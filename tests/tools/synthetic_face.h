@@ -206,7 +206,8 @@ inline double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[
 //   4.6-8.6    speech: the mouth opens and closes at 4.5 syllables/s (2-9 mm lip gap, the jaw
 //              carrying most of it), with B/P/M closures of 60, 80, 100, 120, 150 ms at syllable
 //              peaks where the upper and lower lip markers meet (gap 0; 40 ms ramps in and out)
-//   8.8-10.3   jaw only: 12 degrees at 1 Hz, the lips riding on the jaw (no lip-only motion)
+//   8.8-9.8    jaw only: one 0 -> 12 -> 0 degree cycle, the lower lip riding the jaw rigidly
+//              (no lip-only motion: its jaw_local is its rest)
 //   10.5-12.0  held extremes: jaw 20 degrees open and brows 5 mm up, held 1 s
 //   12.0-13.5  rest
 // Slow expression motion (1 mm, 0.3 Hz) of the cheeks, nose and mouth corners from 4.6 to 12 s.
@@ -381,9 +382,12 @@ inline FastEventFace make_fast_event_face(const FastEventOptions& o = {}) {
       gap = (1.0 - closed) * opening - closed * kLipRestGap;
       jaw_degrees = 0.7 * std::max(0.0, gap);
     }
-    if (t >= 8.8 && t < 10.3) {
+    // Jaw only: one smooth 0 -> 12 -> 0 degree cycle in which the lower lip rides the jaw
+    // rigidly and nothing else moves (its motion without the jaw is its rest).
+    const bool jaw_only = t >= 8.8 && t < 9.8;
+    if (jaw_only) {
       jaw_degrees = 12.0 * (0.5 - 0.5 * std::cos(2 * pi * 1.0 * (t - 8.8)));
-      gap = 0.6 * jaw_degrees;
+      gap = 0.0;
     }
     const double held = plateau(t, 10.5, 0.25, 11.5, 0.25);
     if (held > 0.0) {
@@ -411,6 +415,9 @@ inline FastEventFace make_fast_event_face(const FastEventOptions& o = {}) {
       if (upper_lip) {
         local = add(local, upper_lift);
         without_jaw = local;
+      } else if (lower_lip && jaw_only) {
+        local = add(jaw * sub(local, right_jaw), right_jaw);
+        without_jaw = layout[m].rest;
       } else if (lower_lip) {
         // Under its upper partner by the gap (the partner's rest + lift + (rest gap + gap) down).
         local = add(add(local, upper_lift), scale(lip_down, gap));
