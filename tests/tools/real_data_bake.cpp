@@ -192,7 +192,7 @@ TEST_CASE("the bundled profile is the one the tools build from the four takes", 
       "cd " + kData + "/../.. && " + std::string(ROMFACE_CLI) + " profile " + takes +
       " --max-gap 10 --cutoff 8 --order 4 --stable NoseTop,NoseHead,Leye_Inside,Reye_Inside"
       " --jaw Chin,Chin_L2,Chin_R2 --lower-lip Mouth_Down,Mouth_DownL,Mouth_DownR"
-      " --rest-range 0:29 --range percentile:0.5 --filter butterworth --minmax-markers none -o " + out);
+      " --rest-range 0:29 --range percentile:0.5 -o " + out);
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
   const json bundled = load_json(kProfile);
