@@ -207,30 +207,11 @@ void filtfilt_lanes(const IirFilter& filter, double* rows, std::size_t count, st
 FilterStats filtfilt_with_gaps(const IirFilter& filter, double* values, std::size_t count,
                                std::size_t stride) {
   assert(stride >= 1);
-  FilterStats stats;
   const std::size_t padlen = default_padlen(filter);
   std::vector<double> run;
-  for (std::size_t i = 0; i < count;) {
-    if (std::isnan(values[i * stride])) {
-      ++i;
-      continue;
-    }
-    std::size_t j = i;
-    run.clear();
-    while (j < count && !std::isnan(values[j * stride])) run.push_back(values[j++ * stride]);
-    const std::size_t length = run.size();
-    if (length > padlen) {
-      filtfilt(filter, run.data(), run.data(), length, padlen);
-      ++stats.runs_filtered;
-    } else {
-      if (length > 1) filtfilt(filter, run.data(), run.data(), length, length - 1);
-      ++stats.runs_short_padding;
-    }
-    stats.samples_filtered += length;
-    for (std::size_t k = 0; k < length; ++k) values[(i + k) * stride] = run[k];
-    i = j;
-  }
-  return stats;
+  return for_each_valid_run(values, count, stride, padlen, run, [&](double* x, std::size_t length) {
+    if (length > 1) filtfilt(filter, x, x, length, length > padlen ? padlen : length - 1);
+  });
 }
 
 bool lowpass_take(Take& take, int order, double cutoff_hz, FilterStats* stats, std::string* error) {

@@ -13,6 +13,7 @@
 // returned unchanged. Such runs are counted in FilterStats::runs_short_padding.
 #pragma once
 
+#include <cmath>
 #include <cstddef>
 #include <string>
 #include <vector>
@@ -60,6 +61,34 @@ struct FilterStats {
   std::size_t runs_short_padding = 0;  // valid runs <= default padlen (filtered with L - 1)
   std::size_t samples_filtered = 0;
 };
+
+// The walk both gap-aware filters share: every run of non-NaN samples of the strided series is
+// copied into `run`, handed to filter_run(run.data(), length) to filter in place, counted in the
+// returned stats (a run no longer than `padlen` counts as short padding) and written back.
+template <typename FilterRun>
+FilterStats for_each_valid_run(double* values, std::size_t count, std::size_t stride,
+                               std::size_t padlen, std::vector<double>& run, FilterRun filter_run) {
+  FilterStats stats;
+  for (std::size_t i = 0; i < count;) {
+    if (std::isnan(values[i * stride])) {
+      ++i;
+      continue;
+    }
+    std::size_t j = i;
+    run.clear();
+    while (j < count && !std::isnan(values[j * stride])) run.push_back(values[j++ * stride]);
+    const std::size_t length = run.size();
+    filter_run(run.data(), length);
+    if (length > padlen)
+      ++stats.runs_filtered;
+    else
+      ++stats.runs_short_padding;
+    stats.samples_filtered += length;
+    for (std::size_t k = 0; k < length; ++k) values[(i + k) * stride] = run[k];
+    i = j;
+  }
+  return stats;
+}
 
 // Filter a series with NaN holes in place, run by run (see the header comment). values[i *
 // stride] is sample i.

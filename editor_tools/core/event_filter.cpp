@@ -133,37 +133,22 @@ FilterStats event_filter_with_gaps(const EventFilter& filter, double* values, st
                                    std::size_t stride, EventScratch& scratch,
                                    std::size_t* event_samples) {
   assert(stride >= 1);
-  FilterStats stats;
   const std::size_t padlen = default_padlen(filter.smooth);
   const std::size_t fast_padlen = default_padlen(filter.fast);
   std::vector<double> run;
   std::vector<double>& fast = scratch.fast;
   std::size_t events = 0;
-  for (std::size_t i = 0; i < count;) {
-    if (std::isnan(values[i * stride])) {
-      ++i;
-      continue;
-    }
-    std::size_t j = i;
-    run.clear();
-    while (j < count && !std::isnan(values[j * stride])) run.push_back(values[j++ * stride]);
-    const std::size_t length = run.size();
-    fast.assign(run.begin(), run.end());
-    median3(fast.data(), length, 1, 1);
-    if (length > 1) {
-      filtfilt(filter.smooth, run.data(), run.data(), length, length > padlen ? padlen : length - 1);
-      filtfilt(filter.fast, fast.data(), fast.data(), length,
-               length > fast_padlen ? fast_padlen : length - 1);
-      events += blend_events(filter, run.data(), fast.data(), length, 1, 1, scratch);
-    }
-    if (length > padlen)
-      ++stats.runs_filtered;
-    else
-      ++stats.runs_short_padding;
-    stats.samples_filtered += length;
-    for (std::size_t k = 0; k < length; ++k) values[(i + k) * stride] = run[k];
-    i = j;
-  }
+  const FilterStats stats =
+      for_each_valid_run(values, count, stride, padlen, run, [&](double* x, std::size_t length) {
+        fast.assign(x, x + length);
+        median3(fast.data(), length, 1, 1);
+        if (length > 1) {
+          filtfilt(filter.smooth, x, x, length, length > padlen ? padlen : length - 1);
+          filtfilt(filter.fast, fast.data(), fast.data(), length,
+                   length > fast_padlen ? fast_padlen : length - 1);
+          events += blend_events(filter, x, fast.data(), length, 1, 1, scratch);
+        }
+      });
   if (event_samples) *event_samples += events;
   return stats;
 }
