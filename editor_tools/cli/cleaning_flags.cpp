@@ -148,8 +148,9 @@ void add_cleaning_flags(CLI::App& app, CleaningFlags& flags) {
           ->excludes(jaw)
           ->excludes(lip));
   add(app.add_option("--jaw-method", flags.jaw_method,
-                     "rigid (default): undo the jaw's rigid motion since rest; thesis: subtract a "
-                     "weighted part of the chin's displacement (Foley 2012)")
+                     "rigid (default): undo the jaw's rigid motion since rest; thesis: turn the "
+                     "children back by the chin's turn about the line through the jaw ends "
+                     "(Foley 2012, corrected; needs jaw-end markers at the hinge)")
           ->type_name("rigid|thesis")
           ->check(CLI::IsMember({"rigid", "thesis"})));
 }

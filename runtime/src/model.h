@@ -47,8 +47,9 @@ struct romface_profile {
   const double* jaw_reference;
   uint32_t child_count;
   const uint32_t* child_markers;
-  // HIERARCHY_THESIS: the fraction of the chin's displacement removed from each child
-  // (child_count floats, 0..1), derived from the child's distance to the jaw's hinge axis.
+  // HIERARCHY_THESIS: the share of the jaw's motion (the chin's turn about the hinge through the
+  // jaw ends, and the rest of the chin's motion) removed from each child (child_count floats,
+  // 0..1; default 1). HIERARCHY_RIGID: all 1.
   const float* child_weights;
 };
 

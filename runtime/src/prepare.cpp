@@ -16,6 +16,21 @@ namespace {
 bool finite3(const float* p) {
   return std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]);
 }
+
+// A turn by `angle` radians about the unit `axis` through a point (Rodrigues' formula).
+struct RotationAbout {
+  const double* axis;
+  double angle;
+  void apply(const double* p, const double* origin, double* out) const {
+    const double c = std::cos(angle), s = std::sin(angle);
+    const double v[3] = {p[0] - origin[0], p[1] - origin[1], p[2] - origin[2]};
+    const double dot = axis[0] * v[0] + axis[1] * v[1] + axis[2] * v[2];
+    const double cross[3] = {axis[1] * v[2] - axis[2] * v[1], axis[2] * v[0] - axis[0] * v[2],
+                             axis[0] * v[1] - axis[1] * v[0]};
+    for (int k = 0; k < 3; ++k)
+      out[k] = origin[k] + v[k] * c + cross[k] * s + axis[k] * dot * (1.0 - c);
+  }
+};
 }  // namespace
 
 PrepareResult prepare_frame(const PrepareSpec& spec, float* xyz, bool stabilise,
@@ -49,19 +64,55 @@ PrepareResult prepare_frame(const PrepareSpec& spec, float* xyz, bool stabilise,
       }
     }
   } else if (spec.hierarchy_method == HIERARCHY_THESIS) {
-    // The thesis: remove a weighted part of the chin's displacement from each child.
+    // The thesis' idea (one marker, the chin, drives the removal; each child takes a weighted
+    // share) with its flaw corrected: the thesis subtracts the chin's displacement, but the jaw
+    // turns, so a child nearer the hinge moves along another direction than the chin and half the
+    // turn stays in it. Here the chin's motion is split into a turn about the hinge (the line
+    // through the jaw ends' references) and what is left, a translation; child c undoes
+    // weight[c] of both: p' = o + R(-w theta) * (p - w t - o). Exact for a hinged jaw at any angle.
+    const double* chin_ref = spec.jaw_reference;
+    const double* end_a = spec.jaw_reference + 3;
+    const double* end_b = spec.jaw_reference + 6;
     const float* chin = xyz + 3 * size_t(spec.jaw_markers[0]);
     const bool ok = finite3(chin);
     result.jaw_failed = !ok;
-    float d[3] = {0, 0, 0};
-    if (ok)
-      for (int k = 0; k < 3; ++k) d[k] = float(double(chin[k]) - spec.jaw_reference[k]);
+    double axis[3], u0[3], u[3], len = 0.0;
+    for (int k = 0; k < 3; ++k) axis[k] = end_b[k] - end_a[k], len += axis[k] * axis[k];
+    len = std::sqrt(len);  // > 0: the loader refuses coinciding jaw ends for this method
+    for (int k = 0; k < 3; ++k) axis[k] /= len;
+    double theta = 0.0, t[3] = {0, 0, 0};
+    if (ok) {
+      // The chin's rest and current offsets from the hinge, in the plane across the hinge.
+      double a0 = 0.0, a1 = 0.0;
+      for (int k = 0; k < 3; ++k) {
+        u0[k] = chin_ref[k] - end_a[k];
+        u[k] = double(chin[k]) - end_a[k];
+        a0 += u0[k] * axis[k];
+        a1 += u[k] * axis[k];
+      }
+      for (int k = 0; k < 3; ++k) u0[k] -= a0 * axis[k], u[k] -= a1 * axis[k];
+      const double cross[3] = {u0[1] * u[2] - u0[2] * u[1], u0[2] * u[0] - u0[0] * u[2],
+                               u0[0] * u[1] - u0[1] * u[0]};
+      const double sin_part = cross[0] * axis[0] + cross[1] * axis[1] + cross[2] * axis[2];
+      const double cos_part = u0[0] * u[0] + u0[1] * u[1] + u0[2] * u[2];
+      theta = std::atan2(sin_part, cos_part);
+      // What the turn leaves of the chin's motion: t = chin - (o + R(theta) (chin_ref - o)).
+      const RotationAbout turn{axis, theta};
+      double turned[3];
+      turn.apply(chin_ref, end_a, turned);
+      for (int k = 0; k < 3; ++k) t[k] = double(chin[k]) - turned[k];
+    }
     for (uint32_t c = 0; c < spec.child_count; ++c) {
       float* p = xyz + 3 * size_t(spec.child_markers[c]);
       if (!ok) {
         p[0] = p[1] = p[2] = NAN;
       } else if (finite3(p)) {
-        for (int k = 0; k < 3; ++k) p[k] -= spec.child_weights[c] * d[k];
+        const double w = double(spec.child_weights[c]);
+        const double moved[3] = {double(p[0]) - w * t[0], double(p[1]) - w * t[1],
+                                 double(p[2]) - w * t[2]};
+        double back[3];
+        RotationAbout{axis, -w * theta}.apply(moved, end_a, back);
+        for (int k = 0; k < 3; ++k) p[k] = float(back[k]);
       }
     }
   }

@@ -230,6 +230,18 @@ class ProfileParser {
       p.child_weights.assign(p.child_markers.size(), 1.0f);
       return;
     }
+    // The thesis method turns the children back about the hinge through the jaw ends by the
+    // chin's angle about it: that needs distinct jaw ends and a chin off their line.
+    const double* chin = &p.jaw_reference[0];
+    const double* hinge_a = &p.jaw_reference[3];
+    const double* hinge_b = &p.jaw_reference[6];
+    const double hinge_length = distance(hinge_a, hinge_b);
+    const double chin_distance =
+        hinge_length > 0.0 ? distance_to_line(chin, hinge_a, hinge_b) : 0.0;
+    if (!(hinge_length > 0.0) || !(chin_distance > 1e-9 * hinge_length))
+      r_.fail(ROMFACE_ERROR_DEGENERATE, path + ".jaw_reference",
+              "the jaw ends coincide or the chin lies on the hinge axis through them: the "
+              "\"thesis\" method cannot measure the jaw's turn (use \"rigid\")");
     if (weights) {
       r_.array(*weights, weights_path);
       if (weights->size() != p.child_markers.size())
@@ -247,24 +259,9 @@ class ProfileParser {
       }
       return;
     }
-    // Default thesis weight: the child's distance to the hinge axis (through the two jaw ends)
-    // relative to the chin's.
-    const double* chin = &p.jaw_reference[0];
-    const double* hinge_a = &p.jaw_reference[3];
-    const double* hinge_b = &p.jaw_reference[6];
-    const double hinge_length = distance(hinge_a, hinge_b);
-    const double chin_distance =
-        hinge_length > 0.0 ? distance_to_line(chin, hinge_a, hinge_b) : 0.0;
-    if (!(hinge_length > 0.0) || !(chin_distance > 1e-9 * hinge_length))
-      r_.fail(ROMFACE_ERROR_DEGENERATE, path + ".jaw_reference",
-              "cannot derive child_weights: the jaw ends coincide or the chin lies on the hinge "
-              "axis through them (give child_weights explicitly)");
-    for (uint32_t child : p.child_markers) {
-      double rest[3];
-      for (size_t a = 0; a < 3; ++a) rest[a] = double(p.markers[child].rest[a]);
-      const double ratio = distance_to_line(rest, hinge_a, hinge_b) / chin_distance;
-      p.child_weights.push_back(static_cast<float>(std::min(1.0, std::max(0.0, ratio))));
-    }
+    // Default: every child rides the jaw fully (the turn itself moves a child near the hinge
+    // less than the chin; the thesis' distance ratio stood in for that).
+    p.child_weights.assign(p.child_markers.size(), 1.0f);
   }
 
   const Reader& r_;

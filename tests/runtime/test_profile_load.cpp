@@ -238,16 +238,20 @@ TEST_CASE("profile: thesis hierarchy weights", "[profile]") {
       R"({"name": "Far", "rest": [0, -20, 0], "min": [-1, -21, -1], "max": [1, -19, 1]})"));
   doc["hierarchy"] = json::parse(
       R"({"method": "thesis", "jaw_markers": ["Chin", "JawL", "JawR"], "children": ["Lip", "Far"]})");
-  SECTION("default: distance to the hinge through the jaw ends over the chin's, clamped") {
+  SECTION("default: every child follows the whole jaw") {
     Loaded loaded{};
     load_text(doc.dump(), loaded);
     INFO(loaded.error.message);
     REQUIRE(loaded.code == ROMFACE_OK);
     CHECK(loaded.profile->hierarchy_method == romface::HIERARCHY_THESIS);
     REQUIRE(loaded.profile->child_count == 2);
-    // Hinge: the line y = -5, z = 0. Chin (0,-10,5): sqrt(50). Lip (0,-8,1): sqrt(10).
-    CHECK(loaded.profile->child_weights[0] == Approx(std::sqrt(0.2)).epsilon(1e-6));
-    CHECK(loaded.profile->child_weights[1] == 1.0f);  // Far: 15 > sqrt(50), clamped
+    CHECK(loaded.profile->child_weights[0] == 1.0f);
+    CHECK(loaded.profile->child_weights[1] == 1.0f);
+  }
+  SECTION("a chin on the hinge through the jaw ends") {
+    doc["hierarchy"]["jaw_reference"] = {{0, -5, 3}, {-5, -5, 3}, {5, -5, 3}};
+    expect_failure(doc, ROMFACE_ERROR_DEGENERATE, "hierarchy.jaw_reference",
+                   {"hinge axis", "\"rigid\""});
   }
   SECTION("explicit weights") {
     doc["hierarchy"]["child_weights"] = {0.25, 0.0};
@@ -279,6 +283,79 @@ TEST_CASE("profile: thesis hierarchy weights", "[profile]") {
 
 // ---- syntax, header, top level
 // -------------------------------------------------------------------
+
+TEST_CASE("profile: the thesis removal undoes a hinged turn of the jaw", "[profile][prepare]") {
+  // Hinge: the x axis through (0, -5, 0), the line through JawL and JawR. The jaw turns 25 degrees
+  // about it; Lip rides it rigidly. (One marker cannot tell a turn from a slide: a jaw that also
+  // slides leaves the slide's share in the children; the rigid method has no such limit.)
+  json doc = base_profile();
+  doc["hierarchy"]["method"] = "thesis";
+  const double angle = 25.0 * 3.14159265358979 / 180.0;
+  const auto on_jaw = [&](double y, double z, float* out) {
+    const double dy = y + 5.0, dz = z;
+    out[1] = float(-5.0 + dy * std::cos(angle) - dz * std::sin(angle));
+    out[2] = float(dy * std::sin(angle) + dz * std::cos(angle));
+  };
+  // Markers A, B, C, Chin, JawL, JawR, Lip (no stabilisation is asked for).
+  std::vector<float> frame = {0, 0, 0, 10, 0, 0, 0, 10, 0, 0, 0, 0, 5, -5, 0, -5, -5, 0, 0, 0, 0};
+  on_jaw(-10, 5, &frame[3 * 3]);
+  on_jaw(-8, 1, &frame[3 * 6]);
+  const float lip_moved[3] = {frame[18], frame[19], frame[20]};
+  // The thesis' own formula (the chin's displacement times a distance weight) leaves 40 % of the
+  // lip's travel in it: a translation cannot undo a turn.
+  const double weight = std::sqrt(10.0 / 50.0);
+  const double old_y = double(lip_moved[1]) - weight * (double(frame[10]) + 10.0);
+  const double old_z = double(lip_moved[2]) - weight * (double(frame[11]) - 5.0);
+  const double lip_travel = std::hypot(double(lip_moved[1]) + 8.0, double(lip_moved[2]) - 1.0);
+  CHECK(lip_travel > 1.3);
+  CHECK(std::hypot(old_y + 8.0, old_z - 1.0) > 0.4 * lip_travel);
+
+  SECTION("weight 1 (the default): the lip back at its rest") {
+    Loaded loaded{};
+    load_text(doc.dump(), loaded);
+    REQUIRE(loaded.code == ROMFACE_OK);
+    std::vector<float> out(frame.size());
+    REQUIRE(romface_profile_prepare_frame(loaded.profile, frame.data(), out.data(), 7, 0, nullptr) ==
+            ROMFACE_OK);
+    CHECK(out[18] == Approx(0.0).margin(1e-4));
+    CHECK(out[19] == Approx(-8.0).margin(1e-4));
+    CHECK(out[20] == Approx(1.0).margin(1e-4));
+    for (size_t i = 0; i < 18; ++i) CHECK(out[i] == frame[i]);  // only the children change
+  }
+  SECTION("weight 0: untouched, weight 0.5: half the turn") {
+    doc["hierarchy"]["children"] = {"Lip"};
+    doc["hierarchy"]["child_weights"] = {0.0};
+    Loaded none{};
+    load_text(doc.dump(), none);
+    REQUIRE(none.code == ROMFACE_OK);
+    std::vector<float> out(frame.size());
+    REQUIRE(romface_profile_prepare_frame(none.profile, frame.data(), out.data(), 7, 0, nullptr) ==
+            ROMFACE_OK);
+    for (size_t i = 0; i < frame.size(); ++i) CHECK(out[i] == frame[i]);
+    doc["hierarchy"]["child_weights"] = {0.5};
+    Loaded half{};
+    load_text(doc.dump(), half);
+    REQUIRE(half.code == ROMFACE_OK);
+    REQUIRE(romface_profile_prepare_frame(half.profile, frame.data(), out.data(), 7, 0, nullptr) ==
+            ROMFACE_OK);
+    // Back by half the turn about the hinge.
+    const double y = double(lip_moved[1]) + 5.0, z = double(lip_moved[2]);
+    const double back = -0.5 * angle;
+    CHECK(out[19] == Approx(-5.0 + y * std::cos(back) - z * std::sin(back)).margin(1e-4));
+    CHECK(out[20] == Approx(y * std::sin(back) + z * std::cos(back)).margin(1e-4));
+  }
+  SECTION("a missing chin leaves the children missing") {
+    frame[9] = NAN;
+    Loaded loaded{};
+    load_text(doc.dump(), loaded);
+    REQUIRE(loaded.code == ROMFACE_OK);
+    std::vector<float> out(frame.size());
+    REQUIRE(romface_profile_prepare_frame(loaded.profile, frame.data(), out.data(), 7, 0, nullptr) ==
+            ROMFACE_OK);
+    CHECK(std::isnan(out[18]));
+    CHECK(out[12] == frame[12]);
+  }
+}
 
 TEST_CASE("profile: JSON syntax errors give line and column", "[profile]") {
   SECTION("a bad token on line 4") {

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <stdexcept>
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <string>
 #include <vector>
@@ -250,7 +251,7 @@ TEST_CASE("jaw removal (rigid) removes the jaw's rotation from the lower lip and
     CHECK(romface_test::distance(at(face.take, f, chin), face.stabilised(f, chin)) < 1e-3);
 }
 
-TEST_CASE("jaw removal (thesis) runs, and does worse than rigid on a rotating jaw") {
+TEST_CASE("jaw removal (thesis) turns the lower lip back about the hinge, as rigid does") {
   double errors[2] = {0, 0};
   for (const JawMethod method : {JawMethod::rigid, JawMethod::thesis}) {
     SyntheticFace face = romface_test::make_synthetic_face();
@@ -272,11 +273,13 @@ TEST_CASE("jaw removal (thesis) runs, and does worse than rigid on a rotating ja
   CleanReport report;
   clean(reference.take, stabilise_only, report);
   const double no_removal = lower_lip_error(reference, reference.take);
-  INFO("lower-lip RMS error vs truth: rigid " << errors[0] << ", thesis " << errors[1]
-                                              << ", none " << no_removal << " mm");
+  std::printf("jaw removal, lower-lip RMS error vs truth: rigid %.5f, thesis %.5f, none %.3f mm\n",
+              errors[0], errors[1], no_removal);
+  // The actor's jaw turns about the line through its jaw ends: both methods undo it (the
+  // thesis' own chin subtraction left about half the turn in the lip).
+  CHECK(no_removal > 2.0);
   CHECK(errors[0] < 1e-3);
-  CHECK(errors[1] < no_removal);
-  CHECK(errors[1] > errors[0]);
+  CHECK(errors[1] < 1e-3);
 }
 
 TEST_CASE("jaw removal: frames where the jaw fit fails leave the children missing and are counted") {

@@ -54,7 +54,7 @@ constexpr double kJawMinDeg = -1.0, kJawMaxDeg = 20.0;
 
 std::string marker(const char* name) { return std::string(kPrefix) + name; }
 
-CleanSettings settings_for(FilterType filter, JawMethod jaw_method) {
+CleanSettings settings_for(FilterType filter, JawMethod jaw_method, double rate_hz) {
   CleanSettings s = romface_test::default_cleaning();
   s.filter = filter;
   for (const char* m : {"LEar", "REar", "RBHD", "LBHD", "LForehead", "RForehead", "NoseBridge", "NoseTip"})
@@ -62,7 +62,7 @@ CleanSettings settings_for(FilterType filter, JawMethod jaw_method) {
   for (const char* m : {"Chin", "LJawEnd", "RJawEnd"}) s.jaw.push_back(marker(m));
   for (const char* m : {"LipLower", "LLipLowerBend", "RLipLowerBend"}) s.lower_lip.push_back(marker(m));
   s.jaw_method = jaw_method;
-  s.rest = romface::tools::RestChoice{std::size_t(0.25 * 120), std::size_t(1.35 * 120)};
+  s.rest = romface::tools::RestChoice{std::size_t(0.25 * rate_hz), std::size_t(1.35 * rate_hz)};
   return s;
 }
 
@@ -391,15 +391,21 @@ void print_accuracy(const BoneFigures& before, const BoneFigures& after, const L
 }  // namespace
 
 TEST_CASE("fast events through the runtime solve: lid bones close, lip bones meet and never cross") {
-  const FastEventFace actor = romface_test::make_fast_event_face();
-  romface_test::FastEventOptions rom_options;
+  const double rate = GENERATE(120.0, 60.0);
+  romface_test::FastEventOptions options;
+  options.rate_hz = rate;
+  const FastEventFace actor = romface_test::make_fast_event_face(options);
+  romface_test::FastEventOptions rom_options = options;
   rom_options.head_motion = false;  // a ROM session: the actor faces the cameras
   rom_options.seed = 2;
   const FastEventFace rom = romface_test::make_fast_event_face(rom_options);
 
   for (const JawMethod method : {JawMethod::rigid, JawMethod::thesis}) {
     const char* method_name = romface::tools::jaw_method_name(method);
-    INFO("jaw method " << method_name);
+    INFO("jaw method " << method_name << ", " << rate << " Hz");
+    const auto settings_for = [rate](FilterType filter, JawMethod jaw) {
+      return ::settings_for(filter, jaw, rate);
+    };
     const json profile = rom_profile(rom, settings_for(FilterType::adaptive, method));
     REQUIRE(profile["hierarchy"]["method"] == method_name);
     const Skeleton skeleton(profile);
@@ -422,7 +428,7 @@ TEST_CASE("fast events through the runtime solve: lid bones close, lip bones mee
     const BoneFigures after = measure(actor, adaptive_take, adaptive, truth, skeleton, limits, gap);
     const BoneFigures before = measure(actor, butterworth_take, butterworth, truth, skeleton, limits, gap);
     const BoneFigures ideal = measure(actor, actor.truth, truth, truth, skeleton, limits, gap);
-    std::printf("fast events, bones (120 Hz, jaw removal %s, contact gap %.2f mm)\n", method_name, 1000 * gap);
+    std::printf("fast events, bones (%g Hz, jaw removal %s, contact gap %.2f mm)\n", rate, method_name, 1000 * gap);
     print_events("truth", ideal, crossings_truth);
     print_events("butterworth", before, crossings_butterworth);
     print_events("adaptive", after, crossings_adaptive);
@@ -438,11 +444,22 @@ TEST_CASE("fast events through the runtime solve: lid bones close, lip bones mee
     CHECK(before.crossings == 0);
     CHECK(after.crossings == 0);
     CHECK(crossings_adaptive > 0);  // without it the lips do cross: the constraint is exercised
-    // Rigid jaw removal leaves <= 5 % of the lower lip's range of jaw motion in its bone; the
-    // thesis' chin subtraction leaves most of it (printed, not a bar: the default is rigid).
-    if (method != JawMethod::rigid) continue;  // the default method carries the event bars
+    // Both jaw methods leave <= 5 % of the lower lip's range of jaw motion in its bone.
     CHECK(after.jaw_leak <= 0.05);
     CHECK(before.jaw_leak <= 0.05);
+    // The event-preserving default is no less accurate than the Butterworth it replaced: overall
+    // RMS and p99, and every bone's RMS, within 2 % of their value; rest error within 0.1 % of
+    // the range. A bone's p99 may lose up to 0.5 % of its range (at 60 Hz the lower lip's p99 is
+    // 3.0 % against 2.8 %: the adaptive filter follows the fast jaw more, jitter included).
+    const auto no_worse = [](const char* name, const Accuracy& a, const Accuracy& o, bool overall) {
+      INFO("bone " << name);
+      CHECK(a.rms <= 1.02 * o.rms);
+      CHECK(a.p99 <= (overall ? 1.02 * o.p99 : o.p99 + 0.005));
+      CHECK(a.rest <= o.rest + 0.001);
+    };
+    for (int bone : kMeasured)
+      no_worse(kBoneNames[bone], after.bones[std::size_t(bone)], before.bones[std::size_t(bone)], false);
+    no_worse("overall", after.overall, before.overall, true);
     for (std::size_t i = 0; i < after.blink_peak.size(); ++i) {
       INFO("blink " << i);
       CHECK(after.blink_peak[i] >= 0.90);
