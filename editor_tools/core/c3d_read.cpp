@@ -212,30 +212,74 @@ bool plausible_name(const unsigned char* name, std::size_t length) {
   return true;
 }
 
-// Walks the records of the parameter section in bytes [begin, limit) of `file`. A record whose
-// next-record offset is impossible (zero-or-backwards, or past the limit) ends the walk when
-// it was the last one anyway, else the walk goes on from the record's own end. Warnings for
-// what was repaired.
-void walk_parameters(const unsigned char* file, std::size_t begin, std::size_t limit,
-                     std::size_t declared_end, Parameters& out, std::vector<std::string>& warnings,
-                     const std::string& where) {
+// Where a group record's contents (a length byte and the group's description) end, within
+// [body, record_end).
+std::size_t group_body_end(const unsigned char* file, std::size_t body, std::size_t record_end) {
+  if (body >= record_end) return body;
+  const std::size_t length = file[body];
+  return body + 1 + length <= record_end ? body + 1 + length : body + 1;
+}
+
+// Decodes a parameter record's contents in [body, record_end) (type, dimensions, data,
+// description) into `parameter`; returns where they end. `complete` false when they are cut
+// short or of an unknown type.
+std::size_t read_parameter_body(const unsigned char* file, std::size_t body, std::size_t record_end,
+                                Parameter& parameter, bool& complete) {
+  complete = false;
+  if (body + 2 > record_end) return body;
+  parameter.type = static_cast<signed char>(file[body]);
+  const std::size_t dims = file[body + 1];
+  std::size_t at = body + 2;
+  if (at + dims > record_end ||
+      !(parameter.type == -1 || parameter.type == 1 || parameter.type == 2 || parameter.type == 4))
+    return std::min(at + dims, record_end);
+  std::size_t elements = 1;
+  for (std::size_t d = 0; d < dims; ++d) {
+    parameter.dims.push_back(file[at + d]);
+    elements *= file[at + d];
+  }
+  at += dims;
+  const std::size_t bytes = elements * static_cast<std::size_t>(std::abs(parameter.type));
+  if (at + bytes > record_end) return record_end;
+  complete = true;
+  parameter.data = file + at;
+  parameter.size = bytes;
+  at += bytes;
+  if (at >= record_end) return at;
+  const std::size_t length = file[at];
+  if (at + 1 + length <= record_end)
+    parameter.description.assign(reinterpret_cast<const char*>(file + at + 1), length);
+  return std::min(at + 1 + length, record_end);
+}
+
+// What a walk of the parameter section found: parameters (filed under their group once every
+// group is known), records cut short, repairs, and how far the records reached.
+struct ParameterWalk {
   struct Pending {
     int group_id;
     std::string name;
     Parameter parameter;
   };
-  std::vector<Pending> pending;
   struct CutShort {
     int group_id;
     std::string name;
     std::size_t pos;
   };
+  std::vector<Pending> pending;
   std::vector<CutShort> cut_short;
   std::map<int, std::string> group_names;
-  std::size_t pos = begin;
   std::size_t repaired = 0;
   std::string first_repair;
-  std::size_t furthest = begin;
+  std::size_t furthest = 0;
+};
+
+// Walks the records in bytes [begin, limit) of `file` into `walk`. A record whose next-record
+// offset is impossible (zero-or-backwards, or past the limit) ends the walk when it was the
+// last one anyway, else the walk goes on from the record's own end.
+void walk_records(const unsigned char* file, std::size_t begin, std::size_t limit, Processor processor,
+                  ParameterWalk& walk, std::vector<std::string>& warnings, const std::string& where) {
+  std::size_t pos = begin;
+  walk.furthest = begin;
   int records = 0;
   while (pos + 2 <= limit && records < 100000) {
     ++records;
@@ -251,7 +295,7 @@ void walk_parameters(const unsigned char* file, std::size_t begin, std::size_t l
     }
     const std::string name = to_upper(
         std::string_view(reinterpret_cast<const char*>(file + name_at), static_cast<std::size_t>(name_length)));
-    const int offset = load_i16(file + offset_at, out.processor);
+    const int offset = load_i16(file + offset_at, processor);
     const std::size_t body = offset_at + 2;
     // The record's end as its offset says (0: the last record).
     const bool last = (offset == 0);
@@ -260,67 +304,20 @@ void walk_parameters(const unsigned char* file, std::size_t begin, std::size_t l
                               stated_next <= static_cast<long long>(limit);
     const std::size_t record_end = offset_valid ? static_cast<std::size_t>(stated_next) : limit;
     std::size_t natural_end = 0;  // where the record's own contents end
-    bool complete = true;
     if (id < 0) {
-      std::string description;
-      if (body < record_end) {
-        const std::size_t length = file[body];
-        if (body + 1 + length <= record_end) {
-          description.assign(reinterpret_cast<const char*>(file + body + 1), length);
-          natural_end = body + 1 + length;
-        } else {
-          natural_end = body + 1;
-        }
-      } else {
-        natural_end = body;
-      }
-      group_names[-id] = name;
+      natural_end = group_body_end(file, body, record_end);
+      walk.group_names[-id] = name;
     } else {
       Parameter parameter;
-      if (body + 2 > record_end) {
-        complete = false;
-        natural_end = body;
-      } else {
-        parameter.type = static_cast<signed char>(file[body]);
-        const std::size_t dims = file[body + 1];
-        std::size_t at = body + 2;
-        if (at + dims > record_end || !(parameter.type == -1 || parameter.type == 1 ||
-                                        parameter.type == 2 || parameter.type == 4)) {
-          complete = false;
-          natural_end = std::min(at + dims, record_end);
-        } else {
-          std::size_t elements = 1;
-          for (std::size_t d = 0; d < dims; ++d) {
-            parameter.dims.push_back(file[at + d]);
-            elements *= file[at + d];
-          }
-          at += dims;
-          const std::size_t bytes = elements * static_cast<std::size_t>(std::abs(parameter.type));
-          if (at + bytes > record_end) {
-            complete = false;
-            natural_end = record_end;
-          } else {
-            parameter.data = file + at;
-            parameter.size = bytes;
-            at += bytes;
-            if (at < record_end) {
-              const std::size_t length = file[at];
-              if (at + 1 + length <= record_end)
-                parameter.description.assign(reinterpret_cast<const char*>(file + at + 1), length);
-              natural_end = std::min(at + 1 + length, record_end);
-            } else {
-              natural_end = at;
-            }
-          }
-        }
-      }
+      bool complete = true;
+      natural_end = read_parameter_body(file, body, record_end, parameter, complete);
       if (complete) {
-        pending.push_back({id, name, std::move(parameter)});
+        walk.pending.push_back({id, name, std::move(parameter)});
       } else {
-        cut_short.push_back({id, name, pos});
+        walk.cut_short.push_back({id, name, pos});
       }
     }
-    furthest = std::max(furthest, natural_end);
+    walk.furthest = std::max(walk.furthest, natural_end);
     if (last) break;
     if (offset_valid) {
       pos = static_cast<std::size_t>(stated_next);
@@ -328,44 +325,60 @@ void walk_parameters(const unsigned char* file, std::size_t begin, std::size_t l
     }
     // An impossible offset: go on from the record's own end, where the next record (or the
     // section's end, a zero byte) must be.
-    ++repaired;
-    if (first_repair.empty())
-      first_repair = name + " at byte " + std::to_string(pos) + " (offset " + std::to_string(offset) + ") " +
-                     (stated_next <= static_cast<long long>(body)
-                          ? std::string("points backwards")
-                          : "points past the section's end at byte " + std::to_string(limit));
+    ++walk.repaired;
+    if (walk.first_repair.empty())
+      walk.first_repair = name + " at byte " + std::to_string(pos) + " (offset " + std::to_string(offset) + ") " +
+                          (stated_next <= static_cast<long long>(body)
+                               ? std::string("points backwards")
+                               : "points past the section's end at byte " + std::to_string(limit));
     pos = std::max(natural_end, body);
   }
-  if (repaired > 0)
-    warnings.push_back(where + "parameter section: " + std::to_string(repaired) +
-                       " record(s) with an impossible next-record offset, first " + first_repair +
+}
+
+// Files the walk's parameters under their groups; warnings for what was repaired, what ran past
+// the section and what was ignored.
+void file_parameters(ParameterWalk& walk, std::size_t begin, std::size_t declared_end, Parameters& out,
+                     std::vector<std::string>& warnings, const std::string& where) {
+  if (walk.repaired > 0)
+    warnings.push_back(where + "parameter section: " + std::to_string(walk.repaired) +
+                       " record(s) with an impossible next-record offset, first " + walk.first_repair +
                        "; read on from each record's own end");
-  if (furthest > declared_end)
+  if (walk.furthest > declared_end)
     warnings.push_back(where + "parameters run past the " +
                        std::to_string((declared_end - (begin - 4)) / kBlock) +
-                       " parameter block(s) the section declares (to byte " + std::to_string(furthest) +
+                       " parameter block(s) the section declares (to byte " + std::to_string(walk.furthest) +
                        ")");
-  for (const CutShort& c : cut_short) {
-    const auto group = group_names.find(c.group_id);
-    const std::string full = group == group_names.end()
+  for (const ParameterWalk::CutShort& c : walk.cut_short) {
+    const auto group = walk.group_names.find(c.group_id);
+    const std::string full = group == walk.group_names.end()
                                  ? c.name + " (of undeclared group id " + std::to_string(c.group_id) + ")"
                                  : group->second + ":" + c.name;
     warnings.push_back(where + "parameter " + full + " at byte " + std::to_string(c.pos) +
                        " runs past the end of the parameter section; ignored");
   }
   std::map<int, std::size_t> orphans;
-  for (Pending& p : pending) {
-    const auto group = group_names.find(p.group_id);
-    if (group == group_names.end()) {
+  for (ParameterWalk::Pending& p : walk.pending) {
+    const auto group = walk.group_names.find(p.group_id);
+    if (group == walk.group_names.end()) {
       ++orphans[p.group_id];
       continue;
     }
     out.add(group->second, p.name, std::move(p.parameter));
   }
-  for (const auto& [id, name] : group_names) out.add_group(name);
+  for (const auto& [id, name] : walk.group_names) out.add_group(name);
   for (const auto& [id, count] : orphans)
     warnings.push_back(where + std::to_string(count) + " parameter(s) of undeclared group id " +
                        std::to_string(id) + " ignored");
+}
+
+// Reads the parameter section in bytes [begin, limit) of `file` into `out`, with warnings for
+// what was repaired.
+void walk_parameters(const unsigned char* file, std::size_t begin, std::size_t limit,
+                     std::size_t declared_end, Parameters& out, std::vector<std::string>& warnings,
+                     const std::string& where) {
+  ParameterWalk walk;
+  walk_records(file, begin, limit, out.processor, walk, warnings, where);
+  file_parameters(walk, begin, declared_end, out, warnings, where);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -397,6 +410,36 @@ class MetaReader {
 
   // Reads the header and the parameters from the prefix. False with error set.
   bool read(Layout& layout) {
+    if (!read_header(layout)) return false;
+    read_parameter_section();
+    if (!read_points(layout) || !read_storage(layout) || !read_data_start(layout)) return false;
+    const std::size_t declared = read_frame_range(layout);
+    read_analog_words(layout, declared);
+    if (!count_frames(layout, declared) || !read_rate(layout)) return false;
+    read_units();
+    read_labels(layout);
+    read_system();
+    return select_points(layout);
+  }
+
+ private:
+  // The header's words (1-based word n at byte 2(n-1)), in the processor's encoding, and where
+  // the parameter section is.
+  struct Header {
+    std::size_t parameter_block = 0;
+    std::size_t parameter_offset = 0;
+    std::size_t points = 0;
+    std::size_t analog = 0;
+    long first = 0;
+    long last = 0;
+    double scale = 0.0;
+    std::size_t data_block = 0;
+    std::size_t samples_per_frame = 0;
+    double rate = 0.0;
+  };
+
+  // The key, the parameter section's place and processor byte, and the header's words.
+  bool read_header(Layout& layout) {
     if (file_size_ == 0) return fail("empty file (0 bytes)");
     if (file_size_ < kBlock)
       return fail("too short for a C3D file (" + std::to_string(file_size_) +
@@ -413,8 +456,9 @@ class MetaReader {
                   ", byte " + std::to_string(parameter_offset) + ") is outside the file (" +
                   std::to_string(file_size_) + " bytes)");
     info_.parameter_block = parameter_block;
-    const unsigned char* section = file_ + parameter_offset;
-    const unsigned processor_byte = section[3];
+    header_.parameter_block = parameter_block;
+    header_.parameter_offset = parameter_offset;
+    const unsigned processor_byte = file_[parameter_offset + 3];
     Processor processor = Processor::intel;
     if (processor_byte == 84) {
       processor = Processor::intel;
@@ -430,22 +474,25 @@ class MetaReader {
     info_.processor = processor;
     params_.processor = processor;
 
-    // Header words (1-based word n at byte 2(n-1)), in the processor's encoding.
-    const std::size_t header_points = load_u16(file_ + 2, processor);
-    const std::size_t header_analog = load_u16(file_ + 4, processor);
-    const long header_first = load_u16(file_ + 6, processor);
-    const long header_last = load_u16(file_ + 8, processor);
-    const double header_scale = load_f32(file_ + 12, processor);
-    const std::size_t header_data_block = load_u16(file_ + 16, processor);
-    const std::size_t header_samples_per_frame = load_u16(file_ + 18, processor);
-    const double header_rate = load_f32(file_ + 20, processor);
+    header_.points = load_u16(file_ + 2, processor);
+    header_.analog = load_u16(file_ + 4, processor);
+    header_.first = load_u16(file_ + 6, processor);
+    header_.last = load_u16(file_ + 8, processor);
+    header_.scale = load_f32(file_ + 12, processor);
+    header_.data_block = load_u16(file_ + 16, processor);
+    header_.samples_per_frame = load_u16(file_ + 18, processor);
+    header_.rate = load_f32(file_ + 20, processor);
+    return true;
+  }
 
-    // The parameters: bounded by the data start when it lies after them (sections overrun their
-    // declared block count), else by the declared blocks, else by the file.
-    const std::size_t declared_blocks = section[2];
+  // The parameters: bounded by the data start when it lies after them (sections overrun their
+  // declared block count), else by the declared blocks, else by the file.
+  void read_parameter_section() {
+    const std::size_t parameter_offset = header_.parameter_offset;
+    const std::size_t declared_blocks = file_[parameter_offset + 2];
     const std::size_t declared_end = parameter_offset + std::max<std::size_t>(declared_blocks, 1) * kBlock;
     std::size_t limit = std::min(file_size_, size_);
-    const std::size_t header_data_offset = header_data_block > 0 ? (header_data_block - 1) * kBlock : 0;
+    const std::size_t header_data_offset = header_.data_block > 0 ? (header_.data_block - 1) * kBlock : 0;
     if (header_data_offset > parameter_offset) limit = std::min(limit, header_data_offset);
     else limit = std::min(limit, declared_end);
     if (declared_blocks == 0)
@@ -455,29 +502,33 @@ class MetaReader {
     if (params_.empty())
       warn("the parameter section holds no groups: points, frames, rate and scale come from the "
            "header, labels are generated");
+  }
 
-    // Points per frame.
-    std::size_t points = header_points;
+  // Points per frame.
+  bool read_points(Layout& layout) {
+    const std::size_t points = header_.points;
     const std::optional<std::size_t> used = params_.count("POINT", "USED");
-    if (used && *used != header_points) {
-      warn("POINT:USED is " + std::to_string(*used) + " but the header says " + std::to_string(header_points) +
+    if (used && *used != header_.points) {
+      warn("POINT:USED is " + std::to_string(*used) + " but the header says " + std::to_string(header_.points) +
            " points per frame; the header's count is used");
     }
     layout.points = points;
     info_.points_per_frame = points;
-    if (points == 0) {
-      std::string what = "no 3D points (the header and POINT:USED say 0)";
-      const std::optional<std::size_t> analog_used = params_.count("ANALOG", "USED");
-      if ((analog_used && *analog_used > 0) || header_analog > 0) {
-        const std::size_t channels = analog_used ? *analog_used : header_analog;
-        what += ": the file holds only analog data (" + std::to_string(channels) + " channels)";
-      } else if (params_.has_group("ROTATION")) {
-        what += ": it holds a ROTATION group (segment rotations, not markers)";
-      }
-      return fail(what);
+    if (points != 0) return true;
+    std::string what = "no 3D points (the header and POINT:USED say 0)";
+    const std::optional<std::size_t> analog_used = params_.count("ANALOG", "USED");
+    if ((analog_used && *analog_used > 0) || header_.analog > 0) {
+      const std::size_t channels = analog_used ? *analog_used : header_.analog;
+      what += ": the file holds only analog data (" + std::to_string(channels) + " channels)";
+    } else if (params_.has_group("ROTATION")) {
+      what += ": it holds a ROTATION group (segment rotations, not markers)";
     }
+    return fail(what);
+  }
 
-    // Storage and scale.
+  // Storage and scale.
+  bool read_storage(Layout& layout) {
+    const double header_scale = header_.scale;
     const std::optional<double> parameter_scale = params_.scalar("POINT", "SCALE");
     double scale = header_scale;
     if (parameter_scale && std::isfinite(*parameter_scale) && *parameter_scale != 0.0) {
@@ -500,8 +551,13 @@ class MetaReader {
     layout.scale = std::fabs(scale);
     info_.float_storage = layout.float_storage;
     info_.point_scale = scale;
+    return true;
+  }
 
-    // Data start.
+  // Data start.
+  bool read_data_start(Layout& layout) {
+    const std::size_t parameter_block = header_.parameter_block;
+    const std::size_t header_data_block = header_.data_block;
     const std::optional<std::size_t> parameter_data_start = params_.count("POINT", "DATA_START");
     std::size_t data_block = header_data_block;
     if (data_block <= parameter_block) {
@@ -523,8 +579,14 @@ class MetaReader {
       return fail("the data section (block " + std::to_string(data_block) + ", byte " +
                   std::to_string(layout.data_offset) + ") starts past the end of the file (" +
                   std::to_string(file_size_) + " bytes)");
+    return true;
+  }
 
-    // Frames: TRIAL's 32-bit fields, else POINT:FRAMES unsigned, else the header.
+  // Frames: TRIAL's 32-bit fields, else POINT:FRAMES unsigned, else the header. Returns the
+  // declared frame count.
+  std::size_t read_frame_range(Layout& layout) {
+    const long header_first = header_.first;
+    const long header_last = header_.last;
     long first = header_first;
     std::size_t declared = header_last >= header_first ? std::size_t(header_last - header_first + 1) : 0;
     const std::optional<std::size_t> point_frames = params_.count("POINT", "FRAMES");
@@ -573,42 +635,49 @@ class MetaReader {
     info_.declared_frames = declared;
     info_.first_frame = first;
     layout.first_frame = first;
-    // Analog words per frame: the header's count, unless the file's size says another reading
-    // of the ANALOG parameters is what each frame really stores (some writers put the channel
-    // count in the header).
+    return declared;
+  }
+
+  // Analog words per frame: the header's count, unless the file's size says another reading
+  // of the ANALOG parameters is what each frame really stores (some writers put the channel
+  // count in the header).
+  void read_analog_words(Layout& layout, std::size_t declared) {
+    const std::size_t header_analog = header_.analog;
     layout.analog_words = header_analog;
-    {
-      const std::size_t word = layout.float_storage ? 4 : 2;
-      const std::size_t data_bytes = file_size_ - layout.data_offset;
-      const auto fits = [&](std::size_t analog) {
-        const std::size_t needed = declared * (layout.points * 4 + analog) * word;
-        return declared > 0 && needed <= data_bytes && data_bytes - needed < kBlock;
-      };
-      const std::optional<std::size_t> analog_used = params_.count("ANALOG", "USED");
-      const std::optional<double> analog_rate = params_.scalar("ANALOG", "RATE");
-      const double point_rate = params_.scalar("POINT", "RATE").value_or(header_rate);
-      std::vector<std::pair<std::size_t, std::string>> candidates;
-      if (analog_used && analog_rate && std::isfinite(point_rate) && point_rate > 0 &&
-          std::isfinite(*analog_rate) && *analog_rate > 0) {
-        const double per_frame = double(*analog_used) * (*analog_rate / point_rate);
-        if (per_frame >= 0 && per_frame < 1e7 && std::fabs(per_frame - std::round(per_frame)) < 1e-6)
-          candidates.push_back({static_cast<std::size_t>(std::lround(per_frame)),
-                                "ANALOG:USED x ANALOG:RATE / POINT:RATE"});
-      }
-      if (analog_used && header_samples_per_frame > 0 && *analog_used * header_samples_per_frame < 10000000)
-        candidates.push_back({*analog_used * header_samples_per_frame,
-                              "ANALOG:USED x the header's samples per frame"});
-      if (!fits(header_analog)) {
-        for (const auto& [analog, source] : candidates) {
-          if (analog == header_analog || !fits(analog)) continue;
-          warn("the header says " + std::to_string(header_analog) + " analog samples per frame, but the " +
-               "data section's size fits " + std::to_string(analog) + " (" + source + "), which is used");
-          layout.analog_words = analog;
-          break;
-        }
+    const std::size_t word = layout.float_storage ? 4 : 2;
+    const std::size_t data_bytes = file_size_ - layout.data_offset;
+    const auto fits = [&](std::size_t analog) {
+      const std::size_t needed = declared * (layout.points * 4 + analog) * word;
+      return declared > 0 && needed <= data_bytes && data_bytes - needed < kBlock;
+    };
+    const std::optional<std::size_t> analog_used = params_.count("ANALOG", "USED");
+    const std::optional<double> analog_rate = params_.scalar("ANALOG", "RATE");
+    const double point_rate = params_.scalar("POINT", "RATE").value_or(header_.rate);
+    std::vector<std::pair<std::size_t, std::string>> candidates;
+    if (analog_used && analog_rate && std::isfinite(point_rate) && point_rate > 0 &&
+        std::isfinite(*analog_rate) && *analog_rate > 0) {
+      const double per_frame = double(*analog_used) * (*analog_rate / point_rate);
+      if (per_frame >= 0 && per_frame < 1e7 && std::fabs(per_frame - std::round(per_frame)) < 1e-6)
+        candidates.push_back({static_cast<std::size_t>(std::lround(per_frame)),
+                              "ANALOG:USED x ANALOG:RATE / POINT:RATE"});
+    }
+    if (analog_used && header_.samples_per_frame > 0 && *analog_used * header_.samples_per_frame < 10000000)
+      candidates.push_back({*analog_used * header_.samples_per_frame,
+                            "ANALOG:USED x the header's samples per frame"});
+    if (!fits(header_analog)) {
+      for (const auto& [analog, source] : candidates) {
+        if (analog == header_analog || !fits(analog)) continue;
+        warn("the header says " + std::to_string(header_analog) + " analog samples per frame, but the " +
+             "data section's size fits " + std::to_string(analog) + " (" + source + "), which is used");
+        layout.analog_words = analog;
+        break;
       }
     }
     info_.analog_words_per_frame = layout.analog_words;
+  }
+
+  // The frame size and the whole frames the data section holds of those declared.
+  bool count_frames(Layout& layout, std::size_t declared) {
     layout.frame_bytes = (layout.points * 4 + layout.analog_words) * (layout.float_storage ? 4 : 2);
     const std::size_t available = (file_size_ - layout.data_offset) / layout.frame_bytes;
     layout.frames = std::min(declared, available);
@@ -622,8 +691,12 @@ class MetaReader {
                   std::to_string(file_size_ - layout.data_offset) + " bytes) holds no whole frame of " +
                   std::to_string(layout.frame_bytes) + " bytes");
     }
+    return true;
+  }
 
-    // Rate.
+  // Rate.
+  bool read_rate(Layout& layout) {
+    const double header_rate = header_.rate;
     const std::optional<double> parameter_rate = params_.scalar("POINT", "RATE");
     double rate = header_rate;
     if (parameter_rate && std::isfinite(*parameter_rate) && *parameter_rate > 0.0) {
@@ -638,29 +711,27 @@ class MetaReader {
     if (!std::isfinite(rate) || !(rate > 0.0))
       return fail("no usable frame rate (POINT:RATE and the header's rate are " + number(rate) + ")");
     layout.rate = rate;
+    return true;
+  }
 
-    // Units.
+  // Units.
+  void read_units() {
     const std::vector<std::string> units = params_.strings("POINT", "UNITS");
     take_.units = LengthUnit::millimetres;
     take_.units_text = "mm";
     if (units.empty()) {
       if (!params_.empty()) warn("no POINT:UNITS; read as mm");
-    } else {
-      const std::optional<LengthUnit> unit = parse_unit(units[0]);
-      take_.units_text = trim_label(units[0]);
-      if (unit) {
-        take_.units = *unit;
-      } else {
-        warn("POINT:UNITS \"" + printable(units[0]) + "\" is not mm, cm or m; read as mm");
-      }
+      return;
     }
-
-    read_labels(layout);
-    read_system();
-    return select_points(layout);
+    const std::optional<LengthUnit> unit = parse_unit(units[0]);
+    take_.units_text = trim_label(units[0]);
+    if (unit) {
+      take_.units = *unit;
+    } else {
+      warn("POINT:UNITS \"" + printable(units[0]) + "\" is not mm, cm or m; read as mm");
+    }
   }
 
- private:
   std::string prefix() const { return std::string(name_) + ": "; }
 
   bool fail(std::string message) {
@@ -739,72 +810,101 @@ class MetaReader {
 
   // Subjects, --subject, duplicate labels.
   bool select_points(Layout& layout) {
-    std::vector<std::string> prefixes;  // with their ':'
-    std::vector<std::string> names;     // subject names, parallel to prefixes
+    Subjects subjects = find_subjects(layout);
+    info_.subjects = subjects.names;
+    layout.keep.clear();
+    if (!options_.subject.empty()) {
+      if (!keep_subject(layout, subjects)) return false;
+    } else {
+      keep_all(layout, subjects);
+    }
+    make_labels_unique(layout);
+    return true;
+  }
+
+  // Subject prefixes (with their ':') and names, parallel.
+  struct Subjects {
+    std::vector<std::string> prefixes;
+    std::vector<std::string> names;
+  };
+
+  static bool has_prefix(const std::string& label, const std::string& prefix) {
+    return label.size() > prefix.size() && label.compare(0, prefix.size(), prefix) == 0;
+  }
+
+  // SUBJECTS:LABEL_PREFIXES that some label uses, else the prefixes the labels show.
+  Subjects find_subjects(const Layout& layout) const {
+    Subjects s;
     const std::vector<std::string> declared_prefixes = params_.strings("SUBJECTS", "LABEL_PREFIXES");
     const std::vector<std::string> declared_names = params_.strings("SUBJECTS", "NAMES");
     const auto uses_prefix = [&layout](const std::string& prefix) {
       for (const std::string& label : layout.labels)
-        if (label.size() > prefix.size() && label.compare(0, prefix.size(), prefix) == 0) return true;
+        if (has_prefix(label, prefix)) return true;
       return false;
     };
     for (std::size_t i = 0; i < declared_prefixes.size(); ++i) {
       const std::string prefix = trim_label(declared_prefixes[i]);
       if (prefix.empty() || !uses_prefix(prefix)) continue;
-      if (std::find(prefixes.begin(), prefixes.end(), prefix) != prefixes.end()) continue;
-      prefixes.push_back(prefix);
+      if (std::find(s.prefixes.begin(), s.prefixes.end(), prefix) != s.prefixes.end()) continue;
+      s.prefixes.push_back(prefix);
       std::string name = i < declared_names.size() ? trim_label(declared_names[i]) : std::string();
       if (name.empty()) name = prefix.back() == ':' ? prefix.substr(0, prefix.size() - 1) : prefix;
-      names.push_back(name);
+      s.names.push_back(name);
     }
-    if (prefixes.empty()) {
-      for (const std::string& label : layout.labels) {
-        const std::size_t colon = label.find(':');
-        if (colon == std::string::npos || colon == 0 || colon + 1 == label.size()) continue;
-        const std::string prefix = label.substr(0, colon + 1);
-        if (std::find(prefixes.begin(), prefixes.end(), prefix) != prefixes.end()) continue;
-        prefixes.push_back(prefix);
-        names.push_back(label.substr(0, colon));
-      }
+    if (!s.prefixes.empty()) return s;
+    for (const std::string& label : layout.labels) {
+      const std::size_t colon = label.find(':');
+      if (colon == std::string::npos || colon == 0 || colon + 1 == label.size()) continue;
+      const std::string prefix = label.substr(0, colon + 1);
+      if (std::find(s.prefixes.begin(), s.prefixes.end(), prefix) != s.prefixes.end()) continue;
+      s.prefixes.push_back(prefix);
+      s.names.push_back(label.substr(0, colon));
     }
-    info_.subjects = names;
-    const auto has = [](const std::string& label, const std::string& prefix) {
-      return label.size() > prefix.size() && label.compare(0, prefix.size(), prefix) == 0;
-    };
-    layout.keep.clear();
-    if (!options_.subject.empty()) {
-      std::size_t chosen = prefixes.size();
-      for (std::size_t i = 0; i < prefixes.size() && chosen == prefixes.size(); ++i)
-        if (names[i] == options_.subject || prefixes[i] == options_.subject ||
-            prefixes[i] == options_.subject + ":")
-          chosen = i;
-      for (std::size_t i = 0; i < prefixes.size() && chosen == prefixes.size(); ++i)
-        if (to_upper(names[i]) == to_upper(options_.subject)) chosen = i;
-      if (chosen == prefixes.size()) {
-        std::string list;
-        for (const std::string& n : names) list += (list.empty() ? "" : ", ") + ("\"" + n + "\"");
-        return fail("subject \"" + options_.subject + "\" is not in the file; " +
-                    (names.empty() ? std::string("it has no subject prefixes (labels such as \"Name:Marker\")")
-                                   : "its subjects are " + list));
-      }
-      for (std::size_t p = 0; p < layout.points; ++p) {
-        if (!has(layout.labels[p], prefixes[chosen])) continue;
-        layout.labels[p] = layout.labels[p].substr(prefixes[chosen].size());
-        layout.keep.push_back(p);
-      }
-    } else {
-      for (std::size_t p = 0; p < layout.points; ++p) layout.keep.push_back(p);
-      if (prefixes.size() == 1) {
-        for (std::string& label : layout.labels)
-          if (has(label, prefixes[0])) label = label.substr(prefixes[0].size());
-      } else if (prefixes.size() > 1) {
-        std::string list;
-        for (const std::string& n : names) list += (list.empty() ? "" : ", ") + n;
-        warn("several subjects (" + list + "): labels keep their prefixes; --subject NAME keeps one "
-             "subject's points with the prefix stripped");
-      }
+    return s;
+  }
+
+  // --subject: that subject's points, their prefix stripped.
+  bool keep_subject(Layout& layout, const Subjects& s) {
+    const std::vector<std::string>& prefixes = s.prefixes;
+    const std::vector<std::string>& names = s.names;
+    std::size_t chosen = prefixes.size();
+    for (std::size_t i = 0; i < prefixes.size() && chosen == prefixes.size(); ++i)
+      if (names[i] == options_.subject || prefixes[i] == options_.subject ||
+          prefixes[i] == options_.subject + ":")
+        chosen = i;
+    for (std::size_t i = 0; i < prefixes.size() && chosen == prefixes.size(); ++i)
+      if (to_upper(names[i]) == to_upper(options_.subject)) chosen = i;
+    if (chosen == prefixes.size()) {
+      std::string list;
+      for (const std::string& n : names) list += (list.empty() ? "" : ", ") + ("\"" + n + "\"");
+      return fail("subject \"" + options_.subject + "\" is not in the file; " +
+                  (names.empty() ? std::string("it has no subject prefixes (labels such as \"Name:Marker\")")
+                                 : "its subjects are " + list));
     }
-    // Unique names.
+    for (std::size_t p = 0; p < layout.points; ++p) {
+      if (!has_prefix(layout.labels[p], prefixes[chosen])) continue;
+      layout.labels[p] = layout.labels[p].substr(prefixes[chosen].size());
+      layout.keep.push_back(p);
+    }
+    return true;
+  }
+
+  // Every point; a single subject's prefix stripped, several subjects' kept (with a warning).
+  void keep_all(Layout& layout, const Subjects& s) {
+    for (std::size_t p = 0; p < layout.points; ++p) layout.keep.push_back(p);
+    if (s.prefixes.size() == 1) {
+      for (std::string& label : layout.labels)
+        if (has_prefix(label, s.prefixes[0])) label = label.substr(s.prefixes[0].size());
+    } else if (s.prefixes.size() > 1) {
+      std::string list;
+      for (const std::string& n : s.names) list += (list.empty() ? "" : ", ") + n;
+      warn("several subjects (" + list + "): labels keep their prefixes; --subject NAME keeps one "
+           "subject's points with the prefix stripped");
+    }
+  }
+
+  // Unique names: a repeated label gets "_2", "_3", ... (a name no other kept label has).
+  void make_labels_unique(Layout& layout) {
     std::set<std::string> taken;
     std::map<std::string, int> seen;
     std::vector<std::string> renamed;
@@ -828,7 +928,6 @@ class MetaReader {
       for (const std::string& r : renamed) list += (list.empty() ? "" : ", ") + r;
       warn("duplicate labels made unique: " + list);
     }
-    return true;
   }
 
   const unsigned char* file_;
@@ -840,6 +939,7 @@ class MetaReader {
   TakeError& error_;
   C3dInfo& info_;
   Parameters params_;
+  Header header_;
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -987,85 +1087,62 @@ bool parse_c3d(const void* data, std::size_t size, std::string_view file_name, T
 
 namespace {
 
-bool read_file(const std::string& path, Take& take, TakeError& error, const C3dReadOptions& options,
-               C3dInfo* info, const C3dFrameVisitor* visit) {
-  error = TakeError{};
-  error.file = path;
-  C3dInfo local_info;
-  C3dInfo& out_info = info ? *info : local_info;
-  out_info = C3dInfo{};
-  std::FILE* file = std::fopen(path.c_str(), "rb");
-  if (!file) {
-    error.message = std::string("cannot open: ") + std::strerror(errno);
-    return false;
+// A file opened for unbuffered reading, closed when it goes.
+struct OpenFile {
+  std::FILE* f = nullptr;
+  ~OpenFile() {
+    if (f) std::fclose(f);
   }
-  struct Closer {
-    std::FILE* f;
-    ~Closer() { std::fclose(f); }
-  } closer{file};
-  std::setvbuf(file, nullptr, _IONBF, 0);
-  std::size_t file_size = 0;
-  if (std::fseek(file, 0, SEEK_END) == 0) {
-    const long end = std::ftell(file);
-    if (end >= 0) file_size = static_cast<std::size_t>(end);
+};
+
+bool read_at(std::FILE* file, std::size_t offset, unsigned char* into, std::size_t bytes) {
+  if (std::fseek(file, static_cast<long>(offset), SEEK_SET) != 0) return false;
+  return std::fread(into, 1, bytes, file) == bytes;
+}
+
+bool read_error(TakeError& error) {
+  error.message = std::string("read error: ") + std::strerror(errno);
+  return false;
+}
+
+// The header block, then everything up to the data start (the parameters), read whole into
+// `prefix`.
+bool read_prefix(std::FILE* file, std::size_t file_size, std::vector<unsigned char>& prefix, TakeError& error) {
+  prefix.resize(std::min(file_size, kBlock));
+  if (!prefix.empty() && !read_at(file, 0, prefix.data(), prefix.size())) return read_error(error);
+  const std::size_t prefix_size = prefix.size();
+  if (prefix_size != kBlock || prefix[1] != 0x50 || prefix[0] < 2) return true;
+  const std::size_t parameter_offset = (std::size_t(prefix[0]) - 1) * kBlock;
+  if (parameter_offset + 4 > file_size) return true;
+  unsigned char section[4];
+  if (!read_at(file, parameter_offset, section, 4)) return read_error(error);
+  const Processor processor = section[3] == 86 ? Processor::mips : section[3] == 85 ? Processor::dec
+                                                                                     : Processor::intel;
+  const std::size_t data_block = load_u16(prefix.data() + 16, processor);
+  const std::size_t declared_end = parameter_offset + std::max<std::size_t>(section[2], 1) * kBlock;
+  std::size_t wanted = declared_end;
+  if (data_block > 0 && (data_block - 1) * kBlock > parameter_offset)
+    wanted = (data_block - 1) * kBlock;
+  // POINT:DATA_START may be needed when the header's is unusable: then read generously.
+  if (data_block == 0 || (data_block - 1) * kBlock <= parameter_offset)
+    wanted = std::max(wanted, parameter_offset + 256 * kBlock);
+  wanted = std::min(wanted, file_size);
+  if (wanted > prefix_size) {
+    prefix.resize(wanted);
+    if (!read_at(file, prefix_size, prefix.data() + prefix_size, wanted - prefix_size)) return read_error(error);
   }
-  if (std::fseek(file, 0, SEEK_SET) != 0) {
-    error.message = std::string("cannot seek: ") + std::strerror(errno);
-    return false;
-  }
-  const auto read_at = [&](std::size_t offset, unsigned char* into, std::size_t bytes) -> bool {
-    if (std::fseek(file, static_cast<long>(offset), SEEK_SET) != 0) return false;
-    return std::fread(into, 1, bytes, file) == bytes;
-  };
-  // The header block, then everything up to the data start (the parameters), read whole.
-  std::vector<unsigned char> prefix(std::min(file_size, kBlock));
-  if (!prefix.empty() && !read_at(0, prefix.data(), prefix.size())) {
-    error.message = std::string("read error: ") + std::strerror(errno);
-    return false;
-  }
-  std::size_t prefix_size = prefix.size();
-  if (prefix_size == kBlock && prefix[1] == 0x50 && prefix[0] >= 2) {
-    const std::size_t parameter_offset = (std::size_t(prefix[0]) - 1) * kBlock;
-    if (parameter_offset + 4 <= file_size) {
-      unsigned char section[4];
-      if (!read_at(parameter_offset, section, 4)) {
-        error.message = std::string("read error: ") + std::strerror(errno);
-        return false;
-      }
-      const Processor processor = section[3] == 86 ? Processor::mips : section[3] == 85 ? Processor::dec
-                                                                                         : Processor::intel;
-      const std::size_t data_block = load_u16(prefix.data() + 16, processor);
-      const std::size_t declared_end = parameter_offset + std::max<std::size_t>(section[2], 1) * kBlock;
-      std::size_t wanted = declared_end;
-      if (data_block > 0 && (data_block - 1) * kBlock > parameter_offset)
-        wanted = (data_block - 1) * kBlock;
-      // POINT:DATA_START may be needed when the header's is unusable: then read generously.
-      if (data_block == 0 || (data_block - 1) * kBlock <= parameter_offset)
-        wanted = std::max(wanted, parameter_offset + 256 * kBlock);
-      wanted = std::min(wanted, file_size);
-      if (wanted > prefix_size) {
-        prefix.resize(wanted);
-        if (!read_at(prefix_size, prefix.data() + prefix_size, wanted - prefix_size)) {
-          error.message = std::string("read error: ") + std::strerror(errno);
-          return false;
-        }
-        prefix_size = wanted;
-      }
-    }
-  }
-  reset_take(take);
-  Layout layout;
-  MetaReader meta(prefix.data(), prefix_size, file_size, path, options, take, error, out_info);
-  if (!meta.read(layout)) return false;
-  std::vector<unsigned char>().swap(prefix);
-  shape_take(layout, take, visit == nullptr);
-  // The data section a chunk of whole frames at a time, straight into the positions.
+  return true;
+}
+
+// The data section a chunk of whole frames at a time, straight into the positions (or, with
+// `visit`, into a chunk-sized buffer handed over). Adds the origin samples to `origin`.
+bool read_data_section(std::FILE* file, const Layout& layout, const C3dReadOptions& options,
+                       const C3dFrameVisitor* visit, Take& take, TakeError& error, std::size_t& origin) {
   const std::size_t frames_per_chunk = std::max<std::size_t>(1, (std::size_t{1} << 20) / layout.frame_bytes);
   BigVector<unsigned char> chunk;
   chunk.resize(frames_per_chunk * layout.frame_bytes);
   const DecodeFn decode = decoder(layout);
   std::vector<double> scratch(visit ? frames_per_chunk * layout.keep.size() * 3 : 0);
-  std::size_t origin = 0;
   if (std::fseek(file, static_cast<long>(layout.data_offset), SEEK_SET) != 0) {
     error.message = std::string("cannot seek to the data section: ") + std::strerror(errno);
     return false;
@@ -1089,6 +1166,42 @@ bool read_file(const std::string& path, Take& take, TakeError& error, const C3dR
       origin += decode(layout, chunk.data(), f, count, take.positions.data(), options.origin_is_missing);
     }
   }
+  return true;
+}
+
+bool read_file(const std::string& path, Take& take, TakeError& error, const C3dReadOptions& options,
+               C3dInfo* info, const C3dFrameVisitor* visit) {
+  error = TakeError{};
+  error.file = path;
+  C3dInfo local_info;
+  C3dInfo& out_info = info ? *info : local_info;
+  out_info = C3dInfo{};
+  OpenFile open{std::fopen(path.c_str(), "rb")};
+  std::FILE* file = open.f;
+  if (!file) {
+    error.message = std::string("cannot open: ") + std::strerror(errno);
+    return false;
+  }
+  std::setvbuf(file, nullptr, _IONBF, 0);
+  std::size_t file_size = 0;
+  if (std::fseek(file, 0, SEEK_END) == 0) {
+    const long end = std::ftell(file);
+    if (end >= 0) file_size = static_cast<std::size_t>(end);
+  }
+  if (std::fseek(file, 0, SEEK_SET) != 0) {
+    error.message = std::string("cannot seek: ") + std::strerror(errno);
+    return false;
+  }
+  std::vector<unsigned char> prefix;
+  if (!read_prefix(file, file_size, prefix, error)) return false;
+  reset_take(take);
+  Layout layout;
+  MetaReader meta(prefix.data(), prefix.size(), file_size, path, options, take, error, out_info);
+  if (!meta.read(layout)) return false;
+  std::vector<unsigned char>().swap(prefix);
+  shape_take(layout, take, visit == nullptr);
+  std::size_t origin = 0;
+  if (!read_data_section(file, layout, options, visit, take, error, origin)) return false;
   finish(layout, origin, options, path, take, out_info);
   return true;
 }

@@ -196,11 +196,23 @@ long first_frame_of(const Take& take, const C3dWriteOptions& options) {
   return 1;
 }
 
-}  // namespace
+// What the file will hold, worked out from the take before anything is written.
+struct Plan {
+  std::size_t frames = 0;
+  std::size_t points = 0;
+  float rate = 0.0f;
+  long first = 1;
+  long long last = 0;
+  std::vector<std::string> no_descriptions;  // empty descriptions when the take has none
+  const std::vector<std::string>* descriptions = nullptr;
+  std::size_t label_width = 1;
+  std::size_t description_width = 1;
+  std::size_t per_parameter = 0;  // labels (and descriptions) per LABELS / LABELS2 / ... parameter
+  float scale = -1.0f;
+};
 
-bool write_c3d(const Take& take, const std::function<bool(const void*, std::size_t)>& sink,
-               std::string& error, const C3dWriteOptions& options) {
-  error.clear();
+// The counts, the rate, the positions' size and the frame numbers a C3D can store.
+bool check_take(const Take& take, const C3dWriteOptions& options, Plan& plan, std::string& error) {
   const std::size_t frames = take.frame_count();
   const std::size_t points = take.marker_count();
   if (points == 0) {
@@ -233,12 +245,21 @@ bool write_c3d(const Take& take, const std::function<bool(const void*, std::size
     error = "the last frame number " + std::to_string(last) + " is past 2147483647 (TRIAL:ACTUAL_END_FIELD)";
     return false;
   }
+  plan.frames = frames;
+  plan.points = points;
+  plan.rate = rate;
+  plan.first = first;
+  plan.last = last;
+  return true;
+}
 
-  // Labels and descriptions: their widths, and how many fit one parameter (LABELS, LABELS2, ...).
+// Labels and descriptions: their widths, and how many fit one parameter (LABELS, LABELS2, ...).
+bool plan_strings(const Take& take, Plan& plan, std::string& error) {
+  const std::size_t points = plan.points;
   const bool described = take.marker_descriptions.size() == points;
-  const std::vector<std::string> no_descriptions(described ? 0 : points);
-  const std::vector<std::string>& descriptions = described ? take.marker_descriptions : no_descriptions;
-  std::size_t label_width = 1, description_width = 1;
+  plan.no_descriptions.assign(described ? 0 : points, std::string());
+  plan.descriptions = described ? &take.marker_descriptions : &plan.no_descriptions;
+  const std::vector<std::string>& descriptions = *plan.descriptions;
   for (std::size_t m = 0; m < points; ++m) {
     for (const auto* text : {&take.marker_names[m], &descriptions[m]}) {
       if (text->size() > 255) {
@@ -249,20 +270,23 @@ bool write_c3d(const Take& take, const std::function<bool(const void*, std::size
         return false;
       }
     }
-    label_width = std::max(label_width, take.marker_names[m].size());
-    description_width = std::max(description_width, descriptions[m].size());
+    plan.label_width = std::max(plan.label_width, take.marker_names[m].size());
+    plan.description_width = std::max(plan.description_width, descriptions[m].size());
   }
   // A record is at most 32767 bytes: long strings leave fewer than 255 per parameter.
   const std::size_t overhead = 64;
-  const std::size_t per_parameter =
-      std::min({kMaxLabelsPerParameter, (kMaxRecord - overhead) / label_width,
-                (kMaxRecord - overhead) / description_width});
+  plan.per_parameter = std::min({kMaxLabelsPerParameter, (kMaxRecord - overhead) / plan.label_width,
+                                 (kMaxRecord - overhead) / plan.description_width});
+  return true;
+}
 
-  // The scale: negative for float storage; its size is what integer storage would need
-  // (the largest coordinate / 32000), as the user guide asks, so a converter to integers can
-  // use it. Coordinates are stored as they are: the reader does not apply the scale to floats.
+// The scale: negative for float storage; its size is what integer storage would need
+// (the largest coordinate / 32000), as the user guide asks, so a converter to integers can
+// use it. Coordinates are stored as they are: the reader does not apply the scale to floats.
+bool plan_scale(const Take& take, Plan& plan, std::string& error) {
+  const std::size_t points = plan.points;
   double largest = 0.0;
-  for (std::size_t f = 0; f < frames; ++f) {
+  for (std::size_t f = 0; f < plan.frames; ++f) {
     const double* row = take.positions.data() + f * points * 3;
     for (std::size_t m = 0; m < points; ++m) {
       const double* p = row + m * 3;
@@ -284,73 +308,75 @@ bool write_c3d(const Take& take, const std::function<bool(const void*, std::size
   }
   float scale = -static_cast<float>(largest / 32000.0);
   if (!(scale < 0.0f) || !std::isnormal(scale)) scale = -1.0f;
+  plan.scale = scale;
+  return true;
+}
 
-  // Parameters. POINT:DATA_START depends on the section's size, which does not depend on its
-  // value: build once to measure, then with the value.
-  const std::uint16_t frames_word = frames <= 0xffff ? static_cast<std::uint16_t>(frames) : 0xffff;
-  auto build_groups = [&](std::uint16_t data_start) {
-    std::vector<Group> groups;
-    Group point{"POINT", 1, "3-D point parameters", {}};
-    point.parameters.push_back(int16_parameter("USED", static_cast<std::uint16_t>(points), "Number of 3-D points per frame"));
-    point.parameters.push_back(int16_parameter("FRAMES", frames_word,
-                                               "Number of frames (65535: see TRIAL:ACTUAL_START_FIELD/END_FIELD)"));
-    point.parameters.push_back(int16_parameter("DATA_START", data_start, "Number of the first block of 3-D and analog data"));
-    point.parameters.push_back(float_parameter("SCALE", scale, "3-D scale factor (negative: float storage)"));
-    point.parameters.push_back(float_parameter("RATE", rate, "3-D frame rate in Hz"));
-    point.parameters.push_back(string_parameter("UNITS", unit_name(take.units), "3-D units"));
-    for (std::size_t k = 0, first_label = 0; first_label < points; ++k, first_label += per_parameter) {
-      const std::size_t count = std::min(per_parameter, points - first_label);
-      const std::string suffix = k == 0 ? "" : std::to_string(k + 1);
-      point.parameters.push_back(strings_parameter("LABELS" + suffix, take.marker_names, first_label, count,
-                                                   label_width, "3-D point labels"));
-      point.parameters.push_back(strings_parameter("DESCRIPTIONS" + suffix, descriptions, first_label, count,
-                                                   description_width, "3-D point descriptions"));
-    }
-    groups.push_back(std::move(point));
-    Group analog{"ANALOG", 2, "Analog data parameters", {}};
-    analog.parameters.push_back(int16_parameter("USED", 0, "Number of analog channels"));
-    analog.parameters.push_back(float_parameter("RATE", rate, "Analog sample rate in Hz"));
-    groups.push_back(std::move(analog));
-    Group manufacturer{"MANUFACTURER", 3, "Software that wrote the file", {}};
-    manufacturer.parameters.push_back(string_parameter("COMPANY", "romface", "Company"));
-    manufacturer.parameters.push_back(string_parameter("SOFTWARE", "romface", "Software"));
-    manufacturer.parameters.push_back(string_parameter("VERSION", version_text(), "Software version"));
-    groups.push_back(std::move(manufacturer));
-    if (last > 0xffff) {
-      Group trial{"TRIAL", 4, "Trial parameters", {}};
-      trial.parameters.push_back(field_parameter("ACTUAL_START_FIELD", static_cast<std::uint32_t>(first),
-                                                 "First frame (low word, high word)"));
-      trial.parameters.push_back(field_parameter("ACTUAL_END_FIELD", static_cast<std::uint32_t>(last),
-                                                 "Last frame (low word, high word)"));
-      groups.push_back(std::move(trial));
-    }
-    return groups;
-  };
-  std::string parameters;
-  if (!parameter_section(build_groups(0), parameters, error)) return false;
-  const std::uint16_t data_start = static_cast<std::uint16_t>(2 + parameters.size() / kBlock);
-  if (!parameter_section(build_groups(data_start), parameters, error)) return false;
+// The groups POINT, ANALOG, MANUFACTURER and, past frame 65,535, TRIAL.
+std::vector<Group> build_groups(const Take& take, const Plan& plan, std::uint16_t data_start) {
+  const std::size_t points = plan.points;
+  const std::uint16_t frames_word = plan.frames <= 0xffff ? static_cast<std::uint16_t>(plan.frames) : 0xffff;
+  std::vector<Group> groups;
+  Group point{"POINT", 1, "3-D point parameters", {}};
+  point.parameters.push_back(int16_parameter("USED", static_cast<std::uint16_t>(points), "Number of 3-D points per frame"));
+  point.parameters.push_back(int16_parameter("FRAMES", frames_word,
+                                             "Number of frames (65535: see TRIAL:ACTUAL_START_FIELD/END_FIELD)"));
+  point.parameters.push_back(int16_parameter("DATA_START", data_start, "Number of the first block of 3-D and analog data"));
+  point.parameters.push_back(float_parameter("SCALE", plan.scale, "3-D scale factor (negative: float storage)"));
+  point.parameters.push_back(float_parameter("RATE", plan.rate, "3-D frame rate in Hz"));
+  point.parameters.push_back(string_parameter("UNITS", unit_name(take.units), "3-D units"));
+  for (std::size_t k = 0, first_label = 0; first_label < points; ++k, first_label += plan.per_parameter) {
+    const std::size_t count = std::min(plan.per_parameter, points - first_label);
+    const std::string suffix = k == 0 ? "" : std::to_string(k + 1);
+    point.parameters.push_back(strings_parameter("LABELS" + suffix, take.marker_names, first_label, count,
+                                                 plan.label_width, "3-D point labels"));
+    point.parameters.push_back(strings_parameter("DESCRIPTIONS" + suffix, *plan.descriptions, first_label, count,
+                                                 plan.description_width, "3-D point descriptions"));
+  }
+  groups.push_back(std::move(point));
+  Group analog{"ANALOG", 2, "Analog data parameters", {}};
+  analog.parameters.push_back(int16_parameter("USED", 0, "Number of analog channels"));
+  analog.parameters.push_back(float_parameter("RATE", plan.rate, "Analog sample rate in Hz"));
+  groups.push_back(std::move(analog));
+  Group manufacturer{"MANUFACTURER", 3, "Software that wrote the file", {}};
+  manufacturer.parameters.push_back(string_parameter("COMPANY", "romface", "Company"));
+  manufacturer.parameters.push_back(string_parameter("SOFTWARE", "romface", "Software"));
+  manufacturer.parameters.push_back(string_parameter("VERSION", version_text(), "Software version"));
+  groups.push_back(std::move(manufacturer));
+  if (plan.last > 0xffff) {
+    Group trial{"TRIAL", 4, "Trial parameters", {}};
+    trial.parameters.push_back(field_parameter("ACTUAL_START_FIELD", static_cast<std::uint32_t>(plan.first),
+                                               "First frame (low word, high word)"));
+    trial.parameters.push_back(field_parameter("ACTUAL_END_FIELD", static_cast<std::uint32_t>(plan.last),
+                                               "Last frame (low word, high word)"));
+    groups.push_back(std::move(trial));
+  }
+  return groups;
+}
 
+// The header block (block 1).
+std::string build_header(const Plan& plan, std::uint16_t data_start) {
   std::string header(kBlock, '\0');
   header[0] = 2;  // the parameter section's block
   header[1] = static_cast<char>(kKey);
-  set_u16(header, 2, static_cast<std::uint16_t>(points));                                   // word 2
-  set_u16(header, 4, 0);                                                                    // word 3
-  set_u16(header, 6, static_cast<std::uint16_t>(std::min<long long>(first, 0xffff)));      // word 4
-  set_u16(header, 8, static_cast<std::uint16_t>(std::min<long long>(last, 0xffff)));       // word 5
-  set_u16(header, 10, 0);                                                                   // word 6
-  set_f32(header, 12, scale);                                                               // words 7-8
-  set_u16(header, 16, data_start);                                                          // word 9
-  set_u16(header, 18, 0);                                                                   // word 10
-  set_f32(header, 20, rate);                                                                // words 11-12
+  set_u16(header, 2, static_cast<std::uint16_t>(plan.points));                                  // word 2
+  set_u16(header, 4, 0);                                                                        // word 3
+  set_u16(header, 6, static_cast<std::uint16_t>(std::min<long long>(plan.first, 0xffff)));     // word 4
+  set_u16(header, 8, static_cast<std::uint16_t>(std::min<long long>(plan.last, 0xffff)));      // word 5
+  set_u16(header, 10, 0);                                                                       // word 6
+  set_f32(header, 12, plan.scale);                                                              // words 7-8
+  set_u16(header, 16, data_start);                                                              // word 9
+  set_u16(header, 18, 0);                                                                       // word 10
+  set_f32(header, 20, plan.rate);                                                               // words 11-12
   // Words 148-150 (label/range section, 4-character events) and 151 (events) stay 0.
+  return header;
+}
 
-  if (!sink(header.data(), header.size()) || !sink(parameters.data(), parameters.size())) {
-    error = "write failed";
-    return false;
-  }
-  std::string().swap(parameters);
-
+// The data section a chunk of frames at a time, the last block padded with zeros.
+bool write_frames(const Take& take, const Plan& plan, const std::function<bool(const void*, std::size_t)>& sink,
+                  std::string& error) {
+  const std::size_t frames = plan.frames;
+  const std::size_t points = plan.points;
   const std::size_t frame_bytes = points * 16;
   const std::size_t frames_per_chunk = std::max<std::size_t>(1, kChunkBytes / frame_bytes);
   std::vector<unsigned char> chunk(std::min(frames, frames_per_chunk) * frame_bytes);
@@ -388,6 +414,31 @@ bool write_c3d(const Take& take, const std::function<bool(const void*, std::size
     }
   }
   return true;
+}
+
+}  // namespace
+
+bool write_c3d(const Take& take, const std::function<bool(const void*, std::size_t)>& sink,
+               std::string& error, const C3dWriteOptions& options) {
+  error.clear();
+  Plan plan;
+  if (!check_take(take, options, plan, error) || !plan_strings(take, plan, error) ||
+      !plan_scale(take, plan, error))
+    return false;
+  // POINT:DATA_START depends on the section's size, which does not depend on its value: build
+  // once to measure, then with the value.
+  std::string parameters;
+  if (!parameter_section(build_groups(take, plan, 0), parameters, error)) return false;
+  const std::uint16_t data_start = static_cast<std::uint16_t>(2 + parameters.size() / kBlock);
+  if (!parameter_section(build_groups(take, plan, data_start), parameters, error)) return false;
+
+  const std::string header = build_header(plan, data_start);
+  if (!sink(header.data(), header.size()) || !sink(parameters.data(), parameters.size())) {
+    error = "write failed";
+    return false;
+  }
+  std::string().swap(parameters);
+  return write_frames(take, plan, sink, error);
 }
 
 bool format_c3d(const Take& take, std::string& out, std::string& error, const C3dWriteOptions& options) {

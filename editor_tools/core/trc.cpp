@@ -178,53 +178,52 @@ std::uint64_t digits_value(std::uint64_t word, int n) {
 
 enum class NumberStatus { ok, empty, not_a_number, not_finite };
 
-// Parse one field starting at p (spaces allowed around the number). On return *field_end points
-// at the field's terminator (Sep: tab or comma, CR, LF or end) when the status is ok/empty, or at
-// the first offending character otherwise; *number_begin at the first non-space character.
+// The row loop's steps are small functions that must stay inlined into it (the TRC parse is a
+// hot path, bench/bench_trc_parse.cpp).
+#if defined(__GNUC__) || defined(__clang__)
+#define ROMFACE_TRC_INLINE inline __attribute__((always_inline))
+#else
+#define ROMFACE_TRC_INLINE inline
+#endif
+
+// SWAR path (needs >= 24 bytes from p; it reads at most 17): [-]d{0,7}[.d{0,7}] read 8 bytes at
+// a time, digit runs counted and converted without a branch per character (the run lengths vary
+// field to field, so per-character branches mispredict). The mantissa is < 10^14, so the
+// division below is exact-over-exact and correctly rounded (Clinger), equal to what fast_float
+// returns. False when the field is not of that form (nothing written).
 template <char Sep>
-inline NumberStatus parse_number_field(const char* p, const char* end, double& value,
-                                       const char** number_begin, const char** field_end) {
-  while (p != end && *p == ' ') ++p;
-  *number_begin = p;
-  if (p == end || *p == Sep || is_eol(*p)) {
-    *field_end = p;
-    value = kNaN;
-    return NumberStatus::empty;
-  }
-  // SWAR path (>= 24 bytes left; it reads at most 17): [-]d{0,7}[.d{0,7}] read 8 bytes at a time, digit runs
-  // counted and converted without a branch per character (the run lengths vary field to field,
-  // so per-character branches mispredict). The mantissa is < 10^14, so the division below is
-  // exact-over-exact and correctly rounded (Clinger), equal to what fast_float returns.
-  if (end - p >= 24) {
-    const char* q = p;
-    const bool negative = (*q == '-');
-    q += negative;
-    const std::uint64_t int_word = load8(q);
-    const int int_digits = leading_digits(int_word);
-    if (int_digits < 8) {
-      std::uint64_t mantissa = digits_value(int_word, int_digits);
-      q += int_digits;
-      int frac_digits = 0;
-      if (*q == '.') {
-        ++q;
-        const std::uint64_t frac_word = load8(q);
-        frac_digits = leading_digits(frac_word);
-        mantissa = mantissa * kPow10Int[frac_digits] + digits_value(frac_word, frac_digits);
-        q += frac_digits;
-      }
-      const char t = *q;
-      if (frac_digits < 8 && (int_digits + frac_digits) > 0 &&
-          (t == Sep || t == '\n' || t == '\r')) {
-        const double v = static_cast<double>(mantissa) / kPow10[frac_digits];
-        value = negative ? -v : v;
-        *field_end = q;
-        return NumberStatus::ok;
-      }
-    }
-  }
-  // Scalar path: [-]digits[.digits] with at most 19 digits -> exact integer / exact power of
-  // ten, correctly rounded as above.
+ROMFACE_TRC_INLINE bool parse_swar(const char* p, double& value, const char** field_end) {
   const char* q = p;
+  const bool negative = (*q == '-');
+  q += negative;
+  const std::uint64_t int_word = load8(q);
+  const int int_digits = leading_digits(int_word);
+  if (int_digits >= 8) return false;
+  std::uint64_t mantissa = digits_value(int_word, int_digits);
+  q += int_digits;
+  int frac_digits = 0;
+  if (*q == '.') {
+    ++q;
+    const std::uint64_t frac_word = load8(q);
+    frac_digits = leading_digits(frac_word);
+    mantissa = mantissa * kPow10Int[frac_digits] + digits_value(frac_word, frac_digits);
+    q += frac_digits;
+  }
+  const char t = *q;
+  if (!(frac_digits < 8 && (int_digits + frac_digits) > 0 && (t == Sep || t == '\n' || t == '\r')))
+    return false;
+  const double v = static_cast<double>(mantissa) / kPow10[frac_digits];
+  value = negative ? -v : v;
+  *field_end = q;
+  return true;
+}
+
+// Scalar path: [-]digits[.digits] with at most 19 digits -> exact integer / exact power of
+// ten, correctly rounded as above. `q` is left where the digits end; false when the field is
+// not of that form (no value written).
+template <char Sep>
+ROMFACE_TRC_INLINE bool parse_plain(const char* p, const char* end, double& value, const char*& q) {
+  q = p;
   const bool negative = (*q == '-');
   if (negative || *q == '+') ++q;
   std::uint64_t mantissa = 0;
@@ -246,28 +245,47 @@ inline NumberStatus parse_number_field(const char* p, const char* end, double& v
   }
   const std::ptrdiff_t digits = int_digits + frac_digits;
   const bool terminated = (q == end || *q == Sep || *q == ' ' || is_eol(*q));
-  if (terminated && digits > 0 && digits <= 19 && mantissa <= (std::uint64_t{1} << 53)) {
-    double v = static_cast<double>(mantissa) / kPow10[frac_digits];
-    value = negative ? -v : v;
-  } else {
-    // General path: E-notation, long mantissas, NaN in any case, junk.
-    const char* start = (*p == '+') ? p + 1 : p;  // fast_float rejects a leading '+'
-    if (start != p && start != end && (*start == '+' || *start == '-')) {
+  if (!(terminated && digits > 0 && digits <= 19 && mantissa <= (std::uint64_t{1} << 53))) return false;
+  double v = static_cast<double>(mantissa) / kPow10[frac_digits];
+  value = negative ? -v : v;
+  return true;
+}
+
+// General path: E-notation, long mantissas, NaN in any case, junk. On ok `q` is where the
+// number ends.
+inline NumberStatus parse_general(const char* p, const char* end, double& value, const char*& q) {
+  const char* start = (*p == '+') ? p + 1 : p;  // fast_float rejects a leading '+'
+  if (start != p && start != end && (*start == '+' || *start == '-')) return NumberStatus::not_a_number;
+  double parsed = 0.0;
+  const fast_float::from_chars_result r = fast_float::from_chars(start, end, parsed);
+  if (r.ec != std::errc()) return NumberStatus::not_a_number;
+  q = r.ptr;
+  if (std::isinf(parsed)) return NumberStatus::not_finite;
+  value = parsed;
+  return NumberStatus::ok;
+}
+
+// Parse one field starting at p (spaces allowed around the number). On return *field_end points
+// at the field's terminator (Sep: tab or comma, CR, LF or end) when the status is ok/empty, or at
+// the first offending character otherwise; *number_begin at the first non-space character.
+template <char Sep>
+inline NumberStatus parse_number_field(const char* p, const char* end, double& value,
+                                       const char** number_begin, const char** field_end) {
+  while (p != end && *p == ' ') ++p;
+  *number_begin = p;
+  if (p == end || *p == Sep || is_eol(*p)) {
+    *field_end = p;
+    value = kNaN;
+    return NumberStatus::empty;
+  }
+  if (end - p >= 24 && parse_swar<Sep>(p, value, field_end)) return NumberStatus::ok;
+  const char* q = p;
+  if (!parse_plain<Sep>(p, end, value, q)) {
+    const NumberStatus general = parse_general(p, end, value, q);
+    if (general != NumberStatus::ok) {
       *field_end = p;
-      return NumberStatus::not_a_number;
+      return general;
     }
-    double parsed = 0.0;
-    const fast_float::from_chars_result r = fast_float::from_chars(start, end, parsed);
-    if (r.ec != std::errc()) {
-      *field_end = p;
-      return NumberStatus::not_a_number;
-    }
-    q = r.ptr;
-    if (std::isinf(parsed)) {
-      *field_end = p;
-      return NumberStatus::not_finite;
-    }
-    value = parsed;
   }
   while (q != end && *q == ' ') ++q;
   *field_end = q;
@@ -846,10 +864,20 @@ class Parser {
   // before it (the previous piece's or window's last) here. Results are the same for any
   // thread count.
   bool parse_window(const char* const window_end, bool final, bool read_ahead) {
-    const std::size_t columns = take_.marker_names.size() * 3;
     assert(final || (window_end != cursor_ && window_end[-1] == '\n'));
     (void)final;
     const std::size_t rows_before = take_.frame_numbers.size();
+    const std::size_t rows = cut_pieces(window_end, rows_before);
+    make_room(rows);
+    run_pieces(window_end, read_ahead);
+    if (!merge_pieces(rows_before)) return false;
+    cursor_ = window_end;
+    return true;
+  }
+
+  // Cuts [cursor_, window_end) at newlines into pieces_, one per thread; returns the row count
+  // their slots reach (from `rows_before`).
+  std::size_t cut_pieces(const char* const window_end, std::size_t rows_before) {
     const std::size_t min_piece = std::max<std::size_t>(options_.min_piece_bytes, 1);
     const std::size_t bytes = static_cast<std::size_t>(window_end - cursor_);
     std::size_t count = parallel_ ? std::min<std::size_t>(parallel_->threads(), bytes / min_piece) : 1;
@@ -877,8 +905,13 @@ class Parser {
       row += piece.max_rows;
       at = piece.end;
     }
-    // Slots for every piece's rows (within the reserved capacity unless the streamed estimate
-    // fell short: then grow by a quarter, not the vector's doubling).
+    return row;
+  }
+
+  // Slots for every piece's rows (within the reserved capacity unless the streamed estimate
+  // fell short: then grow by a quarter, not the vector's doubling).
+  void make_room(std::size_t row) {
+    const std::size_t columns = take_.marker_names.size() * 3;
     BigVector<double>& positions = take_.positions;
     if (row * columns > positions.capacity())
       reserve_large(positions, std::max(row * columns, positions.capacity() + positions.capacity() / 4 + 1024 * columns));
@@ -889,28 +922,38 @@ class Parser {
     positions.resize(row * columns);
     take_.frame_numbers.resize(row);
     take_.times.resize(row);
+  }
 
+  // Parses the pieces, on the pool when there are several; item `count` (with read_ahead)
+  // reads the next chunk behind the window.
+  void run_pieces(const char* const window_end, bool read_ahead) {
+    std::vector<Piece>& pieces = pieces_;
+    const std::size_t count = pieces.size();
     auto run_piece = [&](Piece& piece) {
       piece.error.file = error_.file;
       piece.ok = (sep_ == ',') ? parse_piece<','>(piece) : parse_piece<'\t'>(piece);
     };
-    // Item `count` (with read_ahead) reads the next chunk behind the window.
     const std::size_t items = count + (read_ahead ? 1 : 0);
     if (items == 1) {
       run_piece(pieces[0]);
-    } else {
-      parallel_->for_each(items, 1, [&](std::size_t begin, std::size_t end, unsigned) {
-        for (std::size_t k = begin; k < end; ++k) {
-          if (k == count) read_ahead_ok_ = source_->prefetch(window_end);
-          else run_piece(pieces[k]);
-        }
-      });
+      return;
     }
-    // In file order: a piece's first row against the row before it, then the piece's own first
-    // error (the first failing piece holds the file's first error); close up the gaps left by
-    // blank lines.
+    parallel_->for_each(items, 1, [&](std::size_t begin, std::size_t end, unsigned) {
+      for (std::size_t k = begin; k < end; ++k) {
+        if (k == count) read_ahead_ok_ = source_->prefetch(window_end);
+        else run_piece(pieces[k]);
+      }
+    });
+  }
+
+  // In file order: a piece's first row against the row before it, then the piece's own first
+  // error (the first failing piece holds the file's first error); close up the gaps left by
+  // blank lines.
+  bool merge_pieces(std::size_t rows_before) {
+    const std::size_t columns = take_.marker_names.size() * 3;
+    BigVector<double>& positions = take_.positions;
     std::size_t write = rows_before;
-    for (Piece& piece : pieces) {
+    for (Piece& piece : pieces_) {
       if (piece.has_first && have_last_row_) {
         if (!check_order(last_row_, piece.first.time, piece.first.frame, piece.first.line,
                          piece.first.time_column, stats_, error_))
@@ -939,7 +982,6 @@ class Parser {
     positions.resize(write * columns);
     take_.frame_numbers.resize(write);
     take_.times.resize(write);
-    cursor_ = window_end;
     return true;
   }
 
@@ -973,6 +1015,120 @@ class Parser {
     return true;
   }
 
+  // Frame#: up to 18 digits inline, longer (or overflowing) ones through from_chars, then the
+  // separator before Time; p is left after it.
+  template <char Sep>
+  ROMFACE_TRC_INLINE static bool parse_frame_field(const char*& p, const char* end, const char* line_begin,
+                                                   std::size_t line_number, long& frame, TakeError& error) {
+    std::from_chars_result fr{p, std::errc()};
+    {
+      const char* q = p + (*p == '-');
+      const char* const digits = q;
+      unsigned long v = 0;
+      while (q != end && static_cast<unsigned char>(*q - '0') < 10 && q - digits < 18) {
+        v = v * 10 + static_cast<unsigned>(*q - '0');
+        ++q;
+      }
+      if (q != digits && (q == end || static_cast<unsigned char>(*q - '0') >= 10)) {
+        frame = (*p == '-') ? -static_cast<long>(v) : static_cast<long>(v);
+        fr.ptr = q;
+      } else {
+        fr = std::from_chars(p, end, frame);
+      }
+    }
+    if (fr.ec != std::errc()) {
+      const char* stop = p;
+      while (stop != end && *stop != Sep && !is_eol(*stop)) ++stop;
+      return set_error(error, line_number, column(line_begin, p),
+                       "frame number \"" + excerpt(span(p, stop)) + "\" is not an integer");
+    }
+    p = fr.ptr;
+    while (p != end && *p == ' ') ++p;
+    if (p == end || *p != Sep) {
+      if (p == end || is_eol(*p)) {
+        return set_error(error, line_number, column(line_begin, p), "row ends after the frame number (no time)");
+      }
+      const char* stop = p;
+      while (stop != end && *stop != Sep && !is_eol(*stop)) ++stop;
+      const char* first = line_begin;
+      while (*first == ' ') ++first;
+      return set_error(error, line_number, column(line_begin, first),
+                       "frame number \"" + excerpt(span(first, stop)) + "\" is not an integer");
+    }
+    ++p;
+    return true;
+  }
+
+  // Time, which must be present.
+  template <char Sep>
+  ROMFACE_TRC_INLINE bool parse_time_field(const char*& p, const char* end, const char* line_begin,
+                                           std::size_t line_number, double& time, TakeError& error) const {
+    const char* number_begin = nullptr;
+    const char* field_end = nullptr;
+    const NumberStatus status = parse_number_field<Sep>(p, end, time, &number_begin, &field_end);
+    if (status != NumberStatus::ok) {
+      if (status == NumberStatus::empty) {
+        return set_error(error, line_number, column(line_begin, number_begin), "time is missing");
+      }
+      return field_error(status, line_begin, line_number, number_begin, 0, error);
+    }
+    p = field_end;
+    return true;
+  }
+
+  // The coordinates into out[0, columns): `fields` is how many were present (the rest are
+  // NaN); fields past the named markers are checked and counted.
+  template <char Sep>
+  ROMFACE_TRC_INLINE bool parse_coordinates(const char*& p, const char* end, const char* line_begin,
+                                            std::size_t line_number, double* out, std::size_t& fields,
+                                            RowStats& stats, TakeError& error) const {
+    const std::size_t columns = take_.marker_names.size() * 3;
+    std::size_t c = 0;
+    if (p != end && *p == Sep) {
+      ++p;
+      for (; c < columns; ++c) {
+        const char* number_begin = nullptr;
+        const char* field_end = nullptr;
+        const NumberStatus status = parse_number_field<Sep>(p, end, out[c], &number_begin, &field_end);
+        if (status > NumberStatus::empty) {
+          return field_error(status, line_begin, line_number, number_begin, c + 1, error);
+        }
+        p = field_end;
+        if (p != end && *p == Sep) {
+          ++p;
+        } else {
+          ++c;
+          break;
+        }
+      }
+    }
+    fields = c;
+    if (c < columns) {
+      std::fill(out + c, out + columns, kNaN);
+    } else if (p != end && !is_eol(*p)) {
+      if (!parse_extra_fields<Sep>(p, end, line_begin, line_number, stats, error)) return false;
+    }
+    return true;
+  }
+
+  // The line ending: LF or CRLF, or the end of the piece (an unterminated last row, which must
+  // hold every field).
+  ROMFACE_TRC_INLINE static bool end_row(const char*& p, const char* end, const char* line_begin,
+                                         std::size_t line_number, std::size_t fields, std::size_t columns,
+                                         TakeError& error) {
+    if (p != end && *p == '\r') ++p;
+    if (p != end && *p == '\n') {
+      ++p;
+    } else if (p != end) {
+      return set_error(error, line_number, column(line_begin, p), "unexpected carriage return inside a row");
+    } else if (fields < columns) {
+      return set_error(error, line_number, column(line_begin, p),
+                       "file ends in the middle of a row (" + std::to_string(2 + fields) + " of " +
+                           std::to_string(2 + columns) + " fields); is it truncated?");
+    }
+    return true;
+  }
+
   // The rows of one piece; reads only the header's results (marker names) and the buffer.
   template <char Sep>
   bool parse_piece(Piece& piece) const {
@@ -1002,95 +1158,15 @@ class Parser {
         }
         while (*p == ' ') ++p;
       }
-      double* const out = positions + row * columns;
-      // Frame#: up to 18 digits inline, longer (or overflowing) ones through from_chars.
       long frame = 0;
-      std::from_chars_result fr{p, std::errc()};
-      {
-        const char* q = p + (*p == '-');
-        const char* const digits = q;
-        unsigned long v = 0;
-        while (q != end && static_cast<unsigned char>(*q - '0') < 10 && q - digits < 18) {
-          v = v * 10 + static_cast<unsigned>(*q - '0');
-          ++q;
-        }
-        if (q != digits && (q == end || static_cast<unsigned char>(*q - '0') >= 10)) {
-          frame = (*p == '-') ? -static_cast<long>(v) : static_cast<long>(v);
-          fr.ptr = q;
-        } else {
-          fr = std::from_chars(p, end, frame);
-        }
-      }
-      if (fr.ec != std::errc()) {
-        const char* stop = p;
-        while (stop != end && *stop != Sep && !is_eol(*stop)) ++stop;
-        return set_error(error, line_number, column(line_begin, p),
-                         "frame number \"" + excerpt(span(p, stop)) + "\" is not an integer");
-      }
-      p = fr.ptr;
-      while (p != end && *p == ' ') ++p;
-      if (p == end || *p != Sep) {
-        if (p == end || is_eol(*p)) {
-          return set_error(error, line_number, column(line_begin, p),
-                           "row ends after the frame number (no time)");
-        }
-        const char* stop = p;
-        while (stop != end && *stop != Sep && !is_eol(*stop)) ++stop;
-        const char* first = line_begin;
-        while (*first == ' ') ++first;
-        return set_error(error, line_number, column(line_begin, first),
-                         "frame number \"" + excerpt(span(first, stop)) + "\" is not an integer");
-      }
-      ++p;
-      // Time
       double time = 0.0;
-      const char* number_begin = nullptr;
-      const char* field_end = nullptr;
-      NumberStatus status = parse_number_field<Sep>(p, end, time, &number_begin, &field_end);
-      if (status != NumberStatus::ok) {
-        if (status == NumberStatus::empty) {
-          return set_error(error, line_number, column(line_begin, number_begin), "time is missing");
-        }
-        return field_error(status, line_begin, line_number, number_begin, 0, error);
-      }
-      p = field_end;
-      // Coordinates
-      std::size_t c = 0;
-      bool short_row = false;
-      if (p != end && *p == Sep) {
-        ++p;
-        for (; c < columns; ++c) {
-          status = parse_number_field<Sep>(p, end, out[c], &number_begin, &field_end);
-          if (status > NumberStatus::empty) {
-            return field_error(status, line_begin, line_number, number_begin, c + 1, error);
-          }
-          p = field_end;
-          if (p != end && *p == Sep) {
-            ++p;
-          } else {
-            ++c;
-            break;
-          }
-        }
-      }
-      if (c < columns) {
-        short_row = true;
-        std::fill(out + c, out + columns, kNaN);
-      } else if (p != end && !is_eol(*p)) {
-        if (!parse_extra_fields<Sep>(p, end, line_begin, line_number, stats, error)) return false;
-      }
-      // Line ending.
-      if (p != end && *p == '\r') ++p;
-      if (p != end && *p == '\n') {
-        ++p;
-      } else if (p != end) {
-        return set_error(error, line_number, column(line_begin, p),
-                         "unexpected carriage return inside a row");
-      } else if (short_row) {
-        return set_error(error, line_number, column(line_begin, p),
-                         "file ends in the middle of a row (" + std::to_string(2 + c) + " of " +
-                             std::to_string(2 + columns) + " fields); is it truncated?");
-      }
+      std::size_t fields = 0;
+      if (!parse_frame_field<Sep>(p, end, line_begin, line_number, frame, error) ||
+          !parse_time_field<Sep>(p, end, line_begin, line_number, time, error) ||
+          !parse_coordinates<Sep>(p, end, line_begin, line_number, positions + row * columns, fields, stats,
+                                  error) ||
+          !end_row(p, end, line_begin, line_number, fields, columns, error))
+        return false;
       // Order against the previous row (the piece's first row is checked on merging).
       if (row != piece.first_row) {
         if (!(time > previous.time) || frame <= previous.frame || frame - 1 != previous.frame) {
