@@ -132,30 +132,35 @@ struct BonePlan {
   std::vector<Range> angle;      // degrees
 };
 
-}  // namespace
+// The model's rest pose and what sampling a pose needs: parents, evaluation order, the joints'
+// linear parts (scratch) and their model-space translations at rest.
+struct Skeleton {
+  std::vector<romface_gltf::LocalTransform> rest;
+  std::vector<int> parents;
+  std::vector<int> order;
+  std::vector<glm::dmat3> linear;
+  std::vector<glm::dvec3> rest_model;
+};
 
-ClipLimitsResult derive_limits_from_clip(const OrderedJson& mapping,
-                                         const romface_gltf::GltfModel& model,
-                                         const romface_gltf::Animation& clip,
-                                         const ClipLimitsOptions& options,
-                                         const std::string& mapping_source) {
-  ClipLimitsResult result;
-  result.mapping = mapping;
-  const std::string default_space = mapping.value("limits_space", std::string("local"));
+Skeleton rest_skeleton(const romface_gltf::GltfModel& model) {
+  Skeleton s;
+  s.rest = model.rest_pose();
+  s.parents = model.joint_parents();
+  std::string order_error;
+  if (!romface_gltf::build_evaluation_order(s.parents, s.order, order_error))
+    throw DataError{model.source_path + ": " + order_error};
+  s.linear.resize(s.rest.size());
+  s.rest_model.resize(s.rest.size());
+  model_translations(s.rest, s.parents, s.order, s.linear, s.rest_model);
+  return s;
+}
+
+// What to measure per mapped bone; every range starts at the rest pose, so it stays inside.
+std::vector<BonePlan> plan_bones(const OrderedJson& mapping, const romface_gltf::GltfModel& model,
+                                 const Skeleton& skeleton, const std::string& default_space,
+                                 const std::string& mapping_source) {
   std::vector<std::string> joint_names;
   for (const romface_gltf::Joint& joint : model.joints) joint_names.push_back(joint.name);
-
-  const std::vector<romface_gltf::LocalTransform> rest = model.rest_pose();
-  const std::vector<int> parents = model.joint_parents();
-  std::vector<int> order;
-  std::string order_error;
-  if (!romface_gltf::build_evaluation_order(parents, order, order_error))
-    throw DataError{model.source_path + ": " + order_error};
-  std::vector<glm::dmat3> linear(rest.size());
-  std::vector<glm::dvec3> rest_model(rest.size()), model_t(rest.size());
-  model_translations(rest, parents, order, linear, rest_model);
-
-  // What to measure per mapped bone; every range starts at the rest pose, so it stays inside.
   std::vector<BonePlan> plans;
   const OrderedJson& bones = mapping.at("bones");
   for (size_t i = 0; i < bones.size(); ++i) {
@@ -175,7 +180,7 @@ ClipLimitsResult derive_limits_from_clip(const OrderedJson& mapping,
       const OrderedJson& limits = entry.at("limits");
       plan.model_space = limits.value("space", default_space) == "model";
       for (int a = 0; a < 3; ++a) {
-        const double r = plan.model_space ? rest_model[j][a] : 0.0;
+        const double r = plan.model_space ? skeleton.rest_model[j][a] : 0.0;
         plan.pos[a] = Range{r, r};
       }
     }
@@ -186,14 +191,19 @@ ClipLimitsResult derive_limits_from_clip(const OrderedJson& mapping,
       }
     plans.push_back(std::move(plan));
   }
+  return plans;
+}
 
-  const std::vector<float> times = sample_times(clip, options.rate_hz);
-  result.sample_count = times.size();
+// Samples the clip at `times` and widens every plan's ranges to what each pose reaches.
+void measure_clip(const romface_gltf::GltfModel& model, const romface_gltf::Animation& clip,
+                  const std::vector<float>& times, Skeleton& skeleton, std::vector<BonePlan>& plans) {
+  const std::vector<romface_gltf::LocalTransform>& rest = skeleton.rest;
+  std::vector<glm::dvec3> model_t(rest.size());
   std::vector<romface_gltf::LocalTransform> pose;
   for (float time : times) {
     pose = rest;
     romface_gltf::sample_animation(model, clip, time, pose);
-    model_translations(pose, parents, order, linear, model_t);
+    model_translations(pose, skeleton.parents, skeleton.order, skeleton.linear, model_t);
     for (BonePlan& plan : plans) {
       const size_t j = size_t(plan.joint);
       if (plan.position)
@@ -201,7 +211,7 @@ ClipLimitsResult derive_limits_from_clip(const OrderedJson& mapping,
           const double value =
               plan.model_space ? model_t[j][a]
                                : double(pose[j].translation[a]) - double(rest[j].translation[a]);
-          const double at_rest = plan.model_space ? rest_model[j][a] : 0.0;
+          const double at_rest = plan.model_space ? skeleton.rest_model[j][a] : 0.0;
           plan.pos[a].add(value, at_rest, kMovedMetres);
         }
       // The runtime turns a bone by q_n * ... * q_1 * rest: peel q_1 first, from the right.
@@ -214,66 +224,95 @@ ClipLimitsResult derive_limits_from_clip(const OrderedJson& mapping,
       }
     }
   }
+}
 
-  for (BonePlan& plan : plans) {
-    OrderedJson& entry = result.mapping["bones"][plan.entry];
-    const std::string who = "bones[" + std::to_string(plan.entry) + "] " + in_quotes(plan.name);
-    bool moved = false, kept_part = false;
-    std::vector<std::string> lines;
-    if (plan.position) {
-      const bool pos_moved = plan.pos[0].moved || plan.pos[1].moved || plan.pos[2].moved;
-      OrderedJson& limits = entry["limits"];
-      if (pos_moved) {
-        moved = true;
-        std::array<double, 3> lo{}, hi{};
-        std::string locked;
-        for (int a = 0; a < 3; ++a) {
-          Range r = plan.pos[a];
-          widen(r, options.margin_percent, -1e30, 1e30);
-          lo[size_t(a)] = round_to_float(r.min);
-          hi[size_t(a)] = round_to_float(r.max);
-          if (lo[size_t(a)] == hi[size_t(a)])
-            locked += std::string(locked.empty() ? "" : ", ") + kAxisNames[a];
-        }
-        const std::string before =
-            "min " + vec_text(limits.at("min")) + " max " + vec_text(limits.at("max"));
-        limits["min"] = OrderedJson::array({lo[0], lo[1], lo[2]});
-        limits["max"] = OrderedJson::array({hi[0], hi[1], hi[2]});
-        lines.push_back(who + ": limits (" + (plan.model_space ? "model" : "local") +
-                        " space) " + before + " -> min " + vec_text(lo) + " max " + vec_text(hi) +
-                        (locked.empty() ? "" : " (" + locked + " locked: the clip does not move "
-                                                   "the bone along " +
-                                                   (locked.size() == 1 ? "it" : "them") + ")"));
-      } else {
-        kept_part = true;
-        lines.push_back(who + ": not moved by the clip: position limits kept");
-      }
-    }
-    for (size_t c = 0; c < plan.axes.size(); ++c) {
-      OrderedJson& channel = entry["rotation"][c];
-      const std::string axis = channel.at("axis").dump();
-      if (!plan.angle[c].moved) {
-        kept_part = true;
-        lines.push_back(who + ": rotation[" + std::to_string(c) + "] about " + axis +
-                        ": not turned by the clip: angle limits kept");
-        continue;
-      }
-      moved = true;
-      Range r = plan.angle[c];
-      widen(r, options.margin_percent, -180.0, 180.0);
-      const double lo = std::min(0.0, round_to_float(r.min));
-      const double hi = std::max(0.0, round_to_float(r.max));
-      const std::string before = "[" + float_text(channel.at("min_deg").get<double>()) + ", " +
-                                 float_text(channel.at("max_deg").get<double>()) + "]";
-      channel["min_deg"] = lo;
-      channel["max_deg"] = hi;
-      lines.push_back(who + ": rotation[" + std::to_string(c) + "] about " + axis + ": " +
-                      before + " -> [" + float_text(lo) + ", " + float_text(hi) + "] deg");
-    }
-    if (moved) ++result.changed_bones;
-    if (kept_part && !moved) ++result.unmoved_bones;
-    result.report.insert(result.report.end(), lines.begin(), lines.end());
+// A bone's position limits from what the clip reached (with the margin); false when the clip
+// does not move it (the limits are kept). One report line either way.
+bool update_position_limits(const BonePlan& plan, OrderedJson& limits, const std::string& who,
+                            const ClipLimitsOptions& options, std::vector<std::string>& lines) {
+  const bool pos_moved = plan.pos[0].moved || plan.pos[1].moved || plan.pos[2].moved;
+  if (!pos_moved) {
+    lines.push_back(who + ": not moved by the clip: position limits kept");
+    return false;
   }
+  std::array<double, 3> lo{}, hi{};
+  std::string locked;
+  for (int a = 0; a < 3; ++a) {
+    Range r = plan.pos[a];
+    widen(r, options.margin_percent, -1e30, 1e30);
+    lo[size_t(a)] = round_to_float(r.min);
+    hi[size_t(a)] = round_to_float(r.max);
+    if (lo[size_t(a)] == hi[size_t(a)])
+      locked += std::string(locked.empty() ? "" : ", ") + kAxisNames[a];
+  }
+  const std::string before = "min " + vec_text(limits.at("min")) + " max " + vec_text(limits.at("max"));
+  limits["min"] = OrderedJson::array({lo[0], lo[1], lo[2]});
+  limits["max"] = OrderedJson::array({hi[0], hi[1], hi[2]});
+  lines.push_back(who + ": limits (" + (plan.model_space ? "model" : "local") + " space) " + before +
+                  " -> min " + vec_text(lo) + " max " + vec_text(hi) +
+                  (locked.empty() ? "" : " (" + locked + " locked: the clip does not move "
+                                             "the bone along " +
+                                             (locked.size() == 1 ? "it" : "them") + ")"));
+  return true;
+}
+
+// Rotation channel c's angle limits, the same way.
+bool update_angle_limits(const BonePlan& plan, size_t c, OrderedJson& channel, const std::string& who,
+                         const ClipLimitsOptions& options, std::vector<std::string>& lines) {
+  const std::string axis = channel.at("axis").dump();
+  if (!plan.angle[c].moved) {
+    lines.push_back(who + ": rotation[" + std::to_string(c) + "] about " + axis +
+                    ": not turned by the clip: angle limits kept");
+    return false;
+  }
+  Range r = plan.angle[c];
+  widen(r, options.margin_percent, -180.0, 180.0);
+  const double lo = std::min(0.0, round_to_float(r.min));
+  const double hi = std::max(0.0, round_to_float(r.max));
+  const std::string before = "[" + float_text(channel.at("min_deg").get<double>()) + ", " +
+                             float_text(channel.at("max_deg").get<double>()) + "]";
+  channel["min_deg"] = lo;
+  channel["max_deg"] = hi;
+  lines.push_back(who + ": rotation[" + std::to_string(c) + "] about " + axis + ": " + before + " -> [" +
+                  float_text(lo) + ", " + float_text(hi) + "] deg");
+  return true;
+}
+
+// Writes a bone's measured limits into its mapping entry and counts and reports it.
+void update_bone(const BonePlan& plan, const ClipLimitsOptions& options, ClipLimitsResult& result) {
+  OrderedJson& entry = result.mapping["bones"][plan.entry];
+  const std::string who = "bones[" + std::to_string(plan.entry) + "] " + in_quotes(plan.name);
+  bool moved = false, kept_part = false;
+  std::vector<std::string> lines;
+  if (plan.position) {
+    if (update_position_limits(plan, entry["limits"], who, options, lines)) moved = true;
+    else kept_part = true;
+  }
+  for (size_t c = 0; c < plan.axes.size(); ++c) {
+    if (update_angle_limits(plan, c, entry["rotation"][c], who, options, lines)) moved = true;
+    else kept_part = true;
+  }
+  if (moved) ++result.changed_bones;
+  if (kept_part && !moved) ++result.unmoved_bones;
+  result.report.insert(result.report.end(), lines.begin(), lines.end());
+}
+
+}  // namespace
+
+ClipLimitsResult derive_limits_from_clip(const OrderedJson& mapping,
+                                         const romface_gltf::GltfModel& model,
+                                         const romface_gltf::Animation& clip,
+                                         const ClipLimitsOptions& options,
+                                         const std::string& mapping_source) {
+  ClipLimitsResult result;
+  result.mapping = mapping;
+  const std::string default_space = mapping.value("limits_space", std::string("local"));
+  Skeleton skeleton = rest_skeleton(model);
+  std::vector<BonePlan> plans = plan_bones(mapping, model, skeleton, default_space, mapping_source);
+  const std::vector<float> times = sample_times(clip, options.rate_hz);
+  result.sample_count = times.size();
+  measure_clip(model, clip, times, skeleton, plans);
+  for (const BonePlan& plan : plans) update_bone(plan, options, result);
   return result;
 }
 

@@ -67,6 +67,73 @@ OrderedJson jaw_channel() {
       {OrderedJson{{"axis", "x"}, {"driver", "-y"}, {"min_deg", 0}, {"max_deg", 0}}});
 }
 
+[[noreturn]] void fail_at(const std::string& where, const Field& field, const std::string& what) {
+  throw DataError{where + ":" + std::to_string(field.column) + ": " + what};
+}
+
+// Positional and Rotational: true or false each, exactly one true.
+void parse_drive_flags(const std::vector<Field>& fields, const std::string& where, LegacyBone& bone) {
+  bool flags[2];
+  for (int f = 0; f < 2; ++f) {
+    const Field& field = fields[size_t(2 + f)];
+    const std::string value = lower(field.text);
+    if (value != "true" && value != "false")
+      fail_at(where, field, std::string(kFieldNames[2 + f]) + " of bone " + in_quotes(bone.bone) + " is " +
+                                in_quotes(field.text) + ": expected true or false");
+    flags[f] = value == "true";
+  }
+  if (flags[0] == flags[1])
+    fail_at(where, fields[2], "bone " + in_quotes(bone.bone) + " has Positional " + (flags[0] ? "true" : "false") +
+                                  " and Rotational " + (flags[1] ? "true" : "false") +
+                                  ": exactly one must be true");
+  bone.positional = flags[0];
+}
+
+// minX maxX minY maxY minZ maxZ: finite numbers that fit a float, min <= max per axis.
+void parse_limits(const std::vector<Field>& fields, const std::string& where, LegacyBone& bone) {
+  for (int k = 0; k < 6; ++k) {
+    const Field& field = fields[size_t(4 + k)];
+    const char* name = kFieldNames[4 + k];
+    errno = 0;
+    char* stop = nullptr;
+    const double value = field.text.empty() ? 0.0 : std::strtod(field.text.c_str(), &stop);
+    if (field.text.empty() || stop != field.text.c_str() + field.text.size())
+      fail_at(where, field, std::string(name) + " of bone " + in_quotes(bone.bone) + " is " +
+                                in_quotes(field.text) + ": not a number");
+    if (!std::isfinite(value) || std::fabs(value) > double(FLT_MAX))
+      fail_at(where, field, std::string(name) + " of bone " + in_quotes(bone.bone) + " is " +
+                                in_quotes(field.text) + ": not a finite number that fits a float");
+    (k % 2 == 0 ? bone.min : bone.max)[k / 2] = value;
+  }
+  for (int a = 0; a < 3; ++a)
+    if (bone.min[a] > bone.max[a])
+      fail_at(where, fields[size_t(4 + 2 * a)],
+              "bone " + in_quotes(bone.bone) + ": min" + char(std::toupper(kAxisNames[a][0])) + " " +
+                  fields[size_t(4 + 2 * a)].text + " is greater than max" +
+                  char(std::toupper(kAxisNames[a][0])) + " " + fields[size_t(5 + 2 * a)].text);
+}
+
+// One bone line of ten fields.
+LegacyBone parse_bone_line(const std::vector<Field>& fields, const std::string& line, int line_number,
+                           const std::string& where) {
+  if (fields.size() != size_t(kFieldCount)) {
+    const Field& culprit = fields.size() > size_t(kFieldCount) ? fields[kFieldCount]
+                                                               : Field{"", int(line.size()) + 1};
+    fail_at(where, culprit,
+            "expected " + std::to_string(kFieldCount) +
+                " tab-separated fields (BoneNames MarkerNames Positional Rotational minX "
+                "maxX minY maxY minZ maxZ), found " + std::to_string(fields.size()) +
+                (fields.empty() ? "" : " (bone " + in_quotes(fields[0].text) + ")"));
+  }
+  LegacyBone bone;
+  bone.line = line_number;
+  bone.bone = fields[0].text;
+  bone.marker = fields[1].text;
+  parse_drive_flags(fields, where, bone);
+  parse_limits(fields, where, bone);
+  return bone;
+}
+
 }  // namespace
 
 std::vector<LegacyBone> parse_legacy_mapping(const std::string& text, const std::string& source) {
@@ -85,64 +152,15 @@ std::vector<LegacyBone> parse_legacy_mapping(const std::string& text, const std:
     const std::vector<Field> fields = split_fields(line);
     if (fields.empty()) continue;
     const std::string where = source + ":" + std::to_string(line_number);
-    const auto fail = [&](const Field& field, const std::string& what) {
-      throw DataError{where + ":" + std::to_string(field.column) + ": " + what};
-    };
     if (first_content) {
       first_content = false;
       if (lower(fields[0].text) == "bonenames") continue;  // the header line
     }
-    if (fields.size() != size_t(kFieldCount)) {
-      const Field& culprit = fields.size() > size_t(kFieldCount)
-                                 ? fields[kFieldCount]
-                                 : Field{"", int(line.size()) + 1};
-      fail(culprit, "expected " + std::to_string(kFieldCount) +
-                        " tab-separated fields (BoneNames MarkerNames Positional Rotational minX "
-                        "maxX minY maxY minZ maxZ), found " + std::to_string(fields.size()) +
-                        (fields.empty() ? "" : " (bone " + in_quotes(fields[0].text) + ")"));
-    }
-    LegacyBone bone;
-    bone.line = line_number;
-    bone.bone = fields[0].text;
-    bone.marker = fields[1].text;
-    bool flags[2];
-    for (int f = 0; f < 2; ++f) {
-      const Field& field = fields[size_t(2 + f)];
-      const std::string value = lower(field.text);
-      if (value != "true" && value != "false")
-        fail(field, std::string(kFieldNames[2 + f]) + " of bone " + in_quotes(bone.bone) +
-                        " is " + in_quotes(field.text) + ": expected true or false");
-      flags[f] = value == "true";
-    }
-    if (flags[0] == flags[1])
-      fail(fields[2], "bone " + in_quotes(bone.bone) + " has Positional " +
-                          (flags[0] ? "true" : "false") + " and Rotational " +
-                          (flags[1] ? "true" : "false") + ": exactly one must be true");
-    bone.positional = flags[0];
-    for (int k = 0; k < 6; ++k) {
-      const Field& field = fields[size_t(4 + k)];
-      const char* name = kFieldNames[4 + k];
-      errno = 0;
-      char* stop = nullptr;
-      const double value = field.text.empty() ? 0.0 : std::strtod(field.text.c_str(), &stop);
-      if (field.text.empty() || stop != field.text.c_str() + field.text.size())
-        fail(field, std::string(name) + " of bone " + in_quotes(bone.bone) + " is " +
-                        in_quotes(field.text) + ": not a number");
-      if (!std::isfinite(value) || std::fabs(value) > double(FLT_MAX))
-        fail(field, std::string(name) + " of bone " + in_quotes(bone.bone) + " is " +
-                        in_quotes(field.text) + ": not a finite number that fits a float");
-      (k % 2 == 0 ? bone.min : bone.max)[k / 2] = value;
-    }
-    for (int a = 0; a < 3; ++a)
-      if (bone.min[a] > bone.max[a])
-        fail(fields[size_t(4 + 2 * a)],
-             "bone " + in_quotes(bone.bone) + ": min" + char(std::toupper(kAxisNames[a][0])) + " " +
-                 fields[size_t(4 + 2 * a)].text + " is greater than max" +
-                 char(std::toupper(kAxisNames[a][0])) + " " + fields[size_t(5 + 2 * a)].text);
+    LegacyBone bone = parse_bone_line(fields, line, line_number, where);
     const auto earlier = line_of_bone.find(bone.bone);
     if (earlier != line_of_bone.end())
-      fail(fields[0], "bone " + in_quotes(bone.bone) + " is listed twice (also on line " +
-                          std::to_string(earlier->second) + "): a bone is driven once");
+      fail_at(where, fields[0], "bone " + in_quotes(bone.bone) + " is listed twice (also on line " +
+                                    std::to_string(earlier->second) + "): a bone is driven once");
     line_of_bone.emplace(bone.bone, line_number);
     bones.push_back(bone);
   }
@@ -181,13 +199,10 @@ std::vector<std::string> mirror_names(const std::string& name) {
   return names;
 }
 
-LegacyImport import_legacy_mapping(const std::vector<LegacyBone>& bones, const std::string& source,
-                                   const std::string& method) {
-  std::map<std::string, const LegacyBone*> by_name;
-  for (const LegacyBone& b : bones) by_name.emplace(b.bone, &b);
+namespace {
 
-  LegacyImport result;
-  OrderedJson& m = result.mapping;
+// The mapping's fields before its bones.
+void mapping_header(OrderedJson& m, const std::string& source, const std::string& method) {
   m["format"] = "romface.mapping";
   m["version"] = 1;
   m["name"] = "imported from " + source;
@@ -203,68 +218,96 @@ LegacyImport import_legacy_mapping(const std::vector<LegacyBone>& bones, const s
   m["capture_to_model"] = OrderedJson{{"axes", OrderedJson::array({"x", "y", "z"})}};
   m["limits_space"] = "model";
   m["bones"] = OrderedJson::array();
+}
 
-  for (const LegacyBone& b : bones) {
-    const std::string where = source + ":" + std::to_string(b.line) + ": bone " + in_quotes(b.bone);
-    const auto warn = [&](const std::string& what) {
-      result.warnings.push_back(where + ": " + what);
-    };
-    OrderedJson entry;
-    std::string comment;
-    bool positional = b.positional;
-    if (!b.positional && !all_zero(b)) {
-      const LegacyBone* mirror = nullptr;
-      for (const std::string& name : mirror_names(b.bone)) {
-        const auto found = by_name.find(name);
-        if (found != by_name.end()) {
-          mirror = found->second;
-          break;
-        }
-      }
-      if (mirror && mirror->positional) {
-        positional = true;
-        comment = "Marked rotational in the legacy file while its mirror " + mirror->bone +
-                  " is positional and its limits are positions: imported as positional with "
-                  "its limits.";
-        warn("marked rotational but its mirror " + in_quotes(mirror->bone) + " (line " +
-             std::to_string(mirror->line) +
-             ") is positional: imported as positional with its limits");
-      } else {
-        comment = "Marked rotational in the legacy file, whose limits are positions: imported as "
-                  "a rotation about x driven by -y with no angle range; its position limits "
-                  "were dropped. Set min_deg and max_deg.";
-        warn("rotational with position limits: its limits were dropped; imported as a rotation "
-             "about \"x\" driven by \"-y\" with min_deg = max_deg = 0: set its angle limits");
-      }
-    } else if (!b.positional) {
-      comment = "Rotational in the legacy file, which left all its limits at zero: a rotation "
-                "about x driven by -y with min_deg = max_deg = 0, so it does not move until its "
-                "angle limits are set.";
-      warn("rotational with all limits zero: imported as a rotation about \"x\" driven by "
-           "\"-y\" with min_deg = max_deg = 0: set its angle limits (min_deg, max_deg)");
-    }
-    if (positional) {
-      if (all_zero(b)) {
-        comment = "All limits are zero in the legacy file: the bone is locked at the model "
-                  "origin. Set its limits.";
-        warn("all limits are zero: the bone is locked at the model origin; set its limits");
-      } else {
-        for (int a = 0; a < 3; ++a)
-          if (b.min[a] == b.max[a])
-            warn(std::string("axis ") + kAxisNames[a] + " is locked (min == max == " +
-                 float_text(b.min[a]) + ")");
-      }
-    }
-    if (!comment.empty()) entry["_comment"] = comment;
-    entry["bone"] = b.bone;
-    entry["drive"] = positional ? "position" : "rotation";
-    entry["marker"] = b.marker;
-    if (positional)
-      entry["limits"] = OrderedJson{{"min", vec3(b.min)}, {"max", vec3(b.max)}};
-    else
-      entry["rotation"] = jaw_channel();
-    m["bones"].push_back(entry);
+// A legacy bone being imported: its warnings go to `warnings` prefixed with where it is.
+struct BoneImport {
+  const LegacyBone& bone;
+  std::string where;
+  std::vector<std::string>& warnings;
+  std::string comment;  // the entry's "_comment", when the import changed something
+
+  void warn(const std::string& what) { warnings.push_back(where + ": " + what); }
+};
+
+const LegacyBone* find_mirror(const LegacyBone& b, const std::map<std::string, const LegacyBone*>& by_name) {
+  for (const std::string& name : mirror_names(b.bone)) {
+    const auto found = by_name.find(name);
+    if (found != by_name.end()) return found->second;
   }
+  return nullptr;
+}
+
+// Whether a bone is imported as positional: a rotational bone with position limits whose mirror
+// is positional is taken for a mistake in the file.
+bool imported_positional(BoneImport& in, const std::map<std::string, const LegacyBone*>& by_name) {
+  const LegacyBone& b = in.bone;
+  if (b.positional) return true;
+  if (all_zero(b)) {
+    in.comment = "Rotational in the legacy file, which left all its limits at zero: a rotation "
+                 "about x driven by -y with min_deg = max_deg = 0, so it does not move until its "
+                 "angle limits are set.";
+    in.warn("rotational with all limits zero: imported as a rotation about \"x\" driven by "
+            "\"-y\" with min_deg = max_deg = 0: set its angle limits (min_deg, max_deg)");
+    return false;
+  }
+  const LegacyBone* mirror = find_mirror(b, by_name);
+  if (mirror && mirror->positional) {
+    in.comment = "Marked rotational in the legacy file while its mirror " + mirror->bone +
+                 " is positional and its limits are positions: imported as positional with "
+                 "its limits.";
+    in.warn("marked rotational but its mirror " + in_quotes(mirror->bone) + " (line " +
+            std::to_string(mirror->line) + ") is positional: imported as positional with its limits");
+    return true;
+  }
+  in.comment = "Marked rotational in the legacy file, whose limits are positions: imported as "
+               "a rotation about x driven by -y with no angle range; its position limits "
+               "were dropped. Set min_deg and max_deg.";
+  in.warn("rotational with position limits: its limits were dropped; imported as a rotation "
+          "about \"x\" driven by \"-y\" with min_deg = max_deg = 0: set its angle limits");
+  return false;
+}
+
+// Warnings for a positional bone's locked axes (all of them: locked at the model origin).
+void check_locked_axes(BoneImport& in) {
+  const LegacyBone& b = in.bone;
+  if (all_zero(b)) {
+    in.comment = "All limits are zero in the legacy file: the bone is locked at the model "
+                 "origin. Set its limits.";
+    in.warn("all limits are zero: the bone is locked at the model origin; set its limits");
+    return;
+  }
+  for (int a = 0; a < 3; ++a)
+    if (b.min[a] == b.max[a])
+      in.warn(std::string("axis ") + kAxisNames[a] + " is locked (min == max == " + float_text(b.min[a]) + ")");
+}
+
+OrderedJson bone_entry(const LegacyBone& b, const std::map<std::string, const LegacyBone*>& by_name,
+                       const std::string& source, std::vector<std::string>& warnings) {
+  BoneImport in{b, source + ":" + std::to_string(b.line) + ": bone " + in_quotes(b.bone), warnings, {}};
+  const bool positional = imported_positional(in, by_name);
+  if (positional) check_locked_axes(in);
+  OrderedJson entry;
+  if (!in.comment.empty()) entry["_comment"] = in.comment;
+  entry["bone"] = b.bone;
+  entry["drive"] = positional ? "position" : "rotation";
+  entry["marker"] = b.marker;
+  if (positional)
+    entry["limits"] = OrderedJson{{"min", vec3(b.min)}, {"max", vec3(b.max)}};
+  else
+    entry["rotation"] = jaw_channel();
+  return entry;
+}
+
+}  // namespace
+
+LegacyImport import_legacy_mapping(const std::vector<LegacyBone>& bones, const std::string& source,
+                                   const std::string& method) {
+  std::map<std::string, const LegacyBone*> by_name;
+  for (const LegacyBone& b : bones) by_name.emplace(b.bone, &b);
+  LegacyImport result;
+  mapping_header(result.mapping, source, method);
+  for (const LegacyBone& b : bones) result.mapping["bones"].push_back(bone_entry(b, by_name, source, result.warnings));
   return result;
 }
 

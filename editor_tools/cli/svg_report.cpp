@@ -209,54 +209,45 @@ std::string trajectory_path(const ReportTake& take, size_t marker_count, size_t 
   return d;
 }
 
-}  // namespace
+// The page being drawn: the body's elements and the y of the next one.
+struct Page {
+  Svg body;
+  double y = kMargin;
+  std::string units;  // escaped
+};
 
-std::string marker_region(const std::string& name) {
-  std::string lower;
-  for (const char c : name) lower += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  if (contains(lower, "brow") || contains(lower, "forehead")) return "Brows & forehead";
-  if (contains(lower, "nose") || contains(lower, "nostril") || contains(lower, "nasal"))
-    return "Nose";
-  if (contains(lower, "eye") || contains(lower, "lid") || contains(lower, "orbit"))
-    return "Eyes";
-  if (contains(lower, "cheek") || contains(lower, "puff")) return "Cheeks";
-  if (contains(lower, "lip") || contains(lower, "mouth") || contains(lower, "oris"))
-    return "Mouth & lips";
-  if (contains(lower, "chin") || contains(lower, "jaw")) return "Jaw & chin";
-  if (contains(lower, "ear") || contains(lower, "bhd") || contains(lower, "head") ||
-      contains(lower, "temple"))
-    return "Head (rigid)";
-  return "";
-}
-
-std::string render_svg_report(const ReportInput& input) {
-  const std::vector<ReportMarker>& markers = input.markers;
-  const std::vector<Group> groups = group_markers(markers);
-  const std::string units = escape(input.units);
-
-  // One scale for every range bar, so bars compare across markers and axes.
+// One scale for every range bar, so bars compare across markers and axes.
+double range_scale(const std::vector<ReportMarker>& markers) {
   double extent = 0;
   for (const ReportMarker& marker : markers)
     for (int axis = 0; axis < 3; ++axis)
       extent = std::max({extent, marker.rest[axis] - marker.min[axis],
                          marker.max[axis] - marker.rest[axis]});
-  const double scale = nice_ceiling(extent);
-  const int decimals = decimals_for(scale / 10);
+  return nice_ceiling(extent);
+}
 
-  Svg body;
-  double y = kMargin;
-  body.label(kMargin, y + 16, "Performance profile: " + escape(input.title), "title");
-  y += 26;
-  std::string facts = std::to_string(markers.size()) + " markers \u00b7 units " + units;
+// The title and the take's facts.
+void title_block(Page& page, const ReportInput& input) {
+  Svg& body = page.body;
+  body.label(kMargin, page.y + 16, "Performance profile: " + escape(input.title), "title");
+  page.y += 26;
+  std::string facts = std::to_string(input.markers.size()) + " markers \u00b7 units " + page.units;
   if (input.rate_hz > 0) facts += " \u00b7 " + num(input.rate_hz, input.rate_hz == std::floor(input.rate_hz) ? 0 : 2) + " Hz";
   std::string stable;
-  for (const ReportMarker& marker : markers)
+  for (const ReportMarker& marker : input.markers)
     if (marker.stable) stable += (stable.empty() ? "" : ", ") + escape(marker.name);
   facts += " \u00b7 head stabilisation: " + (stable.empty() ? std::string("none") : stable);
-  body.label(kMargin, y + 12, facts, "note");
-  y += 30;
+  body.label(kMargin, page.y + 12, facts, "note");
+  page.y += 30;
+}
 
-  // Section 1: ranges.
+// Section 1: ranges, a row of three axis bars per marker, by group.
+void range_section(Page& page, const std::vector<ReportMarker>& markers, const std::vector<Group>& groups) {
+  const double scale = range_scale(markers);
+  const int decimals = decimals_for(scale / 10);
+  const std::string& units = page.units;
+  Svg& body = page.body;
+  double& y = page.y;
   body.label(kMargin, y + 14, "Range of motion per marker", "heading");
   y += 22;
   body.label(kMargin, y + 12,
@@ -302,101 +293,127 @@ std::string render_svg_report(const ReportInput& input) {
     }
     y += 8;
   }
+}
 
-  // Section 2: trajectories.
-  if (input.take && !input.take->times.empty()) {
-    const ReportTake& take = *input.take;
-    const double duration = take.times.back() - take.times.front();
-    y += 16;
-    body.label(kMargin, y + 14, "Trajectories: " + escape(take.name), "heading");
-    y += 22;
-    body.label(kMargin, y + 12,
-               "Cleaned position minus rest over time (" + num(duration, 1) + " s, " +
-                   std::to_string(take.times.size()) +
-                   " frames), per axis; the shaded band is the profile's min\u2026max. "
-                   "Each panel has its own scale (top right).",
-               "note");
-    y += 18;
-    double legend_x = kMargin;
-    for (int axis = 0; axis < 3; ++axis) {
-      body.rect(legend_x, y + 4, 18, 10, kBandColour[axis]);
-      body.line(legend_x, y + 9, legend_x + 18, y + 9, (std::string("trace") + kAxisName[axis]).c_str());
-      body.label(legend_x + 24, y + 13, kAxisName[axis], "small");
-      legend_x += 50;
-    }
-    body.label(legend_x + 10, y + 13, "\u201cN% out\u201d (red, top of a panel): share of frames outside the profile's range", "small");
-    y += 22;
-    const size_t marker_count = markers.size();
-    for (const Group& group : groups) {
-      body.rect(kMargin, y, kPageWidth - 2 * kMargin, kRowHeight + 2, "#e9edf2");
-      body.label(kMargin + 6, y + 15, escape(group.region), "group");
-      y += kRowHeight + 8;
-      for (size_t slot = 0; slot < group.markers.size(); ++slot) {
-        const size_t marker = group.markers[slot];
-        const ReportMarker& m = markers[marker];
-        const double px = kMargin + static_cast<double>(slot % kPanelColumns) * (kPanelWidth + kPanelGap);
-        const double py = y + static_cast<double>(slot / kPanelColumns) * (kPanelHeight + 8);
-        // Panel scale: the band and the data fit.
-        double limit = 0;
-        size_t outside = 0, present = 0;
-        for (int axis = 0; axis < 3; ++axis)
-          limit = std::max({limit, m.rest[axis] - m.min[axis], m.max[axis] - m.rest[axis]});
-        for (size_t f = 0; f < take.times.size(); ++f) {
-          bool out = false, seen = false;
-          for (int axis = 0; axis < 3; ++axis) {
-            const double v = take.offsets[(f * marker_count + marker) * 3 + static_cast<size_t>(axis)];
-            if (!std::isfinite(v)) continue;
-            seen = true;
-            limit = std::max(limit, std::fabs(v));
-            const double tolerance = 1e-6 * (1 + std::fabs(m.rest[axis]));
-            if (v < m.min[axis] - m.rest[axis] - tolerance || v > m.max[axis] - m.rest[axis] + tolerance)
-              out = true;
-          }
-          present += seen ? 1 : 0;
-          outside += out ? 1 : 0;
-        }
-        const double panel_scale = nice_ceiling(std::max(limit, 1e-6), true);
-        body.rect(px, py, kPanelWidth, kPanelHeight, "#ffffff", " stroke=\"#d0d4da\"");
-        body.label(px + 6, py + 13, escape(m.name), "name");
-        body.label(px + kPanelWidth - 6, py + 13,
-                   "\u00b1" + num(panel_scale, decimals_for(panel_scale)) + " " + units, "small", "end");
-        if (outside > 0 && present > 0) {
-          const double share = 100.0 * static_cast<double>(outside) / static_cast<double>(present);
-          body.label(px + kPanelWidth - 70, py + 13, num(share, share < 10 ? 1 : 0) + "% out", "warn", "end");
-        }
-        const double sx = px + kStripLabel;
-        const double sw = kPanelWidth - kStripLabel - 6;
-        for (int axis = 0; axis < 3; ++axis) {
-          const double top = py + kPanelTitle + axis * kStripHeight;
-          const double mid = top + kStripHeight / 2;
-          const double unit = (kStripHeight / 2 - 2) / panel_scale;
-          body.label(px + 4, mid + 4, kAxisName[axis], "axis");
-          const double band_top = mid - (m.max[axis] - m.rest[axis]) * unit;
-          const double band_bottom = mid - (m.min[axis] - m.rest[axis]) * unit;
-          body.rect(sx, band_top, sw, std::max(band_bottom - band_top, 0.8), kBandColour[axis]);
-          body.line(sx, mid, sx + sw, mid, "zero");
-          const std::string d =
-              trajectory_path(take, marker_count, marker, axis, sx, sw, mid, unit, panel_scale);
-          if (!d.empty())
-            body.add("<path class=\"trajectory trace" + std::string(kAxisName[axis]) + "\" d=\"" +
-                     d.substr(1) + "\"/>");
-        }
-        const double bottom = py + kPanelTitle + 3 * kStripHeight;
-        body.label(sx, bottom + 11, "0 s", "tiny");
-        body.label(sx + sw, bottom + 11, num(duration, 1) + " s", "tiny", "end");
-      }
-      const size_t rows = (group.markers.size() + kPanelColumns - 1) / kPanelColumns;
-      y += static_cast<double>(rows) * (kPanelHeight + 8) + 8;
-    }
+// The heading, the note and the axis legend of the trajectory section.
+void trajectory_heading(Page& page, const ReportTake& take, double duration) {
+  Svg& body = page.body;
+  double& y = page.y;
+  y += 16;
+  body.label(kMargin, y + 14, "Trajectories: " + escape(take.name), "heading");
+  y += 22;
+  body.label(kMargin, y + 12,
+             "Cleaned position minus rest over time (" + num(duration, 1) + " s, " +
+                 std::to_string(take.times.size()) +
+                 " frames), per axis; the shaded band is the profile's min\u2026max. "
+                 "Each panel has its own scale (top right).",
+             "note");
+  y += 18;
+  double legend_x = kMargin;
+  for (int axis = 0; axis < 3; ++axis) {
+    body.rect(legend_x, y + 4, 18, 10, kBandColour[axis]);
+    body.line(legend_x, y + 9, legend_x + 18, y + 9, (std::string("trace") + kAxisName[axis]).c_str());
+    body.label(legend_x + 24, y + 13, kAxisName[axis], "small");
+    legend_x += 50;
   }
-  y += kMargin;
+  body.label(legend_x + 10, y + 13, "\u201cN% out\u201d (red, top of a panel): share of frames outside the profile's range", "small");
+  y += 22;
+}
 
+// A panel's scale (the band and the data fit) and how many frames the marker is seen in, and
+// outside the profile's range in.
+struct PanelExtent {
+  double limit = 0;
+  size_t outside = 0;
+  size_t present = 0;
+};
+
+PanelExtent panel_extent(const ReportTake& take, size_t marker_count, size_t marker, const ReportMarker& m) {
+  PanelExtent e;
+  for (int axis = 0; axis < 3; ++axis)
+    e.limit = std::max({e.limit, m.rest[axis] - m.min[axis], m.max[axis] - m.rest[axis]});
+  for (size_t f = 0; f < take.times.size(); ++f) {
+    bool out = false, seen = false;
+    for (int axis = 0; axis < 3; ++axis) {
+      const double v = take.offsets[(f * marker_count + marker) * 3 + static_cast<size_t>(axis)];
+      if (!std::isfinite(v)) continue;
+      seen = true;
+      e.limit = std::max(e.limit, std::fabs(v));
+      const double tolerance = 1e-6 * (1 + std::fabs(m.rest[axis]));
+      if (v < m.min[axis] - m.rest[axis] - tolerance || v > m.max[axis] - m.rest[axis] + tolerance)
+        out = true;
+    }
+    e.present += seen ? 1 : 0;
+    e.outside += out ? 1 : 0;
+  }
+  return e;
+}
+
+// One marker's panel at (px, py): three strips, each the profile's band and the trajectory.
+void trajectory_panel(Svg& body, const ReportTake& take, size_t marker_count, size_t marker, const ReportMarker& m,
+                      double px, double py, double duration, const std::string& units) {
+  const PanelExtent extent = panel_extent(take, marker_count, marker, m);
+  const double panel_scale = nice_ceiling(std::max(extent.limit, 1e-6), true);
+  body.rect(px, py, kPanelWidth, kPanelHeight, "#ffffff", " stroke=\"#d0d4da\"");
+  body.label(px + 6, py + 13, escape(m.name), "name");
+  body.label(px + kPanelWidth - 6, py + 13,
+             "\u00b1" + num(panel_scale, decimals_for(panel_scale)) + " " + units, "small", "end");
+  if (extent.outside > 0 && extent.present > 0) {
+    const double share = 100.0 * static_cast<double>(extent.outside) / static_cast<double>(extent.present);
+    body.label(px + kPanelWidth - 70, py + 13, num(share, share < 10 ? 1 : 0) + "% out", "warn", "end");
+  }
+  const double sx = px + kStripLabel;
+  const double sw = kPanelWidth - kStripLabel - 6;
+  for (int axis = 0; axis < 3; ++axis) {
+    const double top = py + kPanelTitle + axis * kStripHeight;
+    const double mid = top + kStripHeight / 2;
+    const double unit = (kStripHeight / 2 - 2) / panel_scale;
+    body.label(px + 4, mid + 4, kAxisName[axis], "axis");
+    const double band_top = mid - (m.max[axis] - m.rest[axis]) * unit;
+    const double band_bottom = mid - (m.min[axis] - m.rest[axis]) * unit;
+    body.rect(sx, band_top, sw, std::max(band_bottom - band_top, 0.8), kBandColour[axis]);
+    body.line(sx, mid, sx + sw, mid, "zero");
+    const std::string d = trajectory_path(take, marker_count, marker, axis, sx, sw, mid, unit, panel_scale);
+    if (!d.empty())
+      body.add("<path class=\"trajectory trace" + std::string(kAxisName[axis]) + "\" d=\"" + d.substr(1) +
+               "\"/>");
+  }
+  const double bottom = py + kPanelTitle + 3 * kStripHeight;
+  body.label(sx, bottom + 11, "0 s", "tiny");
+  body.label(sx + sw, bottom + 11, num(duration, 1) + " s", "tiny", "end");
+}
+
+// Section 2: trajectories, a grid of panels per group.
+void trajectory_section(Page& page, const ReportTake& take, const std::vector<ReportMarker>& markers,
+                        const std::vector<Group>& groups) {
+  const double duration = take.times.back() - take.times.front();
+  trajectory_heading(page, take, duration);
+  Svg& body = page.body;
+  double& y = page.y;
+  const size_t marker_count = markers.size();
+  for (const Group& group : groups) {
+    body.rect(kMargin, y, kPageWidth - 2 * kMargin, kRowHeight + 2, "#e9edf2");
+    body.label(kMargin + 6, y + 15, escape(group.region), "group");
+    y += kRowHeight + 8;
+    for (size_t slot = 0; slot < group.markers.size(); ++slot) {
+      const size_t marker = group.markers[slot];
+      const double px = kMargin + static_cast<double>(slot % kPanelColumns) * (kPanelWidth + kPanelGap);
+      const double py = y + static_cast<double>(slot / kPanelColumns) * (kPanelHeight + 8);
+      trajectory_panel(body, take, marker_count, marker, markers[marker], px, py, duration, page.units);
+    }
+    const size_t rows = (group.markers.size() + kPanelColumns - 1) / kPanelColumns;
+    y += static_cast<double>(rows) * (kPanelHeight + 8) + 8;
+  }
+}
+
+// The document around the body: size, title, style sheet, background.
+std::string svg_document(const std::string& title, double height, const std::string& body) {
   std::string svg;
   svg += "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
   svg += "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + num(kPageWidth, 0) +
-         "\" height=\"" + num(std::ceil(y), 0) + "\" viewBox=\"0 0 " + num(kPageWidth, 0) + " " +
-         num(std::ceil(y), 0) + "\">\n";
-  svg += "<title>romface profile report: " + escape(input.title) + "</title>\n";
+         "\" height=\"" + num(std::ceil(height), 0) + "\" viewBox=\"0 0 " + num(kPageWidth, 0) + " " +
+         num(std::ceil(height), 0) + "\">\n";
+  svg += "<title>romface profile report: " + escape(title) + "</title>\n";
   svg += "<style>\n"
          "text { font-family: 'DejaVu Sans', 'Helvetica Neue', Arial, sans-serif; fill: #222; }\n"
          ".title { font-size: 20px; font-weight: bold; }\n"
@@ -419,9 +436,40 @@ std::string render_svg_report(const ReportInput& input) {
          "path.trajectory { stroke-width: 1; }\n"
          "</style>\n";
   svg += "<rect width=\"100%\" height=\"100%\" fill=\"#ffffff\"/>\n";
-  svg += body.text;
+  svg += body;
   svg += "</svg>\n";
   return svg;
+}
+
+}  // namespace
+
+std::string marker_region(const std::string& name) {
+  std::string lower;
+  for (const char c : name) lower += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (contains(lower, "brow") || contains(lower, "forehead")) return "Brows & forehead";
+  if (contains(lower, "nose") || contains(lower, "nostril") || contains(lower, "nasal"))
+    return "Nose";
+  if (contains(lower, "eye") || contains(lower, "lid") || contains(lower, "orbit"))
+    return "Eyes";
+  if (contains(lower, "cheek") || contains(lower, "puff")) return "Cheeks";
+  if (contains(lower, "lip") || contains(lower, "mouth") || contains(lower, "oris"))
+    return "Mouth & lips";
+  if (contains(lower, "chin") || contains(lower, "jaw")) return "Jaw & chin";
+  if (contains(lower, "ear") || contains(lower, "bhd") || contains(lower, "head") ||
+      contains(lower, "temple"))
+    return "Head (rigid)";
+  return "";
+}
+
+std::string render_svg_report(const ReportInput& input) {
+  const std::vector<Group> groups = group_markers(input.markers);
+  Page page;
+  page.units = escape(input.units);
+  title_block(page, input);
+  range_section(page, input.markers, groups);
+  if (input.take && !input.take->times.empty()) trajectory_section(page, *input.take, input.markers, groups);
+  page.y += kMargin;
+  return svg_document(input.title, page.y, page.body.text);
 }
 
 }  // namespace romface::cli

@@ -37,24 +37,39 @@ void median3(double* values, std::size_t count, std::size_t lanes, std::size_t s
   }
 }
 
-std::size_t blend_events(const EventFilter& filter, double* smooth, const double* fast,
-                         std::size_t count, std::size_t lanes, std::size_t stride,
-                         EventScratch& scratch) {
-  if (count == 0 || lanes == 0) return 0;
-  // Per lane: the noise scale of d = fast - smooth (1.4826 * median |d| over evenly spaced
-  // samples: fast events are a small share of a take) and the weight ramp 4..8 scales. The floor
-  // keeps a noise-free series finite (rounding only).
-  // The samples pair up from both ends (i and count - 1 - i): a time-reversed series samples the
-  // same values, so its scale is the same (the filter stays symmetric in time).
+namespace {
+
+// The two filtered signals a blend reads and writes: row i, lane j at [i * stride + j].
+struct Signals {
+  double* smooth;
+  const double* fast;
+  std::size_t count;
+  std::size_t lanes;
+  std::size_t stride;
+};
+
+// The raw weight of row i, lane j: 0 up to the ramp's low end, 1 past its high end.
+inline double raw_weight(const Signals& s, const EventScratch& scratch, std::size_t i, std::size_t j) {
+  const double d = std::fabs(s.fast[i * s.stride + j] - s.smooth[i * s.stride + j]);
+  return std::clamp((d - scratch.ramp_low[j]) * scratch.ramp_inverse_width[j], 0.0, 1.0);
+}
+
+// Per lane: the noise scale of d = fast - smooth (1.4826 * median |d| over evenly spaced
+// samples: fast events are a small share of a take) and the weight ramp 4..8 scales. The floor
+// keeps a noise-free series finite (rounding only).
+// The samples pair up from both ends (i and count - 1 - i): a time-reversed series samples the
+// same values, so its scale is the same (the filter stays symmetric in time).
+void measure_noise(const Signals& s, EventScratch& scratch) {
+  const std::size_t count = s.count, stride = s.stride;
   const std::size_t step = std::max<std::size_t>(1, count / kNoiseSamples);
-  scratch.ramp_low.resize(lanes);
-  scratch.ramp_inverse_width.resize(lanes);
-  for (std::size_t j = 0; j < lanes; ++j) {
+  scratch.ramp_low.resize(s.lanes);
+  scratch.ramp_inverse_width.resize(s.lanes);
+  for (std::size_t j = 0; j < s.lanes; ++j) {
     scratch.sample.clear();
     double largest = 0.0;
     auto take = [&](std::size_t i) {
-      scratch.sample.push_back(std::fabs(fast[i * stride + j] - smooth[i * stride + j]));
-      largest = std::max(largest, std::fabs(smooth[i * stride + j]));
+      scratch.sample.push_back(std::fabs(s.fast[i * stride + j] - s.smooth[i * stride + j]));
+      largest = std::max(largest, std::fabs(s.smooth[i * stride + j]));
     };
     for (std::size_t i = 0; 2 * i <= count - 1; i += step) {
       take(i);
@@ -67,21 +82,20 @@ std::size_t blend_events(const EventFilter& filter, double* smooth, const double
     scratch.ramp_low[j] = kEventThresholdLow * scale;
     scratch.ramp_inverse_width[j] = 1.0 / ((kEventThresholdHigh - kEventThresholdLow) * scale);
   }
-  // The spans of rows within 2 reach of a non-zero raw weight: only there can the widened,
-  // smoothed weight be non-zero (the rest of the output is the smooth signal as it is).
-  const std::size_t reach = filter.reach;
-  auto raw_weight = [&](std::size_t i, std::size_t j) {
-    const double d = std::fabs(fast[i * stride + j] - smooth[i * stride + j]);
-    return std::clamp((d - scratch.ramp_low[j]) * scratch.ramp_inverse_width[j], 0.0, 1.0);
-  };
-  std::vector<std::size_t>& spans = scratch.spans;  // pairs [first, last]
+}
+
+// The spans of rows within 2 reach of a non-zero raw weight, as pairs [first, last] in
+// scratch.spans: only there can the widened, smoothed weight be non-zero (the rest of the
+// output is the smooth signal as it is).
+void find_event_spans(const Signals& s, std::size_t reach, EventScratch& scratch) {
+  std::vector<std::size_t>& spans = scratch.spans;
   spans.clear();
-  for (std::size_t i = 0; i < count; ++i) {
+  for (std::size_t i = 0; i < s.count; ++i) {
     bool any = false;
-    for (std::size_t j = 0; j < lanes; ++j) any = any || raw_weight(i, j) > 0.0;
+    for (std::size_t j = 0; j < s.lanes; ++j) any = any || raw_weight(s, scratch, i, j) > 0.0;
     if (!any) continue;
     const std::size_t first = i >= 2 * reach ? i - 2 * reach : 0;
-    const std::size_t last = std::min(count - 1, i + 2 * reach);
+    const std::size_t last = std::min(s.count - 1, i + 2 * reach);
     if (!spans.empty() && spans.back() + 1 >= first) {
       spans.back() = last;
     } else {
@@ -89,43 +103,60 @@ std::size_t blend_events(const EventFilter& filter, double* smooth, const double
       spans.push_back(last);
     }
   }
-  // Per span: the raw weights, widened (centred max over +-reach), smoothed (centred box of
-  // 2 reach + 1, shrunk at the take's ends) and blended where non-zero. Both the raw and the
-  // widened weights are zero outside the span, so the windows are cut to it; scratch is one
-  // span's rows only.
+}
+
+// One span [a, b]: the raw weights, widened (centred max over +-reach), smoothed (centred box
+// of 2 reach + 1, shrunk at the take's ends) and blended where non-zero. Both the raw and the
+// widened weights are zero outside the span, so the windows are cut to it; scratch is one
+// span's rows only. Returns the samples blended.
+std::size_t blend_span(const Signals& s, std::size_t reach, std::size_t a, std::size_t b,
+                       EventScratch& scratch) {
+  const std::size_t lanes = s.lanes, stride = s.stride, rows = b - a + 1;
   std::vector<double>& weight = scratch.weight;
   std::vector<double>& widened = scratch.widened;
-  std::size_t events = 0;
-  for (std::size_t s = 0; s < spans.size(); s += 2) {
-    const std::size_t a = spans[s], b = spans[s + 1], rows = b - a + 1;
-    weight.resize(rows * lanes);
-    widened.resize(rows * lanes);
-    for (std::size_t i = a; i <= b; ++i)
-      for (std::size_t j = 0; j < lanes; ++j) weight[(i - a) * lanes + j] = raw_weight(i, j);
-    for (std::size_t i = a; i <= b; ++i) {
-      const std::size_t first = std::max(a, i >= reach ? i - reach : 0);
-      const std::size_t last = std::min(b, i + reach);
-      for (std::size_t j = 0; j < lanes; ++j) {
-        double w = 0.0;
-        for (std::size_t k = first; k <= last; ++k) w = std::max(w, weight[(k - a) * lanes + j]);
-        widened[(i - a) * lanes + j] = w;
-      }
-    }
-    for (std::size_t i = a; i <= b; ++i) {
-      const double width = double(std::min(count - 1, i + reach) - (i >= reach ? i - reach : 0) + 1);
-      const std::size_t first = std::max(a, i >= reach ? i - reach : 0);
-      const std::size_t last = std::min(b, i + reach);
-      for (std::size_t j = 0; j < lanes; ++j) {
-        double sum = 0.0;
-        for (std::size_t k = first; k <= last; ++k) sum += widened[(k - a) * lanes + j];
-        if (!(sum > 0.0)) continue;
-        const double w = sum / width;
-        double& out = smooth[i * stride + j];
-        out = out + w * (fast[i * stride + j] - out);
-        ++events;
-      }
+  weight.resize(rows * lanes);
+  widened.resize(rows * lanes);
+  for (std::size_t i = a; i <= b; ++i)
+    for (std::size_t j = 0; j < lanes; ++j) weight[(i - a) * lanes + j] = raw_weight(s, scratch, i, j);
+  for (std::size_t i = a; i <= b; ++i) {
+    const std::size_t first = std::max(a, i >= reach ? i - reach : 0);
+    const std::size_t last = std::min(b, i + reach);
+    for (std::size_t j = 0; j < lanes; ++j) {
+      double w = 0.0;
+      for (std::size_t k = first; k <= last; ++k) w = std::max(w, weight[(k - a) * lanes + j]);
+      widened[(i - a) * lanes + j] = w;
     }
   }
+  std::size_t events = 0;
+  for (std::size_t i = a; i <= b; ++i) {
+    const double width = double(std::min(s.count - 1, i + reach) - (i >= reach ? i - reach : 0) + 1);
+    const std::size_t first = std::max(a, i >= reach ? i - reach : 0);
+    const std::size_t last = std::min(b, i + reach);
+    for (std::size_t j = 0; j < lanes; ++j) {
+      double sum = 0.0;
+      for (std::size_t k = first; k <= last; ++k) sum += widened[(k - a) * lanes + j];
+      if (!(sum > 0.0)) continue;
+      const double w = sum / width;
+      double& out = s.smooth[i * stride + j];
+      out = out + w * (s.fast[i * stride + j] - out);
+      ++events;
+    }
+  }
+  return events;
+}
+
+}  // namespace
+
+std::size_t blend_events(const EventFilter& filter, double* smooth, const double* fast,
+                         std::size_t count, std::size_t lanes, std::size_t stride,
+                         EventScratch& scratch) {
+  if (count == 0 || lanes == 0) return 0;
+  const Signals signals{smooth, fast, count, lanes, stride};
+  measure_noise(signals, scratch);
+  find_event_spans(signals, filter.reach, scratch);
+  std::size_t events = 0;
+  for (std::size_t s = 0; s < scratch.spans.size(); s += 2)
+    events += blend_span(signals, filter.reach, scratch.spans[s], scratch.spans[s + 1], scratch);
   return events;
 }
 

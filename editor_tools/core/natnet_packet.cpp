@@ -470,84 +470,64 @@ LabeledMarker FrameView::labeled_marker(std::size_t i) const {
   return m;
 }
 
-DecodeStatus decode_frame(const uint8_t* payload, std::size_t size, Layout layout, FrameView& out) {
-  out = FrameView{};
-  Reader r(payload, size);
-  const uint8_t* section_end = nullptr;
-  r.value(out.frame_number);
+namespace {
 
-  // Marker sets: name, count, xyz per marker.
-  r.count(kMaxModels, out.marker_set_count);
+// One section of a frame: its count (at most `max`) and, in 4.1, its byte size; the items
+// walked by `items`; the size checked. A failed read leaves the reader failed (every later
+// read is a no-op), so the sections run one after the other without checks between them.
+template <typename Items>
+inline void frame_section(Reader& r, Layout layout, uint32_t max, uint32_t& count, const Items& items) {
+  const uint8_t* section_end = nullptr;
+  r.count(max, count);
   section_size(r, layout, section_end);
-  out.marker_sets_begin = r.p;
-  for (uint32_t i = 0; i < out.marker_set_count && r.ok(); ++i) {
+  items();
+  section_end_matches(r, section_end);
+}
+
+// Marker sets: name, count, xyz per marker.
+inline void skip_marker_sets(Reader& r, uint32_t count) {
+  for (uint32_t i = 0; i < count && r.ok(); ++i) {
     std::string_view name;
     uint32_t markers = 0;
     if (r.string(name) && r.count(kMaxMarkersPerSet, markers)) r.skip(std::size_t(markers) * 12);
   }
-  out.marker_sets_end = r.p;
-  section_end_matches(r, section_end);
+}
 
-  // Legacy unlabeled ("other") markers.
-  r.count(kMaxItems, out.unlabeled_count);
-  section_size(r, layout, section_end);
-  r.skip(std::size_t(out.unlabeled_count) * 12);
-  section_end_matches(r, section_end);
-
-  // Rigid bodies.
-  r.count(kMaxItems, out.rigid_body_count);
-  section_size(r, layout, section_end);
-  r.skip(std::size_t(out.rigid_body_count) * kRigidBodyFrameSize);
-  section_end_matches(r, section_end);
-
-  // Skeletons: id, bone count, bones as rigid bodies.
-  r.count(kMaxItems, out.skeleton_count);
-  section_size(r, layout, section_end);
-  for (uint32_t i = 0; i < out.skeleton_count && r.ok(); ++i) {
+// Skeletons: id, bone count, bones as rigid bodies.
+inline void skip_skeletons(Reader& r, uint32_t count) {
+  for (uint32_t i = 0; i < count && r.ok(); ++i) {
     int32_t id = 0;
     uint32_t bones = 0;
     if (r.value(id) && r.count(kMaxItems, bones)) r.skip(std::size_t(bones) * kRigidBodyFrameSize);
   }
-  section_end_matches(r, section_end);
+}
 
-  // Assets (4.1): id, rigid bodies, markers.
-  if (layout == Layout::v4_1) {
-    r.count(kMaxItems, out.asset_count);
-    section_size(r, layout, section_end);
-    for (uint32_t i = 0; i < out.asset_count && r.ok(); ++i) {
-      int32_t id = 0;
-      uint32_t bodies = 0, markers = 0;
-      if (r.value(id) && r.count(kMaxItems, bodies) && r.skip(std::size_t(bodies) * kRigidBodyFrameSize) &&
-          r.count(kMaxItems, markers))
-        r.skip(std::size_t(markers) * kLabeledMarkerSize);
-    }
-    section_end_matches(r, section_end);
+// Assets (4.1): id, rigid bodies, markers.
+inline void skip_assets(Reader& r, uint32_t count) {
+  for (uint32_t i = 0; i < count && r.ok(); ++i) {
+    int32_t id = 0;
+    uint32_t bodies = 0, markers = 0;
+    if (r.value(id) && r.count(kMaxItems, bodies) && r.skip(std::size_t(bodies) * kRigidBodyFrameSize) &&
+        r.count(kMaxItems, markers))
+      r.skip(std::size_t(markers) * kLabeledMarkerSize);
   }
+}
 
-  // Labeled markers.
-  r.count(kMaxItems, out.labeled_count);
-  section_size(r, layout, section_end);
-  out.labeled_begin = r.p;
-  r.skip(std::size_t(out.labeled_count) * kLabeledMarkerSize);
-  section_end_matches(r, section_end);
-
-  // Force plates, then devices: id, channels of sub-frame samples.
-  for (uint32_t* count : {&out.force_plate_count, &out.device_count}) {
-    r.count(kMaxItems, *count);
-    section_size(r, layout, section_end);
-    for (uint32_t i = 0; i < *count && r.ok(); ++i) {
-      int32_t id = 0;
-      uint32_t channels = 0;
-      if (!r.value(id) || !r.count(kMaxItems, channels)) break;
-      for (uint32_t c = 0; c < channels && r.ok(); ++c) {
-        uint32_t samples = 0;
-        if (r.count(kMaxItems, samples)) r.skip(std::size_t(samples) * 4);
-      }
+// Force plates or devices: id, channels of sub-frame samples.
+inline void skip_devices(Reader& r, uint32_t count) {
+  for (uint32_t i = 0; i < count && r.ok(); ++i) {
+    int32_t id = 0;
+    uint32_t channels = 0;
+    if (!r.value(id) || !r.count(kMaxItems, channels)) break;
+    for (uint32_t c = 0; c < channels && r.ok(); ++c) {
+      uint32_t samples = 0;
+      if (r.count(kMaxItems, samples)) r.skip(std::size_t(samples) * 4);
     }
-    section_end_matches(r, section_end);
   }
+}
 
-  // Suffix.
+// Suffix: timecode, timestamps, parameters; then the payload's end.
+inline void read_frame_suffix(Reader& r, Layout layout, FrameView& out) {
   r.value(out.timecode);
   r.value(out.timecode_subframe);
   r.value(out.timestamp);
@@ -562,6 +542,34 @@ DecodeStatus decode_frame(const uint8_t* payload, std::size_t size, Layout layou
   // The SDK's PacketClient reads a 4-byte end-of-data tag; servers that leave it out are fine.
   if (r.ok() && r.left() == 4) r.skip(4);
   if (r.ok() && r.left() != 0) r.fail(DecodeStatus::bad_size);
+}
+
+}  // namespace
+
+DecodeStatus decode_frame(const uint8_t* payload, std::size_t size, Layout layout, FrameView& out) {
+  out = FrameView{};
+  Reader r(payload, size);
+  r.value(out.frame_number);
+  frame_section(r, layout, kMaxModels, out.marker_set_count, [&] {
+    out.marker_sets_begin = r.p;
+    skip_marker_sets(r, out.marker_set_count);
+    out.marker_sets_end = r.p;
+  });
+  // Legacy unlabeled ("other") markers, then rigid bodies.
+  frame_section(r, layout, kMaxItems, out.unlabeled_count,
+                [&] { r.skip(std::size_t(out.unlabeled_count) * 12); });
+  frame_section(r, layout, kMaxItems, out.rigid_body_count,
+                [&] { r.skip(std::size_t(out.rigid_body_count) * kRigidBodyFrameSize); });
+  frame_section(r, layout, kMaxItems, out.skeleton_count, [&] { skip_skeletons(r, out.skeleton_count); });
+  if (layout == Layout::v4_1)
+    frame_section(r, layout, kMaxItems, out.asset_count, [&] { skip_assets(r, out.asset_count); });
+  frame_section(r, layout, kMaxItems, out.labeled_count, [&] {
+    out.labeled_begin = r.p;
+    r.skip(std::size_t(out.labeled_count) * kLabeledMarkerSize);
+  });
+  for (uint32_t* count : {&out.force_plate_count, &out.device_count})
+    frame_section(r, layout, kMaxItems, *count, [&] { skip_devices(r, *count); });
+  read_frame_suffix(r, layout, out);
   if (!r.ok()) {
     const DecodeStatus status = r.status;
     out = FrameView{};

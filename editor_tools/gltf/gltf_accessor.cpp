@@ -105,6 +105,93 @@ const unsigned char* view_data(const tinygltf::Model& model, int view_index, siz
   return data.data() + view.byteOffset + offset;
 }
 
+// The accessor's type and component type against those the caller allows.
+bool check_accessor_types(const tinygltf::Accessor& accessor, const std::string& where,
+                          std::initializer_list<int> allowed_types,
+                          std::initializer_list<int> allowed_component_types, std::string& error) {
+  if (std::find(allowed_types.begin(), allowed_types.end(), accessor.type) == allowed_types.end()) {
+    error = where + ": type " + type_name(accessor.type) + " is not expected here (expected " +
+            type_name(*allowed_types.begin()) + ")";
+    return false;
+  }
+  if (std::find(allowed_component_types.begin(), allowed_component_types.end(),
+                accessor.componentType) == allowed_component_types.end()) {
+    error = where + ": component type " + component_type_name(accessor.componentType) +
+            " is not allowed here";
+    return false;
+  }
+  return true;
+}
+
+// The dense elements from the accessor's buffer view (none: they stay zero).
+bool read_dense(const tinygltf::Model& model, const tinygltf::Accessor& accessor, const std::string& where,
+                AccessorData& out, std::string& error) {
+  if (accessor.bufferView < 0) return true;
+  const size_t components = static_cast<size_t>(out.components);
+  const size_t size = component_size(accessor.componentType);
+  const size_t element_size = size * components;
+  const tinygltf::BufferView* view = accessor.bufferView < static_cast<int>(model.bufferViews.size())
+                                         ? &model.bufferViews[static_cast<size_t>(accessor.bufferView)]
+                                         : nullptr;
+  const size_t stride = view && view->byteStride != 0 ? view->byteStride : element_size;
+  const unsigned char* bytes =
+      view_data(model, accessor.bufferView, accessor.byteOffset, stride, element_size, out.count, error);
+  if (!bytes) {
+    error = where + ": " + error;
+    return false;
+  }
+  for (size_t element = 0; element < out.count; ++element)
+    for (size_t component = 0; component < components; ++component)
+      out.values[element * components + component] = read_component(
+          bytes + element * stride + component * size, accessor.componentType, accessor.normalized);
+  return true;
+}
+
+// The sparse substitutions over the dense elements: unsigned indices, each of an element.
+bool apply_sparse(const tinygltf::Model& model, const tinygltf::Accessor& accessor, const std::string& where,
+                  AccessorData& out, std::string& error) {
+  if (!accessor.sparse.isSparse) return true;
+  const size_t components = static_cast<size_t>(out.components);
+  const size_t size = component_size(accessor.componentType);
+  const size_t element_size = size * components;
+  const size_t sparse_count = static_cast<size_t>(std::max(accessor.sparse.count, 0));
+  const int index_type = accessor.sparse.indices.componentType;
+  const size_t index_size = component_size(index_type);
+  if (index_size == 0 || index_type == TINYGLTF_COMPONENT_TYPE_FLOAT ||
+      index_type == TINYGLTF_COMPONENT_TYPE_BYTE || index_type == TINYGLTF_COMPONENT_TYPE_SHORT) {
+    error = where + ".sparse.indices: component type " + component_type_name(index_type) +
+            " is not an unsigned integer type";
+    return false;
+  }
+  const unsigned char* indices = view_data(
+      model, accessor.sparse.indices.bufferView,
+      static_cast<size_t>(std::max(accessor.sparse.indices.byteOffset, 0)), index_size,
+      index_size, sparse_count, error);
+  const unsigned char* values =
+      indices ? view_data(model, accessor.sparse.values.bufferView,
+                          static_cast<size_t>(std::max(accessor.sparse.values.byteOffset, 0)),
+                          element_size, element_size, sparse_count, error)
+              : nullptr;
+  if (!values) {
+    error = where + ".sparse: " + error;
+    return false;
+  }
+  for (size_t entry = 0; entry < sparse_count; ++entry) {
+    const double target = read_component(indices + entry * index_size, index_type, false);
+    if (target >= static_cast<double>(out.count)) {
+      error = where + ".sparse.indices[" + std::to_string(entry) + "]: element " +
+              std::to_string(static_cast<std::uint64_t>(target)) + " is out of range";
+      return false;
+    }
+    const size_t element = static_cast<size_t>(target);
+    for (size_t component = 0; component < components; ++component)
+      out.values[element * components + component] =
+          read_component(values + entry * element_size + component * size,
+                         accessor.componentType, accessor.normalized);
+  }
+  return true;
+}
+
 }  // namespace
 
 bool read_accessor(const tinygltf::Model& model, int accessor_index,
@@ -117,85 +204,14 @@ bool read_accessor(const tinygltf::Model& model, int accessor_index,
     return false;
   }
   const tinygltf::Accessor& accessor = model.accessors[static_cast<size_t>(accessor_index)];
-  if (std::find(allowed_types.begin(), allowed_types.end(), accessor.type) ==
-      allowed_types.end()) {
-    error = where + ": type " + type_name(accessor.type) + " is not expected here (expected " +
-            type_name(*allowed_types.begin()) + ")";
-    return false;
-  }
-  if (std::find(allowed_component_types.begin(), allowed_component_types.end(),
-                accessor.componentType) == allowed_component_types.end()) {
-    error = where + ": component type " + component_type_name(accessor.componentType) +
-            " is not allowed here";
-    return false;
-  }
+  if (!check_accessor_types(accessor, where, allowed_types, allowed_component_types, error)) return false;
   out = AccessorData();
   out.count = accessor.count;
   out.components = tinygltf::GetNumComponentsInType(static_cast<std::uint32_t>(accessor.type));
   out.component_type = accessor.componentType;
   out.normalized = accessor.normalized;
-  const size_t components = static_cast<size_t>(out.components);
-  const size_t size = component_size(accessor.componentType);
-  const size_t element_size = size * components;
-  out.values.assign(out.count * components, 0.0);
-
-  if (accessor.bufferView >= 0) {
-    const tinygltf::BufferView* view =
-        accessor.bufferView < static_cast<int>(model.bufferViews.size())
-            ? &model.bufferViews[static_cast<size_t>(accessor.bufferView)]
-            : nullptr;
-    const size_t stride = view && view->byteStride != 0 ? view->byteStride : element_size;
-    const unsigned char* bytes = view_data(model, accessor.bufferView, accessor.byteOffset,
-                                           stride, element_size, out.count, error);
-    if (!bytes) {
-      error = where + ": " + error;
-      return false;
-    }
-    for (size_t element = 0; element < out.count; ++element)
-      for (size_t component = 0; component < components; ++component)
-        out.values[element * components + component] = read_component(
-            bytes + element * stride + component * size, accessor.componentType,
-            accessor.normalized);
-  }
-
-  if (accessor.sparse.isSparse) {
-    const size_t sparse_count = static_cast<size_t>(std::max(accessor.sparse.count, 0));
-    const int index_type = accessor.sparse.indices.componentType;
-    const size_t index_size = component_size(index_type);
-    if (index_size == 0 || index_type == TINYGLTF_COMPONENT_TYPE_FLOAT ||
-        index_type == TINYGLTF_COMPONENT_TYPE_BYTE || index_type == TINYGLTF_COMPONENT_TYPE_SHORT) {
-      error = where + ".sparse.indices: component type " + component_type_name(index_type) +
-              " is not an unsigned integer type";
-      return false;
-    }
-    const unsigned char* indices = view_data(
-        model, accessor.sparse.indices.bufferView,
-        static_cast<size_t>(std::max(accessor.sparse.indices.byteOffset, 0)), index_size,
-        index_size, sparse_count, error);
-    const unsigned char* values =
-        indices ? view_data(model, accessor.sparse.values.bufferView,
-                            static_cast<size_t>(std::max(accessor.sparse.values.byteOffset, 0)),
-                            element_size, element_size, sparse_count, error)
-                : nullptr;
-    if (!values) {
-      error = where + ".sparse: " + error;
-      return false;
-    }
-    for (size_t entry = 0; entry < sparse_count; ++entry) {
-      const double target = read_component(indices + entry * index_size, index_type, false);
-      if (target >= static_cast<double>(out.count)) {
-        error = where + ".sparse.indices[" + std::to_string(entry) + "]: element " +
-                std::to_string(static_cast<std::uint64_t>(target)) + " is out of range";
-        return false;
-      }
-      const size_t element = static_cast<size_t>(target);
-      for (size_t component = 0; component < components; ++component)
-        out.values[element * components + component] =
-            read_component(values + entry * element_size + component * size,
-                           accessor.componentType, accessor.normalized);
-    }
-  }
-  return true;
+  out.values.assign(out.count * static_cast<size_t>(out.components), 0.0);
+  return read_dense(model, accessor, where, out, error) && apply_sparse(model, accessor, where, out, error);
 }
 
 }  // namespace romface_gltf

@@ -135,17 +135,9 @@ bool read_influences(const tinygltf::Model& gltf, const tinygltf::Primitive& pri
   return true;
 }
 
-}  // namespace
-
-bool read_gltf_mesh(const tinygltf::Model& gltf, int mesh_index, size_t joint_count,
+// POSITION: finite, at least one vertex; the bounds.
+bool read_positions(const tinygltf::Model& gltf, const tinygltf::Primitive& primitive, const std::string& where,
                     SkinnedMesh& mesh, std::string& error) {
-  const tinygltf::Mesh& source = gltf.meshes[static_cast<size_t>(mesh_index)];
-  const std::string where = "meshes[" + std::to_string(mesh_index) + "].primitives[0]";
-  if (source.primitives.empty()) {
-    error = "meshes[" + std::to_string(mesh_index) + "] has no primitives";
-    return false;
-  }
-  const tinygltf::Primitive& primitive = source.primitives[0];
   const auto position_it = primitive.attributes.find("POSITION");
   if (position_it == primitive.attributes.end()) {
     error = where + ": no POSITION attribute";
@@ -177,7 +169,14 @@ bool read_gltf_mesh(const tinygltf::Model& gltf, int mesh_index, size_t joint_co
     mesh.bounds_min = glm::min(mesh.bounds_min, p);
     mesh.bounds_max = glm::max(mesh.bounds_max, p);
   }
+  return true;
+}
 
+// The indices (or, without them, the vertices in order), each of an existing vertex, as
+// triangles.
+bool read_triangles(const tinygltf::Model& gltf, const tinygltf::Primitive& primitive, const std::string& where,
+                    SkinnedMesh& mesh, std::string& error) {
+  const size_t vertex_count = mesh.positions.size();
   std::vector<std::uint32_t> source_indices;
   if (primitive.indices >= 0) {
     AccessorData indices;
@@ -207,33 +206,55 @@ bool read_gltf_mesh(const tinygltf::Model& gltf, int mesh_index, size_t joint_co
     error = where + ": " + error;
     return false;
   }
+  return true;
+}
 
+// NORMAL, normalised (a zero normal becomes +z); computed from the triangles when absent.
+bool read_normals(const tinygltf::Model& gltf, const tinygltf::Primitive& primitive, const std::string& where,
+                  SkinnedMesh& mesh, std::string& error) {
+  const size_t vertex_count = mesh.positions.size();
   const auto normal_it = primitive.attributes.find("NORMAL");
-  if (normal_it != primitive.attributes.end()) {
-    AccessorData normals;
-    if (!read_accessor(gltf, normal_it->second, {TINYGLTF_TYPE_VEC3},
-                       {TINYGLTF_COMPONENT_TYPE_FLOAT}, normals, error)) {
-      error = where + ".attributes.NORMAL: " + error;
-      return false;
-    }
-    if (normals.count != vertex_count) {
-      error = where + ".attributes.NORMAL: " + std::to_string(normals.count) +
-              " normals for " + std::to_string(vertex_count) + " vertices";
-      return false;
-    }
-    mesh.normals.resize(vertex_count);
-    for (size_t vertex = 0; vertex < vertex_count; ++vertex) {
-      const glm::vec3 n(static_cast<float>(normals.values[vertex * 3]),
-                        static_cast<float>(normals.values[vertex * 3 + 1]),
-                        static_cast<float>(normals.values[vertex * 3 + 2]));
-      const float length = glm::length(n);
-      mesh.normals[vertex] = length > 0.0f ? n / length : glm::vec3(0.0f, 0.0f, 1.0f);
-    }
-  } else {
+  if (normal_it == primitive.attributes.end()) {
     compute_normals(mesh);
+    return true;
   }
+  AccessorData normals;
+  if (!read_accessor(gltf, normal_it->second, {TINYGLTF_TYPE_VEC3},
+                     {TINYGLTF_COMPONENT_TYPE_FLOAT}, normals, error)) {
+    error = where + ".attributes.NORMAL: " + error;
+    return false;
+  }
+  if (normals.count != vertex_count) {
+    error = where + ".attributes.NORMAL: " + std::to_string(normals.count) +
+            " normals for " + std::to_string(vertex_count) + " vertices";
+    return false;
+  }
+  mesh.normals.resize(vertex_count);
+  for (size_t vertex = 0; vertex < vertex_count; ++vertex) {
+    const glm::vec3 n(static_cast<float>(normals.values[vertex * 3]),
+                      static_cast<float>(normals.values[vertex * 3 + 1]),
+                      static_cast<float>(normals.values[vertex * 3 + 2]));
+    const float length = glm::length(n);
+    mesh.normals[vertex] = length > 0.0f ? n / length : glm::vec3(0.0f, 0.0f, 1.0f);
+  }
+  return true;
+}
 
-  if (!read_influences(gltf, primitive, vertex_count, joint_count, mesh, error)) {
+}  // namespace
+
+bool read_gltf_mesh(const tinygltf::Model& gltf, int mesh_index, size_t joint_count,
+                    SkinnedMesh& mesh, std::string& error) {
+  const tinygltf::Mesh& source = gltf.meshes[static_cast<size_t>(mesh_index)];
+  const std::string where = "meshes[" + std::to_string(mesh_index) + "].primitives[0]";
+  if (source.primitives.empty()) {
+    error = "meshes[" + std::to_string(mesh_index) + "] has no primitives";
+    return false;
+  }
+  const tinygltf::Primitive& primitive = source.primitives[0];
+  if (!read_positions(gltf, primitive, where, mesh, error) || !read_triangles(gltf, primitive, where, mesh, error) ||
+      !read_normals(gltf, primitive, where, mesh, error))
+    return false;
+  if (!read_influences(gltf, primitive, mesh.positions.size(), joint_count, mesh, error)) {
     error = where + ".attributes." + error;
     return false;
   }

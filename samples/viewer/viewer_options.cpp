@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <string>
+#include <utility>
 
 namespace romface_viewer {
 namespace {
@@ -99,6 +100,145 @@ bool check_combinations(const ViewerOptions& options, std::string& error) {
   return true;
 }
 
+// The command line being read: argv[index] is the option at hand.
+struct Args {
+  int argc;
+  const char* const* argv;
+  int index;
+  std::string argument;
+
+  bool has_value() const { return index + 1 < argc; }
+};
+
+// What an option group made of the argument: not one of its options, read, or an error.
+enum class Parsed { not_mine, ok, failed };
+
+Parsed value_missing(const Args& a, std::string& error) {
+  error = a.argument + " needs a value";
+  return Parsed::failed;
+}
+
+Parsed fail(std::string message, std::string& error) {
+  error = std::move(message);
+  return Parsed::failed;
+}
+
+// What is rendered and how: outputs, image size, camera, time, frames, speed.
+Parsed parse_render_option(Args& a, ViewerOptions& options, std::string& error) {
+  const std::string& argument = a.argument;
+  const char* const* argv = a.argv;
+  int& index = a.index;
+  if (argument == "--screenshot" || argument == "--ui-screenshot") {
+    if (!a.has_value()) return value_missing(a, error);
+    (argument == "--screenshot" ? options.screenshot_path : options.ui_screenshot_path) = argv[++index];
+  } else if (argument == "--width" || argument == "--height") {
+    if (!a.has_value()) return value_missing(a, error);
+    int& target = argument == "--width" ? options.width : options.height;
+    if (!parse_int(argv[++index], 16, 8192, target))
+      return fail(argument + ": \"" + argv[index] + "\" is not a size from 16 to 8192", error);
+  } else if (argument == "--samples") {
+    if (!a.has_value()) return value_missing(a, error);
+    if (!parse_int(argv[++index], 0, 64, options.samples))
+      return fail(argument + ": \"" + argv[index] + "\" is not a sample count from 0 to 64", error);
+  } else if (argument == "--yaw" || argument == "--pitch") {
+    if (!a.has_value()) return value_missing(a, error);
+    float& target = argument == "--yaw" ? options.yaw_degrees : options.pitch_degrees;
+    if (!parse_float(argv[++index], target))
+      return fail(argument + ": \"" + argv[index] + "\" is not a number of degrees", error);
+  } else if (argument == "--time") {
+    if (!a.has_value()) return value_missing(a, error);
+    if (!parse_float(argv[++index], options.time_seconds))
+      return fail(argument + ": \"" + argv[index] + "\" is not a number of seconds", error);
+  } else if (argument == "--speed" || argument == "--fps") {
+    if (!a.has_value()) return value_missing(a, error);
+    float& target = argument == "--speed" ? options.speed : options.fps;
+    if (!parse_float(argv[++index], target) || target <= 0.0f || target > 1000.0f)
+      return fail(argument + ": \"" + argv[index] + "\" is not a positive number", error);
+  } else if (argument == "--frames") {
+    if (!a.has_value()) return value_missing(a, error);
+    if (!parse_int(argv[++index], 1, 100000, options.frame_count))
+      return fail(argument + ": \"" + argv[index] + "\" is not a frame count from 1 to 100000", error);
+  } else {
+    return Parsed::not_mine;
+  }
+  return Parsed::ok;
+}
+
+// A JOINT=DEGREES test pose rotation.
+Parsed parse_test_pose(const std::string& spec, ViewerOptions& options, std::string& error) {
+  const size_t equals = spec.find('=');
+  TestPoseRotation rotation;
+  if (equals == std::string::npos || equals == 0 || !parse_float(spec.c_str() + equals + 1, rotation.degrees))
+    return fail("--test-pose: \"" + spec + "\" is not JOINT=DEGREES (e.g. jaw=15)", error);
+  rotation.joint = spec.substr(0, equals);
+  options.test_pose.push_back(rotation);
+  return Parsed::ok;
+}
+
+// What is shown: the files, the live source, the methods, how a take is read, the test pose.
+Parsed parse_input_option(Args& a, ViewerOptions& options, std::string& error) {
+  const std::string& argument = a.argument;
+  const char* const* argv = a.argv;
+  int& index = a.index;
+  if (argument == "--profile" || argument == "--mapping" || argument == "--take" ||
+      argument == "--listen" || argument == "--out-dir" || argument == "--natnet" ||
+      argument == "--marker-set" || argument == "--local" || argument == "--multicast") {
+    if (!a.has_value()) return value_missing(a, error);
+    std::string& target = argument == "--profile"      ? options.profile_path
+                          : argument == "--mapping"    ? options.mapping_path
+                          : argument == "--take"       ? options.take_path
+                          : argument == "--listen"     ? options.listen_address
+                          : argument == "--natnet"     ? options.natnet_address
+                          : argument == "--marker-set" ? options.marker_set
+                          : argument == "--local"      ? options.natnet_local
+                          : argument == "--multicast"  ? options.natnet_multicast
+                                                       : options.out_dir;
+    target = argv[++index];
+  } else if (argument == "--animation") {
+    if (!a.has_value()) return value_missing(a, error);
+    options.animation = argv[++index];
+  } else if (argument == "--method" || argument == "--compare") {
+    if (!a.has_value()) return value_missing(a, error);
+    const std::string name = argv[++index];
+    if (!is_method_name(name, argument == "--method"))
+      return fail(argument + ": \"" + name + "\" is not a method (" +
+                      (argument == "--method" ? "default, " : "") + "rom, rom_thesis, displacement, direct)",
+                  error);
+    (argument == "--method" ? options.method : options.compare_method) = name;
+  } else if (argument == "--live-timeout") {
+    if (!a.has_value()) return value_missing(a, error);
+    if (!parse_float(argv[++index], options.live_timeout_seconds) || options.live_timeout_seconds <= 0.0f ||
+        options.live_timeout_seconds > 3600.0f)
+      return fail(argument + ": \"" + argv[index] + "\" is not a number of seconds in (0, 3600]", error);
+    options.live_timeout_given = true;
+  } else if (argument == "--subject") {
+    if (!a.has_value()) return value_missing(a, error);
+    options.subject = argv[++index];
+  } else if (argument == "--rate-from") {
+    if (!a.has_value()) return value_missing(a, error);
+    options.rate_from = argv[++index];
+    if (options.rate_from != "header" && options.rate_from != "time")
+      return fail(argument + ": \"" + options.rate_from + "\" is not header or time", error);
+  } else if (argument == "--test-pose") {
+    if (!a.has_value()) return value_missing(a, error);
+    return parse_test_pose(argv[++index], options, error);
+  } else {
+    return Parsed::not_mine;
+  }
+  return Parsed::ok;
+}
+
+// Options without a value.
+bool parse_flag(const std::string& argument, ViewerOptions& options) {
+  if (argument == "--help" || argument == "-h") options.show_help = true;
+  else if (argument == "--keep-origin") options.keep_origin = true;
+  else if (argument == "--loop") options.loop = true;
+  else if (argument == "--markers") options.markers = true;
+  else if (argument == "--refine") options.refine = true;
+  else return false;
+  return true;
+}
+
 }  // namespace
 
 const char* viewer_usage() {
@@ -164,132 +304,23 @@ bool parse_viewer_options(int argc, const char* const* argv, ViewerOptions& opti
                           std::string& error) {
   options = ViewerOptions();
   for (int index = 1; index < argc; ++index) {
-    const std::string argument = argv[index];
-    const bool has_value = index + 1 < argc;
-    auto value_missing = [&]() {
-      error = argument + " needs a value";
-      return false;
-    };
-    if (argument == "--help" || argument == "-h") {
-      options.show_help = true;
-    } else if (argument == "--screenshot" || argument == "--ui-screenshot") {
-      if (!has_value) return value_missing();
-      (argument == "--screenshot" ? options.screenshot_path : options.ui_screenshot_path) =
-          argv[++index];
-    } else if (argument == "--width" || argument == "--height") {
-      if (!has_value) return value_missing();
-      int& target = argument == "--width" ? options.width : options.height;
-      if (!parse_int(argv[++index], 16, 8192, target)) {
-        error = argument + ": \"" + argv[index] + "\" is not a size from 16 to 8192";
-        return false;
-      }
-    } else if (argument == "--samples") {
-      if (!has_value) return value_missing();
-      if (!parse_int(argv[++index], 0, 64, options.samples)) {
-        error = argument + ": \"" + argv[index] + "\" is not a sample count from 0 to 64";
-        return false;
-      }
-    } else if (argument == "--yaw" || argument == "--pitch") {
-      if (!has_value) return value_missing();
-      float& target = argument == "--yaw" ? options.yaw_degrees : options.pitch_degrees;
-      if (!parse_float(argv[++index], target)) {
-        error = argument + ": \"" + argv[index] + "\" is not a number of degrees";
-        return false;
-      }
-    } else if (argument == "--animation") {
-      if (!has_value) return value_missing();
-      options.animation = argv[++index];
-    } else if (argument == "--time") {
-      if (!has_value) return value_missing();
-      if (!parse_float(argv[++index], options.time_seconds)) {
-        error = argument + ": \"" + argv[index] + "\" is not a number of seconds";
-        return false;
-      }
-    } else if (argument == "--profile" || argument == "--mapping" || argument == "--take" ||
-               argument == "--listen" || argument == "--out-dir" || argument == "--natnet" ||
-               argument == "--marker-set" || argument == "--local" || argument == "--multicast") {
-      if (!has_value) return value_missing();
-      std::string& target = argument == "--profile"   ? options.profile_path
-                            : argument == "--mapping" ? options.mapping_path
-                            : argument == "--take"    ? options.take_path
-                            : argument == "--listen"  ? options.listen_address
-                            : argument == "--natnet"  ? options.natnet_address
-                            : argument == "--marker-set" ? options.marker_set
-                            : argument == "--local"   ? options.natnet_local
-                            : argument == "--multicast" ? options.natnet_multicast
-                                                      : options.out_dir;
-      target = argv[++index];
-    } else if (argument == "--method" || argument == "--compare") {
-      if (!has_value) return value_missing();
-      const std::string name = argv[++index];
-      if (!is_method_name(name, argument == "--method")) {
-        error = argument + ": \"" + name + "\" is not a method (" +
-                (argument == "--method" ? "default, " : "") +
-                "rom, rom_thesis, displacement, direct)";
-        return false;
-      }
-      (argument == "--method" ? options.method : options.compare_method) = name;
-    } else if (argument == "--speed" || argument == "--fps") {
-      if (!has_value) return value_missing();
-      float& target = argument == "--speed" ? options.speed : options.fps;
-      if (!parse_float(argv[++index], target) || target <= 0.0f || target > 1000.0f) {
-        error = argument + ": \"" + argv[index] + "\" is not a positive number";
-        return false;
-      }
-    } else if (argument == "--live-timeout") {
-      if (!has_value) return value_missing();
-      if (!parse_float(argv[++index], options.live_timeout_seconds) ||
-          options.live_timeout_seconds <= 0.0f || options.live_timeout_seconds > 3600.0f) {
-        error = argument + ": \"" + argv[index] + "\" is not a number of seconds in (0, 3600]";
-        return false;
-      }
-      options.live_timeout_given = true;
-    } else if (argument == "--frames") {
-      if (!has_value) return value_missing();
-      if (!parse_int(argv[++index], 1, 100000, options.frame_count)) {
-        error = argument + ": \"" + argv[index] + "\" is not a frame count from 1 to 100000";
-        return false;
-      }
-    } else if (argument == "--subject") {
-      if (!has_value) return value_missing();
-      options.subject = argv[++index];
-    } else if (argument == "--rate-from") {
-      if (!has_value) return value_missing();
-      options.rate_from = argv[++index];
-      if (options.rate_from != "header" && options.rate_from != "time") {
-        error = argument + ": \"" + options.rate_from + "\" is not header or time";
-        return false;
-      }
-    } else if (argument == "--keep-origin") {
-      options.keep_origin = true;
-    } else if (argument == "--loop") {
-      options.loop = true;
-    } else if (argument == "--markers") {
-      options.markers = true;
-    } else if (argument == "--refine") {
-      options.refine = true;
-    } else if (argument == "--test-pose") {
-      if (!has_value) return value_missing();
-      const std::string spec = argv[++index];
-      const size_t equals = spec.find('=');
-      TestPoseRotation rotation;
-      if (equals == std::string::npos || equals == 0 ||
-          !parse_float(spec.c_str() + equals + 1, rotation.degrees)) {
-        error = "--test-pose: \"" + spec + "\" is not JOINT=DEGREES (e.g. jaw=15)";
-        return false;
-      }
-      rotation.joint = spec.substr(0, equals);
-      options.test_pose.push_back(rotation);
-    } else if (!argument.empty() && argument[0] == '-') {
+    Args a{argc, argv, index, argv[index]};
+    const std::string& argument = a.argument;
+    if (parse_flag(argument, options)) continue;
+    Parsed parsed = parse_render_option(a, options, error);
+    if (parsed == Parsed::not_mine) parsed = parse_input_option(a, options, error);
+    index = a.index;
+    if (parsed == Parsed::failed) return false;
+    if (parsed == Parsed::ok) continue;
+    if (!argument.empty() && argument[0] == '-') {
       error = "unknown option " + argument;
       return false;
-    } else if (options.model_path.empty()) {
-      options.model_path = argument;
-    } else {
-      error = "more than one model given (\"" + options.model_path + "\" and \"" + argument +
-              "\")";
+    }
+    if (!options.model_path.empty()) {
+      error = "more than one model given (\"" + options.model_path + "\" and \"" + argument + "\")";
       return false;
     }
+    options.model_path = argument;
   }
   if (options.show_help) return true;
   if (options.model_path.empty()) {
