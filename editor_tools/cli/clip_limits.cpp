@@ -196,7 +196,8 @@ std::vector<BonePlan> plan_bones(const OrderedJson& mapping, const romface_gltf:
 
 // Samples the clip at `times` and widens every plan's ranges to what each pose reaches.
 void measure_clip(const romface_gltf::GltfModel& model, const romface_gltf::Animation& clip,
-                  const std::vector<float>& times, Skeleton& skeleton, std::vector<BonePlan>& plans) {
+                  const std::vector<float>& times, Skeleton& skeleton,
+                  std::vector<BonePlan>& plans) {
   const std::vector<romface_gltf::LocalTransform>& rest = skeleton.rest;
   std::vector<glm::dvec3> model_t(rest.size());
   std::vector<romface_gltf::LocalTransform> pose;
@@ -245,20 +246,24 @@ bool update_position_limits(const BonePlan& plan, OrderedJson& limits, const std
     if (lo[size_t(a)] == hi[size_t(a)])
       locked += std::string(locked.empty() ? "" : ", ") + kAxisNames[a];
   }
-  const std::string before = "min " + vec_text(limits.at("min")) + " max " + vec_text(limits.at("max"));
+  const std::string before =
+      "min " + vec_text(limits.at("min")) + " max " + vec_text(limits.at("max"));
   limits["min"] = OrderedJson::array({lo[0], lo[1], lo[2]});
   limits["max"] = OrderedJson::array({hi[0], hi[1], hi[2]});
-  lines.push_back(who + ": limits (" + (plan.model_space ? "model" : "local") + " space) " + before +
-                  " -> min " + vec_text(lo) + " max " + vec_text(hi) +
-                  (locked.empty() ? "" : " (" + locked + " locked: the clip does not move "
-                                             "the bone along " +
-                                             (locked.size() == 1 ? "it" : "them") + ")"));
+  lines.push_back(who + ": limits (" + (plan.model_space ? "model" : "local") + " space) " +
+                  before + " -> min " + vec_text(lo) + " max " + vec_text(hi) +
+                  (locked.empty() ? ""
+                                  : " (" + locked +
+                                        " locked: the clip does not move "
+                                        "the bone along " +
+                                        (locked.size() == 1 ? "it" : "them") + ")"));
   return true;
 }
 
 // Rotation channel c's angle limits, the same way.
-bool update_angle_limits(const BonePlan& plan, size_t c, OrderedJson& channel, const std::string& who,
-                         const ClipLimitsOptions& options, std::vector<std::string>& lines) {
+bool update_angle_limits(const BonePlan& plan, size_t c, OrderedJson& channel,
+                         const std::string& who, const ClipLimitsOptions& options,
+                         std::vector<std::string>& lines) {
   const std::string axis = channel.at("axis").dump();
   if (!plan.angle[c].moved) {
     lines.push_back(who + ": rotation[" + std::to_string(c) + "] about " + axis +
@@ -273,8 +278,8 @@ bool update_angle_limits(const BonePlan& plan, size_t c, OrderedJson& channel, c
                              float_text(channel.at("max_deg").get<double>()) + "]";
   channel["min_deg"] = lo;
   channel["max_deg"] = hi;
-  lines.push_back(who + ": rotation[" + std::to_string(c) + "] about " + axis + ": " + before + " -> [" +
-                  float_text(lo) + ", " + float_text(hi) + "] deg");
+  lines.push_back(who + ": rotation[" + std::to_string(c) + "] about " + axis + ": " + before +
+                  " -> [" + float_text(lo) + ", " + float_text(hi) + "] deg");
   return true;
 }
 

@@ -72,20 +72,22 @@ OrderedJson jaw_channel() {
 }
 
 // Positional and Rotational: true or false each, exactly one true.
-void parse_drive_flags(const std::vector<Field>& fields, const std::string& where, LegacyBone& bone) {
+void parse_drive_flags(const std::vector<Field>& fields, const std::string& where,
+                       LegacyBone& bone) {
   bool flags[2];
   for (int f = 0; f < 2; ++f) {
     const Field& field = fields[size_t(2 + f)];
     const std::string value = lower(field.text);
     if (value != "true" && value != "false")
-      fail_at(where, field, std::string(kFieldNames[2 + f]) + " of bone " + in_quotes(bone.bone) + " is " +
-                                in_quotes(field.text) + ": expected true or false");
+      fail_at(where, field,
+              std::string(kFieldNames[2 + f]) + " of bone " + in_quotes(bone.bone) + " is " +
+                  in_quotes(field.text) + ": expected true or false");
     flags[f] = value == "true";
   }
   if (flags[0] == flags[1])
-    fail_at(where, fields[2], "bone " + in_quotes(bone.bone) + " has Positional " + (flags[0] ? "true" : "false") +
-                                  " and Rotational " + (flags[1] ? "true" : "false") +
-                                  ": exactly one must be true");
+    fail_at(where, fields[2],
+            "bone " + in_quotes(bone.bone) + " has Positional " + (flags[0] ? "true" : "false") +
+                " and Rotational " + (flags[1] ? "true" : "false") + ": exactly one must be true");
   bone.positional = flags[0];
 }
 
@@ -108,14 +110,14 @@ void parse_limits(const std::vector<Field>& fields, const std::string& where, Le
   for (int a = 0; a < 3; ++a)
     if (bone.min[a] > bone.max[a])
       fail_at(where, fields[size_t(4 + 2 * a)],
-              "bone " + in_quotes(bone.bone) + ": min" + char(std::toupper(kAxisNames[a][0])) + " " +
-                  fields[size_t(4 + 2 * a)].text + " is greater than max" +
+              "bone " + in_quotes(bone.bone) + ": min" + char(std::toupper(kAxisNames[a][0])) +
+                  " " + fields[size_t(4 + 2 * a)].text + " is greater than max" +
                   char(std::toupper(kAxisNames[a][0])) + " " + fields[size_t(5 + 2 * a)].text);
 }
 
 // One bone line of ten fields.
-LegacyBone parse_bone_line(const std::vector<Field>& fields, const std::string& line, int line_number,
-                           const std::string& where) {
+LegacyBone parse_bone_line(const std::vector<Field>& fields, const std::string& line,
+                           int line_number, const std::string& where) {
   if (fields.size() != size_t(kFieldCount)) {
     const Field& culprit = fields.size() > size_t(kFieldCount) ? fields[kFieldCount]
                                                                : Field{"", int(line.size()) + 1};
@@ -230,7 +232,8 @@ struct BoneImport {
   void warn(const std::string& what) { warnings.push_back(where + ": " + what); }
 };
 
-const LegacyBone* find_mirror(const LegacyBone& b, const std::map<std::string, const LegacyBone*>& by_name) {
+const LegacyBone* find_mirror(const LegacyBone& b,
+                              const std::map<std::string, const LegacyBone*>& by_name) {
   for (const std::string& name : mirror_names(b.bone)) {
     const auto found = by_name.find(name);
     if (found != by_name.end()) return found->second;
@@ -257,7 +260,8 @@ bool imported_positional(BoneImport& in, const std::map<std::string, const Legac
                  " is positional and its limits are positions: imported as positional with "
                  "its limits.";
     in.warn("marked rotational but its mirror " + in_quotes(mirror->bone) + " (line " +
-            std::to_string(mirror->line) + ") is positional: imported as positional with its limits");
+            std::to_string(mirror->line) +
+            ") is positional: imported as positional with its limits");
     return true;
   }
   in.comment = "Marked rotational in the legacy file, whose limits are positions: imported as "
@@ -279,12 +283,14 @@ void check_locked_axes(BoneImport& in) {
   }
   for (int a = 0; a < 3; ++a)
     if (b.min[a] == b.max[a])
-      in.warn(std::string("axis ") + kAxisNames[a] + " is locked (min == max == " + float_text(b.min[a]) + ")");
+      in.warn(std::string("axis ") + kAxisNames[a] +
+              " is locked (min == max == " + float_text(b.min[a]) + ")");
 }
 
 OrderedJson bone_entry(const LegacyBone& b, const std::map<std::string, const LegacyBone*>& by_name,
                        const std::string& source, std::vector<std::string>& warnings) {
-  BoneImport in{b, source + ":" + std::to_string(b.line) + ": bone " + in_quotes(b.bone), warnings, {}};
+  BoneImport in{
+      b, source + ":" + std::to_string(b.line) + ": bone " + in_quotes(b.bone), warnings, {}};
   const bool positional = imported_positional(in, by_name);
   if (positional) check_locked_axes(in);
   OrderedJson entry;
@@ -307,7 +313,8 @@ LegacyImport import_legacy_mapping(const std::vector<LegacyBone>& bones, const s
   for (const LegacyBone& b : bones) by_name.emplace(b.bone, &b);
   LegacyImport result;
   mapping_header(result.mapping, source, method);
-  for (const LegacyBone& b : bones) result.mapping["bones"].push_back(bone_entry(b, by_name, source, result.warnings));
+  for (const LegacyBone& b : bones)
+    result.mapping["bones"].push_back(bone_entry(b, by_name, source, result.warnings));
   return result;
 }
 

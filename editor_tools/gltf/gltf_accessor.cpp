@@ -124,18 +124,19 @@ bool check_accessor_types(const tinygltf::Accessor& accessor, const std::string&
 }
 
 // The dense elements from the accessor's buffer view (none: they stay zero).
-bool read_dense(const tinygltf::Model& model, const tinygltf::Accessor& accessor, const std::string& where,
-                AccessorData& out, std::string& error) {
+bool read_dense(const tinygltf::Model& model, const tinygltf::Accessor& accessor,
+                const std::string& where, AccessorData& out, std::string& error) {
   if (accessor.bufferView < 0) return true;
   const size_t components = static_cast<size_t>(out.components);
   const size_t size = component_size(accessor.componentType);
   const size_t element_size = size * components;
-  const tinygltf::BufferView* view = accessor.bufferView < static_cast<int>(model.bufferViews.size())
-                                         ? &model.bufferViews[static_cast<size_t>(accessor.bufferView)]
-                                         : nullptr;
+  const tinygltf::BufferView* view =
+      accessor.bufferView < static_cast<int>(model.bufferViews.size())
+          ? &model.bufferViews[static_cast<size_t>(accessor.bufferView)]
+          : nullptr;
   const size_t stride = view && view->byteStride != 0 ? view->byteStride : element_size;
-  const unsigned char* bytes =
-      view_data(model, accessor.bufferView, accessor.byteOffset, stride, element_size, out.count, error);
+  const unsigned char* bytes = view_data(model, accessor.bufferView, accessor.byteOffset, stride,
+                                         element_size, out.count, error);
   if (!bytes) {
     error = where + ": " + error;
     return false;
@@ -148,8 +149,8 @@ bool read_dense(const tinygltf::Model& model, const tinygltf::Accessor& accessor
 }
 
 // The sparse substitutions over the dense elements: unsigned indices, each of an element.
-bool apply_sparse(const tinygltf::Model& model, const tinygltf::Accessor& accessor, const std::string& where,
-                  AccessorData& out, std::string& error) {
+bool apply_sparse(const tinygltf::Model& model, const tinygltf::Accessor& accessor,
+                  const std::string& where, AccessorData& out, std::string& error) {
   if (!accessor.sparse.isSparse) return true;
   const size_t components = static_cast<size_t>(out.components);
   const size_t size = component_size(accessor.componentType);
@@ -204,14 +205,16 @@ bool read_accessor(const tinygltf::Model& model, int accessor_index,
     return false;
   }
   const tinygltf::Accessor& accessor = model.accessors[static_cast<size_t>(accessor_index)];
-  if (!check_accessor_types(accessor, where, allowed_types, allowed_component_types, error)) return false;
+  if (!check_accessor_types(accessor, where, allowed_types, allowed_component_types, error))
+    return false;
   out = AccessorData();
   out.count = accessor.count;
   out.components = tinygltf::GetNumComponentsInType(static_cast<std::uint32_t>(accessor.type));
   out.component_type = accessor.componentType;
   out.normalized = accessor.normalized;
   out.values.assign(out.count * static_cast<size_t>(out.components), 0.0);
-  return read_dense(model, accessor, where, out, error) && apply_sparse(model, accessor, where, out, error);
+  return read_dense(model, accessor, where, out, error) &&
+         apply_sparse(model, accessor, where, out, error);
 }
 
 }  // namespace romface_gltf

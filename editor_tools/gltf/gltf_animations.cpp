@@ -14,14 +14,19 @@ namespace romface_gltf {
 namespace {
 
 // The channel's node and sampler, which must exist.
-bool check_channel_refs(const tinygltf::Animation& source, const tinygltf::AnimationChannel& channel_source,
-                        size_t node_count, const std::string& where, std::string& error) {
-  if (channel_source.target_node < 0 || channel_source.target_node >= static_cast<int>(node_count)) {
-    error = where + ".target.node: node " + std::to_string(channel_source.target_node) + " does not exist";
+bool check_channel_refs(const tinygltf::Animation& source,
+                        const tinygltf::AnimationChannel& channel_source, size_t node_count,
+                        const std::string& where, std::string& error) {
+  if (channel_source.target_node < 0 ||
+      channel_source.target_node >= static_cast<int>(node_count)) {
+    error = where + ".target.node: node " + std::to_string(channel_source.target_node) +
+            " does not exist";
     return false;
   }
-  if (channel_source.sampler < 0 || channel_source.sampler >= static_cast<int>(source.samplers.size())) {
-    error = where + ".sampler: sampler " + std::to_string(channel_source.sampler) + " does not exist";
+  if (channel_source.sampler < 0 ||
+      channel_source.sampler >= static_cast<int>(source.samplers.size())) {
+    error =
+        where + ".sampler: sampler " + std::to_string(channel_source.sampler) + " does not exist";
     return false;
   }
   return true;
@@ -29,8 +34,9 @@ bool check_channel_refs(const tinygltf::Animation& source, const tinygltf::Anima
 
 // The target path (and the accessor type of its values) and the interpolation.
 bool read_path_and_interpolation(const tinygltf::AnimationChannel& channel_source,
-                                 const tinygltf::AnimationSampler& sampler, const std::string& where,
-                                 AnimationChannel& channel, int& value_type, std::string& error) {
+                                 const tinygltf::AnimationSampler& sampler,
+                                 const std::string& where, AnimationChannel& channel,
+                                 int& value_type, std::string& error) {
   value_type = TINYGLTF_TYPE_VEC3;
   if (channel_source.target_path == "translation") {
     channel.path = AnimationPath::translation;
@@ -61,8 +67,9 @@ bool read_path_and_interpolation(const tinygltf::AnimationChannel& channel_sourc
 
 // The key times (finite, strictly increasing) and the values, as many per key as the path and
 // interpolation say.
-bool read_keys(const tinygltf::Model& gltf, const tinygltf::AnimationSampler& sampler, int value_type,
-               const std::string& where, AnimationChannel& channel, std::string& error) {
+bool read_keys(const tinygltf::Model& gltf, const tinygltf::AnimationSampler& sampler,
+               int value_type, const std::string& where, AnimationChannel& channel,
+               std::string& error) {
   AccessorData times, values;
   if (!read_accessor(gltf, sampler.input, {TINYGLTF_TYPE_SCALAR},
                      {TINYGLTF_COMPONENT_TYPE_FLOAT}, times, error)) {
@@ -81,10 +88,12 @@ bool read_keys(const tinygltf::Model& gltf, const tinygltf::AnimationSampler& sa
     error = where + " sampler input has no keys";
     return false;
   }
-  const size_t per_key_factor = channel.interpolation == AnimationInterpolation::cubic_spline ? 3 : 1;
+  const size_t per_key_factor =
+      channel.interpolation == AnimationInterpolation::cubic_spline ? 3 : 1;
   const size_t components = values.values.size() / (times.count * per_key_factor);
   if (components == 0 || components * times.count * per_key_factor != values.values.size() ||
-      (channel.path != AnimationPath::weights && static_cast<int>(components) != values.components)) {
+      (channel.path != AnimationPath::weights &&
+       static_cast<int>(components) != values.components)) {
     error = where + ": " + std::to_string(values.count) + " output values do not match " +
             std::to_string(times.count) + " keys";
     return false;
@@ -118,11 +127,13 @@ bool read_gltf_animations(const tinygltf::Model& gltf, GltfModel& out, std::stri
       const std::string where = "animations[" + std::to_string(animation_index) + "].channels[" +
                                 std::to_string(channel_index) + "]";
       if (!check_channel_refs(source, channel_source, out.nodes.size(), where, error)) return false;
-      const tinygltf::AnimationSampler& sampler = source.samplers[static_cast<size_t>(channel_source.sampler)];
+      const tinygltf::AnimationSampler& sampler =
+          source.samplers[static_cast<size_t>(channel_source.sampler)];
       AnimationChannel channel;
       channel.target_node = channel_source.target_node;
       int value_type = TINYGLTF_TYPE_VEC3;
-      if (!read_path_and_interpolation(channel_source, sampler, where, channel, value_type, error) ||
+      if (!read_path_and_interpolation(channel_source, sampler, where, channel, value_type,
+                                       error) ||
           !read_keys(gltf, sampler, value_type, where, channel, error))
         return false;
       animation.duration = std::max(animation.duration, channel.times.back());

@@ -136,8 +136,8 @@ bool read_influences(const tinygltf::Model& gltf, const tinygltf::Primitive& pri
 }
 
 // POSITION: finite, at least one vertex; the bounds.
-bool read_positions(const tinygltf::Model& gltf, const tinygltf::Primitive& primitive, const std::string& where,
-                    SkinnedMesh& mesh, std::string& error) {
+bool read_positions(const tinygltf::Model& gltf, const tinygltf::Primitive& primitive,
+                    const std::string& where, SkinnedMesh& mesh, std::string& error) {
   const auto position_it = primitive.attributes.find("POSITION");
   if (position_it == primitive.attributes.end()) {
     error = where + ": no POSITION attribute";
@@ -174,8 +174,8 @@ bool read_positions(const tinygltf::Model& gltf, const tinygltf::Primitive& prim
 
 // The indices (or, without them, the vertices in order), each of an existing vertex, as
 // triangles.
-bool read_triangles(const tinygltf::Model& gltf, const tinygltf::Primitive& primitive, const std::string& where,
-                    SkinnedMesh& mesh, std::string& error) {
+bool read_triangles(const tinygltf::Model& gltf, const tinygltf::Primitive& primitive,
+                    const std::string& where, SkinnedMesh& mesh, std::string& error) {
   const size_t vertex_count = mesh.positions.size();
   std::vector<std::uint32_t> source_indices;
   if (primitive.indices >= 0) {
@@ -210,8 +210,8 @@ bool read_triangles(const tinygltf::Model& gltf, const tinygltf::Primitive& prim
 }
 
 // NORMAL, normalised (a zero normal becomes +z); computed from the triangles when absent.
-bool read_normals(const tinygltf::Model& gltf, const tinygltf::Primitive& primitive, const std::string& where,
-                  SkinnedMesh& mesh, std::string& error) {
+bool read_normals(const tinygltf::Model& gltf, const tinygltf::Primitive& primitive,
+                  const std::string& where, SkinnedMesh& mesh, std::string& error) {
   const size_t vertex_count = mesh.positions.size();
   const auto normal_it = primitive.attributes.find("NORMAL");
   if (normal_it == primitive.attributes.end()) {
@@ -251,7 +251,8 @@ bool read_gltf_mesh(const tinygltf::Model& gltf, int mesh_index, size_t joint_co
     return false;
   }
   const tinygltf::Primitive& primitive = source.primitives[0];
-  if (!read_positions(gltf, primitive, where, mesh, error) || !read_triangles(gltf, primitive, where, mesh, error) ||
+  if (!read_positions(gltf, primitive, where, mesh, error) ||
+      !read_triangles(gltf, primitive, where, mesh, error) ||
       !read_normals(gltf, primitive, where, mesh, error))
     return false;
   if (!read_influences(gltf, primitive, mesh.positions.size(), joint_count, mesh, error)) {
