@@ -7,6 +7,7 @@
 
 #include "json_reader.h"
 #include "model.h"
+#include "rigid.h"
 
 namespace romface {
 namespace {
@@ -142,9 +143,15 @@ class ProfileParser {
     }
   }
 
-  // A list of names of profile markers: unique, known, at least `min_count`.
-  std::vector<uint32_t> marker_list(const Json& list, const std::string& path, size_t min_count) {
+  // A list of names of profile markers: unique, known, at least `min_count`. `fit`: the markers
+  // of a rigid fit, at most kMaxFitPoints of them.
+  std::vector<uint32_t> marker_list(const Json& list, const std::string& path, size_t min_count,
+                                    bool fit = false) {
     r_.array(list, path, min_count);
+    if (fit && list.size() > kMaxFitPoints)
+      r_.fail(ROMFACE_ERROR_INVALID_VALUE, path,
+              "has " + std::to_string(list.size()) + " markers; at most " +
+                  std::to_string(kMaxFitPoints) + " may take part in a rigid fit");
     std::vector<uint32_t> indices;
     for (size_t k = 0; k < list.size(); ++k) {
       const std::string item = index_path(path, k);
@@ -188,7 +195,7 @@ class ProfileParser {
     const std::string path = "stabilisation";
     r_.object(s, path);
     r_.check_keys(s, path, {"markers", "reference"});
-    p.stable_markers = marker_list(r_.required(s, path, "markers"), path + ".markers", 3);
+    p.stable_markers = marker_list(r_.required(s, path, "markers"), path + ".markers", 3, true);
     p.stable_reference = reference(Reader::optional(s, "reference"), path + ".reference",
                                    p.stable_markers, "stabilisation.markers", p);
     if (!spans_a_plane(p.stable_reference))
@@ -204,7 +211,7 @@ class ProfileParser {
     const size_t method =
         r_.choice(r_.required(h, path, "method"), path + ".method", "method", {"rigid", "thesis"});
     p.hierarchy_method = method == 0 ? HIERARCHY_RIGID : HIERARCHY_THESIS;
-    p.jaw_markers = marker_list(r_.required(h, path, "jaw_markers"), path + ".jaw_markers", 3);
+    p.jaw_markers = marker_list(r_.required(h, path, "jaw_markers"), path + ".jaw_markers", 3, true);
     p.jaw_reference = reference(Reader::optional(h, "jaw_reference"), path + ".jaw_reference",
                                 p.jaw_markers, "hierarchy.jaw_markers", p);
     const std::string children_path = path + ".children";

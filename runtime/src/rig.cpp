@@ -17,10 +17,6 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-struct Source {
-  std::string name;  // "mapping.json"
-};
-
 bool finite_transform(const romface_transform& t) {
   for (float v : t.translation)
     if (!std::isfinite(v)) return false;
@@ -132,10 +128,7 @@ romface_result create_rig(const romface_profile& profile, const romface_mapping&
   }
 
   // ---- profile pieces the rig keeps ----
-  if (profile.stable_count > kMaxFitPoints || profile.jaw_count > kMaxFitPoints)
-    return fail(error, ROMFACE_ERROR_INVALID_VALUE, profile.source_name ? profile.source_name : "",
-                profile.stable_count > kMaxFitPoints ? "stabilisation.markers" : "hierarchy.jaw_markers",
-                0, 0, "at most %u markers may take part in a rigid fit", kMaxFitPoints);
+  // (At most kMaxFitPoints stable and jaw markers: the profile loader's rule.)
   std::unordered_map<std::string, uint32_t> marker_index;
   std::vector<std::string> marker_names(profile.marker_count);
   for (uint32_t m = 0; m < profile.marker_count; ++m) {

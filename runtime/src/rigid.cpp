@@ -164,11 +164,13 @@ romface_rigid identity_rigid() {
 
 romface_result fit_rigid(const FitInput& input, romface_rigid* out) {
   *out = identity_rigid();
+  // The points live on the stack: more than kMaxFitPoints is refused, never truncated (a fit of
+  // the first 64 would silently ignore the rest). The loaders refuse such profiles first.
+  if (input.count > kMaxFitPoints) return ROMFACE_ERROR_INVALID_ARGUMENT;
   // Gather the usable points once.
   double cur[kMaxFitPoints][3], ref[kMaxFitPoints][3];
   uint32_t used = 0;
-  const size_t count = input.count < kMaxFitPoints ? input.count : kMaxFitPoints;
-  for (size_t i = 0; i < count; ++i) {
+  for (size_t i = 0; i < input.count; ++i) {
     if (!read_point(input, i, cur[used])) continue;
     for (int k = 0; k < 3; ++k) ref[used][k] = input.reference_xyz[3 * i + k];
     ++used;

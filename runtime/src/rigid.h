@@ -9,7 +9,8 @@
 
 namespace romface {
 
-// Most points one fit uses (stable markers, jaw markers). Loaders and the rig enforce it.
+// Most points one fit takes (stable markers, jaw markers). The profile loader refuses more;
+// fit_rigid refuses more.
 constexpr uint32_t kMaxFitPoints = 64;
 
 // Gathers the points to fit: point i is current[i] (3 values read through `get`) against
@@ -22,8 +23,9 @@ struct FitInput {
   size_t count;
 };
 
-// Returns ROMFACE_OK or ROMFACE_ERROR_DEGENERATE (< 3 usable points, or collinear); on failure
-// `out` is the identity with rms 0 and points_used the usable count.
+// Returns ROMFACE_OK, ROMFACE_ERROR_INVALID_ARGUMENT (more than kMaxFitPoints points: refused,
+// never truncated) or ROMFACE_ERROR_DEGENERATE (< 3 usable points, or collinear); on failure
+// `out` is the identity with rms 0 and points_used the usable count (0 when refused).
 romface_result fit_rigid(const FitInput& input, romface_rigid* out);
 
 // The same transform as a 3x3 matrix + translation, for applying it to many points.

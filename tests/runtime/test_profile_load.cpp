@@ -704,6 +704,54 @@ TEST_CASE("profile: stabilisation", "[profile]") {
   }
 }
 
+// A rigid fit takes at most 64 points: the loader refuses more stable or jaw markers (the fit
+// would otherwise be refused on every frame).
+TEST_CASE("profile: at most 64 markers take part in a rigid fit", "[profile]") {
+  // `count` extra markers P0.. on a circle (so any three of them span a plane).
+  const auto with_markers = [](size_t count, const char* list) {
+    return with([count, list](json& d) {
+      json names = json::array();
+      for (size_t i = 0; i < count; ++i) {
+        const std::string name = "P" + std::to_string(i);
+        const double a = 0.1 * double(i);
+        const double x = 20.0 * std::cos(a), y = 20.0 * std::sin(a);
+        d["markers"].push_back({{"name", name},
+                                {"rest", {x, y, 0.0}},
+                                {"min", {x - 1, y - 1, -1.0}},
+                                {"max", {x + 1, y + 1, 1.0}}});
+        names.push_back(name);
+      }
+      if (std::string(list) == "stabilisation")
+        d["stabilisation"]["markers"] = names;
+      else
+        d["hierarchy"]["jaw_markers"] = names;
+    });
+  };
+  SECTION("64 stable markers load") {
+    Loaded loaded{};
+    load_text(with_markers(64, "stabilisation").dump(), loaded);
+    INFO(loaded.error.message);
+    REQUIRE(loaded.code == ROMFACE_OK);
+    CHECK(romface_profile_stable_marker_count(loaded.profile) == 64);
+  }
+  SECTION("65 stable markers") {
+    expect_failure(with_markers(65, "stabilisation"), ROMFACE_ERROR_INVALID_VALUE,
+                   "stabilisation.markers",
+                   {"has 65 markers; at most 64 may take part in a rigid fit"});
+  }
+  SECTION("64 jaw markers load") {
+    Loaded loaded{};
+    load_text(with_markers(64, "hierarchy").dump(), loaded);
+    INFO(loaded.error.message);
+    REQUIRE(loaded.code == ROMFACE_OK);
+  }
+  SECTION("65 jaw markers") {
+    expect_failure(with_markers(65, "hierarchy"), ROMFACE_ERROR_INVALID_VALUE,
+                   "hierarchy.jaw_markers",
+                   {"has 65 markers; at most 64 may take part in a rigid fit"});
+  }
+}
+
 // ---- hierarchy
 // -----------------------------------------------------------------------------------
 

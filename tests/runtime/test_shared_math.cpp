@@ -1,6 +1,7 @@
 // The shared math the tools and the solver both use, against scipy/numpy reference vectors:
 // least-squares rigid fit (rigid_fit_kabsch.json) and one axis of the ROM map (rom_mapping.json).
 #include <catch2/catch.hpp>
+#include <vector>
 
 #include <cmath>
 #include <fstream>
@@ -74,6 +75,28 @@ TEST_CASE("rigid fit refuses too few or collinear points", "[math][rigid]") {
   const double line[] = {0, 0, 0, 1, 1, 1, 2, 2, 2, 3, 3, 3};
   CHECK(romface_rigid_fit(line, line, 4, &fit) == ROMFACE_ERROR_DEGENERATE);
   CHECK(romface_rigid_fit(nullptr, line, 4, &fit) == ROMFACE_ERROR_INVALID_ARGUMENT);
+}
+
+TEST_CASE("rigid fit refuses more than 64 points instead of fitting the first 64",
+          "[math][rigid]") {
+  // 65 points on a circle, the 65th far off: a fit of the first 64 would be exact (rms 0).
+  std::vector<double> points;
+  for (int i = 0; i < 65; ++i) {
+    const double a = 0.1 * double(i);
+    points.insert(points.end(), {std::cos(a) * 10.0, std::sin(a) * 10.0, double(i % 3)});
+  }
+  std::vector<double> reference = points;
+  reference[3 * 64] += 100.0;
+  romface_rigid fit;
+  CHECK(romface_rigid_fit(points.data(), reference.data(), 65, &fit) ==
+        ROMFACE_ERROR_INVALID_ARGUMENT);
+  CHECK(fit.points_used == 0);
+  CHECK(fit.rotation[3] == 1.0);
+  CHECK(fit.translation[0] == 0.0);
+  // 64 points: the largest fit there is, exact.
+  REQUIRE(romface_rigid_fit(points.data(), points.data(), 64, &fit) == ROMFACE_OK);
+  CHECK(fit.points_used == 64);
+  CHECK(fit.rms < 1e-9);
 }
 
 TEST_CASE("rigid fit recovers a known 90 degree turn exactly", "[math][rigid]") {

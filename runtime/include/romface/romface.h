@@ -508,7 +508,8 @@ typedef struct romface_rigid {
 /* Least-squares rigid fit (Horn's quaternion method, no scale) with reference ~= R * current + t,
  * over the `count` points present in both (a point with any non-finite coordinate is skipped).
  * Arrays hold count * 3 doubles. Returns ROMFACE_ERROR_DEGENERATE if fewer than 3 points are
- * usable or they are collinear; out_rigid is then the identity. */
+ * usable or they are collinear, ROMFACE_ERROR_INVALID_ARGUMENT if `count` exceeds 64 (the most
+ * one fit takes: more are refused, never truncated); out_rigid is then the identity. */
 romface_result romface_rigid_fit(const double* current, const double* reference, size_t count,
                                  romface_rigid* out_rigid);
 /* out = R * in + t for `count` points (in and out may alias). Non-finite points stay NaN. */
