@@ -73,19 +73,74 @@ size_t token_start(const char* data, size_t end) {
 
 }  // namespace
 
-void Reader::fail(romface_result code, const std::string& path, const std::string& what, int line,
-                  int column) const {
-  romface::fail(error_, code, source_, path, line, column, "%s", what.c_str());
-  throw LoadFailure{code};
+// ---- reporting ----------------------------------------------------------------------------------
+
+Reporter Reporter::stop_at_first(romface_error* error, std::string source) {
+  Reporter r;
+  r.stop_ = true;
+  r.error_ = error;
+  r.source_ = std::move(source);
+  r.state_ = std::make_shared<State>();
+  return r;
 }
+
+Reporter Reporter::collect(romface_problem_fn fn, void* user, std::string source) {
+  Reporter r;
+  r.stop_ = false;
+  r.fn_ = fn;
+  r.user_ = user;
+  r.source_ = std::move(source);
+  r.state_ = std::make_shared<State>();
+  return r;
+}
+
+Reporter Reporter::for_source(std::string source) const {
+  Reporter r = *this;
+  r.source_ = std::move(source);
+  return r;
+}
+
+void Reporter::fail(romface_result code, const std::string& path, const std::string& what,
+                    int line, int column) const {
+  if (state_->count++ == 0) state_->first = code;
+  if (stop_) {
+    romface::fail(error_, code, source_, path, line, column, "%s", what.c_str());
+    throw LoadFailure{code};
+  }
+  // The full message exactly as a loader's romface_error would carry it.
+  romface_error composed;
+  romface::fail(&composed, code, source_, path, line, column, "%s", what.c_str());
+  romface_problem problem{};
+  problem.code = code;
+  problem.severity = ROMFACE_SEVERITY_ERROR;
+  problem.source = source_.c_str();
+  problem.path = path.c_str();
+  problem.message = what.c_str();
+  problem.full_message = composed.message;
+  problem.line = line;
+  problem.column = column;
+  if (fn_ && fn_(user_, &problem) == 0) throw LoadFailure{code};
+  throw SkipElement{};
+}
+
+// ---- parsing ------------------------------------------------------------------------------------
 
 Json Reader::parse(const char* data, size_t size) const {
   Json document;
-  // nlohmann's DOM, but with the path of the value being read and duplicate keys refused.
+  // nlohmann's DOM, but with the path of the value being read and duplicate keys refused (or,
+  // while collecting, recorded: each is reported and the later value wins).
   using Builder = json_text::PathTrackingBuilder<Json>;
-  Builder builder(document, Builder::Duplicates::refuse);
+  Builder builder(document, reporter_.collecting() ? Builder::Duplicates::record
+                                                   : Builder::Duplicates::refuse);
   const bool ok = Json::sax_parse(data, data + size, &builder, nlohmann::json::input_format_t::json,
                                   /*strict=*/true);
+  if (ok && reporter_.collecting()) {
+    for (const Builder::Duplicate& d : builder.duplicates())
+      element([&] {
+        fail(ROMFACE_ERROR_DUPLICATE_NAME, field_path(d.object_path, d.key),
+             "key " + in_quotes(d.key) + " appears twice in the same object");
+      });
+  }
   if (ok) return document;
 
   if (builder.error_id() == 0 && !builder.duplicates().empty()) {  // stopped at a duplicate key
@@ -149,8 +204,10 @@ void Reader::check_keys(const Json& object, const std::string& path,
     if (!key.empty() && key[0] == '_') continue;
     if (key == "extras") {
       if (!it.value().is_object())
-        fail(ROMFACE_ERROR_WRONG_TYPE, field_path(path, "extras"),
-             "expected an object, found " + describe(it.value()));
+        element([&] {
+          fail(ROMFACE_ERROR_WRONG_TYPE, field_path(path, "extras"),
+               "expected an object, found " + describe(it.value()));
+        });
       continue;
     }
     bool known = false;
@@ -159,9 +216,11 @@ void Reader::check_keys(const Json& object, const std::string& path,
     std::vector<std::string> candidates(allowed.begin(), allowed.end());
     std::string list;
     for (const char* name : allowed) list += (list.empty() ? "" : ", ") + std::string(name);
-    fail(ROMFACE_ERROR_INVALID_VALUE, field_path(path, key.c_str()),
-         "unknown key " + in_quotes(key) + did_you_mean(key, candidates) +
-             " (allowed here: " + list + ", extras, _comments)");
+    element([&] {
+      fail(ROMFACE_ERROR_INVALID_VALUE, field_path(path, key.c_str()),
+           "unknown key " + in_quotes(key) + did_you_mean(key, candidates) +
+               " (allowed here: " + list + ", extras, _comments)");
+    });
   }
 }
 

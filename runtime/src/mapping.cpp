@@ -8,6 +8,7 @@
 
 #include "json_reader.h"
 #include "model.h"
+#include "rig.h"
 
 namespace romface {
 namespace {
@@ -53,6 +54,8 @@ class MappingParser {
  public:
   explicit MappingParser(const Reader& reader) : r_(reader) {}
 
+  // The whole document, in file order. Elements (each abandoned alone by a problem while
+  // checking): every top-level field, every bone entry, every constraint.
   ParsedMapping parse(const Json& doc) {
     r_.check_header(doc, "romface.mapping");
     r_.check_keys(doc, "",
@@ -60,28 +63,45 @@ class MappingParser {
                    "limits_space", "bones", "constraints"});
     ParsedMapping m;
     for (const char* text : {"name", "description"})
-      if (const Json* v = Reader::optional(doc, text)) r_.string(*v, text);
-    if (const Json* method = Reader::optional(doc, "method"))
-      m.default_method = method_at(r_.choice(*method, "method", "method", kMethods));
-    if (const Json* c2m = Reader::optional(doc, "capture_to_model")) parse_capture(*c2m, m);
+      r_.element([&] {
+        if (const Json* v = Reader::optional(doc, text)) r_.string(*v, text);
+      });
+    r_.element([&] {
+      if (const Json* method = Reader::optional(doc, "method"))
+        m.default_method = method_at(r_.choice(*method, "method", "method", kMethods));
+    });
+    r_.element([&] {
+      if (const Json* c2m = Reader::optional(doc, "capture_to_model")) parse_capture(*c2m, m);
+    });
     LimitSpace default_space = LIMITS_LOCAL;
-    if (const Json* space = Reader::optional(doc, "limits_space"))
-      default_space = space_at(r_.choice(*space, "limits_space", "limits_space", kSpaces));
+    r_.element([&] {
+      if (const Json* space = Reader::optional(doc, "limits_space"))
+        default_space = space_at(r_.choice(*space, "limits_space", "limits_space", kSpaces));
+    });
 
-    const Json& bones = r_.array(r_.required(doc, "", "bones"), "bones");
-    std::unordered_map<std::string, size_t> seen;
-    for (size_t j = 0; j < bones.size(); ++j) {
-      ParsedBone bone = parse_bone(bones[j], index_path("bones", j), m, default_space);
-      auto earlier = seen.find(bone.bone);
-      if (earlier != seen.end())
-        r_.fail(ROMFACE_ERROR_BONE_DRIVEN_TWICE, field_path(index_path("bones", j), "bone"),
-                "bone " + in_quotes(bone.bone) + " is already driven by " +
-                    index_path("bones", earlier->second));
-      seen.emplace(bone.bone, j);
-      m.bones.push_back(std::move(bone));
+    const Json* bones = nullptr;
+    r_.element([&] { bones = &r_.array(r_.required(doc, "", "bones"), "bones"); });
+    if (!bones) return m;  // (checking) constraints name bones: nothing to check them against
+    std::unordered_map<std::string, size_t> seen;  // bone name -> index in m.bones
+    for (size_t j = 0; j < bones->size(); ++j) {
+      current_bone_.clear();
+      const bool parsed = r_.element([&] {
+        ParsedBone bone = parse_bone((*bones)[j], index_path("bones", j), m, default_space);
+        bone.bone_data.entry = static_cast<uint32_t>(j);
+        auto earlier = seen.find(bone.bone);
+        if (earlier != seen.end())
+          r_.fail(ROMFACE_ERROR_BONE_DRIVEN_TWICE, field_path(index_path("bones", j), "bone"),
+                  "bone " + in_quotes(bone.bone) + " is already driven by " +
+                      index_path("bones", m.bones[earlier->second].bone_data.entry));
+        seen.emplace(bone.bone, m.bones.size());
+        m.bones.push_back(std::move(bone));
+      });
+      if (!parsed && !current_bone_.empty()) refused_.insert(current_bone_);
     }
-    if (const Json* constraints = Reader::optional(doc, "constraints"))
-      parse_constraints(*constraints, seen, m);
+    r_.element([&] {
+      if (const Json* constraints = Reader::optional(doc, "constraints"))
+        parse_constraints(*constraints, seen, m);
+    });
     return m;
   }
 
@@ -138,6 +158,7 @@ class MappingParser {
     ParsedBone bone;
     MappingBone& data = bone.bone_data;
     bone.bone = r_.name(r_.required(b, path, "bone"), field_path(path, "bone"), "bone name");
+    current_bone_ = bone.bone;
 
     size_t drive = 0;
     if (const Json* d = Reader::optional(b, "drive"))
@@ -395,26 +416,36 @@ class MappingParser {
     r_.array(value, "constraints");
     std::vector<std::string> driven;
     for (const ParsedBone& bone : m.bones) driven.push_back(bone.bone);
-    for (size_t c = 0; c < value.size(); ++c) {
+    for (size_t c = 0; c < value.size(); ++c)
+      r_.element([&] { parse_contact(value[c], c, entries, driven, m); });
+  }
+
+  void parse_contact(const Json& value, size_t c,
+                     const std::unordered_map<std::string, size_t>& entries,
+                     const std::vector<std::string>& driven, ParsedMapping& m) const {
+    {
       const std::string path = index_path("constraints", c);
-      const Json& item = r_.object(value[c], path);
+      const Json& item = r_.object(value, path);
       r_.choice(r_.required(item, path, "type"), field_path(path, "type"), "constraint type",
                 kConstraintTypes);
       r_.check_keys(item, path, {"type", "upper", "lower", "axis", "gap", "weight"});
       MappingContact contact{};
+      contact.entry = static_cast<uint32_t>(c);
       std::string names[2];
       const char* const keys[2] = {"upper", "lower"};
       for (int side = 0; side < 2; ++side) {
         const std::string bone_path = field_path(path, keys[side]);
         names[side] = r_.name(r_.required(item, path, keys[side]), bone_path, "bone name");
         const auto entry = entries.find(names[side]);
+        if (entry == entries.end() && refused_.count(names[side])) r_.skip();  // reported
         if (entry == entries.end())
           r_.fail(ROMFACE_ERROR_UNKNOWN_BONE, bone_path,
                   "bone " + in_quotes(names[side]) + " is not driven by the mapping (a contact " +
                       "needs two of its bones)" + did_you_mean(names[side], driven));
         if (!(m.bones[entry->second].bone_data.drive & DRIVE_POSITION))
           r_.fail(ROMFACE_ERROR_INVALID_VALUE, bone_path,
-                  "bone " + in_quotes(names[side]) + " (" + index_path("bones", entry->second) +
+                  "bone " + in_quotes(names[side]) + " (" +
+                      index_path("bones", m.bones[entry->second].bone_data.entry) +
                       ") is driven by rotation only: a contact needs a position-driven bone " +
                       "(drive \"position\" or \"both\")");
         (side == 0 ? contact.upper_entry : contact.lower_entry) = uint32_t(entry->second);
@@ -453,6 +484,8 @@ class MappingParser {
   }
 
   const Reader& r_;
+  std::string current_bone_;                  // name of the bone entry being read, once known
+  std::unordered_set<std::string> refused_;   // (checking) names of refused bone entries
 };
 
 romface_result pack(const ParsedMapping& m, const std::string& source,
@@ -528,11 +561,38 @@ romface_result pack(const ParsedMapping& m, const std::string& source,
 
 romface_result load(const char* data, size_t size, const std::string& source,
                     const romface_load_desc* desc, romface_mapping** out, romface_error* error) {
-  const Reader reader(error, source);
+  const Reporter reporter = Reporter::stop_at_first(error, source);
+  const Reader reader(reporter);
   const Json doc = reader.parse(data, size);
   MappingParser parser(reader);
   const ParsedMapping parsed = parser.parse(doc);
   return pack(parsed, source, desc, out, error);
+}
+
+// The loader's walk, every problem; then, with a profile and/or a skeleton, the rig's binding
+// rules over the entries that passed (packed as a partial mapping: the binding reads one).
+romface_result check(const char* data, size_t size, const std::string& source,
+                     const romface_check_desc* desc, romface_problem_fn fn, void* user) {
+  const Reporter reporter = Reporter::collect(fn, user, source);
+  try {
+    const Reader reader(reporter);
+    ParsedMapping parsed;
+    const bool walked = reporter.element([&] {
+      const Json doc = reader.parse(data, size);
+      MappingParser parser(reader);
+      parsed = parser.parse(doc);
+    });
+    if (walked && desc && (desc->profile || desc->skeleton)) {
+      romface_mapping* partial = nullptr;
+      romface_error error{};
+      if (pack(parsed, source, nullptr, &partial, &error) != ROMFACE_OK)
+        return ROMFACE_ERROR_OUT_OF_MEMORY;
+      check_binding(desc->profile, *partial, desc->skeleton, reporter);
+      romface_mapping_destroy(partial);
+    }
+  } catch (const LoadFailure&) {  // the callback asked to stop
+  }
+  return reporter.first();
 }
 
 }  // namespace
@@ -580,6 +640,16 @@ extern "C" romface_result romface_mapping_load_memory(const void* json, size_t s
   const char* source = desc && desc->source_name ? desc->source_name : "<memory>";
   return guarded(error, source, [&] {
     return load(static_cast<const char*>(json), size, source, desc, out_mapping, error);
+  });
+}
+
+extern "C" romface_result romface_mapping_check_memory(const void* json, size_t size,
+                                                       const romface_check_desc* desc,
+                                                       romface_problem_fn fn, void* user) {
+  if (!json) return ROMFACE_ERROR_INVALID_ARGUMENT;
+  const char* source = desc && desc->source_name ? desc->source_name : "<memory>";
+  return guarded(nullptr, source, [&] {
+    return check(static_cast<const char*>(json), size, source, desc, fn, user);
   });
 }
 

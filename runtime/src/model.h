@@ -93,6 +93,8 @@ struct MappingBone {
   uint32_t marker_count;
   const MarkerRef* markers;
   bool marker_shorthand; // written as "marker": "X" (path "bones[i].marker")
+  uint32_t entry;        // index of the entry in the file's "bones" (paths "bones[entry]"): the
+                         // same as its index here, except in a check's partial mapping
 
   // Position limits (present when drive has DRIVE_POSITION).
   LimitSpace limit_space;
@@ -115,6 +117,7 @@ struct MappingContact {
   const char* lower;
   uint32_t upper_entry;  // index into the mapping's bones
   uint32_t lower_entry;
+  uint32_t entry;        // index in the file's "constraints" (paths "constraints[entry]")
   uint8_t axis;          // 0, 1, 2 = model x, y, z
   float sign;            // +1 or -1
   float gap;             // >= 0, model units

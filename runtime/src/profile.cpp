@@ -74,25 +74,40 @@ class ProfileParser {
  public:
   explicit ProfileParser(const Reader& reader) : r_(reader) {}
 
+  // The whole document, in file order. Elements (each abandoned alone by a problem while
+  // checking): every top-level field, every marker.
   ParsedProfile parse(const Json& doc) {
     r_.check_header(doc, "romface.profile");
     r_.check_keys(doc, "",
                   {"format", "version", "units", "rate_hz", "axes", "markers", "stabilisation",
                    "hierarchy", "cleaning", "provenance"});
     ParsedProfile p;
-    p.units = kUnits[r_.choice(r_.required(doc, "", "units"), "units", "units", kUnits)];
-    if (const Json* rate = Reader::optional(doc, "rate_hz")) {
-      p.rate_hz = r_.number(*rate, "rate_hz");
-      if (p.rate_hz < 0.0)
-        r_.fail(ROMFACE_ERROR_INVALID_VALUE, "rate_hz",
-                "rate_hz " + number_text(p.rate_hz) + " is negative (0 means unknown)");
-    }
-    if (const Json* axes = Reader::optional(doc, "axes")) parse_axes(*axes);
-    parse_markers(r_.required(doc, "", "markers"), p);
-    if (const Json* s = Reader::optional(doc, "stabilisation", true)) parse_stabilisation(*s, p);
-    if (const Json* h = Reader::optional(doc, "hierarchy", true)) parse_hierarchy(*h, p);
+    r_.element([&] {
+      p.units = kUnits[r_.choice(r_.required(doc, "", "units"), "units", "units", kUnits)];
+    });
+    r_.element([&] {
+      if (const Json* rate = Reader::optional(doc, "rate_hz")) {
+        p.rate_hz = r_.number(*rate, "rate_hz");
+        if (p.rate_hz < 0.0)
+          r_.fail(ROMFACE_ERROR_INVALID_VALUE, "rate_hz",
+                  "rate_hz " + number_text(p.rate_hz) + " is negative (0 means unknown)");
+      }
+    });
+    r_.element([&] {
+      if (const Json* axes = Reader::optional(doc, "axes")) parse_axes(*axes);
+    });
+    // (checking) Without markers, the lists naming them cannot be checked.
+    if (!r_.element([&] { parse_markers(r_.required(doc, "", "markers"), p); })) return p;
+    r_.element([&] {
+      if (const Json* s = Reader::optional(doc, "stabilisation", true)) parse_stabilisation(*s, p);
+    });
+    r_.element([&] {
+      if (const Json* h = Reader::optional(doc, "hierarchy", true)) parse_hierarchy(*h, p);
+    });
     for (const char* free_block : {"cleaning", "provenance"})
-      if (const Json* block = Reader::optional(doc, free_block)) r_.object(*block, free_block);
+      r_.element([&] {
+        if (const Json* block = Reader::optional(doc, free_block)) r_.object(*block, free_block);
+      });
     return p;
   }
 
@@ -110,16 +125,26 @@ class ProfileParser {
     r_.array(list, "markers", 1);
     p.markers.reserve(list.size());
     for (size_t i = 0; i < list.size(); ++i) {
+      std::string name;
+      const bool parsed = r_.element([&] { parse_marker(list[i], i, name, p); });
+      if (!parsed && !name.empty()) refused_.insert(name);
+    }
+  }
+
+  // Marker `i`; `name` receives its name once it is known.
+  void parse_marker(const Json& value, size_t i, std::string& name, ParsedProfile& p) {
+    {
       const std::string path = index_path("markers", i);
-      const Json& m = r_.object(list[i], path);
+      const Json& m = r_.object(value, path);
       r_.check_keys(m, path, {"name", "rest", "min", "max"});
       ParsedMarker marker;
       marker.name = r_.name(r_.required(m, path, "name"), field_path(path, "name"), "marker name");
+      name = marker.name;
       auto earlier = index_.find(marker.name);
       if (earlier != index_.end())
         r_.fail(ROMFACE_ERROR_DUPLICATE_NAME, field_path(path, "name"),
                 "marker " + in_quotes(marker.name) + " is already defined by " +
-                    index_path("markers", earlier->second));
+                    index_path("markers", entry_[earlier->second]));
       r_.vec3(r_.required(m, path, "rest"), field_path(path, "rest"), marker.rest);
       r_.vec3(r_.required(m, path, "min"), field_path(path, "min"), marker.min);
       r_.vec3(r_.required(m, path, "max"), field_path(path, "max"), marker.max);
@@ -137,7 +162,8 @@ class ProfileParser {
                       "marker \"%s\": rest %s %s is outside [%s, %s]", marker.name.c_str(),
                       kAxisNames[a], number_text(marker.rest[a]).c_str(),
                       number_text(marker.min[a]).c_str(), number_text(marker.max[a]).c_str()));
-      index_.emplace(marker.name, static_cast<uint32_t>(i));
+      index_.emplace(marker.name, static_cast<uint32_t>(p.markers.size()));
+      entry_.push_back(i);
       names_.push_back(marker.name);
       p.markers.push_back(std::move(marker));
     }
@@ -157,6 +183,7 @@ class ProfileParser {
       const std::string item = index_path(path, k);
       const std::string name = r_.name(list[k], item, "marker name");
       auto found = index_.find(name);
+      if (found == index_.end() && refused_.count(name)) r_.skip();  // (checking) reported
       if (found == index_.end())
         r_.fail(ROMFACE_ERROR_UNKNOWN_MARKER, item,
                 "marker " + in_quotes(name) + " is not in the profile's markers" +
@@ -272,8 +299,11 @@ class ProfileParser {
   }
 
   const Reader& r_;
-  std::unordered_map<std::string, uint32_t> index_;
+  std::unordered_map<std::string, uint32_t> index_;  // name -> index in the parsed markers
+  std::vector<size_t> entry_;  // parsed marker -> index in the file's "markers" (checking: a
+                               // refused marker leaves a gap)
   std::vector<std::string> names_;
+  std::unordered_set<std::string> refused_;  // (checking) names of refused markers
 };
 
 template <typename T>
@@ -349,11 +379,28 @@ romface_result pack(const ParsedProfile& p, const std::string& source,
 
 romface_result load(const char* data, size_t size, const std::string& source,
                     const romface_load_desc* desc, romface_profile** out, romface_error* error) {
-  const Reader reader(error, source);
+  const Reporter reporter = Reporter::stop_at_first(error, source);
+  const Reader reader(reporter);
   const Json doc = reader.parse(data, size);
   ProfileParser parser(reader);
   const ParsedProfile parsed = parser.parse(doc);
   return pack(parsed, source, desc, out, error);
+}
+
+// The loader's walk, every problem.
+romface_result check(const char* data, size_t size, const std::string& source,
+                     romface_problem_fn fn, void* user) {
+  const Reporter reporter = Reporter::collect(fn, user, source);
+  try {
+    const Reader reader(reporter);
+    reporter.element([&] {
+      const Json doc = reader.parse(data, size);
+      ProfileParser parser(reader);
+      parser.parse(doc);
+    });
+  } catch (const LoadFailure&) {  // the callback asked to stop
+  }
+  return reporter.first();
 }
 
 }  // namespace
@@ -388,6 +435,16 @@ extern "C" romface_result romface_profile_load_memory(const void* json, size_t s
   const char* source = desc && desc->source_name ? desc->source_name : "<memory>";
   return guarded(error, source, [&] {
     return load(static_cast<const char*>(json), size, source, desc, out_profile, error);
+  });
+}
+
+extern "C" romface_result romface_profile_check_memory(const void* json, size_t size,
+                                                       const romface_check_desc* desc,
+                                                       romface_problem_fn fn, void* user) {
+  if (!json) return ROMFACE_ERROR_INVALID_ARGUMENT;
+  const char* source = desc && desc->source_name ? desc->source_name : "<memory>";
+  return guarded(nullptr, source, [&] {
+    return check(static_cast<const char*>(json), size, source, fn, user);
   });
 }
 

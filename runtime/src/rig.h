@@ -82,6 +82,14 @@ struct RigContact {
   float weight;           // the upper bone's share of the correction
 };
 
+class Reporter;
+
+// The binding rules of romface_rig_create, every problem reported (each refusing its mapping
+// entry or constraint): with a skeleton, bone names, rest poses within the limits and contacts'
+// ancestry; with a profile, marker names. Either may be NULL. (runtime/src/rig.cpp)
+void check_binding(const romface_profile* profile, const romface_mapping& mapping,
+                   const romface_skeleton_desc* skeleton, const Reporter& reporter);
+
 }  // namespace romface
 
 struct romface_rig {

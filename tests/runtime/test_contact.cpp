@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "test_check.h"
 #include "test_rigs.h"
 
 using namespace romface_test;
@@ -253,7 +254,12 @@ TEST_CASE("contact: binding refuses contact bones that carry model-dependent bon
     REQUIRE(load_mapping(m, &mapping.m, &error) == ROMFACE_OK);
     const romface_skeleton_desc sk = skeleton.desc();
     Rig rig;
-    return romface_rig_create(profile.p, mapping.m, &sk, nullptr, &rig.r, &error);
+    const romface_result created =
+        romface_rig_create(profile.p, mapping.m, &sk, nullptr, &rig.r, &error);
+    romface_test::expect_check_agrees(created, error, [&](romface_problem_fn fn, void* user) {
+      return romface_rig_check(profile.p, mapping.m, &sk, fn, user);
+    });
+    return created;
   };
   SECTION("the lower bone below the upper one") {
     Skeleton skeleton;

@@ -13,6 +13,7 @@
 
 #include "../../runtime/src/model.h"  // white-box checks: the mapping has few public queries
 #include "romface/romface.h"
+#include "test_check.h"
 #include "test_rigs.h"
 
 using nlohmann::json;
@@ -62,6 +63,15 @@ void load_text(const std::string& text, Loaded& out) {
   std::memset(&out.error, 0x5a, sizeof out.error);
   out.mapping = reinterpret_cast<romface_mapping*>(&out);  // must be reset to NULL on failure
   out.code = romface_mapping_load_memory(text.data(), text.size(), &desc, &out.mapping, &out.error);
+  // Every mapping a test loads also goes through the checker: the same walk, so its first
+  // problem is the loader's (code, path and message), and a mapping that loads has none.
+  romface_check_desc check{};
+  check.source_name = desc.source_name;
+  romface_test::expect_check_agrees(
+      out.code, out.error,
+      [&](romface_problem_fn fn, void* user) {
+        return romface_mapping_check_memory(text.data(), text.size(), &check, fn, user);
+      });
 }
 
 void expect_failure(const json& doc, romface_result code, const std::string& path,

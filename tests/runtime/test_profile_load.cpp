@@ -13,6 +13,7 @@
 
 #include "../../runtime/src/model.h"  // white-box checks of what the queries do not expose
 #include "romface/romface.h"
+#include "test_check.h"
 #include "test_rigs.h"
 
 using nlohmann::json;
@@ -61,6 +62,15 @@ void load_text(const std::string& text, Loaded& out, const char* source = "actor
   std::memset(&out.error, 0x5a, sizeof out.error);         // the loader must write every field
   out.profile = reinterpret_cast<romface_profile*>(&out);  // must be reset to NULL on failure
   out.code = romface_profile_load_memory(text.data(), text.size(), &desc, &out.profile, &out.error);
+  // Every profile a test loads also goes through the checker: the same walk, so its first
+  // problem is the loader's (code, path and message), and a profile that loads has none.
+  romface_check_desc check{};
+  check.source_name = source;
+  romface_test::expect_check_agrees(
+      out.code, out.error,
+      [&](romface_problem_fn fn, void* user) {
+        return romface_profile_check_memory(text.data(), text.size(), &check, fn, user);
+      });
 }
 
 // Loads `doc` and requires failure with `code`, the JSON path `path` and every `needle` in the

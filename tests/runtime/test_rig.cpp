@@ -6,6 +6,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "test_check.h"
 #include "test_rigs.h"
 
 using namespace romface_test;
@@ -42,7 +43,21 @@ struct Small {
     INFO(err.message);
     REQUIRE(loaded == ROMFACE_OK);
     const romface_skeleton_desc sk = skeleton.desc();
-    return romface_rig_create(p.p, m.m, &sk, nullptr, rig, &err);
+    const romface_result created = romface_rig_create(p.p, m.m, &sk, nullptr, rig, &err);
+    // The binding check is the same walk: its first problem is romface_rig_create's.
+    romface_test::expect_check_agrees(created, err, [&](romface_problem_fn fn, void* user) {
+      return romface_rig_check(p.p, m.m, &sk, fn, user);
+    });
+    // And so is a mapping check given the profile and the skeleton.
+    const std::string text = mapping_json(bones).dump();
+    romface_check_desc check{};
+    check.source_name = "face.mapping.json";
+    check.profile = p.p;
+    check.skeleton = &sk;
+    romface_test::expect_check_agrees(created, err, [&](romface_problem_fn fn, void* user) {
+      return romface_mapping_check_memory(text.data(), text.size(), &check, fn, user);
+    });
+    return created;
   }
 };
 

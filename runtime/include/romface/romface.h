@@ -292,6 +292,91 @@ int romface_rig_bone_is_driven(const romface_rig* rig, size_t index);
 size_t romface_rig_memory_size(const romface_rig* rig);
 
 /* ===========================================================================================
+ * Checking: every problem of a file at once
+ * ===========================================================================================
+ * The loaders and romface_rig_create stop at the first problem. The check calls below run the
+ * very same rules (one walk: the loaders are these walks with a stop-at-first sink) and hand
+ * every problem to your callback, with the code, JSON path and message the loader would report
+ * for it. After a problem the walk abandons the element it was in (one top-level field, one
+ * unknown key, one bone entry, one marker of a profile, one constraint, ...) and goes on with
+ * the next, so an editor can list everything wrong with a file in one pass. What depends on an
+ * abandoned element is not reported again (a contact naming a bone whose entry was refused).
+ * The first problem reported is always the one the loader stops at (same code and path).
+ *
+ *   static int print_problem(void* user, const romface_problem* p) {
+ *     fprintf((FILE*)user, "%s\n", p->full_message);
+ *     return 1;  // go on
+ *   }
+ *   romface_check_desc check = {0};
+ *   check.source_name = "face.mapping.json";
+ *   check.profile = profile;     // optional: marker names too
+ *   check.skeleton = &skel;      // optional: bone names, rest poses within limits, contacts
+ *   if (romface_mapping_check_memory(text, size, &check, print_problem, stderr) != ROMFACE_OK)
+ *     ...;
+ */
+
+/* Severity of a problem. The library reports errors only (what a loader refuses); the other
+ * values are there for tools that add their own advice through the same struct. */
+typedef enum romface_severity {
+  ROMFACE_SEVERITY_ERROR = 0,
+  ROMFACE_SEVERITY_WARNING = 1,
+  ROMFACE_SEVERITY_INFO = 2
+} romface_severity;
+
+/* One problem. Every string is owned by the library and valid only during the callback. */
+typedef struct romface_problem {
+  romface_result code;       /* what kind of problem; never ROMFACE_OK */
+  romface_severity severity; /* ROMFACE_SEVERITY_ERROR */
+  const char* source;        /* the source name ("face.mapping.json", "skeleton") */
+  const char* path;          /* JSON path of the culprit ("bones[3].limits.min[1]"), or "" */
+  const char* message;       /* what is wrong, naming the culprit, without source and path */
+  const char* full_message;  /* the message as romface_error.message would carry it:
+                                "<source>[:line[:column]]: <path>: <message>" */
+  int line;                  /* 1-based line in the text (syntax errors), 0 when not known */
+  int column;                /* 1-based column, 0 when not known */
+} romface_problem;
+
+/* Called once per problem, in the order the walk meets them. Return nonzero to go on, 0 to
+ * stop the check there. */
+typedef int (*romface_problem_fn)(void* user, const romface_problem* problem);
+
+/* Options of the check calls. Zero-initialise; every field is optional. */
+typedef struct romface_check_desc {
+  /* Name used in messages. Default "<memory>". */
+  const char* source_name;
+  /* romface_mapping_check_memory only: with a profile, every marker name of the mapping is
+   * checked against it (ROMFACE_ERROR_UNKNOWN_MARKER, with a suggestion); with a skeleton,
+   * every bone name (ROMFACE_ERROR_UNKNOWN_BONE), every driven bone's rest pose against its
+   * limits and the contacts' ancestry; with both, everything romface_rig_create checks. These
+   * binding checks cover every bone entry and constraint that passed the mapping's own rules. */
+  const romface_profile* profile;
+  const romface_skeleton_desc* skeleton;
+} romface_check_desc;
+
+/* Every problem of a mapping (JSON text), then, with desc->profile and/or desc->skeleton, of
+ * binding it. `desc` and `fn` may be NULL (fn NULL: the problems are only counted, the walk
+ * goes to the end). Returns ROMFACE_OK when there is no problem, else the code of the first
+ * problem (without a profile or skeleton: the loader's result for this text), or
+ * ROMFACE_ERROR_INVALID_ARGUMENT if json is NULL. An invalid skeleton is one problem (source
+ * "skeleton", as romface_rig_create reports it) and ends the binding checks. Uses the C++ heap
+ * for its temporaries only. */
+romface_result romface_mapping_check_memory(const void* json, size_t size,
+                                            const romface_check_desc* desc,
+                                            romface_problem_fn fn, void* user);
+/* The same for a performance profile (desc->profile and desc->skeleton are ignored). */
+romface_result romface_profile_check_memory(const void* json, size_t size,
+                                            const romface_check_desc* desc,
+                                            romface_problem_fn fn, void* user);
+/* Every problem of binding `mapping` to `skeleton` with `profile` (what romface_rig_create
+ * refuses, all at once: every unknown bone and marker, every rest pose outside its limits,
+ * every contact on an ancestor). Returns ROMFACE_OK when romface_rig_create would succeed
+ * (memory permitting), else the code of the first problem, which is the one
+ * romface_rig_create reports. */
+romface_result romface_rig_check(const romface_profile* profile, const romface_mapping* mapping,
+                                 const romface_skeleton_desc* skeleton, romface_problem_fn fn,
+                                 void* user);
+
+/* ===========================================================================================
  * Solver: per-character state, one per thread
  * =========================================================================================== */
 
