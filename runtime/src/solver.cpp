@@ -567,60 +567,52 @@ extern "C" void romface_solver_frame_info(const romface_solver* solver,
   *out_info = solver ? solver->info : romface_frame_info{};
 }
 
-extern "C" romface_result romface_solve(romface_solver* s, const romface_frame* frame,
-                                        romface_transform* out_poses, size_t out_count) {
-  if (!s || !frame || !out_poses || (!frame->markers && frame->marker_count > 0))
-    return ROMFACE_ERROR_INVALID_ARGUMENT;
+// ---- romface_solve, step by step -----------------------------------------------------------------
+// Every step works in the solver's own arrays: nothing allocates. The steps are static functions
+// of this file, so the compiler inlines them back into one loop.
+namespace romface {
+namespace {
+
+// What every bone of one frame shares.
+struct FrameContext {
+  const float* rom_frame;  // the markers the ROM methods read (refined ranges, or the frame)
+  bool first;              // no history: filters start at the value
+  float dt;                // seconds since the last frame
+  uint32_t frame_flags;    // status bits of every driven bone (ROMFACE_BONE_UNSTABILISED)
+};
+
+// Step 1. Prepare: copy, then (raw frames) drop absurd coordinates, stabilise the head, remove
+// the jaw from its children.
+uint32_t prepare_input(romface_solver* s, const romface_frame& frame, romface_frame_info& info) {
   const romface_rig* rig = s->rig;
-  if (out_count < rig->bone_count) return ROMFACE_ERROR_BUFFER_TOO_SMALL;
-  if (frame->marker_count != rig->marker_count) return ROMFACE_ERROR_MARKER_COUNT_MISMATCH;
+  std::memcpy(s->frame, frame.markers, sizeof(float) * 3 * rig->marker_count);
+  if (frame.flags & ROMFACE_FRAME_CLEANED) return 0;
+  // Non-finite or absurd coordinates must not reach the fits.
+  const float limit = s->desc.max_abs_coordinate;
+  for (size_t k = 0; k < 3 * size_t(rig->marker_count); ++k)
+    if (!(std::fabs(s->frame[k]) <= limit)) s->frame[k] = NAN;
+  const bool stabilise = s->desc.stabilise && rig->prepare.stable_count > 0;
+  const PrepareResult prep =
+      prepare_frame(rig->prepare, s->frame, stabilise, s->has_head ? &s->last_head : nullptr);
+  if (!stabilise) return 0;
+  if (prep.stabilise_failed) return ROMFACE_BONE_UNSTABILISED;
+  s->last_head = prep.head;
+  s->has_head = true;
+  info.stabilised = 1;
+  info.stabilise_rms = float(prep.head.rms);
+  return 0;
+}
 
-  double time = std::isfinite(frame->time) ? frame->time : (s->has_time ? s->last_time : 0.0);
-  if (s->has_time && time < s->last_time) reset_state(s);  // time went back: start over
-  const bool first = !s->has_time;
-  const float dt = first ? 0.0f : float(time - s->last_time);
-  s->has_time = true;
-  s->last_time = time;
-
-  // 1. Prepare: copy, stabilise the head, remove the jaw from its children.
-  std::memcpy(s->frame, frame->markers, sizeof(float) * 3 * rig->marker_count);
-  romface_frame_info info{};
-  uint32_t frame_flags = 0;
-  if (!(frame->flags & ROMFACE_FRAME_CLEANED)) {
-    // Non-finite or absurd coordinates must not reach the fits.
-    const float limit = s->desc.max_abs_coordinate;
-    for (size_t k = 0; k < 3 * size_t(rig->marker_count); ++k)
-      if (!(std::fabs(s->frame[k]) <= limit)) s->frame[k] = NAN;
-    const bool stabilise = s->desc.stabilise && rig->prepare.stable_count > 0;
-    const PrepareResult prep =
-        prepare_frame(rig->prepare, s->frame, stabilise, s->has_head ? &s->last_head : nullptr);
-    if (stabilise) {
-      if (prep.stabilise_failed) {
-        frame_flags |= ROMFACE_BONE_UNSTABILISED;
-      } else {
-        s->last_head = prep.head;
-        s->has_head = true;
-        info.stabilised = 1;
-        info.stabilise_rms = float(prep.head.rms);
-      }
-    }
-  }
-  // 2. Hold / ease / blend missing markers.
-  info.held_markers = update_markers(s, time, info.missing_markers);
-  // 2b. Live ROM refinement: the ROM methods read the frame in the profile's ranges.
-  if (s->refine) refine_markers(s, time, dt);
-  const float* rom_frame = s->refine ? s->refined : s->frame;
-
-  // 3. Rest pose for every bone, then the driven ones.
-  std::memcpy(out_poses, rig->rest_poses, sizeof(romface_transform) * rig->bone_count);
-  std::memset(s->status, 0, sizeof(uint32_t) * rig->bone_count);
+// Step 3a. The common bones: one marker, local limits, nothing below waits for them.
+void solve_simple(romface_solver* s, const FrameContext& fc, romface_transform* out_poses,
+                  romface_frame_info& info) {
+  const romface_rig* rig = s->rig;
   const romface_smoothing_desc& smoothing = s->desc.smoothing;
-  // 3a. The common bones: one marker, local limits, nothing below waits for them.
   for (uint32_t k = 0; k < rig->simple_count; ++k) {
     const SimpleDrive& d = rig->simple[k];
     const int slot = s->method_slot[d.driven];
     const AxisLine* line = d.position[slot];
-    const float* m = (slot <= kRomThesisSlot ? rom_frame : s->frame) + 3 * size_t(d.marker);
+    const float* m = (slot <= kRomThesisSlot ? fc.rom_frame : s->frame) + 3 * size_t(d.marker);
     float offset[3];
     bool clamped = false;
     for (int j = 0; j < 3; ++j) {
@@ -632,17 +624,137 @@ extern "C" romface_result romface_solve(romface_solver* s, const romface_frame* 
     if (smoothing.enabled) {
       OneEuro& f = s->filters[d.driven];
       for (int j = 0; j < 3; ++j)
-        offset[j] = one_euro(offset[j], f.value[j], f.derivative[j], first, dt, smoothing);
+        offset[j] = one_euro(offset[j], f.value[j], f.derivative[j], fc.first, fc.dt, smoothing);
     }
     float* t = out_poses[d.bone].translation;
     t[0] += offset[0];
     t[1] += offset[1];
     t[2] += offset[2];
-    s->status[d.bone] = ROMFACE_BONE_DRIVEN | frame_flags | s->marker_status[d.marker] |
+    s->status[d.bone] = ROMFACE_BONE_DRIVEN | fc.frame_flags | s->marker_status[d.marker] |
                         (clamped ? uint32_t(ROMFACE_BONE_CLAMPED) : 0u);
     info.clamped_bones += clamped ? 1u : 0u;
   }
-  // 3b. Everything else, parent before child.
+}
+
+// Step 3b, one driven bone's values: its markers' weighted terms, clamped to the limits (soft
+// saturation first), then smoothed. Returns the bone's status bits.
+uint32_t drive_values(romface_solver* s, const DrivenBone& d, int32_t driven,
+                      const FrameContext& fc, float offset[3], float angle[3]) {
+  const romface_rig* rig = s->rig;
+  const int slot = s->method_slot[driven];
+  uint32_t status = ROMFACE_BONE_DRIVEN | fc.frame_flags;
+  const DriveTerm* term = rig->terms + d.term_begin;
+  const float* source_frame = slot <= kRomThesisSlot ? fc.rom_frame : s->frame;
+  for (uint32_t t = 0; t < d.term_count; ++t, ++term) {
+    const float* m = source_frame + 3 * size_t(term->marker);
+    status |= s->marker_status[term->marker];
+    if (d.drive & DRIVE_POSITION)
+      for (int j = 0; j < 3; ++j)
+        offset[j] += term->weight * term->position[slot][j].eval(d.sign[j] * m[d.source[j]]);
+    for (uint32_t c = 0; c < d.rotation_count; ++c)
+      angle[c] += term->weight *
+                  term->rotation[slot][c].eval(d.rotation_sign[c] * m[d.rotation_source[c]]);
+  }
+  if (d.drive & DRIVE_POSITION) {
+    for (int j = 0; j < 3; ++j) {
+      float v = offset[j] * d.gain[j];
+      const float lo = d.offset_min[j], hi = d.offset_max[j];
+      if (v > hi || v < lo) status |= ROMFACE_BONE_CLAMPED;
+      if (d.saturation == SATURATION_SOFT && (v > 0.0f ? hi : -lo) > 0.0f) {
+        const float range = v > 0.0f ? hi : -lo;
+        const float u = std::fabs(v) / range, knee = d.soft_knee;
+        if (u > knee) {
+          const float soft = knee + (1.0f - knee) * std::tanh((u - knee) / (1.0f - knee));
+          v = (v > 0.0f ? range : -range) * soft;
+        }
+      }
+      offset[j] = v < lo ? lo : (v > hi ? hi : v);
+    }
+  }
+  for (uint32_t c = 0; c < d.rotation_count; ++c) {
+    const float a = angle[c];
+    if (a > d.rotation_max[c] || a < d.rotation_min[c]) status |= ROMFACE_BONE_CLAMPED;
+    angle[c] = a < d.rotation_min[c] ? d.rotation_min[c]
+                                     : (a > d.rotation_max[c] ? d.rotation_max[c] : a);
+  }
+  const romface_smoothing_desc& smoothing = s->desc.smoothing;
+  if (smoothing.enabled) {
+    OneEuro& f = s->filters[driven];
+    for (int j = 0; j < 3; ++j)
+      offset[j] = one_euro(offset[j], f.value[j], f.derivative[j], fc.first, fc.dt, smoothing);
+    for (uint32_t c = 0; c < d.rotation_count; ++c)
+      angle[c] =
+          one_euro(angle[c], f.value[3 + c], f.derivative[3 + c], fc.first, fc.dt, smoothing);
+  }
+  return status;
+}
+
+// Rotation about the bone's own pivot, in parent space, before children are solved. Returns
+// whether the pose turned.
+bool rotate_bone(const DrivenBone& d, const float angle[3], romface_transform& pose) {
+  bool rotated = false;
+  for (uint32_t c = 0; c < d.rotation_count; ++c) {
+    if (angle[c] == 0.0f) continue;
+    const float half = 0.5f * angle[c], sh = std::sin(half);
+    const float q[4] = {d.rotation_axis[c][0] * sh, d.rotation_axis[c][1] * sh,
+                        d.rotation_axis[c][2] * sh, std::cos(half)};
+    quat_mul(q, pose.rotation, pose.rotation);
+    rotated = true;
+  }
+  return rotated;
+}
+
+// The clamped offset (limit space) as the bone's local translation.
+void place_bone(romface_solver* s, const RigBone& bone, const DrivenBone& d, int32_t p,
+                bool parent_changed, bool parent_lin_changed, const float offset[3],
+                romface_transform& pose) {
+  const romface_rig* rig = s->rig;
+  float local_offset[3];
+  if (d.space == LIMITS_LOCAL) {
+    for (int j = 0; j < 3; ++j) local_offset[j] = offset[j];
+  } else if (!parent_lin_changed) {
+    // Parent's rotation and scale at rest: exact at rest, cheap otherwise.
+    float delta[3] = {offset[0], offset[1], offset[2]};
+    if (parent_changed)
+      for (int j = 0; j < 3; ++j) delta[j] -= s->model_t[3 * p + j] - rig->bones[p].rest_model_t[j];
+    mul33v(d.parent_rest_inverse, delta, local_offset);
+  } else {
+    // Parent rotated this frame (e.g. lips under an open jaw): local = P^-1 * target.
+    float inverse[9], target[3];
+    inverse33(s->model_linear + 9 * p, inverse);
+    for (int j = 0; j < 3; ++j) target[j] = d.rest_model_t[j] + offset[j] - s->model_t[3 * p + j];
+    mul33v(inverse, target, local_offset);
+    for (int j = 0; j < 3; ++j) local_offset[j] -= bone.rest.translation[j];
+  }
+  for (int j = 0; j < 3; ++j) pose.translation[j] = bone.rest.translation[j] + local_offset[j];
+}
+
+// The bone's model transform, for the bones below it that need it.
+void update_model(romface_solver* s, const RigBone& bone, uint32_t b, int32_t p, bool changed,
+                  const romface_transform& pose) {
+  float* lin = s->model_linear + 9 * b;
+  float* t = s->model_t + 3 * b;
+  if (!changed) {
+    std::memcpy(lin, bone.rest_model_linear, sizeof(float) * 9);
+    std::memcpy(t, bone.rest_model_t, sizeof(float) * 3);
+    return;
+  }
+  float local[9];
+  linear_of(pose, local);
+  if (p < 0) {
+    std::memcpy(lin, local, sizeof local);
+    std::memcpy(t, pose.translation, sizeof(float) * 3);
+  } else {
+    mul33(s->model_linear + 9 * p, local, lin);
+    mul33v(s->model_linear + 9 * p, pose.translation, t);
+    for (int j = 0; j < 3; ++j) t[j] += s->model_t[3 * p + j];
+  }
+}
+
+// Step 3b. Everything else, parent before child.
+void solve_ordered(romface_solver* s, const FrameContext& fc, romface_transform* out_poses,
+                   romface_frame_info& info) {
+  const romface_rig* rig = s->rig;
   for (uint32_t o = 0; o < rig->order_count; ++o) {
     const uint32_t b = rig->order[o];
     const RigBone& bone = rig->bones[b];
@@ -651,87 +763,17 @@ extern "C" romface_result romface_solve(romface_solver* s, const romface_frame* 
     const bool parent_lin_changed = p >= 0 && s->lin_changed[p];
     romface_transform& pose = out_poses[b];
     bool changed = parent_changed, lin_changed = parent_lin_changed;
-
     if (bone.driven >= 0) {
       const DrivenBone& d = rig->driven[bone.driven];
-      const int slot = s->method_slot[bone.driven];
-      uint32_t status = ROMFACE_BONE_DRIVEN | frame_flags;
       float offset[3] = {0, 0, 0};
       float angle[3] = {0, 0, 0};
-      const DriveTerm* term = rig->terms + d.term_begin;
-      const float* source_frame = slot <= kRomThesisSlot ? rom_frame : s->frame;
-      for (uint32_t t = 0; t < d.term_count; ++t, ++term) {
-        const float* m = source_frame + 3 * size_t(term->marker);
-        status |= s->marker_status[term->marker];
-        if (d.drive & DRIVE_POSITION)
-          for (int j = 0; j < 3; ++j)
-            offset[j] += term->weight * term->position[slot][j].eval(d.sign[j] * m[d.source[j]]);
-        for (uint32_t c = 0; c < d.rotation_count; ++c)
-          angle[c] += term->weight *
-                      term->rotation[slot][c].eval(d.rotation_sign[c] * m[d.rotation_source[c]]);
-      }
-      if (d.drive & DRIVE_POSITION) {
-        for (int j = 0; j < 3; ++j) {
-          float v = offset[j] * d.gain[j];
-          const float lo = d.offset_min[j], hi = d.offset_max[j];
-          if (v > hi || v < lo) status |= ROMFACE_BONE_CLAMPED;
-          if (d.saturation == SATURATION_SOFT && (v > 0.0f ? hi : -lo) > 0.0f) {
-            const float range = v > 0.0f ? hi : -lo;
-            const float u = std::fabs(v) / range, knee = d.soft_knee;
-            if (u > knee) {
-              const float soft = knee + (1.0f - knee) * std::tanh((u - knee) / (1.0f - knee));
-              v = (v > 0.0f ? range : -range) * soft;
-            }
-          }
-          offset[j] = v < lo ? lo : (v > hi ? hi : v);
-        }
-      }
-      for (uint32_t c = 0; c < d.rotation_count; ++c) {
-        const float a = angle[c];
-        if (a > d.rotation_max[c] || a < d.rotation_min[c]) status |= ROMFACE_BONE_CLAMPED;
-        angle[c] = a < d.rotation_min[c] ? d.rotation_min[c]
-                                         : (a > d.rotation_max[c] ? d.rotation_max[c] : a);
-      }
-      if (smoothing.enabled) {
-        OneEuro& f = s->filters[bone.driven];
-        for (int j = 0; j < 3; ++j)
-          offset[j] = one_euro(offset[j], f.value[j], f.derivative[j], first, dt, smoothing);
-        for (uint32_t c = 0; c < d.rotation_count; ++c)
-          angle[c] = one_euro(angle[c], f.value[3 + c], f.derivative[3 + c], first, dt, smoothing);
-      }
-      // Rotation about the bone's own pivot, in parent space, before children are solved.
-      bool rotated = false;
-      for (uint32_t c = 0; c < d.rotation_count; ++c) {
-        if (angle[c] == 0.0f) continue;
-        const float half = 0.5f * angle[c], sh = std::sin(half);
-        const float q[4] = {d.rotation_axis[c][0] * sh, d.rotation_axis[c][1] * sh,
-                            d.rotation_axis[c][2] * sh, std::cos(half)};
-        quat_mul(q, pose.rotation, pose.rotation);
-        lin_changed = changed = rotated = true;
-      }
+      const uint32_t status = drive_values(s, d, bone.driven, fc, offset, angle);
+      const bool rotated = rotate_bone(d, angle, pose);
+      if (rotated) lin_changed = changed = true;
       if (d.drive & DRIVE_POSITION) {
         std::memcpy(s->offsets + 3 * size_t(bone.driven), offset, sizeof offset);
         if (offset[0] != 0.0f || offset[1] != 0.0f || offset[2] != 0.0f) changed = true;
-        float local_offset[3];
-        if (d.space == LIMITS_LOCAL) {
-          for (int j = 0; j < 3; ++j) local_offset[j] = offset[j];
-        } else if (!parent_lin_changed) {
-          // Parent's rotation and scale at rest: exact at rest, cheap otherwise.
-          float delta[3] = {offset[0], offset[1], offset[2]};
-          if (parent_changed)
-            for (int j = 0; j < 3; ++j)
-              delta[j] -= s->model_t[3 * p + j] - rig->bones[p].rest_model_t[j];
-          mul33v(d.parent_rest_inverse, delta, local_offset);
-        } else {
-          // Parent rotated this frame (e.g. lips under an open jaw): local = P^-1 * target.
-          float inverse[9], target[3];
-          inverse33(s->model_linear + 9 * p, inverse);
-          for (int j = 0; j < 3; ++j)
-            target[j] = d.rest_model_t[j] + offset[j] - s->model_t[3 * p + j];
-          mul33v(inverse, target, local_offset);
-          for (int j = 0; j < 3; ++j) local_offset[j] -= bone.rest.translation[j];
-        }
-        for (int j = 0; j < 3; ++j) pose.translation[j] = bone.rest.translation[j] + local_offset[j];
+        place_bone(s, bone, d, p, parent_changed, parent_lin_changed, offset, pose);
       }
       // Rotations composed in float drift from unit length: keep the output a unit quaternion.
       if (rotated) {
@@ -745,26 +787,43 @@ extern "C" romface_result romface_solve(romface_solver* s, const romface_frame* 
     }
     s->changed[b] = changed;
     s->lin_changed[b] = lin_changed;
-    if (bone.needs_model) {
-      float* lin = s->model_linear + 9 * b;
-      float* t = s->model_t + 3 * b;
-      if (!changed) {
-        std::memcpy(lin, bone.rest_model_linear, sizeof(float) * 9);
-        std::memcpy(t, bone.rest_model_t, sizeof(float) * 3);
-      } else {
-        float local[9];
-        linear_of(pose, local);
-        if (p < 0) {
-          std::memcpy(lin, local, sizeof local);
-          std::memcpy(t, pose.translation, sizeof(float) * 3);
-        } else {
-          mul33(s->model_linear + 9 * p, local, lin);
-          mul33v(s->model_linear + 9 * p, pose.translation, t);
-          for (int j = 0; j < 3; ++j) t[j] += s->model_t[3 * p + j];
-        }
-      }
-    }
+    if (bone.needs_model) update_model(s, bone, b, p, changed, pose);
   }
+}
+
+}  // namespace
+}  // namespace romface
+
+extern "C" romface_result romface_solve(romface_solver* s, const romface_frame* frame,
+                                        romface_transform* out_poses, size_t out_count) {
+  if (!s || !frame || !out_poses || (!frame->markers && frame->marker_count > 0))
+    return ROMFACE_ERROR_INVALID_ARGUMENT;
+  const romface_rig* rig = s->rig;
+  if (out_count < rig->bone_count) return ROMFACE_ERROR_BUFFER_TOO_SMALL;
+  if (frame->marker_count != rig->marker_count) return ROMFACE_ERROR_MARKER_COUNT_MISMATCH;
+
+  double time = std::isfinite(frame->time) ? frame->time : (s->has_time ? s->last_time : 0.0);
+  if (s->has_time && time < s->last_time) reset_state(s);  // time went back: start over
+  FrameContext fc{};
+  fc.first = !s->has_time;
+  fc.dt = fc.first ? 0.0f : float(time - s->last_time);
+  s->has_time = true;
+  s->last_time = time;
+
+  // 1. Prepare: copy, stabilise the head, remove the jaw from its children.
+  romface_frame_info info{};
+  fc.frame_flags = prepare_input(s, *frame, info);
+  // 2. Hold / ease / blend missing markers.
+  info.held_markers = update_markers(s, time, info.missing_markers);
+  // 2b. Live ROM refinement: the ROM methods read the frame in the profile's ranges.
+  if (s->refine) refine_markers(s, time, fc.dt);
+  fc.rom_frame = s->refine ? s->refined : s->frame;
+
+  // 3. Rest pose for every bone, then the driven ones.
+  std::memcpy(out_poses, rig->rest_poses, sizeof(romface_transform) * rig->bone_count);
+  std::memset(s->status, 0, sizeof(uint32_t) * rig->bone_count);
+  solve_simple(s, fc, out_poses, info);
+  solve_ordered(s, fc, out_poses, info);
   // 4. Contacts: push crossing pairs apart in model space, within their limits.
   for (uint32_t c = 0; c < rig->contact_count; ++c)
     info.constrained_bones += resolve_contact(s, rig->contacts[c], out_poses);

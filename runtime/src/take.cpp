@@ -206,256 +206,314 @@ struct Chunk {
   size_t duplicate_offset = 0;  // offset of a second chunk with this tag, 0 if none
 };
 
+// A take file's checks in the format's order (docs/take-format.md), each step returning
+// ROMFACE_OK or the failure it filled in, then the one allocation: every check comes before it,
+// and decoding cannot fail.
+class TakeLoader {
+ public:
+  TakeLoader(const uint8_t* file, size_t file_size, const std::string& source_name,
+             romface_error* error_out)
+      : bytes(file), size(file_size), source(source_name), error(error_out) {}
+
+  romface_result load(const Allocator& allocator, romface_take** out_take) {
+    for (romface_result (TakeLoader::*step)() :
+         {&TakeLoader::check_header, &TakeLoader::walk_chunks, &TakeLoader::check_checksum,
+          &TakeLoader::check_info, &TakeLoader::check_sizes, &TakeLoader::check_names,
+          &TakeLoader::check_times})
+      if (const romface_result r = (this->*step)(); r != ROMFACE_OK) return r;
+    return decode(allocator, out_take);
+  }
+
+ private:
+  // Step 1.
+  romface_result check_header() {
+    // 1. Header: magic first (a prefix of the right magic that ends early is a truncation).
+    const size_t magic_available = std::min(size, sizeof kMagic);
+    if (std::memcmp(bytes, kMagic, magic_available) != 0) {
+      std::string seen;
+      for (size_t i = 0; i < magic_available; ++i) {
+        char hex[4];
+        std::snprintf(hex, sizeof hex, "%02X", bytes[i]);
+        seen += (i ? " " : "") + std::string(hex);
+      }
+      return fail(error, ROMFACE_ERROR_WRONG_FORMAT, source, at_offset(0), 0, 0,
+                  "not a romface take: starts with bytes %s, expected \"RFTAKE\\0\\0\" "
+                  "(52 46 54 41 4B 45 00 00)",
+                  seen.c_str());
+    }
+    if (size < kHeaderSize)
+      return fail(error, ROMFACE_ERROR_TRUNCATED, source, at_offset(size), 0, 0,
+                  "file ends after %zu bytes, inside the %zu-byte header", size, kHeaderSize);
+    const uint32_t version = read_u32(bytes + 8);
+    if (version != kVersion)
+      return fail(error, ROMFACE_ERROR_UNSUPPORTED_VERSION, source, at_offset(8), 0, 0,
+                  "take format version %u is not supported (this library reads version %u)",
+                  version, kVersion);
+    header_size = read_u32(bytes + 12);
+    if (header_size < kHeaderSize || header_size % kChunkAlignment != 0)
+      return fail(error, ROMFACE_ERROR_CORRUPT_DATA, source, at_offset(12), 0, 0,
+                  "header size %u is invalid (at least %zu, a multiple of %zu)", header_size,
+                  kHeaderSize, kChunkAlignment);
+    const uint32_t header_flags = read_u32(bytes + 16);
+    if (header_flags != 0)
+      return fail(error, ROMFACE_ERROR_UNSUPPORTED_VERSION, source, at_offset(16), 0, 0,
+                  "header flags 0x%08X name features this reader does not know (version 1 "
+                  "defines none)",
+                  header_flags);
+    if (header_size > size)
+      return fail(error, ROMFACE_ERROR_TRUNCATED, source, at_offset(size), 0, 0,
+                  "file ends after %zu bytes, inside the %u-byte header", size, header_size);
+    return ROMFACE_OK;
+  }
+
+  // Step 2.
+  romface_result walk_chunks() {
+    // 2. Structure: walk the chunks to END, checking only that each one fits in the file.
+    size_t position = header_size;
+    for (;;) {
+      const size_t remaining = size - position;
+      if (remaining < kChunkHeaderSize) {
+        if (remaining == 0)
+          return fail(error, ROMFACE_ERROR_TRUNCATED, source, at_offset(position), 0, 0,
+                      "file ends without an END chunk");
+        return fail(error, ROMFACE_ERROR_TRUNCATED, source, at_offset(position), 0, 0,
+                    "file ends inside a chunk header (%zu of %zu bytes)", remaining,
+                    kChunkHeaderSize);
+      }
+      const uint32_t tag = read_u32(bytes + position);
+      const size_t payload_size = read_u32(bytes + position + 4);
+      const size_t room = remaining - kChunkHeaderSize;
+      if (payload_size > room || padded(payload_size) > room)
+        return fail(error, ROMFACE_ERROR_TRUNCATED, source, at_offset(position), 0, 0,
+                    "chunk %s declares %zu payload bytes (%zu with padding) but only %zu remain "
+                    "(file truncated?)",
+                    tag_text(tag).c_str(), payload_size, padded(payload_size), room);
+      if (tag == kTagEnd) {
+        if (payload_size != kEndSize)
+          return fail(error, ROMFACE_ERROR_CORRUPT_DATA, source, at_offset(position), 0, 0,
+                      "chunk END holds %zu bytes, expected %zu (a CRC-32)", payload_size,
+                      kEndSize);
+        end_offset = position;
+        // The checksum cannot cover its own padding: it must be zero instead.
+        const uint8_t* end_padding = bytes + position + kChunkHeaderSize + kEndSize;
+        for (size_t i = 0; i < padded(kEndSize) - kEndSize; ++i)
+          if (end_padding[i] != 0)
+            return fail(error, ROMFACE_ERROR_CORRUPT_DATA, source,
+                        at_offset(position + kChunkHeaderSize + kEndSize + i), 0, 0,
+                        "padding byte of chunk END is 0x%02X, must be 0", end_padding[i]);
+        const size_t after = position + kChunkHeaderSize + padded(payload_size);
+        if (after != size)
+          return fail(error, ROMFACE_ERROR_CORRUPT_DATA, source, at_offset(after), 0, 0,
+                      "%zu bytes follow the END chunk", size - after);
+        break;
+      }
+      Chunk* known = tag == kTagInfo   ? &info
+                     : tag == kTagName ? &names
+                     : tag == kTagTime ? &times
+                     : tag == kTagData ? &data
+                                       : nullptr;  // unknown chunks are skipped
+      if (known) {
+        if (known->found) {
+          if (known->duplicate_offset == 0) known->duplicate_offset = position;
+        } else {
+          known->found = true;
+          known->offset = position;
+          known->size = payload_size;
+          known->payload = bytes + position + kChunkHeaderSize;
+        }
+      }
+      position += kChunkHeaderSize + padded(payload_size);
+    }
+    return ROMFACE_OK;
+  }
+
+  // Step 3.
+  romface_result check_checksum() {
+    // 3. Checksum over every byte before the CRC field.
+    const size_t crc_offset = end_offset + kChunkHeaderSize;
+    const uint32_t stored = read_u32(bytes + crc_offset);
+    const uint32_t computed = ~crc32_update(0xFFFFFFFFu, bytes, crc_offset);
+    if (stored != computed)
+      return fail(error, ROMFACE_ERROR_CORRUPT_DATA, source, at_offset(crc_offset), 0, 0,
+                  "checksum mismatch: END stores CRC-32 0x%08X, bytes 0..%zu give 0x%08X", stored,
+                  crc_offset - 1, computed);
+    return ROMFACE_OK;
+  }
+
+  // Step 4: required chunks, INFO.
+  romface_result check_info() {
+    // 4. Meaning: required chunks once each, sizes consistent with counts, values valid.
+    const struct {
+      const Chunk* chunk;
+      const char* tag;
+    } required[] = {{&info, "INFO"}, {&names, "NAME"}, {&times, "TIME"}, {&data, "DATA"}};
+    for (const auto& r : required) {
+      if (!r.chunk->found)
+        return fail(error, ROMFACE_ERROR_MISSING_FIELD, source, at_offset(end_offset), 0, 0,
+                    "required chunk %s is missing (END reached without one)", r.tag);
+      if (r.chunk->duplicate_offset != 0)
+        return fail(error, ROMFACE_ERROR_CORRUPT_DATA, source, at_offset(r.chunk->duplicate_offset),
+                    0, 0, "second chunk %s (the first is at offset %zu)", r.tag, r.chunk->offset);
+    }
+
+    if (info.size < kInfoSize)
+      return fail(error, ROMFACE_ERROR_CORRUPT_DATA, source, at_offset(info.offset), 0, 0,
+                  "chunk INFO holds %zu bytes, needs at least %zu", info.size, kInfoSize);
+    const size_t info_at = info.offset + kChunkHeaderSize;
+    plan.rate_hz = read_f64(info.payload);
+    frame_count = read_u64(info.payload + 8);
+    marker_count = read_u32(info.payload + 16);
+    plan.flags = read_u32(info.payload + 20);
+    const uint8_t* units = info.payload + 24;
+    if (!std::isfinite(plan.rate_hz))
+      return fail(error, ROMFACE_ERROR_NOT_FINITE, source, at_offset(info_at), 0, 0,
+                  "INFO rate_hz is %g, must be finite and > 0", plan.rate_hz);
+    if (!(plan.rate_hz > 0.0))
+      return fail(error, ROMFACE_ERROR_INVALID_VALUE, source, at_offset(info_at), 0, 0,
+                  "INFO rate_hz is %g, must be > 0", plan.rate_hz);
+    if (frame_count == 0)
+      return fail(error, ROMFACE_ERROR_INVALID_VALUE, source, at_offset(info_at + 8), 0, 0,
+                  "INFO frame_count is 0, a take holds at least one frame");
+    if (marker_count == 0)
+      return fail(error, ROMFACE_ERROR_INVALID_VALUE, source, at_offset(info_at + 16), 0, 0,
+                  "INFO marker_count is 0, a take holds at least one marker");
+    if ((plan.flags & ~kKnownTakeFlags) != 0)
+      return fail(error, ROMFACE_ERROR_INVALID_VALUE, source, at_offset(info_at + 20), 0, 0,
+                  "INFO take flags 0x%08X hold unknown bits 0x%08X", plan.flags,
+                  plan.flags & ~kKnownTakeFlags);
+    const void* units_end = std::memchr(units, 0, kUnitsField);
+    const std::string units_text(reinterpret_cast<const char*>(units),
+                                 units_end ? static_cast<const uint8_t*>(units_end) - units
+                                           : static_cast<std::ptrdiff_t>(kUnitsField));
+    if (!units_end || metres_per_unit(units_text.c_str()) == 0.0)
+      return fail(error, ROMFACE_ERROR_INVALID_VALUE, source, at_offset(info_at + 24), 0, 0,
+                  "INFO units \"%s\" must be \"mm\", \"cm\" or \"m\" (NUL-padded to 8 bytes)",
+                  units_text.c_str());
+    plan.units = units_text == "mm" ? "mm" : units_text == "cm" ? "cm" : "m";
+    return ROMFACE_OK;
+  }
+
+  // Step 4: chunk sizes.
+  romface_result check_sizes() {
+    // Counts against sizes, in 64 bits first (size_t may be 32 bits).
+    const uint64_t chunk_limit = UINT32_MAX;
+    if (frame_count > chunk_limit / 8)
+      return fail(error, ROMFACE_ERROR_CORRUPT_DATA, source, at_offset(times.offset), 0, 0,
+                  "chunk TIME holds %zu bytes, %llu frames need more than a chunk can hold",
+                  times.size, static_cast<unsigned long long>(frame_count));
+    if (frame_count * 8 != times.size)
+      return fail(error, ROMFACE_ERROR_CORRUPT_DATA, source, at_offset(times.offset), 0, 0,
+                  "chunk TIME holds %zu bytes, %llu frames need %llu", times.size,
+                  static_cast<unsigned long long>(frame_count),
+                  static_cast<unsigned long long>(frame_count * 8));
+    plan.frame_count = static_cast<size_t>(frame_count);
+    plan.marker_count = marker_count;
+    const uint64_t per_frame = static_cast<uint64_t>(marker_count) * 12u;
+    if (frame_count > chunk_limit / per_frame)
+      return fail(error, ROMFACE_ERROR_CORRUPT_DATA, source, at_offset(data.offset), 0, 0,
+                  "chunk DATA holds %zu bytes, %llu frames x %u markers need more than a chunk "
+                  "can hold",
+                  data.size, static_cast<unsigned long long>(frame_count), marker_count);
+    const uint64_t data_bytes = frame_count * per_frame;
+    if (data_bytes != data.size)
+      return fail(error, ROMFACE_ERROR_CORRUPT_DATA, source, at_offset(data.offset), 0, 0,
+                  "chunk DATA holds %zu bytes, %llu frames x %u markers need %llu", data.size,
+                  static_cast<unsigned long long>(frame_count), marker_count,
+                  static_cast<unsigned long long>(data_bytes));
+    plan.value_count = static_cast<size_t>(data_bytes / 4);
+    return ROMFACE_OK;
+  }
+
+  // Step 4: names.
+  romface_result check_names() {
+    // Names: exactly marker_count NUL-terminated, non-empty, unique strings.
+    const size_t names_at = names.offset + kChunkHeaderSize;
+    if (names.size < static_cast<size_t>(marker_count) * 2)
+      return fail(error, ROMFACE_ERROR_CORRUPT_DATA, source, at_offset(names.offset), 0, 0,
+                  "chunk NAME holds %zu bytes, too few for %u names of at least one character",
+                  names.size, marker_count);
+    std::unordered_map<std::string_view, size_t> seen_names;
+    seen_names.reserve(marker_count);
+    size_t cursor = 0;
+    for (size_t i = 0; i < marker_count; ++i) {
+      const char* start = reinterpret_cast<const char*>(names.payload + cursor);
+      const void* nul = std::memchr(start, 0, names.size - cursor);
+      if (!nul)
+        return fail(error, ROMFACE_ERROR_CORRUPT_DATA, source, at_offset(names_at + cursor), 0, 0,
+                    "chunk NAME ends inside name %zu (no NUL terminator); INFO says %u markers", i,
+                    marker_count);
+      const std::string_view name(start, static_cast<size_t>(static_cast<const char*>(nul) - start));
+      if (name.empty())
+        return fail(error, ROMFACE_ERROR_INVALID_VALUE, source, at_offset(names_at + cursor), 0, 0,
+                    "NAME[%zu] is empty", i);
+      const auto inserted = seen_names.emplace(name, i);
+      if (!inserted.second)
+        return fail(error, ROMFACE_ERROR_DUPLICATE_NAME, source, at_offset(names_at + cursor), 0, 0,
+                    "NAME[%zu] \"%s\" duplicates NAME[%zu]", i, std::string(name).c_str(),
+                    inserted.first->second);
+      cursor += name.size() + 1;
+    }
+    if (cursor != names.size)
+      return fail(error, ROMFACE_ERROR_CORRUPT_DATA, source, at_offset(names_at + cursor), 0, 0,
+                  "chunk NAME holds %zu bytes after its %u names", names.size - cursor,
+                  marker_count);
+    plan.name_bytes = names.size;
+    return ROMFACE_OK;
+  }
+
+  // Step 4: times.
+  romface_result check_times() {
+    // Times: finite, non-decreasing.
+    const size_t times_at = times.offset + kChunkHeaderSize;
+    double previous = 0.0;
+    for (size_t i = 0; i < plan.frame_count; ++i) {
+      const double t = read_f64(times.payload + 8 * i);
+      if (!std::isfinite(t))
+        return fail(error, ROMFACE_ERROR_NOT_FINITE, source, at_offset(times_at + 8 * i), 0, 0,
+                    "TIME[%zu] is %g, times must be finite", i, t);
+      if (i > 0 && t < previous)
+        return fail(error, ROMFACE_ERROR_INVALID_VALUE, source, at_offset(times_at + 8 * i), 0, 0,
+                    "TIME[%zu] = %.9g s is before TIME[%zu] = %.9g s (times must not decrease)", i,
+                    t, i - 1, previous);
+      previous = t;
+    }
+    return ROMFACE_OK;
+  }
+
+  // Step 5.
+  romface_result decode(const Allocator& allocator, romface_take** out_take) {
+    // 5. Everything checked: one allocation, decode.
+    return pack_take(
+        allocator, plan,
+        [this](const char** name_ptrs, char* chars, double* time_values, float* marker_values) {
+          std::memcpy(chars, names.payload, names.size);
+          size_t at = 0;
+          for (size_t i = 0; i < plan.marker_count; ++i) {
+            name_ptrs[i] = chars + at;
+            at += std::strlen(chars + at) + 1;
+          }
+          for (size_t i = 0; i < plan.frame_count; ++i) time_values[i] = read_f64(times.payload + 8 * i);
+          for (size_t i = 0; i < plan.value_count; ++i) marker_values[i] = read_f32(data.payload + 4 * i);
+        },
+        out_take, error, source);
+  }
+
+  const uint8_t* bytes;
+  size_t size;
+  const std::string& source;
+  romface_error* error;
+  uint32_t header_size = 0;
+  Chunk info, names, times, data;
+  size_t end_offset = 0;
+  TakePlan plan;
+  uint64_t frame_count = 0;
+  uint32_t marker_count = 0;
+};
+
 romface_result load_take(const uint8_t* bytes, size_t size, const Allocator& allocator,
                          const std::string& source, romface_take** out_take,
                          romface_error* error) {
-  // 1. Header: magic first (a prefix of the right magic that ends early is a truncation).
-  const size_t magic_available = std::min(size, sizeof kMagic);
-  if (std::memcmp(bytes, kMagic, magic_available) != 0) {
-    std::string seen;
-    for (size_t i = 0; i < magic_available; ++i) {
-      char hex[4];
-      std::snprintf(hex, sizeof hex, "%02X", bytes[i]);
-      seen += (i ? " " : "") + std::string(hex);
-    }
-    return fail(error, ROMFACE_ERROR_WRONG_FORMAT, source, at_offset(0), 0, 0,
-                "not a romface take: starts with bytes %s, expected \"RFTAKE\\0\\0\" "
-                "(52 46 54 41 4B 45 00 00)",
-                seen.c_str());
-  }
-  if (size < kHeaderSize)
-    return fail(error, ROMFACE_ERROR_TRUNCATED, source, at_offset(size), 0, 0,
-                "file ends after %zu bytes, inside the %zu-byte header", size, kHeaderSize);
-  const uint32_t version = read_u32(bytes + 8);
-  if (version != kVersion)
-    return fail(error, ROMFACE_ERROR_UNSUPPORTED_VERSION, source, at_offset(8), 0, 0,
-                "take format version %u is not supported (this library reads version %u)",
-                version, kVersion);
-  const uint32_t header_size = read_u32(bytes + 12);
-  if (header_size < kHeaderSize || header_size % kChunkAlignment != 0)
-    return fail(error, ROMFACE_ERROR_CORRUPT_DATA, source, at_offset(12), 0, 0,
-                "header size %u is invalid (at least %zu, a multiple of %zu)", header_size,
-                kHeaderSize, kChunkAlignment);
-  const uint32_t header_flags = read_u32(bytes + 16);
-  if (header_flags != 0)
-    return fail(error, ROMFACE_ERROR_UNSUPPORTED_VERSION, source, at_offset(16), 0, 0,
-                "header flags 0x%08X name features this reader does not know (version 1 "
-                "defines none)",
-                header_flags);
-  if (header_size > size)
-    return fail(error, ROMFACE_ERROR_TRUNCATED, source, at_offset(size), 0, 0,
-                "file ends after %zu bytes, inside the %u-byte header", size, header_size);
-
-  // 2. Structure: walk the chunks to END, checking only that each one fits in the file.
-  Chunk info, names, times, data;
-  size_t end_offset = 0;
-  size_t position = header_size;
-  for (;;) {
-    const size_t remaining = size - position;
-    if (remaining < kChunkHeaderSize) {
-      if (remaining == 0)
-        return fail(error, ROMFACE_ERROR_TRUNCATED, source, at_offset(position), 0, 0,
-                    "file ends without an END chunk");
-      return fail(error, ROMFACE_ERROR_TRUNCATED, source, at_offset(position), 0, 0,
-                  "file ends inside a chunk header (%zu of %zu bytes)", remaining,
-                  kChunkHeaderSize);
-    }
-    const uint32_t tag = read_u32(bytes + position);
-    const size_t payload_size = read_u32(bytes + position + 4);
-    const size_t room = remaining - kChunkHeaderSize;
-    if (payload_size > room || padded(payload_size) > room)
-      return fail(error, ROMFACE_ERROR_TRUNCATED, source, at_offset(position), 0, 0,
-                  "chunk %s declares %zu payload bytes (%zu with padding) but only %zu remain "
-                  "(file truncated?)",
-                  tag_text(tag).c_str(), payload_size, padded(payload_size), room);
-    if (tag == kTagEnd) {
-      if (payload_size != kEndSize)
-        return fail(error, ROMFACE_ERROR_CORRUPT_DATA, source, at_offset(position), 0, 0,
-                    "chunk END holds %zu bytes, expected %zu (a CRC-32)", payload_size,
-                    kEndSize);
-      end_offset = position;
-      // The checksum cannot cover its own padding: it must be zero instead.
-      const uint8_t* end_padding = bytes + position + kChunkHeaderSize + kEndSize;
-      for (size_t i = 0; i < padded(kEndSize) - kEndSize; ++i)
-        if (end_padding[i] != 0)
-          return fail(error, ROMFACE_ERROR_CORRUPT_DATA, source,
-                      at_offset(position + kChunkHeaderSize + kEndSize + i), 0, 0,
-                      "padding byte of chunk END is 0x%02X, must be 0", end_padding[i]);
-      const size_t after = position + kChunkHeaderSize + padded(payload_size);
-      if (after != size)
-        return fail(error, ROMFACE_ERROR_CORRUPT_DATA, source, at_offset(after), 0, 0,
-                    "%zu bytes follow the END chunk", size - after);
-      break;
-    }
-    Chunk* known = tag == kTagInfo   ? &info
-                   : tag == kTagName ? &names
-                   : tag == kTagTime ? &times
-                   : tag == kTagData ? &data
-                                     : nullptr;  // unknown chunks are skipped
-    if (known) {
-      if (known->found) {
-        if (known->duplicate_offset == 0) known->duplicate_offset = position;
-      } else {
-        known->found = true;
-        known->offset = position;
-        known->size = payload_size;
-        known->payload = bytes + position + kChunkHeaderSize;
-      }
-    }
-    position += kChunkHeaderSize + padded(payload_size);
-  }
-
-  // 3. Checksum over every byte before the CRC field.
-  const size_t crc_offset = end_offset + kChunkHeaderSize;
-  const uint32_t stored = read_u32(bytes + crc_offset);
-  const uint32_t computed = ~crc32_update(0xFFFFFFFFu, bytes, crc_offset);
-  if (stored != computed)
-    return fail(error, ROMFACE_ERROR_CORRUPT_DATA, source, at_offset(crc_offset), 0, 0,
-                "checksum mismatch: END stores CRC-32 0x%08X, bytes 0..%zu give 0x%08X", stored,
-                crc_offset - 1, computed);
-
-  // 4. Meaning: required chunks once each, sizes consistent with counts, values valid.
-  const struct {
-    const Chunk* chunk;
-    const char* tag;
-  } required[] = {{&info, "INFO"}, {&names, "NAME"}, {&times, "TIME"}, {&data, "DATA"}};
-  for (const auto& r : required) {
-    if (!r.chunk->found)
-      return fail(error, ROMFACE_ERROR_MISSING_FIELD, source, at_offset(end_offset), 0, 0,
-                  "required chunk %s is missing (END reached without one)", r.tag);
-    if (r.chunk->duplicate_offset != 0)
-      return fail(error, ROMFACE_ERROR_CORRUPT_DATA, source, at_offset(r.chunk->duplicate_offset),
-                  0, 0, "second chunk %s (the first is at offset %zu)", r.tag, r.chunk->offset);
-  }
-
-  if (info.size < kInfoSize)
-    return fail(error, ROMFACE_ERROR_CORRUPT_DATA, source, at_offset(info.offset), 0, 0,
-                "chunk INFO holds %zu bytes, needs at least %zu", info.size, kInfoSize);
-  const size_t info_at = info.offset + kChunkHeaderSize;
-  TakePlan plan;
-  plan.rate_hz = read_f64(info.payload);
-  const uint64_t frame_count = read_u64(info.payload + 8);
-  const uint32_t marker_count = read_u32(info.payload + 16);
-  plan.flags = read_u32(info.payload + 20);
-  const uint8_t* units = info.payload + 24;
-  if (!std::isfinite(plan.rate_hz))
-    return fail(error, ROMFACE_ERROR_NOT_FINITE, source, at_offset(info_at), 0, 0,
-                "INFO rate_hz is %g, must be finite and > 0", plan.rate_hz);
-  if (!(plan.rate_hz > 0.0))
-    return fail(error, ROMFACE_ERROR_INVALID_VALUE, source, at_offset(info_at), 0, 0,
-                "INFO rate_hz is %g, must be > 0", plan.rate_hz);
-  if (frame_count == 0)
-    return fail(error, ROMFACE_ERROR_INVALID_VALUE, source, at_offset(info_at + 8), 0, 0,
-                "INFO frame_count is 0, a take holds at least one frame");
-  if (marker_count == 0)
-    return fail(error, ROMFACE_ERROR_INVALID_VALUE, source, at_offset(info_at + 16), 0, 0,
-                "INFO marker_count is 0, a take holds at least one marker");
-  if ((plan.flags & ~kKnownTakeFlags) != 0)
-    return fail(error, ROMFACE_ERROR_INVALID_VALUE, source, at_offset(info_at + 20), 0, 0,
-                "INFO take flags 0x%08X hold unknown bits 0x%08X", plan.flags,
-                plan.flags & ~kKnownTakeFlags);
-  const void* units_end = std::memchr(units, 0, kUnitsField);
-  const std::string units_text(reinterpret_cast<const char*>(units),
-                               units_end ? static_cast<const uint8_t*>(units_end) - units
-                                         : static_cast<std::ptrdiff_t>(kUnitsField));
-  if (!units_end || metres_per_unit(units_text.c_str()) == 0.0)
-    return fail(error, ROMFACE_ERROR_INVALID_VALUE, source, at_offset(info_at + 24), 0, 0,
-                "INFO units \"%s\" must be \"mm\", \"cm\" or \"m\" (NUL-padded to 8 bytes)",
-                units_text.c_str());
-  plan.units = units_text == "mm" ? "mm" : units_text == "cm" ? "cm" : "m";
-
-  // Counts against sizes, in 64 bits first (size_t may be 32 bits).
-  const uint64_t chunk_limit = UINT32_MAX;
-  if (frame_count > chunk_limit / 8)
-    return fail(error, ROMFACE_ERROR_CORRUPT_DATA, source, at_offset(times.offset), 0, 0,
-                "chunk TIME holds %zu bytes, %llu frames need more than a chunk can hold",
-                times.size, static_cast<unsigned long long>(frame_count));
-  if (frame_count * 8 != times.size)
-    return fail(error, ROMFACE_ERROR_CORRUPT_DATA, source, at_offset(times.offset), 0, 0,
-                "chunk TIME holds %zu bytes, %llu frames need %llu", times.size,
-                static_cast<unsigned long long>(frame_count),
-                static_cast<unsigned long long>(frame_count * 8));
-  plan.frame_count = static_cast<size_t>(frame_count);
-  plan.marker_count = marker_count;
-  const uint64_t per_frame = static_cast<uint64_t>(marker_count) * 12u;
-  if (frame_count > chunk_limit / per_frame)
-    return fail(error, ROMFACE_ERROR_CORRUPT_DATA, source, at_offset(data.offset), 0, 0,
-                "chunk DATA holds %zu bytes, %llu frames x %u markers need more than a chunk "
-                "can hold",
-                data.size, static_cast<unsigned long long>(frame_count), marker_count);
-  const uint64_t data_bytes = frame_count * per_frame;
-  if (data_bytes != data.size)
-    return fail(error, ROMFACE_ERROR_CORRUPT_DATA, source, at_offset(data.offset), 0, 0,
-                "chunk DATA holds %zu bytes, %llu frames x %u markers need %llu", data.size,
-                static_cast<unsigned long long>(frame_count), marker_count,
-                static_cast<unsigned long long>(data_bytes));
-  plan.value_count = static_cast<size_t>(data_bytes / 4);
-
-  // Names: exactly marker_count NUL-terminated, non-empty, unique strings.
-  const size_t names_at = names.offset + kChunkHeaderSize;
-  if (names.size < static_cast<size_t>(marker_count) * 2)
-    return fail(error, ROMFACE_ERROR_CORRUPT_DATA, source, at_offset(names.offset), 0, 0,
-                "chunk NAME holds %zu bytes, too few for %u names of at least one character",
-                names.size, marker_count);
-  std::unordered_map<std::string_view, size_t> seen_names;
-  seen_names.reserve(marker_count);
-  size_t cursor = 0;
-  for (size_t i = 0; i < marker_count; ++i) {
-    const char* start = reinterpret_cast<const char*>(names.payload + cursor);
-    const void* nul = std::memchr(start, 0, names.size - cursor);
-    if (!nul)
-      return fail(error, ROMFACE_ERROR_CORRUPT_DATA, source, at_offset(names_at + cursor), 0, 0,
-                  "chunk NAME ends inside name %zu (no NUL terminator); INFO says %u markers", i,
-                  marker_count);
-    const std::string_view name(start, static_cast<size_t>(static_cast<const char*>(nul) - start));
-    if (name.empty())
-      return fail(error, ROMFACE_ERROR_INVALID_VALUE, source, at_offset(names_at + cursor), 0, 0,
-                  "NAME[%zu] is empty", i);
-    const auto inserted = seen_names.emplace(name, i);
-    if (!inserted.second)
-      return fail(error, ROMFACE_ERROR_DUPLICATE_NAME, source, at_offset(names_at + cursor), 0, 0,
-                  "NAME[%zu] \"%s\" duplicates NAME[%zu]", i, std::string(name).c_str(),
-                  inserted.first->second);
-    cursor += name.size() + 1;
-  }
-  if (cursor != names.size)
-    return fail(error, ROMFACE_ERROR_CORRUPT_DATA, source, at_offset(names_at + cursor), 0, 0,
-                "chunk NAME holds %zu bytes after its %u names", names.size - cursor,
-                marker_count);
-  plan.name_bytes = names.size;
-
-  // Times: finite, non-decreasing.
-  const size_t times_at = times.offset + kChunkHeaderSize;
-  double previous = 0.0;
-  for (size_t i = 0; i < plan.frame_count; ++i) {
-    const double t = read_f64(times.payload + 8 * i);
-    if (!std::isfinite(t))
-      return fail(error, ROMFACE_ERROR_NOT_FINITE, source, at_offset(times_at + 8 * i), 0, 0,
-                  "TIME[%zu] is %g, times must be finite", i, t);
-    if (i > 0 && t < previous)
-      return fail(error, ROMFACE_ERROR_INVALID_VALUE, source, at_offset(times_at + 8 * i), 0, 0,
-                  "TIME[%zu] = %.9g s is before TIME[%zu] = %.9g s (times must not decrease)", i,
-                  t, i - 1, previous);
-    previous = t;
-  }
-
-  // 5. Everything checked: one allocation, decode.
-  const Chunk& d = data;
-  const Chunk& n = names;
-  const Chunk& tm = times;
-  return pack_take(
-      allocator, plan,
-      [&](const char** name_ptrs, char* chars, double* time_values, float* marker_values) {
-        std::memcpy(chars, n.payload, n.size);
-        size_t at = 0;
-        for (size_t i = 0; i < plan.marker_count; ++i) {
-          name_ptrs[i] = chars + at;
-          at += std::strlen(chars + at) + 1;
-        }
-        for (size_t i = 0; i < plan.frame_count; ++i) time_values[i] = read_f64(tm.payload + 8 * i);
-        for (size_t i = 0; i < plan.value_count; ++i) marker_values[i] = read_f32(d.payload + 4 * i);
-      },
-      out_take, error, source);
+  return TakeLoader(bytes, size, source, error).load(allocator, out_take);
 }
 
 // ---- writing ----------------------------------------------------------------------------------
@@ -706,9 +764,9 @@ romface_result save_take_file(const romface_take& take, const char* path, romfac
 
 const char* const kDescSource = "take desc";
 
-romface_result create_take(const romface_take_desc& desc, romface_take** out_take,
-                           romface_error* error) {
-  const std::string source = kDescSource;
+// The desc's counts, rate, units and flags.
+romface_result check_take_desc(const romface_take_desc& desc, const std::string& source,
+                               romface_error* error) {
   if (desc.marker_count == 0)
     return fail(error, ROMFACE_ERROR_INVALID_VALUE, source, "marker_count", 0, 0,
                 "marker_count is 0, a take holds at least one marker");
@@ -740,14 +798,12 @@ romface_result create_take(const romface_take_desc& desc, romface_take** out_tak
     return fail(error, ROMFACE_ERROR_INVALID_VALUE, source, "flags", 0, 0,
                 "flags 0x%08X hold unknown bits 0x%08X", desc.flags,
                 desc.flags & ~kKnownTakeFlags);
+  return ROMFACE_OK;
+}
 
-  TakePlan plan;
-  plan.marker_count = desc.marker_count;
-  plan.frame_count = desc.frame_count;
-  plan.rate_hz = desc.rate_hz;
-  plan.flags = desc.flags;
-  plan.units = std::strcmp(units, "mm") == 0 ? "mm" : std::strcmp(units, "cm") == 0 ? "cm" : "m";
-
+// Names: non-NULL, non-empty, unique; then the payload's size against the format's limits.
+romface_result check_take_names(const romface_take_desc& desc, const std::string& source,
+                                TakePlan& plan, romface_error* error) {
   std::unordered_map<std::string_view, size_t> seen_names;
   seen_names.reserve(desc.marker_count);
   for (size_t i = 0; i < desc.marker_count; ++i) {
@@ -767,7 +823,12 @@ romface_result create_take(const romface_take_desc& desc, romface_take** out_tak
     return fail(error, ROMFACE_ERROR_INVALID_VALUE, source, "frame_count", 0, 0,
                 "%zu frames x %zu markers exceed the format's 4 GiB chunk limit",
                 desc.frame_count, desc.marker_count);
+  return ROMFACE_OK;
+}
 
+// Times (when given): finite, non-decreasing.
+romface_result check_take_times(const romface_take_desc& desc, const std::string& source,
+                                romface_error* error) {
   if (desc.times) {
     for (size_t i = 0; i < desc.frame_count; ++i) {
       const std::string path = "times[" + std::to_string(i) + "]";
@@ -780,7 +841,24 @@ romface_result create_take(const romface_take_desc& desc, romface_take** out_tak
                     desc.times[i], i - 1, desc.times[i - 1]);
     }
   }
+  return ROMFACE_OK;
+}
 
+// Every check, then the one allocation.
+romface_result create_take(const romface_take_desc& desc, romface_take** out_take,
+                           romface_error* error) {
+  const std::string source = kDescSource;
+  if (const romface_result r = check_take_desc(desc, source, error); r != ROMFACE_OK) return r;
+  const char* units = desc.units ? desc.units : "mm";
+  TakePlan plan;
+  plan.marker_count = desc.marker_count;
+  plan.frame_count = desc.frame_count;
+  plan.rate_hz = desc.rate_hz;
+  plan.flags = desc.flags;
+  plan.units = std::strcmp(units, "mm") == 0 ? "mm" : std::strcmp(units, "cm") == 0 ? "cm" : "m";
+  if (const romface_result r = check_take_names(desc, source, plan, error); r != ROMFACE_OK)
+    return r;
+  if (const romface_result r = check_take_times(desc, source, error); r != ROMFACE_OK) return r;
   return pack_take(
       resolve_allocator(&desc.allocator), plan,
       [&](const char** names, char* chars, double* times, float* markers) {
