@@ -27,28 +27,23 @@ struct ProfileHandle {
   ~ProfileHandle() { romface_profile_destroy(profile); }
 };
 
-// The runtime's verdict, verbatim: load, then (with a profile) bind to the skeleton.
+// The runtime's verdict, verbatim: its checker (the loader's walk, then, with a profile, the
+// rig's binding to the skeleton), stopped at the first problem, which is the one
+// romface_mapping_load_memory or romface_rig_create would report.
 void run_runtime(const std::string& text, const CheckCommandOptions& options,
                  const romface_profile* profile, const romface_gltf::GltfModel& model,
                  std::vector<Problem>& problems) {
-  romface_load_desc desc{};
+  const romface_gltf::RuntimeSkeleton skeleton(model);
+  romface_check_desc desc{};
   desc.source_name = options.mapping.c_str();
-  romface_mapping* mapping = nullptr;
-  romface_error error{};
-  if (romface_mapping_load_memory(text.data(), text.size(), &desc, &mapping, &error) !=
-      ROMFACE_OK) {
-    problems.push_back(Problem{Severity::error, error.path, error.message, true});
-    return;
-  }
-  if (profile) {
-    const romface_gltf::RuntimeSkeleton skeleton(model);
-    romface_rig* rig = nullptr;
-    if (romface_rig_create(profile, mapping, &skeleton.desc(), nullptr, &rig, &error) !=
-        ROMFACE_OK)
-      problems.push_back(Problem{Severity::error, error.path, error.message, true});
-    romface_rig_destroy(rig);
-  }
-  romface_mapping_destroy(mapping);
+  desc.profile = profile;
+  desc.skeleton = profile ? &skeleton.desc() : nullptr;
+  const auto first = [](void* user, const romface_problem* p) {
+    static_cast<std::vector<Problem>*>(user)->push_back(
+        Problem{Severity::error, p->path, p->full_message, true});
+    return 0;  // stop: the runtime's verdict is its first problem
+  };
+  romface_mapping_check_memory(text.data(), text.size(), &desc, first, &problems);
 }
 
 int run_check(const CheckCommandOptions& options) {

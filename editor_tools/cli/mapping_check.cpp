@@ -14,6 +14,7 @@
 #include "json_document.h"
 #include "json_text.h"
 #include "mapping_json.h"
+#include "mapping_vocabulary.h"
 
 namespace romface::cli {
 
@@ -83,14 +84,8 @@ namespace {
 
 using Json = OrderedJson;
 
-const char* const kAxisNames[3] = {"x", "y", "z"};
-const std::vector<std::string> kMethods{"rom", "rom_thesis", "displacement", "direct"};
-const std::vector<std::string> kSpaces{"local", "model"};
-const std::vector<std::string> kDrives{"position", "rotation", "both"};
-const std::vector<std::string> kSaturations{"hard", "soft"};
-const std::vector<std::string> kSignedAxes{"x", "y", "z", "+x", "+y", "+z", "-x", "-y", "-z"};
-const std::vector<std::string> kConstraintTypes{"contact"};
-const std::vector<std::string> kContactAxes{"+x", "-x", "+y", "-y", "+z", "-z"};
+// The format's words, the runtime's copy (runtime/shared/mapping_vocabulary.h).
+using namespace mapping_vocabulary;
 
 // Paths, values and types worded as the runtime's loaders word them.
 using json_text::describe;

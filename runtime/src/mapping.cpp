@@ -7,6 +7,7 @@
 #include <unordered_map>
 
 #include "json_reader.h"
+#include "mapping_vocabulary.h"
 #include "model.h"
 #include "rig.h"
 
@@ -15,15 +16,7 @@ namespace {
 
 const char* const kMethodNames[ROMFACE_METHOD_COUNT_] = {"default", "rom", "rom_thesis",
                                                          "displacement", "direct"};
-const std::vector<std::string> kMethods{"rom", "rom_thesis", "displacement", "direct"};
-const std::vector<std::string> kSpaces{"local", "model"};
-const std::vector<std::string> kDrives{"position", "rotation", "both"};
-const std::vector<std::string> kSaturations{"hard", "soft"};
-const std::vector<std::string> kSignedAxes{"x", "y", "z", "+x", "+y", "+z", "-x", "-y", "-z"};
-const std::vector<std::string> kConstraintTypes{"contact"};
-// A contact's axis always carries its sign: "+y" up, "-z" backwards.
-const std::vector<std::string> kContactAxes{"+x", "-x", "+y", "-y", "+z", "-z"};
-const char* const kAxisNames[3] = {"x", "y", "z"};
+using namespace mapping_vocabulary;  // kMethods, kSignedAxes, ... (runtime/shared)
 
 romface_method method_at(size_t index) { return static_cast<romface_method>(index + 1); }
 LimitSpace space_at(size_t index) { return index == 0 ? LIMITS_LOCAL : LIMITS_MODEL; }
