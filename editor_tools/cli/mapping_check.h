@@ -1,5 +1,9 @@
-// `romface mapping check`'s engine: walks a mapping document and lists every problem it finds
-// (the runtime loader stops at the first), each with its JSON path, in the runtime's words.
+// `romface mapping check`'s engine: walks a mapping document and lists every problem it finds,
+// each with its JSON path, in the runtime's words, field by field (the runtime's own checker,
+// romface_mapping_check_memory, abandons a whole bone entry at its first problem), with the
+// model's wording for bones and rest positions, and the advice the runtime does not give
+// (locked axes, markers driving several bones, undriven bones). tests/tools/cli_mapping_check.cpp
+// requires every problem of the runtime's checker to be among these.
 #pragma once
 
 #include <array>

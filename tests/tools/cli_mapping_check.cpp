@@ -313,3 +313,42 @@ TEST_CASE("mapping check: every invalid contact constraint is reported as the ru
     CHECK(out["problems"][0]["message"] == runtime_words);
   }
 }
+
+// The command keeps its own walk for what the runtime does not refuse (warnings, infos, the
+// model's wording); every problem the runtime's checker finds must be among the command's, at
+// the same path and in the same words, so the two rule sets cannot drift apart unseen.
+TEST_CASE("mapping check: every problem of the runtime's checker is among the command's") {
+  size_t files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(kCases)) {
+    const std::string file = entry.path().string();
+    if (entry.path().extension() != ".json") continue;
+    ++files;
+    INFO(file);
+    const std::string text = read_text_file(file);
+    struct Found {
+      std::string path, message, full_message;
+    };
+    std::vector<Found> runtime;
+    romface_check_desc desc{};
+    desc.source_name = file.c_str();
+    romface_mapping_check_memory(
+        text.data(), text.size(), &desc,
+        [](void* user, const romface_problem* p) {
+          static_cast<std::vector<Found>*>(user)->push_back(
+              Found{p->path, p->message, p->full_message});
+          return 1;
+        },
+        &runtime);
+    const auto r = check(file, " --json");
+    const json out = json::parse(r.out);
+    for (const Found& f : runtime) {
+      INFO("runtime: " << f.full_message);
+      bool listed = false;
+      for (const json& p : out["problems"])
+        listed = listed || (p["severity"] == "error" && p["path"] == f.path &&
+                            (p["message"] == f.message || p["message"] == f.full_message));
+      CHECK(listed);
+    }
+  }
+  CHECK(files >= 9);
+}
