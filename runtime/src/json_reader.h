@@ -56,6 +56,17 @@ class Reporter {
   // naming a bone whose entry was refused). Only ever reached while collecting.
   [[noreturn]] void skip() const { throw SkipElement{}; }
 
+  // A checker's whole walk: runs `body` until its end or until the callback asks to stop;
+  // returns the code of the first problem (ROMFACE_OK: none).
+  template <typename Body>
+  romface_result check(Body&& body) const {
+    try {
+      body();
+    } catch (const LoadFailure&) {  // the callback asked to stop
+    }
+    return first();
+  }
+
   // Runs `body`; a problem inside it abandons it (returns false) and the walk goes on with the
   // next element. When stopping at the first problem, nothing is caught: the walk unwinds.
   template <typename Body>

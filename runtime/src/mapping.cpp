@@ -3,6 +3,7 @@
 // is created; everything else is validated here, before the mapping exists.
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <new>
 #include <unordered_map>
 
@@ -567,7 +568,7 @@ romface_result load(const char* data, size_t size, const std::string& source,
 romface_result check(const char* data, size_t size, const std::string& source,
                      const romface_check_desc* desc, romface_problem_fn fn, void* user) {
   const Reporter reporter = Reporter::collect(fn, user, source);
-  try {
+  return reporter.check([&] {
     const Reader reader(reporter);
     ParsedMapping parsed;
     const bool walked = reporter.element([&] {
@@ -575,17 +576,14 @@ romface_result check(const char* data, size_t size, const std::string& source,
       MappingParser parser(reader);
       parsed = parser.parse(doc);
     });
-    if (walked && desc && (desc->profile || desc->skeleton)) {
-      romface_mapping* partial = nullptr;
-      romface_error error{};
-      if (pack(parsed, source, nullptr, &partial, &error) != ROMFACE_OK)
-        return ROMFACE_ERROR_OUT_OF_MEMORY;
-      check_binding(desc->profile, *partial, desc->skeleton, reporter);
-      romface_mapping_destroy(partial);
-    }
-  } catch (const LoadFailure&) {  // the callback asked to stop
-  }
-  return reporter.first();
+    if (!walked || !desc || !(desc->profile || desc->skeleton)) return;
+    romface_mapping* partial = nullptr;
+    romface_error error{};
+    if (pack(parsed, source, nullptr, &partial, &error) != ROMFACE_OK) throw std::bad_alloc();
+    const std::unique_ptr<romface_mapping, void (*)(romface_mapping*)> owned(
+        partial, romface_mapping_destroy);  // also when the callback stops the walk
+    check_binding(desc->profile, *partial, desc->skeleton, reporter);
+  });
 }
 
 }  // namespace

@@ -391,16 +391,14 @@ romface_result load(const char* data, size_t size, const std::string& source,
 romface_result check(const char* data, size_t size, const std::string& source,
                      romface_problem_fn fn, void* user) {
   const Reporter reporter = Reporter::collect(fn, user, source);
-  try {
+  return reporter.check([&] {
     const Reader reader(reporter);
     reporter.element([&] {
       const Json doc = reader.parse(data, size);
       ProfileParser parser(reader);
       parser.parse(doc);
     });
-  } catch (const LoadFailure&) {  // the callback asked to stop
-  }
-  return reporter.first();
+  });
 }
 
 }  // namespace

@@ -616,14 +616,12 @@ extern "C" romface_result romface_rig_check(const romface_profile* profile,
   const std::string src = mapping->source_name ? mapping->source_name : "<mapping>";
   const romface::Reporter reporter = romface::Reporter::collect(fn, user, src);
   try {
-    romface::check_binding(profile, *mapping, skeleton, reporter);
-  } catch (const romface::LoadFailure&) {  // the callback asked to stop
+    return reporter.check([&] { romface::check_binding(profile, *mapping, skeleton, reporter); });
   } catch (const std::bad_alloc&) {
     return ROMFACE_ERROR_OUT_OF_MEMORY;
   } catch (...) {
     return ROMFACE_ERROR_INVALID_ARGUMENT;
   }
-  return reporter.first();
 }
 
 extern "C" void romface_rig_destroy(romface_rig* rig) {

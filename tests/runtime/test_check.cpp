@@ -236,6 +236,13 @@ TEST_CASE("check: binding lists every unknown bone and marker at once", "[check]
         });
     CHECK(summary(bound) == summary(all));
   }
+  SECTION("stopping inside the binding checks") {
+    std::vector<Problem> first;
+    CHECK(romface_mapping_check_memory(text.data(), text.size(), &desc, first_problem, &first) ==
+          ROMFACE_ERROR_UNKNOWN_BONE);
+    REQUIRE(first.size() == 1);
+    CHECK(first[0].path == "bones[0].bone");
+  }
   SECTION("a profile only: marker names") {
     desc.skeleton = nullptr;
     CHECK(summary(check_mapping(text, &desc)) == std::vector<std::string>{
