@@ -13,6 +13,7 @@
 
 #include "../../runtime/src/model.h"  // white-box checks of what the queries do not expose
 #include "romface/romface.h"
+#include "test_check.h"
 #include "test_rigs.h"
 
 using nlohmann::json;
@@ -61,6 +62,15 @@ void load_text(const std::string& text, Loaded& out, const char* source = "actor
   std::memset(&out.error, 0x5a, sizeof out.error);         // the loader must write every field
   out.profile = reinterpret_cast<romface_profile*>(&out);  // must be reset to NULL on failure
   out.code = romface_profile_load_memory(text.data(), text.size(), &desc, &out.profile, &out.error);
+  // Every profile a test loads also goes through the checker: the same walk, so its first
+  // problem is the loader's (code, path and message), and a profile that loads has none.
+  romface_check_desc check{};
+  check.source_name = source;
+  romface_test::expect_check_agrees(
+      out.code, out.error,
+      [&](romface_problem_fn fn, void* user) {
+        return romface_profile_check_memory(text.data(), text.size(), &check, fn, user);
+      });
 }
 
 // Loads `doc` and requires failure with `code`, the JSON path `path` and every `needle` in the
@@ -701,6 +711,54 @@ TEST_CASE("profile: stabilisation", "[profile]") {
     expect_failure(with([](json& d) { d["stabilisation"]["references"] = json::array(); }),
                    ROMFACE_ERROR_INVALID_VALUE, "stabilisation.references",
                    {"did you mean \"reference\"?"});
+  }
+}
+
+// A rigid fit takes at most 64 points: the loader refuses more stable or jaw markers (the fit
+// would otherwise be refused on every frame).
+TEST_CASE("profile: at most 64 markers take part in a rigid fit", "[profile]") {
+  // `count` extra markers P0.. on a circle (so any three of them span a plane).
+  const auto with_markers = [](size_t count, const char* list) {
+    return with([count, list](json& d) {
+      json names = json::array();
+      for (size_t i = 0; i < count; ++i) {
+        const std::string name = "P" + std::to_string(i);
+        const double a = 0.1 * double(i);
+        const double x = 20.0 * std::cos(a), y = 20.0 * std::sin(a);
+        d["markers"].push_back({{"name", name},
+                                {"rest", {x, y, 0.0}},
+                                {"min", {x - 1, y - 1, -1.0}},
+                                {"max", {x + 1, y + 1, 1.0}}});
+        names.push_back(name);
+      }
+      if (std::string(list) == "stabilisation")
+        d["stabilisation"]["markers"] = names;
+      else
+        d["hierarchy"]["jaw_markers"] = names;
+    });
+  };
+  SECTION("64 stable markers load") {
+    Loaded loaded{};
+    load_text(with_markers(64, "stabilisation").dump(), loaded);
+    INFO(loaded.error.message);
+    REQUIRE(loaded.code == ROMFACE_OK);
+    CHECK(romface_profile_stable_marker_count(loaded.profile) == 64);
+  }
+  SECTION("65 stable markers") {
+    expect_failure(with_markers(65, "stabilisation"), ROMFACE_ERROR_INVALID_VALUE,
+                   "stabilisation.markers",
+                   {"has 65 markers; at most 64 may take part in a rigid fit"});
+  }
+  SECTION("64 jaw markers load") {
+    Loaded loaded{};
+    load_text(with_markers(64, "hierarchy").dump(), loaded);
+    INFO(loaded.error.message);
+    REQUIRE(loaded.code == ROMFACE_OK);
+  }
+  SECTION("65 jaw markers") {
+    expect_failure(with_markers(65, "hierarchy"), ROMFACE_ERROR_INVALID_VALUE,
+                   "hierarchy.jaw_markers",
+                   {"has 65 markers; at most 64 may take part in a rigid fit"});
   }
 }
 
