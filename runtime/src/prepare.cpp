@@ -1,4 +1,4 @@
-// Head stabilisation and jaw removal (METHOD.md section 2, steps 3 and 4).
+// Head stabilisation and jaw removal (docs/method.md sections 2.3 and 2.4; live use: 5.1).
 #include "prepare.h"
 
 #include <cmath>

@@ -1,4 +1,4 @@
-// The ROM map (METHOD.md section 4): rest-anchored (default) and the thesis' formula.
+// The ROM map (docs/method.md sections 4.3 and 4.4): rest-anchored (default) and the thesis' formula.
 #include "rom_map.h"
 
 #include <cmath>

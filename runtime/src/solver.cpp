@@ -1,4 +1,4 @@
-// The per-frame solve (METHOD.md section 4): prepare the frame, hold/ease missing markers, map
+// The per-frame solve (docs/method.md sections 4 and 5; the order of steps: 4.1): prepare the frame, hold/ease missing markers, map
 // every driven bone (parent before child), clamp, convert model targets to parent space with the
 // parent's solved transform, smooth. All state lives in the solver's one allocation: no
 // allocation, no locks, no OS calls while solving.

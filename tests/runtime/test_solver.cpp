@@ -1,4 +1,4 @@
-// Solve semantics (METHOD.md section 4): rest maps to rest, extremes to limits, forward kinematics
+// Solve semantics (docs/method.md sections 4 and 5.2): rest maps to rest, extremes to limits, forward kinematics
 // of the output reproduces every model-space target, garbage input stays finite and in limits,
 // missing markers hold then ease, rotated parents carry their children.
 #include <catch2/catch.hpp>

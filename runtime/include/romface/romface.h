@@ -198,7 +198,7 @@ size_t romface_profile_stable_marker_count(const romface_profile* profile);
  * =========================================================================================== */
 typedef struct romface_mapping romface_mapping;
 
-/* How a bone follows its markers. METHOD.md section 4. */
+/* How a bone follows its markers. docs/method.md section 4.3 (rotations: 4.6). */
 typedef enum romface_method {
   ROMFACE_METHOD_DEFAULT = 0,      /* in solver descs: use the mapping's method per bone */
   ROMFACE_METHOD_ROM = 1,          /* rest-anchored ROM: min->min, rest->rest, max->max */
@@ -601,7 +601,7 @@ romface_result romface_rigid_fit(const double* current, const double* reference,
 void romface_rigid_apply(const romface_rigid* rigid, const double* in, double* out,
                          size_t count);
 
-/* One axis of ROM matching (METHOD.md section 4), clamped to [bone_min, bone_max]:
+/* One axis of ROM matching (docs/method.md sections 4.3 and 4.4), clamped to [bone_min, bone_max]:
  * ROMFACE_METHOD_ROM (rest-anchored piecewise linear) or ROMFACE_METHOD_ROM_THESIS. A degenerate
  * side (marker_max == marker_rest, bone_min == bone_max, ...) does not move. */
 double romface_rom_map(romface_method method, double marker, double marker_min,
