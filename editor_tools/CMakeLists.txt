@@ -1,36 +1,51 @@
-# romface editor tools. romface_tools_core is the offline library the command-line tools are built
-# on: TRC reading/writing, gap fill, Butterworth filtfilt. It links the runtime (one-way layers:
-# the tools call the runtime's shared math, never the reverse).
+# romface editor tools, in layers with one-way dependencies (each a static library; the code
+# includes headers flat, "trc.h", so a layer's folder is its include directory):
+#   io/       romface_io        take I/O: .take, TRC, C3D, live streams (UDP, NatNet), recording -> runtime
+#   clean/    romface_clean     gap fill, Butterworth, event filter, cleaning and profiles       -> io
+#   gltf/     romface_gltf      glTF/GLB models: skin, skeleton, animations, posing, baking       -> runtime
+#   pipeline/ romface_pipeline  the offline stages the CLI commands and the viewer call          -> io, clean, gltf
+#   cli/      romface_cli       the `romface` executable: argument parsing and printing           -> pipeline
+# romface_tools_core is io + clean (what the fuzz build, the tests and the benchmarks link).
 find_package(FastFloat REQUIRED)
 find_package(Threads REQUIRED)
+find_package(nlohmann_json 3.9 REQUIRED)
 
-add_library(romface_tools_core STATIC
-  core/big_alloc.cpp
-  core/parallel.cpp
-  core/take.cpp
-  core/take_io.cpp
-  core/c3d_read.cpp
-  core/c3d_write.cpp
-  core/trc.cpp
-  core/trc_write.cpp
-  core/gapfill.cpp
-  core/butterworth.cpp
-  core/event_filter.cpp
-  core/clean.cpp
-  core/stream_packet.cpp
-  core/stream_receiver.cpp
-  core/udp_socket.cpp
-  core/natnet_packet.cpp
-  core/natnet_client.cpp
-  core/natnet_server.cpp
-  core/live_recorder.cpp
+add_library(romface_io STATIC
+  io/big_alloc.cpp
+  io/parallel.cpp
+  io/take.cpp
+  io/take_io.cpp
+  io/c3d_read.cpp
+  io/c3d_write.cpp
+  io/trc.cpp
+  io/trc_write.cpp
+  io/stream_packet.cpp
+  io/stream_receiver.cpp
+  io/udp_socket.cpp
+  io/natnet_packet.cpp
+  io/natnet_client.cpp
+  io/natnet_server.cpp
+  io/live_recorder.cpp
 )
-target_compile_features(romface_tools_core PUBLIC cxx_std_17)
-target_include_directories(romface_tools_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/core)
-target_link_libraries(romface_tools_core
+target_compile_features(romface_io PUBLIC cxx_std_17)
+target_include_directories(romface_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/io)
+target_link_libraries(romface_io
   PUBLIC romface::runtime Threads::Threads
   PRIVATE FastFloat::fast_float)
-romface_target_warnings(romface_tools_core)
+romface_target_warnings(romface_io)
+
+add_library(romface_clean STATIC
+  clean/gapfill.cpp
+  clean/butterworth.cpp
+  clean/event_filter.cpp
+  clean/clean.cpp
+)
+target_include_directories(romface_clean PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/clean)
+target_link_libraries(romface_clean PUBLIC romface_io nlohmann_json::nlohmann_json)
+romface_target_warnings(romface_clean)
+
+add_library(romface_tools_core INTERFACE)
+target_link_libraries(romface_tools_core INTERFACE romface_io romface_clean)
 if(ROMFACE_BUILD_TOOLS_CORE_ONLY)
   return()  # the fuzz build: no glTF, no CLI
 endif()
@@ -38,7 +53,6 @@ endif()
 # romface_gltf: glTF/GLB models (tinygltf): skinned mesh, skeleton, animations, posing. The tools
 # read and bake with it; the sample viewer renders with it.
 find_package(glm REQUIRED)
-find_package(nlohmann_json 3.9 REQUIRED)
 # tinygltf from Debian's header (libtinygltf-dev), its implementation compiled here (one TU,
 # not our code: no strict warnings); stb_image/stb_image_write from Debian's libstb (the one
 # copy of stb's implementation in every program: the viewer and tests use it too).
@@ -70,10 +84,31 @@ add_library(romface_gltf STATIC
   gltf/skeleton_pose.cpp
   gltf/animation_sampler.cpp
   gltf/runtime_skeleton.cpp
+  gltf/gltf_bake.cpp
 )
 target_include_directories(romface_gltf PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/gltf)
 target_link_libraries(romface_gltf PUBLIC glm::glm romface::runtime romface_tinygltf)
 romface_target_warnings(romface_gltf)
+
+# romface_pipeline: the offline stages (take output, profile cleaning, mapping files, clip
+# limits, reports) the CLI commands and the viewer call.
+find_package(CLI11 REQUIRED)
+add_library(romface_pipeline STATIC
+  pipeline/cli_io.cpp
+  pipeline/trc_output.cpp
+  pipeline/take_output.cpp
+  pipeline/profile_cleaning.cpp
+  pipeline/mapping_json.cpp
+  pipeline/legacy_mapping.cpp
+  pipeline/clip_limits.cpp
+  pipeline/svg_report.cpp
+)
+target_include_directories(romface_pipeline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/pipeline)
+# cli/ for command.h's DataError (moves into the pipeline's own header).
+target_include_directories(romface_pipeline PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
+target_link_libraries(romface_pipeline PUBLIC romface_io romface_clean romface_gltf
+                      PRIVATE romface_runtime_shared CLI11::CLI11 nlohmann_json::nlohmann_json)
+romface_target_warnings(romface_pipeline)
 
 # The command-line tools.
 if(ROMFACE_BUILD_TOOLS AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/cli/CMakeLists.txt")

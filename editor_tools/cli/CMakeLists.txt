@@ -6,7 +6,7 @@ file(GLOB ROMFACE_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cp
 add_executable(romface_cli ${ROMFACE_CLI_SOURCES})
 set_target_properties(romface_cli PROPERTIES OUTPUT_NAME romface)
 target_include_directories(romface_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(romface_cli PRIVATE romface_tools_core romface_gltf romface::runtime
+target_link_libraries(romface_cli PRIVATE romface_pipeline romface::runtime
                       romface_runtime_shared CLI11::CLI11 nlohmann_json::nlohmann_json)
 romface_target_warnings(romface_cli)
 # A static executable: `romface` runs in pipelines of many short processes, and every shared
