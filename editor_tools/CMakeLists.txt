@@ -92,7 +92,6 @@ romface_target_warnings(romface_gltf)
 
 # romface_pipeline: the offline stages (take output, profile cleaning, mapping files, clip
 # limits, reports) the CLI commands and the viewer call.
-find_package(CLI11 REQUIRED)
 add_library(romface_pipeline STATIC
   pipeline/cli_io.cpp
   pipeline/trc_output.cpp
@@ -102,12 +101,12 @@ add_library(romface_pipeline STATIC
   pipeline/legacy_mapping.cpp
   pipeline/clip_limits.cpp
   pipeline/svg_report.cpp
+  pipeline/method_names.cpp
+  pipeline/bake.cpp
 )
 target_include_directories(romface_pipeline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/pipeline)
-# cli/ for command.h's DataError (moves into the pipeline's own header).
-target_include_directories(romface_pipeline PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cli)
 target_link_libraries(romface_pipeline PUBLIC romface_io romface_clean romface_gltf
-                      PRIVATE romface_runtime_shared CLI11::CLI11 nlohmann_json::nlohmann_json)
+                      PRIVATE romface_runtime_shared nlohmann_json::nlohmann_json)
 romface_target_warnings(romface_pipeline)
 
 # The command-line tools.

@@ -92,10 +92,16 @@ std::vector<std::size_t> indices_of(const Take& take, const std::vector<std::str
 }
 
 bool check_marker_list(const Take& take, const std::vector<std::string>& names,
-                       const std::string& what, std::size_t minimum, std::string& error) {
+                       const std::string& what, std::size_t minimum, std::size_t maximum,
+                       std::string& error) {
   if (names.size() < minimum) {
     error = what + " markers: " + std::to_string(names.size()) + " given, at least " +
             std::to_string(minimum) + " needed";
+    return false;
+  }
+  if (names.size() > maximum) {
+    error = what + " markers: " + std::to_string(names.size()) + " given, at most " +
+            std::to_string(maximum) + " (the rigid fit's limit)";
     return false;
   }
   for (std::size_t i = 0; i < names.size(); ++i) {
@@ -183,12 +189,12 @@ struct BlockReader {
     return true;
   }
 
-  bool string_is(const Json& value, const std::string& path, std::initializer_list<const char*> allowed,
-                 std::string& out) {
+  bool string_is(const Json& value, const std::string& path,
+                 const std::vector<std::string>& allowed, std::string& out) {
     if (!value.is_string()) return fail(path, "expected a string");
     out = value.get<std::string>();
     std::string list;
-    for (const char* a : allowed) {
+    for (const std::string& a : allowed) {
       if (out == a) return true;
       list += (list.empty() ? "" : ", ") + quote(a);
     }
@@ -275,6 +281,30 @@ const char* filter_type_name(FilterType type) {
   return type == FilterType::butterworth ? "butterworth" : "adaptive";
 }
 
+const std::vector<std::string>& jaw_method_names() {
+  static const std::vector<std::string> names = {jaw_method_name(JawMethod::rigid),
+                                                 jaw_method_name(JawMethod::thesis)};
+  return names;
+}
+
+std::optional<JawMethod> jaw_method_from_name(std::string_view name) {
+  for (const JawMethod method : {JawMethod::rigid, JawMethod::thesis})
+    if (name == jaw_method_name(method)) return method;
+  return std::nullopt;
+}
+
+const std::vector<std::string>& filter_type_names() {
+  static const std::vector<std::string> names = {filter_type_name(FilterType::adaptive),
+                                                 filter_type_name(FilterType::butterworth)};
+  return names;
+}
+
+std::optional<FilterType> filter_type_from_name(std::string_view name) {
+  for (const FilterType type : {FilterType::adaptive, FilterType::butterworth})
+    if (name == filter_type_name(type)) return type;
+  return std::nullopt;
+}
+
 // Compares what takes effect: the filter order only with a filter, the jaw method only with a
 // jaw (the cleaning block does not record settings of a step that is off).
 bool CleanSettings::operator==(const CleanSettings& o) const {
@@ -346,8 +376,8 @@ bool cleaning_from_json(const nlohmann::json& cleaning, CleanSettings& out, std:
     std::string type = "butterworth";
     if (!r.keys(*f, path, {"type", "order", "cutoff_hz", "zero_phase"})) return false;
     if (const Json* t = member(*f, "type"))
-      if (!r.string_is(*t, path + ".type", {"adaptive", "butterworth"}, type)) return false;
-    s.filter = type == "adaptive" ? FilterType::adaptive : FilterType::butterworth;
+      if (!r.string_is(*t, path + ".type", filter_type_names(), type)) return false;
+    s.filter = *filter_type_from_name(type);
     const Json* order = member(*f, "order");
     const Json* cutoff = member(*f, "cutoff_hz");
     if (!cutoff) return r.fail(path, "missing \"cutoff_hz\"");
@@ -376,8 +406,8 @@ bool cleaning_from_json(const nlohmann::json& cleaning, CleanSettings& out, std:
     if (!r.keys(*h, path, {"method", "jaw_markers", "children"})) return false;
     std::string method = "rigid";
     if (const Json* m = member(*h, "method"))
-      if (!r.string_is(*m, path + ".method", {"rigid", "thesis"}, method)) return false;
-    s.jaw_method = method == "thesis" ? JawMethod::thesis : JawMethod::rigid;
+      if (!r.string_is(*m, path + ".method", jaw_method_names(), method)) return false;
+    s.jaw_method = *jaw_method_from_name(method);
     const Json* jaw = member(*h, "jaw_markers");
     const Json* children = member(*h, "children");
     if (!jaw) return r.fail(path, "missing \"jaw_markers\"");
@@ -425,7 +455,7 @@ bool check_settings(const Take& take, const CleanSettings& s, std::string& error
       return false;
     }
   }
-  if (!s.stable.empty() && !check_marker_list(take, s.stable, "stable", 3, error)) return false;
+  if (!s.stable.empty() && !check_marker_list(take, s.stable, "stable", 3, kMaxFitMarkers, error)) return false;
   if (!s.jaw.empty() || !s.lower_lip.empty()) {
     if (s.jaw.empty()) {
       error = "lower-lip markers are given but no jaw markers";
@@ -435,8 +465,9 @@ bool check_settings(const Take& take, const CleanSettings& s, std::string& error
       error = "jaw markers are given but no lower-lip markers";
       return false;
     }
-    if (!check_marker_list(take, s.jaw, "jaw", 3, error)) return false;
-    if (!check_marker_list(take, s.lower_lip, "lower-lip", 1, error)) return false;
+    if (!check_marker_list(take, s.jaw, "jaw", 3, kMaxFitMarkers, error)) return false;
+    if (!check_marker_list(take, s.lower_lip, "lower-lip", 1,
+                               std::numeric_limits<std::size_t>::max(), error)) return false;
     for (const std::string& child : s.lower_lip)
       if (std::find(s.jaw.begin(), s.jaw.end(), child) != s.jaw.end()) {
         error = "lower-lip marker " + quote(child) + " is also a jaw marker";
@@ -456,149 +487,209 @@ bool check_settings(const Take& take, const CleanSettings& s, std::string& error
 // fill_gaps_cubic(Take&) and lowpass_take (the same per-series arithmetic, same order). The
 // adaptive filter runs the lanes through both of its low-passes and blends each axis
 // (blend_events); an axis alone goes through event_filter_with_gaps (the same arithmetic).
-bool clean_signal(Take& take, const CleanSettings& s, CleanReport& report, std::string& error,
-                  Parallel* parallel) {
-  constexpr std::size_t L = kFilterLanes;
-  const std::size_t frames = take.frame_count();
-  const std::size_t columns = take.marker_count() * 3;
-  report.gaps.clear();
-  report.gaps_filled = report.gaps_left = report.samples_filled = report.samples_left = 0;
-  report.filter_runs = report.filter_runs_short = 0;
-  report.filter_event_samples = 0;
-  const bool filtering = s.cutoff_hz > 0.0;
-  const bool adaptive = filtering && s.filter == FilterType::adaptive;
+namespace {
+
+constexpr std::size_t L = kFilterLanes;
+
+// What each block did, merged in block order afterwards (the report does not depend on how
+// blocks were spread over threads).
+struct BlockReport {
+  std::vector<Gap> gaps;
+  GapFillStats fill;
+  std::size_t runs = 0, runs_short = 0, event_samples = 0;
+};
+
+struct SignalScratch {
+  BigVector<double> block;    // interleaved lanes with pad rows
+  BigVector<double> fast;     // adaptive: the same lanes through the wider band
+  std::vector<double> series; // one axis alone
+  EventScratch event;
+};
+
+// What every block of clean_signal shares: the take, the settings, the designed filters.
+struct SignalPass {
+  SignalPass(Take& take_in, const CleanSettings& settings) : take(take_in), s(settings) {}
+  Take& take;
+  const CleanSettings& s;
+  std::size_t frames = 0, columns = 0;
+  bool filtering = false, adaptive = false;
   IirFilter filter;
   EventFilter events;  // adaptive: its smooth filter is `filter` (same order: same padding)
-  if (filtering) {
+  std::size_t padlen = 0;
+  bool lanes_fit = false;         // else every axis goes alone
+  std::vector<double> abscissa;  // the spline's abscissa
+};
+
+// One block of clean_signal's: axes first .. first + n - 1 in `mine.block`'s lanes.
+struct Block {
+  std::size_t first = 0, n = 0;
+  double* body = nullptr;  // row f of the take's block
+  bool missing[L] = {};
+  bool single[L] = {};     // handled as its own series, after the lanes
+};
+
+// Designs the low-pass (and the adaptive filter's wide band), the padding and the abscissa.
+bool prepare_signal_pass(SignalPass& pass, std::string& error) {
+  const CleanSettings& s = pass.s;
+  pass.frames = pass.take.frame_count();
+  pass.columns = pass.take.marker_count() * 3;
+  pass.filtering = s.cutoff_hz > 0.0;
+  pass.adaptive = pass.filtering && s.filter == FilterType::adaptive;
+  if (pass.filtering) {
     std::string why;
+    const double rate = pass.take.data_rate_hz;
     const bool designed =
-        adaptive ? design_event_filter(s.order, s.cutoff_hz, take.data_rate_hz, events, &why)
-                 : design_butterworth_lowpass(s.order, s.cutoff_hz, take.data_rate_hz, filter, &why);
+        pass.adaptive ? design_event_filter(s.order, s.cutoff_hz, rate, pass.events, &why)
+                      : design_butterworth_lowpass(s.order, s.cutoff_hz, rate, pass.filter, &why);
     if (!designed) {
       error = "low-pass filter: " + why;
       return false;
     }
-    if (adaptive) filter = events.smooth;
+    if (pass.adaptive) pass.filter = pass.events.smooth;
   }
-  const std::size_t padlen = filtering ? default_padlen(filter) : 0;
-  const bool lanes_fit = filtering && frames > padlen;  // else every axis goes alone
+  pass.padlen = pass.filtering ? default_padlen(pass.filter) : 0;
+  pass.lanes_fit = pass.filtering && pass.frames > pass.padlen;
   // The spline's abscissa: frame numbers when they strictly increase, else the row index.
-  std::vector<double> abscissa(frames);
+  const Take& take = pass.take;
+  pass.abscissa.resize(pass.frames);
   bool increasing = true;
-  for (std::size_t f = 1; f < frames && increasing; ++f)
+  for (std::size_t f = 1; f < pass.frames && increasing; ++f)
     increasing = take.frame_numbers[f] > take.frame_numbers[f - 1];
-  for (std::size_t f = 0; f < frames; ++f)
-    abscissa[f] = increasing ? static_cast<double>(take.frame_numbers[f]) : static_cast<double>(f);
+  for (std::size_t f = 0; f < pass.frames; ++f)
+    pass.abscissa[f] = increasing ? static_cast<double>(take.frame_numbers[f]) : static_cast<double>(f);
+  return true;
+}
 
-  // What each block did, merged in block order afterwards (the report does not depend on how
-  // blocks were spread over threads).
-  struct BlockReport {
-    std::vector<Gap> gaps;
-    GapFillStats fill;
-    std::size_t runs = 0, runs_short = 0, event_samples = 0;
-  };
-  struct Scratch {
-    BigVector<double> block;    // interleaved lanes with pad rows
-    BigVector<double> fast;     // adaptive: the same lanes through the wider band
-    std::vector<double> series; // one axis alone
-    EventScratch event;
-  };
-  const std::size_t blocks = (columns + L - 1) / L;
+// The axis as read, from the take itself, into mine.series; and back into its lane.
+void load_series(const SignalPass& pass, const Block& block, std::size_t j, SignalScratch& mine) {
+  mine.series.resize(pass.frames);
+  for (std::size_t f = 0; f < pass.frames; ++f)
+    mine.series[f] = pass.take.positions[f * pass.columns + block.first + j];
+}
+void store_series(const SignalPass& pass, Block& block, std::size_t j, const SignalScratch& mine) {
+  for (std::size_t f = 0; f < pass.frames; ++f) block.body[f * L + j] = mine.series[f];
+}
+
+// Gathers the block's axes into the lanes (and which have missing samples).
+void gather_block(const SignalPass& pass, Block& block) {
+  for (std::size_t f = 0; f < pass.frames; ++f) {
+    const double* row = pass.take.positions.data() + f * pass.columns + block.first;
+    double* lanes = block.body + f * L;
+    for (std::size_t j = 0; j < block.n; ++j) {
+      lanes[j] = row[j];
+      block.missing[j] = block.missing[j] || std::isnan(row[j]);
+    }
+    for (std::size_t j = block.n; j < L; ++j) lanes[j] = 0.0;
+  }
+}
+
+// Gap fills the axes with missing samples (as a contiguous series); an axis whole then goes back
+// into its lane, one that still has gaps (or is too short for the lanes) is marked single.
+void fill_block_gaps(const SignalPass& pass, Block& block, SignalScratch& mine, BlockReport& out) {
+  for (std::size_t j = 0; j < block.n; ++j) {
+    if (!block.missing[j]) {
+      block.single[j] = !pass.lanes_fit && pass.filtering;  // too short for the lanes' padding
+      continue;
+    }
+    // (max_gap 0 fills nothing but counts the gaps.)
+    load_series(pass, block, j, mine);
+    const std::size_t first_gap = out.gaps.size();
+    const GapFillStats g = fill_gaps_cubic(mine.series.data(), pass.frames, 1, pass.abscissa.data(),
+                                           pass.s.max_gap, &out.gaps);
+    for (std::size_t k = first_gap; k < out.gaps.size(); ++k) {
+      out.gaps[k].marker = (block.first + j) / 3;
+      out.gaps[k].axis = static_cast<int>((block.first + j) % 3);
+    }
+    out.fill.gaps_filled += g.gaps_filled;
+    out.fill.gaps_left += g.gaps_left;
+    out.fill.samples_filled += g.samples_filled;
+    out.fill.samples_left += g.samples_left;
+    if ((g.gaps_left == 0 && pass.lanes_fit) || !pass.filtering) {
+      store_series(pass, block, j, mine);  // whole now: low-passed in its lane (or no filter at all)
+    } else {
+      block.single[j] = true;
+    }
+  }
+}
+
+// Low-passes the lanes together (the adaptive filter: both bands, blended).
+void lowpass_lanes(const SignalPass& pass, Block& block, SignalScratch& mine, BlockReport& out) {
+  const std::size_t frames = pass.frames, padlen = pass.padlen;
+  if (pass.adaptive) {
+    // The wide band has fewer taps, so a shorter padding: its pad rows end where the body starts.
+    if (mine.fast.empty()) mine.fast.resize(mine.block.size());
+    std::copy(block.body, block.body + frames * L, mine.fast.data() + padlen * L);
+    median3(mine.fast.data() + padlen * L, frames, L, L);
+    const std::size_t fast_padlen = default_padlen(pass.events.fast);
+    filtfilt_lanes(pass.events.fast, mine.fast.data() + (padlen - fast_padlen) * L, frames, fast_padlen);
+  }
+  filtfilt_lanes(pass.filter, mine.block.data(), frames, padlen);
+  for (std::size_t j = 0; j < block.n; ++j) out.runs += block.single[j] ? 0 : 1;
+  if (pass.adaptive) {
+    // The lanes blended together; an axis redone alone below (it still has gaps: NaN here) is
+    // zeroed first and overwritten there.
+    double* fast_body = mine.fast.data() + padlen * L;
+    for (std::size_t j = 0; j < block.n; ++j)
+      if (block.single[j])
+        for (std::size_t f = 0; f < frames; ++f) block.body[f * L + j] = fast_body[f * L + j] = 0.0;
+    out.event_samples += blend_events(pass.events, block.body, fast_body, frames, block.n, L, mine.event);
+  }
+}
+
+// An axis that still has gaps (or is too short for the lanes) redone alone: gap fill again, then
+// the low-pass run by run; put into its lane.
+void clean_single_axes(const SignalPass& pass, Block& block, SignalScratch& mine, BlockReport& out) {
+  for (std::size_t j = 0; j < block.n; ++j) {
+    if (!block.single[j]) continue;
+    load_series(pass, block, j, mine);
+    if (block.missing[j])
+      fill_gaps_cubic(mine.series.data(), pass.frames, 1, pass.abscissa.data(), pass.s.max_gap, nullptr);
+    const FilterStats fs =
+        pass.adaptive ? event_filter_with_gaps(pass.events, mine.series.data(), pass.frames, 1,
+                                               mine.event, &out.event_samples)
+                      : filtfilt_with_gaps(pass.filter, mine.series.data(), pass.frames, 1);
+    out.runs += fs.runs_filtered + fs.runs_short_padding;
+    out.runs_short += fs.runs_short_padding;
+    store_series(pass, block, j, mine);
+  }
+}
+
+// One block: gather its axes into the lanes; gap fill the axes with missing samples; the axes
+// that are whole then are low-passed together in the lanes; an axis that still has gaps is
+// redone alone afterwards; scatter the lanes back.
+void clean_block(const SignalPass& pass, std::size_t b, SignalScratch& mine, BlockReport& out) {
+  Block block;
+  block.first = b * L;
+  block.n = std::min(L, pass.columns - block.first);
+  if (mine.block.empty()) mine.block.resize((pass.frames + 2 * pass.padlen) * L);
+  block.body = mine.block.data() + pass.padlen * L;
+  gather_block(pass, block);
+  fill_block_gaps(pass, block, mine, out);
+  if (pass.lanes_fit) lowpass_lanes(pass, block, mine, out);
+  clean_single_axes(pass, block, mine, out);
+  for (std::size_t f = 0; f < pass.frames; ++f) {
+    double* row = pass.take.positions.data() + f * pass.columns + block.first;
+    const double* lanes = block.body + f * L;
+    for (std::size_t j = 0; j < block.n; ++j) row[j] = lanes[j];
+  }
+}
+
+}  // namespace
+
+bool clean_signal(Take& take, const CleanSettings& s, CleanReport& report, std::string& error,
+                  Parallel* parallel) {
+  report.gaps.clear();
+  report.gaps_filled = report.gaps_left = report.samples_filled = report.samples_left = 0;
+  report.filter_runs = report.filter_runs_short = 0;
+  report.filter_event_samples = 0;
+  SignalPass pass(take, s);
+  if (!prepare_signal_pass(pass, error)) return false;
+
+  const std::size_t blocks = (pass.columns + L - 1) / L;
   std::vector<BlockReport> block_reports(blocks);
-  std::vector<Scratch> scratch(parallel ? parallel->threads() : 1);
-
-  // One block: gather its axes into the lanes; gap fill the axes with missing samples (as a
-  // contiguous series); the axes that are whole then are low-passed together in the lanes; an
-  // axis that still has gaps is redone alone afterwards (gap fill again, then filtfilt run by
-  // run) and put into its lane; scatter the lanes back.
-  auto run_block = [&](std::size_t b, Scratch& mine) {
-    const std::size_t first = b * L;
-    const std::size_t n = std::min(L, columns - first);
-    BlockReport& out = block_reports[b];
-    if (mine.block.empty()) mine.block.resize((frames + 2 * padlen) * L);
-    double* const body = mine.block.data() + padlen * L;  // row f of the take's block
-    bool missing[L] = {};
-    bool single[L] = {};  // handled as its own series, after the lanes
-    for (std::size_t f = 0; f < frames; ++f) {
-      const double* row = take.positions.data() + f * columns + first;
-      double* lanes = body + f * L;
-      for (std::size_t j = 0; j < n; ++j) {
-        lanes[j] = row[j];
-        missing[j] = missing[j] || std::isnan(row[j]);
-      }
-      for (std::size_t j = n; j < L; ++j) lanes[j] = 0.0;
-    }
-    auto load_series = [&](std::size_t j) {  // the axis as read, from the take itself
-      mine.series.resize(frames);
-      for (std::size_t f = 0; f < frames; ++f) mine.series[f] = take.positions[f * columns + first + j];
-    };
-    auto store_series = [&](std::size_t j) {
-      for (std::size_t f = 0; f < frames; ++f) body[f * L + j] = mine.series[f];
-    };
-    for (std::size_t j = 0; j < n; ++j) {
-      if (!missing[j]) {
-        single[j] = !lanes_fit && filtering;  // too short for the lanes' padding
-        continue;
-      }
-      // (max_gap 0 fills nothing but counts the gaps.)
-      load_series(j);
-      const std::size_t first_gap = out.gaps.size();
-      const GapFillStats g = fill_gaps_cubic(mine.series.data(), frames, 1, abscissa.data(), s.max_gap, &out.gaps);
-      for (std::size_t k = first_gap; k < out.gaps.size(); ++k) {
-        out.gaps[k].marker = (first + j) / 3;
-        out.gaps[k].axis = static_cast<int>((first + j) % 3);
-      }
-      out.fill.gaps_filled += g.gaps_filled;
-      out.fill.gaps_left += g.gaps_left;
-      out.fill.samples_filled += g.samples_filled;
-      out.fill.samples_left += g.samples_left;
-      if ((g.gaps_left == 0 && lanes_fit) || !filtering) {
-        store_series(j);  // whole now: low-passed in its lane (or no filter at all)
-      } else {
-        single[j] = true;
-      }
-    }
-    if (lanes_fit && adaptive) {
-      // The wide band has fewer taps, so a shorter padding: its pad rows end where the body starts.
-      if (mine.fast.empty()) mine.fast.resize(mine.block.size());
-      std::copy(body, body + frames * L, mine.fast.data() + padlen * L);
-      median3(mine.fast.data() + padlen * L, frames, L, L);
-      const std::size_t fast_padlen = default_padlen(events.fast);
-      filtfilt_lanes(events.fast, mine.fast.data() + (padlen - fast_padlen) * L, frames, fast_padlen);
-    }
-    if (lanes_fit) {
-      filtfilt_lanes(filter, mine.block.data(), frames, padlen);
-      for (std::size_t j = 0; j < n; ++j) out.runs += single[j] ? 0 : 1;
-    }
-    if (lanes_fit && adaptive) {
-      // The lanes blended together; an axis redone alone below (it still has gaps: NaN here) is
-      // zeroed first and overwritten there.
-      double* fast_body = mine.fast.data() + padlen * L;
-      for (std::size_t j = 0; j < n; ++j)
-        if (single[j])
-          for (std::size_t f = 0; f < frames; ++f) body[f * L + j] = fast_body[f * L + j] = 0.0;
-      out.event_samples += blend_events(events, body, fast_body, frames, n, L, mine.event);
-    }
-    for (std::size_t j = 0; j < n; ++j) {
-      if (!single[j]) continue;
-      load_series(j);
-      if (missing[j]) fill_gaps_cubic(mine.series.data(), frames, 1, abscissa.data(), s.max_gap, nullptr);
-      const FilterStats fs =
-          adaptive ? event_filter_with_gaps(events, mine.series.data(), frames, 1, mine.event,
-                                            &out.event_samples)
-                   : filtfilt_with_gaps(filter, mine.series.data(), frames, 1);
-      out.runs += fs.runs_filtered + fs.runs_short_padding;
-      out.runs_short += fs.runs_short_padding;
-      store_series(j);
-    }
-    for (std::size_t f = 0; f < frames; ++f) {
-      double* row = take.positions.data() + f * columns + first;
-      const double* lanes = body + f * L;
-      for (std::size_t j = 0; j < n; ++j) row[j] = lanes[j];
-    }
-  };
+  std::vector<SignalScratch> scratch(parallel ? parallel->threads() : 1);
   for_each_chunk(parallel, blocks, 1, [&](std::size_t begin, std::size_t end, unsigned worker) {
-    for (std::size_t b = begin; b < end; ++b) run_block(b, scratch[worker]);
+    for (std::size_t b = begin; b < end; ++b) clean_block(pass, b, scratch[worker], block_reports[b]);
   });
 
   for (BlockReport& b : block_reports) {
@@ -614,6 +705,8 @@ bool clean_signal(Take& take, const CleanSettings& s, CleanReport& report, std::
   return true;
 }
 
+// Over 80 lines: the two reference blocks (stabilisation, hierarchy) built one after the other
+// into one document the runtime then loads.
 bool preparation_profile(const Take& take, const CleanSettings& s, nlohmann::json& out,
                          std::string& error) {
   if (!check_settings(take, s, error)) return false;
@@ -697,6 +790,8 @@ bool preparation_profile(const Take& take, const CleanSettings& s, nlohmann::jso
   return true;
 }
 
+// Over 80 lines: the per-frame fit loop (the runtime's stabilise and jaw removal on the pool)
+// with its report; the steps share the loaded profile and the per-thread scratch.
 bool prepare_take(Take& take, const nlohmann::json& profile_json, CleanReport& report,
                   std::string& error, const ProgressFn& progress, Parallel* parallel) {
   ProfilePtr profile;
@@ -884,30 +979,30 @@ bool range_choice_from_string(const std::string& text, RangeChoice& out, std::st
   return true;
 }
 
-bool build_profile(const std::vector<const Take*>& takes, const std::vector<std::string>& files,
-                   const CleanSettings& settings, const nlohmann::json& preparation,
-                   const RangeChoice& range, nlohmann::ordered_json& out, std::string& error,
-                   std::vector<std::string>* warnings, Parallel* parallel) {
-  if (takes.empty() || takes.size() != files.size()) {
-    error = "no takes to profile";
-    return false;
-  }
+namespace {
+
+// What build_profile finds for one marker over every take.
+struct MarkerRange {
+  double rest[3], low[3], high[3];
+  bool rest_fallback = false;  // missing at rest: rest is frame `fallback`
+  bool no_sample = false;
+  std::size_t fallback = 0;
+  double lid_cut = 0.0;  // an eyelid under a percentile: how far its extremes were cut
+};
+
+// Column of every first-take marker in every take; false (error naming the take) when a take's
+// units differ or it lacks a marker.
+bool marker_columns(const std::vector<const Take*>& takes, const std::vector<std::string>& files,
+                    std::vector<std::vector<std::size_t>>& columns, std::string& error) {
   const Take& first = *takes[0];
-  const std::size_t markers = first.marker_count();
-  if (settings.rest.last >= first.frame_count() || settings.rest.last < settings.rest.first) {
-    error = files[0] + ": rest " + frames_text(settings.rest) + " is outside the take (frames 0.." +
-            std::to_string(first.frame_count() - 1) + ")";
-    return false;
-  }
-  // Column of every first-take marker in every take.
-  std::vector<std::vector<std::size_t>> columns(takes.size());
+  columns.assign(takes.size(), {});
   for (std::size_t t = 0; t < takes.size(); ++t) {
     if (takes[t]->units != first.units) {
       error = files[t] + ": units " + unit_name(takes[t]->units) + " differ from " + files[0] +
               "'s " + unit_name(first.units);
       return false;
     }
-    for (std::size_t m = 0; m < markers; ++m) {
+    for (std::size_t m = 0; m < first.marker_count(); ++m) {
       const auto found = takes[t]->find_marker(first.marker_names[m]);
       if (!found) {
         error = files[t] + ": marker " + quote(first.marker_names[m]) + " of " + files[0] +
@@ -917,22 +1012,19 @@ bool build_profile(const std::vector<const Take*>& takes, const std::vector<std:
       columns[t].push_back(*found);
     }
   }
+  return true;
+}
 
-  // Markers are independent: each one's rest and range land in its own slot (in parallel on the
-  // pool), then the list, warnings and errors are assembled in marker order.
-  struct MarkerRange {
-    double rest[3], low[3], high[3];
-    bool rest_fallback = false;  // missing at rest: rest is frame `fallback`
-    bool no_sample = false;
-    std::size_t fallback = 0;
-    double lid_cut = 0.0;  // an eyelid under a percentile: how far its extremes were cut
-  };
+// Every marker's rest (mean over the rest choice of the first take) and range over every take.
+// Markers are independent: each one's rest and range land in its own slot (in parallel on the
+// pool).
+std::vector<MarkerRange> marker_ranges(const std::vector<const Take*>& takes,
+                                       const std::vector<std::vector<std::size_t>>& columns,
+                                       const CleanSettings& settings, const RangeChoice& range,
+                                       const std::vector<char>& minmax, Parallel* parallel) {
+  const Take& first = *takes[0];
+  const std::size_t markers = first.marker_count();
   std::vector<MarkerRange> ranges(markers);
-  const std::vector<std::string> minmax_names = minmax_range_markers(range, first.marker_names);
-  std::vector<char> minmax(markers, 0);
-  for (std::size_t m = 0; m < markers; ++m)
-    minmax[m] = std::find(minmax_names.begin(), minmax_names.end(), first.marker_names[m]) !=
-                minmax_names.end();
   std::size_t all_frames = 0;
   for (const Take* take : takes) all_frames += take->frame_count();
   struct Scratch {
@@ -990,9 +1082,17 @@ bool build_profile(const std::vector<const Take*>& takes, const std::vector<std:
   for_each_chunk(parallel, markers, 4, [&](std::size_t begin, std::size_t end, unsigned worker) {
     for (std::size_t m = begin; m < end; ++m) range_of(m, scratch[worker]);
   });
+  return ranges;
+}
 
-  nlohmann::ordered_json list = nlohmann::ordered_json::array();
-  for (std::size_t m = 0; m < markers; ++m) {
+// The profile's "markers" list in marker order, with the warnings; false (error) for a marker
+// without a valid sample.
+bool marker_list(const Take& first, const std::vector<std::string>& files,
+                 const CleanSettings& settings, const RangeChoice& range,
+                 const std::vector<MarkerRange>& ranges, nlohmann::ordered_json& list,
+                 std::string& error, std::vector<std::string>* warnings) {
+  list = nlohmann::ordered_json::array();
+  for (std::size_t m = 0; m < ranges.size(); ++m) {
     const std::string& name = first.marker_names[m];
     const MarkerRange& r = ranges[m];
     if (r.no_sample) {
@@ -1016,16 +1116,14 @@ bool build_profile(const std::vector<const Take*>& takes, const std::vector<std:
                                           {"min", {r.low[0], r.low[1], r.low[2]}},
                                           {"max", {r.high[0], r.high[1], r.high[2]}}});
   }
+  return true;
+}
 
-  nlohmann::ordered_json doc;
-  doc["format"] = "romface.profile";
-  doc["version"] = 1;
-  doc["units"] = unit_name(first.units);
-  doc["rate_hz"] = first.data_rate_hz;
-  doc["markers"] = std::move(list);
-  for (const char* block : {"stabilisation", "hierarchy"})
-    if (const Json* b = member(preparation, block)) doc[block] = nlohmann::ordered_json(*b);
-  doc["cleaning"] = nlohmann::ordered_json(cleaning_to_json(settings));
+// The profile's "provenance" block: tool, takes, rest, range.
+nlohmann::ordered_json profile_provenance(const std::vector<const Take*>& takes,
+                                          const std::vector<std::string>& files,
+                                          const CleanSettings& settings, const RangeChoice& range,
+                                          const std::vector<std::string>& minmax_names) {
   nlohmann::ordered_json provenance;
   const uint32_t version = romface_version();
   provenance["tool"] = "romface profile";
@@ -1048,7 +1146,50 @@ bool build_profile(const std::vector<const Take*>& takes, const std::vector<std:
   }
   else
     provenance["range"] = {{"method", "minmax"}};
-  doc["provenance"] = std::move(provenance);
+  return provenance;
+}
+
+}  // namespace
+
+bool build_profile(const std::vector<const Take*>& takes, const std::vector<std::string>& files,
+                   const CleanSettings& settings, const nlohmann::json& preparation,
+                   const RangeChoice& range, nlohmann::ordered_json& out, std::string& error,
+                   std::vector<std::string>* warnings, Parallel* parallel) {
+  if (takes.empty() || takes.size() != files.size()) {
+    error = "no takes to profile";
+    return false;
+  }
+  const Take& first = *takes[0];
+  const std::size_t markers = first.marker_count();
+  if (settings.rest.last >= first.frame_count() || settings.rest.last < settings.rest.first) {
+    error = files[0] + ": rest " + frames_text(settings.rest) + " is outside the take (frames 0.." +
+            std::to_string(first.frame_count() - 1) + ")";
+    return false;
+  }
+  std::vector<std::vector<std::size_t>> columns;
+  if (!marker_columns(takes, files, columns, error)) return false;
+
+  const std::vector<std::string> minmax_names = minmax_range_markers(range, first.marker_names);
+  std::vector<char> minmax(markers, 0);
+  for (std::size_t m = 0; m < markers; ++m)
+    minmax[m] = std::find(minmax_names.begin(), minmax_names.end(), first.marker_names[m]) !=
+                minmax_names.end();
+  const std::vector<MarkerRange> ranges =
+      marker_ranges(takes, columns, settings, range, minmax, parallel);
+  // The list, warnings and errors are assembled in marker order.
+  nlohmann::ordered_json list;
+  if (!marker_list(first, files, settings, range, ranges, list, error, warnings)) return false;
+
+  nlohmann::ordered_json doc;
+  doc["format"] = "romface.profile";
+  doc["version"] = 1;
+  doc["units"] = unit_name(first.units);
+  doc["rate_hz"] = first.data_rate_hz;
+  doc["markers"] = std::move(list);
+  for (const char* block : {"stabilisation", "hierarchy"})
+    if (const Json* b = member(preparation, block)) doc[block] = nlohmann::ordered_json(*b);
+  doc["cleaning"] = nlohmann::ordered_json(cleaning_to_json(settings));
+  doc["provenance"] = profile_provenance(takes, files, settings, range, minmax_names);
 
   // The profile must load in the runtime.
   ProfilePtr check;

@@ -26,7 +26,9 @@
 
 #include <cstddef>
 #include <functional>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "gapfill.h"
@@ -79,9 +81,15 @@ enum class FilterType { adaptive, butterworth };
 
 // "adaptive" / "butterworth"
 const char* filter_type_name(FilterType type);
+// Every filter type's name in enum order, and a name back (nullopt: no filter type's name).
+const std::vector<std::string>& filter_type_names();
+std::optional<FilterType> filter_type_from_name(std::string_view name);
 
 // "rigid" / "thesis"
 const char* jaw_method_name(JawMethod method);
+// Every jaw method's name in enum order, and a name back (nullopt: no jaw method's name).
+const std::vector<std::string>& jaw_method_names();
+std::optional<JawMethod> jaw_method_from_name(std::string_view name);
 
 struct CleanSettings {
   std::size_t max_gap = 0;  // frames; 0 = no gap filling
@@ -130,9 +138,13 @@ using ProgressFn = std::function<void(std::size_t done, std::size_t total)>;
 nlohmann::json cleaning_to_json(const CleanSettings& settings);
 bool cleaning_from_json(const nlohmann::json& cleaning, CleanSettings& out, std::string& error);
 
+// The most points the runtime's rigid fit takes (runtime/src/rigid.h kMaxFitPoints): a stable or
+// jaw list longer than this is refused, not fitted on its first 64 markers.
+constexpr std::size_t kMaxFitMarkers = 64;
+
 // Checks the settings against a take: every named marker is in it (with a "did you mean"),
-// names are listed once, at least 3 stable / jaw markers, children are not jaw markers, the
-// rest choice lies within the take, the filter can be designed at the take's rate.
+// names are listed once, 3 to kMaxFitMarkers stable / jaw markers, children are not jaw markers,
+// the rest choice lies within the take, the filter can be designed at the take's rate.
 bool check_settings(const Take& take, const CleanSettings& settings, std::string& error);
 
 // The closest of `names` to `name` by the runtime's rule (romface_suggest_name: edit distance,

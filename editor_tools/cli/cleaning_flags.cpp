@@ -119,7 +119,7 @@ void add_cleaning_flags(CLI::App& app, CleaningFlags& flags) {
                      "band (at most 0.8 Nyquist) inside fast events, so blinks close and lips "
                      "meet; butterworth: the plain Butterworth everywhere. Both zero-phase")
           ->type_name("adaptive|butterworth")
-          ->check(CLI::IsMember({"adaptive", "butterworth"}))
+          ->check(CLI::IsMember(tools::filter_type_names()))
           ->needs(cutoff));
   CLI::Option* stable =
       add_names("--stable", flags.stable,
@@ -152,7 +152,7 @@ void add_cleaning_flags(CLI::App& app, CleaningFlags& flags) {
                      "children back by the chin's turn about the line through the jaw ends "
                      "(Foley 2012, corrected; needs jaw-end markers at the hinge)")
           ->type_name("rigid|thesis")
-          ->check(CLI::IsMember({"rigid", "thesis"})));
+          ->check(CLI::IsMember(tools::jaw_method_names())));
 }
 
 void add_rest_flags(CLI::App& app, CleaningFlags& flags) {
@@ -185,8 +185,7 @@ tools::CleanSettings cleaning_settings(const CleaningFlags& flags) {
   s.max_gap = flags.max_gap;
   s.cutoff_hz = flags.cutoff_hz;
   s.order = flags.order;
-  s.filter = flags.filter == "butterworth" ? tools::FilterType::butterworth
-                                           : tools::FilterType::adaptive;
+  s.filter = tools::filter_type_from_name(flags.filter).value_or(tools::FilterType::adaptive);
   s.stable = flags.stable_preset == "facerobot" ? facerobot_stable_markers() : flags.stable;
   if (flags.jaw_preset == "facerobot") {
     s.jaw = facerobot_jaw_markers();
@@ -206,7 +205,7 @@ tools::CleanSettings cleaning_settings(const CleaningFlags& flags) {
                      std::to_string(s.jaw.size()) + " given"};
   if (!s.jaw.empty() && s.lower_lip.empty()) throw UsageError{"--jaw needs --lower-lip"};
   if (s.jaw.empty() && !s.lower_lip.empty()) throw UsageError{"--lower-lip needs --jaw"};
-  s.jaw_method = flags.jaw_method == "thesis" ? tools::JawMethod::thesis : tools::JawMethod::rigid;
+  s.jaw_method = tools::jaw_method_from_name(flags.jaw_method).value_or(tools::JawMethod::rigid);
   if (flags.rest_range_option && flags.rest_range_option->count() > 0) {
     if (!parse_range(flags.rest_range, s.rest.first, s.rest.last))
       throw UsageError{"--rest-range \"" + flags.rest_range +

@@ -6,6 +6,7 @@
 #include "command.h"
 #include "legacy_mapping.h"
 #include "mapping_json.h"
+#include "method_names.h"
 #include "romface/romface.h"
 
 namespace romface::cli {
@@ -63,7 +64,7 @@ const Registration registration(400, [](CLI::App& app) {
   sub->add_option("-o,--output", options->output, "Mapping JSON to write")->required();
   sub->add_option("--method", options->method,
                   "Default method of the mapping (rom_thesis reproduces the thesis)")
-      ->check(CLI::IsMember({"rom", "rom_thesis", "displacement", "direct"}))
+      ->check(CLI::IsMember(method_names(false)))
       ->capture_default_str();
   sub->add_option("--name", options->name, "The mapping's \"name\" (default: imported from ...)");
   return Command{sub, [options] { return run_import(*options); }};

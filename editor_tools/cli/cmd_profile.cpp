@@ -33,16 +33,11 @@ struct ProfileOptions {
   TakeReadFlags reading;
 };
 
-int run_profile(ProfileOptions& o) {
-  keep_heap_for_batch_work();
-  refuse_to_overwrite_inputs(o.out_path, o.take_paths);
-  // --clean-out DIR: DIR/<take name>.clean.<trc|c3d|take> per take, checked before any work.
+// --clean-out DIR: DIR/<take name>.clean.<trc|c3d|take> per take, checked before any work.
+std::vector<std::string> clean_out_paths(const ProfileOptions& o) {
   std::vector<std::string> clean_paths;
   if (o.clean_out.empty() && o.clean_format_option->count() > 0)
     throw UsageError{"--clean-format needs --clean-out FOLDER"};
-  const tools::TakeFormat clean_format = o.clean_format == "c3d"    ? tools::TakeFormat::c3d
-                                         : o.clean_format == "take" ? tools::TakeFormat::baked
-                                                                    : tools::TakeFormat::trc;
   if (!o.clean_out.empty()) {
     std::error_code ec;
     if (!std::filesystem::is_directory(o.clean_out, ec))
@@ -57,6 +52,11 @@ int run_profile(ProfileOptions& o) {
       clean_paths.push_back(out);
     }
   }
+  return clean_paths;
+}
+
+// --range and --minmax-markers.
+tools::RangeChoice range_choice(const ProfileOptions& o) {
   tools::RangeChoice range;
   std::string error;
   if (!tools::range_choice_from_string(o.range, range, error)) throw UsageError{"--range " + error};
@@ -75,6 +75,20 @@ int run_profile(ProfileOptions& o) {
       }
     }
   }
+  return range;
+}
+
+// The profile command in the pipeline's order: read, check, clean and prepare each take, build the
+// profile, then write. Over 80 lines: that order is the point; each step is one call.
+int run_profile(ProfileOptions& o) {
+  keep_heap_for_batch_work();
+  refuse_to_overwrite_inputs(o.out_path, o.take_paths);
+  const std::vector<std::string> clean_paths = clean_out_paths(o);
+  const tools::TakeFormat clean_format = o.clean_format == "c3d"    ? tools::TakeFormat::c3d
+                                         : o.clean_format == "take" ? tools::TakeFormat::baked
+                                                                    : tools::TakeFormat::trc;
+  const tools::RangeChoice range = range_choice(o);
+  std::string error;
   const tools::CleanSettings settings = cleaning_settings(o.flags);
   tools::Parallel& pool = worker_pool();
 

@@ -107,7 +107,8 @@ std::unique_ptr<LiveInput> make_input(const Options& o) {
   return make_udp_input(address);
 }
 
-int run(const Options& o) {
+// The usage checks of the amount, the timeout and the output (before anything is opened).
+void check_record_flags(const Options& o) {
   const bool by_frames = o.frames_option->count() > 0;
   const bool by_seconds = o.seconds_option->count() > 0;
   if (by_frames && by_seconds) throw UsageError{"--frames and --seconds: give one"};
@@ -116,165 +117,168 @@ int run(const Options& o) {
   if (by_seconds && !(o.seconds > 0.0 && std::isfinite(o.seconds)))
     throw UsageError{"--seconds: must be > 0"};
   if (!(o.timeout > 0.0 && o.timeout <= 86400.0)) throw UsageError{"--timeout: must be in (0, 86400] seconds"};
-  const tools::TakeFormat format = output_take_format(o.out_path, "-o");
-  std::optional<tools::LengthUnit> out_units;
-  if (!o.units.empty()) out_units = tools::parse_unit(o.units);
-  std::unique_ptr<LiveInput> input = make_input(o);
+}
 
-  std::string error;
-  if (!input->open(error)) throw DataError{error};
-  const std::string source = input->name();
-  char amount[64];
-  if (by_frames)
-    std::snprintf(amount, sizeof amount, "%lld frames", o.frames);
-  else
-    std::snprintf(amount, sizeof amount, "%g s", o.seconds);
-  std::printf("romface record: listening on %s; recording %s to %s (Ctrl-C stops early and writes "
-              "what was recorded)\n",
-              source.c_str(), amount, o.out_path.c_str());
-  std::fflush(stdout);
+// One recording: the input's events fed to the recorder until the amount is recorded, Ctrl-C,
+// or an error (thrown as DataError; nothing is written then).
+class Recording {
+ public:
+  Recording(const Options& o, LiveInput& input)
+      : o_(o), input_(input), source_(input.name()), by_frames_(o.frames_option->count() > 0),
+        by_seconds_(o.seconds_option->count() > 0), terminal_(isatty(STDERR_FILENO) == 1),
+        start_(Clock::now()), last_frame_at_(start_), next_progress_(start_ + std::chrono::seconds(1)) {}
 
-  const bool terminal = isatty(STDERR_FILENO) == 1;
-  tools::LiveRecorder recorder;
-  LiveInput::MarkerSet bound;
-  bool has_set = false;
-  bool all_cleaned = true;
-  double first_timestamp = 0.0;
-  bool done = false;
-  const Clock::time_point start = Clock::now();
-  Clock::time_point last_frame_at = start;
-  Clock::time_point next_progress = start + std::chrono::seconds(1);
-  bool progress_shown = false;
-  const auto progress = [&](Clock::time_point now, bool last) {
-    if (!terminal && !last && now < next_progress) return;
-    if (terminal && !last && now < next_progress - std::chrono::milliseconds(900)) return;
-    next_progress = now + std::chrono::seconds(1);
-    if (recorder.counters().recorded == 0 && !last) {
-      if (terminal) {
-        std::fprintf(stderr, "\rwaiting for frames on %s (%.0f s)\x1b[K", source.c_str(), seconds_between(start, now));
-        progress_shown = true;
-      }
-      return;
-    }
-    const tools::LiveRecorderCounters& c = recorder.counters();
-    std::string target = by_frames ? "/" + number(uint64_t(o.frames)) : std::string();
-    std::fprintf(stderr, "%srecording: %s%s frames, %.2f s, %s lost, %s occluded%s", terminal ? "\r" : "",
-                 number(c.recorded).c_str(), target.c_str(), recorder.seconds(), number(c.gaps).c_str(),
-                 number(c.occluded).c_str(), terminal ? (last ? "\x1b[K\n" : "\x1b[K") : "\n");
-    progress_shown = !last && terminal;
-  };
-  const auto clear_progress = [&] {
-    if (progress_shown) std::fprintf(stderr, "\r\x1b[K");
-    progress_shown = false;
-  };
-
-  g_interrupts = 0;
-  void (*previous)(int) = std::signal(SIGINT, on_interrupt);
-  try {
+  // Runs the event loop; true when the amount was recorded, false when Ctrl-C stopped it.
+  bool record() {
     // After Ctrl-C, what the OS has already queued is still recorded (for at most 0.1 s).
     std::optional<Clock::time_point> drain_until;
-    while (!done) {
+    while (!done_) {
       if (g_interrupts && !drain_until) drain_until = Clock::now() + std::chrono::milliseconds(100);
-      const LiveInput::Event event = input->next();
+      const LiveInput::Event event = input_.next();
       const Clock::time_point now = Clock::now();
       if (drain_until && (event == LiveInput::Event::none || now >= *drain_until)) break;
       if (event == LiveInput::Event::none) {
-        if (seconds_between(last_frame_at, now) >= o.timeout) {
-          clear_progress();
-          char within[64];
-          std::snprintf(within, sizeof within, "%g s", o.timeout);
-          if (recorder.counters().recorded == 0)
-            throw DataError{"no frames on " + source + " within " + within + ": is " + input->sender_hint() +
-                            " running?" +
-                            (input->received_anything() ? " (" + input->counters_line() + ")" : std::string())};
-          throw DataError{source + ": the stream stalled: no frame for " + within + " after " +
-                          number(recorder.counters().recorded) + " frames; nothing written (Ctrl-C during a "
-                          "stall writes what was recorded)"};
-        }
-        progress(now, false);
-        input->wait(std::chrono::milliseconds(1));
+        on_idle(now);
         continue;
       }
       if (event == LiveInput::Event::marker_set) {
-        const LiveInput::MarkerSet& set = input->marker_set();
         if (drain_until) break;  // interrupted: the new session is not this recording's
-        if (recorder.counters().recorded > 0) {
-          clear_progress();
-          throw DataError{source + ": the stream changed from " + bound.session + " (" +
-                          std::to_string(bound.names.size()) + " markers) to " + set.session + " (" +
-                          std::to_string(set.names.size()) + " markers" +
-                          (set.names == bound.names ? ", the same names" : ", other names") + ") after " +
-                          number(recorder.counters().recorded) + " frames; nothing written (a take holds "
-                          "one marker set: record each session on its own)"};
-        }
-        std::string units = set.units;
-        if (units.empty()) {
-          clear_progress();
-          std::fprintf(stderr, "warning: %s: %s gives no units; taking mm\n", source.c_str(), set.session.c_str());
-          units = "mm";
-        }
-        if (!recorder.begin(set.names, units, set.rate_hz, error))
-          throw DataError{source + ": " + set.session + ": " + error};
-        // Room for what was asked (plus a few lost frames), up to 256 MB of positions: past that
-        // the take grows as it goes.
-        const double expected = by_frames ? double(o.frames) : o.seconds * (set.rate_hz > 0.0 ? set.rate_hz : 120.0);
-        const double most = double(std::size_t(256) << 20) / (24.0 * double(set.names.size()));
-        recorder.reserve(std::size_t(std::min(expected * 1.01 + 16.0, most)));
-        bound = set;
-        has_set = true;
+        on_marker_set(input_.marker_set());
         continue;
       }
-      // A frame.
-      if (!has_set) continue;
-      const LiveInput::Frame& frame = input->frame();
-      const double period = bound.rate_hz > 0.0 ? 1.0 / bound.rate_hz : 0.0;
-      const bool first = recorder.counters().recorded == 0;
-      if (by_seconds && !first && frame.timestamp - first_timestamp >= o.seconds - 0.5 * period) {
-        done = true;  // the first frame past the span: not recorded
-        break;
-      }
-      const tools::LiveRecorder::AddResult added = recorder.add(frame.frame_number, frame.timestamp, frame.xyz);
-      if (added == tools::LiveRecorder::kGapTooLong) {
-        clear_progress();
-        throw DataError{source + ": frame " + number(frame.frame_number) + " came after frame " +
-                        number(recorder.last_frame_number()) + ": more than " +
-                        number(recorder.max_gap_frames()) + " frames missing (did the capture restart?); "
-                        "nothing written"};
-      }
-      if (added != tools::LiveRecorder::kRecorded) continue;
-      if (first) first_timestamp = frame.timestamp;
-      last_frame_at = now;
-      all_cleaned = all_cleaned && (frame.flags & tools::stream::kFrameCleaned) != 0;
-      if (by_frames && recorder.counters().recorded >= uint64_t(o.frames)) done = true;
-      if (by_seconds && frame.timestamp - first_timestamp + period >= o.seconds - 0.5 * period) done = true;
-      progress(now, false);
+      if (!on_frame(input_.frame(), now)) break;
     }
-  } catch (...) {
-    std::signal(SIGINT, previous);
-    throw;
+    return done_;
   }
-  const bool interrupted = !done;
-  const double elapsed = seconds_between(start, Clock::now());
-  const tools::LiveRecorderCounters counters = recorder.counters();
-  const double measured_rate = recorder.estimated_rate_hz();
-  clear_progress();
-  if (counters.recorded > 0) progress(Clock::now(), true);
 
-  tools::Take take;
-  if (!recorder.finish(take, error)) {
-    std::signal(SIGINT, previous);
-    throw DataError{source + ": " + error + (interrupted ? " (interrupted by Ctrl-C); nothing written"
-                                                         : "; nothing written")};
+  void progress(Clock::time_point now, bool last) {
+    if (!terminal_ && !last && now < next_progress_) return;
+    if (terminal_ && !last && now < next_progress_ - std::chrono::milliseconds(900)) return;
+    next_progress_ = now + std::chrono::seconds(1);
+    if (recorder_.counters().recorded == 0 && !last) {
+      if (terminal_) {
+        std::fprintf(stderr, "\rwaiting for frames on %s (%.0f s)\x1b[K", source_.c_str(), seconds_between(start_, now));
+        progress_shown_ = true;
+      }
+      return;
+    }
+    const tools::LiveRecorderCounters& c = recorder_.counters();
+    std::string target = by_frames_ ? "/" + number(uint64_t(o_.frames)) : std::string();
+    std::fprintf(stderr, "%srecording: %s%s frames, %.2f s, %s lost, %s occluded%s", terminal_ ? "\r" : "",
+                 number(c.recorded).c_str(), target.c_str(), recorder_.seconds(), number(c.gaps).c_str(),
+                 number(c.occluded).c_str(), terminal_ ? (last ? "\x1b[K\n" : "\x1b[K") : "\n");
+    progress_shown_ = !last && terminal_;
   }
-  if (bound.rate_hz > 0.0 && measured_rate > 0.0 && std::fabs(measured_rate / bound.rate_hz - 1.0) > 0.02)
-    std::fprintf(stderr, "warning: %s: the stream says %g Hz but its timestamps run at %.3g Hz; the take "
-                 "says %g Hz\n", source.c_str(), bound.rate_hz, measured_rate, bound.rate_hz);
-  if (out_units) tools::convert_units(take, *out_units);
-  write_take_atomic(o.out_path, take, format, 6, all_cleaned, {});
-  std::signal(SIGINT, previous);
+  void clear_progress() {
+    if (progress_shown_) std::fprintf(stderr, "\r\x1b[K");
+    progress_shown_ = false;
+  }
 
+  const std::string& source() const { return source_; }
+  tools::LiveRecorder& recorder() { return recorder_; }
+  const LiveInput::MarkerSet& bound() const { return bound_; }
+  bool all_cleaned() const { return all_cleaned_; }
+  Clock::time_point start() const { return start_; }
+
+ private:
+  // No event: a timeout is an error; else progress, and a short wait.
+  void on_idle(Clock::time_point now) {
+    if (seconds_between(last_frame_at_, now) >= o_.timeout) {
+      clear_progress();
+      char within[64];
+      std::snprintf(within, sizeof within, "%g s", o_.timeout);
+      if (recorder_.counters().recorded == 0)
+        throw DataError{"no frames on " + source_ + " within " + within + ": is " + input_.sender_hint() +
+                        " running?" +
+                        (input_.received_anything() ? " (" + input_.counters_line() + ")" : std::string())};
+      throw DataError{source_ + ": the stream stalled: no frame for " + within + " after " +
+                      number(recorder_.counters().recorded) + " frames; nothing written (Ctrl-C during a "
+                      "stall writes what was recorded)"};
+    }
+    progress(now, false);
+    input_.wait(std::chrono::milliseconds(1));
+  }
+
+  // A binding: the recording's markers (replaced while nothing is recorded, an error after).
+  void on_marker_set(const LiveInput::MarkerSet& set) {
+    if (recorder_.counters().recorded > 0) {
+      clear_progress();
+      throw DataError{source_ + ": the stream changed from " + bound_.session + " (" +
+                      std::to_string(bound_.names.size()) + " markers) to " + set.session + " (" +
+                      std::to_string(set.names.size()) + " markers" +
+                      (set.names == bound_.names ? ", the same names" : ", other names") + ") after " +
+                      number(recorder_.counters().recorded) + " frames; nothing written (a take holds "
+                      "one marker set: record each session on its own)"};
+    }
+    std::string units = set.units;
+    if (units.empty()) {
+      clear_progress();
+      std::fprintf(stderr, "warning: %s: %s gives no units; taking mm\n", source_.c_str(), set.session.c_str());
+      units = "mm";
+    }
+    std::string error;
+    if (!recorder_.begin(set.names, units, set.rate_hz, error))
+      throw DataError{source_ + ": " + set.session + ": " + error};
+    // Room for what was asked (plus a few lost frames), up to 256 MB of positions: past that
+    // the take grows as it goes.
+    const double expected = by_frames_ ? double(o_.frames) : o_.seconds * (set.rate_hz > 0.0 ? set.rate_hz : 120.0);
+    const double most = double(std::size_t(256) << 20) / (24.0 * double(set.names.size()));
+    recorder_.reserve(std::size_t(std::min(expected * 1.01 + 16.0, most)));
+    bound_ = set;
+    has_set_ = true;
+  }
+
+  // A frame: recorded (after a binding); false for the first frame past --seconds (not recorded).
+  bool on_frame(const LiveInput::Frame& frame, Clock::time_point now) {
+    if (!has_set_) return true;
+    const double period = bound_.rate_hz > 0.0 ? 1.0 / bound_.rate_hz : 0.0;
+    const bool first = recorder_.counters().recorded == 0;
+    if (by_seconds_ && !first && frame.timestamp - first_timestamp_ >= o_.seconds - 0.5 * period) {
+      done_ = true;  // the first frame past the span: not recorded
+      return false;
+    }
+    const tools::LiveRecorder::AddResult added = recorder_.add(frame.frame_number, frame.timestamp, frame.xyz);
+    if (added == tools::LiveRecorder::kGapTooLong) {
+      clear_progress();
+      throw DataError{source_ + ": frame " + number(frame.frame_number) + " came after frame " +
+                      number(recorder_.last_frame_number()) + ": more than " +
+                      number(recorder_.max_gap_frames()) + " frames missing (did the capture restart?); "
+                      "nothing written"};
+    }
+    if (added != tools::LiveRecorder::kRecorded) return true;
+    if (first) first_timestamp_ = frame.timestamp;
+    last_frame_at_ = now;
+    all_cleaned_ = all_cleaned_ && (frame.flags & tools::stream::kFrameCleaned) != 0;
+    if (by_frames_ && recorder_.counters().recorded >= uint64_t(o_.frames)) done_ = true;
+    if (by_seconds_ && frame.timestamp - first_timestamp_ + period >= o_.seconds - 0.5 * period) done_ = true;
+    progress(now, false);
+    return true;
+  }
+
+  const Options& o_;
+  LiveInput& input_;
+  const std::string source_;
+  const bool by_frames_, by_seconds_, terminal_;
+  tools::LiveRecorder recorder_;
+  LiveInput::MarkerSet bound_;
+  bool has_set_ = false;
+  bool all_cleaned_ = true;
+  double first_timestamp_ = 0.0;
+  bool done_ = false;
+  const Clock::time_point start_;
+  Clock::time_point last_frame_at_;
+  Clock::time_point next_progress_;
+  bool progress_shown_ = false;
+};
+
+// The summary on stdout.
+void print_record_summary(const Options& o, const Recording& recording, LiveInput& input,
+                          const tools::LiveRecorderCounters& counters, bool interrupted,
+                          double elapsed, const tools::Take& take, tools::TakeFormat format,
+                          const std::optional<tools::LengthUnit>& out_units) {
+  const LiveInput::MarkerSet& bound = recording.bound();
   std::printf("recorded %s frames%s from %s, %s: %zu markers, %g Hz, %s%s\n", number(counters.recorded).c_str(),
-              interrupted ? " (interrupted by Ctrl-C)" : "", source.c_str(), bound.session.c_str(),
+              interrupted ? " (interrupted by Ctrl-C)" : "", recording.source().c_str(), bound.session.c_str(),
               take.marker_count(), take.data_rate_hz, bound.units.empty() ? "mm" : bound.units.c_str(),
               out_units && tools::unit_name(*out_units) != bound.units
                   ? (std::string(" written as ") + tools::unit_name(*out_units)).c_str()
@@ -282,12 +286,65 @@ int run(const Options& o) {
   std::printf("gaps: %s frames lost in transit, in %s holes (written as missing frames); occluded: %s "
               "marker samples\n",
               number(counters.gaps).c_str(), number(counters.gap_events).c_str(), number(counters.occluded).c_str());
-  std::printf("%s\n", input->counters_line().c_str());
+  std::printf("%s\n", input.counters_line().c_str());
   std::printf("duration: %.3f s of capture (%zu frames), %.3f s listening\n",
               take.frame_count() > 0 ? take.times.back() + 1.0 / take.data_rate_hz : 0.0, take.frame_count(),
               elapsed);
   std::printf("wrote %s: %s, %zu frames, %zu markers, %g Hz, %s\n", o.out_path.c_str(), tools::format_name(format),
               take.frame_count(), take.marker_count(), take.data_rate_hz, tools::unit_name(take.units));
+}
+
+int run(const Options& o) {
+  check_record_flags(o);
+  const tools::TakeFormat format = output_take_format(o.out_path, "-o");
+  std::optional<tools::LengthUnit> out_units;
+  if (!o.units.empty()) out_units = tools::parse_unit(o.units);
+  std::unique_ptr<LiveInput> input = make_input(o);
+
+  std::string error;
+  if (!input->open(error)) throw DataError{error};
+  char amount[64];
+  if (o.frames_option->count() > 0)
+    std::snprintf(amount, sizeof amount, "%lld frames", o.frames);
+  else
+    std::snprintf(amount, sizeof amount, "%g s", o.seconds);
+  std::printf("romface record: listening on %s; recording %s to %s (Ctrl-C stops early and writes "
+              "what was recorded)\n",
+              input->name().c_str(), amount, o.out_path.c_str());
+  std::fflush(stdout);
+
+  Recording recording(o, *input);
+  g_interrupts = 0;
+  void (*previous)(int) = std::signal(SIGINT, on_interrupt);
+  bool done = false;
+  try {
+    done = recording.record();
+  } catch (...) {
+    std::signal(SIGINT, previous);
+    throw;
+  }
+  const bool interrupted = !done;
+  const double elapsed = seconds_between(recording.start(), Clock::now());
+  tools::LiveRecorder& recorder = recording.recorder();
+  const tools::LiveRecorderCounters counters = recorder.counters();
+  const double measured_rate = recorder.estimated_rate_hz();
+  recording.clear_progress();
+  if (counters.recorded > 0) recording.progress(Clock::now(), true);
+
+  tools::Take take;
+  if (!recorder.finish(take, error)) {
+    std::signal(SIGINT, previous);
+    throw DataError{recording.source() + ": " + error +
+                    (interrupted ? " (interrupted by Ctrl-C); nothing written" : "; nothing written")};
+  }
+  const double stream_rate = recording.bound().rate_hz;
+  if (stream_rate > 0.0 && measured_rate > 0.0 && std::fabs(measured_rate / stream_rate - 1.0) > 0.02)
+    std::fprintf(stderr, "warning: %s: the stream says %g Hz but its timestamps run at %.3g Hz; the take "
+                 "says %g Hz\n", recording.source().c_str(), stream_rate, measured_rate, stream_rate);
+  if (out_units) tools::convert_units(take, *out_units);
+  write_take_atomic(o.out_path, take, format, 6, recording.all_cleaned(), {});
+  std::signal(SIGINT, previous);
+  print_record_summary(o, recording, *input, counters, interrupted, elapsed, take, format, out_units);
   return kExitOk;
 }
 

@@ -65,6 +65,7 @@ void sleep_until(Clock::time_point when) {
 }
 
 // `romface stream TAKE --natnet-server`: the take as Motive streams it (natnet_server.h).
+// Over 80 lines: the server's set-up, its paced send loop and the summary, in order.
 int run_natnet(const Options& o, const tools::Take& take, std::size_t first, std::size_t span,
                uint64_t total, bool forever, double rate) {
   tools::NatNetServerOptions so;
@@ -158,6 +159,8 @@ int run_natnet(const Options& o, const tools::Take& take, std::size_t first, std
   return kExitOk;
 }
 
+// Over 80 lines: one straight sequence (checks, the take, the span, the UDP send loop and its
+// summary) whose parts share a dozen locals; the NatNet path is run_natnet.
 int run(const Options& o) {
   tools::StreamAddress to;
   std::string error;

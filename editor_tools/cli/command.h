@@ -8,25 +8,9 @@
 #include <string>
 #include <vector>
 
+#include "errors.h"  // ExitCode, DataError, UsageError
+
 namespace romface::cli {
-
-// Exit codes of every subcommand.
-enum ExitCode : int {
-  kExitOk = 0,     // success
-  kExitData = 1,   // a data error: bad input file, failed check (message names file and culprit)
-  kExitUsage = 2,  // a usage error: unknown flag, missing argument, bad flag value
-};
-
-// Thrown by a subcommand's run function for a data error; main prints "romface <cmd>: <what>"
-// to stderr and exits 1.
-struct DataError {
-  std::string message;
-};
-
-// Thrown for a usage error detected after parsing (e.g. conflicting flags); exits 2.
-struct UsageError {
-  std::string message;
-};
 
 // What a subcommand's setup returns: its (leaf) CLI11 app and the function to run when it was
 // chosen, returning the exit code.

@@ -1,8 +1,7 @@
 // Samples a glTF animation at a time into joint local transforms (the viewer can play the
 // animations the editor tools bake into the GLB). Channels on non-joint nodes and morph weights
 // are ignored.
-#ifndef ROMFACE_VIEWER_ANIMATION_SAMPLER_H
-#define ROMFACE_VIEWER_ANIMATION_SAMPLER_H
+#pragma once
 
 #include <string>
 #include <vector>
@@ -21,5 +20,3 @@ void sample_animation(const GltfModel& model, const Animation& animation, float 
                       std::vector<LocalTransform>& pose);
 
 }  // namespace romface_gltf
-
-#endif

@@ -1,7 +1,6 @@
 // Reads a glTF accessor (strided, normalised or not, sparse or not) into doubles, with every
 // offset and size checked against its buffer. Doubles hold every glTF component type exactly.
-#ifndef ROMFACE_VIEWER_GLTF_ACCESSOR_H
-#define ROMFACE_VIEWER_GLTF_ACCESSOR_H
+#pragma once
 
 #include <cstddef>
 #include <initializer_list>
@@ -29,5 +28,3 @@ bool read_accessor(const tinygltf::Model& model, int accessor_index,
                    std::string& error);
 
 }  // namespace romface_gltf
-
-#endif

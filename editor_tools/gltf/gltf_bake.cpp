@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "gltf_model.h"
+#include "gltf_readers.h"
 #include "local_transform.h"
 
 namespace romface::cli {
@@ -54,63 +55,12 @@ int add_float_accessor(tinygltf::Model& model, int view, size_t offset_in_view, 
   return static_cast<int>(model.accessors.size() - 1);
 }
 
-romface_gltf::LocalTransform node_rest_local(const tinygltf::Node& node) {
-  if (node.matrix.size() == 16) {
-    glm::mat4 matrix(1.0f);
-    for (int column = 0; column < 4; ++column)
-      for (int row = 0; row < 4; ++row)
-        matrix[column][row] = static_cast<float>(node.matrix[static_cast<size_t>(column * 4 + row)]);
-    return romface_gltf::decompose(matrix);
-  }
-  float translation[3] = {0, 0, 0}, rotation[4] = {0, 0, 0, 1}, scale[3] = {1, 1, 1};
-  for (size_t i = 0; i < 3 && node.translation.size() == 3; ++i)
-    translation[i] = static_cast<float>(node.translation[i]);
-  for (size_t i = 0; i < 4 && node.rotation.size() == 4; ++i)
-    rotation[i] = static_cast<float>(node.rotation[i]);
-  for (size_t i = 0; i < 3 && node.scale.size() == 3; ++i) scale[i] = static_cast<float>(node.scale[i]);
-  romface_gltf::LocalTransform local = romface_gltf::make_local_transform(translation, rotation, scale);
-  local.rotation = glm::normalize(local.rotation);
-  return local;
-}
-
 }  // namespace
 
 bool read_gltf_skeleton(const tinygltf::Model& gltf, romface_gltf::GltfModel& out,
                         std::string& error) {
-  const int node_count = static_cast<int>(gltf.nodes.size());
-  out.nodes.assign(gltf.nodes.size(), romface_gltf::Node());
-  for (int index = 0; index < node_count; ++index) {
-    const tinygltf::Node& source = gltf.nodes[static_cast<size_t>(index)];
-    romface_gltf::Node& node = out.nodes[static_cast<size_t>(index)];
-    node.name = source.name.empty() ? "node_" + std::to_string(index) : source.name;
-    node.rest_local = node_rest_local(source);
-    node.mesh = source.mesh;
-    node.skin = source.skin;
-    node.children = source.children;
-  }
-  for (int index = 0; index < node_count; ++index)
-    for (const int child : out.nodes[static_cast<size_t>(index)].children) {
-      if (child < 0 || child >= node_count) {
-        error = "nodes[" + std::to_string(index) + "].children: node " + std::to_string(child) +
-                " does not exist";
-        return false;
-      }
-      romface_gltf::Node& child_node = out.nodes[static_cast<size_t>(child)];
-      if (child_node.parent != -1) {
-        error = "nodes[" + std::to_string(child) + "] (\"" + child_node.name + "\") has two parents";
-        return false;
-      }
-      child_node.parent = index;
-    }
-  for (int index = 0; index < node_count; ++index) {
-    int steps = 0;
-    for (int at = out.nodes[static_cast<size_t>(index)].parent; at != -1;
-         at = out.nodes[static_cast<size_t>(at)].parent)
-      if (++steps > node_count) {
-        error = "nodes[" + std::to_string(index) + "]: the node hierarchy has a cycle";
-        return false;
-      }
-  }
+  out = romface_gltf::GltfModel();
+  if (!romface_gltf::read_gltf_nodes(gltf, out, error)) return false;
   int skin = -1;
   for (const tinygltf::Node& node : gltf.nodes)
     if (node.mesh >= 0 && node.skin >= 0) {
@@ -125,36 +75,7 @@ bool read_gltf_skeleton(const tinygltf::Model& gltf, romface_gltf::GltfModel& ou
     error = "skins[" + std::to_string(skin) + "] does not exist";
     return false;
   }
-  const std::vector<int>& joints = gltf.skins[static_cast<size_t>(skin)].joints;
-  const std::string where = "skins[" + std::to_string(skin) + "]";
-  if (joints.empty()) {
-    error = where + ": the skin has no joints";
-    return false;
-  }
-  std::vector<int> joint_of_node(gltf.nodes.size(), -1);
-  out.joints.assign(joints.size(), romface_gltf::Joint());
-  for (size_t joint = 0; joint < joints.size(); ++joint) {
-    const int node = joints[joint];
-    if (node < 0 || node >= node_count) {
-      error = where + ".joints[" + std::to_string(joint) + "]: node " + std::to_string(node) +
-              " does not exist";
-      return false;
-    }
-    if (joint_of_node[static_cast<size_t>(node)] != -1) {
-      error = where + ".joints[" + std::to_string(joint) + "]: node " + std::to_string(node) +
-              " (\"" + out.nodes[static_cast<size_t>(node)].name + "\") is listed twice";
-      return false;
-    }
-    joint_of_node[static_cast<size_t>(node)] = static_cast<int>(joint);
-    out.joints[joint].node = node;
-    out.joints[joint].name = out.nodes[static_cast<size_t>(node)].name;
-    out.joints[joint].rest_local = out.nodes[static_cast<size_t>(node)].rest_local;
-  }
-  for (romface_gltf::Joint& joint : out.joints) {
-    const int parent = out.nodes[static_cast<size_t>(joint.node)].parent;
-    joint.parent = parent == -1 ? -1 : joint_of_node[static_cast<size_t>(parent)];
-  }
-  return true;
+  return romface_gltf::read_gltf_skin(gltf, skin, false, out, error);
 }
 
 bool read_gltf(const std::string& path, tinygltf::Model& model, std::string& error) {
@@ -180,6 +101,8 @@ bool read_gltf(const std::string& path, tinygltf::Model& model, std::string& err
   return ok;
 }
 
+// Over 80 lines: the checks, then the buffer, views, accessors, samplers and channels appended
+// in the order glTF indexes them.
 bool add_baked_animation(tinygltf::Model& model, const BakedAnimation& animation,
                          std::string& error) {
   const size_t keys = animation.times.size();

@@ -49,8 +49,57 @@ LocalTransform node_rest_local(const tinygltf::Node& node) {
   return local;
 }
 
-// Nodes with parents and rest transforms; rejects a node with two parents and cycles.
-bool read_nodes(const tinygltf::Model& gltf, GltfModel& out, std::string& error) {
+glm::mat4 node_world(const GltfModel& model, int node) {
+  glm::mat4 world(1.0f);
+  for (int at = node; at != -1; at = model.nodes[static_cast<size_t>(at)].parent)
+    world = to_matrix(model.nodes[static_cast<size_t>(at)].rest_local) * world;
+  return world;
+}
+
+bool load(const std::string& path, GltfModel& out, std::string& error) {
+  tinygltf::TinyGLTF loader;
+  tinygltf::Model gltf;
+  std::string warning;
+  const FileKind kind = file_kind(path);
+  if (kind == FileKind::unreadable) {
+    error = "cannot open the file";
+    return false;
+  }
+  const bool binary = kind == FileKind::glb;
+  const bool loaded = binary ? loader.LoadBinaryFromFile(&gltf, &error, &warning, path)
+                             : loader.LoadASCIIFromFile(&gltf, &error, &warning, path);
+  if (!loaded) {
+    if (error.empty()) error = "tinygltf could not load the file";
+    while (!error.empty() && (error.back() == '\n' || error.back() == ' ')) error.pop_back();
+    return false;
+  }
+  error.clear();
+  out = GltfModel();
+  out.source_path = path;
+  if (!read_gltf_nodes(gltf, out, error)) return false;
+  int mesh_node = -1;
+  for (size_t node = 0; node < gltf.nodes.size() && mesh_node == -1; ++node) {
+    const tinygltf::Node& candidate = gltf.nodes[node];
+    if (candidate.mesh >= 0 && candidate.skin >= 0) mesh_node = static_cast<int>(node);
+  }
+  if (mesh_node == -1) {
+    error = "no node has both a mesh and a skin (the viewer needs a skinned mesh)";
+    return false;
+  }
+  const tinygltf::Node& node = gltf.nodes[static_cast<size_t>(mesh_node)];
+  if (node.skin >= static_cast<int>(gltf.skins.size()) ||
+      node.mesh >= static_cast<int>(gltf.meshes.size())) {
+    error = "nodes[" + std::to_string(mesh_node) + "]: mesh or skin index out of range";
+    return false;
+  }
+  if (!read_gltf_skin(gltf, node.skin, true, out, error)) return false;
+  if (!read_gltf_mesh(gltf, node.mesh, out.joints.size(), out.mesh, error)) return false;
+  return read_gltf_animations(gltf, out, error);
+}
+
+}  // namespace
+
+bool read_gltf_nodes(const tinygltf::Model& gltf, GltfModel& out, std::string& error) {
   const int node_count = static_cast<int>(gltf.nodes.size());
   out.nodes.resize(gltf.nodes.size());
   for (int index = 0; index < node_count; ++index) {
@@ -91,22 +140,16 @@ bool read_nodes(const tinygltf::Model& gltf, GltfModel& out, std::string& error)
   return true;
 }
 
-glm::mat4 node_world(const GltfModel& model, int node) {
-  glm::mat4 world(1.0f);
-  for (int at = node; at != -1; at = model.nodes[static_cast<size_t>(at)].parent)
-    world = to_matrix(model.nodes[static_cast<size_t>(at)].rest_local) * world;
-  return world;
-}
-
-bool read_skin(const tinygltf::Model& gltf, int skin_index, GltfModel& out, std::string& error) {
+bool read_gltf_skin(const tinygltf::Model& gltf, int skin_index, bool inverse_binds, GltfModel& out,
+                    std::string& error) {
   const tinygltf::Skin& skin = gltf.skins[static_cast<size_t>(skin_index)];
   const std::string where = "skins[" + std::to_string(skin_index) + "]";
   if (skin.joints.empty()) {
     error = where + ": the skin has no joints";
     return false;
   }
-  std::vector<float> inverse_binds;
-  if (skin.inverseBindMatrices >= 0) {
+  std::vector<float> binds;
+  if (inverse_binds && skin.inverseBindMatrices >= 0) {
     AccessorData data;
     if (!read_accessor(gltf, skin.inverseBindMatrices, {TINYGLTF_TYPE_MAT4},
                        {TINYGLTF_COMPONENT_TYPE_FLOAT}, data, error)) {
@@ -118,7 +161,7 @@ bool read_skin(const tinygltf::Model& gltf, int skin_index, GltfModel& out, std:
               std::to_string(skin.joints.size()) + " joints";
       return false;
     }
-    inverse_binds.assign(data.values.begin(), data.values.end());
+    binds.assign(data.values.begin(), data.values.end());
   }
   out.joints.resize(skin.joints.size());
   for (size_t joint_index = 0; joint_index < skin.joints.size(); ++joint_index) {
@@ -132,11 +175,11 @@ bool read_skin(const tinygltf::Model& gltf, int skin_index, GltfModel& out, std:
     joint.node = node;
     joint.name = out.nodes[static_cast<size_t>(node)].name;
     joint.rest_local = out.nodes[static_cast<size_t>(node)].rest_local;
-    if (!inverse_binds.empty())
+    if (!binds.empty())
       for (int column = 0; column < 4; ++column)
         for (int row = 0; row < 4; ++row)
           joint.inverse_bind[column][row] =
-              inverse_binds[joint_index * 16 + static_cast<size_t>(column * 4 + row)];
+              binds[joint_index * 16 + static_cast<size_t>(column * 4 + row)];
   }
   for (size_t joint_index = 0; joint_index < out.joints.size(); ++joint_index) {
     Joint& joint = out.joints[joint_index];
@@ -147,54 +190,11 @@ bool read_skin(const tinygltf::Model& gltf, int skin_index, GltfModel& out, std:
     }
     const int parent_node = out.nodes[static_cast<size_t>(joint.node)].parent;
     joint.parent = parent_node == -1 ? -1 : out.joint_index_of_node(parent_node);
-    if (joint.parent == -1 && parent_node != -1)
+    if (inverse_binds && joint.parent == -1 && parent_node != -1)
       joint.root_parent_world = node_world(out, parent_node);
   }
   return true;
 }
-
-bool load(const std::string& path, GltfModel& out, std::string& error) {
-  tinygltf::TinyGLTF loader;
-  tinygltf::Model gltf;
-  std::string warning;
-  const FileKind kind = file_kind(path);
-  if (kind == FileKind::unreadable) {
-    error = "cannot open the file";
-    return false;
-  }
-  const bool binary = kind == FileKind::glb;
-  const bool loaded = binary ? loader.LoadBinaryFromFile(&gltf, &error, &warning, path)
-                             : loader.LoadASCIIFromFile(&gltf, &error, &warning, path);
-  if (!loaded) {
-    if (error.empty()) error = "tinygltf could not load the file";
-    while (!error.empty() && (error.back() == '\n' || error.back() == ' ')) error.pop_back();
-    return false;
-  }
-  error.clear();
-  out = GltfModel();
-  out.source_path = path;
-  if (!read_nodes(gltf, out, error)) return false;
-  int mesh_node = -1;
-  for (size_t node = 0; node < gltf.nodes.size() && mesh_node == -1; ++node) {
-    const tinygltf::Node& candidate = gltf.nodes[node];
-    if (candidate.mesh >= 0 && candidate.skin >= 0) mesh_node = static_cast<int>(node);
-  }
-  if (mesh_node == -1) {
-    error = "no node has both a mesh and a skin (the viewer needs a skinned mesh)";
-    return false;
-  }
-  const tinygltf::Node& node = gltf.nodes[static_cast<size_t>(mesh_node)];
-  if (node.skin >= static_cast<int>(gltf.skins.size()) ||
-      node.mesh >= static_cast<int>(gltf.meshes.size())) {
-    error = "nodes[" + std::to_string(mesh_node) + "]: mesh or skin index out of range";
-    return false;
-  }
-  if (!read_skin(gltf, node.skin, out, error)) return false;
-  if (!read_gltf_mesh(gltf, node.mesh, out.joints.size(), out.mesh, error)) return false;
-  return read_gltf_animations(gltf, out, error);
-}
-
-}  // namespace
 
 int GltfModel::joint_index_of_node(int node) const {
   for (size_t joint = 0; joint < joints.size(); ++joint)

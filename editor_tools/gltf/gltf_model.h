@@ -1,8 +1,7 @@
 // A skinned glTF 2.0 model as plain arrays: the first skinned mesh, its skin's joints, the node
 // hierarchy and the animations. Loading never throws; failures return false with a message that
 // names the file and what is wrong.
-#ifndef ROMFACE_VIEWER_GLTF_MODEL_H
-#define ROMFACE_VIEWER_GLTF_MODEL_H
+#pragma once
 
 #include <cstdint>
 #include <string>
@@ -87,5 +86,3 @@ struct GltfModel {
 bool load_gltf_model(const std::string& path, GltfModel& out, std::string& error);
 
 }  // namespace romface_gltf
-
-#endif

@@ -1,7 +1,6 @@
 // Parts of load_gltf_model(), one file each. Errors carry the glTF path of the culprit
 // ("meshes[0].primitives[0].attributes.JOINTS_0[12]: ..."); the caller prefixes the file name.
-#ifndef ROMFACE_VIEWER_GLTF_READERS_H
-#define ROMFACE_VIEWER_GLTF_READERS_H
+#pragma once
 
 #include <cstddef>
 #include <string>
@@ -15,6 +14,18 @@ namespace romface_gltf {
 struct GltfModel;
 struct SkinnedMesh;
 
+// Every node (name, parent, children, rest local, mesh, skin) into out.nodes; refuses a child
+// that does not exist, a node with two parents and a cycle. Shared by load_gltf_model and
+// bake's read_gltf_skeleton (gltf_bake.h).
+bool read_gltf_nodes(const tinygltf::Model& gltf, GltfModel& out, std::string& error);
+
+// skins[skin_index]'s joints into out.joints (out.nodes read first): names, nodes, parents,
+// rest locals; their inverse bind matrices and roots' parent worlds with `inverse_binds` (the
+// renderer needs them, the runtime skeleton does not). Refuses an empty skin, a joint node that
+// does not exist or is listed twice.
+bool read_gltf_skin(const tinygltf::Model& gltf, int skin_index, bool inverse_binds,
+                    GltfModel& out, std::string& error);
+
 // The first primitive of meshes[mesh_index]; joint indices must be below joint_count.
 bool read_gltf_mesh(const tinygltf::Model& gltf, int mesh_index, size_t joint_count,
                     SkinnedMesh& mesh, std::string& error);
@@ -23,5 +34,3 @@ bool read_gltf_mesh(const tinygltf::Model& gltf, int mesh_index, size_t joint_co
 bool read_gltf_animations(const tinygltf::Model& gltf, GltfModel& out, std::string& error);
 
 }  // namespace romface_gltf
-
-#endif

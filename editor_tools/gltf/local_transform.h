@@ -1,6 +1,5 @@
 // A joint's local transform in parent space, glTF convention: matrix = T * R * S.
-#ifndef ROMFACE_VIEWER_LOCAL_TRANSFORM_H
-#define ROMFACE_VIEWER_LOCAL_TRANSFORM_H
+#pragma once
 
 #include <glm/glm.hpp>
 #include <glm/gtc/quaternion.hpp>
@@ -24,5 +23,3 @@ LocalTransform make_local_transform(const float translation[3], const float rota
                                     const float scale[3]);
 
 }  // namespace romface_gltf
-
-#endif

@@ -1,8 +1,7 @@
 // The bridge to the runtime: the skin's joints as a romface_skeleton_desc (names, parents,
 // rest locals), and romface_transform poses (what romface_solve writes) as LocalTransforms.
 // Bone i of the runtime skeleton is joint i of the skin.
-#ifndef ROMFACE_VIEWER_RUNTIME_SKELETON_H
-#define ROMFACE_VIEWER_RUNTIME_SKELETON_H
+#pragma once
 
 #include <cstdint>
 #include <string>
@@ -41,5 +40,3 @@ void from_romface_pose(const romface_transform* pose, size_t count,
                        std::vector<LocalTransform>& out);
 
 }  // namespace romface_gltf
-
-#endif

@@ -1,8 +1,7 @@
 // Local joint transforms -> model matrices -> skinning matrices. No GL; unit-tested alone.
 // Joints may come in any order (a child before its parent is fine); the evaluation order is
 // fixed once, when the poser is created, and pose() never allocates.
-#ifndef ROMFACE_VIEWER_SKELETON_POSE_H
-#define ROMFACE_VIEWER_SKELETON_POSE_H
+#pragma once
 
 #include <cstddef>
 #include <string>
@@ -47,5 +46,3 @@ class SkeletonPoser {
 };
 
 }  // namespace romface_gltf
-
-#endif

@@ -23,6 +23,14 @@ double millimetres_per_unit(LengthUnit unit) {
   return 1.0;
 }
 
+double metres_per_unit(LengthUnit unit) { return millimetres_per_unit(unit) * 0.001; }
+
+std::optional<double> metres_per_unit(std::string_view units) {
+  const std::optional<LengthUnit> unit = parse_unit(units);
+  if (!unit) return std::nullopt;
+  return metres_per_unit(*unit);
+}
+
 const char* unit_name(LengthUnit unit) {
   switch (unit) {
     case LengthUnit::millimetres: return "mm";

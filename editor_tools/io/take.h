@@ -24,6 +24,11 @@ enum class LengthUnit { millimetres, centimetres, metres };
 
 // Millimetres per one unit (1, 10 or 1000).
 double millimetres_per_unit(LengthUnit unit);
+// Metres per one unit (0.001, 0.01 or 1).
+double metres_per_unit(LengthUnit unit);
+// Metres per one unit of a units text (parse_unit's spellings: a stream's or a .take's units);
+// nullopt when the text names no unit (callers then keep the profile's units: no scaling).
+std::optional<double> metres_per_unit(std::string_view units);
 // "mm", "cm" or "m".
 const char* unit_name(LengthUnit unit);
 // "mm", "cm", "m" in any letter case, with surrounding spaces and NULs ignored (C3D pads them);

@@ -9,7 +9,7 @@
 #include <cstdio>
 #include <cstring>
 
-#include "command.h"
+#include "errors.h"
 
 namespace romface::cli {
 

@@ -8,7 +8,7 @@
 #include <cmath>
 
 #include "animation_sampler.h"
-#include "command.h"
+#include "errors.h"
 #include "skeleton_pose.h"
 
 namespace romface::cli {

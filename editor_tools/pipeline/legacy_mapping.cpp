@@ -7,7 +7,7 @@
 #include <cstdlib>
 #include <map>
 
-#include "command.h"
+#include "errors.h"
 
 namespace romface::cli {
 namespace {

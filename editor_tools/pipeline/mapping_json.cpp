@@ -14,7 +14,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "command.h"
+#include "errors.h"
 
 namespace romface::cli {
 

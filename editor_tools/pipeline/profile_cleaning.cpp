@@ -4,7 +4,7 @@
 #include <sstream>
 
 #include "cli_io.h"
-#include "command.h"
+#include "errors.h"
 
 namespace romface::cli {
 

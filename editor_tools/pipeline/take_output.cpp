@@ -6,7 +6,7 @@
 
 #include "c3d.h"
 #include "cli_io.h"
-#include "command.h"
+#include "errors.h"
 #include "romface/romface.h"
 #include "take_io.h"
 #include "trc_output.h"

@@ -23,7 +23,7 @@ target_link_libraries(romface_imgui_backends PUBLIC PkgConfig::IMGUI glfw ${CMAK
 
 # GL-free code (options, camera, playback, hosting the runtime), shared with the tests; glTF loading and
 # posing come from the editor tools' romface_gltf library (the same code the tools bake with),
-# TRC reading and the UDP receiver from romface_tools_core.
+# take reading, the UDP receiver and the NatNet client from romface_io.
 add_library(romface_viewer_model STATIC
   orbit_camera.cpp
   frame_source.cpp
@@ -38,7 +38,7 @@ add_library(romface_viewer_model STATIC
 )
 target_include_directories(romface_viewer_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(romface_viewer_model PUBLIC glm::glm romface::runtime romface_gltf
-                      romface_tools_core)
+                      romface_io)
 romface_target_warnings(romface_viewer_model)
 
 add_executable(romface_viewer

@@ -2,8 +2,7 @@
 // the mapping, binds them to the model's skeleton (one rig), and keeps one solver per face
 // (face 0 is the main one, face 1 the comparison shown beside it). Every face solves every
 // frame, so switching the comparison on shows a solver with the same history.
-#ifndef ROMFACE_VIEWER_FACE_DRIVER_H
-#define ROMFACE_VIEWER_FACE_DRIVER_H
+#pragma once
 
 #include <cstddef>
 #include <cstdint>
@@ -67,5 +66,3 @@ romface_method method_from_option(const std::string& name);
 const char* method_label(romface_method method);
 
 }  // namespace romface_viewer
-
-#endif

@@ -1,14 +1,13 @@
 // Where marker frames come from. A FrameSource delivers frames in the rig's marker order
 // (romface_rig_marker_name), capture units of the profile, NaN for a missing marker.
 //   TakeSource (take_source.h): a take on disk (TRC, C3D or baked .take), seekable, with a timeline.
-//   LiveSource (live_source.h, on editor_tools/core/stream_receiver.h): frames as they arrive
+//   LiveSource (live_source.h, on editor_tools/io/stream_receiver.h): frames as they arrive
 //   over UDP; frame_count() is 0 and the host calls poll() once per display frame instead of
 //   seeking (headless renders call wait_for_frame() first), and shows live_status().
 // A new live transport (a NatNet client, say) is one more FrameSource with poll(),
 // wait_for_frame() and live_status(), opened by its own open_*_source() factory that
 // RuntimeHost::open() calls for its command-line option; the viewer needs nothing else.
-#ifndef ROMFACE_VIEWER_FRAME_SOURCE_H
-#define ROMFACE_VIEWER_FRAME_SOURCE_H
+#pragma once
 
 #include <cstddef>
 #include <cstdint>
@@ -82,5 +81,3 @@ class FrameSource {
 };
 
 }  // namespace romface_viewer
-
-#endif

@@ -4,19 +4,14 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <optional>
 #include <vector>
 
 #include "stream_receiver.h"
+#include "take.h"
 
 namespace romface_viewer {
 namespace {
-
-double metres_per_unit_of(const std::string& units) {
-  if (units == "cm") return 0.01;
-  if (units == "m") return 1.0;
-  if (units == "mm") return 0.001;
-  return 0.0;  // unknown: take the profile's
-}
 
 std::string count(uint64_t value) { return std::to_string(static_cast<unsigned long long>(value)); }
 
@@ -56,9 +51,11 @@ class LiveSource final : public FrameSource {
     const Clock::time_point now = Clock::now();
     time = std::chrono::duration<double>(now - start_).count();
     const float* latest = receiver_.markers_for_solve(now);
-    const double stream_metres = metres_per_unit_of(receiver_.stream_units());
-    const float scale = stream_metres > 0.0
-                            ? static_cast<float>(stream_metres / profile_metres_per_unit_)
+    // Unknown units: the profile's (no scaling).
+    const std::optional<double> stream_metres =
+        romface::tools::metres_per_unit(receiver_.stream_units());
+    const float scale = stream_metres
+                            ? static_cast<float>(*stream_metres / profile_metres_per_unit_)
                             : 1.0f;
     for (size_t value = 0; value < marker_count_ * 3; ++value)
       markers[value] = latest ? latest[value] * scale : NAN;

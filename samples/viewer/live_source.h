@@ -2,8 +2,7 @@
 // (docs/stream.md). It has no timeline: the host polls it once per display frame and solves
 // at its own clock; a stalled stream delivers all-NaN frames, so the solver's dropout policy
 // (hold, then ease to rest) applies.
-#ifndef ROMFACE_VIEWER_LIVE_SOURCE_H
-#define ROMFACE_VIEWER_LIVE_SOURCE_H
+#pragma once
 
 #include <memory>
 #include <string>
@@ -31,5 +30,3 @@ std::unique_ptr<FrameSource> open_natnet_source(const NatNetSourceOptions& optio
                                                 double profile_metres_per_unit, std::string& error);
 
 }  // namespace romface_viewer
-
-#endif

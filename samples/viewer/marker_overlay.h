@@ -1,7 +1,6 @@
 // The marker overlay, GL-free: each marker's face region (from its name) and colour, and the
 // placement that shows capture-space markers beside the head in model space.
-#ifndef ROMFACE_VIEWER_MARKER_OVERLAY_H
-#define ROMFACE_VIEWER_MARKER_OVERLAY_H
+#pragma once
 
 #include <cstddef>
 #include <string>
@@ -42,5 +41,3 @@ OverlayPlacement fit_overlay(const float* rest, size_t count, const glm::vec3& h
                              const glm::vec3& head_max);
 
 }  // namespace romface_viewer
-
-#endif

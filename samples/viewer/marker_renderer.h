@@ -1,7 +1,6 @@
 // Draws the marker overlay: round points of a fixed size in pixels, one colour each, depth-
 // tested against the faces. GL 3.3 core; destroy() before the context goes.
-#ifndef ROMFACE_VIEWER_MARKER_RENDERER_H
-#define ROMFACE_VIEWER_MARKER_RENDERER_H
+#pragma once
 
 #include <string>
 #include <vector>
@@ -37,5 +36,3 @@ class MarkerRenderer {
 };
 
 }  // namespace romface_viewer
-
-#endif

@@ -1,7 +1,6 @@
 // An offscreen framebuffer for headless screenshots: multisampled colour + depth when the GL
 // offers MSAA, resolved into a single-sample framebuffer that is read back as RGBA8.
-#ifndef ROMFACE_VIEWER_OFFSCREEN_TARGET_H
-#define ROMFACE_VIEWER_OFFSCREEN_TARGET_H
+#pragma once
 
 #include <string>
 #include <vector>
@@ -37,5 +36,3 @@ class OffscreenTarget {
 };
 
 }  // namespace romface_viewer
-
-#endif

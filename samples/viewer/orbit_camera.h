@@ -1,7 +1,6 @@
 // Orbit camera around a target: yaw about +Y (0 looks at the face from +Z), pitch up/down,
 // distance along the view direction. Frames a bounding box at creation.
-#ifndef ROMFACE_VIEWER_ORBIT_CAMERA_H
-#define ROMFACE_VIEWER_ORBIT_CAMERA_H
+#pragma once
 
 #include <glm/glm.hpp>
 
@@ -36,5 +35,3 @@ class OrbitCamera {
 };
 
 }  // namespace romface_viewer
-
-#endif

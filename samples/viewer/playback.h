@@ -1,7 +1,6 @@
 // Take playback, GL-free. Timeline: the play head (play/pause, speed, loop, frame step, scrub).
 // TakePlayback: turns the play head into solved frames, as an engine's per-frame update would.
-#ifndef ROMFACE_VIEWER_PLAYBACK_H
-#define ROMFACE_VIEWER_PLAYBACK_H
+#pragma once
 
 #include <cstddef>
 #include <vector>
@@ -74,5 +73,3 @@ class TakePlayback {
 };
 
 }  // namespace romface_viewer
-
-#endif

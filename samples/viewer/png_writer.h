@@ -1,6 +1,5 @@
 // Writes RGBA8 images as PNG (stb_image_write).
-#ifndef ROMFACE_VIEWER_PNG_WRITER_H
-#define ROMFACE_VIEWER_PNG_WRITER_H
+#pragma once
 
 #include <string>
 #include <vector>
@@ -12,5 +11,3 @@ bool write_png(const std::string& path, int width, int height,
                const std::vector<unsigned char>& rgba, std::string& error);
 
 }  // namespace romface_viewer
-
-#endif

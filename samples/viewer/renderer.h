@@ -2,8 +2,7 @@
 // std140 block of joint matrices, key + fill + rim lighting on a neutral background, as many
 // times per frame as there are faces (each with its own pose and placement).
 // Every call needs the GL context current; destroy() before the context goes.
-#ifndef ROMFACE_VIEWER_RENDERER_H
-#define ROMFACE_VIEWER_RENDERER_H
+#pragma once
 
 #include <cstddef>
 #include <string>
@@ -56,5 +55,3 @@ class Renderer {
 };
 
 }  // namespace romface_viewer
-
-#endif

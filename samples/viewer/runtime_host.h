@@ -1,8 +1,7 @@
 // Everything the viewer needs to host the runtime for one model: the skeleton description from
 // the glTF skin, the FaceDriver (profile, mapping, rig, solvers) and the frame source with its
 // timeline (a take) or its live stream.
-#ifndef ROMFACE_VIEWER_RUNTIME_HOST_H
-#define ROMFACE_VIEWER_RUNTIME_HOST_H
+#pragma once
 
 #include <memory>
 #include <string>
@@ -67,5 +66,3 @@ class RuntimeHost {
 };
 
 }  // namespace romface_viewer
-
-#endif

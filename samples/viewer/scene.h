@@ -1,8 +1,7 @@
 // What one image shows: one or two posed faces side by side (the second to the right of the
 // first) and the marker overlay to the left. Owns the posers and the GL renderers; create() and
 // render() need the GL context current.
-#ifndef ROMFACE_VIEWER_SCENE_H
-#define ROMFACE_VIEWER_SCENE_H
+#pragma once
 
 #include <cstddef>
 #include <string>
@@ -72,5 +71,3 @@ class Scene {
 };
 
 }  // namespace romface_viewer
-
-#endif

@@ -1,6 +1,5 @@
 // GLSL 3.30 sources of the skinned, lit mesh shader and the GL program they build.
-#ifndef ROMFACE_VIEWER_SKIN_SHADER_H
-#define ROMFACE_VIEWER_SKIN_SHADER_H
+#pragma once
 
 #include <string>
 
@@ -25,5 +24,3 @@ constexpr GLuint kJointBlockBinding = 0;
 GLuint create_skin_program(std::string& error);
 
 }  // namespace romface_viewer
-
-#endif

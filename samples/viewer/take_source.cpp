@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <optional>
 #include <vector>
 
 #include "take_io.h"
@@ -18,12 +19,6 @@ std::string file_name_of(const std::string& path) {
 bool ends_with(const std::string& text, const std::string& suffix) {
   return text.size() >= suffix.size() &&
          text.compare(text.size() - suffix.size(), suffix.size(), suffix) == 0;
-}
-
-double metres_per_unit_of(const std::string& units) {
-  if (units == "cm") return 0.01;
-  if (units == "m") return 1.0;
-  return 0.001;
 }
 
 std::string format_rate(double rate_hz) {
@@ -80,8 +75,7 @@ class RawTakeSource final : public FrameSource {
       return false;
     }
     warning = missing_markers_note(path, rig, remap_);
-    unit_scale_ = romface::tools::millimetres_per_unit(take_.units) * 0.001 /
-                  profile_metres_per_unit;
+    unit_scale_ = romface::tools::metres_per_unit(take_.units) / profile_metres_per_unit;
     rate_hz_ = take_.data_rate_hz > 0.0 ? take_.data_rate_hz : 60.0;
     // The Time column when it is usable, else frame / rate.
     times_.resize(take_.frame_count());
@@ -153,8 +147,11 @@ class BakedTakeSource final : public FrameSource {
       return false;
     }
     warning = missing_markers_note(path, rig, remap_);
-    unit_scale_ = static_cast<float>(metres_per_unit_of(romface_take_units(take_)) /
-                                     profile_metres_per_unit);
+    // The runtime refuses a .take with other units than mm, cm or m; unknown would mean the
+    // profile's (no scaling), as for a live stream.
+    const std::optional<double> take_metres =
+        romface::tools::metres_per_unit(romface_take_units(take_));
+    unit_scale_ = take_metres ? static_cast<float>(*take_metres / profile_metres_per_unit) : 1.0f;
     start_time_ = romface_take_frame_time(take_, 0);
     return true;
   }

@@ -2,8 +2,7 @@
 // apart by content; frames RAW: the solver stabilises them with the profile's settings) or a
 // baked .take (romface_take_load_file, frames CLEANED when the take says so). Markers are matched to the rig's by name; the rig markers the
 // take lacks are NaN (missing) in every frame.
-#ifndef ROMFACE_VIEWER_TAKE_SOURCE_H
-#define ROMFACE_VIEWER_TAKE_SOURCE_H
+#pragma once
 
 #include <memory>
 #include <string>
@@ -26,5 +25,3 @@ std::unique_ptr<FrameSource> open_take_source(const std::string& path, const rom
                                               const romface::tools::TakeReadOptions& read_options = {});
 
 }  // namespace romface_viewer
-
-#endif

@@ -1,6 +1,5 @@
 // The viewer's command line.
-#ifndef ROMFACE_VIEWER_VIEWER_OPTIONS_H
-#define ROMFACE_VIEWER_VIEWER_OPTIONS_H
+#pragma once
 
 #include <string>
 #include <vector>
@@ -73,5 +72,3 @@ bool parse_viewer_options(int argc, const char* const* argv, ViewerOptions& opti
                           std::string& error);
 
 }  // namespace romface_viewer
-
-#endif

@@ -1,7 +1,6 @@
 // The interactive viewer's Dear ImGui panel and keyboard shortcuts. Never used headless, so
 // offscreen images do not depend on the UI.
-#ifndef ROMFACE_VIEWER_VIEWER_UI_H
-#define ROMFACE_VIEWER_VIEWER_UI_H
+#pragma once
 
 #include <cstddef>
 
@@ -37,5 +36,3 @@ void draw_face_labels(const RuntimeHost& host, const UiState& state, const glm::
 void record_solve_times(const RuntimeHost& host, UiState& state);
 
 }  // namespace romface_viewer
-
-#endif

@@ -1,4 +1,4 @@
-// libFuzzer target for the C3D reader (editor_tools/core/c3d.h): any bytes either parse to a
+// libFuzzer target for the C3D reader (editor_tools/io/c3d.h): any bytes either parse to a
 // consistent take (sizes agree, no infinite coordinate, one time per frame) or fail with a
 // message; nothing is read out of bounds (ASan) and no arithmetic is undefined (UBSan).
 // Seeds: the real C3D files (tests/fuzz/CMakeLists.txt says how).

@@ -1,4 +1,4 @@
-// libFuzzer target: NatNet packets (editor_tools/core/natnet_packet.h) and the client's handling
+// libFuzzer target: NatNet packets (editor_tools/io/natnet_packet.h) and the client's handling
 // of a datagram sequence (natnet_client.h). Input: byte 0 picks the bitstream (3.0, 3.1, 4.0,
 // 4.1); the rest is read two ways:
 //  1. as one datagram: header, then the payload as a frame, model definitions and server info in

@@ -1,4 +1,4 @@
-// libFuzzer entry for the TRC reader (editor_tools/core/trc.h). Every input is parsed on one
+// libFuzzer entry for the TRC reader (editor_tools/io/trc.h). Every input is parsed on one
 // thread and on a 2-thread pool cut into pieces of any size (min_piece_bytes 1, so even a tiny
 // input is split between the threads); both must give the same take, warnings and error. A take
 // that parses must have consistent sizes, finite times that never decrease, positions that are

@@ -2,10 +2,10 @@
 // so the viewer's .take path can be checked against its TRC path on the same frames.
 #include <cstdio>
 #include <string>
-#include <vector>
 
 #include <romface/romface.h>
 
+#include "take_io.h"
 #include "trc.h"
 
 int main(int argc, char** argv) {
@@ -19,26 +19,19 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s\n", trc_error.to_string().c_str());
     return 1;
   }
-  std::vector<const char*> names;
-  for (const std::string& name : trc.marker_names) names.push_back(name.c_str());
-  const std::vector<float> markers(trc.positions.begin(), trc.positions.end());
-  romface_take_desc desc = {};
-  desc.marker_count = names.size();
-  desc.marker_names = names.data();
-  desc.frame_count = trc.frame_count();
-  desc.rate_hz = trc.data_rate_hz;
-  desc.times = trc.times.data();
-  desc.markers = markers.data();
-  desc.units = romface::tools::unit_name(trc.units);
-  romface_take* take = nullptr;
-  romface_error error;
-  if (romface_take_create(&desc, &take, &error) != ROMFACE_OK ||
-      romface_take_save_file(take, argv[2], &error) != ROMFACE_OK) {
-    std::fprintf(stderr, "%s\n", error.message);
-    romface_take_destroy(take);
+  // The tools' one conversion (times checked: a Time column that is not finite and
+  // non-decreasing gives frame / rate).
+  std::string why;
+  const romface::tools::BakedTake take = romface::tools::make_baked_take(trc, false, why);
+  if (!take) {
+    std::fprintf(stderr, "%s\n", why.c_str());
     return 1;
   }
-  romface_take_destroy(take);
+  romface_error error;
+  if (romface_take_save_file(take.get(), argv[2], &error) != ROMFACE_OK) {
+    std::fprintf(stderr, "%s\n", error.message);
+    return 1;
+  }
   std::printf("wrote %s (%zu frames)\n", argv[2], trc.frame_count());
   return 0;
 }

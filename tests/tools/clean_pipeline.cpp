@@ -587,6 +587,38 @@ TEST_CASE("profile range: with a percentile, eyelid markers keep their min/max (
   CHECK_FALSE(minmax["provenance"]["range"].contains("minmax_markers"));
 }
 
+TEST_CASE("check_settings: more than 64 stable or jaw markers are refused (the rigid fit's limit)") {
+  SyntheticFace face = romface_test::make_synthetic_face();
+  // 65 extra markers, so the lists name markers the take has.
+  romface::tools::Take& take = face.take;
+  const std::size_t frames = take.frame_count(), old_markers = take.marker_count();
+  const std::size_t new_markers = old_markers + 65;
+  std::vector<double> positions(frames * new_markers * 3, 1.0);
+  for (std::size_t f = 0; f < frames; ++f)
+    for (std::size_t c = 0; c < old_markers * 3; ++c)
+      positions[f * new_markers * 3 + c] = take.positions[f * old_markers * 3 + c];
+  std::vector<std::string> extra;
+  for (std::size_t m = 0; m < 65; ++m) extra.push_back("Extra" + std::to_string(m));
+  std::vector<std::string> names = take.marker_names;
+  names.insert(names.end(), extra.begin(), extra.end());
+  take.resize(frames, new_markers);
+  take.marker_names = names;
+  std::copy(positions.begin(), positions.end(), take.positions.begin());
+  CleanSettings s;
+  std::string error;
+  s.stable = extra;
+  CHECK_FALSE(romface::tools::check_settings(take, s, error));
+  CHECK(error == "stable markers: 65 given, at most 64 (the rigid fit's limit)");
+  s.stable.pop_back();  // 64: accepted
+  CHECK(romface::tools::check_settings(take, s, error));
+  s.stable.clear();
+  s.jaw = extra;
+  s.lower_lip = {"FaceRobot_Chin"};
+  CHECK_FALSE(romface::tools::check_settings(take, s, error));
+  CHECK(error == "jaw markers: 65 given, at most 64 (the rigid fit's limit)");
+  CHECK(romface::tools::kMaxFitMarkers == 64);
+}
+
 TEST_CASE("check_settings: unknown markers get a suggestion, rest and filter are checked against the take") {
   const SyntheticFace face = romface_test::make_synthetic_face();
   CleanSettings s;

@@ -1,0 +1,96 @@
+// The bake stage: a take solved with the runtime frame by frame into one glTF animation.
+//
+//   BakeRig rig = load_bake_rig(settings);            // profile, mapping, model, rig, solver
+//   tools::Take take = ...;                           // read, then cleaned like the profile
+//   const RigMarkerRemap remap = remap_rig_markers(rig, take, take_path);
+//   const BakeResult result = solve_take(rig, take, remap, "name");
+//   write_baked_model(rig, result, out_path, inputs);
+//
+// Every failure throws DataError naming the file and the culprit (errors.h).
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+#include <tiny_gltf.h>
+
+#include "gltf_bake.h"
+#include "gltf_model.h"
+#include "profile_cleaning.h"
+#include "romface/romface.h"
+#include "take.h"
+
+namespace romface::cli {
+
+struct BakeSettings {
+  std::string profile_path;
+  std::string mapping_path;
+  std::string model_path;
+  std::string method = "default";  // a romface_method_name, or "default": the mapping's per bone
+};
+
+struct MappingDeleter {
+  void operator()(romface_mapping* mapping) const { romface_mapping_destroy(mapping); }
+};
+struct RigDeleter {
+  void operator()(romface_rig* rig) const { romface_rig_destroy(rig); }
+};
+struct SolverDeleter {
+  void operator()(romface_solver* solver) const { romface_solver_destroy(solver); }
+};
+
+// A driven bone as the mapping drives it: which skeleton bone and which properties.
+struct DrivenBone {
+  std::string name;
+  size_t bone = 0;  // skeleton (skin joint) index
+  int node = -1;    // glTF node index
+  bool translation = false;
+  bool rotation = false;
+};
+
+// What a bake solves with: the profile (runtime and JSON), the mapping, the model to write back
+// (one glTF parse: its skin is the runtime skeleton), the rig and the solver.
+struct BakeRig {
+  LoadedProfile profile;
+  std::unique_ptr<romface_mapping, MappingDeleter> mapping;
+  tinygltf::Model gltf;
+  romface_gltf::GltfModel model;
+  std::unique_ptr<romface_rig, RigDeleter> rig;
+  std::unique_ptr<romface_solver, SolverDeleter> solver;
+  std::vector<DrivenBone> bones;  // the mapping's bones, in its order
+};
+
+// Loads the profile, the mapping and the model, binds the rig, creates the solver.
+BakeRig load_bake_rig(const BakeSettings& settings);
+
+// Rig marker i comes from take marker `take_marker[i]` (-1: the take lacks it; solved as
+// missing); `lacking` names those, comma separated. Throws DataError "<take_path>: the take has
+// none of the profile's markers (e.g. "<first>")" when it lacks them all.
+struct RigMarkerRemap {
+  std::vector<int> take_marker;
+  std::string lacking;
+  size_t lacking_count = 0;
+};
+RigMarkerRemap remap_rig_markers(const BakeRig& rig, const tools::Take& take,
+                                 const std::string& take_path);
+
+// Key times from the take's Time column, starting at 0; frame / rate if they do not increase
+// (as floats: glTF key times must increase strictly).
+std::vector<double> key_times(const tools::Take& take);
+
+// The solved take: the animation (a channel per driven bone property) and per-bone clamp counts.
+struct BakeResult {
+  BakedAnimation animation;
+  std::vector<double> times;          // key_times(take)
+  std::vector<size_t> clamped_frames;  // per driven bone: frames it was clamped
+  size_t frames_any_clamped = 0;
+  double solve_seconds = 0.0;          // inside romface_solve
+};
+// Solves every frame of `take` (cleaned: ROMFACE_FRAME_CLEANED). Throws DataError "<take_path>:
+// frame N: <result>" when the solver fails.
+BakeResult solve_take(const BakeRig& rig, const tools::Take& take, const RigMarkerRemap& remap,
+                      const std::string& take_path, const std::string& animation_name);
+
+}  // namespace romface::cli
