@@ -41,7 +41,8 @@ add_library(romface_clean STATIC
   clean/clean.cpp
 )
 target_include_directories(romface_clean PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/clean)
-target_link_libraries(romface_clean PUBLIC romface_io nlohmann_json::nlohmann_json)
+target_link_libraries(romface_clean PUBLIC romface_io nlohmann_json::nlohmann_json
+                      PRIVATE $<BUILD_INTERFACE:romface_runtime_shared>)  # json_text.h
 romface_target_warnings(romface_clean)
 
 add_library(romface_tools_core INTERFACE)

@@ -16,6 +16,7 @@
 #include "big_alloc.h"
 #include "butterworth.h"
 #include "event_filter.h"
+#include "json_text.h"
 #include "parallel.h"
 #include "romface/romface.h"
 
@@ -172,18 +173,19 @@ struct BlockReader {
   }
 
   bool number(const Json& value, const std::string& path, double& out) {
-    if (!value.is_number()) return fail(path, "expected a number");
+    if (!value.is_number()) return fail(path, "expected a number, found " + json_text::describe(value));
     out = value.get<double>();
     if (!std::isfinite(out)) return fail(path, "expected a finite number");
     return true;
   }
 
   bool names(const Json& value, const std::string& path, std::vector<std::string>& out) {
-    if (!value.is_array()) return fail(path, "expected an array of marker names");
+    if (!value.is_array())
+      return fail(path, "expected an array of marker names, found " + json_text::describe(value));
     out.clear();
     for (std::size_t i = 0; i < value.size(); ++i) {
       if (!value[i].is_string() || value[i].get<std::string>().empty())
-        return fail(path + "[" + std::to_string(i) + "]", "expected a non-empty marker name");
+        return fail(json_text::index_path(path, i), "expected a non-empty marker name");
       out.push_back(value[i].get<std::string>());
     }
     return true;
@@ -191,7 +193,7 @@ struct BlockReader {
 
   bool string_is(const Json& value, const std::string& path,
                  const std::vector<std::string>& allowed, std::string& out) {
-    if (!value.is_string()) return fail(path, "expected a string");
+    if (!value.is_string()) return fail(path, "expected a string, found " + json_text::describe(value));
     out = value.get<std::string>();
     std::string list;
     for (const std::string& a : allowed) {
@@ -390,7 +392,8 @@ bool cleaning_from_json(const nlohmann::json& cleaning, CleanSettings& out, std:
       s.order = static_cast<int>(n);
     }
     if (const Json* z = member(*f, "zero_phase")) {
-      if (!z->is_boolean()) return r.fail(path + ".zero_phase", "expected true or false");
+      if (!z->is_boolean())
+        return r.fail(path + ".zero_phase", "expected true or false, found " + json_text::describe(*z));
       if (!z->get<bool>()) return r.fail(path + ".zero_phase", "only zero-phase filtering is supported");
     }
   }

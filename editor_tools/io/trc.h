@@ -94,11 +94,18 @@ struct TrcWriteOptions {
   bool missing_as_nan = false;   // write missing samples as "NaN" instead of empty fields
 };
 
-// Format a take as TRC text (LF line endings, the standard 5-line header, a blank line, rows).
-// Times are written in their shortest round-trip form.
+// Writes `take` as TRC to `sink` (LF line endings, the standard 5-line header, a blank line,
+// rows; times in their shortest round-trip fixed form). Rows are formatted a few hundred at a
+// time, on `parallel`'s threads when given, and handed to `sink` in order: the bytes do not
+// depend on the thread count and a long take is never held whole as text. False as soon as
+// `sink` returns false. The one TRC writer: format_trc, save_trc and the CLI's outputs use it.
+bool write_trc(const Take& take, const TrcWriteOptions& options, const ByteSink& sink,
+               Parallel* parallel = nullptr);
+
+// The bytes write_trc writes, as one string.
 std::string format_trc(const Take& take, const TrcWriteOptions& options = {});
 
-// Write atomically: the text goes to a temporary file beside path (take.h's
+// Write atomically: the text (write_trc's, streamed) goes to a temporary file beside path (take.h's
 // write_file_atomically) which is then renamed over path, so a reader
 // never sees a half-written file. On failure returns false and fills error (the temp is removed).
 bool save_trc(const std::string& path, const Take& take, TakeError& error,

@@ -511,6 +511,15 @@ TEST_CASE("cleaning block: errors name the JSON path and the culprit") {
         "cleaning.rest.last_frame: is before first_frame");
   CHECK(fails(R"({"stabilisation": {}})") == "cleaning.stabilisation: missing \"markers\"");
   CHECK(fails(R"([1])") == "cleaning: expected an object");
+  // Type errors say what was found, as the runtime's loaders do (runtime/shared/json_text.h).
+  CHECK(fails(R"({"filter": {"cutoff_hz": "10"}})") ==
+        "cleaning.filter.cutoff_hz: expected a number, found a string");
+  CHECK(fails(R"({"filter": {"type": 2, "cutoff_hz": 3}})") ==
+        "cleaning.filter.type: expected a string, found a number");
+  CHECK(fails(R"({"filter": {"cutoff_hz": 3, "zero_phase": "yes"}})") ==
+        "cleaning.filter.zero_phase: expected true or false, found a string");
+  CHECK(fails(R"({"stabilisation": {"markers": {"a": 1}}})") ==
+        "cleaning.stabilisation.markers: expected an array of marker names, found an object");
   // The example of docs/formats.md, comments and nulls are fine.
   REQUIRE(romface::tools::cleaning_from_json(
       nlohmann::json::parse(R"({"_note": 1, "filter": {"type": "butterworth", "order": 4, "cutoff_hz": 10}, "gap_fill": null})"),

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <string>
 
+#include "parallel.h"
 #include "trc.h"
 
 using romface::tools::Take;
@@ -110,4 +111,45 @@ TEST_CASE("save_trc into a missing directory fails cleanly") {
   REQUIRE_FALSE(romface::tools::save_trc("/nonexistent/dir/out.trc", take, error));
   CHECK(error.file == "/nonexistent/dir/out.trc");
   CHECK_THAT(error.message, Catch::StartsWith("cannot create /nonexistent/dir/out.trc.tmp"));
+}
+
+TEST_CASE("write_trc: the same bytes in pieces on a pool as in one string, huge values fixed") {
+  Take take;
+  take.source_name = "pieces.trc";
+  take.data_rate_hz = 120.0;
+  const std::size_t frames = 2000, markers = 3;  // several rounds of 256-row pieces
+  take.resize(frames, markers);
+  take.marker_names = {"A", "B", "C"};
+  for (std::size_t f = 0; f < frames; ++f) {
+    take.frame_numbers[f] = static_cast<long>(f) + 1;
+    take.times[f] = static_cast<double>(f) / 120.0;
+    for (std::size_t c = 0; c < markers * 3; ++c)
+      take.positions[f * markers * 3 + c] =
+          (f % 97 == 3 && c == 4) ? std::nan("") : std::sin(static_cast<double>(f * 9 + c)) * 123.456789;
+  }
+  take.positions[5 * markers * 3 + 1] = 1e300;  // fixed: 301 digits and 6 decimals
+  const std::string whole = romface::tools::format_trc(take);
+  romface::tools::Parallel pool(3);
+  std::string pieces;
+  std::size_t calls = 0;
+  REQUIRE(romface::tools::write_trc(take, TrcWriteOptions{}, [&](const void* bytes, std::size_t size) {
+    pieces.append(static_cast<const char*>(bytes), size);
+    ++calls;
+    return true;
+  }, &pool));
+  CHECK(calls > 3);
+  CHECK(pieces == whole);
+  // The huge sample's field: its 301 integer digits (the double's exact value) and 6 decimals.
+  const std::size_t huge = whole.find("\t100000000000000005");
+  REQUIRE(huge != std::string::npos);
+  const std::size_t huge_end = whole.find('\t', huge + 1);
+  CHECK(huge_end - huge - 1 == 301 + 1 + 6);
+  CHECK(whole.compare(huge_end - 7, 7, ".000000") == 0);
+  // A sink that fails stops the writer.
+  CHECK_FALSE(romface::tools::write_trc(take, TrcWriteOptions{},
+                                        [](const void*, std::size_t) { return false; }));
+  // Missing samples as "NaN" when asked.
+  TrcWriteOptions nan_options;
+  nan_options.missing_as_nan = true;
+  CHECK(romface::tools::format_trc(take, nan_options).find("\tNaN\t") != std::string::npos);
 }
