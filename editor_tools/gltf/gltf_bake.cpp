@@ -14,13 +14,6 @@
 namespace romface::cli {
 namespace {
 
-bool is_glb(const std::string& path) {
-  std::ifstream file(path, std::ios::binary);
-  char magic[4] = {};
-  file.read(magic, 4);
-  return file.gcount() == 4 && std::memcmp(magic, "glTF", 4) == 0;
-}
-
 // Appends `bytes` to the buffer, first padding it to a multiple of 4 (float alignment);
 // returns the offset the bytes start at.
 size_t append_aligned(std::vector<unsigned char>& buffer, const void* bytes, size_t size) {
@@ -79,18 +72,9 @@ bool read_gltf_skeleton(const tinygltf::Model& gltf, romface_gltf::GltfModel& ou
 }
 
 bool read_gltf(const std::string& path, tinygltf::Model& model, std::string& error) {
-  std::ifstream probe(path, std::ios::binary);
-  if (!probe) {
-    error = path + ": cannot open the file";
-    return false;
-  }
-  probe.close();
-  tinygltf::TinyGLTF loader;
-  std::string warning;
   bool ok = false;
   try {
-    ok = is_glb(path) ? loader.LoadBinaryFromFile(&model, &error, &warning, path)
-                      : loader.LoadASCIIFromFile(&model, &error, &warning, path);
+    ok = romface_gltf::load_tinygltf(path, model, error);
   } catch (const std::exception& exception) {
     error = exception.what();
   }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <exception>
+#include <cstring>
 #include <fstream>
 #include <utility>
 
@@ -13,18 +14,6 @@
 
 namespace romface_gltf {
 namespace {
-
-enum class FileKind { unreadable, glb, other };
-
-FileKind file_kind(const std::string& path) {
-  std::ifstream file(path, std::ios::binary);
-  if (!file) return FileKind::unreadable;
-  char magic[4] = {};
-  file.read(magic, 4);
-  const bool glb = file.gcount() == 4 && magic[0] == 'g' && magic[1] == 'l' &&
-                   magic[2] == 'T' && magic[3] == 'F';
-  return glb ? FileKind::glb : FileKind::other;
-}
 
 LocalTransform node_rest_local(const tinygltf::Node& node) {
   if (node.matrix.size() == 16) {
@@ -57,23 +46,8 @@ glm::mat4 node_world(const GltfModel& model, int node) {
 }
 
 bool load(const std::string& path, GltfModel& out, std::string& error) {
-  tinygltf::TinyGLTF loader;
   tinygltf::Model gltf;
-  std::string warning;
-  const FileKind kind = file_kind(path);
-  if (kind == FileKind::unreadable) {
-    error = "cannot open the file";
-    return false;
-  }
-  const bool binary = kind == FileKind::glb;
-  const bool loaded = binary ? loader.LoadBinaryFromFile(&gltf, &error, &warning, path)
-                             : loader.LoadASCIIFromFile(&gltf, &error, &warning, path);
-  if (!loaded) {
-    if (error.empty()) error = "tinygltf could not load the file";
-    while (!error.empty() && (error.back() == '\n' || error.back() == ' ')) error.pop_back();
-    return false;
-  }
-  error.clear();
+  if (!load_tinygltf(path, gltf, error)) return false;
   out = GltfModel();
   out.source_path = path;
   if (!read_gltf_nodes(gltf, out, error)) return false;
@@ -193,6 +167,29 @@ bool read_gltf_skin(const tinygltf::Model& gltf, int skin_index, bool inverse_bi
     if (inverse_binds && joint.parent == -1 && parent_node != -1)
       joint.root_parent_world = node_world(out, parent_node);
   }
+  return true;
+}
+
+bool load_tinygltf(const std::string& path, tinygltf::Model& gltf, std::string& error) {
+  std::ifstream file(path, std::ios::binary);
+  if (!file) {
+    error = "cannot open the file";
+    return false;
+  }
+  char magic[4] = {};
+  file.read(magic, 4);
+  const bool binary = file.gcount() == 4 && std::memcmp(magic, "glTF", 4) == 0;
+  file.close();
+  tinygltf::TinyGLTF loader;
+  std::string warning;
+  const bool loaded = binary ? loader.LoadBinaryFromFile(&gltf, &error, &warning, path)
+                             : loader.LoadASCIIFromFile(&gltf, &error, &warning, path);
+  if (!loaded) {
+    while (!error.empty() && (error.back() == '\n' || error.back() == ' ')) error.pop_back();
+    if (error.empty()) error = "tinygltf could not load the file";
+    return false;
+  }
+  error.clear();
   return true;
 }
 

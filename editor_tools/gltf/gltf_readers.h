@@ -14,6 +14,10 @@ namespace romface_gltf {
 struct GltfModel;
 struct SkinnedMesh;
 
+// Reads a .glb (by its "glTF" magic) or .gltf file with tinygltf. False with the reason, without
+// the path ("cannot open the file", tinygltf's message); tinygltf may throw.
+bool load_tinygltf(const std::string& path, tinygltf::Model& gltf, std::string& error);
+
 // Every node (name, parent, children, rest local, mesh, skin) into out.nodes; refuses a child
 // that does not exist, a node with two parents and a cycle. Shared by load_gltf_model and
 // bake's read_gltf_skeleton (gltf_bake.h).
