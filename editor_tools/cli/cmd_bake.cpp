@@ -14,6 +14,7 @@
 #include "method_names.h"
 #include "romface/romface.h"
 #include "take_flags.h"
+#include "take_output.h"
 #include "take_io.h"
 
 namespace romface::cli {
@@ -33,15 +34,6 @@ std::string file_stem(const std::string& path) {
   const size_t dot = name.find_last_of('.');
   if (dot != std::string::npos && dot > 0) name.resize(dot);
   return name;
-}
-
-void save_cleaned_take(const tools::Take& take, const std::string& path) {
-  std::string why;
-  const tools::BakedTake baked = tools::make_baked_take(take, true, why);
-  if (!baked) throw DataError{path + ": " + why};
-  romface_error error;
-  if (romface_take_save_file(baked.get(), path.c_str(), &error) != ROMFACE_OK)
-    throw DataError{error.message};
 }
 
 // The summary on stdout: frames, cleaning, each bone's channels and clamped frames, timing.
@@ -113,7 +105,8 @@ int run_bake(const BakeOptions& options) {
       throw DataError{options.out_path + ": " + message};
   }
   write_file_atomic(options.out_path, glb_bytes(rig.gltf), inputs);
-  if (!options.take_out_path.empty()) save_cleaned_take(take, options.take_out_path);
+  if (!options.take_out_path.empty())
+    write_baked_take(options.take_out_path, take, true, false, inputs);
   print_bake_summary(options, rig, take, clean_report, result);
   return kExitOk;
 }

@@ -45,7 +45,7 @@ void save_baked(const std::string& path, const tools::Take& take, bool cleaned,
   if (!baked) throw DataError{path + ": " + why};
   romface_error error{};
   if (romface_take_save_file(baked.get(), path.c_str(), &error) != ROMFACE_OK)
-    throw DataError{path + ": " + error.message};
+    throw DataError{error.message};  // the runtime's message names the file
 }
 
 }  // namespace

@@ -107,6 +107,10 @@ TEST_CASE("convert: usage errors exit 2, data errors exit 1, and leave no file b
        "romface convert: " + tmp("nope.trc") + ": cannot open: No such file or directory"},
       {q(kJawTake) + " -o " + q(tmp("no/such/folder/x.c3d")), 1,
        "romface convert: " + tmp("no/such/folder/x.c3d") + ": cannot write: No such file or directory"},
+      // The file named once (the runtime's message names it).
+      {q(kJawTake) + " -o " + q(tmp("no/such/folder/x.take")), 1,
+       "romface convert: " + tmp("no/such/folder/x.take") + ": cannot create temporary file \"" +
+           tmp("no/such/folder/x.take") + ".tmp."},
   };
   for (const Case& c : cases) {
     INFO("romface convert " << c.args);
