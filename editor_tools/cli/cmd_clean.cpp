@@ -57,11 +57,7 @@ int run_clean(CleanOptions& o) {
       throw UsageError{"--profile brings its own cleaning settings: give either --profile or "
                        "cleaning flags, not both"};
     profile = load_profile(o.profile_path);
-    const auto cleaning = profile.json.find("cleaning");
-    std::string error;
-    if (cleaning != profile.json.end() && !cleaning->is_null() &&
-        !tools::cleaning_from_json(*cleaning, settings, error))
-      throw DataError{o.profile_path + ": " + error};
+    settings = cleaning_of(profile);
   } else {
     settings = cleaning_settings(o.flags);
   }

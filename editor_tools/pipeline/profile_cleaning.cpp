@@ -28,15 +28,19 @@ LoadedProfile load_profile(const std::string& path) {
   return out;
 }
 
-tools::CleanReport clean_take_like_profile(tools::Take& take, const std::string& take_path,
-                                           const LoadedProfile& profile) {
+tools::CleanSettings cleaning_of(const LoadedProfile& profile) {
   tools::CleanSettings settings;
   const auto cleaning = profile.json.find("cleaning");
-  if (cleaning != profile.json.end() && !cleaning->is_null()) {
-    std::string error;
-    if (!tools::cleaning_from_json(*cleaning, settings, error))
-      throw DataError{profile.path + ": cleaning: " + error};
-  }
+  std::string error;
+  if (cleaning != profile.json.end() && !cleaning->is_null() &&
+      !tools::cleaning_from_json(*cleaning, settings, error))
+    throw DataError{profile.path + ": " + error};  // error starts with "cleaning."
+  return settings;
+}
+
+tools::CleanReport clean_take_like_profile(tools::Take& take, const std::string& take_path,
+                                           const LoadedProfile& profile) {
+  const tools::CleanSettings settings = cleaning_of(profile);
   tools::CleanReport report;
   std::string error;
   Progress progress("clean", 1000);

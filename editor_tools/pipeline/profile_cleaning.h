@@ -27,6 +27,10 @@ struct LoadedProfile {
 
 LoadedProfile load_profile(const std::string& path);
 
+// The profile's "cleaning" block as settings (none: no gap fill, no filter). Throws DataError
+// "<profile path>: <the reader's message, with its JSON path>" when the block is invalid.
+tools::CleanSettings cleaning_of(const LoadedProfile& profile);
+
 // Cleans `take` in place with the profile's "cleaning" block (none: no gap fill, no filter) and
 // the profile's stabilisation and hierarchy.
 tools::CleanReport clean_take_like_profile(tools::Take& take, const std::string& take_path,

@@ -362,6 +362,19 @@ TEST_CASE("bake: usage and data errors", "[bake]") {
     const auto r = romface_test::run_process(bake_command(kJawTake, f.profile));
     CHECK(r.exit_code == 2);
   }
+  SECTION("a bad cleaning block names the profile and the JSON path once") {
+    json profile = f.profile_json;
+    profile["cleaning"]["filter"] = {{"cutoff_hz", 10}, {"order", 13}};
+    const std::string bad = kTmp + "/bad_cleaning.profile.json";
+    write_text(bad, profile.dump());
+    const auto r = romface_test::run_process(std::string(ROMFACE_CLI) + " bake " + shell_quote(kJawTake) +
+                                             " --profile " + shell_quote(bad) + " --mapping " +
+                                             shell_quote(f.mapping) + " --model " + shell_quote(kModel) +
+                                             " -o " + shell_quote(out));
+    INFO(r.err);
+    CHECK(r.exit_code == 1);
+    CHECK(r.err == "romface bake: " + bad + ": cleaning.filter.order: must be between 1 and 12\n");
+  }
 }
 
 TEST_CASE("bake: a 5747-frame x 37-marker take bakes (whole process, time printed)", "[bake][speed]") {
