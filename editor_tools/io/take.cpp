@@ -77,6 +77,25 @@ void Take::resize(std::size_t frames, std::size_t markers) {
   positions.assign(frames * markers * 3, std::numeric_limits<double>::quiet_NaN());
 }
 
+std::vector<double> times_from_zero(const Take& take, double rate_hz, bool strictly_as_floats) {
+  const std::size_t frames = take.frame_count();
+  std::vector<double> times(frames);
+  bool usable = true;
+  for (std::size_t frame = 0; frame < frames; ++frame) {
+    times[frame] = take.times[frame] - take.times[0];
+    if (!std::isfinite(times[frame]))
+      usable = false;
+    else if (frame > 0 && strictly_as_floats)
+      usable = usable && static_cast<float>(times[frame]) > static_cast<float>(times[frame - 1]);
+    else if (frame > 0)
+      usable = usable && !(times[frame] < times[frame - 1]);
+  }
+  if (!usable)
+    for (std::size_t frame = 0; frame < frames; ++frame)
+      times[frame] = static_cast<double>(frame) / rate_hz;
+  return times;
+}
+
 std::string TakeError::to_string() const {
   std::string out = file.empty() ? std::string("<take>") : file;
   if (line > 0) {

@@ -81,6 +81,11 @@ struct Take {
   void resize(std::size_t frames, std::size_t markers);
 };
 
+// The take's times from 0 (each minus the first) when they are finite and do not decrease (with
+// `strictly_as_floats`: increase strictly once rounded to float, as glTF key times must), else
+// frame / rate_hz. The one rule the viewer's playback and bake's key times share.
+std::vector<double> times_from_zero(const Take& take, double rate_hz, bool strictly_as_floats);
+
 // Rescales a take's positions to `to` (units and units_text follow; NaN stays NaN).
 void convert_units(Take& take, LengthUnit to);
 

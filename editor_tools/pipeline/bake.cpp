@@ -133,19 +133,7 @@ RigMarkerRemap remap_rig_markers(const BakeRig& rig, const tools::Take& take,
 }
 
 std::vector<double> key_times(const tools::Take& take) {
-  const size_t frames = take.frame_count();
-  std::vector<double> times(frames);
-  bool increasing = true;
-  for (size_t frame = 0; frame < frames; ++frame) {
-    times[frame] = take.times[frame] - take.times[0];
-    if (!std::isfinite(times[frame]) ||
-        (frame > 0 && !(static_cast<float>(times[frame]) > static_cast<float>(times[frame - 1]))))
-      increasing = false;
-  }
-  if (!increasing)
-    for (size_t frame = 0; frame < frames; ++frame)
-      times[frame] = static_cast<double>(frame) / take.data_rate_hz;
-  return times;
+  return tools::times_from_zero(take, take.data_rate_hz, true);
 }
 
 BakeResult solve_take(const BakeRig& rig, const tools::Take& take, const RigMarkerRemap& remap,

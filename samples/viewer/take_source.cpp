@@ -78,16 +78,7 @@ class RawTakeSource final : public FrameSource {
     unit_scale_ = romface::tools::metres_per_unit(take_.units) / profile_metres_per_unit;
     rate_hz_ = take_.data_rate_hz > 0.0 ? take_.data_rate_hz : 60.0;
     // The Time column when it is usable, else frame / rate.
-    times_.resize(take_.frame_count());
-    bool increasing = true;
-    for (size_t frame = 0; frame < times_.size(); ++frame) {
-      times_[frame] = take_.times[frame] - take_.times[0];
-      if (!std::isfinite(times_[frame]) || (frame > 0 && times_[frame] < times_[frame - 1]))
-        increasing = false;
-    }
-    if (!increasing)
-      for (size_t frame = 0; frame < times_.size(); ++frame)
-        times_[frame] = static_cast<double>(frame) / rate_hz_;
+    times_ = romface::tools::times_from_zero(take_, rate_hz_, false);
     return true;
   }
 

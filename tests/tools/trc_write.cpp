@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "parallel.h"
 #include "trc.h"
@@ -152,4 +153,24 @@ TEST_CASE("write_trc: the same bytes in pieces on a pool as in one string, huge 
   TrcWriteOptions nan_options;
   nan_options.missing_as_nan = true;
   CHECK(romface::tools::format_trc(take, nan_options).find("\tNaN\t") != std::string::npos);
+}
+
+TEST_CASE("times_from_zero and metres_per_unit: the rules the viewer and bake share") {
+  Take take;
+  take.resize(3, 1);
+  take.times = {10.0, 10.5, 10.5};  // does not decrease, but does not increase strictly
+  auto times = romface::tools::times_from_zero(take, 4.0, false);
+  CHECK(times == std::vector<double>{0.0, 0.5, 0.5});
+  times = romface::tools::times_from_zero(take, 4.0, true);  // glTF keys: frame / rate
+  CHECK(times == std::vector<double>{0.0, 0.25, 0.5});
+  take.times = {1.0, 0.5, 2.0};  // decreases: frame / rate for both
+  CHECK(romface::tools::times_from_zero(take, 2.0, false) == std::vector<double>{0.0, 0.5, 1.0});
+  take.times = {1.0, std::nan(""), 2.0};
+  CHECK(romface::tools::times_from_zero(take, 2.0, false) == std::vector<double>{0.0, 0.5, 1.0});
+  CHECK(romface::tools::metres_per_unit("mm") == 0.001);
+  CHECK(romface::tools::metres_per_unit("cm") == 0.01);
+  CHECK(romface::tools::metres_per_unit("m") == 1.0);
+  CHECK(romface::tools::metres_per_unit(romface::tools::LengthUnit::centimetres) == 0.01);
+  CHECK_FALSE(romface::tools::metres_per_unit("furlongs").has_value());
+  CHECK_FALSE(romface::tools::metres_per_unit("").has_value());
 }
