@@ -511,6 +511,15 @@ TEST_CASE("cleaning block: errors name the JSON path and the culprit") {
         "cleaning.rest.last_frame: is before first_frame");
   CHECK(fails(R"({"stabilisation": {}})") == "cleaning.stabilisation: missing \"markers\"");
   CHECK(fails(R"([1])") == "cleaning: expected an object");
+  // Type errors say what was found, as the runtime's loaders do (runtime/shared/json_text.h).
+  CHECK(fails(R"({"filter": {"cutoff_hz": "10"}})") ==
+        "cleaning.filter.cutoff_hz: expected a number, found a string");
+  CHECK(fails(R"({"filter": {"type": 2, "cutoff_hz": 3}})") ==
+        "cleaning.filter.type: expected a string, found a number");
+  CHECK(fails(R"({"filter": {"cutoff_hz": 3, "zero_phase": "yes"}})") ==
+        "cleaning.filter.zero_phase: expected true or false, found a string");
+  CHECK(fails(R"({"stabilisation": {"markers": {"a": 1}}})") ==
+        "cleaning.stabilisation.markers: expected an array of marker names, found an object");
   // The example of docs/formats.md, comments and nulls are fine.
   REQUIRE(romface::tools::cleaning_from_json(
       nlohmann::json::parse(R"({"_note": 1, "filter": {"type": "butterworth", "order": 4, "cutoff_hz": 10}, "gap_fill": null})"),
@@ -585,6 +594,38 @@ TEST_CASE("profile range: with a percentile, eyelid markers keep their min/max (
   const auto minmax = profile_of({&take}, settings, RangeChoice{});
   CHECK(lid_min(minmax, lid) == lowest_lid);
   CHECK_FALSE(minmax["provenance"]["range"].contains("minmax_markers"));
+}
+
+TEST_CASE("check_settings: more than 64 stable or jaw markers are refused (the rigid fit's limit)") {
+  SyntheticFace face = romface_test::make_synthetic_face();
+  // 65 extra markers, so the lists name markers the take has.
+  romface::tools::Take& take = face.take;
+  const std::size_t frames = take.frame_count(), old_markers = take.marker_count();
+  const std::size_t new_markers = old_markers + 65;
+  std::vector<double> positions(frames * new_markers * 3, 1.0);
+  for (std::size_t f = 0; f < frames; ++f)
+    for (std::size_t c = 0; c < old_markers * 3; ++c)
+      positions[f * new_markers * 3 + c] = take.positions[f * old_markers * 3 + c];
+  std::vector<std::string> extra;
+  for (std::size_t m = 0; m < 65; ++m) extra.push_back("Extra" + std::to_string(m));
+  std::vector<std::string> names = take.marker_names;
+  names.insert(names.end(), extra.begin(), extra.end());
+  take.resize(frames, new_markers);
+  take.marker_names = names;
+  std::copy(positions.begin(), positions.end(), take.positions.begin());
+  CleanSettings s;
+  std::string error;
+  s.stable = extra;
+  CHECK_FALSE(romface::tools::check_settings(take, s, error));
+  CHECK(error == "stable markers: 65 given, at most 64 (the rigid fit's limit)");
+  s.stable.pop_back();  // 64: accepted
+  CHECK(romface::tools::check_settings(take, s, error));
+  s.stable.clear();
+  s.jaw = extra;
+  s.lower_lip = {"FaceRobot_Chin"};
+  CHECK_FALSE(romface::tools::check_settings(take, s, error));
+  CHECK(error == "jaw markers: 65 given, at most 64 (the rigid fit's limit)");
+  CHECK(romface::tools::kMaxFitMarkers == 64);
 }
 
 TEST_CASE("check_settings: unknown markers get a suggestion, rest and filter are checked against the take") {

@@ -24,6 +24,11 @@ enum class LengthUnit { millimetres, centimetres, metres };
 
 // Millimetres per one unit (1, 10 or 1000).
 double millimetres_per_unit(LengthUnit unit);
+// Metres per one unit (0.001, 0.01 or 1).
+double metres_per_unit(LengthUnit unit);
+// Metres per one unit of a units text (parse_unit's spellings: a stream's or a .take's units);
+// nullopt when the text names no unit (callers then keep the profile's units: no scaling).
+std::optional<double> metres_per_unit(std::string_view units);
 // "mm", "cm" or "m".
 const char* unit_name(LengthUnit unit);
 // "mm", "cm", "m" in any letter case, with surrounding spaces and NULs ignored (C3D pads them);
@@ -75,6 +80,11 @@ struct Take {
   // Resize the position array for the current frame and marker counts (new samples are NaN).
   void resize(std::size_t frames, std::size_t markers);
 };
+
+// The take's times from 0 (each minus the first) when they are finite and do not decrease (with
+// `strictly_as_floats`: increase strictly once rounded to float, as glTF key times must), else
+// frame / rate_hz. The one rule the viewer's playback and bake's key times share.
+std::vector<double> times_from_zero(const Take& take, double rate_hz, bool strictly_as_floats);
 
 // Rescales a take's positions to `to` (units and units_text follow; NaN stays NaN).
 void convert_units(Take& take, LengthUnit to);

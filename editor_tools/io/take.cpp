@@ -23,6 +23,14 @@ double millimetres_per_unit(LengthUnit unit) {
   return 1.0;
 }
 
+double metres_per_unit(LengthUnit unit) { return millimetres_per_unit(unit) * 0.001; }
+
+std::optional<double> metres_per_unit(std::string_view units) {
+  const std::optional<LengthUnit> unit = parse_unit(units);
+  if (!unit) return std::nullopt;
+  return metres_per_unit(*unit);
+}
+
 const char* unit_name(LengthUnit unit) {
   switch (unit) {
     case LengthUnit::millimetres: return "mm";
@@ -67,6 +75,25 @@ void Take::resize(std::size_t frames, std::size_t markers) {
   frame_numbers.resize(frames);
   times.resize(frames);
   positions.assign(frames * markers * 3, std::numeric_limits<double>::quiet_NaN());
+}
+
+std::vector<double> times_from_zero(const Take& take, double rate_hz, bool strictly_as_floats) {
+  const std::size_t frames = take.frame_count();
+  std::vector<double> times(frames);
+  bool usable = true;
+  for (std::size_t frame = 0; frame < frames; ++frame) {
+    times[frame] = take.times[frame] - take.times[0];
+    if (!std::isfinite(times[frame]))
+      usable = false;
+    else if (frame > 0 && strictly_as_floats)
+      usable = usable && static_cast<float>(times[frame]) > static_cast<float>(times[frame - 1]);
+    else if (frame > 0)
+      usable = usable && !(times[frame] < times[frame - 1]);
+  }
+  if (!usable)
+    for (std::size_t frame = 0; frame < frames; ++frame)
+      times[frame] = static_cast<double>(frame) / rate_hz;
+  return times;
 }
 
 std::string TakeError::to_string() const {

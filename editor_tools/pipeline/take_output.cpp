@@ -6,7 +6,7 @@
 
 #include "c3d.h"
 #include "cli_io.h"
-#include "command.h"
+#include "errors.h"
 #include "romface/romface.h"
 #include "take_io.h"
 #include "trc_output.h"
@@ -45,7 +45,7 @@ void save_baked(const std::string& path, const tools::Take& take, bool cleaned,
   if (!baked) throw DataError{path + ": " + why};
   romface_error error{};
   if (romface_take_save_file(baked.get(), path.c_str(), &error) != ROMFACE_OK)
-    throw DataError{path + ": " + error.message};
+    throw DataError{error.message};  // the runtime's message names the file
 }
 
 }  // namespace
