@@ -1,4 +1,4 @@
-// Zero-phase Butterworth low-pass (METHOD.md section 2.2).
+// Zero-phase Butterworth low-pass (docs/method.md section 2.2).
 //
 // Design matches scipy.signal.butter(order, cutoff / (rate / 2)) (analog prototype poles,
 // pre-warped bilinear transform, transfer-function form b/a). filtfilt matches

@@ -1,4 +1,4 @@
-// Cleaning a take and building a performance profile (METHOD.md sections 2 and 3).
+// Cleaning a take and building a performance profile (docs/method.md sections 2 and 3; the order of calls: 2.5).
 //
 // Order: gap fill -> low-pass filter -> head stabilisation -> jaw/lower-lip hierarchy removal.
 // Stabilisation and hierarchy removal are NOT implemented here: the settings are turned into a

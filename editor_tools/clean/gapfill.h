@@ -1,4 +1,4 @@
-// Gap fill (METHOD.md section 2.1): per marker axis, an interpolating cubic spline with
+// Gap fill (docs/method.md section 2.1): per marker axis, an interpolating cubic spline with
 // not-a-knot end conditions through ALL valid samples of the axis (scipy.interpolate.CubicSpline
 // semantics), evaluated in interior gaps of at most max_gap frames. Valid samples are never
 // changed; longer gaps and gaps touching the first or last frame stay missing (NaN) and are
