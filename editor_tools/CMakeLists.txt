@@ -31,7 +31,7 @@ target_compile_features(romface_io PUBLIC cxx_std_17)
 target_include_directories(romface_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/io)
 target_link_libraries(romface_io
   PUBLIC romface::runtime Threads::Threads
-  PRIVATE FastFloat::fast_float)
+  PRIVATE FastFloat::fast_float $<BUILD_INTERFACE:romface_runtime_shared>)  # little_endian.h
 romface_target_warnings(romface_io)
 
 add_library(romface_clean STATIC

@@ -48,7 +48,7 @@ int run_import(const ImportOptions& options) {
 }
 
 const Registration registration(400, [](CLI::App& app) {
-  CLI::App& group = group_subcommand(app, "mapping", "Import, check and derive bone mappings");
+  CLI::App& group = mapping_group(app);
   CLI::App* sub = group.add_subcommand(
       "import", "Convert the thesis' legacy mapping text (Appendix B) to mapping JSON");
   sub->footer(

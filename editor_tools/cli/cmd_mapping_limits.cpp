@@ -81,7 +81,7 @@ int run_limits(const LimitsOptions& options) {
 }
 
 const Registration registration(420, [](CLI::App& app) {
-  CLI::App& group = group_subcommand(app, "mapping", "Import, check and derive bone mappings");
+  CLI::App& group = mapping_group(app);
   CLI::App* sub = group.add_subcommand(
       "limits", "Derive each mapped bone's limits from a range-of-motion clip in the model");
   sub->footer(

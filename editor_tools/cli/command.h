@@ -25,6 +25,8 @@ using Setup = std::function<Command(CLI::App& app)>;
 
 // The group subcommand `name` (e.g. "mapping"), created on first use.
 CLI::App& group_subcommand(CLI::App& app, const std::string& name, const std::string& help);
+// The `mapping` group (import, check, limits), with its one description.
+CLI::App& mapping_group(CLI::App& app);
 
 struct Registration {
   Registration(int order, Setup setup);  // order: position in --help (10, 20, ...)

@@ -25,6 +25,10 @@ CLI::App& group_subcommand(CLI::App& app, const std::string& name, const std::st
   return *group;
 }
 
+CLI::App& mapping_group(CLI::App& app) {
+  return group_subcommand(app, "mapping", "Import, check and derive bone mappings");
+}
+
 }  // namespace romface::cli
 
 int main(int argc, char** argv) {

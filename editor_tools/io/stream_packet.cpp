@@ -9,6 +9,8 @@
 #include <cmath>
 #include <cstring>
 
+#include "little_endian.h"
+
 namespace romface::tools::stream {
 namespace {
 
@@ -19,44 +21,16 @@ constexpr std::size_t kOffsetSession = 8;
 constexpr std::size_t kOffsetPacketSize = 12;
 constexpr std::size_t kOffsetCount = 16;
 
-uint16_t load_u16(const uint8_t* p) { return uint16_t(p[0] | (p[1] << 8)); }
-uint32_t load_u32(const uint8_t* p) {
-  return uint32_t(p[0]) | (uint32_t(p[1]) << 8) | (uint32_t(p[2]) << 16) | (uint32_t(p[3]) << 24);
-}
-uint64_t load_u64(const uint8_t* p) { return uint64_t(load_u32(p)) | (uint64_t(load_u32(p + 4)) << 32); }
-double load_f64(const uint8_t* p) {
-  const uint64_t bits = load_u64(p);
-  double v;
-  std::memcpy(&v, &bits, sizeof v);
-  return v;
-}
-float load_f32(const uint8_t* p) {
-  const uint32_t bits = load_u32(p);
-  float v;
-  std::memcpy(&v, &bits, sizeof v);
-  return v;
-}
-
-void store_u16(uint8_t* p, uint16_t v) {
-  p[0] = uint8_t(v);
-  p[1] = uint8_t(v >> 8);
-}
-void store_u32(uint8_t* p, uint32_t v) {
-  for (int i = 0; i < 4; ++i) p[i] = uint8_t(v >> (8 * i));
-}
-void store_u64(uint8_t* p, uint64_t v) {
-  for (int i = 0; i < 8; ++i) p[i] = uint8_t(v >> (8 * i));
-}
-void store_f64(uint8_t* p, double v) {
-  uint64_t bits;
-  std::memcpy(&bits, &v, sizeof bits);
-  store_u64(p, bits);
-}
-void store_f32(uint8_t* p, float v) {
-  uint32_t bits;
-  std::memcpy(&bits, &v, sizeof bits);
-  store_u32(p, bits);
-}
+using little_endian::load_f32;
+using little_endian::load_f64;
+using little_endian::load_u16;
+using little_endian::load_u32;
+using little_endian::load_u64;
+using little_endian::store_f32;
+using little_endian::store_f64;
+using little_endian::store_u16;
+using little_endian::store_u32;
+using little_endian::store_u64;
 
 void store_header(uint8_t* p, PacketType type, uint32_t session, std::size_t packet_size) {
   std::memcpy(p, kMagic, 4);

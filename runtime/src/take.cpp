@@ -13,6 +13,7 @@
 #include <unordered_map>
 
 #include "common.h"
+#include "little_endian.h"
 
 #if defined(_WIN32)
 #include <fcntl.h>
@@ -75,25 +76,10 @@ uint32_t crc32_update(uint32_t state, const uint8_t* bytes, size_t size) {
 
 // ---- little-endian decoding -------------------------------------------------------------------
 
-uint32_t read_u32(const uint8_t* p) {
-  return static_cast<uint32_t>(p[0]) | static_cast<uint32_t>(p[1]) << 8 |
-         static_cast<uint32_t>(p[2]) << 16 | static_cast<uint32_t>(p[3]) << 24;
-}
-uint64_t read_u64(const uint8_t* p) {
-  return static_cast<uint64_t>(read_u32(p)) | static_cast<uint64_t>(read_u32(p + 4)) << 32;
-}
-float read_f32(const uint8_t* p) {
-  const uint32_t bits = read_u32(p);
-  float value;
-  std::memcpy(&value, &bits, sizeof value);
-  return value;
-}
-double read_f64(const uint8_t* p) {
-  const uint64_t bits = read_u64(p);
-  double value;
-  std::memcpy(&value, &bits, sizeof value);
-  return value;
-}
+uint32_t read_u32(const uint8_t* p) { return little_endian::load_u32(p); }
+uint64_t read_u64(const uint8_t* p) { return little_endian::load_u64(p); }
+float read_f32(const uint8_t* p) { return little_endian::load_f32(p); }
+double read_f64(const uint8_t* p) { return little_endian::load_f64(p); }
 
 size_t padded(size_t size) { return (size + kChunkAlignment - 1) & ~(kChunkAlignment - 1); }
 

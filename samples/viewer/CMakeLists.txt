@@ -46,6 +46,7 @@ add_executable(romface_viewer
   viewer_ui.cpp
   scene.cpp
   skin_shader.cpp
+  gl_program.cpp
   renderer.cpp
   marker_renderer.cpp
   offscreen_target.cpp

@@ -1,5 +1,7 @@
 #include "frame_source.h"
 
+#include <cstdio>
+
 namespace romface_viewer {
 
 size_t FrameSource::frame_at(double time) const {
@@ -15,6 +17,17 @@ size_t FrameSource::frame_at(double time) const {
     else high = middle;
   }
   return low == 0 ? 0 : low - 1;
+}
+
+}  // namespace romface_viewer
+
+namespace romface_viewer {
+
+std::string stalled_message(double seconds_since_frame) {
+  char text[96];
+  std::snprintf(text, sizeof text, "stalled %.1f s: the face holds, then eases to rest",
+                seconds_since_frame);
+  return text;
 }
 
 }  // namespace romface_viewer

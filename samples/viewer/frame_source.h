@@ -9,6 +9,8 @@
 // RuntimeHost::open() calls for its command-line option; the viewer needs nothing else.
 #pragma once
 
+#include <chrono>
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <limits>
@@ -79,5 +81,26 @@ class FrameSource {
   // The last frame whose time is <= `time` (the first frame for earlier times).
   size_t frame_at(double time) const;
 };
+
+// For the live sources: "stalled 1.2 s: the face holds, then eases to rest".
+std::string stalled_message(double seconds_since_frame);
+
+// For the live sources' wait_for_frame: calls `poll()` (1: a new frame is there, -1: none will come,
+// 0: not yet) until it says 1 or -1 or `timeout_seconds` pass, calling `wait(remaining_seconds)` to
+// block for input in between.
+template <typename Poll, typename Wait>
+bool wait_for_new_frame(double timeout_seconds, Poll poll, Wait wait) {
+  using Clock = std::chrono::steady_clock;
+  const Clock::time_point deadline =
+      Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                         std::chrono::duration<double>(std::fmax(timeout_seconds, 0.0)));
+  for (;;) {
+    const int state = poll();
+    if (state != 0) return state > 0;
+    const double remaining = std::chrono::duration<double>(deadline - Clock::now()).count();
+    if (remaining <= 0.0) return false;
+    wait(remaining);
+  }
+}
 
 }  // namespace romface_viewer

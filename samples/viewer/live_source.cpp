@@ -64,16 +64,13 @@ class LiveSource final : public FrameSource {
   }
 
   bool wait_for_frame(double timeout_seconds) override {
-    const Clock::time_point deadline =
-        Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                           std::chrono::duration<double>(std::fmax(timeout_seconds, 0.0)));
-    for (;;) {
-      receiver_.poll();
-      if (receiver_.has_frame() && receiver_.latest().sequence != delivered_sequence_) return true;
-      const double remaining = std::chrono::duration<double>(deadline - Clock::now()).count();
-      if (remaining <= 0.0) return false;
-      receiver_.wait_readable(remaining);
-    }
+    return wait_for_new_frame(
+        timeout_seconds,
+        [this] {
+          receiver_.poll();
+          return receiver_.has_frame() && receiver_.latest().sequence != delivered_sequence_ ? 1 : 0;
+        },
+        [this](double remaining) { receiver_.wait_readable(remaining); });
   }
 
   bool live_status(LiveStatus& status) const override {
@@ -125,12 +122,7 @@ class LiveSource final : public FrameSource {
       return "the stream carries none of the rig's " + std::to_string(marker_count_) +
              " markers: is it the performer's marker set?";
     if (!status.has_frame) return "NAMES received, waiting for frames";
-    if (status.stale) {
-      char text[96];
-      std::snprintf(text, sizeof text, "stalled %.1f s: the face holds, then eases to rest",
-                    status.seconds_since_frame);
-      return text;
-    }
+    if (status.stale) return stalled_message(status.seconds_since_frame);
     return std::string();
   }
 

@@ -1,5 +1,7 @@
 #include "marker_renderer.h"
 
+#include "gl_program.h"
+
 #include <cstddef>
 
 #include <glm/gtc/type_ptr.hpp>
@@ -33,46 +35,12 @@ void main() {
 }
 )";
 
-GLuint compile(GLenum stage, const char* source, std::string& error) {
-  const GLuint shader = glCreateShader(stage);
-  glShaderSource(shader, 1, &source, nullptr);
-  glCompileShader(shader);
-  GLint ok = GL_FALSE;
-  glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
-  if (ok != GL_TRUE) {
-    char log[1024] = {};
-    glGetShaderInfoLog(shader, sizeof log, nullptr, log);
-    error = std::string("marker shader does not compile: ") + log;
-    glDeleteShader(shader);
-    return 0;
-  }
-  return shader;
-}
-
 }  // namespace
 
 bool MarkerRenderer::create(std::string& error) {
   destroy();
-  const GLuint vertex = compile(GL_VERTEX_SHADER, kVertexShader, error);
-  if (!vertex) return false;
-  const GLuint fragment = compile(GL_FRAGMENT_SHADER, kFragmentShader, error);
-  if (!fragment) {
-    glDeleteShader(vertex);
-    return false;
-  }
-  program_ = glCreateProgram();
-  glAttachShader(program_, vertex);
-  glAttachShader(program_, fragment);
-  glLinkProgram(program_);
-  glDeleteShader(vertex);
-  glDeleteShader(fragment);
-  GLint ok = GL_FALSE;
-  glGetProgramiv(program_, GL_LINK_STATUS, &ok);
-  if (ok != GL_TRUE) {
-    error = "marker program does not link";
-    destroy();
-    return false;
-  }
+  program_ = build_gl_program("marker", kVertexShader, kFragmentShader, error);
+  if (!program_) return false;
   view_projection_location_ = glGetUniformLocation(program_, "u_view_projection");
   size_location_ = glGetUniformLocation(program_, "u_size");
   glGenVertexArrays(1, &vertex_array_);

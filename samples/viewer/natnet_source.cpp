@@ -61,18 +61,15 @@ class NatNetSource final : public FrameSource {
   }
 
   bool wait_for_frame(double timeout_seconds) override {
-    const Clock::time_point deadline =
-        Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                           std::chrono::duration<double>(std::fmax(timeout_seconds, 0.0)));
-    for (;;) {
-      client_.poll();
-      if (client_.has_frame() && client_.latest().sequence != delivered_sequence_) return true;
-      if (client_.state() == NatNetState::failed) return false;
-      const double remaining = std::chrono::duration<double>(deadline - Clock::now()).count();
-      if (remaining <= 0.0) return false;
-      // Short waits: the client has requests to repeat while it connects.
-      client_.wait(int(std::fmin(remaining, 0.05) * 1000.0) + 1);
-    }
+    return wait_for_new_frame(
+        timeout_seconds,
+        [this] {
+          client_.poll();
+          if (client_.has_frame() && client_.latest().sequence != delivered_sequence_) return 1;
+          return client_.state() == NatNetState::failed ? -1 : 0;
+        },
+        // Short waits: the client has requests to repeat while it connects.
+        [this](double remaining) { client_.wait(int(std::fmin(remaining, 0.05) * 1000.0) + 1); });
   }
 
   bool live_status(LiveStatus& status) const override {
@@ -110,12 +107,7 @@ class NatNetSource final : public FrameSource {
       return "the marker set \"" + client_.marker_set_name() + "\" carries none of the rig's " +
              std::to_string(marker_count_) + " markers: is it the performer's face (--marker-set)?";
     if (!status.has_frame) return "model definitions received, waiting for frames";
-    if (status.stale) {
-      char text[96];
-      std::snprintf(text, sizeof text, "stalled %.1f s: the face holds, then eases to rest",
-                    status.seconds_since_frame);
-      return text;
-    }
+    if (status.stale) return stalled_message(status.seconds_since_frame);
     return std::string();
   }
 

@@ -1,5 +1,7 @@
 #include "skin_shader.h"
 
+#include "gl_program.h"
+
 #include <vector>
 
 namespace romface_viewer {
@@ -78,54 +80,11 @@ void main() {
 }
 )";
 
-std::string info_log(GLuint object, bool is_program) {
-  GLint length = 0;
-  if (is_program) glGetProgramiv(object, GL_INFO_LOG_LENGTH, &length);
-  else glGetShaderiv(object, GL_INFO_LOG_LENGTH, &length);
-  std::vector<char> log(static_cast<size_t>(length > 1 ? length : 1), '\0');
-  if (is_program) glGetProgramInfoLog(object, length, nullptr, log.data());
-  else glGetShaderInfoLog(object, length, nullptr, log.data());
-  return std::string(log.data());
-}
-
-GLuint compile(GLenum stage, const char* source, std::string& error) {
-  const GLuint shader = glCreateShader(stage);
-  glShaderSource(shader, 1, &source, nullptr);
-  glCompileShader(shader);
-  GLint ok = GL_FALSE;
-  glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
-  if (ok != GL_TRUE) {
-    error = std::string(stage == GL_VERTEX_SHADER ? "vertex" : "fragment") +
-            " shader does not compile: " + info_log(shader, false);
-    glDeleteShader(shader);
-    return 0;
-  }
-  return shader;
-}
-
 }  // namespace
 
 GLuint create_skin_program(std::string& error) {
-  const GLuint vertex = compile(GL_VERTEX_SHADER, kVertexShader, error);
-  if (!vertex) return 0;
-  const GLuint fragment = compile(GL_FRAGMENT_SHADER, kFragmentShader, error);
-  if (!fragment) {
-    glDeleteShader(vertex);
-    return 0;
-  }
-  const GLuint program = glCreateProgram();
-  glAttachShader(program, vertex);
-  glAttachShader(program, fragment);
-  glLinkProgram(program);
-  glDeleteShader(vertex);
-  glDeleteShader(fragment);
-  GLint ok = GL_FALSE;
-  glGetProgramiv(program, GL_LINK_STATUS, &ok);
-  if (ok != GL_TRUE) {
-    error = "skin program does not link: " + info_log(program, true);
-    glDeleteProgram(program);
-    return 0;
-  }
+  const GLuint program = build_gl_program("skin", kVertexShader, kFragmentShader, error);
+  if (!program) return 0;
   const GLuint block = glGetUniformBlockIndex(program, "Joints");
   if (block == GL_INVALID_INDEX) {
     error = "skin program has no Joints uniform block";
