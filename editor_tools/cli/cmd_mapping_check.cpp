@@ -1,6 +1,7 @@
 // `romface mapping check MAPPING.json --model MODEL.glb [--profile PROFILE.json] [--json]`: every
-// problem of a mapping against a model (and a profile), each with its JSON path; then, when there
-// is no error, the runtime's own verdict: load it and bind it to the model's skeleton.
+// problem of a mapping against a model (and a profile), each with its JSON path: the runtime's
+// checker (its loader's rules, then binding to the model's skeleton and the profile's markers)
+// and the command's advice (mapping_check.h).
 #include <cstdio>
 #include <memory>
 
@@ -27,49 +28,25 @@ struct ProfileHandle {
   ~ProfileHandle() { romface_profile_destroy(profile); }
 };
 
-// The runtime's verdict, verbatim: its checker (the loader's walk, then, with a profile, the
-// rig's binding to the skeleton), stopped at the first problem, which is the one
-// romface_mapping_load_memory or romface_rig_create would report.
-void run_runtime(const std::string& text, const CheckCommandOptions& options,
-                 const romface_profile* profile, const romface_gltf::GltfModel& model,
-                 std::vector<Problem>& problems) {
-  const romface_gltf::RuntimeSkeleton skeleton(model);
-  romface_check_desc desc{};
-  desc.source_name = options.mapping.c_str();
-  desc.profile = profile;
-  desc.skeleton = profile ? &skeleton.desc() : nullptr;
-  const auto first = [](void* user, const romface_problem* p) {
-    static_cast<std::vector<Problem>*>(user)->push_back(
-        Problem{Severity::error, p->path, p->full_message, true});
-    return 0;  // stop: the runtime's verdict is its first problem
-  };
-  romface_mapping_check_memory(text.data(), text.size(), &desc, first, &problems);
-}
-
 int run_check(const CheckCommandOptions& options) {
   const std::string text = read_input_file(options.mapping);
   romface_gltf::GltfModel model;
   std::string model_error;
   if (!romface_gltf::load_gltf_model(options.model, model, model_error))
     throw DataError{model_error};
-  const romface_gltf::RuntimeSkeleton runtime_skeleton(model);
-  const SkeletonInfo skeleton = skeleton_info(runtime_skeleton.desc());
+  const romface_gltf::RuntimeSkeleton skeleton(model);
 
   std::vector<Problem> problems;
   ProfileHandle profile;
-  std::vector<std::string> markers;
   if (!options.profile.empty()) {
     romface_error error{};
     if (romface_profile_load_file(options.profile.c_str(), nullptr, &profile.profile, &error) !=
         ROMFACE_OK)
       problems.push_back(Problem{Severity::error, error.path, error.message, true});
-    else
-      for (size_t i = 0; i < romface_profile_marker_count(profile.profile); ++i)
-        markers.push_back(romface_profile_marker_name(profile.profile, i));
   }
   CheckOptions check;
-  check.skeleton = &skeleton;
-  check.profile_markers = profile.profile ? &markers : nullptr;
+  check.skeleton = &skeleton.desc();
+  check.profile = profile.profile;
   check.verbose = options.verbose;
   const std::vector<Problem> found = check_mapping_text(text, options.mapping, check);
   problems.insert(problems.end(), found.begin(), found.end());
@@ -79,11 +56,6 @@ int run_check(const CheckCommandOptions& options) {
     for (const Problem& p : problems) n += p.severity == severity ? 1 : 0;
     return n;
   };
-  bool runtime_ran = false;
-  if (count(Severity::error) == 0) {
-    run_runtime(text, options, profile.profile, model, problems);
-    runtime_ran = true;
-  }
   const size_t errors = count(Severity::error), warnings = count(Severity::warning),
                infos = count(Severity::info);
 
@@ -106,7 +78,7 @@ int run_check(const CheckCommandOptions& options) {
                     p.path.c_str(), p.path.empty() ? "" : ": ", p.message.c_str());
     }
     std::string verdict;
-    if (runtime_ran && errors == 0)
+    if (errors == 0)
       verdict = options.profile.empty()
                     ? "; loads in the runtime (give --profile to bind it to the skeleton too)"
                     : "; loads in the runtime and binds to the skeleton of " + options.model;

@@ -1,12 +1,10 @@
-// `romface mapping check`'s engine: walks a mapping document and lists every problem it finds,
-// each with its JSON path, in the runtime's words, field by field (the runtime's own checker,
-// romface_mapping_check_memory, abandons a whole bone entry at its first problem), with the
-// model's wording for bones and rest positions, and the advice the runtime does not give
-// (locked axes, markers driving several bones, undriven bones). tests/tools/cli_mapping_check.cpp
-// requires every problem of the runtime's checker to be among these.
+// `romface mapping check`'s engine: the runtime's checker (romface_mapping_check_memory with the
+// model's skeleton and the profile) gives every problem the runtime refuses, verbatim and with
+// its JSON path; this adds only the advice the runtime does not give (its lint): locked axes,
+// rotation channels without angle limits, markers driving several bones, undriven bones.
+// tests/tools/cli_mapping_check.cpp requires every problem of the runtime's checker among these.
 #pragma once
 
-#include <array>
 #include <string>
 #include <vector>
 
@@ -25,23 +23,15 @@ struct Problem {
   bool verbatim = false;
 };
 
-// The skeleton the mapping is checked against: names and model-space rest translations,
-// composed exactly as romface_rig_create composes them (joint locals from the skin's roots).
-struct SkeletonInfo {
-  std::vector<std::string> names;
-  std::vector<std::array<double, 3>> rest_model;
-};
-SkeletonInfo skeleton_info(const romface_skeleton_desc& skeleton);
-
 struct CheckOptions {
-  const SkeletonInfo* skeleton = nullptr;                // null: bone names are not checked
-  const std::vector<std::string>* profile_markers = nullptr;  // null: marker names not checked
-  bool verbose = false;                                  // list the model's undriven bones
+  const romface_skeleton_desc* skeleton = nullptr;  // null: bone names are not checked
+  const romface_profile* profile = nullptr;         // null: marker names are not checked
+  bool verbose = false;                             // list the model's undriven bones
 };
 
-// Every problem of the mapping JSON `text` (`source` names it in runtime messages). A syntax
-// error (or a number overflowing a double) is reported alone, with the runtime's message and its
-// line:column.
+// Every problem of the mapping JSON `text` (`source` names it in runtime messages), the bone
+// entries' problems together in entry order. A syntax error (or a number overflowing a double)
+// is reported alone, with the runtime's message and its line:column.
 std::vector<Problem> check_mapping_text(const std::string& text, const std::string& source,
                                         const CheckOptions& options);
 

@@ -40,6 +40,7 @@ struct ParsedMapping {
   float scale = 0.0f;
   float offset[3] = {0.0f, 0.0f, 0.0f};
   std::vector<ParsedBone> bones;
+  std::vector<ParsedBone> refused;  // (checking) entries refused, with the names they gave
   std::vector<std::string> contact_bones;  // upper, lower of each contact
   std::vector<MappingContact> contacts;    // everything but the names
 };
@@ -77,20 +78,33 @@ class MappingParser {
     r_.element([&] { bones = &r_.array(r_.required(doc, "", "bones"), "bones"); });
     if (!bones) return m;  // (checking) constraints name bones: nothing to check them against
     std::unordered_map<std::string, size_t> seen;  // bone name -> index in m.bones
+    std::unordered_map<std::string, size_t> first_entry;  // bone name -> first entry naming it
     for (size_t j = 0; j < bones->size(); ++j) {
       current_bone_.clear();
+      ParsedBone bone;
+      bool read = false;  // the entry is an object: its fields were read
       const bool parsed = r_.element([&] {
-        ParsedBone bone = parse_bone((*bones)[j], index_path("bones", j), m, default_space);
+        bone = parse_bone((*bones)[j], index_path("bones", j), m, default_space);
         bone.bone_data.entry = static_cast<uint32_t>(j);
-        auto earlier = seen.find(bone.bone);
-        if (earlier != seen.end())
-          r_.fail(ROMFACE_ERROR_BONE_DRIVEN_TWICE, field_path(index_path("bones", j), "bone"),
-                  "bone " + in_quotes(bone.bone) + " is already driven by " +
-                      index_path("bones", m.bones[earlier->second].bone_data.entry));
+        read = true;
+        if (!current_bone_.empty()) {  // (checking) also when another field refused the entry
+          const auto earlier = first_entry.emplace(current_bone_, j).first;
+          if (earlier->second != j)
+            part([&] {
+              r_.fail(ROMFACE_ERROR_BONE_DRIVEN_TWICE, field_path(index_path("bones", j), "bone"),
+                      "bone " + in_quotes(bone.bone) + " is already driven by " +
+                          index_path("bones", earlier->second));
+            });
+        }
+        if (!bone_ok_) r_.skip();  // reported field by field
         seen.emplace(bone.bone, m.bones.size());
         m.bones.push_back(std::move(bone));
       });
       if (!parsed && !current_bone_.empty()) refused_.insert(current_bone_);
+      if (!parsed && read) {  // (checking) its names are still checked against the rig's
+        bone.bone = current_bone_;  // "" if the name itself was refused
+        m.refused.push_back(std::move(bone));
+      }
     }
     r_.element([&] {
       if (const Json* constraints = Reader::optional(doc, "constraints"))
@@ -131,152 +145,225 @@ class MappingParser {
     const std::string path = "capture_to_model";
     r_.object(c2m, path);
     r_.check_keys(c2m, path, {"axes", "scale", "offset"});
-    if (const Json* axes = Reader::optional(c2m, "axes")) m.axes = axis_map(*axes, path + ".axes");
-    if (const Json* scale = Reader::optional(c2m, "scale")) {
-      m.scale = r_.number_float(*scale, path + ".scale");
-      if (!(m.scale > 0.0f))
-        r_.fail(ROMFACE_ERROR_INVALID_VALUE, path + ".scale",
-                "scale " + number_text(scale->get<double>()) +
-                    " must be greater than 0 (leave it out to use the profile's units)");
-    }
-    if (const Json* offset = Reader::optional(c2m, "offset"))
-      r_.vec3(*offset, path + ".offset", m.offset);
+    // Each field its own element (checking: all three are read).
+    r_.element([&] {
+      if (const Json* axes = Reader::optional(c2m, "axes")) m.axes = axis_map(*axes, path + ".axes");
+    });
+    r_.element([&] {
+      if (const Json* scale = Reader::optional(c2m, "scale")) {
+        m.scale = r_.number_float(*scale, path + ".scale");
+        if (!(m.scale > 0.0f))
+          r_.fail(ROMFACE_ERROR_INVALID_VALUE, path + ".scale",
+                  "scale " + number_text(scale->get<double>()) +
+                      " must be greater than 0 (leave it out to use the profile's units)");
+      }
+    });
+    r_.element([&] {
+      if (const Json* offset = Reader::optional(c2m, "offset"))
+        r_.vec3(*offset, path + ".offset", m.offset);
+    });
   }
 
+  // Runs one field of the bone entry being read: a problem abandons that field only (checking:
+  // the entry's other fields are still read); the entry is refused at its end (bone_ok_).
+  template <typename Body>
+  void part(Body&& body) {
+    if (!r_.element(std::forward<Body>(body))) bone_ok_ = false;
+  }
+
+  // Every field of a bone entry is its own element (part): a designer sees all of an entry's
+  // problems at once; a check that needs an earlier field which failed is left out quietly.
   ParsedBone parse_bone(const Json& value, const std::string& path, const ParsedMapping& m,
                         LimitSpace default_space) {
     const Json& b = r_.object(value, path);
+    bone_ok_ = true;
     r_.check_keys(b, path,
                   {"bone", "drive", "marker", "markers", "method", "limits", "gain", "saturation",
                    "axes", "rotation"});
     ParsedBone bone;
     MappingBone& data = bone.bone_data;
-    bone.bone = r_.name(r_.required(b, path, "bone"), field_path(path, "bone"), "bone name");
-    current_bone_ = bone.bone;
+    bone.bone = "?";  // in messages while its name is unknown
+    part([&] {
+      bone.bone = r_.name(r_.required(b, path, "bone"), field_path(path, "bone"), "bone name");
+      current_bone_ = bone.bone;
+    });
 
     size_t drive = 0;
-    if (const Json* d = Reader::optional(b, "drive"))
-      drive = r_.choice(*d, field_path(path, "drive"), "drive", kDrives);
+    bool drive_known = true;
+    part([&] {
+      drive_known = false;
+      if (const Json* d = Reader::optional(b, "drive"))
+        drive = r_.choice(*d, field_path(path, "drive"), "drive", kDrives);
+      drive_known = true;
+    });
     data.drive = drive == 0   ? DRIVE_POSITION
                  : drive == 1 ? DRIVE_ROTATION
                               : uint32_t(DRIVE_POSITION | DRIVE_ROTATION);
-    const std::string drive_name = kDrives[drive];
 
     parse_markers(b, path, bone);
 
     data.method = m.default_method;
-    if (const Json* method = Reader::optional(b, "method"))
-      data.method = method_at(r_.choice(*method, field_path(path, "method"), "method", kMethods));
-
-    // Position limits.
-    data.limit_space = default_space;
-    const Json* limits = Reader::optional(b, "limits");
-    if ((data.drive & DRIVE_POSITION) && !limits)
-      r_.fail(
-          ROMFACE_ERROR_MISSING_FIELD, field_path(path, "limits"),
-          "bone " + in_quotes(bone.bone) + " is driven by " + drive_name + " and needs \"limits\"");
-    if (!(data.drive & DRIVE_POSITION) && limits)
-      r_.fail(ROMFACE_ERROR_INVALID_VALUE, field_path(path, "limits"),
-              "bone " + in_quotes(bone.bone) +
-                  " has position limits but drive is \"rotation\" (use drive \"both\")");
-    if (limits) parse_limits(*limits, field_path(path, "limits"), bone);
+    part([&] {
+      if (const Json* method = Reader::optional(b, "method"))
+        data.method = method_at(r_.choice(*method, field_path(path, "method"), "method", kMethods));
+    });
+    parse_bone_limits(b, path, drive_known, default_space, bone);
 
     for (size_t a = 0; a < 3; ++a) data.gain[a] = 1.0f;
-    if (const Json* gain = Reader::optional(b, "gain"))
-      parse_gain(*gain, field_path(path, "gain"), data);
-
+    part([&] {
+      if (const Json* gain = Reader::optional(b, "gain"))
+        parse_gain(*gain, field_path(path, "gain"), data);
+    });
     data.saturation = SATURATION_HARD;
     data.soft_knee = 0.8f;
-    if (const Json* saturation = Reader::optional(b, "saturation"))
-      parse_saturation(*saturation, field_path(path, "saturation"), data);
-
+    part([&] {
+      if (const Json* saturation = Reader::optional(b, "saturation"))
+        parse_saturation(*saturation, field_path(path, "saturation"), data);
+    });
     data.axes = m.axes;
-    if (const Json* axes = Reader::optional(b, "axes"))
-      data.axes = axis_map(*axes, field_path(path, "axes"));
-
-    const Json* rotation = Reader::optional(b, "rotation");
-    if ((data.drive & DRIVE_ROTATION) && !rotation)
-      r_.fail(ROMFACE_ERROR_MISSING_FIELD, field_path(path, "rotation"),
-              "bone " + in_quotes(bone.bone) + " is driven by " + drive_name +
-                  " and needs \"rotation\" channels");
-    if (!(data.drive & DRIVE_ROTATION) && rotation)
-      r_.fail(ROMFACE_ERROR_INVALID_VALUE, field_path(path, "rotation"),
-              "bone " + in_quotes(bone.bone) +
-                  " has rotation channels but drive is \"position\" (use drive \"both\")");
-    if (rotation) parse_rotation(*rotation, field_path(path, "rotation"), bone);
-    return bone;
+    part([&] {
+      if (const Json* axes = Reader::optional(b, "axes"))
+        data.axes = axis_map(*axes, field_path(path, "axes"));
+    });
+    parse_bone_rotation(b, path, drive_known, bone);
+    return bone;  // the caller refuses it if a field failed (bone_ok_)
   }
 
+  // The entry's "limits": required by a position drive, refused by a rotation-only one.
+  void parse_bone_limits(const Json& b, const std::string& path, bool drive_known,
+                         LimitSpace default_space, ParsedBone& bone) {
+    MappingBone& data = bone.bone_data;
+    data.limit_space = default_space;
+    const Json* limits = Reader::optional(b, "limits");
+    if (drive_known)  // (checking) otherwise which rule applies is unknown
+      part([&] {
+        drive_rule(limits != nullptr, DRIVE_POSITION, field_path(path, "limits"), bone,
+                   "needs \"limits\"", "has position limits", "rotation");
+      });
+    if (limits) part([&] { parse_limits(*limits, field_path(path, "limits"), bone); });
+  }
+
+  // The entry's "rotation" channels: required by a rotation drive, refused by a position one.
+  void parse_bone_rotation(const Json& b, const std::string& path, bool drive_known,
+                           ParsedBone& bone) {
+    const Json* rotation = Reader::optional(b, "rotation");
+    if (drive_known)  // (checking) otherwise which rule applies is unknown
+      part([&] {
+        drive_rule(rotation != nullptr, DRIVE_ROTATION, field_path(path, "rotation"), bone,
+                   "needs \"rotation\" channels", "has rotation channels", "position");
+      });
+    if (rotation) part([&] { parse_rotation(*rotation, field_path(path, "rotation"), bone); });
+  }
+
+  // A field (at `path`) that a drive with `bit` needs and a drive without it refuses.
+  void drive_rule(bool present, uint32_t bit, const std::string& path, const ParsedBone& bone,
+                  const char* needs, const char* has, const char* other_drive) const {
+    const uint32_t drive = bone.bone_data.drive;
+    if ((drive & bit) && !present)
+      r_.fail(ROMFACE_ERROR_MISSING_FIELD, path,
+              "bone " + in_quotes(bone.bone) + " is driven by " + drive_name(bone.bone_data) +
+                  " and " + needs);
+    if (!(drive & bit) && present)
+      r_.fail(ROMFACE_ERROR_INVALID_VALUE, path,
+              "bone " + in_quotes(bone.bone) + " " + has + " but drive is \"" + other_drive +
+                  "\" (use drive \"both\")");
+  }
+
+  static std::string drive_name(const MappingBone& data) {
+    return data.drive == DRIVE_POSITION   ? kDrives[0]
+           : data.drive == DRIVE_ROTATION ? kDrives[1]
+                                          : kDrives[2];
+  }
+
+  // "marker" or "markers" (each listed marker its own part).
   void parse_markers(const Json& b, const std::string& path, ParsedBone& bone) {
     const Json* single = Reader::optional(b, "marker");
     const Json* list = Reader::optional(b, "markers");
-    if (single && list)
-      r_.fail(ROMFACE_ERROR_INVALID_VALUE, field_path(path, "markers"),
-              "bone " + in_quotes(bone.bone) + " has both \"marker\" and \"markers\": give one");
-    if (!single && !list)
-      r_.fail(ROMFACE_ERROR_MISSING_FIELD, field_path(path, "marker"),
-              "bone " + in_quotes(bone.bone) + " needs \"marker\" or \"markers\"");
-    if (single) {
-      bone.marker_names.push_back(r_.name(*single, field_path(path, "marker"), "marker name"));
-      bone.marker_weights.push_back(1.0f);
-      bone.bone_data.marker_shorthand = true;
-      return;
-    }
     const std::string list_path = field_path(path, "markers");
-    r_.array(*list, list_path, 1);
-    for (size_t k = 0; k < list->size(); ++k) {
-      const Json& item = (*list)[k];
-      std::string item_path = index_path(list_path, k);
-      std::string name;
-      float weight = 1.0f;
-      if (item.is_object()) {
-        r_.check_keys(item, item_path, {"name", "weight"});
-        name = r_.name(r_.required(item, item_path, "name"), field_path(item_path, "name"),
-                       "marker name");
-        if (const Json* w = Reader::optional(item, "weight")) {
-          const std::string weight_path = field_path(item_path, "weight");
-          weight = r_.number_float(*w, weight_path);
-          if (!(weight > 0.0f))
-            r_.fail(ROMFACE_ERROR_INVALID_VALUE, weight_path,
-                    "weight " + number_text(w->get<double>()) + " of marker " + in_quotes(name) +
-                        " must be greater than 0");
-        }
-        item_path = field_path(item_path, "name");
-      } else if (item.is_string()) {
-        name = r_.name(item, item_path, "marker name");
-      } else {
-        r_.fail(
-            ROMFACE_ERROR_WRONG_TYPE, item_path,
-            "expected a marker name or {\"name\": ..., \"weight\": ...}, found " + describe(item));
+    part([&] {
+      if (single && list)
+        r_.fail(ROMFACE_ERROR_INVALID_VALUE, list_path,
+                "bone " + in_quotes(bone.bone) + " has both \"marker\" and \"markers\": give one");
+      if (!single && !list)
+        r_.fail(ROMFACE_ERROR_MISSING_FIELD, field_path(path, "marker"),
+                "bone " + in_quotes(bone.bone) + " needs \"marker\" or \"markers\"");
+      if (single) {
+        bone.marker_names.push_back(r_.name(*single, field_path(path, "marker"), "marker name"));
+        bone.marker_weights.push_back(1.0f);
+        bone.bone_data.marker_shorthand = true;
+        return;
       }
-      for (size_t earlier = 0; earlier < bone.marker_names.size(); ++earlier)
-        if (bone.marker_names[earlier] == name)
-          r_.fail(ROMFACE_ERROR_DUPLICATE_NAME, item_path,
-                  "marker " + in_quotes(name) + " is listed twice for bone " +
-                      in_quotes(bone.bone) + " (also " + index_path(list_path, earlier) + ")");
-      bone.marker_names.push_back(std::move(name));
-      bone.marker_weights.push_back(weight);
-    }
+      r_.array(*list, list_path, 1);
+      for (size_t k = 0; k < list->size(); ++k)
+        part([&] { parse_marker_item((*list)[k], list_path, k, bone); });
+    });
   }
 
-  void parse_limits(const Json& value, const std::string& path, ParsedBone& bone) const {
+  void parse_marker_item(const Json& item, const std::string& list_path, size_t k,
+                         ParsedBone& bone) {
+    std::string item_path = index_path(list_path, k);
+    std::string name;
+    float weight = 1.0f;
+    if (item.is_object()) {
+      r_.check_keys(item, item_path, {"name", "weight"});
+      name = r_.name(r_.required(item, item_path, "name"), field_path(item_path, "name"),
+                     "marker name");
+      if (const Json* w = Reader::optional(item, "weight")) {
+        const std::string weight_path = field_path(item_path, "weight");
+        weight = r_.number_float(*w, weight_path);
+        if (!(weight > 0.0f))
+          r_.fail(ROMFACE_ERROR_INVALID_VALUE, weight_path,
+                  "weight " + number_text(w->get<double>()) + " of marker " + in_quotes(name) +
+                      " must be greater than 0");
+      }
+      item_path = field_path(item_path, "name");
+    } else if (item.is_string()) {
+      name = r_.name(item, item_path, "marker name");
+    } else {
+      r_.fail(
+          ROMFACE_ERROR_WRONG_TYPE, item_path,
+          "expected a marker name or {\"name\": ..., \"weight\": ...}, found " + describe(item));
+    }
+    for (size_t earlier = 0; earlier < bone.marker_names.size(); ++earlier)
+      if (bone.marker_names[earlier] == name)
+        r_.fail(ROMFACE_ERROR_DUPLICATE_NAME, item_path,
+                "marker " + in_quotes(name) + " is listed twice for bone " + in_quotes(bone.bone) +
+                    " (also " + index_path(list_path, earlier) + ")");
+    bone.marker_names.push_back(std::move(name));
+    bone.marker_weights.push_back(weight);
+  }
+
+  // "space", "min" and "max" each a part; then every axis whose min > max, or (local limits)
+  // every axis whose range excludes the rest offset 0.
+  void parse_limits(const Json& value, const std::string& path, ParsedBone& bone) {
     MappingBone& data = bone.bone_data;
     const Json& limits = r_.object(value, path);
     r_.check_keys(limits, path, {"space", "min", "max"});
-    if (const Json* space = Reader::optional(limits, "space"))
-      data.limit_space = space_at(r_.choice(*space, field_path(path, "space"), "space", kSpaces));
+    bool ok = true;
+    const auto step = [&](auto&& body) {
+      if (!r_.element(body)) ok = bone_ok_ = false;
+    };
+    step([&] {
+      if (const Json* space = Reader::optional(limits, "space"))
+        data.limit_space = space_at(r_.choice(*space, field_path(path, "space"), "space", kSpaces));
+    });
     const std::string min_path = field_path(path, "min"), max_path = field_path(path, "max");
-    r_.vec3(r_.required(limits, path, "min"), min_path, data.limit_min);
-    r_.vec3(r_.required(limits, path, "max"), max_path, data.limit_max);
+    step([&] { r_.vec3(r_.required(limits, path, "min"), min_path, data.limit_min); });
+    step([&] { r_.vec3(r_.required(limits, path, "max"), max_path, data.limit_max); });
+    if (!ok) return;
     for (size_t a = 0; a < 3; ++a)
-      if (data.limit_min[a] > data.limit_max[a])
-        r_.fail(ROMFACE_ERROR_MIN_GREATER_THAN_MAX, index_path(min_path, a),
-                string_printf("bone \"%s\": min %s %s is greater than max %s %s", bone.bone.c_str(),
-                              kAxisNames[a], number_text(data.limit_min[a]).c_str(), kAxisNames[a],
-                              number_text(data.limit_max[a]).c_str()));
+      step([&] {
+        if (data.limit_min[a] > data.limit_max[a])
+          r_.fail(ROMFACE_ERROR_MIN_GREATER_THAN_MAX, index_path(min_path, a),
+                  string_printf("bone \"%s\": min %s %s is greater than max %s %s",
+                                bone.bone.c_str(), kAxisNames[a],
+                                number_text(data.limit_min[a]).c_str(), kAxisNames[a],
+                                number_text(data.limit_max[a]).c_str()));
+      });
     // Local limits are offsets from the bone's rest translation, so the rest (0) is known here.
-    if (data.limit_space == LIMITS_LOCAL)
-      for (size_t a = 0; a < 3; ++a)
+    if (!ok || data.limit_space != LIMITS_LOCAL) return;
+    for (size_t a = 0; a < 3; ++a)
+      step([&] {
         if (data.limit_min[a] > 0.0f || data.limit_max[a] < 0.0f)
           r_.fail(ROMFACE_ERROR_REST_OUTSIDE_LIMITS,
                   index_path(data.limit_min[a] > 0.0f ? min_path : max_path, a),
@@ -284,6 +371,7 @@ class MappingParser {
                                 bone.bone.c_str(), kAxisNames[a],
                                 number_text(data.limit_min[a]).c_str(),
                                 number_text(data.limit_max[a]).c_str()));
+      });
   }
 
   void parse_gain(const Json& gain, const std::string& path, MappingBone& data) const {
@@ -339,60 +427,62 @@ class MappingParser {
     return deg;
   }
 
-  void parse_rotation(const Json& value, const std::string& path, ParsedBone& bone) const {
+  // At most 3 channels; each channel, and each of its fields, is its own part.
+  void parse_rotation(const Json& value, const std::string& path, ParsedBone& bone) {
     MappingBone& data = bone.bone_data;
     r_.array(value, path, 1);
-    if (value.size() > 3)
-      r_.fail(ROMFACE_ERROR_INVALID_VALUE, path,
-              "has " + std::to_string(value.size()) + " channels; at most 3 are allowed");
-    data.rotation_count = static_cast<uint32_t>(value.size());
+    part([&] {
+      if (value.size() > 3)
+        r_.fail(ROMFACE_ERROR_INVALID_VALUE, path,
+                "has " + std::to_string(value.size()) + " channels; at most 3 are allowed");
+    });
+    data.rotation_count = static_cast<uint32_t>(std::min<size_t>(value.size(), 3));
     for (size_t c = 0; c < value.size(); ++c) {
-      const std::string item = index_path(path, c);
-      const Json& channel = r_.object(value[c], item);
-      r_.check_keys(channel, item, {"axis", "driver", "min_deg", "max_deg", "degrees_per_unit"});
-      RotationChannel& out = data.rotation[c];
+      RotationChannel spare{};  // (checking) channels beyond the third are read, then dropped
+      RotationChannel& out = c < 3 ? data.rotation[c] : spare;
+      part([&] { parse_channel(value[c], index_path(path, c), bone, out); });
+    }
+  }
 
-      const std::string axis_path = field_path(item, "axis");
-      const Json& axis = r_.required(channel, item, "axis");
-      if (axis.is_string()) {
-        const SignedAxis a = signed_axis(axis, axis_path, "axis");
-        out.axis[0] = out.axis[1] = out.axis[2] = 0.0f;
-        out.axis[a.axis] = a.sign;
-      } else if (axis.is_array()) {
-        double v[3];
-        r_.vec3(axis, axis_path, v);
-        const double length = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-        if (!(length > 1e-12) || !std::isfinite(length))
-          r_.fail(ROMFACE_ERROR_INVALID_VALUE, axis_path,
-                  "rotation axis [" + number_text(v[0]) + ", " + number_text(v[1]) + ", " +
-                      number_text(v[2]) + "] has no direction (zero length)");
-        for (size_t a = 0; a < 3; ++a) out.axis[a] = static_cast<float>(v[a] / length);
-      } else {
-        r_.fail(ROMFACE_ERROR_WRONG_TYPE, axis_path,
-                "expected an axis name (\"x\", \"-y\", ...) or an array of 3 numbers, found " +
-                    describe(axis));
-      }
-
+  void parse_channel(const Json& value, const std::string& item, const ParsedBone& bone,
+                     RotationChannel& out) {
+    const Json& channel = r_.object(value, item);
+    r_.check_keys(channel, item, {"axis", "driver", "min_deg", "max_deg", "degrees_per_unit"});
+    part([&] { parse_channel_axis(r_.required(channel, item, "axis"), item, out); });
+    part([&] {
       const SignedAxis driver =
           signed_axis(r_.required(channel, item, "driver"), field_path(item, "driver"), "driver");
       out.driver_axis = driver.axis;
       out.driver_sign = driver.sign;
-
+    });
+    bool limited = true;
+    part([&] {
+      limited = false;
       out.min_degrees = degrees(channel, item, "min_deg");
+      limited = true;
+    });
+    part([&] {
+      const bool min_ok = limited;
+      limited = false;
       out.max_degrees = degrees(channel, item, "max_deg");
-      if (out.min_degrees > out.max_degrees)
-        r_.fail(ROMFACE_ERROR_MIN_GREATER_THAN_MAX, field_path(item, "min_deg"),
-                string_printf("bone \"%s\": min_deg %s is greater than max_deg %s",
-                              bone.bone.c_str(), number_text(out.min_degrees).c_str(),
-                              number_text(out.max_degrees).c_str()));
-      if (out.min_degrees > 0.0f || out.max_degrees < 0.0f)
-        r_.fail(ROMFACE_ERROR_REST_OUTSIDE_LIMITS,
-                field_path(item, out.min_degrees > 0.0f ? "min_deg" : "max_deg"),
-                string_printf("bone \"%s\": angle range [%s, %s] excludes the rest angle 0",
-                              bone.bone.c_str(), number_text(out.min_degrees).c_str(),
-                              number_text(out.max_degrees).c_str()));
-
-      out.degrees_per_unit = 0.0f;
+      limited = min_ok;
+    });
+    if (limited)
+      part([&] {
+        if (out.min_degrees > out.max_degrees)
+          r_.fail(ROMFACE_ERROR_MIN_GREATER_THAN_MAX, field_path(item, "min_deg"),
+                  string_printf("bone \"%s\": min_deg %s is greater than max_deg %s",
+                                bone.bone.c_str(), number_text(out.min_degrees).c_str(),
+                                number_text(out.max_degrees).c_str()));
+        if (out.min_degrees > 0.0f || out.max_degrees < 0.0f)
+          r_.fail(ROMFACE_ERROR_REST_OUTSIDE_LIMITS,
+                  field_path(item, out.min_degrees > 0.0f ? "min_deg" : "max_deg"),
+                  string_printf("bone \"%s\": angle range [%s, %s] excludes the rest angle 0",
+                                bone.bone.c_str(), number_text(out.min_degrees).c_str(),
+                                number_text(out.max_degrees).c_str()));
+      });
+    out.degrees_per_unit = 0.0f;
+    part([&] {
       if (const Json* dpu = Reader::optional(channel, "degrees_per_unit")) {
         const std::string dpu_path = field_path(item, "degrees_per_unit");
         out.degrees_per_unit = r_.number_float(*dpu, dpu_path);
@@ -400,6 +490,29 @@ class MappingParser {
           r_.fail(ROMFACE_ERROR_INVALID_VALUE, dpu_path,
                   "degrees_per_unit " + number_text(out.degrees_per_unit) + " is negative");
       }
+    });
+  }
+
+  // A signed axis name ("-y") or an array of 3 numbers with a direction (normalised).
+  void parse_channel_axis(const Json& axis, const std::string& item, RotationChannel& out) const {
+    const std::string axis_path = field_path(item, "axis");
+    if (axis.is_string()) {
+      const SignedAxis a = signed_axis(axis, axis_path, "axis");
+      out.axis[0] = out.axis[1] = out.axis[2] = 0.0f;
+      out.axis[a.axis] = a.sign;
+    } else if (axis.is_array()) {
+      double v[3];
+      r_.vec3(axis, axis_path, v);
+      const double length = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+      if (!(length > 1e-12) || !std::isfinite(length))
+        r_.fail(ROMFACE_ERROR_INVALID_VALUE, axis_path,
+                "rotation axis [" + number_text(v[0]) + ", " + number_text(v[1]) + ", " +
+                    number_text(v[2]) + "] has no direction (zero length)");
+      for (size_t a = 0; a < 3; ++a) out.axis[a] = static_cast<float>(v[a] / length);
+    } else {
+      r_.fail(ROMFACE_ERROR_WRONG_TYPE, axis_path,
+              "expected an axis name (\"x\", \"-y\", ...) or an array of 3 numbers, found " +
+                  describe(axis));
     }
   }
 
@@ -479,6 +592,7 @@ class MappingParser {
 
   const Reader& r_;
   std::string current_bone_;                  // name of the bone entry being read, once known
+  bool bone_ok_ = true;                       // (checking) no field of that entry failed
   std::unordered_set<std::string> refused_;   // (checking) names of refused bone entries
 };
 
@@ -582,7 +696,14 @@ romface_result check(const char* data, size_t size, const std::string& source,
     if (pack(parsed, source, nullptr, &partial, &error) != ROMFACE_OK) throw std::bad_alloc();
     const std::unique_ptr<romface_mapping, void (*)(romface_mapping*)> owned(
         partial, romface_mapping_destroy);  // also when the callback stops the walk
-    check_binding(desc->profile, *partial, desc->skeleton, reporter);
+    ParsedMapping refused_entries;
+    refused_entries.bones = std::move(parsed.refused);
+    romface_mapping* refused = nullptr;
+    if (pack(refused_entries, source, nullptr, &refused, &error) != ROMFACE_OK)
+      throw std::bad_alloc();
+    const std::unique_ptr<romface_mapping, void (*)(romface_mapping*)> owned_refused(
+        refused, romface_mapping_destroy);
+    check_binding(desc->profile, *partial, desc->skeleton, reporter, refused);
   });
 }
 

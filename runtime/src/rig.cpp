@@ -176,6 +176,14 @@ bool check_marker_names(const MappingBone& mb, const Binding& binding, const Rep
   return known;
 }
 
+// The bone of entry `mb` is in the skeleton.
+void check_bone_name(const MappingBone& mb, const SkeletonFacts& facts, const Reporter& reporter) {
+  if (facts.bone_index.find(mb.bone) == facts.bone_index.end())
+    reporter.fail(ROMFACE_ERROR_UNKNOWN_BONE, "bones[" + std::to_string(mb.entry) + "].bone",
+                  string_printf("bone \"%s\" is not in the skeleton%s", mb.bone,
+                                did_you_mean(mb.bone, facts.bone_names).c_str()));
+}
+
 // The limit-space rest of bone `b` (model: its rest position; local: the offset 0) lies within
 // the entry's position limits; the offsets from it.
 void bind_limits(const MappingBone& mb, const double rest_value[3], DrivenBone& d,
@@ -255,11 +263,7 @@ void bind_entry(const romface_profile* profile, const romface_mapping& mapping, 
   const std::string path = "bones[" + std::to_string(mb.entry) + "]";
   const auto found = facts.bone_index.find(mb.bone);
   if (found == facts.bone_index.end()) {
-    reporter.element([&] {
-      reporter.fail(ROMFACE_ERROR_UNKNOWN_BONE, path + ".bone",
-                    string_printf("bone \"%s\" is not in the skeleton%s", mb.bone,
-                                  did_you_mean(mb.bone, facts.bone_names).c_str()));
-    });
+    reporter.element([&] { check_bone_name(mb, facts, reporter); });
     if (profile) check_marker_names(mb, binding, reporter);  // (checking) every unknown name
     reporter.skip();
   }
@@ -576,10 +580,22 @@ romface_result create_rig(const romface_profile& profile, const romface_mapping&
 }  // namespace
 
 void check_binding(const romface_profile* profile, const romface_mapping& mapping,
-                   const romface_skeleton_desc* skeleton, const Reporter& reporter) {
+                   const romface_skeleton_desc* skeleton, const Reporter& reporter,
+                   const romface_mapping* refused) {
   SkeletonFacts facts;
   Binding binding;
-  reporter.element([&] { bind(profile, mapping, skeleton, reporter, facts, binding); });
+  const bool bound =
+      reporter.element([&] { bind(profile, mapping, skeleton, reporter, facts, binding); });
+  if (!refused) return;
+  if (profile && binding.marker_names.empty()) index_markers(*profile, binding);
+  // Without the skeleton's facts (it was refused) bone names cannot be looked up.
+  const bool names_known = skeleton && (bound || !facts.bone_names.empty());
+  for (uint32_t i = 0; i < refused->bone_count; ++i) {
+    const MappingBone& mb = refused->bones[i];
+    if (names_known && mb.bone[0] != '\0')
+      reporter.element([&] { check_bone_name(mb, facts, reporter); });
+    if (profile) check_marker_names(mb, binding, reporter);
+  }
 }
 
 }  // namespace romface
@@ -616,7 +632,8 @@ extern "C" romface_result romface_rig_check(const romface_profile* profile,
   const std::string src = mapping->source_name ? mapping->source_name : "<mapping>";
   const romface::Reporter reporter = romface::Reporter::collect(fn, user, src);
   try {
-    return reporter.check([&] { romface::check_binding(profile, *mapping, skeleton, reporter); });
+    return reporter.check(
+        [&] { romface::check_binding(profile, *mapping, skeleton, reporter, nullptr); });
   } catch (const std::bad_alloc&) {
     return ROMFACE_ERROR_OUT_OF_MEMORY;
   } catch (...) {

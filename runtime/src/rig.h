@@ -86,9 +86,12 @@ class Reporter;
 
 // The binding rules of romface_rig_create, every problem reported (each refusing its mapping
 // entry or constraint): with a skeleton, bone names, rest poses within the limits and contacts'
-// ancestry; with a profile, marker names. Either may be NULL. (runtime/src/rig.cpp)
+// ancestry; with a profile, marker names. Either may be NULL. Then, if `refused` is given (the
+// entries the mapping checker refused, with whatever names they gave: "" for an unknown bone
+// name), their bone and marker names alone. (runtime/src/rig.cpp)
 void check_binding(const romface_profile* profile, const romface_mapping& mapping,
-                   const romface_skeleton_desc* skeleton, const Reporter& reporter);
+                   const romface_skeleton_desc* skeleton, const Reporter& reporter,
+                   const romface_mapping* refused);
 
 }  // namespace romface
 

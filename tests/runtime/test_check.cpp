@@ -116,15 +116,18 @@ TEST_CASE("check: a mapping's problems, all at once, each abandoning only its el
   romface_result result = ROMFACE_OK;
   const std::vector<Problem> all = check_mapping(text, &desc, &result);
   CHECK(result == ROMFACE_ERROR_INVALID_VALUE);
-  // limit_space is an unknown key; bones[1] and [4] are refused for their limits (bones[4]'s
-  // negative gain is not reached); in bones[3]'s limits the unknown key is one element and the
-  // missing "max" refuses the entry (its second use of "oris01" is not reached).
+  // limit_space is an unknown key; bones[1] and [4] are refused for their limits, each field of
+  // an entry its own element: bones[4]'s negative gain is reported too; in bones[3]'s limits the
+  // unknown key and the missing "max" are reported, then its second use of "oris01" (the first
+  // entry naming it was refused, but it named it).
   CHECK(summary(all) == std::vector<std::string>{
                             "invalid value @ limit_space",
                             "rest pose outside the limits @ bones[1].limits.min[0]",
                             "invalid value @ bones[3].limits.maxx",
                             "required field missing @ bones[3].limits.max",
+                            "bone driven twice @ bones[3].bone",
                             "minimum greater than maximum @ bones[4].limits.min[1]",
+                            "invalid value @ bones[4].gain",
                         });
   CHECK(all[0].full_message.rfind("many.json: limit_space: unknown key \"limit_space\"", 0) == 0);
   CHECK(all[0].message.rfind("unknown key \"limit_space\"", 0) == 0);
@@ -139,6 +142,79 @@ TEST_CASE("check: a mapping's problems, all at once, each abandoning only its el
   SECTION("no callback: counted only, same result") {
     CHECK(romface_mapping_check_memory(text.data(), text.size(), nullptr, nullptr, nullptr) ==
           ROMFACE_ERROR_INVALID_VALUE);
+  }
+}
+
+TEST_CASE("check: every field of a bone entry is read, each problem abandoning its field only",
+          "[check]") {
+  const std::string text = read_text(std::string(ROMFACE_TEST_DATA_DIR) +
+                                     "/mapping-cases/wrong_values.mapping.json");
+  const std::vector<Problem> all = check_mapping(text, nullptr);
+  // bones[3]'s one rotation channel has three problems (axis, driver, max_deg); the capture's
+  // axes and scale are each reported; the first is still the loader's.
+  CHECK(summary(all) == std::vector<std::string>{
+                            "field has the wrong type @ extras",
+                            "invalid value @ method",
+                            "invalid value @ capture_to_model.axes[1]",
+                            "invalid value @ capture_to_model.scale",
+                            "field has the wrong type @ bones[0]",
+                            "invalid value @ bones[1].drive",
+                            "invalid value @ bones[2].markers",
+                            "field has the wrong type @ bones[2].limits.max[2]",
+                            "invalid value @ bones[3].rotation[0].axis",
+                            "invalid value @ bones[3].rotation[0].driver",
+                            "invalid value @ bones[3].rotation[0].max_deg",
+                            "invalid value @ bones[4].limits.space",
+                            "invalid value @ bones[4].saturation.knee",
+                            "invalid value @ bones[5].rotation",
+                        });
+}
+
+TEST_CASE("check: a refused bone entry's bone and marker names are still bound", "[check]") {
+  Profile profile;
+  romface_error err{};
+  REQUIRE(load_profile(profile_json(json::array(
+                           {marker_json("A", {0, 0, 0}, {-1, -1, -1}, {1, 1, 1})})),
+                       &profile.p, &err) == ROMFACE_OK);
+  Skeleton skeleton;
+  skeleton.add("head", -1, glm::vec3(0.0f));
+  skeleton.add("brow_l", 0, glm::vec3(0.0f, 0.01f, 0.0f));
+  const romface_skeleton_desc sk = skeleton.desc();
+  const json limits = {{"min", {-1, -1, -1}}, {"max", {1, 1, 1}}};
+  const json doc = mapping_json(json::array({
+      {{"bone", "brow_x"}, {"marker", "C"}, {"limits", limits}, {"gain", -1}},  // refused
+      {{"bone", 3}, {"markers", {"A", "D"}}, {"limits", limits}},               // refused
+      {{"bone", "head"}, {"marker", "E"}, {"limits", limits}},                  // bound
+  }));
+  romface_check_desc desc{};
+  desc.profile = profile.p;
+  desc.skeleton = &sk;
+  // The walk's problems, the binding of the entries that passed, then the names the refused
+  // entries gave (an entry whose bone name was refused: its markers only).
+  CHECK(summary(check_mapping(doc.dump(), &desc)) ==
+        std::vector<std::string>{
+            "invalid value @ bones[0].gain",
+            "field has the wrong type @ bones[1].bone",
+            "unknown marker @ bones[2].marker",
+            "unknown bone @ bones[0].bone",
+            "unknown marker @ bones[0].marker",
+            "unknown marker @ bones[1].markers[1]",
+        });
+  SECTION("a skeleton only") {
+    desc.profile = nullptr;
+    CHECK(summary(check_mapping(doc.dump(), &desc)) ==
+          std::vector<std::string>{
+              "invalid value @ bones[0].gain",
+              "field has the wrong type @ bones[1].bone",
+              "unknown bone @ bones[0].bone",
+          });
+  }
+  SECTION("nothing to bind to: the walk only") {
+    CHECK(summary(check_mapping(doc.dump(), nullptr)) ==
+          std::vector<std::string>{
+              "invalid value @ bones[0].gain",
+              "field has the wrong type @ bones[1].bone",
+          });
   }
 }
 

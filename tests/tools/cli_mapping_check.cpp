@@ -4,6 +4,7 @@
 // it to the model's skeleton; exit 1 on any error, 0 otherwise, 2 on usage errors.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -11,8 +12,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include "gltf_model.h"
 #include "romface/romface.h"
 #include "run_process.h"
+#include "runtime_skeleton.h"
 
 using nlohmann::json;
 using romface_test::read_text_file;
@@ -110,12 +113,11 @@ TEST_CASE("mapping check: a valid mapping passes, and passes the runtime with th
 TEST_CASE("mapping check: every problem is listed with its path, severity and culprit") {
   const std::vector<Expected> expected = {
       {"error", "limit_space", "unknown key \"limit_space\" (did you mean \"limits_space\"?)"},
-      {"error", "bones[0].bone", "bone \"jw\" is not in the model's skin joints (did you mean \"jaw\"?)"},
+      {"error", "bones[0].bone", "bone \"jw\" is not in the skeleton (did you mean \"jaw\"?)"},
       {"error", "bones[0].rotation[0].max_deg", "bone \"jw\": rotation about \"x\" has no angle limits (min_deg == max_deg == 0)"},
       {"error", "bones[1].marker", "marker \"FaceRobot_LipLowr\" is not in the profile (did you mean \"FaceRobot_LipLower\"?)"},
       {"error", "bones[1].limits.min[0]", "bone \"oris01\": local limits x [0.001, 0.004] exclude the rest offset 0"},
-      {"error", "bones[2].limits.min[1]", "bone \"oris05\" rests at y = 0.67502"},
-      {"error", "bones[2].limits.min[1]", "in the model, outside its model-space limits [0.68, 0.69]"},
+      {"error", "bones[2].limits.min[1]", "bone \"oris05\" rests at y = 0.675020025 (model space), outside its limits [0.680000007, 0.689999998]"},
       {"error", "bones[3].bone", "bone \"oris01\" is already driven by bones[1]"},
       {"error", "bones[3].limits.maxx", "unknown key \"maxx\" (did you mean \"max\"?)"},
       {"error", "bones[3].limits.max", "required field \"max\" is missing"},
@@ -140,7 +142,7 @@ TEST_CASE("mapping check: every problem is listed with its path, severity and cu
     const json out = json::parse(r.out);
     CHECK(out["errors"] == 11);
     CHECK(out["warnings"] == 0);
-    REQUIRE(out["problems"].size() == expected.size() - 1);
+    REQUIRE(out["problems"].size() == expected.size());
     for (const json& p : out["problems"]) {
       CHECK(p.size() == 3);
       CHECK(p.contains("severity"));
@@ -314,9 +316,9 @@ TEST_CASE("mapping check: every invalid contact constraint is reported as the ru
   }
 }
 
-// The command keeps its own walk for what the runtime does not refuse (warnings, infos, the
-// model's wording); every problem the runtime's checker finds must be among the command's, at
-// the same path and in the same words, so the two rule sets cannot drift apart unseen.
+// The command takes its rules from the runtime's checker and adds only its lint; every problem
+// the runtime's checker finds (here without a skeleton or profile) must be among the command's,
+// at the same path and in the same words.
 TEST_CASE("mapping check: every problem of the runtime's checker is among the command's") {
   size_t files = 0;
   for (const auto& entry : std::filesystem::directory_iterator(kCases)) {
@@ -351,4 +353,72 @@ TEST_CASE("mapping check: every problem of the runtime's checker is among the co
     }
   }
   CHECK(files >= 9);
+}
+
+// The command is the runtime's checker plus its own lint: with the model's skeleton and the
+// profile, every problem romface_mapping_check_memory reports is listed, at the same path and in
+// the same words, and what is left over is exactly the lint (advice the runtime does not refuse).
+TEST_CASE("mapping check: the runtime checker's every problem verbatim and the lint besides") {
+  romface_gltf::GltfModel model;
+  std::string model_error;
+  REQUIRE(romface_gltf::load_gltf_model(kModel, model, model_error));
+  const romface_gltf::RuntimeSkeleton skeleton(model);
+  romface_profile* profile = nullptr;
+  romface_error error{};
+  REQUIRE(romface_profile_load_file(kProfile.c_str(), nullptr, &profile, &error) == ROMFACE_OK);
+  struct Case {
+    const char* file;
+    size_t runtime_count;
+    std::vector<std::vector<std::string>> lint;  // severity, path, message
+  };
+  const std::vector<Case> cases = {
+      {"many_problems.mapping.json", 10,
+       {{"error", "bones[0].rotation[0].max_deg",
+         "bone \"jw\": rotation about \"x\" has no angle limits (min_deg == max_deg == 0): the "
+         "bone never turns; set them (e.g. with `romface mapping limits`)"},
+        {"info", "bones[2].marker",
+         "marker \"FaceRobot_LipUpper\" drives 2 bones (bones[2], bones[3])"}}},
+      {"wrong_values.mapping.json", 14, {}},
+      {"makehuman_good.mapping.json", 0,
+       {{"warning", "bones[4].limits.min[0]",
+         "bone \"orbicularis03.L\": axis x is locked (min == max == 0): the bone never moves "
+         "along it"},
+        {"warning", "bones[4].limits.min[2]",
+         "bone \"orbicularis03.L\": axis z is locked (min == max == 0): the bone never moves "
+         "along it"},
+        {"info", "bones[2].marker",
+         "marker \"FaceRobot_LipUpper\" drives 2 bones (bones[2], bones[3])"}}},
+  };
+  for (const Case& c : cases) {
+    const std::string file = kCases + c.file;
+    INFO(file);
+    const std::string text = read_text_file(file);
+    std::vector<std::vector<std::string>> runtime;
+    romface_check_desc desc{};
+    desc.source_name = file.c_str();
+    desc.profile = profile;
+    desc.skeleton = &skeleton.desc();
+    romface_mapping_check_memory(
+        text.data(), text.size(), &desc,
+        [](void* user, const romface_problem* p) {
+          static_cast<std::vector<std::vector<std::string>>*>(user)->push_back(
+              {"error", p->path, p->message});
+          return 1;
+        },
+        &runtime);
+    CHECK(runtime.size() == c.runtime_count);
+    const auto r = check(file, " --profile '" + kProfile + "' --json");
+    INFO(r.out << r.err);
+    const json out = json::parse(r.out);
+    std::vector<std::vector<std::string>> listed;
+    for (const json& p : out["problems"]) listed.push_back({p["severity"], p["path"], p["message"]});
+    for (const auto& problem : runtime) {
+      INFO("runtime: " << problem[1] << ": " << problem[2]);
+      const auto at = std::find(listed.begin(), listed.end(), problem);
+      REQUIRE(at != listed.end());
+      listed.erase(at);
+    }
+    CHECK(listed == c.lint);
+  }
+  romface_profile_destroy(profile);
 }

@@ -298,9 +298,10 @@ size_t romface_rig_memory_size(const romface_rig* rig);
  * very same rules (one walk: the loaders are these walks with a stop-at-first sink) and hand
  * every problem to your callback, with the code, JSON path and message the loader would report
  * for it. After a problem the walk abandons the element it was in (one top-level field, one
- * unknown key, one bone entry, one marker of a profile, one constraint, ...) and goes on with
- * the next, so an editor can list everything wrong with a file in one pass. What depends on an
- * abandoned element is not reported again (a contact naming a bone whose entry was refused).
+ * unknown key, one field of a bone entry or of a rotation channel, one marker of a profile, one
+ * constraint, ...) and goes on with the next, so an editor can list everything wrong with a
+ * file in one pass. A bone entry with any failed field is refused; what depends on an abandoned
+ * element is not reported again (a contact naming a bone whose entry was refused).
  * The first problem reported is always the one the loader stops at (same code and path).
  *
  *   static int print_problem(void* user, const romface_problem* p) {
@@ -348,7 +349,9 @@ typedef struct romface_check_desc {
    * checked against it (ROMFACE_ERROR_UNKNOWN_MARKER, with a suggestion); with a skeleton,
    * every bone name (ROMFACE_ERROR_UNKNOWN_BONE), every driven bone's rest pose against its
    * limits and the contacts' ancestry; with both, everything romface_rig_create checks. These
-   * binding checks cover every bone entry and constraint that passed the mapping's own rules. */
+   * binding checks cover every bone entry and constraint that passed the mapping's own rules,
+   * reported after the mapping's walk; then the bone and marker names of the refused entries
+   * are checked too (the names they gave that were themselves valid). */
   const romface_profile* profile;
   const romface_skeleton_desc* skeleton;
 } romface_check_desc;
