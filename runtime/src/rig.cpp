@@ -586,13 +586,10 @@ void check_binding(const romface_profile* profile, const romface_mapping& mappin
   Binding binding;
   const bool bound =
       reporter.element([&] { bind(profile, mapping, skeleton, reporter, facts, binding); });
-  if (!refused) return;
-  if (profile && binding.marker_names.empty()) index_markers(*profile, binding);
-  // Without the skeleton's facts (it was refused) bone names cannot be looked up.
-  const bool names_known = skeleton && (bound || !facts.bone_names.empty());
+  if (!refused || !bound) return;  // not bound: the skeleton was refused, that ends the checks
   for (uint32_t i = 0; i < refused->bone_count; ++i) {
     const MappingBone& mb = refused->bones[i];
-    if (names_known && mb.bone[0] != '\0')
+    if (skeleton && mb.bone[0] != '\0')
       reporter.element([&] { check_bone_name(mb, facts, reporter); });
     if (profile) check_marker_names(mb, binding, reporter);
   }

@@ -209,6 +209,19 @@ TEST_CASE("check: a refused bone entry's bone and marker names are still bound",
               "unknown bone @ bones[0].bone",
           });
   }
+  SECTION("an invalid skeleton ends the binding checks, the refused entries' names too") {
+    std::vector<int32_t> parents = skeleton.parents;
+    parents[1] = 7;
+    romface_skeleton_desc bad = sk;
+    bad.parents = parents.data();
+    desc.skeleton = &bad;
+    CHECK(summary(check_mapping(doc.dump(), &desc)) ==
+          std::vector<std::string>{
+              "invalid value @ bones[0].gain",
+              "field has the wrong type @ bones[1].bone",
+              "invalid skeleton @ bones[1].parent",
+          });
+  }
   SECTION("nothing to bind to: the walk only") {
     CHECK(summary(check_mapping(doc.dump(), nullptr)) ==
           std::vector<std::string>{
