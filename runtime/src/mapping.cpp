@@ -207,7 +207,12 @@ class MappingParser {
       if (const Json* method = Reader::optional(b, "method"))
         data.method = method_at(r_.choice(*method, field_path(path, "method"), "method", kMethods));
     });
-    parse_bone_limits(b, path, drive_known, default_space, bone);
+    data.limit_space = default_space;
+    const Json* limits = Reader::optional(b, "limits");
+    const std::string limits_path = field_path(path, "limits");
+    drive_rule(drive_known, limits != nullptr, DRIVE_POSITION, limits_path, bone,
+               "needs \"limits\"", "has position limits", "rotation");
+    if (limits) part([&] { parse_limits(*limits, limits_path, bone); });
 
     for (size_t a = 0; a < 3; ++a) data.gain[a] = 1.0f;
     part([&] {
@@ -225,48 +230,31 @@ class MappingParser {
       if (const Json* axes = Reader::optional(b, "axes"))
         data.axes = axis_map(*axes, field_path(path, "axes"));
     });
-    parse_bone_rotation(b, path, drive_known, bone);
+    const Json* rotation = Reader::optional(b, "rotation");
+    const std::string rotation_path = field_path(path, "rotation");
+    drive_rule(drive_known, rotation != nullptr, DRIVE_ROTATION, rotation_path, bone,
+               "needs \"rotation\" channels", "has rotation channels", "position");
+    if (rotation) part([&] { parse_rotation(*rotation, rotation_path, bone); });
     return bone;  // the caller refuses it if a field failed (bone_ok_)
   }
 
-  // The entry's "limits": required by a position drive, refused by a rotation-only one.
-  void parse_bone_limits(const Json& b, const std::string& path, bool drive_known,
-                         LimitSpace default_space, ParsedBone& bone) {
-    MappingBone& data = bone.bone_data;
-    data.limit_space = default_space;
-    const Json* limits = Reader::optional(b, "limits");
-    if (drive_known)  // (checking) otherwise which rule applies is unknown
-      part([&] {
-        drive_rule(limits != nullptr, DRIVE_POSITION, field_path(path, "limits"), bone,
-                   "needs \"limits\"", "has position limits", "rotation");
-      });
-    if (limits) part([&] { parse_limits(*limits, field_path(path, "limits"), bone); });
-  }
-
-  // The entry's "rotation" channels: required by a rotation drive, refused by a position one.
-  void parse_bone_rotation(const Json& b, const std::string& path, bool drive_known,
-                           ParsedBone& bone) {
-    const Json* rotation = Reader::optional(b, "rotation");
-    if (drive_known)  // (checking) otherwise which rule applies is unknown
-      part([&] {
-        drive_rule(rotation != nullptr, DRIVE_ROTATION, field_path(path, "rotation"), bone,
-                   "needs \"rotation\" channels", "has rotation channels", "position");
-      });
-    if (rotation) part([&] { parse_rotation(*rotation, field_path(path, "rotation"), bone); });
-  }
-
-  // A field (at `path`) that a drive with `bit` needs and a drive without it refuses.
-  void drive_rule(bool present, uint32_t bit, const std::string& path, const ParsedBone& bone,
-                  const char* needs, const char* has, const char* other_drive) const {
-    const uint32_t drive = bone.bone_data.drive;
-    if ((drive & bit) && !present)
-      r_.fail(ROMFACE_ERROR_MISSING_FIELD, path,
-              "bone " + in_quotes(bone.bone) + " is driven by " + drive_name(bone.bone_data) +
-                  " and " + needs);
-    if (!(drive & bit) && present)
-      r_.fail(ROMFACE_ERROR_INVALID_VALUE, path,
-              "bone " + in_quotes(bone.bone) + " " + has + " but drive is \"" + other_drive +
-                  "\" (use drive \"both\")");
+  // A field (`present` at `path`) that a drive with `bit` needs and a drive without it refuses;
+  // one part, left out when the drive itself was refused (which rule applies is unknown).
+  void drive_rule(bool drive_known, bool present, uint32_t bit, const std::string& path,
+                  const ParsedBone& bone, const char* needs, const char* has,
+                  const char* other_drive) {
+    if (!drive_known) return;
+    part([&] {
+      const uint32_t drive = bone.bone_data.drive;
+      if ((drive & bit) && !present)
+        r_.fail(ROMFACE_ERROR_MISSING_FIELD, path,
+                "bone " + in_quotes(bone.bone) + " is driven by " + drive_name(bone.bone_data) +
+                    " and " + needs);
+      if (!(drive & bit) && present)
+        r_.fail(ROMFACE_ERROR_INVALID_VALUE, path,
+                "bone " + in_quotes(bone.bone) + " " + has + " but drive is \"" + other_drive +
+                    "\" (use drive \"both\")");
+    });
   }
 
   static std::string drive_name(const MappingBone& data) {
