@@ -90,7 +90,7 @@ int run_check(const CheckCommandOptions& options) {
 }
 
 const Registration registration(410, [](CLI::App& app) {
-  CLI::App& group = group_subcommand(app, "mapping", "Import, check and derive bone mappings");
+  CLI::App& group = mapping_group(app);
   CLI::App* sub = group.add_subcommand(
       "check", "List every problem of a mapping against a model (and a profile), then run it "
                "through the runtime");

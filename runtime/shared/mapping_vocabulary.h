@@ -1,8 +1,8 @@
 // The words of the mapping format (docs/formats.md): the values its fields take, in the order
 // their index means something to the loader (a method's index + 1 is its romface_method; a
 // signed axis' index % 3 is its axis, >= 6 negative; a contact axis' index / 2 is its axis, odd
-// negative). One copy for the runtime's loader (runtime/src/mapping.cpp) and the tools' mapping
-// check (editor_tools/cli/mapping_check.cpp), so the two never spell them differently.
+// negative). One copy, for the runtime's loader (runtime/src/mapping.cpp) and any tool that must
+// spell them (the tools' `mapping check` takes its rules from the runtime's checker instead).
 // Header-only and internal: built into the runtime and the tools, never installed.
 #pragma once
 
