@@ -149,49 +149,90 @@ const char* format_name(TakeFormat format) {
   return "TRC";
 }
 
-bool write_file_atomically(const std::string& path,
-                           const std::function<bool(const ByteSink& sink, std::string& why)>& produce,
-                           TakeError& error) {
-  error = TakeError{};
-  error.file = path;
+namespace {
+// Closes and removes the temporary file unless released: every early return and an exception
+// out of `produce` leave nothing behind.
+struct TempFile {
+  std::string name;
+  std::FILE* file = nullptr;
+  bool keep = false;
+  ~TempFile() {
+    if (file) std::fclose(file);
+    if (!keep) std::remove(name.c_str());
+  }
+};
+std::error_code os_error(int value) { return {value ? value : EIO, std::system_category()}; }
+}  // namespace
+
+AtomicWriteFailure write_file_atomically(
+    const std::string& path, const std::function<bool(const ByteSink& sink, std::string& why)>& produce,
+    const AtomicWriteOptions& options) {
   static std::atomic<unsigned> counter{0};
-  const std::string temp = path + ".tmp." + std::to_string(static_cast<long>(getpid())) + "." +
-                           std::to_string(counter.fetch_add(1));
-  std::FILE* file = std::fopen(temp.c_str(), "wb");
-  if (!file) {
-    error.message = "cannot create " + temp + ": " + std::strerror(errno);
-    return false;
+  AtomicWriteFailure failure;
+  failure.temp = path + ".tmp." + std::to_string(static_cast<long>(getpid())) + "." +
+                 std::to_string(counter.fetch_add(1));
+  const auto fail = [&failure](AtomicWriteFailure::Step step, int value) {
+    failure.step = step;
+    failure.os_error = os_error(value);
+    return failure;
+  };
+  TempFile temp{failure.temp};
+  temp.file = std::fopen(temp.name.c_str(), "wb");
+  if (!temp.file) {
+    temp.keep = true;  // nothing was created
+    return fail(AtomicWriteFailure::Step::create, errno);
   }
   int write_errno = 0;
-  std::string why;
-  bool ok = produce(
+  std::FILE* file = temp.file;
+  const bool produced = produce(
       [&](const void* bytes, std::size_t size) {
         if (size == 0 || std::fwrite(bytes, 1, size, file) == size) return true;
         write_errno = errno ? errno : EIO;
         return false;
       },
-      why);
-  if (ok && std::fflush(file) != 0) {
-    ok = false;
-    write_errno = errno ? errno : EIO;
+      failure.why);
+  if (write_errno != 0) return fail(AtomicWriteFailure::Step::write, write_errno);
+  if (!produced) {
+    failure.step = AtomicWriteFailure::Step::produce;
+    return failure;
   }
-  if (std::fclose(file) != 0 && ok) {
-    ok = false;
-    write_errno = errno ? errno : EIO;
-  }
-  if (!ok) {
-    error.message = write_errno != 0 ? "cannot write " + temp + ": " + std::strerror(write_errno) : why;
-    std::remove(temp.c_str());
-    return false;
-  }
+  if (std::fflush(file) != 0) return fail(AtomicWriteFailure::Step::write, errno);
+  if (options.sync && fsync(fileno(file)) != 0) return fail(AtomicWriteFailure::Step::write, errno);
+  temp.file = nullptr;
+  if (std::fclose(file) != 0) return fail(AtomicWriteFailure::Step::write, errno);
   std::error_code ec;
-  std::filesystem::rename(temp, path, ec);
+  std::filesystem::rename(temp.name, path, ec);
   if (ec) {
-    error.message = "cannot rename " + temp + " to " + path + ": " + ec.message();
-    std::remove(temp.c_str());
-    return false;
+    failure.step = AtomicWriteFailure::Step::rename;
+    failure.os_error = ec;
+    return failure;
   }
-  return true;
+  temp.keep = true;
+  failure.why.clear();
+  return failure;
+}
+
+bool write_file_atomically(const std::string& path,
+                           const std::function<bool(const ByteSink& sink, std::string& why)>& produce,
+                           TakeError& error) {
+  error = TakeError{};
+  error.file = path;
+  const AtomicWriteFailure failure = write_file_atomically(path, produce, AtomicWriteOptions{});
+  const std::string reason = failure.os_error.message();
+  switch (failure.step) {
+    case AtomicWriteFailure::Step::none: return true;
+    case AtomicWriteFailure::Step::create:
+      error.message = "cannot create " + failure.temp + ": " + reason;
+      break;
+    case AtomicWriteFailure::Step::write:
+      error.message = "cannot write " + failure.temp + ": " + reason;
+      break;
+    case AtomicWriteFailure::Step::produce: error.message = failure.why; break;
+    case AtomicWriteFailure::Step::rename:
+      error.message = "cannot rename " + failure.temp + " to " + path + ": " + reason;
+      break;
+  }
+  return false;
 }
 
 }  // namespace romface::tools

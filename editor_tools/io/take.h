@@ -13,6 +13,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <system_error>
 #include <string_view>
 #include <vector>
 
@@ -105,11 +106,28 @@ struct TakeError {
 // Bytes handed to a writer's sink; false stops the write.
 using ByteSink = std::function<bool(const void* bytes, std::size_t size)>;
 
-// Writes `path` atomically: `produce` streams the file's bytes into the sink it is given, which
-// writes them to a temporary file beside `path` ("path.tmp.<pid>.<n>", unique per process and
-// call), renamed over `path` once everything is written and closed; readers see the old file or
-// the whole new one. On failure the temporary is removed and error (file = path) says why: the
-// sink's ("cannot write TEMP: reason"), or produce's own (it returns false with `why` set).
+// The one temp-file-then-rename writer. Writes `path` atomically: `produce` streams the file's
+// bytes into the sink it is given, which writes them to a temporary file beside `path`
+// ("path.tmp.<pid>.<n>", unique per process and call), renamed over `path` once everything is
+// written (fsync'ed first when options.sync) and closed; readers see the old file or the whole
+// new one. On any failure, or an exception out of `produce`, the temporary is removed.
+struct AtomicWriteOptions {
+  bool sync = false;  // fsync the data before the rename (durable across a power loss)
+};
+struct AtomicWriteFailure {
+  enum class Step { none, create, write, produce, rename };
+  Step step = Step::none;       // none: written
+  std::error_code os_error;     // create / write / rename: the OS reason
+  std::string temp;             // the temporary file's name
+  std::string why;              // produce: its own reason (it returned false with `why` set)
+  explicit operator bool() const { return step != Step::none; }
+};
+AtomicWriteFailure write_file_atomically(
+    const std::string& path, const std::function<bool(const ByteSink& sink, std::string& why)>& produce,
+    const AtomicWriteOptions& options);
+
+// write_file_atomically with the failure as a TakeError (file = path): "cannot create TEMP:
+// reason", "cannot write TEMP: reason", "cannot rename TEMP to PATH: reason", or produce's `why`.
 bool write_file_atomically(const std::string& path,
                            const std::function<bool(const ByteSink& sink, std::string& why)>& produce,
                            TakeError& error);

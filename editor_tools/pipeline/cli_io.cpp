@@ -42,46 +42,20 @@ tools::Parallel& worker_pool() {
 void set_sync_outputs(bool sync) { g_sync_outputs = sync; }
 bool sync_outputs() { return g_sync_outputs; }
 
-AtomicFile::AtomicFile(const std::string& path)
-    : path_(path), temp_(path + ".tmp." + std::to_string(getpid())) {
-  file_ = std::fopen(temp_.c_str(), "wb");
-  if (!file_) throw DataError{path_ + ": cannot write: " + std::strerror(errno)};
-}
-
-AtomicFile::~AtomicFile() {
-  if (committed_) return;
-  if (file_) std::fclose(file_);
-  std::remove(temp_.c_str());
-}
-
-void AtomicFile::fail(int error) {
-  if (file_) std::fclose(file_);
-  file_ = nullptr;
-  std::remove(temp_.c_str());
-  committed_ = true;  // nothing left to clean up
-  throw DataError{path_ + ": cannot write: " + std::strerror(error ? error : EIO)};
-}
-
-void AtomicFile::write(const void* bytes, std::size_t size) {
-  if (size > 0 && std::fwrite(bytes, 1, size, file_) != size) fail(errno);
-}
-
-void AtomicFile::commit() {
-  if (std::fflush(file_) != 0) fail(errno);
-  if (g_sync_outputs && fsync(fileno(file_)) != 0) fail(errno);
-  const int closed = std::fclose(file_);
-  file_ = nullptr;
-  if (closed != 0) fail(errno);
-  if (std::rename(temp_.c_str(), path_.c_str()) != 0) fail(errno);
-  committed_ = true;
+void write_file_atomic(const std::string& path, const ProduceBytes& produce) {
+  tools::AtomicWriteOptions options;
+  options.sync = g_sync_outputs;
+  const tools::AtomicWriteFailure failure = tools::write_file_atomically(path, produce, options);
+  if (failure.step == tools::AtomicWriteFailure::Step::produce) throw DataError{path + ": " + failure.why};
+  if (failure) throw DataError{path + ": cannot write: " + failure.os_error.message()};
 }
 
 void write_file_atomic(const std::string& path, const std::string& bytes,
                        const std::vector<std::string>& inputs) {
   refuse_to_overwrite_inputs(path, inputs);
-  AtomicFile file(path);
-  file.write(bytes.data(), bytes.size());
-  file.commit();
+  write_file_atomic(path, [&bytes](const tools::ByteSink& sink, std::string&) {
+    return sink(bytes.data(), bytes.size());
+  });
 }
 
 namespace {

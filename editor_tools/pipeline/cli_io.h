@@ -4,37 +4,26 @@
 
 #include <cstddef>
 #include <cstdio>
+#include <functional>
 #include <string>
 #include <vector>
 
 #include "parallel.h"
+#include "take.h"
 
 namespace romface::cli {
 
-// An output file written through a temporary file in the same folder ("PATH.tmp.PID") and
-// renamed over PATH by commit(): readers see the old file or the whole new one, never a part,
-// and a failure (or an exception before commit) removes the temporary file. Errors throw
-// DataError naming PATH and the OS reason. With sync_outputs() the data is fsync'ed before the
-// rename (durable across a power loss, at a cost of several ms per file); without, the rename
-// is still atomic, and ext4/xfs order a replacing rename after its data.
-class AtomicFile {
- public:
-  explicit AtomicFile(const std::string& path);
-  ~AtomicFile();
-  AtomicFile(const AtomicFile&) = delete;
-  AtomicFile& operator=(const AtomicFile&) = delete;
+// An output file written through tools::write_file_atomically (io/take.h: a temporary beside
+// PATH, "PATH.tmp.PID.N", renamed over it; removed on failure): readers see the old file or the
+// whole new one, never a part. `produce` streams the bytes into the sink. Errors throw DataError:
+// "PATH: cannot write: REASON" for the OS's, "PATH: WHY" when produce returns false with `why`.
+// With sync_outputs() the data is fsync'ed before the rename (durable across a power loss, at a
+// cost of several ms per file); without, the rename is still atomic, and ext4/xfs order a
+// replacing rename after its data.
+using ProduceBytes = std::function<bool(const tools::ByteSink& sink, std::string& why)>;
+void write_file_atomic(const std::string& path, const ProduceBytes& produce);
 
-  void write(const void* bytes, std::size_t size);
-  void commit();
-
- private:
-  [[noreturn]] void fail(int error);
-  std::string path_, temp_;
-  std::FILE* file_ = nullptr;
-  bool committed_ = false;
-};
-
-// Writes `bytes` to `path` as an AtomicFile. Throws UsageError if `path` is one of `inputs`
+// Writes `bytes` to `path` as above. Throws UsageError if `path` is one of `inputs`
 // (an input is never overwritten).
 void write_file_atomic(const std::string& path, const std::string& bytes,
                        const std::vector<std::string>& inputs = {});

@@ -24,14 +24,9 @@ tools::TakeFormat output_take_format(const std::string& path, const std::string&
 void write_c3d_atomic(const std::string& path, const tools::Take& take,
                       const std::vector<std::string>& inputs) {
   refuse_to_overwrite_inputs(path, inputs);
-  AtomicFile file(path);
-  std::string error;
-  const bool written = tools::write_c3d(take, [&file](const void* bytes, std::size_t size) {
-    file.write(bytes, size);  // throws DataError on failure (and removes the temporary file)
-    return true;
-  }, error);
-  if (!written) throw DataError{path + ": " + error};
-  file.commit();
+  write_file_atomic(path, [&take](const tools::ByteSink& sink, std::string& why) {
+    return tools::write_c3d(take, sink, why);
+  });
 }
 
 namespace {

@@ -1,6 +1,6 @@
 // Writing a take from the command-line tool in the format the output's name asks for: TRC
 // (trc_output.h: the bytes of tools::format_trc), C3D (tools::write_c3d streamed into an
-// AtomicFile) or the runtime's baked .take (romface_take_save_file, itself atomic).
+// write_file_atomic) or the runtime's baked .take (romface_take_save_file, itself atomic).
 #pragma once
 
 #include <string>
@@ -14,7 +14,7 @@ namespace romface::cli {
 // UsageError "<option> <path>: unknown take format: the name must end in .trc, .c3d or .take".
 tools::TakeFormat output_take_format(const std::string& path, const std::string& option);
 
-// Writes `take` as C3D (c3d.h) through an AtomicFile, the frames converted a chunk at a time (a
+// Writes `take` as C3D (c3d.h) through write_file_atomic, the frames converted a chunk at a time (a
 // long take is not held twice). Throws UsageError if `path` is one of `inputs`, DataError
 // "<path>: <why>" for a take C3D cannot hold or a write failure; the temporary file is removed.
 void write_c3d_atomic(const std::string& path, const tools::Take& take,

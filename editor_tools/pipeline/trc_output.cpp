@@ -1,5 +1,5 @@
 // The TRC output of `clean -o`, `profile --clean-out`, `convert` and `record`: tools::write_trc
-// into an AtomicFile, on the worker pool.
+// through write_file_atomic (cli_io.h), on the worker pool.
 #include "trc_output.h"
 
 #include <string>
@@ -14,12 +14,9 @@ void write_trc_atomic(const std::string& path, const tools::Take& take, int deci
   refuse_to_overwrite_inputs(path, inputs);
   tools::TrcWriteOptions options;
   options.decimals = decimals;
-  AtomicFile file(path);
-  tools::write_trc(take, options, [&file](const void* bytes, std::size_t size) {
-    file.write(bytes, size);  // throws DataError on failure (and removes the temporary file)
-    return true;
-  }, &worker_pool());
-  file.commit();
+  write_file_atomic(path, [&](const tools::ByteSink& sink, std::string&) {
+    return tools::write_trc(take, options, sink, &worker_pool());
+  });
 }
 
 }  // namespace romface::cli
