@@ -41,6 +41,17 @@ fi
 # The tests check baked glTF files with the Khronos glTF Validator (npm package gltf-validator),
 # installed into "$build/npm" before CMake configures (the tests find node and the module then).
 if [ "$mode" = test ]; then
+  # The format test runs clang-format-14 over the product code.
+  if ! dpkg-query -W -f='${Status}' clang-format-14 2>/dev/null | grep -q "install ok installed"; then
+    echo "romface: installing Debian packages: clang-format-14"
+    if [ "$(id -u)" -ne 0 ]; then
+      echo "romface: clang-format-14 missing and not root; run as root (or: sudo apt-get install clang-format-14)" >&2
+      exit 1
+    fi
+    export DEBIAN_FRONTEND=noninteractive
+    apt-get update -q
+    apt-get install -y -q --no-install-recommends clang-format-14
+  fi
   if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
     echo "romface: installing Debian packages: nodejs npm"
     if [ "$(id -u)" -ne 0 ]; then

@@ -40,6 +40,13 @@ target_compile_options(header_compiles_as_cxx PRIVATE -pedantic -Wall -Wextra -W
 target_link_libraries(header_compiles_as_cxx PRIVATE romface::runtime)
 add_test(NAME "header: compiles alone as C++ and runs" COMMAND header_compiles_as_cxx)
 
+# Product code (runtime/, editor_tools/, samples/viewer/) follows .clang-format (clang-format-14;
+# `sh cmake/bootstrap.sh test` installs it). Fix with `sh cmake/format.sh`.
+find_program(ROMFACE_CLANG_FORMAT NAMES clang-format-14)
+add_test(NAME "format: product code follows .clang-format"
+  COMMAND ${CMAKE_COMMAND} -DCLANG_FORMAT=${ROMFACE_CLANG_FORMAT} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+    -P ${PROJECT_SOURCE_DIR}/cmake/check_format.cmake)
+
 # Install to a temporary prefix, then build and run a C consumer with find_package(romface).
 add_test(NAME "package: install, find_package(romface) from a C consumer, run it"
   COMMAND ${CMAKE_COMMAND}

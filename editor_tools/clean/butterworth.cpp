@@ -76,12 +76,14 @@ bool design_butterworth_lowpass(int order, double cutoff_hz, double rate_hz, Iir
     if (error) *error = message;
     return false;
   };
-  if (order < 1 || order > 12) return fail("filter order must be 1..12, got " + std::to_string(order));
+  if (order < 1 || order > 12)
+    return fail("filter order must be 1..12, got " + std::to_string(order));
   if (!(rate_hz > 0.0) || !std::isfinite(rate_hz)) return fail("sample rate must be positive");
   const double nyquist = rate_hz / 2.0;
   if (!(cutoff_hz > 0.0) || !(cutoff_hz < nyquist)) {
-    return fail("cutoff " + std::to_string(cutoff_hz) + " Hz must be between 0 and the Nyquist frequency " +
-                std::to_string(nyquist) + " Hz");
+    return fail("cutoff " + std::to_string(cutoff_hz) +
+                " Hz must be between 0 and the Nyquist frequency " + std::to_string(nyquist) +
+                " Hz");
   }
   const double wn = cutoff_hz / nyquist;
   const int n = order;

@@ -79,10 +79,8 @@ FilterStats for_each_valid_run(double* values, std::size_t count, std::size_t st
     while (j < count && !std::isnan(values[j * stride])) run.push_back(values[j++ * stride]);
     const std::size_t length = run.size();
     filter_run(run.data(), length);
-    if (length > padlen)
-      ++stats.runs_filtered;
-    else
-      ++stats.runs_short_padding;
+    if (length > padlen) ++stats.runs_filtered;
+    else ++stats.runs_short_padding;
     stats.samples_filtered += length;
     for (std::size_t k = 0; k < length; ++k) values[(i + k) * stride] = run[k];
     i = j;

@@ -35,9 +35,9 @@ using ProfilePtr = std::unique_ptr<romface_profile, ProfileDeleter>;
 std::string quote(const std::string& text) { return "\"" + text + "\""; }
 
 std::string frames_text(const RestChoice& rest) {
-  return rest.first == rest.last ? "frame " + std::to_string(rest.first)
-                                 : "frames " + std::to_string(rest.first) + ".." +
-                                       std::to_string(rest.last);
+  return rest.first == rest.last
+             ? "frame " + std::to_string(rest.first)
+             : "frames " + std::to_string(rest.first) + ".." + std::to_string(rest.last);
 }
 
 std::string not_in_take(const Take& take, const std::string& what, const std::string& name) {
@@ -173,7 +173,8 @@ struct BlockReader {
   }
 
   bool number(const Json& value, const std::string& path, double& out) {
-    if (!value.is_number()) return fail(path, "expected a number, found " + json_text::describe(value));
+    if (!value.is_number())
+      return fail(path, "expected a number, found " + json_text::describe(value));
     out = value.get<double>();
     if (!std::isfinite(out)) return fail(path, "expected a finite number");
     return true;
@@ -193,7 +194,8 @@ struct BlockReader {
 
   bool string_is(const Json& value, const std::string& path,
                  const std::vector<std::string>& allowed, std::string& out) {
-    if (!value.is_string()) return fail(path, "expected a string, found " + json_text::describe(value));
+    if (!value.is_string())
+      return fail(path, "expected a string, found " + json_text::describe(value));
     out = value.get<std::string>();
     std::string list;
     for (const std::string& a : allowed) {
@@ -257,7 +259,8 @@ void order_statistics(std::vector<double>& values, std::size_t k, std::vector<do
   }
   std::nth_element(values.begin(), values.begin() + std::ptrdiff_t(k), values.end());
   at_k = values[k];
-  after_k = k + 1 < n ? *std::min_element(values.begin() + std::ptrdiff_t(k) + 1, values.end()) : at_k;
+  after_k =
+      k + 1 < n ? *std::min_element(values.begin() + std::ptrdiff_t(k) + 1, values.end()) : at_k;
 }
 
 // numpy.percentile (linear) of `values` (valid samples only; reordered). `heap` is scratch.
@@ -311,8 +314,8 @@ std::optional<FilterType> filter_type_from_name(std::string_view name) {
 // jaw (the cleaning block does not record settings of a step that is off).
 bool CleanSettings::operator==(const CleanSettings& o) const {
   return max_gap == o.max_gap && cutoff_hz == o.cutoff_hz &&
-         (cutoff_hz <= 0.0 || (order == o.order && filter == o.filter)) && stable == o.stable && jaw == o.jaw &&
-         lower_lip == o.lower_lip && (jaw.empty() || jaw_method == o.jaw_method) &&
+         (cutoff_hz <= 0.0 || (order == o.order && filter == o.filter)) && stable == o.stable &&
+         jaw == o.jaw && lower_lip == o.lower_lip && (jaw.empty() || jaw_method == o.jaw_method) &&
          rest == o.rest;
 }
 
@@ -341,12 +344,13 @@ std::string closest_name(const std::vector<std::string>& names, const std::strin
 
 nlohmann::json cleaning_to_json(const CleanSettings& s) {
   Json out = Json::object();
-  out["gap_fill"] = s.max_gap > 0 ? Json{{"method", "cubic_spline"}, {"max_gap", s.max_gap}} : Json();
+  out["gap_fill"] =
+      s.max_gap > 0 ? Json{{"method", "cubic_spline"}, {"max_gap", s.max_gap}} : Json();
   out["filter"] = s.cutoff_hz > 0.0 ? Json{{"type", filter_type_name(s.filter)},
                                            {"order", s.order},
                                            {"cutoff_hz", s.cutoff_hz},
                                            {"zero_phase", true}}
-                                     : Json();
+                                    : Json();
   out["stabilisation"] = s.stable.empty() ? Json() : Json{{"markers", s.stable}};
   out["hierarchy"] = s.jaw.empty() ? Json()
                                    : Json{{"method", jaw_method_name(s.jaw_method)},
@@ -393,8 +397,10 @@ bool cleaning_from_json(const nlohmann::json& cleaning, CleanSettings& out, std:
     }
     if (const Json* z = member(*f, "zero_phase")) {
       if (!z->is_boolean())
-        return r.fail(path + ".zero_phase", "expected true or false, found " + json_text::describe(*z));
-      if (!z->get<bool>()) return r.fail(path + ".zero_phase", "only zero-phase filtering is supported");
+        return r.fail(path + ".zero_phase",
+                      "expected true or false, found " + json_text::describe(*z));
+      if (!z->get<bool>())
+        return r.fail(path + ".zero_phase", "only zero-phase filtering is supported");
     }
   }
   if (const Json* st = member(cleaning, "stabilisation")) {
@@ -427,8 +433,7 @@ bool cleaning_from_json(const nlohmann::json& cleaning, CleanSettings& out, std:
     if (!r.count(*first, path + ".first_frame", s.rest.first)) return false;
     s.rest.last = s.rest.first;
     if (last && !r.count(*last, path + ".last_frame", s.rest.last)) return false;
-    if (s.rest.last < s.rest.first)
-      return r.fail(path + ".last_frame", "is before first_frame");
+    if (s.rest.last < s.rest.first) return r.fail(path + ".last_frame", "is before first_frame");
   }
   out = s;
   return true;
@@ -458,7 +463,8 @@ bool check_settings(const Take& take, const CleanSettings& s, std::string& error
       return false;
     }
   }
-  if (!s.stable.empty() && !check_marker_list(take, s.stable, "stable", 3, kMaxFitMarkers, error)) return false;
+  if (!s.stable.empty() && !check_marker_list(take, s.stable, "stable", 3, kMaxFitMarkers, error))
+    return false;
   if (!s.jaw.empty() || !s.lower_lip.empty()) {
     if (s.jaw.empty()) {
       error = "lower-lip markers are given but no jaw markers";
@@ -470,7 +476,8 @@ bool check_settings(const Take& take, const CleanSettings& s, std::string& error
     }
     if (!check_marker_list(take, s.jaw, "jaw", 3, kMaxFitMarkers, error)) return false;
     if (!check_marker_list(take, s.lower_lip, "lower-lip", 1,
-                               std::numeric_limits<std::size_t>::max(), error)) return false;
+                           std::numeric_limits<std::size_t>::max(), error))
+      return false;
     for (const std::string& child : s.lower_lip)
       if (std::find(s.jaw.begin(), s.jaw.end(), child) != s.jaw.end()) {
         error = "lower-lip marker " + quote(child) + " is also a jaw marker";
@@ -503,9 +510,9 @@ struct BlockReport {
 };
 
 struct SignalScratch {
-  BigVector<double> block;    // interleaved lanes with pad rows
-  BigVector<double> fast;     // adaptive: the same lanes through the wider band
-  std::vector<double> series; // one axis alone
+  BigVector<double> block;     // interleaved lanes with pad rows
+  BigVector<double> fast;      // adaptive: the same lanes through the wider band
+  std::vector<double> series;  // one axis alone
   EventScratch event;
 };
 
@@ -519,7 +526,7 @@ struct SignalPass {
   IirFilter filter;
   EventFilter events;  // adaptive: its smooth filter is `filter` (same order: same padding)
   std::size_t padlen = 0;
-  bool lanes_fit = false;         // else every axis goes alone
+  bool lanes_fit = false;        // else every axis goes alone
   std::vector<double> abscissa;  // the spline's abscissa
 };
 
@@ -528,7 +535,7 @@ struct Block {
   std::size_t first = 0, n = 0;
   double* body = nullptr;  // row f of the take's block
   bool missing[L] = {};
-  bool single[L] = {};     // handled as its own series, after the lanes
+  bool single[L] = {};  // handled as its own series, after the lanes
 };
 
 // Designs the low-pass (and the adaptive filter's wide band), the padding and the abscissa.
@@ -559,7 +566,8 @@ bool prepare_signal_pass(SignalPass& pass, std::string& error) {
   for (std::size_t f = 1; f < pass.frames && increasing; ++f)
     increasing = take.frame_numbers[f] > take.frame_numbers[f - 1];
   for (std::size_t f = 0; f < pass.frames; ++f)
-    pass.abscissa[f] = increasing ? static_cast<double>(take.frame_numbers[f]) : static_cast<double>(f);
+    pass.abscissa[f] =
+        increasing ? static_cast<double>(take.frame_numbers[f]) : static_cast<double>(f);
   return true;
 }
 
@@ -608,7 +616,8 @@ void fill_block_gaps(const SignalPass& pass, Block& block, SignalScratch& mine, 
     out.fill.samples_filled += g.samples_filled;
     out.fill.samples_left += g.samples_left;
     if ((g.gaps_left == 0 && pass.lanes_fit) || !pass.filtering) {
-      store_series(pass, block, j, mine);  // whole now: low-passed in its lane (or no filter at all)
+      store_series(pass, block, j,
+                   mine);  // whole now: low-passed in its lane (or no filter at all)
     } else {
       block.single[j] = true;
     }
@@ -624,7 +633,8 @@ void lowpass_lanes(const SignalPass& pass, Block& block, SignalScratch& mine, Bl
     std::copy(block.body, block.body + frames * L, mine.fast.data() + padlen * L);
     median3(mine.fast.data() + padlen * L, frames, L, L);
     const std::size_t fast_padlen = default_padlen(pass.events.fast);
-    filtfilt_lanes(pass.events.fast, mine.fast.data() + (padlen - fast_padlen) * L, frames, fast_padlen);
+    filtfilt_lanes(pass.events.fast, mine.fast.data() + (padlen - fast_padlen) * L, frames,
+                   fast_padlen);
   }
   filtfilt_lanes(pass.filter, mine.block.data(), frames, padlen);
   for (std::size_t j = 0; j < block.n; ++j) out.runs += block.single[j] ? 0 : 1;
@@ -635,18 +645,21 @@ void lowpass_lanes(const SignalPass& pass, Block& block, SignalScratch& mine, Bl
     for (std::size_t j = 0; j < block.n; ++j)
       if (block.single[j])
         for (std::size_t f = 0; f < frames; ++f) block.body[f * L + j] = fast_body[f * L + j] = 0.0;
-    out.event_samples += blend_events(pass.events, block.body, fast_body, frames, block.n, L, mine.event);
+    out.event_samples +=
+        blend_events(pass.events, block.body, fast_body, frames, block.n, L, mine.event);
   }
 }
 
 // An axis that still has gaps (or is too short for the lanes) redone alone: gap fill again, then
 // the low-pass run by run; put into its lane.
-void clean_single_axes(const SignalPass& pass, Block& block, SignalScratch& mine, BlockReport& out) {
+void clean_single_axes(const SignalPass& pass, Block& block, SignalScratch& mine,
+                       BlockReport& out) {
   for (std::size_t j = 0; j < block.n; ++j) {
     if (!block.single[j]) continue;
     load_series(pass, block, j, mine);
     if (block.missing[j])
-      fill_gaps_cubic(mine.series.data(), pass.frames, 1, pass.abscissa.data(), pass.s.max_gap, nullptr);
+      fill_gaps_cubic(mine.series.data(), pass.frames, 1, pass.abscissa.data(), pass.s.max_gap,
+                      nullptr);
     const FilterStats fs =
         pass.adaptive ? event_filter_with_gaps(pass.events, mine.series.data(), pass.frames, 1,
                                                mine.event, &out.event_samples)
@@ -692,7 +705,8 @@ bool clean_signal(Take& take, const CleanSettings& s, CleanReport& report, std::
   std::vector<BlockReport> block_reports(blocks);
   std::vector<SignalScratch> scratch(parallel ? parallel->threads() : 1);
   for_each_chunk(parallel, blocks, 1, [&](std::size_t begin, std::size_t end, unsigned worker) {
-    for (std::size_t b = begin; b < end; ++b) clean_block(pass, b, scratch[worker], block_reports[b]);
+    for (std::size_t b = begin; b < end; ++b)
+      clean_block(pass, b, scratch[worker], block_reports[b]);
   });
 
   for (BlockReport& b : block_reports) {
@@ -716,9 +730,12 @@ bool preparation_profile(const Take& take, const CleanSettings& s, nlohmann::jso
   const std::size_t markers = take.marker_count();
   std::vector<double> rest(markers * 3, 0.0);
   std::vector<bool> has_rest(markers, false);
-  for (std::size_t m = 0; m < markers; ++m) has_rest[m] = mean_position(take, m, s.rest, &rest[3 * m]);
+  for (std::size_t m = 0; m < markers; ++m)
+    has_rest[m] = mean_position(take, m, s.rest, &rest[3 * m]);
 
-  Json doc{{"format", "romface.profile"}, {"version", 1}, {"units", unit_name(take.units)},
+  Json doc{{"format", "romface.profile"},
+           {"version", 1},
+           {"units", unit_name(take.units)},
            {"rate_hz", take.data_rate_hz}};
   auto markers_block = [&]() {
     Json list = Json::array();
@@ -833,47 +850,50 @@ bool prepare_take(Take& take, const nlohmann::json& profile_json, CleanReport& r
   std::vector<std::vector<char>> present_scratch(threads, std::vector<char>(children.size()));
   std::atomic<std::size_t> done{0};
   constexpr std::size_t kChunk = 256;
-  for_each_chunk(parallel, frames, kChunk, [&](std::size_t begin, std::size_t end, unsigned worker) {
-    std::vector<float>& frame = frame_scratch[worker];
-    std::vector<char>& child_present = present_scratch[worker];
-    for (std::size_t f = begin; f < end; ++f) {
-      double* row = take.position(f, 0);
-      for (std::size_t i = 0; i < profile_markers; ++i) {
-        const long m = slot_to_take[i];
-        for (int k = 0; k < 3; ++k)
-          frame[3 * i + std::size_t(k)] =
-              m < 0 ? NAN : static_cast<float>(row[3 * std::size_t(m) + std::size_t(k)]);
-      }
-      for (std::size_t c = 0; c < children.size(); ++c) child_present[c] = finite3(row + 3 * children[c]);
-      romface_rigid head;
-      const romface_result result =
-          romface_profile_prepare_frame(p, frame.data(), frame.data(), profile_markers, 1, &head);
-      results[f] = result;
-      if (result == ROMFACE_OK && stabilising) {
-        outcome[f] |= kStabilised;
-        rms[f] = static_cast<float>(head.rms);
-      } else if (result != ROMFACE_OK && !stabilising) {
-        outcome[f] |= kFailed;
-        continue;
-      }
-      for (std::size_t i = 0; i < profile_markers; ++i) {
-        const long m = slot_to_take[i];
-        if (m < 0) continue;
-        const float* q = &frame[3 * i];
-        double* out = row + 3 * std::size_t(m);
-        const bool present = std::isfinite(q[0]) && std::isfinite(q[1]) && std::isfinite(q[2]);
-        for (int k = 0; k < 3; ++k) out[k] = present ? double(q[k]) : kNaN;
-      }
-      if (stabilising)
-        for (const std::size_t m : extras) romface_rigid_apply(&head, row + 3 * m, row + 3 * m, 1);
-      bool jaw_failed = false;
-      for (std::size_t c = 0; c < children.size(); ++c)
-        jaw_failed = jaw_failed || (child_present[c] && !finite3(row + 3 * children[c]));
-      if (jaw_failed) outcome[f] |= kJawFailed;
-    }
-    const std::size_t so_far = done.fetch_add(end - begin) + (end - begin);
-    if (progress && worker == 0) progress(so_far, frames);
-  });
+  for_each_chunk(
+      parallel, frames, kChunk, [&](std::size_t begin, std::size_t end, unsigned worker) {
+        std::vector<float>& frame = frame_scratch[worker];
+        std::vector<char>& child_present = present_scratch[worker];
+        for (std::size_t f = begin; f < end; ++f) {
+          double* row = take.position(f, 0);
+          for (std::size_t i = 0; i < profile_markers; ++i) {
+            const long m = slot_to_take[i];
+            for (int k = 0; k < 3; ++k)
+              frame[3 * i + std::size_t(k)] =
+                  m < 0 ? NAN : static_cast<float>(row[3 * std::size_t(m) + std::size_t(k)]);
+          }
+          for (std::size_t c = 0; c < children.size(); ++c)
+            child_present[c] = finite3(row + 3 * children[c]);
+          romface_rigid head;
+          const romface_result result = romface_profile_prepare_frame(p, frame.data(), frame.data(),
+                                                                      profile_markers, 1, &head);
+          results[f] = result;
+          if (result == ROMFACE_OK && stabilising) {
+            outcome[f] |= kStabilised;
+            rms[f] = static_cast<float>(head.rms);
+          } else if (result != ROMFACE_OK && !stabilising) {
+            outcome[f] |= kFailed;
+            continue;
+          }
+          for (std::size_t i = 0; i < profile_markers; ++i) {
+            const long m = slot_to_take[i];
+            if (m < 0) continue;
+            const float* q = &frame[3 * i];
+            double* out = row + 3 * std::size_t(m);
+            const bool present = std::isfinite(q[0]) && std::isfinite(q[1]) && std::isfinite(q[2]);
+            for (int k = 0; k < 3; ++k) out[k] = present ? double(q[k]) : kNaN;
+          }
+          if (stabilising)
+            for (const std::size_t m : extras)
+              romface_rigid_apply(&head, row + 3 * m, row + 3 * m, 1);
+          bool jaw_failed = false;
+          for (std::size_t c = 0; c < children.size(); ++c)
+            jaw_failed = jaw_failed || (child_present[c] && !finite3(row + 3 * children[c]));
+          if (jaw_failed) outcome[f] |= kJawFailed;
+        }
+        const std::size_t so_far = done.fetch_add(end - begin) + (end - begin);
+        if (progress && worker == 0) progress(so_far, frames);
+      });
 
   report.stabilise_rms.reserve(report.stabilise_rms.size() + frames);
   for (std::size_t f = 0; f < frames; ++f) {
@@ -919,8 +939,9 @@ bool clean_take(Take& take, const CleanSettings& settings, const nlohmann::json*
     if (settings.stable.empty() && settings.jaw.empty()) return true;
     if (!preparation_profile(take, settings, preparation, error)) return false;
   }
-  const bool has_steps = (preparation.contains("stabilisation") && !preparation["stabilisation"].is_null()) ||
-                         (preparation.contains("hierarchy") && !preparation["hierarchy"].is_null());
+  const bool has_steps =
+      (preparation.contains("stabilisation") && !preparation["stabilisation"].is_null()) ||
+      (preparation.contains("hierarchy") && !preparation["hierarchy"].is_null());
   if (!has_steps) return true;
   return prepare_take(take, preparation, report, error, progress, parallel);
 }
@@ -959,7 +980,8 @@ std::string range_choice_to_string(const RangeChoice& range) {
 }
 
 bool range_choice_from_string(const std::string& text, RangeChoice& out, std::string& error) {
-  const std::string usage = "expected minmax or percentile:P with 0 <= P < 50 (e.g. percentile:0.5)";
+  const std::string usage =
+      "expected minmax or percentile:P with 0 <= P < 50 (e.g. percentile:0.5)";
   if (text == "minmax") {
     out = RangeChoice{};
     return true;
@@ -1140,15 +1162,12 @@ nlohmann::ordered_json profile_provenance(const std::vector<const Take*>& takes,
                          {"markers", takes[t]->marker_count()},
                          {"rate_hz", takes[t]->data_rate_hz}});
   provenance["takes"] = std::move(take_list);
-  provenance["rest"] = {{"take", files[0]},
-                        {"first_frame", settings.rest.first},
-                        {"last_frame", settings.rest.last}};
+  provenance["rest"] = {
+      {"take", files[0]}, {"first_frame", settings.rest.first}, {"last_frame", settings.rest.last}};
   if (range.percentile) {
     provenance["range"] = {{"method", "percentile"}, {"low", range.p}, {"high", 100.0 - range.p}};
     if (!minmax_names.empty()) provenance["range"]["minmax_markers"] = minmax_names;
-  }
-  else
-    provenance["range"] = {{"method", "minmax"}};
+  } else provenance["range"] = {{"method", "minmax"}};
   return provenance;
 }
 

@@ -1,4 +1,5 @@
-// Cleaning a take and building a performance profile (docs/method.md sections 2 and 3; the order of calls: 2.5).
+// Cleaning a take and building a performance profile (docs/method.md sections 2 and 3; the order of
+// calls: 2.5).
 //
 // Order: gap fill -> low-pass filter -> head stabilisation -> jaw/lower-lip hierarchy removal.
 // Stabilisation and hierarchy removal are NOT implemented here: the settings are turned into a
@@ -92,9 +93,9 @@ const std::vector<std::string>& jaw_method_names();
 std::optional<JawMethod> jaw_method_from_name(std::string_view name);
 
 struct CleanSettings {
-  std::size_t max_gap = 0;  // frames; 0 = no gap filling
-  double cutoff_hz = 0.0;   // 0 = no low-pass filter
-  int order = 4;            // Butterworth order (1..12)
+  std::size_t max_gap = 0;                   // frames; 0 = no gap filling
+  double cutoff_hz = 0.0;                    // 0 = no low-pass filter
+  int order = 4;                             // Butterworth order (1..12)
   FilterType filter = FilterType::adaptive;  // with cutoff_hz > 0
   std::vector<std::string> stable;     // stable (head-rigid) markers; empty = no stabilisation
   std::vector<std::string> jaw;        // chin, jaw L, jaw R (>= 3); empty = no hierarchy removal
@@ -112,16 +113,16 @@ struct CleanReport {
   std::size_t gaps_left = 0;
   std::size_t samples_filled = 0;
   std::size_t samples_left = 0;
-  std::vector<Gap> gaps;                // every gap found (filled or left), in marker order
-  std::size_t filter_runs = 0;          // valid runs low-passed
-  std::size_t filter_runs_short = 0;    // of which too short for scipy's default padding
-  std::size_t filter_event_samples = 0; // adaptive: samples kept (partly) in the wider band
-  std::size_t frames_stabilised = 0;    // frames whose head fit succeeded
-  std::size_t frames_unstabilised = 0;  // frames whose head fit failed (fewer than 3 stable)
+  std::vector<Gap> gaps;                 // every gap found (filled or left), in marker order
+  std::size_t filter_runs = 0;           // valid runs low-passed
+  std::size_t filter_runs_short = 0;     // of which too short for scipy's default padding
+  std::size_t filter_event_samples = 0;  // adaptive: samples kept (partly) in the wider band
+  std::size_t frames_stabilised = 0;     // frames whose head fit succeeded
+  std::size_t frames_unstabilised = 0;   // frames whose head fit failed (fewer than 3 stable)
   std::vector<std::size_t> unstabilised_frames;  // their indices (the first 1000)
-  std::vector<float> stabilise_rms;     // per stabilised frame, capture units
-  std::size_t frames_jaw_failed = 0;    // frames whose jaw fit failed (children set missing)
-  std::vector<std::string> warnings;    // tolerated oddities ("marker X missing at rest ...")
+  std::vector<float> stabilise_rms;              // per stabilised frame, capture units
+  std::size_t frames_jaw_failed = 0;  // frames whose jaw fit failed (children set missing)
+  std::vector<std::string> warnings;  // tolerated oddities ("marker X missing at rest ...")
 };
 
 // Median and maximum of report.stabilise_rms (0 when empty).
@@ -168,7 +169,8 @@ bool preparation_profile(const Take& take, const CleanSettings& settings, nlohma
 // `profile_json` is a romface profile (provisional or final). Profile markers the take lacks
 // are missing (NaN) for the runtime; take markers the profile lacks get the head transform only.
 bool prepare_take(Take& take, const nlohmann::json& profile_json, CleanReport& report,
-                  std::string& error, const ProgressFn& progress = {}, Parallel* parallel = nullptr);
+                  std::string& error, const ProgressFn& progress = {},
+                  Parallel* parallel = nullptr);
 
 // The whole clean: check_settings, clean_signal, then preparation with references from
 // `reference_profile` if given (e.g. the profile a take is baked with: its stabilisation and

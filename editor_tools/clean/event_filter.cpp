@@ -49,7 +49,8 @@ struct Signals {
 };
 
 // The raw weight of row i, lane j: 0 up to the ramp's low end, 1 past its high end.
-inline double raw_weight(const Signals& s, const EventScratch& scratch, std::size_t i, std::size_t j) {
+inline double raw_weight(const Signals& s, const EventScratch& scratch, std::size_t i,
+                         std::size_t j) {
   const double d = std::fabs(s.fast[i * s.stride + j] - s.smooth[i * s.stride + j]);
   return std::clamp((d - scratch.ramp_low[j]) * scratch.ramp_inverse_width[j], 0.0, 1.0);
 }
@@ -117,7 +118,8 @@ std::size_t blend_span(const Signals& s, std::size_t reach, std::size_t a, std::
   weight.resize(rows * lanes);
   widened.resize(rows * lanes);
   for (std::size_t i = a; i <= b; ++i)
-    for (std::size_t j = 0; j < lanes; ++j) weight[(i - a) * lanes + j] = raw_weight(s, scratch, i, j);
+    for (std::size_t j = 0; j < lanes; ++j)
+      weight[(i - a) * lanes + j] = raw_weight(s, scratch, i, j);
   for (std::size_t i = a; i <= b; ++i) {
     const std::size_t first = std::max(a, i >= reach ? i - reach : 0);
     const std::size_t last = std::min(b, i + reach);
@@ -129,7 +131,8 @@ std::size_t blend_span(const Signals& s, std::size_t reach, std::size_t a, std::
   }
   std::size_t events = 0;
   for (std::size_t i = a; i <= b; ++i) {
-    const double width = double(std::min(s.count - 1, i + reach) - (i >= reach ? i - reach : 0) + 1);
+    const double width =
+        double(std::min(s.count - 1, i + reach) - (i >= reach ? i - reach : 0) + 1);
     const std::size_t first = std::max(a, i >= reach ? i - reach : 0);
     const std::size_t last = std::min(b, i + reach);
     for (std::size_t j = 0; j < lanes; ++j) {

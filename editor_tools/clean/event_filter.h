@@ -1,4 +1,5 @@
-// Event-preserving zero-phase low-pass: the default cleaning filter (issue 10, "blinks that close").
+// Event-preserving zero-phase low-pass: the default cleaning filter (issue 10, "blinks that
+// close").
 //
 // A 10 Hz Butterworth filtfilt removes marker jitter but also flattens what is fast on purpose:
 // a 100 ms blink, a 60 ms B/P/M lip closure never reach their extreme once filtered. This filter
@@ -20,8 +21,9 @@
 // events (a 5 mm spike: 0.85 mm left by the Butterworth, 2.7 mm by the wide band alone, ~0 with
 // the median). The filter is zero-phase, and deterministic (no randomness, no thread
 // dependence). Missing samples: like filtfilt_with_gaps, every run of valid samples is filtered
-// on its own (gap fill comes first in clean_signal); runs too short for the padding use L - 1. Cost: one more
-// (order-2) filtfilt per axis and a blend whose widening and smoothing run only around events.
+// on its own (gap fill comes first in clean_signal); runs too short for the padding use L - 1.
+// Cost: one more (order-2) filtfilt per axis and a blend whose widening and smoothing run only
+// around events.
 #pragma once
 
 #include <cstddef>
@@ -33,11 +35,11 @@
 namespace romface::tools {
 
 struct EventFilter {
-  IirFilter smooth;          // the low-pass (order, cutoff)
-  IirFilter fast;            // order min(order, 2), the wider band kept inside events
+  IirFilter smooth;  // the low-pass (order, cutoff)
+  IirFilter fast;    // order min(order, 2), the wider band kept inside events
   double cutoff_hz = 0.0;
   double fast_cutoff_hz = 0.0;
-  std::size_t reach = 1;     // frames each side the event weight is widened and smoothed over
+  std::size_t reach = 1;  // frames each side the event weight is widened and smoothed over
 };
 
 // Ratio of the band kept inside events to the cutoff, and where it is capped (of Nyquist).

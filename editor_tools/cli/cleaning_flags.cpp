@@ -32,9 +32,12 @@ bool parse_range(const std::string& text, std::size_t& first, std::size_t& last)
 
 const char* gap_outcome_name(tools::GapOutcome outcome) {
   switch (outcome) {
-    case tools::GapOutcome::filled: return "filled";
-    case tools::GapOutcome::too_long: return "too long";
-    case tools::GapOutcome::touches_edge: return "at the take's start or end";
+    case tools::GapOutcome::filled:
+      return "filled";
+    case tools::GapOutcome::too_long:
+      return "too long";
+    case tools::GapOutcome::touches_edge:
+      return "at the take's start or end";
   }
   return "";
 }
@@ -136,10 +139,11 @@ void add_cleaning_flags(CLI::App& app, CleaningFlags& flags) {
                                "Jaw removal: the jaw markers, chin first, then the left and right "
                                "jaw ends (>= 3, comma separated)",
                                "CHIN,LJAW,RJAW");
-  CLI::Option* lip = add_names("--lower-lip", flags.lower_lip,
-                               "Markers riding on the jaw (comma separated): expressed in the jaw's "
-                               "rest frame",
-                               "M1,M2,...");
+  CLI::Option* lip =
+      add_names("--lower-lip", flags.lower_lip,
+                "Markers riding on the jaw (comma separated): expressed in the jaw's "
+                "rest frame",
+                "M1,M2,...");
   add(app.add_option("--jaw-preset", flags.jaw_preset,
                      "Jaw and lower-lip markers of a marker set: facerobot (Chin, LJawEnd, "
                      "RJawEnd; LipLower, LLipLowerBend, RLipLowerBend)")
@@ -232,16 +236,17 @@ void check_settings_against(const tools::Take& take, const std::string& path,
   if (!tools::check_settings(take, settings, error)) throw DataError{path + ": " + error};
 }
 
-void print_clean_report(std::FILE* out, const tools::Take& take,
-                        const tools::CleanSettings& s, const tools::CleanReport& r) {
+void print_clean_report(std::FILE* out, const tools::Take& take, const tools::CleanSettings& s,
+                        const tools::CleanReport& r) {
   const std::string unit = tools::unit_name(take.units);
   if (s.max_gap > 0)
-    std::fprintf(out, "  gap fill (cubic spline, max %zu frames): %zu gaps filled (%zu samples), "
-                      "%zu left (%zu samples), per marker axis\n",
+    std::fprintf(out,
+                 "  gap fill (cubic spline, max %zu frames): %zu gaps filled (%zu samples), "
+                 "%zu left (%zu samples), per marker axis\n",
                  s.max_gap, r.gaps_filled, r.samples_filled, r.gaps_left, r.samples_left);
   else
-    std::fprintf(out, "  gap fill: off (%zu gaps, %zu samples missing, per marker axis)\n", r.gaps_left,
-                 r.samples_left);
+    std::fprintf(out, "  gap fill: off (%zu gaps, %zu samples missing, per marker axis)\n",
+                 r.gaps_left, r.samples_left);
   const std::vector<tools::Gap> left = marker_gaps(r, false);
   const std::size_t shown = std::min<std::size_t>(left.size(), 8);
   for (std::size_t i = 0; i < shown; ++i) {
@@ -254,20 +259,22 @@ void print_clean_report(std::FILE* out, const tools::Take& take,
   if (s.cutoff_hz > 0.0 && s.filter == tools::FilterType::adaptive) {
     tools::EventFilter events;
     tools::design_event_filter(s.order, s.cutoff_hz, take.data_rate_hz, events, nullptr);
-    std::fprintf(out, "  low-pass (adaptive: Butterworth order %d, %g Hz, %g Hz in fast events, "
-                      "zero-phase): %zu runs filtered (%zu shorter than the padding), %zu samples "
-                      "in fast events\n",
+    std::fprintf(out,
+                 "  low-pass (adaptive: Butterworth order %d, %g Hz, %g Hz in fast events, "
+                 "zero-phase): %zu runs filtered (%zu shorter than the padding), %zu samples "
+                 "in fast events\n",
                  s.order, s.cutoff_hz, events.fast_cutoff_hz, r.filter_runs, r.filter_runs_short,
                  r.filter_event_samples);
   } else if (s.cutoff_hz > 0.0)
-    std::fprintf(out, "  low-pass (Butterworth order %d, %g Hz, zero-phase): %zu runs filtered "
-                      "(%zu shorter than the padding)\n",
+    std::fprintf(out,
+                 "  low-pass (Butterworth order %d, %g Hz, zero-phase): %zu runs filtered "
+                 "(%zu shorter than the padding)\n",
                  s.order, s.cutoff_hz, r.filter_runs, r.filter_runs_short);
-  else
-    std::fprintf(out, "  low-pass: off\n");
+  else std::fprintf(out, "  low-pass: off\n");
   if (!s.stable.empty()) {
-    std::fprintf(out, "  stabilisation (%zu markers): %zu frames stabilised, %zu failed; residual "
-                      "RMS per frame median %.4f %s, max %.4f %s\n",
+    std::fprintf(out,
+                 "  stabilisation (%zu markers): %zu frames stabilised, %zu failed; residual "
+                 "RMS per frame median %.4f %s, max %.4f %s\n",
                  s.stable.size(), r.frames_stabilised, r.frames_unstabilised,
                  tools::median_of(r.stabilise_rms), unit.c_str(), tools::max_of(r.stabilise_rms),
                  unit.c_str());
@@ -284,8 +291,7 @@ void print_clean_report(std::FILE* out, const tools::Take& take,
     std::fprintf(out, "  jaw removal (%s, %zu jaw markers, %zu children): %zu frames failed\n",
                  tools::jaw_method_name(s.jaw_method), s.jaw.size(), s.lower_lip.size(),
                  r.frames_jaw_failed);
-  else
-    std::fprintf(out, "  jaw removal: off\n");
+  else std::fprintf(out, "  jaw removal: off\n");
 }
 
 std::string clean_report_json(const tools::Take& take, const tools::CleanSettings& s,
@@ -293,8 +299,10 @@ std::string clean_report_json(const tools::Take& take, const tools::CleanSetting
   nlohmann::ordered_json j;
   j["frames"] = take.frame_count();
   j["markers"] = take.marker_count();
-  j["gap_fill"] = {{"max_gap", s.max_gap},          {"gaps_filled", r.gaps_filled},
-                   {"samples_filled", r.samples_filled}, {"gaps_left", r.gaps_left},
+  j["gap_fill"] = {{"max_gap", s.max_gap},
+                   {"gaps_filled", r.gaps_filled},
+                   {"samples_filled", r.samples_filled},
+                   {"gaps_left", r.gaps_left},
                    {"samples_left", r.samples_left}};
   j["filter"] = s.cutoff_hz > 0.0
                     ? nlohmann::ordered_json{{"type", tools::filter_type_name(s.filter)},
@@ -310,9 +318,10 @@ std::string clean_report_json(const tools::Take& take, const tools::CleanSetting
                                                 {"frames_failed", r.frames_unstabilised},
                                                 {"rms_median", tools::median_of(r.stabilise_rms)},
                                                 {"rms_max", tools::max_of(r.stabilise_rms)}};
-  j["hierarchy"] = s.jaw.empty() ? nlohmann::ordered_json()
-                                 : nlohmann::ordered_json{{"method", tools::jaw_method_name(s.jaw_method)},
-                                                          {"frames_failed", r.frames_jaw_failed}};
+  j["hierarchy"] = s.jaw.empty()
+                       ? nlohmann::ordered_json()
+                       : nlohmann::ordered_json{{"method", tools::jaw_method_name(s.jaw_method)},
+                                                {"frames_failed", r.frames_jaw_failed}};
   return j.dump(2) + "\n";
 }
 

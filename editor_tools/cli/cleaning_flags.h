@@ -41,7 +41,8 @@ struct CleaningFlags {
   CLI::Option* rest_range_option = nullptr;
 };
 
-// --max-gap, --cutoff, --order, --filter, --stable, --stable-preset, --jaw, --lower-lip, --jaw-preset,
+// --max-gap, --cutoff, --order, --filter, --stable, --stable-preset, --jaw, --lower-lip,
+// --jaw-preset,
 // --jaw-method, in a "Cleaning" group.
 void add_cleaning_flags(CLI::App& app, CleaningFlags& flags);
 // --rest-frame N | --rest-range A:B (0-based frames of the (first) take).

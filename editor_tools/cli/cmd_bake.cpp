@@ -56,9 +56,10 @@ void print_bake_summary(const BakeOptions& options, const BakeRig& rig, const to
     const char* channels = bones[b].translation && bones[b].rotation ? "translation+rotation"
                            : bones[b].rotation                       ? "rotation"
                                                                      : "translation";
-    std::printf("  %-*s  %-20s  %zu (%.1f%%)\n", static_cast<int>(name_width),
-                bones[b].name.c_str(), channels, result.clamped_frames[b],
-                100.0 * static_cast<double>(result.clamped_frames[b]) / static_cast<double>(frames));
+    std::printf(
+        "  %-*s  %-20s  %zu (%.1f%%)\n", static_cast<int>(name_width), bones[b].name.c_str(),
+        channels, result.clamped_frames[b],
+        100.0 * static_cast<double>(result.clamped_frames[b]) / static_cast<double>(frames));
   }
   std::printf("  frames with any bone clamped: %zu of %zu\n", result.frames_any_clamped, frames);
   std::printf("solve: %zu frames in %.2f ms (%.2f us per frame)\n", frames,
@@ -91,13 +92,15 @@ int run_bake(const BakeOptions& options) {
 
   const RigMarkerRemap remap = remap_rig_markers(rig, take, options.take_path);
   if (remap.lacking_count)
-    std::fprintf(stderr, "romface bake: warning: %s lacks %zu profile marker(s), solved as missing: %s\n",
+    std::fprintf(stderr,
+                 "romface bake: warning: %s lacks %zu profile marker(s), solved as missing: %s\n",
                  options.take_path.c_str(), remap.lacking_count, remap.lacking.c_str());
 
   const BakeResult result =
       solve_take(rig, take, remap, options.take_path, file_stem(options.take_path));
   if (result.animation.channels.empty()) {
-    std::fprintf(stderr, "romface bake: warning: %s drives no bone: %s is written without an animation\n",
+    std::fprintf(stderr,
+                 "romface bake: warning: %s drives no bone: %s is written without an animation\n",
                  settings.mapping_path.c_str(), options.out_path.c_str());
   } else {
     std::string message;
@@ -120,7 +123,8 @@ const Registration registration(60, [](CLI::App& app) {
       "as the profile was built (its \"cleaning\" block, its stabilisation references) and solved "
       "as ROMFACE_FRAME_CLEANED.");
   sub->add_option("take", options->take_path, "Take to bake (TRC, C3D or .take)")->required();
-  sub->add_option("--profile", options->settings.profile_path, "Performance profile (.json)")->required();
+  sub->add_option("--profile", options->settings.profile_path, "Performance profile (.json)")
+      ->required();
   sub->add_option("--mapping", options->settings.mapping_path, "Mapping (.json)")->required();
   sub->add_option("--model", options->settings.model_path,
                   "Skinned glTF model (.glb/.gltf); its skin is the skeleton")

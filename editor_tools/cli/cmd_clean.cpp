@@ -40,7 +40,8 @@ struct CleanOptions {
 int run_clean(CleanOptions& o) {
   keep_heap_for_batch_work();
   if (o.out_path.empty() && o.take_out_path.empty())
-    throw UsageError{"nothing to write: give -o OUT.trc|OUT.c3d|OUT.take and/or --take-out OUT.take"};
+    throw UsageError{
+        "nothing to write: give -o OUT.trc|OUT.c3d|OUT.take and/or --take-out OUT.take"};
   const tools::TakeFormat out_format =
       o.out_path.empty() ? tools::TakeFormat::trc : output_take_format(o.out_path, "-o");
   std::vector<std::string> inputs{o.take_path};
@@ -54,8 +55,9 @@ int run_clean(CleanOptions& o) {
   LoadedProfile profile;
   if (!o.profile_path.empty()) {
     if (any_cleaning_flag_given(o.flags))
-      throw UsageError{"--profile brings its own cleaning settings: give either --profile or "
-                       "cleaning flags, not both"};
+      throw UsageError{
+          "--profile brings its own cleaning settings: give either --profile or "
+          "cleaning flags, not both"};
     profile = load_profile(o.profile_path);
     settings = cleaning_of(profile);
   } else {
@@ -72,19 +74,21 @@ int run_clean(CleanOptions& o) {
     const tools::ProgressFn on_progress = [&progress](std::size_t done, std::size_t) {
       progress.update(done);
     };
-    if (!tools::clean_take(take, settings, o.profile_path.empty() ? nullptr : &profile.json,
-                           report, error, on_progress, &pool))
+    if (!tools::clean_take(take, settings, o.profile_path.empty() ? nullptr : &profile.json, report,
+                           error, on_progress, &pool))
       throw DataError{o.take_path + ": " + error};
   }
   timing_lap("clean");
-  if (!o.out_path.empty()) write_take_atomic(o.out_path, take, out_format, o.decimals, true, inputs);
+  if (!o.out_path.empty())
+    write_take_atomic(o.out_path, take, out_format, o.decimals, true, inputs);
   timing_lap("write");
   if (o.json) {
     std::fputs(clean_report_json(take, settings, report).c_str(), stdout);
   } else {
     std::printf("%s: %zu frames, %zu markers, %g Hz, %s\n", o.take_path.c_str(), take.frame_count(),
                 take.marker_count(), take.data_rate_hz, tools::unit_name(take.units));
-    if (!o.profile_path.empty()) std::printf("  settings and references of %s\n", o.profile_path.c_str());
+    if (!o.profile_path.empty())
+      std::printf("  settings and references of %s\n", o.profile_path.c_str());
     print_clean_report(stdout, take, settings, report);
   }
   if (!o.take_out_path.empty()) write_baked_take(o.take_out_path, take, true, true, inputs);
@@ -97,8 +101,9 @@ int run_clean(CleanOptions& o) {
 
 const Registration registration(20, [](CLI::App& app) {
   CLI::App* sub = app.add_subcommand(
-      "clean", "Clean a take (TRC or C3D): gap fill, low-pass, head stabilisation, jaw removal "
-               "(in this order), and print what each step did");
+      "clean",
+      "Clean a take (TRC or C3D): gap fill, low-pass, head stabilisation, jaw removal "
+      "(in this order), and print what each step did");
   sub->footer(
       "Examples:\n"
       "  romface clean take.trc -o take.clean.trc --max-gap 10 --cutoff 10 "
@@ -106,7 +111,9 @@ const Registration registration(20, [](CLI::App& app) {
       "  romface clean take.c3d -o take.clean.c3d --profile actor.profile.json "
       "--take-out take.take");
   auto o = std::make_shared<CleanOptions>();
-  sub->add_option("take", o->take_path, "The take (TRC or C3D; or .take)")->required()->type_name("TAKE");
+  sub->add_option("take", o->take_path, "The take (TRC or C3D; or .take)")
+      ->required()
+      ->type_name("TAKE");
   sub->add_option("-o,--output", o->out_path,
                   "Write the cleaned take: TRC or C3D (or .take, flagged cleaned) by the extension")
       ->type_name("OUT.trc|OUT.c3d|OUT.take");

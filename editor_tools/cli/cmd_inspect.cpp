@@ -59,11 +59,14 @@ int run_inspect(const std::string& path, bool json, const TakeReadFlags& reading
     tools::C3dReadOptions c3d;
     c3d.subject = options.subject;
     c3d.origin_is_missing = options.origin_is_missing;
-    const bool ok = tools::scan_c3d(path, take, error, [&](std::size_t, std::size_t count, const double* positions) {
-      if (!counter) counter = std::make_unique<GapCounter>(take.marker_count());
-      counter->add(positions, count);
-      return true;
-    }, c3d);
+    const bool ok = tools::scan_c3d(
+        path, take, error,
+        [&](std::size_t, std::size_t count, const double* positions) {
+          if (!counter) counter = std::make_unique<GapCounter>(take.marker_count());
+          counter->add(positions, count);
+          return true;
+        },
+        c3d);
     if (!ok) throw DataError{error.to_string()};
     take.format = tools::TakeFormat::c3d;
     print_take_warnings(path, take, reading);
@@ -81,7 +84,8 @@ int run_inspect(const std::string& path, bool json, const TakeReadFlags& reading
     doc["rate_hz"] = take.data_rate_hz;
     doc["units"] = tools::unit_name(take.units);
     doc["format"] = tools::format_name(take.format);
-    doc["system"] = take.system.empty() ? nlohmann::ordered_json() : nlohmann::ordered_json(take.system);
+    doc["system"] =
+        take.system.empty() ? nlohmann::ordered_json() : nlohmann::ordered_json(take.system);
     nlohmann::ordered_json markers = nlohmann::ordered_json::array();
     for (std::size_t m = 0; m < take.marker_count(); ++m)
       markers.push_back({{"name", take.marker_names[m]},
@@ -114,8 +118,9 @@ int run_inspect(const std::string& path, bool json, const TakeReadFlags& reading
 
 const Registration registration(10, [](CLI::App& app) {
   CLI::App* sub = app.add_subcommand(
-      "inspect", "Show a take's format, rate, frames, units and markers, with each marker's "
-                 "missing frames and longest gap");
+      "inspect",
+      "Show a take's format, rate, frames, units and markers, with each marker's "
+      "missing frames and longest gap");
   auto path = std::make_shared<std::string>();
   auto json = std::make_shared<bool>(false);
   auto reading = std::make_shared<TakeReadFlags>();

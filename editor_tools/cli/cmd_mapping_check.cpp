@@ -65,14 +65,12 @@ int run_check(const CheckCommandOptions& options) {
     out["warnings"] = warnings;
     out["problems"] = OrderedJson::array();
     for (const Problem& p : problems)
-      out["problems"].push_back(
-          OrderedJson{{"severity", severity_name(p.severity)}, {"path", p.path},
-                      {"message", p.message}});
+      out["problems"].push_back(OrderedJson{
+          {"severity", severity_name(p.severity)}, {"path", p.path}, {"message", p.message}});
     std::printf("%s\n", out.dump(2).c_str());
   } else {
     for (const Problem& p : problems) {
-      if (p.verbatim)
-        std::printf("%s: %s\n", severity_name(p.severity), p.message.c_str());
+      if (p.verbatim) std::printf("%s: %s\n", severity_name(p.severity), p.message.c_str());
       else
         std::printf("%s: %s: %s%s%s\n", severity_name(p.severity), options.mapping.c_str(),
                     p.path.c_str(), p.path.empty() ? "" : ": ", p.message.c_str());
@@ -83,8 +81,7 @@ int run_check(const CheckCommandOptions& options) {
                     ? "; loads in the runtime (give --profile to bind it to the skeleton too)"
                     : "; loads in the runtime and binds to the skeleton of " + options.model;
     std::printf("%s: %zu error%s, %zu warning%s, %zu info%s\n", options.mapping.c_str(), errors,
-                errors == 1 ? "" : "s", warnings, warnings == 1 ? "" : "s", infos,
-                verdict.c_str());
+                errors == 1 ? "" : "s", warnings, warnings == 1 ? "" : "s", infos, verdict.c_str());
   }
   return errors > 0 ? kExitData : kExitOk;
 }
@@ -92,8 +89,9 @@ int run_check(const CheckCommandOptions& options) {
 const Registration registration(410, [](CLI::App& app) {
   CLI::App& group = mapping_group(app);
   CLI::App* sub = group.add_subcommand(
-      "check", "List every problem of a mapping against a model (and a profile), then run it "
-               "through the runtime");
+      "check",
+      "List every problem of a mapping against a model (and a profile), then run it "
+      "through the runtime");
   sub->footer(
       "Problems, each with its JSON path: JSON syntax (line:column), format and version, unknown "
       "keys, wrong types and values, unknown bones (not skin joints of the model) and markers "

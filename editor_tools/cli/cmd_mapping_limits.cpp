@@ -32,8 +32,7 @@ void require_runtime_load(const std::string& text, const std::string& source,
   desc.source_name = source.c_str();
   romface_mapping* mapping = nullptr;
   romface_error error{};
-  if (romface_mapping_load_memory(text.data(), text.size(), &desc, &mapping, &error) !=
-      ROMFACE_OK)
+  if (romface_mapping_load_memory(text.data(), text.size(), &desc, &mapping, &error) != ROMFACE_OK)
     throw DataError{what + error.message};
   romface_mapping_destroy(mapping);
 }
@@ -56,10 +55,10 @@ int run_limits(const LimitsOptions& options) {
       names.push_back(a.name);
       list += (list.empty() ? "" : ", ") + in_quotes(a.name);
     }
-    throw DataError{options.model + ": no animation clip " + in_quotes(options.clip) +
-                    did_you_mean(options.clip, names) +
-                    (names.empty() ? std::string(" (the model has no animations)")
-                                   : " (clips: " + list + ")")};
+    throw DataError{
+        options.model + ": no animation clip " + in_quotes(options.clip) +
+        did_you_mean(options.clip, names) +
+        (names.empty() ? std::string(" (the model has no animations)") : " (clips: " + list + ")")};
   }
   const romface_gltf::Animation& clip = model.animations[size_t(clip_index)];
 
@@ -73,10 +72,11 @@ int run_limits(const LimitsOptions& options) {
   write_file_atomic(options.output, json, {options.mapping, options.model});
 
   for (const std::string& line : result.report) std::printf("%s\n", line.c_str());
-  std::printf("wrote %s: clip %s sampled %zu times; %zu bone%s changed, %zu not moved by the "
-              "clip (limits kept)\n",
-              options.output.c_str(), in_quotes(clip.name).c_str(), result.sample_count,
-              result.changed_bones, result.changed_bones == 1 ? "" : "s", result.unmoved_bones);
+  std::printf(
+      "wrote %s: clip %s sampled %zu times; %zu bone%s changed, %zu not moved by the "
+      "clip (limits kept)\n",
+      options.output.c_str(), in_quotes(clip.name).c_str(), result.sample_count,
+      result.changed_bones, result.changed_bones == 1 ? "" : "s", result.unmoved_bones);
   return kExitOk;
 }
 
@@ -110,8 +110,9 @@ const Registration registration(420, [](CLI::App& app) {
       ->type_name("HZ")
       ->check(CLI::Validator(
           [](std::string& value) {
-            return std::strtod(value.c_str(), nullptr) > 0.0 ? std::string()
-                                                             : "must be greater than 0, not " + value;
+            return std::strtod(value.c_str(), nullptr) > 0.0
+                       ? std::string()
+                       : "must be greater than 0, not " + value;
           },
           "HZ > 0"))
       ->capture_default_str();

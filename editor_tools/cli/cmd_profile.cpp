@@ -24,7 +24,7 @@ struct ProfileOptions {
   std::string out_path;
   std::string range = "minmax";
   std::string minmax_markers = "auto";  // with a percentile: auto (eyelids), none, or a list
-  std::string clean_out;  // folder for the cleaned takes (optional)
+  std::string clean_out;                // folder for the cleaned takes (optional)
   std::string clean_format = "trc";
   CLI::Option* clean_format_option = nullptr;
   int decimals = 6;
@@ -44,11 +44,14 @@ std::vector<std::string> clean_out_paths(const ProfileOptions& o) {
       throw UsageError{"--clean-out " + o.clean_out + ": not a folder"};
     for (const std::string& path : o.take_paths) {
       const std::string out =
-          (std::filesystem::path(o.clean_out) / (std::filesystem::path(path).stem().string() + ".clean." + o.clean_format)).string();
+          (std::filesystem::path(o.clean_out) /
+           (std::filesystem::path(path).stem().string() + ".clean." + o.clean_format))
+              .string();
       if (std::find(clean_paths.begin(), clean_paths.end(), out) != clean_paths.end())
         throw UsageError{"--clean-out: two takes would both be written to " + out};
       refuse_to_overwrite_inputs(out, o.take_paths);
-      if (out == o.out_path) throw UsageError{"--clean-out: " + out + " is also the profile's path"};
+      if (out == o.out_path)
+        throw UsageError{"--clean-out: " + out + " is also the profile's path"};
       clean_paths.push_back(out);
     }
   }
@@ -108,13 +111,15 @@ int run_profile(ProfileOptions& o) {
     if (t == 0)
       for (const std::string& name : range.minmax_markers)
         if (!take.find_marker(name)) {
-          std::string message = path + ": --minmax-markers: marker \"" + name + "\" is not in the take";
+          std::string message =
+              path + ": --minmax-markers: marker \"" + name + "\" is not in the take";
           const std::string near = tools::closest_name(take.marker_names, name);
           if (!near.empty()) message += " (did you mean \"" + near + "\"?)";
           throw DataError{message};
         }
     tools::CleanReport report;
-    if (!tools::clean_signal(take, settings, report, error, &pool)) throw DataError{path + ": " + error};
+    if (!tools::clean_signal(take, settings, report, error, &pool))
+      throw DataError{path + ": " + error};
     timing_lap("gap fill + filter");
     if (t == 0 && preparing && !tools::preparation_profile(take, settings, preparation, error))
       throw DataError{path + ": " + error};
@@ -143,7 +148,8 @@ int run_profile(ProfileOptions& o) {
                             &warnings, &pool))
     throw DataError{error};
   timing_lap("ranges");
-  for (const std::string& warning : warnings) std::fprintf(stderr, "warning: %s\n", warning.c_str());
+  for (const std::string& warning : warnings)
+    std::fprintf(stderr, "warning: %s\n", warning.c_str());
   // Outputs only once everything succeeded: the cleaned takes, then the profile.
   for (std::size_t t = 0; t < clean_paths.size(); ++t) {
     write_take_atomic(clean_paths[t], takes[t], clean_format, o.decimals, true, o.take_paths);
@@ -153,10 +159,9 @@ int run_profile(ProfileOptions& o) {
   timing_lap("write");
   if (!o.quiet) {
     const tools::RestChoice& rest = settings.rest;
-    const std::string rest_text = rest.first == rest.last
-                                      ? "frame " + std::to_string(rest.first)
-                                      : "frames " + std::to_string(rest.first) + ".." +
-                                            std::to_string(rest.last);
+    const std::string rest_text = rest.first == rest.last ? "frame " + std::to_string(rest.first)
+                                                          : "frames " + std::to_string(rest.first) +
+                                                                ".." + std::to_string(rest.last);
     std::printf("profile: %zu markers, rest %s of %s, range %s\n", takes[0].marker_count(),
                 rest_text.c_str(), o.take_paths[0].c_str(),
                 tools::range_choice_to_string(range).c_str());
@@ -175,8 +180,9 @@ int run_profile(ProfileOptions& o) {
 
 const Registration registration(30, [](CLI::App& app) {
   CLI::App* sub = app.add_subcommand(
-      "profile", "Build a performance profile (per marker rest, min and max after cleaning) "
-                 "from one or more takes");
+      "profile",
+      "Build a performance profile (per marker rest, min and max after cleaning) "
+      "from one or more takes");
   sub->footer(
       "With several takes, every take is stabilised to the first take's rest pose and the "
       "ranges span all of them.\n"
@@ -185,7 +191,8 @@ const Registration registration(30, [](CLI::App& app) {
       "--stable-preset facerobot --jaw-preset facerobot --rest-range 0:59 --range "
       "percentile:0.5");
   auto o = std::make_shared<ProfileOptions>();
-  sub->add_option("takes", o->take_paths, "The takes (TRC, C3D or .take); rest frames refer to the first")
+  sub->add_option("takes", o->take_paths,
+                  "The takes (TRC, C3D or .take); rest frames refer to the first")
       ->required()
       ->type_name("TAKE ...");
   sub->add_option("-o,--output", o->out_path, "The profile to write (JSON)")
@@ -211,7 +218,8 @@ const Registration registration(30, [](CLI::App& app) {
                       "baked format, flagged cleaned)")
           ->type_name("trc|c3d|take")
           ->check(CLI::IsMember({"trc", "c3d", "take"}));
-  sub->add_option("--decimals", o->decimals, "Decimals of the --clean-out TRC positions (default 6)")
+  sub->add_option("--decimals", o->decimals,
+                  "Decimals of the --clean-out TRC positions (default 6)")
       ->check(CLI::Range(0, 12));
   sub->add_flag("-q,--quiet", o->quiet, "Print nothing but errors and warnings");
   add_cleaning_flags(*sub, o->flags);

@@ -56,8 +56,8 @@ ReportTake report_take(const std::string& path, const TakeReadFlags& reading,
   clean_take_like_profile(take, path, profile);
   const std::string profile_units = romface_profile_units(profile.runtime.get());
   if (profile_units != tools::unit_name(take.units))
-    throw DataError{path + ": the take is in " + tools::unit_name(take.units) +
-                    ", the profile " + profile.path + " in " + profile_units};
+    throw DataError{path + ": the take is in " + tools::unit_name(take.units) + ", the profile " +
+                    profile.path + " in " + profile_units};
   std::vector<int> remap(markers.size(), -1);
   size_t found_count = 0;
   for (size_t marker = 0; marker < markers.size(); ++marker) {

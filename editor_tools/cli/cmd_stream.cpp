@@ -1,5 +1,6 @@
-// `romface stream TAKE --to HOST:PORT`: replays a take (TRC, C3D or .take) over UDP as a live capture system would
-// (docs/stream.md): NAMES first and once a second, FRAME packets paced by the steady clock.
+// `romface stream TAKE --to HOST:PORT`: replays a take (TRC, C3D or .take) over UDP as a live
+// capture system would (docs/stream.md): NAMES first and once a second, FRAME packets paced by the
+// steady clock.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -71,13 +72,15 @@ int run_natnet(const Options& o, const tools::Take& take, std::size_t first, std
   tools::NatNetServerOptions so;
   so.address = o.bind;
   if (o.command_port < 0 || o.command_port > 65535)
-    throw UsageError{"--command-port: " + std::to_string(o.command_port) + " is not a port (0..65535)"};
+    throw UsageError{"--command-port: " + std::to_string(o.command_port) +
+                     " is not a port (0..65535)"};
   if (o.data_port < 0 || o.data_port > 65535)
     throw UsageError{"--data-port: " + std::to_string(o.data_port) + " is not a port (0..65535)"};
   so.command_port = uint16_t(o.command_port);
   so.data_port = uint16_t(o.data_port);
   if (!tools::natnet::parse_version(o.bitstream, so.bitstream))
-    throw UsageError{"--bitstream: \"" + o.bitstream + "\" is not a NatNet version romface writes (" +
+    throw UsageError{"--bitstream: \"" + o.bitstream +
+                     "\" is not a NatNet version romface writes (" +
                      tools::natnet::supported_versions_text() + ")"};
   so.application = "romface stream";
   so.application_version = {ROMFACE_VERSION_MAJOR, ROMFACE_VERSION_MINOR, ROMFACE_VERSION_PATCH, 0};
@@ -97,11 +100,12 @@ int run_natnet(const Options& o, const tools::Take& take, std::size_t first, std
   const double metres = tools::millimetres_per_unit(take.units) / 1000.0;
   std::printf("romface stream: %s: %zu markers, %zu frames at %g Hz (%s)\n", o.take_path.c_str(),
               markers, take.frame_count(), take.data_rate_hz, tools::unit_name(take.units));
-  std::printf("NatNet %s server \"%s\" on %s: command port %u, data port %u, marker set \"%s\", %s\n",
-              o.bitstream.c_str(), so.application.c_str(), o.bind.c_str(), unsigned(server.command_port()),
-              unsigned(server.data_port()), o.marker_set.c_str(),
-              o.multicast.empty() ? "unicast to the clients that connect"
-                                  : ("multicast to " + o.multicast).c_str());
+  std::printf(
+      "NatNet %s server \"%s\" on %s: command port %u, data port %u, marker set \"%s\", %s\n",
+      o.bitstream.c_str(), so.application.c_str(), o.bind.c_str(), unsigned(server.command_port()),
+      unsigned(server.data_port()), o.marker_set.c_str(),
+      o.multicast.empty() ? "unicast to the clients that connect"
+                          : ("multicast to " + o.multicast).c_str());
   g_interrupted = 0;
   void (*previous)(int) = std::signal(SIGINT, on_interrupt);
   if (!o.no_wait) {
@@ -115,8 +119,8 @@ int run_natnet(const Options& o, const tools::Take& take, std::size_t first, std
   if (forever)
     std::printf("sending frames from %zu in a loop at %g Hz (Ctrl-C stops)\n", first, rate);
   else
-    std::printf("sending %llu frames from %zu%s at %g Hz\n", static_cast<unsigned long long>(total), first,
-                o.loop ? " in a loop" : "", rate);
+    std::printf("sending %llu frames from %zu%s at %g Hz\n", static_cast<unsigned long long>(total),
+                first, o.loop ? " in a loop" : "", rate);
   std::fflush(stdout);
 
   std::vector<float> xyz(markers * 3);
@@ -133,16 +137,19 @@ int run_natnet(const Options& o, const tools::Take& take, std::size_t first, std
       server.poll();
       const Clock::time_point now = Clock::now();
       if (now >= at(when) || g_interrupted) break;
-      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(at(when) - now).count();
+      const auto left =
+          std::chrono::duration_cast<std::chrono::milliseconds>(at(when) - now).count();
       if (left > 1) server.wait(int(std::min<long long>(left - 1, 50)));
       else std::this_thread::sleep_until(at(when));
     }
     if (g_interrupted) break;
-    worst_late = std::max(worst_late, std::chrono::duration<double>(Clock::now() - at(when)).count());
+    worst_late =
+        std::max(worst_late, std::chrono::duration<double>(Clock::now() - at(when)).count());
     const std::size_t row = first + std::size_t(k % span);
     for (std::size_t m = 0; m < markers; ++m)
       for (std::size_t c = 0; c < 3; ++c) xyz[3 * m + c] = float(take.position(row, m)[c] * metres);
-    if (!server.send_frame(int32_t(uint64_t(first) + k), when, xyz.data(), error)) throw DataError{error};
+    if (!server.send_frame(int32_t(uint64_t(first) + k), when, xyz.data(), error))
+      throw DataError{error};
     ++frames_sent;
   }
   // Give late requests an answer before going away.
@@ -150,29 +157,45 @@ int run_natnet(const Options& o, const tools::Take& take, std::size_t first, std
   std::signal(SIGINT, previous);
   const double elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
   const tools::NatNetServerCounters& c = server.counters();
-  std::printf("sent %llu NatNet frames in %.3f s%s to %zu client(s); answered %llu connects, %llu "
-              "model requests, %llu commands; worst send %.2f ms behind schedule\n",
-              static_cast<unsigned long long>(frames_sent), elapsed, g_interrupted ? " (interrupted)" : "",
-              server.client_count(), static_cast<unsigned long long>(c.connects),
-              static_cast<unsigned long long>(c.model_requests), static_cast<unsigned long long>(c.requests),
-              worst_late * 1e3);
+  std::printf(
+      "sent %llu NatNet frames in %.3f s%s to %zu client(s); answered %llu connects, %llu "
+      "model requests, %llu commands; worst send %.2f ms behind schedule\n",
+      static_cast<unsigned long long>(frames_sent), elapsed, g_interrupted ? " (interrupted)" : "",
+      server.client_count(), static_cast<unsigned long long>(c.connects),
+      static_cast<unsigned long long>(c.model_requests),
+      static_cast<unsigned long long>(c.requests), worst_late * 1e3);
   return kExitOk;
 }
 
-// Over 80 lines: one straight sequence (checks, the take, the span, the UDP send loop and its
-// summary) whose parts share a dozen locals; the NatNet path is run_natnet.
-int run(const Options& o) {
+// The flags' own checks (before the take is read); the UDP destination unless --natnet-server.
+tools::StreamAddress check_stream_flags(const Options& o) {
   tools::StreamAddress to;
   std::string error;
   if (o.natnet && !o.to.empty()) throw UsageError{"--to and --natnet-server exclude each other"};
-  if (!o.natnet && o.to.empty()) throw UsageError{"--to HOST:PORT (or --natnet-server) is required"};
-  if (!o.natnet && !tools::parse_stream_address(o.to, false, to, error)) throw UsageError{"--to: " + error};
+  if (!o.natnet && o.to.empty())
+    throw UsageError{"--to HOST:PORT (or --natnet-server) is required"};
+  if (!o.natnet && !tools::parse_stream_address(o.to, false, to, error))
+    throw UsageError{"--to: " + error};
   if (o.rate_hz != 0.0 && !(o.rate_hz > 0.0 && o.rate_hz <= 100000.0))
     throw UsageError{"--rate: " + std::to_string(o.rate_hz) + " is not a rate in (0, 100000] Hz"};
   if (!(o.names_interval > 0.0 && o.names_interval <= 3600.0))
     throw UsageError{"--names-every: must be in (0, 3600] seconds"};
   if (o.start < 0) throw UsageError{"--start: must be >= 0"};
   if (o.frames == 0 || o.frames < -1) throw UsageError{"--frames: must be >= 1"};
+  return to;
+}
+
+// Frames to send over `rows` rows: --frames (looping past the end with --loop), else each row once.
+uint64_t frames_to_send(const Options& o, std::size_t rows) {
+  if (o.frames < 0) return uint64_t(rows);
+  return o.loop ? uint64_t(o.frames) : std::min<uint64_t>(uint64_t(o.frames), rows);
+}
+
+// Over 80 lines: one straight sequence (checks, the take, the span, the UDP send loop and its
+// summary) whose parts share a dozen locals; the NatNet path is run_natnet.
+int run(const Options& o) {
+  std::string error;
+  const tools::StreamAddress to = check_stream_flags(o);
 
   const tools::Take take = read_take(o.take_path, o.reading);
   if (take.marker_count() == 0) throw DataError{o.take_path + ": the take has no markers"};
@@ -194,24 +217,21 @@ int run(const Options& o) {
   if (o.natnet) {
     const std::size_t first_row = std::size_t(o.start);
     const std::size_t rows = last_row + 1 - first_row;
-    const bool loop_forever = o.loop && o.frames < 0;
-    const uint64_t frames_total = o.frames < 0 ? uint64_t(rows)
-                                  : (o.loop ? uint64_t(o.frames) : std::min<uint64_t>(uint64_t(o.frames), rows));
-    return run_natnet(o, take, first_row, rows, frames_total, loop_forever, rate);
+    return run_natnet(o, take, first_row, rows, frames_to_send(o, rows), o.loop && o.frames < 0,
+                      rate);
   }
 
   const uint32_t session = random_session();
   std::vector<uint8_t> names_packet;
-  if (!stream::encode_names(session, take.marker_names, rate,
-                            tools::unit_name(take.units), names_packet, &error))
+  if (!stream::encode_names(session, take.marker_names, rate, tools::unit_name(take.units),
+                            names_packet, &error))
     throw DataError{o.take_path + ": " + error};
 
   const std::size_t markers = take.marker_count();
   const std::size_t first = std::size_t(o.start);
   const std::size_t span = last_row + 1 - first;
   const bool forever = o.loop && o.frames < 0;
-  const uint64_t total = o.frames < 0 ? uint64_t(span)
-                                      : (o.loop ? uint64_t(o.frames) : std::min<uint64_t>(uint64_t(o.frames), span));
+  const uint64_t total = frames_to_send(o, span);
   const std::size_t frame_size = stream::frame_packet_size(markers);
 
   tools::StreamSender sender;
@@ -223,12 +243,14 @@ int run(const Options& o) {
     std::printf("sending frames from %zu in a loop to %s at %g Hz (Ctrl-C stops)", first,
                 to.to_string().c_str(), rate);
   else
-    std::printf("sending %llu frames from %zu%s to %s at %g Hz", static_cast<unsigned long long>(total),
-                first, o.loop ? " in a loop" : "", to.to_string().c_str(), rate);
+    std::printf("sending %llu frames from %zu%s to %s at %g Hz",
+                static_cast<unsigned long long>(total), first, o.loop ? " in a loop" : "",
+                to.to_string().c_str(), rate);
   std::printf(", session 0x%08x, %zu-byte FRAME and %zu-byte NAMES packets, NAMES every %g s\n",
               session, frame_size, names_packet.size(), o.names_interval);
   if (frame_size > stream::kMtuPacketSize && (to.ipv4 >> 24) != 127)
-    std::fprintf(stderr, "romface stream: warning: %zu-byte frames exceed %zu bytes and will be "
+    std::fprintf(stderr,
+                 "romface stream: warning: %zu-byte frames exceed %zu bytes and will be "
                  "IP-fragmented off loopback (a lost fragment loses the frame)\n",
                  frame_size, stream::kMtuPacketSize);
   std::fflush(stdout);
@@ -254,8 +276,9 @@ int run(const Options& o) {
       if (!sender.send(names_packet, error)) throw DataError{error};
       ++names_sent;
       bytes_sent += names_packet.size();
-      while (next_names <= now) next_names = next_names + std::chrono::duration_cast<Clock::duration>(
-                                                              std::chrono::duration<double>(o.names_interval));
+      while (next_names <= now)
+        next_names = next_names + std::chrono::duration_cast<Clock::duration>(
+                                      std::chrono::duration<double>(o.names_interval));
     }
     const std::size_t row = first + std::size_t(k % span);
     for (std::size_t m = 0; m < markers; ++m)
@@ -268,46 +291,54 @@ int run(const Options& o) {
   }
   std::signal(SIGINT, previous);
   const double elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
-  std::printf("sent %llu NAMES + %llu FRAME packets (%llu bytes) in %.3f s%s; worst send %.2f ms "
-              "behind schedule\n",
-              static_cast<unsigned long long>(names_sent), static_cast<unsigned long long>(frames_sent),
-              static_cast<unsigned long long>(bytes_sent), elapsed, g_interrupted ? " (interrupted)" : "",
-              worst_late * 1e3);
+  std::printf(
+      "sent %llu NAMES + %llu FRAME packets (%llu bytes) in %.3f s%s; worst send %.2f ms "
+      "behind schedule\n",
+      static_cast<unsigned long long>(names_sent), static_cast<unsigned long long>(frames_sent),
+      static_cast<unsigned long long>(bytes_sent), elapsed, g_interrupted ? " (interrupted)" : "",
+      worst_late * 1e3);
   return kExitOk;
 }
 
 const Registration registration(80, [](CLI::App& app) {
   auto options = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand(
-      "stream", "Replay a take over UDP as a live capture system would (packet format: docs/stream.md)");
+      "stream",
+      "Replay a take over UDP as a live capture system would (packet format: docs/stream.md)");
   sub->add_option("take", options->take_path, "Take to send (TRC, C3D or .take)")->required();
   sub->add_option("--to", options->to, "Receiver address HOST:PORT (IPv4, e.g. 127.0.0.1:9763)");
   sub->add_option("--rate", options->rate_hz, "Frames per second (default: the take's DataRate)");
-  sub->add_flag("--loop", options->loop, "Start again after the last frame (forever without --frames)");
+  sub->add_flag("--loop", options->loop,
+                "Start again after the last frame (forever without --frames)");
   sub->add_option("--frames", options->frames, "Number of frames to send (with --loop: in total)");
   sub->add_option("--start", options->start, "First frame to send (0-based row of the take)");
-  sub->add_option("--end", options->end, "Last frame to send (0-based row; with --loop, where the loop turns)");
+  sub->add_option("--end", options->end,
+                  "Last frame to send (0-based row; with --loop, where the loop turns)");
   sub->add_option("--names-every", options->names_interval,
                   "Seconds between NAMES packets, so late listeners can start (default 1)");
   sub->add_flag("--cleaned", options->cleaned,
                 "Flag frames as already cleaned (ROMFACE_FRAME_CLEANED): for takes written by "
                 "`romface clean`");
-  sub->add_flag("--natnet-server", options->natnet,
-                "Be an OptiTrack NatNet server instead (as Motive streams: docs/natnet.md); waits for a "
-                "client, then plays");
-  sub->add_option("--bind", options->bind, "--natnet-server: local IPv4 to serve on (default 127.0.0.1)");
+  sub->add_flag(
+      "--natnet-server", options->natnet,
+      "Be an OptiTrack NatNet server instead (as Motive streams: docs/natnet.md); waits for a "
+      "client, then plays");
+  sub->add_option("--bind", options->bind,
+                  "--natnet-server: local IPv4 to serve on (default 127.0.0.1)");
   sub->add_option("--command-port", options->command_port,
                   "--natnet-server: command port (default 1510; 0 = any free port)");
   sub->add_option("--data-port", options->data_port, "--natnet-server: data port (default 1511)");
   sub->add_option("--bitstream", options->bitstream,
                   "--natnet-server: NatNet version of the packets: 3.0, 3.1, 4.0 or 4.1 (default)");
-  sub->add_option("--marker-set", options->marker_set, "--natnet-server: marker set name (default Face)");
+  sub->add_option("--marker-set", options->marker_set,
+                  "--natnet-server: marker set name (default Face)");
   sub->add_option("--multicast", options->multicast,
                   "--natnet-server: send frames to this multicast group instead of unicast");
   sub->add_option("--occluded", options->occluded,
                   "--natnet-server: missing markers in the labeled list (4.1): flagged (default), "
                   "left-out or none");
-  sub->add_flag("--no-wait", options->no_wait, "--natnet-server: play at once, without waiting for a client");
+  sub->add_flag("--no-wait", options->no_wait,
+                "--natnet-server: play at once, without waiting for a client");
   add_take_read_flags(*sub, options->reading);
   return Command{sub, [options] { return run(*options); }};
 });

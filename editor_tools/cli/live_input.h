@@ -40,9 +40,9 @@ class LiveInput {
 
   struct MarkerSet {
     std::vector<std::string> names;
-    std::string units;      // "mm", "cm", "m", or "" when the source does not say
-    double rate_hz = 0.0;   // nominal frame rate, 0 = unknown
-    std::string session;    // names the binding in messages: "session 0x1a2b3c4d"
+    std::string units;     // "mm", "cm", "m", or "" when the source does not say
+    double rate_hz = 0.0;  // nominal frame rate, 0 = unknown
+    std::string session;   // names the binding in messages: "session 0x1a2b3c4d"
   };
 
   struct Frame {

@@ -46,8 +46,8 @@ class NatNetInput final : public LiveInput {
         marker_set_.names = client_.stream_marker_names();
         marker_set_.units = "m";  // NatNet streams metres
         marker_set_.rate_hz = client_.frame_rate_hz();
-        marker_set_.session = "marker set \"" + client_.marker_set_name() + "\" of " +
-                              client_.server_description();
+        marker_set_.session =
+            "marker set \"" + client_.marker_set_name() + "\" of " + client_.server_description();
         reported_set_ = client_.marker_set_name();
         reported_names_ = client_.stream_marker_names();
         has_reported_ = true;
@@ -75,10 +75,11 @@ class NatNetInput final : public LiveInput {
     const tools::NatNetCounters& c = client_.counters();
     const auto n = [](uint64_t v) { return std::to_string(static_cast<unsigned long long>(v)); };
     return "datagrams: " + n(c.received) + " received, " + n(c.frames) + " frames accepted, " +
-           n(c.duplicates) + " duplicates, " + n(c.reordered) + " reordered, " + n(c.before_models) +
-           " before the models, " + n(c.model_mismatch) + " not matching the models, " + n(c.control) +
-           " control, " + n(c.truncated) + " truncated, " + n(c.malformed) + " malformed, " + n(c.unknown) +
-           " unknown, " + n(c.foreign) + " from other hosts; " + n(c.model_reads) + " model reads, " +
+           n(c.duplicates) + " duplicates, " + n(c.reordered) + " reordered, " +
+           n(c.before_models) + " before the models, " + n(c.model_mismatch) +
+           " not matching the models, " + n(c.control) + " control, " + n(c.truncated) +
+           " truncated, " + n(c.malformed) + " malformed, " + n(c.unknown) + " unknown, " +
+           n(c.foreign) + " from other hosts; " + n(c.model_reads) + " model reads, " +
            n(c.restarts) + " restarts";
   }
 

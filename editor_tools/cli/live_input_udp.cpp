@@ -21,8 +21,9 @@ class UdpInput final : public LiveInput {
 
   std::string sender_hint() const override {
     const uint16_t port = receiver_.is_open() ? receiver_.port() : address_.port;
-    const std::string to = address_.ipv4 == 0 ? "<this machine's IPv4>:" + std::to_string(port)
-                                              : tools::StreamAddress{address_.ipv4, port}.to_string();
+    const std::string to = address_.ipv4 == 0
+                               ? "<this machine's IPv4>:" + std::to_string(port)
+                               : tools::StreamAddress{address_.ipv4, port}.to_string();
     return "`romface stream TAKE --to " + to + "` (or the capture system)";
   }
 
@@ -66,9 +67,9 @@ class UdpInput final : public LiveInput {
     const tools::StreamCounters& c = receiver_.counters();
     const auto n = [](uint64_t v) { return std::to_string(static_cast<unsigned long long>(v)); };
     return "datagrams: " + n(c.received) + " received, " + n(c.names) + " NAMES, " + n(c.accepted) +
-           " frames accepted, " + n(c.duplicates) + " duplicates, " + n(c.reordered) + " reordered, " +
-           n(c.malformed) + " malformed, " + n(c.truncated) + " truncated, " + n(c.bad_crc) +
-           " bad CRC, " + n(c.wrong_session) + " of no or another session";
+           " frames accepted, " + n(c.duplicates) + " duplicates, " + n(c.reordered) +
+           " reordered, " + n(c.malformed) + " malformed, " + n(c.truncated) + " truncated, " +
+           n(c.bad_crc) + " bad CRC, " + n(c.wrong_session) + " of no or another session";
   }
 
  private:

@@ -34,8 +34,9 @@ CLI::App& mapping_group(CLI::App& app) {
 int main(int argc, char** argv) {
   using namespace romface::cli;
   timing_lap("start");
-  CLI::App app{"romface: clean facial mocap takes, build performance profiles, check mappings "
-               "and bake animations for bone-driven faces"};
+  CLI::App app{
+      "romface: clean facial mocap takes, build performance profiles, check mappings "
+      "and bake animations for bone-driven faces"};
   app.require_subcommand(1);
   app.set_version_flag("--version", [] {
     const uint32_t v = romface_version();
@@ -53,8 +54,9 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0u, 64u));
   app.fallthrough();  // --sync and --threads may follow the subcommand
   std::vector<RegisteredCommand> commands = registry();
-  std::stable_sort(commands.begin(), commands.end(),
-                   [](const RegisteredCommand& a, const RegisteredCommand& b) { return a.order < b.order; });
+  std::stable_sort(
+      commands.begin(), commands.end(),
+      [](const RegisteredCommand& a, const RegisteredCommand& b) { return a.order < b.order; });
   std::vector<Command> chosen;
   for (const RegisteredCommand& c : commands) chosen.push_back(c.setup(app));
   timing_lap("set-up");

@@ -51,7 +51,7 @@ long bone_entry(const std::string& path) {
 struct RuntimeProblems {
   std::string source;
   std::vector<Ranked> found;
-  bool seen_entry = false;  // a bone entry's problem came: the next top-level ones come after
+  bool seen_entry = false;     // a bone entry's problem came: the next top-level ones come after
   bool not_a_mapping = false;  // the header (format, version, top level) was refused
 };
 
@@ -205,7 +205,7 @@ class Lint {
 
   const CheckOptions& options_;
   std::vector<Ranked>& out_;
-  std::set<std::string> driven_;  // bone names the entries give
+  std::set<std::string> driven_;                                 // bone names the entries give
   std::map<std::string, std::vector<std::string>> marker_uses_;  // marker -> bones[j] using it
   std::map<std::string, std::string> marker_first_path_;
 };

@@ -31,7 +31,8 @@ void add_take_read_flags(CLI::App& app, TakeReadFlags& flags) {
 
 tools::TakeReadOptions take_read_options(const TakeReadFlags& flags) {
   tools::TakeReadOptions options;
-  options.rate_from = flags.rate_from == "time" ? tools::RateSource::time : tools::RateSource::header;
+  options.rate_from =
+      flags.rate_from == "time" ? tools::RateSource::time : tools::RateSource::header;
   options.subject = flags.subject;
   options.origin_is_missing = !flags.keep_origin;
   return options;
@@ -50,17 +51,22 @@ std::optional<tools::TakeFormat> sniff_take_format(const std::string& path) {
   return tools::detect_take_format(head, got);
 }
 
-void print_take_warnings(const std::string& path, const tools::Take& take, const TakeReadFlags& flags) {
+void print_take_warnings(const std::string& path, const tools::Take& take,
+                         const TakeReadFlags& flags) {
   const char* format = tools::format_name(take.format);
   if (take.format != tools::TakeFormat::c3d) {
     if (given(flags.subject_option))
-      std::fprintf(stderr, "warning: --subject is for C3D files; %s is %s: ignored\n", path.c_str(), format);
+      std::fprintf(stderr, "warning: --subject is for C3D files; %s is %s: ignored\n", path.c_str(),
+                   format);
     if (given(flags.keep_origin_option))
-      std::fprintf(stderr, "warning: --keep-origin is for C3D files; %s is %s: ignored\n", path.c_str(), format);
+      std::fprintf(stderr, "warning: --keep-origin is for C3D files; %s is %s: ignored\n",
+                   path.c_str(), format);
   }
   if (take.format != tools::TakeFormat::trc && given(flags.rate_from_option))
-    std::fprintf(stderr, "warning: --rate-from is for TRC files; %s is %s: ignored\n", path.c_str(), format);
-  for (const std::string& warning : take.warnings) std::fprintf(stderr, "warning: %s\n", warning.c_str());
+    std::fprintf(stderr, "warning: --rate-from is for TRC files; %s is %s: ignored\n", path.c_str(),
+                 format);
+  for (const std::string& warning : take.warnings)
+    std::fprintf(stderr, "warning: %s\n", warning.c_str());
 }
 
 tools::Take read_take(const std::string& path, const TakeReadFlags& flags, bool need_frames) {

@@ -21,9 +21,9 @@
 namespace romface::cli {
 
 struct TakeReadFlags {
-  std::string subject;             // --subject NAME (C3D)
+  std::string subject;               // --subject NAME (C3D)
   std::string rate_from = "header";  // --rate-from header|time (TRC)
-  bool keep_origin = false;        // --keep-origin (C3D)
+  bool keep_origin = false;          // --keep-origin (C3D)
   CLI::Option* subject_option = nullptr;
   CLI::Option* rate_from_option = nullptr;
   CLI::Option* keep_origin_option = nullptr;
@@ -41,7 +41,8 @@ std::optional<tools::TakeFormat> sniff_take_format(const std::string& path);
 
 // What read_take prints after reading: a warning for each flag given that does not apply to
 // take.format, then the take's own warnings.
-void print_take_warnings(const std::string& path, const tools::Take& take, const TakeReadFlags& flags);
+void print_take_warnings(const std::string& path, const tools::Take& take,
+                         const TakeReadFlags& flags);
 
 // Reads `path` with tools::load_take (on the worker pool), prints its warnings to stderr
 // ("warning: ..."), and warns about a flag that does not apply to its format. Throws DataError

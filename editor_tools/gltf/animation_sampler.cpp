@@ -45,8 +45,8 @@ void sample_channel(const AnimationChannel& channel, float time, float out[4]) {
     if (channel.path == AnimationPath::rotation) {
       const float* a = value(previous, 0);
       const float* b = value(next, 0);
-      const glm::quat q = glm::slerp(glm::quat(a[3], a[0], a[1], a[2]),
-                                     glm::quat(b[3], b[0], b[1], b[2]), t);
+      const glm::quat q =
+          glm::slerp(glm::quat(a[3], a[0], a[1], a[2]), glm::quat(b[3], b[0], b[1], b[2]), t);
       out[0] = q.x, out[1] = q.y, out[2] = q.z, out[3] = q.w;
     }
   }
@@ -77,8 +77,7 @@ void sample_animation(const GltfModel& model, const Animation& animation, float 
       local.translation = glm::vec3(value[0], value[1], value[2]);
     else if (channel.path == AnimationPath::scale)
       local.scale = glm::vec3(value[0], value[1], value[2]);
-    else
-      local.rotation = glm::normalize(glm::quat(value[3], value[0], value[1], value[2]));
+    else local.rotation = glm::normalize(glm::quat(value[3], value[0], value[1], value[2]));
   }
 }
 

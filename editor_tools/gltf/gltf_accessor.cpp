@@ -11,38 +11,57 @@ namespace {
 
 const char* type_name(int type) {
   switch (type) {
-    case TINYGLTF_TYPE_SCALAR: return "SCALAR";
-    case TINYGLTF_TYPE_VEC2: return "VEC2";
-    case TINYGLTF_TYPE_VEC3: return "VEC3";
-    case TINYGLTF_TYPE_VEC4: return "VEC4";
-    case TINYGLTF_TYPE_MAT2: return "MAT2";
-    case TINYGLTF_TYPE_MAT3: return "MAT3";
-    case TINYGLTF_TYPE_MAT4: return "MAT4";
-    default: return "unknown";
+    case TINYGLTF_TYPE_SCALAR:
+      return "SCALAR";
+    case TINYGLTF_TYPE_VEC2:
+      return "VEC2";
+    case TINYGLTF_TYPE_VEC3:
+      return "VEC3";
+    case TINYGLTF_TYPE_VEC4:
+      return "VEC4";
+    case TINYGLTF_TYPE_MAT2:
+      return "MAT2";
+    case TINYGLTF_TYPE_MAT3:
+      return "MAT3";
+    case TINYGLTF_TYPE_MAT4:
+      return "MAT4";
+    default:
+      return "unknown";
   }
 }
 
 const char* component_type_name(int component_type) {
   switch (component_type) {
-    case TINYGLTF_COMPONENT_TYPE_BYTE: return "BYTE";
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return "UNSIGNED_BYTE";
-    case TINYGLTF_COMPONENT_TYPE_SHORT: return "SHORT";
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return "UNSIGNED_SHORT";
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: return "UNSIGNED_INT";
-    case TINYGLTF_COMPONENT_TYPE_FLOAT: return "FLOAT";
-    default: return "unknown";
+    case TINYGLTF_COMPONENT_TYPE_BYTE:
+      return "BYTE";
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+      return "UNSIGNED_BYTE";
+    case TINYGLTF_COMPONENT_TYPE_SHORT:
+      return "SHORT";
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT:
+      return "UNSIGNED_SHORT";
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
+      return "UNSIGNED_INT";
+    case TINYGLTF_COMPONENT_TYPE_FLOAT:
+      return "FLOAT";
+    default:
+      return "unknown";
   }
 }
 
 size_t component_size(int component_type) {
   switch (component_type) {
     case TINYGLTF_COMPONENT_TYPE_BYTE:
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return 1;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+      return 1;
     case TINYGLTF_COMPONENT_TYPE_SHORT:
-    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: return 2;
+    case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT:
+      return 2;
     case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT:
-    case TINYGLTF_COMPONENT_TYPE_FLOAT: return 4;
-    default: return 0;
+    case TINYGLTF_COMPONENT_TYPE_FLOAT:
+      return 4;
+    default:
+      return 0;
   }
 }
 
@@ -98,8 +117,8 @@ const unsigned char* view_data(const tinygltf::Model& model, int view_index, siz
   if (view.byteOffset > data.size() || view.byteLength > data.size() - view.byteOffset ||
       needed > view.byteLength) {
     error = "bufferViews[" + std::to_string(view_index) + "]: " + std::to_string(needed) +
-            " bytes needed, the view has " + std::to_string(view.byteLength) +
-            " (buffer " + std::to_string(data.size()) + " bytes)";
+            " bytes needed, the view has " + std::to_string(view.byteLength) + " (buffer " +
+            std::to_string(data.size()) + " bytes)";
     return nullptr;
   }
   return data.data() + view.byteOffset + offset;
@@ -164,10 +183,10 @@ bool apply_sparse(const tinygltf::Model& model, const tinygltf::Accessor& access
             " is not an unsigned integer type";
     return false;
   }
-  const unsigned char* indices = view_data(
-      model, accessor.sparse.indices.bufferView,
-      static_cast<size_t>(std::max(accessor.sparse.indices.byteOffset, 0)), index_size,
-      index_size, sparse_count, error);
+  const unsigned char* indices =
+      view_data(model, accessor.sparse.indices.bufferView,
+                static_cast<size_t>(std::max(accessor.sparse.indices.byteOffset, 0)), index_size,
+                index_size, sparse_count, error);
   const unsigned char* values =
       indices ? view_data(model, accessor.sparse.values.bufferView,
                           static_cast<size_t>(std::max(accessor.sparse.values.byteOffset, 0)),
@@ -187,8 +206,8 @@ bool apply_sparse(const tinygltf::Model& model, const tinygltf::Accessor& access
     const size_t element = static_cast<size_t>(target);
     for (size_t component = 0; component < components; ++component)
       out.values[element * components + component] =
-          read_component(values + entry * element_size + component * size,
-                         accessor.componentType, accessor.normalized);
+          read_component(values + entry * element_size + component * size, accessor.componentType,
+                         accessor.normalized);
   }
   return true;
 }

@@ -14,10 +14,10 @@ class Model;
 namespace romface_gltf {
 
 struct AccessorData {
-  size_t count = 0;        // elements
-  int components = 0;      // per element: 1 scalar .. 16 mat4
-  int component_type = 0;  // TINYGLTF_COMPONENT_TYPE_*
-  bool normalized = false; // if true, values are already mapped to [0, 1] or [-1, 1]
+  size_t count = 0;            // elements
+  int components = 0;          // per element: 1 scalar .. 16 mat4
+  int component_type = 0;      // TINYGLTF_COMPONENT_TYPE_*
+  bool normalized = false;     // if true, values are already mapped to [0, 1] or [-1, 1]
   std::vector<double> values;  // count * components; matrices column-major
 };
 

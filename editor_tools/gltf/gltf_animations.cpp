@@ -71,8 +71,8 @@ bool read_keys(const tinygltf::Model& gltf, const tinygltf::AnimationSampler& sa
                int value_type, const std::string& where, AnimationChannel& channel,
                std::string& error) {
   AccessorData times, values;
-  if (!read_accessor(gltf, sampler.input, {TINYGLTF_TYPE_SCALAR},
-                     {TINYGLTF_COMPONENT_TYPE_FLOAT}, times, error)) {
+  if (!read_accessor(gltf, sampler.input, {TINYGLTF_TYPE_SCALAR}, {TINYGLTF_COMPONENT_TYPE_FLOAT},
+                     times, error)) {
     error = where + " sampler input: " + error;
     return false;
   }

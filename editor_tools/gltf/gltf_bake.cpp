@@ -24,8 +24,7 @@ size_t append_aligned(std::vector<unsigned char>& buffer, const void* bytes, siz
   return offset;
 }
 
-int add_buffer_view(tinygltf::Model& model, size_t offset, size_t length,
-                    const std::string& name) {
+int add_buffer_view(tinygltf::Model& model, size_t offset, size_t length, const std::string& name) {
   tinygltf::BufferView view;
   view.buffer = 0;
   view.byteOffset = offset;
@@ -129,7 +128,8 @@ bool add_baked_animation(tinygltf::Model& model, const BakedAnimation& animation
   const std::string& name = animation.name;
   const size_t times_offset =
       append_aligned(buffer.data, animation.times.data(), keys * sizeof(float));
-  const int times_view = add_buffer_view(model, times_offset, keys * sizeof(float), name + " times");
+  const int times_view =
+      add_buffer_view(model, times_offset, keys * sizeof(float), name + " times");
   const int times_accessor =
       add_float_accessor(model, times_view, 0, keys, TINYGLTF_TYPE_SCALAR, name + " times");
   model.accessors.back().minValues = {static_cast<double>(animation.times.front())};
@@ -149,10 +149,9 @@ bool add_baked_animation(tinygltf::Model& model, const BakedAnimation& animation
   for (const BakedChannel& channel : animation.channels) {
     const bool rotation = channel.path == BakedPath::rotation;
     const std::string& node_name = model.nodes[static_cast<size_t>(channel.node)].name;
-    const int output = add_float_accessor(
-        model, values_view, offset_in_view, keys,
-        rotation ? TINYGLTF_TYPE_VEC4 : TINYGLTF_TYPE_VEC3,
-        node_name + (rotation ? " rotation" : " translation"));
+    const int output = add_float_accessor(model, values_view, offset_in_view, keys,
+                                          rotation ? TINYGLTF_TYPE_VEC4 : TINYGLTF_TYPE_VEC3,
+                                          node_name + (rotation ? " rotation" : " translation"));
     offset_in_view += channel.values.size() * sizeof(float);
     tinygltf::AnimationSampler sampler;
     sampler.input = times_accessor;

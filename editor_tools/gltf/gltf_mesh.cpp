@@ -76,10 +76,10 @@ bool read_influences(const tinygltf::Model& gltf, const tinygltf::Primitive& pri
       return false;
     }
     AccessorData joints, weights;
-    if (!read_accessor(gltf, joints_it->second, {TINYGLTF_TYPE_VEC4},
-                       {TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE,
-                        TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT},
-                       joints, error)) {
+    if (!read_accessor(
+            gltf, joints_it->second, {TINYGLTF_TYPE_VEC4},
+            {TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT}, joints,
+            error)) {
       error = std::string(kJointAttributes[set]) + ": " + error;
       return false;
     }
@@ -106,9 +106,9 @@ bool read_influences(const tinygltf::Model& gltf, const tinygltf::Primitive& pri
         const double joint = joints.values[vertex * 4 + slot];
         if (!(weight > 0.0)) continue;
         if (joint >= static_cast<double>(joint_count)) {
-          error = std::string(kJointAttributes[set]) + "[" + std::to_string(vertex) +
-                  "]: joint " + std::to_string(static_cast<std::uint64_t>(joint)) +
-                  " is not in the skin (" + std::to_string(joint_count) + " joints)";
+          error = std::string(kJointAttributes[set]) + "[" + std::to_string(vertex) + "]: joint " +
+                  std::to_string(static_cast<std::uint64_t>(joint)) + " is not in the skin (" +
+                  std::to_string(joint_count) + " joints)";
           return false;
         }
         influences[vertex].emplace_back(static_cast<float>(weight),
@@ -180,11 +180,11 @@ bool read_triangles(const tinygltf::Model& gltf, const tinygltf::Primitive& prim
   std::vector<std::uint32_t> source_indices;
   if (primitive.indices >= 0) {
     AccessorData indices;
-    if (!read_accessor(gltf, primitive.indices, {TINYGLTF_TYPE_SCALAR},
-                       {TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE,
-                        TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT,
-                        TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT},
-                       indices, error)) {
+    if (!read_accessor(
+            gltf, primitive.indices, {TINYGLTF_TYPE_SCALAR},
+            {TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT,
+             TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT},
+            indices, error)) {
       error = where + ".indices: " + error;
       return false;
     }
@@ -219,14 +219,14 @@ bool read_normals(const tinygltf::Model& gltf, const tinygltf::Primitive& primit
     return true;
   }
   AccessorData normals;
-  if (!read_accessor(gltf, normal_it->second, {TINYGLTF_TYPE_VEC3},
-                     {TINYGLTF_COMPONENT_TYPE_FLOAT}, normals, error)) {
+  if (!read_accessor(gltf, normal_it->second, {TINYGLTF_TYPE_VEC3}, {TINYGLTF_COMPONENT_TYPE_FLOAT},
+                     normals, error)) {
     error = where + ".attributes.NORMAL: " + error;
     return false;
   }
   if (normals.count != vertex_count) {
-    error = where + ".attributes.NORMAL: " + std::to_string(normals.count) +
-            " normals for " + std::to_string(vertex_count) + " vertices";
+    error = where + ".attributes.NORMAL: " + std::to_string(normals.count) + " normals for " +
+            std::to_string(vertex_count) + " vertices";
     return false;
   }
   mesh.normals.resize(vertex_count);

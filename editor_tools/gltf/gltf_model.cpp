@@ -20,18 +20,19 @@ LocalTransform node_rest_local(const tinygltf::Node& node) {
     glm::mat4 matrix(1.0f);
     for (int column = 0; column < 4; ++column)
       for (int row = 0; row < 4; ++row)
-        matrix[column][row] = static_cast<float>(node.matrix[static_cast<size_t>(column * 4 + row)]);
+        matrix[column][row] =
+            static_cast<float>(node.matrix[static_cast<size_t>(column * 4 + row)]);
     return decompose(matrix);
   }
   LocalTransform local;
   if (node.translation.size() == 3)
-    local.translation = glm::vec3(static_cast<float>(node.translation[0]),
-                                  static_cast<float>(node.translation[1]),
-                                  static_cast<float>(node.translation[2]));
+    local.translation =
+        glm::vec3(static_cast<float>(node.translation[0]), static_cast<float>(node.translation[1]),
+                  static_cast<float>(node.translation[2]));
   if (node.rotation.size() == 4)
-    local.rotation = glm::normalize(glm::quat(
-        static_cast<float>(node.rotation[3]), static_cast<float>(node.rotation[0]),
-        static_cast<float>(node.rotation[1]), static_cast<float>(node.rotation[2])));
+    local.rotation = glm::normalize(
+        glm::quat(static_cast<float>(node.rotation[3]), static_cast<float>(node.rotation[0]),
+                  static_cast<float>(node.rotation[1]), static_cast<float>(node.rotation[2])));
   if (node.scale.size() == 3)
     local.scale = glm::vec3(static_cast<float>(node.scale[0]), static_cast<float>(node.scale[1]),
                             static_cast<float>(node.scale[2]));
@@ -94,8 +95,8 @@ bool read_gltf_nodes(const tinygltf::Model& gltf, GltfModel& out, std::string& e
       }
       Node& child_node = out.nodes[static_cast<size_t>(child)];
       if (child_node.parent != -1) {
-        error = "nodes[" + std::to_string(child) + "] (\"" + child_node.name +
-                "\") has two parents";
+        error =
+            "nodes[" + std::to_string(child) + "] (\"" + child_node.name + "\") has two parents";
         return false;
       }
       child_node.parent = index;
@@ -141,8 +142,8 @@ bool read_gltf_skin(const tinygltf::Model& gltf, int skin_index, bool inverse_bi
   for (size_t joint_index = 0; joint_index < skin.joints.size(); ++joint_index) {
     const int node = skin.joints[joint_index];
     if (node < 0 || node >= static_cast<int>(out.nodes.size())) {
-      error = where + ".joints[" + std::to_string(joint_index) + "]: node " +
-              std::to_string(node) + " does not exist";
+      error = where + ".joints[" + std::to_string(joint_index) + "]: node " + std::to_string(node) +
+              " does not exist";
       return false;
     }
     Joint& joint = out.joints[joint_index];

@@ -18,10 +18,10 @@ constexpr int kMaxInfluences = 8;  // JOINTS_0/1 + WEIGHTS_0/1
 // The first primitive of the first mesh that a node draws with a skin. Rest pose, model space.
 struct SkinnedMesh {
   std::vector<glm::vec3> positions;
-  std::vector<glm::vec3> normals;    // unit length; computed from the triangles when absent
-  std::vector<glm::uvec4> joints[2]; // skin joint indices (JOINTS_0, JOINTS_1; zeros if absent)
-  std::vector<glm::vec4> weights[2]; // WEIGHTS_0, WEIGHTS_1, zeros if absent; sum normalised to 1
-  std::vector<std::uint32_t> indices; // triangle list
+  std::vector<glm::vec3> normals;      // unit length; computed from the triangles when absent
+  std::vector<glm::uvec4> joints[2];   // skin joint indices (JOINTS_0, JOINTS_1; zeros if absent)
+  std::vector<glm::vec4> weights[2];   // WEIGHTS_0, WEIGHTS_1, zeros if absent; sum normalised to 1
+  std::vector<std::uint32_t> indices;  // triangle list
   bool normals_computed = false;
   glm::vec3 bounds_min{0.0f};
   glm::vec3 bounds_max{0.0f};
@@ -39,9 +39,9 @@ struct Node {
 // One joint of the skin, in skin order (the order JOINTS_n indices refer to).
 struct Joint {
   std::string name;
-  int node = -1;             // node index
-  int parent = -1;           // joint index of the parent node, -1 if the parent is not a joint
-  LocalTransform rest_local; // the node's rest local transform
+  int node = -1;              // node index
+  int parent = -1;            // joint index of the parent node, -1 if the parent is not a joint
+  LocalTransform rest_local;  // the node's rest local transform
   glm::mat4 inverse_bind{1.0f};
   // For a joint whose parent is not a joint: the world matrix of that parent (identity when the
   // joint is a scene root). Joint model matrices are relative to the scene, as glTF skinning is.
@@ -55,7 +55,7 @@ struct AnimationChannel {
   int target_node = -1;
   AnimationPath path = AnimationPath::translation;
   AnimationInterpolation interpolation = AnimationInterpolation::linear;
-  std::vector<float> times;   // seconds, ascending
+  std::vector<float> times;  // seconds, ascending
   // components_per_key floats per key (x3 for cubic spline: in-tangent, value, out-tangent).
   // Rotations are (x, y, z, w).
   std::vector<float> values;
@@ -75,10 +75,10 @@ struct GltfModel {
   SkinnedMesh mesh;
   std::vector<Animation> animations;
 
-  int joint_index_of_node(int node) const;          // -1 when the node is not a joint
-  int find_joint(const std::string& name) const;    // -1 when no joint has this name
-  std::vector<LocalTransform> rest_pose() const;    // joints' rest_local, skin order
-  std::vector<int> joint_parents() const;           // joints' parent, skin order
+  int joint_index_of_node(int node) const;        // -1 when the node is not a joint
+  int find_joint(const std::string& name) const;  // -1 when no joint has this name
+  std::vector<LocalTransform> rest_pose() const;  // joints' rest_local, skin order
+  std::vector<int> joint_parents() const;         // joints' parent, skin order
 };
 
 // Loads a .glb (or .gltf) file. On failure returns false and sets `error` to

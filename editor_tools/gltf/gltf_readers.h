@@ -27,8 +27,8 @@ bool read_gltf_nodes(const tinygltf::Model& gltf, GltfModel& out, std::string& e
 // rest locals; their inverse bind matrices and roots' parent worlds with `inverse_binds` (the
 // renderer needs them, the runtime skeleton does not). Refuses an empty skin, a joint node that
 // does not exist or is listed twice.
-bool read_gltf_skin(const tinygltf::Model& gltf, int skin_index, bool inverse_binds,
-                    GltfModel& out, std::string& error);
+bool read_gltf_skin(const tinygltf::Model& gltf, int skin_index, bool inverse_binds, GltfModel& out,
+                    std::string& error);
 
 // The first primitive of meshes[mesh_index]; joint indices must be below joint_count.
 bool read_gltf_mesh(const tinygltf::Model& gltf, int mesh_index, size_t joint_count,

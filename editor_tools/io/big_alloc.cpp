@@ -27,7 +27,8 @@ void* big_allocate(std::size_t bytes) {
     if (bytes > static_cast<std::size_t>(-1) - 2 * kHuge) throw std::bad_alloc();
     // Over-map by one huge page, then trim to a 2 MiB aligned run of whole huge pages.
     const std::size_t size = round_up(bytes);
-    void* raw = mmap(nullptr, size + kHuge, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    void* raw =
+        mmap(nullptr, size + kHuge, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
     if (raw == MAP_FAILED) throw std::bad_alloc();
     const std::uintptr_t start = reinterpret_cast<std::uintptr_t>(raw);
     const std::uintptr_t aligned = (start + kHuge - 1) & ~(std::uintptr_t{kHuge} - 1);

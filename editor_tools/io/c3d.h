@@ -71,15 +71,15 @@ struct C3dInfo {
   enum class Processor { intel, dec, mips };
   Processor processor = Processor::intel;
   bool float_storage = false;
-  double point_scale = 0.0;          // POINT:SCALE (or the header's), sign as stored
-  std::size_t parameter_block = 0;   // 1-based 512-byte block numbers
+  double point_scale = 0.0;         // POINT:SCALE (or the header's), sign as stored
+  std::size_t parameter_block = 0;  // 1-based 512-byte block numbers
   std::size_t data_block = 0;
   std::size_t points_per_frame = 0;  // in the data (before --subject)
   std::size_t analog_words_per_frame = 0;
-  long first_frame = 0;              // header word 4 (or TRIAL:ACTUAL_START_FIELD)
-  std::size_t declared_frames = 0;   // what the file declares
-  std::vector<std::string> subjects; // subject names (or prefixes without ':'), in file order
-  std::size_t origin_samples = 0;    // point-frames at exactly (0, 0, 0) with a valid residual
+  long first_frame = 0;               // header word 4 (or TRIAL:ACTUAL_START_FIELD)
+  std::size_t declared_frames = 0;    // what the file declares
+  std::vector<std::string> subjects;  // subject names (or prefixes without ':'), in file order
+  std::size_t origin_samples = 0;     // point-frames at exactly (0, 0, 0) with a valid residual
 };
 
 // True when `data` starts like a C3D file: byte 1 is the 0x50 key and byte 0 a parameter block

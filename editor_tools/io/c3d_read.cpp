@@ -114,10 +114,10 @@ std::string printable(std::string_view text, std::size_t limit = 40) {
 // The parameter section.
 
 struct Parameter {
-  int type = 0;                     // -1 char, 1 byte, 2 int16, 4 float
-  std::vector<std::size_t> dims;    // first dimension varies fastest
+  int type = 0;                   // -1 char, 1 byte, 2 int16, 4 float
+  std::vector<std::size_t> dims;  // first dimension varies fastest
   const unsigned char* data = nullptr;
-  std::size_t size = 0;             // bytes of data
+  std::size_t size = 0;  // bytes of data
   std::string description;
 
   std::size_t count() const {
@@ -144,19 +144,23 @@ class Parameters {
   Processor processor = Processor::intel;
 
   // The first value as an integer (int16 read unsigned when `unsigned16`), nullopt when absent.
-  std::optional<double> scalar(std::string_view group, std::string_view name, bool unsigned16 = false,
-                               std::size_t index = 0) const {
+  std::optional<double> scalar(std::string_view group, std::string_view name,
+                               bool unsigned16 = false, std::size_t index = 0) const {
     const Parameter* p = find(group, name);
     if (!p) return std::nullopt;
     const std::size_t width = static_cast<std::size_t>(std::abs(p->type));
     if (p->type == -1 || width == 0 || (index + 1) * width > p->size) return std::nullopt;
     const unsigned char* at = p->data + index * width;
     switch (p->type) {
-      case 1: return static_cast<double>(static_cast<signed char>(at[0]));
-      case 2: return unsigned16 ? static_cast<double>(load_u16(at, processor))
-                                : static_cast<double>(load_i16(at, processor));
-      case 4: return static_cast<double>(load_f32(at, processor));
-      default: return std::nullopt;
+      case 1:
+        return static_cast<double>(static_cast<signed char>(at[0]));
+      case 2:
+        return unsigned16 ? static_cast<double>(load_u16(at, processor))
+                          : static_cast<double>(load_i16(at, processor));
+      case 4:
+        return static_cast<double>(load_f32(at, processor));
+      default:
+        return std::nullopt;
     }
   }
 
@@ -276,8 +280,9 @@ struct ParameterWalk {
 // Walks the records in bytes [begin, limit) of `file` into `walk`. A record whose next-record
 // offset is impossible (zero-or-backwards, or past the limit) ends the walk when it was the
 // last one anyway, else the walk goes on from the record's own end.
-void walk_records(const unsigned char* file, std::size_t begin, std::size_t limit, Processor processor,
-                  ParameterWalk& walk, std::vector<std::string>& warnings, const std::string& where) {
+void walk_records(const unsigned char* file, std::size_t begin, std::size_t limit,
+                  Processor processor, ParameterWalk& walk, std::vector<std::string>& warnings,
+                  const std::string& where) {
   std::size_t pos = begin;
   walk.furthest = begin;
   int records = 0;
@@ -288,13 +293,14 @@ void walk_records(const unsigned char* file, std::size_t begin, std::size_t limi
     if (name_length == 0 || id == 0) break;  // the end of the section
     const std::size_t name_at = pos + 2;
     const std::size_t offset_at = name_at + static_cast<std::size_t>(name_length);
-    if (offset_at + 2 > limit || !plausible_name(file + name_at, static_cast<std::size_t>(name_length))) {
-      warnings.push_back(where + "parameter section: unreadable record at byte " + std::to_string(pos) +
-                         "; parameters from there on are ignored");
+    if (offset_at + 2 > limit ||
+        !plausible_name(file + name_at, static_cast<std::size_t>(name_length))) {
+      warnings.push_back(where + "parameter section: unreadable record at byte " +
+                         std::to_string(pos) + "; parameters from there on are ignored");
       break;
     }
-    const std::string name = to_upper(
-        std::string_view(reinterpret_cast<const char*>(file + name_at), static_cast<std::size_t>(name_length)));
+    const std::string name = to_upper(std::string_view(
+        reinterpret_cast<const char*>(file + name_at), static_cast<std::size_t>(name_length)));
     const int offset = load_i16(file + offset_at, processor);
     const std::size_t body = offset_at + 2;
     // The record's end as its offset says (0: the last record).
@@ -327,7 +333,8 @@ void walk_records(const unsigned char* file, std::size_t begin, std::size_t limi
     // section's end, a zero byte) must be.
     ++walk.repaired;
     if (walk.first_repair.empty())
-      walk.first_repair = name + " at byte " + std::to_string(pos) + " (offset " + std::to_string(offset) + ") " +
+      walk.first_repair = name + " at byte " + std::to_string(pos) + " (offset " +
+                          std::to_string(offset) + ") " +
                           (stated_next <= static_cast<long long>(body)
                                ? std::string("points backwards")
                                : "points past the section's end at byte " + std::to_string(limit));
@@ -337,22 +344,23 @@ void walk_records(const unsigned char* file, std::size_t begin, std::size_t limi
 
 // Files the walk's parameters under their groups; warnings for what was repaired, what ran past
 // the section and what was ignored.
-void file_parameters(ParameterWalk& walk, std::size_t begin, std::size_t declared_end, Parameters& out,
-                     std::vector<std::string>& warnings, const std::string& where) {
+void file_parameters(ParameterWalk& walk, std::size_t begin, std::size_t declared_end,
+                     Parameters& out, std::vector<std::string>& warnings,
+                     const std::string& where) {
   if (walk.repaired > 0)
     warnings.push_back(where + "parameter section: " + std::to_string(walk.repaired) +
-                       " record(s) with an impossible next-record offset, first " + walk.first_repair +
-                       "; read on from each record's own end");
+                       " record(s) with an impossible next-record offset, first " +
+                       walk.first_repair + "; read on from each record's own end");
   if (walk.furthest > declared_end)
-    warnings.push_back(where + "parameters run past the " +
-                       std::to_string((declared_end - (begin - 4)) / kBlock) +
-                       " parameter block(s) the section declares (to byte " + std::to_string(walk.furthest) +
-                       ")");
+    warnings.push_back(
+        where + "parameters run past the " + std::to_string((declared_end - (begin - 4)) / kBlock) +
+        " parameter block(s) the section declares (to byte " + std::to_string(walk.furthest) + ")");
   for (const ParameterWalk::CutShort& c : walk.cut_short) {
     const auto group = walk.group_names.find(c.group_id);
-    const std::string full = group == walk.group_names.end()
-                                 ? c.name + " (of undeclared group id " + std::to_string(c.group_id) + ")"
-                                 : group->second + ":" + c.name;
+    const std::string full =
+        group == walk.group_names.end()
+            ? c.name + " (of undeclared group id " + std::to_string(c.group_id) + ")"
+            : group->second + ":" + c.name;
     warnings.push_back(where + "parameter " + full + " at byte " + std::to_string(c.pos) +
                        " runs past the end of the parameter section; ignored");
   }
@@ -387,12 +395,12 @@ void walk_parameters(const unsigned char* file, std::size_t begin, std::size_t l
 struct Layout {
   Processor processor = Processor::intel;
   bool float_storage = false;
-  double scale = 1.0;              // |POINT:SCALE| for int16 coordinates
-  std::size_t points = 0;          // per frame, in the data
-  std::size_t analog_words = 0;    // per frame, after the points
+  double scale = 1.0;            // |POINT:SCALE| for int16 coordinates
+  std::size_t points = 0;        // per frame, in the data
+  std::size_t analog_words = 0;  // per frame, after the points
   std::size_t data_offset = 0;
   std::size_t frame_bytes = 0;
-  std::size_t frames = 0;          // whole frames to read
+  std::size_t frames = 0;  // whole frames to read
   long first_frame = 1;
   double rate = 0.0;
   std::vector<std::string> labels;        // per point in the data, final names
@@ -403,10 +411,16 @@ struct Layout {
 class MetaReader {
  public:
   MetaReader(const unsigned char* prefix, std::size_t prefix_size, std::size_t file_size,
-             std::string_view file_name, const C3dReadOptions& options, Take& take, TakeError& error,
-             C3dInfo& info)
-      : file_(prefix), size_(prefix_size), file_size_(file_size), name_(file_name), options_(options),
-        take_(take), error_(error), info_(info) {}
+             std::string_view file_name, const C3dReadOptions& options, Take& take,
+             TakeError& error, C3dInfo& info)
+      : file_(prefix),
+        size_(prefix_size),
+        file_size_(file_size),
+        name_(file_name),
+        options_(options),
+        take_(take),
+        error_(error),
+        info_(info) {}
 
   // Reads the header and the parameters from the prefix. False with error set.
   bool read(Layout& layout) {
@@ -448,13 +462,14 @@ class MetaReader {
       return fail("not a C3D file: byte 2 is " + hex_byte(file_[1]) + ", not the C3D key 0x50");
     const std::size_t parameter_block = file_[0];
     if (parameter_block < 2)
-      return fail("the header's parameter-section pointer (byte 1) is " + std::to_string(parameter_block) +
+      return fail("the header's parameter-section pointer (byte 1) is " +
+                  std::to_string(parameter_block) +
                   "; it must name a block after the header (2 or more)");
     const std::size_t parameter_offset = (parameter_block - 1) * kBlock;
     if (parameter_offset + 4 > file_size_ || parameter_offset + 4 > size_)
-      return fail("the header's parameter-section pointer (block " + std::to_string(parameter_block) +
-                  ", byte " + std::to_string(parameter_offset) + ") is outside the file (" +
-                  std::to_string(file_size_) + " bytes)");
+      return fail("the header's parameter-section pointer (block " +
+                  std::to_string(parameter_block) + ", byte " + std::to_string(parameter_offset) +
+                  ") is outside the file (" + std::to_string(file_size_) + " bytes)");
     info_.parameter_block = parameter_block;
     header_.parameter_block = parameter_block;
     header_.parameter_offset = parameter_offset;
@@ -490,18 +505,20 @@ class MetaReader {
   void read_parameter_section() {
     const std::size_t parameter_offset = header_.parameter_offset;
     const std::size_t declared_blocks = file_[parameter_offset + 2];
-    const std::size_t declared_end = parameter_offset + std::max<std::size_t>(declared_blocks, 1) * kBlock;
+    const std::size_t declared_end =
+        parameter_offset + std::max<std::size_t>(declared_blocks, 1) * kBlock;
     std::size_t limit = std::min(file_size_, size_);
-    const std::size_t header_data_offset = header_.data_block > 0 ? (header_.data_block - 1) * kBlock : 0;
+    const std::size_t header_data_offset =
+        header_.data_block > 0 ? (header_.data_block - 1) * kBlock : 0;
     if (header_data_offset > parameter_offset) limit = std::min(limit, header_data_offset);
     else limit = std::min(limit, declared_end);
-    if (declared_blocks == 0)
-      warn("the parameter section declares 0 blocks");
+    if (declared_blocks == 0) warn("the parameter section declares 0 blocks");
     walk_parameters(file_, parameter_offset + 4, limit, std::min(declared_end, limit), params_,
                     take_.warnings, prefix());
     if (params_.empty())
-      warn("the parameter section holds no groups: points, frames, rate and scale come from the "
-           "header, labels are generated");
+      warn(
+          "the parameter section holds no groups: points, frames, rate and scale come from the "
+          "header, labels are generated");
   }
 
   // Points per frame.
@@ -509,8 +526,8 @@ class MetaReader {
     const std::size_t points = header_.points;
     const std::optional<std::size_t> used = params_.count("POINT", "USED");
     if (used && *used != header_.points) {
-      warn("POINT:USED is " + std::to_string(*used) + " but the header says " + std::to_string(header_.points) +
-           " points per frame; the header's count is used");
+      warn("POINT:USED is " + std::to_string(*used) + " but the header says " +
+           std::to_string(header_.points) + " points per frame; the header's count is used");
     }
     layout.points = points;
     info_.points_per_frame = points;
@@ -535,13 +552,14 @@ class MetaReader {
       scale = *parameter_scale;
       // For float storage only the sign matters (the magnitude scales residuals).
       const bool differs = (header_scale < 0) != (*parameter_scale < 0) ||
-                           (*parameter_scale > 0 &&
-                            std::fabs(header_scale - *parameter_scale) > 1e-6 * std::fabs(*parameter_scale));
+                           (*parameter_scale > 0 && std::fabs(header_scale - *parameter_scale) >
+                                                        1e-6 * std::fabs(*parameter_scale));
       if (std::isfinite(header_scale) && header_scale != 0.0 && differs)
-        warn("POINT:SCALE is " + number(*parameter_scale) + " but the header says " + number(header_scale) +
-             "; POINT:SCALE is used");
+        warn("POINT:SCALE is " + number(*parameter_scale) + " but the header says " +
+             number(header_scale) + "; POINT:SCALE is used");
     } else if (!parameter_scale) {
-      if (!params_.empty()) warn("no POINT:SCALE; the header's scale " + number(header_scale) + " is used");
+      if (!params_.empty())
+        warn("no POINT:SCALE; the header's scale " + number(header_scale) + " is used");
     }
     if (!std::isfinite(scale) || scale == 0.0) {
       return fail("the point scale (POINT:SCALE / header) is " + number(scale) +
@@ -561,17 +579,20 @@ class MetaReader {
     const std::optional<std::size_t> parameter_data_start = params_.count("POINT", "DATA_START");
     std::size_t data_block = header_data_block;
     if (data_block <= parameter_block) {
-      if (parameter_data_start && *parameter_data_start > parameter_block && *parameter_data_start < 65536) {
+      if (parameter_data_start && *parameter_data_start > parameter_block &&
+          *parameter_data_start < 65536) {
         data_block = *parameter_data_start;
         warn("the header's data start (block " + std::to_string(header_data_block) +
-             ") is not after the parameters; POINT:DATA_START (block " + std::to_string(data_block) + ") is used");
+             ") is not after the parameters; POINT:DATA_START (block " +
+             std::to_string(data_block) + ") is used");
       } else {
         return fail("the data start (header word 9: block " + std::to_string(header_data_block) +
-                    ") does not lie after the parameter section (block " + std::to_string(parameter_block) + ")");
+                    ") does not lie after the parameter section (block " +
+                    std::to_string(parameter_block) + ")");
       }
     } else if (parameter_data_start && *parameter_data_start != data_block) {
-      warn("POINT:DATA_START is " + std::to_string(*parameter_data_start) + " but the header says block " +
-           std::to_string(data_block) + "; the header's is used");
+      warn("POINT:DATA_START is " + std::to_string(*parameter_data_start) +
+           " but the header says block " + std::to_string(data_block) + "; the header's is used");
     }
     layout.data_offset = (data_block - 1) * kBlock;
     info_.data_block = data_block;
@@ -588,7 +609,8 @@ class MetaReader {
     const long header_first = header_.first;
     const long header_last = header_.last;
     long first = header_first;
-    std::size_t declared = header_last >= header_first ? std::size_t(header_last - header_first + 1) : 0;
+    std::size_t declared =
+        header_last >= header_first ? std::size_t(header_last - header_first + 1) : 0;
     const std::optional<std::size_t> point_frames = params_.count("POINT", "FRAMES");
     const std::optional<std::size_t> start_lo = params_.count("TRIAL", "ACTUAL_START_FIELD", 0);
     const std::optional<std::size_t> start_hi = params_.count("TRIAL", "ACTUAL_START_FIELD", 1);
@@ -608,7 +630,8 @@ class MetaReader {
             from_trial = true;
           } else {
             warn("TRIAL:ACTUAL_START_FIELD..END_FIELD give " + std::to_string(trial) +
-                 " frames but the header says " + std::to_string(declared) + "; the header's count is used");
+                 " frames but the header says " + std::to_string(declared) +
+                 "; the header's count is used");
           }
         }
         if (from_trial) {
@@ -661,14 +684,16 @@ class MetaReader {
         candidates.push_back({static_cast<std::size_t>(std::lround(per_frame)),
                               "ANALOG:USED x ANALOG:RATE / POINT:RATE"});
     }
-    if (analog_used && header_.samples_per_frame > 0 && *analog_used * header_.samples_per_frame < 10000000)
+    if (analog_used && header_.samples_per_frame > 0 &&
+        *analog_used * header_.samples_per_frame < 10000000)
       candidates.push_back({*analog_used * header_.samples_per_frame,
                             "ANALOG:USED x the header's samples per frame"});
     if (!fits(header_analog)) {
       for (const auto& [analog, source] : candidates) {
         if (analog == header_analog || !fits(analog)) continue;
-        warn("the header says " + std::to_string(header_analog) + " analog samples per frame, but the " +
-             "data section's size fits " + std::to_string(analog) + " (" + source + "), which is used");
+        warn("the header says " + std::to_string(header_analog) +
+             " analog samples per frame, but the " + "data section's size fits " +
+             std::to_string(analog) + " (" + source + "), which is used");
         layout.analog_words = analog;
         break;
       }
@@ -682,14 +707,16 @@ class MetaReader {
     const std::size_t available = (file_size_ - layout.data_offset) / layout.frame_bytes;
     layout.frames = std::min(declared, available);
     if (available < declared) {
-      warn("the data section holds " + std::to_string(available) + " whole frame(s) but the file declares " +
-           std::to_string(declared) + "; the " + std::to_string(available) + " present are read");
+      warn("the data section holds " + std::to_string(available) +
+           " whole frame(s) but the file declares " + std::to_string(declared) + "; the " +
+           std::to_string(available) + " present are read");
     }
     if (layout.frames == 0) {
       if (declared == 0) return fail("the file declares no frames");
       return fail("the data section (byte " + std::to_string(layout.data_offset) + ", " +
-                  std::to_string(file_size_ - layout.data_offset) + " bytes) holds no whole frame of " +
-                  std::to_string(layout.frame_bytes) + " bytes");
+                  std::to_string(file_size_ - layout.data_offset) +
+                  " bytes) holds no whole frame of " + std::to_string(layout.frame_bytes) +
+                  " bytes");
     }
     return true;
   }
@@ -702,14 +729,15 @@ class MetaReader {
     if (parameter_rate && std::isfinite(*parameter_rate) && *parameter_rate > 0.0) {
       if (std::isfinite(header_rate) && header_rate > 0.0 &&
           std::fabs(header_rate - *parameter_rate) > 1e-4 * *parameter_rate)
-        warn("POINT:RATE is " + number(*parameter_rate) + " Hz but the header says " + number(header_rate) +
-             " Hz; POINT:RATE is used");
+        warn("POINT:RATE is " + number(*parameter_rate) + " Hz but the header says " +
+             number(header_rate) + " Hz; POINT:RATE is used");
       rate = *parameter_rate;
     } else if (!params_.empty()) {
       warn("no POINT:RATE; the header's rate " + number(header_rate) + " Hz is used");
     }
     if (!std::isfinite(rate) || !(rate > 0.0))
-      return fail("no usable frame rate (POINT:RATE and the header's rate are " + number(rate) + ")");
+      return fail("no usable frame rate (POINT:RATE and the header's rate are " + number(rate) +
+                  ")");
     layout.rate = rate;
     return true;
   }
@@ -745,7 +773,8 @@ class MetaReader {
   std::vector<std::string> numbered_strings(std::string_view base, std::size_t wanted) const {
     std::vector<std::string> out = params_.strings("POINT", base);
     for (int k = 2; out.size() < wanted && k < 1000; ++k) {
-      const std::vector<std::string> more = params_.strings("POINT", std::string(base) + std::to_string(k));
+      const std::vector<std::string> more =
+          params_.strings("POINT", std::string(base) + std::to_string(k));
       if (more.empty() && !params_.find("POINT", std::string(base) + std::to_string(k))) break;
       out.insert(out.end(), more.begin(), more.end());
     }
@@ -770,9 +799,11 @@ class MetaReader {
     if (generated > 0 && !params_.empty()) {
       if (raw.size() < points)
         warn("POINT:LABELS name " + std::to_string(raw.size()) + " of " + std::to_string(points) +
-             " points; " + std::to_string(generated) + " unnamed or empty labels became \"Point<N>\"");
+             " points; " + std::to_string(generated) +
+             " unnamed or empty labels became \"Point<N>\"");
       else
-        warn(std::to_string(generated) + " empty label(s) became \"Point<N>\" (N is the point's 1-based index)");
+        warn(std::to_string(generated) +
+             " empty label(s) became \"Point<N>\" (N is the point's 1-based index)");
     }
   }
 
@@ -835,7 +866,8 @@ class MetaReader {
   // SUBJECTS:LABEL_PREFIXES that some label uses, else the prefixes the labels show.
   Subjects find_subjects(const Layout& layout) const {
     Subjects s;
-    const std::vector<std::string> declared_prefixes = params_.strings("SUBJECTS", "LABEL_PREFIXES");
+    const std::vector<std::string> declared_prefixes =
+        params_.strings("SUBJECTS", "LABEL_PREFIXES");
     const std::vector<std::string> declared_names = params_.strings("SUBJECTS", "NAMES");
     const auto uses_prefix = [&layout](const std::string& prefix) {
       for (const std::string& label : layout.labels)
@@ -878,8 +910,9 @@ class MetaReader {
       std::string list;
       for (const std::string& n : names) list += (list.empty() ? "" : ", ") + ("\"" + n + "\"");
       return fail("subject \"" + options_.subject + "\" is not in the file; " +
-                  (names.empty() ? std::string("it has no subject prefixes (labels such as \"Name:Marker\")")
-                                 : "its subjects are " + list));
+                  (names.empty()
+                       ? std::string("it has no subject prefixes (labels such as \"Name:Marker\")")
+                       : "its subjects are " + list));
     }
     for (std::size_t p = 0; p < layout.points; ++p) {
       if (!has_prefix(layout.labels[p], prefixes[chosen])) continue;
@@ -898,7 +931,8 @@ class MetaReader {
     } else if (s.prefixes.size() > 1) {
       std::string list;
       for (const std::string& n : s.names) list += (list.empty() ? "" : ", ") + n;
-      warn("several subjects (" + list + "): labels keep their prefixes; --subject NAME keeps one "
+      warn("several subjects (" + list +
+           "): labels keep their prefixes; --subject NAME keeps one "
            "subject's points with the prefix stripped");
     }
   }
@@ -994,16 +1028,20 @@ std::size_t decode_frames(const Layout& layout, const unsigned char* bytes, std:
   return origin;
 }
 
-using DecodeFn = std::size_t (*)(const Layout&, const unsigned char*, std::size_t, std::size_t, double*, bool);
+using DecodeFn = std::size_t (*)(const Layout&, const unsigned char*, std::size_t, std::size_t,
+                                 double*, bool);
 
 DecodeFn decoder(const Layout& layout) {
   switch (layout.processor) {
     case Processor::intel:
-      return layout.float_storage ? decode_frames<Processor::intel, true> : decode_frames<Processor::intel, false>;
+      return layout.float_storage ? decode_frames<Processor::intel, true>
+                                  : decode_frames<Processor::intel, false>;
     case Processor::dec:
-      return layout.float_storage ? decode_frames<Processor::dec, true> : decode_frames<Processor::dec, false>;
+      return layout.float_storage ? decode_frames<Processor::dec, true>
+                                  : decode_frames<Processor::dec, false>;
     case Processor::mips:
-      return layout.float_storage ? decode_frames<Processor::mips, true> : decode_frames<Processor::mips, false>;
+      return layout.float_storage ? decode_frames<Processor::mips, true>
+                                  : decode_frames<Processor::mips, false>;
   }
   return decode_frames<Processor::intel, true>;
 }
@@ -1052,9 +1090,10 @@ void finish(const Layout& layout, std::size_t origin, const C3dReadOptions& opti
   if (origin > 0) {
     take.warnings.push_back(std::string(file_name) + ": " + std::to_string(origin) +
                             " point-frame(s) at exactly (0, 0, 0) with a valid residual " +
-                            (options.origin_is_missing ? "read as missing (the way unseen markers are "
-                                                         "often written; --keep-origin keeps them)"
-                                                       : "kept as data (--keep-origin)"));
+                            (options.origin_is_missing
+                                 ? "read as missing (the way unseen markers are "
+                                   "often written; --keep-origin keeps them)"
+                                 : "kept as data (--keep-origin)"));
   }
   (void)layout;
 }
@@ -1107,7 +1146,8 @@ bool read_error(TakeError& error) {
 
 // The header block, then everything up to the data start (the parameters), read whole into
 // `prefix`.
-bool read_prefix(std::FILE* file, std::size_t file_size, std::vector<unsigned char>& prefix, TakeError& error) {
+bool read_prefix(std::FILE* file, std::size_t file_size, std::vector<unsigned char>& prefix,
+                 TakeError& error) {
   prefix.resize(std::min(file_size, kBlock));
   if (!prefix.empty() && !read_at(file, 0, prefix.data(), prefix.size())) return read_error(error);
   const std::size_t prefix_size = prefix.size();
@@ -1116,8 +1156,9 @@ bool read_prefix(std::FILE* file, std::size_t file_size, std::vector<unsigned ch
   if (parameter_offset + 4 > file_size) return true;
   unsigned char section[4];
   if (!read_at(file, parameter_offset, section, 4)) return read_error(error);
-  const Processor processor = section[3] == 86 ? Processor::mips : section[3] == 85 ? Processor::dec
-                                                                                     : Processor::intel;
+  const Processor processor = section[3] == 86   ? Processor::mips
+                              : section[3] == 85 ? Processor::dec
+                                                 : Processor::intel;
   const std::size_t data_block = load_u16(prefix.data() + 16, processor);
   const std::size_t declared_end = parameter_offset + std::max<std::size_t>(section[2], 1) * kBlock;
   std::size_t wanted = declared_end;
@@ -1129,7 +1170,8 @@ bool read_prefix(std::FILE* file, std::size_t file_size, std::vector<unsigned ch
   wanted = std::min(wanted, file_size);
   if (wanted > prefix_size) {
     prefix.resize(wanted);
-    if (!read_at(file, prefix_size, prefix.data() + prefix_size, wanted - prefix_size)) return read_error(error);
+    if (!read_at(file, prefix_size, prefix.data() + prefix_size, wanted - prefix_size))
+      return read_error(error);
   }
   return true;
 }
@@ -1137,8 +1179,10 @@ bool read_prefix(std::FILE* file, std::size_t file_size, std::vector<unsigned ch
 // The data section a chunk of whole frames at a time, straight into the positions (or, with
 // `visit`, into a chunk-sized buffer handed over). Adds the origin samples to `origin`.
 bool read_data_section(std::FILE* file, const Layout& layout, const C3dReadOptions& options,
-                       const C3dFrameVisitor* visit, Take& take, TakeError& error, std::size_t& origin) {
-  const std::size_t frames_per_chunk = std::max<std::size_t>(1, (std::size_t{1} << 20) / layout.frame_bytes);
+                       const C3dFrameVisitor* visit, Take& take, TakeError& error,
+                       std::size_t& origin) {
+  const std::size_t frames_per_chunk =
+      std::max<std::size_t>(1, (std::size_t{1} << 20) / layout.frame_bytes);
   BigVector<unsigned char> chunk;
   chunk.resize(frames_per_chunk * layout.frame_bytes);
   const DecodeFn decode = decoder(layout);
@@ -1151,8 +1195,9 @@ bool read_data_section(std::FILE* file, const Layout& layout, const C3dReadOptio
     const std::size_t count = std::min(frames_per_chunk, layout.frames - f);
     const std::size_t bytes = count * layout.frame_bytes;
     if (std::fread(chunk.data(), 1, bytes, file) != bytes) {
-      error.message = "read error in the data section at frame " + std::to_string(f + 1) + ": " +
-                      (std::ferror(file) ? std::strerror(errno) : "the file is shorter than it was");
+      error.message =
+          "read error in the data section at frame " + std::to_string(f + 1) + ": " +
+          (std::ferror(file) ? std::strerror(errno) : "the file is shorter than it was");
       return false;
     }
     if (visit) {
@@ -1163,7 +1208,8 @@ bool read_data_section(std::FILE* file, const Layout& layout, const C3dReadOptio
         return false;
       }
     } else {
-      origin += decode(layout, chunk.data(), f, count, take.positions.data(), options.origin_is_missing);
+      origin +=
+          decode(layout, chunk.data(), f, count, take.positions.data(), options.origin_is_missing);
     }
   }
   return true;

@@ -25,13 +25,13 @@ namespace romface::tools {
 namespace {
 
 constexpr std::size_t kBlock = 512;
-constexpr unsigned char kKey = 0x50;        // header byte 2 / parameter section byte 2
-constexpr unsigned char kIntel = 84;        // parameter section byte 4: 83 + 1 (Intel)
+constexpr unsigned char kKey = 0x50;                 // header byte 2 / parameter section byte 2
+constexpr unsigned char kIntel = 84;                 // parameter section byte 4: 83 + 1 (Intel)
 constexpr std::size_t kMaxLabelsPerParameter = 255;  // LABELS' second dimension is one byte
-constexpr std::size_t kMaxRecord = 32767;   // a record's offset word is a signed int16
+constexpr std::size_t kMaxRecord = 32767;            // a record's offset word is a signed int16
 constexpr std::size_t kMaxParameterBlocks = 255;     // parameter section byte 3
-constexpr float kPresentResidual = 0.0f;    // "valid, processed" (no camera mask)
-constexpr float kMissingResidual = -1.0f;   // "invalid point"
+constexpr float kPresentResidual = 0.0f;             // "valid, processed" (no camera mask)
+constexpr float kMissingResidual = -1.0f;            // "invalid point"
 constexpr std::size_t kChunkBytes = 256 * 1024;      // frame data handed to the sink at a time
 
 void put_u16(std::string& out, std::uint16_t value) {
@@ -53,7 +53,8 @@ void set_u16(std::string& out, std::size_t at, std::uint16_t value) {
 void set_f32(std::string& out, std::size_t at, float value) {
   std::uint32_t bits;
   std::memcpy(&bits, &value, sizeof bits);
-  for (int i = 0; i < 4; ++i) out[at + static_cast<std::size_t>(i)] = static_cast<char>((bits >> (8 * i)) & 0xff);
+  for (int i = 0; i < 4; ++i)
+    out[at + static_cast<std::size_t>(i)] = static_cast<char>((bits >> (8 * i)) & 0xff);
 }
 
 void put_f32_raw(unsigned char* at, float value) {
@@ -81,7 +82,8 @@ struct Group {
   std::vector<Parameter> parameters;
 };
 
-Parameter int16_parameter(const std::string& name, std::uint16_t value, const std::string& description) {
+Parameter int16_parameter(const std::string& name, std::uint16_t value,
+                          const std::string& description) {
   Parameter p{name, 2, {}, {}, description};
   put_u16(p.data, value);
   return p;
@@ -93,12 +95,14 @@ Parameter float_parameter(const std::string& name, float value, const std::strin
   return p;
 }
 
-Parameter string_parameter(const std::string& name, const std::string& value, const std::string& description) {
+Parameter string_parameter(const std::string& name, const std::string& value,
+                           const std::string& description) {
   return Parameter{name, -1, {value.size()}, value, description};
 }
 
 // A 32-bit frame number as two int16 words: low word, high word (TRIAL:ACTUAL_*_FIELD).
-Parameter field_parameter(const std::string& name, std::uint32_t value, const std::string& description) {
+Parameter field_parameter(const std::string& name, std::uint32_t value,
+                          const std::string& description) {
   Parameter p{name, 2, {2}, {}, description};
   put_u16(p.data, static_cast<std::uint16_t>(value & 0xffff));
   put_u16(p.data, static_cast<std::uint16_t>(value >> 16));
@@ -186,7 +190,8 @@ bool parameter_section(const std::vector<Group>& groups, std::string& out, std::
 
 std::string version_text() {
   const std::uint32_t v = romface_version();
-  return std::to_string(v >> 16) + "." + std::to_string((v >> 8) & 0xff) + "." + std::to_string(v & 0xff);
+  return std::to_string(v >> 16) + "." + std::to_string((v >> 8) & 0xff) + "." +
+         std::to_string(v & 0xff);
 }
 
 // The first frame number the file starts at (>= 1).
@@ -231,18 +236,20 @@ bool check_take(const Take& take, const C3dWriteOptions& options, Plan& plan, st
   if (!(take.data_rate_hz > 0.0) || !std::isfinite(rate) || !(rate > 0.0f)) {
     char text[64];
     std::snprintf(text, sizeof text, "%g", take.data_rate_hz);
-    error = std::string("frame rate ") + text + " Hz is not a positive rate a C3D can store (32-bit float)";
+    error = std::string("frame rate ") + text +
+            " Hz is not a positive rate a C3D can store (32-bit float)";
     return false;
   }
   if (take.positions.size() != frames * points * 3) {
-    error = "the take holds " + std::to_string(take.positions.size()) + " coordinates, not frames x markers x 3 = " +
-            std::to_string(frames * points * 3);
+    error = "the take holds " + std::to_string(take.positions.size()) +
+            " coordinates, not frames x markers x 3 = " + std::to_string(frames * points * 3);
     return false;
   }
   const long first = first_frame_of(take, options);
   const long long last = static_cast<long long>(first) + static_cast<long long>(frames) - 1;
   if (last > std::numeric_limits<std::int32_t>::max()) {
-    error = "the last frame number " + std::to_string(last) + " is past 2147483647 (TRIAL:ACTUAL_END_FIELD)";
+    error = "the last frame number " + std::to_string(last) +
+            " is past 2147483647 (TRIAL:ACTUAL_END_FIELD)";
     return false;
   }
   plan.frames = frames;
@@ -296,9 +303,9 @@ bool plan_scale(const Take& take, Plan& plan, std::string& error) {
         if (!std::isfinite(stored)) {
           char text[64];
           std::snprintf(text, sizeof text, "%g", p[c]);
-          error = "marker \"" + take.marker_names[m] + "\", frame " + std::to_string(take.frame_numbers[f]) +
-                  " (row " + std::to_string(f + 1) + "): " + "XYZ"[c] + " = " + text +
-                  " does not fit a 32-bit float";
+          error = "marker \"" + take.marker_names[m] + "\", frame " +
+                  std::to_string(take.frame_numbers[f]) + " (row " + std::to_string(f + 1) +
+                  "): " + "XYZ"[c] + " = " + text + " does not fit a 32-bit float";
           return false;
         }
         // From the stored floats: a take read back from this file gets the same scale.
@@ -315,23 +322,29 @@ bool plan_scale(const Take& take, Plan& plan, std::string& error) {
 // The groups POINT, ANALOG, MANUFACTURER and, past frame 65,535, TRIAL.
 std::vector<Group> build_groups(const Take& take, const Plan& plan, std::uint16_t data_start) {
   const std::size_t points = plan.points;
-  const std::uint16_t frames_word = plan.frames <= 0xffff ? static_cast<std::uint16_t>(plan.frames) : 0xffff;
+  const std::uint16_t frames_word =
+      plan.frames <= 0xffff ? static_cast<std::uint16_t>(plan.frames) : 0xffff;
   std::vector<Group> groups;
   Group point{"POINT", 1, "3-D point parameters", {}};
-  point.parameters.push_back(int16_parameter("USED", static_cast<std::uint16_t>(points), "Number of 3-D points per frame"));
-  point.parameters.push_back(int16_parameter("FRAMES", frames_word,
-                                             "Number of frames (65535: see TRIAL:ACTUAL_START_FIELD/END_FIELD)"));
-  point.parameters.push_back(int16_parameter("DATA_START", data_start, "Number of the first block of 3-D and analog data"));
-  point.parameters.push_back(float_parameter("SCALE", plan.scale, "3-D scale factor (negative: float storage)"));
+  point.parameters.push_back(int16_parameter("USED", static_cast<std::uint16_t>(points),
+                                             "Number of 3-D points per frame"));
+  point.parameters.push_back(int16_parameter(
+      "FRAMES", frames_word, "Number of frames (65535: see TRIAL:ACTUAL_START_FIELD/END_FIELD)"));
+  point.parameters.push_back(int16_parameter("DATA_START", data_start,
+                                             "Number of the first block of 3-D and analog data"));
+  point.parameters.push_back(
+      float_parameter("SCALE", plan.scale, "3-D scale factor (negative: float storage)"));
   point.parameters.push_back(float_parameter("RATE", plan.rate, "3-D frame rate in Hz"));
   point.parameters.push_back(string_parameter("UNITS", unit_name(take.units), "3-D units"));
-  for (std::size_t k = 0, first_label = 0; first_label < points; ++k, first_label += plan.per_parameter) {
+  for (std::size_t k = 0, first_label = 0; first_label < points;
+       ++k, first_label += plan.per_parameter) {
     const std::size_t count = std::min(plan.per_parameter, points - first_label);
     const std::string suffix = k == 0 ? "" : std::to_string(k + 1);
-    point.parameters.push_back(strings_parameter("LABELS" + suffix, take.marker_names, first_label, count,
-                                                 plan.label_width, "3-D point labels"));
-    point.parameters.push_back(strings_parameter("DESCRIPTIONS" + suffix, *plan.descriptions, first_label, count,
-                                                 plan.description_width, "3-D point descriptions"));
+    point.parameters.push_back(strings_parameter("LABELS" + suffix, take.marker_names, first_label,
+                                                 count, plan.label_width, "3-D point labels"));
+    point.parameters.push_back(strings_parameter("DESCRIPTIONS" + suffix, *plan.descriptions,
+                                                 first_label, count, plan.description_width,
+                                                 "3-D point descriptions"));
   }
   groups.push_back(std::move(point));
   Group analog{"ANALOG", 2, "Analog data parameters", {}};
@@ -341,13 +354,16 @@ std::vector<Group> build_groups(const Take& take, const Plan& plan, std::uint16_
   Group manufacturer{"MANUFACTURER", 3, "Software that wrote the file", {}};
   manufacturer.parameters.push_back(string_parameter("COMPANY", "romface", "Company"));
   manufacturer.parameters.push_back(string_parameter("SOFTWARE", "romface", "Software"));
-  manufacturer.parameters.push_back(string_parameter("VERSION", version_text(), "Software version"));
+  manufacturer.parameters.push_back(
+      string_parameter("VERSION", version_text(), "Software version"));
   groups.push_back(std::move(manufacturer));
   if (plan.last > 0xffff) {
     Group trial{"TRIAL", 4, "Trial parameters", {}};
-    trial.parameters.push_back(field_parameter("ACTUAL_START_FIELD", static_cast<std::uint32_t>(plan.first),
+    trial.parameters.push_back(field_parameter("ACTUAL_START_FIELD",
+                                               static_cast<std::uint32_t>(plan.first),
                                                "First frame (low word, high word)"));
-    trial.parameters.push_back(field_parameter("ACTUAL_END_FIELD", static_cast<std::uint32_t>(plan.last),
+    trial.parameters.push_back(field_parameter("ACTUAL_END_FIELD",
+                                               static_cast<std::uint32_t>(plan.last),
                                                "Last frame (low word, high word)"));
     groups.push_back(std::move(trial));
   }
@@ -359,22 +375,23 @@ std::string build_header(const Plan& plan, std::uint16_t data_start) {
   std::string header(kBlock, '\0');
   header[0] = 2;  // the parameter section's block
   header[1] = static_cast<char>(kKey);
-  set_u16(header, 2, static_cast<std::uint16_t>(plan.points));                                  // word 2
-  set_u16(header, 4, 0);                                                                        // word 3
-  set_u16(header, 6, static_cast<std::uint16_t>(std::min<long long>(plan.first, 0xffff)));     // word 4
-  set_u16(header, 8, static_cast<std::uint16_t>(std::min<long long>(plan.last, 0xffff)));      // word 5
-  set_u16(header, 10, 0);                                                                       // word 6
-  set_f32(header, 12, plan.scale);                                                              // words 7-8
-  set_u16(header, 16, data_start);                                                              // word 9
-  set_u16(header, 18, 0);                                                                       // word 10
-  set_f32(header, 20, plan.rate);                                                               // words 11-12
+  set_u16(header, 2, static_cast<std::uint16_t>(plan.points));  // word 2
+  set_u16(header, 4, 0);                                        // word 3
+  set_u16(header, 6,
+          static_cast<std::uint16_t>(std::min<long long>(plan.first, 0xffff)));            // word 4
+  set_u16(header, 8, static_cast<std::uint16_t>(std::min<long long>(plan.last, 0xffff)));  // word 5
+  set_u16(header, 10, 0);                                                                  // word 6
+  set_f32(header, 12, plan.scale);  // words 7-8
+  set_u16(header, 16, data_start);  // word 9
+  set_u16(header, 18, 0);           // word 10
+  set_f32(header, 20, plan.rate);   // words 11-12
   // Words 148-150 (label/range section, 4-character events) and 151 (events) stay 0.
   return header;
 }
 
 // The data section a chunk of frames at a time, the last block padded with zeros.
-bool write_frames(const Take& take, const Plan& plan, const std::function<bool(const void*, std::size_t)>& sink,
-                  std::string& error) {
+bool write_frames(const Take& take, const Plan& plan,
+                  const std::function<bool(const void*, std::size_t)>& sink, std::string& error) {
   const std::size_t frames = plan.frames;
   const std::size_t points = plan.points;
   const std::size_t frame_bytes = points * 16;
@@ -441,19 +458,25 @@ bool write_c3d(const Take& take, const std::function<bool(const void*, std::size
   return write_frames(take, plan, sink, error);
 }
 
-bool format_c3d(const Take& take, std::string& out, std::string& error, const C3dWriteOptions& options) {
+bool format_c3d(const Take& take, std::string& out, std::string& error,
+                const C3dWriteOptions& options) {
   out.clear();
-  const bool ok = write_c3d(take, [&out](const void* bytes, std::size_t size) {
-    out.append(static_cast<const char*>(bytes), size);
-    return true;
-  }, error, options);
+  const bool ok = write_c3d(
+      take,
+      [&out](const void* bytes, std::size_t size) {
+        out.append(static_cast<const char*>(bytes), size);
+        return true;
+      },
+      error, options);
   if (!ok) out.clear();
   return ok;
 }
 
-bool save_c3d(const std::string& path, const Take& take, TakeError& error, const C3dWriteOptions& options) {
+bool save_c3d(const std::string& path, const Take& take, TakeError& error,
+              const C3dWriteOptions& options) {
   return write_file_atomically(
-      path, [&](const ByteSink& sink, std::string& why) { return write_c3d(take, sink, why, options); },
+      path,
+      [&](const ByteSink& sink, std::string& why) { return write_c3d(take, sink, why, options); },
       error);
 }
 

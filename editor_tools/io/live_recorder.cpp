@@ -154,8 +154,9 @@ bool LiveRecorder::finish(Take& take, std::string& error) {
   double rate = nominal_rate_hz_;
   if (rate <= 0.0) {
     if (counters_.recorded < 2) {
-      error = "1 frame recorded and the source gives no frame rate: the rate cannot be estimated "
-              "from fewer than 2 frames";
+      error =
+          "1 frame recorded and the source gives no frame rate: the rate cannot be estimated "
+          "from fewer than 2 frames";
       return false;
     }
     rate = estimated_rate_hz();

@@ -49,13 +49,13 @@
 namespace romface::tools {
 
 struct LiveRecorderCounters {
-  uint64_t recorded = 0;       // frames given to add() and kept (the take has these + gaps rows)
-  uint64_t gaps = 0;           // all-missing frames inserted for skipped frame numbers
-  uint64_t gap_events = 0;     // holes in the frame numbers (each adds >= 1 to gaps)
-  uint64_t occluded = 0;       // missing marker samples in recorded frames (NaN coordinates)
-  uint64_t out_of_order = 0;   // frames dropped: number <= the last recorded one
-  uint64_t bad_timestamps = 0; // frames dropped: non-finite timestamp
-  uint64_t gaps_too_long = 0;  // frames dropped: more than max_gap_frames() numbers skipped
+  uint64_t recorded = 0;        // frames given to add() and kept (the take has these + gaps rows)
+  uint64_t gaps = 0;            // all-missing frames inserted for skipped frame numbers
+  uint64_t gap_events = 0;      // holes in the frame numbers (each adds >= 1 to gaps)
+  uint64_t occluded = 0;        // missing marker samples in recorded frames (NaN coordinates)
+  uint64_t out_of_order = 0;    // frames dropped: number <= the last recorded one
+  uint64_t bad_timestamps = 0;  // frames dropped: non-finite timestamp
+  uint64_t gaps_too_long = 0;   // frames dropped: more than max_gap_frames() numbers skipped
 };
 
 class LiveRecorder {

@@ -20,7 +20,8 @@ double seconds(NatNetClient::Clock::duration d) { return std::chrono::duration<d
 bool ieq(const std::string& a, const char* b) {
   std::size_t i = 0;
   for (; i < a.size() && b[i]; ++i)
-    if (std::tolower(static_cast<unsigned char>(a[i])) != std::tolower(static_cast<unsigned char>(b[i])))
+    if (std::tolower(static_cast<unsigned char>(a[i])) !=
+        std::tolower(static_cast<unsigned char>(b[i])))
       return false;
   return i == a.size() && !b[i];
 }
@@ -35,11 +36,16 @@ std::string join(const std::vector<std::string>& names) {
 
 const char* natnet_state_name(NatNetState state) {
   switch (state) {
-    case NatNetState::connecting: return "connecting";
-    case NatNetState::no_answer: return "no answer";
-    case NatNetState::waiting_models: return "waiting for models";
-    case NatNetState::streaming: return "streaming";
-    case NatNetState::failed: return "failed";
+    case NatNetState::connecting:
+      return "connecting";
+    case NatNetState::no_answer:
+      return "no answer";
+    case NatNetState::waiting_models:
+      return "waiting for models";
+    case NatNetState::streaming:
+      return "streaming";
+    case NatNetState::failed:
+      return "failed";
   }
   return "?";
 }
@@ -48,16 +54,19 @@ void NatNetClient::set_server_for_testing(const NatNetClientOptions& options) {
   close();
   options_ = options;
   std::string error;
-  if (!parse_host_port(options.server, natnet::kDefaultCommandPort, server_ipv4_, server_port_, error))
+  if (!parse_host_port(options.server, natnet::kDefaultCommandPort, server_ipv4_, server_port_,
+                       error))
     server_ipv4_ = 0;
   buffer_.assign(kReceiveBufferSize, 0);
   set_state(NatNetState::connecting, "");
 }
 
-bool NatNetClient::open(const NatNetClientOptions& options, std::string& error, Clock::time_point now) {
+bool NatNetClient::open(const NatNetClientOptions& options, std::string& error,
+                        Clock::time_point now) {
   close();
   options_ = options;
-  if (!parse_host_port(options.server, natnet::kDefaultCommandPort, server_ipv4_, server_port_, error)) {
+  if (!parse_host_port(options.server, natnet::kDefaultCommandPort, server_ipv4_, server_port_,
+                       error)) {
     error = "--natnet: " + error;
     return false;
   }
@@ -195,7 +204,8 @@ std::size_t NatNetClient::poll(Clock::time_point now, std::size_t max_datagrams)
       ++counters_.connects_sent;
       last_connect_ = now;
     }
-    if (state_ == NatNetState::connecting && seconds(now - opened_) >= options_.connect_timeout_seconds) {
+    if (state_ == NatNetState::connecting &&
+        seconds(now - opened_) >= options_.connect_timeout_seconds) {
       char text[64];
       std::snprintf(text, sizeof text, "%g s", options_.connect_timeout_seconds);
       set_state(NatNetState::no_answer,
@@ -282,9 +292,10 @@ void NatNetClient::on_server_info(const uint8_t* payload, std::size_t size, Cloc
     server_info_ = info;
     has_server_info_ = true;
     set_state(NatNetState::failed,
-              "the server (" + info.application + " " + natnet::to_string(info.application_version) +
-                  ") streams NatNet " + natnet::short_string(info.natnet_version) +
-                  "; romface reads NatNet " + natnet::supported_versions_text() +
+              "the server (" + info.application + " " +
+                  natnet::to_string(info.application_version) + ") streams NatNet " +
+                  natnet::short_string(info.natnet_version) + "; romface reads NatNet " +
+                  natnet::supported_versions_text() +
                   ": choose one of those as Motive's bitstream version (Settings > Streaming)");
     return;
   }
@@ -294,7 +305,8 @@ void NatNetClient::on_server_info(const uint8_t* payload, std::size_t size, Cloc
   layout_ = layout;
   if (changed || !has_models_) {
     has_models_ = false;
-    set_state(NatNetState::waiting_models, "waiting for the model definitions of " + server_address());
+    set_state(NatNetState::waiting_models,
+              "waiting for the model definitions of " + server_address());
     // The rate first: a server answers in order, so it is known when the models bind.
     natnet::encode_string_message(natnet::kRequest, "FrameRate", out_);
     send_message(out_);
@@ -309,7 +321,8 @@ void NatNetClient::on_model_definitions(const uint8_t* payload, std::size_t size
     return;
   }
   natnet::ModelDefinitions models;
-  const natnet::DecodeStatus status = natnet::decode_model_definitions(payload, size, layout_, models);
+  const natnet::DecodeStatus status =
+      natnet::decode_model_definitions(payload, size, layout_, models);
   if (status != natnet::DecodeStatus::ok) {
     ++(status == natnet::DecodeStatus::truncated ? counters_.truncated : counters_.malformed);
     return;
@@ -330,9 +343,10 @@ void NatNetClient::bind_marker_set() {
   if (!options_.marker_set.empty()) {
     chosen = models_.find_marker_set(options_.marker_set);
     if (!chosen) {
-      set_state(NatNetState::failed,
-                "the server has no marker set \"" + options_.marker_set + "\"" +
-                    (names.empty() ? std::string(" (it streams none)") : " (it has: " + join(names) + ")"));
+      set_state(NatNetState::failed, "the server has no marker set \"" + options_.marker_set +
+                                         "\"" +
+                                         (names.empty() ? std::string(" (it streams none)")
+                                                        : " (it has: " + join(names) + ")"));
       return;
     }
   } else {
@@ -345,8 +359,8 @@ void NatNetClient::bind_marker_set() {
                 candidates.empty()
                     ? "the server streams no marker set: create one in Motive (a marker set asset "
                       "with the face's markers) and enable it for streaming"
-                    : "the server streams " + std::to_string(candidates.size()) +
-                          " marker sets (" + join(names) + "): choose one with --marker-set NAME");
+                    : "the server streams " + std::to_string(candidates.size()) + " marker sets (" +
+                          join(names) + "): choose one with --marker-set NAME");
       return;
     }
     chosen = candidates.front();
@@ -438,7 +452,8 @@ bool NatNetClient::accept_frame_number(int32_t frame_number) {
 
 // The set's markers into latest_.markers in the output order and units; returns how many of
 // the mapped ones are missing.
-uint32_t NatNetClient::write_markers(const natnet::FrameView& frame, const natnet::MarkerSetView& set) {
+uint32_t NatNetClient::write_markers(const natnet::FrameView& frame,
+                                     const natnet::MarkerSetView& set) {
   // Occlusion from the labeled list of the set's model.
   bool labeled_any = false;
   if (model_id_ >= 0) {
@@ -446,7 +461,8 @@ uint32_t NatNetClient::write_markers(const natnet::FrameView& frame, const natne
     for (uint32_t i = 0; i < frame.labeled_count; ++i) {
       const natnet::LabeledMarker m = frame.labeled_marker(i);
       if (m.model_id() != uint16_t(model_id_)) continue;
-      const int32_t index = m.marker_id() < labeled_index_.size() ? labeled_index_[m.marker_id()] : -1;
+      const int32_t index =
+          m.marker_id() < labeled_index_.size() ? labeled_index_[m.marker_id()] : -1;
       if (index < 0) continue;
       labeled_any = true;
       labeled_seen_[std::size_t(index)] = m.occluded() ? 2 : 1;

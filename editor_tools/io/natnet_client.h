@@ -66,10 +66,10 @@ struct NatNetClientOptions {
   std::string multicast_group = natnet::kDefaultMulticastGroup;
   uint16_t data_port = natnet::kDefaultDataPort;  // multicast only (unicast frames come to the
                                                   // command socket)
-  std::string marker_set;  // "" = the only marker set besides "all"
-  double connect_timeout_seconds = 2.0;  // no_answer after this long without NAT_SERVERINFO
-  double retry_seconds = 1.0;            // NAT_CONNECT / NAT_REQUEST_MODELDEF repeats
-  double keepalive_seconds = 0.5;        // unicast
+  std::string marker_set;                         // "" = the only marker set besides "all"
+  double connect_timeout_seconds = 2.0;        // no_answer after this long without NAT_SERVERINFO
+  double retry_seconds = 1.0;                  // NAT_CONNECT / NAT_REQUEST_MODELDEF repeats
+  double keepalive_seconds = 0.5;              // unicast
   natnet::Version client_version{4, 1, 0, 0};  // announced in NAT_CONNECT
 };
 
@@ -97,21 +97,21 @@ struct NatNetCounters {
   uint64_t unknown = 0;         // unknown message ids
   uint64_t foreign = 0;         // from a host other than the server's
   // Not per datagram:
-  uint64_t dropped = 0;         // frame numbers skipped between accepted frames
-  uint64_t gap_events = 0;      // times frames were skipped
-  uint64_t restarts = 0;        // frame numbers that jumped back (accepted)
-  uint64_t occluded = 0;        // missing marker samples in accepted frames
-  uint64_t model_reads = 0;     // NAT_MODELDEF decoded
-  uint64_t connects_sent = 0;   // NAT_CONNECT sent
+  uint64_t dropped = 0;        // frame numbers skipped between accepted frames
+  uint64_t gap_events = 0;     // times frames were skipped
+  uint64_t restarts = 0;       // frame numbers that jumped back (accepted)
+  uint64_t occluded = 0;       // missing marker samples in accepted frames
+  uint64_t model_reads = 0;    // NAT_MODELDEF decoded
+  uint64_t connects_sent = 0;  // NAT_CONNECT sent
 };
 
 struct NatNetFrame {
   int32_t frame_number = 0;
-  double timestamp = 0.0;        // server clock, seconds
-  std::vector<float> markers;    // marker_count() * 3, output units; NaN = missing
-  uint32_t occluded = 0;         // missing markers in this frame (of marker_count())
+  double timestamp = 0.0;      // server clock, seconds
+  std::vector<float> markers;  // marker_count() * 3, output units; NaN = missing
+  uint32_t occluded = 0;       // missing markers in this frame (of marker_count())
   std::chrono::steady_clock::time_point arrival{};
-  uint64_t sequence = 0;         // counters().frames when accepted: changes iff a new frame
+  uint64_t sequence = 0;  // counters().frames when accepted: changes iff a new frame
 };
 
 class NatNetClient {
@@ -124,7 +124,8 @@ class NatNetClient {
 
   // Sockets, then the first NAT_CONNECT. False with a message naming the address and the OS
   // reason (bad address, port in use ...). Re-opening closes first and resets everything.
-  bool open(const NatNetClientOptions& options, std::string& error, Clock::time_point now = Clock::now());
+  bool open(const NatNetClientOptions& options, std::string& error,
+            Clock::time_point now = Clock::now());
   void close();
   bool is_open() const { return command_.is_open(); }
 
@@ -136,7 +137,8 @@ class NatNetClient {
   // One datagram from elsewhere (tests, fuzzers): what poll() does with one read from
   // from_ipv4. No sockets needed: a closed client takes the server address from `options` via
   // set_server_for_testing.
-  void process_datagram(const void* data, std::size_t size, uint32_t from_ipv4, Clock::time_point now);
+  void process_datagram(const void* data, std::size_t size, uint32_t from_ipv4,
+                        Clock::time_point now);
   void set_server_for_testing(const NatNetClientOptions& options);
 
   NatNetState state() const { return state_; }
@@ -220,19 +222,19 @@ class NatNetClient {
 
   std::string set_name_;
   std::vector<std::string> set_markers_;
-  int32_t model_id_ = -1;                   // labeled markers' model id of the set, or -1
-  std::vector<int32_t> labeled_index_;      // labeled marker id -> set marker index, or -1
-  std::vector<uint8_t> labeled_seen_;       // per set marker: 0 absent, 1 seen, 2 occluded
+  int32_t model_id_ = -1;               // labeled markers' model id of the set, or -1
+  std::vector<int32_t> labeled_index_;  // labeled marker id -> set marker index, or -1
+  std::vector<uint8_t> labeled_seen_;   // per set marker: 0 absent, 1 seen, 2 occluded
 
   std::vector<std::string> order_;
-  std::vector<int32_t> remap_;              // output slot -> set marker index, or -1
+  std::vector<int32_t> remap_;  // output slot -> set marker index, or -1
   std::size_t matched_ = 0;
-  float scale_ = 1.0f;                      // metres -> output units
+  float scale_ = 1.0f;  // metres -> output units
 
   bool has_frame_ = false;
   NatNetFrame latest_;
   std::vector<float> missing_;
-  double measured_period_ = 0.0;            // seconds, smoothed
+  double measured_period_ = 0.0;  // seconds, smoothed
   Clock::time_point last_arrival_{};
   NatNetCounters counters_;
 };

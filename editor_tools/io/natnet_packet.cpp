@@ -90,8 +90,8 @@ constexpr std::size_t kRigidBodyFrameSize = 38;  // id, xyz, quaternion, error, 
 
 bool read_rigid_body_description(Reader& r, Layout layout, RigidBodyDescription& out) {
   uint32_t markers = 0;
-  if (!r.string(out.name) || !r.value(out.id) || !r.value(out.parent_id) || !r.floats(out.offset, 3) ||
-      !r.count(kMaxItems, markers))
+  if (!r.string(out.name) || !r.value(out.id) || !r.value(out.parent_id) ||
+      !r.floats(out.offset, 3) || !r.count(kMaxItems, markers))
     return false;
   if (std::size_t(markers) * 16 > r.left()) return r.fail(DecodeStatus::truncated);
   out.marker_offsets.resize(std::size_t(markers) * 3);
@@ -151,7 +151,8 @@ bool read_description(Reader& r, int32_t type, Layout layout, ModelDefinitions& 
     }
     case kDescCamera: {
       CameraDescription& camera = out.cameras.emplace_back();
-      return r.string(camera.name) && r.floats(camera.position, 3) && r.floats(camera.orientation, 4);
+      return r.string(camera.name) && r.floats(camera.position, 3) &&
+             r.floats(camera.orientation, 4);
     }
     case kDescAsset: {
       AssetDescription& asset = out.assets.emplace_back();
@@ -242,7 +243,8 @@ void write_rigid_body_description(Writer& w, Layout layout, const RigidBodyDescr
   for (int32_t label : rb.marker_labels) w.value(label);
   if (layout != Layout::v3)
     for (std::size_t i = 0; i < markers; ++i)
-      w.string(i < rb.marker_names.size() ? std::string_view(rb.marker_names[i]) : std::string_view());
+      w.string(i < rb.marker_names.size() ? std::string_view(rb.marker_names[i])
+                                          : std::string_view());
 }
 
 void write_rigid_body_frame(Writer& w, const RigidBodyData& rb) {
@@ -329,13 +331,20 @@ const char* supported_versions_text() { return "3.0, 3.1, 4.0 and 4.1"; }
 
 const char* decode_status_text(DecodeStatus status) {
   switch (status) {
-    case DecodeStatus::ok: return "ok";
-    case DecodeStatus::truncated: return "truncated (shorter than its sizes and counts say)";
-    case DecodeStatus::bad_size: return "wrong size (longer than its header, or a byte count that disagrees)";
-    case DecodeStatus::bad_count: return "a count is negative or too large";
-    case DecodeStatus::bad_string: return "a name without its NUL within 256 bytes";
-    case DecodeStatus::bad_type: return "an unknown model description type";
-    case DecodeStatus::unknown_message: return "an unknown message id";
+    case DecodeStatus::ok:
+      return "ok";
+    case DecodeStatus::truncated:
+      return "truncated (shorter than its sizes and counts say)";
+    case DecodeStatus::bad_size:
+      return "wrong size (longer than its header, or a byte count that disagrees)";
+    case DecodeStatus::bad_count:
+      return "a count is negative or too large";
+    case DecodeStatus::bad_string:
+      return "a name without its NUL within 256 bytes";
+    case DecodeStatus::bad_type:
+      return "an unknown model description type";
+    case DecodeStatus::unknown_message:
+      return "an unknown message id";
   }
   return "unknown status";
 }
@@ -381,7 +390,8 @@ DecodeStatus decode_server_info(const uint8_t* payload, std::size_t size, Server
     std::memcpy(&out.clock_frequency, c, 8);
     std::memcpy(&out.data_port, c + 8, 2);
     out.multicast = c[10] != 0;
-    out.multicast_group = uint32_t(c[11]) << 24 | uint32_t(c[12]) << 16 | uint32_t(c[13]) << 8 | c[14];
+    out.multicast_group =
+        uint32_t(c[11]) << 24 | uint32_t(c[12]) << 16 | uint32_t(c[13]) << 8 | c[14];
   }
   return DecodeStatus::ok;
 }
@@ -476,7 +486,8 @@ namespace {
 // walked by `items`; the size checked. A failed read leaves the reader failed (every later
 // read is a no-op), so the sections run one after the other without checks between them.
 template <typename Items>
-inline void frame_section(Reader& r, Layout layout, uint32_t max, uint32_t& count, const Items& items) {
+inline void frame_section(Reader& r, Layout layout, uint32_t max, uint32_t& count,
+                          const Items& items) {
   const uint8_t* section_end = nullptr;
   r.count(max, count);
   section_size(r, layout, section_end);
@@ -507,8 +518,8 @@ inline void skip_assets(Reader& r, uint32_t count) {
   for (uint32_t i = 0; i < count && r.ok(); ++i) {
     int32_t id = 0;
     uint32_t bodies = 0, markers = 0;
-    if (r.value(id) && r.count(kMaxItems, bodies) && r.skip(std::size_t(bodies) * kRigidBodyFrameSize) &&
-        r.count(kMaxItems, markers))
+    if (r.value(id) && r.count(kMaxItems, bodies) &&
+        r.skip(std::size_t(bodies) * kRigidBodyFrameSize) && r.count(kMaxItems, markers))
       r.skip(std::size_t(markers) * kLabeledMarkerSize);
   }
 }
@@ -560,7 +571,8 @@ DecodeStatus decode_frame(const uint8_t* payload, std::size_t size, Layout layou
                 [&] { r.skip(std::size_t(out.unlabeled_count) * 12); });
   frame_section(r, layout, kMaxItems, out.rigid_body_count,
                 [&] { r.skip(std::size_t(out.rigid_body_count) * kRigidBodyFrameSize); });
-  frame_section(r, layout, kMaxItems, out.skeleton_count, [&] { skip_skeletons(r, out.skeleton_count); });
+  frame_section(r, layout, kMaxItems, out.skeleton_count,
+                [&] { skip_skeletons(r, out.skeleton_count); });
   if (layout == Layout::v4_1)
     frame_section(r, layout, kMaxItems, out.asset_count, [&] { skip_assets(r, out.asset_count); });
   frame_section(r, layout, kMaxItems, out.labeled_count, [&] {
@@ -594,8 +606,7 @@ bool encode_connect(const Version& client_version, std::vector<uint8_t>& out) {
 
 bool encode_server_info(const ServerInfo& info, std::vector<uint8_t>& out) {
   Writer w(out, kServerInfo);
-  if (info.application.size() >= kNameFieldSize ||
-      info.application.find('\0') != std::string::npos)
+  if (info.application.size() >= kNameFieldSize || info.application.find('\0') != std::string::npos)
     return false;
   w.zeros(kNameFieldSize);
   std::memcpy(out.data() + kHeaderSize, info.application.data(), info.application.size());
@@ -665,7 +676,8 @@ bool encode_model_definitions(const ModelDefinitions& models, Layout layout,
     w.string(skeleton.name);
     w.value(skeleton.id);
     w.count(skeleton.bones.size());
-    for (const RigidBodyDescription& bone : skeleton.bones) write_rigid_body_description(w, layout, bone);
+    for (const RigidBodyDescription& bone : skeleton.bones)
+      write_rigid_body_description(w, layout, bone);
     w.end_section(at);
   }
   for (const ForcePlateDescription& plate : models.force_plates) {
@@ -699,7 +711,8 @@ bool encode_model_definitions(const ModelDefinitions& models, Layout layout,
     w.value(asset.type);
     w.value(asset.id);
     w.count(asset.rigid_bodies.size());
-    for (const RigidBodyDescription& rb : asset.rigid_bodies) write_rigid_body_description(w, layout, rb);
+    for (const RigidBodyDescription& rb : asset.rigid_bodies)
+      write_rigid_body_description(w, layout, rb);
     w.count(asset.markers.size());
     for (const AssetMarkerDescription& m : asset.markers) {
       w.string(m.name);

@@ -57,11 +57,11 @@ inline constexpr uint16_t kKeepAlive = 10;
 inline constexpr uint16_t kUnrecognizedRequest = 100;
 
 inline constexpr std::size_t kHeaderSize = 4;
-inline constexpr std::size_t kMaxPayloadSize = 65535;  // the header's size field is a uint16
-inline constexpr std::size_t kNameFieldSize = 256;     // MAX_NAMELENGTH, NUL included
-inline constexpr std::size_t kConnectPayloadSize = 271;     // "Ping", zeros, client version at 265
+inline constexpr std::size_t kMaxPayloadSize = 65535;    // the header's size field is a uint16
+inline constexpr std::size_t kNameFieldSize = 256;       // MAX_NAMELENGTH, NUL included
+inline constexpr std::size_t kConnectPayloadSize = 271;  // "Ping", zeros, client version at 265
 inline constexpr std::size_t kServerInfoV2PayloadSize = 264;  // name[256], app and NatNet versions
-inline constexpr std::size_t kServerInfoPayloadSize = 279;    // + clock, data port, multicast (3.0+)
+inline constexpr std::size_t kServerInfoPayloadSize = 279;  // + clock, data port, multicast (3.0+)
 // Decoding limits (NatNetTypes.h's MAX_*): larger counts are malformed.
 inline constexpr uint32_t kMaxMarkersPerSet = 10000;
 inline constexpr uint32_t kMaxModels = 2000;
@@ -93,8 +93,8 @@ struct Version {
     return major == o.major && minor == o.minor && build == o.build && revision == o.revision;
   }
 };
-std::string to_string(const Version& v);        // "4.1.0.0"
-std::string short_string(const Version& v);     // "4.1"
+std::string to_string(const Version& v);     // "4.1.0.0"
+std::string short_string(const Version& v);  // "4.1"
 // "3.0", "3.1", "4.0", "4.1" (and "4.1.0.0"); false for anything else.
 bool parse_version(std::string_view text, Version& out);
 
@@ -132,11 +132,11 @@ DecodeStatus decode_header(const void* datagram, std::size_t size, Header& out,
 DecodeStatus decode_connect(const uint8_t* payload, std::size_t size, Version& client_version);
 
 struct ServerInfo {
-  std::string application;       // "Motive"
-  Version application_version;   // e.g. 3.1.0.0
-  Version natnet_version;        // the bitstream version frames are sent in
+  std::string application;           // "Motive"
+  Version application_version;       // e.g. 3.1.0.0
+  Version natnet_version;            // the bitstream version frames are sent in
   bool has_connection_info = false;  // the 3.0+ fields below were sent (279-byte payload)
-  uint64_t clock_frequency = 0;  // ticks per second of the frame suffix's timestamps
+  uint64_t clock_frequency = 0;      // ticks per second of the frame suffix's timestamps
   uint16_t data_port = 0;
   bool multicast = false;
   uint32_t multicast_group = 0;  // IPv4, host byte order
@@ -224,7 +224,7 @@ struct MarkerSetView {
 };
 
 struct LabeledMarker {
-  int32_t id = 0;     // (model id << 16) | marker id within the model
+  int32_t id = 0;  // (model id << 16) | marker id within the model
   float position[3] = {0, 0, 0};
   float size = 0.0f;
   int16_t params = 0;  // kMarkerOccluded ...
@@ -247,7 +247,7 @@ struct FrameView {
   uint32_t timecode = 0, timecode_subframe = 0;
   double timestamp = 0.0;  // seconds on the server's clock
   uint64_t stamp_mid_exposure = 0, stamp_data_received = 0, stamp_transmit = 0;  // clock ticks
-  uint32_t precision_seconds = 0, precision_fraction = 0;  // 4.0+
+  uint32_t precision_seconds = 0, precision_fraction = 0;                        // 4.0+
   int16_t params = 0;  // kFrameRecording, kFrameModelsChanged
 
   bool models_changed() const { return (params & kFrameModelsChanged) != 0; }

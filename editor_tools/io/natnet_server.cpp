@@ -33,7 +33,8 @@ bool NatNetServer::open(const NatNetServerOptions& options, std::string& error) 
   }
   if (!options.multicast_group.empty() &&
       (!parse_ipv4(options.multicast_group, group_) || !is_multicast(group_))) {
-    error = "--multicast: \"" + options.multicast_group + "\" is not a multicast group (224.0.0.0 "
+    error = "--multicast: \"" + options.multicast_group +
+            "\" is not a multicast group (224.0.0.0 "
             "to 239.255.255.255)";
     return false;
   }
@@ -113,8 +114,8 @@ std::size_t NatNetServer::poll(Clock::time_point now) {
     ++counters_.received;
     natnet::Header header;
     const uint8_t* payload = nullptr;
-    if (std::size_t(n) > in_.size() ||
-        natnet::decode_header(in_.data(), std::size_t(n), header, payload) != natnet::DecodeStatus::ok) {
+    if (std::size_t(n) > in_.size() || natnet::decode_header(in_.data(), std::size_t(n), header,
+                                                             payload) != natnet::DecodeStatus::ok) {
       ++counters_.ignored;
       continue;
     }
@@ -151,7 +152,8 @@ std::size_t NatNetServer::poll(Clock::time_point now) {
         if (command == "FrameRate" && options_.frame_rate > 0.0f) {
           natnet::encode_response_float(options_.frame_rate, out_);
         } else if (command == "Bitstream") {
-          natnet::encode_response_string("Bitstream," + natnet::short_string(options_.bitstream), out_);
+          natnet::encode_response_string("Bitstream," + natnet::short_string(options_.bitstream),
+                                         out_);
         } else {
           natnet::encode_empty(natnet::kUnrecognizedRequest, out_);
         }
@@ -163,9 +165,10 @@ std::size_t NatNetServer::poll(Clock::time_point now) {
         touch_client(from, port, now);
         break;
       case natnet::kDisconnect:
-        clients_.erase(std::remove_if(clients_.begin(), clients_.end(),
-                                      [&](const Client& c) { return c.ipv4 == from && c.port == port; }),
-                       clients_.end());
+        clients_.erase(
+            std::remove_if(clients_.begin(), clients_.end(),
+                           [&](const Client& c) { return c.ipv4 == from && c.port == port; }),
+            clients_.end());
         break;
       default:
         ++counters_.ignored;
@@ -175,7 +178,8 @@ std::size_t NatNetServer::poll(Clock::time_point now) {
   // Unicast clients that went quiet (no keep-alive) are dropped, as Motive does.
   clients_.erase(std::remove_if(clients_.begin(), clients_.end(),
                                 [&](const Client& c) {
-                                  return seconds(now - c.last_heard) > options_.client_timeout_seconds;
+                                  return seconds(now - c.last_heard) >
+                                         options_.client_timeout_seconds;
                                 }),
                  clients_.end());
   return handled;
@@ -206,7 +210,8 @@ bool NatNetServer::send_frame(int32_t frame_number, double timestamp, const floa
     natnet::AssetData asset;
     asset.id = options_.asset_id;
     for (std::size_t i = 0; i < markers; ++i) {
-      const bool present = set_xyz[i * 3] != 0.0f || set_xyz[i * 3 + 1] != 0.0f || set_xyz[i * 3 + 2] != 0.0f;
+      const bool present =
+          set_xyz[i * 3] != 0.0f || set_xyz[i * 3 + 1] != 0.0f || set_xyz[i * 3 + 2] != 0.0f;
       natnet::AssetMarkerData m;
       m.id = int32_t(i + 1);
       std::memcpy(m.position, &last_known_[i * 3], 12);
@@ -245,7 +250,8 @@ bool NatNetServer::send_frame(int32_t frame_number, double timestamp, const floa
 }
 
 bool NatNetServer::send_raw(const std::vector<uint8_t>& datagram, std::string& error) {
-  if (group_ != 0) return data_.send_to(group_, data_.port(), datagram.data(), datagram.size(), error);
+  if (group_ != 0)
+    return data_.send_to(group_, data_.port(), datagram.data(), datagram.size(), error);
   for (const Client& c : clients_)
     if (!data_.send_to(c.ipv4, c.port, datagram.data(), datagram.size(), error)) return false;
   return true;

@@ -35,7 +35,7 @@ enum class LabeledOcclusion {
 };
 
 struct NatNetServerOptions {
-  std::string address = "127.0.0.1";  // the interface the sockets bind to
+  std::string address = "127.0.0.1";                    // the interface the sockets bind to
   uint16_t command_port = natnet::kDefaultCommandPort;  // 0: any free port (see command_port())
   uint16_t data_port = natnet::kDefaultDataPort;        // 0: any free port
   natnet::Version bitstream{4, 1, 0, 0};
@@ -46,7 +46,7 @@ struct NatNetServerOptions {
   std::vector<std::string> marker_names;
   int32_t asset_id = 1;  // the 4.1 asset's id (the labeled markers' model id)
   LabeledOcclusion labeled = LabeledOcclusion::flagged;
-  float frame_rate = 0.0f;  // answered to "FrameRate" (0: unrecognized)
+  float frame_rate = 0.0f;               // answered to "FrameRate" (0: unrecognized)
   double client_timeout_seconds = 10.0;  // unicast clients silent longer than this are dropped
 };
 
@@ -54,10 +54,10 @@ struct NatNetServerCounters {
   uint64_t received = 0;
   uint64_t connects = 0;
   uint64_t model_requests = 0;
-  uint64_t requests = 0;      // NAT_REQUEST (commands)
+  uint64_t requests = 0;  // NAT_REQUEST (commands)
   uint64_t keepalives = 0;
-  uint64_t ignored = 0;       // junk and unknown messages
-  uint64_t frames_sent = 0;   // frames (one per send_frame, whatever the client count)
+  uint64_t ignored = 0;      // junk and unknown messages
+  uint64_t frames_sent = 0;  // frames (one per send_frame, whatever the client count)
 };
 
 class NatNetServer {
@@ -81,8 +81,8 @@ class NatNetServer {
   // Sends one frame: marker_names().size() * 3 floats in metres, NaN = missing (sent as
   // (0,0,0), and in the labeled list as the options say). Extra content for tests (rigid
   // bodies, a skeleton, force plates ...) goes in `extra`'s other fields.
-  bool send_frame(int32_t frame_number, double timestamp, const float* xyz_metres, std::string& error,
-                  const natnet::FrameContent* extra = nullptr);
+  bool send_frame(int32_t frame_number, double timestamp, const float* xyz_metres,
+                  std::string& error, const natnet::FrameContent* extra = nullptr);
   // Changes the marker names (a server whose models change mid-stream): the next frame carries
   // kFrameModelsChanged.
   void set_marker_names(std::vector<std::string> names);

@@ -69,7 +69,8 @@ void Parallel::for_each(std::size_t count, std::size_t grain, const ChunkFn& fn)
   grain = std::max<std::size_t>(grain, 1);
   const std::size_t chunks = (count + grain - 1) / grain;
   if (workers_.empty() || chunks == 1) {
-    for (std::size_t begin = 0; begin < count; begin += grain) fn(begin, std::min(count, begin + grain), 0);
+    for (std::size_t begin = 0; begin < count; begin += grain)
+      fn(begin, std::min(count, begin + grain), 0);
     return;
   }
   {

@@ -89,28 +89,44 @@ DecodeStatus decode_frame(const uint8_t* p, std::size_t size, FrameView& out) {
 
 const char* decode_status_text(DecodeStatus status) {
   switch (status) {
-    case DecodeStatus::ok: return "ok";
-    case DecodeStatus::not_stream: return "not a romface stream packet (bad magic)";
-    case DecodeStatus::truncated: return "packet truncated";
-    case DecodeStatus::bad_version: return "unsupported stream version";
-    case DecodeStatus::bad_type: return "unknown packet type";
-    case DecodeStatus::bad_size: return "packet size field does not match the datagram";
-    case DecodeStatus::bad_crc: return "bad CRC-32";
-    case DecodeStatus::bad_count: return "bad marker count";
-    case DecodeStatus::bad_names: return "bad marker names";
-    case DecodeStatus::bad_units: return "bad units field";
-    case DecodeStatus::bad_flags: return "reserved flag bits set";
-    case DecodeStatus::bad_value: return "non-finite timestamp or rate";
+    case DecodeStatus::ok:
+      return "ok";
+    case DecodeStatus::not_stream:
+      return "not a romface stream packet (bad magic)";
+    case DecodeStatus::truncated:
+      return "packet truncated";
+    case DecodeStatus::bad_version:
+      return "unsupported stream version";
+    case DecodeStatus::bad_type:
+      return "unknown packet type";
+    case DecodeStatus::bad_size:
+      return "packet size field does not match the datagram";
+    case DecodeStatus::bad_crc:
+      return "bad CRC-32";
+    case DecodeStatus::bad_count:
+      return "bad marker count";
+    case DecodeStatus::bad_names:
+      return "bad marker names";
+    case DecodeStatus::bad_units:
+      return "bad units field";
+    case DecodeStatus::bad_flags:
+      return "reserved flag bits set";
+    case DecodeStatus::bad_value:
+      return "non-finite timestamp or rate";
   }
   return "unknown status";
 }
 
 FailureClass failure_class(DecodeStatus status) {
   switch (status) {
-    case DecodeStatus::ok: return FailureClass::none;
-    case DecodeStatus::truncated: return FailureClass::truncated;
-    case DecodeStatus::bad_crc: return FailureClass::bad_crc;
-    default: return FailureClass::malformed;
+    case DecodeStatus::ok:
+      return FailureClass::none;
+    case DecodeStatus::truncated:
+      return FailureClass::truncated;
+    case DecodeStatus::bad_crc:
+      return FailureClass::bad_crc;
+    default:
+      return FailureClass::malformed;
   }
 }
 
@@ -150,7 +166,8 @@ DecodeStatus NamesView::split_names(std::vector<std::string_view>& out) const {
   // Duplicates: sort a copy of the views (no string copies).
   std::vector<std::string_view> sorted(out);
   std::sort(sorted.begin(), sorted.end());
-  if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) return DecodeStatus::bad_names;
+  if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end())
+    return DecodeStatus::bad_names;
   return DecodeStatus::ok;
 }
 
@@ -199,15 +216,17 @@ std::size_t encode_names(uint32_t session, const std::vector<std::string>& names
   if (units.size() > 7 || units.find('\0') != std::string_view::npos)
     return set_error(error, "units \"" + std::string(units) + "\" are longer than 7 bytes"), 0;
   if (!std::isfinite(rate_hz) || rate_hz < 0.0)
-    return set_error(error, "rate " + std::to_string(rate_hz) + " Hz is not a finite value >= 0"), 0;
+    return set_error(error, "rate " + std::to_string(rate_hz) + " Hz is not a finite value >= 0"),
+           0;
   const std::size_t size = names_packet_size(names);
   if (size == 0)
-    return set_error(error, "the marker names do not fit in one " +
-                                std::to_string(kMaxPacketSize) + "-byte packet"),
+    return set_error(error, "the marker names do not fit in one " + std::to_string(kMaxPacketSize) +
+                                "-byte packet"),
            0;
   if (capacity < size)
-    return set_error(error, "buffer of " + std::to_string(capacity) + " bytes is smaller than the " +
-                                std::to_string(size) + "-byte packet"),
+    return set_error(error, "buffer of " + std::to_string(capacity) +
+                                " bytes is smaller than the " + std::to_string(size) +
+                                "-byte packet"),
            0;
   store_header(out, PacketType::names, session, size);
   store_u32(out + kOffsetCount, uint32_t(names.size()));
@@ -228,7 +247,8 @@ std::size_t encode_names(uint32_t session, const std::vector<std::string>& names
 bool encode_names(uint32_t session, const std::vector<std::string>& names, double rate_hz,
                   std::string_view units, std::vector<uint8_t>& out, std::string* error) {
   out.resize(std::max<std::size_t>(names_packet_size(names), kNamesFixedSize + kCrcSize));
-  const std::size_t size = encode_names(session, names, rate_hz, units, out.data(), out.size(), error);
+  const std::size_t size =
+      encode_names(session, names, rate_hz, units, out.data(), out.size(), error);
   out.resize(size);
   return size != 0;
 }
@@ -252,8 +272,8 @@ std::size_t encode_frame(uint32_t session, uint64_t frame_number, double timesta
 bool encode_frame(uint32_t session, uint64_t frame_number, double timestamp, const float* xyz,
                   std::size_t marker_count, uint32_t flags, std::vector<uint8_t>& out) {
   out.resize(frame_packet_size(marker_count));
-  const std::size_t size =
-      encode_frame(session, frame_number, timestamp, xyz, marker_count, flags, out.data(), out.size());
+  const std::size_t size = encode_frame(session, frame_number, timestamp, xyz, marker_count, flags,
+                                        out.data(), out.size());
   out.resize(size);
   return size != 0;
 }

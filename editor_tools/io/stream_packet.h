@@ -28,8 +28,8 @@ namespace romface::tools::stream {
 // "RFST": every packet starts with these 4 bytes.
 inline constexpr uint8_t kMagic[4] = {0x52, 0x46, 0x53, 0x54};
 inline constexpr uint16_t kVersion = 1;
-inline constexpr std::size_t kHeaderSize = 16;  // magic, version, type, session, packet_size
-inline constexpr std::size_t kCrcSize = 4;      // CRC-32 trailer
+inline constexpr std::size_t kHeaderSize = 16;      // magic, version, type, session, packet_size
+inline constexpr std::size_t kCrcSize = 4;          // CRC-32 trailer
 inline constexpr std::size_t kNamesFixedSize = 40;  // header + count, names_size, rate, units
 inline constexpr std::size_t kFrameFixedSize = 40;  // header + count, flags, number, timestamp
 // Largest packet: the IPv4 UDP payload limit. Frames of up to kMtuMarkerCount markers fit in
@@ -69,10 +69,10 @@ FailureClass failure_class(DecodeStatus status);
 struct NamesView {
   uint32_t session = 0;
   uint32_t marker_count = 0;
-  double rate_hz = 0.0;        // nominal FRAME rate of the stream (Hz), 0 if unknown
-  char units[8] = {};          // "mm", "cm", "m" or "" (NUL-terminated)
-  const char* names = nullptr; // marker_count NUL-terminated names back to back
-  std::size_t names_size = 0;  // bytes of that block
+  double rate_hz = 0.0;         // nominal FRAME rate of the stream (Hz), 0 if unknown
+  char units[8] = {};           // "mm", "cm", "m" or "" (NUL-terminated)
+  const char* names = nullptr;  // marker_count NUL-terminated names back to back
+  std::size_t names_size = 0;   // bytes of that block
 
   // The names, in stream order. Returns bad_names (and leaves `out` with what was split) if two
   // names are equal. `out` keeps its capacity between calls.
@@ -84,8 +84,8 @@ struct FrameView {
   uint32_t marker_count = 0;
   uint32_t flags = 0;
   uint64_t frame_number = 0;
-  double timestamp = 0.0;          // capture time, seconds
-  const uint8_t* xyz = nullptr;    // marker_count * 3 little-endian f32
+  double timestamp = 0.0;        // capture time, seconds
+  const uint8_t* xyz = nullptr;  // marker_count * 3 little-endian f32
 
   // Coordinate `i` (0 <= i < marker_count * 3), bits as sent (NaN = occluded).
   float coordinate(std::size_t i) const;

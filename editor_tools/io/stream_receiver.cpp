@@ -50,7 +50,8 @@ bool parse_stream_address(std::string_view text, bool allow_port_zero, StreamAdd
     return false;
   }
   unsigned port = 0;
-  const auto [end, ec] = std::from_chars(port_text.data(), port_text.data() + port_text.size(), port);
+  const auto [end, ec] =
+      std::from_chars(port_text.data(), port_text.data() + port_text.size(), port);
   if (ec != std::errc() || end != port_text.data() + port_text.size() || port > 65535 ||
       (port == 0 && !allow_port_zero)) {
     error = "port \"" + std::string(port_text) + "\" is not a number in " +
@@ -113,15 +114,23 @@ std::size_t StreamReceiver::poll(std::size_t max_datagrams) {
   return std::size_t(counters_.accepted - accepted_before);
 }
 
-void StreamReceiver::process_datagram(const void* data, std::size_t size, Clock::time_point arrival) {
+void StreamReceiver::process_datagram(const void* data, std::size_t size,
+                                      Clock::time_point arrival) {
   ++counters_.received;
   stream::Packet packet;
   const stream::DecodeStatus status = stream::decode_packet(data, size, packet);
   switch (stream::failure_class(status)) {
-    case stream::FailureClass::truncated: ++counters_.truncated; return;
-    case stream::FailureClass::bad_crc: ++counters_.bad_crc; return;
-    case stream::FailureClass::malformed: ++counters_.malformed; return;
-    case stream::FailureClass::none: break;
+    case stream::FailureClass::truncated:
+      ++counters_.truncated;
+      return;
+    case stream::FailureClass::bad_crc:
+      ++counters_.bad_crc;
+      return;
+    case stream::FailureClass::malformed:
+      ++counters_.malformed;
+      return;
+    case stream::FailureClass::none:
+      break;
   }
   if (packet.type == stream::PacketType::names) {
     const stream::NamesView& names = packet.names;
@@ -180,7 +189,8 @@ void StreamReceiver::rebuild_remap() {
     matched_ = stream_names_.size();
   } else {
     std::unordered_map<std::string_view, int32_t> index;
-    for (std::size_t m = 0; m < stream_names_.size(); ++m) index.emplace(stream_names_[m], int32_t(m));
+    for (std::size_t m = 0; m < stream_names_.size(); ++m)
+      index.emplace(stream_names_[m], int32_t(m));
     for (const std::string& name : order_) {
       const auto found = index.find(name);
       remap_.push_back(found == index.end() ? -1 : found->second);
@@ -254,8 +264,8 @@ std::string StreamReceiver::status_line(Clock::time_point now) const {
   }
   text += "  received " + number(c.received) + " accepted " + number(c.accepted) + " dup " +
           number(c.duplicates) + " reord " + number(c.reordered) + " lost " + number(c.dropped) +
-          " bad " + number(c.malformed) + "/" + number(c.truncated) + "/" + number(c.bad_crc) + "/" +
-          number(c.wrong_session);
+          " bad " + number(c.malformed) + "/" + number(c.truncated) + "/" + number(c.bad_crc) +
+          "/" + number(c.wrong_session);
   if (has_frame_ && is_stale(now)) {
     char stalled[48];
     std::snprintf(stalled, sizeof stalled, "  STALLED %.1f s", seconds_since_frame(now));

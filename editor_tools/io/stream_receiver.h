@@ -73,8 +73,8 @@ struct StreamFrame {
   uint32_t flags = 0;          // stream::kFrameCleaned mirrors ROMFACE_FRAME_CLEANED
   std::vector<float> markers;  // marker_count() * 3; NaN = occluded, not finite or not streamed
   std::chrono::steady_clock::time_point arrival{};  // when the datagram was read
-  uint64_t sequence = 0;       // counters().accepted when it was accepted: changes iff a new frame
-  std::size_t occluded = 0;    // NaN markers among the matched ones (not those the stream lacks)
+  uint64_t sequence = 0;     // counters().accepted when it was accepted: changes iff a new frame
+  std::size_t occluded = 0;  // NaN markers among the matched ones (not those the stream lacks)
 };
 
 class StreamReceiver {
@@ -92,7 +92,7 @@ class StreamReceiver {
   bool open(std::string_view address, std::string& error);
   void close();
   bool is_open() const { return socket_.is_open(); }
-  uint16_t port() const { return bound_.port; }             // the bound port (0 if closed)
+  uint16_t port() const { return bound_.port; }  // the bound port (0 if closed)
   std::string address() const { return bound_.to_string(); }
 
   // The marker order of latest().markers, e.g. the rig's (romface_rig_marker_name order).

@@ -16,9 +16,12 @@ namespace romface::tools {
 
 double millimetres_per_unit(LengthUnit unit) {
   switch (unit) {
-    case LengthUnit::millimetres: return 1.0;
-    case LengthUnit::centimetres: return 10.0;
-    case LengthUnit::metres: return 1000.0;
+    case LengthUnit::millimetres:
+      return 1.0;
+    case LengthUnit::centimetres:
+      return 10.0;
+    case LengthUnit::metres:
+      return 1000.0;
   }
   return 1.0;
 }
@@ -33,9 +36,12 @@ std::optional<double> metres_per_unit(std::string_view units) {
 
 const char* unit_name(LengthUnit unit) {
   switch (unit) {
-    case LengthUnit::millimetres: return "mm";
-    case LengthUnit::centimetres: return "cm";
-    case LengthUnit::metres: return "m";
+    case LengthUnit::millimetres:
+      return "mm";
+    case LengthUnit::centimetres:
+      return "cm";
+    case LengthUnit::metres:
+      return "m";
   }
   return "mm";
 }
@@ -83,12 +89,10 @@ std::vector<double> times_from_zero(const Take& take, double rate_hz, bool stric
   bool usable = true;
   for (std::size_t frame = 0; frame < frames; ++frame) {
     times[frame] = take.times[frame] - take.times[0];
-    if (!std::isfinite(times[frame]))
-      usable = false;
+    if (!std::isfinite(times[frame])) usable = false;
     else if (frame > 0 && strictly_as_floats)
       usable = usable && static_cast<float>(times[frame]) > static_cast<float>(times[frame - 1]);
-    else if (frame > 0)
-      usable = usable && !(times[frame] < times[frame - 1]);
+    else if (frame > 0) usable = usable && !(times[frame] < times[frame - 1]);
   }
   if (!usable)
     for (std::size_t frame = 0; frame < frames; ++frame)
@@ -142,9 +146,12 @@ std::optional<LengthUnit> parse_unit(std::string_view text) {
 
 const char* format_name(TakeFormat format) {
   switch (format) {
-    case TakeFormat::trc: return "TRC";
-    case TakeFormat::c3d: return "C3D";
-    case TakeFormat::baked: return ".take";
+    case TakeFormat::trc:
+      return "TRC";
+    case TakeFormat::c3d:
+      return "C3D";
+    case TakeFormat::baked:
+      return ".take";
   }
   return "TRC";
 }
@@ -165,7 +172,8 @@ std::error_code os_error(int value) { return {value ? value : EIO, std::system_c
 }  // namespace
 
 AtomicWriteFailure write_file_atomically(
-    const std::string& path, const std::function<bool(const ByteSink& sink, std::string& why)>& produce,
+    const std::string& path,
+    const std::function<bool(const ByteSink& sink, std::string& why)>& produce,
     const AtomicWriteOptions& options) {
   static std::atomic<unsigned> counter{0};
   AtomicWriteFailure failure;
@@ -212,22 +220,25 @@ AtomicWriteFailure write_file_atomically(
   return failure;
 }
 
-bool write_file_atomically(const std::string& path,
-                           const std::function<bool(const ByteSink& sink, std::string& why)>& produce,
-                           TakeError& error) {
+bool write_file_atomically(
+    const std::string& path,
+    const std::function<bool(const ByteSink& sink, std::string& why)>& produce, TakeError& error) {
   error = TakeError{};
   error.file = path;
   const AtomicWriteFailure failure = write_file_atomically(path, produce, AtomicWriteOptions{});
   const std::string reason = failure.os_error.message();
   switch (failure.step) {
-    case AtomicWriteFailure::Step::none: return true;
+    case AtomicWriteFailure::Step::none:
+      return true;
     case AtomicWriteFailure::Step::create:
       error.message = "cannot create " + failure.temp + ": " + reason;
       break;
     case AtomicWriteFailure::Step::write:
       error.message = "cannot write " + failure.temp + ": " + reason;
       break;
-    case AtomicWriteFailure::Step::produce: error.message = failure.why; break;
+    case AtomicWriteFailure::Step::produce:
+      error.message = failure.why;
+      break;
     case AtomicWriteFailure::Step::rename:
       error.message = "cannot rename " + failure.temp + " to " + path + ": " + reason;
       break;

@@ -51,11 +51,11 @@ struct Take {
   std::vector<std::string> marker_names;
   // One per marker when the file has them (C3D POINT:DESCRIPTIONS), else empty.
   std::vector<std::string> marker_descriptions;
-  double data_rate_hz = 0.0;     // DataRate (frames per second)
-  double camera_rate_hz = 0.0;   // CameraRate; equals data_rate_hz when the file has none
+  double data_rate_hz = 0.0;    // DataRate (frames per second)
+  double camera_rate_hz = 0.0;  // CameraRate; equals data_rate_hz when the file has none
   LengthUnit units = LengthUnit::millimetres;
-  std::string units_text = "mm";  // as written in the file
-  std::string source_name;        // TRC: the 4th field of the PathFileType row (may be empty)
+  std::string units_text = "mm";        // as written in the file
+  std::string source_name;              // TRC: the 4th field of the PathFileType row (may be empty)
   TakeFormat format = TakeFormat::trc;  // what it was read from
   // The capture system and software that wrote the file, when it says (C3D MANUFACTURER:
   // "COMPANY, SOFTWARE VERSION"); empty otherwise.
@@ -63,11 +63,11 @@ struct Take {
   double orig_data_rate_hz = 0.0;
   long orig_data_start_frame = 1;
   long orig_num_frames = 0;
-  long header_num_frames = 0;     // NumFrames as written (may disagree with frame_count())
-  long header_num_markers = 0;    // NumMarkers as written (may disagree with marker_count())
+  long header_num_frames = 0;       // NumFrames as written (may disagree with frame_count())
+  long header_num_markers = 0;      // NumMarkers as written (may disagree with marker_count())
   std::vector<long> frame_numbers;  // Frame# column (C3D: first frame + index), one per frame
   std::vector<double> times;        // seconds, one per frame
-  BigVector<double> positions;      // frame_count() * marker_count() * 3 (huge pages; see big_alloc.h)
+  BigVector<double> positions;  // frame_count() * marker_count() * 3 (huge pages; see big_alloc.h)
   std::vector<std::string> warnings;  // "file:line: ..." (C3D: "file: ...") for tolerated oddities
 
   std::size_t frame_count() const { return frame_numbers.size(); }
@@ -116,20 +116,21 @@ struct AtomicWriteOptions {
 };
 struct AtomicWriteFailure {
   enum class Step { none, create, write, produce, rename };
-  Step step = Step::none;       // none: written
-  std::error_code os_error;     // create / write / rename: the OS reason
-  std::string temp;             // the temporary file's name
-  std::string why;              // produce: its own reason (it returned false with `why` set)
+  Step step = Step::none;    // none: written
+  std::error_code os_error;  // create / write / rename: the OS reason
+  std::string temp;          // the temporary file's name
+  std::string why;           // produce: its own reason (it returned false with `why` set)
   explicit operator bool() const { return step != Step::none; }
 };
 AtomicWriteFailure write_file_atomically(
-    const std::string& path, const std::function<bool(const ByteSink& sink, std::string& why)>& produce,
+    const std::string& path,
+    const std::function<bool(const ByteSink& sink, std::string& why)>& produce,
     const AtomicWriteOptions& options);
 
 // write_file_atomically with the failure as a TakeError (file = path): "cannot create TEMP:
 // reason", "cannot write TEMP: reason", "cannot rename TEMP to PATH: reason", or produce's `why`.
-bool write_file_atomically(const std::string& path,
-                           const std::function<bool(const ByteSink& sink, std::string& why)>& produce,
-                           TakeError& error);
+bool write_file_atomically(
+    const std::string& path,
+    const std::function<bool(const ByteSink& sink, std::string& why)>& produce, TakeError& error);
 
 }  // namespace romface::tools

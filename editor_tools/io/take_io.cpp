@@ -41,7 +41,6 @@ std::string describe_start(const unsigned char* data, std::size_t size) {
   return out;
 }
 
-
 bool load_baked(const std::string& path, Take& take, TakeError& error) {
   romface_take* loaded = nullptr;
   romface_error runtime_error{};
@@ -57,7 +56,8 @@ bool load_baked(const std::string& path, Take& take, TakeError& error) {
   take = Take{};
   take.format = TakeFormat::baked;
   take.marker_names.resize(markers);
-  for (std::size_t m = 0; m < markers; ++m) take.marker_names[m] = romface_take_marker_name(loaded, m);
+  for (std::size_t m = 0; m < markers; ++m)
+    take.marker_names[m] = romface_take_marker_name(loaded, m);
   take.data_rate_hz = romface_take_rate_hz(loaded);
   take.camera_rate_hz = take.data_rate_hz;
   take.orig_data_rate_hz = take.data_rate_hz;
@@ -94,7 +94,8 @@ bool save_baked(const std::string& path, const Take& take, TakeError& error, boo
 BakedTake make_baked_take(const Take& take, bool cleaned, std::string& error,
                           BigVector<double>* release) {
   std::vector<float> markers(take.positions.size());
-  for (std::size_t i = 0; i < markers.size(); ++i) markers[i] = static_cast<float>(take.positions[i]);
+  for (std::size_t i = 0; i < markers.size(); ++i)
+    markers[i] = static_cast<float>(take.positions[i]);
   if (release) BigVector<double>().swap(*release);
   std::vector<const char*> names;
   names.reserve(take.marker_names.size());
@@ -131,7 +132,8 @@ std::optional<TakeFormat> detect_take_format(const void* data, std::size_t size)
   while (i < size && (bytes[i] == ' ' || bytes[i] == '\t')) ++i;
   static constexpr char kTrc[] = "pathfiletype";
   std::size_t k = 0;
-  while (k < sizeof kTrc - 1 && i + k < size && lower(static_cast<char>(bytes[i + k])) == kTrc[k]) ++k;
+  while (k < sizeof kTrc - 1 && i + k < size && lower(static_cast<char>(bytes[i + k])) == kTrc[k])
+    ++k;
   if (k == sizeof kTrc - 1) return TakeFormat::trc;
   return std::nullopt;
 }
@@ -170,9 +172,10 @@ bool load_take(const std::string& path, Take& take, TakeError& error,
   }
   const std::optional<TakeFormat> format = detect_take_format(head, got);
   if (!format) {
-    error.message = "not a take: neither C3D (no 0x50 key in byte 2), TRC (no \"PathFileType\" "
-                    "first line) nor .take (no RFTAKE magic); it starts with \"" +
-                    describe_start(head, got) + "\"";
+    error.message =
+        "not a take: neither C3D (no 0x50 key in byte 2), TRC (no \"PathFileType\" "
+        "first line) nor .take (no RFTAKE magic); it starts with \"" +
+        describe_start(head, got) + "\"";
     return false;
   }
   bool ok = false;

@@ -139,12 +139,14 @@ long clamp_to_long(double v) {
 constexpr double kPow10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8,  1e9,  1e10, 1e11,
                              1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
 
-constexpr std::uint64_t kPow10Int[] = {1, 10, 100, 1000, 10000, 100000, 1000000, 10000000, 100000000};
+constexpr std::uint64_t kPow10Int[] = {1,      10,      100,      1000,     10000,
+                                       100000, 1000000, 10000000, 100000000};
 
 std::uint64_t load8(const char* p) {
   std::uint64_t v;
   std::memcpy(&v, p, 8);
-#if defined(__BYTE_ORDER__) && defined(__ORDER_BIG_ENDIAN__) && __BYTE_ORDER__ == __ORDER_BIG_ENDIAN__
+#if defined(__BYTE_ORDER__) && defined(__ORDER_BIG_ENDIAN__) && \
+    __BYTE_ORDER__ == __ORDER_BIG_ENDIAN__
   v = __builtin_bswap64(v);
 #endif
   return v;  // first character in the low byte
@@ -172,7 +174,8 @@ std::uint64_t digits_value(std::uint64_t word, int n) {
   std::uint64_t v = (word - 0x3030303030303030ull) << (8 * (8 - n));
   v = (v * 10) + (v >> 8);
   v = (((v & 0x000000FF000000FFull) * (100 + (1000000ull << 32))) +
-       (((v >> 16) & 0x000000FF000000FFull) * (1 + (10000ull << 32)))) >> 32;
+       (((v >> 16) & 0x000000FF000000FFull) * (1 + (10000ull << 32)))) >>
+      32;
   return v;
 }
 
@@ -245,7 +248,8 @@ ROMFACE_TRC_INLINE bool parse_plain(const char* p, const char* end, double& valu
   }
   const std::ptrdiff_t digits = int_digits + frac_digits;
   const bool terminated = (q == end || *q == Sep || *q == ' ' || is_eol(*q));
-  if (!(terminated && digits > 0 && digits <= 19 && mantissa <= (std::uint64_t{1} << 53))) return false;
+  if (!(terminated && digits > 0 && digits <= 19 && mantissa <= (std::uint64_t{1} << 53)))
+    return false;
   double v = static_cast<double>(mantissa) / kPow10[frac_digits];
   value = negative ? -v : v;
   return true;
@@ -255,7 +259,8 @@ ROMFACE_TRC_INLINE bool parse_plain(const char* p, const char* end, double& valu
 // number ends.
 inline NumberStatus parse_general(const char* p, const char* end, double& value, const char*& q) {
   const char* start = (*p == '+') ? p + 1 : p;  // fast_float rejects a leading '+'
-  if (start != p && start != end && (*start == '+' || *start == '-')) return NumberStatus::not_a_number;
+  if (start != p && start != end && (*start == '+' || *start == '-'))
+    return NumberStatus::not_a_number;
   double parsed = 0.0;
   const fast_float::from_chars_result r = fast_float::from_chars(start, end, parsed);
   if (r.ec != std::errc()) return NumberStatus::not_a_number;
@@ -343,7 +348,8 @@ class ChunkSource {
   bool prefetch(const char* keep) {
     const std::size_t kept = size_ - static_cast<std::size_t>(keep - buffer_.data());
     back_offset_ = offset_ + (size_ - kept);
-    if (back_.size() < std::max(buffer_.size(), 2 * kept)) back_.resize(std::max(buffer_.size(), 2 * kept));
+    if (back_.size() < std::max(buffer_.size(), 2 * kept))
+      back_.resize(std::max(buffer_.size(), 2 * kept));
     if (kept > 0) std::memcpy(back_.data(), keep, kept);
     back_size_ = kept;
     back_eof_ = eof_;
@@ -392,8 +398,13 @@ class Parser {
   // the source's first buffer, holding at least the 5 header lines (or the whole file).
   Parser(std::string_view text, std::string_view file_name, Take& take, TakeError& error,
          ChunkSource* source, Parallel* parallel, const TrcReadOptions& options)
-      : begin_(text.data()), end_(text.data() + text.size()), source_(source), parallel_(parallel),
-        options_(options), take_(take), error_(error) {
+      : begin_(text.data()),
+        end_(text.data() + text.size()),
+        source_(source),
+        parallel_(parallel),
+        options_(options),
+        take_(take),
+        error_(error) {
     error_ = TakeError{};
     error_.file = std::string(file_name);
   }
@@ -436,7 +447,8 @@ class Parser {
     return set_error(error_, line, column, std::move(message));
   }
 
-  static bool set_error(TakeError& error, std::size_t line, std::size_t column, std::string message) {
+  static bool set_error(TakeError& error, std::size_t line, std::size_t column,
+                        std::string message) {
     error.line = line;
     error.column = column;
     error.message = std::move(message);
@@ -468,8 +480,8 @@ class Parser {
     constexpr std::string_view kKey = "PathFileType";
     std::size_t lead = 0;
     while (lead < line.text.size() && is_space(line.text[lead])) ++lead;
-    if (line.text.size() - lead > kKey.size() && iequals(line.text.substr(lead, kKey.size()), kKey) &&
-        line.text[lead + kKey.size()] == ',')
+    if (line.text.size() - lead > kKey.size() &&
+        iequals(line.text.substr(lead, kKey.size()), kKey) && line.text[lead + kKey.size()] == ',')
       sep_ = ',';
     const std::vector<Token> tokens = split_whitespace(line.text, sep_);
     if (tokens.empty() || !iequals(tokens[0].text, "PathFileType")) {
@@ -481,7 +493,8 @@ class Parser {
     const std::size_t xyz = line.text.find("(X/Y/Z)");
     if (xyz != std::string_view::npos) {
       std::string_view rest = line.text.substr(xyz + 7);
-      while (!rest.empty() && (is_space(rest.front()) || rest.front() == sep_)) rest.remove_prefix(1);
+      while (!rest.empty() && (is_space(rest.front()) || rest.front() == sep_))
+        rest.remove_prefix(1);
       while (!rest.empty() && (is_space(rest.back()) || rest.back() == sep_)) rest.remove_suffix(1);
       take_.source_name = std::string(rest);
     }
@@ -506,14 +519,16 @@ class Parser {
 
   bool parse_key_rows() {
     if (at_end()) {
-      return fail(line_number_ + 1, 1,
-                  "file ends in the header (expected the DataRate CameraRate ... row); is it truncated?");
+      return fail(
+          line_number_ + 1, 1,
+          "file ends in the header (expected the DataRate CameraRate ... row); is it truncated?");
     }
     const Line keys_line = next_line();
     const std::vector<Token> keys = split_whitespace(keys_line.text, sep_);
     if (keys.empty()) {
-      return fail(keys_line.number, 1,
-                  "expected the header key row (DataRate CameraRate NumFrames ...), found an empty line");
+      return fail(
+          keys_line.number, 1,
+          "expected the header key row (DataRate CameraRate NumFrames ...), found an empty line");
     }
     if (at_end()) {
       return fail(keys_line.number + 1, 1,
@@ -528,8 +543,8 @@ class Parser {
       if (i >= values.size()) {
         return fail(values_line.number, values_line.text.size() + 1,
                     "header has " + std::to_string(keys.size()) + " keys but " +
-                        std::to_string(values.size()) + " values (no value for " +
-                        excerpt(key) + ")");
+                        std::to_string(values.size()) + " values (no value for " + excerpt(key) +
+                        ")");
       }
       const Token& value = values[i];
       double number = 0.0;
@@ -545,7 +560,8 @@ class Parser {
         have_units = true;
       } else if (iequals(key, "DataRate")) {
         if (!parse_header_number(value, values_line.number, key, number)) return false;
-        if (!(number > 0.0)) return fail(values_line.number, value.column, "DataRate must be positive");
+        if (!(number > 0.0))
+          return fail(values_line.number, value.column, "DataRate must be positive");
         take_.data_rate_hz = number;
         have_data_rate = true;
       } else if (iequals(key, "CameraRate")) {
@@ -586,8 +602,9 @@ class Parser {
 
   bool parse_marker_row() {
     if (at_end()) {
-      return fail(line_number_ + 1, 1,
-                  "file ends in the header (expected the Frame# Time <markers> row); is it truncated?");
+      return fail(
+          line_number_ + 1, 1,
+          "file ends in the header (expected the Frame# Time <markers> row); is it truncated?");
     }
     const Line line = next_line();
     const std::vector<Token> fields = split_nonempty(line.text, sep_);
@@ -601,10 +618,12 @@ class Parser {
                   "expected \"Time\" after \"Frame#\" in the marker-name row");
     }
     if (fields.size() == 2) {
-      return fail(line.number, line.text.size() + 1,
-                  "the file names no markers (nothing after Frame# and Time in the marker-name row; "
-                  "NumMarkers " + std::to_string(take_.header_num_markers) +
-                      "), so nothing can be matched to a profile");
+      return fail(
+          line.number, line.text.size() + 1,
+          "the file names no markers (nothing after Frame# and Time in the marker-name row; "
+          "NumMarkers " +
+              std::to_string(take_.header_num_markers) +
+              "), so nothing can be matched to a profile");
     }
     for (std::size_t i = 2; i < fields.size(); ++i) {
       const std::string name(fields[i].text);
@@ -667,7 +686,8 @@ class Parser {
     if (column_index == 0) {
       where = "time";
     } else if (column_index > markers * 3) {
-      where = "field " + std::to_string(2 + column_index) + ", past the " + named_markers_text(markers);
+      where =
+          "field " + std::to_string(2 + column_index) + ", past the " + named_markers_text(markers);
     } else {
       const std::size_t c = column_index - 1;
       static const char* const axes[] = {"X", "Y", "Z"};
@@ -700,7 +720,8 @@ class Parser {
   std::size_t estimate_rows(const char* first, const char* window_end) const {
     const std::size_t newlines = count_newlines(first, window_end);
     const long long size = source_->file_size();
-    const std::size_t offset = source_->offset() + static_cast<std::size_t>(first - source_->data());
+    const std::size_t offset =
+        source_->offset() + static_cast<std::size_t>(first - source_->data());
     if (size < 0 || newlines == 0 || static_cast<std::size_t>(size) <= offset) return newlines + 1;
     const double bytes_per_row = double(window_end - first) / double(newlines);
     const double remaining = double(static_cast<std::size_t>(size) - offset);
@@ -714,7 +735,8 @@ class Parser {
   }
 
   bool refill_from(const char* keep) {
-    if (!source_->refill(keep)) return fail(0, 0, std::string("read error: ") + std::strerror(errno));
+    if (!source_->refill(keep))
+      return fail(0, 0, std::string("read error: ") + std::strerror(errno));
     begin_ = cursor_ = source_->data();
     end_ = source_->data() + source_->size();
     return true;
@@ -740,7 +762,8 @@ class Parser {
         window_end = last_nl;
       }
       if (!reserved) {
-        reserve_rows(final ? count_newlines(cursor_, end_) + 1 : estimate_rows(cursor_, window_end));
+        reserve_rows(final ? count_newlines(cursor_, end_) + 1
+                           : estimate_rows(cursor_, window_end));
         reserved = true;
       }
       // With a pool, the next chunk is read while this window is parsed.
@@ -762,9 +785,9 @@ class Parser {
   // what it held). Pieces gather their own; they are merged in file order.
   struct RowStats {
     std::size_t extra_rows = 0, extra_line = 0, extra_fields = 0;  // data past the named markers
-    std::size_t repeat_rows = 0, repeat_line = 0;                   // time equal to the previous row's
+    std::size_t repeat_rows = 0, repeat_line = 0;  // time equal to the previous row's
     double repeat_time = 0.0;
-    std::size_t break_rows = 0, break_line = 0;                     // Frame# not the previous + 1
+    std::size_t break_rows = 0, break_line = 0;  // Frame# not the previous + 1
     long break_from = 0, break_to = 0;
 
     void note_repeat(std::size_t line, double time) {
@@ -821,14 +844,14 @@ class Parser {
     const char* end = nullptr;
     std::size_t first_line = 0;  // line number of the line before `begin`
     std::size_t first_row = 0;
-    std::size_t max_rows = 0;    // newlines in the piece (+1 for an unterminated last line)
-    std::size_t rows = 0;        // rows parsed
-    std::size_t last_line = 0;   // line number of the piece's last line
+    std::size_t max_rows = 0;   // newlines in the piece (+1 for an unterminated last line)
+    std::size_t rows = 0;       // rows parsed
+    std::size_t last_line = 0;  // line number of the piece's last line
     bool ok = true;
     TakeError error;
-    RowStats stats;              // of its rows after the first (the first's are found on merging)
-    bool has_first = false;      // its first row was parsed whole (it may fail later)
-    RowMark first, last;         // its first and last rows
+    RowStats stats;          // of its rows after the first (the first's are found on merging)
+    bool has_first = false;  // its first row was parsed whole (it may fail later)
+    RowMark first, last;     // its first and last rows
   };
 
   // Checks a row against the one before it (order of times, Frame# sequence). Returns false
@@ -838,11 +861,12 @@ class Parser {
     if (time < previous.time) {
       return set_error(error, line, time_column,
                        "time " + shortest_text(time) + " is less than the previous row's time " +
-                           shortest_text(previous.time) + " (line " + std::to_string(previous.line) +
-                           "): times must not decrease");
+                           shortest_text(previous.time) + " (line " +
+                           std::to_string(previous.line) + "): times must not decrease");
     }
     if (time == previous.time) stats.note_repeat(line, time);
-    if (frame <= previous.frame || frame - 1 != previous.frame) stats.note_break(line, previous.frame, frame);
+    if (frame <= previous.frame || frame - 1 != previous.frame)
+      stats.note_break(line, previous.frame, frame);
     return true;
   }
 
@@ -865,7 +889,7 @@ class Parser {
   // thread count.
   bool parse_window(const char* const window_end, bool final, bool read_ahead) {
     assert(final || (window_end != cursor_ && window_end[-1] == '\n'));
-    (void)final;
+    (void) final;
     const std::size_t rows_before = take_.frame_numbers.size();
     const std::size_t rows = cut_pieces(window_end, rows_before);
     make_room(rows);
@@ -880,7 +904,8 @@ class Parser {
   std::size_t cut_pieces(const char* const window_end, std::size_t rows_before) {
     const std::size_t min_piece = std::max<std::size_t>(options_.min_piece_bytes, 1);
     const std::size_t bytes = static_cast<std::size_t>(window_end - cursor_);
-    std::size_t count = parallel_ ? std::min<std::size_t>(parallel_->threads(), bytes / min_piece) : 1;
+    std::size_t count =
+        parallel_ ? std::min<std::size_t>(parallel_->threads(), bytes / min_piece) : 1;
     count = std::max<std::size_t>(count, 1);
     std::vector<Piece>& pieces = pieces_;
     pieces.assign(count, Piece{});
@@ -914,9 +939,12 @@ class Parser {
     const std::size_t columns = take_.marker_names.size() * 3;
     BigVector<double>& positions = take_.positions;
     if (row * columns > positions.capacity())
-      reserve_large(positions, std::max(row * columns, positions.capacity() + positions.capacity() / 4 + 1024 * columns));
+      reserve_large(positions,
+                    std::max(row * columns,
+                             positions.capacity() + positions.capacity() / 4 + 1024 * columns));
     if (row > take_.frame_numbers.capacity()) {
-      reserve_large(take_.frame_numbers, std::max(row, take_.frame_numbers.capacity() * 5 / 4 + 1024));
+      reserve_large(take_.frame_numbers,
+                    std::max(row, take_.frame_numbers.capacity() * 5 / 4 + 1024));
       reserve_large(take_.times, std::max(row, take_.times.capacity() * 5 / 4 + 1024));
     }
     positions.resize(row * columns);
@@ -969,10 +997,11 @@ class Parser {
         have_last_row_ = true;
       }
       if (piece.first_row != write && piece.rows > 0) {
-        std::memmove(positions.data() + write * columns, positions.data() + piece.first_row * columns,
+        std::memmove(positions.data() + write * columns,
+                     positions.data() + piece.first_row * columns,
                      piece.rows * columns * sizeof(double));
-        std::memmove(take_.frame_numbers.data() + write, take_.frame_numbers.data() + piece.first_row,
-                     piece.rows * sizeof(long));
+        std::memmove(take_.frame_numbers.data() + write,
+                     take_.frame_numbers.data() + piece.first_row, piece.rows * sizeof(long));
         std::memmove(take_.times.data() + write, take_.times.data() + piece.first_row,
                      piece.rows * sizeof(double));
       }
@@ -998,7 +1027,8 @@ class Parser {
       double ignored = 0.0;
       const char* number_begin = nullptr;
       const char* field_end = nullptr;
-      const NumberStatus status = parse_number_field<Sep>(q, end, ignored, &number_begin, &field_end);
+      const NumberStatus status =
+          parse_number_field<Sep>(q, end, ignored, &number_begin, &field_end);
       ++index;
       if (status > NumberStatus::empty) {
         return field_error(status, line_begin, line_number, number_begin, columns + index, error);
@@ -1018,8 +1048,9 @@ class Parser {
   // Frame#: up to 18 digits inline, longer (or overflowing) ones through from_chars, then the
   // separator before Time; p is left after it.
   template <char Sep>
-  ROMFACE_TRC_INLINE static bool parse_frame_field(const char*& p, const char* end, const char* line_begin,
-                                                   std::size_t line_number, long& frame, TakeError& error) {
+  ROMFACE_TRC_INLINE static bool parse_frame_field(const char*& p, const char* end,
+                                                   const char* line_begin, std::size_t line_number,
+                                                   long& frame, TakeError& error) {
     std::from_chars_result fr{p, std::errc()};
     {
       const char* q = p + (*p == '-');
@@ -1046,7 +1077,8 @@ class Parser {
     while (p != end && *p == ' ') ++p;
     if (p == end || *p != Sep) {
       if (p == end || is_eol(*p)) {
-        return set_error(error, line_number, column(line_begin, p), "row ends after the frame number (no time)");
+        return set_error(error, line_number, column(line_begin, p),
+                         "row ends after the frame number (no time)");
       }
       const char* stop = p;
       while (stop != end && *stop != Sep && !is_eol(*stop)) ++stop;
@@ -1062,7 +1094,8 @@ class Parser {
   // Time, which must be present.
   template <char Sep>
   ROMFACE_TRC_INLINE bool parse_time_field(const char*& p, const char* end, const char* line_begin,
-                                           std::size_t line_number, double& time, TakeError& error) const {
+                                           std::size_t line_number, double& time,
+                                           TakeError& error) const {
     const char* number_begin = nullptr;
     const char* field_end = nullptr;
     const NumberStatus status = parse_number_field<Sep>(p, end, time, &number_begin, &field_end);
@@ -1080,8 +1113,9 @@ class Parser {
   // NaN); fields past the named markers are checked and counted.
   template <char Sep>
   ROMFACE_TRC_INLINE bool parse_coordinates(const char*& p, const char* end, const char* line_begin,
-                                            std::size_t line_number, double* out, std::size_t& fields,
-                                            RowStats& stats, TakeError& error) const {
+                                            std::size_t line_number, double* out,
+                                            std::size_t& fields, RowStats& stats,
+                                            TakeError& error) const {
     const std::size_t columns = take_.marker_names.size() * 3;
     std::size_t c = 0;
     if (p != end && *p == Sep) {
@@ -1089,7 +1123,8 @@ class Parser {
       for (; c < columns; ++c) {
         const char* number_begin = nullptr;
         const char* field_end = nullptr;
-        const NumberStatus status = parse_number_field<Sep>(p, end, out[c], &number_begin, &field_end);
+        const NumberStatus status =
+            parse_number_field<Sep>(p, end, out[c], &number_begin, &field_end);
         if (status > NumberStatus::empty) {
           return field_error(status, line_begin, line_number, number_begin, c + 1, error);
         }
@@ -1114,13 +1149,14 @@ class Parser {
   // The line ending: LF or CRLF, or the end of the piece (an unterminated last row, which must
   // hold every field).
   ROMFACE_TRC_INLINE static bool end_row(const char*& p, const char* end, const char* line_begin,
-                                         std::size_t line_number, std::size_t fields, std::size_t columns,
-                                         TakeError& error) {
+                                         std::size_t line_number, std::size_t fields,
+                                         std::size_t columns, TakeError& error) {
     if (p != end && *p == '\r') ++p;
     if (p != end && *p == '\n') {
       ++p;
     } else if (p != end) {
-      return set_error(error, line_number, column(line_begin, p), "unexpected carriage return inside a row");
+      return set_error(error, line_number, column(line_begin, p),
+                       "unexpected carriage return inside a row");
     } else if (fields < columns) {
       return set_error(error, line_number, column(line_begin, p),
                        "file ends in the middle of a row (" + std::to_string(2 + fields) + " of " +
@@ -1163,15 +1199,15 @@ class Parser {
       std::size_t fields = 0;
       if (!parse_frame_field<Sep>(p, end, line_begin, line_number, frame, error) ||
           !parse_time_field<Sep>(p, end, line_begin, line_number, time, error) ||
-          !parse_coordinates<Sep>(p, end, line_begin, line_number, positions + row * columns, fields, stats,
-                                  error) ||
+          !parse_coordinates<Sep>(p, end, line_begin, line_number, positions + row * columns,
+                                  fields, stats, error) ||
           !end_row(p, end, line_begin, line_number, fields, columns, error))
         return false;
       // Order against the previous row (the piece's first row is checked on merging).
       if (row != piece.first_row) {
         if (!(time > previous.time) || frame <= previous.frame || frame - 1 != previous.frame) {
-          if (!check_order(previous, time, frame, line_number, time_column_of<Sep>(line_begin), stats,
-                           error))
+          if (!check_order(previous, time, frame, line_number, time_column_of<Sep>(line_begin),
+                           stats, error))
             return false;
         }
       } else {
@@ -1194,15 +1230,19 @@ class Parser {
   void check_counts() {
     if (take_.header_num_frames != static_cast<long>(take_.frame_count())) {
       warn(values_line_, "NumFrames is " + std::to_string(take_.header_num_frames) + " but " +
-                             std::to_string(take_.frame_count()) + " rows are present; using the rows");
+                             std::to_string(take_.frame_count()) +
+                             " rows are present; using the rows");
     }
     if (take_.header_num_markers != static_cast<long>(take_.marker_count())) {
       warn(marker_line_, "NumMarkers is " + std::to_string(take_.header_num_markers) + " but " +
-                             std::to_string(take_.marker_count()) + " markers are named; using the names");
+                             std::to_string(take_.marker_count()) +
+                             " markers are named; using the names");
     }
   }
 
-  static std::string rows_text(std::size_t n) { return std::to_string(n) + (n == 1 ? " row" : " rows"); }
+  static std::string rows_text(std::size_t n) {
+    return std::to_string(n) + (n == 1 ? " row" : " rows");
+  }
 
   // One warning per kind of odd row, at the first such row's line, with their count.
   void report_row_checks() {
@@ -1285,14 +1325,15 @@ class Parser {
             tolerance + static_cast<double>(runs) * resolution / static_cast<double>(regular))
       return;
     double implied = 1.0 / mean;
-    const double rounded = std::nearbyint(implied * 1e6) / 1e6;  // float noise off: 25, not 25.000000000000004
+    const double rounded =
+        std::nearbyint(implied * 1e6) / 1e6;  // float noise off: 25, not 25.000000000000004
     if (std::fabs(rounded - implied) <= 1e-9 * implied) implied = rounded;
     const double header_rate = take_.data_rate_hz;
-    std::string message = std::string(rate_key_) + " is " + number_text(header_rate) +
-                          " Hz but the Time column steps by " + number_text(mean) + " s (" +
-                          number_text(implied) +
-                          " Hz, the mean of the steps within 50% of the median step: " +
-                          std::to_string(regular) + " of " + std::to_string(steps.size()) + "); ";
+    std::string message =
+        std::string(rate_key_) + " is " + number_text(header_rate) +
+        " Hz but the Time column steps by " + number_text(mean) + " s (" + number_text(implied) +
+        " Hz, the mean of the steps within 50% of the median step: " + std::to_string(regular) +
+        " of " + std::to_string(steps.size()) + "); ";
     if (options_.rate_from == RateSource::time) {
       take_.data_rate_hz = implied;
       message += "using the Time column, " + number_text(implied) + " Hz";
@@ -1314,10 +1355,10 @@ class Parser {
   std::size_t line_number_ = 0;
   std::size_t values_line_ = 0;
   std::size_t marker_line_ = 0;
-  char sep_ = '\t';                     // the field separator: tab, or comma ("PathFileType,")
-  const char* rate_key_ = "DataRate";   // where take_.data_rate_hz came from
-  RowStats stats_;                      // of the rows merged so far
-  RowMark last_row_;                    // the last row merged so far
+  char sep_ = '\t';                    // the field separator: tab, or comma ("PathFileType,")
+  const char* rate_key_ = "DataRate";  // where take_.data_rate_hz came from
+  RowStats stats_;                     // of the rows merged so far
+  RowMark last_row_;                   // the last row merged so far
   bool have_last_row_ = false;
   Take& take_;
   TakeError& error_;

@@ -90,8 +90,8 @@ bool load_trc(const std::string& path, Take& take, TakeError& error, Parallel* p
               const TrcReadOptions& options = {});
 
 struct TrcWriteOptions {
-  int decimals = 6;              // fixed decimals for positions; < 0: shortest round-trip form
-  bool missing_as_nan = false;   // write missing samples as "NaN" instead of empty fields
+  int decimals = 6;             // fixed decimals for positions; < 0: shortest round-trip form
+  bool missing_as_nan = false;  // write missing samples as "NaN" instead of empty fields
 };
 
 // Writes `take` as TRC to `sink` (LF line endings, the standard 5-line header, a blank line,

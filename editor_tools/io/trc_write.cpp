@@ -63,24 +63,36 @@ char* put_number(char* at, char* end, double value, int decimals) {
     const double whole = std::floor(scaled);
     const double fraction = scaled - whole;
     if (std::abs(fraction - 0.5) > 8 * scaled * 2.220446049250313e-16 + 1e-300) {
-      const unsigned long long n = static_cast<unsigned long long>(whole) + (fraction > 0.5 ? 1 : 0);
+      const unsigned long long n =
+          static_cast<unsigned long long>(whole) + (fraction > 0.5 ? 1 : 0);
       if (std::signbit(value)) *at++ = '-';
       switch (decimals) {  // constant divisors: multiplications, not divisions
-        case 0: return put_scaled<0>(at, end, n);
-        case 1: return put_scaled<1>(at, end, n);
-        case 2: return put_scaled<2>(at, end, n);
-        case 3: return put_scaled<3>(at, end, n);
-        case 4: return put_scaled<4>(at, end, n);
-        case 5: return put_scaled<5>(at, end, n);
-        case 6: return put_scaled<6>(at, end, n);
-        case 7: return put_scaled<7>(at, end, n);
-        case 8: return put_scaled<8>(at, end, n);
-        default: return put_scaled<9>(at, end, n);
+        case 0:
+          return put_scaled<0>(at, end, n);
+        case 1:
+          return put_scaled<1>(at, end, n);
+        case 2:
+          return put_scaled<2>(at, end, n);
+        case 3:
+          return put_scaled<3>(at, end, n);
+        case 4:
+          return put_scaled<4>(at, end, n);
+        case 5:
+          return put_scaled<5>(at, end, n);
+        case 6:
+          return put_scaled<6>(at, end, n);
+        case 7:
+          return put_scaled<7>(at, end, n);
+        case 8:
+          return put_scaled<8>(at, end, n);
+        default:
+          return put_scaled<9>(at, end, n);
       }
     }
   }
-  std::to_chars_result r = decimals < 0 ? std::to_chars(at, end, value)
-                                        : std::to_chars(at, end, value, std::chars_format::fixed, decimals);
+  std::to_chars_result r = decimals < 0
+                               ? std::to_chars(at, end, value)
+                               : std::to_chars(at, end, value, std::chars_format::fixed, decimals);
   if (r.ec != std::errc()) r = std::to_chars(at, end, value);
   return r.ptr;
 }
@@ -92,8 +104,9 @@ std::string trc_header(const Take& take) {
   std::string out;
   out += "PathFileType\t4\t(X/Y/Z)\t";
   out += take.source_name;
-  out += "\nDataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame"
-         "\tOrigNumFrames\n";
+  out +=
+      "\nDataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame"
+      "\tOrigNumFrames\n";
   append_double(out, take.data_rate_hz, -1);
   out += '\t';
   append_double(out, take.camera_rate_hz > 0.0 ? take.camera_rate_hz : take.data_rate_hz, -1);
@@ -108,7 +121,8 @@ std::string trc_header(const Take& take) {
   out += '\t';
   out += std::to_string(take.orig_data_start_frame);
   out += '\t';
-  out += std::to_string(take.orig_num_frames > 0 ? take.orig_num_frames : static_cast<long>(frames));
+  out +=
+      std::to_string(take.orig_num_frames > 0 ? take.orig_num_frames : static_cast<long>(frames));
   out += "\nFrame#\tTime";
   for (const std::string& name : take.marker_names) {
     out += '\t';
@@ -207,7 +221,10 @@ std::string format_trc(const Take& take, const TrcWriteOptions& options) {
 bool save_trc(const std::string& path, const Take& take, TakeError& error,
               const TrcWriteOptions& options) {
   return write_file_atomically(
-      path, [&take, &options](const ByteSink& sink, std::string&) { return write_trc(take, options, sink); },
+      path,
+      [&take, &options](const ByteSink& sink, std::string&) {
+        return write_trc(take, options, sink);
+      },
       error);
 }
 

@@ -123,19 +123,21 @@ bool UdpSocket::send_to(uint32_t ipv4, uint16_t port, const void* data, std::siz
       ::sendto(fd_, data, size, 0, reinterpret_cast<const sockaddr*>(&sa), sizeof sa);
   if (sent < 0) {
     if (errno == ECONNREFUSED) return true;
-    error = "cannot send to " + ipv4_to_string(ipv4) + ":" + std::to_string(port) + ": " + os_reason();
+    error =
+        "cannot send to " + ipv4_to_string(ipv4) + ":" + std::to_string(port) + ": " + os_reason();
     return false;
   }
   return true;
 }
 
-long UdpSocket::receive(void* buffer, std::size_t capacity, uint32_t& from_ipv4, uint16_t& from_port) {
+long UdpSocket::receive(void* buffer, std::size_t capacity, uint32_t& from_ipv4,
+                        uint16_t& from_port) {
   if (fd_ < 0) return -1;
   for (;;) {
     sockaddr_in from{};
     socklen_t length = sizeof from;
-    const ssize_t n = ::recvfrom(fd_, buffer, capacity, MSG_TRUNC,
-                                 reinterpret_cast<sockaddr*>(&from), &length);
+    const ssize_t n =
+        ::recvfrom(fd_, buffer, capacity, MSG_TRUNC, reinterpret_cast<sockaddr*>(&from), &length);
     if (n < 0) {
       if (errno == EINTR) continue;
       return -1;  // EAGAIN (nothing pending), or ECONNREFUSED from an earlier send: try later
@@ -185,7 +187,8 @@ bool parse_host_port(const std::string& text, uint16_t default_port, uint32_t& i
   if (colon == std::string::npos) return true;
   const std::string port_text = text.substr(colon + 1);
   unsigned value = 0;
-  const auto [end, ec] = std::from_chars(port_text.data(), port_text.data() + port_text.size(), value);
+  const auto [end, ec] =
+      std::from_chars(port_text.data(), port_text.data() + port_text.size(), value);
   if (port_text.empty() || ec != std::errc() || end != port_text.data() + port_text.size() ||
       value == 0 || value > 65535) {
     error = "port \"" + port_text + "\" in \"" + text + "\" is not a number in 1..65535";

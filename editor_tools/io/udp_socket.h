@@ -44,7 +44,8 @@ class UdpSocket {
 
   // One datagram; false with the OS reason (ECONNREFUSED, which a loopback send may report
   // when nobody listens, is not a failure).
-  bool send_to(uint32_t ipv4, uint16_t port, const void* data, std::size_t size, std::string& error);
+  bool send_to(uint32_t ipv4, uint16_t port, const void* data, std::size_t size,
+               std::string& error);
   // One pending datagram into `buffer`: its size (a datagram longer than `capacity` is cut to
   // it and reported with its true size when the OS says so), or -1 when none is pending.
   long receive(void* buffer, std::size_t capacity, uint32_t& from_ipv4, uint16_t& from_port);

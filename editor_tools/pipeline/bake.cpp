@@ -161,8 +161,7 @@ BakeResult solve_take(const BakeRig& rig, const tools::Take& take, const RigMark
     const romface_frame input = {frame_markers.data(), marker_count, result.times[frame],
                                  ROMFACE_FRAME_CLEANED};
     const auto start = std::chrono::steady_clock::now();
-    const romface_result solved =
-        romface_solve(rig.solver.get(), &input, poses.data(), bone_count);
+    const romface_result solved = romface_solve(rig.solver.get(), &input, poses.data(), bone_count);
     result.solve_seconds +=
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (solved != ROMFACE_OK)
@@ -182,10 +181,9 @@ BakeResult solve_take(const BakeRig& rig, const tools::Take& take, const RigMark
       }
       if (channel_of_rotation[b] != size_t(-1)) {
         float* key = &animation.channels[channel_of_rotation[b]].values[frame * 4];
-        const float length = std::sqrt(pose.rotation[0] * pose.rotation[0] +
-                                       pose.rotation[1] * pose.rotation[1] +
-                                       pose.rotation[2] * pose.rotation[2] +
-                                       pose.rotation[3] * pose.rotation[3]);
+        const float length =
+            std::sqrt(pose.rotation[0] * pose.rotation[0] + pose.rotation[1] * pose.rotation[1] +
+                      pose.rotation[2] * pose.rotation[2] + pose.rotation[3] * pose.rotation[3]);
         for (int c = 0; c < 4; ++c) key[c] = length > 0.0f ? pose.rotation[c] / length : (c == 3);
       }
     }

@@ -83,10 +83,10 @@ std::vector<double> key_times(const tools::Take& take);
 // The solved take: the animation (a channel per driven bone property) and per-bone clamp counts.
 struct BakeResult {
   BakedAnimation animation;
-  std::vector<double> times;          // key_times(take)
+  std::vector<double> times;           // key_times(take)
   std::vector<size_t> clamped_frames;  // per driven bone: frames it was clamped
   size_t frames_any_clamped = 0;
-  double solve_seconds = 0.0;          // inside romface_solve
+  double solve_seconds = 0.0;  // inside romface_solve
 };
 // Solves every frame of `take` (cleaned: ROMFACE_FRAME_CLEANED). Throws DataError "<take_path>:
 // frame N: <result>" when the solver fails.

@@ -46,7 +46,8 @@ void write_file_atomic(const std::string& path, const ProduceBytes& produce) {
   tools::AtomicWriteOptions options;
   options.sync = g_sync_outputs;
   const tools::AtomicWriteFailure failure = tools::write_file_atomically(path, produce, options);
-  if (failure.step == tools::AtomicWriteFailure::Step::produce) throw DataError{path + ": " + failure.why};
+  if (failure.step == tools::AtomicWriteFailure::Step::produce)
+    throw DataError{path + ": " + failure.why};
   if (failure) throw DataError{path + ": cannot write: " + failure.os_error.message()};
 }
 
@@ -75,7 +76,9 @@ void timing_lap(const char* stage) {
   Laps& l = laps();
   if (!l.enabled) return;
   const Clock::time_point now = Clock::now();
-  const auto ms = [](Clock::duration d) { return std::chrono::duration<double, std::milli>(d).count(); };
+  const auto ms = [](Clock::duration d) {
+    return std::chrono::duration<double, std::milli>(d).count();
+  };
   std::fprintf(stderr, "romface timing: %s %.2f ms (total %.2f ms)\n", stage, ms(now - l.last),
                ms(now - l.start));
   l.last = now;

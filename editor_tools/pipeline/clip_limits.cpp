@@ -15,7 +15,7 @@ namespace romface::cli {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-constexpr double kMovedMetres = 1e-6;   // a bone that moves less than a micron has not moved
+constexpr double kMovedMetres = 1e-6;  // a bone that moves less than a micron has not moved
 constexpr double kMovedDegrees = 1e-4;
 const char* const kAxisNames[3] = {"x", "y", "z"};
 
@@ -102,8 +102,8 @@ std::string vec_text(const std::array<double, 3>& v) {
   return "[" + float_text(v[0]) + ", " + float_text(v[1]) + ", " + float_text(v[2]) + "]";
 }
 std::string vec_text(const OrderedJson& v) {
-  return "[" + float_text(v.at(0).get<double>()) + ", " + float_text(v.at(1).get<double>()) +
-         ", " + float_text(v.at(2).get<double>()) + "]";
+  return "[" + float_text(v.at(0).get<double>()) + ", " + float_text(v.at(1).get<double>()) + ", " +
+         float_text(v.at(2).get<double>()) + "]";
 }
 
 std::vector<float> sample_times(const romface_gltf::Animation& clip, double rate_hz) {
@@ -129,7 +129,7 @@ struct BonePlan {
   bool position = false, model_space = false;
   std::vector<glm::dvec3> axes;  // rotation channels
   Range pos[3];
-  std::vector<Range> angle;      // degrees
+  std::vector<Range> angle;  // degrees
 };
 
 // The model's rest pose and what sampling a pose needs: parents, evaluation order, the joints'

@@ -15,8 +15,8 @@
 namespace romface::cli {
 
 struct ClipLimitsOptions {
-  double rate_hz = 240.0;        // uniform sampling grid, on top of every key time
-  double margin_percent = 0.0;   // widen each range by this much of itself on both sides
+  double rate_hz = 240.0;       // uniform sampling grid, on top of every key time
+  double margin_percent = 0.0;  // widen each range by this much of itself on both sides
 };
 
 struct ClipLimitsResult {

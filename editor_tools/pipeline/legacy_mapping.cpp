@@ -13,9 +13,9 @@ namespace romface::cli {
 namespace {
 
 constexpr int kFieldCount = 10;
-const char* const kFieldNames[kFieldCount] = {"BoneNames", "MarkerNames", "Positional",
-                                              "Rotational", "minX", "maxX", "minY", "maxY",
-                                              "minZ", "maxZ"};
+const char* const kFieldNames[kFieldCount] = {
+    "BoneNames", "MarkerNames", "Positional", "Rotational", "minX",
+    "maxX",      "minY",        "maxY",       "minZ",       "maxZ"};
 const char* const kAxisNames[3] = {"x", "y", "z"};
 
 struct Field {
@@ -100,11 +100,13 @@ void parse_limits(const std::vector<Field>& fields, const std::string& where, Le
     char* stop = nullptr;
     const double value = field.text.empty() ? 0.0 : std::strtod(field.text.c_str(), &stop);
     if (field.text.empty() || stop != field.text.c_str() + field.text.size())
-      fail_at(where, field, std::string(name) + " of bone " + in_quotes(bone.bone) + " is " +
-                                in_quotes(field.text) + ": not a number");
+      fail_at(where, field,
+              std::string(name) + " of bone " + in_quotes(bone.bone) + " is " +
+                  in_quotes(field.text) + ": not a number");
     if (!std::isfinite(value) || std::fabs(value) > double(FLT_MAX))
-      fail_at(where, field, std::string(name) + " of bone " + in_quotes(bone.bone) + " is " +
-                                in_quotes(field.text) + ": not a finite number that fits a float");
+      fail_at(where, field,
+              std::string(name) + " of bone " + in_quotes(bone.bone) + " is " +
+                  in_quotes(field.text) + ": not a finite number that fits a float");
     (k % 2 == 0 ? bone.min : bone.max)[k / 2] = value;
   }
   for (int a = 0; a < 3; ++a)
@@ -119,12 +121,13 @@ void parse_limits(const std::vector<Field>& fields, const std::string& where, Le
 LegacyBone parse_bone_line(const std::vector<Field>& fields, const std::string& line,
                            int line_number, const std::string& where) {
   if (fields.size() != size_t(kFieldCount)) {
-    const Field& culprit = fields.size() > size_t(kFieldCount) ? fields[kFieldCount]
-                                                               : Field{"", int(line.size()) + 1};
+    const Field& culprit =
+        fields.size() > size_t(kFieldCount) ? fields[kFieldCount] : Field{"", int(line.size()) + 1};
     fail_at(where, culprit,
             "expected " + std::to_string(kFieldCount) +
                 " tab-separated fields (BoneNames MarkerNames Positional Rotational minX "
-                "maxX minY maxY minZ maxZ), found " + std::to_string(fields.size()) +
+                "maxX minY maxY minZ maxZ), found " +
+                std::to_string(fields.size()) +
                 (fields.empty() ? "" : " (bone " + in_quotes(fields[0].text) + ")"));
   }
   LegacyBone bone;
@@ -161,14 +164,16 @@ std::vector<LegacyBone> parse_legacy_mapping(const std::string& text, const std:
     LegacyBone bone = parse_bone_line(fields, line, line_number, where);
     const auto earlier = line_of_bone.find(bone.bone);
     if (earlier != line_of_bone.end())
-      fail_at(where, fields[0], "bone " + in_quotes(bone.bone) + " is listed twice (also on line " +
-                                    std::to_string(earlier->second) + "): a bone is driven once");
+      fail_at(where, fields[0],
+              "bone " + in_quotes(bone.bone) + " is listed twice (also on line " +
+                  std::to_string(earlier->second) + "): a bone is driven once");
     line_of_bone.emplace(bone.bone, line_number);
     bones.push_back(bone);
   }
   if (bones.empty())
-    throw DataError{source + ": no bone lines (expected BoneNames MarkerNames Positional "
-                             "Rotational minX maxX minY maxY minZ maxZ, tab-separated)"};
+    throw DataError{source +
+                    ": no bone lines (expected BoneNames MarkerNames Positional "
+                    "Rotational minX maxX minY maxY minZ maxZ, tab-separated)"};
   return bones;
 }
 
@@ -193,7 +198,9 @@ std::vector<std::string> mirror_names(const std::string& name) {
   }
   // Words: "LeftCheek" <-> "RightCheek".
   for (const auto& pair : {std::pair<const char*, const char*>{"Left", "Right"},
-                           {"Right", "Left"}, {"left", "right"}, {"right", "left"}}) {
+                           {"Right", "Left"},
+                           {"left", "right"},
+                           {"right", "left"}}) {
     const size_t at = name.find(pair.first);
     if (at != std::string::npos)
       add(name.substr(0, at) + pair.second + name.substr(at + std::string(pair.first).size()));
@@ -247,11 +254,13 @@ bool imported_positional(BoneImport& in, const std::map<std::string, const Legac
   const LegacyBone& b = in.bone;
   if (b.positional) return true;
   if (all_zero(b)) {
-    in.comment = "Rotational in the legacy file, which left all its limits at zero: a rotation "
-                 "about x driven by -y with min_deg = max_deg = 0, so it does not move until its "
-                 "angle limits are set.";
-    in.warn("rotational with all limits zero: imported as a rotation about \"x\" driven by "
-            "\"-y\" with min_deg = max_deg = 0: set its angle limits (min_deg, max_deg)");
+    in.comment =
+        "Rotational in the legacy file, which left all its limits at zero: a rotation "
+        "about x driven by -y with min_deg = max_deg = 0, so it does not move until its "
+        "angle limits are set.";
+    in.warn(
+        "rotational with all limits zero: imported as a rotation about \"x\" driven by "
+        "\"-y\" with min_deg = max_deg = 0: set its angle limits (min_deg, max_deg)");
     return false;
   }
   const LegacyBone* mirror = find_mirror(b, by_name);
@@ -264,11 +273,13 @@ bool imported_positional(BoneImport& in, const std::map<std::string, const Legac
             ") is positional: imported as positional with its limits");
     return true;
   }
-  in.comment = "Marked rotational in the legacy file, whose limits are positions: imported as "
-               "a rotation about x driven by -y with no angle range; its position limits "
-               "were dropped. Set min_deg and max_deg.";
-  in.warn("rotational with position limits: its limits were dropped; imported as a rotation "
-          "about \"x\" driven by \"-y\" with min_deg = max_deg = 0: set its angle limits");
+  in.comment =
+      "Marked rotational in the legacy file, whose limits are positions: imported as "
+      "a rotation about x driven by -y with no angle range; its position limits "
+      "were dropped. Set min_deg and max_deg.";
+  in.warn(
+      "rotational with position limits: its limits were dropped; imported as a rotation "
+      "about \"x\" driven by \"-y\" with min_deg = max_deg = 0: set its angle limits");
   return false;
 }
 
@@ -276,8 +287,9 @@ bool imported_positional(BoneImport& in, const std::map<std::string, const Legac
 void check_locked_axes(BoneImport& in) {
   const LegacyBone& b = in.bone;
   if (all_zero(b)) {
-    in.comment = "All limits are zero in the legacy file: the bone is locked at the model "
-                 "origin. Set its limits.";
+    in.comment =
+        "All limits are zero in the legacy file: the bone is locked at the model "
+        "origin. Set its limits.";
     in.warn("all limits are zero: the bone is locked at the model origin; set its limits");
     return;
   }
@@ -298,10 +310,8 @@ OrderedJson bone_entry(const LegacyBone& b, const std::map<std::string, const Le
   entry["bone"] = b.bone;
   entry["drive"] = positional ? "position" : "rotation";
   entry["marker"] = b.marker;
-  if (positional)
-    entry["limits"] = OrderedJson{{"min", vec3(b.min)}, {"max", vec3(b.max)}};
-  else
-    entry["rotation"] = jaw_channel();
+  if (positional) entry["limits"] = OrderedJson{{"min", vec3(b.min)}, {"max", vec3(b.max)}};
+  else entry["rotation"] = jaw_channel();
   return entry;
 }
 

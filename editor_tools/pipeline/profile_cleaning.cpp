@@ -47,8 +47,8 @@ tools::CleanReport clean_take_like_profile(tools::Take& take, const std::string&
   const auto advance = [&progress](size_t done, size_t total) {
     if (total) progress.update(done * 1000 / total);
   };
-  const bool cleaned = tools::clean_take(take, settings, &profile.json, report, error, advance,
-                                          &worker_pool());
+  const bool cleaned =
+      tools::clean_take(take, settings, &profile.json, report, error, advance, &worker_pool());
   progress.finish();
   if (!cleaned)
     throw DataError{take_path + ": cleaning with the settings of " + profile.path + ": " + error};

@@ -26,7 +26,8 @@ constexpr double kRowHeight = 20;
 constexpr double kPageWidth = kMargin * 2 + kNameWidth + kRestWidth + 3 * kAxisColumn;
 constexpr int kPanelColumns = 4;
 constexpr double kPanelGap = 14;
-constexpr double kPanelWidth = (kPageWidth - 2 * kMargin - (kPanelColumns - 1) * kPanelGap) / kPanelColumns;
+constexpr double kPanelWidth =
+    (kPageWidth - 2 * kMargin - (kPanelColumns - 1) * kPanelGap) / kPanelColumns;
 constexpr double kStripHeight = 30;
 constexpr double kPanelTitle = 18;
 constexpr double kPanelHeight = kPanelTitle + 3 * kStripHeight + 16;
@@ -37,11 +38,21 @@ std::string escape(const std::string& text) {
   out.reserve(text.size());
   for (const char c : text) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&apos;"; break;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&apos;";
+        break;
       default:
         // Control characters are not allowed in XML 1.0.
         if (static_cast<unsigned char>(c) < 0x20 && c != '\t') out += '?';
@@ -92,14 +103,17 @@ bool contains(const std::string& lower, const char* word) {
 
 const std::vector<std::string>& region_order() {
   static const std::vector<std::string> order = {
-      "Head (rigid)", "Brows & forehead", "Eyes", "Nose", "Cheeks", "Mouth & lips", "Jaw & chin",
-      "Other"};
+      "Head (rigid)", "Brows & forehead", "Eyes",       "Nose",
+      "Cheeks",       "Mouth & lips",     "Jaw & chin", "Other"};
   return order;
 }
 
 struct Svg {
   std::string text;
-  void add(const std::string& s) { text += s; text += '\n'; }
+  void add(const std::string& s) {
+    text += s;
+    text += '\n';
+  }
   void label(double x, double y, const std::string& content, const char* cls,
              const char* anchor = "start") {
     add("<text x=\"" + num(x) + "\" y=\"" + num(y) + "\" class=\"" + cls + "\" text-anchor=\"" +
@@ -177,11 +191,13 @@ std::string trajectory_path(const ReportTake& take, size_t marker_count, size_t 
     pen_down = true;
   };
   for (size_t column = 0; column < columns && frame < frames; ++column) {
-    const double column_end = t0 + span * static_cast<double>(column + 1) / static_cast<double>(columns);
+    const double column_end =
+        t0 + span * static_cast<double>(column + 1) / static_cast<double>(columns);
     double low = INFINITY, high = -INFINITY, t_low = 0, t_high = 0;
     bool gap = false;
     for (; frame < frames && (take.times[frame] <= column_end || column + 1 == columns); ++frame) {
-      const double v = take.offsets[(frame * marker_count + marker) * 3 + static_cast<size_t>(axis)];
+      const double v =
+          take.offsets[(frame * marker_count + marker) * 3 + static_cast<size_t>(axis)];
       if (!std::isfinite(v)) {
         gap = true;
         continue;
@@ -221,8 +237,8 @@ double range_scale(const std::vector<ReportMarker>& markers) {
   double extent = 0;
   for (const ReportMarker& marker : markers)
     for (int axis = 0; axis < 3; ++axis)
-      extent = std::max({extent, marker.rest[axis] - marker.min[axis],
-                         marker.max[axis] - marker.rest[axis]});
+      extent = std::max(
+          {extent, marker.rest[axis] - marker.min[axis], marker.max[axis] - marker.rest[axis]});
   return nice_ceiling(extent);
 }
 
@@ -232,7 +248,9 @@ void title_block(Page& page, const ReportInput& input) {
   body.label(kMargin, page.y + 16, "Performance profile: " + escape(input.title), "title");
   page.y += 26;
   std::string facts = std::to_string(input.markers.size()) + " markers \u00b7 units " + page.units;
-  if (input.rate_hz > 0) facts += " \u00b7 " + num(input.rate_hz, input.rate_hz == std::floor(input.rate_hz) ? 0 : 2) + " Hz";
+  if (input.rate_hz > 0)
+    facts +=
+        " \u00b7 " + num(input.rate_hz, input.rate_hz == std::floor(input.rate_hz) ? 0 : 2) + " Hz";
   std::string stable;
   for (const ReportMarker& marker : input.markers)
     if (marker.stable) stable += (stable.empty() ? "" : ", ") + escape(marker.name);
@@ -242,7 +260,8 @@ void title_block(Page& page, const ReportInput& input) {
 }
 
 // Section 1: ranges, a row of three axis bars per marker, by group.
-void range_section(Page& page, const std::vector<ReportMarker>& markers, const std::vector<Group>& groups) {
+void range_section(Page& page, const std::vector<ReportMarker>& markers,
+                   const std::vector<Group>& groups) {
   const double scale = range_scale(markers);
   const int decimals = decimals_for(scale / 10);
   const std::string& units = page.units;
@@ -250,11 +269,12 @@ void range_section(Page& page, const std::vector<ReportMarker>& markers, const s
   double& y = page.y;
   body.label(kMargin, y + 14, "Range of motion per marker", "heading");
   y += 22;
-  body.label(kMargin, y + 12,
-             "Each bar spans min\u2026max of one axis relative to the rest pose (black tick = rest). "
-             "All bars share one scale, \u00b1" + num(scale, decimals_for(scale)) + " " + units +
-             "; the numbers are min / max minus rest.",
-             "note");
+  body.label(
+      kMargin, y + 12,
+      "Each bar spans min\u2026max of one axis relative to the rest pose (black tick = rest). "
+      "All bars share one scale, \u00b1" +
+          num(scale, decimals_for(scale)) + " " + units + "; the numbers are min / max minus rest.",
+      "note");
   y += 24;
   const double axes_x = kMargin + kNameWidth + kRestWidth;
   // Column headers with the scale.
@@ -262,8 +282,8 @@ void range_section(Page& page, const std::vector<ReportMarker>& markers, const s
   body.label(kMargin + kNameWidth, y + 14, "rest x, y, z (" + units + ")", "colhead");
   for (int axis = 0; axis < 3; ++axis) {
     const double x = axes_x + axis * kAxisColumn;
-    body.label(x + kBarWidth / 2, y + 14,
-               std::string(kAxisName[axis]) + " (" + units + ")", "colhead", "middle");
+    body.label(x + kBarWidth / 2, y + 14, std::string(kAxisName[axis]) + " (" + units + ")",
+               "colhead", "middle");
     body.label(x, y + 28, "\u2212" + num(scale, decimals_for(scale)), "small", "start");
     body.label(x + kBarWidth / 2, y + 28, "0", "small", "middle");
     body.label(x + kBarWidth, y + 28, "+" + num(scale, decimals_for(scale)), "small", "end");
@@ -278,9 +298,10 @@ void range_section(Page& page, const std::vector<ReportMarker>& markers, const s
     for (const size_t index : group.markers) {
       const ReportMarker& marker = markers[index];
       if (row++ % 2 == 1) body.rect(kMargin, y, kPageWidth - 2 * kMargin, kRowHeight, "#fafafa");
-      body.label(kMargin + 6, y + 14,
-                 escape(marker.name) + (marker.stable ? " <tspan class=\"tag\">stable</tspan>" : ""),
-                 "name");
+      body.label(
+          kMargin + 6, y + 14,
+          escape(marker.name) + (marker.stable ? " <tspan class=\"tag\">stable</tspan>" : ""),
+          "name");
       body.label(kMargin + kNameWidth, y + 14,
                  num(marker.rest[0], decimals) + ", " + num(marker.rest[1], decimals) + ", " +
                      num(marker.rest[2], decimals),
@@ -312,11 +333,15 @@ void trajectory_heading(Page& page, const ReportTake& take, double duration) {
   double legend_x = kMargin;
   for (int axis = 0; axis < 3; ++axis) {
     body.rect(legend_x, y + 4, 18, 10, kBandColour[axis]);
-    body.line(legend_x, y + 9, legend_x + 18, y + 9, (std::string("trace") + kAxisName[axis]).c_str());
+    body.line(legend_x, y + 9, legend_x + 18, y + 9,
+              (std::string("trace") + kAxisName[axis]).c_str());
     body.label(legend_x + 24, y + 13, kAxisName[axis], "small");
     legend_x += 50;
   }
-  body.label(legend_x + 10, y + 13, "\u201cN% out\u201d (red, top of a panel): share of frames outside the profile's range", "small");
+  body.label(
+      legend_x + 10, y + 13,
+      "\u201cN% out\u201d (red, top of a panel): share of frames outside the profile's range",
+      "small");
   y += 22;
 }
 
@@ -328,7 +353,8 @@ struct PanelExtent {
   size_t present = 0;
 };
 
-PanelExtent panel_extent(const ReportTake& take, size_t marker_count, size_t marker, const ReportMarker& m) {
+PanelExtent panel_extent(const ReportTake& take, size_t marker_count, size_t marker,
+                         const ReportMarker& m) {
   PanelExtent e;
   for (int axis = 0; axis < 3; ++axis)
     e.limit = std::max({e.limit, m.rest[axis] - m.min[axis], m.max[axis] - m.rest[axis]});
@@ -350,8 +376,9 @@ PanelExtent panel_extent(const ReportTake& take, size_t marker_count, size_t mar
 }
 
 // One marker's panel at (px, py): three strips, each the profile's band and the trajectory.
-void trajectory_panel(Svg& body, const ReportTake& take, size_t marker_count, size_t marker, const ReportMarker& m,
-                      double px, double py, double duration, const std::string& units) {
+void trajectory_panel(Svg& body, const ReportTake& take, size_t marker_count, size_t marker,
+                      const ReportMarker& m, double px, double py, double duration,
+                      const std::string& units) {
   const PanelExtent extent = panel_extent(take, marker_count, marker, m);
   const double panel_scale = nice_ceiling(std::max(extent.limit, 1e-6), true);
   body.rect(px, py, kPanelWidth, kPanelHeight, "#ffffff", " stroke=\"#d0d4da\"");
@@ -359,8 +386,10 @@ void trajectory_panel(Svg& body, const ReportTake& take, size_t marker_count, si
   body.label(px + kPanelWidth - 6, py + 13,
              "\u00b1" + num(panel_scale, decimals_for(panel_scale)) + " " + units, "small", "end");
   if (extent.outside > 0 && extent.present > 0) {
-    const double share = 100.0 * static_cast<double>(extent.outside) / static_cast<double>(extent.present);
-    body.label(px + kPanelWidth - 70, py + 13, num(share, share < 10 ? 1 : 0) + "% out", "warn", "end");
+    const double share =
+        100.0 * static_cast<double>(extent.outside) / static_cast<double>(extent.present);
+    body.label(px + kPanelWidth - 70, py + 13, num(share, share < 10 ? 1 : 0) + "% out", "warn",
+               "end");
   }
   const double sx = px + kStripLabel;
   const double sw = kPanelWidth - kStripLabel - 6;
@@ -373,10 +402,11 @@ void trajectory_panel(Svg& body, const ReportTake& take, size_t marker_count, si
     const double band_bottom = mid - (m.min[axis] - m.rest[axis]) * unit;
     body.rect(sx, band_top, sw, std::max(band_bottom - band_top, 0.8), kBandColour[axis]);
     body.line(sx, mid, sx + sw, mid, "zero");
-    const std::string d = trajectory_path(take, marker_count, marker, axis, sx, sw, mid, unit, panel_scale);
+    const std::string d =
+        trajectory_path(take, marker_count, marker, axis, sx, sw, mid, unit, panel_scale);
     if (!d.empty())
-      body.add("<path class=\"trajectory trace" + std::string(kAxisName[axis]) + "\" d=\"" + d.substr(1) +
-               "\"/>");
+      body.add("<path class=\"trajectory trace" + std::string(kAxisName[axis]) + "\" d=\"" +
+               d.substr(1) + "\"/>");
   }
   const double bottom = py + kPanelTitle + 3 * kStripHeight;
   body.label(sx, bottom + 11, "0 s", "tiny");
@@ -384,7 +414,8 @@ void trajectory_panel(Svg& body, const ReportTake& take, size_t marker_count, si
 }
 
 // Section 2: trajectories, a grid of panels per group.
-void trajectory_section(Page& page, const ReportTake& take, const std::vector<ReportMarker>& markers,
+void trajectory_section(Page& page, const ReportTake& take,
+                        const std::vector<ReportMarker>& markers,
                         const std::vector<Group>& groups) {
   const double duration = take.times.back() - take.times.front();
   trajectory_heading(page, take, duration);
@@ -397,9 +428,11 @@ void trajectory_section(Page& page, const ReportTake& take, const std::vector<Re
     y += kRowHeight + 8;
     for (size_t slot = 0; slot < group.markers.size(); ++slot) {
       const size_t marker = group.markers[slot];
-      const double px = kMargin + static_cast<double>(slot % kPanelColumns) * (kPanelWidth + kPanelGap);
+      const double px =
+          kMargin + static_cast<double>(slot % kPanelColumns) * (kPanelWidth + kPanelGap);
       const double py = y + static_cast<double>(slot / kPanelColumns) * (kPanelHeight + 8);
-      trajectory_panel(body, take, marker_count, marker, markers[marker], px, py, duration, page.units);
+      trajectory_panel(body, take, marker_count, marker, markers[marker], px, py, duration,
+                       page.units);
     }
     const size_t rows = (group.markers.size() + kPanelColumns - 1) / kPanelColumns;
     y += static_cast<double>(rows) * (kPanelHeight + 8) + 8;
@@ -411,30 +444,31 @@ std::string svg_document(const std::string& title, double height, const std::str
   std::string svg;
   svg += "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n";
   svg += "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + num(kPageWidth, 0) +
-         "\" height=\"" + num(std::ceil(height), 0) + "\" viewBox=\"0 0 " + num(kPageWidth, 0) + " " +
-         num(std::ceil(height), 0) + "\">\n";
+         "\" height=\"" + num(std::ceil(height), 0) + "\" viewBox=\"0 0 " + num(kPageWidth, 0) +
+         " " + num(std::ceil(height), 0) + "\">\n";
   svg += "<title>romface profile report: " + escape(title) + "</title>\n";
-  svg += "<style>\n"
-         "text { font-family: 'DejaVu Sans', 'Helvetica Neue', Arial, sans-serif; fill: #222; }\n"
-         ".title { font-size: 20px; font-weight: bold; }\n"
-         ".heading { font-size: 16px; font-weight: bold; }\n"
-         ".group { font-size: 13px; font-weight: bold; fill: #33475b; }\n"
-         ".colhead { font-size: 12px; font-weight: bold; fill: #444; }\n"
-         ".name { font-size: 12px; }\n"
-         ".note { font-size: 12px; fill: #555; }\n"
-         ".small { font-size: 11px; fill: #555; }\n"
-         ".tiny { font-size: 9px; fill: #888; }\n"
-         ".axis { font-size: 10px; font-weight: bold; fill: #666; }\n"
-         ".tag { font-size: 9px; fill: #8a6d00; }\n"
-         ".warn { font-size: 11px; font-weight: bold; fill: #b00020; }\n"
-         ".rest { stroke: #111; stroke-width: 2; }\n"
-         ".zero { stroke: #999; stroke-width: 0.6; stroke-dasharray: 2 2; }\n"
-         ".trajectory { fill: none; stroke-width: 1; stroke-linejoin: round; }\n"
-         ".tracex { stroke: #c0392b; stroke-width: 1.5; }\n"
-         ".tracey { stroke: #218c3c; stroke-width: 1.5; }\n"
-         ".tracez { stroke: #1f5fb4; stroke-width: 1.5; }\n"
-         "path.trajectory { stroke-width: 1; }\n"
-         "</style>\n";
+  svg +=
+      "<style>\n"
+      "text { font-family: 'DejaVu Sans', 'Helvetica Neue', Arial, sans-serif; fill: #222; }\n"
+      ".title { font-size: 20px; font-weight: bold; }\n"
+      ".heading { font-size: 16px; font-weight: bold; }\n"
+      ".group { font-size: 13px; font-weight: bold; fill: #33475b; }\n"
+      ".colhead { font-size: 12px; font-weight: bold; fill: #444; }\n"
+      ".name { font-size: 12px; }\n"
+      ".note { font-size: 12px; fill: #555; }\n"
+      ".small { font-size: 11px; fill: #555; }\n"
+      ".tiny { font-size: 9px; fill: #888; }\n"
+      ".axis { font-size: 10px; font-weight: bold; fill: #666; }\n"
+      ".tag { font-size: 9px; fill: #8a6d00; }\n"
+      ".warn { font-size: 11px; font-weight: bold; fill: #b00020; }\n"
+      ".rest { stroke: #111; stroke-width: 2; }\n"
+      ".zero { stroke: #999; stroke-width: 0.6; stroke-dasharray: 2 2; }\n"
+      ".trajectory { fill: none; stroke-width: 1; stroke-linejoin: round; }\n"
+      ".tracex { stroke: #c0392b; stroke-width: 1.5; }\n"
+      ".tracey { stroke: #218c3c; stroke-width: 1.5; }\n"
+      ".tracez { stroke: #1f5fb4; stroke-width: 1.5; }\n"
+      "path.trajectory { stroke-width: 1; }\n"
+      "</style>\n";
   svg += "<rect width=\"100%\" height=\"100%\" fill=\"#ffffff\"/>\n";
   svg += body;
   svg += "</svg>\n";
@@ -449,8 +483,7 @@ std::string marker_region(const std::string& name) {
   if (contains(lower, "brow") || contains(lower, "forehead")) return "Brows & forehead";
   if (contains(lower, "nose") || contains(lower, "nostril") || contains(lower, "nasal"))
     return "Nose";
-  if (contains(lower, "eye") || contains(lower, "lid") || contains(lower, "orbit"))
-    return "Eyes";
+  if (contains(lower, "eye") || contains(lower, "lid") || contains(lower, "orbit")) return "Eyes";
   if (contains(lower, "cheek") || contains(lower, "puff")) return "Cheeks";
   if (contains(lower, "lip") || contains(lower, "mouth") || contains(lower, "oris"))
     return "Mouth & lips";
@@ -467,7 +500,8 @@ std::string render_svg_report(const ReportInput& input) {
   page.units = escape(input.units);
   title_block(page, input);
   range_section(page, input.markers, groups);
-  if (input.take && !input.take->times.empty()) trajectory_section(page, *input.take, input.markers, groups);
+  if (input.take && !input.take->times.empty())
+    trajectory_section(page, *input.take, input.markers, groups);
   page.y += kMargin;
   return svg_document(input.title, page.y, page.body.text);
 }

@@ -25,9 +25,9 @@ struct ReportTake {
 };
 
 struct ReportInput {
-  std::string title;      // e.g. the profile's file name
-  std::string units;      // "mm", "cm" or "m"
-  double rate_hz = 0.0;   // 0: unknown
+  std::string title;     // e.g. the profile's file name
+  std::string units;     // "mm", "cm" or "m"
+  double rate_hz = 0.0;  // 0: unknown
   std::vector<ReportMarker> markers;
   const ReportTake* take = nullptr;  // optional
 };

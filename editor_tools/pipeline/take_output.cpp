@@ -13,11 +13,11 @@
 
 namespace romface::cli {
 
-
 tools::TakeFormat output_take_format(const std::string& path, const std::string& option) {
   const std::optional<tools::TakeFormat> format = tools::take_format_for_path(path);
   if (!format)
-    throw UsageError{option + " " + path + ": unknown take format: the name must end in .trc, .c3d or .take"};
+    throw UsageError{option + " " + path +
+                     ": unknown take format: the name must end in .trc, .c3d or .take"};
   return *format;
 }
 

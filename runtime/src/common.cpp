@@ -21,7 +21,8 @@ void default_deallocate(void* ptr, void*) { std::free(ptr); }
 // neighbouring letters ("modle" -> "model") each cost 1; letters compare case-insensitively.
 size_t edit_distance(const std::string& a, const std::string& b) {
   const auto same = [](char x, char y) {
-    return std::tolower(static_cast<unsigned char>(x)) == std::tolower(static_cast<unsigned char>(y));
+    return std::tolower(static_cast<unsigned char>(x)) ==
+           std::tolower(static_cast<unsigned char>(y));
   };
   const size_t w = b.size() + 1;
   std::vector<size_t> d((a.size() + 1) * w);

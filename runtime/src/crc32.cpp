@@ -35,8 +35,9 @@ extern "C" uint32_t romface_crc32(uint32_t crc, const void* data, size_t size) {
   uint32_t c = ~crc;
   for (; size >= 8; p += 8, size -= 8) {
     const uint32_t lo = load_u32(p) ^ c, hi = load_u32(p + 4);
-    c = kCrc[7][lo & 0xFFu] ^ kCrc[6][(lo >> 8) & 0xFFu] ^ kCrc[5][(lo >> 16) & 0xFFu] ^ kCrc[4][lo >> 24] ^
-        kCrc[3][hi & 0xFFu] ^ kCrc[2][(hi >> 8) & 0xFFu] ^ kCrc[1][(hi >> 16) & 0xFFu] ^ kCrc[0][hi >> 24];
+    c = kCrc[7][lo & 0xFFu] ^ kCrc[6][(lo >> 8) & 0xFFu] ^ kCrc[5][(lo >> 16) & 0xFFu] ^
+        kCrc[4][lo >> 24] ^ kCrc[3][hi & 0xFFu] ^ kCrc[2][(hi >> 8) & 0xFFu] ^
+        kCrc[1][(hi >> 16) & 0xFFu] ^ kCrc[0][hi >> 24];
   }
   for (; size > 0; ++p, --size) c = kCrc[0][(c ^ *p) & 0xFFu] ^ (c >> 8);
   return ~c;

@@ -100,8 +100,8 @@ Reporter Reporter::for_source(std::string source) const {
   return r;
 }
 
-void Reporter::fail(romface_result code, const std::string& path, const std::string& what,
-                    int line, int column) const {
+void Reporter::fail(romface_result code, const std::string& path, const std::string& what, int line,
+                    int column) const {
   if (state_->count++ == 0) state_->first = code;
   if (stop_) {
     romface::fail(error_, code, source_, path, line, column, "%s", what.c_str());
@@ -130,8 +130,8 @@ Json Reader::parse(const char* data, size_t size) const {
   // nlohmann's DOM, but with the path of the value being read and duplicate keys refused (or,
   // while collecting, recorded: each is reported and the later value wins).
   using Builder = json_text::PathTrackingBuilder<Json>;
-  Builder builder(document, reporter_.collecting() ? Builder::Duplicates::record
-                                                   : Builder::Duplicates::refuse);
+  Builder builder(
+      document, reporter_.collecting() ? Builder::Duplicates::record : Builder::Duplicates::refuse);
   const bool ok = Json::sax_parse(data, data + size, &builder, nlohmann::json::input_format_t::json,
                                   /*strict=*/true);
   if (ok && reporter_.collecting()) {

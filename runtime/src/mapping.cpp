@@ -40,7 +40,7 @@ struct ParsedMapping {
   float scale = 0.0f;
   float offset[3] = {0.0f, 0.0f, 0.0f};
   std::vector<ParsedBone> bones;
-  std::vector<ParsedBone> refused;  // (checking) entries refused, with the names they gave
+  std::vector<ParsedBone> refused;         // (checking) entries refused, with the names they gave
   std::vector<std::string> contact_bones;  // upper, lower of each contact
   std::vector<MappingContact> contacts;    // everything but the names
 };
@@ -77,7 +77,7 @@ class MappingParser {
     const Json* bones = nullptr;
     r_.element([&] { bones = &r_.array(r_.required(doc, "", "bones"), "bones"); });
     if (!bones) return m;  // (checking) constraints name bones: nothing to check them against
-    std::unordered_map<std::string, size_t> seen;  // bone name -> index in m.bones
+    std::unordered_map<std::string, size_t> seen;         // bone name -> index in m.bones
     std::unordered_map<std::string, size_t> first_entry;  // bone name -> first entry naming it
     for (size_t j = 0; j < bones->size(); ++j) {
       current_bone_.clear();
@@ -101,7 +101,7 @@ class MappingParser {
         m.bones.push_back(std::move(bone));
       });
       if (!parsed && !current_bone_.empty()) refused_.insert(current_bone_);
-      if (!parsed && read) {  // (checking) its names are still checked against the rig's
+      if (!parsed && read) {        // (checking) its names are still checked against the rig's
         bone.bone = current_bone_;  // "" if the name itself was refused
         m.refused.push_back(std::move(bone));
       }
@@ -147,7 +147,8 @@ class MappingParser {
     r_.check_keys(c2m, path, {"axes", "scale", "offset"});
     // Each field its own element (checking: all three are read).
     r_.element([&] {
-      if (const Json* axes = Reader::optional(c2m, "axes")) m.axes = axis_map(*axes, path + ".axes");
+      if (const Json* axes = Reader::optional(c2m, "axes"))
+        m.axes = axis_map(*axes, path + ".axes");
     });
     r_.element([&] {
       if (const Json* scale = Reader::optional(c2m, "scale")) {
@@ -342,11 +343,11 @@ class MappingParser {
     for (size_t a = 0; a < 3; ++a)
       step([&] {
         if (data.limit_min[a] > data.limit_max[a])
-          r_.fail(ROMFACE_ERROR_MIN_GREATER_THAN_MAX, index_path(min_path, a),
-                  string_printf("bone \"%s\": min %s %s is greater than max %s %s",
-                                bone.bone.c_str(), kAxisNames[a],
-                                number_text(data.limit_min[a]).c_str(), kAxisNames[a],
-                                number_text(data.limit_max[a]).c_str()));
+          r_.fail(
+              ROMFACE_ERROR_MIN_GREATER_THAN_MAX, index_path(min_path, a),
+              string_printf("bone \"%s\": min %s %s is greater than max %s %s", bone.bone.c_str(),
+                            kAxisNames[a], number_text(data.limit_min[a]).c_str(), kAxisNames[a],
+                            number_text(data.limit_max[a]).c_str()));
       });
     // Local limits are offsets from the bone's rest translation, so the rest (0) is known here.
     if (!ok || data.limit_space != LIMITS_LOCAL) return;
@@ -579,9 +580,9 @@ class MappingParser {
   }
 
   const Reader& r_;
-  std::string current_bone_;                  // name of the bone entry being read, once known
-  bool bone_ok_ = true;                       // (checking) no field of that entry failed
-  std::unordered_set<std::string> refused_;   // (checking) names of refused bone entries
+  std::string current_bone_;                 // name of the bone entry being read, once known
+  bool bone_ok_ = true;                      // (checking) no field of that entry failed
+  std::unordered_set<std::string> refused_;  // (checking) names of refused bone entries
 };
 
 romface_result pack(const ParsedMapping& m, const std::string& source,

@@ -26,9 +26,9 @@ struct romface_profile {
   size_t memory_size;
   const char* source_name;  // for messages
 
-  char units[4];          // "mm", "cm", "m"
-  double metres_per_unit; // 0.001 for "mm"
-  double rate_hz;         // 0 if unknown
+  char units[4];           // "mm", "cm", "m"
+  double metres_per_unit;  // 0.001 for "mm"
+  double rate_hz;          // 0 if unknown
 
   uint32_t marker_count;
   romface::ProfileMarker* markers;
@@ -87,25 +87,25 @@ struct RotationChannel {
 };
 
 struct MappingBone {
-  const char* bone;      // bone name in the skeleton
-  uint32_t drive;        // DRIVE_* bits
-  romface_method method; // resolved: the bone's override or the mapping's default
+  const char* bone;       // bone name in the skeleton
+  uint32_t drive;         // DRIVE_* bits
+  romface_method method;  // resolved: the bone's override or the mapping's default
   uint32_t marker_count;
   const MarkerRef* markers;
-  bool marker_shorthand; // written as "marker": "X" (path "bones[i].marker")
-  uint32_t entry;        // index of the entry in the file's "bones" (paths "bones[entry]"): the
-                         // same as its index here, except in a check's partial mapping
+  bool marker_shorthand;  // written as "marker": "X" (path "bones[i].marker")
+  uint32_t entry;         // index of the entry in the file's "bones" (paths "bones[entry]"): the
+                          // same as its index here, except in a check's partial mapping
 
   // Position limits (present when drive has DRIVE_POSITION).
   LimitSpace limit_space;
   float limit_min[3];
   float limit_max[3];
-  float gain[3];              // per-axis exaggeration around rest, default 1
-  Saturation saturation;      // how the gained offset meets the limit
-  float soft_knee;            // SATURATION_SOFT: fraction of the range that stays linear (0.8)
-  AxisMap axes;               // capture-to-limit-space axes for this bone (mapping's by default)
+  float gain[3];          // per-axis exaggeration around rest, default 1
+  Saturation saturation;  // how the gained offset meets the limit
+  float soft_knee;        // SATURATION_SOFT: fraction of the range that stays linear (0.8)
+  AxisMap axes;           // capture-to-limit-space axes for this bone (mapping's by default)
 
-  uint32_t rotation_count;    // 0..3, when drive has DRIVE_ROTATION
+  uint32_t rotation_count;  // 0..3, when drive has DRIVE_ROTATION
   RotationChannel rotation[3];
 };
 
@@ -117,11 +117,11 @@ struct MappingContact {
   const char* lower;
   uint32_t upper_entry;  // index into the mapping's bones
   uint32_t lower_entry;
-  uint32_t entry;        // index in the file's "constraints" (paths "constraints[entry]")
-  uint8_t axis;          // 0, 1, 2 = model x, y, z
-  float sign;            // +1 or -1
-  float gap;             // >= 0, model units
-  float weight;          // [0, 1]: the upper bone's share of the correction
+  uint32_t entry;  // index in the file's "constraints" (paths "constraints[entry]")
+  uint8_t axis;    // 0, 1, 2 = model x, y, z
+  float sign;      // +1 or -1
+  float gap;       // >= 0, model units
+  float weight;    // [0, 1]: the upper bone's share of the correction
 };
 
 }  // namespace romface

@@ -7,9 +7,9 @@
 namespace romface {
 
 PrepareSpec prepare_spec_of(const romface_profile& p) {
-  return PrepareSpec{p.marker_count,  p.stable_count,  p.stable_markers, p.stable_reference,
-                     p.hierarchy_method, p.jaw_count, p.jaw_markers,    p.jaw_reference,
-                     p.child_count,   p.child_markers, p.child_weights};
+  return PrepareSpec{p.marker_count,     p.stable_count,  p.stable_markers, p.stable_reference,
+                     p.hierarchy_method, p.jaw_count,     p.jaw_markers,    p.jaw_reference,
+                     p.child_count,      p.child_markers, p.child_weights};
 }
 
 namespace {
@@ -130,8 +130,7 @@ PrepareResult prepare_frame(const PrepareSpec& spec, float* xyz, bool stabilise,
                             const romface_rigid* fallback) {
   PrepareResult result{false, false, identity_rigid()};
   if (stabilise && spec.stable_count > 0) stabilise_head(spec, xyz, fallback, result);
-  if (spec.hierarchy_method == HIERARCHY_RIGID)
-    result.jaw_failed = remove_jaw_rigid(spec, xyz);
+  if (spec.hierarchy_method == HIERARCHY_RIGID) result.jaw_failed = remove_jaw_rigid(spec, xyz);
   else if (spec.hierarchy_method == HIERARCHY_THESIS)
     result.jaw_failed = remove_jaw_thesis(spec, xyz);
   return result;

@@ -238,7 +238,8 @@ class ProfileParser {
     const size_t method =
         r_.choice(r_.required(h, path, "method"), path + ".method", "method", {"rigid", "thesis"});
     p.hierarchy_method = method == 0 ? HIERARCHY_RIGID : HIERARCHY_THESIS;
-    p.jaw_markers = marker_list(r_.required(h, path, "jaw_markers"), path + ".jaw_markers", 3, true);
+    p.jaw_markers =
+        marker_list(r_.required(h, path, "jaw_markers"), path + ".jaw_markers", 3, true);
     p.jaw_reference = reference(Reader::optional(h, "jaw_reference"), path + ".jaw_reference",
                                 p.jaw_markers, "hierarchy.jaw_markers", p);
     const std::string children_path = path + ".children";
@@ -441,9 +442,8 @@ extern "C" romface_result romface_profile_check_memory(const void* json, size_t 
                                                        romface_problem_fn fn, void* user) {
   if (!json) return ROMFACE_ERROR_INVALID_ARGUMENT;
   const char* source = desc && desc->source_name ? desc->source_name : "<memory>";
-  return guarded(nullptr, source, [&] {
-    return check(static_cast<const char*>(json), size, source, fn, user);
-  });
+  return guarded(nullptr, source,
+                 [&] { return check(static_cast<const char*>(json), size, source, fn, user); });
 }
 
 extern "C" void romface_profile_destroy(romface_profile* profile) {

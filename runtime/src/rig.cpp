@@ -49,8 +49,9 @@ SignedRange signed_range(const ProfileMarker& m, int source, double sign) {
 }
 
 std::string marker_path(size_t bone, const MappingBone& b, size_t k) {  // bone: the entry
-  return b.marker_shorthand ? "bones[" + std::to_string(bone) + "].marker"
-                            : "bones[" + std::to_string(bone) + "].markers[" + std::to_string(k) + "]";
+  return b.marker_shorthand
+             ? "bones[" + std::to_string(bone) + "].marker"
+             : "bones[" + std::to_string(bone) + "].markers[" + std::to_string(k) + "]";
 }
 
 const char* axis_name(int j) { return j == 0 ? "x" : (j == 1 ? "y" : "z"); }
@@ -61,7 +62,7 @@ const char* axis_name(int j) { return j == 0 ? "x" : (j == 1 ? "y" : "z"); }
 struct SkeletonFacts {
   std::unordered_map<std::string, uint32_t> bone_index;
   std::vector<std::string> bone_names;
-  std::vector<uint32_t> topo;  // parent before child
+  std::vector<uint32_t> topo;            // parent before child
   std::vector<glm::dmat3> model_linear;  // rest model transforms (double, stored as float)
   std::vector<glm::dvec3> model_t;
 };
@@ -74,15 +75,15 @@ SkeletonFacts check_skeleton(const romface_skeleton_desc& skeleton, const Report
   if (n == 0 || n > 65535 || !skeleton.bone_names || !skeleton.parents || !skeleton.rest_pose)
     reporter.fail(ROMFACE_ERROR_INVALID_SKELETON, "",
                   string_printf("the skeleton needs 1 to 65535 bones with names, parents and rest "
-                                "poses (bone_count is %zu)", n));
+                                "poses (bone_count is %zu)",
+                                n));
   SkeletonFacts facts;
   facts.bone_names.resize(n);
   for (size_t i = 0; i < n; ++i) {
     const char* name = skeleton.bone_names[i];
     const std::string path = "bones[" + std::to_string(i) + "]";
     if (!name || !*name)
-      reporter.fail(ROMFACE_ERROR_INVALID_SKELETON, path,
-                    string_printf("bone %zu has no name", i));
+      reporter.fail(ROMFACE_ERROR_INVALID_SKELETON, path, string_printf("bone %zu has no name", i));
     facts.bone_names[i] = name;
     if (!facts.bone_index.emplace(name, uint32_t(i)).second)
       reporter.fail(ROMFACE_ERROR_DUPLICATE_NAME, path,
@@ -100,7 +101,8 @@ SkeletonFacts check_skeleton(const romface_skeleton_desc& skeleton, const Report
         rest.scale[1] == 0.0f || rest.scale[2] == 0.0f)
       reporter.fail(ROMFACE_ERROR_INVALID_SKELETON, path + ".rest_pose",
                     string_printf("bone \"%s\" has a rest pose that is not finite, not a unit "
-                                  "quaternion or has a zero scale", name));
+                                  "quaternion or has a zero scale",
+                                  name));
   }
   std::vector<uint32_t>& topo = facts.topo;
   topo.reserve(n);
@@ -238,12 +240,13 @@ void bind_terms(const romface_profile& profile, const romface_mapping& mapping,
         if (method == ROMFACE_METHOD_ROM_THESIS) {
           line = make_axis_line(method, r.min, r.rest, r.max, amin, 0.0, amax, 1.0, 0.0, 0.0);
         } else {
-          line = make_axis_line(ROMFACE_METHOD_ROM, r.min, r.rest, r.max, amin, 0.0, amax, 1.0,
-                                0.0, 0.0);
+          line = make_axis_line(ROMFACE_METHOD_ROM, r.min, r.rest, r.max, amin, 0.0, amax, 1.0, 0.0,
+                                0.0);
           if (method == ROMFACE_METHOD_DISPLACEMENT) {
             double slope = double(ch.degrees_per_unit) * kPi / 180.0;
-            if (slope == 0.0) slope = line.slope_above != 0.0f ? double(line.slope_above)
-                                                               : double(line.slope_below);
+            if (slope == 0.0)
+              slope =
+                  line.slope_above != 0.0f ? double(line.slope_above) : double(line.slope_below);
             line.slope_below = line.slope_above = float(slope);
           }
         }
@@ -395,8 +398,8 @@ void plan_solve(const romface_profile& profile, const romface_skeleton_desc& ske
       continue;
     }
     const DrivenBone& d = binding.driven[size_t(binding.driven_of[b])];
-    if (d.drive == DRIVE_POSITION && d.space == LIMITS_LOCAL &&
-        d.saturation == SATURATION_HARD && d.term_count == 1 && !needs_model[b]) {
+    if (d.drive == DRIVE_POSITION && d.space == LIMITS_LOCAL && d.saturation == SATURATION_HARD &&
+        d.term_count == 1 && !needs_model[b]) {
       SimpleDrive sd{};
       sd.bone = b;
       sd.driven = uint32_t(binding.driven_of[b]);
@@ -438,8 +441,7 @@ void bind(const romface_profile* profile, const romface_mapping& mapping,
   facts = check_skeleton(*skeleton, reporter.for_source("skeleton"));
   binding.driven_of.assign(skeleton->bone_count, -1);
   for (uint32_t i = 0; i < mapping.bone_count; ++i)
-    reporter.element(
-        [&] { bind_entry(profile, mapping, i, *skeleton, facts, reporter, binding); });
+    reporter.element([&] { bind_entry(profile, mapping, i, *skeleton, facts, reporter, binding); });
   bind_contacts(mapping, *skeleton, facts, reporter, binding);
 }
 
@@ -463,8 +465,8 @@ T* copy_into(char* block, size_t at, const T* from, size_t count) {
 // that an array added to the rig is visibly laid out, copied and pointed to in one place.
 romface_result pack_rig(const romface_profile& profile, const romface_skeleton_desc& skeleton,
                         const SkeletonFacts& facts, const Binding& binding,
-                        const romface_rig_desc* desc, const std::string& src,
-                        romface_rig** out_rig, romface_error* error) {
+                        const romface_rig_desc* desc, const std::string& src, romface_rig** out_rig,
+                        romface_error* error) {
   const size_t n = skeleton.bone_count;
   const size_t markers = profile.marker_count;
   Layout layout;

@@ -32,20 +32,20 @@ struct DriveTerm {
 };
 
 struct DrivenBone {
-  uint32_t bone;  // skeleton index
-  uint32_t drive; // DRIVE_* bits
-  uint32_t space; // LIMITS_MODEL or LIMITS_LOCAL
+  uint32_t bone;   // skeleton index
+  uint32_t drive;  // DRIVE_* bits
+  uint32_t space;  // LIMITS_MODEL or LIMITS_LOCAL
   uint32_t saturation;
   romface_method method;  // the mapping's (resolved per bone)
   uint32_t term_begin;
   uint32_t term_count;
-  uint8_t source[3];      // capture axis feeding limit axis j
+  uint8_t source[3];  // capture axis feeding limit axis j
   float sign[3];
-  float offset_min[3];    // limit_min - rest value (<= 0)
-  float offset_max[3];    // limit_max - rest value (>= 0)
+  float offset_min[3];  // limit_min - rest value (<= 0)
+  float offset_max[3];  // limit_max - rest value (>= 0)
   float gain[3];
   float soft_knee;
-  float rest_model_t[3];  // the bone's rest position in model space (model limits)
+  float rest_model_t[3];         // the bone's rest position in model space (model limits)
   float parent_rest_inverse[9];  // inverse of the parent's rest model linear (identity: root)
   uint32_t rotation_count;
   float rotation_axis[3][3];
@@ -72,14 +72,14 @@ struct SimpleDrive {
 // A contact constraint bound to the skeleton (MappingContact): resolved after every bone is
 // mapped, in model space, within both bones' limits.
 struct RigContact {
-  uint32_t upper;         // skeleton indices
+  uint32_t upper;  // skeleton indices
   uint32_t lower;
   uint32_t upper_driven;  // indices into DrivenBone
   uint32_t lower_driven;
-  uint32_t axis;          // model axis 0, 1, 2
-  float sign;             // +1 or -1
-  float gap;              // model units, >= 0
-  float weight;           // the upper bone's share of the correction
+  uint32_t axis;  // model axis 0, 1, 2
+  float sign;     // +1 or -1
+  float gap;      // model units, >= 0
+  float weight;   // the upper bone's share of the correction
 };
 
 class Reporter;

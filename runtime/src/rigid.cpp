@@ -26,8 +26,8 @@ void jacobi_eigen(double a[N][N], double v[N][N], double eigenvalues[N]) {
       for (int q = p + 1; q < N; ++q) {
         if (a[p][q] == 0.0) continue;
         const double theta = (a[q][q] - a[p][p]) / (2.0 * a[p][q]);
-        const double t = (theta >= 0.0 ? 1.0 : -1.0) /
-                         (std::fabs(theta) + std::sqrt(theta * theta + 1.0));
+        const double t =
+            (theta >= 0.0 ? 1.0 : -1.0) / (std::fabs(theta) + std::sqrt(theta * theta + 1.0));
         const double c = 1.0 / std::sqrt(t * t + 1.0), s = t * c;
         for (int k = 0; k < N; ++k) {  // columns p, q
           const double akp = a[k][p], akq = a[k][q];
@@ -250,7 +250,6 @@ RigidMatrix rigid_matrix(const romface_rigid& rigid) {
                 {rigid.translation[0], rigid.translation[1], rigid.translation[2]}};
   return r;
 }
-
 
 }  // namespace romface
 

@@ -16,10 +16,10 @@ constexpr uint32_t kMaxFitPoints = 64;
 // Gathers the points to fit: point i is current[i] (3 values read through `get`) against
 // reference + 3*i. Points with a non-finite coordinate are skipped.
 struct FitInput {
-  const float* frame_xyz;        // marker frame (float), indexed by `indices`, or NULL
-  const uint32_t* indices;       // marker indices into frame_xyz (when frame_xyz is set)
-  const double* current_xyz;     // or: plain double points (when frame_xyz is NULL)
-  const double* reference_xyz;   // count * 3
+  const float* frame_xyz;       // marker frame (float), indexed by `indices`, or NULL
+  const uint32_t* indices;      // marker indices into frame_xyz (when frame_xyz is set)
+  const double* current_xyz;    // or: plain double points (when frame_xyz is NULL)
+  const double* reference_xyz;  // count * 3
   size_t count;
 };
 

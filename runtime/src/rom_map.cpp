@@ -1,4 +1,5 @@
-// The ROM map (docs/method.md sections 4.3 and 4.4): rest-anchored (default) and the thesis' formula.
+// The ROM map (docs/method.md sections 4.3 and 4.4): rest-anchored (default) and the thesis'
+// formula.
 #include "rom_map.h"
 
 #include <cmath>
@@ -26,9 +27,8 @@ AxisLine make_axis_line(romface_method method, double marker_min, double marker_
       // p = (m - m_min) / (m_max - m_min); bone = b_rest + (b_max - b_min) * (p - p_bone_rest)
       //     = b_min + (b_max - b_min) * p
       const double slope = safe_slope(bone_max - bone_min, marker_max - marker_min);
-      line.at_pivot = float((slope == 0.0 ? bone_rest
-                                          : bone_min + slope * (marker_rest - marker_min)) -
-                            origin);
+      line.at_pivot = float(
+          (slope == 0.0 ? bone_rest : bone_min + slope * (marker_rest - marker_min)) - origin);
       line.slope_below = line.slope_above = float(slope);
       break;
     }
@@ -53,7 +53,8 @@ AxisLine make_axis_line(romface_method method, double marker_min, double marker_
 extern "C" double romface_rom_map(romface_method method, double marker, double marker_min,
                                   double marker_rest, double marker_max, double bone_min,
                                   double bone_rest, double bone_max) {
-  if (!(bone_min <= bone_max) || !std::isfinite(marker)) return std::isfinite(bone_rest) ? bone_rest : 0.0;
+  if (!(bone_min <= bone_max) || !std::isfinite(marker))
+    return std::isfinite(bone_rest) ? bone_rest : 0.0;
   double value;
   if (method == ROMFACE_METHOD_ROM_THESIS) {
     const double run = marker_max - marker_min;
@@ -61,12 +62,12 @@ extern "C" double romface_rom_map(romface_method method, double marker, double m
   } else {
     if (marker < marker_rest) {
       const double run = marker_rest - marker_min;
-      value = run > 0.0 ? bone_rest + (marker - marker_rest) * (bone_rest - bone_min) / run
-                        : bone_rest;
+      value =
+          run > 0.0 ? bone_rest + (marker - marker_rest) * (bone_rest - bone_min) / run : bone_rest;
     } else {
       const double run = marker_max - marker_rest;
-      value = run > 0.0 ? bone_rest + (marker - marker_rest) * (bone_max - bone_rest) / run
-                        : bone_rest;
+      value =
+          run > 0.0 ? bone_rest + (marker - marker_rest) * (bone_max - bone_rest) / run : bone_rest;
     }
   }
   return value < bone_min ? bone_min : (value > bone_max ? bone_max : value);

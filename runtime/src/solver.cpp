@@ -1,7 +1,7 @@
-// The per-frame solve (docs/method.md sections 4 and 5; the order of steps: 4.1): prepare the frame, hold/ease missing markers, map
-// every driven bone (parent before child), clamp, convert model targets to parent space with the
-// parent's solved transform, smooth. All state lives in the solver's one allocation: no
-// allocation, no locks, no OS calls while solving.
+// The per-frame solve (docs/method.md sections 4 and 5; the order of steps: 4.1): prepare the
+// frame, hold/ease missing markers, map every driven bone (parent before child), clamp, convert
+// model targets to parent space with the parent's solved transform, smooth. All state lives in the
+// solver's one allocation: no allocation, no locks, no OS calls while solving.
 #include <cmath>
 #include <cstring>
 #include <new>
@@ -19,7 +19,7 @@ static_assert(ROMFACE_METHOD_ROM == 1 && ROMFACE_METHOD_ROM_THESIS == 2, "method
 enum MarkerMode : uint8_t {
   MARKER_NEVER_SEEN = 0,  // no valid sample yet: sits at rest
   MARKER_LIVE = 1,
-  MARKER_MISSING = 2,     // holding, then easing to rest
+  MARKER_MISSING = 2,  // holding, then easing to rest
 };
 
 struct MarkerState {
@@ -118,7 +118,7 @@ struct romface_solver {
   // per marker
   romface::MarkerState* markers;
   uint32_t* marker_status;  // ROMFACE_BONE_HELD / _EASING of every marker this frame
-  float* frame;  // prepared frame, marker_count * 3
+  float* frame;             // prepared frame, marker_count * 3
   // per bone
   uint32_t* status;
   uint8_t* changed;      // pose differs from rest (self or an ancestor) this frame
@@ -236,8 +236,9 @@ uint32_t update_markers(romface_solver* s, double time, uint32_t& missing) {
     }
     const double gone = time - st.since;
     const bool holding = gone <= double(hold);
-    const float w = holding ? 0.0f
-                    : (ease > 0.0f ? smoothstep(float((gone - double(hold)) / double(ease))) : 1.0f);
+    const float w =
+        holding ? 0.0f
+                : (ease > 0.0f ? smoothstep(float((gone - double(hold)) / double(ease))) : 1.0f);
     for (int k = 0; k < 3; ++k) {
       const float rest = rig->marker_rest[3 * m + k];
       p[k] = st.out[k] = st.from[k] + (rest - st.from[k]) * w;
@@ -284,14 +285,16 @@ void refine_axis(RefineAxis& r, float v, float rest, float profile_lo, float pro
                        (v < rest && below > 0.0f && rest - v > (1.0f + desc.gate) * below);
   float held = 0.0f;
   if (!outlier && above > 0.0f && v > r.hi) {
-    if (extend_run(r.above, v, time, desc.confirm_seconds, [](float a, float b) { return a > b; }, held) &&
+    if (extend_run(
+            r.above, v, time, desc.confirm_seconds, [](float a, float b) { return a > b; }, held) &&
         held > r.target_hi)
       r.target_hi = held;
   } else {
     r.above.in_run = 0;
   }
   if (!outlier && below > 0.0f && v < r.lo) {
-    if (extend_run(r.below, v, time, desc.confirm_seconds, [](float a, float b) { return a < b; }, held) &&
+    if (extend_run(
+            r.below, v, time, desc.confirm_seconds, [](float a, float b) { return a < b; }, held) &&
         held < r.target_lo)
       r.target_lo = held;
   } else {
@@ -323,8 +326,7 @@ void refine_markers(romface_solver* s, double time, float dt) {
         out[k] = rest + (v - rest) * ((rig->marker_max[i] - rest) / (r.hi - rest));
       else if (v < rest && r.lo < rest)
         out[k] = rest + (v - rest) * ((rest - rig->marker_min[i]) / (rest - r.lo));
-      else
-        out[k] = v;
+      else out[k] = v;
     }
   }
 }
@@ -447,8 +449,7 @@ extern "C" romface_solver_desc romface_default_solver_desc(void) {
 
 extern "C" romface_result romface_solver_create(const romface_rig* rig,
                                                 const romface_solver_desc* desc,
-                                                romface_solver** out_solver,
-                                                romface_error* error) {
+                                                romface_solver** out_solver, romface_error* error) {
   if (out_solver) *out_solver = nullptr;
   if (!rig || !out_solver)
     return fail(error, ROMFACE_ERROR_INVALID_ARGUMENT, "romface_solver_create", "", 0, 0,
@@ -532,8 +533,7 @@ extern "C" void romface_solver_reset(romface_solver* solver) {
   if (solver) reset_state(solver);
 }
 
-extern "C" romface_result romface_solver_set_method(romface_solver* solver,
-                                                    romface_method method) {
+extern "C" romface_result romface_solver_set_method(romface_solver* solver, romface_method method) {
   if (!solver || method < ROMFACE_METHOD_DEFAULT || method >= ROMFACE_METHOD_COUNT_)
     return ROMFACE_ERROR_INVALID_ARGUMENT;
   solver->desc.method = method;
@@ -567,9 +567,10 @@ extern "C" void romface_solver_frame_info(const romface_solver* solver,
   *out_info = solver ? solver->info : romface_frame_info{};
 }
 
-// ---- romface_solve, step by step -----------------------------------------------------------------
-// Every step works in the solver's own arrays: nothing allocates. The steps are static functions
-// of this file, so the compiler inlines them back into one loop.
+// ---- romface_solve, step by step
+// ----------------------------------------------------------------- Every step works in the
+// solver's own arrays: nothing allocates. The steps are static functions of this file, so the
+// compiler inlines them back into one loop.
 namespace romface {
 namespace {
 
@@ -652,8 +653,8 @@ uint32_t drive_values(romface_solver* s, const DrivenBone& d, int32_t driven,
       for (int j = 0; j < 3; ++j)
         offset[j] += term->weight * term->position[slot][j].eval(d.sign[j] * m[d.source[j]]);
     for (uint32_t c = 0; c < d.rotation_count; ++c)
-      angle[c] += term->weight *
-                  term->rotation[slot][c].eval(d.rotation_sign[c] * m[d.rotation_source[c]]);
+      angle[c] +=
+          term->weight * term->rotation[slot][c].eval(d.rotation_sign[c] * m[d.rotation_source[c]]);
   }
   if (d.drive & DRIVE_POSITION) {
     for (int j = 0; j < 3; ++j) {
@@ -674,8 +675,8 @@ uint32_t drive_values(romface_solver* s, const DrivenBone& d, int32_t driven,
   for (uint32_t c = 0; c < d.rotation_count; ++c) {
     const float a = angle[c];
     if (a > d.rotation_max[c] || a < d.rotation_min[c]) status |= ROMFACE_BONE_CLAMPED;
-    angle[c] = a < d.rotation_min[c] ? d.rotation_min[c]
-                                     : (a > d.rotation_max[c] ? d.rotation_max[c] : a);
+    angle[c] =
+        a < d.rotation_min[c] ? d.rotation_min[c] : (a > d.rotation_max[c] ? d.rotation_max[c] : a);
   }
   const romface_smoothing_desc& smoothing = s->desc.smoothing;
   if (smoothing.enabled) {

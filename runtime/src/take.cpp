@@ -34,10 +34,10 @@ struct romface_take {
   size_t frame_count;
   double rate_hz;
   uint32_t flags;
-  char units[4];              // "mm", "cm" or "m"
-  const char* const* names;   // marker_count names
-  const double* times;        // frame_count seconds, non-decreasing
-  const float* markers;       // frame_count * marker_count * 3, frame-major
+  char units[4];             // "mm", "cm" or "m"
+  const char* const* names;  // marker_count names
+  const double* times;       // frame_count seconds, non-decreasing
+  const float* markers;      // frame_count * marker_count * 3, frame-major
 };
 
 namespace romface {
@@ -52,7 +52,7 @@ constexpr size_t kChunkHeaderSize = 8;
 constexpr size_t kChunkAlignment = 8;
 constexpr size_t kInfoSize = 32;  // rate_hz, frame_count, marker_count, take flags, units[8]
 constexpr size_t kUnitsField = 8;
-constexpr size_t kEndSize = 4;    // CRC-32
+constexpr size_t kEndSize = 4;  // CRC-32
 constexpr uint32_t kKnownTakeFlags = ROMFACE_TAKE_CLEANED;
 
 constexpr uint32_t make_tag(const char (&text)[5]) {
@@ -118,8 +118,8 @@ struct TakePlan {
   double rate_hz = 0.0;
   uint32_t flags = 0;
   const char* units = "mm";
-  size_t name_bytes = 0;  // sum of (strlen + 1) over the names
-  size_t value_count = 0; // frame_count * marker_count * 3
+  size_t name_bytes = 0;   // sum of (strlen + 1) over the names
+  size_t value_count = 0;  // frame_count * marker_count * 3
 };
 
 // Allocates and fills a take. `fill(names, chars, times, markers)` copies the payload in.
@@ -277,8 +277,7 @@ class TakeLoader {
       if (tag == kTagEnd) {
         if (payload_size != kEndSize)
           return fail(error, ROMFACE_ERROR_CORRUPT_DATA, source, at_offset(position), 0, 0,
-                      "chunk END holds %zu bytes, expected %zu (a CRC-32)", payload_size,
-                      kEndSize);
+                      "chunk END holds %zu bytes, expected %zu (a CRC-32)", payload_size, kEndSize);
         end_offset = position;
         // The checksum cannot cover its own padding: it must be zero instead.
         const uint8_t* end_padding = bytes + position + kChunkHeaderSize + kEndSize;
@@ -428,7 +427,8 @@ class TakeLoader {
         return fail(error, ROMFACE_ERROR_CORRUPT_DATA, source, at_offset(names_at + cursor), 0, 0,
                     "chunk NAME ends inside name %zu (no NUL terminator); INFO says %u markers", i,
                     marker_count);
-      const std::string_view name(start, static_cast<size_t>(static_cast<const char*>(nul) - start));
+      const std::string_view name(start,
+                                  static_cast<size_t>(static_cast<const char*>(nul) - start));
       if (name.empty())
         return fail(error, ROMFACE_ERROR_INVALID_VALUE, source, at_offset(names_at + cursor), 0, 0,
                     "NAME[%zu] is empty", i);
@@ -478,8 +478,10 @@ class TakeLoader {
             name_ptrs[i] = chars + at;
             at += std::strlen(chars + at) + 1;
           }
-          for (size_t i = 0; i < plan.frame_count; ++i) time_values[i] = read_f64(times.payload + 8 * i);
-          for (size_t i = 0; i < plan.value_count; ++i) marker_values[i] = read_f32(data.payload + 4 * i);
+          for (size_t i = 0; i < plan.frame_count; ++i)
+            time_values[i] = read_f64(times.payload + 8 * i);
+          for (size_t i = 0; i < plan.value_count; ++i)
+            marker_values[i] = read_f32(data.payload + 4 * i);
         },
         out_take, error, source);
   }
@@ -497,8 +499,7 @@ class TakeLoader {
 };
 
 romface_result load_take(const uint8_t* bytes, size_t size, const Allocator& allocator,
-                         const std::string& source, romface_take** out_take,
-                         romface_error* error) {
+                         const std::string& source, romface_take** out_take, romface_error* error) {
   return TakeLoader(bytes, size, source, error).load(allocator, out_take);
 }
 
@@ -677,7 +678,9 @@ bool os_replace(const char* from, const char* to) { return std::rename(from, to)
 // Makes the rename itself durable; best effort (some file systems refuse fsync on folders).
 void os_sync_directory(const std::string& path) {
   const size_t slash = path.find_last_of('/');
-  const std::string folder = slash == std::string::npos ? "." : slash == 0 ? "/" : path.substr(0, slash);
+  const std::string folder = slash == std::string::npos ? "."
+                             : slash == 0               ? "/"
+                                                        : path.substr(0, slash);
   const int fd = ::open(folder.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) return;
   (void)::fsync(fd);
@@ -738,8 +741,8 @@ romface_result save_take_file(const romface_take& take, const char* path, romfac
   }
   if (step) {
     std::remove(temp.c_str());
-    return fail(error, ROMFACE_ERROR_IO, source, "", 0, 0, "%s (temporary file \"%s\"): %s",
-                step, temp.c_str(), std::strerror(why));
+    return fail(error, ROMFACE_ERROR_IO, source, "", 0, 0, "%s (temporary file \"%s\"): %s", step,
+                temp.c_str(), std::strerror(why));
   }
   os_sync_directory(source);
   succeed(error);
@@ -763,12 +766,10 @@ romface_result check_take_desc(const romface_take_desc& desc, const std::string&
     return fail(error, ROMFACE_ERROR_INVALID_ARGUMENT, source, "marker_names", 0, 0,
                 "marker_names is NULL");
   if (!desc.markers)
-    return fail(error, ROMFACE_ERROR_INVALID_ARGUMENT, source, "markers", 0, 0,
-                "markers is NULL");
+    return fail(error, ROMFACE_ERROR_INVALID_ARGUMENT, source, "markers", 0, 0, "markers is NULL");
   if (desc.marker_count > UINT32_MAX)
     return fail(error, ROMFACE_ERROR_INVALID_VALUE, source, "marker_count", 0, 0,
-                "marker_count %zu exceeds the format's limit of %u", desc.marker_count,
-                UINT32_MAX);
+                "marker_count %zu exceeds the format's limit of %u", desc.marker_count, UINT32_MAX);
   if (!std::isfinite(desc.rate_hz))
     return fail(error, ROMFACE_ERROR_NOT_FINITE, source, "rate_hz", 0, 0,
                 "rate_hz is %g, must be finite and > 0", desc.rate_hz);
@@ -782,8 +783,7 @@ romface_result check_take_desc(const romface_take_desc& desc, const std::string&
                 did_you_mean(units, {"mm", "cm", "m"}).c_str());
   if ((desc.flags & ~kKnownTakeFlags) != 0)
     return fail(error, ROMFACE_ERROR_INVALID_VALUE, source, "flags", 0, 0,
-                "flags 0x%08X hold unknown bits 0x%08X", desc.flags,
-                desc.flags & ~kKnownTakeFlags);
+                "flags 0x%08X hold unknown bits 0x%08X", desc.flags, desc.flags & ~kKnownTakeFlags);
   return ROMFACE_OK;
 }
 
@@ -797,7 +797,8 @@ romface_result check_take_names(const romface_take_desc& desc, const std::string
     const char* name = desc.marker_names[i];
     if (!name)
       return fail(error, ROMFACE_ERROR_INVALID_ARGUMENT, source, path, 0, 0, "name is NULL");
-    if (!*name) return fail(error, ROMFACE_ERROR_INVALID_VALUE, source, path, 0, 0, "name is empty");
+    if (!*name)
+      return fail(error, ROMFACE_ERROR_INVALID_VALUE, source, path, 0, 0, "name is empty");
     const auto inserted = seen_names.emplace(name, i);
     if (!inserted.second)
       return fail(error, ROMFACE_ERROR_DUPLICATE_NAME, source, path, 0, 0,
@@ -807,8 +808,8 @@ romface_result check_take_names(const romface_take_desc& desc, const std::string
   if (!mul_size(desc.frame_count, desc.marker_count, plan.value_count) ||
       !mul_size(plan.value_count, 3, plan.value_count) || !fits_format(plan))
     return fail(error, ROMFACE_ERROR_INVALID_VALUE, source, "frame_count", 0, 0,
-                "%zu frames x %zu markers exceed the format's 4 GiB chunk limit",
-                desc.frame_count, desc.marker_count);
+                "%zu frames x %zu markers exceed the format's 4 GiB chunk limit", desc.frame_count,
+                desc.marker_count);
   return ROMFACE_OK;
 }
 
@@ -823,8 +824,8 @@ romface_result check_take_times(const romface_take_desc& desc, const std::string
                     "time is %g, times must be finite", desc.times[i]);
       if (i > 0 && desc.times[i] < desc.times[i - 1])
         return fail(error, ROMFACE_ERROR_INVALID_VALUE, source, path, 0, 0,
-                    "%.9g s is before times[%zu] = %.9g s (times must not decrease)",
-                    desc.times[i], i - 1, desc.times[i - 1]);
+                    "%.9g s is before times[%zu] = %.9g s (times must not decrease)", desc.times[i],
+                    i - 1, desc.times[i - 1]);
     }
   }
   return ROMFACE_OK;
@@ -904,8 +905,9 @@ void sample_marker(const romface_take& take, const SamplePoint& at, size_t marke
     return;
   }
   for (int k = 0; k < 3; ++k)
-    out[k] = static_cast<float>(static_cast<double>(a[k]) +
-                                (static_cast<double>(b[k]) - static_cast<double>(a[k])) * at.weight);
+    out[k] =
+        static_cast<float>(static_cast<double>(a[k]) +
+                           (static_cast<double>(b[k]) - static_cast<double>(a[k])) * at.weight);
 }
 
 }  // namespace
@@ -921,8 +923,8 @@ romface_result romface_take_create(const romface_take_desc* desc, romface_take**
                                    romface_error* error) {
   if (out_take) *out_take = nullptr;
   if (!desc || !out_take)
-    return fail(error, ROMFACE_ERROR_INVALID_ARGUMENT, romface::kDescSource, "", 0, 0,
-                "%s is NULL", !desc ? "desc" : "out_take");
+    return fail(error, ROMFACE_ERROR_INVALID_ARGUMENT, romface::kDescSource, "", 0, 0, "%s is NULL",
+                !desc ? "desc" : "out_take");
   try {
     return romface::create_take(*desc, out_take, error);
   } catch (const std::bad_alloc&) {
@@ -945,8 +947,9 @@ romface_result romface_take_load_memory(const void* data, size_t size,
   try {
     static const uint8_t kEmpty = 0;
     const uint8_t* bytes = data ? static_cast<const uint8_t*>(data) : &kEmpty;
-    return romface::load_take(bytes, size, romface::resolve_allocator(desc ? &desc->allocator : nullptr),
-                              source, out_take, error);
+    return romface::load_take(bytes, size,
+                              romface::resolve_allocator(desc ? &desc->allocator : nullptr), source,
+                              out_take, error);
   } catch (const std::bad_alloc&) {
     return fail(error, ROMFACE_ERROR_OUT_OF_MEMORY, source, "", 0, 0,
                 "out of memory while checking the take");
@@ -965,8 +968,7 @@ romface_result romface_take_load_file(const char* path, const romface_load_desc*
   try {
     std::string contents, why;
     if (!romface::read_file(path, contents, why))
-      return fail(error, ROMFACE_ERROR_IO, path, "", 0, 0, "cannot read the take: %s",
-                  why.c_str());
+      return fail(error, ROMFACE_ERROR_IO, path, "", 0, 0, "cannot read the take: %s", why.c_str());
     romface_load_desc file_desc = desc ? *desc : romface_load_desc{};
     const std::string name = romface::source_name_for_path(path);
     file_desc.source_name = name.c_str();
@@ -996,8 +998,8 @@ romface_result romface_take_save_file(const romface_take* take, const char* path
   }
 }
 
-romface_result romface_take_save_memory(const romface_take* take, void* buffer,
-                                        size_t buffer_size, size_t* out_size) {
+romface_result romface_take_save_memory(const romface_take* take, void* buffer, size_t buffer_size,
+                                        size_t* out_size) {
   if (!take || (!buffer && !out_size)) return ROMFACE_ERROR_INVALID_ARGUMENT;
   const size_t needed = romface::encoded_size(*take);
   if (out_size) *out_size = needed;
@@ -1075,10 +1077,8 @@ romface_result romface_take_sample_remapped(const romface_take* take, double tim
   const float nan = std::numeric_limits<float>::quiet_NaN();
   for (size_t i = 0; i < out_marker_count; ++i) {
     float* out = out_markers + 3 * i;
-    if (remap[i] < 0)
-      out[0] = out[1] = out[2] = nan;
-    else
-      romface::sample_marker(*take, at, static_cast<size_t>(remap[i]), out);
+    if (remap[i] < 0) out[0] = out[1] = out[2] = nan;
+    else romface::sample_marker(*take, at, static_cast<size_t>(remap[i]), out);
   }
   return ROMFACE_OK;
 }

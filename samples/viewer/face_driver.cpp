@@ -69,8 +69,8 @@ void FaceDriver::solve(const float* markers, double time, uint32_t flags) {
     const auto start = std::chrono::steady_clock::now();
     romface_solve(face.solver, &frame, face.poses.data(), face.poses.size());
     const auto end = std::chrono::steady_clock::now();
-    face.solve_nanoseconds =
-        static_cast<double>(std::chrono::duration_cast<std::chrono::nanoseconds>(end - start).count());
+    face.solve_nanoseconds = static_cast<double>(
+        std::chrono::duration_cast<std::chrono::nanoseconds>(end - start).count());
     face.total_solve_nanoseconds += face.solve_nanoseconds;
     ++face.solves;
     const uint32_t* status = romface_solver_bone_status(face.solver);

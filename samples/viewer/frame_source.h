@@ -1,8 +1,8 @@
 // Where marker frames come from. A FrameSource delivers frames in the rig's marker order
 // (romface_rig_marker_name), capture units of the profile, NaN for a missing marker.
-//   TakeSource (take_source.h): a take on disk (TRC, C3D or baked .take), seekable, with a timeline.
-//   LiveSource (live_source.h, on editor_tools/io/stream_receiver.h): frames as they arrive
-//   over UDP; frame_count() is 0 and the host calls poll() once per display frame instead of
+//   TakeSource (take_source.h): a take on disk (TRC, C3D or baked .take), seekable, with a
+//   timeline. LiveSource (live_source.h, on editor_tools/io/stream_receiver.h): frames as they
+//   arrive over UDP; frame_count() is 0 and the host calls poll() once per display frame instead of
 //   seeking (headless renders call wait_for_frame() first), and shows live_status().
 // A new live transport (a NatNet client, say) is one more FrameSource with poll(),
 // wait_for_frame() and live_status(), opened by its own open_*_source() factory that
@@ -41,8 +41,8 @@ struct LiveStatus {
   size_t markers_expected = 0;  // ... of this many (the rig's markers)
   // Since the latest frame arrived; infinity before the first.
   double seconds_since_frame = std::numeric_limits<double>::infinity();
-  bool stale = false;  // the latest frame is too old to solve: the face goes through the
-                       // solver's dropout policy (hold, then ease to rest)
+  bool stale = false;   // the latest frame is too old to solve: the face goes through the
+                        // solver's dropout policy (hold, then ease to rest)
   std::string details;  // transport counters for experts, one line ("" if none): UDP's
                         // "received 1300 accepted 1240 dup 2 reord 1 lost 5 bad 0/0/0/0"
 };
@@ -85,9 +85,9 @@ class FrameSource {
 // For the live sources: "stalled 1.2 s: the face holds, then eases to rest".
 std::string stalled_message(double seconds_since_frame);
 
-// For the live sources' wait_for_frame: calls `poll()` (1: a new frame is there, -1: none will come,
-// 0: not yet) until it says 1 or -1 or `timeout_seconds` pass, calling `wait(remaining_seconds)` to
-// block for input in between.
+// For the live sources' wait_for_frame: calls `poll()` (1: a new frame is there, -1: none will
+// come, 0: not yet) until it says 1 or -1 or `timeout_seconds` pass, calling
+// `wait(remaining_seconds)` to block for input in between.
 template <typename Poll, typename Wait>
 bool wait_for_new_frame(double timeout_seconds, Poll poll, Wait wait) {
   using Clock = std::chrono::steady_clock;

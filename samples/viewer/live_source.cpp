@@ -54,9 +54,8 @@ class LiveSource final : public FrameSource {
     // Unknown units: the profile's (no scaling).
     const std::optional<double> stream_metres =
         romface::tools::metres_per_unit(receiver_.stream_units());
-    const float scale = stream_metres
-                            ? static_cast<float>(*stream_metres / profile_metres_per_unit_)
-                            : 1.0f;
+    const float scale =
+        stream_metres ? static_cast<float>(*stream_metres / profile_metres_per_unit_) : 1.0f;
     for (size_t value = 0; value < marker_count_ * 3; ++value)
       markers[value] = latest ? latest[value] * scale : NAN;
     delivered_sequence_ = receiver_.has_frame() ? receiver_.latest().sequence : 0;
@@ -68,7 +67,8 @@ class LiveSource final : public FrameSource {
         timeout_seconds,
         [this] {
           receiver_.poll();
-          return receiver_.has_frame() && receiver_.latest().sequence != delivered_sequence_ ? 1 : 0;
+          return receiver_.has_frame() && receiver_.latest().sequence != delivered_sequence_ ? 1
+                                                                                             : 0;
         },
         [this](double remaining) { receiver_.wait_readable(remaining); });
   }
@@ -91,9 +91,9 @@ class LiveSource final : public FrameSource {
     status.seconds_since_frame = receiver_.seconds_since_frame(now);
     status.stale = receiver_.has_frame() && receiver_.is_stale(now);
     status.details = "received " + count(counters.received) + " accepted " +
-                     count(counters.accepted) + " dup " + count(counters.duplicates) +
-                     " reord " + count(counters.reordered) + " lost " + count(counters.dropped) +
-                     " bad " + count(counters.malformed) + "/" + count(counters.truncated) + "/" +
+                     count(counters.accepted) + " dup " + count(counters.duplicates) + " reord " +
+                     count(counters.reordered) + " lost " + count(counters.dropped) + " bad " +
+                     count(counters.malformed) + "/" + count(counters.truncated) + "/" +
                      count(counters.bad_crc) + "/" + count(counters.wrong_session) +
                      " (malformed/truncated/CRC/session)";
     status.message = message(status, counters);

@@ -1,7 +1,7 @@
-// Live marker frames over UDP (romface stream) or NatNet (Motive) as a FrameSource, on the editor tools' StreamReceiver
-// (docs/stream.md). It has no timeline: the host polls it once per display frame and solves
-// at its own clock; a stalled stream delivers all-NaN frames, so the solver's dropout policy
-// (hold, then ease to rest) applies.
+// Live marker frames over UDP (romface stream) or NatNet (Motive) as a FrameSource, on the editor
+// tools' StreamReceiver (docs/stream.md). It has no timeline: the host polls it once per display
+// frame and solves at its own clock; a stalled stream delivers all-NaN frames, so the solver's
+// dropout policy (hold, then ease to rest) applies.
 #pragma once
 
 #include <memory>
@@ -26,7 +26,8 @@ struct NatNetSourceOptions {
   std::string local;            // local interface IPv4, "" = automatic
   std::string multicast_group;  // "" = unicast
 };
-std::unique_ptr<FrameSource> open_natnet_source(const NatNetSourceOptions& options, const romface_rig* rig,
+std::unique_ptr<FrameSource> open_natnet_source(const NatNetSourceOptions& options,
+                                                const romface_rig* rig,
                                                 double profile_metres_per_unit, std::string& error);
 
 }  // namespace romface_viewer

@@ -56,8 +56,8 @@ bool apply_test_pose(const GltfModel& model, const std::vector<TestPoseRotation>
       return false;
     }
     LocalTransform& local = pose[static_cast<size_t>(joint)];
-    local.rotation = local.rotation * glm::angleAxis(glm::radians(rotation.degrees),
-                                                     glm::vec3(1.0f, 0.0f, 0.0f));
+    local.rotation = local.rotation *
+                     glm::angleAxis(glm::radians(rotation.degrees), glm::vec3(1.0f, 0.0f, 0.0f));
   }
   return true;
 }
@@ -147,8 +147,7 @@ struct Viewer {
       std::printf("romface_viewer: left face: %s, right face: %s\n",
                   method_label(host->driver().face(0).method),
                   method_label(host->driver().face(1).method));
-    else
-      std::printf("romface_viewer: method %s\n", method_label(host->driver().face(0).method));
+    else std::printf("romface_viewer: method %s\n", method_label(host->driver().face(0).method));
     std::fflush(stdout);  // a live source's address (with port 0: its port) for whoever waits
   }
 
@@ -187,7 +186,8 @@ int live_timeout(const Viewer& viewer, int images_written) {
   LiveStatus status;
   viewer.host->live_status(status);
   char seconds[32];
-  std::snprintf(seconds, sizeof seconds, "%g s", static_cast<double>(viewer.options->live_timeout_seconds));
+  std::snprintf(seconds, sizeof seconds, "%g s",
+                static_cast<double>(viewer.options->live_timeout_seconds));
   if (!status.has_frame)
     return fail("no live frame arrived within " + std::string(seconds) + " on " + status.transport +
                 (status.message.empty() ? std::string() : ": " + status.message));
@@ -231,10 +231,11 @@ int run_headless_live(Viewer& viewer, OffscreenTarget& target) {
     const double latency = milliseconds_since_frame(host);
     if (!viewer.update_scene(0.0f, error)) return fail(error);
     if (!render_to_png(viewer, target, options.screenshot_path, error)) return fail(error);
-    std::printf("romface_viewer: wrote %s (%dx%d, %d MSAA samples, stream frame %llu, solved %.2f ms "
-                "after it arrived)\n",
-                options.screenshot_path.c_str(), options.width, options.height, target.samples(),
-                stream_frame(host), latency);
+    std::printf(
+        "romface_viewer: wrote %s (%dx%d, %d MSAA samples, stream frame %llu, solved %.2f ms "
+        "after it arrived)\n",
+        options.screenshot_path.c_str(), options.width, options.height, target.samples(),
+        stream_frame(host), latency);
     viewer.print_solve_times();
     return 0;
   }
@@ -256,12 +257,13 @@ int run_headless_live(Viewer& viewer, OffscreenTarget& target) {
   }
   LiveStatus status;
   host.live_status(status);
-  std::printf("romface_viewer: wrote %d frames (%dx%d) to %s; %llu stream frames arrived, %llu "
-              "lost in transit; solved on average %.2f ms (at most %.2f ms) after arrival\n",
-              options.frame_count, options.width, options.height, options.out_dir.c_str(),
-              static_cast<unsigned long long>(status.frames),
-              static_cast<unsigned long long>(status.dropped), latency_sum / options.frame_count,
-              latency_max);
+  std::printf(
+      "romface_viewer: wrote %d frames (%dx%d) to %s; %llu stream frames arrived, %llu "
+      "lost in transit; solved on average %.2f ms (at most %.2f ms) after arrival\n",
+      options.frame_count, options.width, options.height, options.out_dir.c_str(),
+      static_cast<unsigned long long>(status.frames),
+      static_cast<unsigned long long>(status.dropped), latency_sum / options.frame_count,
+      latency_max);
   viewer.print_solve_times();
   return 0;
 }
@@ -278,7 +280,8 @@ int run_headless(Viewer& viewer) {
     std::error_code filesystem_error;
     std::filesystem::create_directories(options.out_dir, filesystem_error);
     if (filesystem_error)
-      return fail(options.out_dir + ": cannot create the folder (" + filesystem_error.message() + ")");
+      return fail(options.out_dir + ": cannot create the folder (" + filesystem_error.message() +
+                  ")");
   }
   if (viewer.host && viewer.host->live()) return run_headless_live(viewer, target);
   if (options.frame_count == 0) {
@@ -300,7 +303,7 @@ int run_headless(Viewer& viewer) {
   viewer.update_scene(0.0f, error);
   viewer.frame_camera(options.width, options.height);
   for (int index = 0; index < options.frame_count; ++index) {
-    double time = options.fps > 0.0f ? index / static_cast<double>(options.fps)
+    double time = options.fps > 0.0f        ? index / static_cast<double>(options.fps)
                   : options.frame_count > 1 ? duration * index / (options.frame_count - 1)
                                             : 0.0;
     host.show_time(std::min(time, duration));
@@ -311,8 +314,8 @@ int run_headless(Viewer& viewer) {
     if (!render_to_png(viewer, target, path, error)) return fail(error);
     std::printf("%s\n", path.c_str());
   }
-  std::printf("romface_viewer: wrote %d frames (%dx%d) to %s\n", options.frame_count,
-              options.width, options.height, options.out_dir.c_str());
+  std::printf("romface_viewer: wrote %d frames (%dx%d) to %s\n", options.frame_count, options.width,
+              options.height, options.out_dir.c_str());
   viewer.print_solve_times();
   return 0;
 }
@@ -450,7 +453,8 @@ int run_interactive(GLFWwindow* window, Viewer& viewer) {
     // The faces go right of the panel; window and framebuffer pixels differ on HiDPI screens.
     const float pixels_per_point =
         window_width > 0 ? static_cast<float>(width) / static_cast<float>(window_width) : 1.0f;
-    const float panel_points = std::min(kPanelWidth + 16.0f, 0.5f * static_cast<float>(window_width));
+    const float panel_points =
+        std::min(kPanelWidth + 16.0f, 0.5f * static_cast<float>(window_width));
     const int scene_left = static_cast<int>(panel_points * pixels_per_point);
     if (first || viewer.ui.reframe || scene_left != last_scene_left) {
       viewer.frame_camera(std::max(width - scene_left, 1), std::max(height, 1));
@@ -507,9 +511,9 @@ int run(const ViewerOptions& options) {
   glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
   glfwWindowHint(GLFW_VISIBLE, headless ? GLFW_FALSE : GLFW_TRUE);
   glfwWindowHint(GLFW_SAMPLES, headless ? 0 : 4);
-  GLFWwindow* window = glfwCreateWindow(headless ? 64 : options.width,
-                                        headless ? 64 : options.height,
-                                        "romface viewer", nullptr, nullptr);
+  GLFWwindow* window =
+      glfwCreateWindow(headless ? 64 : options.width, headless ? 64 : options.height,
+                       "romface viewer", nullptr, nullptr);
   if (!window) {
     glfwTerminate();
     return fail("cannot create an OpenGL 3.3 core window");
@@ -518,9 +522,9 @@ int run(const ViewerOptions& options) {
 
   int result = 1;
   if (epoxy_gl_version() < 33) {
-    result = fail("OpenGL 3.3 is required, the context has " +
-                  std::to_string(epoxy_gl_version() / 10) + "." +
-                  std::to_string(epoxy_gl_version() % 10));
+    result =
+        fail("OpenGL 3.3 is required, the context has " + std::to_string(epoxy_gl_version() / 10) +
+             "." + std::to_string(epoxy_gl_version() % 10));
   } else if (!viewer.scene.create_gl(error)) {
     result = fail(error);
   } else {

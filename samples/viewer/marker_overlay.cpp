@@ -23,26 +23,40 @@ MarkerRegion marker_region(const std::string& name) {
 
 const char* marker_region_name(MarkerRegion region) {
   switch (region) {
-    case MarkerRegion::brow: return "brow";
-    case MarkerRegion::eye: return "eye";
-    case MarkerRegion::nose: return "nose";
-    case MarkerRegion::cheek: return "cheek";
-    case MarkerRegion::mouth: return "mouth";
-    case MarkerRegion::jaw: return "chin/jaw";
-    case MarkerRegion::other: return "other";
+    case MarkerRegion::brow:
+      return "brow";
+    case MarkerRegion::eye:
+      return "eye";
+    case MarkerRegion::nose:
+      return "nose";
+    case MarkerRegion::cheek:
+      return "cheek";
+    case MarkerRegion::mouth:
+      return "mouth";
+    case MarkerRegion::jaw:
+      return "chin/jaw";
+    case MarkerRegion::other:
+      return "other";
   }
   return "other";
 }
 
 glm::vec3 marker_region_colour(MarkerRegion region) {
   switch (region) {
-    case MarkerRegion::brow: return {1.00f, 0.80f, 0.10f};   // yellow
-    case MarkerRegion::eye: return {0.20f, 0.85f, 1.00f};    // cyan
-    case MarkerRegion::nose: return {0.30f, 1.00f, 0.35f};   // green
-    case MarkerRegion::cheek: return {1.00f, 0.50f, 0.10f};  // orange
-    case MarkerRegion::mouth: return {1.00f, 0.20f, 0.30f};  // red
-    case MarkerRegion::jaw: return {0.70f, 0.40f, 1.00f};    // violet
-    case MarkerRegion::other: return {0.85f, 0.85f, 0.85f};  // light grey
+    case MarkerRegion::brow:
+      return {1.00f, 0.80f, 0.10f};  // yellow
+    case MarkerRegion::eye:
+      return {0.20f, 0.85f, 1.00f};  // cyan
+    case MarkerRegion::nose:
+      return {0.30f, 1.00f, 0.35f};  // green
+    case MarkerRegion::cheek:
+      return {1.00f, 0.50f, 0.10f};  // orange
+    case MarkerRegion::mouth:
+      return {1.00f, 0.20f, 0.30f};  // red
+    case MarkerRegion::jaw:
+      return {0.70f, 0.40f, 1.00f};  // violet
+    case MarkerRegion::other:
+      return {0.85f, 0.85f, 0.85f};  // light grey
   }
   return {1.0f, 1.0f, 1.0f};
 }
@@ -67,9 +81,9 @@ OverlayPlacement fit_overlay(const float* rest, size_t count, const glm::vec3& h
   placement.capture_centre = 0.5f * (low + high);
   const glm::vec3 half = 0.5f * placement.scale * (high - low);
   // Left of the head with a gap of a tenth of its width; centred on the upper face.
-  placement.model_centre = glm::vec3(head_min.x - 0.1f * head_size.x - half.x,
-                                     head_min.y + 0.55f * head_size.y,
-                                     head_min.z + 0.5f * head_size.z);
+  placement.model_centre =
+      glm::vec3(head_min.x - 0.1f * head_size.x - half.x, head_min.y + 0.55f * head_size.y,
+                head_min.z + 0.5f * head_size.z);
   const glm::vec3 margin = 0.15f * glm::max(half, glm::vec3(1e-6f));
   placement.model_min = placement.model_centre - half - margin;
   placement.model_max = placement.model_centre + half + margin;

@@ -21,8 +21,8 @@ std::string count(uint64_t value) { return std::to_string(static_cast<unsigned l
 
 class NatNetSource final : public FrameSource {
  public:
-  bool open(const NatNetSourceOptions& options, const romface_rig* rig, double profile_metres_per_unit,
-            std::string& error) {
+  bool open(const NatNetSourceOptions& options, const romface_rig* rig,
+            double profile_metres_per_unit, std::string& error) {
     romface::tools::NatNetClientOptions client_options;
     client_options.server = options.address;
     client_options.marker_set = options.marker_set;
@@ -42,7 +42,9 @@ class NatNetSource final : public FrameSource {
     return true;
   }
 
-  std::string description() const override { return "live NatNet stream from " + client_.server_address(); }
+  std::string description() const override {
+    return "live NatNet stream from " + client_.server_address();
+  }
   uint32_t frame_flags() const override { return ROMFACE_FRAME_RAW; }
   size_t marker_count() const override { return marker_count_; }
   size_t frame_count() const override { return 0; }
@@ -55,7 +57,8 @@ class NatNetSource final : public FrameSource {
     client_.poll(now);
     time = std::chrono::duration<double>(now - start_).count();
     const float* latest = client_.markers_for_solve(now);
-    for (size_t value = 0; value < marker_count_ * 3; ++value) markers[value] = latest ? latest[value] : NAN;
+    for (size_t value = 0; value < marker_count_ * 3; ++value)
+      markers[value] = latest ? latest[value] : NAN;
     delivered_sequence_ = client_.has_frame() ? client_.latest().sequence : 0;
     return true;
   }
@@ -76,26 +79,30 @@ class NatNetSource final : public FrameSource {
     const Clock::time_point now = Clock::now();
     const romface::tools::NatNetCounters& c = client_.counters();
     status = LiveStatus();
-    status.transport = "natnet " + client_.server_address() + (client_.multicast() ? " (multicast)" : "");
+    status.transport =
+        "natnet " + client_.server_address() + (client_.multicast() ? " (multicast)" : "");
     status.server = client_.server_description();
     status.marker_set = client_.marker_set_name();
     status.connected = client_.state() == NatNetState::streaming;
     status.rate_hz = client_.frame_rate_hz();
     status.has_frame = client_.has_frame();
-    status.last_frame_number = client_.has_frame() ? uint64_t(int64_t(client_.latest().frame_number)) : 0;
+    status.last_frame_number =
+        client_.has_frame() ? uint64_t(int64_t(client_.latest().frame_number)) : 0;
     status.frames = c.frames;
     status.dropped = c.dropped;
     status.occluded = client_.has_frame() ? client_.latest().occluded : 0;
     status.occluded_total = c.occluded;
-    status.markers_matched = client_.state() == NatNetState::streaming ? client_.matched_marker_count() : 0;
+    status.markers_matched =
+        client_.state() == NatNetState::streaming ? client_.matched_marker_count() : 0;
     status.markers_expected = marker_count_;
     status.seconds_since_frame = client_.seconds_since_frame(now);
     status.stale = client_.has_frame() && client_.is_stale(now);
     status.details = "received " + count(c.received) + " frames " + count(c.frames) + " dup " +
-                     count(c.duplicates) + " reord " + count(c.reordered) + " lost " + count(c.dropped) +
-                     " restarts " + count(c.restarts) + " bad " + count(c.malformed) + "/" +
-                     count(c.truncated) + "/" + count(c.unknown) + "/" + count(c.foreign) +
-                     " (malformed/truncated/unknown/foreign) models read " + count(c.model_reads);
+                     count(c.duplicates) + " reord " + count(c.reordered) + " lost " +
+                     count(c.dropped) + " restarts " + count(c.restarts) + " bad " +
+                     count(c.malformed) + "/" + count(c.truncated) + "/" + count(c.unknown) + "/" +
+                     count(c.foreign) + " (malformed/truncated/unknown/foreign) models read " +
+                     count(c.model_reads);
     status.message = message(status);
     return true;
   }
@@ -119,8 +126,10 @@ class NatNetSource final : public FrameSource {
 
 }  // namespace
 
-std::unique_ptr<FrameSource> open_natnet_source(const NatNetSourceOptions& options, const romface_rig* rig,
-                                                double profile_metres_per_unit, std::string& error) {
+std::unique_ptr<FrameSource> open_natnet_source(const NatNetSourceOptions& options,
+                                                const romface_rig* rig,
+                                                double profile_metres_per_unit,
+                                                std::string& error) {
   auto source = std::make_unique<NatNetSource>();
   if (!source->open(options, rig, profile_metres_per_unit, error)) return nullptr;
   return source;

@@ -18,8 +18,7 @@ bool OffscreenTarget::create(int width, int height, int samples, std::string& er
   glBindRenderbuffer(GL_RENDERBUFFER, renderbuffers_[0]);
   glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples_, GL_RGBA8, width, height);
   glBindRenderbuffer(GL_RENDERBUFFER, renderbuffers_[1]);
-  glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples_, GL_DEPTH_COMPONENT24, width,
-                                   height);
+  glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples_, GL_DEPTH_COMPONENT24, width, height);
   glBindRenderbuffer(GL_RENDERBUFFER, renderbuffers_[2]);
   glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, width, height);
   glBindRenderbuffer(GL_RENDERBUFFER, 0);
@@ -60,8 +59,7 @@ void OffscreenTarget::bind() const { glBindFramebuffer(GL_FRAMEBUFFER, draw_fram
 void OffscreenTarget::read_rgba(std::vector<unsigned char>& pixels) const {
   glBindFramebuffer(GL_READ_FRAMEBUFFER, draw_framebuffer_);
   glBindFramebuffer(GL_DRAW_FRAMEBUFFER, resolve_framebuffer_);
-  glBlitFramebuffer(0, 0, width_, height_, 0, 0, width_, height_, GL_COLOR_BUFFER_BIT,
-                    GL_NEAREST);
+  glBlitFramebuffer(0, 0, width_, height_, 0, 0, width_, height_, GL_COLOR_BUFFER_BIT, GL_NEAREST);
   glBindFramebuffer(GL_READ_FRAMEBUFFER, resolve_framebuffer_);
   const size_t row_bytes = static_cast<size_t>(width_) * 4;
   pixels.resize(row_bytes * static_cast<size_t>(height_));

@@ -16,8 +16,8 @@ void OrbitCamera::frame(const glm::vec3& bounds_min, const glm::vec3& bounds_max
   const float tan_horizontal = tan_vertical * std::max(aspect, 1e-3f);
   const float half_width = std::max(half_size.x, half_size.z);
   const float margin = 1.15f;
-  distance_ = margin * std::max(half_size.y / tan_vertical, half_width / tan_horizontal) +
-              half_width;
+  distance_ =
+      margin * std::max(half_size.y / tan_vertical, half_width / tan_horizontal) + half_width;
 }
 
 void OrbitCamera::set_angles(float yaw_degrees, float pitch_degrees) {
@@ -30,8 +30,7 @@ void OrbitCamera::orbit(float delta_yaw_degrees, float delta_pitch_degrees) {
 }
 
 void OrbitCamera::zoom(float wheel_steps) {
-  distance_ = std::clamp(distance_ * std::pow(0.9f, wheel_steps), radius_ * 0.2f,
-                         radius_ * 50.0f);
+  distance_ = std::clamp(distance_ * std::pow(0.9f, wheel_steps), radius_ * 0.2f, radius_ * 50.0f);
 }
 
 glm::vec3 OrbitCamera::eye() const {

@@ -16,7 +16,7 @@ class OrbitCamera {
 
   void set_angles(float yaw_degrees, float pitch_degrees);
   void orbit(float delta_yaw_degrees, float delta_pitch_degrees);  // pitch clamped to +-89
-  void zoom(float wheel_steps);  // positive steps move closer
+  void zoom(float wheel_steps);                                    // positive steps move closer
 
   glm::vec3 eye() const;
   glm::mat4 view() const;

@@ -84,8 +84,8 @@ void Renderer::destroy() {
 
 void Renderer::clear(int width, int height) {
   glViewport(0, 0, width, height);
-  glClearColor(kBackgroundRgb[0] / 255.0f, kBackgroundRgb[1] / 255.0f,
-               kBackgroundRgb[2] / 255.0f, 1.0f);
+  glClearColor(kBackgroundRgb[0] / 255.0f, kBackgroundRgb[1] / 255.0f, kBackgroundRgb[2] / 255.0f,
+               1.0f);
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
 }
 

@@ -10,8 +10,8 @@ bool RuntimeHost::open(const ViewerOptions& options, std::string& warning, std::
   romface_method compare = method_from_option(options.compare_method);
   if (options.compare_method.empty())
     compare = method == ROMFACE_METHOD_ROM_THESIS ? ROMFACE_METHOD_ROM : ROMFACE_METHOD_ROM_THESIS;
-  if (!driver_.create(options.profile_path, options.mapping_path, skeleton_.desc(), method,
-                      compare, error, options.refine))
+  if (!driver_.create(options.profile_path, options.mapping_path, skeleton_.desc(), method, compare,
+                      error, options.refine))
     return false;
   const double metres_per_unit = romface_profile_metres_per_unit(driver_.profile());
   if (options.live()) {
@@ -31,8 +31,8 @@ bool RuntimeHost::open(const ViewerOptions& options, std::string& warning, std::
   } else {
     romface::tools::TakeReadOptions read_options;
     read_options.subject = options.subject;
-    read_options.rate_from =
-        options.rate_from == "time" ? romface::tools::RateSource::time : romface::tools::RateSource::header;
+    read_options.rate_from = options.rate_from == "time" ? romface::tools::RateSource::time
+                                                         : romface::tools::RateSource::header;
     read_options.origin_is_missing = !options.keep_origin;
     source_ = open_take_source(options.take_path, driver_.rig(), metres_per_unit, warning, error,
                                read_options);

@@ -40,7 +40,9 @@ class RuntimeHost {
   void update(double wall_seconds);
   // Live: blocks until a frame newer than the last solved one has arrived (true) or
   // `timeout_seconds` passed (false); update() then solves it. Headless renders wait with it.
-  bool wait_for_live_frame(double timeout_seconds) { return source_->wait_for_frame(timeout_seconds); }
+  bool wait_for_live_frame(double timeout_seconds) {
+    return source_->wait_for_frame(timeout_seconds);
+  }
   // Live: the source's status (false for takes).
   bool live_status(LiveStatus& status) const { return source_->live_status(status); }
   // Takes: solves up to the frame shown at `time` (headless renders).

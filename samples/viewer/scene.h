@@ -42,8 +42,8 @@ class Scene {
   void set_overlay_placement(const OverlayPlacement& placement) { placement_ = placement; }
   const OverlayPlacement& overlay_placement() const { return placement_; }
   // markers/rest: count * 3 floats (capture units, NaN = missing); names give the colours.
-  void set_overlay(bool visible, const std::vector<float>& markers,
-                   const std::vector<float>& rest, const std::vector<MarkerRegion>& regions);
+  void set_overlay(bool visible, const std::vector<float>& markers, const std::vector<float>& rest,
+                   const std::vector<MarkerRegion>& regions);
 
   // Model-space offset of face `face` (face 0 at the origin, face 1 a head width to its right).
   glm::vec3 face_offset(size_t face) const;

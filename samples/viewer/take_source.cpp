@@ -34,7 +34,8 @@ std::string missing_markers_note(const std::string& path, const romface_rig* rig
   size_t missing = 0;
   for (size_t marker = 0; marker < remap.size(); ++marker) {
     if (remap[marker] >= 0) continue;
-    if (missing < 8) names += std::string(missing ? ", " : "") + romface_rig_marker_name(rig, marker);
+    if (missing < 8)
+      names += std::string(missing ? ", " : "") + romface_rig_marker_name(rig, marker);
     ++missing;
   }
   if (missing == 0) return std::string();
@@ -70,8 +71,8 @@ class RawTakeSource final : public FrameSource {
     }
     if (found == 0) {
       error = path + ": none of the profile's " + std::to_string(remap_.size()) +
-              " markers is in the take (first profile marker \"" +
-              romface_rig_marker_name(rig, 0) + "\")";
+              " markers is in the take (first profile marker \"" + romface_rig_marker_name(rig, 0) +
+              "\")";
       return false;
     }
     warning = missing_markers_note(path, rig, remap_);
@@ -84,8 +85,7 @@ class RawTakeSource final : public FrameSource {
 
   std::string description() const override {
     return name_ + " (" + romface::tools::format_name(take_.format) + ", raw, " +
-           std::to_string(frame_count()) + " frames at " +
-           format_rate(rate_hz_) + ")";
+           std::to_string(frame_count()) + " frames at " + format_rate(rate_hz_) + ")";
   }
   uint32_t frame_flags() const override { return ROMFACE_FRAME_RAW; }
   size_t marker_count() const override { return remap_.size(); }
@@ -133,8 +133,8 @@ class BakedTakeSource final : public FrameSource {
     remap_.assign(romface_rig_marker_count(rig), -1);
     if (romface_take_bind_rig(take_, rig, remap_.data()) == 0) {
       error = path + ": none of the profile's " + std::to_string(remap_.size()) +
-              " markers is in the take (first profile marker \"" +
-              romface_rig_marker_name(rig, 0) + "\")";
+              " markers is in the take (first profile marker \"" + romface_rig_marker_name(rig, 0) +
+              "\")";
       return false;
     }
     warning = missing_markers_note(path, rig, remap_);
@@ -179,8 +179,8 @@ class BakedTakeSource final : public FrameSource {
 }  // namespace
 
 std::unique_ptr<FrameSource> open_take_source(const std::string& path, const romface_rig* rig,
-                                              double profile_metres_per_unit,
-                                              std::string& warning, std::string& error,
+                                              double profile_metres_per_unit, std::string& warning,
+                                              std::string& error,
                                               const romface::tools::TakeReadOptions& read_options) {
   warning.clear();
   if (ends_with(path, ".take")) {
@@ -189,7 +189,8 @@ std::unique_ptr<FrameSource> open_take_source(const std::string& path, const rom
     return source;
   }
   auto source = std::make_unique<RawTakeSource>();
-  if (!source->open(path, rig, profile_metres_per_unit, read_options, warning, error)) return nullptr;
+  if (!source->open(path, rig, profile_metres_per_unit, read_options, warning, error))
+    return nullptr;
   return source;
 }
 

@@ -38,8 +38,7 @@ bool check_combinations(const ViewerOptions& options, std::string& error) {
   const bool runtime_option = !options.profile_path.empty() || !options.mapping_path.empty();
   const std::string live = options.live_option();
   if (runtime_option || options.hosts_runtime()) {
-    if (options.profile_path.empty() || options.mapping_path.empty() ||
-        !options.hosts_runtime()) {
+    if (options.profile_path.empty() || options.mapping_path.empty() || !options.hosts_runtime()) {
       error = "--profile, --mapping and --take (or --listen or --natnet) go together";
       return false;
     }
@@ -56,9 +55,10 @@ bool check_combinations(const ViewerOptions& options, std::string& error) {
       return false;
     }
   }
-  if ((!options.marker_set.empty() || !options.natnet_local.empty() || !options.natnet_multicast.empty()) &&
+  if ((!options.marker_set.empty() || !options.natnet_local.empty() ||
+       !options.natnet_multicast.empty()) &&
       options.natnet_address.empty()) {
-    error = !options.marker_set.empty() ? "--marker-set needs --natnet"
+    error = !options.marker_set.empty()     ? "--marker-set needs --natnet"
             : !options.natnet_local.empty() ? "--local needs --natnet"
                                             : "--multicast needs --natnet";
     return false;
@@ -93,8 +93,9 @@ bool check_combinations(const ViewerOptions& options, std::string& error) {
   }
   if (options.live_timeout_given &&
       !(options.live() && (options.headless() || !options.ui_screenshot_path.empty()))) {
-    error = "--live-timeout is for live renders (--listen or --natnet with --frames, --screenshot or "
-            "--ui-screenshot)";
+    error =
+        "--live-timeout is for live renders (--listen or --natnet with --frames, --screenshot or "
+        "--ui-screenshot)";
     return false;
   }
   return true;
@@ -130,7 +131,8 @@ Parsed parse_render_option(Args& a, ViewerOptions& options, std::string& error) 
   int& index = a.index;
   if (argument == "--screenshot" || argument == "--ui-screenshot") {
     if (!a.has_value()) return value_missing(a, error);
-    (argument == "--screenshot" ? options.screenshot_path : options.ui_screenshot_path) = argv[++index];
+    (argument == "--screenshot" ? options.screenshot_path : options.ui_screenshot_path) =
+        argv[++index];
   } else if (argument == "--width" || argument == "--height") {
     if (!a.has_value()) return value_missing(a, error);
     int& target = argument == "--width" ? options.width : options.height;
@@ -157,7 +159,8 @@ Parsed parse_render_option(Args& a, ViewerOptions& options, std::string& error) 
   } else if (argument == "--frames") {
     if (!a.has_value()) return value_missing(a, error);
     if (!parse_int(argv[++index], 1, 100000, options.frame_count))
-      return fail(argument + ": \"" + argv[index] + "\" is not a frame count from 1 to 100000", error);
+      return fail(argument + ": \"" + argv[index] + "\" is not a frame count from 1 to 100000",
+                  error);
   } else {
     return Parsed::not_mine;
   }
@@ -168,7 +171,8 @@ Parsed parse_render_option(Args& a, ViewerOptions& options, std::string& error) 
 Parsed parse_test_pose(const std::string& spec, ViewerOptions& options, std::string& error) {
   const size_t equals = spec.find('=');
   TestPoseRotation rotation;
-  if (equals == std::string::npos || equals == 0 || !parse_float(spec.c_str() + equals + 1, rotation.degrees))
+  if (equals == std::string::npos || equals == 0 ||
+      !parse_float(spec.c_str() + equals + 1, rotation.degrees))
     return fail("--test-pose: \"" + spec + "\" is not JOINT=DEGREES (e.g. jaw=15)", error);
   rotation.joint = spec.substr(0, equals);
   options.test_pose.push_back(rotation);
@@ -202,14 +206,16 @@ Parsed parse_input_option(Args& a, ViewerOptions& options, std::string& error) {
     const std::string name = argv[++index];
     if (!is_method_name(name, argument == "--method"))
       return fail(argument + ": \"" + name + "\" is not a method (" +
-                      (argument == "--method" ? "default, " : "") + "rom, rom_thesis, displacement, direct)",
+                      (argument == "--method" ? "default, " : "") +
+                      "rom, rom_thesis, displacement, direct)",
                   error);
     (argument == "--method" ? options.method : options.compare_method) = name;
   } else if (argument == "--live-timeout") {
     if (!a.has_value()) return value_missing(a, error);
-    if (!parse_float(argv[++index], options.live_timeout_seconds) || options.live_timeout_seconds <= 0.0f ||
-        options.live_timeout_seconds > 3600.0f)
-      return fail(argument + ": \"" + argv[index] + "\" is not a number of seconds in (0, 3600]", error);
+    if (!parse_float(argv[++index], options.live_timeout_seconds) ||
+        options.live_timeout_seconds <= 0.0f || options.live_timeout_seconds > 3600.0f)
+      return fail(argument + ": \"" + argv[index] + "\" is not a number of seconds in (0, 3600]",
+                  error);
     options.live_timeout_given = true;
   } else if (argument == "--subject") {
     if (!a.has_value()) return value_missing(a, error);
@@ -242,13 +248,16 @@ bool parse_flag(const std::string& argument, ViewerOptions& options) {
 }  // namespace
 
 const char* viewer_usage() {
-  return "usage: romface_viewer MODEL.glb [--profile P.json --mapping M.json --take T.trc|T.c3d|T.take]\n"
+  return "usage: romface_viewer MODEL.glb [--profile P.json --mapping M.json --take "
+         "T.trc|T.c3d|T.take]\n"
          "                      [--method M] [--compare M] [--speed X] [--loop] [--markers]\n"
-         "                      [--screenshot OUT.png [--time T]] [--frames N --out-dir DIR [--fps F]]\n"
+         "                      [--screenshot OUT.png [--time T]] [--frames N --out-dir DIR [--fps "
+         "F]]\n"
          "                      [--listen HOST:PORT | --natnet HOST[:PORT] [--marker-set NAME]\n"
          "                       [--local IP] [--multicast GROUP]] [--live-timeout S] [--refine]\n"
          "                      [--width W] [--height H]\n"
-         "                      [--yaw DEG] [--pitch DEG] [--samples N] [--test-pose JOINT=DEG]...\n"
+         "                      [--yaw DEG] [--pitch DEG] [--samples N] [--test-pose "
+         "JOINT=DEG]...\n"
          "                      [--animation NAME|INDEX] [--ui-screenshot OUT.png]\n"
          "  --profile P.json      performance profile (romface profile)\n"
          "  --mapping M.json      mapping from the profile's markers to the model's bones\n"
@@ -257,46 +266,62 @@ const char* viewer_usage() {
          "  --subject NAME        C3D: play this subject's points (a file with several subjects)\n"
          "  --rate-from header|time  TRC: the rate from DataRate (default) or the Time column\n"
          "  --keep-origin         C3D: samples at exactly (0, 0, 0) are data, not missing\n"
-         "  --listen HOST:PORT    live marker frames over UDP (romface stream, docs/stream.md) instead\n"
+         "  --listen HOST:PORT    live marker frames over UDP (romface stream, docs/stream.md) "
+         "instead\n"
          "                        of a take; port 0 listens on any free port (printed). Headless,\n"
          "                        --frames N renders one image per newly arrived frame and prints\n"
-         "                        its stream frame number; --screenshot waits for the first frame,\n"
+         "                        its stream frame number; --screenshot waits for the first "
+         "frame,\n"
          "                        plays 0.5 s of stream, then renders the latest\n"
          "  --natnet HOST[:PORT]  live marker frames from an OptiTrack NatNet server (Motive, or\n"
-         "                        romface stream --natnet-server; docs/natnet.md): command port 1510\n"
+         "                        romface stream --natnet-server; docs/natnet.md): command port "
+         "1510\n"
          "                        by default; the panel shows the server, rate, frames, drops and\n"
          "                        occluded markers; headless modes as for --listen\n"
-         "  --marker-set NAME     NatNet: the face's marker set (default: the only one besides all)\n"
+         "  --marker-set NAME     NatNet: the face's marker set (default: the only one besides "
+         "all)\n"
          "  --local IP            NatNet: the local interface to use\n"
          "  --multicast GROUP     NatNet: receive the frames multicast (Motive's 239.255.42.99)\n"
-         "  --live-timeout S      live renders: fail when no frame arrives for S seconds (default 10)\n"
-         "  --refine              live ROM refinement: widen the profile's ranges when the actor goes\n"
+         "  --live-timeout S      live renders: fail when no frame arrives for S seconds (default "
+         "10)\n"
+         "  --refine              live ROM refinement: widen the profile's ranges when the actor "
+         "goes\n"
          "                        past them (romface_refine_desc)\n"
-         "  --method M            default (the mapping's), rom, rom_thesis, displacement or direct\n"
+         "  --method M            default (the mapping's), rom, rom_thesis, displacement or "
+         "direct\n"
          "  --compare M           a second face solved with method M, to the right of the first\n"
          "  --speed X             playback speed (default 1)\n"
          "  --loop                loop the take\n"
-         "  --markers             show the stabilised markers left of the face, coloured by region\n"
+         "  --markers             show the stabilised markers left of the face, coloured by "
+         "region\n"
          "  --screenshot OUT.png  render one frame offscreen (hidden window), write it, exit\n"
-         "  --time T              take (or animation) time in seconds of --screenshot, or where the\n"
+         "  --time T              take (or animation) time in seconds of --screenshot, or where "
+         "the\n"
          "                        window starts playing (default 0); every take frame up to T is\n"
          "                        solved first, as in playback\n"
-         "  --frames N            render N frames spread over the take (or --fps apart; live: one per\n"
+         "  --frames N            render N frames spread over the take (or --fps apart; live: one "
+         "per\n"
          "                        arriving frame) to\n"
          "  --out-dir DIR         DIR/frame_0000.png ..., print their paths, exit\n"
          "  --fps F               spacing of --frames (default: N frames over the whole take)\n"
-         "  --ui-screenshot OUT.png  open the window with its panel, play 60 frames at 60 Hz, write\n"
-         "                        what the window shows, exit (for documentation); with --listen the\n"
+         "  --ui-screenshot OUT.png  open the window with its panel, play 60 frames at 60 Hz, "
+         "write\n"
+         "                        what the window shows, exit (for documentation); with --listen "
+         "the\n"
          "                        60 frames count from the first live frame\n"
          "  --width W, --height H image or window size in pixels (default 960 x 720)\n"
          "  --yaw DEG, --pitch DEG camera orbit; yaw 0, pitch 0 looks at the face from the front\n"
          "  --samples N           MSAA samples for offscreen renders (default 4, 0 disables)\n"
          "  --test-pose JOINT=DEG rotate JOINT about its local X axis by DEG degrees\n"
          "                        (repeatable; jaw=15 opens the mouth; applied last)\n"
-         "  --animation NAME      pose from the model's animation NAME (or its index) when no take\n"
-         "                        is given; the window loops it, --screenshot samples it at --time\n"
-         "Interactive: drag with the left mouse button to orbit, wheel to zoom. Keys: Space play/pause,\n"
-         "Left/Right frame step, Home rest (first frame), M cycle method, C compare, O marker overlay,\n"
+         "  --animation NAME      pose from the model's animation NAME (or its index) when no "
+         "take\n"
+         "                        is given; the window loops it, --screenshot samples it at "
+         "--time\n"
+         "Interactive: drag with the left mouse button to orbit, wheel to zoom. Keys: Space "
+         "play/pause,\n"
+         "Left/Right frame step, Home rest (first frame), M cycle method, C compare, O marker "
+         "overlay,\n"
          "L loop, +/- speed, Esc quit.\n";
 }
 

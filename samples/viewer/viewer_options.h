@@ -25,34 +25,34 @@ struct ViewerOptions {
   float pitch_degrees = 0.0f;
   int samples = 4;  // MSAA
   std::vector<TestPoseRotation> test_pose;
-  std::string animation;     // name or index; empty: no animation
-  float time_seconds = 0.0f; // --time: animation or take time for --screenshot
+  std::string animation;      // name or index; empty: no animation
+  float time_seconds = 0.0f;  // --time: animation or take time for --screenshot
   bool show_help = false;
 
   // Hosting the runtime: all three of profile, mapping and a source (take or listen) together.
   std::string profile_path;
   std::string mapping_path;
-  std::string take_path;        // .trc or .c3d (raw frames) or .take (baked)
-  std::string subject;          // --subject NAME: one subject's points of a C3D
-  std::string rate_from = "header";  // --rate-from header|time (TRC)
-  bool keep_origin = false;     // --keep-origin: C3D (0, 0, 0) samples are data
-  std::string listen_address;   // --listen HOST:PORT (live frames over romface's UDP stream)
-  std::string natnet_address;   // --natnet HOST[:PORT] (live frames from OptiTrack Motive)
-  std::string marker_set;       // --marker-set NAME (NatNet)
-  std::string natnet_local;     // --local IP (NatNet)
-  std::string natnet_multicast; // --multicast GROUP (NatNet)
+  std::string take_path;               // .trc or .c3d (raw frames) or .take (baked)
+  std::string subject;                 // --subject NAME: one subject's points of a C3D
+  std::string rate_from = "header";    // --rate-from header|time (TRC)
+  bool keep_origin = false;            // --keep-origin: C3D (0, 0, 0) samples are data
+  std::string listen_address;          // --listen HOST:PORT (live frames over romface's UDP stream)
+  std::string natnet_address;          // --natnet HOST[:PORT] (live frames from OptiTrack Motive)
+  std::string marker_set;              // --marker-set NAME (NatNet)
+  std::string natnet_local;            // --local IP (NatNet)
+  std::string natnet_multicast;        // --multicast GROUP (NatNet)
   float live_timeout_seconds = 10.0f;  // --live-timeout: headless live renders give up after it
   bool live_timeout_given = false;
   std::string method = "default";  // default (the mapping's), rom, rom_thesis, displacement, direct
-  std::string compare_method;   // empty: one face
+  std::string compare_method;      // empty: one face
   float speed = 1.0f;
   bool loop = false;
-  bool markers = false;         // marker overlay
-  bool refine = false;          // --refine: live ROM refinement (romface_refine_desc)
-  int frame_count = 0;          // --frames N: render N images into out_dir and exit (live: one
-                                // per newly arrived frame)
+  bool markers = false;  // marker overlay
+  bool refine = false;   // --refine: live ROM refinement (romface_refine_desc)
+  int frame_count = 0;   // --frames N: render N images into out_dir and exit (live: one
+                         // per newly arrived frame)
   std::string out_dir;
-  float fps = 0.0f;             // --fps: spacing of --frames; 0 spreads them over the take
+  float fps = 0.0f;                // --fps: spacing of --frames; 0 spreads them over the take
   std::string ui_screenshot_path;  // --ui-screenshot: the interactive window after 60 frames
 
   bool headless() const { return !screenshot_path.empty() || frame_count > 0; }

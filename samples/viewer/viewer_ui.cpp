@@ -43,8 +43,7 @@ void timeline_controls(RuntimeHost& host) {
               source.frame_time(host.shown_frame()));
   float time = static_cast<float>(timeline.time());
   ImGui::SetNextItemWidth(-1.0f);
-  if (ImGui::SliderFloat("##time", &time, 0.0f, static_cast<float>(timeline.duration()),
-                         "%.2f s"))
+  if (ImGui::SliderFloat("##time", &time, 0.0f, static_cast<float>(timeline.duration()), "%.2f s"))
     timeline.seek(time);
   if (ImGui::Button("|<")) timeline.seek(0.0);
   ImGui::SameLine();
@@ -65,15 +64,14 @@ void timeline_controls(RuntimeHost& host) {
 
 void face_status(const RuntimeHost& host, const UiState& state, size_t face_index) {
   const Face& face = host.driver().face(face_index);
-  ImGui::Text("%s: solve %.0f ns (avg %.0f ns)", method_label(face.method),
-              face.solve_nanoseconds, state.solve_nanoseconds_average[face_index]);
+  ImGui::Text("%s: solve %.0f ns (avg %.0f ns)", method_label(face.method), face.solve_nanoseconds,
+              state.solve_nanoseconds_average[face_index]);
   ImGui::Text("markers missing %u, held %u; bones clamped %u, in contact %u",
               face.info.missing_markers, face.info.held_markers, face.info.clamped_bones,
               face.info.constrained_bones);
   if (face.info.stabilised)
     ImGui::Text("head fit rms %.3f", static_cast<double>(face.info.stabilise_rms));
-  else
-    ImGui::Text("head fit: none this frame");
+  else ImGui::Text("head fit: none this frame");
   const romface_rig* rig = host.driver().rig();
   std::string clamped;
   for (size_t bone = 0; bone < face.clamped.size(); ++bone)
@@ -92,10 +90,14 @@ void live_section(const RuntimeHost& host) {
   const ImVec4 good(0.45f, 0.85f, 0.45f, 1.0f), warn(1.0f, 0.75f, 0.3f, 1.0f),
       bad(1.0f, 0.4f, 0.4f, 1.0f);
   const bool flowing = status.has_frame && !status.stale;
-  ImGui::TextColored(flowing ? good : status.stale ? bad : warn, "%s",
-                     flowing ? "receiving" : status.stale ? "stalled"
-                                          : status.connected ? "connected, no frames"
-                                                             : "waiting");
+  ImGui::TextColored(flowing        ? good
+                     : status.stale ? bad
+                                    : warn,
+                     "%s",
+                     flowing            ? "receiving"
+                     : status.stale     ? "stalled"
+                     : status.connected ? "connected, no frames"
+                                        : "waiting");
   ImGui::SameLine();
   ImGui::TextUnformatted(status.transport.c_str());
   if (!status.server.empty()) ImGui::TextWrapped("server %s", status.server.c_str());
@@ -110,10 +112,10 @@ void live_section(const RuntimeHost& host) {
   ImGui::SameLine();
   ImGui::Text("  markers %zu of %zu", status.markers_matched, status.markers_expected);
   if (status.has_frame)
-    ImGui::Text("frame %llu, %.0f ms ago", static_cast<unsigned long long>(status.last_frame_number),
+    ImGui::Text("frame %llu, %.0f ms ago",
+                static_cast<unsigned long long>(status.last_frame_number),
                 status.seconds_since_frame * 1e3);
-  else
-    ImGui::TextUnformatted("frame: none yet");
+  else ImGui::TextUnformatted("frame: none yet");
   ImGui::Text("frames %llu, dropped %llu", static_cast<unsigned long long>(status.frames),
               static_cast<unsigned long long>(status.dropped));
   ImGui::Text("occluded %llu now, %llu in all", static_cast<unsigned long long>(status.occluded),

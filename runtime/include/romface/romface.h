@@ -96,36 +96,36 @@ uint32_t romface_version(void);
 
 /* One list generates the enum and romface_result_string(). Codes are stable: new ones are only
  * appended. */
-#define ROMFACE_RESULT_LIST(X)                                                                    \
-  X(ROMFACE_OK, 0, "ok")                                                                         \
-  X(ROMFACE_ERROR_INVALID_ARGUMENT, 1, "invalid argument")                                       \
-  X(ROMFACE_ERROR_OUT_OF_MEMORY, 2, "out of memory")                                             \
-  X(ROMFACE_ERROR_IO, 3, "file could not be read or written")                                    \
-  X(ROMFACE_ERROR_JSON_SYNTAX, 4, "JSON syntax error")                                           \
-  X(ROMFACE_ERROR_WRONG_FORMAT, 5, "not a file of the expected format")                          \
-  X(ROMFACE_ERROR_UNSUPPORTED_VERSION, 6, "unsupported format version")                          \
-  X(ROMFACE_ERROR_MISSING_FIELD, 7, "required field missing")                                    \
-  X(ROMFACE_ERROR_WRONG_TYPE, 8, "field has the wrong type")                                     \
-  X(ROMFACE_ERROR_INVALID_VALUE, 9, "invalid value")                                             \
-  X(ROMFACE_ERROR_NOT_FINITE, 10, "value is NaN or infinite")                                    \
-  X(ROMFACE_ERROR_MIN_GREATER_THAN_MAX, 11, "minimum greater than maximum")                      \
-  X(ROMFACE_ERROR_DUPLICATE_NAME, 12, "duplicate name")                                          \
-  X(ROMFACE_ERROR_UNKNOWN_MARKER, 13, "unknown marker")                                          \
-  X(ROMFACE_ERROR_UNKNOWN_BONE, 14, "unknown bone")                                              \
-  X(ROMFACE_ERROR_BONE_DRIVEN_TWICE, 15, "bone driven twice")                                    \
-  X(ROMFACE_ERROR_REST_OUTSIDE_LIMITS, 16, "rest pose outside the limits")                       \
-  X(ROMFACE_ERROR_INVALID_SKELETON, 17, "invalid skeleton")                                      \
-  X(ROMFACE_ERROR_CORRUPT_DATA, 18, "corrupt data (bad checksum or inconsistent sizes)")         \
-  X(ROMFACE_ERROR_TRUNCATED, 19, "data truncated")                                               \
-  X(ROMFACE_ERROR_BUFFER_TOO_SMALL, 20, "output buffer too small")                               \
-  X(ROMFACE_ERROR_MARKER_COUNT_MISMATCH, 21, "frame marker count does not match the rig")        \
+#define ROMFACE_RESULT_LIST(X)                                                            \
+  X(ROMFACE_OK, 0, "ok")                                                                  \
+  X(ROMFACE_ERROR_INVALID_ARGUMENT, 1, "invalid argument")                                \
+  X(ROMFACE_ERROR_OUT_OF_MEMORY, 2, "out of memory")                                      \
+  X(ROMFACE_ERROR_IO, 3, "file could not be read or written")                             \
+  X(ROMFACE_ERROR_JSON_SYNTAX, 4, "JSON syntax error")                                    \
+  X(ROMFACE_ERROR_WRONG_FORMAT, 5, "not a file of the expected format")                   \
+  X(ROMFACE_ERROR_UNSUPPORTED_VERSION, 6, "unsupported format version")                   \
+  X(ROMFACE_ERROR_MISSING_FIELD, 7, "required field missing")                             \
+  X(ROMFACE_ERROR_WRONG_TYPE, 8, "field has the wrong type")                              \
+  X(ROMFACE_ERROR_INVALID_VALUE, 9, "invalid value")                                      \
+  X(ROMFACE_ERROR_NOT_FINITE, 10, "value is NaN or infinite")                             \
+  X(ROMFACE_ERROR_MIN_GREATER_THAN_MAX, 11, "minimum greater than maximum")               \
+  X(ROMFACE_ERROR_DUPLICATE_NAME, 12, "duplicate name")                                   \
+  X(ROMFACE_ERROR_UNKNOWN_MARKER, 13, "unknown marker")                                   \
+  X(ROMFACE_ERROR_UNKNOWN_BONE, 14, "unknown bone")                                       \
+  X(ROMFACE_ERROR_BONE_DRIVEN_TWICE, 15, "bone driven twice")                             \
+  X(ROMFACE_ERROR_REST_OUTSIDE_LIMITS, 16, "rest pose outside the limits")                \
+  X(ROMFACE_ERROR_INVALID_SKELETON, 17, "invalid skeleton")                               \
+  X(ROMFACE_ERROR_CORRUPT_DATA, 18, "corrupt data (bad checksum or inconsistent sizes)")  \
+  X(ROMFACE_ERROR_TRUNCATED, 19, "data truncated")                                        \
+  X(ROMFACE_ERROR_BUFFER_TOO_SMALL, 20, "output buffer too small")                        \
+  X(ROMFACE_ERROR_MARKER_COUNT_MISMATCH, 21, "frame marker count does not match the rig") \
   X(ROMFACE_ERROR_DEGENERATE, 22, "degenerate geometry (too few or collinear points)")
 
 typedef enum romface_result {
 #define ROMFACE_X_ENUM_(name, value, text) name = value,
   ROMFACE_RESULT_LIST(ROMFACE_X_ENUM_)
 #undef ROMFACE_X_ENUM_
-  ROMFACE_RESULT_COUNT_
+      ROMFACE_RESULT_COUNT_
 } romface_result;
 
 /* A short static English description of the code ("unknown marker"). Never NULL. */
@@ -183,8 +183,7 @@ int32_t romface_profile_marker_index(const romface_profile* profile, const char*
 /* Rest, min and max of marker `index` (capture units). Any out pointer may be NULL. Returns
  * ROMFACE_ERROR_INVALID_ARGUMENT if index is out of range. */
 romface_result romface_profile_marker_range(const romface_profile* profile, size_t index,
-                                            float out_rest[3], float out_min[3],
-                                            float out_max[3]);
+                                            float out_rest[3], float out_min[3], float out_max[3]);
 /* Capture units as written in the file ("mm", "cm" or "m") and metres per unit (0.001 for mm). */
 const char* romface_profile_units(const romface_profile* profile);
 double romface_profile_metres_per_unit(const romface_profile* profile);
@@ -285,7 +284,7 @@ int32_t romface_rig_marker_index(const romface_rig* rig, const char* name); /* -
 size_t romface_rig_bone_count(const romface_rig* rig);
 const char* romface_rig_bone_name(const romface_rig* rig, size_t index);
 int32_t romface_rig_bone_index(const romface_rig* rig, const char* name); /* -1 if unknown */
-int32_t romface_rig_bone_parent(const romface_rig* rig, size_t index);   /* -1 for roots */
+int32_t romface_rig_bone_parent(const romface_rig* rig, size_t index);    /* -1 for roots */
 /* Non-zero if skeleton bone `index` is driven by the mapping. */
 int romface_rig_bone_is_driven(const romface_rig* rig, size_t index);
 /* Bytes of memory the rig holds (its single allocation). */
@@ -364,12 +363,12 @@ typedef struct romface_check_desc {
  * "skeleton", as romface_rig_create reports it) and ends the binding checks. Uses the C++ heap
  * for its temporaries only. */
 romface_result romface_mapping_check_memory(const void* json, size_t size,
-                                            const romface_check_desc* desc,
-                                            romface_problem_fn fn, void* user);
+                                            const romface_check_desc* desc, romface_problem_fn fn,
+                                            void* user);
 /* The same for a performance profile (desc->profile and desc->skeleton are ignored). */
 romface_result romface_profile_check_memory(const void* json, size_t size,
-                                            const romface_check_desc* desc,
-                                            romface_problem_fn fn, void* user);
+                                            const romface_check_desc* desc, romface_problem_fn fn,
+                                            void* user);
 /* Every problem of binding `mapping` to `skeleton` with `profile` (what romface_rig_create
  * refuses, all at once: every unknown bone and marker, every rest pose outside its limits,
  * every contact on an ancestor). Returns ROMFACE_OK when romface_rig_create would succeed
@@ -386,10 +385,10 @@ romface_result romface_rig_check(const romface_profile* profile, const romface_m
 /* One-Euro filter settings (Casiez et al. 2012), applied per bone channel after clamping, so
  * smoothed poses stay within the limits. */
 typedef struct romface_smoothing_desc {
-  int enabled;       /* 0: no smoothing */
-  float min_cutoff;  /* Hz; lower = smoother at rest. Default 1.5 */
-  float beta;        /* speed coefficient; higher = less lag when moving fast. Default 0.5 */
-  float d_cutoff;    /* Hz, cutoff of the derivative filter. Default 1.0 */
+  int enabled;      /* 0: no smoothing */
+  float min_cutoff; /* Hz; lower = smoother at rest. Default 1.5 */
+  float beta;       /* speed coefficient; higher = less lag when moving fast. Default 0.5 */
+  float d_cutoff;   /* Hz, cutoff of the derivative filter. Default 1.0 */
 } romface_smoothing_desc;
 
 /* Live ROM refinement (opt-in). An actor on stage may go past the range-of-motion take the
@@ -407,10 +406,10 @@ typedef struct romface_smoothing_desc {
  * as rest + (v - rest) * profile_range / live_range, so the live extreme reaches the bone's
  * limit. The state lives in the solver's one allocation (no allocation while solving). */
 typedef struct romface_refine_desc {
-  int enabled;            /* 0 (default): the profile's ranges as they are */
-  float confirm_seconds;  /* default 0.1 s */
-  float gate;             /* default 1: a widening up to twice the profile's range counts */
-  float blend_seconds;    /* default 0.5 s; 0 jumps to the new range at once */
+  int enabled;           /* 0 (default): the profile's ranges as they are */
+  float confirm_seconds; /* default 0.1 s */
+  float gate;            /* default 1: a widening up to twice the profile's range counts */
+  float blend_seconds;   /* default 0.5 s; 0 jumps to the new range at once */
 } romface_refine_desc;
 
 typedef struct romface_solver_desc {
@@ -477,16 +476,16 @@ typedef struct romface_frame {
 
 /* Per-bone status bits, see romface_solver_bone_status(). */
 enum {
-  ROMFACE_BONE_DRIVEN = 1u << 0,  /* the mapping drives this bone */
-  ROMFACE_BONE_CLAMPED = 1u << 1, /* a limit (position or angle) was hit this frame */
-  ROMFACE_BONE_HELD = 1u << 2,    /* a driving marker was missing: held at its last value */
-  ROMFACE_BONE_EASING = 1u << 3,  /* a driving marker has been missing past the hold time:
-                                     easing to (or resting at) its rest position */
+  ROMFACE_BONE_DRIVEN = 1u << 0,       /* the mapping drives this bone */
+  ROMFACE_BONE_CLAMPED = 1u << 1,      /* a limit (position or angle) was hit this frame */
+  ROMFACE_BONE_HELD = 1u << 2,         /* a driving marker was missing: held at its last value */
+  ROMFACE_BONE_EASING = 1u << 3,       /* a driving marker has been missing past the hold time:
+                                          easing to (or resting at) its rest position */
   ROMFACE_BONE_UNSTABILISED = 1u << 4, /* head stabilisation failed this frame: the last good
                                           head transform was used */
-  ROMFACE_BONE_CONSTRAINED = 1u << 5 /* a contact constraint of the mapping (upper or lower
-                                        bone) was violated by the mapped positions this frame
-                                        and moved this bone (as far as its limits allow) */
+  ROMFACE_BONE_CONSTRAINED = 1u << 5   /* a contact constraint of the mapping (upper or lower
+                                          bone) was violated by the mapped positions this frame
+                                          and moved this bone (as far as its limits allow) */
 };
 
 /* Solve one frame. Writes a local pose (parent space) for every skeleton bone, in skeleton
@@ -503,11 +502,11 @@ romface_result romface_solve(romface_solver* solver, const romface_frame* frame,
 const uint32_t* romface_solver_bone_status(const romface_solver* solver);
 
 typedef struct romface_frame_info {
-  uint32_t missing_markers;  /* markers missing in the input frame */
-  uint32_t held_markers;     /* markers substituted by hold or ease */
-  uint32_t clamped_bones;    /* bones with ROMFACE_BONE_CLAMPED */
-  int stabilised;            /* 1 if a head fit was computed this frame */
-  float stabilise_rms;       /* RMS residual of that fit, capture units (0 if none) */
+  uint32_t missing_markers;   /* markers missing in the input frame */
+  uint32_t held_markers;      /* markers substituted by hold or ease */
+  uint32_t clamped_bones;     /* bones with ROMFACE_BONE_CLAMPED */
+  int stabilised;             /* 1 if a head fit was computed this frame */
+  float stabilise_rms;        /* RMS residual of that fit, capture units (0 if none) */
   uint32_t constrained_bones; /* bones with ROMFACE_BONE_CONSTRAINED */
 } romface_frame_info;
 
@@ -530,11 +529,11 @@ typedef struct romface_take_desc {
   size_t marker_count;
   const char* const* marker_names; /* marker_count unique, non-empty names */
   size_t frame_count;
-  double rate_hz;             /* nominal frame rate, > 0 */
-  const double* times;        /* frame_count seconds, non-decreasing; NULL: i / rate_hz */
-  const float* markers;       /* frame_count * marker_count * 3 floats, NaN = missing */
-  const char* units;          /* "mm", "cm" or "m"; NULL: "mm" */
-  uint32_t flags;             /* ROMFACE_TAKE_* */
+  double rate_hz;       /* nominal frame rate, > 0 */
+  const double* times;  /* frame_count seconds, non-decreasing; NULL: i / rate_hz */
+  const float* markers; /* frame_count * marker_count * 3 floats, NaN = missing */
+  const char* units;    /* "mm", "cm" or "m"; NULL: "mm" */
+  uint32_t flags;       /* ROMFACE_TAKE_* */
 } romface_take_desc;
 
 romface_result romface_take_create(const romface_take_desc* desc, romface_take** out_take,
@@ -551,8 +550,8 @@ romface_result romface_take_save_file(const romface_take* take, const char* path
                                       romface_error* error);
 /* Serialise into `buffer` (may be NULL to query); *out_size receives the byte count needed.
  * Returns ROMFACE_ERROR_BUFFER_TOO_SMALL if `buffer_size` is not enough. */
-romface_result romface_take_save_memory(const romface_take* take, void* buffer,
-                                        size_t buffer_size, size_t* out_size);
+romface_result romface_take_save_memory(const romface_take* take, void* buffer, size_t buffer_size,
+                                        size_t* out_size);
 void romface_take_destroy(romface_take* take);
 
 size_t romface_take_marker_count(const romface_take* take);
@@ -587,9 +586,9 @@ size_t romface_take_bind_rig(const romface_take* take, const romface_rig* rig, i
 
 /* A rigid transform: p' = R(rotation) * p + translation. */
 typedef struct romface_rigid {
-  double rotation[4];    /* unit quaternion x, y, z, w */
+  double rotation[4]; /* unit quaternion x, y, z, w */
   double translation[3];
-  double rms;            /* RMS residual of the fit over the points used */
+  double rms; /* RMS residual of the fit over the points used */
   uint32_t points_used;
 } romface_rigid;
 
@@ -601,15 +600,13 @@ typedef struct romface_rigid {
 romface_result romface_rigid_fit(const double* current, const double* reference, size_t count,
                                  romface_rigid* out_rigid);
 /* out = R * in + t for `count` points (in and out may alias). Non-finite points stay NaN. */
-void romface_rigid_apply(const romface_rigid* rigid, const double* in, double* out,
-                         size_t count);
+void romface_rigid_apply(const romface_rigid* rigid, const double* in, double* out, size_t count);
 
 /* One axis of ROM matching (docs/method.md sections 4.3 and 4.4), clamped to [bone_min, bone_max]:
  * ROMFACE_METHOD_ROM (rest-anchored piecewise linear) or ROMFACE_METHOD_ROM_THESIS. A degenerate
  * side (marker_max == marker_rest, bone_min == bone_max, ...) does not move. */
-double romface_rom_map(romface_method method, double marker, double marker_min,
-                       double marker_rest, double marker_max, double bone_min, double bone_rest,
-                       double bone_max);
+double romface_rom_map(romface_method method, double marker, double marker_min, double marker_rest,
+                       double marker_max, double bone_min, double bone_rest, double bone_max);
 
 /* The index of the candidate closest to `name` (case-insensitive edit distance, a swap of two
  * neighbouring letters counting one), or -1 when none is close enough to suggest (more than a
