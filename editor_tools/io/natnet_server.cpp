@@ -102,6 +102,8 @@ void NatNetServer::touch_client(uint32_t ipv4, uint16_t port, Clock::time_point 
   clients_.push_back(Client{ipv4, port, now});
 }
 
+// Over 80 lines: one switch over the requests a client sends (connect, models, FrameRate and
+// Bitstream requests, keep-alive, disconnect, others), each case a few lines.
 std::size_t NatNetServer::poll(Clock::time_point now) {
   std::size_t handled = 0;
   std::string ignored;

@@ -517,6 +517,8 @@ class Parser {
     return true;
   }
 
+  // Over 80 lines: the two header rows (keys, then values) checked key by key, each check with
+  // its own message and column; splitting it would only pass the rows around.
   bool parse_key_rows() {
     if (at_end()) {
       return fail(

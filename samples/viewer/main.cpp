@@ -388,6 +388,8 @@ bool write_window(const std::string& path, int width, int height) {
   return true;
 }
 
+// Over 80 lines: the window's set-up, then the frame loop (input, playback, solve, draw, UI) that
+// reads as one sequence; its parts are calls into Viewer and the UI.
 int run_interactive(GLFWwindow* window, Viewer& viewer) {
   MouseState mouse;
   mouse.camera = &viewer.camera;
