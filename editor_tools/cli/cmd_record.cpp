@@ -80,14 +80,8 @@ std::unique_ptr<LiveInput> make_input(const Options& o) {
   if (!o.listen.empty() && !o.natnet.empty())
     throw UsageError{"--listen and --natnet: give one source"};
   if (!o.natnet.empty()) {
-    tools::NatNetClientOptions options;
-    options.server = o.natnet;
-    options.local = o.local;
-    options.marker_set = o.marker_set;
-    if (!o.multicast.empty()) {
-      options.multicast = true;
-      options.multicast_group = o.multicast;
-    }
+    tools::NatNetClientOptions options =
+        tools::natnet_client_options(o.natnet, o.local, o.marker_set, o.multicast);
     if (o.data_port_option->count() > 0) {
       if (o.data_port < 1 || o.data_port > 65535)
         throw UsageError{"--data-port: " + std::to_string(o.data_port) +

@@ -34,6 +34,20 @@ std::string join(const std::vector<std::string>& names) {
 
 }  // namespace
 
+NatNetClientOptions natnet_client_options(const std::string& server, const std::string& local,
+                                          const std::string& marker_set,
+                                          const std::string& multicast_group) {
+  NatNetClientOptions options;
+  options.server = server;
+  options.local = local;
+  options.marker_set = marker_set;
+  if (!multicast_group.empty()) {
+    options.multicast = true;
+    options.multicast_group = multicast_group;
+  }
+  return options;
+}
+
 const char* natnet_state_name(NatNetState state) {
   switch (state) {
     case NatNetState::connecting:

@@ -83,6 +83,12 @@ enum class NatNetState {
 };
 const char* natnet_state_name(NatNetState state);  // "connecting", ...
 
+// The options a user gives (`--natnet HOST --local IP --marker-set NAME --multicast GROUP`, in the
+// tool and the viewer): multicast when `multicast_group` is not empty; the rest default.
+NatNetClientOptions natnet_client_options(const std::string& server, const std::string& local,
+                                          const std::string& marker_set,
+                                          const std::string& multicast_group);
+
 // Every received datagram lands in exactly one of the first group.
 struct NatNetCounters {
   uint64_t received = 0;        // datagrams read (or given to process_datagram)

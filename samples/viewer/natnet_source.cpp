@@ -23,14 +23,9 @@ class NatNetSource final : public FrameSource {
  public:
   bool open(const NatNetSourceOptions& options, const romface_rig* rig,
             double profile_metres_per_unit, std::string& error) {
-    romface::tools::NatNetClientOptions client_options;
-    client_options.server = options.address;
-    client_options.marker_set = options.marker_set;
-    client_options.local = options.local;
-    if (!options.multicast_group.empty()) {
-      client_options.multicast = true;
-      client_options.multicast_group = options.multicast_group;
-    }
+    const romface::tools::NatNetClientOptions client_options =
+        romface::tools::natnet_client_options(options.address, options.local, options.marker_set,
+                                              options.multicast_group);
     std::vector<std::string> order;
     for (size_t marker = 0; marker < romface_rig_marker_count(rig); ++marker)
       order.emplace_back(romface_rig_marker_name(rig, marker));
