@@ -19,6 +19,8 @@ packages="build-essential cmake pkg-config git ca-certificates
   libglm-dev nlohmann-json3-dev libtinygltf-dev catch2 libcli11-dev libfast-float-dev libstb-dev
   libbenchmark-dev libglfw3-dev libgl1-mesa-dev libgl1-mesa-dri libegl-mesa0 libepoxy-dev
   libimgui-dev xvfb xauth"
+# The tests' format check runs clang-format-14 over the product code.
+if [ "$mode" = test ]; then packages="$packages clang-format-14"; fi
 
 missing=""
 for p in $packages; do
@@ -41,17 +43,6 @@ fi
 # The tests check baked glTF files with the Khronos glTF Validator (npm package gltf-validator),
 # installed into "$build/npm" before CMake configures (the tests find node and the module then).
 if [ "$mode" = test ]; then
-  # The format test runs clang-format-14 over the product code.
-  if ! dpkg-query -W -f='${Status}' clang-format-14 2>/dev/null | grep -q "install ok installed"; then
-    echo "romface: installing Debian packages: clang-format-14"
-    if [ "$(id -u)" -ne 0 ]; then
-      echo "romface: clang-format-14 missing and not root; run as root (or: sudo apt-get install clang-format-14)" >&2
-      exit 1
-    fi
-    export DEBIAN_FRONTEND=noninteractive
-    apt-get update -q
-    apt-get install -y -q --no-install-recommends clang-format-14
-  fi
   if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
     echo "romface: installing Debian packages: nodejs npm"
     if [ "$(id -u)" -ne 0 ]; then

@@ -320,13 +320,19 @@ TEST_CASE("profile: the thesis removal undoes a hinged turn of the jaw", "[profi
   CHECK(lip_travel > 1.3);
   CHECK(std::hypot(old_y + 8.0, old_z - 1.0) > 0.4 * lip_travel);
 
-  SECTION("weight 1 (the default): the lip back at its rest") {
+  // The frame prepared by the profile `profile_doc` loads to (no stabilisation).
+  const auto prepared = [&frame](const json& profile_doc) {
     Loaded loaded{};
-    load_text(doc.dump(), loaded);
+    load_text(profile_doc.dump(), loaded);
     REQUIRE(loaded.code == ROMFACE_OK);
     std::vector<float> out(frame.size());
     REQUIRE(romface_profile_prepare_frame(loaded.profile, frame.data(), out.data(), 7, 0, nullptr) ==
             ROMFACE_OK);
+    return out;
+  };
+
+  SECTION("weight 1 (the default): the lip back at its rest") {
+    const std::vector<float> out = prepared(doc);
     CHECK(out[18] == Approx(0.0).margin(1e-4));
     CHECK(out[19] == Approx(-8.0).margin(1e-4));
     CHECK(out[20] == Approx(1.0).margin(1e-4));
@@ -335,19 +341,10 @@ TEST_CASE("profile: the thesis removal undoes a hinged turn of the jaw", "[profi
   SECTION("weight 0: untouched, weight 0.5: half the turn") {
     doc["hierarchy"]["children"] = {"Lip"};
     doc["hierarchy"]["child_weights"] = {0.0};
-    Loaded none{};
-    load_text(doc.dump(), none);
-    REQUIRE(none.code == ROMFACE_OK);
-    std::vector<float> out(frame.size());
-    REQUIRE(romface_profile_prepare_frame(none.profile, frame.data(), out.data(), 7, 0, nullptr) ==
-            ROMFACE_OK);
-    for (size_t i = 0; i < frame.size(); ++i) CHECK(out[i] == frame[i]);
+    const std::vector<float> none = prepared(doc);
+    for (size_t i = 0; i < frame.size(); ++i) CHECK(none[i] == frame[i]);
     doc["hierarchy"]["child_weights"] = {0.5};
-    Loaded half{};
-    load_text(doc.dump(), half);
-    REQUIRE(half.code == ROMFACE_OK);
-    REQUIRE(romface_profile_prepare_frame(half.profile, frame.data(), out.data(), 7, 0, nullptr) ==
-            ROMFACE_OK);
+    const std::vector<float> out = prepared(doc);
     // Back by half the turn about the hinge.
     const double y = double(lip_moved[1]) + 5.0, z = double(lip_moved[2]);
     const double back = -0.5 * angle;
@@ -356,12 +353,7 @@ TEST_CASE("profile: the thesis removal undoes a hinged turn of the jaw", "[profi
   }
   SECTION("a missing chin leaves the children missing") {
     frame[9] = NAN;
-    Loaded loaded{};
-    load_text(doc.dump(), loaded);
-    REQUIRE(loaded.code == ROMFACE_OK);
-    std::vector<float> out(frame.size());
-    REQUIRE(romface_profile_prepare_frame(loaded.profile, frame.data(), out.data(), 7, 0, nullptr) ==
-            ROMFACE_OK);
+    const std::vector<float> out = prepared(doc);
     CHECK(std::isnan(out[18]));
     CHECK(out[12] == frame[12]);
   }
