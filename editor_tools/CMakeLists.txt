@@ -102,6 +102,8 @@ add_library(romface_pipeline STATIC
   pipeline/legacy_mapping.cpp
   pipeline/clip_limits.cpp
   pipeline/svg_report.cpp
+  pipeline/report_input.cpp
+  pipeline/profile_build.cpp
   pipeline/method_names.cpp
   pipeline/bake.cpp
 )

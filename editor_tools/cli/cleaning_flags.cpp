@@ -230,12 +230,6 @@ void keep_heap_for_batch_work() {
 #endif
 }
 
-void check_settings_against(const tools::Take& take, const std::string& path,
-                            const tools::CleanSettings& settings) {
-  std::string error;
-  if (!tools::check_settings(take, settings, error)) throw DataError{path + ": " + error};
-}
-
 void print_clean_report(std::FILE* out, const tools::Take& take, const tools::CleanSettings& s,
                         const tools::CleanReport& r) {
   const std::string unit = tools::unit_name(take.units);

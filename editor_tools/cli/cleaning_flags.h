@@ -7,7 +7,6 @@
 //   add_rest_flags(*sub, flags);
 //   ...parse...
 //   tools::CleanSettings settings = cleaning_settings(flags);   // UsageError on bad syntax
-//   check_settings_against(take, path, settings);                // DataError naming the take
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -18,9 +17,13 @@
 #include <vector>
 
 #include "clean.h"
+#include "errors.h"
 #include "trc.h"
 
 namespace romface::cli {
+
+// The offline stages (editor_tools/pipeline) by their names: cli/ is their callers.
+using namespace romface::pipeline;
 
 struct CleaningFlags {
   std::size_t max_gap = 0;
@@ -60,10 +63,6 @@ tools::CleanSettings cleaning_settings(const CleaningFlags& flags);
 const std::vector<std::string>& facerobot_stable_markers();
 const std::vector<std::string>& facerobot_jaw_markers();
 const std::vector<std::string>& facerobot_lower_lip_markers();
-
-// tools::check_settings against `take`; throws DataError "<path>: <message>".
-void check_settings_against(const tools::Take& take, const std::string& path,
-                            const tools::CleanSettings& settings);
 
 // Prints what cleaning did, one line per step, to `out`:
 //   gap fill (cubic spline, max 10 frames): 12 gaps filled (61 samples), 2 left (14 samples)

@@ -104,10 +104,10 @@ int run_bake(const BakeOptions& options) {
                  settings.mapping_path.c_str(), options.out_path.c_str());
   } else {
     std::string message;
-    if (!add_baked_animation(rig.gltf, result.animation, message))
+    if (!romface_gltf::add_baked_animation(rig.gltf, result.animation, message))
       throw DataError{options.out_path + ": " + message};
   }
-  write_file_atomic(options.out_path, glb_bytes(rig.gltf), inputs);
+  write_file_atomic(options.out_path, romface_gltf::glb_bytes(rig.gltf), inputs);
   if (!options.take_out_path.empty())
     write_baked_take(options.take_out_path, take, true, false, inputs);
   print_bake_summary(options, rig, take, clean_report, result);

@@ -12,7 +12,7 @@
 #include "cleaning_flags.h"
 #include "cli_io.h"
 #include "command.h"
-#include "profile_cleaning.h"
+#include "profile_build.h"
 #include "take_flags.h"
 #include "take_output.h"
 
@@ -81,8 +81,8 @@ tools::RangeChoice range_choice(const ProfileOptions& o) {
   return range;
 }
 
-// The profile command in the pipeline's order: read, check, clean and prepare each take, build the
-// profile, then write. Over 80 lines: that order is the point; each step is one call.
+// The profile command: read and clean each take through the pipeline's ProfileBuilder, print
+// what cleaning did, write the cleaned takes and the profile.
 int run_profile(ProfileOptions& o) {
   keep_heap_for_batch_work();
   refuse_to_overwrite_inputs(o.out_path, o.take_paths);
@@ -91,48 +91,23 @@ int run_profile(ProfileOptions& o) {
                                          : o.clean_format == "take" ? tools::TakeFormat::baked
                                                                     : tools::TakeFormat::trc;
   const tools::RangeChoice range = range_choice(o);
-  std::string error;
   const tools::CleanSettings settings = cleaning_settings(o.flags);
-  tools::Parallel& pool = worker_pool();
+  ProfileBuilder builder(settings, range, &worker_pool());
 
-  // Every take is cleaned with the same preparation: stabilisation and jaw references from the
-  // first take's rest choice, so all takes share the first take's neutral axes.
   std::vector<tools::Take> takes(o.take_paths.size());
-  nlohmann::json preparation;
-  bool preparing = !settings.stable.empty() || !settings.jaw.empty();
   for (std::size_t t = 0; t < takes.size(); ++t) {
     const std::string& path = o.take_paths[t];
     tools::Take& take = takes[t];
     take = read_take(path, o.reading);
     timing_lap("parse");
-    tools::CleanSettings checked = settings;
-    if (t > 0) checked.rest = tools::RestChoice{};  // the rest choice is the first take's
-    check_settings_against(take, path, checked);
-    if (t == 0)
-      for (const std::string& name : range.minmax_markers)
-        if (!take.find_marker(name)) {
-          std::string message =
-              path + ": --minmax-markers: marker \"" + name + "\" is not in the take";
-          const std::string near = tools::closest_name(take.marker_names, name);
-          if (!near.empty()) message += " (did you mean \"" + near + "\"?)";
-          throw DataError{message};
-        }
-    tools::CleanReport report;
-    if (!tools::clean_signal(take, settings, report, error, &pool))
-      throw DataError{path + ": " + error};
-    timing_lap("gap fill + filter");
-    if (t == 0 && preparing && !tools::preparation_profile(take, settings, preparation, error))
-      throw DataError{path + ": " + error};
-    timing_lap("preparation references");
-    if (preparing) {
-      Progress progress("cleaning " + path, take.frame_count());
-      const tools::ProgressFn on_progress = [&progress](std::size_t done, std::size_t) {
-        progress.update(done);
-      };
-      if (!tools::prepare_take(take, preparation, report, error, on_progress, &pool))
-        throw DataError{path + ": " + error};
-      timing_lap("stabilise + jaw");
-    }
+    std::unique_ptr<Progress> progress;
+    if (builder.prepares())
+      progress = std::make_unique<Progress>("cleaning " + path, take.frame_count());
+    const tools::CleanReport report =
+        builder.add_take(take, path, [&progress](std::size_t done, std::size_t) {
+          if (progress) progress->update(done);
+        });
+    progress.reset();
     if (!o.quiet) {
       std::printf("%s: %zu frames, %zu markers, %g Hz, %s\n", path.c_str(), take.frame_count(),
                   take.marker_count(), take.data_rate_hz, tools::unit_name(take.units));
@@ -140,14 +115,8 @@ int run_profile(ProfileOptions& o) {
     }
   }
 
-  std::vector<const tools::Take*> cleaned;
-  for (const tools::Take& take : takes) cleaned.push_back(&take);
-  nlohmann::ordered_json profile;
   std::vector<std::string> warnings;
-  if (!tools::build_profile(cleaned, o.take_paths, settings, preparation, range, profile, error,
-                            &warnings, &pool))
-    throw DataError{error};
-  timing_lap("ranges");
+  const nlohmann::ordered_json profile = builder.build(warnings);
   for (const std::string& warning : warnings)
     std::fprintf(stderr, "warning: %s\n", warning.c_str());
   // Outputs only once everything succeeded: the cleaned takes, then the profile.

@@ -12,6 +12,9 @@
 
 namespace romface::cli {
 
+// The offline stages (editor_tools/pipeline) by their names: cli/ is their callers.
+using namespace romface::pipeline;
+
 // What a subcommand's setup returns: its (leaf) CLI11 app and the function to run when it was
 // chosen, returning the exit code.
 struct Command {

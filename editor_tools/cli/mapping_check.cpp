@@ -16,6 +16,8 @@
 
 namespace romface::cli {
 
+using namespace romface::pipeline;
+
 const char* severity_name(Severity severity) {
   switch (severity) {
     case Severity::error:

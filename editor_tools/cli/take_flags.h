@@ -16,9 +16,13 @@
 #include <optional>
 #include <string>
 
+#include "errors.h"
 #include "take_io.h"
 
 namespace romface::cli {
+
+// The offline stages (editor_tools/pipeline) by their names: cli/ is their callers.
+using namespace romface::pipeline;
 
 struct TakeReadFlags {
   std::string subject;               // --subject NAME (C3D)

@@ -11,7 +11,7 @@
 #include "gltf_readers.h"
 #include "local_transform.h"
 
-namespace romface::cli {
+namespace romface_gltf {
 namespace {
 
 // Appends `bytes` to the buffer, first padding it to a multiple of 4 (float alignment);
@@ -201,4 +201,4 @@ std::string glb_bytes(const tinygltf::Model& model) {
   return bytes;
 }
 
-}  // namespace romface::cli
+}  // namespace romface_gltf

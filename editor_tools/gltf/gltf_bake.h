@@ -13,7 +13,7 @@ namespace romface_gltf {
 struct GltfModel;
 }
 
-namespace romface::cli {
+namespace romface_gltf {
 
 enum class BakedPath { translation, rotation };
 
@@ -49,4 +49,4 @@ bool add_baked_animation(tinygltf::Model& model, const BakedAnimation& animation
 // The model as GLB bytes.
 std::string glb_bytes(const tinygltf::Model& model);
 
-}  // namespace romface::cli
+}  // namespace romface_gltf

@@ -9,7 +9,7 @@
 #include "errors.h"
 #include "runtime_skeleton.h"
 
-namespace romface::cli {
+namespace romface::pipeline {
 namespace {
 
 nlohmann::json read_json(const std::string& path) {
@@ -92,8 +92,8 @@ BakeRig load_bake_rig(const BakeSettings& settings) {
   const nlohmann::json mapping_json = read_json(settings.mapping_path);
 
   std::string message;
-  if (!read_gltf(settings.model_path, out.gltf, message)) throw DataError{message};
-  if (!read_gltf_skeleton(out.gltf, out.model, message))
+  if (!romface_gltf::read_gltf(settings.model_path, out.gltf, message)) throw DataError{message};
+  if (!romface_gltf::read_gltf_skeleton(out.gltf, out.model, message))
     throw DataError{settings.model_path + ": " + message};
   const romface_gltf::RuntimeSkeleton skeleton(out.model);
 
@@ -194,4 +194,4 @@ BakeResult solve_take(const BakeRig& rig, const tools::Take& take, const RigMark
   return result;
 }
 
-}  // namespace romface::cli
+}  // namespace romface::pipeline

@@ -22,7 +22,11 @@
 #include "romface/romface.h"
 #include "take.h"
 
-namespace romface::cli {
+namespace romface::pipeline {
+
+using romface_gltf::BakedAnimation;
+using romface_gltf::BakedChannel;
+using romface_gltf::BakedPath;
 
 struct BakeSettings {
   std::string profile_path;
@@ -93,4 +97,4 @@ struct BakeResult {
 BakeResult solve_take(const BakeRig& rig, const tools::Take& take, const RigMarkerRemap& remap,
                       const std::string& take_path, const std::string& animation_name);
 
-}  // namespace romface::cli
+}  // namespace romface::pipeline

@@ -11,7 +11,7 @@
 
 #include "errors.h"
 
-namespace romface::cli {
+namespace romface::pipeline {
 
 namespace {
 bool same_file(const std::string& a, const std::string& b) {
@@ -107,4 +107,4 @@ void Progress::finish() {
   finished_ = true;
 }
 
-}  // namespace romface::cli
+}  // namespace romface::pipeline

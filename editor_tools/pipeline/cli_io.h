@@ -11,7 +11,7 @@
 #include "parallel.h"
 #include "take.h"
 
-namespace romface::cli {
+namespace romface::pipeline {
 
 // An output file written through tools::write_file_atomically (io/take.h: a temporary beside
 // PATH, "PATH.tmp.PID.N", renamed over it; removed on failure): readers see the old file or the
@@ -61,4 +61,4 @@ class Progress {
 // the previous lap (the first from the start of main). Costs one getenv otherwise.
 void timing_lap(const char* stage);
 
-}  // namespace romface::cli
+}  // namespace romface::pipeline

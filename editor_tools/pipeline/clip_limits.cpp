@@ -11,7 +11,7 @@
 #include "errors.h"
 #include "skeleton_pose.h"
 
-namespace romface::cli {
+namespace romface::pipeline {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
@@ -321,4 +321,4 @@ ClipLimitsResult derive_limits_from_clip(const OrderedJson& mapping,
   return result;
 }
 
-}  // namespace romface::cli
+}  // namespace romface::pipeline

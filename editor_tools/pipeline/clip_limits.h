@@ -12,7 +12,7 @@
 #include "gltf_model.h"
 #include "mapping_json.h"
 
-namespace romface::cli {
+namespace romface::pipeline {
 
 struct ClipLimitsOptions {
   double rate_hz = 240.0;       // uniform sampling grid, on top of every key time
@@ -35,4 +35,4 @@ ClipLimitsResult derive_limits_from_clip(const OrderedJson& mapping,
                                          const ClipLimitsOptions& options,
                                          const std::string& mapping_source);
 
-}  // namespace romface::cli
+}  // namespace romface::pipeline

@@ -5,7 +5,7 @@
 
 #include <string>
 
-namespace romface::cli {
+namespace romface::pipeline {
 
 // Exit codes of every subcommand.
 enum ExitCode : int {
@@ -24,4 +24,4 @@ struct UsageError {
   std::string message;
 };
 
-}  // namespace romface::cli
+}  // namespace romface::pipeline

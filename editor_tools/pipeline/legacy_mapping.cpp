@@ -9,7 +9,7 @@
 
 #include "errors.h"
 
-namespace romface::cli {
+namespace romface::pipeline {
 namespace {
 
 constexpr int kFieldCount = 10;
@@ -328,4 +328,4 @@ LegacyImport import_legacy_mapping(const std::vector<LegacyBone>& bones, const s
   return result;
 }
 
-}  // namespace romface::cli
+}  // namespace romface::pipeline

@@ -10,7 +10,7 @@
 
 #include "mapping_json.h"
 
-namespace romface::cli {
+namespace romface::pipeline {
 
 struct LegacyBone {
   std::string bone;
@@ -46,4 +46,4 @@ LegacyImport import_legacy_mapping(const std::vector<LegacyBone>& bones, const s
 // "oris03.L" -> "oris03.R", "brow_l" -> "brow_r", "LeftCheek" -> "RightCheek".
 std::vector<std::string> mirror_names(const std::string& name);
 
-}  // namespace romface::cli
+}  // namespace romface::pipeline

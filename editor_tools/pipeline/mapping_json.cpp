@@ -16,7 +16,7 @@
 
 #include "errors.h"
 
-namespace romface::cli {
+namespace romface::pipeline {
 
 std::string read_input_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -94,4 +94,4 @@ std::string did_you_mean(const std::string& name, const std::vector<std::string>
 
 std::string in_quotes(const std::string& text) { return "\"" + text + "\""; }
 
-}  // namespace romface::cli
+}  // namespace romface::pipeline

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-namespace romface::cli {
+namespace romface::pipeline {
 
 using OrderedJson = nlohmann::ordered_json;
 
@@ -31,4 +31,4 @@ std::string did_you_mean(const std::string& name, const std::vector<std::string>
 // "\"text\"".
 std::string in_quotes(const std::string& text);
 
-}  // namespace romface::cli
+}  // namespace romface::pipeline

@@ -2,7 +2,7 @@
 
 #include "romface/romface.h"
 
-namespace romface::cli {
+namespace romface::pipeline {
 
 std::vector<std::string> method_names(bool with_default) {
   std::vector<std::string> names;
@@ -12,4 +12,4 @@ std::vector<std::string> method_names(bool with_default) {
   return names;
 }
 
-}  // namespace romface::cli
+}  // namespace romface::pipeline

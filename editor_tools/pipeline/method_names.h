@@ -5,10 +5,10 @@
 #include <string>
 #include <vector>
 
-namespace romface::cli {
+namespace romface::pipeline {
 
 // "rom", "rom_thesis", "displacement", "direct" in enum order; "default" first with
 // `with_default` (the solver's "each bone's method in the mapping").
 std::vector<std::string> method_names(bool with_default);
 
-}  // namespace romface::cli
+}  // namespace romface::pipeline

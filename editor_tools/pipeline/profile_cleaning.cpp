@@ -6,7 +6,7 @@
 #include "cli_io.h"
 #include "errors.h"
 
-namespace romface::cli {
+namespace romface::pipeline {
 
 LoadedProfile load_profile(const std::string& path) {
   LoadedProfile out;
@@ -55,4 +55,4 @@ tools::CleanReport clean_take_like_profile(tools::Take& take, const std::string&
   return report;
 }
 
-}  // namespace romface::cli
+}  // namespace romface::pipeline

@@ -13,7 +13,7 @@
 #include "romface/romface.h"
 #include "take.h"
 
-namespace romface::cli {
+namespace romface::pipeline {
 
 struct ProfileDeleter {
   void operator()(romface_profile* profile) const { romface_profile_destroy(profile); }
@@ -36,4 +36,4 @@ tools::CleanSettings cleaning_of(const LoadedProfile& profile);
 tools::CleanReport clean_take_like_profile(tools::Take& take, const std::string& take_path,
                                            const LoadedProfile& profile);
 
-}  // namespace romface::cli
+}  // namespace romface::pipeline

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-namespace romface::cli {
+namespace romface::pipeline {
 namespace {
 
 const char* const kAxisName[3] = {"x", "y", "z"};
@@ -506,4 +506,4 @@ std::string render_svg_report(const ReportInput& input) {
   return svg_document(input.title, page.y, page.body.text);
 }
 
-}  // namespace romface::cli
+}  // namespace romface::pipeline

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-namespace romface::cli {
+namespace romface::pipeline {
 
 struct ReportMarker {
   std::string name;
@@ -39,4 +39,4 @@ std::string marker_region(const std::string& name);
 // The SVG document.
 std::string render_svg_report(const ReportInput& input);
 
-}  // namespace romface::cli
+}  // namespace romface::pipeline

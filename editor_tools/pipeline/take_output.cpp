@@ -11,7 +11,7 @@
 #include "take_io.h"
 #include "trc_output.h"
 
-namespace romface::cli {
+namespace romface::pipeline {
 
 tools::TakeFormat output_take_format(const std::string& path, const std::string& option) {
   const std::optional<tools::TakeFormat> format = tools::take_format_for_path(path);
@@ -65,4 +65,4 @@ void write_take_atomic(const std::string& path, const tools::Take& take, tools::
   }
 }
 
-}  // namespace romface::cli
+}  // namespace romface::pipeline

@@ -8,7 +8,7 @@
 
 #include "take.h"
 
-namespace romface::cli {
+namespace romface::pipeline {
 
 // The format `path` asks for by its extension (.trc, .c3d, .take, any letter case). Throws
 // UsageError "<option> <path>: unknown take format: the name must end in .trc, .c3d or .take".
@@ -31,4 +31,4 @@ void write_baked_take(const std::string& path, tools::Take& take, bool cleaned, 
 void write_take_atomic(const std::string& path, const tools::Take& take, tools::TakeFormat format,
                        int decimals, bool cleaned, const std::vector<std::string>& inputs);
 
-}  // namespace romface::cli
+}  // namespace romface::pipeline

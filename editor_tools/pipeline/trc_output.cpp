@@ -7,7 +7,7 @@
 
 #include "cli_io.h"
 
-namespace romface::cli {
+namespace romface::pipeline {
 
 void write_trc_atomic(const std::string& path, const tools::Take& take, int decimals,
                       const std::vector<std::string>& inputs) {
@@ -19,4 +19,4 @@ void write_trc_atomic(const std::string& path, const tools::Take& take, int deci
   });
 }
 
-}  // namespace romface::cli
+}  // namespace romface::pipeline

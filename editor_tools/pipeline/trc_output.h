@@ -6,7 +6,7 @@
 
 #include "trc.h"
 
-namespace romface::cli {
+namespace romface::pipeline {
 
 // Writes `take` with tools::write_trc (positions with `decimals` fixed decimals) into an
 // write_file_atomic (cli_io.h), rows formatted on the worker pool (the bytes do not depend on the
@@ -14,4 +14,4 @@ namespace romface::cli {
 void write_trc_atomic(const std::string& path, const tools::Take& take, int decimals,
                       const std::vector<std::string>& inputs);
 
-}  // namespace romface::cli
+}  // namespace romface::pipeline
