@@ -17,6 +17,8 @@ option(ROMFACE_BUILD_TOOLS   "Build the romface command-line editor tools" ON)
 option(ROMFACE_BUILD_SAMPLES "Build the sample host applications"         ON)
 option(ROMFACE_BUILD_TESTS   "Build the test suite (Catch2 v2, CTest)"      ON)
 option(ROMFACE_BUILD_BENCH   "Build the benchmarks (Google Benchmark)"      ON)
+# The runtime as libromface.so (exporting only the C API) instead of libromface.a.
+option(ROMFACE_BUILD_SHARED  "Build the runtime as a shared library" ${BUILD_SHARED_LIBS})
 option(ROMFACE_WARNINGS_AS_ERRORS "Treat warnings in romface's own targets as errors" ON)
 # The fuzz build (tests/fuzz) needs the tools' core library (TRC/C3D readers) and nothing else of
 # editor_tools: no CLI, no glTF.
@@ -29,6 +31,12 @@ include(GNUInstallDirs)
 # Where the tests find the shared data set (read only by tests, never at run time).
 set(ROMFACE_SHARED_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" CACHE PATH
     "Directory holding the shared reference data (tests only)")
+
+# Installed programs find a shared runtime beside them ($ORIGIN/../lib), wherever the tree is.
+if(ROMFACE_BUILD_SHARED AND NOT APPLE AND NOT IS_ABSOLUTE "${CMAKE_INSTALL_LIBDIR}")
+  file(RELATIVE_PATH ROMFACE_BIN_TO_LIB "/${CMAKE_INSTALL_BINDIR}" "/${CMAKE_INSTALL_LIBDIR}")
+  set(CMAKE_INSTALL_RPATH "$ORIGIN/${ROMFACE_BIN_TO_LIB}")
+endif()
 
 add_subdirectory(runtime)
 
@@ -46,4 +54,14 @@ if(ROMFACE_BUILD_TESTS)
 endif()
 if(ROMFACE_BUILD_BENCH AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt")
   add_subdirectory(bench)
+endif()
+
+# ---- install: what the runtime installs (runtime/CMakeLists.txt), the tools and the viewer
+# (their CMakeLists.txt), and here the documentation and the bundled sample data with its
+# licence notes (the README's example and the demo run on it).
+# share/doc/romface: README.md and docs/ as in the source tree, so its links hold.
+install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR}/docs FILES_MATCHING PATTERN "*.md")
+if(ROMFACE_BUILD_TOOLS OR ROMFACE_BUILD_SAMPLES)
+  install(DIRECTORY samples/data/ DESTINATION ${CMAKE_INSTALL_DATADIR}/romface/samples)
 endif()

@@ -47,15 +47,6 @@ add_test(NAME "format: product code follows .clang-format"
   COMMAND ${CMAKE_COMMAND} -DCLANG_FORMAT=${ROMFACE_CLANG_FORMAT} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
     -P ${PROJECT_SOURCE_DIR}/cmake/check_format.cmake)
 
-# Install to a temporary prefix, then build and run a C consumer with find_package(romface).
-add_test(NAME "package: install, find_package(romface) from a C consumer, run it"
-  COMMAND ${CMAKE_COMMAND}
-    -DBUILD_DIR=${PROJECT_BINARY_DIR}
-    -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
-    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer_work
-    -DCONSUMER_SOURCE=${CMAKE_CURRENT_SOURCE_DIR}/compile/header_c99.c
-    -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
-
 if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/tools/CMakeLists.txt" AND TARGET romface_tools_core)
   add_subdirectory(tools)
 endif()
@@ -63,14 +54,4 @@ if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/samples/CMakeLists.txt" AND ROMFACE_BUILD
   add_subdirectory(samples)
 endif()
 
-# The README's C example, extracted from README.md, built against the installed package and run
-# on the bundled data: the jaw must open (its rotation's x reaches 0.1) during the jaw take.
-add_test(NAME "package: the README's C example builds against the installed package and runs"
-  COMMAND ${CMAKE_COMMAND}
-    -DBUILD_DIR=${PROJECT_BINARY_DIR}
-    -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
-    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/readme_example_work
-    -DCONSUMER_SOURCE=${PROJECT_SOURCE_DIR}/README.md
-    "-DCONSUMER_ARGS=${ROMFACE_SAMPLE_DATA_DIR}/animface.profile.json ${ROMFACE_SAMPLE_DATA_DIR}/animface-makehuman.mapping.json ${ROMFACE_SAMPLE_DATA_DIR}/animface/AnimFace_JawMoCap.take"
-    "-DEXPECT_REGEX=jaw rotation x=\\+0\\.1"
-    -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
+include(${CMAKE_CURRENT_SOURCE_DIR}/consumer/package_tests.cmake)

@@ -12,12 +12,13 @@ romface_target_warnings(romface_cli)
 # A static executable: `romface` runs in pipelines of many short processes, and every shared
 # library costs start-up time (loading, relocations, page faults: ~2 ms per process measured on
 # this project's VM). Needs static libc/libstdc++ (Debian: libc6-dev, libstdc++-12-dev) and is
-# off under sanitizers (they need the shared runtime); the fallback is a static C++ runtime only.
+# off under sanitizers (they need the shared runtime) and with a shared romface runtime
+# (ROMFACE_BUILD_SHARED); the fallback is a static C++ runtime only (with a static romface runtime).
 include(CheckCXXSourceCompiles)
 set(ROMFACE_STATIC_TOOLS_DEFAULT OFF)
 if(CMAKE_SYSTEM_NAME STREQUAL "Linux" AND (CMAKE_CXX_COMPILER_ID STREQUAL "GNU" OR
    CMAKE_CXX_COMPILER_ID MATCHES "Clang") AND NOT CMAKE_CXX_FLAGS MATCHES "-fsanitize" AND
-   ROMFACE_STB_STATIC_LIBRARY)
+   ROMFACE_STB_STATIC_LIBRARY AND NOT ROMFACE_BUILD_SHARED)
   set(CMAKE_REQUIRED_LINK_OPTIONS -static -pthread)
   check_cxx_source_compiles("#include <thread>\nint main() { std::thread t([] {}); t.join(); }"
                             ROMFACE_CAN_LINK_STATIC)
@@ -25,8 +26,13 @@ if(CMAKE_SYSTEM_NAME STREQUAL "Linux" AND (CMAKE_CXX_COMPILER_ID STREQUAL "GNU" 
   set(ROMFACE_STATIC_TOOLS_DEFAULT ${ROMFACE_CAN_LINK_STATIC})
 endif()
 option(ROMFACE_STATIC_TOOLS "Link the romface tool statically" ${ROMFACE_STATIC_TOOLS_DEFAULT})
-if(ROMFACE_STATIC_TOOLS)
+if(ROMFACE_STATIC_TOOLS AND ROMFACE_BUILD_SHARED)
+  message(FATAL_ERROR "ROMFACE_STATIC_TOOLS links the tool statically: it needs the static runtime "
+                      "(ROMFACE_BUILD_SHARED=OFF); configure with -DROMFACE_STATIC_TOOLS=OFF")
+elseif(ROMFACE_STATIC_TOOLS)
   target_link_options(romface_cli PRIVATE -static -pthread)
-elseif(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" OR CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+elseif(NOT ROMFACE_BUILD_SHARED AND (CMAKE_CXX_COMPILER_ID STREQUAL "GNU" OR
+                                      CMAKE_CXX_COMPILER_ID MATCHES "Clang"))
   target_link_options(romface_cli PRIVATE -static-libstdc++ -static-libgcc)
 endif()
+install(TARGETS romface_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -56,3 +56,6 @@ target_include_directories(romface_viewer SYSTEM PRIVATE ${ROMFACE_STB_INCLUDE_D
 target_link_libraries(romface_viewer PRIVATE romface_viewer_model romface::runtime glfw
                       PkgConfig::EPOXY romface_imgui_backends)
 romface_target_warnings(romface_viewer)
+# Needs no data files at run time (shaders and the font are built in): model, profile, mapping
+# and take come from the command line (the installed samples: share/romface/samples).
+install(TARGETS romface_viewer RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

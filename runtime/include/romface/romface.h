@@ -166,7 +166,7 @@ typedef struct romface_load_desc {
 typedef struct romface_profile romface_profile;
 
 /* Load a profile (format "romface.profile", version 1; see docs/formats.md and the JSON Schema
- * installed beside this header). `desc` and `error` may be NULL. On success *out_profile owns
+ * installed in share/romface/schema). `desc` and `error` may be NULL. On success *out_profile owns
  * a new profile; on failure it is set to NULL. */
 romface_result romface_profile_load_file(const char* path, const romface_load_desc* desc,
                                          romface_profile** out_profile, romface_error* error);
