@@ -17,6 +17,11 @@ endfunction()
 romface_readme_args(pkg_static_args
                     ${pkg_work}/static/moved/${CMAKE_INSTALL_DATADIR}/romface/samples)
 romface_readme_args(pkg_shared_args ${ROMFACE_SAMPLE_DATA_DIR})
+# A sanitizer build's static library needs its consumers linked with the sanitizers too.
+set(pkg_flags "")
+if(ROMFACE_SANITIZE)
+  set(pkg_flags -fsanitize=${ROMFACE_SANITIZE})
+endif()
 set(pkg_tools -DC_COMPILER=${CMAKE_C_COMPILER} -DPKG_CONFIG=${ROMFACE_PKG_CONFIG}
     -DREADELF=${CMAKE_READELF} -DNM=${CMAKE_NM} -DLIBDIR=${CMAKE_INSTALL_LIBDIR})
 
@@ -85,10 +90,15 @@ function(romface_package_consumer name linkage mode source)
   if(DEFINED arg_EXIT)
     set(exit_arg -DEXPECT_EXIT=${arg_EXIT})
   endif()
+  set(flags "")
+  if(linkage STREQUAL "static")
+    set(flags "${pkg_flags}")
+  endif()
   romface_package_test("${name}" FIXTURES_REQUIRED romface_${linkage}_install
     run_consumer_test.cmake ${pkg_tools} -DPREFIX=${pkg_work}/${linkage}/moved -DMODE=${mode}
     -DLINKAGE=${linkage} -DSOURCE_DIR=${pkg_dir} -DWORK_DIR=${pkg_work}/consumers/${work}
     -DCONSUMER_SOURCE=${source} "-DCONSUMER_ARGS=${arg_ARGS}" ${exit_arg}
+    "-DCONSUMER_FLAGS=${flags}"
     "-DEXPECT_REGEX=${arg_REGEX}" "-DEXPECT_OUTPUT=${arg_OUTPUT}")
 endfunction()
 

@@ -4,7 +4,8 @@
 #         C_COMPILER SOURCE -o consumer $(PKG_CONFIG --cflags --libs romface)), LINKAGE (static
 #         or shared: what the consumer must link, checked with READELF), WORK_DIR,
 #         CONSUMER_SOURCE, CONSUMER_ARGS (optional), EXPECT_EXIT (default 0), EXPECT_REGEX or
-#         EXPECT_OUTPUT (optional: the output, stdout then stderr, must match it / be it).
+#         EXPECT_OUTPUT (optional: the output, stdout then stderr, must match it / be it),
+#         CONSUMER_FLAGS (optional: compile and link flags, e.g. the sanitizers of the library).
 # CONSUMER_SOURCE may be README.md: its first ```c block is the program (the README's example).
 file(REMOVE_RECURSE "${WORK_DIR}")
 file(MAKE_DIRECTORY "${WORK_DIR}")
@@ -29,7 +30,7 @@ set(consumer "${WORK_DIR}/consumer")
 if(MODE STREQUAL "cmake")
   execute_process(COMMAND ${CMAKE_COMMAND} -S "${SOURCE_DIR}" -B "${WORK_DIR}/build"
                           -DCMAKE_PREFIX_PATH=${PREFIX} -DCMAKE_BUILD_TYPE=Release
-                          -DCMAKE_C_COMPILER=${C_COMPILER}
+                          -DCMAKE_C_COMPILER=${C_COMPILER} "-DCMAKE_C_FLAGS=${CONSUMER_FLAGS}"
                           -DROMFACE_CONSUMER_SOURCE=${CONSUMER_SOURCE}
                   RESULT_VARIABLE rc)
   if(NOT rc EQUAL 0)
@@ -49,8 +50,9 @@ elseif(MODE STREQUAL "pkg-config")
     message(FATAL_ERROR "pkg-config --cflags --libs romface failed (${rc}): ${err}")
   endif()
   separate_arguments(flags UNIX_COMMAND "${flags}")
-  execute_process(COMMAND ${C_COMPILER} -std=c99 -Wall -Wextra -Werror "${CONSUMER_SOURCE}"
-                          -o "${consumer}" ${flags}
+  separate_arguments(extra UNIX_COMMAND "${CONSUMER_FLAGS}")
+  execute_process(COMMAND ${C_COMPILER} -std=c99 -Wall -Wextra -Werror ${extra}
+                          "${CONSUMER_SOURCE}" -o "${consumer}" ${flags}
                   RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE out)
   if(NOT rc EQUAL 0)
     message(FATAL_ERROR "cc ${CONSUMER_SOURCE} $(pkg-config --cflags --libs romface) failed:\n"
