@@ -3,7 +3,8 @@
 # Inputs: WORK_DIR; either BUILD_DIR (install that build) or PROJECT_DIR (configure and build the
 #         project's runtime alone there, with CONFIGURE_ARGS, '|'-separated); EXPECT_FILES
 #         ('|'-separated, relative to the prefix: each must be installed); EXPECT_VERSION (when
-#         set, the installed bin/romface --version must print it).
+#         set, the installed bin/romface --version must print it, and romface_viewer --help
+#         when it is installed).
 # Result: WORK_DIR/moved is the install, first made in WORK_DIR/stage (which no longer exists).
 file(REMOVE_RECURSE "${WORK_DIR}")
 set(stage "${WORK_DIR}/stage")
@@ -56,12 +57,20 @@ foreach(f ${text_files})
   endif()
 endforeach()
 
-if(EXPECT_VERSION)
-  execute_process(COMMAND "${moved}/bin/romface" --version RESULT_VARIABLE rc
+# The installed programs run from the moved tree: romface --version, romface_viewer --help.
+function(check_program program flag expected)
+  execute_process(COMMAND "${moved}/bin/${program}" ${flag} RESULT_VARIABLE rc
                   OUTPUT_VARIABLE out ERROR_VARIABLE err)
-  message("installed romface --version: ${out}${err}")
-  if(NOT rc EQUAL 0 OR NOT out MATCHES "^romface ${EXPECT_VERSION}\n$")
-    message(FATAL_ERROR "the installed romface --version exited ${rc}, printed \"${out}${err}\", "
-                        "not \"romface ${EXPECT_VERSION}\"")
+  string(REGEX REPLACE "\n.*" "" first_line "${out}")
+  message("installed ${program} ${flag}: ${first_line}")
+  if(NOT rc EQUAL 0 OR NOT first_line STREQUAL "${expected}")
+    message(FATAL_ERROR "the installed ${program} ${flag} exited ${rc} and printed "
+                        "\"${first_line}\"${err}, not \"${expected}\"")
+  endif()
+endfunction()
+if(EXPECT_VERSION)
+  check_program(romface --version "romface ${EXPECT_VERSION}")
+  if(EXISTS "${moved}/bin/romface_viewer")
+    check_program(romface_viewer --help "romface_viewer (romface ${EXPECT_VERSION})")
   endif()
 endif()

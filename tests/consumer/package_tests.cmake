@@ -60,7 +60,7 @@ function(romface_package_test name fixture_property fixture script)
 endfunction()
 
 romface_package_test(
-  "package: install this build and move it: the programs, header, library, .pc, CMake files, schemas, docs and licence notes are there, romface --version runs"
+  "package: install this build and move it: the programs, header, library, .pc, CMake files, schemas, docs and licence notes are there, romface --version and romface_viewer --help run"
   FIXTURES_SETUP romface_static_install install_package.cmake
   -DBUILD_DIR=${PROJECT_BINARY_DIR} -DWORK_DIR=${pkg_work}/static
   "-DEXPECT_FILES=${pkg_static_files}" -DEXPECT_VERSION=${PROJECT_VERSION})
