@@ -58,6 +58,12 @@ if [ "$mode" = test ]; then
     mkdir -p "$build/npm"
     npm install --prefix "$build/npm" --no-audit --no-fund gltf-validator
   fi
+  # The schema tests compile the JSON Schemas with ajv and check files with them (npm ajv-cli).
+  if [ ! -d "$build/npm/node_modules/ajv-cli" ]; then
+    echo "romface: installing ajv (npm ajv-cli) into $build/npm"
+    mkdir -p "$build/npm"
+    npm install --prefix "$build/npm" --no-audit --no-fund ajv-cli@5
+  fi
 fi
 
 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release

@@ -56,6 +56,9 @@ add_test(NAME "package: install, find_package(romface) from a C consumer, run it
     -DCONSUMER_SOURCE=${CMAKE_CURRENT_SOURCE_DIR}/compile/header_c99.c
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
 
+# The JSON Schemas against ajv (strict) and the loaders (tests/schema/CMakeLists.txt).
+add_subdirectory(schema)
+
 if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/tools/CMakeLists.txt" AND TARGET romface_tools_core)
   add_subdirectory(tools)
 endif()

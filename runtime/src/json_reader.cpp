@@ -195,6 +195,9 @@ void Reader::check_header(const Json& document, const char* expected_format) con
   if (v != 1.0)
     fail(ROMFACE_ERROR_UNSUPPORTED_VERSION, "version",
          "version " + number_text(v) + " is not supported (this library reads version 1)");
+  element([&] {  // an editor's schema association: any string, ignored
+    if (const Json* schema = optional(document, kSchemaKey)) string(*schema, kSchemaKey);
+  });
 }
 
 void Reader::check_keys(const Json& object, const std::string& path,

@@ -108,6 +108,9 @@ std::string string_printf(const char* format, ...)
 #endif
     ;
 
+// The top-level key both formats accept and ignore: the JSON Schema an editor checks the file by.
+inline constexpr const char* kSchemaKey = "$schema";
+
 class Reader {
  public:
   explicit Reader(const Reporter& reporter) : reporter_(reporter) {}
@@ -133,7 +136,9 @@ class Reader {
   // error ends the walk (there is nothing to walk).
   Json parse(const char* data, size_t size) const;
 
-  // Top level: an object whose "format" is `expected_format` and whose "version" is 1.
+  // Top level: an object whose "format" is `expected_format` and whose "version" is 1, and
+  // whose "$schema" (kSchemaKey: an editor's schema association, ignored), if present, is a
+  // string. The top-level key list of each format names kSchemaKey.
   void check_header(const Json& document, const char* expected_format) const;
 
   // Unknown keys of `object` -> ROMFACE_ERROR_INVALID_VALUE with a suggestion among `allowed`.

@@ -54,8 +54,8 @@ class MappingParser {
   ParsedMapping parse(const Json& doc) {
     r_.check_header(doc, "romface.mapping");
     r_.check_keys(doc, "",
-                  {"format", "version", "name", "description", "method", "capture_to_model",
-                   "limits_space", "bones", "constraints"});
+                  {kSchemaKey, "format", "version", "name", "description", "method",
+                   "capture_to_model", "limits_space", "bones", "constraints"});
     ParsedMapping m;
     for (const char* text : {"name", "description"})
       r_.element([&] {

@@ -79,8 +79,8 @@ class ProfileParser {
   ParsedProfile parse(const Json& doc) {
     r_.check_header(doc, "romface.profile");
     r_.check_keys(doc, "",
-                  {"format", "version", "units", "rate_hz", "axes", "markers", "stabilisation",
-                   "hierarchy", "cleaning", "provenance"});
+                  {kSchemaKey, "format", "version", "units", "rate_hz", "axes", "markers",
+                   "stabilisation", "hierarchy", "cleaning", "provenance"});
     ParsedProfile p;
     r_.element([&] {
       p.units = kUnits[r_.choice(r_.required(doc, "", "units"), "units", "units", kUnits)];

@@ -167,6 +167,7 @@ const RomModel& rom_model() {
 }
 
 const char* const kMapping = R"({
+  "$schema": "../../runtime/schema/romface.mapping.schema.json",
   "format": "romface.mapping",
   "version": 1,
   "_comment": "kept as it is",
@@ -246,8 +247,10 @@ TEST_CASE("mapping limits: limits derived from a ROM clip match its extremes") {
         std::string::npos);
   CHECK(r.out.find("3 bones changed, 1 not moved by the clip") != std::string::npos);
 
-  // Everything else is kept, comments and extras included.
+  // Everything else is kept, comments, extras and the editor's "$schema" (still first) included.
   const json original = json::parse(kMapping);
+  CHECK(read_text_file(output).rfind(
+            "{\n  \"$schema\": \"../../runtime/schema/romface.mapping.schema.json\",\n", 0) == 0);
   CHECK(m["_comment"] == original["_comment"]);
   CHECK(bones[0]["_comment"] == "the jaw");
   CHECK(bones[1]["gain"] == 1.5);

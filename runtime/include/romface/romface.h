@@ -166,8 +166,10 @@ typedef struct romface_load_desc {
 typedef struct romface_profile romface_profile;
 
 /* Load a profile (format "romface.profile", version 1; see docs/formats.md and the JSON Schema
- * installed beside this header). `desc` and `error` may be NULL. On success *out_profile owns
- * a new profile; on failure it is set to NULL. */
+ * installed beside this header). A top-level "$schema" (the schema an editor checks the file
+ * by) is ignored, in profiles and mappings alike; it must be a string (else
+ * ROMFACE_ERROR_WRONG_TYPE). `desc` and `error` may be NULL. On success *out_profile owns a new
+ * profile; on failure it is set to NULL. */
 romface_result romface_profile_load_file(const char* path, const romface_load_desc* desc,
                                          romface_profile** out_profile, romface_error* error);
 romface_result romface_profile_load_memory(const void* json, size_t size,
@@ -212,7 +214,8 @@ const char* romface_method_name(romface_method method);
 /* Parse a method name; returns ROMFACE_METHOD_COUNT_ if unknown. */
 romface_method romface_method_from_name(const char* name);
 
-/* Load a mapping (format "romface.mapping", version 1). Names of bones and markers are checked
+/* Load a mapping (format "romface.mapping", version 1; docs/formats.md, and its JSON Schema
+ * beside this header; "$schema" as for profiles). Names of bones and markers are checked
  * against the skeleton and the profile when the rig is created; everything else here.
  *
  * CONTACT CONSTRAINTS (the mapping's optional "constraints" array, docs/formats.md)
