@@ -47,6 +47,9 @@ add_test(NAME "format: product code follows .clang-format"
   COMMAND ${CMAKE_COMMAND} -DCLANG_FORMAT=${ROMFACE_CLANG_FORMAT} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
     -P ${PROJECT_SOURCE_DIR}/cmake/check_format.cmake)
 
+# The JSON Schemas against ajv (strict) and the loaders (tests/schema/CMakeLists.txt).
+add_subdirectory(schema)
+
 if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/tools/CMakeLists.txt" AND TARGET romface_tools_core)
   add_subdirectory(tools)
 endif()
