@@ -11,12 +11,13 @@
 
 #include "command.h"
 #include "event_filter.h"
+#include "number_flags.h"
 
 namespace romface::cli {
 
 namespace {
 
-// A --rest-range value "A:B" (0-based, inclusive).
+// A --rest-range value "A:B" (0-based, inclusive, at most kMaxFrameCount).
 bool parse_range(const std::string& text, std::size_t& first, std::size_t& last) {
   const std::size_t colon = text.find(':');
   if (colon == std::string::npos || colon == 0 || colon + 1 == text.size()) return false;
@@ -25,7 +26,7 @@ bool parse_range(const std::string& text, std::size_t& first, std::size_t& last)
     for (char c : part)
       if (c < '0' || c > '9') return false;
     out = static_cast<std::size_t>(std::stoull(part));
-    return true;
+    return out <= std::size_t(kMaxFrameCount);
   };
   return parse_index(text.substr(0, colon), first) && parse_index(text.substr(colon + 1), last);
 }
@@ -48,21 +49,6 @@ std::vector<tools::Gap> marker_gaps(const tools::CleanReport& report, bool fille
   for (const tools::Gap& gap : report.gaps)
     if (gap.axis == 0 && (gap.outcome == tools::GapOutcome::filled) == filled) out.push_back(gap);
   return out;
-}
-
-// Checks on the flag's text, before CLI11 converts it (a "-3" would wrap into a size_t).
-std::string check_count(const std::string& text) {
-  if (text.empty() || text.find_first_not_of("0123456789") != std::string::npos)
-    return "expected a non-negative whole number, found \"" + text + "\"";
-  return {};
-}
-
-std::string check_positive(const std::string& text) {
-  char* end = nullptr;
-  const double value = std::strtod(text.c_str(), &end);
-  if (text.empty() || end != text.c_str() + text.size() || !std::isfinite(value) || !(value > 0))
-    return "expected a positive number, found \"" + text + "\"";
-  return {};
 }
 
 }  // namespace
@@ -102,21 +88,22 @@ void add_cleaning_flags(CLI::App& app, CleaningFlags& flags) {
                    ->expected(1)
                    ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll));
   };
-  add(app.add_option("--max-gap", flags.max_gap,
-                     "Fill gaps of at most N frames per marker axis with a cubic spline "
-                     "(not-a-knot, through all valid samples); longer gaps stay missing")
-          ->type_name("N")
-          ->check(check_count));
+  add(whole_number(app.add_option("--max-gap", flags.max_gap,
+                                  "Fill gaps of at most N frames per marker axis with a cubic "
+                                  "spline (not-a-knot, through all valid samples); longer gaps "
+                                  "stay missing")
+                       ->type_name("N"),
+                   0, kMaxFrameCount));
   CLI::Option* cutoff =
-      add(app.add_option("--cutoff", flags.cutoff_hz,
-                         "Zero-phase low-pass at HZ (below half the take's rate); --filter "
-                         "says which")
-              ->type_name("HZ")
-              ->check(check_positive));
-  add(app.add_option("--order", flags.order, "Butterworth order (default 4)")
-          ->type_name("N")
-          ->check(CLI::Range(1, 12))
-          ->needs(cutoff));
+      add(real_number(app.add_option("--cutoff", flags.cutoff_hz,
+                                     "Zero-phase low-pass at HZ (below half the take's rate); "
+                                     "--filter says which")
+                          ->type_name("HZ"),
+                      0.0, 1e6, true));
+  add(whole_number(app.add_option("--order", flags.order, "Butterworth order (default 4)")
+                       ->type_name("N")
+                       ->needs(cutoff),
+                   1, 12));
   add(app.add_option("--filter", flags.filter,
                      "adaptive (default): the Butterworth at rest and in slow motion, a 3x wider "
                      "band (at most 0.8 Nyquist) inside fast events, so blinks close and lips "
@@ -161,13 +148,13 @@ void add_cleaning_flags(CLI::App& app, CleaningFlags& flags) {
 
 void add_rest_flags(CLI::App& app, CleaningFlags& flags) {
   const std::string group = "Rest (neutral) pose";
-  flags.rest_frame_option =
+  flags.rest_frame_option = whole_number(
       app.add_option("--rest-frame", flags.rest_frame,
                      "The neutral frame: 0-based row of the (first) take (default 0, the first "
                      "frame). Stabilisation references and profile rests come from it")
           ->type_name("N")
-          ->check(check_count)
-          ->group(group);
+          ->group(group),
+      0, kMaxFrameCount);
   flags.rest_range_option =
       app.add_option("--rest-range", flags.rest_range,
                      "The neutral pose is the mean over frames A..B (0-based, inclusive): one "
@@ -213,7 +200,8 @@ tools::CleanSettings cleaning_settings(const CleaningFlags& flags) {
   if (flags.rest_range_option && flags.rest_range_option->count() > 0) {
     if (!parse_range(flags.rest_range, s.rest.first, s.rest.last))
       throw UsageError{"--rest-range \"" + flags.rest_range +
-                       "\": expected A:B, two 0-based frame numbers (e.g. 0:59)"};
+                       "\": expected A:B, two 0-based frame numbers up to " +
+                       std::to_string(kMaxFrameCount) + " (e.g. 0:59)"};
     if (s.rest.last < s.rest.first)
       throw UsageError{"--rest-range \"" + flags.rest_range + "\": B is before A"};
   } else {

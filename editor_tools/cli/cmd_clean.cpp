@@ -18,6 +18,7 @@
 #include "cleaning_flags.h"
 #include "cli_io.h"
 #include "command.h"
+#include "number_flags.h"
 #include "profile_cleaning.h"
 #include "romface/romface.h"
 #include "take_flags.h"
@@ -125,8 +126,9 @@ const Registration registration(20, [](CLI::App& app) {
                   "Clean exactly as this profile was built: its cleaning block and reference "
                   "positions (no cleaning flags then)")
       ->type_name("PROFILE.json");
-  sub->add_option("--decimals", o->decimals, "Decimals of the written TRC positions (default 6)")
-      ->check(CLI::Range(0, 12));
+  whole_number(sub->add_option("--decimals", o->decimals,
+                               "Decimals of the written TRC positions (default 6)"),
+               0, kMaxDecimals);
   sub->add_flag("--json", o->json, "Print the statistics as one JSON object");
   add_cleaning_flags(*sub, o->flags);
   add_rest_flags(*sub, o->flags);

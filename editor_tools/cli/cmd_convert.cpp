@@ -10,6 +10,7 @@
 
 #include "cli_io.h"
 #include "command.h"
+#include "number_flags.h"
 #include "take_flags.h"
 #include "take_output.h"
 
@@ -110,9 +111,10 @@ const Registration registration(15, [](CLI::App& app) {
   sub->add_option("-o,--output", o->out_path, "The converted take: OUT.trc, OUT.c3d or OUT.take")
       ->required()
       ->type_name("OUT");
-  o->decimals_option = sub->add_option("--decimals", o->decimals,
-                                       "TRC output: decimals of the positions (default 6)")
-                           ->check(CLI::Range(0, 12));
+  o->decimals_option =
+      whole_number(sub->add_option("--decimals", o->decimals,
+                                   "TRC output: decimals of the positions (default 6)"),
+                   0, kMaxDecimals);
   add_take_read_flags(*sub, o->reading);
   return Command{sub, [o] { return run_convert(*o); }};
 });

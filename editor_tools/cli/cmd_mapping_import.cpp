@@ -20,6 +20,9 @@ struct ImportOptions {
 };
 
 int run_import(const ImportOptions& options) {
+  if (first_non_text_byte(options.name) != std::string::npos)
+    throw UsageError{"--name " + in_quotes(options.name) +
+                     ": a name is UTF-8 text without control characters"};
   const std::string text = read_input_file(options.input);
   const std::vector<LegacyBone> bones = parse_legacy_mapping(text, options.input);
   LegacyImport imported = import_legacy_mapping(bones, options.input, options.method);

@@ -9,6 +9,7 @@
 #include "cli_io.h"
 #include "clip_limits.h"
 #include "command.h"
+#include "number_flags.h"
 #include "gltf_model.h"
 #include "mapping_json.h"
 #include "romface/romface.h"
@@ -96,26 +97,16 @@ const Registration registration(420, [](CLI::App& app) {
   sub->add_option("--model", options->model, "glTF model holding the clip")->required();
   sub->add_option("--clip", options->clip, "Animation clip: its name or index")->required();
   sub->add_option("-o,--output", options->output, "Mapping JSON to write")->required();
-  sub->add_option("--margin", options->margin_percent,
-                  "Widen every range by PERCENT of itself on each side")
-      ->type_name("PERCENT")
-      ->check(CLI::Validator(
-          [](std::string& value) {
-            return std::strtod(value.c_str(), nullptr) >= 0.0 ? std::string()
-                                                              : "must be 0 or more, not " + value;
-          },
-          "PERCENT >= 0"))
-      ->capture_default_str();
-  sub->add_option("--rate", options->rate_hz, "Uniform sampling rate on top of the key times")
-      ->type_name("HZ")
-      ->check(CLI::Validator(
-          [](std::string& value) {
-            return std::strtod(value.c_str(), nullptr) > 0.0
-                       ? std::string()
-                       : "must be greater than 0, not " + value;
-          },
-          "HZ > 0"))
-      ->capture_default_str();
+  real_number(sub->add_option("--margin", options->margin_percent,
+                              "Widen every range by PERCENT of itself on each side")
+                  ->type_name("PERCENT")
+                  ->capture_default_str(),
+              0.0, 1000.0);
+  real_number(
+      sub->add_option("--rate", options->rate_hz, "Uniform sampling rate on top of the key times")
+          ->type_name("HZ")
+          ->capture_default_str(),
+      0.0, 10000.0, true);
   return Command{sub, [options] { return run_limits(*options); }};
 });
 

@@ -12,6 +12,7 @@
 #include "cleaning_flags.h"
 #include "cli_io.h"
 #include "command.h"
+#include "number_flags.h"
 #include "profile_build.h"
 #include "take_flags.h"
 #include "take_output.h"
@@ -187,9 +188,9 @@ const Registration registration(30, [](CLI::App& app) {
                       "baked format, flagged cleaned)")
           ->type_name("trc|c3d|take")
           ->check(CLI::IsMember({"trc", "c3d", "take"}));
-  sub->add_option("--decimals", o->decimals,
-                  "Decimals of the --clean-out TRC positions (default 6)")
-      ->check(CLI::Range(0, 12));
+  whole_number(sub->add_option("--decimals", o->decimals,
+                               "Decimals of the --clean-out TRC positions (default 6)"),
+               0, kMaxDecimals);
   sub->add_flag("-q,--quiet", o->quiet, "Print nothing but errors and warnings");
   add_cleaning_flags(*sub, o->flags);
   add_rest_flags(*sub, o->flags);

@@ -30,6 +30,7 @@
 #include "command.h"
 #include "live_input.h"
 #include "live_recorder.h"
+#include "number_flags.h"
 #include "take_output.h"
 
 namespace romface::cli {
@@ -83,9 +84,6 @@ std::unique_ptr<LiveInput> make_input(const Options& o) {
     tools::NatNetClientOptions options =
         tools::natnet_client_options(o.natnet, o.local, o.marker_set, o.multicast);
     if (o.data_port_option->count() > 0) {
-      if (o.data_port < 1 || o.data_port > 65535)
-        throw UsageError{"--data-port: " + std::to_string(o.data_port) +
-                         " is not a port (1..65535)"};
       if (o.multicast.empty())
         throw UsageError{
             "--data-port is for --multicast (unicast frames come to the command socket)"};
@@ -106,18 +104,14 @@ std::unique_ptr<LiveInput> make_input(const Options& o) {
   return make_udp_input(address);
 }
 
-// The usage checks of the amount, the timeout and the output (before anything is opened).
+// The amount: --frames or --seconds (before anything is opened; each value's own range is
+// checked while parsing: number_flags.h).
 void check_record_flags(const Options& o) {
   const bool by_frames = o.frames_option->count() > 0;
   const bool by_seconds = o.seconds_option->count() > 0;
   if (by_frames && by_seconds) throw UsageError{"--frames and --seconds: give one"};
   if (!by_frames && !by_seconds)
     throw UsageError{"give how much to record: --frames N or --seconds S"};
-  if (by_frames && o.frames < 1) throw UsageError{"--frames: must be >= 1"};
-  if (by_seconds && !(o.seconds > 0.0 && std::isfinite(o.seconds)))
-    throw UsageError{"--seconds: must be > 0"};
-  if (!(o.timeout > 0.0 && o.timeout <= 86400.0))
-    throw UsageError{"--timeout: must be in (0, 86400] seconds"};
 }
 
 // One recording: the input's events fed to the recorder until the amount is recorded, Ctrl-C,
@@ -397,23 +391,30 @@ const Registration registration(85, [](CLI::App& app) {
   o->multicast_option = sub->add_option(
       "--multicast", o->multicast,
       "NatNet: receive multicast frames from this group (Motive's default 239.255.42.99)");
-  o->data_port_option = sub->add_option("--data-port", o->data_port,
-                                        "NatNet multicast: the data port (default 1511)");
+  o->data_port_option =
+      port_number(sub->add_option("--data-port", o->data_port,
+                                  "NatNet multicast: the data port (default 1511)"),
+                  false);
   o->marker_set_option =
       sub->add_option("--marker-set", o->marker_set,
                       "NatNet: the marker set to record (default: the only one besides all)");
-  o->frames_option = sub->add_option("--frames", o->frames, "Stop after N frames received");
-  o->seconds_option = sub->add_option("--seconds", o->seconds,
-                                      "Stop after S seconds of capture (by its timestamps)");
+  o->frames_option = whole_number(
+      sub->add_option("--frames", o->frames, "Stop after N frames received"), 1, kMaxFrameCount);
+  o->seconds_option =
+      real_number(sub->add_option("--seconds", o->seconds,
+                                  "Stop after S seconds of capture (by its timestamps)"),
+                  0.0, kMaxSeconds, true);
   sub->add_option("-o,--output", o->out_path, "The take to write: OUT.trc, OUT.c3d or OUT.take")
       ->required()
       ->type_name("OUT");
   sub->add_option("--units", o->units,
                   "Write positions in mm, cm or m (default: the stream's units)")
       ->check(CLI::IsMember({"mm", "cm", "m"}));
-  sub->add_option(
-      "--timeout", o->timeout,
-      "Seconds to wait for the first frame, or for the next once recording (default 5)");
+  real_number(
+      sub->add_option(
+          "--timeout", o->timeout,
+          "Seconds to wait for the first frame, or for the next once recording (default 5)"),
+      0.0, kMaxSeconds, true);
   return Command{sub, [o] { return run(*o); }};
 });
 

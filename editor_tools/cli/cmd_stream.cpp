@@ -13,6 +13,7 @@
 
 #include "command.h"
 #include "natnet_server.h"
+#include "number_flags.h"
 #include "stream_packet.h"
 #include "stream_receiver.h"
 #include "take_flags.h"
@@ -22,6 +23,9 @@ namespace {
 
 namespace stream = romface::tools::stream;
 using Clock = std::chrono::steady_clock;
+
+// The rates a stream is sent at (--rate, or the take's own).
+constexpr double kMinRateHz = 1.0, kMaxRateHz = 100000.0;
 
 volatile std::sig_atomic_t g_interrupted = 0;
 void on_interrupt(int) { g_interrupted = 1; }
@@ -71,11 +75,6 @@ int run_natnet(const Options& o, const tools::Take& take, std::size_t first, std
                uint64_t total, bool forever, double rate) {
   tools::NatNetServerOptions so;
   so.address = o.bind;
-  if (o.command_port < 0 || o.command_port > 65535)
-    throw UsageError{"--command-port: " + std::to_string(o.command_port) +
-                     " is not a port (0..65535)"};
-  if (o.data_port < 0 || o.data_port > 65535)
-    throw UsageError{"--data-port: " + std::to_string(o.data_port) + " is not a port (0..65535)"};
   so.command_port = uint16_t(o.command_port);
   so.data_port = uint16_t(o.data_port);
   if (!tools::natnet::parse_version(o.bitstream, so.bitstream))
@@ -167,7 +166,8 @@ int run_natnet(const Options& o, const tools::Take& take, std::size_t first, std
   return kExitOk;
 }
 
-// The flags' own checks (before the take is read); the UDP destination unless --natnet-server.
+// The flags' checks together (before the take is read; each value's own range is checked while
+// parsing: number_flags.h); the UDP destination unless --natnet-server.
 tools::StreamAddress check_stream_flags(const Options& o) {
   tools::StreamAddress to;
   std::string error;
@@ -176,12 +176,6 @@ tools::StreamAddress check_stream_flags(const Options& o) {
     throw UsageError{"--to HOST:PORT (or --natnet-server) is required"};
   if (!o.natnet && !tools::parse_stream_address(o.to, false, to, error))
     throw UsageError{"--to: " + error};
-  if (o.rate_hz != 0.0 && !(o.rate_hz > 0.0 && o.rate_hz <= 100000.0))
-    throw UsageError{"--rate: " + std::to_string(o.rate_hz) + " is not a rate in (0, 100000] Hz"};
-  if (!(o.names_interval > 0.0 && o.names_interval <= 3600.0))
-    throw UsageError{"--names-every: must be in (0, 3600] seconds"};
-  if (o.start < 0) throw UsageError{"--start: must be >= 0"};
-  if (o.frames == 0 || o.frames < -1) throw UsageError{"--frames: must be >= 1"};
   return to;
 }
 
@@ -211,8 +205,14 @@ int run(const Options& o) {
                      std::to_string(take.frame_count() - 1) + ")"};
   const std::size_t last_row = o.end >= 0 ? std::size_t(o.end) : take.frame_count() - 1;
   const double rate = o.rate_hz > 0.0 ? o.rate_hz : take.data_rate_hz;
-  if (!(rate > 0.0 && std::isfinite(rate)))
-    throw DataError{o.take_path + ": the take has no DataRate; give --rate"};
+  if (!(rate >= kMinRateHz && rate <= kMaxRateHz)) {  // at 1e-9 Hz it would never end
+    char why[128];
+    std::snprintf(why, sizeof why,
+                  "the take's rate %g Hz is not one to stream at (%g to %g Hz); "
+                  "give --rate",
+                  take.data_rate_hz, kMinRateHz, kMaxRateHz);
+    throw DataError{o.take_path + ": " + why};
+  }
 
   if (o.natnet) {
     const std::size_t first_row = std::size_t(o.start);
@@ -307,15 +307,25 @@ const Registration registration(80, [](CLI::App& app) {
       "Replay a take over UDP as a live capture system would (packet format: docs/stream.md)");
   sub->add_option("take", options->take_path, "Take to send (TRC, C3D or .take)")->required();
   sub->add_option("--to", options->to, "Receiver address HOST:PORT (IPv4, e.g. 127.0.0.1:9763)");
-  sub->add_option("--rate", options->rate_hz, "Frames per second (default: the take's DataRate)");
+  real_number(sub->add_option("--rate", options->rate_hz,
+                              "Frames per second (default: the take's DataRate)"),
+              kMinRateHz, kMaxRateHz);
   sub->add_flag("--loop", options->loop,
                 "Start again after the last frame (forever without --frames)");
-  sub->add_option("--frames", options->frames, "Number of frames to send (with --loop: in total)");
-  sub->add_option("--start", options->start, "First frame to send (0-based row of the take)");
-  sub->add_option("--end", options->end,
-                  "Last frame to send (0-based row; with --loop, where the loop turns)");
-  sub->add_option("--names-every", options->names_interval,
-                  "Seconds between NAMES packets, so late listeners can start (default 1)");
+  whole_number(sub->add_option("--frames", options->frames,
+                               "Number of frames to send (with --loop: in total)"),
+               1, kMaxFrameCount);
+  whole_number(
+      sub->add_option("--start", options->start, "First frame to send (0-based row of the take)"),
+      0, kMaxFrameCount);
+  whole_number(
+      sub->add_option("--end", options->end,
+                      "Last frame to send (0-based row; with --loop, where the loop turns)"),
+      0, kMaxFrameCount);
+  real_number(sub->add_option("--names-every", options->names_interval,
+                              "Seconds between NAMES packets, so late listeners can start (default "
+                              "1)"),
+              0.0, 3600.0, true);
   sub->add_flag("--cleaned", options->cleaned,
                 "Flag frames as already cleaned (ROMFACE_FRAME_CLEANED): for takes written by "
                 "`romface clean`");
@@ -325,9 +335,12 @@ const Registration registration(80, [](CLI::App& app) {
       "client, then plays");
   sub->add_option("--bind", options->bind,
                   "--natnet-server: local IPv4 to serve on (default 127.0.0.1)");
-  sub->add_option("--command-port", options->command_port,
-                  "--natnet-server: command port (default 1510; 0 = any free port)");
-  sub->add_option("--data-port", options->data_port, "--natnet-server: data port (default 1511)");
+  port_number(sub->add_option("--command-port", options->command_port,
+                              "--natnet-server: command port (default 1510; 0 = any free port)"),
+              true);
+  port_number(sub->add_option("--data-port", options->data_port,
+                              "--natnet-server: data port (default 1511)"),
+              true);
   sub->add_option("--bitstream", options->bitstream,
                   "--natnet-server: NatNet version of the packets: 3.0, 3.1, 4.0 or 4.1 (default)");
   sub->add_option("--marker-set", options->marker_set,

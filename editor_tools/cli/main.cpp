@@ -4,7 +4,9 @@
 
 #include "cli_io.h"
 #include "command.h"
+#include "number_flags.h"
 #include "romface/romface.h"
+#include "usage_help.h"
 
 namespace romface::cli {
 
@@ -48,10 +50,10 @@ int main(int argc, char** argv) {
                "fsync every output before renaming it into place (durable across a power loss; "
                "costs several ms per file)");
   unsigned threads = 0;
-  app.add_option("--threads", threads,
-                 "Worker threads for cleaning and profiling (default 0: one per hardware "
-                 "thread); results do not depend on it")
-      ->check(CLI::Range(0u, 64u));
+  whole_number(app.add_option("--threads", threads,
+                              "Worker threads for cleaning and profiling (default 0: one per "
+                              "hardware thread); results do not depend on it"),
+               0, 64);
   app.fallthrough();  // --sync and --threads may follow the subcommand
   std::vector<RegisteredCommand> commands = registry();
   std::stable_sort(
@@ -69,7 +71,9 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    app.exit(e);
+    // "romface: unknown command "inspekt" (did you mean "inspect"?)" and the like (usage_help.h).
+    const std::vector<std::string> args(argv + std::min(argc, 1), argv + argc);
+    std::fprintf(stderr, "%s\n", usage_error_message(app, args, e).c_str());
     return kExitUsage;
   }
   set_sync_outputs(sync);

@@ -568,6 +568,8 @@ class Parser {
         have_data_rate = true;
       } else if (iequals(key, "CameraRate")) {
         if (!parse_header_number(value, values_line.number, key, number)) return false;
+        if (!(number > 0.0))
+          return fail(values_line.number, value.column, "CameraRate must be positive");
         take_.camera_rate_hz = number;
         have_camera_rate = true;
       } else if (iequals(key, "NumFrames")) {

@@ -4,6 +4,7 @@
 #include <cerrno>
 #include <cfloat>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <map>
 
@@ -130,6 +131,16 @@ LegacyBone parse_bone_line(const std::vector<Field>& fields, const std::string& 
                 std::to_string(fields.size()) +
                 (fields.empty() ? "" : " (bone " + in_quotes(fields[0].text) + ")"));
   }
+  for (int f = 0; f < 2; ++f) {  // names are written to JSON and quoted in messages
+    const Field& name = fields[size_t(f)];
+    const std::size_t bad = first_non_text_byte(name.text);
+    if (bad == std::string::npos) continue;
+    char byte[8];
+    std::snprintf(byte, sizeof byte, "0x%02X", static_cast<unsigned char>(name.text[bad]));
+    fail_at(where, Field{name.text, name.column + int(bad)},
+            std::string(kFieldNames[f]) + " " + in_quotes(name.text) + " holds the byte " + byte +
+                ": a name is UTF-8 text without control characters");
+  }
   LegacyBone bone;
   bone.line = line_number;
   bone.bone = fields[0].text;
@@ -214,7 +225,7 @@ namespace {
 void mapping_header(OrderedJson& m, const std::string& source, const std::string& method) {
   m["format"] = "romface.mapping";
   m["version"] = 1;
-  m["name"] = "imported from " + source;
+  m["name"] = "imported from " + printable_text(source, std::string::npos);
   m["description"] =
       "Converted by `romface mapping import` from the thesis' legacy mapping text format "
       "(Foley 2012, Appendix B). Limits are model-space positions in metres, as the file gives "

@@ -8,6 +8,7 @@
 #include <cctype>
 #include <cerrno>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -92,6 +93,81 @@ std::string did_you_mean(const std::string& name, const std::vector<std::string>
   return best < 0 ? std::string() : " (did you mean \"" + candidates[size_t(best)] + "\"?)";
 }
 
-std::string in_quotes(const std::string& text) { return "\"" + text + "\""; }
+namespace {
+
+// The length of the UTF-8 sequence at text[at] (1 to 4 bytes), or 0 where the bytes are not UTF-8
+// (a stray continuation byte, an overlong form, a surrogate, past U+10FFFF, cut short).
+std::size_t utf8_length(const std::string& text, std::size_t at) {
+  const auto byte = [&text](std::size_t i) { return static_cast<unsigned char>(text[i]); };
+  const unsigned char lead = byte(at);
+  if (lead < 0x80) return 1;
+  const std::size_t length = lead >= 0xC2 && lead <= 0xDF   ? 2
+                             : lead >= 0xE0 && lead <= 0xEF ? 3
+                             : lead >= 0xF0 && lead <= 0xF4 ? 4
+                                                            : 0;
+  if (length == 0 || at + length > text.size()) return 0;
+  for (std::size_t i = 1; i < length; ++i)
+    if ((byte(at + i) & 0xC0) != 0x80) return 0;
+  const unsigned char second = byte(at + 1);
+  if ((lead == 0xE0 && second < 0xA0) || (lead == 0xED && second > 0x9F) ||
+      (lead == 0xF0 && second < 0x90) || (lead == 0xF4 && second > 0x8F))
+    return 0;
+  return length;
+}
+
+bool is_control(unsigned char c) { return c < 0x20 || c == 0x7F; }
+
+// The code point of the UTF-8 sequence of `length` bytes at text[at].
+uint32_t code_point(const std::string& text, std::size_t at, std::size_t length) {
+  const auto byte = [&text](std::size_t i) {
+    return uint32_t(static_cast<unsigned char>(text[i]));
+  };
+  uint32_t point = length == 1 ? byte(at) : byte(at) & (0x7Fu >> length);
+  for (std::size_t i = 1; i < length; ++i) point = (point << 6) | (byte(at + i) & 0x3Fu);
+  return point;
+}
+
+// Characters a message shows escaped although they are UTF-8: C1 controls, and the
+// bidirectional marks and overrides that would reorder the rest of the line on a terminal.
+bool hides_text(uint32_t point) {
+  return (point >= 0x80 && point <= 0x9F) || point == 0x200E || point == 0x200F ||
+         (point >= 0x202A && point <= 0x202E) || (point >= 0x2066 && point <= 0x2069);
+}
+
+}  // namespace
+
+std::size_t first_non_text_byte(const std::string& text) {
+  for (std::size_t at = 0; at < text.size();) {
+    const std::size_t length = utf8_length(text, at);
+    if (length == 0 || is_control(static_cast<unsigned char>(text[at])) ||
+        hides_text(code_point(text, at, length)))
+      return at;
+    at += length;
+  }
+  return std::string::npos;
+}
+
+std::string printable_text(const std::string& text, std::size_t limit) {
+  std::string out;
+  std::size_t shown = 0, at = 0;
+  for (; at < text.size() && shown < limit; ++shown) {
+    const unsigned char c = static_cast<unsigned char>(text[at]);
+    const std::size_t length = utf8_length(text, at);
+    if (length == 0 || is_control(c) || c == '"' || c == '\\' ||
+        hides_text(code_point(text, at, length))) {
+      char escaped[8];
+      std::snprintf(escaped, sizeof escaped, "\\x%02x", c);
+      out += escaped;
+      ++at;
+    } else {
+      out.append(text, at, length);
+      at += length;
+    }
+  }
+  if (at < text.size()) out += "...";
+  return out;
+}
+
+std::string in_quotes(const std::string& text) { return "\"" + printable_text(text) + "\""; }
 
 }  // namespace romface::pipeline

@@ -5,6 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -28,7 +29,17 @@ double round_to_float(double value);
 // distance, swaps of neighbouring letters count 1, at most a third of the name's length away).
 std::string did_you_mean(const std::string& name, const std::vector<std::string>& candidates);
 
-// "\"text\"".
+// `text` as a message may show it: control characters (C1 too), bytes that are not UTF-8, the
+// bidirectional marks and overrides, '"' and '\\' as \xNN (each byte); cut after `limit` characters
+// with "...". printable_text("LB\xffrow") is "LB\\xffrow".
+std::string printable_text(const std::string& text, std::size_t limit = 64);
+
+// "\"text\"", the text printable_text'ed: every culprit a message quotes (file contents included).
 std::string in_quotes(const std::string& text);
+
+// The offset of the first byte of `text` that printable_text would escape for being a control
+// character, not UTF-8 or a bidirectional mark, or npos: a name must be UTF-8 text (JSON's
+// strings are) to be written and quoted as it is.
+std::size_t first_non_text_byte(const std::string& text);
 
 }  // namespace romface::pipeline

@@ -31,16 +31,24 @@ void write_c3d_atomic(const std::string& path, const tools::Take& take,
 
 namespace {
 
-// `release`: the take's own positions, freed once converted.
+// `release`: the take's own positions, freed once converted. The runtime serialises the take and
+// write_file_atomic writes it like every other output, so --sync (sync_outputs()) decides whether
+// it is fsync'ed: romface_take_save_file would always sync.
 void save_baked(const std::string& path, const tools::Take& take, bool cleaned,
                 tools::BigVector<double>* release, const std::vector<std::string>& inputs) {
   refuse_to_overwrite_inputs(path, inputs);
   std::string why;
-  const tools::BakedTake baked = tools::make_baked_take(take, cleaned, why, release);
+  tools::BakedTake baked = tools::make_baked_take(take, cleaned, why, release);
   if (!baked) throw DataError{path + ": " + why};
-  romface_error error{};
-  if (romface_take_save_file(baked.get(), path.c_str(), &error) != ROMFACE_OK)
-    throw DataError{error.message};  // the runtime's message names the file
+  std::size_t size = 0;
+  romface_take_save_memory(baked.get(), nullptr, 0, &size);
+  tools::BigVector<uint8_t> bytes(size);
+  if (romface_take_save_memory(baked.get(), bytes.data(), bytes.size(), &size) != ROMFACE_OK)
+    throw DataError{path + ": the take could not be serialised"};
+  baked.reset();  // the floats are in `bytes` now
+  write_file_atomic(path, [&bytes](const tools::ByteSink& sink, std::string&) {
+    return sink(bytes.data(), bytes.size());
+  });
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 // Writing a take from the command-line tool in the format the output's name asks for: TRC
 // (trc_output.h: the bytes of tools::format_trc), C3D (tools::write_c3d streamed into an
-// write_file_atomic) or the runtime's baked .take (romface_take_save_file, itself atomic).
+// write_file_atomic) or the runtime's baked .take (romface_take_save_memory's bytes through
+// write_file_atomic). Every output is fsync'ed only with sync_outputs() (--sync).
 #pragma once
 
 #include <string>

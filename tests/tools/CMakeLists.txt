@@ -17,6 +17,11 @@ foreach(src ${ROMFACE_TOOLS_TESTS})
   catch_discover_tests(${target} TEST_PREFIX "tools_${name}: ")
 endforeach()
 
+# The take writers' --sync test calls the pipeline (editor_tools/pipeline) in process.
+if(TARGET tools_take_output_sync AND TARGET romface_pipeline)
+  target_link_libraries(tools_take_output_sync PRIVATE romface_pipeline)
+endif()
+
 # `romface bake` output is checked with the Khronos glTF Validator (npm package gltf-validator,
 # installed by `sh cmake/bootstrap.sh test` into <build>/npm) through tests/tools/validate_gltf.js.
 find_program(ROMFACE_NODE_EXECUTABLE NAMES node nodejs)

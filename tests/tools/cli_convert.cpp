@@ -107,10 +107,9 @@ TEST_CASE("convert: usage errors exit 2, data errors exit 1, and leave no file b
        "romface convert: " + tmp("nope.trc") + ": cannot open: No such file or directory"},
       {q(kJawTake) + " -o " + q(tmp("no/such/folder/x.c3d")), 1,
        "romface convert: " + tmp("no/such/folder/x.c3d") + ": cannot write: No such file or directory"},
-      // The file named once (the runtime's message names it).
+      // A .take is written as every other output (write_file_atomic): the same message.
       {q(kJawTake) + " -o " + q(tmp("no/such/folder/x.take")), 1,
-       "romface convert: " + tmp("no/such/folder/x.take") + ": cannot create temporary file \"" +
-           tmp("no/such/folder/x.take") + ".tmp."},
+       "romface convert: " + tmp("no/such/folder/x.take") + ": cannot write: No such file or directory"},
   };
   for (const Case& c : cases) {
     INFO("romface convert " << c.args);

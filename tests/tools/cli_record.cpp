@@ -199,16 +199,20 @@ TEST_CASE("romface record: usage errors (exit 2) come before listening") {
                     "/x.txt: unknown take format: the name must end in .trc, .c3d or .take"},
            Case{listen + "--frames 10 --seconds 2 -o " + out, "--frames and --seconds: give one"},
            Case{listen + "-o " + out, "give how much to record: --frames N or --seconds S"},
-           Case{listen + "--frames 0 -o " + out, "--frames: must be >= 1"},
-           Case{listen + "--seconds -1 -o " + out, "--seconds: must be > 0"},
-           Case{listen + "--frames 5 --timeout 0 -o " + out, "--timeout: must be in (0, 86400] seconds"},
+           Case{listen + "--frames 0 -o " + out, "--frames: 0 is out of range: expected a whole number from 1 to 2147483647 (see romface "
+                "record --help)"},
+           Case{listen + "--seconds -1 -o " + out, "--seconds: -1 is out of range: expected a number above 0 and at most 86400 (see romface "
+                "record --help)"},
+           Case{listen + "--frames 5 --timeout 0 -o " + out, "--timeout: 0 is out of range: expected a number above 0 and at most 86400 (see "
+                "romface record --help)"},
            Case{" --frames 5 -o " + out,
                 "give the source: --listen HOST:PORT (romface's UDP stream) or --natnet HOST"},
            Case{listen + "--natnet 127.0.0.1 --frames 5 -o " + out, "--listen and --natnet: give one source"},
            Case{" --natnet 127.0.0.1 --data-port 1600 --frames 5 -o " + out,
                 "--data-port is for --multicast (unicast frames come to the command socket)"},
            Case{" --natnet 127.0.0.1 --multicast 239.255.42.99 --data-port 0 --frames 5 -o " + out,
-                "--data-port: 0 is not a port (1..65535)"},
+                "--data-port: 0 is out of range: expected a whole number from 1 to 65535 (see romface "
+                "record --help)"},
            Case{listen + "--marker-set Face --frames 5 -o " + out,
                 "--marker-set is for --natnet; a --listen stream carries one marker set and needs no more"},
            Case{" --listen 127.0.0.1 --frames 5 -o " + out,

@@ -196,7 +196,10 @@ TEST_CASE("romface stream --natnet-server: bad flags are refused before serving"
       {"--natnet-server --occluded maybe", "--occluded: \"maybe\" is not flagged, left-out or none", 2},
       {"--natnet-server --to 127.0.0.1:9763", "--to and --natnet-server exclude each other", 2},
       {"", "--to HOST:PORT (or --natnet-server) is required", 2},
-      {"--natnet-server --command-port 70000", "--command-port: 70000 is not a port (0..65535)", 2},
+      {"--natnet-server --command-port 70000",
+       "--command-port: 70000 is out of range: expected a whole number from 0 to 65535 (see romface "
+       "stream --help)",
+       2},
       {"--natnet-server --multicast 10.0.0.1 --command-port 0 --data-port 0",
        "--multicast: \"10.0.0.1\" is not a multicast group (224.0.0.0 to 239.255.255.255)", 1},
       {"--natnet-server --bind 10.1.2.3.4", "\"10.1.2.3.4\" is not an IPv4 address of this machine", 1},
