@@ -95,6 +95,7 @@ romface_target_warnings(romface_gltf)
 # limits, reports) the CLI commands and the viewer call.
 add_library(romface_pipeline STATIC
   pipeline/cli_io.cpp
+  pipeline/output_set.cpp
   pipeline/trc_output.cpp
   pipeline/take_output.cpp
   pipeline/profile_cleaning.cpp

@@ -12,6 +12,7 @@
 #include "cli_io.h"
 #include "command.h"
 #include "method_names.h"
+#include "output_set.h"
 #include "romface/romface.h"
 #include "take_flags.h"
 #include "take_output.h"
@@ -81,6 +82,9 @@ int run_bake(const BakeOptions& options) {
     if (options.take_out_path == options.out_path)
       throw UsageError{"-o and --take-out name the same file " + options.out_path};
   }
+  OutputSet outputs(inputs);  // both outputs checked now, renamed together at the end
+  outputs.add(options.out_path);
+  if (!options.take_out_path.empty()) outputs.add(options.take_out_path);
   BakeRig rig = load_bake_rig(settings);
 
   tools::Take take = read_take(options.take_path, options.reading);
@@ -107,9 +111,10 @@ int run_bake(const BakeOptions& options) {
     if (!romface_gltf::add_baked_animation(rig.gltf, result.animation, message))
       throw DataError{options.out_path + ": " + message};
   }
-  write_file_atomic(options.out_path, romface_gltf::glb_bytes(rig.gltf), inputs);
+  outputs.write(options.out_path, romface_gltf::glb_bytes(rig.gltf));
   if (!options.take_out_path.empty())
-    write_baked_take(options.take_out_path, take, true, false, inputs);
+    write_baked_take(outputs, options.take_out_path, take, true, false);
+  outputs.commit();
   print_bake_summary(options, rig, take, clean_report, result);
   return kExitOk;
 }

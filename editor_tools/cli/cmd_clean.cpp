@@ -18,6 +18,7 @@
 #include "cleaning_flags.h"
 #include "cli_io.h"
 #include "command.h"
+#include "output_set.h"
 #include "profile_cleaning.h"
 #include "romface/romface.h"
 #include "take_flags.h"
@@ -64,6 +65,9 @@ int run_clean(CleanOptions& o) {
     settings = cleaning_settings(o.flags);
   }
 
+  OutputSet outputs(inputs);  // both outputs checked now, renamed together at the end
+  if (!o.out_path.empty()) outputs.add(o.out_path);
+  if (!o.take_out_path.empty()) outputs.add(o.take_out_path);
   tools::Parallel& pool = worker_pool();
   tools::Take take = read_take(o.take_path, o.reading);
   timing_lap("parse");
@@ -80,7 +84,7 @@ int run_clean(CleanOptions& o) {
   }
   timing_lap("clean");
   if (!o.out_path.empty())
-    write_take_atomic(o.out_path, take, out_format, o.decimals, true, inputs);
+    write_take_output(outputs, o.out_path, take, out_format, o.decimals, true);
   timing_lap("write");
   if (o.json) {
     std::fputs(clean_report_json(take, settings, report).c_str(), stdout);
@@ -91,7 +95,8 @@ int run_clean(CleanOptions& o) {
       std::printf("  settings and references of %s\n", o.profile_path.c_str());
     print_clean_report(stdout, take, settings, report);
   }
-  if (!o.take_out_path.empty()) write_baked_take(o.take_out_path, take, true, true, inputs);
+  if (!o.take_out_path.empty()) write_baked_take(outputs, o.take_out_path, take, true, true);
+  outputs.commit();
   if (!o.json) {
     if (!o.out_path.empty()) std::printf("wrote %s\n", o.out_path.c_str());
     if (!o.take_out_path.empty()) std::printf("wrote %s\n", o.take_out_path.c_str());

@@ -10,6 +10,7 @@
 
 #include "cli_io.h"
 #include "command.h"
+#include "output_set.h"
 #include "take_flags.h"
 #include "take_output.h"
 
@@ -84,10 +85,13 @@ int run_convert(const ConvertOptions& o) {
   if (o.decimals_option && o.decimals_option->count() > 0 && format != tools::TakeFormat::trc)
     throw UsageError{"--decimals is for TRC output; " + o.out_path + " is " +
                      tools::format_name(format)};
+  OutputSet outputs(inputs);
+  outputs.add(o.out_path);
   tools::Take take = read_take(o.in_path, o.reading);
   timing_lap("parse");
   if (format == tools::TakeFormat::c3d && take.data_rate_hz > 0.0) warn_c3d_losses(o.in_path, take);
-  write_take_atomic(o.out_path, take, format, o.decimals, false, inputs);
+  write_take_output(outputs, o.out_path, take, format, o.decimals, false);
+  outputs.commit();
   timing_lap("write");
   std::printf("wrote %s: %s, %zu frames, %zu markers, %g Hz, %s (from %s, %s)\n",
               o.out_path.c_str(), tools::format_name(format), take.frame_count(),

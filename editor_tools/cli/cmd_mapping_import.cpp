@@ -7,6 +7,7 @@
 #include "legacy_mapping.h"
 #include "mapping_json.h"
 #include "method_names.h"
+#include "output_set.h"
 #include "romface/romface.h"
 
 namespace romface::cli {
@@ -20,6 +21,8 @@ struct ImportOptions {
 };
 
 int run_import(const ImportOptions& options) {
+  OutputSet outputs({options.input});
+  outputs.add(options.output);
   const std::string text = read_input_file(options.input);
   const std::vector<LegacyBone> bones = parse_legacy_mapping(text, options.input);
   LegacyImport imported = import_legacy_mapping(bones, options.input, options.method);
@@ -37,7 +40,8 @@ int run_import(const ImportOptions& options) {
 
   for (const std::string& warning : imported.warnings)
     std::fprintf(stderr, "warning: %s\n", warning.c_str());
-  write_file_atomic(options.output, json, {options.input});
+  outputs.write(options.output, json);
+  outputs.commit();
   size_t positional = 0;
   for (const OrderedJson& bone : imported.mapping["bones"])
     if (bone["drive"] == "position") ++positional;

@@ -11,6 +11,7 @@
 #include "command.h"
 #include "gltf_model.h"
 #include "mapping_json.h"
+#include "output_set.h"
 #include "romface/romface.h"
 
 namespace romface::cli {
@@ -38,7 +39,8 @@ void require_runtime_load(const std::string& text, const std::string& source,
 }
 
 int run_limits(const LimitsOptions& options) {
-  refuse_to_overwrite_inputs(options.output, {options.mapping, options.model});
+  OutputSet outputs({options.mapping, options.model});
+  outputs.add(options.output);
   const std::string text = read_input_file(options.mapping);
   require_runtime_load(text, options.mapping, "");
   const OrderedJson mapping = OrderedJson::parse(text);
@@ -69,7 +71,8 @@ int run_limits(const LimitsOptions& options) {
       derive_limits_from_clip(mapping, model, clip, clip_options, options.mapping);
   const std::string json = dump_mapping_json(result.mapping);
   require_runtime_load(json, options.output, "the derived mapping does not load: ");
-  write_file_atomic(options.output, json, {options.mapping, options.model});
+  outputs.write(options.output, json);
+  outputs.commit();
 
   for (const std::string& line : result.report) std::printf("%s\n", line.c_str());
   std::printf(

@@ -12,6 +12,7 @@
 #include "cleaning_flags.h"
 #include "cli_io.h"
 #include "command.h"
+#include "output_set.h"
 #include "profile_build.h"
 #include "take_flags.h"
 #include "take_output.h"
@@ -93,6 +94,9 @@ int run_profile(ProfileOptions& o) {
   const tools::RangeChoice range = range_choice(o);
   const tools::CleanSettings settings = cleaning_settings(o.flags);
   ProfileBuilder builder(settings, range, &worker_pool());
+  OutputSet outputs(o.take_paths);  // every output checked now, renamed together at the end
+  for (const std::string& path : clean_paths) outputs.add(path);
+  outputs.add(o.out_path);
 
   std::vector<tools::Take> takes(o.take_paths.size());
   for (std::size_t t = 0; t < takes.size(); ++t) {
@@ -121,10 +125,11 @@ int run_profile(ProfileOptions& o) {
     std::fprintf(stderr, "warning: %s\n", warning.c_str());
   // Outputs only once everything succeeded: the cleaned takes, then the profile.
   for (std::size_t t = 0; t < clean_paths.size(); ++t) {
-    write_take_atomic(clean_paths[t], takes[t], clean_format, o.decimals, true, o.take_paths);
+    write_take_output(outputs, clean_paths[t], takes[t], clean_format, o.decimals, true);
     timing_lap("write cleaned take");
   }
-  write_file_atomic(o.out_path, profile.dump(2) + "\n", o.take_paths);
+  outputs.write(o.out_path, profile.dump(2) + "\n");
+  outputs.commit();
   timing_lap("write");
   if (!o.quiet) {
     const tools::RestChoice& rest = settings.rest;

@@ -318,6 +318,8 @@ void print_record_summary(const Options& o, const Recording& recording, LiveInpu
 int run(const Options& o) {
   check_record_flags(o);
   const tools::TakeFormat format = output_take_format(o.out_path, "-o");
+  OutputSet outputs;  // checked before listening
+  outputs.add(o.out_path);
   std::optional<tools::LengthUnit> out_units;
   if (!o.units.empty()) out_units = tools::parse_unit(o.units);
   std::unique_ptr<LiveInput> input = make_input(o);
@@ -366,7 +368,8 @@ int run(const Options& o) {
                  "says %g Hz\n",
                  recording.source().c_str(), stream_rate, measured_rate, stream_rate);
   if (out_units) tools::convert_units(take, *out_units);
-  write_take_atomic(o.out_path, take, format, 6, recording.all_cleaned(), {});
+  write_take_output(outputs, o.out_path, take, format, 6, recording.all_cleaned());
+  outputs.commit();
   std::signal(SIGINT, previous);
   print_record_summary(o, recording, *input, counters, interrupted, elapsed, take, format,
                        out_units);

@@ -8,6 +8,7 @@
 #include "cli_io.h"
 #include "command.h"
 #include "profile_cleaning.h"
+#include "output_set.h"
 #include "report_input.h"
 #include "svg_report.h"
 #include "take_flags.h"
@@ -39,6 +40,8 @@ int run_report(const ReportOptions& options) {
   std::vector<std::string> inputs = {options.profile_path};
   if (!options.take_path.empty()) inputs.push_back(options.take_path);
   refuse_to_overwrite_inputs(options.out_path, inputs);
+  OutputSet outputs(inputs);
+  outputs.add(options.out_path);
   const LoadedProfile profile = load_profile(options.profile_path);
   ReportInput input;
   input.title = report_file_name(options.profile_path);
@@ -50,7 +53,8 @@ int run_report(const ReportOptions& options) {
     take = report_take(options.take_path, options.reading, profile, input.markers);
     input.take = &take;
   }
-  write_file_atomic(options.out_path, render_svg_report(input), inputs);
+  outputs.write(options.out_path, render_svg_report(input));
+  outputs.commit();
   std::printf("wrote %s: %zu markers%s\n", options.out_path.c_str(), input.markers.size(),
               input.take ? (", trajectories of " + take.name).c_str() : "");
   return kExitOk;

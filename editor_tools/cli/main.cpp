@@ -1,4 +1,5 @@
 // romface: the editor tools. `romface --help` lists the subcommands; each has its own --help.
+#include <csignal>
 #include <cstdio>
 #include <algorithm>
 
@@ -34,6 +35,9 @@ CLI::App& mapping_group(CLI::App& app) {
 int main(int argc, char** argv) {
   using namespace romface::cli;
   timing_lap("start");
+  // A file size limit (ulimit -f) fails a write with EFBIG, reported and cleaned up like a full
+  // disk, instead of killing the process halfway through its outputs.
+  std::signal(SIGXFSZ, SIG_IGN);
   CLI::App app{
       "romface: clean facial mocap takes, build performance profiles, check mappings "
       "and bake animations for bone-driven faces"};

@@ -171,7 +171,7 @@ struct TempFile {
 std::error_code os_error(int value) { return {value ? value : EIO, std::system_category()}; }
 }  // namespace
 
-AtomicWriteFailure write_file_atomically(
+AtomicWriteFailure write_temp_file(
     const std::string& path,
     const std::function<bool(const ByteSink& sink, std::string& why)>& produce,
     const AtomicWriteOptions& options) {
@@ -208,16 +208,41 @@ AtomicWriteFailure write_file_atomically(
   if (options.sync && fsync(fileno(file)) != 0) return fail(AtomicWriteFailure::Step::write, errno);
   temp.file = nullptr;
   if (std::fclose(file) != 0) return fail(AtomicWriteFailure::Step::write, errno);
-  std::error_code ec;
-  std::filesystem::rename(temp.name, path, ec);
-  if (ec) {
-    failure.step = AtomicWriteFailure::Step::rename;
-    failure.os_error = ec;
-    return failure;
-  }
   temp.keep = true;
   failure.why.clear();
   return failure;
+}
+
+AtomicWriteFailure write_file_atomically(
+    const std::string& path,
+    const std::function<bool(const ByteSink& sink, std::string& why)>& produce,
+    const AtomicWriteOptions& options) {
+  AtomicWriteFailure failure = write_temp_file(path, produce, options);
+  if (failure) return failure;
+  std::error_code ec;
+  std::filesystem::rename(failure.temp, path, ec);
+  if (ec) {
+    std::remove(failure.temp.c_str());
+    failure.step = AtomicWriteFailure::Step::rename;
+    failure.os_error = ec;
+  }
+  return failure;
+}
+
+bool is_temp_file_of(const std::string& file_name, const std::string& output_name, long& pid) {
+  const std::string stem = output_name + ".tmp.";
+  if (file_name.size() <= stem.size() || file_name.compare(0, stem.size(), stem) != 0) return false;
+  const std::size_t dot = file_name.find('.', stem.size());
+  const auto digits = [&file_name](std::size_t from, std::size_t to) {
+    if (from >= to || to - from > 18) return false;
+    for (std::size_t i = from; i < to; ++i)
+      if (file_name[i] < '0' || file_name[i] > '9') return false;
+    return true;
+  };
+  if (dot == std::string::npos || !digits(stem.size(), dot) || !digits(dot + 1, file_name.size()))
+    return false;
+  pid = std::stol(file_name.substr(stem.size(), dot - stem.size()));
+  return true;
 }
 
 bool write_file_atomically(

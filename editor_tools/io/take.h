@@ -127,6 +127,20 @@ AtomicWriteFailure write_file_atomically(
     const std::function<bool(const ByteSink& sink, std::string& why)>& produce,
     const AtomicWriteOptions& options);
 
+// The first half of write_file_atomically, for writers that rename several files together
+// (pipeline/output_set.h): writes the temporary "path.tmp.<pid>.<n>" (failure.temp) whole,
+// closed (fsync'ed first when options.sync), and keeps it; `path` is not touched. On failure
+// (step create, write or produce) the temporary is removed.
+AtomicWriteFailure write_temp_file(
+    const std::string& path,
+    const std::function<bool(const ByteSink& sink, std::string& why)>& produce,
+    const AtomicWriteOptions& options);
+
+// Whether `file_name` (a name in a folder, no slash) is a temporary of write_temp_file for the
+// file named `output_name` in the same folder: exactly output_name + ".tmp.<pid>.<n>" (decimal
+// digits); `pid` receives its writer's process id.
+bool is_temp_file_of(const std::string& file_name, const std::string& output_name, long& pid);
+
 // write_file_atomically with the failure as a TakeError (file = path): "cannot create TEMP:
 // reason", "cannot write TEMP: reason", "cannot rename TEMP to PATH: reason", or produce's `why`.
 bool write_file_atomically(

@@ -42,23 +42,6 @@ tools::Parallel& worker_pool() {
 void set_sync_outputs(bool sync) { g_sync_outputs = sync; }
 bool sync_outputs() { return g_sync_outputs; }
 
-void write_file_atomic(const std::string& path, const ProduceBytes& produce) {
-  tools::AtomicWriteOptions options;
-  options.sync = g_sync_outputs;
-  const tools::AtomicWriteFailure failure = tools::write_file_atomically(path, produce, options);
-  if (failure.step == tools::AtomicWriteFailure::Step::produce)
-    throw DataError{path + ": " + failure.why};
-  if (failure) throw DataError{path + ": cannot write: " + failure.os_error.message()};
-}
-
-void write_file_atomic(const std::string& path, const std::string& bytes,
-                       const std::vector<std::string>& inputs) {
-  refuse_to_overwrite_inputs(path, inputs);
-  write_file_atomic(path, [&bytes](const tools::ByteSink& sink, std::string&) {
-    return sink(bytes.data(), bytes.size());
-  });
-}
-
 namespace {
 using Clock = std::chrono::steady_clock;
 struct Laps {

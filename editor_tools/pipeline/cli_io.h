@@ -1,5 +1,5 @@
-// Output helpers every subcommand shares: atomic file writes that never clobber an input, and a
-// progress bar on stderr when it is a terminal.
+// Helpers every subcommand shares: the --threads and --sync options, the input check of every
+// output (output_set.h writes them), a progress bar on stderr when it is a terminal, timings.
 #pragma once
 
 #include <cstddef>
@@ -13,27 +13,19 @@
 
 namespace romface::pipeline {
 
-// An output file written through tools::write_file_atomically (io/take.h: a temporary beside
-// PATH, "PATH.tmp.PID.N", renamed over it; removed on failure): readers see the old file or the
-// whole new one, never a part. `produce` streams the bytes into the sink. Errors throw DataError:
-// "PATH: cannot write: REASON" for the OS's, "PATH: WHY" when produce returns false with `why`.
-// With sync_outputs() the data is fsync'ed before the rename (durable across a power loss, at a
-// cost of several ms per file); without, the rename is still atomic, and ext4/xfs order a
-// replacing rename after its data.
+// The bytes of an output file: `produce` streams them into the sink (false with `why` set stops
+// the write). Outputs are written through an OutputSet (output_set.h: a command's outputs are
+// renamed into place together).
 using ProduceBytes = std::function<bool(const tools::ByteSink& sink, std::string& why)>;
-void write_file_atomic(const std::string& path, const ProduceBytes& produce);
-
-// Writes `bytes` to `path` as above. Throws UsageError if `path` is one of `inputs`
-// (an input is never overwritten).
-void write_file_atomic(const std::string& path, const std::string& bytes,
-                       const std::vector<std::string>& inputs = {});
 
 // The global --threads option (0: one per hardware thread) and the process's worker pool,
 // started on first use (start it early: its threads come up while the caller reads input).
 void set_thread_count(unsigned threads);
 tools::Parallel& worker_pool();
 
-// The global --sync flag: fsync outputs before renaming them into place.
+// The global --sync flag: fsync outputs before renaming them into place (durable across a power
+// loss, at a cost of several ms per file); without, the renames are still atomic, and ext4/xfs
+// order a replacing rename after its data.
 void set_sync_outputs(bool sync);
 bool sync_outputs();
 

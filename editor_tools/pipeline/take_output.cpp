@@ -4,6 +4,7 @@
 #include <cmath>
 #include <memory>
 
+#include "big_alloc.h"
 #include "c3d.h"
 #include "cli_io.h"
 #include "errors.h"
@@ -21,46 +22,50 @@ tools::TakeFormat output_take_format(const std::string& path, const std::string&
   return *format;
 }
 
-void write_c3d_atomic(const std::string& path, const tools::Take& take,
-                      const std::vector<std::string>& inputs) {
-  refuse_to_overwrite_inputs(path, inputs);
-  write_file_atomic(path, [&take](const tools::ByteSink& sink, std::string& why) {
+void write_c3d_output(OutputSet& outputs, const std::string& path, const tools::Take& take) {
+  outputs.write(path, [&take](const tools::ByteSink& sink, std::string& why) {
     return tools::write_c3d(take, sink, why);
   });
 }
 
 namespace {
 
-// `release`: the take's own positions, freed once converted.
-void save_baked(const std::string& path, const tools::Take& take, bool cleaned,
-                tools::BigVector<double>* release, const std::vector<std::string>& inputs) {
-  refuse_to_overwrite_inputs(path, inputs);
+// `release`: the take's own positions, freed once converted. The encoded bytes replace the
+// floats before they are written (peak: the floats and the bytes, less than the doubles).
+void save_baked(OutputSet& outputs, const std::string& path, const tools::Take& take, bool cleaned,
+                tools::BigVector<double>* release) {
   std::string why;
-  const tools::BakedTake baked = tools::make_baked_take(take, cleaned, why, release);
+  tools::BakedTake baked = tools::make_baked_take(take, cleaned, why, release);
   if (!baked) throw DataError{path + ": " + why};
-  romface_error error{};
-  if (romface_take_save_file(baked.get(), path.c_str(), &error) != ROMFACE_OK)
-    throw DataError{error.message};  // the runtime's message names the file
+  std::size_t size = 0;
+  tools::BigVector<unsigned char> bytes;
+  if (romface_take_save_memory(baked.get(), nullptr, 0, &size) == ROMFACE_OK) bytes.resize(size);
+  if (romface_take_save_memory(baked.get(), bytes.data(), bytes.size(), &size) != ROMFACE_OK)
+    throw DataError{path + ": cannot encode the take"};
+  baked.reset();
+  outputs.write(path, [&bytes](const tools::ByteSink& sink, std::string&) {
+    return sink(bytes.data(), bytes.size());
+  });
 }
 
 }  // namespace
 
-void write_baked_take(const std::string& path, tools::Take& take, bool cleaned, bool release,
-                      const std::vector<std::string>& inputs) {
-  save_baked(path, take, cleaned, release ? &take.positions : nullptr, inputs);
+void write_baked_take(OutputSet& outputs, const std::string& path, tools::Take& take, bool cleaned,
+                      bool release) {
+  save_baked(outputs, path, take, cleaned, release ? &take.positions : nullptr);
 }
 
-void write_take_atomic(const std::string& path, const tools::Take& take, tools::TakeFormat format,
-                       int decimals, bool cleaned, const std::vector<std::string>& inputs) {
+void write_take_output(OutputSet& outputs, const std::string& path, const tools::Take& take,
+                       tools::TakeFormat format, int decimals, bool cleaned) {
   switch (format) {
     case tools::TakeFormat::trc:
-      write_trc_atomic(path, take, decimals, inputs);
+      write_trc_output(outputs, path, take, decimals);
       return;
     case tools::TakeFormat::c3d:
-      write_c3d_atomic(path, take, inputs);
+      write_c3d_output(outputs, path, take);
       return;
     case tools::TakeFormat::baked:
-      save_baked(path, take, cleaned, nullptr, inputs);
+      save_baked(outputs, path, take, cleaned, nullptr);
       return;
   }
 }

@@ -17,6 +17,11 @@ foreach(src ${ROMFACE_TOOLS_TESTS})
   catch_discover_tests(${target} TEST_PREFIX "tools_${name}: ")
 endforeach()
 
+# The output set (editor_tools/pipeline/output_set.h) is tested in-process.
+if(TARGET tools_output_set AND TARGET romface_pipeline)
+  target_link_libraries(tools_output_set PRIVATE romface_pipeline)
+endif()
+
 # `romface bake` output is checked with the Khronos glTF Validator (npm package gltf-validator,
 # installed by `sh cmake/bootstrap.sh test` into <build>/npm) through tests/tools/validate_gltf.js.
 find_program(ROMFACE_NODE_EXECUTABLE NAMES node nodejs)

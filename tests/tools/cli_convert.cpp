@@ -105,12 +105,13 @@ TEST_CASE("convert: usage errors exit 2, data errors exit 1, and leave no file b
       {q(kJawTake) + " -o " + q(out) + " --decimals 13", 2, "--decimals"},
       {q(tmp("nope.trc")) + " -o " + q(out), 1,
        "romface convert: " + tmp("nope.trc") + ": cannot open: No such file or directory"},
+      // The folder is checked before the input is read: the same message for every format.
       {q(kJawTake) + " -o " + q(tmp("no/such/folder/x.c3d")), 1,
-       "romface convert: " + tmp("no/such/folder/x.c3d") + ": cannot write: No such file or directory"},
-      // The file named once (the runtime's message names it).
+       "romface convert: " + tmp("no/such/folder/x.c3d") + ": cannot write: No such file or directory (folder " +
+           tmp("no/such/folder") + ")\n"},
       {q(kJawTake) + " -o " + q(tmp("no/such/folder/x.take")), 1,
-       "romface convert: " + tmp("no/such/folder/x.take") + ": cannot create temporary file \"" +
-           tmp("no/such/folder/x.take") + ".tmp."},
+       "romface convert: " + tmp("no/such/folder/x.take") + ": cannot write: No such file or directory (folder " +
+           tmp("no/such/folder") + ")\n"},
   };
   for (const Case& c : cases) {
     INFO("romface convert " << c.args);
