@@ -106,11 +106,13 @@ struct TakeError {
 // Bytes handed to a writer's sink; false stops the write.
 using ByteSink = std::function<bool(const void* bytes, std::size_t size)>;
 
-// The one temp-file-then-rename writer. Writes `path` atomically: `produce` streams the file's
-// bytes into the sink it is given, which writes them to a temporary file beside `path`
-// ("path.tmp.<pid>.<n>", unique per process and call), renamed over `path` once everything is
-// written (fsync'ed first when options.sync) and closed; readers see the old file or the whole
-// new one. On any failure, or an exception out of `produce`, the temporary is removed.
+// The temp-file-then-rename writer of one file (save_trc, save_c3d; the `romface` commands write
+// theirs together through write_temp_file below and pipeline/output_set.h, which renames them
+// all at the end). Writes `path` atomically: `produce` streams the file's bytes into the sink
+// it is given, which writes them to a temporary file beside `path` ("path.tmp.<pid>.<n>",
+// unique per process and call), renamed over `path` once everything is written (fsync'ed first
+// when options.sync) and closed; readers see the old file or the whole new one. On any failure,
+// or an exception out of `produce`, the temporary is removed.
 struct AtomicWriteOptions {
   bool sync = false;  // fsync the data before the rename (durable across a power loss)
 };

@@ -3,7 +3,7 @@
 // the end, so a failure or a kill leaves its outputs all old or all new, never a mix, and leaves
 // no temporary file that a later run does not remove.
 //
-// The design (README, "The editor tools"):
+// The design (docs/outputs.md for users, with the journal's format):
 // 1. add(PATH), before any work: PATH may not be an input (UsageError) or named twice; its
 //    folder must exist and be writable and PATH may not be a folder (DataError "PATH: cannot
 //    write: REASON (folder F)"). The first add() in a folder tidies it (4 and 5 below).
