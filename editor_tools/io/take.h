@@ -106,11 +106,13 @@ struct TakeError {
 // Bytes handed to a writer's sink; false stops the write.
 using ByteSink = std::function<bool(const void* bytes, std::size_t size)>;
 
-// The one temp-file-then-rename writer. Writes `path` atomically: `produce` streams the file's
-// bytes into the sink it is given, which writes them to a temporary file beside `path`
-// ("path.tmp.<pid>.<n>", unique per process and call), renamed over `path` once everything is
-// written (fsync'ed first when options.sync) and closed; readers see the old file or the whole
-// new one. On any failure, or an exception out of `produce`, the temporary is removed.
+// The temp-file-then-rename writer of one file (save_trc, save_c3d; the `romface` commands write
+// theirs together through write_temp_file below and pipeline/output_set.h, which renames them
+// all at the end). Writes `path` atomically: `produce` streams the file's bytes into the sink
+// it is given, which writes them to a temporary file beside `path` ("path.tmp.<pid>.<n>",
+// unique per process and call), renamed over `path` once everything is written (fsync'ed first
+// when options.sync) and closed; readers see the old file or the whole new one. On any failure,
+// or an exception out of `produce`, the temporary is removed.
 struct AtomicWriteOptions {
   bool sync = false;  // fsync the data before the rename (durable across a power loss)
 };
@@ -126,6 +128,20 @@ AtomicWriteFailure write_file_atomically(
     const std::string& path,
     const std::function<bool(const ByteSink& sink, std::string& why)>& produce,
     const AtomicWriteOptions& options);
+
+// The first half of write_file_atomically, for writers that rename several files together
+// (pipeline/output_set.h): writes the temporary "path.tmp.<pid>.<n>" (failure.temp) whole,
+// closed (fsync'ed first when options.sync), and keeps it; `path` is not touched. On failure
+// (step create, write or produce) the temporary is removed.
+AtomicWriteFailure write_temp_file(
+    const std::string& path,
+    const std::function<bool(const ByteSink& sink, std::string& why)>& produce,
+    const AtomicWriteOptions& options);
+
+// Whether `file_name` (a name in a folder, no slash) is a temporary of write_temp_file for the
+// file named `output_name` in the same folder: exactly output_name + ".tmp.<pid>.<n>" (decimal
+// digits); `pid` receives its writer's process id.
+bool is_temp_file_of(const std::string& file_name, const std::string& output_name, long& pid);
 
 // write_file_atomically with the failure as a TakeError (file = path): "cannot create TEMP:
 // reason", "cannot write TEMP: reason", "cannot rename TEMP to PATH: reason", or produce's `why`.

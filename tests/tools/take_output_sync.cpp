@@ -14,6 +14,7 @@
 #include "cli_io.h"
 #include "errors.h"
 #include "romface/romface.h"
+#include "output_set.h"
 #include "take_output.h"
 #include "temp_dir.h"
 
@@ -66,7 +67,9 @@ TEST_CASE("take output: the .take writer fsyncs only with --sync, as the TRC and
     INFO(path);
     const romface::tools::Take take = small_take();
     const auto write = [&] {
-      romface::pipeline::write_take_atomic(path, take, format, 6, true, {});
+      romface::pipeline::OutputSet outputs;
+      romface::pipeline::write_take_output(outputs, path, take, format, 6, true);
+      outputs.commit();
     };
     CHECK(fsyncs_of(false, write) == 0);
     CHECK(fsyncs_of(true, write) >= 1);
@@ -74,18 +77,26 @@ TEST_CASE("take output: the .take writer fsyncs only with --sync, as the TRC and
   // write_baked_take (clean --take-out, bake --take-out), releasing the take's positions.
   const std::string path = kTemp.file("released.take");
   romface::tools::Take take = small_take();
-  CHECK(fsyncs_of(false, [&] { romface::pipeline::write_baked_take(path, take, true, true, {}); }) ==
-        0);
+  const auto write_baked = [&](bool release) {
+    romface::pipeline::OutputSet outputs;
+    romface::pipeline::write_baked_take(outputs, path, take, true, release);
+    outputs.commit();
+  };
+  CHECK(fsyncs_of(false, [&] { write_baked(true); }) == 0);
   CHECK(take.positions.empty());
   take = small_take();
-  CHECK(fsyncs_of(true, [&] { romface::pipeline::write_baked_take(path, take, true, false, {}); }) >=
-        1);
+  CHECK(fsyncs_of(true, [&] { write_baked(false); }) >= 1);
 }
 
 TEST_CASE("take output: the .take written without the runtime's writer loads as the same take") {
   const std::string path = kTemp.file("same.take");
   const romface::tools::Take take = small_take();
-  romface::pipeline::write_take_atomic(path, take, romface::tools::TakeFormat::baked, 6, true, {});
+  {
+    romface::pipeline::OutputSet outputs;
+    romface::pipeline::write_take_output(outputs, path, take, romface::tools::TakeFormat::baked, 6,
+                                         true);
+    outputs.commit();
+  }
   romface_take* loaded = nullptr;
   romface_error error{};
   REQUIRE(romface_take_load_file(path.c_str(), nullptr, &loaded, &error) == ROMFACE_OK);
@@ -100,10 +111,13 @@ TEST_CASE("take output: the .take written without the runtime's writer loads as 
   // A folder that does not exist: the tools' message, nothing left behind.
   const std::string missing = kTemp.file("no-such-folder/x.take");
   try {
-    romface::pipeline::write_take_atomic(missing, take, romface::tools::TakeFormat::baked, 6,
-                                         true, {});
+    romface::pipeline::OutputSet outputs;
+    romface::pipeline::write_take_output(outputs, missing, take,
+                                         romface::tools::TakeFormat::baked, 6, true);
+    outputs.commit();
     FAIL("no error");
   } catch (const romface::pipeline::DataError& e) {
-    CHECK(e.message == missing + ": cannot write: No such file or directory");
+    CHECK(e.message == missing + ": cannot write: No such file or directory (folder " +
+                           kTemp.file("no-such-folder") + ")");
   }
 }
