@@ -20,6 +20,7 @@ endforeach()
 # The take writers' --sync test calls the pipeline (editor_tools/pipeline) in process.
 if(TARGET tools_take_output_sync AND TARGET romface_pipeline)
   target_link_libraries(tools_take_output_sync PRIVATE romface_pipeline)
+endif()
 # The output set (editor_tools/pipeline/output_set.h) is tested in-process.
 if(TARGET tools_output_set AND TARGET romface_pipeline)
   target_link_libraries(tools_output_set PRIVATE romface_pipeline)
