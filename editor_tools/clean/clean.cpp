@@ -698,6 +698,8 @@ bool clean_signal(Take& take, const CleanSettings& s, CleanReport& report, std::
   report.gaps_filled = report.gaps_left = report.samples_filled = report.samples_left = 0;
   report.filter_runs = report.filter_runs_short = 0;
   report.filter_event_samples = 0;
+  // Both steps treat the frames as evenly spaced: a time that stands still cannot be cleaned so.
+  if ((s.max_gap > 0 || s.cutoff_hz > 0.0) && !check_times_increase(take, error)) return false;
   SignalPass pass(take, s);
   if (!prepare_signal_pass(pass, error)) return false;
 

@@ -152,7 +152,9 @@ bool check_settings(const Take& take, const CleanSettings& settings, std::string
 // case-insensitive, swaps count one), or "" when none is close enough or it is `name` itself.
 std::string closest_name(const std::vector<std::string>& names, const std::string& name);
 
-// Gap fill + low-pass filter, in place (the offline-only steps).
+// Gap fill + low-pass filter, in place (the offline-only steps). Both treat the frames as evenly
+// spaced at data_rate_hz, so a take whose time stands still is refused when either runs
+// (check_times_increase: "line 8, frame 3: time 1 s does not increase on ...").
 bool clean_signal(Take& take, const CleanSettings& settings, CleanReport& report,
                   std::string& error, Parallel* parallel = nullptr);
 

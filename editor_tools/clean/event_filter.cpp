@@ -20,7 +20,10 @@ bool design_event_filter(int order, double cutoff_hz, double rate_hz, EventFilte
   if (!design_butterworth_lowpass(std::min(order, 2), filter.fast_cutoff_hz, rate_hz, filter.fast,
                                   error))
     return false;
-  filter.reach = std::max<std::size_t>(1, std::size_t(std::lround(rate_hz / (2.0 * cutoff_hz))));
+  // Samples per half period of the cutoff, within [1, 10^9] before it becomes an integer (a
+  // file's rate may be anything finite).
+  const double reach = std::clamp(std::round(rate_hz / (2.0 * cutoff_hz)), 1.0, 1e9);
+  filter.reach = std::size_t(reach);
   return true;
 }
 

@@ -1,7 +1,8 @@
 // `romface convert IN -o OUT [--decimals N] [reading flags]`: a take from one format to another
 // (TRC, C3D, the runtime's .take): the input told apart by content, the output by its extension,
-// written atomically. Warnings say what the output format cannot keep (C3D: the Time column and
-// gaps in the frame numbers; (0, 0, 0) samples that a C3D reader takes for missing).
+// written atomically. Warnings say what the output format cannot keep (C3D: the times and gaps in
+// the frame numbers; (0, 0, 0) samples that a C3D reader takes for missing: the C3D writer's
+// warnings, tools::c3d_write_losses, printed by every C3D output).
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -24,59 +25,6 @@ struct ConvertOptions {
   TakeReadFlags reading;
 };
 
-// What a C3D cannot keep of `take`, as warnings.
-void warn_c3d_losses(const std::string& in, const tools::Take& take) {
-  const std::size_t frames = take.frame_count();
-  const long first = take.frame_numbers[0] >= 1 ? take.frame_numbers[0] : 1;
-  if (take.frame_numbers[0] < 1)
-    std::fprintf(
-        stderr,
-        "warning: %s: frame numbers start at %ld; C3D frames start at 1 (written as %ld..%ld)\n",
-        in.c_str(), take.frame_numbers[0], first, first + static_cast<long>(frames) - 1);
-  for (std::size_t f = 1; f < frames; ++f)
-    if (take.frame_numbers[f] != take.frame_numbers[0] + static_cast<long>(f)) {
-      std::fprintf(
-          stderr,
-          "warning: %s: frame numbers are not consecutive (row %zu is frame %ld after %ld); C3D "
-          "numbers the frames on from the first\n",
-          in.c_str(), f + 1, take.frame_numbers[f], take.frame_numbers[f - 1]);
-      break;
-    }
-  // C3D keeps no times: a reader gives (frame number - 1) / rate. More than 1% of a frame off
-  // (not the rounding of a Time column written with few decimals) is worth a word.
-  const double period = 1.0 / take.data_rate_hz;
-  for (std::size_t f = 0; f < frames && f < take.times.size(); ++f) {
-    const double expected = static_cast<double>(first + static_cast<long>(f) - 1) * period;
-    if (!(std::abs(take.times[f] - expected) <= 0.01 * period)) {
-      std::fprintf(
-          stderr,
-          "warning: %s: the Time column is not (frame number - 1) / rate (row %zu: %g s, not "
-          "%g s); C3D keeps no times, a reader gives (frame number - 1) / rate\n",
-          in.c_str(), f + 1, take.times[f], expected);
-      break;
-    }
-  }
-  std::size_t origin = 0;
-  for (std::size_t i = 0; i + 2 < take.positions.size(); i += 3)
-    origin +=
-        take.positions[i] == 0.0 && take.positions[i + 1] == 0.0 && take.positions[i + 2] == 0.0;
-  if (origin > 0)
-    std::fprintf(
-        stderr,
-        "warning: %s: %zu samples are exactly (0, 0, 0); C3D readers take them for missing "
-        "(romface: unless --keep-origin)\n",
-        in.c_str(), origin);
-  for (const std::string& name : take.marker_names)
-    if (name.find(':') != std::string::npos) {
-      std::fprintf(
-          stderr,
-          "warning: %s: marker \"%s\" has a ':'; C3D readers take the text before it for a "
-          "subject prefix\n",
-          in.c_str(), name.c_str());
-      break;
-    }
-}
-
 int run_convert(const ConvertOptions& o) {
   const tools::TakeFormat format = output_take_format(o.out_path, "-o");
   const std::vector<std::string> inputs{o.in_path};
@@ -86,7 +34,6 @@ int run_convert(const ConvertOptions& o) {
                      tools::format_name(format)};
   tools::Take take = read_take(o.in_path, o.reading);
   timing_lap("parse");
-  if (format == tools::TakeFormat::c3d && take.data_rate_hz > 0.0) warn_c3d_losses(o.in_path, take);
   write_take_atomic(o.out_path, take, format, o.decimals, false, inputs);
   timing_lap("write");
   std::printf("wrote %s: %s, %zu frames, %zu markers, %g Hz, %s (from %s, %s)\n",

@@ -39,10 +39,13 @@
 //     start, and parameters of an undeclared group are ignored. Nothing is read out of bounds.
 //   - times are (frame number - 1) / rate, frame numbers from the header's first frame, so a
 //     C3D frame and the TRC row written from it carry the same Frame# and Time.
+//   - coordinates beyond a float's range (int16 x a huge POINT:SCALE) are missing, like NaN.
+//   - subjects and labels by the thousand in O(n log n); lists in messages stop after 8.
 // What it rejects, with the file and the culprit (and the byte offset where one applies): an
 // empty file, a file that is not C3D (no 0x50 key), a pointer outside the file, a file with no
-// 3D points (analog-only or rotation-only files), no whole frame of data, a subject that is not
-// in the file.
+// 3D points (analog-only or rotation-only files), no whole frame of data, a label with a NUL
+// byte before its end (NUL padding is fine; "POINT:LABELS2 entry 45 (point 300) is ...: a NUL
+// byte inside a label (byte N)"), a subject that is not in the file.
 //
 // Threading: every function is reentrant; nothing is global.
 #pragma once
@@ -151,6 +154,13 @@ struct C3dWriteOptions {
 // sink got by then are to be thrown away.
 bool write_c3d(const Take& take, const std::function<bool(const void*, std::size_t)>& sink,
                std::string& error, const C3dWriteOptions& options = {});
+
+// What a C3D written from `take` cannot keep, one message each (the first case of each kind):
+// frame numbers below 1 or not consecutive, times that are not (frame number - 1) / rate (C3D
+// keeps no times; the message names the line and frame), samples at exactly (0, 0, 0) (read back
+// as missing), marker names with a ':' (read back as a subject prefix). Every C3D output of the
+// tools prints them as warnings.
+std::vector<std::string> c3d_write_losses(const Take& take, const C3dWriteOptions& options = {});
 
 // The whole file in memory (convenience for tests and small takes); `out` is empty on failure.
 bool format_c3d(const Take& take, std::string& out, std::string& error,

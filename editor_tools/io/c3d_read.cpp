@@ -13,6 +13,7 @@
 #include <limits>
 #include <map>
 #include <set>
+#include <unordered_set>
 #include <utility>
 
 namespace romface::tools {
@@ -21,6 +22,7 @@ namespace {
 
 constexpr std::size_t kBlock = 512;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kFloatMax = static_cast<double>(std::numeric_limits<float>::max());
 
 using Processor = C3dInfo::Processor;
 
@@ -431,7 +433,7 @@ class MetaReader {
     read_analog_words(layout, declared);
     if (!count_frames(layout, declared) || !read_rate(layout)) return false;
     read_units();
-    read_labels(layout);
+    if (!read_labels(layout)) return false;
     read_system();
     return select_points(layout);
   }
@@ -769,26 +771,54 @@ class MetaReader {
 
   void warn(const std::string& message) { take_.warnings.push_back(prefix() + message); }
 
-  // POINT:LABELS, LABELS2, ... (and DESCRIPTIONS, DESCRIPTIONS2, ...), one per point.
-  std::vector<std::string> numbered_strings(std::string_view base, std::size_t wanted) const {
-    std::vector<std::string> out = params_.strings("POINT", base);
-    for (int k = 2; out.size() < wanted && k < 1000; ++k) {
-      const std::vector<std::string> more =
-          params_.strings("POINT", std::string(base) + std::to_string(k));
-      if (more.empty() && !params_.find("POINT", std::string(base) + std::to_string(k))) break;
+  // Where a string of numbered_strings sits: "POINT:LABELS2 entry 5 (byte 1234)".
+  struct StringPlace {
+    std::string parameter;
+    std::size_t entry = 0;   // 1-based, within the parameter
+    std::size_t offset = 0;  // of the string's first byte in the file
+  };
+
+  // POINT:LABELS, LABELS2, ... (and DESCRIPTIONS, DESCRIPTIONS2, ...), one per point; `places`
+  // (may be NULL) gets where each one is.
+  std::vector<std::string> numbered_strings(std::string_view base, std::size_t wanted,
+                                            std::vector<StringPlace>* places = nullptr) const {
+    std::vector<std::string> out;
+    for (int k = 1; k == 1 || (out.size() < wanted && k < 1000); ++k) {
+      const std::string name = std::string(base) + (k == 1 ? std::string() : std::to_string(k));
+      const std::vector<std::string> more = params_.strings("POINT", name);
+      const Parameter* parameter = params_.find("POINT", name);
+      if (k > 1 && more.empty() && !parameter) break;
+      for (std::size_t j = 0; places && j < more.size(); ++j) {
+        const std::size_t width = parameter->dims.empty() ? 1 : parameter->dims[0];
+        places->push_back({"POINT:" + name, j + 1,
+                           static_cast<std::size_t>(parameter->data - file_) + j * width});
+      }
       out.insert(out.end(), more.begin(), more.end());
     }
     return out;
   }
 
-  void read_labels(Layout& layout) {
+  // A label padded with NULs and spaces is fine; a NUL with text after it would be cut there.
+  bool check_label(const std::string& raw, const StringPlace& place, std::size_t point) {
+    const std::size_t nul = raw.find('\0');
+    if (nul == std::string::npos ||
+        raw.find_first_not_of(std::string(" \0", 2), nul) == std::string::npos)
+      return true;
+    return fail(place.parameter + " entry " + std::to_string(place.entry) + " (point " +
+                std::to_string(point) + ") is \"" + printable(raw) +
+                "\": a NUL byte inside a label (byte " + std::to_string(place.offset + nul) + ")");
+  }
+
+  bool read_labels(Layout& layout) {
     const std::size_t points = layout.points;
-    std::vector<std::string> raw = numbered_strings("LABELS", points);
+    std::vector<StringPlace> places;
+    std::vector<std::string> raw = numbered_strings("LABELS", points, &places);
     std::vector<std::string> descriptions = numbered_strings("DESCRIPTIONS", points);
     layout.labels.assign(points, std::string());
     layout.descriptions.assign(points, std::string());
     std::size_t generated = 0;
     for (std::size_t i = 0; i < points; ++i) {
+      if (i < raw.size() && !check_label(raw[i], places[i], i + 1)) return false;
       if (i < raw.size()) layout.labels[i] = trim_label(raw[i]);
       if (i < descriptions.size()) layout.descriptions[i] = trim_label(descriptions[i]);
       if (layout.labels[i].empty()) {
@@ -805,6 +835,7 @@ class MetaReader {
         warn(std::to_string(generated) +
              " empty label(s) became \"Point<N>\" (N is the point's 1-based index)");
     }
+    return true;
   }
 
   void read_system() {
@@ -863,21 +894,27 @@ class MetaReader {
     return label.size() > prefix.size() && label.compare(0, prefix.size(), prefix) == 0;
   }
 
-  // SUBJECTS:LABEL_PREFIXES that some label uses, else the prefixes the labels show.
+  // SUBJECTS:LABEL_PREFIXES that some label uses, else the prefixes the labels show. In
+  // O(n log n) for n labels and prefixes (a file may hold 65,535 of each).
   Subjects find_subjects(const Layout& layout) const {
     Subjects s;
     const std::vector<std::string> declared_prefixes =
         params_.strings("SUBJECTS", "LABEL_PREFIXES");
     const std::vector<std::string> declared_names = params_.strings("SUBJECTS", "NAMES");
-    const auto uses_prefix = [&layout](const std::string& prefix) {
-      for (const std::string& label : layout.labels)
-        if (has_prefix(label, prefix)) return true;
-      return false;
+    std::vector<std::string_view> sorted(layout.labels.begin(), layout.labels.end());
+    std::sort(sorted.begin(), sorted.end());
+    // Some label is longer than `prefix` and starts with it: the labels that start with it
+    // follow it in sorted order (the first may be `prefix` itself).
+    const auto uses_prefix = [&sorted](const std::string& prefix) {
+      auto it = std::lower_bound(sorted.begin(), sorted.end(), std::string_view(prefix));
+      if (it != sorted.end() && *it == prefix) ++it;
+      return it != sorted.end() && it->substr(0, prefix.size()) == prefix;
     };
+    std::unordered_set<std::string> listed;
     for (std::size_t i = 0; i < declared_prefixes.size(); ++i) {
       const std::string prefix = trim_label(declared_prefixes[i]);
       if (prefix.empty() || !uses_prefix(prefix)) continue;
-      if (std::find(s.prefixes.begin(), s.prefixes.end(), prefix) != s.prefixes.end()) continue;
+      if (!listed.insert(prefix).second) continue;
       s.prefixes.push_back(prefix);
       std::string name = i < declared_names.size() ? trim_label(declared_names[i]) : std::string();
       if (name.empty()) name = prefix.back() == ':' ? prefix.substr(0, prefix.size() - 1) : prefix;
@@ -888,7 +925,7 @@ class MetaReader {
       const std::size_t colon = label.find(':');
       if (colon == std::string::npos || colon == 0 || colon + 1 == label.size()) continue;
       const std::string prefix = label.substr(0, colon + 1);
-      if (std::find(s.prefixes.begin(), s.prefixes.end(), prefix) != s.prefixes.end()) continue;
+      if (!listed.insert(prefix).second) continue;
       s.prefixes.push_back(prefix);
       s.names.push_back(label.substr(0, colon));
     }
@@ -908,7 +945,9 @@ class MetaReader {
       if (to_upper(names[i]) == to_upper(options_.subject)) chosen = i;
     if (chosen == prefixes.size()) {
       std::string list;
-      for (const std::string& n : names) list += (list.empty() ? "" : ", ") + ("\"" + n + "\"");
+      for (std::size_t i = 0; i < names.size() && i < 8; ++i)
+        list += (list.empty() ? "" : ", ") + ("\"" + names[i] + "\"");
+      if (names.size() > 8) list += ", ... (" + std::to_string(names.size()) + " subjects)";
       return fail("subject \"" + options_.subject + "\" is not in the file; " +
                   (names.empty()
                        ? std::string("it has no subject prefixes (labels such as \"Name:Marker\")")
@@ -930,7 +969,9 @@ class MetaReader {
         if (has_prefix(label, s.prefixes[0])) label = label.substr(s.prefixes[0].size());
     } else if (s.prefixes.size() > 1) {
       std::string list;
-      for (const std::string& n : s.names) list += (list.empty() ? "" : ", ") + n;
+      for (std::size_t i = 0; i < s.names.size() && i < 8; ++i)
+        list += (list.empty() ? "" : ", ") + s.names[i];
+      if (s.names.size() > 8) list += ", ... (" + std::to_string(s.names.size()) + " subjects)";
       warn("several subjects (" + list +
            "): labels keep their prefixes; --subject NAME keeps one "
            "subject's points with the prefix stripped");
@@ -1015,8 +1056,9 @@ std::size_t decode_frames(const Layout& layout, const unsigned char* bytes, std:
         ++origin;
         missing = origin_is_missing;
       }
-      if (missing || std::isnan(x) || std::isnan(y) || std::isnan(z) || std::isinf(x) ||
-          std::isinf(y) || std::isinf(z)) {
+      // NaN, infinite, or (int16 x a huge POINT:SCALE) beyond a float's range: missing.
+      const auto unusable = [](double v) { return !(std::fabs(v) <= kFloatMax); };
+      if (missing || unusable(x) || unusable(y) || unusable(z)) {
         out[3 * k] = out[3 * k + 1] = out[3 * k + 2] = kNaN;
       } else {
         out[3 * k] = x;

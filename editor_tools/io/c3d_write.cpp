@@ -435,6 +435,63 @@ bool write_frames(const Take& take, const Plan& plan,
 
 }  // namespace
 
+namespace {
+
+// "0.5 s, not 0 s".
+std::string seconds_not(double a, double b) {
+  char buffer[96];
+  std::snprintf(buffer, sizeof buffer, "%g s, not %g s", a, b);
+  return buffer;
+}
+
+}  // namespace
+
+std::vector<std::string> c3d_write_losses(const Take& take, const C3dWriteOptions& options) {
+  std::vector<std::string> out;
+  const std::size_t frames = take.frame_count();
+  if (frames == 0 || !(take.data_rate_hz > 0.0)) return out;
+  const long first = first_frame_of(take, options);
+  if (take.frame_numbers[0] < 1 && options.first_frame <= 0)
+    out.push_back("frame numbers start at " + std::to_string(take.frame_numbers[0]) +
+                  "; C3D frames start at 1 (written as " + std::to_string(first) + ".." +
+                  std::to_string(first + static_cast<long>(frames) - 1) + ")");
+  for (std::size_t f = 1; f < frames; ++f)
+    if (take.frame_numbers[f] != take.frame_numbers[0] + static_cast<long>(f)) {
+      out.push_back("frame numbers are not consecutive (" + take.frame_place(f) + " is Frame# " +
+                    std::to_string(take.frame_numbers[f]) + " after " +
+                    std::to_string(take.frame_numbers[f - 1]) +
+                    "); C3D numbers the frames on from the first");
+      break;
+    }
+  // More than 1% of a frame off (not the rounding of a Time column written with few decimals).
+  const double period = 1.0 / take.data_rate_hz;
+  for (std::size_t f = 0; f < frames && f < take.times.size(); ++f) {
+    const double expected = static_cast<double>(first + static_cast<long>(f) - 1) * period;
+    if (!(std::abs(take.times[f] - expected) <= 0.01 * period)) {
+      out.push_back("the take's times are not (frame number - 1) / rate (" + take.frame_place(f) +
+                    ": " + seconds_not(take.times[f], expected) +
+                    "); C3D keeps no times: they are lost, a reader gives (frame number - 1) / "
+                    "rate");
+      break;
+    }
+  }
+  std::size_t origin = 0;
+  for (std::size_t i = 0; i + 2 < take.positions.size(); i += 3)
+    origin +=
+        take.positions[i] == 0.0 && take.positions[i + 1] == 0.0 && take.positions[i + 2] == 0.0;
+  if (origin > 0)
+    out.push_back(std::to_string(origin) +
+                  " samples are exactly (0, 0, 0); C3D readers take them for missing (romface: "
+                  "unless --keep-origin)");
+  for (const std::string& name : take.marker_names)
+    if (name.find(':') != std::string::npos) {
+      out.push_back("marker \"" + name +
+                    "\" has a ':'; C3D readers take the text before it for a subject prefix");
+      break;
+    }
+  return out;
+}
+
 bool write_c3d(const Take& take, const std::function<bool(const void*, std::size_t)>& sink,
                std::string& error, const C3dWriteOptions& options) {
   error.clear();

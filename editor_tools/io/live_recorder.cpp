@@ -82,12 +82,14 @@ void LiveRecorder::reserve(std::size_t frames) {
 LiveRecorder::AddResult LiveRecorder::add(uint64_t frame_number, double timestamp_seconds,
                                           const float* xyz) {
   assert(recording_ && xyz);
-  if (!std::isfinite(timestamp_seconds)) {
+  const std::size_t markers = marker_count();
+  const bool first = counters_.recorded == 0;
+  // Times within +-2^32 s that never go back, as every take reader requires of a file.
+  if (!(std::fabs(timestamp_seconds) < 4294967296.0) ||
+      (!first && timestamp_seconds < last_timestamp_ && frame_number > last_number_)) {
     ++counters_.bad_timestamps;
     return kBadTimestamp;
   }
-  const std::size_t markers = marker_count();
-  const bool first = counters_.recorded == 0;
   if (!first) {
     if (frame_number <= last_number_) {
       ++counters_.out_of_order;

@@ -22,7 +22,8 @@
 //   allocate gigabytes; the frame is dropped and nothing changes.
 // - A marker with any non-finite coordinate is missing: all three are stored as NaN, and the
 //   sample is counted in `occluded` (inserted gap frames are not counted there).
-// - A non-finite timestamp drops the frame (kBadTimestamp).
+// - A timestamp that is not finite, beyond +-2^32 s or before the last recorded frame's drops the
+//   frame (kBadTimestamp): a take's times never go back (every take reader refuses that).
 // - The take's frame numbers are 1-based from the first recorded frame (its number N0 becomes 1,
 //   N0 + k becomes 1 + k); times are seconds since the first frame's timestamp. An inserted frame
 //   gets its time by linear interpolation between the recorded frames around it by frame number
@@ -54,7 +55,7 @@ struct LiveRecorderCounters {
   uint64_t gap_events = 0;      // holes in the frame numbers (each adds >= 1 to gaps)
   uint64_t occluded = 0;        // missing marker samples in recorded frames (NaN coordinates)
   uint64_t out_of_order = 0;    // frames dropped: number <= the last recorded one
-  uint64_t bad_timestamps = 0;  // frames dropped: non-finite timestamp
+  uint64_t bad_timestamps = 0;  // frames dropped: timestamp not finite, too large or going back
   uint64_t gaps_too_long = 0;   // frames dropped: more than max_gap_frames() numbers skipped
 };
 

@@ -235,12 +235,15 @@ bool NatNetServer::send_frame(int32_t frame_number, double timestamp, const floa
     frame_.assets.insert(frame_.assets.begin(), asset);
   }
   frame_.timestamp = timestamp;
-  const uint64_t ticks = timestamp > 0.0 ? uint64_t(timestamp * double(kClockFrequency)) : 0;
+  // The integer stamps from the time within [0, 2^32) s (a take's times may be anything finite):
+  // every conversion below is then in range.
+  const double t = timestamp > 0.0 ? std::min(timestamp, 4294967295.0) : 0.0;  // NaN: 0
+  const uint64_t ticks = uint64_t(t * double(kClockFrequency));
   frame_.stamp_mid_exposure = ticks;
   frame_.stamp_data_received = ticks + 20000;  // 2 ms later
   frame_.stamp_transmit = ticks + 30000;
-  frame_.precision_seconds = uint32_t(timestamp > 0.0 ? timestamp : 0.0);
-  frame_.precision_fraction = uint32_t((timestamp - std::floor(timestamp)) * 4294967295.0);
+  frame_.precision_seconds = uint32_t(t);
+  frame_.precision_fraction = uint32_t((t - std::floor(t)) * 4294967295.0);
   if (models_changed_) frame_.params = int16_t(frame_.params | natnet::kFrameModelsChanged);
   models_changed_ = false;
   if (!natnet::encode_frame(frame_, layout_, out_)) {

@@ -54,7 +54,7 @@ DecodeStatus decode_names(const uint8_t* p, std::size_t size, NamesView& out) {
   if (out.marker_count == 0 || out.marker_count > kMaxMarkers) return DecodeStatus::bad_count;
   if (std::size_t(names_size) != size - kNamesFixedSize - kCrcSize) return DecodeStatus::bad_size;
   if (std::memchr(out.units, 0, 8) == nullptr) return DecodeStatus::bad_units;
-  if (!std::isfinite(out.rate_hz) || out.rate_hz < 0.0) return DecodeStatus::bad_value;
+  if (!(out.rate_hz >= 0.0 && out.rate_hz <= kMaxRateHz)) return DecodeStatus::bad_value;
   out.names = reinterpret_cast<const char*>(p + kNamesFixedSize);
   out.names_size = names_size;
   // Exactly marker_count non-empty names, each NUL-terminated, filling the block.
@@ -112,7 +112,7 @@ const char* decode_status_text(DecodeStatus status) {
     case DecodeStatus::bad_flags:
       return "reserved flag bits set";
     case DecodeStatus::bad_value:
-      return "non-finite timestamp or rate";
+      return "non-finite timestamp, or a rate that is not 0 to 1000000 Hz";
   }
   return "unknown status";
 }
@@ -215,8 +215,8 @@ std::size_t encode_names(uint32_t session, const std::vector<std::string>& names
     return set_error(error, "marker name \"" + std::string(*dup) + "\" appears twice"), 0;
   if (units.size() > 7 || units.find('\0') != std::string_view::npos)
     return set_error(error, "units \"" + std::string(units) + "\" are longer than 7 bytes"), 0;
-  if (!std::isfinite(rate_hz) || rate_hz < 0.0)
-    return set_error(error, "rate " + std::to_string(rate_hz) + " Hz is not a finite value >= 0"),
+  if (!(rate_hz >= 0.0 && rate_hz <= kMaxRateHz))
+    return set_error(error, "rate " + std::to_string(rate_hz) + " Hz is not within 0 to 1000000"),
            0;
   const std::size_t size = names_packet_size(names);
   if (size == 0)

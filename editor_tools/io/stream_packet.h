@@ -38,6 +38,9 @@ inline constexpr std::size_t kMaxPacketSize = 65507;
 inline constexpr std::size_t kMtuPacketSize = 1400;
 inline constexpr std::size_t kMaxMarkers = 4096;
 inline constexpr std::size_t kMaxNameLength = 255;  // bytes, NUL excluded
+// The highest nominal rate a NAMES packet may give (no capture runs near 1 MHz; the rate becomes
+// a take's, a C3D's float, periods and counts).
+inline constexpr double kMaxRateHz = 1e6;
 
 // FRAME flags. Bit 0 mirrors ROMFACE_FRAME_CLEANED; every other bit must be 0.
 inline constexpr uint32_t kFrameCleaned = 1u << 0;
@@ -56,7 +59,7 @@ enum class DecodeStatus {
   bad_names,    // name block not exactly marker_count non-empty NUL-terminated names (<= 255)
   bad_units,    // units field without a terminating NUL
   bad_flags,    // a reserved flag bit set
-  bad_value,    // timestamp or rate not finite, rate negative
+  bad_value,    // timestamp not finite, rate not finite or outside [0, kMaxRateHz]
 };
 
 // Short English text for a status ("bad CRC-32"). Never NULL.
@@ -114,8 +117,8 @@ std::size_t names_packet_size(const std::vector<std::string>& names);
 
 // NAMES packet into `out` (capacity bytes). Returns the bytes written, or 0 with `error` (may be
 // NULL) naming the culprit: no names, more than kMaxMarkers, an empty, over-long, duplicate or
-// NUL-containing name, units longer than 7 bytes, a non-finite or negative rate, a packet above
-// kMaxPacketSize, or a buffer too small.
+// NUL-containing name, units longer than 7 bytes, a rate that is not within 0 to kMaxRateHz, a
+// packet above kMaxPacketSize, or a buffer too small.
 std::size_t encode_names(uint32_t session, const std::vector<std::string>& names, double rate_hz,
                          std::string_view units, uint8_t* out, std::size_t capacity,
                          std::string* error = nullptr);

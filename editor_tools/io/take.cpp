@@ -3,6 +3,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cassert>
 #include <cerrno>
@@ -68,6 +69,23 @@ std::optional<std::size_t> Take::find_marker(std::string_view name) const {
   return std::nullopt;
 }
 
+std::size_t Take::line_of_frame(std::size_t frame) const {
+  const auto after =
+      std::upper_bound(frame_lines.begin(), frame_lines.end(), frame,
+                       [](std::size_t f, const std::pair<std::size_t, std::size_t>& mark) {
+                         return f < mark.first;
+                       });
+  if (after == frame_lines.begin() || frame >= frame_count()) return 0;
+  const std::pair<std::size_t, std::size_t>& mark = *(after - 1);
+  return mark.second + (frame - mark.first);
+}
+
+std::string Take::frame_place(std::size_t frame) const {
+  const std::size_t line = line_of_frame(frame);
+  return (line ? "line " + std::to_string(line) + ", " : std::string()) + "frame " +
+         std::to_string(frame + 1);
+}
+
 void convert_units(Take& take, LengthUnit to) {
   if (take.units == to) return;
   const double scale = millimetres_per_unit(take.units) / millimetres_per_unit(to);
@@ -83,21 +101,95 @@ void Take::resize(std::size_t frames, std::size_t markers) {
   positions.assign(frames * markers * 3, std::numeric_limits<double>::quiet_NaN());
 }
 
-std::vector<double> times_from_zero(const Take& take, double rate_hz, bool strictly_as_floats) {
+namespace {
+
+// A time or a rate in messages: "1 s", "0.0166667 s", "60 Hz".
+std::string number_with_unit(double v, const char* unit) {
+  char buffer[48];
+  std::snprintf(buffer, sizeof buffer, "%.6g %s", v, unit);
+  return buffer;
+}
+
+// A float's range: a double beyond it has no float (the conversion would be undefined).
+bool fits_float(double v) {
+  return std::fabs(v) <= static_cast<double>(std::numeric_limits<float>::max());
+}
+
+}  // namespace
+
+std::optional<std::size_t> first_time_breaking(const Take& take, TimeRule rule,
+                                               std::string* where) {
   const std::size_t frames = take.frame_count();
-  std::vector<double> times(frames);
-  bool usable = true;
-  for (std::size_t frame = 0; frame < frames; ++frame) {
-    times[frame] = take.times[frame] - take.times[0];
-    if (!std::isfinite(times[frame])) usable = false;
-    else if (frame > 0 && strictly_as_floats)
-      usable = usable && static_cast<float>(times[frame]) > static_cast<float>(times[frame - 1]);
-    else if (frame > 0) usable = usable && !(times[frame] < times[frame - 1]);
+  const std::vector<double>& t = take.times;
+  std::optional<std::size_t> found;
+  if (t.size() != frames) found = std::min(t.size(), frames);
+  for (std::size_t f = 0; !found && f < frames; ++f) {
+    const double b = t[f] - t[0];
+    if (!std::isfinite(b)) {
+      found = f;
+    } else if (f > 0) {
+      const double a = t[f - 1] - t[0];
+      const bool ok = rule == TimeRule::non_decreasing ? b >= a
+                      : rule == TimeRule::increasing
+                          ? b > a
+                          : fits_float(b) && static_cast<float>(b) > static_cast<float>(a);
+      if (!ok) found = f;
+    }
   }
-  if (!usable)
-    for (std::size_t frame = 0; frame < frames; ++frame)
-      times[frame] = static_cast<double>(frame) / rate_hz;
+  if (where) {
+    where->clear();
+    if (found) {
+      const std::size_t f = *found;
+      *where = take.frame_place(f);
+      if (f < t.size()) *where += ": time " + number_with_unit(t[f], "s");
+    }
+  }
+  return found;
+}
+
+std::vector<double> times_from_zero(const Take& take, double rate_hz, bool strictly_as_floats,
+                                    std::string* replaced) {
+  const std::size_t frames = take.frame_count();
+  const TimeRule rule =
+      strictly_as_floats ? TimeRule::increasing_as_floats : TimeRule::non_decreasing;
+  std::string where;
+  const std::optional<std::size_t> broken =
+      first_time_breaking(take, rule, replaced ? &where : nullptr);
+  std::vector<double> times(frames);
+  for (std::size_t frame = 0; frame < frames; ++frame)
+    times[frame] =
+        broken ? static_cast<double>(frame) / rate_hz : take.times[frame] - take.times[0];
+  if (replaced) {
+    replaced->clear();
+    if (broken) {
+      *replaced = "frame / " + number_with_unit(rate_hz, "Hz") + ", not the take's times: " + where;
+      if (*broken < take.times.size() && !std::isfinite(take.times[*broken]))
+        *replaced += " is not finite";
+      else if (*broken < take.times.size())
+        *replaced += strictly_as_floats
+                         ? " does not increase on the previous frame's as a float (glTF key "
+                           "times must increase)"
+                         : " is before the previous frame's";
+      else *replaced += " has no time";
+    }
+  }
   return times;
+}
+
+bool check_times_increase(const Take& take, std::string& error) {
+  std::string where;
+  const std::optional<std::size_t> f = first_time_breaking(take, TimeRule::increasing, &where);
+  if (!f) return true;
+  error = where;
+  if (*f > 0 && *f < take.times.size() && std::isfinite(take.times[*f]))
+    error += " does not increase on the previous frame's (" +
+             number_with_unit(take.times[*f - 1], "s") + ")";
+  else error += " is not a usable time";
+  error +=
+      ": the gap fill and the low-pass need times that increase (they treat the frames as evenly "
+      "spaced, " +
+      number_with_unit(1.0 / take.data_rate_hz, "s") + " apart)";
+  return false;
 }
 
 std::string TakeError::to_string() const {

@@ -15,6 +15,7 @@
 #include <string>
 #include <system_error>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "big_alloc.h"
@@ -66,7 +67,13 @@ struct Take {
   long header_num_frames = 0;       // NumFrames as written (may disagree with frame_count())
   long header_num_markers = 0;      // NumMarkers as written (may disagree with marker_count())
   std::vector<long> frame_numbers;  // Frame# column (C3D: first frame + index), one per frame
-  std::vector<double> times;        // seconds, one per frame
+  // Seconds, one per frame, as the file wrote them (C3D: (frame number - 1) / rate). Every reader
+  // refuses times that are not finite or that decrease; equal times (a row repeated) are read.
+  std::vector<double> times;
+  // TRC: where the frames sit in the file, for messages: (frame, line) pairs, at the first frame
+  // and wherever the lines jump (blank lines), so frame f is on line_of_frame(f). Empty for the
+  // formats without lines.
+  std::vector<std::pair<std::size_t, std::size_t>> frame_lines;
   BigVector<double> positions;  // frame_count() * marker_count() * 3 (huge pages; see big_alloc.h)
   std::vector<std::string> warnings;  // "file:line: ..." (C3D: "file: ...") for tolerated oddities
 
@@ -78,14 +85,38 @@ struct Take {
   // True when all three coordinates are present.
   bool present(std::size_t frame, std::size_t marker) const;
   std::optional<std::size_t> find_marker(std::string_view name) const;
+  // The line of frame f in the file (frame_lines), 0 when not known.
+  std::size_t line_of_frame(std::size_t frame) const;
+  // Frame f for messages: "line 8, frame 3" (frames 1-based; the line when known).
+  std::string frame_place(std::size_t frame) const;
   // Resize the position array for the current frame and marker counts (new samples are NaN).
   void resize(std::size_t frames, std::size_t markers);
 };
 
 // The take's times from 0 (each minus the first) when they are finite and do not decrease (with
 // `strictly_as_floats`: increase strictly once rounded to float, as glTF key times must), else
-// frame / rate_hz. The one rule the viewer's playback and bake's key times share.
-std::vector<double> times_from_zero(const Take& take, double rate_hz, bool strictly_as_floats);
+// frame / rate_hz. The one rule the viewer's playback and bake's key times share. When the times
+// are replaced, `replaced` (may be NULL) says so and why, for a warning ("frame / 60 Hz, not the
+// take's times: line 8, frame 3: time 1 s does not increase on the previous frame's as a float
+// (glTF key times must increase)"); else it is cleared.
+std::vector<double> times_from_zero(const Take& take, double rate_hz, bool strictly_as_floats,
+                                    std::string* replaced = nullptr);
+
+// What a take's times must do from frame to frame: not go back (a .take's, the viewer's
+// playback), increase (the gap fill and the low-pass), increase once rounded to float (glTF key
+// times).
+enum class TimeRule { non_decreasing, increasing, increasing_as_floats };
+
+// The first frame whose time breaks `rule` against the previous frame's, or is not finite (or is
+// missing: times.size() != frame_count()); nullopt when none does. `where` (may be NULL) gets
+// "line 8, frame 3: time 1 s" (the line when known; frames 1-based).
+std::optional<std::size_t> first_time_breaking(const Take& take, TimeRule rule,
+                                               std::string* where = nullptr);
+
+// The gap fill and the low-pass treat frames as evenly spaced at data_rate_hz: a take whose time
+// stands still (or goes back) cannot be cleaned so. False with `error` ("line 8, frame 3: time 1
+// s does not increase on the previous frame's (1 s): ...") at the first such frame.
+bool check_times_increase(const Take& take, std::string& error);
 
 // Rescales a take's positions to `to` (units and units_text follow; NaN stays NaN).
 void convert_units(Take& take, LengthUnit to);

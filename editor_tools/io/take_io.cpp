@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 #include <memory>
 
 namespace romface::tools {
@@ -92,23 +93,29 @@ bool save_baked(const std::string& path, const Take& take, TakeError& error, boo
 }  // namespace
 
 BakedTake make_baked_take(const Take& take, bool cleaned, std::string& error,
-                          BigVector<double>* release) {
+                          BigVector<double>* release, std::string* times_replaced) {
+  // The times first (before `release`): the take's own when they do not go back.
+  std::string replaced;
+  times_from_zero(take, take.data_rate_hz, false, &replaced);
+  if (times_replaced) *times_replaced = replaced;
+  const bool keep_times = replaced.empty();
+  // Positions within a float's range (every reader's are): beyond it, missing rather than an
+  // undefined conversion.
+  const double most = static_cast<double>(std::numeric_limits<float>::max());
   std::vector<float> markers(take.positions.size());
   for (std::size_t i = 0; i < markers.size(); ++i)
-    markers[i] = static_cast<float>(take.positions[i]);
+    markers[i] = std::fabs(take.positions[i]) <= most ? static_cast<float>(take.positions[i])
+                                                      : std::numeric_limits<float>::quiet_NaN();
   if (release) BigVector<double>().swap(*release);
   std::vector<const char*> names;
   names.reserve(take.marker_names.size());
   for (const std::string& name : take.marker_names) names.push_back(name.c_str());
-  bool increasing = take.times.size() == take.frame_count();
-  for (std::size_t f = 0; increasing && f < take.times.size(); ++f)
-    increasing = std::isfinite(take.times[f]) && (f == 0 || take.times[f] >= take.times[f - 1]);
   romface_take_desc desc{};
   desc.marker_count = names.size();
   desc.marker_names = names.data();
   desc.frame_count = take.frame_count();
   desc.rate_hz = take.data_rate_hz;
-  desc.times = increasing ? take.times.data() : nullptr;
+  desc.times = keep_times ? take.times.data() : nullptr;
   desc.markers = markers.data();
   desc.units = unit_name(take.units);
   desc.flags = cleaned ? static_cast<uint32_t>(ROMFACE_TAKE_CLEANED) : 0u;

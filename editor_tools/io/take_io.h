@@ -66,14 +66,17 @@ bool save_take(const std::string& path, const Take& take, TakeError& error,
                const TakeWriteOptions& options = {});
 
 // The runtime's baked take made from `take`: positions as floats, the take's times when they are
-// finite and non-decreasing (else frame / rate), ROMFACE_TAKE_CLEANED when `cleaned`. `release`
-// (the take's own positions, or NULL) is freed as soon as the floats exist, so a long take is
-// never held three times. NULL with `error` set (the runtime's message) when it is refused.
+// finite and non-decreasing (else frame / rate, and `times_replaced`, when given, says so and
+// why: times_from_zero's text; else it is cleared), ROMFACE_TAKE_CLEANED when `cleaned`.
+// `release` (the take's own positions, or NULL) is freed as soon as the floats exist, so a long
+// take is never held three times. NULL with `error` set (the runtime's message) when it is
+// refused.
 struct BakedTakeDeleter {
   void operator()(romface_take* take) const { romface_take_destroy(take); }
 };
 using BakedTake = std::unique_ptr<romface_take, BakedTakeDeleter>;
 BakedTake make_baked_take(const Take& take, bool cleaned, std::string& error,
-                          BigVector<double>* release = nullptr);
+                          BigVector<double>* release = nullptr,
+                          std::string* times_replaced = nullptr);
 
 }  // namespace romface::tools

@@ -18,6 +18,7 @@
 #include <cstring>
 #include <limits>
 #include <system_error>
+#include <unordered_map>
 #include <utility>
 
 namespace romface::tools {
@@ -126,14 +127,9 @@ std::string named_markers_text(std::size_t n) {
   return std::to_string(n) + (n == 1 ? " named marker" : " named markers");
 }
 
-// A header count (NumFrames ...) as a long, clamped (a header may say 1e300).
-long clamp_to_long(double v) {
-  const double limit = -static_cast<double>(std::numeric_limits<long>::min());  // 2^63 or 2^31
-  if (std::isnan(v)) return 0;
-  if (v >= limit) return std::numeric_limits<long>::max();
-  if (v <= -limit) return std::numeric_limits<long>::min();
-  return static_cast<long>(v);
-}
+// The header's integers (NumFrames, ...) are whole numbers within 32 bits, checked before they
+// become a long (a header may say 1e300).
+constexpr double kMaxHeaderInteger = 2147483647.0;
 
 // Powers of ten exactly representable as doubles (10^0 .. 10^22).
 constexpr double kPow10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8,  1e9,  1e10, 1e11,
@@ -179,7 +175,8 @@ std::uint64_t digits_value(std::uint64_t word, int n) {
   return v;
 }
 
-enum class NumberStatus { ok, empty, not_a_number, not_finite };
+// Errors after `empty`. out_of_range: finite but beyond a float's range (takes become floats).
+enum class NumberStatus { ok, empty, not_a_number, not_finite, out_of_range };
 
 // The row loop's steps are small functions that must stay inlined into it (the TRC parse is a
 // hot path, bench/bench_trc_parse.cpp).
@@ -266,6 +263,8 @@ inline NumberStatus parse_general(const char* p, const char* end, double& value,
   if (r.ec != std::errc()) return NumberStatus::not_a_number;
   q = r.ptr;
   if (std::isinf(parsed)) return NumberStatus::not_finite;
+  if (std::fabs(parsed) > static_cast<double>(std::numeric_limits<float>::max()))
+    return NumberStatus::out_of_range;
   value = parsed;
   return NumberStatus::ok;
 }
@@ -432,7 +431,9 @@ class Parser {
     if (!parse_rows()) return false;
     check_counts();
     report_row_checks();
-    check_rate();
+    const RegularStep regular = regular_step(take_.times);
+    check_steps(regular);
+    check_rate(regular);
     return true;
   }
 
@@ -517,6 +518,24 @@ class Parser {
     return true;
   }
 
+  // A header integer: a count (0 up) or, with `signed_range`, a frame number; whole and within
+  // 32 bits, checked before it becomes a long.
+  bool parse_header_integer(const Token& value, std::size_t line, std::string_view key,
+                            bool signed_range, long& out) {
+    double v = 0.0;
+    if (!parse_header_number(value, line, key, v)) return false;
+    const double low = signed_range ? -kMaxHeaderInteger - 1.0 : 0.0;
+    if (!(v >= low && v <= kMaxHeaderInteger && v == std::floor(v))) {
+      return fail(line, value.column,
+                  std::string(key) + " " + excerpt(value.text) + " is not " +
+                      (signed_range ? "a frame number (a whole number from -2147483648"
+                                    : "a count (a whole number from 0") +
+                      " to 2147483647)");
+    }
+    out = static_cast<long>(v);
+    return true;
+  }
+
   // Over 80 lines: the two header rows (keys, then values) checked key by key, each check with
   // its own message and column; splitting it would only pass the rows around.
   bool parse_key_rows() {
@@ -571,20 +590,21 @@ class Parser {
         take_.camera_rate_hz = number;
         have_camera_rate = true;
       } else if (iequals(key, "NumFrames")) {
-        if (!parse_header_number(value, values_line.number, key, number)) return false;
-        take_.header_num_frames = clamp_to_long(number);
+        if (!parse_header_integer(value, values_line.number, key, false, take_.header_num_frames))
+          return false;
       } else if (iequals(key, "NumMarkers")) {
-        if (!parse_header_number(value, values_line.number, key, number)) return false;
-        take_.header_num_markers = clamp_to_long(number);
+        if (!parse_header_integer(value, values_line.number, key, false, take_.header_num_markers))
+          return false;
       } else if (iequals(key, "OrigDataRate")) {
         if (!parse_header_number(value, values_line.number, key, number)) return false;
         take_.orig_data_rate_hz = number;
       } else if (iequals(key, "OrigDataStartFrame")) {
-        if (!parse_header_number(value, values_line.number, key, number)) return false;
-        take_.orig_data_start_frame = clamp_to_long(number);
+        if (!parse_header_integer(value, values_line.number, key, true,
+                                  take_.orig_data_start_frame))
+          return false;
       } else if (iequals(key, "OrigNumFrames")) {
-        if (!parse_header_number(value, values_line.number, key, number)) return false;
-        take_.orig_num_frames = clamp_to_long(number);
+        if (!parse_header_integer(value, values_line.number, key, false, take_.orig_num_frames))
+          return false;
       }
     }
     if (!have_data_rate) {
@@ -627,18 +647,42 @@ class Parser {
               std::to_string(take_.header_num_markers) +
               "), so nothing can be matched to a profile");
     }
-    for (std::size_t i = 2; i < fields.size(); ++i) {
-      const std::string name(fields[i].text);
-      for (std::size_t j = 0; j < take_.marker_names.size(); ++j) {
-        if (take_.marker_names[j] == name) {
-          return fail(line.number, fields[i].column,
-                      "marker \"" + excerpt(name) + "\" is named twice (markers " +
-                          std::to_string(j + 1) + " and " + std::to_string(i - 1) + ")");
-        }
-      }
-      take_.marker_names.push_back(name);
+    return read_marker_names(fields, line.number);
+  }
+
+  // The names of the marker-name row (fields[2] on): no NUL byte (a C string would cut it), each
+  // once (a hash set: a row of 10^6 names is read in linear time), at most kTrcMaxMarkers.
+  bool read_marker_names(const std::vector<Token>& fields, std::size_t line) {
+    const std::size_t count = fields.size() - 2;
+    const std::size_t most = options_.max_markers;
+    if (count > most) {
+      const Token& over = fields[2 + most];
+      return fail(line, over.column,
+                  "the marker-name row names " + std::to_string(count) + " markers, more than " +
+                      std::to_string(most) + " (the reader's limit); marker " +
+                      std::to_string(most + 1) + " is \"" + excerpt(over.text) + "\"");
     }
-    marker_line_ = line.number;
+    std::unordered_map<std::string_view, std::size_t> seen;
+    seen.reserve(count);
+    take_.marker_names.reserve(count);
+    for (std::size_t i = 2; i < fields.size(); ++i) {
+      const std::string_view name = fields[i].text;
+      const std::size_t nul = name.find('\0');
+      if (nul != std::string_view::npos) {
+        return fail(line, fields[i].column + nul,
+                    "marker " + std::to_string(i - 1) + "'s name \"" + excerpt(name) +
+                        "\" holds a NUL byte");
+      }
+      const auto inserted = seen.emplace(name, i - 1);
+      if (!inserted.second) {
+        return fail(line, fields[i].column,
+                    "marker \"" + excerpt(name) + "\" is named twice (markers " +
+                        std::to_string(inserted.first->second) + " and " + std::to_string(i - 1) +
+                        ")");
+      }
+      take_.marker_names.emplace_back(name);
+    }
+    marker_line_ = line;
     return true;
   }
 
@@ -695,7 +739,9 @@ class Parser {
       static const char* const axes[] = {"X", "Y", "Z"};
       where = "marker " + take_.marker_names[c / 3] + ", " + axes[c % 3];
     }
-    const char* what = (status == NumberStatus::not_finite) ? "is not finite" : "is not a number";
+    const char* what = status == NumberStatus::not_finite     ? "is not finite"
+                       : status == NumberStatus::out_of_range ? "is beyond a 32-bit float's range"
+                                                              : "is not a number";
     return set_error(error, line_number, column(line_begin, number_begin),
                      "field \"" + text + "\" " + what + " (" + where + ")");
   }
@@ -710,7 +756,13 @@ class Parser {
     }
   }
 
+  // The most rows this take may hold: max_rows, and max_samples marker-frames.
+  std::size_t row_limit() const {
+    return std::min(options_.max_rows, options_.max_samples / take_.marker_names.size());
+  }
+
   void reserve_rows(std::size_t rows) {
+    rows = std::min(rows, row_limit());
     reserve_large(take_.positions, rows * take_.marker_names.size() * 3);
     reserve_large(take_.frame_numbers, rows);
     reserve_large(take_.times, rows);
@@ -854,6 +906,8 @@ class Parser {
     RowStats stats;          // of its rows after the first (the first's are found on merging)
     bool has_first = false;  // its first row was parsed whole (it may fail later)
     RowMark first, last;     // its first and last rows
+    // (row in the piece, line) at its first row and wherever the lines jump (Take::frame_lines).
+    std::vector<std::pair<std::size_t, std::size_t>> lines;
   };
 
   // Checks a row against the one before it (order of times, Frame# sequence). Returns false
@@ -893,17 +947,73 @@ class Parser {
     assert(final || (window_end != cursor_ && window_end[-1] == '\n'));
     (void) final;
     const std::size_t rows_before = take_.frame_numbers.size();
-    const std::size_t rows = cut_pieces(window_end, rows_before);
+    std::size_t rows = cut_pieces(window_end, rows_before, false);
+    const char* end = window_end;
+    std::size_t over_line = 0;  // the line of the first row past the limit
+    if (rows > row_limit()) {
+      // Slots for every line would pass the limit: count the rows exactly (blank lines take
+      // none) and parse up to the first row too many, so that an earlier error still wins.
+      std::size_t line = line_number_;
+      const char* over = nth_row(cursor_, window_end, row_limit() - rows_before + 1, line);
+      if (over) {
+        end = over;
+        over_line = line;
+      }
+      rows = cut_pieces(end, rows_before, true);
+    }
     make_room(rows);
-    run_pieces(window_end, read_ahead);
+    run_pieces(end, read_ahead && !over_line);
     if (!merge_pieces(rows_before)) return false;
-    cursor_ = window_end;
+    cursor_ = end;
+    if (over_line) return fail_row_limit(over_line);
     return true;
   }
 
+  // A line with something other than separators and spaces: a row (or an error).
+  bool is_row_line(const char* p, const char* line_end) const {
+    for (; p != line_end; ++p)
+      if (!is_space(*p) && *p != sep_) return true;
+    return false;
+  }
+
+  // Non-blank lines in [first, last).
+  std::size_t count_rows(const char* first, const char* last) const {
+    std::size_t n = 0;
+    while (first != last) {
+      const void* nl = std::memchr(first, '\n', static_cast<std::size_t>(last - first));
+      const char* line_end = nl ? static_cast<const char*>(nl) : last;
+      n += is_row_line(first, line_end);
+      first = nl ? line_end + 1 : last;
+    }
+    return n;
+  }
+
+  // The start of the n-th (1-based) non-blank line in [first, last), `line` advanced to its
+  // line number (from the line before `first`); NULL when there are fewer.
+  const char* nth_row(const char* first, const char* last, std::size_t n, std::size_t& line) const {
+    while (first != last) {
+      ++line;
+      const void* nl = std::memchr(first, '\n', static_cast<std::size_t>(last - first));
+      const char* line_end = nl ? static_cast<const char*>(nl) : last;
+      if (is_row_line(first, line_end) && --n == 0) return first;
+      first = nl ? line_end + 1 : last;
+    }
+    return nullptr;
+  }
+
+  bool fail_row_limit(std::size_t line) {
+    const std::size_t markers = take_.marker_names.size();
+    return fail(line, 1,
+                "more than " + std::to_string(row_limit()) + " rows, the reader's limit for " +
+                    named_markers_text(markers) + " (at most " + std::to_string(options_.max_rows) +
+                    " rows and " + std::to_string(options_.max_samples) +
+                    " marker-frames); this is the first row past it");
+  }
+
   // Cuts [cursor_, window_end) at newlines into pieces_, one per thread; returns the row count
-  // their slots reach (from `rows_before`).
-  std::size_t cut_pieces(const char* const window_end, std::size_t rows_before) {
+  // their slots reach (from `rows_before`): one slot per line, or with `exact` per non-blank
+  // line (slower, for windows near the row limit).
+  std::size_t cut_pieces(const char* const window_end, std::size_t rows_before, bool exact) {
     const std::size_t min_piece = std::max<std::size_t>(options_.min_piece_bytes, 1);
     const std::size_t bytes = static_cast<std::size_t>(window_end - cursor_);
     std::size_t count =
@@ -927,7 +1037,7 @@ class Parser {
       piece.first_row = row;
       const std::size_t newlines = count_newlines(piece.begin, piece.end);
       const bool open_end = piece.end != piece.begin && piece.end[-1] != '\n';
-      piece.max_rows = newlines + (open_end ? 1 : 0);
+      piece.max_rows = exact ? count_rows(piece.begin, piece.end) : newlines + (open_end ? 1 : 0);
       line += newlines;
       row += piece.max_rows;
       at = piece.end;
@@ -936,18 +1046,20 @@ class Parser {
   }
 
   // Slots for every piece's rows (within the reserved capacity unless the streamed estimate
-  // fell short: then grow by a quarter, not the vector's doubling).
+  // fell short: then grow by a quarter, not the vector's doubling, and never past the limit).
   void make_room(std::size_t row) {
     const std::size_t columns = take_.marker_names.size() * 3;
+    const std::size_t limit = std::max(row, row_limit());
     BigVector<double>& positions = take_.positions;
     if (row * columns > positions.capacity())
       reserve_large(positions,
-                    std::max(row * columns,
-                             positions.capacity() + positions.capacity() / 4 + 1024 * columns));
+                    std::max(row * columns, std::min(limit * columns, positions.capacity() +
+                                                                          positions.capacity() / 4 +
+                                                                          1024 * columns)));
     if (row > take_.frame_numbers.capacity()) {
-      reserve_large(take_.frame_numbers,
-                    std::max(row, take_.frame_numbers.capacity() * 5 / 4 + 1024));
-      reserve_large(take_.times, std::max(row, take_.times.capacity() * 5 / 4 + 1024));
+      const std::size_t grown = std::min(limit, take_.frame_numbers.capacity() * 5 / 4 + 1024);
+      reserve_large(take_.frame_numbers, std::max(row, grown));
+      reserve_large(take_.times, std::max(row, grown));
     }
     positions.resize(row * columns);
     take_.frame_numbers.resize(row);
@@ -994,6 +1106,7 @@ class Parser {
         return false;
       }
       stats_.merge(piece.stats);
+      for (const auto& [row, line] : piece.lines) add_frame_line(write + row, line);
       if (piece.rows > 0) {
         last_row_ = piece.last;
         have_last_row_ = true;
@@ -1014,6 +1127,14 @@ class Parser {
     take_.frame_numbers.resize(write);
     take_.times.resize(write);
     return true;
+  }
+
+  // Frame `frame` is on `line`: a mark in Take::frame_lines unless the marks before say so already
+  // (so the marks do not depend on where pieces were cut).
+  void add_frame_line(std::size_t frame, std::size_t line) {
+    std::vector<std::pair<std::size_t, std::size_t>>& marks = take_.frame_lines;
+    if (!marks.empty() && marks.back().second + (frame - marks.back().first) == line) return;
+    marks.emplace_back(frame, line);
   }
 
   // Fields past the named markers, from p (the start of the first) to the end of the line:
@@ -1105,7 +1226,15 @@ class Parser {
       if (status == NumberStatus::empty) {
         return set_error(error, line_number, column(line_begin, number_begin), "time is missing");
       }
-      return field_error(status, line_begin, line_number, number_begin, 0, error);
+      if (status != NumberStatus::out_of_range)
+        return field_error(status, line_begin, line_number, number_begin, 0, error);
+    }
+    if (status == NumberStatus::out_of_range || !(std::fabs(time) < kTrcMaxTime)) {
+      const char* stop = number_begin;
+      while (stop != end && *stop != Sep && !is_eol(*stop)) ++stop;
+      return set_error(error, line_number, column(line_begin, number_begin),
+                       "time \"" + excerpt(span(number_begin, stop)) +
+                           "\" is beyond +-4294967296 s (2^32 s, the reader's limit)");
     }
     p = field_end;
     return true;
@@ -1216,6 +1345,8 @@ class Parser {
         piece.first = RowMark{time, frame, line_number, time_column_of<Sep>(line_begin)};
         piece.has_first = true;
       }
+      if (row == piece.first_row || line_number != previous.line + 1)
+        piece.lines.emplace_back(row - piece.first_row, line_number);
       previous.time = time;
       previous.frame = frame;
       previous.line = line_number;
@@ -1286,36 +1417,91 @@ class Parser {
     return 1e-9;
   }
 
-  // The rate the Time column implies against DataRate. Robust to repeated times, gaps and
-  // stray rows: the median step picks the regular steps (within 50% of it), whose mean is the
-  // implied step. They agree within 1% plus the Time column's rounding (a rounded time is off
-  // by up to half its last digit, so a run of k steps by up to one digit in all).
-  void check_rate() {
-    const std::vector<double>& times = take_.times;
-    if (times.size() < 2) return;
+  // The Time column's regular step: the mean of the steps within 50% of the median step, robust
+  // to repeated times, gaps and stray rows. `mean` 0 when there is none to compare (fewer than
+  // two rows, mostly repeated times, steps so small that their rate overflows).
+  struct RegularStep {
+    double mean = 0.0;
+    std::size_t regular = 0, runs = 0, steps = 0;  // regular steps, runs of them, all steps
+  };
+  static RegularStep regular_step(const std::vector<double>& times) {
+    RegularStep r;
+    if (times.size() < 2) return r;
     std::vector<double> steps(times.size() - 1);
     for (std::size_t i = 0; i + 1 < times.size(); ++i) steps[i] = times[i + 1] - times[i];
-    std::vector<double> sorted = steps;
-    const auto middle = sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2);
-    std::nth_element(sorted.begin(), middle, sorted.end());
+    r.steps = steps.size();
+    const auto middle = steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2);
+    std::nth_element(steps.begin(), middle, steps.end());
     const double median = *middle;
-    if (!(median > 0.0)) return;  // mostly repeated times: nothing to compare
+    if (!(median > 0.0)) return r;  // mostly repeated times
     double sum = 0.0;
-    std::size_t regular = 0, runs = 0;
     bool in_run = false;
-    for (const double step : steps) {
+    for (std::size_t i = 0; i + 1 < times.size(); ++i) {
+      const double step = times[i + 1] - times[i];
       const bool ok = std::fabs(step - median) <= 0.5 * median;
       if (ok) {
         sum += step;
-        ++regular;
-        runs += in_run ? 0 : 1;
+        ++r.regular;
+        r.runs += in_run ? 0 : 1;
       }
       in_run = ok;
     }
-    const double mean = sum / static_cast<double>(regular);
-    // Times near the ends of the double range (steps that overflow, or so small that their rate
-    // does): nothing sensible to compare.
-    if (!(std::isfinite(mean) && mean > 0.0 && std::isfinite(1.0 / mean))) return;
+    const double mean = sum / static_cast<double>(r.regular);
+    if (std::isfinite(mean) && mean > 0.0 && std::isfinite(1.0 / mean)) r.mean = mean;
+    return r;
+  }
+
+  // Steps more than 10% plus the Time column's rounding off the regular step (jitter, missing
+  // rows): one warning at the first, with their count. A repeated time has its own warning, and
+  // so does the step that catches up after it.
+  void check_steps(const RegularStep& r) {
+    const std::vector<double>& times = take_.times;
+    if (!(r.mean > 0.0)) return;
+    double tolerance = 0.1 * r.mean;
+    const auto uneven = [&](std::size_t i) {  // the step into row i
+      const double step = times[i] - times[i - 1];
+      const bool after_repeat = i >= 2 && times[i - 1] == times[i - 2];
+      return step != 0.0 && !after_repeat && std::fabs(step - r.mean) > tolerance;
+    };
+    std::size_t first = 0;
+    for (std::size_t i = 1; i < times.size() && first == 0; ++i)
+      if (uneven(i)) first = i;
+    if (first == 0) return;  // the usual case: the rounding need not be found
+    const double resolution = time_resolution(times);
+    if (resolution > r.mean) return;  // times too coarse to tell the steps apart
+    tolerance += resolution;
+    std::size_t count = 0;
+    double low = std::numeric_limits<double>::infinity(), high = 0.0;
+    for (std::size_t i = first; i < times.size(); ++i) {
+      if (!uneven(i)) continue;
+      const double step = times[i] - times[i - 1];
+      if (count++ == 0) first = i;
+      low = std::min(low, step);
+      high = std::max(high, step);
+    }
+    if (count == 0) return;
+    std::string message = rows_text(count) + (count == 1 ? " steps" : " step") +
+                          " unevenly in time, the first here (" +
+                          number_text(times[first] - times[first - 1]) +
+                          " s after the previous row; the Time column's regular step is " +
+                          number_text(r.mean) + " s";
+    if (count > 1)
+      message += ", the uneven ones " + number_text(low) + " to " + number_text(high) + " s";
+    warn(take_.line_of_frame(first),
+         message +
+             "); kept as written, but the gap fill and the low-pass treat the rows as evenly "
+             "spaced");
+  }
+
+  // The rate the Time column implies against DataRate: the regular step. They agree within 1%
+  // plus the Time column's rounding (a rounded time is off by up to half its last digit, so a
+  // run of k steps by up to one digit in all).
+  void check_rate(const RegularStep& r) {
+    const std::vector<double>& times = take_.times;
+    const double mean = r.mean;
+    const std::size_t regular = r.regular, runs = r.runs;
+    // Nothing to compare: fewer than 2 rows, mostly repeated times, steps too small.
+    if (!(mean > 0.0)) return;
     const double header_step = 1.0 / take_.data_rate_hz;
     const double tolerance = 0.01 * header_step;
     if (std::fabs(mean - header_step) <= tolerance) return;
@@ -1335,7 +1521,7 @@ class Parser {
         std::string(rate_key_) + " is " + number_text(header_rate) +
         " Hz but the Time column steps by " + number_text(mean) + " s (" + number_text(implied) +
         " Hz, the mean of the steps within 50% of the median step: " + std::to_string(regular) +
-        " of " + std::to_string(steps.size()) + "); ";
+        " of " + std::to_string(r.steps) + "); ";
     if (options_.rate_from == RateSource::time) {
       take_.data_rate_hz = implied;
       message += "using the Time column, " + number_text(implied) + " Hz";

@@ -36,17 +36,26 @@
 //     DataRate (RateSource::header, the default) or the Time column's (RateSource::time: then
 //     Take::data_rate_hz is the Time column's rate). Take::times is the column as written either
 //     way; when the two agree, data_rate_hz is DataRate either way.
-//   - repeated times (a row's time equal to the previous row's: usable, baked takes allow equal
-//     times) and breaks in the Frame# sequence (gaps, repeats, going back): kept as written, one
-//     warning per kind at the first such row with their count.
+//   - the time axis (docs/formats.md "The time axis of a take"), kept as written, one warning per
+//     kind at the first such row with their count: repeated times (a row's time equal to the
+//     previous row's: usable, baked takes allow equal times, but the gap fill and the low-pass
+//     refuse them, clean.h), breaks in the Frame# sequence (gaps, repeats, going back) and uneven
+//     steps (a step more than 10% plus the Time column's rounding away from the column's regular
+//     step: jitter, or missing rows; the cleaning treats rows as evenly spaced).
 //   Warnings are "file:line: message", in this order: the header's, NumFrames, NumMarkers, extra
-//   fields, Frame# breaks, repeated times, the rate.
+//   fields, Frame# breaks, repeated times, uneven steps, the rate.
 // What it rejects, with file, line and 1-based column (byte offset in the line) of the culprit:
 //   empty files; a missing or malformed header, or one cut short ("file ends in the header ...;
-//   is it truncated?"); a file that names no markers (NumMarkers 0: nothing could be matched to
-//   a profile); non-numeric or infinite fields (past the named markers too); a time less than
-//   the previous row's (the runtime needs non-decreasing times); a file that ends in the middle
-//   of a row (an unterminated last row with fewer fields than a full row).
+//   is it truncated?"); a header count (NumFrames, NumMarkers, OrigNumFrames) that is not a whole
+//   number from 0 to 2147483647, an OrigDataStartFrame that is not one from -2147483648; a file
+//   that names no markers (NumMarkers 0: nothing could be matched to a profile); a marker name
+//   with a NUL byte (column: the NUL); more than kTrcMaxMarkers names, more than kTrcMaxRows rows
+//   or kTrcMaxSamples marker-frames (line: the first row too many, after the rows before it are
+//   checked, so an earlier error still wins); non-numeric fields, and
+//   numbers beyond a 32-bit float's range (+-3.4e38: takes become floats in .take, C3D and glTF)
+//   (past the named markers too); a time beyond +-2^32 s; a time less than the previous row's
+//   (the runtime needs non-decreasing times); a file that ends in the middle of a row (an
+//   unterminated last row with fewer fields than a full row).
 //
 // Threading: every function is reentrant; nothing is global.
 #pragma once
@@ -64,6 +73,17 @@ namespace romface::tools {
 
 class Parallel;
 
+// The reader's limits, which bound the memory a file can make it take (a short row "1\t0" costs
+// 24 bytes per named marker: 240 KB with 10,000 names). No real capture comes near them: a face
+// has ~100 markers, and 100,000,000 marker-frames (2.4 GB of positions) are 2.3 hours of 100
+// markers at 120 Hz. TrcReadOptions can lower them (tests do).
+inline constexpr std::size_t kTrcMaxMarkers = 10000;
+inline constexpr std::size_t kTrcMaxRows = 10000000;
+inline constexpr std::size_t kTrcMaxSamples = 100000000;  // rows x markers
+// Times are seconds within +-kTrcMaxTime (2^32 s, 136 years: Unix times fit, and any difference
+// of two fits a 64-bit count of nanoseconds).
+inline constexpr double kTrcMaxTime = 4294967296.0;
+
 struct TrcReadOptions {
   // When the Time column's steps disagree with DataRate (a warning names both): use the header's
   // DataRate (default) or the rate the Time column implies.
@@ -72,6 +92,11 @@ struct TrcReadOptions {
   // into at most bytes / min_piece_bytes pieces). Results never depend on it; tests and the
   // fuzzer set it to 1 so that even a tiny file is cut between threads.
   std::size_t min_piece_bytes = std::size_t{96} << 10;
+  // The limits (kTrcMaxMarkers ...); a file past one is refused at the first name or row too
+  // many. Tests lower them to reach them with small files.
+  std::size_t max_markers = kTrcMaxMarkers;
+  std::size_t max_rows = kTrcMaxRows;
+  std::size_t max_samples = kTrcMaxSamples;
 };
 
 // Parse a whole TRC file held in memory. file_name is used only in messages. take is replaced;

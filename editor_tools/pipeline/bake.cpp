@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 
@@ -132,8 +133,8 @@ RigMarkerRemap remap_rig_markers(const BakeRig& rig, const tools::Take& take,
   return remap;
 }
 
-std::vector<double> key_times(const tools::Take& take) {
-  return tools::times_from_zero(take, take.data_rate_hz, true);
+std::vector<double> key_times(const tools::Take& take, std::string* replaced) {
+  return tools::times_from_zero(take, take.data_rate_hz, true, replaced);
 }
 
 BakeResult solve_take(const BakeRig& rig, const tools::Take& take, const RigMarkerRemap& remap,
@@ -143,7 +144,10 @@ BakeResult solve_take(const BakeRig& rig, const tools::Take& take, const RigMark
   const size_t marker_count = remap.take_marker.size();
   const size_t bone_count = romface_rig_bone_count(rig.rig.get());
   BakeResult result;
-  result.times = key_times(take);
+  result.times = key_times(take, &result.times_replaced);
+  if (!result.times_replaced.empty())
+    std::fprintf(stderr, "warning: %s: the glTF key times are %s\n", take_path.c_str(),
+                 result.times_replaced.c_str());
   BakedAnimation& animation = result.animation;
   animation.name = animation_name;
   animation.times.resize(frames);

@@ -81,19 +81,23 @@ RigMarkerRemap remap_rig_markers(const BakeRig& rig, const tools::Take& take,
                                  const std::string& take_path);
 
 // Key times from the take's Time column, starting at 0; frame / rate if they do not increase
-// (as floats: glTF key times must increase strictly).
-std::vector<double> key_times(const tools::Take& take);
+// (as floats: glTF key times must increase strictly), and then `replaced` (may be NULL) says
+// why (tools::times_from_zero), else it is cleared.
+std::vector<double> key_times(const tools::Take& take, std::string* replaced = nullptr);
 
 // The solved take: the animation (a channel per driven bone property) and per-bone clamp counts.
 struct BakeResult {
   BakedAnimation animation;
   std::vector<double> times;           // key_times(take)
+  std::string times_replaced;          // why key_times replaced the take's times ("" if not)
   std::vector<size_t> clamped_frames;  // per driven bone: frames it was clamped
   size_t frames_any_clamped = 0;
   double solve_seconds = 0.0;  // inside romface_solve
 };
 // Solves every frame of `take` (cleaned: ROMFACE_FRAME_CLEANED). Throws DataError "<take_path>:
-// frame N: <result>" when the solver fails.
+// frame N: <result>" when the solver fails. Key times that are not the take's are warned about
+// on stderr ("warning: <take_path>: the glTF key times are frame / 60 Hz, not the take's times:
+// ...").
 BakeResult solve_take(const BakeRig& rig, const tools::Take& take, const RigMarkerRemap& remap,
                       const std::string& take_path, const std::string& animation_name);
 

@@ -114,7 +114,11 @@ std::vector<float> sample_times(const romface_gltf::Animation& clip, double rate
   float first = 0.0f;
   if (!times.empty()) first = std::min(0.0f, *std::min_element(times.begin(), times.end()));
   const double span = duration - double(first);
-  const size_t steps = span > 0.0 ? size_t(std::ceil(span * rate_hz)) : 0;
+  // At most kMaxGridSteps (a clip's times come from the file: 1e30 s at 240 Hz has no size_t):
+  // a longer clip gets a coarser grid, besides every key time.
+  constexpr double kMaxGridSteps = 1e6;
+  const double wanted = std::ceil(span * rate_hz);
+  const size_t steps = wanted > 0.0 ? size_t(std::min(wanted, kMaxGridSteps)) : 0;  // NaN: 0
   for (size_t k = 0; k <= steps; ++k)
     times.push_back(steps == 0 ? first : float(double(first) + span * double(k) / double(steps)));
   std::sort(times.begin(), times.end());

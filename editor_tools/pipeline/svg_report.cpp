@@ -92,7 +92,7 @@ double nice_ceiling(double value, bool fine = false) {
 
 // Decimals that show a value of magnitude `scale` with about 2 significant digits.
 int decimals_for(double scale) {
-  if (!(scale > 0)) return 1;
+  if (!(scale > 0) || !std::isfinite(scale)) return 1;  // the cast below needs a finite log
   const int d = 1 - static_cast<int>(std::floor(std::log10(scale)));
   return std::clamp(d, 0, 6);
 }

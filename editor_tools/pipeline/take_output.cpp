@@ -2,6 +2,7 @@
 #include "take_output.h"
 
 #include <cmath>
+#include <cstdio>
 #include <memory>
 
 #include "c3d.h"
@@ -27,6 +28,8 @@ void write_c3d_atomic(const std::string& path, const tools::Take& take,
   write_file_atomic(path, [&take](const tools::ByteSink& sink, std::string& why) {
     return tools::write_c3d(take, sink, why);
   });
+  for (const std::string& loss : tools::c3d_write_losses(take))
+    std::fprintf(stderr, "warning: %s: %s\n", path.c_str(), loss.c_str());
 }
 
 namespace {
@@ -35,9 +38,12 @@ namespace {
 void save_baked(const std::string& path, const tools::Take& take, bool cleaned,
                 tools::BigVector<double>* release, const std::vector<std::string>& inputs) {
   refuse_to_overwrite_inputs(path, inputs);
-  std::string why;
-  const tools::BakedTake baked = tools::make_baked_take(take, cleaned, why, release);
+  std::string why, times_replaced;
+  const tools::BakedTake baked =
+      tools::make_baked_take(take, cleaned, why, release, &times_replaced);
   if (!baked) throw DataError{path + ": " + why};
+  if (!times_replaced.empty())
+    std::fprintf(stderr, "warning: %s: the times are %s\n", path.c_str(), times_replaced.c_str());
   romface_error error{};
   if (romface_take_save_file(baked.get(), path.c_str(), &error) != ROMFACE_OK)
     throw DataError{error.message};  // the runtime's message names the file

@@ -813,9 +813,17 @@ romface_result check_take_names(const romface_take_desc& desc, const std::string
   return ROMFACE_OK;
 }
 
-// Times (when given): finite, non-decreasing.
+// Times (when given): finite, non-decreasing. Without them, frame / rate_hz must be finite (a
+// denormal rate would make the last frames' times infinite).
 romface_result check_take_times(const romface_take_desc& desc, const std::string& source,
                                 romface_error* error) {
+  if (!desc.times) {
+    const double last = static_cast<double>(desc.frame_count - 1) / desc.rate_hz;
+    if (!std::isfinite(last))
+      return fail(error, ROMFACE_ERROR_INVALID_VALUE, source, "rate_hz", 0, 0,
+                  "rate_hz %g is too small: frame %zu's time (frame / rate_hz) is not finite",
+                  desc.rate_hz, desc.frame_count - 1);
+  }
   if (desc.times) {
     for (size_t i = 0; i < desc.frame_count; ++i) {
       const std::string path = "times[" + std::to_string(i) + "]";

@@ -78,8 +78,11 @@ class RawTakeSource final : public FrameSource {
     warning = missing_markers_note(path, rig, remap_);
     unit_scale_ = romface::tools::metres_per_unit(take_.units) / profile_metres_per_unit;
     rate_hz_ = take_.data_rate_hz > 0.0 ? take_.data_rate_hz : 60.0;
-    // The Time column when it is usable, else frame / rate.
-    times_ = romface::tools::times_from_zero(take_, rate_hz_, false);
+    // The Time column when it is usable, else frame / rate (and the warning says so).
+    std::string replaced;
+    times_ = romface::tools::times_from_zero(take_, rate_hz_, false, &replaced);
+    if (!replaced.empty())
+      warning += (warning.empty() ? "" : "; ") + path + ": playing at " + replaced;
     return true;
   }
 

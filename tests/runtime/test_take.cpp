@@ -719,6 +719,17 @@ TEST_CASE("take: create() checks its desc and names the culprit", "[take][create
     d.desc.rate_hz = HUGE_VAL;
     expect(ROMFACE_ERROR_NOT_FINITE, "rate_hz is inf");
   }
+  SECTION("without times, a rate so small that frame / rate_hz is not finite") {
+    d.desc.times = nullptr;
+    d.desc.rate_hz = 1e-310;
+    expect(ROMFACE_ERROR_INVALID_VALUE,
+           "take desc: rate_hz: rate_hz 1e-310 is too small: frame 9's time (frame / rate_hz) is "
+           "not finite");
+    // With times given, the rate is only nominal.
+    d.desc.rate_hz = 1e-310;
+    TakeHandle fine{create(d.desc)};
+    CHECK(romface_take_frame_time(fine.take, 9) == d.times[9]);
+  }
   SECTION("units") {
     d.desc.units = "inch";
     expect(ROMFACE_ERROR_INVALID_VALUE, "units: units \"inch\" must be \"mm\", \"cm\" or \"m\"");

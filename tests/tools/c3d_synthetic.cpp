@@ -4,6 +4,7 @@
 // past 32,767 read as unsigned, big-endian int16, and the load/parse equality on them.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -239,4 +240,93 @@ TEST_CASE("header and POINT:RATE disagree: POINT:RATE is used, with a warning na
   CHECK(take.data_rate_hz == 60.0);
   REQUIRE(take.warnings.size() == 1);
   CHECK(take.warnings[0] == "built.c3d: POINT:RATE is 60 Hz but the header says 50 Hz; POINT:RATE is used");
+}
+
+namespace {
+
+// The byte offset of `needle` in `bytes` (it must be there).
+std::size_t offset_of(const std::vector<unsigned char>& bytes, const std::string& needle) {
+  const auto at = std::search(bytes.begin(), bytes.end(), needle.begin(), needle.end());
+  REQUIRE(at != bytes.end());
+  return static_cast<std::size_t>(at - bytes.begin());
+}
+
+TakeError parse_failure(const std::vector<unsigned char>& bytes) {
+  Take take;
+  TakeError error;
+  REQUIRE_FALSE(romface::tools::parse_c3d(bytes.data(), bytes.size(), "built.c3d", take, error));
+  return error;
+}
+
+}  // namespace
+
+TEST_CASE("a NUL byte inside a label is refused naming the parameter, NUL padding is fine") {
+  C3dBuilder b;
+  b.points = 300;
+  b.labels.assign(300, std::string());
+  for (std::size_t i = 0; i < 300; ++i) b.labels[i] = "M" + std::to_string(i);
+  b.labels[1] = std::string("Chin\0\0\0\0", 8);  // padded with NULs: "Chin"
+  Take take = parse(b.build());
+  CHECK(take.marker_names[1] == "Chin");
+  b.labels[1] = std::string("LE\0ye", 5);
+  std::vector<unsigned char> bytes = b.build();
+  CHECK(parse_failure(bytes).to_string() ==
+        "built.c3d: POINT:LABELS entry 2 (point 2) is \"LE\\x00ye   \": a NUL byte inside a label "
+        "(byte " + std::to_string(offset_of(bytes, std::string("LE\0ye", 5)) + 2) + ")");
+  b.labels[1] = "M1";
+  b.labels[299] = std::string("\0M299", 5);  // in LABELS2: its 45th entry
+  bytes = b.build();
+  CHECK(parse_failure(bytes).to_string() ==
+        "built.c3d: POINT:LABELS2 entry 45 (point 300) is \"\\x00M299   \": a NUL byte inside a label "
+        "(byte " + std::to_string(offset_of(bytes, std::string("\0M299", 5))) + ")");
+}
+
+TEST_CASE("12000 subjects are found in O(n log n) and listed shortly") {
+  // A subject per point (as many as a 255-block parameter section holds): finding them was
+  // quadratic in the labels.
+  C3dBuilder b;
+  b.points = 12000;
+  for (std::size_t i = 0; i < b.points; ++i) b.labels.push_back("S" + std::to_string(i) + ":M");
+  C3dInfo info;
+  const Take take = parse(b.build(), &info);
+  CHECK(info.subjects.size() == 12000);
+  CHECK(take.marker_names[11999] == "S11999:M");
+  REQUIRE(take.warnings.size() == 1);
+  CHECK(take.warnings[0] ==
+        "built.c3d: several subjects (S0, S1, S2, S3, S4, S5, S6, S7, ... (12000 subjects)): labels "
+        "keep their prefixes; --subject NAME keeps one subject's points with the prefix stripped");
+  romface::tools::C3dReadOptions options;
+  options.subject = "S11111";
+  Take one;
+  TakeError error;
+  const std::vector<unsigned char> bytes = b.build();
+  REQUIRE(romface::tools::parse_c3d(bytes.data(), bytes.size(), "built.c3d", one, error, options));
+  CHECK(one.marker_names == std::vector<std::string>{"M"});
+  options.subject = "Nobody";
+  REQUIRE_FALSE(romface::tools::parse_c3d(bytes.data(), bytes.size(), "built.c3d", one, error, options));
+  CHECK(error.message ==
+        "subject \"Nobody\" is not in the file; its subjects are \"S0\", \"S1\", \"S2\", \"S3\", "
+        "\"S4\", \"S5\", \"S6\", \"S7\", ... (12000 subjects)");
+}
+
+TEST_CASE("int16 coordinates times a huge POINT:SCALE beyond a float's range are missing") {
+  C3dBuilder b;
+  b.float_storage = false;
+  b.scale = 1e35f;
+  b.points = 2;
+  b.frames = 1;
+  b.sample = [](std::size_t, std::size_t, float out[4]) {
+    out[0] = 1e38f;  // stored as 1000
+    out[1] = out[2] = 1e36f;
+    out[3] = 0.0f;
+  };
+  std::vector<unsigned char> bytes = b.build();
+  // Point 2's X word becomes 32767: 3.3e39, beyond a float.
+  const std::size_t data = (std::size_t(bytes[16]) + 256 * std::size_t(bytes[17]) - 1) * 512;
+  bytes[data + 8] = 0xFF;
+  bytes[data + 9] = 0x7F;
+  const Take take = parse(bytes);
+  CHECK(take.position(0, 0)[0] == Approx(1e38).epsilon(1e-6));
+  CHECK(std::isnan(take.position(0, 1)[0]));
+  CHECK(take.present(0, 0));
 }

@@ -127,7 +127,8 @@ TEST_CASE("convert: usage errors exit 2, data errors exit 1, and leave no file b
   auto r = convert(q(text) + " -o " + q(out));
   CHECK(r.exit_code == 1);
   CHECK(r.err.find(text + ": not a take: neither C3D") != std::string::npos);
-  // A take C3D cannot hold: the writer refuses before its first byte, the temporary file goes.
+  // A coordinate no float can hold: the TRC reader refuses it (the C3D writer would too), and
+  // nothing is written.
   romface_test::SyntheticFace face = romface_test::make_synthetic_face();
   face.take.position(3, 2)[1] = 1e300;
   const std::string huge = tmp("huge.trc");
@@ -135,8 +136,9 @@ TEST_CASE("convert: usage errors exit 2, data errors exit 1, and leave no file b
   REQUIRE(romface::tools::save_trc(huge, face.take, error, {-1, false}));
   r = convert(q(huge) + " -o " + q(out));
   CHECK(r.exit_code == 1);
-  CHECK(r.err.find("romface convert: " + out + ": marker \"FaceRobot_RBHD\", frame 4 (row 4): Y = 1e+300 does not fit a "
-                   "32-bit float") != std::string::npos);
+  CHECK(r.err.find("romface convert: " + huge + ":10:") != std::string::npos);  // frame 4's row
+  CHECK(r.err.find(": field \"1e+300\" is beyond a 32-bit float's range (marker FaceRobot_RBHD, Y)") !=
+        std::string::npos);
   CHECK_FALSE(exists(out));
   CHECK(temp_files() == 0);
   // The input is never touched when refused.
@@ -219,13 +221,14 @@ TEST_CASE("convert: warnings on what C3D cannot keep, and the reading flags") {
   auto r = convert(q(odd) + " -o " + q(c3d));
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
-  CHECK(r.err.find("warning: " + odd + ": frame numbers start at 0; C3D frames start at 1 (written as 1..3)") !=
+  // The C3D writer's warnings name the output (every C3D output prints them).
+  CHECK(r.err.find("warning: " + c3d + ": frame numbers start at 0; C3D frames start at 1 (written as 1..3)") !=
         std::string::npos);
-  CHECK(r.err.find("warning: " + odd + ": the Time column is not (frame number - 1) / rate (row 1: 0.5 s, not 0 s)") !=
+  CHECK(r.err.find("warning: " + c3d + ": the take's times are not (frame number - 1) / rate (line 7, frame 1: "
+                   "0.5 s, not 0 s); C3D keeps no times: they are lost") != std::string::npos);
+  CHECK(r.err.find("warning: " + c3d + ": 1 samples are exactly (0, 0, 0); C3D readers take them for missing") !=
         std::string::npos);
-  CHECK(r.err.find("warning: " + odd + ": 1 samples are exactly (0, 0, 0); C3D readers take them for missing") !=
-        std::string::npos);
-  CHECK(r.err.find("warning: " + odd + ": marker \"Head:Chin\" has a ':'") != std::string::npos);
+  CHECK(r.err.find("warning: " + c3d + ": marker \"Head:Chin\" has a ':'") != std::string::npos);
   // Read back: one subject "Head" (prefix stripped), the origin sample missing unless kept.
   const std::string inspect = cli() + " inspect " + q(c3d) + " --json";
   r = romface_test::run_process(inspect);

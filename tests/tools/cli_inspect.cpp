@@ -235,14 +235,15 @@ TEST_CASE("load_trc streams: errors past the first chunk keep their line and col
 }
 
 TEST_CASE("load_trc streams: a line longer than a chunk, and a header-only file") {
-  // 40,000 markers: the name row alone is > 1 MiB.
+  // 10,000 markers (the reader's limit) with 110-character names: the name row alone is > 1 MiB.
   std::string text = "PathFileType\t4\t(X/Y/Z)\twide.trc\nDataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\n"
-                     "100\t100\t2\t40000\tmm\nFrame#\tTime";
-  for (int m = 0; m < 40000; ++m) text += "\tMarker" + std::to_string(m) + "\t\t";
+                     "100\t100\t2\t10000\tmm\nFrame#\tTime";
+  for (int m = 0; m < 10000; ++m) text += "\tMarker" + std::string(104, 'x') + std::to_string(m) + "\t\t";
   text += "\n\t\tX1\tY1\tZ1\n\n";
+  REQUIRE(text.size() > (std::size_t{1} << 20));
   for (int f = 1; f <= 2; ++f) {
     text += std::to_string(f) + "\t0.0" + std::to_string(f);
-    for (int c = 0; c < 120000; ++c) text += "\t1.5";
+    for (int c = 0; c < 30000; ++c) text += "\t1.5";
     text += "\n";
   }
   const std::string path = tmp("wide.trc");
@@ -250,9 +251,9 @@ TEST_CASE("load_trc streams: a line longer than a chunk, and a header-only file"
   Take take;
   TakeError error;
   REQUIRE(romface::tools::load_trc(path, take, error));
-  CHECK(take.marker_count() == 40000);
+  CHECK(take.marker_count() == 10000);
   CHECK(take.frame_count() == 2);
-  CHECK(take.position(1, 39999)[2] == 1.5);
+  CHECK(take.position(1, 9999)[2] == 1.5);
 
   write_text(path, "PathFileType\t4\t(X/Y/Z)\th.trc\nDataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\n"
                    "100\t100\t0\t1\tmm\nFrame#\tTime\tA\n\t\tX1\tY1\tZ1\n");

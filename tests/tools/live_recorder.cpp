@@ -191,6 +191,24 @@ TEST_CASE("LiveRecorder: bad timestamps and absurd gaps drop the frame, nothing 
   CHECK(recorder.frame_count() == 1002);
 }
 
+TEST_CASE("LiveRecorder: a timestamp that goes back or is beyond 2^32 s drops the frame") {
+  // Such a take would be refused by every reader (times must not decrease, TRC's within 2^32 s).
+  LiveRecorder recorder = started();
+  recorder.add(1, 10.0, frame_of(1).data());
+  recorder.add(2, 10.0 + 1 / 60.0, frame_of(2).data());
+  CHECK(recorder.add(3, 9.0, frame_of(3).data()) == LiveRecorder::kBadTimestamp);
+  CHECK(recorder.add(4, 5e9, frame_of(4).data()) == LiveRecorder::kBadTimestamp);
+  CHECK(recorder.add(5, -5e9, frame_of(5).data()) == LiveRecorder::kBadTimestamp);
+  CHECK(recorder.add(2, 11.0, frame_of(2).data()) == LiveRecorder::kOutOfOrder);  // number first
+  CHECK(recorder.add(6, 10.0 + 5 / 60.0, frame_of(6).data()) == LiveRecorder::kRecorded);
+  CHECK(recorder.counters().bad_timestamps == 3);
+  Take take;
+  std::string error;
+  REQUIRE(recorder.finish(take, error));
+  REQUIRE(take.frame_count() == 6);  // 1, 2, three gap frames, 6
+  for (std::size_t f = 1; f < take.frame_count(); ++f) CHECK(take.times[f] > take.times[f - 1]);
+}
+
 TEST_CASE("LiveRecorder: begin() refuses bad markers, units and rates") {
   LiveRecorder recorder;
   std::string error;

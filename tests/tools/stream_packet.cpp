@@ -189,7 +189,10 @@ TEST_CASE("the encoder refuses names it cannot send, naming the culprit") {
   CHECK_FALSE(stream::encode_names(1, kNames, 60.0, "furlongs", p, &error));
   CHECK(error.find("longer than 7") != std::string::npos);
   CHECK_FALSE(stream::encode_names(1, kNames, std::nan(""), "mm", p, &error));
-  CHECK(error.find("not a finite") != std::string::npos);
+  CHECK(error == "rate nan Hz is not within 0 to 1000000");
+  CHECK_FALSE(stream::encode_names(1, kNames, 2e6, "mm", p, &error));
+  CHECK(error == "rate 2000000.000000 Hz is not within 0 to 1000000");
+  CHECK(stream::encode_names(1, kNames, 1e6, "mm", p, &error));
   std::vector<std::string> many(stream::kMaxMarkers + 1);
   for (std::size_t i = 0; i < many.size(); ++i) many[i] = std::to_string(i);
   CHECK_FALSE(stream::encode_names(1, many, 60.0, "mm", p, &error));
@@ -362,6 +365,12 @@ TEST_CASE("malformed packets: each decodes to its status and lands in its counte
     add(p, DecodeStatus::bad_units);
     p = names;
     put_f64(p, 24, -60.0);
+    add(p, DecodeStatus::bad_value);
+    p = names;
+    put_f64(p, 24, 1e300);  // finite, but no capture runs at 10^300 Hz
+    add(p, DecodeStatus::bad_value);
+    p = names;
+    put_f64(p, 24, std::nan(""));
     add(p, DecodeStatus::bad_value);
     for (std::size_t i = 0; i < bad.size(); ++i) {
       INFO("case " << i);

@@ -274,3 +274,152 @@ TEST_CASE("load_trc on a missing file") {
   CHECK(error.line == 0);
   CHECK_THAT(error.to_string(), Catch::StartsWith("/nonexistent/dir/x.trc: cannot open: "));
 }
+
+// ---- hostile headers: counts, names, limits -----------------------------------------------
+
+TEST_CASE("header counts are whole numbers within 32 bits, checked before they become integers") {
+  // NumFrames is the 3rd value of line 3 (column 7), NumMarkers the 4th (9), OrigDataStartFrame
+  // the 7th (17).
+  CHECK(parse_error(replaced(kValid, "60\t60\t3\t2", "60\t60\t1e300\t2")).to_string() ==
+        "take.trc:3:7: NumFrames 1e300 is not a count (a whole number from 0 to 2147483647)");
+  CHECK(parse_error(replaced(kValid, "60\t60\t3\t2", "60\t60\t-1\t2")).to_string() ==
+        "take.trc:3:7: NumFrames -1 is not a count (a whole number from 0 to 2147483647)");
+  CHECK(parse_error(replaced(kValid, "60\t60\t3\t2", "60\t60\tNaN\t2")).to_string() ==
+        "take.trc:3:7: header value \"NaN\" for NumFrames is not a number");
+  CHECK(parse_error(replaced(kValid, "60\t60\t3\t2", "60\t60\t2.5\t2")).to_string() ==
+        "take.trc:3:7: NumFrames 2.5 is not a count (a whole number from 0 to 2147483647)");
+  CHECK(parse_error(replaced(kValid, "60\t60\t3\t2", "60\t60\t2147483648\t2")).to_string() ==
+        "take.trc:3:7: NumFrames 2147483648 is not a count (a whole number from 0 to 2147483647)");
+  CHECK(parse_error(replaced(kValid, "60\t60\t3\t2", "60\t60\t3\t-1e300")).to_string() ==
+        "take.trc:3:9: NumMarkers -1e300 is not a count (a whole number from 0 to 2147483647)");
+  CHECK(parse_error(replaced(kValid, "60\t1\t3\n", "60\t1e10\t3\n")).to_string() ==
+        "take.trc:3:17: OrigDataStartFrame 1e10 is not a frame number (a whole number from "
+        "-2147483648 to 2147483647)");
+  CHECK(parse_error(replaced(kValid, "60\t1\t3\n", "60\t1\t-3\n")).to_string() ==
+        "take.trc:3:19: OrigNumFrames -3 is not a count (a whole number from 0 to 2147483647)");
+  // In range: read as written (a start frame may be negative; NumFrames 2147483647 is a count).
+  Take take;
+  TakeError error;
+  REQUIRE(romface::tools::parse_trc(replaced(replaced(kValid, "60\t1\t3\n", "60\t-5\t3\n"),
+                                             "60\t60\t3\t2", "60\t60\t2147483647\t2"),
+                                    "take.trc", take, error));
+  CHECK(take.orig_data_start_frame == -5);
+  CHECK(take.header_num_frames == 2147483647);
+  REQUIRE(!take.warnings.empty());
+  CHECK(take.warnings[0] == "take.trc:3: NumFrames is 2147483647 but 3 rows are present; using the rows");
+}
+
+namespace {
+
+// kValid's header with `names` marker names M0, M1, ... (the last one `last` when given) and one
+// row that leaves them all missing.
+std::string many_names(std::size_t names, const std::string& last = "") {
+  std::string text =
+      "PathFileType\t4\t(X/Y/Z)\ttake.trc\n"
+      "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\n"
+      "60\t60\t1\t" + std::to_string(names) + "\tmm\n"
+      "Frame#\tTime";
+  text.reserve(names * 12 + 200);
+  for (std::size_t i = 0; i < names; ++i)
+    text += "\t" + (i + 1 == names && !last.empty() ? last : "M" + std::to_string(i)) + "\t\t";
+  text += "\n\t\tX1\tY1\tZ1\n\n1\t0\n";
+  return text;
+}
+
+// 1-based column of `field` (a tab-delimited field) on the line that holds it.
+std::size_t column_of(const std::string& text, const std::string& field) {
+  const std::size_t at = text.find("\t" + field + "\t");
+  REQUIRE(at != std::string::npos);
+  return at + 2 - (text.rfind('\n', at) + 1);
+}
+
+}  // namespace
+
+TEST_CASE("marker names: 10^5 and 10^6 are refused at the limit, in linear time") {
+  // Names were checked pairwise: 100,000 took 13 s. Now a hash set, and at most 10,000 names.
+  for (const std::size_t n : {std::size_t{100000}, std::size_t{1000000}}) {
+    INFO(n << " names");
+    const std::string text = many_names(n);
+    const TakeError e = parse_error(text);
+    CHECK(e.line == 4);
+    CHECK(e.column == column_of(text, "M10000"));
+    CHECK(e.message == "the marker-name row names " + std::to_string(n) +
+                           " markers, more than 10000 (the reader's limit); marker 10001 is \"M10000\"");
+  }
+  // 10,000 names are read; one named twice is found among them (the last repeats the first).
+  Take take;
+  TakeError error;
+  REQUIRE(romface::tools::parse_trc(many_names(10000), "take.trc", take, error));
+  CHECK(take.marker_count() == 10000);
+  CHECK(take.marker_names.back() == "M9999");
+  const std::string twice = many_names(10000, "M0");
+  const TakeError e = parse_error(twice);
+  CHECK(e.line == 4);
+  CHECK(e.column == twice.rfind("\tM0\t") + 2 - (twice.rfind('\n', twice.rfind("\tM0\t")) + 1));
+  CHECK(e.message == "marker \"M0\" is named twice (markers 1 and 10000)");
+  // A lower limit (TrcReadOptions) is reported the same way.
+  romface::tools::TrcReadOptions options;
+  options.max_markers = 1;
+  REQUIRE_FALSE(romface::tools::parse_trc(kValid, "take.trc", take, error, nullptr, options));
+  CHECK(error.to_string() ==
+        "take.trc:4:20: the marker-name row names 2 markers, more than 1 (the reader's limit); "
+        "marker 2 is \"Nose\"");
+}
+
+TEST_CASE("a NUL byte in a marker name is refused at its column, not cut") {
+  const TakeError e = parse_error(replaced(kValid, "\tNose\t", std::string("\tNo\0se\t", 7)));
+  CHECK(e.to_string() == "take.trc:4:22: marker 2's name \"No\\x00se\" holds a NUL byte");
+  const TakeError first = parse_error(replaced(kValid, "\tChin\t", std::string("\t\0Chin\t", 7)));
+  CHECK(first.to_string() == "take.trc:4:13: marker 1's name \"\\x00Chin\" holds a NUL byte");
+}
+
+TEST_CASE("numbers beyond a float's range and times beyond 2^32 s are refused") {
+  CHECK(parse_error(replaced(kValid, "1.5\t2.5", "1.5\t1e39")).to_string() ==
+        "take.trc:7:13: field \"1e39\" is beyond a 32-bit float's range (marker Chin, Y)");
+  CHECK(parse_error(replaced(kValid, "6.5\n", "6.5\t-4e38\n")).to_string() ==
+        "take.trc:7:33: field \"-4e38\" is beyond a 32-bit float's range (field 9, past the 2 named "
+        "markers)");
+  for (const char* time : {"1e300", "1e39", "4294967296", "-5e9"}) {
+    INFO(time);
+    CHECK(parse_error(replaced(kValid, "2\t0.017", std::string("2\t") + time)).to_string() ==
+          std::string("take.trc:8:3: time \"") + time +
+              "\" is beyond +-4294967296 s (2^32 s, the reader's limit)");
+  }
+  // Just within: a float's largest value, and Unix times.
+  Take take;
+  TakeError error;
+  CHECK(romface::tools::parse_trc(replaced(kValid, "1.5\t2.5", "1.5\t3.4e38"), "take.trc", take, error));
+  CHECK(romface::tools::parse_trc(
+      replaced(replaced(replaced(kValid, "\t0.000\t", "\t1700000000.000\t"), "\t0.017\t",
+                        "\t1700000000.017\t"),
+               "\t0.033\t", "\t1700000000.033\t"),
+      "take.trc", take, error));
+  CHECK(take.times[2] == 1700000000.033);
+}
+
+TEST_CASE("the row limit: refused at the first row past it, after the rows before are checked") {
+  romface::tools::TrcReadOptions options;
+  options.max_rows = 2;
+  Take take;
+  TakeError error;
+  REQUIRE_FALSE(romface::tools::parse_trc(kValid, "take.trc", take, error, nullptr, options));
+  CHECK(error.to_string() ==
+        "take.trc:9:1: more than 2 rows, the reader's limit for 2 named markers (at most 2 rows "
+        "and 100000000 marker-frames); this is the first row past it");
+  // Blank lines take no row; the marker-frames limit (2 markers x 2 rows) says so too.
+  options = {};
+  options.max_samples = 5;
+  const std::string blanks = replaced(replaced(kValid, "6.6\n", "6.6\n\n \t\n"), "5.5\t6.5\n", "5.5\t6.5\n\n");
+  REQUIRE_FALSE(romface::tools::parse_trc(blanks, "take.trc", take, error, nullptr, options));
+  CHECK(error.to_string() ==
+        "take.trc:12:1: more than 2 rows, the reader's limit for 2 named markers (at most "
+        "10000000 rows and 5 marker-frames); this is the first row past it");
+  // An error in a row before the limit wins.
+  REQUIRE_FALSE(romface::tools::parse_trc(replaced(blanks, "1.6\t2.6", "1.6\tx"), "take.trc", take,
+                                          error, nullptr, options));
+  CHECK(error.to_string() == "take.trc:9:13: field \"x\" is not a number (marker Chin, Y)");
+  // At the limit: read.
+  options.max_samples = 6;
+  CHECK(romface::tools::parse_trc(blanks, "take.trc", take, error, nullptr, options));
+  CHECK(take.frame_count() == 3);
+}

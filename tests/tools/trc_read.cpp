@@ -221,9 +221,14 @@ TEST_CASE("std_walking2_markers.trc: misaligned marker-name row, mostly NaN") {
                        {63, "RKJC", 2, 551.08},
                        {125, "RKJC", 0, kMissing}});
   CHECK(missing_samples(take) == 8427);
-  // Its Time column steps by about 0.04 s (4.992 s over 125 steps) at DataRate 250.
-  REQUIRE(take.warnings.size() == 1);
+  // Its Time column steps by about 0.04 s (4.992 s over 125 steps) at DataRate 250, the last
+  // step by 0.032 s.
+  REQUIRE(take.warnings.size() == 2);
   CHECK(take.warnings[0] ==
+        kVariants + "std_walking2_markers.trc:132: 1 row steps unevenly in time, the first here (0.032 s "
+                    "after the previous row; the Time column's regular step is 0.039936 s); kept as "
+                    "written, but the gap fill and the low-pass treat the rows as evenly spaced");
+  CHECK(take.warnings[1] ==
         kVariants + "std_walking2_markers.trc:3: DataRate is 250 Hz but the Time column steps by "
                     "0.039936 s (25.0401 Hz, the mean of the steps within 50% of the median step: 125 "
                     "of 125); using DataRate, 250 Hz (--rate-from time would use 25.0401 Hz)");
@@ -517,8 +522,12 @@ TEST_CASE("synthetic: Time column against DataRate: rounding tolerated, a real d
   // One frame, or every time equal: nothing to compare.
   CHECK(take_at("60", "5").warnings.empty());
   CHECK(take_at("60", "5 5 5").warnings.size() == 1);  // the repeated times only
-  // A gap (a dropped row) and a stray last step do not move the estimate.
-  CHECK(take_at("100", "0 0.01 0.02 0.05 0.06 0.07 0.08 0.0801").warnings.empty());
+  // A gap (a dropped row) and a stray last step do not move the estimate; they are uneven steps.
+  CHECK(take_at("100", "0 0.01 0.02 0.05 0.06 0.07 0.08 0.0801").warnings ==
+        std::vector<std::string>{
+            "mem.trc:9: 2 rows step unevenly in time, the first here (0.03 s after the previous row; "
+            "the Time column's regular step is 0.01 s, the uneven ones 0.0001 to 0.03 s); kept as "
+            "written, but the gap fill and the low-pass treat the rows as evenly spaced"});
 }
 
 TEST_CASE("synthetic: --rate-from time where the Time column agrees keeps DataRate, CameraRate named when used") {

@@ -169,11 +169,18 @@ std::vector<Expected> table() {
             {63, "left_pinky_DIP", 0.1266821333154199, 0.0830758839184294, 1.178559032156432}},  // line 70
            {frames_warning(132, 133),
             "8: 1 row breaks the Frame# sequence, the first here (Frame# 10 after 8); frame numbers "
-            "are kept as written"}),
+            "are kept as written",
+            // Markerless (video) timestamps jitter by up to 20%.
+            "58: 10 rows step unevenly in time, the first here (0.095 s after the previous row; the "
+            "Time column's regular step is 0.0833258 s, the uneven ones 0.067 to 0.1 s); kept as "
+            "written, but the gap fill and the low-pass treat the rows as evenly spaced"}),
       read("caliscope_xyz_HOLISTIC_OPENSIM.trc", {267, 81, 30, metres, "m"},
            {0, 266, 0.0, 8.867, "chin_tip", "right_wrist_pose"},
            {{266, "chin_tip", 0.1939655829906531, 0.0825880791514467, 1.0197175921478168}},  // line 273
-           {frames_warning(266, 267)}),
+           {frames_warning(266, 267),
+            "24: 6 rows step unevenly in time, the first here (0.038 s after the previous row; the "
+            "Time column's regular step is 0.0333346 s, the uneven ones 0.026 to 0.04 s); kept as "
+            "written, but the gap fill and the low-pass treat the rows as evenly spaced"}),
       read("opencap_walk.trc", {222, 63, 60, metres, "m"}, {1, 222, 0.0, 3.6833333, "Neck", "L_mwrist_study"},
            {{0, "Neck", -4.1298500, 1.6742138, 0.3357800},                // line 7
             {221, "L_mwrist_study", 1.1400631, 0.9403890, -0.3694483}},   // line 228
@@ -224,7 +231,11 @@ std::vector<Expected> table() {
            {{0, "LTH3", kNaN, kNaN, kNaN},              // line 7
             {53, "RKJC", 1048.3, 599.48, 497.35},       // line 60
             {111, "LCAL", kNaN, kNaN, kNaN}},           // line 118
-           {"3: DataRate is 250 Hz but the Time column steps by 0.04 s (25 Hz, the mean of the steps "
+           {// The last row is 0.008 s after the one before.
+            "118: 1 row steps unevenly in time, the first here (0.008 s after the previous row; the "
+            "Time column's regular step is 0.04 s); kept as written, but the gap fill and the "
+            "low-pass treat the rows as evenly spaced",
+            "3: DataRate is 250 Hz but the Time column steps by 0.04 s (25 Hz, the mean of the steps "
             "within 50% of the median step: 110 of 111); using DataRate, 250 Hz (--rate-from time "
             "would use 25 Hz)"}),
       read("osimcore_subject01_static.trc", {300, 49, 60, mm, "mm"}, {1, 300, 0.0, 4.983, "R.ASIS", "Top.Head"},
@@ -427,8 +438,9 @@ TEST_CASE("std_walking5 (copy): Time steps 0.04 s under DataRate 250: warned, --
   TakeError error;
   REQUIRE(romface::tools::load_trc(path, header, error));
   CHECK(header.data_rate_hz == 250.0);
-  REQUIRE(header.warnings.size() == 1);
-  CHECK(header.warnings[0] ==
+  REQUIRE(header.warnings.size() == 2);  // the last row's step of 0.008 s is uneven
+  CHECK(header.warnings[0].rfind(path + ":118: 1 row steps unevenly in time", 0) == 0);
+  CHECK(header.warnings[1] ==
         path + ":3: DataRate is 250 Hz but the Time column steps by 0.04 s (25 Hz, the mean of the "
                "steps within 50% of the median step: 110 of 111); using DataRate, 250 Hz (--rate-from "
                "time would use 25 Hz)");
@@ -438,8 +450,9 @@ TEST_CASE("std_walking5 (copy): Time steps 0.04 s under DataRate 250: warned, --
   REQUIRE(romface::tools::load_trc(path, time, error, nullptr, options));
   CHECK(time.data_rate_hz == 25.0);
   CHECK(time.camera_rate_hz == 250.0);  // only the rate used changes
-  REQUIRE(time.warnings.size() == 1);
-  CHECK(time.warnings[0] ==
+  REQUIRE(time.warnings.size() == 2);
+  CHECK(time.warnings[0] == header.warnings[0]);  // the uneven last step
+  CHECK(time.warnings[1] ==
         path + ":3: DataRate is 250 Hz but the Time column steps by 0.04 s (25 Hz, the mean of the "
                "steps within 50% of the median step: 110 of 111); using the Time column, 25 Hz");
   // The Time column itself is kept as written, its last step (4.4 -> 4.408) included.

@@ -530,7 +530,7 @@ typedef struct romface_take_desc {
   const char* const* marker_names; /* marker_count unique, non-empty names */
   size_t frame_count;
   double rate_hz;       /* nominal frame rate, > 0 */
-  const double* times;  /* frame_count seconds, non-decreasing; NULL: i / rate_hz */
+  const double* times;  /* frame_count seconds, non-decreasing; NULL: i / rate_hz (finite) */
   const float* markers; /* frame_count * marker_count * 3 floats, NaN = missing */
   const char* units;    /* "mm", "cm" or "m"; NULL: "mm" */
   uint32_t flags;       /* ROMFACE_TAKE_* */
