@@ -58,6 +58,7 @@ void require_same(const Take& a, const Take& b) {
   CHECK(a.frame_numbers == b.frame_numbers);
   CHECK(a.times == b.times);
   CHECK(a.warnings == b.warnings);
+  CHECK(a.frame_lines == b.frame_lines);  // the same marks wherever the pieces were cut
   REQUIRE(a.positions.size() == b.positions.size());
   std::size_t different = 0;
   for (std::size_t i = 0; i < a.positions.size(); ++i) {
@@ -387,4 +388,39 @@ TEST_CASE("parallel TRC parse: small files cut into tiny pieces (min_piece_bytes
   }
   CHECK(ok_count > 50);
   CHECK(error_count > 50);
+}
+
+TEST_CASE("parallel TRC parse: the row limit gives the serial error, streamed and on threads") {
+  // ~12 MB, blank lines every 997 rows: the limit falls in a later window and piece.
+  const std::string text = make_text(30000, true);
+  romface_test::TempDir dir("trc_parallel_limit");
+  const std::string path = dir.file("limit.trc");
+  std::ofstream(path, std::ios::binary) << text;
+  romface::tools::TrcReadOptions options;
+  options.max_rows = 25000;
+  options.min_piece_bytes = 1;
+  Parallel pool(3);
+  Take take;
+  TakeError serial, threaded, streamed;
+  REQUIRE_FALSE(romface::tools::parse_trc(text, path, take, serial, nullptr, options));
+  REQUIRE_FALSE(romface::tools::parse_trc(text, path, take, threaded, &pool, options));
+  REQUIRE_FALSE(romface::tools::load_trc(path, take, streamed, &pool, options));
+  // Row 25001 (index 25000): 6 header lines, the rows, one blank line after each row f with
+  // f % 997 == 500 before it.
+  const std::size_t blanks = (25000 - 1 - 500) / 997 + 1;
+  CHECK(serial.to_string() == path + ":" + std::to_string(7 + 25000 + blanks) +
+                                  ":1: more than 25000 rows, the reader's limit for 20 named markers (at "
+                                  "most 25000 rows and 100000000 marker-frames); this is the first row past it");
+  CHECK(threaded.to_string() == serial.to_string());
+  CHECK(streamed.to_string() == serial.to_string());
+  // At the limit: the same take every way, frame lines included.
+  options.max_rows = 30000;
+  Take whole, cut, read;
+  TakeError error;
+  REQUIRE(romface::tools::parse_trc(text, path, whole, error, nullptr, options));
+  REQUIRE(romface::tools::parse_trc(text, path, cut, error, &pool, options));
+  REQUIRE(romface::tools::load_trc(path, read, error, &pool, options));
+  require_same(whole, cut);
+  require_same(whole, read);
+  CHECK(whole.line_of_frame(25000) == 7 + 25000 + blanks);
 }
