@@ -43,7 +43,8 @@
 //   - subjects and labels by the thousand in O(n log n); lists in messages stop after 8.
 // What it rejects, with the file and the culprit (and the byte offset where one applies): an
 // empty file, a file that is not C3D (no 0x50 key), a pointer outside the file, a file with no
-// 3D points (analog-only or rotation-only files), no whole frame of data, a label with a NUL
+// 3D points (analog-only or rotation-only files), no whole frame of data, a rate that puts a
+// frame's time beyond +-kMaxTimeSeconds (take.h), a label with a NUL
 // byte before its end (NUL padding is fine; "POINT:LABELS2 entry 45 (point 300) is ...: a NUL
 // byte inside a label (byte N)"), a subject that is not in the file.
 //

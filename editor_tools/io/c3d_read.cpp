@@ -740,6 +740,13 @@ class MetaReader {
     if (!std::isfinite(rate) || !(rate > 0.0))
       return fail("no usable frame rate (POINT:RATE and the header's rate are " + number(rate) +
                   ")");
+    // Times are (frame number - 1) / rate, within +-kMaxTimeSeconds like every reader's.
+    const long last = layout.first_frame + static_cast<long>(layout.frames) - 1;
+    const double last_time = static_cast<double>(last - 1) / rate;
+    const double first_time = static_cast<double>(layout.first_frame - 1) / rate;
+    if (!(std::fabs(last_time) < kMaxTimeSeconds && std::fabs(first_time) < kMaxTimeSeconds))
+      return fail("the rate " + number(rate) + " Hz puts frame " + std::to_string(last) + " at " +
+                  number(last_time) + " s, beyond +-2^32 s (the take readers' limit for times)");
     layout.rate = rate;
     return true;
   }

@@ -42,6 +42,10 @@ enum class TakeFormat { trc, c3d, baked };
 // "TRC", "C3D" or ".take".
 const char* format_name(TakeFormat format);
 
+// Every reader's times lie within +-kMaxTimeSeconds (2^32 s, 136 years: Unix times fit, and any
+// difference of two fits a 64-bit count of nanoseconds, as replaying at the take's clock needs).
+inline constexpr double kMaxTimeSeconds = 4294967296.0;
+
 // Where a take's frame rate comes from when the file gives it twice (TRC: the header's DataRate
 // and the Time column).
 enum class RateSource { header, time };

@@ -71,6 +71,14 @@ bool load_baked(const std::string& path, Take& take, TakeError& error) {
   for (std::size_t f = 0; f < frames; ++f) {
     take.frame_numbers[f] = static_cast<long>(f) + 1;
     take.times[f] = romface_take_frame_time(loaded, f);
+    if (!(std::fabs(take.times[f]) < kMaxTimeSeconds)) {
+      char text[160];
+      std::snprintf(text, sizeof text,
+                    "TIME[%zu] is %g s, beyond +-2^32 s (the take readers' limit for times)", f,
+                    take.times[f]);
+      error.message = text;
+      return false;
+    }
     const float* row = romface_take_frame_markers(loaded, f);
     double* out = take.positions.data() + f * markers * 3;
     for (std::size_t i = 0; i < markers * 3; ++i) out[i] = static_cast<double>(row[i]);

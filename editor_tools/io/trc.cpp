@@ -1229,7 +1229,7 @@ class Parser {
       if (status != NumberStatus::out_of_range)
         return field_error(status, line_begin, line_number, number_begin, 0, error);
     }
-    if (status == NumberStatus::out_of_range || !(std::fabs(time) < kTrcMaxTime)) {
+    if (status == NumberStatus::out_of_range || !(std::fabs(time) < kMaxTimeSeconds)) {
       const char* stop = number_begin;
       while (stop != end && *stop != Sep && !is_eol(*stop)) ++stop;
       return set_error(error, line_number, column(line_begin, number_begin),

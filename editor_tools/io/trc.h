@@ -53,9 +53,9 @@
 //   or kTrcMaxSamples marker-frames (line: the first row too many, after the rows before it are
 //   checked, so an earlier error still wins); non-numeric fields, and
 //   numbers beyond a 32-bit float's range (+-3.4e38: takes become floats in .take, C3D and glTF)
-//   (past the named markers too); a time beyond +-2^32 s; a time less than the previous row's
-//   (the runtime needs non-decreasing times); a file that ends in the middle of a row (an
-//   unterminated last row with fewer fields than a full row).
+//   (past the named markers too); a time beyond +-kMaxTimeSeconds (2^32 s, take.h); a time less
+//   than the previous row's (the runtime needs non-decreasing times); a file that ends in the
+//   middle of a row (an unterminated last row with fewer fields than a full row).
 //
 // Threading: every function is reentrant; nothing is global.
 #pragma once
@@ -80,9 +80,6 @@ class Parallel;
 inline constexpr std::size_t kTrcMaxMarkers = 10000;
 inline constexpr std::size_t kTrcMaxRows = 10000000;
 inline constexpr std::size_t kTrcMaxSamples = 100000000;  // rows x markers
-// Times are seconds within +-kTrcMaxTime (2^32 s, 136 years: Unix times fit, and any difference
-// of two fits a 64-bit count of nanoseconds).
-inline constexpr double kTrcMaxTime = 4294967296.0;
 
 struct TrcReadOptions {
   // When the Time column's steps disagree with DataRate (a warning names both): use the header's

@@ -330,3 +330,14 @@ TEST_CASE("int16 coordinates times a huge POINT:SCALE beyond a float's range are
   CHECK(std::isnan(take.position(0, 1)[0]));
   CHECK(take.present(0, 0));
 }
+
+TEST_CASE("a rate that puts a frame's time beyond 2^32 s is refused") {
+  C3dBuilder b;
+  b.frames = 3;
+  b.rate = 1.0f / 8589934592.0f;  // 2^-33 Hz: frame 3 at 2^34 s
+  CHECK(parse_failure(b.build()).to_string() ==
+        "built.c3d: the rate 1.164153218e-10 Hz puts frame 3 at 1.717986918e+10 s, beyond +-2^32 s (the "
+        "take readers' limit for times)");
+  b.rate = 1.0f / 1073741824.0f;  // 2^-30 Hz: frame 3 at 2^31 s
+  CHECK(parse(b.build()).times[2] == 2147483648.0);
+}

@@ -240,3 +240,27 @@ TEST_CASE("time axis: what a C3D loses is said for every C3D output") {
                    ": the take's times are not (frame number - 1) / rate (line 7, frame 1: 0.5 s, "
                    "not 0 s); C3D keeps no times") != std::string::npos);
 }
+
+TEST_CASE("time axis: a .take time beyond 2^32 s is refused by the tools' reader") {
+  const char* names[] = {"Chin"};
+  const double times[] = {0.0, 1e300};
+  const float markers[] = {1, 2, 3, 4, 5, 6};
+  romface_take_desc desc{};
+  desc.marker_count = 1;
+  desc.marker_names = names;
+  desc.frame_count = 2;
+  desc.rate_hz = 60;
+  desc.times = times;
+  desc.markers = markers;
+  romface_take* take = nullptr;
+  romface_error error{};
+  REQUIRE(romface_take_create(&desc, &take, &error) == ROMFACE_OK);
+  const std::string path = kTemp.file("far.take");
+  REQUIRE(romface_take_save_file(take, path.c_str(), &error) == ROMFACE_OK);
+  romface_take_destroy(take);
+  Take read;
+  TakeError read_error;
+  REQUIRE_FALSE(romface::tools::load_take(path, read, read_error));
+  CHECK(read_error.to_string() ==
+        path + ": TIME[1] is 1e+300 s, beyond +-2^32 s (the take readers' limit for times)");
+}
