@@ -2,6 +2,7 @@
 #include "take_output.h"
 
 #include <cmath>
+#include <cstdio>
 #include <memory>
 
 #include "big_alloc.h"
@@ -26,6 +27,8 @@ void write_c3d_output(OutputSet& outputs, const std::string& path, const tools::
   outputs.write(path, [&take](const tools::ByteSink& sink, std::string& why) {
     return tools::write_c3d(take, sink, why);
   });
+  for (const std::string& loss : tools::c3d_write_losses(take))
+    std::fprintf(stderr, "warning: %s: %s\n", path.c_str(), loss.c_str());
 }
 
 namespace {
@@ -34,9 +37,11 @@ namespace {
 // floats before they are written (peak: the floats and the bytes, less than the doubles).
 void save_baked(OutputSet& outputs, const std::string& path, const tools::Take& take, bool cleaned,
                 tools::BigVector<double>* release) {
-  std::string why;
-  tools::BakedTake baked = tools::make_baked_take(take, cleaned, why, release);
+  std::string why, times_replaced;
+  tools::BakedTake baked = tools::make_baked_take(take, cleaned, why, release, &times_replaced);
   if (!baked) throw DataError{path + ": " + why};
+  if (!times_replaced.empty())
+    std::fprintf(stderr, "warning: %s: the times are %s\n", path.c_str(), times_replaced.c_str());
   std::size_t size = 0;
   tools::BigVector<unsigned char> bytes;
   if (romface_take_save_memory(baked.get(), nullptr, 0, &size) == ROMFACE_OK) bytes.resize(size);
