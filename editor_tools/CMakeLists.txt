@@ -80,6 +80,7 @@ add_library(romface_gltf STATIC
   gltf/local_transform.cpp
   gltf/gltf_accessor.cpp
   gltf/gltf_model.cpp
+  gltf/gltf_file.cpp
   gltf/gltf_mesh.cpp
   gltf/gltf_animations.cpp
   gltf/skeleton_pose.cpp
@@ -88,7 +89,8 @@ add_library(romface_gltf STATIC
   gltf/gltf_bake.cpp
 )
 target_include_directories(romface_gltf PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/gltf)
-target_link_libraries(romface_gltf PUBLIC glm::glm romface::runtime romface_tinygltf)
+target_link_libraries(romface_gltf PUBLIC glm::glm romface::runtime romface_tinygltf
+                      PRIVATE $<BUILD_INTERFACE:romface_runtime_shared>)  # json_document.h
 romface_target_warnings(romface_gltf)
 
 # romface_pipeline: the offline stages (take output, profile cleaning, mapping files, clip
@@ -99,6 +101,7 @@ add_library(romface_pipeline STATIC
   pipeline/take_output.cpp
   pipeline/profile_cleaning.cpp
   pipeline/mapping_json.cpp
+  pipeline/json_input.cpp
   pipeline/legacy_mapping.cpp
   pipeline/clip_limits.cpp
   pipeline/svg_report.cpp

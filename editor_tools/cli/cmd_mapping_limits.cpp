@@ -10,6 +10,7 @@
 #include "clip_limits.h"
 #include "command.h"
 #include "gltf_model.h"
+#include "json_input.h"
 #include "mapping_json.h"
 #include "romface/romface.h"
 
@@ -41,7 +42,7 @@ int run_limits(const LimitsOptions& options) {
   refuse_to_overwrite_inputs(options.output, {options.mapping, options.model});
   const std::string text = read_input_file(options.mapping);
   require_runtime_load(text, options.mapping, "");
-  const OrderedJson mapping = OrderedJson::parse(text);
+  const OrderedJson mapping = parse_ordered_json_text(text, options.mapping);
 
   romface_gltf::GltfModel model;
   std::string model_error;

@@ -225,9 +225,10 @@ std::vector<Problem> check_mapping_text(const std::string& text, const std::stri
   romface_mapping_check_memory(text.data(), text.size(), &desc, collect_runtime, &runtime);
 
   std::vector<Ranked> ranked = std::move(runtime.found);
-  const Json doc = Json::parse(text, nullptr, /*allow_exceptions=*/false);
+  Json doc;
+  std::string not_json;  // the runtime's checker reported why
   // The lint advises on a mapping: not on a file that is not one (or not JSON).
-  if (!doc.is_discarded() && !runtime.not_a_mapping) {
+  if (json_text::parse_json(text, source, doc, not_json) && !runtime.not_a_mapping) {
     std::vector<Ranked> lint;
     Lint(options, lint).walk(doc);
     ranked.insert(ranked.end(), lint.begin(), lint.end());

@@ -3,8 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <exception>
-#include <cstring>
-#include <fstream>
 #include <utility>
 
 #include <tiny_gltf.h>
@@ -168,29 +166,6 @@ bool read_gltf_skin(const tinygltf::Model& gltf, int skin_index, bool inverse_bi
     if (inverse_binds && joint.parent == -1 && parent_node != -1)
       joint.root_parent_world = node_world(out, parent_node);
   }
-  return true;
-}
-
-bool load_tinygltf(const std::string& path, tinygltf::Model& gltf, std::string& error) {
-  std::ifstream file(path, std::ios::binary);
-  if (!file) {
-    error = "cannot open the file";
-    return false;
-  }
-  char magic[4] = {};
-  file.read(magic, 4);
-  const bool binary = file.gcount() == 4 && std::memcmp(magic, "glTF", 4) == 0;
-  file.close();
-  tinygltf::TinyGLTF loader;
-  std::string warning;
-  const bool loaded = binary ? loader.LoadBinaryFromFile(&gltf, &error, &warning, path)
-                             : loader.LoadASCIIFromFile(&gltf, &error, &warning, path);
-  if (!loaded) {
-    while (!error.empty() && (error.back() == '\n' || error.back() == ' ')) error.pop_back();
-    if (error.empty()) error = "tinygltf could not load the file";
-    return false;
-  }
-  error.clear();
   return true;
 }
 

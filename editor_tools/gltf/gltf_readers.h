@@ -14,8 +14,15 @@ namespace romface_gltf {
 struct GltfModel;
 struct SkinnedMesh;
 
-// Reads a .glb (by its "glTF" magic) or .gltf file with tinygltf. False with the reason, without
-// the path ("cannot open the file", tinygltf's message); tinygltf may throw.
+// Reads a .glb (by its "glTF" magic) or .gltf file with tinygltf (gltf_file.cpp), the one reader
+// of every glTF the tools and the viewer load. Before tinygltf sees the bytes: the path is a
+// regular file under 4 GiB; a GLB's header (version 2, total length == the file's size) and
+// chunks (JSON first, BIN second, each inside the file and 4-byte aligned); the JSON nested at
+// most 1000 levels, its syntax errors located; images in buffer views inside their buffers.
+// After: check_buffer_bounds (every buffer view and accessor inside its data). False with the
+// reason, without the path ("is a directory, not a file", "GLB chunk 1 (BIN) at byte 15984:
+// length 390968 runs 8 bytes past the end of the file (406944 bytes)", tinygltf's message);
+// tinygltf may throw.
 bool load_tinygltf(const std::string& path, tinygltf::Model& gltf, std::string& error);
 
 // Every node (name, parent, children, rest local, mesh, skin) into out.nodes; refuses a child

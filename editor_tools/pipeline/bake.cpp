@@ -2,26 +2,14 @@
 
 #include <chrono>
 #include <cmath>
-#include <fstream>
-#include <sstream>
 
 #include "cli_io.h"
 #include "errors.h"
+#include "json_input.h"
 #include "runtime_skeleton.h"
 
 namespace romface::pipeline {
 namespace {
-
-nlohmann::json read_json(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  try {
-    return nlohmann::json::parse(text.str());
-  } catch (const std::exception& exception) {
-    throw DataError{path + ": " + exception.what()};
-  }
-}
 
 // The mapping's bones with their drive (the runtime validated the file; it does not expose the
 // drive, so it is read from the JSON).
@@ -89,7 +77,7 @@ BakeRig load_bake_rig(const BakeSettings& settings) {
       ROMFACE_OK)
     throw DataError{error.message};
   out.mapping.reset(mapping);
-  const nlohmann::json mapping_json = read_json(settings.mapping_path);
+  const nlohmann::json mapping_json = read_json_file(settings.mapping_path);
 
   std::string message;
   if (!romface_gltf::read_gltf(settings.model_path, out.gltf, message)) throw DataError{message};

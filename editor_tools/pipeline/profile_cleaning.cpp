@@ -1,10 +1,8 @@
 #include "profile_cleaning.h"
 
-#include <fstream>
-#include <sstream>
-
 #include "cli_io.h"
 #include "errors.h"
+#include "json_input.h"
 
 namespace romface::pipeline {
 
@@ -17,14 +15,7 @@ LoadedProfile load_profile(const std::string& path) {
     throw DataError{error.message};
   out.runtime.reset(profile);
   // The runtime accepted the file, so it is strict JSON with a valid structure.
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  try {
-    out.json = nlohmann::json::parse(text.str());
-  } catch (const std::exception& exception) {
-    throw DataError{path + ": " + exception.what()};
-  }
+  out.json = read_json_file(path);
   return out;
 }
 

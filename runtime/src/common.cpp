@@ -1,6 +1,8 @@
 // Allocator defaults, error formatting, name suggestions, file reading.
 #include "common.h"
 
+#include "json_text.h"
+
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
@@ -60,13 +62,7 @@ romface_result fail(romface_error* error, romface_result code, const std::string
   va_start(args, format);
   std::vsnprintf(what, sizeof what, format, args);
   va_end(args);
-  std::string prefix = source.empty() ? std::string() : source;
-  if (line > 0) {
-    prefix += ":" + std::to_string(line);
-    if (column > 0) prefix += ":" + std::to_string(column);
-  }
-  if (!path.empty()) prefix += (prefix.empty() ? "" : ": ") + path;
-  const std::string message = prefix.empty() ? std::string(what) : prefix + ": " + what;
+  const std::string message = json_text::located_message(source, line, column, path, what);
   const size_t n = std::min(message.size(), sizeof error->message - 1);
   std::memcpy(error->message, message.data(), n);
   error->message[n] = '\0';

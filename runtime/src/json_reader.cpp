@@ -34,45 +34,6 @@ romface_result fail_quietly(romface_error* error, romface_result code, const cha
   return code;
 }
 
-// ---- parsing ------------------------------------------------------------------------------------
-
-namespace {
-
-// nlohmann's text after its own "[json.exception.parse_error.101] parse error at line 1, column 2:
-// "
-std::string syntax_reason(const std::string& what) {
-  const size_t prefix = what.find("parse error");
-  if (prefix != std::string::npos) {
-    const size_t colon = what.find(": ", prefix);
-    if (colon != std::string::npos) return what.substr(colon + 2);
-  }
-  const size_t bracket = what.find("] ");
-  return bracket == std::string::npos ? what : what.substr(bracket + 2);
-}
-
-// Start of the token that ends at `end` (a string's closing quote, or the last character of a
-// number or literal); other tokens are one character long.
-size_t token_start(const char* data, size_t end) {
-  auto is_literal = [](char c) {
-    return std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '+' || c == '-';
-  };
-  if (data[end] == '"') {
-    for (size_t i = end; i-- > 0;) {
-      if (data[i] != '"') continue;
-      size_t backslashes = 0;
-      while (backslashes < i && data[i - 1 - backslashes] == '\\') ++backslashes;
-      if (backslashes % 2 == 0) return i;
-    }
-    return end;
-  }
-  if (!is_literal(data[end])) return end;
-  size_t start = end;
-  while (start > 0 && is_literal(data[start - 1])) --start;
-  return start;
-}
-
-}  // namespace
-
 // ---- reporting ----------------------------------------------------------------------------------
 
 Reporter Reporter::stop_at_first(romface_error* error, std::string source) {
@@ -127,50 +88,29 @@ void Reporter::fail(romface_result code, const std::string& path, const std::str
 
 Json Reader::parse(const char* data, size_t size) const {
   Json document;
-  // nlohmann's DOM, but with the path of the value being read and duplicate keys refused (or,
-  // while collecting, recorded: each is reported and the later value wins).
+  // nlohmann's DOM, but with the path of the value being read, nesting limited to
+  // json_text::kMaxDepth levels and duplicate keys refused (or, while collecting, recorded: each
+  // is reported and the later value wins).
   using Builder = json_text::PathTrackingBuilder<Json>;
   Builder builder(
       document, reporter_.collecting() ? Builder::Duplicates::record : Builder::Duplicates::refuse);
-  const bool ok = Json::sax_parse(data, data + size, &builder, nlohmann::json::input_format_t::json,
-                                  /*strict=*/true);
-  if (ok && reporter_.collecting()) {
-    for (const Builder::Duplicate& d : builder.duplicates())
-      element([&] {
-        fail(ROMFACE_ERROR_DUPLICATE_NAME, field_path(d.object_path, d.key),
-             "key " + in_quotes(d.key) + " appears twice in the same object");
-      });
+  const json_text::ParseOutcome outcome = json_text::parse_document(data, size, builder);
+  using Problem = json_text::ParseProblem;
+  if (outcome.problem == Problem::none) {
+    if (reporter_.collecting())
+      for (const Builder::Duplicate& d : builder.duplicates())
+        element([&] {
+          fail(ROMFACE_ERROR_DUPLICATE_NAME, field_path(d.object_path, d.key),
+               json_text::duplicate_key_text(d.key));
+        });
+    return document;
   }
-  if (ok) return document;
-
-  if (builder.error_id() == 0 && !builder.duplicates().empty()) {  // stopped at a duplicate key
-    const std::string& key = builder.duplicates().front().key;
-    fail(ROMFACE_ERROR_DUPLICATE_NAME, field_path(builder.duplicates().front().object_path, key),
-         "key " + in_quotes(key) + " appears twice in the same object");
-  }
-
-  // nlohmann reports the count of bytes read, the offending one included: 1-based. A well-formed
-  // but unexpected token ("version" where a comma belongs) has been read whole: point at its start.
-  size_t offset = std::min(builder.error_position() > 0 ? builder.error_position() - 1 : 0, size);
-  const std::string& text = builder.error_text();
-  const bool whole_token =
-      builder.error_id() == 406 || (text.find("- unexpected ") != std::string::npos &&
-                                    text.find("unexpected end of input") == std::string::npos);
-  if (whole_token && offset < size) offset = token_start(data, offset);
-  int line = 1;
-  size_t line_start = 0;
-  for (size_t i = 0; i < offset; ++i)
-    if (data[i] == '\n') {
-      ++line;
-      line_start = i + 1;
-    }
-  const int column = static_cast<int>(offset - line_start) + 1;
-
-  if (builder.error_id() == 406)  // "number overflow": a literal beyond the double range
-    fail(ROMFACE_ERROR_NOT_FINITE, builder.error_path(),
-         "number " + builder.error_token() + " is not finite (it overflows a double)", line,
-         column);
-  fail(ROMFACE_ERROR_JSON_SYNTAX, std::string(), syntax_reason(text), line, column);
+  const romface_result code = outcome.problem == Problem::duplicate_key
+                                  ? ROMFACE_ERROR_DUPLICATE_NAME
+                              : outcome.problem == Problem::number_overflow
+                                  ? ROMFACE_ERROR_NOT_FINITE
+                                  : ROMFACE_ERROR_JSON_SYNTAX;  // syntax, too deep
+  fail(code, outcome.path, outcome.what, outcome.line, outcome.column);
 }
 
 // ---- typed access -------------------------------------------------------------------------------

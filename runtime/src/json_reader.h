@@ -126,11 +126,12 @@ class Reader {
     return reporter_.element(std::forward<Body>(body));
   }
 
-  // Parses strict JSON text. Syntax errors -> ROMFACE_ERROR_JSON_SYNTAX with line and column;
+  // Parses strict JSON text. Syntax errors, and arrays and objects nested deeper than
+  // json_text::kMaxDepth (1000) levels, -> ROMFACE_ERROR_JSON_SYNTAX with line and column;
   // numbers that overflow a double (1e999) -> ROMFACE_ERROR_NOT_FINITE with their path; a key that
-  // appears twice in one object -> ROMFACE_ERROR_DUPLICATE_NAME. While collecting, every
-  // duplicate key is reported (the later value wins) and the document is returned; a syntax
-  // error ends the walk (there is nothing to walk).
+  // appears twice in one object -> ROMFACE_ERROR_DUPLICATE_NAME. Linear in the text. While
+  // collecting, every duplicate key is reported (the later value wins) and the document is
+  // returned; a syntax error ends the walk (there is nothing to walk).
   Json parse(const char* data, size_t size) const;
 
   // Top level: an object whose "format" is `expected_format` and whose "version" is 1.

@@ -63,8 +63,11 @@ function(viewer_expect_failure name expect)
   set_tests_properties("viewer: ${name}" PROPERTIES RESOURCE_LOCK xvfb TIMEOUT 120)
 endfunction()
 viewer_expect_failure("a missing model exits 1 naming the file"
-  "no_such_head\\.glb: cannot open the file"
+  "no_such_head\\.glb: cannot open: No such file or directory"
   ${shots}/no_such_head.glb --screenshot ${shots}/never.png)
+viewer_expect_failure("a directory as the model exits 1 naming it"
+  "viewer_shots: is a directory, not a file"
+  ${shots} --screenshot ${shots}/never.png)
 viewer_expect_failure("a file that is not glTF exits 1 naming the file" "png_check\\.cpp"
   ${CMAKE_CURRENT_SOURCE_DIR}/png_check.cpp --screenshot ${shots}/never.png)
 viewer_expect_failure("an unknown test-pose joint exits 1 naming the joint" "\"jawbone\""

@@ -28,3 +28,8 @@ if(TARGET tools_cli_bake AND ROMFACE_NODE_EXECUTABLE)
     ROMFACE_GLTF_VALIDATOR_DIR="${ROMFACE_GLTF_VALIDATOR_DIR}"
     ROMFACE_VALIDATE_GLTF_JS="${CMAKE_CURRENT_SOURCE_DIR}/validate_gltf.js")
 endif()
+
+# The tools' JSON reader is tested directly (editor_tools/pipeline/json_input.h).
+if(TARGET tools_json_input)
+  target_link_libraries(tools_json_input PRIVATE romface_pipeline)
+endif()

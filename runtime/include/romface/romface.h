@@ -35,6 +35,11 @@
  *     (did you mean "FaceRobot_LEyebrowMid"?)
  *   Bad data is never an abort and never an exception. Misuse (a NULL object where the docs say
  *   it must not be NULL) returns ROMFACE_ERROR_INVALID_ARGUMENT.
+ *   JSON text (profiles, mappings, their checks) is strict JSON with arrays and objects nested at
+ *   most 1000 levels (a mapping needs 5): deeper is ROMFACE_ERROR_JSON_SYNTAX at the line and
+ *   column of the bracket that opens level 1001, with an empty path, e.g.
+ *     mapping.json:1:1001: arrays and objects nested deeper than 1000 levels
+ *   Parsing is linear in the text's size and never recurses, whatever the nesting.
  *
  * UNITS AND SPACES
  *   Marker positions are in the profile's capture units (usually millimetres), in the capture's
