@@ -1,7 +1,8 @@
 // Text for JSON error messages, shared by the runtime's loaders and the editor tools' mapping
 // checks, so both name paths, values and types the same way ("bones[3].limits.min[1]: expected a
-// number, found a string"). Header-only and internal: built into the runtime and the tools, never
-// installed.
+// number, found a string"), and locate them alike ("file:12:7: ..."); the nesting limit every
+// JSON reader applies (kMaxDepth). Header-only and internal: built into the runtime and the tools,
+// never installed.
 #pragma once
 
 #include <nlohmann/json.hpp>
