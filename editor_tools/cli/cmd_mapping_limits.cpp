@@ -11,6 +11,7 @@
 #include "command.h"
 #include "number_flags.h"
 #include "gltf_model.h"
+#include "json_input.h"
 #include "mapping_json.h"
 #include "output_set.h"
 #include "romface/romface.h"
@@ -44,7 +45,7 @@ int run_limits(const LimitsOptions& options) {
   outputs.add(options.output);
   const std::string text = read_input_file(options.mapping);
   require_runtime_load(text, options.mapping, "");
-  const OrderedJson mapping = OrderedJson::parse(text);
+  const OrderedJson mapping = parse_ordered_json_text(text, options.mapping);
 
   romface_gltf::GltfModel model;
   std::string model_error;
