@@ -18,12 +18,17 @@ option(ROMFACE_BUILD_SAMPLES "Build the sample host applications"         ON)
 option(ROMFACE_BUILD_TESTS   "Build the test suite (Catch2 v2, CTest)"      ON)
 option(ROMFACE_BUILD_BENCH   "Build the benchmarks (Google Benchmark)"      ON)
 option(ROMFACE_WARNINGS_AS_ERRORS "Treat warnings in romface's own targets as errors" ON)
-# The fuzz build (tests/fuzz) needs the tools' core library (TRC/C3D readers) and nothing else of
-# editor_tools: no CLI, no glTF.
+# Only the tools' core library (io + clean: the take readers, cleaning), none of the rest of
+# editor_tools: no glTF, pipeline or CLI.
 option(ROMFACE_BUILD_TOOLS_CORE_ONLY "Build only romface_tools_core of editor_tools" OFF)
+
+# The sanitizer build (cmake/sanitize.cmake): every target with -fsanitize=<list>.
+set(ROMFACE_SANITIZE "" CACHE STRING
+    "Build every target with these sanitizers, e.g. address,undefined (empty: none)")
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(RomfaceWarnings)
+include(sanitize)
 include(GNUInstallDirs)
 
 # Where the tests find the shared data set (read only by tests, never at run time).
@@ -31,6 +36,9 @@ set(ROMFACE_SHARED_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" CACHE P
     "Directory holding the shared reference data (tests only)")
 
 add_subdirectory(runtime)
+if(ROMFACE_SANITIZE)
+  romface_sanitize_link_interface(romface_runtime)  # consumers of the sanitized library
+endif()
 
 # The tools' libraries serve the samples too (TRC and glTF reading), so they build for either.
 if((ROMFACE_BUILD_TOOLS OR ROMFACE_BUILD_SAMPLES OR ROMFACE_BUILD_TOOLS_CORE_ONLY) AND

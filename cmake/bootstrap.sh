@@ -4,6 +4,9 @@
 #   sh cmake/bootstrap.sh demo   # the demo on the bundled sample data
 #   sh cmake/bootstrap.sh test   # every test (CTest)
 # Environment: ROMFACE_BUILD_DIR (default: build), ROMFACE_JOBS (default: nproc).
+# ROMFACE_CI_SANITIZE=1 (test mode): then also the sanitizer suite, every target built with
+# -DROMFACE_SANITIZE=address,undefined into ROMFACE_SANITIZE_BUILD_DIR (default: build-sanitize),
+# and the whole CTest suite run there.
 set -eu
 mode="${1:-}"
 case "$mode" in
@@ -63,9 +66,28 @@ fi
 cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release
 cmake --build "$build" -j "$jobs"
 
+# The sanitizer suite (ROMFACE_CI_SANITIZE=1): a second build with ASan and UBSan, same tests.
+# Its npm tools are the first build's (a link to "$build/npm").
+sanitize_suite() {
+  sanitize_build="${ROMFACE_SANITIZE_BUILD_DIR:-build-sanitize}"
+  mkdir -p "$sanitize_build"
+  if [ -d "$build/npm" ] && [ ! -e "$sanitize_build/npm" ]; then
+    ln -s "$(cd "$build/npm" && pwd)" "$sanitize_build/npm"
+  fi
+  start=$(date +%s)
+  cmake -S . -B "$sanitize_build" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    -DROMFACE_SANITIZE=address,undefined
+  cmake --build "$sanitize_build" -j "$jobs"
+  built=$(date +%s)
+  ctest --test-dir "$sanitize_build" --output-on-failure -j "$jobs"
+  echo "romface: sanitizer suite (address,undefined) in $sanitize_build: build $((built - start)) s," \
+       "tests $(($(date +%s) - built)) s"
+}
+
 case "$mode" in
   test)
     ctest --test-dir "$build" --output-on-failure -j "$jobs"
+    if [ "${ROMFACE_CI_SANITIZE:-0}" = 1 ]; then sanitize_suite; fi
     ;;
   demo)
     sh "$root/samples/demo.sh" "$build"

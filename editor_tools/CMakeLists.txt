@@ -5,7 +5,7 @@
 #   gltf/     romface_gltf      glTF/GLB models: skin, skeleton, animations, posing, baking       -> runtime
 #   pipeline/ romface_pipeline  the offline stages the CLI commands and the viewer call          -> io, clean, gltf
 #   cli/      romface_cli       the `romface` executable: argument parsing and printing           -> pipeline
-# romface_tools_core is io + clean (what the fuzz build, the tests and the benchmarks link).
+# romface_tools_core is io + clean (what the tests and the benchmarks link).
 find_package(FastFloat REQUIRED)
 find_package(Threads REQUIRED)
 find_package(nlohmann_json 3.9 REQUIRED)
@@ -48,7 +48,7 @@ romface_target_warnings(romface_clean)
 add_library(romface_tools_core INTERFACE)
 target_link_libraries(romface_tools_core INTERFACE romface_io romface_clean)
 if(ROMFACE_BUILD_TOOLS_CORE_ONLY)
-  return()  # the fuzz build: no glTF, no CLI
+  return()  # core only: no glTF, pipeline or CLI
 endif()
 
 # romface_gltf: glTF/GLB models (tinygltf): skinned mesh, skeleton, animations, posing. The tools
