@@ -11,7 +11,8 @@
 # written to <build>/crashes/<target>/ (crash-*, leak-*, timeout-*, oom-*) and the log is
 # <build>/logs/<target>.log. Reproduce with `<build>/<target> <build>/crashes/<target>/crash-...`.
 # Exits 1 when any target crashed. Environment: ROMFACE_FUZZ_TARGETS (a space-separated subset),
-# ROMFACE_FUZZ_RUNS, ROMFACE_FUZZ_NICE (default 19), ROMFACE_SHARED_DATA (the shared data set for
+# ROMFACE_FUZZ_RUNS, ROMFACE_FUZZ_NICE (default 19), ROMFACE_FUZZ_SKIP_KNOWN=ON (the targets pass
+# over the known problems of tests/data/fuzz-regressions/README.md), ROMFACE_SHARED_DATA (the shared data set for
 # the TRC and C3D seeds; default ../shared/data).
 set -eu
 seconds=${1:?usage: run_all.sh SECONDS [JOBS]}
@@ -42,7 +43,8 @@ if command -v ccache >/dev/null 2>&1; then
 fi
 # shellcheck disable=SC2086
 cmake -S "$root/tests/fuzz" -B "$build" -DROMFACE_BUILD_FUZZERS=ON -DCMAKE_C_COMPILER=clang-14 \
-  -DCMAKE_CXX_COMPILER=clang++-14 $launcher >/dev/null
+  -DCMAKE_CXX_COMPILER=clang++-14 -DROMFACE_FUZZ_SKIP_KNOWN="${ROMFACE_FUZZ_SKIP_KNOWN:-OFF}" \
+  $launcher >/dev/null
 cmake --build "$build" -j "$jobs" --target fuzz_all
 ROMFACE_FUZZ_BUILD=$build sh "$here/make_seeds.sh" "$build/seeds" "${ROMFACE_SHARED_DATA:-$root/../shared/data}"
 
