@@ -14,7 +14,8 @@ using namespace romface_test;
 
 // Every C++ heap allocation in this executable is counted, so a solve that allocated through
 // operator new (std::vector, std::string, ...) would show up too, not only the allocator hook.
-// (Replacing the global operators pairs malloc with free by design.)
+// (Replacing the global operators pairs malloc with free by design. The nothrow forms are
+// replaced too: AddressSanitizer brings its own, which must not meet the free below.)
 #pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 static std::atomic<long> g_new_calls{0};
 void* operator new(size_t size) {
@@ -23,10 +24,19 @@ void* operator new(size_t size) {
   throw std::bad_alloc();
 }
 void* operator new[](size_t size) { return operator new(size); }
+void* operator new(size_t size, const std::nothrow_t&) noexcept {
+  g_new_calls.fetch_add(1, std::memory_order_relaxed);
+  return std::malloc(size ? size : 1);
+}
+void* operator new[](size_t size, const std::nothrow_t& tag) noexcept {
+  return operator new(size, tag);
+}
 void operator delete(void* p) noexcept { std::free(p); }
 void operator delete[](void* p) noexcept { std::free(p); }
 void operator delete(void* p, size_t) noexcept { std::free(p); }
 void operator delete[](void* p, size_t) noexcept { std::free(p); }
+void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
+void operator delete[](void* p, const std::nothrow_t&) noexcept { std::free(p); }
 
 namespace {
 
