@@ -21,6 +21,11 @@ set(ROMFACE_SANITIZE_FLAGS -fsanitize=${ROMFACE_SANITIZE} -fno-sanitize-recover=
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND ROMFACE_SANITIZE MATCHES "(^|,)undefined(,|$)")
   list(APPEND ROMFACE_SANITIZE_FLAGS -fsanitize=float-cast-overflow)
 endif()
+# GCC's -Wmaybe-uninitialized sees phantom temporaries in the instrumented code (e.g. "'k.90' may
+# be used uninitialized" for a loop counter in pipeline/legacy_mapping.cpp): with -Werror, off.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  add_compile_options(-Wno-maybe-uninitialized)
+endif()
 add_compile_options(${ROMFACE_SANITIZE_FLAGS})
 add_link_options(${ROMFACE_SANITIZE_FLAGS})
 # The sanitizers' runtimes are shared libraries: no static `romface` tool.
