@@ -994,10 +994,14 @@ bool range_choice_from_string(const std::string& text, RangeChoice& out, std::st
     return false;
   }
   const std::string number = text.substr(prefix.size());
+  // A decimal number only: strtod would also read hex ("0x10"), "inf", "nan" and leading blanks.
+  if (number.find_first_not_of("0123456789.eE+-") != std::string::npos) {
+    error = quote(text) + ": " + usage;
+    return false;
+  }
   char* end = nullptr;
   const double p = std::strtod(number.c_str(), &end);
-  if (end != number.c_str() + number.size() || !std::isfinite(p) || p < 0.0 || p >= 50.0 ||
-      std::isspace(static_cast<unsigned char>(number[0]))) {
+  if (end != number.c_str() + number.size() || !std::isfinite(p) || p < 0.0 || p >= 50.0) {
     error = quote(text) + ": " + usage;
     return false;
   }

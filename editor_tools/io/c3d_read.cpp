@@ -740,6 +740,9 @@ class MetaReader {
     if (!std::isfinite(rate) || !(rate > 0.0))
       return fail("no usable frame rate (POINT:RATE and the header's rate are " + number(rate) +
                   ")");
+    if (rate > kMaxRateHz)
+      return fail("the frame rate " + number(rate) +
+                  " Hz is above 1000000 Hz, the take readers' limit for a frame rate");
     // Times are (frame number - 1) / rate, within +-kMaxTimeSeconds like every reader's.
     const long last = layout.first_frame + static_cast<long>(layout.frames) - 1;
     const double last_time = static_cast<double>(last - 1) / rate;

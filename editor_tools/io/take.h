@@ -45,6 +45,9 @@ const char* format_name(TakeFormat format);
 // Every reader's times lie within +-kMaxTimeSeconds (2^32 s, 136 years: Unix times fit, and any
 // difference of two fits a 64-bit count of nanoseconds, as replaying at the take's clock needs).
 inline constexpr double kMaxTimeSeconds = 4294967296.0;
+// Every reader's frame rates are at most kMaxRateHz (a megahertz: optical capture runs at up to a
+// few kilohertz; a rate like 1e300 Hz would make the low-pass filter's coefficients meaningless).
+inline constexpr double kMaxRateHz = 1e6;
 
 // Where a take's frame rate comes from when the file gives it twice (TRC: the header's DataRate
 // and the Time column).

@@ -583,12 +583,20 @@ class Parser {
         if (!parse_header_number(value, values_line.number, key, number)) return false;
         if (!(number > 0.0))
           return fail(values_line.number, value.column, "DataRate must be positive");
+        if (number > kMaxRateHz)
+          return fail(values_line.number, value.column,
+                      "DataRate " + excerpt(value.text) +
+                          " Hz is above 1000000 Hz, the take readers' limit for a frame rate");
         take_.data_rate_hz = number;
         have_data_rate = true;
       } else if (iequals(key, "CameraRate")) {
         if (!parse_header_number(value, values_line.number, key, number)) return false;
         if (!(number > 0.0))
           return fail(values_line.number, value.column, "CameraRate must be positive");
+        if (number > kMaxRateHz)
+          return fail(values_line.number, value.column,
+                      "CameraRate " + excerpt(value.text) +
+                          " Hz is above 1000000 Hz, the take readers' limit for a frame rate");
         take_.camera_rate_hz = number;
         have_camera_rate = true;
       } else if (iequals(key, "NumFrames")) {
@@ -618,7 +626,8 @@ class Parser {
       warn(keys_line.number, "no DataRate; using CameraRate");
     }
     if (!have_camera_rate) take_.camera_rate_hz = take_.data_rate_hz;
-    if (take_.orig_data_rate_hz <= 0.0) take_.orig_data_rate_hz = take_.data_rate_hz;
+    if (!(take_.orig_data_rate_hz > 0.0 && take_.orig_data_rate_hz <= kMaxRateHz))
+      take_.orig_data_rate_hz = take_.data_rate_hz;
     if (!have_units) warn(keys_line.number, "no Units in the header; assuming mm");
     values_line_ = values_line.number;
     return true;

@@ -133,6 +133,10 @@ LegacyBone parse_bone_line(const std::vector<Field>& fields, const std::string& 
   }
   for (int f = 0; f < 2; ++f) {  // names are written to JSON and quoted in messages
     const Field& name = fields[size_t(f)];
+    if (name.text.empty())
+      fail_at(
+          where, name,
+          std::string(kFieldNames[f]) + " is empty: every bone line names a bone and its marker");
     const std::size_t bad = first_non_text_byte(name.text);
     if (bad == std::string::npos) continue;
     char byte[8];

@@ -83,17 +83,12 @@ if(ROMFACE_FUZZ_STANDALONE)
   add_subdirectory(${CMAKE_CURRENT_SOURCE_DIR}/../.. romface EXCLUDE_FROM_ALL)
 endif()
 
-# Known problems found by the fuzzers and reported (tests/data/fuzz-regressions/README.md) stop a
-# target at once; ON lets the targets pass over them so a long run explores past them.
-option(ROMFACE_FUZZ_SKIP_KNOWN "Fuzz targets pass over the known, reported problems" OFF)
-
 # romface_add_fuzzer(NAME LIBRARIES...): NAME from NAME.cpp, linked with libFuzzer's main.
 function(romface_add_fuzzer name)
   add_executable(${name} ${name}.cpp)
   target_compile_features(${name} PRIVATE cxx_std_17)
   target_link_libraries(${name} PRIVATE ${ARGN})
-  target_compile_definitions(${name} PRIVATE ROMFACE_FUZZ_SOURCE_DIR="${ROMFACE_FUZZ_SOURCE_DIR}"
-                             ROMFACE_FUZZ_SKIP_KNOWN=$<BOOL:${ROMFACE_FUZZ_SKIP_KNOWN}>)
+  target_compile_definitions(${name} PRIVATE ROMFACE_FUZZ_SOURCE_DIR="${ROMFACE_FUZZ_SOURCE_DIR}")
   target_compile_options(${name} PRIVATE -fsanitize=fuzzer,${ROMFACE_FUZZ_SANITIZERS})
   target_link_options(${name} PRIVATE -fsanitize=fuzzer,${ROMFACE_FUZZ_SANITIZERS})
   set_property(GLOBAL APPEND PROPERTY ROMFACE_FUZZERS ${name})

@@ -8,8 +8,6 @@
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
 #include "errors.h"
 #include "fuzz_support.h"
 #include "legacy_mapping.h"
@@ -19,26 +17,6 @@
 namespace pipeline = romface::pipeline;
 
 namespace {
-
-// Whether JSON can hold the text (valid UTF-8, as nlohmann checks it when writing).
-bool json_string(const std::string& text) {
-  try {
-    (void)nlohmann::json(text).dump();
-    return true;
-  } catch (const nlohmann::json::exception&) {
-    return false;
-  }
-}
-
-// ROMFACE_FUZZ_SKIP_KNOWN: passes over the known problem this target found (names that are not
-// UTF-8 pass the parser and make the writer throw; tests/data/fuzz-regressions/
-// legacy_mapping_invalid_utf8_bone.txt) so that a long run explores past it.
-bool known_problem(const std::vector<pipeline::LegacyBone>& bones) {
-  if (!ROMFACE_FUZZ_SKIP_KNOWN) return false;
-  for (const pipeline::LegacyBone& bone : bones)
-    if (!json_string(bone.bone) || !json_string(bone.marker)) return true;
-  return false;
-}
 
 }  // namespace
 
@@ -53,7 +31,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       return 0;
     }
     FUZZ_CHECK(!bones.empty());
-    if (known_problem(bones)) return 0;
     for (const pipeline::LegacyBone& bone : bones) {
       FUZZ_CHECK(bone.line >= 1);
       for (int a = 0; a < 3; ++a) FUZZ_CHECK(bone.min[a] <= bone.max[a]);

@@ -6,7 +6,8 @@
 //     message;
 //  2. when the runtime loads it: read as JSON and given limits from a range-of-motion clip as
 //     `romface mapping limits` does (derive_limits_from_clip; the clip moves every joint), whose
-//     result must load in the runtime again; and, for one input in eight, loaded for `bake`
+//     result must load in the runtime again; and, for one input in 32 (the model and profile are
+//     read from their files each time, as bake does), loaded for `bake`
 //     (load_bake_rig: the mapping JSON's drives) and a short take solved (solve_take).
 // A failure is a DataError with a message; any other exception is a crash. Seeds: the mappings
 // of tests/data and samples/data (make_seeds.sh).
@@ -160,7 +161,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       FUZZ_CHECK(!problem.message.empty());
     if (!runtime_loads(text, nullptr)) return 0;
     mapping_limits(f, text);
-    if ((size & 7) == 0) bake(f, data, size);
+    if ((size & 31) == 0) bake(f, data, size);
   } catch (...) {
     romface::fuzz::unexpected_exception("mapping tools");
   }

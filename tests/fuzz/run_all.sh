@@ -7,12 +7,14 @@
 # writes the seeds (make_seeds.sh), then runs the targets one after another (JOBS at a time;
 # default 1: the cores are shared), each under `nice -n 19` for SECONDS or until
 # $ROMFACE_FUZZ_RUNS executions, and prints a table: target, executions, exec/s, crashes, corpus
-# size. Corpora grow in <build>/corpus/<target> from one run to the next; a crashing input is
+# size, and the executions and crashes of every run of the binary as built now (the ledger
+# <build>/logs/<target>.ledger, keyed by the binary's SHA-256: rebuilt code starts from 0). Corpora grow in <build>/corpus/<target> from one run to the next; a crashing input is
 # written to <build>/crashes/<target>/ (crash-*, leak-*, timeout-*, oom-*) and the log is
 # <build>/logs/<target>.log. Reproduce with `<build>/<target> <build>/crashes/<target>/crash-...`.
 # Exits 1 when any target crashed. Environment: ROMFACE_FUZZ_TARGETS (a space-separated subset),
-# ROMFACE_FUZZ_RUNS, ROMFACE_FUZZ_NICE (default 19), ROMFACE_FUZZ_SKIP_KNOWN=ON (the targets pass
-# over the known problems of tests/data/fuzz-regressions/README.md), ROMFACE_SHARED_DATA (the shared data set for
+# ROMFACE_FUZZ_RUNS, ROMFACE_FUZZ_UNTIL=N (run each target only until its build's total reaches N
+# executions: `ROMFACE_FUZZ_UNTIL=10000000 sh tests/fuzz/run_all.sh 3600 2` resumes where the
+# last run stopped), ROMFACE_FUZZ_NICE (default 19), ROMFACE_SHARED_DATA (the shared data set for
 # the TRC and C3D seeds; default ../shared/data).
 set -eu
 seconds=${1:?usage: run_all.sh SECONDS [JOBS]}
@@ -43,7 +45,7 @@ if command -v ccache >/dev/null 2>&1; then
 fi
 # shellcheck disable=SC2086
 cmake -S "$root/tests/fuzz" -B "$build" -DROMFACE_BUILD_FUZZERS=ON -DCMAKE_C_COMPILER=clang-14 \
-  -DCMAKE_CXX_COMPILER=clang++-14 -DROMFACE_FUZZ_SKIP_KNOWN="${ROMFACE_FUZZ_SKIP_KNOWN:-OFF}" \
+  -DCMAKE_CXX_COMPILER=clang++-14 \
   $launcher >/dev/null
 cmake --build "$build" -j "$jobs" --target fuzz_all
 ROMFACE_FUZZ_BUILD=$build sh "$here/make_seeds.sh" "$build/seeds" "${ROMFACE_SHARED_DATA:-$root/../shared/data}"
@@ -69,12 +71,23 @@ run() {
   before=$(find "$build/crashes/$t" -type f | wc -l)
   runs=""
   [ -n "${ROMFACE_FUZZ_RUNS:-}" ] && runs="-runs=$ROMFACE_FUZZ_RUNS"
+  sha=$(sha256sum "$build/fuzz_$t" | cut -c1-16)
+  touch "$build/logs/$t.ledger"
+  if [ -n "${ROMFACE_FUZZ_UNTIL:-}" ]; then  # only the executions the ledger lacks
+    left=$(awk -v s="$sha" -v u="$ROMFACE_FUZZ_UNTIL" '$1 == s { n += $2 } END { printf "%d", u - n }' \
+      "$build/logs/$t.ledger")
+    runs="-runs=$left"
+  fi
   scratch=${TMPDIR:-/tmp}
   [ -d /dev/shm ] && [ -w /dev/shm ] && scratch=/dev/shm
+  if [ -n "${ROMFACE_FUZZ_UNTIL:-}" ] && [ "$left" -le 0 ]; then
+    : >"$build/logs/$t.log"  # reached: nothing to run
+  else
   # shellcheck disable=SC2046,SC2086
   (cd "$build" && TMPDIR=$scratch nice -n "$niceness" "./fuzz_$t" $(options_of "$t") $runs \
     -max_total_time="$seconds" -timeout=120 -print_final_stats=1 \
     -artifact_prefix="$build/crashes/$t/" "corpus/$t" "seeds/$t" >"logs/$t.log" 2>&1) || true
+  fi
   log=$build/logs/$t.log
   execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
   rate=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log" | tail -1)
@@ -84,8 +97,13 @@ run() {
   fi
   crashes=$(($(find "$build/crashes/$t" -type f | wc -l) - before))
   corpus=$(find "$build/corpus/$t" -type f | wc -l)
-  printf '%-16s %12s %8s %8s %8s\n' "fuzz_$t" "${execs:-0}" "${rate:-0}" "$crashes" "$corpus" \
-    >"$build/logs/$t.row"
+  # The ledger: one line per run of this target (binary's SHA-256, executions, crashes); the
+  # total counts the runs of the binary as built now (any change to the code restarts it).
+  [ -s "$log" ] && echo "$sha ${execs:-0} $crashes $(date -u +%Y-%m-%dT%H:%M:%SZ)" >>"$build/logs/$t.ledger"
+  total=$(awk -v s="$sha" '$1 == s { n += $2 } END { printf "%d", n }' "$build/logs/$t.ledger")
+  total_crashes=$(awk -v s="$sha" '$1 == s { n += $3 } END { printf "%d", n }' "$build/logs/$t.ledger")
+  printf '%-20s %12s %8s %8s %8s %14s %8s\n' "fuzz_$t" "${execs:-0}" "${rate:-0}" "$crashes" \
+    "$corpus" "$total" "$total_crashes" >"$build/logs/$t.row"
 }
 
 running=0
@@ -104,7 +122,8 @@ for t in $targets; do
 done
 wait
 
-printf '\n%-16s %12s %8s %8s %8s\n' target executions exec/s crashes corpus
+printf '\n%-20s %12s %8s %8s %8s %14s %8s\n' target executions exec/s crashes corpus \
+  "build's total" crashes
 status=0
 for t in $targets; do
   cat "$build/logs/$t.row"

@@ -341,3 +341,14 @@ TEST_CASE("a rate that puts a frame's time beyond 2^32 s is refused") {
   b.rate = 1.0f / 1073741824.0f;  // 2^-30 Hz: frame 3 at 2^31 s
   CHECK(parse(b.build()).times[2] == 2147483648.0);
 }
+
+TEST_CASE("a rate above 1 MHz is refused, 1 MHz is read") {
+  C3dBuilder b;
+  b.frames = 3;
+  b.rate = 2e6f;
+  CHECK(parse_failure(b.build()).to_string() ==
+        "built.c3d: the frame rate 2000000 Hz is above 1000000 Hz, the take readers' limit for a "
+        "frame rate");
+  b.rate = 1e6f;
+  CHECK(parse(b.build()).data_rate_hz == 1e6);
+}

@@ -831,7 +831,8 @@ TEST_CASE("range choice: minmax and percentile:P") {
   REQUIRE(romface::tools::range_choice_from_string("minmax", r, error));
   CHECK_FALSE(r.percentile);
   for (const char* bad : {"percentile", "percentile:", "percentile:50", "percentile:-1",
-                          "percentile:abc", "percentile:1x", "max", "percentile: 1"}) {
+                          "percentile:abc", "percentile:1x", "max", "percentile: 1",
+                          "percentile:0x10", "percentile:inf", "percentile:nan", "percentile:0x1p-2"}) {
     INFO(bad);
     CHECK_FALSE(romface::tools::range_choice_from_string(bad, r, error));
     CHECK(error.find("expected minmax or percentile:P") != std::string::npos);

@@ -270,14 +270,20 @@ TEST_CASE("stream: a take whose rate no stream is sent at is a data error unless
   CHECK(paced.out.find("sending 2 frames from 0 to 127.0.0.1:9 at 1000 Hz") != std::string::npos);
 }
 
-TEST_CASE("TRC: a CameraRate or DataRate that is not positive is refused with file:line:column") {
+TEST_CASE("TRC: a CameraRate or DataRate that is not positive or above 1 MHz is refused with file:line:column") {
   struct Case {
     std::string data_rate, camera_rate, message;
   };
   for (const Case& c : {Case{"60", "0", "3:4: CameraRate must be positive"},
                         Case{"60", "-60", "3:4: CameraRate must be positive"},
                         Case{"-60", "60", "3:1: DataRate must be positive"},
-                        Case{"0", "60", "3:1: DataRate must be positive"}}) {
+                        Case{"0", "60", "3:1: DataRate must be positive"},
+                        Case{"1e300", "60",
+                             "3:1: DataRate 1e300 Hz is above 1000000 Hz, the take readers' limit "
+                             "for a frame rate"},
+                        Case{"60", "1000001",
+                             "3:4: CameraRate 1000001 Hz is above 1000000 Hz, the take readers' "
+                             "limit for a frame rate"}}) {
     const std::string path = write_file("rate.trc", tiny_trc(c.data_rate, c.camera_rate));
     const ProcessResult r = run_process(cli() + " inspect " + q(path));
     INFO(c.data_rate << " " << c.camera_rate);
@@ -286,6 +292,8 @@ TEST_CASE("TRC: a CameraRate or DataRate that is not positive is refused with fi
   }
   const std::string good = write_file("good.trc", tiny_trc("2", "120"));
   CHECK(run_process(cli() + " inspect " + q(good)).exit_code == 0);
+  const std::string fastest = write_file("fastest.trc", tiny_trc("1000000", "1e6"));
+  CHECK(run_process(cli() + " inspect " + q(fastest)).exit_code == 0);
 }
 
 TEST_CASE("mapping import: unprintable bytes in a culprit are escaped, long culprits cut") {
@@ -323,6 +331,22 @@ TEST_CASE("mapping import: unprintable bytes in a culprit are escaped, long culp
     CHECK(err == "romface mapping import: " + path +
                      ":2:8: MarkerNames \"M\\xe2\\x80\\xaek\" holds the byte 0xE2: a name is UTF-8 "
                      "text without control characters\n");
+  }
+  SECTION("the fuzzers' finds: a name that is not UTF-8, an empty bone name") {
+    const std::string dir = std::string(ROMFACE_TEST_DATA_DIR) + "/fuzz-regressions/";
+    ProcessResult r = run_process(cli() + " mapping import " +
+                                  q(dir + "legacy_mapping_invalid_utf8_bone.txt") + " -o " + q(out));
+    CHECK(r.exit_code == 1);
+    CHECK(r.err == "romface mapping import: " + dir +
+                       "legacy_mapping_invalid_utf8_bone.txt:1:5: BoneNames \"Bone\\xff\" holds the byte "
+                       "0xFF: a name is UTF-8 text without control characters\n");
+    r = run_process(cli() + " mapping import " + q(dir + "legacy_mapping_empty_bone.txt") +
+                    " -o " + q(out));
+    CHECK(r.exit_code == 1);
+    CHECK(r.err == "romface mapping import: " + dir +
+                       "legacy_mapping_empty_bone.txt:1:1: BoneNames is empty: every bone line "
+                       "names a bone and its marker\n");
+    CHECK_FALSE(std::filesystem::exists(out));
   }
   SECTION("a long culprit is cut after 64 characters") {
     const std::string flag(300, 'y');
