@@ -291,3 +291,18 @@ target_link_libraries(viewer_host_tests PRIVATE romface_test_main romface_viewer
 target_include_directories(viewer_host_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 romface_target_warnings(viewer_host_tests)
 catch_discover_tests(viewer_host_tests TEST_PREFIX "viewer_host: ")
+
+# Under the sanitizers (ROMFACE_SANITIZE with address): the viewer's renders leave LeakSanitizer
+# reports of ~112 bytes allocated inside Mesa's GL driver, which glfwTerminate has unloaded by
+# the time LSan reports, so the frames cannot be named or suppressed by library. In the tests
+# that render under Xvfb (RESOURCE_LOCK xvfb) the leak check alone is off; AddressSanitizer's
+# memory checks and UBSan stay on, and every other test keeps the leak check.
+if(ROMFACE_SANITIZE MATCHES "(^|,)address(,|$)")
+  get_property(viewer_tests DIRECTORY PROPERTY TESTS)
+  foreach(t IN LISTS viewer_tests)
+    get_test_property("${t}" RESOURCE_LOCK lock)
+    if(lock STREQUAL "xvfb")
+      set_property(TEST "${t}" APPEND PROPERTY ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+    endif()
+  endforeach()
+endif()
