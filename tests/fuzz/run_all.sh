@@ -8,8 +8,10 @@
 # default 1: the cores are shared), each under `nice -n 19` for SECONDS or until
 # $ROMFACE_FUZZ_RUNS executions, and prints a table: target, executions, exec/s, crashes, corpus
 # size, and the executions and crashes of every run of the binary as built now (the ledger
-# <build>/logs/<target>.ledger, keyed by the binary's SHA-256: rebuilt code starts from 0). Corpora grow in <build>/corpus/<target> from one run to the next; a crashing input is
-# written to <build>/crashes/<target>/ (crash-*, leak-*, timeout-*, oom-*) and the log is
+# <build>/logs/<target>.ledger, keyed by the binary's SHA-256: rebuilt code starts from 0).
+# Corpora grow in <build>/corpus/<target> from one run to the next; a crashing input is
+# written to <build>/crashes/<target>/ (crash-*, leak-*, timeout-*, oom-*; slow-unit-* files,
+# inputs that took over 30 s, are kept there but not counted) and the log is
 # <build>/logs/<target>.log. Reproduce with `<build>/<target> <build>/crashes/<target>/crash-...`.
 # Exits 1 when any target crashed. Environment: ROMFACE_FUZZ_TARGETS (a space-separated subset),
 # ROMFACE_FUZZ_RUNS, ROMFACE_FUZZ_UNTIL=N (run each target only until its build's total reaches N
@@ -64,11 +66,18 @@ options_of() {
   esac
 }
 
+# Findings in <build>/crashes/TARGET: crashes, leaks, timeouts and out-of-memory inputs (not the
+# slow-unit-* inputs libFuzzer also writes there, which only took over -report_slow_units).
+count_crashes() {
+  find "$build/crashes/$1" -type f \( -name 'crash-*' -o -name 'leak-*' -o -name 'timeout-*' \
+    -o -name 'oom-*' \) | wc -l
+}
+
 # run TARGET: one fuzzing session; its numbers go to <build>/logs/TARGET.row.
 run() {
   t=$1
   mkdir -p "$build/corpus/$t" "$build/crashes/$t" "$build/logs" "$build/seeds/$t"
-  before=$(find "$build/crashes/$t" -type f | wc -l)
+  before=$(count_crashes "$t")
   runs=""
   [ -n "${ROMFACE_FUZZ_RUNS:-}" ] && runs="-runs=$ROMFACE_FUZZ_RUNS"
   sha=$(sha256sum "$build/fuzz_$t" | cut -c1-16)
@@ -85,7 +94,7 @@ run() {
   else
   # shellcheck disable=SC2046,SC2086
   (cd "$build" && TMPDIR=$scratch nice -n "$niceness" "./fuzz_$t" $(options_of "$t") $runs \
-    -max_total_time="$seconds" -timeout=120 -print_final_stats=1 \
+    -max_total_time="$seconds" -timeout=120 -report_slow_units=30 -print_final_stats=1 \
     -artifact_prefix="$build/crashes/$t/" "corpus/$t" "seeds/$t" >"logs/$t.log" 2>&1) || true
   fi
   log=$build/logs/$t.log
@@ -95,7 +104,7 @@ run() {
     execs=$(grep -o '^#[0-9]*' "$log" | tail -1 | tr -d '#')
     rate=$(grep -o 'exec/s: [0-9]*' "$log" | tail -1 | cut -d' ' -f2)
   fi
-  crashes=$(($(find "$build/crashes/$t" -type f | wc -l) - before))
+  crashes=$(($(count_crashes "$t") - before))
   corpus=$(find "$build/corpus/$t" -type f | wc -l)
   # The ledger: one line per run of this target (binary's SHA-256, executions, crashes); the
   # total counts the runs of the binary as built now (any change to the code restarts it).
