@@ -14,6 +14,7 @@
 #include <cstring>
 #include <vector>
 
+#include "fuzz_datagrams.h"
 #include "natnet_client.h"
 #include "natnet_packet.h"
 
@@ -83,23 +84,17 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, std::size_t size) {
   natnet::encode_model_definitions(models, layout, packet);
   client.process_datagram(packet.data(), packet.size(), kServer, now);
 
-  std::size_t at = 1, datagrams = 0;
-  while (at + 2 <= size) {
-    uint16_t length = 0;
-    std::memcpy(&length, data + at, 2);
-    at += 2;
-    const std::size_t n = length <= size - at ? length : size - at;
-    std::vector<uint8_t> datagram(data + at, data + at + n);
-    client.process_datagram(datagram.data(), datagram.size(), kServer, now);
-    ++datagrams;
-    at += n;
-  }
+  const std::size_t datagrams = romface::fuzz::for_each_datagram(
+      data, size, 1, [&](std::vector<uint8_t>& datagram, uint16_t) {
+        client.process_datagram(datagram.data(), datagram.size(), kServer, now);
+      });
   const romface::tools::NatNetCounters& c = client.counters();
   const uint64_t sorted = c.frames + c.duplicates + c.reordered + c.before_models + c.model_mismatch +
                           c.control + c.truncated + c.malformed + c.unknown + c.foreign;
   if (sorted != c.received) std::abort();  // every datagram lands in exactly one counter
+  // Two datagrams (the server info and the models) before the input's.
+  if (c.received != datagrams + 2) std::abort();
   for (float v : client.latest().markers)
     if (std::isinf(v)) std::abort();  // finite or NaN (missing), never infinite
-  (void)datagrams;
   return 0;
 }

@@ -17,6 +17,7 @@
 #include <string_view>
 #include <vector>
 
+#include "fuzz_datagrams.h"
 #include "stream_packet.h"
 #include "stream_receiver.h"
 
@@ -90,20 +91,16 @@ void receive_sequence(const uint8_t* data, std::size_t size) {
   romface::tools::StreamReceiver receiver;
   if (data[0] & 1) receiver.set_marker_order({"A", "B", "C", "D"});
   const auto start = romface::tools::StreamReceiver::Clock::now();
-  std::size_t at = 1, datagrams = 0;
-  while (at + 2 <= size) {
-    uint16_t length = 0;
-    std::memcpy(&length, data + at, 2);
-    at += 2;
-    const std::size_t n = length <= size - at ? length : size - at;
-    std::vector<uint8_t> datagram(data + at, data + at + n);
-    if (n >= stream::kHeaderSize + stream::kCrcSize && (length & 0x8000u))
-      stream::reseal(datagram.data(), datagram.size());  // past the CRC, to the body checks
-    receiver.process_datagram(datagram.data(), datagram.size(),
-                              start + std::chrono::milliseconds(datagrams));
-    ++datagrams;
-    at += n;
-  }
+  std::size_t datagrams = 0;
+  const std::size_t count = romface::fuzz::for_each_datagram(
+      data, size, 1, [&](std::vector<uint8_t>& datagram, uint16_t length) {
+        if (datagram.size() >= stream::kHeaderSize + stream::kCrcSize && (length & 0x8000u))
+          stream::reseal(datagram.data(), datagram.size());  // past the CRC, to the body checks
+        receiver.process_datagram(datagram.data(), datagram.size(),
+                                  start + std::chrono::milliseconds(datagrams));
+        ++datagrams;
+      });
+  check(count == datagrams);
   const romface::tools::StreamCounters& c = receiver.counters();
   check(c.received == datagrams);
   check(c.names + c.accepted + c.duplicates + c.reordered + c.malformed + c.truncated + c.bad_crc +

@@ -45,12 +45,18 @@ launcher=""
 if command -v ccache >/dev/null 2>&1; then
   launcher="-DCMAKE_C_COMPILER_LAUNCHER=ccache -DCMAKE_CXX_COMPILER_LAUNCHER=ccache"
 fi
+# Two runs at once (say, one per core, each with its own ROMFACE_FUZZ_TARGETS) share the build:
+# one of them configures, builds and writes the seeds at a time.
+mkdir -p "$build"
+(
+flock 9
 # shellcheck disable=SC2086
 cmake -S "$root/tests/fuzz" -B "$build" -DROMFACE_BUILD_FUZZERS=ON -DCMAKE_C_COMPILER=clang-14 \
   -DCMAKE_CXX_COMPILER=clang++-14 \
   $launcher >/dev/null
 cmake --build "$build" -j "$jobs" --target fuzz_all
 ROMFACE_FUZZ_BUILD=$build sh "$here/make_seeds.sh" "$build/seeds" "${ROMFACE_SHARED_DATA:-$root/../shared/data}"
+) 9>"$build/.run_all.lock"
 
 # Per target: dictionary and the largest input.
 options_of() {

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "romface/romface.h"
+#include "sample_data.h"
 #include "test_check.h"
 #include "test_rigs.h"
 
@@ -78,9 +79,8 @@ TEST_CASE("check: every mapping of tests/data/mapping-cases, loader and checker 
   REQUIRE(files.size() >= 9);
   Profile profile;
   romface_error err{};
-  REQUIRE(romface_profile_load_file((std::string(ROMFACE_SAMPLE_DATA_DIR) +
-                                     "/animface.profile.json").c_str(),
-                                    nullptr, &profile.p, &err) == ROMFACE_OK);
+  REQUIRE(romface_profile_load_file(romface_test::kSampleProfile.c_str(), nullptr, &profile.p,
+                                    &err) == ROMFACE_OK);
   for (const std::string& file : files) {
     INFO(file);
     const std::string text = read_text(file);

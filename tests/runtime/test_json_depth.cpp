@@ -13,7 +13,10 @@
 #include <vector>
 
 #include "romface/romface.h"
+#include "sample_data.h"
 #include "test_check.h"
+
+using romface_test::kJsonTooDeep;
 
 namespace {
 
@@ -21,7 +24,6 @@ const std::string kMapping =
     std::string(ROMFACE_TEST_DATA_DIR) + "/fixtures/thesis_appendix_b.mapping.json";
 const std::string kProfile =
     std::string(ROMFACE_TEST_DATA_DIR) + "/fixtures/facerobot.profile.json";
-const char* const kTooDeep = "arrays and objects nested deeper than 1000 levels";
 
 std::string read_text(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -87,7 +89,7 @@ void expect_too_deep(Kind kind, const std::string& text, int line, int column) {
   CHECK(r.error.column == column);
   CHECK(std::string(r.error.path).empty());
   CHECK(std::string(r.error.message) == std::string(name_of(kind)) + ":" + std::to_string(line) +
-                                            ":" + std::to_string(column) + ": " + kTooDeep);
+                                            ":" + std::to_string(column) + ": " + kJsonTooDeep);
 }
 
 }  // namespace
@@ -146,7 +148,7 @@ TEST_CASE("json depth: a syntax error before the deep part is the one reported",
   CHECK(r.code == ROMFACE_ERROR_JSON_SYNTAX);
   CHECK(r.error.line == 1);
   CHECK(r.error.column == 11);
-  CHECK(std::string(r.error.message).find(kTooDeep) == std::string::npos);
+  CHECK(std::string(r.error.message).find(kJsonTooDeep) == std::string::npos);
 }
 
 TEST_CASE("json depth: duplicate keys and overflowing numbers deep inside keep their exact paths",

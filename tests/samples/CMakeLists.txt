@@ -5,6 +5,7 @@ endif()
 
 add_executable(viewer_model_tests viewer_model_tests.cpp)
 target_link_libraries(viewer_model_tests PRIVATE romface_test_main romface_viewer_model)
+target_include_directories(viewer_model_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 romface_target_warnings(viewer_model_tests)
 catch_discover_tests(viewer_model_tests TEST_PREFIX "viewer_model: ")
 

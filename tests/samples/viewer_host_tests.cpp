@@ -19,6 +19,7 @@
 #include "marker_overlay.h"
 #include "playback.h"
 #include "runtime_skeleton.h"
+#include "sample_data.h"
 #include "stream_packet.h"
 #include "stream_receiver.h"
 #include "take_source.h"
@@ -27,13 +28,13 @@
 #include "viewer_options.h"
 
 using namespace romface_viewer;
+using romface_test::kSampleData;
+using romface_test::kSampleJawTrc;
+using romface_test::kSampleMapping;
+using romface_test::kSampleModel;
 
 namespace {
 
-const std::string kData = ROMFACE_SAMPLE_DATA_DIR;
-const std::string kHead = kData + "/makehuman/makehuman_head_default_rig.glb";
-const std::string kMapping = kData + "/animface-makehuman.mapping.json";
-const std::string kJawTake = kData + "/animface/AnimFace_JawMoCap.trc";
 
 // count frames at rate_hz, one marker.
 class EvenSource final : public FrameSource {
@@ -57,7 +58,7 @@ class EvenSource final : public FrameSource {
 std::string write_jaw_profile() {
   romface::tools::Take take;
   romface::tools::TakeError error;
-  REQUIRE(romface::tools::load_trc(kJawTake, take, error));
+  REQUIRE(romface::tools::load_trc(kSampleJawTrc, take, error));
   std::string json = "{\"format\": \"romface.profile\", \"version\": 1, \"units\": \"mm\", \"markers\": [";
   for (size_t marker = 0; marker < take.marker_count(); ++marker) {
     double rest[3], low[3], high[3];
@@ -141,16 +142,16 @@ TEST_CASE("the timeline plays, stops or loops at the end, steps and clamps") {
 TEST_CASE("playback of the jaw take: the jaw opens, and a scrub back replays to the same pose") {
   romface_gltf::GltfModel model;
   std::string error;
-  REQUIRE(romface_gltf::load_gltf_model(kHead, model, error));
+  REQUIRE(romface_gltf::load_gltf_model(kSampleModel, model, error));
   const romface_gltf::RuntimeSkeleton skeleton(model);
   const std::string profile = write_jaw_profile();
   FaceDriver scrubbed, fresh;
-  REQUIRE(scrubbed.create(profile, kMapping, skeleton.desc(), ROMFACE_METHOD_ROM,
+  REQUIRE(scrubbed.create(profile, kSampleMapping, skeleton.desc(), ROMFACE_METHOD_ROM,
                           ROMFACE_METHOD_DIRECT, error));
-  REQUIRE(fresh.create(profile, kMapping, skeleton.desc(), ROMFACE_METHOD_ROM,
+  REQUIRE(fresh.create(profile, kSampleMapping, skeleton.desc(), ROMFACE_METHOD_ROM,
                        ROMFACE_METHOD_DIRECT, error));
   std::string warning;
-  const auto source = open_take_source(kJawTake, scrubbed.rig(),
+  const auto source = open_take_source(kSampleJawTrc, scrubbed.rig(),
                                        romface_profile_metres_per_unit(scrubbed.profile()),
                                        warning, error);
   REQUIRE(source);
@@ -189,14 +190,14 @@ TEST_CASE("playback of the jaw take: the jaw opens, and a scrub back replays to 
 TEST_CASE("a take that lacks profile markers warns, one without any fails naming the file") {
   romface_gltf::GltfModel model;
   std::string error;
-  REQUIRE(romface_gltf::load_gltf_model(kHead, model, error));
+  REQUIRE(romface_gltf::load_gltf_model(kSampleModel, model, error));
   const romface_gltf::RuntimeSkeleton skeleton(model);
   FaceDriver driver;
-  REQUIRE(driver.create(write_jaw_profile(), kMapping, skeleton.desc(), ROMFACE_METHOD_DEFAULT,
+  REQUIRE(driver.create(write_jaw_profile(), kSampleMapping, skeleton.desc(), ROMFACE_METHOD_DEFAULT,
                         ROMFACE_METHOD_ROM, error));
   romface::tools::Take take;
   romface::tools::TakeError trc_error;
-  REQUIRE(romface::tools::load_trc(kJawTake, take, trc_error));
+  REQUIRE(romface::tools::load_trc(kSampleJawTrc, take, trc_error));
   take.marker_names[0] = "Renamed_ForeHead_M";
   const std::string partial = romface_test::TempDir("viewer_host").file("viewer_partial.trc");
   REQUIRE(romface::tools::save_trc(partial, take, trc_error));
@@ -248,10 +249,10 @@ TEST_CASE("the overlay fits the rest markers beside the head") {
 TEST_CASE("a live source on loopback: status before and after frames, waiting, polling") {
   romface_gltf::GltfModel model;
   std::string error;
-  REQUIRE(romface_gltf::load_gltf_model(kHead, model, error));
+  REQUIRE(romface_gltf::load_gltf_model(kSampleModel, model, error));
   const romface_gltf::RuntimeSkeleton skeleton(model);
   FaceDriver driver;
-  REQUIRE(driver.create(write_jaw_profile(), kMapping, skeleton.desc(), ROMFACE_METHOD_ROM,
+  REQUIRE(driver.create(write_jaw_profile(), kSampleMapping, skeleton.desc(), ROMFACE_METHOD_ROM,
                         ROMFACE_METHOD_DIRECT, error));
   const romface_rig* rig = driver.rig();
   const size_t rig_markers = romface_rig_marker_count(rig);

@@ -14,14 +14,14 @@
 #include "animation_sampler.h"
 #include "gltf_model.h"
 #include "runtime_skeleton.h"
+#include "sample_data.h"
 #include "skeleton_pose.h"
 
 using namespace romface_gltf;
+using romface_test::kSampleModel;
 
 namespace {
 
-const std::string kHeadPath =
-    std::string(ROMFACE_SAMPLE_DATA_DIR) + "/makehuman/makehuman_head_default_rig.glb";
 
 float max_abs_difference(const glm::mat4& a, const glm::mat4& b) {
   float largest = 0.0f;
@@ -127,7 +127,7 @@ std::string write_synthetic_gltf(const std::string& name, int joint_of_vertex_2 
 TEST_CASE("the bundled MakeHuman head loads with its skin") {
   GltfModel model;
   std::string error;
-  REQUIRE(load_gltf_model(kHeadPath, model, error));
+  REQUIRE(load_gltf_model(kSampleModel, model, error));
   CHECK(error.empty());
   CHECK(model.mesh.positions.size() == 4038);
   CHECK(model.mesh.normals.size() == 4038);
@@ -161,7 +161,7 @@ TEST_CASE("the bundled MakeHuman head loads with its skin") {
 TEST_CASE("the head's rest pose gives identity skinning matrices") {
   GltfModel model;
   std::string error;
-  REQUIRE(load_gltf_model(kHeadPath, model, error));
+  REQUIRE(load_gltf_model(kSampleModel, model, error));
   SkeletonPoser poser;
   REQUIRE(poser.create(model, error));
   const std::vector<LocalTransform> rest = model.rest_pose();
@@ -175,7 +175,7 @@ TEST_CASE("the head's rest pose gives identity skinning matrices") {
 TEST_CASE("opening the jaw moves the chin and not the forehead") {
   GltfModel model;
   std::string error;
-  REQUIRE(load_gltf_model(kHeadPath, model, error));
+  REQUIRE(load_gltf_model(kSampleModel, model, error));
   SkeletonPoser poser;
   REQUIRE(poser.create(model, error));
   std::vector<LocalTransform> pose = model.rest_pose();
@@ -324,7 +324,7 @@ TEST_CASE("animations sample into joint local transforms") {
 TEST_CASE("the head's joints become a runtime skeleton description") {
   GltfModel model;
   std::string error;
-  REQUIRE(load_gltf_model(kHeadPath, model, error));
+  REQUIRE(load_gltf_model(kSampleModel, model, error));
   const RuntimeSkeleton skeleton(model);
   const romface_skeleton_desc& desc = skeleton.desc();
   REQUIRE(desc.bone_count == 63);

@@ -14,6 +14,7 @@
 
 #include "c3d.h"
 #include "run_process.h"
+#include "sample_data.h"
 #include "synthetic_face.h"
 #include "take_io.h"
 #include "temp_dir.h"
@@ -25,11 +26,11 @@ using romface::tools::C3dWriteOptions;
 using romface::tools::LengthUnit;
 using romface::tools::Take;
 using romface::tools::TakeError;
+using romface_test::kSampleJawTrc;
 
 namespace {
 
 const romface_test::TempDir kTemp("c3d_roundtrip");
-const std::string kJawTake = std::string(ROMFACE_SAMPLE_DATA_DIR) + "/animface/AnimFace_JawMoCap.trc";
 const double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 std::string c3d_bytes(const Take& take, const C3dWriteOptions& options = {}) {
@@ -123,7 +124,7 @@ TEST_CASE("C3D round trip: write, read, write again gives the same bytes, the sa
 }
 
 TEST_CASE("C3D round trip: the AnimFace TRC to C3D and back keeps its 4 decimals") {
-  const Take trc = load_trc_file(kJawTake);
+  const Take trc = load_trc_file(kSampleJawTrc);
   const Take c3d = read_c3d(c3d_bytes(trc));
   check_float_positions(trc, c3d);
   CHECK(c3d.frame_numbers == trc.frame_numbers);

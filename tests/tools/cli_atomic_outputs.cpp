@@ -23,20 +23,23 @@
 #include <thread>
 #include <vector>
 
+#include "folder_names.h"
 #include "run_process.h"
+#include "sample_data.h"
 #include "temp_dir.h"
 
 namespace fs = std::filesystem;
 using romface_test::BackgroundProcess;
 using romface_test::ProcessResult;
+using romface_test::dead_pid;
+using romface_test::kSampleData;
+using romface_test::kSampleProfile;
+using romface_test::kSampleJawTrc;
 
 namespace {
 
 const romface_test::TempDir kTemp("cli_atomic_outputs");  // per process: cases run in parallel
-const std::string kData = std::string(ROMFACE_SAMPLE_DATA_DIR);
-const std::string kJaw = kData + "/animface/AnimFace_JawMoCap.trc";
-const std::string kBrows = kData + "/animface/AnimFace_EyebrowsMoCap.trc";
-const std::string kProfile = kData + "/animface.profile.json";
+const std::string kBrows = kSampleData + "/animface/AnimFace_EyebrowsMoCap.trc";
 const std::string kCleaning =
     " --max-gap 10 --order 4 --stable NoseTop,NoseHead,Leye_Inside,Reye_Inside";
 
@@ -58,22 +61,7 @@ void write_text(const std::string& path, const std::string& text) {
 
 // The names in `dir` that are temporaries or journals of an atomic write.
 std::vector<std::string> leftovers(const std::string& dir) {
-  std::vector<std::string> names;
-  for (const auto& entry : fs::directory_iterator(dir)) {
-    const std::string name = entry.path().filename().string();
-    if (name.find(".tmp.") != std::string::npos || name.rfind(".romface-commit", 0) == 0)
-      names.push_back(name);
-  }
-  return names;
-}
-
-// A process id that no longer runs: a child that exited and was reaped.
-long dead_pid() {
-  const pid_t pid = fork();
-  if (pid == 0) _exit(0);
-  int status = 0;
-  waitpid(pid, &status, 0);
-  return static_cast<long>(pid);
+  return romface_test::names_in(dir, romface_test::is_write_leftover);
 }
 
 std::vector<std::string> contents(const std::vector<std::string>& paths) {
@@ -164,14 +152,14 @@ KillCounts kill_at_random(const Scenario& s) {
 
 TEST_CASE("atomic outputs: romface clean -o --take-out killed at random is all old or all new") {
   const std::string dir = folder("kill_clean");
-  const std::string clean = cli() + " clean " + q(kJaw) + " -o " + q(dir + "/out.trc") +
+  const std::string clean = cli() + " clean " + q(kSampleJawTrc) + " -o " + q(dir + "/out.trc") +
                             " --take-out " + q(dir + "/out.take") + kCleaning;
   Scenario s;
   s.old_run = clean + " --cutoff 8 --threads 1";
   s.new_run = clean + " --cutoff 12 --threads 1";
   s.outputs = {dir + "/out.trc", dir + "/out.take"};
   s.folders = {dir};
-  s.recover = {cli() + " report " + q(kProfile) + " -o " + q(dir + "/report.svg")};
+  s.recover = {cli() + " report " + q(kSampleProfile) + " -o " + q(dir + "/report.svg")};
   const KillCounts counts = kill_at_random(s);
   CHECK(counts.killed > 0);
 }
@@ -179,7 +167,7 @@ TEST_CASE("atomic outputs: romface clean -o --take-out killed at random is all o
 TEST_CASE("atomic outputs: romface profile --clean-out killed at random is all old or all new") {
   const std::string dir = folder("kill_profile");
   const std::string cleaned = folder("kill_profile_cleaned");
-  const std::string profile = cli() + " profile " + q(kBrows) + " " + q(kJaw) + " -o " +
+  const std::string profile = cli() + " profile " + q(kBrows) + " " + q(kSampleJawTrc) + " -o " +
                               q(dir + "/actor.profile.json") + " --clean-out " + q(cleaned) +
                               kCleaning + " -q";
   Scenario s;
@@ -188,8 +176,8 @@ TEST_CASE("atomic outputs: romface profile --clean-out killed at random is all o
   s.outputs = {dir + "/actor.profile.json", cleaned + "/AnimFace_EyebrowsMoCap.clean.trc",
                cleaned + "/AnimFace_JawMoCap.clean.trc"};
   s.folders = {dir, cleaned};
-  s.recover = {cli() + " report " + q(kProfile) + " -o " + q(dir + "/report.svg"),
-               cli() + " report " + q(kProfile) + " -o " + q(cleaned + "/report.svg")};
+  s.recover = {cli() + " report " + q(kSampleProfile) + " -o " + q(dir + "/report.svg"),
+               cli() + " report " + q(kSampleProfile) + " -o " + q(cleaned + "/report.svg")};
   const KillCounts counts = kill_at_random(s);
   CHECK(counts.killed > 0);
 }
@@ -212,7 +200,7 @@ TEST_CASE("atomic outputs: a full disk (ulimit -f) fails cleanly, keeps the old 
   REQUIRE((block == 512 || block == 1024));
   SECTION("clean: the first output does not fit") {
     const std::string dir = folder("full_clean");
-    const std::string clean = cli() + " clean " + q(kJaw) + " -o " + q(dir + "/out.trc") +
+    const std::string clean = cli() + " clean " + q(kSampleJawTrc) + " -o " + q(dir + "/out.trc") +
                               " --take-out " + q(dir + "/out.take") + kCleaning;
     run_ok(clean + " --cutoff 8");
     const std::vector<std::string> outputs = {dir + "/out.trc", dir + "/out.take"};
@@ -229,7 +217,7 @@ TEST_CASE("atomic outputs: a full disk (ulimit -f) fails cleanly, keeps the old 
   }
   SECTION("profile: the first cleaned take fits, the second does not") {
     const std::string dir = folder("full_profile");
-    const std::string profile = cli() + " profile " + q(kBrows) + " " + q(kJaw) + " -o " +
+    const std::string profile = cli() + " profile " + q(kBrows) + " " + q(kSampleJawTrc) + " -o " +
                                 q(dir + "/actor.profile.json") + " --clean-out " + q(dir) +
                                 kCleaning + " -q";
     run_ok(profile + " --cutoff 8");
@@ -279,7 +267,7 @@ std::string temp_of(const std::string& path, long pid, int n) {
 
 // `romface report` writing dir/report.svg: a command writing in the folder.
 ProcessResult report_in(const std::string& dir) {
-  return romface_test::run_process(cli() + " report " + q(kProfile) + " -o " +
+  return romface_test::run_process(cli() + " report " + q(kSampleProfile) + " -o " +
                                    q(dir + "/report.svg"));
 }
 

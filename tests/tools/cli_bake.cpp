@@ -23,18 +23,18 @@
 #include "gltf_model.h"
 #include "romface/romface.h"
 #include "run_process.h"
+#include "sample_data.h"
 #include "trc.h"
 
 using nlohmann::json;
 using romface::tools::Take;
+using romface_test::kSampleJawTrc;
+using romface_test::kSampleModel;
 
 namespace {
 
 // One folder per process: CTest runs the test cases of this file in parallel processes.
 const std::string kTmp = std::string(ROMFACE_TEST_TMP_DIR) + "/cli_bake." + std::to_string(getpid());
-const std::string kJawTake = std::string(ROMFACE_SAMPLE_DATA_DIR) + "/animface/AnimFace_JawMoCap.trc";
-const std::string kModel =
-    std::string(ROMFACE_SAMPLE_DATA_DIR) + "/makehuman/makehuman_head_default_rig.glb";
 const std::vector<std::string> kStable = {"ForeHead_M", "ForeHead_L", "ForeHead_R", "NoseTop"};
 
 using romface_test::shell_quote;
@@ -134,7 +134,7 @@ struct Fixture {
   json profile_json;
   Fixture() {
     std::system(("mkdir -p " + shell_quote(kTmp)).c_str());
-    raw = load_take(kJawTake);
+    raw = load_take(kSampleJawTrc);
     profile_json = make_profile(raw);
     write_text(profile, profile_json.dump(1));
     write_text(mapping, make_mapping().dump(1));
@@ -150,7 +150,7 @@ std::string bake_command(const std::string& take, const std::string& out,
                          const std::string& extra = "") {
   const Fixture& f = fixture();
   return std::string(ROMFACE_CLI) + " bake " + shell_quote(take) + " --profile " + shell_quote(f.profile) +
-         " --mapping " + shell_quote(f.mapping) + " --model " + shell_quote(kModel) + " -o " + shell_quote(out) +
+         " --mapping " + shell_quote(f.mapping) + " --model " + shell_quote(kSampleModel) + " -o " + shell_quote(out) +
          " " + extra;
 }
 
@@ -163,7 +163,7 @@ struct Baked {
   Baked() {
     std::remove(glb.c_str());
     std::remove(take_out.c_str());
-    result = romface_test::run_process(bake_command(kJawTake, glb, "--take-out " + shell_quote(take_out)));
+    result = romface_test::run_process(bake_command(kSampleJawTrc, glb, "--take-out " + shell_quote(take_out)));
     std::string error;
     if (result.exit_code == 0) romface_gltf::load_gltf_model(glb, model, error);
   }
@@ -325,7 +325,7 @@ TEST_CASE("bake: usage and data errors", "[bake]") {
     CHECK(r.out.find("--take-out") != std::string::npos);
   }
   SECTION("an unknown --method is a usage error") {
-    const auto r = romface_test::run_process(bake_command(kJawTake, out, "--method romm"));
+    const auto r = romface_test::run_process(bake_command(kSampleJawTrc, out, "--method romm"));
     CHECK(r.exit_code == 2);
     CHECK(r.err.find("romm") != std::string::npos);
   }
@@ -339,7 +339,7 @@ TEST_CASE("bake: usage and data errors", "[bake]") {
     const std::string model = kTmp + "/no_skin.gltf";
     write_text(model, R"({"asset": {"version": "2.0"}, "scenes": [{"nodes": [0]}],
                          "nodes": [{"name": "jaw"}]})");
-    const auto r = romface_test::run_process(std::string(ROMFACE_CLI) + " bake " + shell_quote(kJawTake) +
+    const auto r = romface_test::run_process(std::string(ROMFACE_CLI) + " bake " + shell_quote(kSampleJawTrc) +
                                              " --profile " + shell_quote(f.profile) + " --mapping " +
                                              shell_quote(f.mapping) + " --model " + shell_quote(model) +
                                              " -o " + shell_quote(out));
@@ -350,16 +350,16 @@ TEST_CASE("bake: usage and data errors", "[bake]") {
   SECTION("a mapping bone that is not in the model: the runtime's did-you-mean") {
     const std::string mapping = kTmp + "/typo.mapping.json";
     write_text(mapping, make_mapping("jaww").dump());
-    const auto r = romface_test::run_process(std::string(ROMFACE_CLI) + " bake " + shell_quote(kJawTake) +
+    const auto r = romface_test::run_process(std::string(ROMFACE_CLI) + " bake " + shell_quote(kSampleJawTrc) +
                                              " --profile " + shell_quote(f.profile) + " --mapping " +
-                                             shell_quote(mapping) + " --model " + shell_quote(kModel) +
+                                             shell_quote(mapping) + " --model " + shell_quote(kSampleModel) +
                                              " -o " + shell_quote(out));
     CHECK(r.exit_code == 1);
     CHECK(r.err.find("jaww") != std::string::npos);
     CHECK(r.err.find("did you mean \"jaw\"") != std::string::npos);
   }
   SECTION("the output may not overwrite an input") {
-    const auto r = romface_test::run_process(bake_command(kJawTake, f.profile));
+    const auto r = romface_test::run_process(bake_command(kSampleJawTrc, f.profile));
     CHECK(r.exit_code == 2);
   }
   SECTION("a bad cleaning block names the profile and the JSON path once") {
@@ -367,9 +367,9 @@ TEST_CASE("bake: usage and data errors", "[bake]") {
     profile["cleaning"]["filter"] = {{"cutoff_hz", 10}, {"order", 13}};
     const std::string bad = kTmp + "/bad_cleaning.profile.json";
     write_text(bad, profile.dump());
-    const auto r = romface_test::run_process(std::string(ROMFACE_CLI) + " bake " + shell_quote(kJawTake) +
+    const auto r = romface_test::run_process(std::string(ROMFACE_CLI) + " bake " + shell_quote(kSampleJawTrc) +
                                              " --profile " + shell_quote(bad) + " --mapping " +
-                                             shell_quote(f.mapping) + " --model " + shell_quote(kModel) +
+                                             shell_quote(f.mapping) + " --model " + shell_quote(kSampleModel) +
                                              " -o " + shell_quote(out));
     INFO(r.err);
     CHECK(r.exit_code == 1);

@@ -21,6 +21,7 @@
 
 #include "gltf_model.h"
 #include "run_process.h"
+#include "sample_data.h"
 #include "stream_receiver.h"
 #include "take_io.h"
 #include "temp_dir.h"
@@ -29,15 +30,15 @@
 using nlohmann::json;
 using romface::tools::Take;
 using romface::tools::TakeError;
+using romface_test::kSampleData;
+using romface_test::kSampleJawTrc;
+using romface_test::kSampleMapping;
+using romface_test::kSampleModel;
+using romface_test::kSampleProfile;
 
 namespace {
 
 const romface_test::TempDir kTemp("cli_c3d_commands");
-const std::string kData = std::string(ROMFACE_SAMPLE_DATA_DIR);
-const std::string kJawTake = kData + "/animface/AnimFace_JawMoCap.trc";
-const std::string kProfile = kData + "/animface.profile.json";
-const std::string kMapping = kData + "/animface-makehuman.mapping.json";
-const std::string kModel = kData + "/makehuman/makehuman_head_default_rig.glb";
 // The AnimFace profile's own cleaning (samples/data/README.md), with a small gap-fill.
 const std::string kCleaning =
     " --max-gap 10 --cutoff 6 --stable NoseTop,NoseHead,Leye_Inside,Reye_Inside --rest-range 0:29";
@@ -76,7 +77,7 @@ struct Inputs {
   Inputs() {
     std::filesystem::create_directories(kTemp.path() + "/c3d");
     std::filesystem::create_directories(kTemp.path() + "/float");
-    run("convert " + q(kJawTake) + " -o " + q(c3d));
+    run("convert " + q(kSampleJawTrc) + " -o " + q(c3d));
     const Take take = load(c3d);
     TakeError error;
     romface::tools::TrcWriteOptions shortest;
@@ -129,7 +130,7 @@ TEST_CASE("C3D commands: the float TRC holds exactly the C3D's floats (its C3D i
   const std::string again = kTemp.file("float/jaw.c3d");
   run("convert " + q(in.floats) + " -o " + q(again));
   CHECK(romface_test::read_text_file(again) == romface_test::read_text_file(in.c3d));
-  const Take c3d = load(in.c3d), floats = load(in.floats), trc = load(kJawTake);
+  const Take c3d = load(in.c3d), floats = load(in.floats), trc = load(kSampleJawTrc);
   CHECK(worst_difference(c3d, floats) == 0.0);
   CHECK(c3d.times == floats.times);
   CHECK(worst_difference(c3d, trc) < 3.1e-5);
@@ -138,7 +139,7 @@ TEST_CASE("C3D commands: the float TRC holds exactly the C3D's floats (its C3D i
 TEST_CASE("C3D commands: inspect gives the TRC's frames, rate, units and gaps") {
   const Inputs& in = inputs();
   json c3d = json::parse(run("inspect " + q(in.c3d) + " --json").out);
-  json trc = json::parse(run("inspect " + q(kJawTake) + " --json").out);
+  json trc = json::parse(run("inspect " + q(kSampleJawTrc) + " --json").out);
   json floats = json::parse(run("inspect " + q(in.floats) + " --json").out);
   CHECK(c3d["format"] == "C3D");
   CHECK(trc["format"] == "TRC");
@@ -159,7 +160,7 @@ TEST_CASE("C3D commands: clean writes the same TRC, C3D and statistics") {
     const std::string from_trc = kTemp.file(std::string("clean.trc.") + ext);
     const auto a = run("clean " + q(in.c3d) + " -o " + q(from_c3d) + kCleaning);
     const auto b = run("clean " + q(in.floats) + " -o " + q(from_floats) + kCleaning);
-    run("clean " + q(kJawTake) + " -o " + q(from_trc) + kCleaning);
+    run("clean " + q(kSampleJawTrc) + " -o " + q(from_trc) + kCleaning);
     CHECK(romface_test::read_text_file(from_c3d) == romface_test::read_text_file(from_floats));
     CHECK(replace_all(replace_all(a.out, in.c3d, "IN"), from_c3d, "OUT") ==
           replace_all(replace_all(b.out, in.floats, "IN"), from_floats, "OUT"));
@@ -173,23 +174,23 @@ TEST_CASE("C3D commands: profile writes the same profile bytes, within 1e-3 mm o
                     from_trc = kTemp.file("trc.profile.json");
   run("profile " + q(in.c3d) + " -o " + q(from_c3d) + kCleaning + " --range percentile:0.5");
   run("profile " + q(in.floats) + " -o " + q(from_floats) + kCleaning + " --range percentile:0.5");
-  run("profile " + q(kJawTake) + " -o " + q(from_trc) + kCleaning + " --range percentile:0.5");
+  run("profile " + q(kSampleJawTrc) + " -o " + q(from_trc) + kCleaning + " --range percentile:0.5");
   // The profile quotes its take's path (provenance); the rest is the same bytes.
   const std::string c3d_text = romface_test::read_text_file(from_c3d);
   CHECK(c3d_text.find(in.c3d) != std::string::npos);
   CHECK(replace_all(c3d_text, in.c3d, in.floats) == romface_test::read_text_file(from_floats));
-  check_close(json::parse(replace_all(c3d_text, in.c3d, kJawTake)),
+  check_close(json::parse(replace_all(c3d_text, in.c3d, kSampleJawTrc)),
               json::parse(romface_test::read_text_file(from_trc)), kTolerance);
 }
 
 TEST_CASE("C3D commands: bake writes the same model bytes, poses within 1e-3 of the TRC bake") {
   const Inputs& in = inputs();
-  const std::string tail = " --profile " + q(kProfile) + " --mapping " + q(kMapping) + " --model " + q(kModel);
+  const std::string tail = " --profile " + q(kSampleProfile) + " --mapping " + q(kSampleMapping) + " --model " + q(kSampleModel);
   const std::string from_c3d = kTemp.file("c3d.glb"), from_floats = kTemp.file("float.glb"),
                     from_trc = kTemp.file("trc.glb");
   const auto a = run("bake " + q(in.c3d) + " -o " + q(from_c3d) + tail);
   run("bake " + q(in.floats) + " -o " + q(from_floats) + tail);
-  run("bake " + q(kJawTake) + " -o " + q(from_trc) + tail);
+  run("bake " + q(kSampleJawTrc) + " -o " + q(from_trc) + tail);
   CHECK(a.out.find("baked jaw: 1590 frames at 60 Hz") != std::string::npos);
   CHECK(romface_test::read_text_file(from_c3d) == romface_test::read_text_file(from_floats));
   romface_gltf::GltfModel c3d, trc;
@@ -217,8 +218,8 @@ TEST_CASE("C3D commands: bake writes the same model bytes, poses within 1e-3 of 
 TEST_CASE("C3D commands: report draws the same picture") {
   const Inputs& in = inputs();
   const std::string from_c3d = kTemp.file("c3d.svg"), from_floats = kTemp.file("float.svg");
-  run("report " + q(kProfile) + " " + q(in.c3d) + " -o " + q(from_c3d));
-  run("report " + q(kProfile) + " " + q(in.floats) + " -o " + q(from_floats));
+  run("report " + q(kSampleProfile) + " " + q(in.c3d) + " -o " + q(from_c3d));
+  run("report " + q(kSampleProfile) + " " + q(in.floats) + " -o " + q(from_floats));
   const std::string svg = romface_test::read_text_file(from_c3d);
   CHECK(svg.find("jaw.c3d") != std::string::npos);  // the take's name is drawn
   CHECK(replace_all(svg, "jaw.c3d", "jaw.trc") == romface_test::read_text_file(from_floats));
@@ -226,8 +227,8 @@ TEST_CASE("C3D commands: report draws the same picture") {
 
 TEST_CASE("C3D commands: stream sends the TRC's names and floats") {
   const Inputs& in = inputs();
-  const Take trc = load(kJawTake);
-  for (const std::string& path : {in.c3d, kJawTake}) {
+  const Take trc = load(kSampleJawTrc);
+  for (const std::string& path : {in.c3d, kSampleJawTrc}) {
     INFO(path);
     romface::tools::StreamReceiver receiver;
     std::string error;

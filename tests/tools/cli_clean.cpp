@@ -12,8 +12,10 @@
 #include <fstream>
 #include <string>
 
+#include "folder_names.h"
 #include "romface/romface.h"
 #include "run_process.h"
+#include "sample_data.h"
 #include "temp_dir.h"
 #include "synthetic_face.h"
 #include "take_io.h"
@@ -22,12 +24,12 @@
 using nlohmann::json;
 using romface::tools::Take;
 using romface::tools::TakeError;
+using romface_test::kSampleJawTrc;
 
 namespace {
 
 const romface_test::TempDir kTemp("cli_clean");  // per process: cases run in parallel
 const std::string& kTmp = kTemp.path();
-const std::string kJawTake = std::string(ROMFACE_SAMPLE_DATA_DIR) + "/animface/AnimFace_JawMoCap.trc";
 
 std::string cli() { return romface_test::cli_command(); }
 std::string q(const std::string& s) { return romface_test::shell_quote(s); }
@@ -38,11 +40,9 @@ bool exists(const std::string& path) { return std::filesystem::exists(path); }
 
 // Nothing but `keep` in the temp folder that starts with `stem` (no leftover .tmp files).
 bool no_leftovers(const std::string& stem) {
-  for (const auto& entry : std::filesystem::directory_iterator(kTmp)) {
-    const std::string name = entry.path().filename().string();
-    if (name.rfind(stem, 0) == 0 && name.find(".tmp") != std::string::npos) return false;
-  }
-  return true;
+  return romface_test::names_in(kTmp, [&](const std::string& name) {
+           return name.rfind(stem, 0) == 0 && name.find(".tmp") != std::string::npos;
+         }).empty();
 }
 
 Take load(const std::string& path) {
@@ -85,22 +85,22 @@ TEST_CASE("clean --help, and usage errors exit 2") {
     std::string message;
   } cases[] = {
       {"", "take is required"},
-      {q(kJawTake), "nothing to write: give -o OUT.trc|OUT.c3d|OUT.take and/or --take-out OUT.take"},
-      {q(kJawTake) + " -o " + out + " --max-gap -3", "--max-gap"},
-      {q(kJawTake) + " -o " + out + " --cutoff 0", "--cutoff"},
-      {q(kJawTake) + " -o " + out + " --order 4", "--order requires --cutoff"},
-      {q(kJawTake) + " -o " + out + " --cutoff 6 --order 20", "--order"},
-      {q(kJawTake) + " -o " + out + " --stable A,B", "--stable needs at least 3 markers, 2 given"},
-      {q(kJawTake) + " -o " + out + " --stable-preset vicon", "--stable-preset"},
-      {q(kJawTake) + " -o " + out + " --stable-preset facerobot --stable A,B,C", "excludes"},
-      {q(kJawTake) + " -o " + out + " --jaw A,B,C", "--jaw needs --lower-lip"},
-      {q(kJawTake) + " -o " + out + " --lower-lip A", "--lower-lip needs --jaw"},
-      {q(kJawTake) + " -o " + out + " --jaw A,B,C --lower-lip D --jaw-method spline", "--jaw-method"},
-      {q(kJawTake) + " -o " + out + " --rest-range 10", "--rest-range \"10\": expected A:B"},
-      {q(kJawTake) + " -o " + out + " --rest-range 9:3", "B is before A"},
-      {q(kJawTake) + " -o " + out + " --rest-frame 3 --rest-range 1:2", "excludes"},
-      {q(kJawTake) + " -o " + q(kJawTake), "is also an input: refusing to overwrite it"},
-      {q(kJawTake) + " -o " + out + " --bogus", "--bogus"},
+      {q(kSampleJawTrc), "nothing to write: give -o OUT.trc|OUT.c3d|OUT.take and/or --take-out OUT.take"},
+      {q(kSampleJawTrc) + " -o " + out + " --max-gap -3", "--max-gap"},
+      {q(kSampleJawTrc) + " -o " + out + " --cutoff 0", "--cutoff"},
+      {q(kSampleJawTrc) + " -o " + out + " --order 4", "--order requires --cutoff"},
+      {q(kSampleJawTrc) + " -o " + out + " --cutoff 6 --order 20", "--order"},
+      {q(kSampleJawTrc) + " -o " + out + " --stable A,B", "--stable needs at least 3 markers, 2 given"},
+      {q(kSampleJawTrc) + " -o " + out + " --stable-preset vicon", "--stable-preset"},
+      {q(kSampleJawTrc) + " -o " + out + " --stable-preset facerobot --stable A,B,C", "excludes"},
+      {q(kSampleJawTrc) + " -o " + out + " --jaw A,B,C", "--jaw needs --lower-lip"},
+      {q(kSampleJawTrc) + " -o " + out + " --lower-lip A", "--lower-lip needs --jaw"},
+      {q(kSampleJawTrc) + " -o " + out + " --jaw A,B,C --lower-lip D --jaw-method spline", "--jaw-method"},
+      {q(kSampleJawTrc) + " -o " + out + " --rest-range 10", "--rest-range \"10\": expected A:B"},
+      {q(kSampleJawTrc) + " -o " + out + " --rest-range 9:3", "B is before A"},
+      {q(kSampleJawTrc) + " -o " + out + " --rest-frame 3 --rest-range 1:2", "excludes"},
+      {q(kSampleJawTrc) + " -o " + q(kSampleJawTrc), "is also an input: refusing to overwrite it"},
+      {q(kSampleJawTrc) + " -o " + out + " --bogus", "--bogus"},
   };
   for (const Case& c : cases) {
     INFO("romface clean " << c.args);
@@ -130,7 +130,7 @@ TEST_CASE("clean: data errors exit 1, name the culprit and leave no output") {
       {q(fixture.path) + " -o " + out + " --cutoff 70", fixture.path + ": low-pass filter: "},
       {q(fixture.path) + " -o " + out + " --jaw-preset facerobot --jaw-method thesis --stable FaceRobot_LEar,FaceRobot_REar,FaceRobot_NoseTip --rest-range 0:1000",
        "rest frames 0..1000 is outside the take"},
-      {q(kJawTake) + " -o " + out + " --stable-preset facerobot",
+      {q(kSampleJawTrc) + " -o " + out + " --stable-preset facerobot",
        "stable marker \"FaceRobot_LEar\" is not in the take"},
   };
   for (const Case& c : cases) {
@@ -275,7 +275,7 @@ TEST_CASE("clean --json, jaw removal through the CLI, and --profile re-cleans as
 TEST_CASE("clean: the real AnimFace jaw take with its own stable markers") {
   const std::string out = tmp("jaw.clean.trc");
   const auto r = romface_test::run_process(
-      cli() + " clean " + q(kJawTake) + " -o " + q(out) +
+      cli() + " clean " + q(kSampleJawTrc) + " -o " + q(out) +
       " --max-gap 10 --cutoff 12 --stable ForeHead_M,ForeHead_L,ForeHead_R,NoseTop --rest-range 0:9");
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
@@ -294,7 +294,7 @@ TEST_CASE("clean: the same bytes and statistics on 1, 2 or 5 threads, with --syn
   for (const char* threads : {"1", "2", "5"}) {
     INFO(threads << " threads");
     const std::string out = tmp(std::string("jaw.threads") + threads + ".trc");
-    const auto r = romface_test::run_process(cli() + " clean " + q(kJawTake) + " -o " + q(out) + flags +
+    const auto r = romface_test::run_process(cli() + " clean " + q(kSampleJawTrc) + " -o " + q(out) + flags +
                                              " --threads " + threads + (threads[0] == '2' ? " --sync" : ""));
     INFO(r.err);
     REQUIRE(r.exit_code == 0);
@@ -308,7 +308,7 @@ TEST_CASE("clean: the same bytes and statistics on 1, 2 or 5 threads, with --syn
     CHECK(report == first_out);
   }
   CHECK(first_text.size() > 500000);
-  const auto bad = romface_test::run_process(cli() + " clean " + q(kJawTake) + " -o " +
+  const auto bad = romface_test::run_process(cli() + " clean " + q(kSampleJawTrc) + " -o " +
                                              q(tmp("never.trc")) + " --threads 65");
   CHECK(bad.exit_code == 2);
   CHECK(bad.err.find("--threads") != std::string::npos);

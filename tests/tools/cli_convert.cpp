@@ -13,7 +13,9 @@
 #include <string>
 
 #include "c3d.h"
+#include "folder_names.h"
 #include "run_process.h"
+#include "sample_data.h"
 #include "synthetic_face.h"
 #include "take_io.h"
 #include "temp_dir.h"
@@ -21,11 +23,11 @@
 
 using romface::tools::Take;
 using romface::tools::TakeError;
+using romface_test::kSampleJawTrc;
 
 namespace {
 
 const romface_test::TempDir kTemp("cli_convert");
-const std::string kJawTake = std::string(ROMFACE_SAMPLE_DATA_DIR) + "/animface/AnimFace_JawMoCap.trc";
 const std::string kLooped = std::string(ROMFACE_TEST_DATA_DIR) + "/real-c3d/pyc3d_my-looped-motion.c3d";
 
 std::string cli() { return romface_test::cli_command(); }
@@ -39,10 +41,9 @@ romface_test::ProcessResult convert(const std::string& args) {
 
 // No temporary file of any output in the folder.
 std::size_t temp_files() {
-  std::size_t count = 0;
-  for (const auto& entry : std::filesystem::directory_iterator(kTemp.path()))
-    count += entry.path().filename().string().find(".tmp") != std::string::npos ? 1 : 0;
-  return count;
+  return romface_test::names_in(kTemp.path(), [](const std::string& name) {
+           return name.find(".tmp") != std::string::npos;
+         }).size();
 }
 
 Take load(const std::string& path) {
@@ -93,23 +94,23 @@ TEST_CASE("convert: usage errors exit 2, data errors exit 1, and leave no file b
     int exit_code;
     std::string message;
   } cases[] = {
-      {q(kJawTake), 2, "--output is required"},
+      {q(kSampleJawTrc), 2, "--output is required"},
       {"-o " + q(out), 2, "take is required"},
-      {q(kJawTake) + " -o " + q(tmp("jaw.xyz")), 2,
+      {q(kSampleJawTrc) + " -o " + q(tmp("jaw.xyz")), 2,
        "romface convert: -o " + tmp("jaw.xyz") + ": unknown take format: the name must end in .trc, .c3d or .take"},
-      {q(kJawTake) + " -o " + q(kJawTake), 2,
-       "romface convert: output " + kJawTake + " is also an input: refusing to overwrite it"},
-      {q(kJawTake) + " -o " + q(out) + " --decimals 3", 2,
+      {q(kSampleJawTrc) + " -o " + q(kSampleJawTrc), 2,
+       "romface convert: output " + kSampleJawTrc + " is also an input: refusing to overwrite it"},
+      {q(kSampleJawTrc) + " -o " + q(out) + " --decimals 3", 2,
        "romface convert: --decimals is for TRC output; " + out + " is C3D"},
-      {q(kJawTake) + " -o " + q(out) + " --rate-from frames", 2, "--rate-from"},
-      {q(kJawTake) + " -o " + q(out) + " --decimals 13", 2, "--decimals"},
+      {q(kSampleJawTrc) + " -o " + q(out) + " --rate-from frames", 2, "--rate-from"},
+      {q(kSampleJawTrc) + " -o " + q(out) + " --decimals 13", 2, "--decimals"},
       {q(tmp("nope.trc")) + " -o " + q(out), 1,
        "romface convert: " + tmp("nope.trc") + ": cannot open: No such file or directory"},
       // The folder is checked before the input is read: the same message for every format.
-      {q(kJawTake) + " -o " + q(tmp("no/such/folder/x.c3d")), 1,
+      {q(kSampleJawTrc) + " -o " + q(tmp("no/such/folder/x.c3d")), 1,
        "romface convert: " + tmp("no/such/folder/x.c3d") + ": cannot write: No such file or directory (folder " +
            tmp("no/such/folder") + ")\n"},
-      {q(kJawTake) + " -o " + q(tmp("no/such/folder/x.take")), 1,
+      {q(kSampleJawTrc) + " -o " + q(tmp("no/such/folder/x.take")), 1,
        "romface convert: " + tmp("no/such/folder/x.take") + ": cannot write: No such file or directory (folder " +
            tmp("no/such/folder") + ")\n"},
   };
@@ -144,18 +145,18 @@ TEST_CASE("convert: usage errors exit 2, data errors exit 1, and leave no file b
   CHECK(temp_files() == 0);
   // The input is never touched when refused.
   const std::string copy = tmp("jaw.trc");
-  std::filesystem::copy_file(kJawTake, copy, std::filesystem::copy_options::overwrite_existing);
+  std::filesystem::copy_file(kSampleJawTrc, copy, std::filesystem::copy_options::overwrite_existing);
   r = convert(q(copy) + " -o " + q(kTemp.path() + "/./jaw.trc"));
   CHECK(r.exit_code == 2);
-  CHECK(romface_test::read_text_file(copy) == romface_test::read_text_file(kJawTake));
+  CHECK(romface_test::read_text_file(copy) == romface_test::read_text_file(kSampleJawTrc));
 }
 
 TEST_CASE("convert: the AnimFace TRC to C3D and back keeps its 4 decimals, C3D -> C3D is byte for byte") {
   const std::string c3d = tmp("jaw.c3d"), again = tmp("jaw.again.c3d"), back = tmp("jaw.back.trc");
-  auto r = convert(q(kJawTake) + " -o " + q(c3d));
+  auto r = convert(q(kSampleJawTrc) + " -o " + q(c3d));
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
-  CHECK(r.out == "wrote " + c3d + ": C3D, 1590 frames, 41 markers, 60 Hz, mm (from " + kJawTake + ", TRC)\n");
+  CHECK(r.out == "wrote " + c3d + ": C3D, 1590 frames, 41 markers, 60 Hz, mm (from " + kSampleJawTrc + ", TRC)\n");
   CHECK(r.err.empty());  // the Time column's 5 decimals are (frame - 1) / 60 to 1% of a frame
   r = convert(q(c3d) + " -o " + q(again));
   REQUIRE(r.exit_code == 0);
@@ -163,7 +164,7 @@ TEST_CASE("convert: the AnimFace TRC to C3D and back keeps its 4 decimals, C3D -
   r = convert(q(c3d) + " -o " + q(back) + " --decimals 4");
   REQUIRE(r.exit_code == 0);
   CHECK(r.out == "wrote " + back + ": TRC, 1590 frames, 41 markers, 60 Hz, mm (from " + c3d + ", C3D)\n");
-  const Take original = load(kJawTake), returned = load(back), read = load(c3d);
+  const Take original = load(kSampleJawTrc), returned = load(back), read = load(c3d);
   CHECK(read.format == romface::tools::TakeFormat::c3d);
   CHECK(returned.marker_names == original.marker_names);
   CHECK(returned.frame_numbers == original.frame_numbers);

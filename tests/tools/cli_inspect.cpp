@@ -14,6 +14,7 @@
 #include <string>
 
 #include "run_process.h"
+#include "sample_data.h"
 #include "temp_dir.h"
 #include "synthetic_face.h"
 #include "trc.h"
@@ -21,12 +22,12 @@
 using nlohmann::json;
 using romface::tools::Take;
 using romface::tools::TakeError;
+using romface_test::kSampleTakes;
 
 namespace {
 
 const romface_test::TempDir kTemp("cli_inspect");  // per process: cases run in parallel
 const std::string& kTmp = kTemp.path();
-const std::string kAnimFace = std::string(ROMFACE_SAMPLE_DATA_DIR) + "/animface/";
 const std::string kBlanks =
     std::string(ROMFACE_TEST_DATA_DIR) + "/trc-variants/dataWithBlanksForMissingMarkers.trc";
 
@@ -100,7 +101,7 @@ TEST_CASE("inspect: the AnimFace takes (41 markers, 60 Hz, no gaps)") {
                {"AnimFace_NoseMoCap.trc", 962}};
   for (const auto& t : takes) {
     INFO(t.file);
-    const json j = inspect_json(kAnimFace + t.file);
+    const json j = inspect_json(kSampleTakes + t.file);
     CHECK(j["frames"] == t.frames);
     CHECK(j["rate_hz"] == 60.0);
     CHECK(j["units"] == "mm");
@@ -111,7 +112,7 @@ TEST_CASE("inspect: the AnimFace takes (41 markers, 60 Hz, no gaps)") {
       CHECK(m["longest_gap"] == 0);
     }
   }
-  const auto r = romface_test::run_process(cli() + " inspect '" + kAnimFace + "AnimFace_JawMoCap.trc'");
+  const auto r = romface_test::run_process(cli() + " inspect '" + kSampleTakes + "AnimFace_JawMoCap.trc'");
   CHECK(r.exit_code == 0);
   CHECK(r.out.find("frames   1590 (26.500 s)") != std::string::npos);
   CHECK(r.out.find("rate     60 Hz") != std::string::npos);

@@ -16,22 +16,22 @@
 #include "romface/romface.h"
 #include "run_process.h"
 #include "runtime_skeleton.h"
+#include "sample_data.h"
 
 using nlohmann::json;
 using romface_test::read_text_file;
 using romface_test::run_process;
+using romface_test::kSampleModel;
 
 namespace {
 
 const std::string kCases = std::string(ROMFACE_TEST_DATA_DIR) + "/mapping-cases/";
-const std::string kModel =
-    std::string(ROMFACE_SAMPLE_DATA_DIR) + "/makehuman/makehuman_head_default_rig.glb";
 const std::string kProfile = std::string(ROMFACE_TEST_DATA_DIR) + "/fixtures/facerobot.profile.json";
 const std::string kTmp = std::string(ROMFACE_TEST_TMP_DIR) + "/cli_mapping_check." + std::to_string(getpid());  // per process: cases run in parallel
 
 romface_test::ProcessResult check(const std::string& mapping, const std::string& extra = "") {
   return run_process(std::string(ROMFACE_CLI) + " mapping check '" + mapping + "' --model '" +
-                     kModel + "'" + extra);
+                     kSampleModel + "'" + extra);
 }
 
 romface_test::ProcessResult check_case(const std::string& name, const std::string& extra = "") {
@@ -361,7 +361,7 @@ TEST_CASE("mapping check: every problem of the runtime's checker is among the co
 TEST_CASE("mapping check: the runtime checker's every problem verbatim and the lint besides") {
   romface_gltf::GltfModel model;
   std::string model_error;
-  REQUIRE(romface_gltf::load_gltf_model(kModel, model, model_error));
+  REQUIRE(romface_gltf::load_gltf_model(kSampleModel, model, model_error));
   const romface_gltf::RuntimeSkeleton skeleton(model);
   romface_profile* profile = nullptr;
   romface_error error{};

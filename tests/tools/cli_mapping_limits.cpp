@@ -19,16 +19,16 @@
 
 #include "romface/romface.h"
 #include "run_process.h"
+#include "sample_data.h"
 
 using nlohmann::json;
 using romface_test::read_text_file;
 using romface_test::run_process;
+using romface_test::kSampleModel;
 
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-const std::string kModel =
-    std::string(ROMFACE_SAMPLE_DATA_DIR) + "/makehuman/makehuman_head_default_rig.glb";
 const std::string kProfile = std::string(ROMFACE_TEST_DATA_DIR) + "/fixtures/facerobot.profile.json";
 const std::string kTmp = std::string(ROMFACE_TEST_TMP_DIR) + "/cli_mapping_limits." + std::to_string(getpid());  // per process: cases run in parallel
 
@@ -138,7 +138,7 @@ const RomModel& rom_model() {
     tinygltf::TinyGLTF loader;
     tinygltf::Model model;
     std::string error, warning;
-    REQUIRE(loader.LoadBinaryFromFile(&model, &error, &warning, kModel));
+    REQUIRE(loader.LoadBinaryFromFile(&model, &error, &warning, kSampleModel));
     const int jaw = node_index(model, "jaw"), oris01 = node_index(model, "oris01"),
               oris05 = node_index(model, "oris05");
     tinygltf::Animation animation;
@@ -295,7 +295,7 @@ TEST_CASE("mapping limits: errors name the culprit") {
           std::string::npos);
   }
   SECTION("the bundled model has no animations") {
-    const auto r = limits(input, kModel, output, " --clip rom");
+    const auto r = limits(input, kSampleModel, output, " --clip rom");
     CHECK(r.exit_code == 1);
     CHECK(r.err.find("the model has no animations") != std::string::npos);
   }

@@ -13,6 +13,7 @@
 #include "clean.h"
 #include "romface/romface.h"
 #include "run_process.h"
+#include "sample_data.h"
 #include "temp_dir.h"
 #include "synthetic_face.h"
 #include "trc.h"
@@ -20,12 +21,12 @@
 using nlohmann::json;
 using romface::tools::Take;
 using romface::tools::TakeError;
+using romface_test::kSampleJawTrc;
 
 namespace {
 
 const romface_test::TempDir kTemp("cli_profile");  // per process: cases run in parallel
 const std::string& kTmp = kTemp.path();
-const std::string kJawTake = std::string(ROMFACE_SAMPLE_DATA_DIR) + "/animface/AnimFace_JawMoCap.trc";
 
 std::string cli() { return romface_test::cli_command(); }
 std::string q(const std::string& s) { return romface_test::shell_quote(s); }
@@ -287,7 +288,7 @@ TEST_CASE("profile: several takes share the first take's stabilisation reference
 TEST_CASE("profile: the real AnimFace jaw take") {
   const std::string out = tmp("animface.profile.json");
   const auto r = romface_test::run_process(
-      cli() + " profile " + q(kJawTake) + " -o " + q(out) +
+      cli() + " profile " + q(kSampleJawTrc) + " -o " + q(out) +
       " --max-gap 10 --cutoff 12 --stable ForeHead_M,ForeHead_L,ForeHead_R,NoseTop --rest-range 0:9");
   INFO(r.err);
   REQUIRE(r.exit_code == 0);

@@ -11,6 +11,7 @@
 
 #include "no_temp_files.h"
 #include "run_process.h"
+#include "sample_data.h"
 #include "take_io.h"
 #include "temp_dir.h"
 
@@ -19,10 +20,10 @@ using romface::tools::TakeError;
 using romface_test::BackgroundProcess;
 using romface_test::ProcessResult;
 using romface_test::run_process;
+using romface_test::kSampleJawTrc;
 
 namespace {
 
-const std::string kTake = std::string(ROMFACE_SAMPLE_DATA_DIR) + "/animface/AnimFace_JawMoCap.trc";
 const std::string kCli = romface_test::cli_command();
 const std::string kListening = "romface record: listening on udp 127.0.0.1:";
 
@@ -50,14 +51,14 @@ struct Recorder {
   std::string to() const { return "127.0.0.1:" + std::to_string(port); }
   // Runs `romface stream` to this recorder (blocking).
   ProcessResult stream(const std::string& args) const {
-    return run_process(kCli + " stream '" + kTake + "' --to " + to() + " " + args);
+    return run_process(kCli + " stream '" + kSampleJawTrc + "' --to " + to() + " " + args);
   }
   BackgroundProcess process;
   int port = 0;
 };
 
 void check_recording(const std::string& path, std::size_t frames) {
-  const Take want = load(kTake);
+  const Take want = load(kSampleJawTrc);
   const Take got = load(path);
   CHECK(got.marker_names == want.marker_names);
   CHECK(got.data_rate_hz == 60.0);
@@ -125,7 +126,7 @@ TEST_CASE("romface record --seconds 0.5 at 60 Hz records 30 frames, --units m re
   CHECK(r.out.find("recording 0.5 s to") != std::string::npos);
   CHECK(r.out.find(": 41 markers, 60 Hz, mm written as m\n") != std::string::npos);
   const Take got = load(out);
-  const Take want = load(kTake);
+  const Take want = load(kSampleJawTrc);
   REQUIRE(got.frame_count() == 30);
   CHECK(got.units_text == "m");
   CHECK(got.position(29, 3)[1] == Approx(want.position(29, 3)[1] / 1000.0).margin(1e-6));

@@ -12,6 +12,7 @@
 
 #include "no_temp_files.h"
 #include "run_process.h"
+#include "sample_data.h"
 #include "take_io.h"
 #include "temp_dir.h"
 
@@ -20,10 +21,10 @@ using romface::tools::TakeError;
 using romface_test::BackgroundProcess;
 using romface_test::ProcessResult;
 using romface_test::run_process;
+using romface_test::kSampleJawTrc;
 
 namespace {
 
-const std::string kTake = std::string(ROMFACE_SAMPLE_DATA_DIR) + "/animface/AnimFace_JawMoCap.trc";
 const std::string kCli = romface_test::cli_command();
 const std::string kPortLine = "command port ";
 
@@ -85,14 +86,14 @@ void check_recording(const Take& want, const Take& got, std::size_t frames) {
 }  // namespace
 
 TEST_CASE("romface record --natnet writes the jaw take back in every NatNet version, TRC C3D and .take") {
-  const Take want = load(kTake);
+  const Take want = load(kSampleJawTrc);
   const char* versions[] = {"3.0", "3.1", "4.0", "4.1"};
   const char* extensions[] = {".trc", ".c3d", ".take", ".trc"};
   for (int v = 0; v < 4; ++v) {
     INFO("NatNet " << versions[v] << " to " << extensions[v]);
     romface_test::TempDir dir("cli_record_natnet");
     const std::string out = dir.file(std::string("jaw") + extensions[v]);
-    Server server(kTake, std::string("--bitstream ") + versions[v] + " --frames 150");
+    Server server(kSampleJawTrc, std::string("--bitstream ") + versions[v] + " --frames 150");
     const ProcessResult r = run_process(kCli + " record --natnet " + server.address() +
                                         " --frames 120 --units mm --timeout 10 -o '" + out + "'");
     INFO(r.out << r.err);
@@ -114,7 +115,7 @@ TEST_CASE("romface record --natnet writes the jaw take back in every NatNet vers
 TEST_CASE("romface record --natnet: occluded markers come back missing, flagged, left out or as zeros") {
   romface_test::TempDir dir("cli_record_natnet");
   // The jaw take with holes: marker 3 in frames 10-19, marker 7 in frame 50, marker 40 in 0-4.
-  Take holes = load(kTake);
+  Take holes = load(kSampleJawTrc);
   const auto blank = [&](std::size_t f, std::size_t m) {
     for (std::size_t c = 0; c < 3; ++c)
       holes.positions[(f * holes.marker_count() + m) * 3 + c] = std::nan("");
@@ -141,7 +142,7 @@ TEST_CASE("romface record --natnet: occluded markers come back missing, flagged,
 }
 
 TEST_CASE("romface record --natnet: a marker set the server does not have is an error listing its sets") {
-  Server server(kTake, "--frames 30 --marker-set Face");
+  Server server(kSampleJawTrc, "--frames 30 --marker-set Face");
   romface_test::TempDir dir("cli_record_natnet");
   const std::string out = dir.file("x.trc");
   const ProcessResult r = run_process(kCli + " record --natnet " + server.address() +
@@ -207,7 +208,7 @@ TEST_CASE("romface stream --natnet-server: bad flags are refused before serving"
   };
   for (const Case& c : cases) {
     INFO(c.args);
-    const ProcessResult r = run_process(kCli + " stream '" + kTake + "' " + c.args);
+    const ProcessResult r = run_process(kCli + " stream '" + kSampleJawTrc + "' " + c.args);
     CHECK(r.exit_code == c.code);
     CHECK(r.err == "romface stream: " + c.error + "\n");
   }

@@ -11,14 +11,15 @@
 #include <nlohmann/json.hpp>
 
 #include "run_process.h"
+#include "sample_data.h"
 #include "trc.h"
 
 using nlohmann::json;
+using romface_test::kSampleJawTrc;
 
 namespace {
 
 const std::string kTmp = std::string(ROMFACE_TEST_TMP_DIR) + "/cli_report." + std::to_string(getpid());  // per process: cases run in parallel
-const std::string kJawTake = std::string(ROMFACE_SAMPLE_DATA_DIR) + "/animface/AnimFace_JawMoCap.trc";
 
 using romface_test::shell_quote;
 
@@ -34,7 +35,7 @@ const romface::tools::Take& jaw_take() {
   static const romface::tools::Take take = [] {
     romface::tools::Take t;
     romface::tools::TakeError error;
-    const bool ok = romface::tools::load_trc(kJawTake, t, error);
+    const bool ok = romface::tools::load_trc(kSampleJawTrc, t, error);
     INFO(error.to_string());
     REQUIRE(ok);
     return t;
@@ -133,7 +134,7 @@ TEST_CASE("report: with a take, trajectories over time against the profile's ran
   const std::string profile = jaw_profile();
   const std::string out = kTmp + "/take.svg";
   const auto r = romface_test::run_process(std::string(ROMFACE_CLI) + " report " +
-                                           shell_quote(profile) + " " + shell_quote(kJawTake) +
+                                           shell_quote(profile) + " " + shell_quote(kSampleJawTrc) +
                                            " -o " + shell_quote(out));
   INFO(r.err);
   REQUIRE(r.exit_code == 0);

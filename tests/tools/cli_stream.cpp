@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "run_process.h"
+#include "sample_data.h"
 #include "stream_receiver.h"
 #include "trc.h"
 
@@ -14,10 +15,10 @@ using romface::tools::StreamReceiver;
 using romface::tools::Take;
 using romface::tools::TakeError;
 using romface_test::run_process;
+using romface_test::kSampleJawTrc;
 
 namespace {
 
-const std::string kTake = std::string(ROMFACE_SAMPLE_DATA_DIR) + "/animface/AnimFace_JawMoCap.trc";
 const std::string kCli = ROMFACE_CLI;
 
 struct Received {
@@ -80,13 +81,13 @@ const std::string kTinyTake =
 }  // namespace
 
 TEST_CASE("romface stream sends the real take: 30 frames, its 41 names, its values") {
-  const Take take = load(kTake);
+  const Take take = load(kSampleJawTrc);
   REQUIRE(take.marker_count() == 41);
   StreamReceiver receiver;
   std::string error;
   REQUIRE(receiver.open("127.0.0.1:0", error));
   const std::string to = "127.0.0.1:" + std::to_string(receiver.port());
-  const auto r = run_process(kCli + " stream '" + kTake + "' --to " + to + " --frames 30 --rate 600");
+  const auto r = run_process(kCli + " stream '" + kSampleJawTrc + "' --to " + to + " --frames 30 --rate 600");
   INFO(r.out << r.err);
   REQUIRE(r.exit_code == 0);
   CHECK(r.out.find("41 markers, 1590 frames at 60 Hz (mm)") != std::string::npos);
@@ -118,8 +119,8 @@ TEST_CASE("romface stream --start and --loop: frame numbers count on, rows wrap"
   REQUIRE(receiver.open("127.0.0.1:0", error));
   const std::string to = "127.0.0.1:" + std::to_string(receiver.port());
   SECTION("--start 100 --frames 5 sends rows 100..104 numbered 100..104") {
-    const Take take = load(kTake);
-    const auto r = run_process(kCli + " stream '" + kTake + "' --to " + to + " --start 100 --frames 5 --rate 1000");
+    const Take take = load(kSampleJawTrc);
+    const auto r = run_process(kCli + " stream '" + kSampleJawTrc + "' --to " + to + " --start 100 --frames 5 --rate 1000");
     INFO(r.out << r.err);
     REQUIRE(r.exit_code == 0);
     const std::vector<Received> frames = read_frames(receiver);
@@ -149,12 +150,12 @@ TEST_CASE("romface stream --start and --loop: frame numbers count on, rows wrap"
 TEST_CASE("romface stream: a bad --to is a usage error (exit 2) naming the flag") {
   for (const char* to : {"nowhere", "127.0.0.1", "127.0.0.1:0", "127.0.0.1:70000", "capture.example.com:9763",
                          "127.0.0.1:port"}) {
-    const auto r = run_process(kCli + " stream '" + kTake + "' --to " + to);
+    const auto r = run_process(kCli + " stream '" + kSampleJawTrc + "' --to " + to);
     INFO(to << ": " << r.err);
     CHECK(r.exit_code == 2);
     CHECK(r.err.find("romface stream: --to: ") != std::string::npos);
   }
-  const auto missing = run_process(kCli + " stream '" + kTake + "'");
+  const auto missing = run_process(kCli + " stream '" + kSampleJawTrc + "'");
   CHECK(missing.exit_code == 2);
   CHECK(missing.err.find("--to") != std::string::npos);
 }
@@ -164,7 +165,7 @@ TEST_CASE("romface stream: bad flag values are usage errors (exit 2)") {
   for (const std::string& flags : {std::string(" --rate -5"), std::string(" --rate 0.0 --frames 0"),
                                    std::string(" --start 1590"), std::string(" --start -1"),
                                    std::string(" --names-every 0")}) {
-    const auto r = run_process(kCli + " stream '" + kTake + "'" + to + flags);
+    const auto r = run_process(kCli + " stream '" + kSampleJawTrc + "'" + to + flags);
     INFO(flags << ": " << r.err);
     CHECK(r.exit_code == 2);
   }

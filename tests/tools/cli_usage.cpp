@@ -18,15 +18,17 @@
 
 #include "romface/romface.h"
 #include "run_process.h"
+#include "sample_data.h"
 #include "temp_dir.h"
 
 using romface_test::ProcessResult;
 using romface_test::run_process;
+using romface_test::kSampleJawTrc;
+using romface_test::kSampleMapping;
 
 namespace {
 
 const romface_test::TempDir kTemp("cli_usage");  // per process: cases run in parallel
-const std::string kJaw = std::string(ROMFACE_SAMPLE_DATA_DIR) + "/animface/AnimFace_JawMoCap.trc";
 const std::string kCommands =
     "inspect, convert, clean, profile, bake, report, stream, record, mapping, version";
 
@@ -128,27 +130,27 @@ TEST_CASE("usage: an unknown option is named with the closest option of its comm
   };
   for (const Case& c : {
            Case{"--hepl", "romface: unknown option \"--hepl\" (did you mean \"--help\"?)"},
-           Case{"inspect " + q(kJaw) + " --jsn",
+           Case{"inspect " + q(kSampleJawTrc) + " --jsn",
                 "romface inspect: unknown option \"--jsn\" (did you mean \"--json\"?)"},
-           Case{"inspect --jsn=1 " + q(kJaw),
+           Case{"inspect --jsn=1 " + q(kSampleJawTrc),
                 "romface inspect: unknown option \"--jsn\" (did you mean \"--json\"?)"},
            Case{"mapping check m.json --jsn",
                 "romface mapping check: unknown option \"--jsn\" (did you mean \"--json\"?)"},
            Case{"mapping import a.txt -o b.json --hepl",
                 "romface mapping import: unknown option \"--hepl\" (did you mean \"--help\"?)"},
            // The global options may follow the command: they are candidates too.
-           Case{"clean " + q(kJaw) + " -o x.trc --sycn",
+           Case{"clean " + q(kSampleJawTrc) + " -o x.trc --sycn",
                 "romface clean: unknown option \"--sycn\" (did you mean \"--sync\"?)"},
-           Case{"clean " + q(kJaw) + " -o x.trc --max-gapp 3",
+           Case{"clean " + q(kSampleJawTrc) + " -o x.trc --max-gapp 3",
                 "romface clean: unknown option \"--max-gapp\" (did you mean \"--max-gap\"?)"},
            // An option's value is not taken for a command or an option.
-           Case{"stream " + q(kJaw) + " --start -1 --to 127.0.0.1:9 --lop",
+           Case{"stream " + q(kSampleJawTrc) + " --start -1 --to 127.0.0.1:9 --lop",
                 "romface stream: unknown option \"--lop\" (did you mean \"--loop\"?)"},
-           Case{"inspect " + q(kJaw) + " --frobnicate",
+           Case{"inspect " + q(kSampleJawTrc) + " --frobnicate",
                 "romface inspect: unknown option \"--frobnicate\" (see romface inspect --help)"},
-           Case{"inspect " + q(kJaw) + " -x",
+           Case{"inspect " + q(kSampleJawTrc) + " -x",
                 "romface inspect: unknown option \"-x\" (did you mean \"-h\"?)"},
-           Case{"inspect " + q(kJaw) + " -xyz",
+           Case{"inspect " + q(kSampleJawTrc) + " -xyz",
                 "romface inspect: unknown option \"-x\" (did you mean \"-h\"?)"},
        })
     CHECK(usage_error(c.args).err == c.message + "\n");
@@ -166,7 +168,7 @@ TEST_CASE("usage: CLI11's own errors name the command and point at its --help") 
 
 TEST_CASE("usage: numbers that do not fit, and impossible values, name the option and value") {
   const std::string out = kTemp.file("never.trc");
-  const std::string jaw = q(kJaw);
+  const std::string jaw = q(kSampleJawTrc);
   const std::string to = " --to 127.0.0.1:9";
   const std::string listen = "record --listen 127.0.0.1:0 -o " + q(out);
   const std::string limits = "mapping limits m.json --model m.glb --clip 0 -o " + q(out);
@@ -249,7 +251,7 @@ TEST_CASE("usage: numbers that do not fit, and impossible values, name the optio
 TEST_CASE("usage: leading zeros are decimal, not CLI11's octal") {
   const std::string out = kTemp.file("zeros.trc");
   const ProcessResult r =
-      run_process(cli() + " clean " + q(kJaw) + " -o " + q(out) + " --max-gap 010 --json");
+      run_process(cli() + " clean " + q(kSampleJawTrc) + " -o " + q(out) + " --max-gap 010 --json");
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
   CHECK(nlohmann::json::parse(r.out).at("gap_fill").at("max_gap") == 10);  // CLI11 alone: 8
@@ -393,7 +395,7 @@ TEST_CASE("mapping import: unprintable bytes in a culprit are escaped, long culp
 }
 
 TEST_CASE("glTF: a model tinygltf cannot read is a data error naming the file") {
-  const std::string mapping = std::string(ROMFACE_SAMPLE_DATA_DIR) + "/animface-makehuman.mapping.json";
+  const std::string mapping = kSampleMapping;
   const std::string model = write_file("broken.gltf", "{\"asset\": {\"version\": \"2.0\"}, \"nodes\": [");
   const std::string out = kTemp.file("never.json");
   for (const std::string& command :

@@ -20,20 +20,21 @@
 #include "gltf_bake.h"
 #include "gltf_model.h"
 #include "run_process.h"
+#include "sample_data.h"
 #include "temp_dir.h"
 
 using nlohmann::json;
 using romface_test::run_process;
 using romface_test::shell_quote;
+using romface_test::kJsonTooDeep;
+using romface_test::kSampleData;
+using romface_test::kSampleJawTake;
+using romface_test::kSampleMapping;
+using romface_test::kSampleModel;
+using romface_test::kSampleProfile;
 
 namespace {
 
-const std::string kData = ROMFACE_SAMPLE_DATA_DIR;
-const std::string kModel = kData + "/makehuman/makehuman_head_default_rig.glb";
-const std::string kProfile = kData + "/animface.profile.json";
-const std::string kMapping = kData + "/animface-makehuman.mapping.json";
-const std::string kTake = kData + "/animface/AnimFace_JawMoCap.take";
-const char* const kTooDeep = "arrays and objects nested deeper than 1000 levels";
 const romface_test::TempDir kTmp("hostile_gltf");
 
 std::uint32_t le32(const std::string& bytes, size_t at) {
@@ -60,7 +61,7 @@ struct Head {
   json doc;
   size_t bin_chunk = 0;  // byte offset of the BIN chunk's header
   Head() {
-    bytes = romface_test::read_text_file(kModel);
+    bytes = romface_test::read_text_file(kSampleModel);
     REQUIRE(bytes.size() > 28);
     const size_t json_length = le32(bytes, 12);
     json_text = bytes.substr(20, json_length);
@@ -116,10 +117,10 @@ void expect_commands_refuse(const std::string& path, const std::string& message)
     const char* name;
     std::string args;
   } commands[] = {
-      {"mapping check", shell_quote(kMapping) + model},
-      {"mapping limits", shell_quote(kMapping) + model + " --clip rom -o " + shell_quote(out)},
-      {"bake", shell_quote(kTake) + " --profile " + shell_quote(kProfile) + " --mapping " +
-                   shell_quote(kMapping) + model + " -o " + shell_quote(out)},
+      {"mapping check", shell_quote(kSampleMapping) + model},
+      {"mapping limits", shell_quote(kSampleMapping) + model + " --clip rom -o " + shell_quote(out)},
+      {"bake", shell_quote(kSampleJawTake) + " --profile " + shell_quote(kSampleProfile) + " --mapping " +
+                   shell_quote(kSampleMapping) + model + " -o " + shell_quote(out)},
   };
   for (const auto& c : commands) {
     INFO(c.name);
@@ -137,7 +138,7 @@ TEST_CASE("hostile glTF: the bundled head loads, and the GLB rebuilt here loads 
           "[gltf][hostile]") {
   romface_gltf::GltfModel original, rebuilt;
   std::string error;
-  REQUIRE(romface_gltf::load_gltf_model(kModel, original, error));
+  REQUIRE(romface_gltf::load_gltf_model(kSampleModel, original, error));
   REQUIRE(romface_gltf::load_gltf_model(write("rebuilt.glb", glb_of(head().doc)), rebuilt, error));
   CHECK(rebuilt.joints.size() == original.joints.size());
   CHECK(rebuilt.mesh.positions.size() == original.mesh.positions.size());
@@ -321,12 +322,12 @@ TEST_CASE("hostile glTF: JSON nested 10^5 and 10^6 levels is refused before tiny
     const std::string column = std::to_string(prefix.size() + 1000);
     const std::string binary = write("deep.glb", glb({{kJson, deep}, {kBin, head().bin}}));
     CHECK(load_error(binary) == binary + ": GLB chunk 0 (JSON) at byte 12, line 1, column " +
-                                    column + ": " + kTooDeep);
+                                    column + ": " + kJsonTooDeep);
     const std::string gltf = write("deep.gltf", deep);
-    CHECK(load_error(gltf) == gltf + ": line 1, column " + column + ": " + kTooDeep);
+    CHECK(load_error(gltf) == gltf + ": line 1, column " + column + ": " + kJsonTooDeep);
     if (levels == 1000000)
       expect_commands_refuse(binary, binary + ": GLB chunk 0 (JSON) at byte 12, line 1, column " +
-                                         column + ": " + kTooDeep);
+                                         column + ": " + kJsonTooDeep);
   }
   // Syntax errors in the JSON chunk are located too.
   const std::string broken = write("broken.glb", glb({{kJson, "{\"asset\": {\"version\" \"2.0\"}}"}}));

@@ -14,20 +14,21 @@
 #include "errors.h"
 #include "json_input.h"
 #include "run_process.h"
+#include "sample_data.h"
 #include "temp_dir.h"
 
 using romface::pipeline::DataError;
 using romface_test::run_process;
 using romface_test::shell_quote;
+using romface_test::kJsonTooDeep;
+using romface_test::kSampleData;
+using romface_test::kSampleJawTake;
+using romface_test::kSampleMapping;
+using romface_test::kSampleModel;
+using romface_test::kSampleProfile;
 
 namespace {
 
-const std::string kData = ROMFACE_SAMPLE_DATA_DIR;
-const std::string kModel = kData + "/makehuman/makehuman_head_default_rig.glb";
-const std::string kProfile = kData + "/animface.profile.json";
-const std::string kMapping = kData + "/animface-makehuman.mapping.json";
-const std::string kTake = kData + "/animface/AnimFace_JawMoCap.take";
-const char* const kTooDeep = "arrays and objects nested deeper than 1000 levels";
 const romface_test::TempDir kTmp("json_input");
 
 std::string repeat(const std::string& piece, size_t count) {
@@ -72,11 +73,11 @@ TEST_CASE("tools json: 10^5 and 10^6 levels are refused at level 1001 with file:
           "[json][hostile]") {
   for (size_t levels : {size_t(100000), size_t(1000000)}) {
     INFO(levels << " levels");
-    CHECK(refusal(std::string(levels, '[')) == std::string("in.json:1:1001: ") + kTooDeep);
+    CHECK(refusal(std::string(levels, '[')) == std::string("in.json:1:1001: ") + kJsonTooDeep);
     CHECK(refusal(std::string(levels, '[') + std::string(levels, ']')) ==
-          std::string("in.json:1:1001: ") + kTooDeep);
-    CHECK(refusal(repeat("{\"a\":", levels)) == std::string("in.json:1:5001: ") + kTooDeep);
-    CHECK(refusal(repeat("[\n", levels)) == std::string("in.json:1001:1: ") + kTooDeep);
+          std::string("in.json:1:1001: ") + kJsonTooDeep);
+    CHECK(refusal(repeat("{\"a\":", levels)) == std::string("in.json:1:5001: ") + kJsonTooDeep);
+    CHECK(refusal(repeat("[\n", levels)) == std::string("in.json:1001:1: ") + kJsonTooDeep);
   }
   // Exactly 1000 levels are read; brackets inside strings are text.
   const nlohmann::json deepest =
@@ -108,7 +109,7 @@ TEST_CASE("tools json: syntax errors and overflowing numbers are located as the 
 
 TEST_CASE("tools json: reads what nlohmann reads, duplicate keys and key order included",
           "[json]") {
-  for (const std::string& path : {kMapping, kProfile}) {
+  for (const std::string& path : {kSampleMapping, kSampleProfile}) {
     const std::string text = romface_test::read_text_file(path);
     CHECK(romface::pipeline::parse_ordered_json_text(text, path).dump() ==
           nlohmann::ordered_json::parse(text).dump());
@@ -143,32 +144,32 @@ TEST_CASE("tools json: mapping check, mapping limits and bake refuse 10^6 levels
   const std::string column = std::to_string(1 + member.size() - 1000000 + 999 + 1);
   const std::string mapping =
       write("deep.mapping.json",
-            with_first_member(romface_test::read_text_file(kMapping), member));
+            with_first_member(romface_test::read_text_file(kSampleMapping), member));
   const std::string profile =
       write("deep.profile.json",
-            with_first_member(romface_test::read_text_file(kProfile), member));
+            with_first_member(romface_test::read_text_file(kSampleProfile), member));
   const std::string out = kTmp.file("never.out");
-  const std::string deep_mapping = mapping + ":1:" + column + ": " + kTooDeep;
-  const std::string deep_profile = profile + ":1:" + column + ": " + kTooDeep;
+  const std::string deep_mapping = mapping + ":1:" + column + ": " + kJsonTooDeep;
+  const std::string deep_profile = profile + ":1:" + column + ": " + kJsonTooDeep;
 
   auto r = run_process(romface_test::cli_command() + " mapping check " + shell_quote(mapping) +
-                       " --model " + shell_quote(kModel));
+                       " --model " + shell_quote(kSampleModel));
   CHECK(r.exit_code == 1);
   CHECK(r.out.find("error: " + deep_mapping + "\n") != std::string::npos);
 
   r = run_process(romface_test::cli_command() + " mapping limits " + shell_quote(mapping) +
-                  " --model " + shell_quote(kModel) + " --clip rom -o " + shell_quote(out));
+                  " --model " + shell_quote(kSampleModel) + " --clip rom -o " + shell_quote(out));
   CHECK(r.exit_code == 1);
   CHECK(r.err == "romface mapping limits: " + deep_mapping + "\n");
 
-  const std::string bake = romface_test::cli_command() + " bake " + shell_quote(kTake) +
-                           " --model " + shell_quote(kModel) + " -o " + shell_quote(out);
-  r = run_process(bake + " --profile " + shell_quote(kProfile) + " --mapping " +
+  const std::string bake = romface_test::cli_command() + " bake " + shell_quote(kSampleJawTake) +
+                           " --model " + shell_quote(kSampleModel) + " -o " + shell_quote(out);
+  r = run_process(bake + " --profile " + shell_quote(kSampleProfile) + " --mapping " +
                   shell_quote(mapping));
   CHECK(r.exit_code == 1);
   CHECK(r.err == "romface bake: " + deep_mapping + "\n");
   r = run_process(bake + " --profile " + shell_quote(profile) + " --mapping " +
-                  shell_quote(kMapping));
+                  shell_quote(kSampleMapping));
   CHECK(r.exit_code == 1);
   CHECK(r.err == "romface bake: " + deep_profile + "\n");
   std::ifstream never(out);

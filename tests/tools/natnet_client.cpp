@@ -14,6 +14,7 @@
 
 #include "natnet_client.h"
 #include "natnet_server.h"
+#include "sample_data.h"
 #include "take_io.h"
 
 namespace natnet = romface::tools::natnet;
@@ -24,6 +25,7 @@ using romface::tools::NatNetServer;
 using romface::tools::NatNetServerOptions;
 using romface::tools::NatNetState;
 using Clock = std::chrono::steady_clock;
+using romface_test::kSampleJawTrc;
 
 namespace {
 
@@ -81,7 +83,7 @@ bool send_and_receive(NatNetClient& client, NatNetServer& server, int32_t number
 TEST_CASE("NatNet client: the jaw take streams back equal in every bitstream version") {
   romface::tools::Take take;
   romface::tools::TakeError take_error;
-  REQUIRE(romface::tools::load_take(std::string(ROMFACE_SAMPLE_DATA_DIR) + "/animface/AnimFace_JawMoCap.trc",
+  REQUIRE(romface::tools::load_take(kSampleJawTrc,
                                     take, take_error));
   const std::size_t markers = take.marker_names.size();
   REQUIRE(markers == 41);

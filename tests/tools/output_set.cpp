@@ -10,6 +10,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -18,6 +19,7 @@
 #include <vector>
 
 #include "errors.h"
+#include "folder_names.h"
 #include "output_set.h"
 #include "run_process.h"
 #include "temp_dir.h"
@@ -25,6 +27,7 @@
 using romface::pipeline::DataError;
 using romface::pipeline::OutputSet;
 using romface::pipeline::UsageError;
+using romface_test::dead_pid;
 namespace fs = std::filesystem;
 
 namespace {
@@ -46,23 +49,9 @@ std::string text_of(const std::string& path) { return romface_test::read_text_fi
 
 // The names in `dir` that are not `outputs`: temporaries, journals, anything else.
 std::vector<std::string> others(const std::string& dir, const std::vector<std::string>& outputs) {
-  std::vector<std::string> names;
-  for (const auto& entry : fs::directory_iterator(dir)) {
-    const std::string name = entry.path().filename().string();
-    bool output = false;
-    for (const std::string& o : outputs) output = output || name == o;
-    if (!output) names.push_back(name);
-  }
-  return names;
-}
-
-// A process id that no longer runs: a child that exited and was reaped.
-long dead_pid() {
-  const pid_t pid = fork();
-  if (pid == 0) _exit(0);
-  int status = 0;
-  waitpid(pid, &status, 0);
-  return static_cast<long>(pid);
+  return romface_test::names_in(dir, [&](const std::string& name) {
+    return std::find(outputs.begin(), outputs.end(), name) == outputs.end();
+  });
 }
 
 // Runs `body` in a forked child; true when the child died of SIGKILL. `pid`: the child's.

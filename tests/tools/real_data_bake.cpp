@@ -14,17 +14,18 @@
 
 #include "gltf_model.h"
 #include "run_process.h"
+#include "sample_data.h"
 #include "trc.h"
 
 using nlohmann::json;
 using romface_test::run_process;
+using romface_test::kSampleData;
+using romface_test::kSampleMapping;
+using romface_test::kSampleModel;
+using romface_test::kSampleProfile;
 
 namespace {
 
-const std::string kData = ROMFACE_SAMPLE_DATA_DIR;
-const std::string kModel = kData + "/makehuman/makehuman_head_default_rig.glb";
-const std::string kProfile = kData + "/animface.profile.json";
-const std::string kMapping = kData + "/animface-makehuman.mapping.json";
 
 struct Baked {
   romface_gltf::GltfModel model;
@@ -38,9 +39,9 @@ Baked bake(const std::string& take_name) {
   const std::string out = std::string(ROMFACE_TEST_TMP_DIR) + "/real_" + take_name + "." +
                           std::to_string(getpid()) + ".glb";
   std::remove(out.c_str());
-  const auto r = run_process(std::string(ROMFACE_CLI) + " bake " + kData + "/animface/" +
-                             take_name + ".trc --profile " + kProfile + " --mapping " + kMapping +
-                             " --model " + kModel + " -o " + out);
+  const auto r = run_process(std::string(ROMFACE_CLI) + " bake " + kSampleData + "/animface/" +
+                             take_name + ".trc --profile " + kSampleProfile + " --mapping " + kSampleMapping +
+                             " --model " + kSampleModel + " -o " + out);
   INFO(r.out << r.err);
   REQUIRE(r.exit_code == 0);
   Baked b;
@@ -92,7 +93,7 @@ double correlation(const std::vector<double>& a, const std::vector<double>& b) {
 
 // Every baked value stays within the mapping's limits.
 void check_limits(const Baked& b) {
-  const json mapping = load_json(kMapping);
+  const json mapping = load_json(kSampleMapping);
   size_t checked = 0;
   for (const json& bone : mapping["bones"]) {
     const std::string name = bone["bone"];
@@ -124,7 +125,7 @@ TEST_CASE("jaw take: the jaw opens when the chin drops and rests at the neutral 
   const Baked b = bake("AnimFace_JawMoCap");
   romface::tools::Take take;
   romface::tools::TakeError error;
-  REQUIRE(romface::tools::load_trc(kData + "/animface/AnimFace_JawMoCap.trc", take, error));
+  REQUIRE(romface::tools::load_trc(kSampleData + "/animface/AnimFace_JawMoCap.trc", take, error));
   const size_t chin = *take.find_marker("Chin");
   REQUIRE(b.angle_x.count("jaw") == 1);
   const std::vector<float>& jaw = b.angle_x.at("jaw");
@@ -189,13 +190,13 @@ TEST_CASE("the bundled profile is the one the tools build from the four takes", 
                             "samples/data/animface/AnimFace_CheeksMoCap.trc "
                             "samples/data/animface/AnimFace_NoseMoCap.trc";
   const auto r = run_process(
-      "cd " + kData + "/../.. && " + std::string(ROMFACE_CLI) + " profile " + takes +
+      "cd " + kSampleData + "/../.. && " + std::string(ROMFACE_CLI) + " profile " + takes +
       " --max-gap 10 --cutoff 8 --order 4 --stable NoseTop,NoseHead,Leye_Inside,Reye_Inside"
       " --jaw Chin,Chin_L2,Chin_R2 --lower-lip Mouth_Down,Mouth_DownL,Mouth_DownR"
       " --rest-range 0:29 --range percentile:0.5 -o " + out);
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
-  const json bundled = load_json(kProfile);
+  const json bundled = load_json(kSampleProfile);
   const json rebuilt = load_json(out);
   REQUIRE(rebuilt["markers"].size() == bundled["markers"].size());
   for (size_t m = 0; m < bundled["markers"].size(); ++m)

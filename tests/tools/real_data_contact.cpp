@@ -12,17 +12,18 @@
 
 #include "gltf_model.h"
 #include "runtime_skeleton.h"
+#include "sample_data.h"
 #include "test_rigs.h"
 
 using romface_test::json;
+using romface_test::kSampleData;
+using romface_test::kSampleJawTake;
+using romface_test::kSampleMapping;
+using romface_test::kSampleModel;
+using romface_test::kSampleProfile;
 
 namespace {
 
-const std::string kData = ROMFACE_SAMPLE_DATA_DIR;
-const std::string kModel = kData + "/makehuman/makehuman_head_default_rig.glb";
-const std::string kProfile = kData + "/animface.profile.json";
-const std::string kMapping = kData + "/animface-makehuman.mapping.json";
-const std::string kTake = kData + "/animface/AnimFace_JawMoCap.take";
 
 std::string read_text(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -54,12 +55,12 @@ Crossings solve_take(const json& mapping_doc, const std::vector<Contact>& contac
   romface_test::Solver solver;
   romface_take* take = nullptr;
   romface_error err{};
-  REQUIRE(romface_profile_load_file(kProfile.c_str(), nullptr, &profile.p, &err) == ROMFACE_OK);
+  REQUIRE(romface_profile_load_file(kSampleProfile.c_str(), nullptr, &profile.p, &err) == ROMFACE_OK);
   REQUIRE(romface_test::load_mapping(mapping_doc, &mapping.m, &err) == ROMFACE_OK);
   INFO(err.message);
   REQUIRE(romface_rig_create(profile.p, mapping.m, &skeleton, nullptr, &rig.r, &err) == ROMFACE_OK);
   REQUIRE(romface_solver_create(rig.r, nullptr, &solver.s, &err) == ROMFACE_OK);
-  REQUIRE(romface_take_load_file(kTake.c_str(), nullptr, &take, &err) == ROMFACE_OK);
+  REQUIRE(romface_take_load_file(kSampleJawTake.c_str(), nullptr, &take, &err) == ROMFACE_OK);
   std::vector<int32_t> remap(romface_rig_marker_count(rig.r));
   REQUIRE(romface_take_bind_rig(take, rig.r, remap.data()) == remap.size());
   const uint32_t flags =
@@ -103,10 +104,10 @@ TEST_CASE("jaw take: no lip bone crosses its pair once the mapping's contacts ar
           "[real][contact]") {
   romface_gltf::GltfModel model;
   std::string error;
-  REQUIRE(romface_gltf::load_gltf_model(kModel, model, error));
+  REQUIRE(romface_gltf::load_gltf_model(kSampleModel, model, error));
   const romface_gltf::RuntimeSkeleton skeleton(model);
   const romface_skeleton_desc& desc = skeleton.desc();
-  const json mapping = json::parse(read_text(kMapping));
+  const json mapping = json::parse(read_text(kSampleMapping));
   REQUIRE(mapping.contains("constraints"));
   std::vector<Contact> contacts;
   for (const json& c : mapping["constraints"]) {

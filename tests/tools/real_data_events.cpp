@@ -18,21 +18,22 @@
 #include <vector>
 
 #include "clean.h"
+#include "sample_data.h"
 #include "trc.h"
 
 using romface::tools::CleanReport;
 using romface::tools::CleanSettings;
 using romface::tools::FilterType;
 using romface::tools::Take;
+using romface_test::kSampleTakes;
 
 namespace {
 
-const std::string kTakes = std::string(ROMFACE_SAMPLE_DATA_DIR) + "/animface/";
 
 Take load(const std::string& name) {
   Take take;
   romface::tools::TakeError error;
-  const bool ok = romface::tools::load_trc(kTakes + name + ".trc", take, error);
+  const bool ok = romface::tools::load_trc(kSampleTakes + name + ".trc", take, error);
   INFO(error.message);
   REQUIRE(ok);
   return take;

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "romface/romface.h"
+#include "sample_data.h"
 #include "stream_packet.h"
 #include "stream_receiver.h"
 #include "test_rigs.h"
@@ -28,6 +29,7 @@ using romface::tools::StreamReceiver;
 using romface::tools::StreamSender;
 using Clock = std::chrono::steady_clock;
 using namespace romface_test;
+using romface_test::kSampleJawTrc;
 
 namespace {
 
@@ -91,7 +93,7 @@ Stats stats(std::vector<double> seconds) {
 TEST_CASE("loopback: 1,000 frames sent at 1 kHz are polled and posed in order", "[latency]") {
   romface::tools::Take take;
   romface::tools::TakeError trc_error;
-  REQUIRE(romface::tools::load_trc(std::string(ROMFACE_SAMPLE_DATA_DIR) + "/animface/AnimFace_JawMoCap.trc",
+  REQUIRE(romface::tools::load_trc(kSampleJawTrc,
                                    take, trc_error));
   TakeRig rig(take);
   const std::size_t bone_count = romface_rig_bone_count(rig.rig.r);

@@ -12,16 +12,17 @@
 #include <string>
 #include <vector>
 
+#include "sample_data.h"
 #include "trc.h"
 
 using romface::tools::LengthUnit;
 using romface::tools::Take;
 using romface::tools::TakeError;
+using romface_test::kSampleTakes;
 
 namespace {
 
 const std::string kVariants = std::string(ROMFACE_TEST_DATA_DIR) + "/trc-variants/";
-const std::string kAnimFace = std::string(ROMFACE_SAMPLE_DATA_DIR) + "/animface/";
 const double kMissing = std::nan("");
 
 Take load(const std::string& path) {
@@ -252,7 +253,7 @@ TEST_CASE("AnimFace takes: 41 facial markers at 60 Hz") {
   };
   for (const Expect& e : expects) {
     INFO(e.file);
-    const Take take = load(kAnimFace + e.file);
+    const Take take = load(kSampleTakes + e.file);
     CHECK(take.frame_count() == e.frames);
     CHECK(take.marker_count() == 41);
     CHECK(take.data_rate_hz == 60.0);
