@@ -21,24 +21,41 @@ void default_deallocate(void* ptr, void*) { std::free(ptr); }
 
 // Optimal string alignment distance: insertions, deletions, substitutions and swaps of two
 // neighbouring letters ("modle" -> "model") each cost 1; letters compare case-insensitively.
-size_t edit_distance(const std::string& a, const std::string& b) {
+// Only distances up to `limit` matter: anything further returns limit + 1, found early (the
+// lengths alone, or a row whose every cell is past the limit: row minima never decrease). Three
+// rows of b.size() + 1 cells in `rows`, reused from one candidate to the next.
+size_t edit_distance_within(const std::string& a, const std::string& b, size_t limit,
+                            std::vector<size_t>& rows) {
+  const size_t longer = std::max(a.size(), b.size()), shorter = std::min(a.size(), b.size());
+  if (longer - shorter > limit) return limit + 1;
   const auto same = [](char x, char y) {
     return std::tolower(static_cast<unsigned char>(x)) ==
            std::tolower(static_cast<unsigned char>(y));
   };
   const size_t w = b.size() + 1;
-  std::vector<size_t> d((a.size() + 1) * w);
-  for (size_t i = 0; i <= a.size(); ++i) d[i * w] = i;
-  for (size_t j = 0; j <= b.size(); ++j) d[j] = j;
-  for (size_t i = 1; i <= a.size(); ++i)
-    for (size_t j = 1; j <= b.size(); ++j) {
-      size_t best = std::min({d[(i - 1) * w + j] + 1, d[i * w + j - 1] + 1,
-                              d[(i - 1) * w + j - 1] + (same(a[i - 1], b[j - 1]) ? 0 : 1)});
+  rows.assign(3 * w, 0);
+  size_t* before = rows.data();  // row i - 2
+  size_t* above = before + w;    // row i - 1
+  size_t* row = above + w;       // row i
+  for (size_t j = 0; j < w; ++j) above[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    row[0] = i;
+    size_t row_min = i;
+    for (size_t j = 1; j < w; ++j) {
+      size_t best = std::min(
+          {above[j] + 1, row[j - 1] + 1, above[j - 1] + (same(a[i - 1], b[j - 1]) ? 0 : 1)});
       if (i > 1 && j > 1 && same(a[i - 1], b[j - 2]) && same(a[i - 2], b[j - 1]))
-        best = std::min(best, d[(i - 2) * w + j - 2] + 1);
-      d[i * w + j] = best;
+        best = std::min(best, before[j - 2] + 1);
+      row[j] = best;
+      row_min = std::min(row_min, best);
     }
-  return d[a.size() * w + b.size()];
+    if (row_min > limit) return limit + 1;
+    size_t* const oldest = before;
+    before = above;
+    above = row;
+    row = oldest;
+  }
+  return std::min(above[b.size()], limit + 1);
 }
 }  // namespace
 
@@ -78,19 +95,29 @@ void succeed(romface_error* error) {
   error->message[0] = '\0';
 }
 
-std::string suggest(const std::string& name, const std::vector<std::string>& candidates) {
-  std::string best;
-  size_t best_distance = SIZE_MAX;
-  for (const std::string& candidate : candidates) {
-    const size_t d = edit_distance(name, candidate);
-    if (d < best_distance) {
-      best_distance = d;
-      best = candidate;
-    }
+size_t suggest_index(const std::string& name, const std::vector<std::string>& candidates) {
+  // Close enough: at most a third of the name's length (and at least 1 edit) away. Empty names
+  // and candidates, and those past kMaxSuggestedLength bytes (not a typo of a name), get none,
+  // so the cost stays bounded.
+  size_t best = SIZE_MAX;
+  if (name.empty() || name.size() > kMaxSuggestedLength) return best;
+  size_t limit = std::max<size_t>(1, name.size() / 3);
+  std::vector<size_t> rows;
+  for (size_t i = 0; i < candidates.size(); ++i) {
+    const std::string& candidate = candidates[i];
+    if (candidate.empty() || candidate.size() > kMaxSuggestedLength) continue;
+    const size_t d = edit_distance_within(name, candidate, limit, rows);
+    if (d > limit) continue;
+    best = i;  // the first of the closest: later ones must be strictly closer
+    if (d == 0) break;
+    limit = d - 1;
   }
-  // Close enough: at most a third of the name's length (and at least 1 edit) away.
-  const size_t allowed = std::max<size_t>(1, name.size() / 3);
-  return best_distance <= allowed ? best : std::string();
+  return best;
+}
+
+std::string suggest(const std::string& name, const std::vector<std::string>& candidates) {
+  const size_t best = suggest_index(name, candidates);
+  return best == SIZE_MAX ? std::string() : candidates[best];
 }
 
 std::string did_you_mean(const std::string& name, const std::vector<std::string>& candidates) {
@@ -141,10 +168,8 @@ extern "C" int32_t romface_suggest_name(const char* name, const char* const* can
         names.emplace_back(candidates[i]);
         index.push_back(int32_t(i));
       }
-    const std::string best = romface::suggest(name, names);
-    if (best.empty()) return -1;
-    for (size_t i = 0; i < names.size(); ++i)
-      if (names[i] == best) return index[i];
+    const size_t best = romface::suggest_index(name, names);
+    if (best != SIZE_MAX) return index[best];
   } catch (...) {
   }
   return -1;

@@ -71,8 +71,15 @@ romface_result fail(romface_error* error, romface_result code, const std::string
 // Marks `error` (may be NULL) as success.
 void succeed(romface_error* error);
 
-// The closest of `candidates` to `name` (case-insensitive edit distance), or "" if none is close
-// enough to be a useful suggestion.
+// The longest name (and candidate) a suggestion is looked for: longer ones are not typos of a
+// name, and the distance costs length squared.
+constexpr size_t kMaxSuggestedLength = 256;
+
+// The index of the closest of `candidates` to `name` (case-insensitive edit distance), or
+// SIZE_MAX if none is close enough to be a useful suggestion (the rule of romface_suggest_name).
+size_t suggest_index(const std::string& name, const std::vector<std::string>& candidates);
+
+// The closest of `candidates` to `name`, or "" (see suggest_index).
 std::string suggest(const std::string& name, const std::vector<std::string>& candidates);
 
 // " (did you mean \"X\"?)" or "" when there is no good suggestion.

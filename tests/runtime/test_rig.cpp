@@ -2,9 +2,14 @@
 // culprit, the rig's queries, and the thesis' own mapping (Appendix B) bound and solved.
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <cctype>
+#include <cstdint>
 #include <cstring>
 #include <fstream>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "test_check.h"
 #include "test_rigs.h"
@@ -233,4 +238,77 @@ TEST_CASE("romface_suggest_name is the rule behind the runtime's suggestions", "
   CHECK(romface_suggest_name("JAW", names, 4) == 3);                    // case-insensitive
   CHECK(romface_suggest_name("Zygomatic", names, 4) == -1);
   CHECK(romface_suggest_name(nullptr, names, 4) == -1);
+  // An empty name or candidate is never a suggestion.
+  const char* with_empty[] = {"", "j"};
+  CHECK(romface_suggest_name("", with_empty, 2) == -1);
+  CHECK(romface_suggest_name("a", with_empty, 2) == 1);
+  // The first of two equally close candidates; an exact match ends the search.
+  const char* twins[] = {"lid_L", "lid_R", "LID_l"};
+  CHECK(romface_suggest_name("lid_X", twins, 3) == 0);
+  CHECK(romface_suggest_name("lid_r", twins, 3) == 1);
+  CHECK(romface_suggest_name("lid_l", twins, 3) == 0);
+  // Exactly a third of the name away is close enough; one more edit is not.
+  const char* nine[] = {"abcdefghi"};
+  CHECK(romface_suggest_name("abcdefXYZ", nine, 1) == 0);   // 3 of 9
+  CHECK(romface_suggest_name("abcdeWXYZ", nine, 1) == -1);  // 4 of 9
+  // Lengths alone decide: more than a third longer or shorter is never suggested.
+  const char* short_one[] = {"jaw"};
+  CHECK(romface_suggest_name("jawbone", short_one, 1) == -1);
+  // Long names (past 256 bytes) are not typos of a name and get no suggestion, however close.
+  const std::string long_name(300, 'a');
+  const std::string long_typo = std::string(299, 'a') + "b";
+  const char* long_names[] = {long_typo.c_str(), "jaw"};
+  CHECK(romface_suggest_name(long_name.c_str(), long_names, 2) == -1);
+  const std::string near_limit(256, 'a');
+  const std::string near_typo = std::string(255, 'a') + "b";
+  const char* near_names[] = {near_typo.c_str()};
+  CHECK(romface_suggest_name(near_limit.c_str(), near_names, 1) == 0);
+}
+
+TEST_CASE("romface_suggest_name agrees with the full edit distance on every pair", "[rig][suggest]") {
+  // A plain full-matrix optimal string alignment distance, the reference for the bounded one.
+  const auto reference = [](const std::string& a, const std::string& b) {
+    std::vector<std::vector<size_t>> d(a.size() + 1, std::vector<size_t>(b.size() + 1));
+    for (size_t i = 0; i <= a.size(); ++i) d[i][0] = i;
+    for (size_t j = 0; j <= b.size(); ++j) d[0][j] = j;
+    const auto same = [](char x, char y) { return std::tolower(x) == std::tolower(y); };
+    for (size_t i = 1; i <= a.size(); ++i)
+      for (size_t j = 1; j <= b.size(); ++j) {
+        d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1,
+                            d[i - 1][j - 1] + (same(a[i - 1], b[j - 1]) ? 0 : 1)});
+        if (i > 1 && j > 1 && same(a[i - 1], b[j - 2]) && same(a[i - 2], b[j - 1]))
+          d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
+      }
+    return d[a.size()][b.size()];
+  };
+  // Every name against every other of a small alphabet's words, and the expected answer by the
+  // rule: the first candidate of least distance, when it is within a third of the name's length.
+  std::vector<std::string> words;
+  for (const char* w : {"", "a", "ab", "ba", "abc", "acb", "bca", "abcd", "abdc", "dcba", "aabb",
+                        "abab", "bbaa", "abcde", "edcba", "abced", "aXcde", "abcdef", "Abcdef",
+                        "abcdefghi", "abcXefghY", "bacdefgih", "lid_L", "lid_R"})
+    words.emplace_back(w);
+  std::vector<const char*> pointers;
+  for (const std::string& w : words) pointers.push_back(w.c_str());
+  for (const std::string& name : words) {
+    INFO(name);
+    int32_t expected = -1;
+    size_t best = SIZE_MAX;
+    for (size_t i = 0; i < words.size(); ++i) {
+      if (words[i].empty()) continue;  // never suggested
+      const size_t d = reference(name, words[i]);
+      if (d < best) {
+        best = d;
+        expected = int32_t(i);
+      }
+    }
+    if (name.empty() || best > std::max<size_t>(1, name.size() / 3)) expected = -1;
+    CHECK(romface_suggest_name(name.c_str(), pointers.data(), pointers.size()) == expected);
+    // And against each word alone: the same verdict as the reference distance.
+    for (size_t i = 0; i < words.size(); ++i) {
+      const bool close = !name.empty() && !words[i].empty() &&
+                         reference(name, words[i]) <= std::max<size_t>(1, name.size() / 3);
+      CHECK((romface_suggest_name(name.c_str(), &pointers[i], 1) == 0) == close);
+    }
+  }
 }

@@ -617,9 +617,11 @@ double romface_rom_map(romface_method method, double marker, double marker_min, 
                        double marker_max, double bone_min, double bone_rest, double bone_max);
 
 /* The index of the candidate closest to `name` (case-insensitive edit distance, a swap of two
- * neighbouring letters counting one), or -1 when none is close enough to suggest (more than a
- * third of the name's length away). The rule behind every "did you mean" this library prints, for
- * tools that want the same suggestions. NULL candidates are skipped. */
+ * neighbouring letters counting one; the first of equals), or -1 when none is close enough to
+ * suggest (more than a third of the name's length away, at least 1). The rule behind every "did
+ * you mean" this library prints, for tools that want the same suggestions. NULL and empty
+ * candidates, and those longer than 256 bytes, are skipped, and an empty or longer name gets -1:
+ * the cost stays below 256 x 256 steps per candidate. */
 int32_t romface_suggest_name(const char* name, const char* const* candidates, size_t count);
 
 /* CRC-32 (IEEE 802.3, as zlib's crc32()) of `size` bytes, continuing from `crc` (0 to start):
