@@ -122,6 +122,11 @@ bool read_gltf_animations(const tinygltf::Model& gltf, GltfModel& out, std::stri
     Animation animation;
     animation.name =
         source.name.empty() ? "animation_" + std::to_string(animation_index) : source.name;
+    if (source.extras.IsObject() && source.extras.Has("frameRate") &&
+        source.extras.Get("frameRate").IsNumber()) {
+      const double rate = source.extras.Get("frameRate").GetNumberAsDouble();
+      if (std::isfinite(rate) && rate > 0.0) animation.frame_rate_hz = rate;
+    }
     for (size_t channel_index = 0; channel_index < source.channels.size(); ++channel_index) {
       const tinygltf::AnimationChannel& channel_source = source.channels[channel_index];
       const std::string where = "animations[" + std::to_string(animation_index) + "].channels[" +

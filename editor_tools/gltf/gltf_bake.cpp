@@ -2,6 +2,9 @@
 
 #include <tiny_gltf.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <exception>
 #include <fstream>
@@ -102,6 +105,10 @@ bool add_baked_animation(tinygltf::Model& model, const BakedAnimation& animation
     error = "the first key time is negative";
     return false;
   }
+  if (!(animation.frame_rate_hz >= 0.0) || !std::isfinite(animation.frame_rate_hz)) {
+    error = "the frame rate " + std::to_string(animation.frame_rate_hz) + " Hz is not a rate";
+    return false;
+  }
   for (const BakedChannel& channel : animation.channels) {
     const size_t components = channel.path == BakedPath::rotation ? 4 : 3;
     if (channel.node < 0 || channel.node >= static_cast<int>(model.nodes.size())) {
@@ -145,6 +152,10 @@ bool add_baked_animation(tinygltf::Model& model, const BakedAnimation& animation
 
   tinygltf::Animation out;
   out.name = name;
+  if (animation.frame_rate_hz > 0.0)
+    out.extras = tinygltf::Value(tinygltf::Value::Object{
+        {"frameRate", tinygltf::Value(animation.frame_rate_hz)},
+        {"frameCount", tinygltf::Value(static_cast<int>(std::min<size_t>(keys, INT32_MAX)))}});
   size_t offset_in_view = 0;
   for (const BakedChannel& channel : animation.channels) {
     const bool rotation = channel.path == BakedPath::rotation;

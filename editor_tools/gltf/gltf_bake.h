@@ -27,6 +27,9 @@ struct BakedAnimation {
   std::string name;
   std::vector<float> times;  // seconds, >= 0, strictly increasing; shared by every channel
   std::vector<BakedChannel> channels;
+  // The take's frame rate, written as the animation's extras {"frameRate": Hz, "frameCount": N}
+  // (glTF times are seconds; DCC tools want the rate to put keys on frames). 0: none written.
+  double frame_rate_hz = 0.0;
 };
 
 // Reads a .glb or .gltf file. On failure returns false with "<path>: <reason>" in `error`.
@@ -42,7 +45,7 @@ bool read_gltf_skeleton(const tinygltf::Model& gltf, romface_gltf::GltfModel& ou
 // Appends `animation` to `model`. Its keys go into buffer 0 (created if the model has none),
 // which becomes the GLB binary chunk. Returns false with a reason if the animation is malformed
 // (a channel whose value count does not match the key count, a node out of range, times not
-// strictly increasing).
+// strictly increasing, a frame rate that is negative or not finite).
 bool add_baked_animation(tinygltf::Model& model, const BakedAnimation& animation,
                          std::string& error);
 

@@ -66,6 +66,9 @@ struct Animation {
   std::string name;
   std::vector<AnimationChannel> channels;
   float duration = 0.0f;  // last key time over all channels, seconds
+  // The rate the keys were sampled at, from the animation's extras.frameRate (as romface bake
+  // writes it; a positive finite number, else 0: unknown).
+  double frame_rate_hz = 0.0;
 };
 
 struct GltfModel {

@@ -138,6 +138,7 @@ BakeResult solve_take(const BakeRig& rig, const tools::Take& take, const RigMark
                  result.times_replaced.c_str());
   BakedAnimation& animation = result.animation;
   animation.name = animation_name;
+  animation.frame_rate_hz = take.data_rate_hz > 0.0 ? take.data_rate_hz : 0.0;
   animation.times.resize(frames);
   for (size_t frame = 0; frame < frames; ++frame)
     animation.times[frame] = static_cast<float>(result.times[frame]);

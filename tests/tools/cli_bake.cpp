@@ -249,6 +249,7 @@ TEST_CASE("bake: one animation named after the take, a LINEAR channel per driven
     for (size_t i = 0; i < c.times.size(); i += 97) CHECK(c.times[i] == Approx(double(i) / 60.0).margin(1e-4));
   }
   CHECK(model.animations[0].duration == Approx(1589.0 / 60.0).margin(1e-3));
+  CHECK(model.animations[0].frame_rate_hz == 60.0);  // the take's, in the animation's extras
   // Everything else is kept: the mesh and the skin.
   CHECK(model.mesh.positions.size() == 4038);
   CHECK(model.joints.size() == 63);
