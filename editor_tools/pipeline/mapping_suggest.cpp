@@ -1,0 +1,508 @@
+#include "mapping_suggest.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <set>
+#include <utility>
+
+#include <glm/gtc/quaternion.hpp>
+
+#include "errors.h"
+#include "json_input.h"
+#include "local_transform.h"
+
+namespace romface::pipeline {
+namespace {
+
+namespace gltf = romface_gltf;
+
+constexpr double kMinFitScale = 0.8, kMaxFitScale = 1.25;  // of the profile's own units
+constexpr size_t kMaxFitIterations = 60;
+constexpr size_t kMaxFitPoints = 64;  // romface_rigid_fit's most
+
+// A bone name's words, lower case, trailing digits dropped: "neck01" -> {"neck"},
+// "eye.L" -> {"eye", "l"}, "DEF-jaw" -> {"def", "jaw"}.
+std::vector<std::string> name_tokens(const std::string& name) {
+  std::vector<std::string> tokens;
+  std::string token;
+  const auto flush = [&] {
+    while (!token.empty() && std::isdigit(static_cast<unsigned char>(token.back())))
+      token.pop_back();
+    if (!token.empty()) tokens.push_back(token);
+    token.clear();
+  };
+  for (char c : name) {
+    if (std::isalnum(static_cast<unsigned char>(c)))
+      token.push_back(static_cast<char>(std::tolower(static_cast<unsigned char>(c))));
+    else flush();
+  }
+  flush();
+  return tokens;
+}
+
+bool has_token(const std::string& name, std::initializer_list<const char*> words) {
+  for (const std::string& token : name_tokens(name))
+    for (const char* word : words)
+      if (token == word) return true;
+  return false;
+}
+
+bool is_jaw(const std::string& name) { return has_token(name, {"jaw", "mandible"}); }
+
+bool not_face_skin(const std::string& name) {
+  return has_token(name, {"root", "spine", "neck", "head", "eye", "tongue", "teeth", "tooth"});
+}
+
+// A signed axis name ("x", "-z", "+y") as (source axis, sign).
+std::pair<int, double> signed_axis(const std::string& name) {
+  std::string axis = name;
+  double sign = 1.0;
+  if (!axis.empty() && (axis[0] == '-' || axis[0] == '+')) {
+    sign = axis[0] == '-' ? -1.0 : 1.0;
+    axis.erase(0, 1);
+  }
+  if (axis == "x") return {0, sign};
+  if (axis == "y") return {1, sign};
+  if (axis == "z") return {2, sign};
+  throw UsageError{"--axes: \"" + name + "\" is not a signed axis name (x, -y, +z, ...)"};
+}
+
+struct Axes {
+  int source[3];
+  double sign[3];
+  glm::dvec3 apply(const float* v) const {
+    return {sign[0] * double(v[source[0]]), sign[1] * double(v[source[1]]),
+            sign[2] * double(v[source[2]])};
+  }
+  // The model-axis range [lo, hi] of an offset range [min, max] per capture axis.
+  void range(const double* min, const double* max, glm::dvec3& lo, glm::dvec3& hi) const {
+    for (int j = 0; j < 3; ++j) {
+      const double a = sign[j] * min[source[j]], b = sign[j] * max[source[j]];
+      lo[j] = std::min(a, b);
+      hi[j] = std::max(a, b);
+    }
+  }
+};
+
+Axes parse_axes(const std::array<std::string, 3>& names) {
+  Axes axes{};
+  bool used[3] = {false, false, false};
+  for (int j = 0; j < 3; ++j) {
+    const auto [source, sign] = signed_axis(names[size_t(j)]);
+    if (used[source])
+      throw UsageError{"--axes: capture axis " + std::string(1, char('x' + source)) +
+                       " is named twice (a signed permutation names each axis once)"};
+    used[source] = true;
+    axes.source[j] = source;
+    axes.sign[j] = sign;
+  }
+  return axes;
+}
+
+glm::dmat4 world_matrix(const gltf::GltfModel& model, int node) {
+  glm::dmat4 world(1.0);
+  for (int n = node; n >= 0; n = model.nodes[size_t(n)].parent)
+    world = glm::dmat4(gltf::to_matrix(model.nodes[size_t(n)].rest_local)) * world;
+  return world;
+}
+
+glm::dmat3 rotation_of(const glm::dmat4& m) {
+  glm::dmat3 r(m);
+  for (int c = 0; c < 3; ++c) {
+    const double length = glm::length(r[c]);
+    if (length > 0.0) r[c] /= length;
+  }
+  return r;
+}
+
+struct Candidate {
+  size_t joint;
+  glm::dvec3 skin_centre;  // weighted centre of the vertices the bone moves, model space
+};
+
+// The stable and jaw marker names of the profile JSON (validated by the runtime already).
+struct ProfileRoles {
+  std::set<std::string> stable;
+  std::vector<std::string> jaw;  // chin first
+};
+
+ProfileRoles profile_roles(const std::string& text, const std::string& path) {
+  ProfileRoles roles;
+  const nlohmann::ordered_json json = parse_ordered_json_text(text, path);
+  const auto names = [](const nlohmann::ordered_json& list, auto&& add) {
+    if (!list.is_array()) return;
+    for (const auto& name : list)
+      if (name.is_string()) add(name.get<std::string>());
+  };
+  if (json.contains("stabilisation") && json["stabilisation"].is_object() &&
+      json["stabilisation"].contains("markers"))
+    names(json["stabilisation"]["markers"], [&](std::string n) { roles.stable.insert(n); });
+  if (json.contains("hierarchy") && json["hierarchy"].is_object() &&
+      json["hierarchy"].contains("jaw_markers"))
+    names(json["hierarchy"]["jaw_markers"], [&](std::string n) { roles.jaw.push_back(n); });
+  return roles;
+}
+
+// `value` rounded up or down to a multiple of 1 / per_unit (10: tenths), as the nearest double
+// of a short decimal (15.6, not 15.600000000000001).
+double round_to(double value, double per_unit, bool up) {
+  const double scaled = value * per_unit;
+  return (up ? std::ceil(scaled - 1e-6) : std::floor(scaled + 1e-6)) / per_unit;
+}
+
+std::string mm(double metres) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.1f mm", metres * 1000.0);
+  return text;
+}
+
+std::string fixed(double value, int decimals) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.*f", decimals, value);
+  return text;
+}
+
+// The fit: markers (model axes, profile units) -> s * R * p + t onto the nearest face vertices.
+struct Fit {
+  double s = 1.0;
+  glm::dmat3 R{1.0};
+  glm::dvec3 t{0.0};
+  double rms = 0.0;
+  size_t iterations = 0;
+  glm::dvec3 apply(const glm::dvec3& p) const { return s * (R * p) + t; }
+};
+
+size_t nearest(const std::vector<glm::dvec3>& points, const glm::dvec3& x, double& d2) {
+  size_t best = 0;
+  d2 = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < points.size(); ++i) {
+    const glm::dvec3 d = points[i] - x;
+    const double e = glm::dot(d, d);
+    if (e < d2) {
+      d2 = e;
+      best = i;
+    }
+  }
+  return best;
+}
+
+double rms_to(const std::vector<glm::dvec3>& skin, const std::vector<glm::dvec3>& markers,
+              const Fit& fit) {
+  double sum = 0.0;
+  for (const glm::dvec3& p : markers) {
+    double d2 = 0.0;
+    nearest(skin, fit.apply(p), d2);
+    sum += d2;
+  }
+  return std::sqrt(sum / double(markers.size()));
+}
+
+Fit register_markers(const std::vector<glm::dvec3>& markers, const std::vector<glm::dvec3>& skin,
+                     double unit_scale, bool iterate) {
+  Fit fit;
+  fit.s = unit_scale;
+  // The most forward marker on the most forward point of the skin: the nose tip on both.
+  size_t front_marker = 0, front_vertex = 0;
+  for (size_t i = 0; i < markers.size(); ++i)
+    if (markers[i].z > markers[front_marker].z) front_marker = i;
+  for (size_t i = 0; i < skin.size(); ++i)
+    if (skin[i].z > skin[front_vertex].z) front_vertex = i;
+  fit.t = skin[front_vertex] - fit.s * markers[front_marker];
+  fit.rms = rms_to(skin, markers, fit);
+  if (!iterate) return fit;
+  // Every k-th marker when there are more than a rigid fit takes.
+  const size_t step = (markers.size() + kMaxFitPoints - 1) / kMaxFitPoints;
+  std::vector<double> current, reference;
+  for (; fit.iterations < kMaxFitIterations; ++fit.iterations) {
+    current.clear();
+    reference.clear();
+    std::vector<glm::dvec3> p_used, y_used;
+    for (size_t i = 0; i < markers.size(); i += step) {
+      double d2 = 0.0;
+      const glm::dvec3 y = skin[nearest(skin, fit.apply(markers[i]), d2)];
+      p_used.push_back(markers[i]);
+      y_used.push_back(y);
+      const glm::dvec3 scaled = fit.s * markers[i];
+      current.insert(current.end(), {scaled.x, scaled.y, scaled.z});
+      reference.insert(reference.end(), {y.x, y.y, y.z});
+    }
+    romface_rigid rigid{};
+    if (romface_rigid_fit(current.data(), reference.data(), p_used.size(), &rigid) != ROMFACE_OK)
+      break;
+    Fit next = fit;
+    next.R = glm::mat3_cast(
+        glm::dquat(rigid.rotation[3], rigid.rotation[0], rigid.rotation[1], rigid.rotation[2]));
+    // The scale for that rotation (least squares over the centred points), kept near the units.
+    glm::dvec3 pc(0.0), yc(0.0);
+    for (size_t i = 0; i < p_used.size(); ++i) {
+      pc += p_used[i] / double(p_used.size());
+      yc += y_used[i] / double(y_used.size());
+    }
+    double num = 0.0, den = 0.0;
+    for (size_t i = 0; i < p_used.size(); ++i) {
+      const glm::dvec3 p = next.R * (p_used[i] - pc);
+      num += glm::dot(y_used[i] - yc, p);
+      den += glm::dot(p, p);
+    }
+    if (den > 0.0 && num > 0.0)
+      next.s = std::clamp(num / den, kMinFitScale * unit_scale, kMaxFitScale * unit_scale);
+    next.t = yc - next.s * (next.R * pc);
+    next.rms = rms_to(skin, markers, next);
+    if (!(next.rms < fit.rms - 1e-9)) break;  // no better: stop at the best placement
+    next.iterations = fit.iterations;
+    fit = next;
+  }
+  return fit;
+}
+
+}  // namespace
+
+SuggestResult suggest_mapping(const gltf::GltfModel& model, const romface_profile* profile,
+                              const std::string& profile_text, const std::string& profile_path,
+                              const SuggestOptions& options) {
+  const Axes axes = parse_axes(options.axes);
+  const std::set<std::string> excluded(options.exclude.begin(), options.exclude.end());
+  for (const std::string& name : excluded)
+    if (model.find_joint(name) < 0)
+      throw UsageError{"--exclude: the model has no bone \"" + name + "\""};
+
+  // Candidate bones and the face's skin.
+  const gltf::SkinnedMesh& mesh = model.mesh;
+  const size_t joint_count = model.joints.size();
+  std::vector<double> weight_sum(joint_count, 0.0);
+  std::vector<glm::dvec3> weighted(joint_count, glm::dvec3(0.0));
+  std::vector<bool> candidate(joint_count, false);
+  for (size_t j = 0; j < joint_count; ++j) {
+    const std::string& name = model.joints[j].name;
+    candidate[j] = !excluded.count(name) && (is_jaw(name) || !not_face_skin(name));
+  }
+  std::vector<glm::dvec3> skin;
+  for (size_t v = 0; v < mesh.positions.size(); ++v) {
+    for (int set = 0; set < 2; ++set)
+      for (int k = 0; k < 4; ++k) {
+        const size_t j = mesh.joints[set][v][k];
+        const double w = double(mesh.weights[set][v][k]);
+        if (w <= 0.0 || j >= joint_count) continue;
+        weight_sum[j] += w;
+        weighted[j] += w * glm::dvec3(mesh.positions[v]);
+      }
+    // The front of the head (facing +z, as the markers do) is what the fit lands on.
+    if (mesh.normals[v].z > 0.2f) skin.push_back(glm::dvec3(mesh.positions[v]));
+  }
+  std::vector<Candidate> candidates;
+  for (size_t j = 0; j < joint_count; ++j)
+    if (candidate[j] && weight_sum[j] > 0.0) candidates.push_back({j, weighted[j] / weight_sum[j]});
+  if (candidates.empty() || skin.size() < 3)
+    throw DataError{model.source_path +
+                    ": no facial bone moves the skin (bones named root, "
+                    "spine, neck, head, eye, tongue or teeth are not proposed)"};
+
+  // The profile's rest markers in model axes (profile units), and their ranges.
+  const size_t marker_count = romface_profile_marker_count(profile);
+  std::vector<std::string> names(marker_count);
+  std::vector<glm::dvec3> rest(marker_count);
+  std::vector<glm::dvec3> low(marker_count), high(marker_count);  // offsets from rest
+  for (size_t m = 0; m < marker_count; ++m) {
+    names[m] = romface_profile_marker_name(profile, m);
+    float r[3], lo[3], hi[3];
+    romface_profile_marker_range(profile, m, r, lo, hi);
+    rest[m] = axes.apply(r);
+    const double lo_offset[3] = {double(lo[0]) - double(r[0]), double(lo[1]) - double(r[1]),
+                                 double(lo[2]) - double(r[2])};
+    const double hi_offset[3] = {double(hi[0]) - double(r[0]), double(hi[1]) - double(r[1]),
+                                 double(hi[2]) - double(r[2])};
+    axes.range(lo_offset, hi_offset, low[m], high[m]);
+  }
+  const double unit_scale = romface_profile_metres_per_unit(profile);
+  const Fit fit = register_markers(rest, skin, unit_scale, options.fit);
+
+  SuggestResult result;
+  result.scale = fit.s;
+  result.fit_rms = fit.rms;
+  result.fit_iterations = fit.iterations;
+  result.fit_rotation_deg =
+      glm::degrees(2.0 * std::acos(std::min(1.0, std::abs(glm::quat_cast(fit.R).w))));
+  result.registered.resize(marker_count);
+  for (size_t m = 0; m < marker_count; ++m)
+    result.registered[m] = fit.apply(rest[m]) + options.nudge;
+
+  // Markers that drive nothing of their own.
+  const ProfileRoles roles = profile_roles(profile_text, profile_path);
+  std::vector<bool> marker_free(marker_count, true);
+  const auto marker_index = [&](const std::string& name) -> int {
+    for (size_t m = 0; m < marker_count; ++m)
+      if (names[m] == name) return int(m);
+    return -1;
+  };
+  for (size_t m = 0; m < marker_count; ++m)
+    if (roles.stable.count(names[m])) {
+      marker_free[m] = false;
+      result.undriven_markers.push_back(names[m] + ": a stable marker (moves with the head)");
+    }
+  for (size_t k = 1; k < roles.jaw.size(); ++k) {
+    const int m = marker_index(roles.jaw[k]);
+    if (m >= 0 && marker_free[size_t(m)]) {
+      marker_free[size_t(m)] = false;
+      result.undriven_markers.push_back(names[size_t(m)] +
+                                        ": a jaw marker (moves with the jaw the chin drives)");
+    }
+  }
+
+  // Proposals: the jaw first, then the nearest free pairs.
+  struct Proposal {
+    size_t candidate;
+    size_t marker;
+    double distance;
+    bool rotation;
+    std::string why;
+  };
+  std::vector<Proposal> proposals;
+  std::vector<bool> bone_free(candidates.size(), true);
+  const auto distance = [&](size_t c, size_t m) {
+    return glm::length(result.registered[m] - candidates[c].skin_centre);
+  };
+  for (size_t c = 0; c < candidates.size(); ++c) {
+    if (!is_jaw(model.joints[candidates[c].joint].name)) continue;
+    int chin = roles.jaw.empty() ? -1 : marker_index(roles.jaw[0]);
+    std::string why = "the profile's chin, its first jaw marker";
+    if (chin < 0 || !marker_free[size_t(chin)]) {
+      double best = std::numeric_limits<double>::infinity();
+      chin = -1;
+      for (size_t m = 0; m < marker_count; ++m)
+        if (marker_free[m] && distance(c, m) < best) {
+          best = distance(c, m);
+          chin = int(m);
+        }
+      why = "the marker nearest the skin the jaw moves";
+    }
+    if (chin < 0) break;
+    proposals.push_back({c, size_t(chin), distance(c, size_t(chin)), true, why});
+    bone_free[c] = false;
+    marker_free[size_t(chin)] = false;
+    break;  // one jaw
+  }
+  std::vector<std::pair<double, std::pair<size_t, size_t>>> pairs;
+  for (size_t c = 0; c < candidates.size(); ++c)
+    for (size_t m = 0; m < marker_count; ++m)
+      if (bone_free[c] && marker_free[m]) pairs.push_back({distance(c, m), {c, m}});
+  std::sort(pairs.begin(), pairs.end());
+  std::vector<bool> still_free = marker_free;
+  for (const auto& [d, cm] : pairs) {
+    const auto [c, m] = cm;
+    if (d > options.max_distance) break;
+    if (!bone_free[c] || !still_free[m]) continue;
+    bone_free[c] = false;
+    still_free[m] = false;
+    proposals.push_back({c, m, d, false, "the nearest free marker"});
+  }
+  for (size_t m = 0; m < marker_count; ++m)
+    if (still_free[m]) {
+      double best = std::numeric_limits<double>::infinity();
+      size_t best_c = 0;
+      for (size_t c = 0; c < candidates.size(); ++c)
+        if (distance(c, m) < best) {
+          best = distance(c, m);
+          best_c = c;
+        }
+      result.undriven_markers.push_back(
+          names[m] + ": no free bone within " + mm(options.max_distance) + " (nearest " +
+          model.joints[candidates[best_c].joint].name + ", " + mm(best) +
+          (bone_free[best_c] ? ")" : ", driven by another marker)"));
+    }
+  // In the model's joint order, the jaw first.
+  std::sort(proposals.begin(), proposals.end(), [&](const Proposal& a, const Proposal& b) {
+    if (a.rotation != b.rotation) return a.rotation;
+    return candidates[a.candidate].joint < candidates[b.candidate].joint;
+  });
+
+  // The mapping.
+  const double scale = fit.s;  // model units per profile unit
+  OrderedJson bones = OrderedJson::array();
+  for (const Proposal& p : proposals) {
+    const gltf::Joint& joint = model.joints[candidates[p.candidate].joint];
+    const int parent_node = model.nodes[size_t(joint.node)].parent;
+    const glm::dmat3 parent_rotation =
+        parent_node >= 0 ? rotation_of(world_matrix(model, parent_node)) : glm::dmat3(1.0);
+    const glm::dmat3 to_local = glm::transpose(parent_rotation);
+    OrderedJson bone;
+    bone["bone"] = joint.name;
+    const std::string& marker = names[p.marker];
+    if (p.rotation) {
+      const glm::dvec3 pivot(world_matrix(model, joint.node)[3]);
+      const glm::dvec3 chin = result.registered[p.marker];
+      const double lever = std::hypot(chin.y - pivot.y, chin.z - pivot.z);
+      const double drop = std::max(0.0, -low[p.marker].y * scale);
+      const double rise = std::max(0.0, high[p.marker].y * scale);
+      const double max_deg =
+          lever > 0.0 ? round_to(glm::degrees(std::atan2(drop, lever)), 10.0, true) : 0.0;
+      const double min_deg =
+          lever > 0.0 ? round_to(-glm::degrees(std::atan2(rise, lever)), 10.0, false) : 0.0;
+      const glm::dvec3 axis = to_local * glm::dvec3(1.0, 0.0, 0.0);
+      bone["drive"] = "rotation";
+      bone["marker"] = marker;
+      OrderedJson channel;
+      if (glm::length(axis - glm::dvec3(1.0, 0.0, 0.0)) < 1e-6) channel["axis"] = "x";
+      else
+        channel["axis"] = {round_to(axis.x, 1e6, true), round_to(axis.y, 1e6, true),
+                           round_to(axis.z, 1e6, true)};
+      channel["driver"] = "-y";
+      channel["min_deg"] = std::clamp(min_deg, -180.0, 0.0);
+      channel["max_deg"] = std::clamp(max_deg, 0.0, 180.0);
+      bone["rotation"] = OrderedJson::array({channel});
+      bone["_comment"] = "Suggested: turns about the model's x axis as " + marker + " (" + p.why +
+                         ") moves down; angle limits from its range in the profile (" + mm(drop) +
+                         " down, " + mm(rise) + " up) over its " + mm(lever) +
+                         " lever from the jaw's pivot. " + marker + " sits " + mm(p.distance) +
+                         " from the skin the jaw moves.";
+    } else {
+      // The marker's range in model axes and units, as a box in the parent's axes.
+      glm::dvec3 lo(std::numeric_limits<double>::infinity()), hi(-lo);
+      for (int corner = 0; corner < 8; ++corner) {
+        const glm::dvec3 model_offset((corner & 1 ? high : low)[p.marker].x * scale,
+                                      (corner & 2 ? high : low)[p.marker].y * scale,
+                                      (corner & 4 ? high : low)[p.marker].z * scale);
+        const glm::dvec3 local = to_local * model_offset;
+        lo = glm::min(lo, local);
+        hi = glm::max(hi, local);
+      }
+      OrderedJson min = OrderedJson::array(), max = OrderedJson::array();
+      for (int a = 0; a < 3; ++a) {
+        min.push_back(std::min(0.0, round_to(lo[a], 1e4, false)));
+        max.push_back(std::max(0.0, round_to(hi[a], 1e4, true)));
+      }
+      bone["marker"] = marker;
+      bone["limits"] = {{"min", min}, {"max", max}};
+      bone["_comment"] = "Suggested: " + marker + " is " + p.why + ", " + mm(p.distance) +
+                         " from the skin this bone moves; limits: its range in the profile, "
+                         "scaled to the model (x" +
+                         fixed(scale / unit_scale, 3) + ").";
+    }
+    bones.push_back(bone);
+    result.bones.push_back({joint.name, marker, p.distance, p.rotation});
+  }
+
+  OrderedJson& mapping = result.mapping;
+  mapping["format"] = "romface.mapping";
+  mapping["version"] = 1;
+  mapping["name"] = "Suggested from " + profile_path + " onto " + model.source_path;
+  mapping["_comment"] =
+      "Written by romface mapping suggest: the profile's rest markers registered onto the face's "
+      "skin (" +
+      std::string(options.fit ? std::to_string(fit.iterations) + " fit iterations, "
+                              : "centroids only, ") +
+      "markers " + mm(fit.rms) + " RMS from the skin, turned " + fixed(result.fit_rotation_deg, 1) +
+      " degrees, x" + fixed(scale / unit_scale, 3) +
+      " the capture's size), each marker paired "
+      "with the nearest bone not yet driven. Review each bone: its _comment says why.";
+  mapping["method"] = "rom";
+  mapping["capture_to_model"] = {{"axes", {options.axes[0], options.axes[1], options.axes[2]}},
+                                 {"scale", scale}};
+  mapping["limits_space"] = "local";
+  mapping["bones"] = bones;
+  return result;
+}
+
+}  // namespace romface::pipeline

@@ -1,0 +1,70 @@
+// `romface mapping suggest`: a first mapping from a performance profile and a skinned model, for
+// the designer to tune instead of typing one from nothing.
+//  1. Registration: the profile's neutral (rest) markers, in the model's axes (`axes`, a signed
+//     permutation as capture_to_model.axes) and units (the profile's metres per unit), are placed
+//     on the front of the model's skin (the vertices facing +z): the most forward marker on the
+//     most forward vertex (the nose tip, on both), then an iterative closest point fit onto those
+//     vertices (rotation, translation, and a uniform scale within 0.8x-1.25x of the units, the
+//     actor's face against the model's), then `nudge` (model units) added.
+//  2. Candidates: every skin joint that moves some vertex, except bones that are not the face's
+//     skin (name tokens root, spine, neck, head, eye, tongue, teeth, tooth; and `exclude`). Each
+//     bone's place is the weighted centre of the vertices it moves, on the skin where the markers
+//     are (bone origins of lids and lips often coincide; their skin does not).
+//  3. The jaw (a bone with the name token "jaw" or "mandible") is rotational: it turns about the
+//     model's x axis, driven by the chin moving down (-y). The chin is the profile's first jaw
+//     marker (hierarchy.jaw_markers) when it has one, else the marker nearest the jaw's skin.
+//     Angle limits: the chin's range in y over its lever from the jaw's pivot.
+//  4. Every other marker, except the profile's stable markers and its other jaw markers (they
+//     move with the head or the jaw, not on their own), proposes the nearest bone not yet
+//     driven: pairs taken nearest first, one bone per marker, none farther than max_distance.
+//     Limits: the marker's range in the profile (min and max around rest), in model axes and
+//     scaled to the model (the fit's scale), in the bone's parent space (limits_space "local").
+// The mapping has a `_comment` per bone saying why, and one at the top with the fit.
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "gltf_model.h"
+#include "mapping_json.h"
+#include "romface/romface.h"
+
+namespace romface::pipeline {
+
+struct SuggestOptions {
+  std::array<std::string, 3> axes = {"x", "y", "z"};  // capture_to_model.axes
+  double max_distance = 0.02;                         // model units (metres): farther pairs drop
+  glm::dvec3 nudge{0.0};                              // model units, added after the fit
+  bool fit = true;                                    // false: centroids only, no ICP
+  std::vector<std::string> exclude;                   // bone names never proposed
+};
+
+struct SuggestedBone {
+  std::string bone;
+  std::string marker;
+  double distance = 0.0;  // model units, registered marker to the bone's skin centre
+  bool rotation = false;  // the jaw
+};
+
+struct SuggestResult {
+  OrderedJson mapping;
+  std::vector<SuggestedBone> bones;           // in the mapping's order
+  std::vector<std::string> undriven_markers;  // markers that drive nothing, and why
+  std::vector<glm::dvec3> registered;  // the profile's rest markers on the model, model space
+  double scale = 0.0;                  // model units per capture unit (capture_to_model.scale)
+  double fit_rms = 0.0;                // model units: markers to the nearest skin vertex
+  double fit_rotation_deg = 0.0;       // the fit's turn away from the axes given
+  size_t fit_iterations = 0;
+};
+
+// `profile` was loaded by the runtime from `profile_text` (its JSON, for the stable and jaw marker
+// names). Throws DataError naming the file when the model has no candidate bone or no skin, or an
+// axis name is not one.
+SuggestResult suggest_mapping(const romface_gltf::GltfModel& model, const romface_profile* profile,
+                              const std::string& profile_text, const std::string& profile_path,
+                              const SuggestOptions& options);
+
+}  // namespace romface::pipeline
