@@ -87,6 +87,7 @@ add_library(romface_gltf STATIC
   gltf/animation_sampler.cpp
   gltf/runtime_skeleton.cpp
   gltf/gltf_bake.cpp
+  gltf/skin_fit.cpp
 )
 target_include_directories(romface_gltf PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/gltf)
 target_link_libraries(romface_gltf PUBLIC glm::glm romface::runtime romface_tinygltf

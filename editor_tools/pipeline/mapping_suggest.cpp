@@ -13,15 +13,12 @@
 #include "errors.h"
 #include "json_input.h"
 #include "local_transform.h"
+#include "skin_fit.h"
 
 namespace romface::pipeline {
 namespace {
 
 namespace gltf = romface_gltf;
-
-constexpr double kMinFitScale = 0.8, kMaxFitScale = 1.25;  // of the profile's own units
-constexpr size_t kMaxFitIterations = 60;
-constexpr size_t kMaxFitPoints = 64;  // romface_rigid_fit's most
 
 // A bone name's words, lower case, trailing digits dropped: "neck01" -> {"neck"},
 // "eye.L" -> {"eye", "l"}, "DEF-jaw" -> {"def", "jaw"}.
@@ -165,99 +162,6 @@ std::string fixed(double value, int decimals) {
   return text;
 }
 
-// The fit: markers (model axes, profile units) -> s * R * p + t onto the nearest face vertices.
-struct Fit {
-  double s = 1.0;
-  glm::dmat3 R{1.0};
-  glm::dvec3 t{0.0};
-  double rms = 0.0;
-  size_t iterations = 0;
-  glm::dvec3 apply(const glm::dvec3& p) const { return s * (R * p) + t; }
-};
-
-size_t nearest(const std::vector<glm::dvec3>& points, const glm::dvec3& x, double& d2) {
-  size_t best = 0;
-  d2 = std::numeric_limits<double>::infinity();
-  for (size_t i = 0; i < points.size(); ++i) {
-    const glm::dvec3 d = points[i] - x;
-    const double e = glm::dot(d, d);
-    if (e < d2) {
-      d2 = e;
-      best = i;
-    }
-  }
-  return best;
-}
-
-double rms_to(const std::vector<glm::dvec3>& skin, const std::vector<glm::dvec3>& markers,
-              const Fit& fit) {
-  double sum = 0.0;
-  for (const glm::dvec3& p : markers) {
-    double d2 = 0.0;
-    nearest(skin, fit.apply(p), d2);
-    sum += d2;
-  }
-  return std::sqrt(sum / double(markers.size()));
-}
-
-Fit register_markers(const std::vector<glm::dvec3>& markers, const std::vector<glm::dvec3>& skin,
-                     double unit_scale, bool iterate) {
-  Fit fit;
-  fit.s = unit_scale;
-  // The most forward marker on the most forward point of the skin: the nose tip on both.
-  size_t front_marker = 0, front_vertex = 0;
-  for (size_t i = 0; i < markers.size(); ++i)
-    if (markers[i].z > markers[front_marker].z) front_marker = i;
-  for (size_t i = 0; i < skin.size(); ++i)
-    if (skin[i].z > skin[front_vertex].z) front_vertex = i;
-  fit.t = skin[front_vertex] - fit.s * markers[front_marker];
-  fit.rms = rms_to(skin, markers, fit);
-  if (!iterate) return fit;
-  // Every k-th marker when there are more than a rigid fit takes.
-  const size_t step = (markers.size() + kMaxFitPoints - 1) / kMaxFitPoints;
-  std::vector<double> current, reference;
-  for (; fit.iterations < kMaxFitIterations; ++fit.iterations) {
-    current.clear();
-    reference.clear();
-    std::vector<glm::dvec3> p_used, y_used;
-    for (size_t i = 0; i < markers.size(); i += step) {
-      double d2 = 0.0;
-      const glm::dvec3 y = skin[nearest(skin, fit.apply(markers[i]), d2)];
-      p_used.push_back(markers[i]);
-      y_used.push_back(y);
-      const glm::dvec3 scaled = fit.s * markers[i];
-      current.insert(current.end(), {scaled.x, scaled.y, scaled.z});
-      reference.insert(reference.end(), {y.x, y.y, y.z});
-    }
-    romface_rigid rigid{};
-    if (romface_rigid_fit(current.data(), reference.data(), p_used.size(), &rigid) != ROMFACE_OK)
-      break;
-    Fit next = fit;
-    next.R = glm::mat3_cast(
-        glm::dquat(rigid.rotation[3], rigid.rotation[0], rigid.rotation[1], rigid.rotation[2]));
-    // The scale for that rotation (least squares over the centred points), kept near the units.
-    glm::dvec3 pc(0.0), yc(0.0);
-    for (size_t i = 0; i < p_used.size(); ++i) {
-      pc += p_used[i] / double(p_used.size());
-      yc += y_used[i] / double(y_used.size());
-    }
-    double num = 0.0, den = 0.0;
-    for (size_t i = 0; i < p_used.size(); ++i) {
-      const glm::dvec3 p = next.R * (p_used[i] - pc);
-      num += glm::dot(y_used[i] - yc, p);
-      den += glm::dot(p, p);
-    }
-    if (den > 0.0 && num > 0.0)
-      next.s = std::clamp(num / den, kMinFitScale * unit_scale, kMaxFitScale * unit_scale);
-    next.t = yc - next.s * (next.R * pc);
-    next.rms = rms_to(skin, markers, next);
-    if (!(next.rms < fit.rms - 1e-9)) break;  // no better: stop at the best placement
-    next.iterations = fit.iterations;
-    fit = next;
-  }
-  return fit;
-}
-
 }  // namespace
 
 SuggestResult suggest_mapping(const gltf::GltfModel& model, const romface_profile* profile,
@@ -279,8 +183,7 @@ SuggestResult suggest_mapping(const gltf::GltfModel& model, const romface_profil
     const std::string& name = model.joints[j].name;
     candidate[j] = !excluded.count(name) && (is_jaw(name) || !not_face_skin(name));
   }
-  std::vector<glm::dvec3> skin;
-  for (size_t v = 0; v < mesh.positions.size(); ++v) {
+  for (size_t v = 0; v < mesh.positions.size(); ++v)
     for (int set = 0; set < 2; ++set)
       for (int k = 0; k < 4; ++k) {
         const size_t j = mesh.joints[set][v][k];
@@ -289,13 +192,10 @@ SuggestResult suggest_mapping(const gltf::GltfModel& model, const romface_profil
         weight_sum[j] += w;
         weighted[j] += w * glm::dvec3(mesh.positions[v]);
       }
-    // The front of the head (facing +z, as the markers do) is what the fit lands on.
-    if (mesh.normals[v].z > 0.2f) skin.push_back(glm::dvec3(mesh.positions[v]));
-  }
   std::vector<Candidate> candidates;
   for (size_t j = 0; j < joint_count; ++j)
     if (candidate[j] && weight_sum[j] > 0.0) candidates.push_back({j, weighted[j] / weight_sum[j]});
-  if (candidates.empty() || skin.size() < 3)
+  if (candidates.empty())
     throw DataError{model.source_path +
                     ": no facial bone moves the skin (bones named root, "
                     "spine, neck, head, eye, tongue or teeth are not proposed)"};
@@ -317,14 +217,13 @@ SuggestResult suggest_mapping(const gltf::GltfModel& model, const romface_profil
     axes.range(lo_offset, hi_offset, low[m], high[m]);
   }
   const double unit_scale = romface_profile_metres_per_unit(profile);
-  const Fit fit = register_markers(rest, skin, unit_scale, options.fit);
+  const gltf::SkinFit fit = gltf::fit_markers_to_skin(mesh, rest, unit_scale, options.fit);
 
   SuggestResult result;
-  result.scale = fit.s;
+  result.scale = fit.scale;
   result.fit_rms = fit.rms;
   result.fit_iterations = fit.iterations;
-  result.fit_rotation_deg =
-      glm::degrees(2.0 * std::acos(std::min(1.0, std::abs(glm::quat_cast(fit.R).w))));
+  result.fit_rotation_deg = fit.rotation_degrees();
   result.registered.resize(marker_count);
   for (size_t m = 0; m < marker_count; ++m)
     result.registered[m] = fit.apply(rest[m]) + options.nudge;
@@ -419,7 +318,7 @@ SuggestResult suggest_mapping(const gltf::GltfModel& model, const romface_profil
   });
 
   // The mapping.
-  const double scale = fit.s;  // model units per profile unit
+  const double scale = fit.scale;  // model units per profile unit
   OrderedJson bones = OrderedJson::array();
   for (const Proposal& p : proposals) {
     const gltf::Joint& joint = model.joints[candidates[p.candidate].joint];

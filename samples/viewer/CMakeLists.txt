@@ -24,6 +24,7 @@ target_link_libraries(romface_imgui_backends PUBLIC PkgConfig::IMGUI glfw ${CMAK
 # GL-free code (options, camera, playback, hosting the runtime), shared with the tests; glTF loading and
 # posing come from the editor tools' romface_gltf library (the same code the tools bake with),
 # take reading, the UDP receiver and the NatNet client from romface_io.
+find_package(nlohmann_json 3.9 REQUIRED)
 add_library(romface_viewer_model STATIC
   orbit_camera.cpp
   frame_source.cpp
@@ -38,7 +39,7 @@ add_library(romface_viewer_model STATIC
 )
 target_include_directories(romface_viewer_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(romface_viewer_model PUBLIC glm::glm romface::runtime romface_gltf
-                      romface_io)
+                      romface_io PRIVATE nlohmann_json::nlohmann_json)
 romface_target_warnings(romface_viewer_model)
 
 add_executable(romface_viewer

@@ -7,8 +7,11 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <epoxy/gl.h>
@@ -42,6 +45,18 @@ int fail(const std::string& message) {
   return 1;
 }
 
+bool read_text(const std::string& path, std::string& text, std::string& why) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    why = "cannot read";
+    return false;
+  }
+  std::ostringstream all;
+  all << in.rdbuf();
+  text = all.str();
+  return true;
+}
+
 void print_glfw_error(int code, const char* description) {
   std::fprintf(stderr, "romface_viewer: GLFW error %d: %s\n", code, description);
 }
@@ -73,6 +88,7 @@ struct Viewer {
   UiState ui;
   int animation = -1;
   std::vector<MarkerRegion> regions;  // per rig marker
+  OverlayPlacement face_placement, beside_placement;
   std::vector<LocalTransform> locals;
 
   bool load(const ViewerOptions& viewer_options, std::string& error) {
@@ -99,9 +115,27 @@ struct Viewer {
       if (!warning.empty()) std::fprintf(stderr, "romface_viewer: warning: %s\n", warning.c_str());
       for (size_t marker = 0; marker < host->driver().marker_count(); ++marker)
         regions.push_back(marker_region(romface_rig_marker_name(host->driver().rig(), marker)));
-      scene.set_overlay_placement(fit_overlay(host->rest_markers().data(),
-                                              host->driver().marker_count(), scene.head_min(),
-                                              scene.head_max()));
+      beside_placement = fit_overlay(host->rest_markers().data(), host->driver().marker_count(),
+                                     scene.head_min(), scene.head_max());
+      // On the face: the mapping's capture_to_model, then a fit onto the skin.
+      MappingOverlay overlay;
+      std::string text, why;
+      if (!read_text(options->mapping_path, text, why) ||
+          !read_mapping_overlay(text, overlay, why)) {
+        error = options->mapping_path + ": " + why;
+        return false;
+      }
+      face_placement =
+          place_on_face(model.mesh, host->rest_markers().data(), host->driver().marker_count(),
+                        overlay, romface_profile_metres_per_unit(host->driver().profile()));
+      std::vector<std::pair<size_t, int>> drives;
+      for (const MappingOverlay::Drive& drive : overlay.drives) {
+        const int marker = romface_rig_marker_index(host->driver().rig(), drive.marker.c_str());
+        const int joint = model.find_joint(drive.bone);
+        if (marker >= 0 && joint >= 0) drives.push_back({static_cast<size_t>(marker), joint});
+      }
+      scene.set_overlay_drives(drives);
+      ui.overlay_beside = options->markers_beside;
     }
     return true;
   }
@@ -123,8 +157,10 @@ struct Viewer {
       if (!apply_test_pose(model, options->test_pose, locals, error)) return false;
       scene.poser(face).pose(locals.data(), locals.size());
     }
-    if (host)
+    if (host) {
+      scene.set_overlay_placement(ui.overlay_beside ? beside_placement : face_placement);
       scene.set_overlay(ui.overlay, host->prepared_markers(), host->rest_markers(), regions);
+    }
     return true;
   }
 

@@ -35,6 +35,12 @@ void main() {
 }
 )";
 
+const char* const kLineFragmentShader = R"(#version 330 core
+in vec3 v_colour;
+out vec4 f_colour;
+void main() { f_colour = vec4(pow(v_colour, vec3(1.0 / 2.2)), 1.0); }
+)";
+
 }  // namespace
 
 bool MarkerRenderer::create(std::string& error) {
@@ -43,6 +49,9 @@ bool MarkerRenderer::create(std::string& error) {
   if (!program_) return false;
   view_projection_location_ = glGetUniformLocation(program_, "u_view_projection");
   size_location_ = glGetUniformLocation(program_, "u_size");
+  line_program_ = build_gl_program("marker line", kVertexShader, kLineFragmentShader, error);
+  if (!line_program_) return false;
+  line_view_projection_location_ = glGetUniformLocation(line_program_, "u_view_projection");
   glGenVertexArrays(1, &vertex_array_);
   glGenBuffers(1, &buffer_);
   glBindVertexArray(vertex_array_);
@@ -61,13 +70,16 @@ void MarkerRenderer::destroy() {
   if (buffer_) glDeleteBuffers(1, &buffer_);
   if (vertex_array_) glDeleteVertexArrays(1, &vertex_array_);
   if (program_) glDeleteProgram(program_);
-  buffer_ = vertex_array_ = program_ = 0;
+  if (line_program_) glDeleteProgram(line_program_);
+  buffer_ = vertex_array_ = program_ = line_program_ = 0;
 }
 
 void MarkerRenderer::draw(const glm::mat4& view, const glm::mat4& projection,
-                          const std::vector<OverlayPoint>& points, float size_pixels) {
+                          const std::vector<OverlayPoint>& points, float size_pixels,
+                          bool depth_test) {
   if (!program_ || points.empty()) return;
-  glEnable(GL_DEPTH_TEST);
+  if (depth_test) glEnable(GL_DEPTH_TEST);
+  else glDisable(GL_DEPTH_TEST);
   glEnable(GL_PROGRAM_POINT_SIZE);
   glUseProgram(program_);
   const glm::mat4 view_projection = projection * view;
@@ -81,6 +93,24 @@ void MarkerRenderer::draw(const glm::mat4& view, const glm::mat4& projection,
   glBindVertexArray(0);
   glUseProgram(0);
   glDisable(GL_PROGRAM_POINT_SIZE);
+  glEnable(GL_DEPTH_TEST);
+}
+
+void MarkerRenderer::draw_lines(const glm::mat4& view, const glm::mat4& projection,
+                                const std::vector<OverlayPoint>& ends) {
+  if (!line_program_ || ends.size() < 2) return;
+  glDisable(GL_DEPTH_TEST);
+  glUseProgram(line_program_);
+  const glm::mat4 view_projection = projection * view;
+  glUniformMatrix4fv(line_view_projection_location_, 1, GL_FALSE, glm::value_ptr(view_projection));
+  glBindVertexArray(vertex_array_);
+  glBindBuffer(GL_ARRAY_BUFFER, buffer_);
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(ends.size() * sizeof(OverlayPoint)),
+               ends.data(), GL_STREAM_DRAW);
+  glDrawArrays(GL_LINES, 0, static_cast<GLsizei>(ends.size() / 2 * 2));
+  glBindVertexArray(0);
+  glUseProgram(0);
+  glEnable(GL_DEPTH_TEST);
 }
 
 }  // namespace romface_viewer

@@ -1,5 +1,6 @@
 // Draws the marker overlay: round points of a fixed size in pixels, one colour each, depth-
-// tested against the faces. GL 3.3 core; destroy() before the context goes.
+// tested against the faces (or on top of them), and lines (marker to bone). GL 3.3 core;
+// destroy() before the context goes.
 #pragma once
 
 #include <string>
@@ -24,11 +25,17 @@ class MarkerRenderer {
 
   bool create(std::string& error);
   void destroy();
+  // depth_test false: drawn over everything (markers on the skin would fight it).
   void draw(const glm::mat4& view, const glm::mat4& projection,
-            const std::vector<OverlayPoint>& points, float size_pixels);
+            const std::vector<OverlayPoint>& points, float size_pixels, bool depth_test = true);
+  // Pairs of points, each pair a line in the first point's colour; over everything.
+  void draw_lines(const glm::mat4& view, const glm::mat4& projection,
+                  const std::vector<OverlayPoint>& ends);
 
  private:
   GLuint program_ = 0;
+  GLuint line_program_ = 0;
+  GLint line_view_projection_location_ = -1;
   GLuint vertex_array_ = 0;
   GLuint buffer_ = 0;
   GLint view_projection_location_ = -1;

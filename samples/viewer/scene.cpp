@@ -44,13 +44,17 @@ void Scene::set_overlay(bool visible, const std::vector<float>& markers,
   overlay_visible_ = visible;
   overlay_points_.clear();
   rest_points_.clear();
+  marker_positions_.assign(regions.size(), glm::vec3(NAN));
   if (!visible) return;
   for (size_t marker = 0; marker < regions.size(); ++marker) {
     const float* position = &markers[marker * 3];
-    if (std::isfinite(position[0]) && std::isfinite(position[1]) && std::isfinite(position[2]))
-      overlay_points_.push_back(
-          {placement_.to_model(position), marker_region_colour(regions[marker])});
-    rest_points_.push_back({placement_.to_model(&rest[marker * 3]), glm::vec3(0.30f)});
+    if (std::isfinite(position[0]) && std::isfinite(position[1]) && std::isfinite(position[2])) {
+      marker_positions_[marker] = placement_.to_model(position);
+      overlay_points_.push_back({marker_positions_[marker], marker_region_colour(regions[marker])});
+    }
+    // Beside the head, a grey dot where each marker rests (on the face the skin shows it).
+    if (!placement_.on_face)
+      rest_points_.push_back({placement_.to_model(&rest[marker * 3]), glm::vec3(0.30f)});
   }
 }
 
@@ -61,7 +65,7 @@ glm::vec3 Scene::face_offset(size_t face) const {
 void Scene::bounds(glm::vec3& low, glm::vec3& high) const {
   low = head_min_;
   high = head_max_ + face_offset(face_count_ - 1);
-  if (overlay_visible_) {
+  if (overlay_visible_ && !placement_.on_face) {
     low = glm::min(low, placement_.model_min);
     high = glm::max(high, placement_.model_max);
   }
@@ -80,9 +84,27 @@ void Scene::render(int width, int height, const OrbitCamera& camera, int left) {
   if (overlay_visible_) {
     // Sizes follow the image so headless renders of any size look alike.
     const float size = std::max(3.0f, static_cast<float>(height) / 70.0f);
-    // Current positions first: where a marker sits at rest its grey rest dot stays hidden.
-    marker_renderer_.draw(view, projection, overlay_points_, size);
-    marker_renderer_.draw(view, projection, rest_points_, 0.6f * size);
+    if (placement_.on_face) {
+      // Over face 0: a line from each marker to the bone it drives, then the markers on top.
+      std::vector<OverlayPoint> ends;
+      const std::vector<glm::mat4>& joints = posers_[0].model_matrices();
+      for (const auto& [marker, joint] : drives_) {
+        if (marker >= marker_positions_.size() || joint < 0 ||
+            static_cast<size_t>(joint) >= joints.size())
+          continue;
+        const glm::vec3 from = marker_positions_[marker];
+        if (!std::isfinite(from.x)) continue;
+        const glm::vec3 colour(0.95f, 0.95f, 0.95f);
+        ends.push_back({from, colour});
+        ends.push_back({glm::vec3(joints[static_cast<size_t>(joint)][3]), colour});
+      }
+      marker_renderer_.draw_lines(view, projection, ends);
+      marker_renderer_.draw(view, projection, overlay_points_, size, false);
+    } else {
+      // Current positions first: where a marker sits at rest its grey rest dot stays hidden.
+      marker_renderer_.draw(view, projection, overlay_points_, size);
+      marker_renderer_.draw(view, projection, rest_points_, 0.6f * size);
+    }
   }
 }
 

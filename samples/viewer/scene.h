@@ -5,6 +5,7 @@
 
 #include <cstddef>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -44,6 +45,9 @@ class Scene {
   // markers/rest: count * 3 floats (capture units, NaN = missing); names give the colours.
   void set_overlay(bool visible, const std::vector<float>& markers, const std::vector<float>& rest,
                    const std::vector<MarkerRegion>& regions);
+  // On the face: a line from each (marker index, joint index) pair's marker to its bone, as
+  // posed on face 0.
+  void set_overlay_drives(const std::vector<std::pair<size_t, int>>& drives) { drives_ = drives; }
 
   // Model-space offset of face `face` (face 0 at the origin, face 1 a head width to its right).
   glm::vec3 face_offset(size_t face) const;
@@ -66,6 +70,8 @@ class Scene {
   bool overlay_visible_ = false;
   std::vector<OverlayPoint> overlay_points_;
   std::vector<OverlayPoint> rest_points_;
+  std::vector<glm::vec3> marker_positions_;  // per marker, NaN when missing
+  std::vector<std::pair<size_t, int>> drives_;
   Renderer renderer_;
   MarkerRenderer marker_renderer_;
 };

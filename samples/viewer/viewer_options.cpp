@@ -240,6 +240,7 @@ bool parse_flag(const std::string& argument, ViewerOptions& options) {
   else if (argument == "--keep-origin") options.keep_origin = true;
   else if (argument == "--loop") options.loop = true;
   else if (argument == "--markers") options.markers = true;
+  else if (argument == "--markers-beside") options.markers = options.markers_beside = true;
   else if (argument == "--refine") options.refine = true;
   else return false;
   return true;
@@ -292,8 +293,10 @@ const char* viewer_usage() {
          "  --compare M           a second face solved with method M, to the right of the first\n"
          "  --speed X             playback speed (default 1)\n"
          "  --loop                loop the take\n"
-         "  --markers             show the stabilised markers left of the face, coloured by "
-         "region\n"
+         "  --markers             show the stabilised markers on the face, coloured by region,\n"
+         "                        each with a line to the bone it drives (placed by the\n"
+         "                        mapping's capture_to_model and a fit onto the skin)\n"
+         "  --markers-beside      show them left of the face instead, with grey rest dots\n"
          "  --screenshot OUT.png  render one frame offscreen (hidden window), write it, exit\n"
          "  --time T              take (or animation) time in seconds of --screenshot, or where "
          "the\n"

@@ -47,10 +47,11 @@ struct ViewerOptions {
   std::string compare_method;      // empty: one face
   float speed = 1.0f;
   bool loop = false;
-  bool markers = false;  // marker overlay
-  bool refine = false;   // --refine: live ROM refinement (romface_refine_desc)
-  int frame_count = 0;   // --frames N: render N images into out_dir and exit (live: one
-                         // per newly arrived frame)
+  bool markers = false;         // marker overlay (on the face)
+  bool markers_beside = false;  // --markers-beside: the overlay left of the head instead
+  bool refine = false;          // --refine: live ROM refinement (romface_refine_desc)
+  int frame_count = 0;          // --frames N: render N images into out_dir and exit (live: one
+                                // per newly arrived frame)
   std::string out_dir;
   float fps = 0.0f;                // --fps: spacing of --frames; 0 spreads them over the take
   std::string ui_screenshot_path;  // --ui-screenshot: the interactive window after 60 frames

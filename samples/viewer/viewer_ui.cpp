@@ -183,6 +183,10 @@ void draw_panel(RuntimeHost* host, UiState& state) {
     method_combo("##compare method", *host, 1);
   }
   if (ImGui::Checkbox("marker overlay", &state.overlay)) state.reframe = true;
+  if (state.overlay) {
+    ImGui::SameLine();
+    if (ImGui::Checkbox("beside the head", &state.overlay_beside)) state.reframe = true;
+  }
   ImGui::Separator();
   face_status(*host, state, 0);
   if (state.compare) {

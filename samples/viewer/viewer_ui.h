@@ -16,6 +16,7 @@ constexpr float kPanelWidth = 380.0f;  // points; the faces are drawn right of t
 struct UiState {
   bool compare = false;
   bool overlay = false;
+  bool overlay_beside = false;  // the overlay left of the head, not on the face
   bool quit = false;
   bool reframe = false;  // the scene's extent changed: frame the camera again
   double solve_nanoseconds_average[2] = {0.0, 0.0};  // smoothed, per face

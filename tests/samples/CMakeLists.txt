@@ -112,8 +112,10 @@ viewer_take_render("jaw take, jaw open again" viewer_take_open_again
   --method rom --time 6.75 --screenshot ${shots}/take_open_again.png)
 viewer_take_render("jaw take, rom beside direct" viewer_take_compare
   --method rom --compare direct --time 6.75 --screenshot ${shots}/take_compare.png)
-viewer_take_render("jaw take with the marker overlay" viewer_take_markers
-  --method rom --markers --time 6.75 --screenshot ${shots}/take_markers.png)
+viewer_take_render("jaw take with the marker overlay beside the head" viewer_take_markers
+  --method rom --markers-beside --time 6.75 --screenshot ${shots}/take_markers.png)
+viewer_take_render("jaw take with the markers on the face" viewer_take_markers_on_face
+  --method rom --markers --time 6.75 --screenshot ${shots}/take_markers_on_face.png)
 
 viewer_check("take, neutral: the face covers 10-70% of the frame" viewer_take_neutral
   coverage ${shots}/take_neutral.png 0.10 0.70)
@@ -132,6 +134,11 @@ viewer_check("take, compare: a face in the right half" viewer_take_compare
   foreground ${shots}/take_compare.png 0.5,0.0,1.0,1.0 0.10 0.90)
 viewer_check("take, overlay: markers left of the face" viewer_take_markers
   foreground ${shots}/take_markers.png 0.0,0.0,0.30,1.0 0.003 0.30)
+# On the face: the markers and their lines are drawn over the head (the same framing as without
+# them), nearly all inside its silhouette: a few jaw markers fall just below the chin.
+viewer_check("take, overlay on the face: marker pixels inside the face's silhouette"
+  "viewer_take_open;viewer_take_markers_on_face"
+  inside ${shots}/take_markers_on_face.png ${shots}/take_open.png 2000 0.85)
 
 # The .take path gives the same picture as the TRC path on the same (raw) frames.
 add_executable(trc_to_take trc_to_take.cpp)

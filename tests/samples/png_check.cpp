@@ -7,6 +7,11 @@
 //   png_check foreground IMAGE REGION MIN MAX
 //                                        foreground fraction of REGION (fractions of the whole
 //                                        image here, not of the face box) within [MIN, MAX]
+//   png_check inside WITH WITHOUT MIN_PIXELS MIN_FRACTION
+//                                        what WITH adds to WITHOUT (the same view with an
+//                                        overlay): at least MIN_PIXELS pixels, and at least
+//                                        MIN_FRACTION of them inside WITHOUT's foreground (the
+//                                        face's silhouette)
 // The background is the colour of A's top-left pixel. REGION is "x0,y0,x1,y1" in fractions of
 // the foreground bounding box of A (0,0 its top-left), so it follows the framing of the face.
 #include <algorithm>
@@ -190,6 +195,31 @@ int foreground(const char* path, const char* region_text, double minimum, double
   return 0;
 }
 
+int inside(const char* path_with, const char* path_without, long min_pixels,
+           double min_fraction) {
+  Image with, without;
+  if (!load(path_with, with) || !load(path_without, without)) return 1;
+  if (with.width != without.width || with.height != without.height) {
+    std::fprintf(stderr, "png_check: %s and %s differ in size\n", path_with, path_without);
+    return 1;
+  }
+  long added = 0, in_silhouette = 0;
+  for (int y = 0; y < with.height; ++y)
+    for (int x = 0; x < with.width; ++x) {
+      if (difference(with.at(x, y), without.at(x, y)) <= kDifferenceThreshold) continue;
+      ++added;
+      in_silhouette += is_foreground(without, x, y);
+    }
+  const double fraction = added ? static_cast<double>(in_silhouette) / static_cast<double>(added) : 0.0;
+  std::printf("%s adds %ld pixels to %s, %.1f%% inside its silhouette (expected >= %ld, >= %.1f%%)\n",
+              path_with, added, path_without, 100.0 * fraction, min_pixels, 100.0 * min_fraction);
+  if (added < min_pixels || fraction < min_fraction) {
+    std::fprintf(stderr, "png_check: %ld added pixels, %.4f inside\n", added, fraction);
+    return 1;
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -200,10 +230,13 @@ int main(int argc, char** argv) {
   if (mode == "identical" && argc == 4) return identical(argv[2], argv[3]);
   if (mode == "foreground" && argc == 6)
     return foreground(argv[2], argv[3], std::atof(argv[4]), std::atof(argv[5]));
+  if (mode == "inside" && argc == 6)
+    return inside(argv[2], argv[3], std::atol(argv[4]), std::atof(argv[5]));
   std::fprintf(stderr,
                "usage: png_check coverage IMAGE MIN MAX\n"
                "       png_check differ A B x0,y0,x1,y1 MIN MAX\n"
                "       png_check identical A B\n"
-               "       png_check foreground IMAGE x0,y0,x1,y1 MIN MAX\n");
+               "       png_check foreground IMAGE x0,y0,x1,y1 MIN MAX\n"
+               "       png_check inside WITH WITHOUT MIN_PIXELS MIN_FRACTION\n");
   return 2;
 }

@@ -1,0 +1,117 @@
+#include "skin_fit.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <glm/gtc/quaternion.hpp>
+
+#include "romface/romface.h"
+
+namespace romface_gltf {
+namespace {
+
+constexpr double kMinFitScale = 0.8, kMaxFitScale = 1.25;  // of the starting scale
+constexpr size_t kMaxFitIterations = 60;
+constexpr size_t kMaxFitPoints = 64;  // romface_rigid_fit's most
+
+size_t nearest(const std::vector<glm::dvec3>& points, const glm::dvec3& x, double& d2) {
+  size_t best = 0;
+  d2 = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < points.size(); ++i) {
+    const glm::dvec3 d = points[i] - x;
+    const double e = glm::dot(d, d);
+    if (e < d2) {
+      d2 = e;
+      best = i;
+    }
+  }
+  return best;
+}
+
+double rms_to(const std::vector<glm::dvec3>& skin, const std::vector<glm::dvec3>& markers,
+              const SkinFit& fit) {
+  double sum = 0.0;
+  for (const glm::dvec3& p : markers) {
+    double d2 = 0.0;
+    nearest(skin, fit.apply(p), d2);
+    sum += d2;
+  }
+  return std::sqrt(sum / double(markers.size()));
+}
+
+}  // namespace
+
+double SkinFit::rotation_degrees() const {
+  return glm::degrees(2.0 * std::acos(std::min(1.0, std::abs(glm::quat_cast(rotation).w))));
+}
+
+SkinFit fit_markers_to_skin(const SkinnedMesh& mesh, const std::vector<glm::dvec3>& all_markers,
+                            double scale, bool iterate, bool fit_scale) {
+  SkinFit fit;
+  fit.scale = scale;
+  std::vector<glm::dvec3> markers, skin;
+  for (const glm::dvec3& p : all_markers)
+    if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) markers.push_back(p);
+  for (size_t v = 0; v < mesh.positions.size() && v < mesh.normals.size(); ++v)
+    if (mesh.normals[v].z > 0.2f) skin.push_back(glm::dvec3(mesh.positions[v]));
+  if (markers.empty() || skin.empty()) return fit;
+  // The most forward marker on the most forward point of the skin: the nose tip on both.
+  size_t front_marker = 0, front_vertex = 0;
+  for (size_t i = 0; i < markers.size(); ++i)
+    if (markers[i].z > markers[front_marker].z) front_marker = i;
+  for (size_t i = 0; i < skin.size(); ++i)
+    if (skin[i].z > skin[front_vertex].z) front_vertex = i;
+  fit.translation = skin[front_vertex] - fit.scale * markers[front_marker];
+  fit.rms = rms_to(skin, markers, fit);
+  if (!iterate || markers.size() < 3) return fit;
+  // Every k-th marker when there are more than a rigid fit takes.
+  const size_t step = (markers.size() + kMaxFitPoints - 1) / kMaxFitPoints;
+  std::vector<double> current, reference;
+  std::vector<glm::dvec3> p_used, y_used;
+  while (fit.iterations < kMaxFitIterations) {
+    current.clear();
+    reference.clear();
+    p_used.clear();
+    y_used.clear();
+    for (size_t i = 0; i < markers.size(); i += step) {
+      double d2 = 0.0;
+      const glm::dvec3 y = skin[nearest(skin, fit.apply(markers[i]), d2)];
+      p_used.push_back(markers[i]);
+      y_used.push_back(y);
+      const glm::dvec3 scaled = fit.scale * markers[i];
+      current.insert(current.end(), {scaled.x, scaled.y, scaled.z});
+      reference.insert(reference.end(), {y.x, y.y, y.z});
+    }
+    romface_rigid rigid{};
+    if (romface_rigid_fit(current.data(), reference.data(), p_used.size(), &rigid) != ROMFACE_OK)
+      break;
+    SkinFit next = fit;
+    next.rotation = glm::mat3_cast(
+        glm::dquat(rigid.rotation[3], rigid.rotation[0], rigid.rotation[1], rigid.rotation[2]));
+    // The scale for that rotation (least squares over the centred points), kept near the start.
+    glm::dvec3 pc(0.0), yc(0.0);
+    for (size_t i = 0; i < p_used.size(); ++i) {
+      pc += p_used[i] / double(p_used.size());
+      yc += y_used[i] / double(y_used.size());
+    }
+    if (fit_scale) {
+      double num = 0.0, den = 0.0;
+      for (size_t i = 0; i < p_used.size(); ++i) {
+        const glm::dvec3 p = next.rotation * (p_used[i] - pc);
+        num += glm::dot(y_used[i] - yc, p);
+        den += glm::dot(p, p);
+      }
+      if (den > 0.0 && num > 0.0)
+        next.scale = std::clamp(num / den, kMinFitScale * scale, kMaxFitScale * scale);
+    }
+    next.translation = yc - next.scale * (next.rotation * pc);
+    next.rms = rms_to(skin, markers, next);
+    if (!(next.rms < fit.rms - 1e-9)) break;  // no better: stop at the best placement
+    next.iterations = fit.iterations + 1;
+    fit = next;
+  }
+  return fit;
+}
+
+}  // namespace romface_gltf

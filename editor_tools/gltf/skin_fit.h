@@ -1,0 +1,35 @@
+// Placing capture markers on a model's skin: the markers (already in the model's axes, in
+// capture units) go onto the front of the skin (the rest-pose vertices facing +z, where markers
+// are worn): the most forward marker onto the most forward vertex (the nose tip, on both), then
+// an iterative closest point fit onto those vertices (rotation and translation, and a uniform
+// scale when asked, within 0.8x-1.25x of the starting one: the actor's face against the
+// model's). `mapping suggest` and the viewer's markers-on-the-face both use it.
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "gltf_model.h"
+
+namespace romface_gltf {
+
+struct SkinFit {
+  double scale = 1.0;        // model units per capture unit
+  glm::dmat3 rotation{1.0};  // applied after the scale
+  glm::dvec3 translation{0.0};
+  double rms = 0.0;       // model units: markers to their nearest front vertex
+  size_t iterations = 0;  // accepted fit steps (0: the nose-tip placement only)
+  double rotation_degrees() const;
+  glm::dvec3 apply(const glm::dvec3& p) const { return scale * (rotation * p) + translation; }
+};
+
+// `markers` in the model's axes and capture units (non-finite ones are skipped), `scale` the
+// starting model units per capture unit (the profile's metres per unit, or the mapping's
+// capture_to_model.scale). `iterate`: false stops after the nose-tip placement; `fit_scale`:
+// false keeps `scale`. With no finite marker or no front-facing vertex, the identity at `scale`.
+SkinFit fit_markers_to_skin(const SkinnedMesh& mesh, const std::vector<glm::dvec3>& markers,
+                            double scale, bool iterate = true, bool fit_scale = true);
+
+}  // namespace romface_gltf
