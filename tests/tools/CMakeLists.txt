@@ -42,3 +42,8 @@ endif()
 if(TARGET tools_json_input)
   target_link_libraries(tools_json_input PRIVATE romface_pipeline)
 endif()
+
+# The tuning panel's mapping document (editor_tools/pipeline/mapping_document.h) is tested directly.
+if(TARGET tools_mapping_document)
+  target_link_libraries(tools_mapping_document PRIVATE romface_pipeline)
+endif()
