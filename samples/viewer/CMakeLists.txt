@@ -35,11 +35,12 @@ add_library(romface_viewer_model STATIC
   playback.cpp
   runtime_host.cpp
   marker_overlay.cpp
+  mapping_tuner.cpp
   viewer_options.cpp
 )
 target_include_directories(romface_viewer_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(romface_viewer_model PUBLIC glm::glm romface::runtime romface_gltf
-                      romface_io PRIVATE nlohmann_json::nlohmann_json)
+                      romface_io romface_pipeline PRIVATE nlohmann_json::nlohmann_json)
 romface_target_warnings(romface_viewer_model)
 
 add_executable(romface_viewer

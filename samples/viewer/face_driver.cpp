@@ -1,6 +1,9 @@
 #include "face_driver.h"
 
 #include <chrono>
+#include <cstring>
+#include <fstream>
+#include <sstream>
 
 namespace romface_viewer {
 
@@ -10,24 +13,62 @@ FaceDriver::~FaceDriver() {
   romface_profile_destroy(profile_);
 }
 
+namespace {
+
+bool read_file(const std::string& path, std::string& text, std::string& error) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    error = path + ": cannot read";
+    return false;
+  }
+  std::ostringstream all;
+  all << in.rdbuf();
+  text = all.str();
+  return true;
+}
+
+}  // namespace
+
 bool FaceDriver::create(const std::string& profile_path, const std::string& mapping_path,
                         const romface_skeleton_desc& skeleton, romface_method method,
                         romface_method compare_method, std::string& error, bool refine) {
+  skeleton_ = &skeleton;
+  refine_ = refine;
+  faces_[0].method = method;
+  faces_[1].method = compare_method;
   romface_error runtime_error;
-  if (romface_profile_load_file(profile_path.c_str(), nullptr, &profile_, &runtime_error) !=
+  romface_profile* profile = nullptr;
+  if (romface_profile_load_file(profile_path.c_str(), nullptr, &profile, &runtime_error) !=
       ROMFACE_OK) {
     error = runtime_error.message;
     return false;
   }
+  std::string text;
+  if (!read_file(mapping_path, text, error) || !bind(profile, text, mapping_path, error)) {
+    romface_profile_destroy(profile);
+    return false;
+  }
+  // Until the first solve every face shows the rest pose.
+  for (Face& face : faces_)
+    for (size_t bone = 0; bone < bone_count(); ++bone) face.poses[bone] = skeleton.rest_pose[bone];
+  return true;
+}
+
+bool FaceDriver::bind(romface_profile* profile, const std::string& text, const std::string& source,
+                      std::string& error) {
+  romface_error runtime_error;
+  romface_load_desc load{};
+  load.source_name = source.c_str();
   romface_mapping* mapping = nullptr;
-  if (romface_mapping_load_file(mapping_path.c_str(), nullptr, &mapping, &runtime_error) !=
+  if (romface_mapping_load_memory(text.data(), text.size(), &load, &mapping, &runtime_error) !=
       ROMFACE_OK) {
     error = runtime_error.message;
     return false;
   }
   // The rig copies what it needs from the mapping.
+  romface_rig* rig = nullptr;
   const romface_result rig_result =
-      romface_rig_create(profile_, mapping, &skeleton, nullptr, &rig_, &runtime_error);
+      romface_rig_create(profile, mapping, skeleton_, nullptr, &rig, &runtime_error);
   romface_mapping_destroy(mapping);
   if (rig_result != ROMFACE_OK) {
     error = runtime_error.message;
@@ -35,22 +76,65 @@ bool FaceDriver::create(const std::string& profile_path, const std::string& mapp
   }
   romface_solver_desc solver_desc = romface_default_solver_desc();
   solver_desc.stabilise = 1;
-  solver_desc.refine.enabled = refine ? 1 : 0;
-  const romface_method methods[kFaceCount] = {method, compare_method};
+  solver_desc.refine.enabled = refine_ ? 1 : 0;
+  romface_solver* solvers[kFaceCount] = {nullptr, nullptr};
   for (size_t index = 0; index < kFaceCount; ++index) {
-    Face& face = faces_[index];
-    solver_desc.method = methods[index];
-    face.method = methods[index];
-    if (romface_solver_create(rig_, &solver_desc, &face.solver, &runtime_error) != ROMFACE_OK) {
+    solver_desc.method = faces_[index].method;
+    if (romface_solver_create(rig, &solver_desc, &solvers[index], &runtime_error) != ROMFACE_OK) {
       error = runtime_error.message;
+      for (romface_solver* solver : solvers) romface_solver_destroy(solver);
+      romface_rig_destroy(rig);
       return false;
     }
-    face.poses.resize(bone_count());
-    face.clamped.assign(bone_count(), 0.0f);
   }
-  // Until the first solve every face shows the rest pose.
-  for (Face& face : faces_)
-    for (size_t bone = 0; bone < bone_count(); ++bone) face.poses[bone] = skeleton.rest_pose[bone];
+  // Everything bound: swap it in.
+  for (size_t index = 0; index < kFaceCount; ++index) {
+    Face& face = faces_[index];
+    romface_solver_destroy(face.solver);
+    face.solver = solvers[index];
+    face.poses.resize(romface_rig_bone_count(rig));
+    face.clamped.assign(romface_rig_bone_count(rig), 0.0f);
+  }
+  romface_rig_destroy(rig_);
+  rig_ = rig;
+  if (profile != profile_) {
+    romface_profile_destroy(profile_);
+    profile_ = profile;
+  }
+  mapping_text_ = text;
+  mapping_source_ = source;
+  return true;
+}
+
+bool FaceDriver::rebuild_mapping(const std::string& mapping_text, const std::string& source,
+                                 std::string& error) {
+  return bind(profile_, mapping_text, source, error);
+}
+
+bool FaceDriver::rebuild_profile(const std::string& profile_path, std::string& error) {
+  romface_error runtime_error;
+  romface_profile* profile = nullptr;
+  if (romface_profile_load_file(profile_path.c_str(), nullptr, &profile, &runtime_error) !=
+      ROMFACE_OK) {
+    error = runtime_error.message;
+    return false;
+  }
+  bool same = romface_profile_marker_count(profile) == romface_profile_marker_count(profile_);
+  for (size_t m = 0; same && m < romface_profile_marker_count(profile); ++m)
+    same = std::strcmp(romface_profile_marker_name(profile, m),
+                       romface_profile_marker_name(profile_, m)) == 0;
+  if (!same) {
+    error = profile_path + ": its markers are not the ones the viewer plays (" +
+            std::to_string(romface_profile_marker_count(profile)) + " markers, was " +
+            std::to_string(romface_profile_marker_count(profile_)) +
+            "): restart the viewer to use it";
+    romface_profile_destroy(profile);
+    return false;
+  }
+  if (!bind(profile, mapping_text_, mapping_source_, error)) {
+    romface_profile_destroy(profile);
+    return false;
+  }
   return true;
 }
 

@@ -39,6 +39,16 @@ class FaceDriver {
               const romface_skeleton_desc& skeleton, romface_method method,
               romface_method compare_method, std::string& error, bool refine = false);
 
+  // Binds a new mapping (JSON text; `source` names it in messages) or a new profile (a file)
+  // to the same skeleton, with new solvers of the same methods: the mapping or profile the
+  // viewer hot-reloads and the tuning panel edits. On failure nothing changes (the last good
+  // rig keeps solving) and `error` has the runtime's message, file and JSON path included. A
+  // profile must keep the markers of the one it replaces (the frame source is bound to them).
+  bool rebuild_mapping(const std::string& mapping_text, const std::string& source,
+                       std::string& error);
+  bool rebuild_profile(const std::string& profile_path, std::string& error);
+  const std::string& mapping_text() const { return mapping_text_; }
+
   const romface_rig* rig() const { return rig_; }
   const romface_profile* profile() const { return profile_; }
   size_t marker_count() const { return romface_rig_marker_count(rig_); }
@@ -55,9 +65,17 @@ class FaceDriver {
   const Face& face(size_t index) const { return faces_[index]; }
 
  private:
+  // The rig and solvers for `profile` and the mapping `text`, swapped in on success.
+  bool bind(romface_profile* profile, const std::string& text, const std::string& source,
+            std::string& error);
+
   romface_profile* profile_ = nullptr;  // kept for romface_profile_prepare_frame
   romface_rig* rig_ = nullptr;
   Face faces_[kFaceCount];
+  const romface_skeleton_desc* skeleton_ = nullptr;
+  bool refine_ = false;
+  std::string mapping_text_;
+  std::string mapping_source_;
 };
 
 // "default" maps to ROMFACE_METHOD_DEFAULT (the mapping's method per bone).

@@ -55,6 +55,8 @@ class TakePlayback {
   // solvers and replays from the first frame.
   void show(size_t frame);
   size_t shown_frame() const { return shown_; }
+  // The next show() replays from the first frame (the rig was rebuilt: new solvers).
+  void invalidate() { solved_any_ = false; }
   // The shown frame's markers, rig order, as the source delivers them and as the solver
   // prepared them (stabilised, jaw removed).
   const std::vector<float>& markers() const { return markers_; }

@@ -50,6 +50,30 @@ bool RuntimeHost::open(const ViewerOptions& options, std::string& warning, std::
   return true;
 }
 
+bool RuntimeHost::reload_mapping(const std::string& mapping_text, const std::string& source,
+                                 std::string& error) {
+  if (!driver_.rebuild_mapping(mapping_text, source, error)) return false;
+  if (playback_) {
+    playback_->invalidate();
+    playback_->show(timeline_->frame());
+    frames_solved_ = playback_->frames_solved();
+  }
+  return true;
+}
+
+bool RuntimeHost::reload_profile(const std::string& profile_path, std::string& error) {
+  if (!driver_.rebuild_profile(profile_path, error)) return false;
+  for (size_t marker = 0; marker < driver_.marker_count(); ++marker)
+    romface_profile_marker_range(driver_.profile(), marker, &rest_markers_[marker * 3], nullptr,
+                                 nullptr);
+  if (playback_) {
+    playback_->invalidate();
+    playback_->show(timeline_->frame());
+    frames_solved_ = playback_->frames_solved();
+  }
+  return true;
+}
+
 void RuntimeHost::update(double wall_seconds) {
   if (live()) {
     double time = 0.0;

@@ -26,6 +26,13 @@ class RuntimeHost {
   // Loads what `options` names. `warning` receives notes (markers the take lacks).
   bool open(const ViewerOptions& options, std::string& warning, std::string& error);
 
+  // The mapping (JSON text) or the profile (a file) replaced while playing: the rig and the
+  // solvers are rebuilt and a take replays up to the frame it shows (the play head stays). On
+  // failure the last good mapping keeps solving and `error` says why (file, JSON path).
+  bool reload_mapping(const std::string& mapping_text, const std::string& source,
+                      std::string& error);
+  bool reload_profile(const std::string& profile_path, std::string& error);
+
   FaceDriver& driver() { return driver_; }
   const FaceDriver& driver() const { return driver_; }
   const FrameSource& source() const { return *source_; }

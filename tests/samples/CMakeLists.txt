@@ -314,3 +314,10 @@ if(ROMFACE_SANITIZE MATCHES "(^|,)address(,|$)")
     endif()
   endforeach()
 endif()
+
+# The designer's loop (samples/viewer/mapping_tuner.h) without a window.
+add_executable(viewer_tuning_tests viewer_tuning_tests.cpp)
+target_link_libraries(viewer_tuning_tests PRIVATE romface_test_main romface_viewer_model)
+target_include_directories(viewer_tuning_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+romface_target_warnings(viewer_tuning_tests)
+catch_discover_tests(viewer_tuning_tests TEST_PREFIX "viewer_tuning: ")
