@@ -229,9 +229,17 @@ void MappingDocument::apply(const std::string& pointer, const std::optional<std:
   text_.insert(values.back().end, separator + member_text);
 }
 
-bool MappingDocument::record(const std::string& pointer, const std::optional<std::string>& value) {
+bool MappingDocument::record(const std::string& pointer, const std::optional<std::string>& value,
+                             bool merge) {
   const std::optional<std::string> before = value_text(pointer);
   if (before == value) return false;
+  if (merge && value && before && !done_.empty() && done_.back().pointer == pointer &&
+      done_.back().after) {
+    apply(pointer, value);
+    done_.back().after = value;
+    undone_.clear();
+    return true;
+  }
   Edit edit{pointer, before, value, {}};
   apply(pointer, value, &edit.removal);
   done_.push_back(std::move(edit));
@@ -255,18 +263,18 @@ void MappingDocument::revert(const Edit& edit) {
   text_.insert(at, edit.removal.bytes);
 }
 
-bool MappingDocument::set(const std::string& pointer, const std::string& json) {
+bool MappingDocument::set(const std::string& pointer, const std::string& json, bool merge) {
   if (nlohmann::json::parse(json, nullptr, false).is_discarded())
     throw DataError{source_ + ": " + pointer + ": " + json + " is not a JSON value"};
-  return record(pointer, json);
+  return record(pointer, json, merge);
 }
 
-bool MappingDocument::set_number(const std::string& pointer, double value) {
+bool MappingDocument::set_number(const std::string& pointer, double value, bool merge) {
   if (!std::isfinite(value))
     throw DataError{source_ + ": " + pointer + ": " + std::to_string(value) + " is not a number"};
   const std::optional<double> now = number(pointer);
   if (now && *now == value) return false;  // the same number, however it is written
-  return record(pointer, number_text(value));
+  return record(pointer, number_text(value), merge);
 }
 
 bool MappingDocument::set_string(const std::string& pointer, const std::string& value) {

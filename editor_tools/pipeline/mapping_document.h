@@ -40,8 +40,10 @@ class MappingDocument {
   // Its parent must exist and be an object (a key is inserted when absent) or an array (the
   // index must exist). Returns false when nothing changed. Throws DataError when the parent is
   // missing or `json` is not one JSON value.
-  bool set(const std::string& pointer, const std::string& json);
-  bool set_number(const std::string& pointer, double value);
+  // `merge`: when the last edit set this same pointer, it becomes that edit's new value (one
+  // undo step for a slider dragged over many frames).
+  bool set(const std::string& pointer, const std::string& json, bool merge = false);
+  bool set_number(const std::string& pointer, double value, bool merge = false);
   bool set_string(const std::string& pointer, const std::string& value);
   // Removes the object member at `pointer`; false when it is absent.
   bool remove(const std::string& pointer);
@@ -79,7 +81,8 @@ class MappingDocument {
              Removal* removal = nullptr);
   // Undoes edit `edit` (a removal: its bytes back in place; else its `before`).
   void revert(const Edit& edit);
-  bool record(const std::string& pointer, const std::optional<std::string>& value);
+  bool record(const std::string& pointer, const std::optional<std::string>& value,
+              bool merge = false);
   static bool under_bone(const Edit& edit, size_t bone);
 
   std::string text_;

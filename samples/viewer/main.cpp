@@ -26,6 +26,7 @@
 
 #include "animation_sampler.h"
 #include "gltf_model.h"
+#include "mapping_tuner.h"
 #include "offscreen_target.h"
 #include "orbit_camera.h"
 #include "png_writer.h"
@@ -89,6 +90,8 @@ struct Viewer {
   int animation = -1;
   std::vector<MarkerRegion> regions;  // per rig marker
   OverlayPlacement face_placement, beside_placement;
+  MappingTuner tuner;
+  bool tuning = false;
   std::vector<LocalTransform> locals;
 
   bool load(const ViewerOptions& viewer_options, std::string& error) {
@@ -136,6 +139,25 @@ struct Viewer {
       }
       scene.set_overlay_drives(drives);
       ui.overlay_beside = options->markers_beside;
+      tuning = tuner.open(*host, options->mapping_path, options->profile_path, error);
+      if (!tuning) return false;
+      if (!options->tune_bone.empty()) {
+        ui.tune_entry = tuner.entry_of_bone(options->tune_bone);
+        if (ui.tune_entry == SIZE_MAX) {
+          std::vector<std::string> bones;
+          for (size_t entry = 0; entry < tuner.entry_count(); ++entry)
+            bones.push_back(tuner.entry_bone(entry));
+          std::vector<const char*> names;
+          for (const std::string& bone : bones) names.push_back(bone.c_str());
+          const int32_t close =
+              romface_suggest_name(options->tune_bone.c_str(), names.data(), names.size());
+          error = "--tune: \"" + options->tune_bone + "\" is not a bone of " +
+                  options->mapping_path +
+                  (close >= 0 ? " (did you mean \"" + bones[size_t(close)] + "\"?)" : "");
+          return false;
+        }
+        ui.tune_open = true;
+      }
     }
     return true;
   }
@@ -157,6 +179,9 @@ struct Viewer {
       if (!apply_test_pose(model, options->test_pose, locals, error)) return false;
       scene.poser(face).pose(locals.data(), locals.size());
     }
+    scene.set_selected_joint(tuning && ui.tune_entry < tuner.entry_count()
+                                 ? model.find_joint(tuner.entry_bone(ui.tune_entry))
+                                 : -1);
     if (host) {
       scene.set_overlay_placement(ui.overlay_beside ? beside_placement : face_placement);
       scene.set_overlay(ui.overlay, host->prepared_markers(), host->rest_markers(), regions);
@@ -361,6 +386,8 @@ struct MouseState {
   bool dragging = false;
   double last_x = 0.0;
   double last_y = 0.0;
+  double press_x = 0.0, press_y = 0.0;  // where the left button went down (window points)
+  bool clicked = false;                 // released where it was pressed: pick a bone there
 };
 
 // Installed before ImGui's backend, which chains to them; they stand back while ImGui has the
@@ -368,8 +395,16 @@ struct MouseState {
 void on_mouse_button(GLFWwindow* window, int button, int action, int /*mods*/) {
   auto* state = static_cast<MouseState*>(glfwGetWindowUserPointer(window));
   if (button != GLFW_MOUSE_BUTTON_LEFT) return;
+  const bool was_dragging = state->dragging;
   state->dragging = action == GLFW_PRESS && !ImGui::GetIO().WantCaptureMouse;
   glfwGetCursorPos(window, &state->last_x, &state->last_y);
+  if (state->dragging) {
+    state->press_x = state->last_x;
+    state->press_y = state->last_y;
+  } else if (was_dragging && action == GLFW_RELEASE &&
+             std::hypot(state->last_x - state->press_x, state->last_y - state->press_y) < 4.0) {
+    state->clicked = true;
+  }
 }
 
 void on_cursor(GLFWwindow* window, double x, double y) {
@@ -402,6 +437,36 @@ void face_label_anchors(const Viewer& viewer, int window_width, int window_heigh
     anchors[face] = glm::vec2((ndc.x * 0.5f + 0.5f) * static_cast<float>(window_width),
                               (0.5f - ndc.y * 0.5f) * static_cast<float>(window_height));
   }
+}
+
+// The mapping entry whose bone (as posed on face 0) is drawn nearest window point (x, y), within
+// 24 points; SIZE_MAX when none is.
+size_t pick_entry(const Viewer& viewer, double x, double y, int window_width, int window_height,
+                  float panel_points) {
+  const float scene_width = static_cast<float>(window_width) - panel_points;
+  if (scene_width <= 0.0f || window_height <= 0) return SIZE_MAX;
+  const glm::mat4 view_projection =
+      viewer.camera.projection(scene_width / static_cast<float>(window_height)) *
+      viewer.camera.view();
+  const std::vector<glm::mat4>& joints =
+      const_cast<Viewer&>(viewer).scene.poser(0).model_matrices();
+  size_t best = SIZE_MAX;
+  double best_distance = 24.0;
+  for (size_t entry = 0; entry < viewer.tuner.entry_count(); ++entry) {
+    const int joint = viewer.model.find_joint(viewer.tuner.entry_bone(entry));
+    if (joint < 0 || static_cast<size_t>(joint) >= joints.size()) continue;
+    const glm::vec4 clip = view_projection * glm::vec4(glm::vec3(joints[size_t(joint)][3]), 1.0f);
+    if (clip.w <= 0.0f) continue;
+    const glm::vec2 ndc = glm::vec2(clip) / clip.w;
+    const double px = panel_points + (ndc.x * 0.5f + 0.5f) * scene_width;
+    const double py = (0.5f - ndc.y * 0.5f) * static_cast<float>(window_height);
+    const double d = std::hypot(px - x, py - y);
+    if (d < best_distance) {
+      best_distance = d;
+      best = entry;
+    }
+  }
+  return best;
 }
 
 // The back buffer as a PNG, before it is swapped.
@@ -451,6 +516,7 @@ int run_interactive(GLFWwindow* window, Viewer& viewer) {
   std::string error;
   int result = 0;
   double last_time = glfwGetTime();
+  double last_file_check = last_time;
   bool first = true;
   int last_scene_left = -1;
   // --ui-screenshot steps a fixed 1/60 s per frame so the picture does not depend on the machine.
@@ -470,13 +536,21 @@ int run_interactive(GLFWwindow* window, Viewer& viewer) {
     ImGui_ImplGlfw_NewFrame();
     ImGui::NewFrame();
     handle_shortcuts(viewer.host.get(), viewer.ui);
+    if (viewer.tuning) {
+      handle_tuning_shortcuts(viewer.tuner, viewer.ui);
+      // Hot reload: the files' times looked at twice a second.
+      if (now - last_file_check > 0.5) {
+        viewer.tuner.poll_files();
+        last_file_check = now;
+      }
+    }
     // Poll (live) or advance (take) and solve first, so the panel describes the frame it is
     // drawn with; the panel's own changes (method, seek) take effect on the next frame.
     if (viewer.host) {
       viewer.host->update(elapsed);
       record_solve_times(*viewer.host, viewer.ui);
     }
-    draw_panel(viewer.host.get(), viewer.ui);
+    draw_panel(viewer.host.get(), viewer.ui, viewer.tuning ? &viewer.tuner : nullptr);
     const float animation_time =
         viewer.animation >= 0
             ? std::fmod(static_cast<float>(now), std::max(viewer.animation_duration(), 1e-3f))
@@ -499,6 +573,17 @@ int run_interactive(GLFWwindow* window, Viewer& viewer) {
       viewer.ui.reframe = false;
       first = false;
       last_scene_left = scene_left;
+    }
+    if (mouse.clicked) {
+      mouse.clicked = false;
+      if (viewer.tuning) {
+        const size_t entry = pick_entry(viewer, mouse.last_x, mouse.last_y, window_width,
+                                        window_height, panel_points);
+        if (entry != SIZE_MAX) {
+          viewer.ui.tune_entry = entry;
+          viewer.ui.tune_open = true;
+        }
+      }
     }
     if (viewer.host && viewer.ui.compare && window_width > 0 && window_height > 0) {
       glm::vec2 anchors[2];

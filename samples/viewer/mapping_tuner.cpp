@@ -93,16 +93,16 @@ bool MappingTuner::edited(bool changed) {
   return changed;
 }
 
-bool MappingTuner::set_limit(size_t entry, bool max, int axis, double value) {
-  return edited(document_->set_number(
-      entry_pointer(entry) + (max ? "/limits/max/" : "/limits/min/") + std::to_string(axis),
-      value));
+bool MappingTuner::set_limit(size_t entry, bool max, int axis, double value, bool merge) {
+  const std::string pointer =
+      entry_pointer(entry) + (max ? "/limits/max/" : "/limits/min/") + std::to_string(axis);
+  return edited(document_->set_number(pointer, value, merge));
 }
 
-bool MappingTuner::set_angle(size_t entry, size_t channel, bool max, double degrees) {
-  return edited(document_->set_number(entry_pointer(entry) + "/rotation/" +
-                                          std::to_string(channel) + (max ? "/max_deg" : "/min_deg"),
-                                      degrees));
+bool MappingTuner::set_angle(size_t entry, size_t channel, bool max, double degrees, bool merge) {
+  const std::string pointer = entry_pointer(entry) + "/rotation/" + std::to_string(channel) +
+                              (max ? "/max_deg" : "/min_deg");
+  return edited(document_->set_number(pointer, degrees, merge));
 }
 
 bool MappingTuner::set_method(size_t entry, const std::string& method) {
@@ -111,8 +111,8 @@ bool MappingTuner::set_method(size_t entry, const std::string& method) {
                                : document_->set_string(pointer, method));
 }
 
-bool MappingTuner::set_gain(size_t entry, double gain) {
-  return edited(document_->set_number(entry_pointer(entry) + "/gain", gain));
+bool MappingTuner::set_gain(size_t entry, double gain, bool merge) {
+  return edited(document_->set_number(entry_pointer(entry) + "/gain", gain, merge));
 }
 
 bool MappingTuner::set_saturation(size_t entry, const std::string& type, double knee) {

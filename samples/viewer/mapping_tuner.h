@@ -49,10 +49,11 @@ class MappingTuner {
 
   // Edits, bound at once: true when the value changed. The rig takes it or keeps the last good
   // mapping (error() says why); either way the document holds the edit, to be fixed or undone.
-  bool set_limit(size_t entry, bool max, int axis, double value);
-  bool set_angle(size_t entry, size_t channel, bool max, double degrees);
+  // `merge`: one undo step with the last edit of the same value (a slider being dragged).
+  bool set_limit(size_t entry, bool max, int axis, double value, bool merge = false);
+  bool set_angle(size_t entry, size_t channel, bool max, double degrees, bool merge = false);
   bool set_method(size_t entry, const std::string& method);  // "": the mapping's default
-  bool set_gain(size_t entry, double gain);
+  bool set_gain(size_t entry, double gain, bool merge = false);
   bool set_saturation(size_t entry, const std::string& type, double knee);  // knee: soft only
   bool undo();
   bool redo();

@@ -81,8 +81,16 @@ void Scene::render(int width, int height, const OrbitCamera& camera, int left) {
   for (size_t face = 0; face < face_count_; ++face)
     renderer_.draw(view, projection, glm::translate(glm::mat4(1.0f), face_offset(face)),
                    posers_[face].skinning_matrices(), highlights_[face]);
+  // Sizes follow the image so headless renders of any size look alike.
+  const std::vector<glm::mat4>& posed = posers_[0].model_matrices();
+  if (selected_joint_ >= 0 && static_cast<size_t>(selected_joint_) < posed.size()) {
+    const float size = std::max(6.0f, static_cast<float>(height) / 40.0f);
+    marker_renderer_.draw(
+        view, projection,
+        {{glm::vec3(posed[static_cast<size_t>(selected_joint_)][3]), glm::vec3(1.0f, 1.0f, 1.0f)}},
+        size, false);
+  }
   if (overlay_visible_) {
-    // Sizes follow the image so headless renders of any size look alike.
     const float size = std::max(3.0f, static_cast<float>(height) / 70.0f);
     if (placement_.on_face) {
       // Over face 0: a line from each marker to the bone it drives, then the markers on top.

@@ -48,6 +48,8 @@ class Scene {
   // On the face: a line from each (marker index, joint index) pair's marker to its bone, as
   // posed on face 0.
   void set_overlay_drives(const std::vector<std::pair<size_t, int>>& drives) { drives_ = drives; }
+  // The bone being tuned, marked on face 0 (-1: none).
+  void set_selected_joint(int joint) { selected_joint_ = joint; }
 
   // Model-space offset of face `face` (face 0 at the origin, face 1 a head width to its right).
   glm::vec3 face_offset(size_t face) const;
@@ -72,6 +74,7 @@ class Scene {
   std::vector<OverlayPoint> rest_points_;
   std::vector<glm::vec3> marker_positions_;  // per marker, NaN when missing
   std::vector<std::pair<size_t, int>> drives_;
+  int selected_joint_ = -1;
   Renderer renderer_;
   MarkerRenderer marker_renderer_;
 };

@@ -210,6 +210,9 @@ Parsed parse_input_option(Args& a, ViewerOptions& options, std::string& error) {
                       "rom, rom_thesis, displacement, direct)",
                   error);
     (argument == "--method" ? options.method : options.compare_method) = name;
+  } else if (argument == "--tune") {
+    if (!a.has_value()) return value_missing(a, error);
+    options.tune_bone = argv[++index];
   } else if (argument == "--live-timeout") {
     if (!a.has_value()) return value_missing(a, error);
     if (!parse_float(argv[++index], options.live_timeout_seconds) ||
@@ -307,6 +310,11 @@ const char* viewer_usage() {
          "                        arriving frame) to\n"
          "  --out-dir DIR         DIR/frame_0000.png ..., print their paths, exit\n"
          "  --fps F               spacing of --frames (default: N frames over the whole take)\n"
+         "  --tune BONE           open the panel's tuning section on BONE (a mapped bone):\n"
+         "                        edit its method, limits, gain and saturation with the face\n"
+         "                        answering at once; undo/redo (Ctrl+Z, Ctrl+Shift+Z), save\n"
+         "                        (Ctrl+S, atomic, the file's layout kept). The mapping and\n"
+         "                        profile files are reloaded when they change on disk\n"
          "  --ui-screenshot OUT.png  open the window with its panel, play 60 frames at 60 Hz, "
          "write\n"
          "                        what the window shows, exit (for documentation); with --listen "

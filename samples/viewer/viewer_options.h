@@ -55,6 +55,7 @@ struct ViewerOptions {
   std::string out_dir;
   float fps = 0.0f;                // --fps: spacing of --frames; 0 spreads them over the take
   std::string ui_screenshot_path;  // --ui-screenshot: the interactive window after 60 frames
+  std::string tune_bone;           // --tune BONE: open the tuning section on this bone
 
   bool headless() const { return !screenshot_path.empty() || frame_count > 0; }
   // A live source is given (--listen or --natnet).

@@ -7,6 +7,7 @@
 #include <GLFW/glfw3.h>
 #include <imgui.h>
 
+#include "mapping_tuner.h"
 #include "runtime_host.h"
 
 namespace romface_viewer {
@@ -159,7 +160,152 @@ void handle_shortcuts(RuntimeHost* host, UiState& state) {
     timeline.slower();
 }
 
-void draw_panel(RuntimeHost* host, UiState& state) {
+namespace {
+
+// One value of the mapping as a drag box; edits merge while the same box is dragged.
+bool drag_value(const char* label, float& value, float speed, const char* format, UiState& state,
+                bool& merge) {
+  const unsigned id = ImGui::GetID(label);
+  const bool changed = ImGui::DragFloat(label, &value, speed, 0.0f, 0.0f, format);
+  if (ImGui::IsItemActivated()) state.drag_id = 0;
+  merge = changed && state.drag_id == id;
+  if (changed) state.drag_id = id;
+  return changed;
+}
+
+const char* const kBoneMethods[] = {"", "rom", "rom_thesis", "displacement", "direct"};
+
+void tuning_section(MappingTuner& tuner, UiState& state) {
+  ImGuiTreeNodeFlags flags = state.tune_open ? ImGuiTreeNodeFlags_DefaultOpen : 0;
+  if (!ImGui::CollapsingHeader("tune the mapping", flags)) return;
+  state.tune_open = true;
+  if (!tuner.error().empty()) {
+    ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1.0f, 0.45f, 0.4f, 1.0f));
+    ImGui::TextWrapped("%s (the last good mapping keeps solving)", tuner.error().c_str());
+    ImGui::PopStyleColor();
+  }
+  if (!tuner.status().empty()) ImGui::TextDisabled("%s", tuner.status().c_str());
+  const size_t entries = tuner.entry_count();
+  std::string current =
+      state.tune_entry < entries ? tuner.entry_bone(state.tune_entry) : "(a bone)";
+  ImGui::SetNextItemWidth(-1.0f);
+  if (ImGui::BeginCombo("##bone", current.c_str())) {
+    for (size_t entry = 0; entry < entries; ++entry) {
+      const std::string label = tuner.entry_bone(entry) + "##" + std::to_string(entry);
+      if (ImGui::Selectable(label.c_str(), entry == state.tune_entry)) state.tune_entry = entry;
+    }
+    ImGui::EndCombo();
+  }
+  ImGui::TextDisabled("or click a bone on the face");
+  if (state.tune_entry >= entries) return;
+  const size_t entry = state.tune_entry;
+  const std::string base = "/bones/" + std::to_string(entry);
+  ImGui::Text("driven by %s",
+              tuner.string(base + "/marker")
+                  .value_or(tuner.string(base + "/markers/0").value_or("several markers"))
+                  .c_str());
+  // Method.
+  const std::string method = tuner.string(base + "/method").value_or("");
+  if (ImGui::BeginCombo("method##bone", method.empty() ? "(the mapping's)" : method.c_str())) {
+    for (const char* name : kBoneMethods)
+      if (ImGui::Selectable(*name ? name : "(the mapping's)", method == name))
+        tuner.set_method(entry, name);
+    ImGui::EndCombo();
+  }
+  bool merge = false;
+  if (!tuner.entry_rotational(entry) || tuner.number(base + "/limits/min/0")) {
+    ImGui::TextUnformatted("limits, mm from rest (min, max)");
+    static const char* const kAxis[3] = {"x", "y", "z"};
+    for (int axis = 0; axis < 3; ++axis) {
+      for (bool max : {false, true}) {
+        const std::string pointer =
+            base + (max ? "/limits/max/" : "/limits/min/") + std::to_string(axis);
+        const std::optional<double> metres = tuner.number(pointer);
+        if (!metres) continue;
+        float mm = static_cast<float>(*metres * 1000.0);
+        if (max) ImGui::SameLine();
+        ImGui::SetNextItemWidth(110.0f);
+        const std::string label = std::string(max ? "max " : "min ") + kAxis[axis];
+        if (drag_value(label.c_str(), mm, 0.02f, "%.2f", state, merge))
+          tuner.set_limit(entry, max, axis, static_cast<double>(mm) / 1000.0, merge);
+      }
+    }
+  }
+  for (size_t channel = 0; channel < tuner.entry_channel_count(entry); ++channel) {
+    const std::string pointer = base + "/rotation/" + std::to_string(channel);
+    ImGui::Text("turn about %s, driven by %s (degrees)",
+                tuner.string(pointer + "/axis").value_or("an axis").c_str(),
+                tuner.string(pointer + "/driver").value_or("?").c_str());
+    for (bool max : {false, true}) {
+      const std::optional<double> degrees = tuner.number(pointer + (max ? "/max_deg" : "/min_deg"));
+      if (!degrees) continue;
+      float value = static_cast<float>(*degrees);
+      if (max) ImGui::SameLine();
+      ImGui::SetNextItemWidth(110.0f);
+      const std::string label = (max ? "max##" : "min##") + std::to_string(channel);
+      if (drag_value(label.c_str(), value, 0.1f, "%.1f", state, merge))
+        tuner.set_angle(entry, channel, max, static_cast<double>(value), merge);
+    }
+  }
+  float gain = static_cast<float>(tuner.number(base + "/gain").value_or(1.0));
+  ImGui::SetNextItemWidth(110.0f);
+  if (drag_value("gain", gain, 0.01f, "%.2f", state, merge) && gain >= 0.0f)
+    tuner.set_gain(entry, static_cast<double>(gain), merge);
+  const bool soft = tuner.string(base + "/saturation").value_or("") == "soft" ||
+                    tuner.string(base + "/saturation/type").value_or("") == "soft";
+  float knee = static_cast<float>(tuner.number(base + "/saturation/knee").value_or(0.8));
+  ImGui::SameLine();
+  bool soft_box = soft;
+  if (ImGui::Checkbox("soft limit", &soft_box))
+    tuner.set_saturation(entry, soft_box ? "soft" : "hard", static_cast<double>(knee));
+  if (soft) {
+    ImGui::SetNextItemWidth(-1.0f);
+    if (ImGui::SliderFloat("##knee", &knee, 0.05f, 0.95f, "knee %.2f"))
+      tuner.set_saturation(entry, "soft", static_cast<double>(knee));
+  }
+  // History and saving.
+  ImGui::BeginDisabled(!tuner.document().can_undo_bone(entry));
+  if (ImGui::Button("undo bone")) tuner.undo_entry(entry);
+  ImGui::EndDisabled();
+  ImGui::SameLine();
+  ImGui::BeginDisabled(!tuner.document().can_redo_bone(entry));
+  if (ImGui::Button("redo bone")) tuner.redo_entry(entry);
+  ImGui::EndDisabled();
+  ImGui::SameLine();
+  ImGui::BeginDisabled(!tuner.document().can_undo());
+  if (ImGui::Button("undo")) tuner.undo();
+  ImGui::EndDisabled();
+  ImGui::SameLine();
+  ImGui::BeginDisabled(!tuner.document().can_redo());
+  if (ImGui::Button("redo")) tuner.redo();
+  ImGui::EndDisabled();
+  ImGui::SameLine();
+  ImGui::BeginDisabled(!tuner.modified());
+  if (ImGui::Button("save")) {
+    std::string error;
+    state.save_message = tuner.save(error) ? tuner.status() : error;
+  }
+  ImGui::EndDisabled();
+  if (tuner.modified()) ImGui::TextDisabled("unsaved changes to %s", tuner.mapping_path().c_str());
+}
+
+}  // namespace
+
+void handle_tuning_shortcuts(MappingTuner& tuner, UiState& state) {
+  ImGuiIO& io = ImGui::GetIO();
+  if (io.WantTextInput || !io.KeyCtrl) return;
+  if (ImGui::IsKeyPressed(GLFW_KEY_Z, false)) {
+    if (io.KeyShift) tuner.redo();
+    else tuner.undo();
+  }
+  if (ImGui::IsKeyPressed(GLFW_KEY_Y, false)) tuner.redo();
+  if (ImGui::IsKeyPressed(GLFW_KEY_S, false) && tuner.modified()) {
+    std::string error;
+    state.save_message = tuner.save(error) ? tuner.status() : error;
+  }
+}
+
+void draw_panel(RuntimeHost* host, UiState& state, MappingTuner* tuner) {
   ImGui::SetNextWindowPos(ImVec2(8.0f, 8.0f), ImGuiCond_FirstUseEver);
   ImGui::SetNextWindowSizeConstraints(ImVec2(kPanelWidth, 0.0f), ImVec2(kPanelWidth, 1e6f));
   ImGui::Begin("romface", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
@@ -192,6 +338,10 @@ void draw_panel(RuntimeHost* host, UiState& state) {
   if (state.compare) {
     ImGui::Separator();
     face_status(*host, state, 1);
+  }
+  if (tuner) {
+    ImGui::Separator();
+    tuning_section(*tuner, state);
   }
   ImGui::Separator();
   ImGui::PushStyleColor(ImGuiCol_Text, ImGui::GetStyle().Colors[ImGuiCol_TextDisabled]);

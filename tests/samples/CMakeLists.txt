@@ -134,6 +134,18 @@ viewer_check("take, compare: a face in the right half" viewer_take_compare
   foreground ${shots}/take_compare.png 0.5,0.0,1.0,1.0 0.10 0.90)
 viewer_check("take, overlay: markers left of the face" viewer_take_markers
   foreground ${shots}/take_markers.png 0.0,0.0,0.30,1.0 0.003 0.30)
+# The tuning panel open on a bone, as the README's screenshot shows it (the interactive window
+# with its panel, written after 60 frames); the tuning itself is tested without a window
+# (viewer_tuning_tests).
+viewer_take_render("the tuning panel open on levator05.L" viewer_tuning_panel
+  --method rom --markers --tune levator05.L --time 6.0 --width 1280 --height 860
+  --ui-screenshot ${shots}/tuning_panel.png)
+viewer_check("tuning panel: the window screenshot is a readable PNG" viewer_tuning_panel
+  identical ${shots}/tuning_panel.png ${shots}/tuning_panel.png)
+viewer_expect_failure("--tune with a bone the mapping does not drive names it and suggests one"
+  "--tune: \"levator05.X\" is not a bone of .*did you mean \"levator05.L\""
+  ${model} ${hosted} --tune levator05.X --screenshot ${shots}/never.png)
+
 # On the face: the markers and their lines are drawn over the head (the same framing as without
 # them), nearly all inside its silhouette: a few jaw markers fall just below the chin.
 viewer_check("take, overlay on the face: marker pixels inside the face's silhouette"

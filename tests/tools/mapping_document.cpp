@@ -157,6 +157,20 @@ TEST_CASE("mapping document: per-bone undo and redo leave the other bones' edits
   CHECK_FALSE(doc.can_redo());
   doc.mark_saved();
   CHECK_FALSE(doc.modified());
+  // A slider dragged over frames: merged edits of one pointer undo in one step.
+  const std::string dragged_from = doc.text();
+  CHECK(doc.set_number("/bones/4/limits/max/2", 0.0041));
+  CHECK(doc.set_number("/bones/4/limits/max/2", 0.0042, true));
+  CHECK(doc.set_number("/bones/4/limits/max/2", 0.0043, true));
+  CHECK(doc.number("/bones/4/limits/max/2") == Approx(0.0043));
+  CHECK(doc.undo());
+  CHECK(doc.text() == dragged_from);
+  CHECK(doc.redo());
+  CHECK(doc.number("/bones/4/limits/max/2") == Approx(0.0043));
+  // Not merged across pointers.
+  CHECK(doc.set_number("/bones/4/limits/min/2", -0.005, true));
+  CHECK(doc.undo());
+  CHECK(doc.number("/bones/4/limits/max/2") == Approx(0.0043));
 }
 
 TEST_CASE("mapping document: bad edits and bad files are refused by name", "[mapping][document]") {
