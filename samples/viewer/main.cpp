@@ -221,11 +221,64 @@ struct Viewer {
   }
 };
 
+void face_label_anchors(const Viewer& viewer, int window_width, int window_height,
+                        glm::vec2 anchors[2]);
+
+// Headless labels, drawn with ImGui into the offscreen image: the method name above each face
+// (with --compare) and the take time in the lower left corner.
+class HeadlessLabels {
+ public:
+  bool create(int width, int height) {
+    IMGUI_CHECKVERSION();
+    ImGui::CreateContext();
+    ImGuiIO& io = ImGui::GetIO();
+    io.IniFilename = nullptr;
+    io.DisplaySize = ImVec2(static_cast<float>(width), static_cast<float>(height));
+    io.FontGlobalScale = std::max(1.0f, static_cast<float>(height) / 480.0f);
+    created_ = ImGui_ImplOpenGL3_Init("#version 330 core");
+    return created_;
+  }
+  ~HeadlessLabels() {
+    if (!created_) return;
+    ImGui_ImplOpenGL3_Shutdown();
+    ImGui::DestroyContext();
+  }
+  void draw(const Viewer& viewer, int width, int height) {
+    ImGui_ImplOpenGL3_NewFrame();
+    ImGuiIO& io = ImGui::GetIO();
+    io.DisplaySize = ImVec2(static_cast<float>(width), static_cast<float>(height));
+    io.DeltaTime = 1.0f / 60.0f;
+    ImGui::NewFrame();
+    ImDrawList* draw_list = ImGui::GetForegroundDrawList();
+    if (viewer.host && viewer.ui.compare) {
+      glm::vec2 anchors[2];
+      face_label_anchors(viewer, width, height, anchors);
+      draw_face_labels(*viewer.host, viewer.ui, anchors, 2);
+    }
+    if (viewer.host && !viewer.host->live()) {
+      char text[64];
+      const size_t frame = viewer.host->shown_frame();
+      std::snprintf(text, sizeof text, "%.2f s  frame %zu", viewer.host->source().frame_time(frame),
+                    frame);
+      const ImVec2 size = ImGui::CalcTextSize(text);
+      const ImVec2 at(8.0f, static_cast<float>(height) - size.y - 8.0f);
+      draw_list->AddText(ImVec2(at.x + 1.0f, at.y + 1.0f), IM_COL32(0, 0, 0, 200), text);
+      draw_list->AddText(at, IM_COL32(255, 255, 255, 255), text);
+    }
+    ImGui::Render();
+    ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+  }
+
+ private:
+  bool created_ = false;
+};
+
 bool render_to_png(Viewer& viewer, OffscreenTarget& target, const std::string& path,
-                   std::string& error) {
+                   std::string& error, HeadlessLabels* labels = nullptr) {
   const ViewerOptions& options = *viewer.options;
   target.bind();
   viewer.scene.render(options.width, options.height, viewer.camera);
+  if (labels) labels->draw(viewer, options.width, options.height);
   std::vector<unsigned char> pixels;
   target.read_rgba(pixels);
   const GLenum gl_error = glGetError();
@@ -269,7 +322,7 @@ double milliseconds_since_frame(const RuntimeHost& host) {
 // kLiveScreenshotSettleSeconds, renders the last frame solved. Live --frames: one image per newly
 // arrived frame, each solved from a poll right before it (frames that arrive while an image
 // renders are skipped: the newest is the one shown, as in the window).
-int run_headless_live(Viewer& viewer, OffscreenTarget& target) {
+int run_headless_live(Viewer& viewer, OffscreenTarget& target, HeadlessLabels* labels) {
   using Clock = std::chrono::steady_clock;
   const ViewerOptions& options = *viewer.options;
   RuntimeHost& host = *viewer.host;
@@ -291,7 +344,7 @@ int run_headless_live(Viewer& viewer, OffscreenTarget& target) {
     }
     const double latency = milliseconds_since_frame(host);
     if (!viewer.update_scene(0.0f, error)) return fail(error);
-    if (!render_to_png(viewer, target, options.screenshot_path, error)) return fail(error);
+    if (!render_to_png(viewer, target, options.screenshot_path, error, labels)) return fail(error);
     std::printf(
         "romface_viewer: wrote %s (%dx%d, %d MSAA samples, stream frame %llu, solved %.2f ms "
         "after it arrived)\n",
@@ -311,7 +364,7 @@ int run_headless_live(Viewer& viewer, OffscreenTarget& target) {
     char name[32];
     std::snprintf(name, sizeof name, "frame_%04d.png", index);
     const std::string path = (std::filesystem::path(options.out_dir) / name).string();
-    if (!render_to_png(viewer, target, path, error)) return fail(error);
+    if (!render_to_png(viewer, target, path, error, labels)) return fail(error);
     std::printf("%s stream frame %llu (solved %.2f ms after it arrived)\n", path.c_str(),
                 stream_frame(host), latency);
     std::fflush(stdout);
@@ -336,6 +389,13 @@ int run_headless(Viewer& viewer) {
   OffscreenTarget target;
   std::string error;
   if (!target.create(options.width, options.height, options.samples, error)) return fail(error);
+  HeadlessLabels labels_storage;
+  HeadlessLabels* labels = nullptr;
+  if (options.labels && viewer.host) {
+    if (!labels_storage.create(options.width, options.height))
+      return fail("the labels' renderer (ImGui, OpenGL 3.3) did not start: try --no-labels");
+    labels = &labels_storage;
+  }
   viewer.print_faces();
   if (options.frame_count > 0) {
     std::error_code filesystem_error;
@@ -344,12 +404,12 @@ int run_headless(Viewer& viewer) {
       return fail(options.out_dir + ": cannot create the folder (" + filesystem_error.message() +
                   ")");
   }
-  if (viewer.host && viewer.host->live()) return run_headless_live(viewer, target);
+  if (viewer.host && viewer.host->live()) return run_headless_live(viewer, target, labels);
   if (options.frame_count == 0) {
     if (viewer.host) viewer.host->show_time(options.time_seconds);
     if (!viewer.update_scene(options.time_seconds, error)) return fail(error);
     viewer.frame_camera(options.width, options.height);
-    if (!render_to_png(viewer, target, options.screenshot_path, error)) return fail(error);
+    if (!render_to_png(viewer, target, options.screenshot_path, error, labels)) return fail(error);
     std::printf("romface_viewer: wrote %s (%dx%d, %d MSAA samples", options.screenshot_path.c_str(),
                 options.width, options.height, target.samples());
     if (viewer.host)
@@ -372,7 +432,7 @@ int run_headless(Viewer& viewer) {
     char name[32];
     std::snprintf(name, sizeof name, "frame_%04d.png", index);
     const std::string path = (std::filesystem::path(options.out_dir) / name).string();
-    if (!render_to_png(viewer, target, path, error)) return fail(error);
+    if (!render_to_png(viewer, target, path, error, labels)) return fail(error);
     std::printf("%s\n", path.c_str());
   }
   std::printf("romface_viewer: wrote %d frames (%dx%d) to %s\n", options.frame_count, options.width,

@@ -242,6 +242,7 @@ bool parse_flag(const std::string& argument, ViewerOptions& options) {
   if (argument == "--help" || argument == "-h") options.show_help = true;
   else if (argument == "--keep-origin") options.keep_origin = true;
   else if (argument == "--loop") options.loop = true;
+  else if (argument == "--no-labels") options.labels = false;
   else if (argument == "--markers") options.markers = true;
   else if (argument == "--markers-beside") options.markers = options.markers_beside = true;
   else if (argument == "--refine") options.refine = true;
@@ -315,6 +316,8 @@ const char* viewer_usage() {
          "                        answering at once; undo/redo (Ctrl+Z, Ctrl+Shift+Z), save\n"
          "                        (Ctrl+S, atomic, the file's layout kept). The mapping and\n"
          "                        profile files are reloaded when they change on disk\n"
+         "  --no-labels           headless images without the method names (--compare) and\n"
+         "                        the take time written on them\n"
          "  --ui-screenshot OUT.png  open the window with its panel, play 60 frames at 60 Hz, "
          "write\n"
          "                        what the window shows, exit (for documentation); with --listen "

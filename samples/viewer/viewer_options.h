@@ -28,6 +28,7 @@ struct ViewerOptions {
   std::string animation;      // name or index; empty: no animation
   float time_seconds = 0.0f;  // --time: animation or take time for --screenshot
   bool show_help = false;
+  bool labels = true;  // headless images: method names (--compare) and the time; --no-labels
 
   // Hosting the runtime: all three of profile, mapping and a source (take or listen) together.
   std::string profile_path;

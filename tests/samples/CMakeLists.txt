@@ -29,7 +29,8 @@ file(MAKE_DIRECTORY "${shots}")
 
 function(viewer_render name fixture)
   add_test(NAME "viewer: ${name}"
-    COMMAND ${headless} $<TARGET_FILE:romface_viewer> ${model} --width 640 --height 480 ${ARGN})
+    COMMAND ${headless} $<TARGET_FILE:romface_viewer> ${model} --width 640 --height 480
+            --no-labels ${ARGN})
   set_tests_properties("viewer: ${name}" PROPERTIES FIXTURES_SETUP ${fixture}
     RESOURCE_LOCK xvfb TIMEOUT 120)
 endfunction()
@@ -134,6 +135,26 @@ viewer_check("take, compare: a face in the right half" viewer_take_compare
   foreground ${shots}/take_compare.png 0.5,0.0,1.0,1.0 0.10 0.90)
 viewer_check("take, overlay: markers left of the face" viewer_take_markers
   foreground ${shots}/take_markers.png 0.0,0.0,0.30,1.0 0.003 0.30)
+# Labels: the method above each face of a --compare image and the take time in its lower left
+# corner (the other image tests turn them off with --no-labels, which viewer_render passes).
+function(viewer_labelled_render name fixture)
+  add_test(NAME "viewer: ${name}"
+    COMMAND ${headless} $<TARGET_FILE:romface_viewer> ${model} --width 640 --height 480 ${hosted}
+            ${ARGN})
+  set_tests_properties("viewer: ${name}" PROPERTIES FIXTURES_SETUP ${fixture}
+    FIXTURES_REQUIRED viewer_profile RESOURCE_LOCK xvfb TIMEOUT 120)
+endfunction()
+viewer_labelled_render("jaw take, rom beside direct, labelled" viewer_take_compare_labels
+  --method rom --compare direct --time 6.75 --screenshot ${shots}/take_compare_labels.png)
+viewer_check("labels: a method name above the left face" "viewer_take_compare;viewer_take_compare_labels"
+  pixels ${shots}/take_compare.png ${shots}/take_compare_labels.png 0.0,0.0,0.5,0.35 20 3000)
+viewer_check("labels: a method name above the right face" "viewer_take_compare;viewer_take_compare_labels"
+  pixels ${shots}/take_compare.png ${shots}/take_compare_labels.png 0.5,0.0,1.0,0.35 20 3000)
+viewer_check("labels: the take time in the lower left corner" "viewer_take_compare;viewer_take_compare_labels"
+  pixels ${shots}/take_compare.png ${shots}/take_compare_labels.png 0.0,0.9,0.4,1.0 20 5000)
+viewer_check("labels: nothing else changes" "viewer_take_compare;viewer_take_compare_labels"
+  pixels ${shots}/take_compare.png ${shots}/take_compare_labels.png 0.0,0.35,1.0,0.9 0 0)
+
 # The tuning panel open on a bone, as the README's screenshot shows it (the interactive window
 # with its panel, written after 60 frames); the tuning itself is tested without a window
 # (viewer_tuning_tests).

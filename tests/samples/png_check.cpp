@@ -7,6 +7,8 @@
 //   png_check foreground IMAGE REGION MIN MAX
 //                                        foreground fraction of REGION (fractions of the whole
 //                                        image here, not of the face box) within [MIN, MAX]
+//   png_check pixels A B REGION MIN MAX  number of REGION's pixels (fractions of the whole image)
+//                                        that differ between A and B within [MIN, MAX]
 //   png_check inside WITH WITHOUT MIN_PIXELS MIN_FRACTION
 //                                        what WITH adds to WITHOUT (the same view with an
 //                                        overlay): at least MIN_PIXELS pixels, and at least
@@ -195,6 +197,32 @@ int foreground(const char* path, const char* region_text, double minimum, double
   return 0;
 }
 
+int pixels(const char* path_a, const char* path_b, const char* region_text, long minimum,
+           long maximum) {
+  Image a, b;
+  if (!load(path_a, a) || !load(path_b, b)) return 1;
+  double region[4];
+  if (a.width != b.width || a.height != b.height || !parse_region(region_text, region)) {
+    std::fprintf(stderr, "png_check: sizes differ or region \"%s\" is not x0,y0,x1,y1\n",
+                 region_text);
+    return 1;
+  }
+  const int x0 = static_cast<int>(region[0] * a.width), x1 = static_cast<int>(region[2] * a.width);
+  const int y0 = static_cast<int>(region[1] * a.height), y1 = static_cast<int>(region[3] * a.height);
+  long count = 0;
+  for (int y = std::max(y0, 0); y < std::min(y1, a.height); ++y)
+    for (int x = std::max(x0, 0); x < std::min(x1, a.width); ++x)
+      count += difference(a.at(x, y), b.at(x, y)) > kDifferenceThreshold;
+  std::printf("%s vs %s: region [%d,%d)-[%d,%d): %ld pixels differ (expected %ld..%ld)\n", path_a,
+              path_b, x0, y0, x1, y1, count, minimum, maximum);
+  if (count < minimum || count > maximum) {
+    std::fprintf(stderr, "png_check: %ld differing pixels outside [%ld, %ld]\n", count, minimum,
+                 maximum);
+    return 1;
+  }
+  return 0;
+}
+
 int inside(const char* path_with, const char* path_without, long min_pixels,
            double min_fraction) {
   Image with, without;
@@ -230,6 +258,8 @@ int main(int argc, char** argv) {
   if (mode == "identical" && argc == 4) return identical(argv[2], argv[3]);
   if (mode == "foreground" && argc == 6)
     return foreground(argv[2], argv[3], std::atof(argv[4]), std::atof(argv[5]));
+  if (mode == "pixels" && argc == 7)
+    return pixels(argv[2], argv[3], argv[4], std::atol(argv[5]), std::atol(argv[6]));
   if (mode == "inside" && argc == 6)
     return inside(argv[2], argv[3], std::atol(argv[4]), std::atof(argv[5]));
   std::fprintf(stderr,
@@ -237,6 +267,7 @@ int main(int argc, char** argv) {
                "       png_check differ A B x0,y0,x1,y1 MIN MAX\n"
                "       png_check identical A B\n"
                "       png_check foreground IMAGE x0,y0,x1,y1 MIN MAX\n"
+               "       png_check pixels A B x0,y0,x1,y1 MIN MAX\n"
                "       png_check inside WITH WITHOUT MIN_PIXELS MIN_FRACTION\n");
   return 2;
 }
