@@ -47,3 +47,17 @@ echo "romface demo: 24 frames in $out/"
 echo "romface demo:   $out/frame_0000.png  (rest)"
 echo "romface demo:   $out/frame_0006.png  (jaw open)"
 echo "romface demo:   $out/frame_0023.png  (rest again)"
+echo "romface demo:   $out/contact_sheet.png  (all 24 in one image)"
+# A video of the frames when ffmpeg is installed (Debian package ffmpeg; not needed otherwise):
+# 4 frames a second, written beside them and renamed into place when whole.
+if command -v ffmpeg >/dev/null 2>&1; then
+  if ffmpeg -loglevel error -y -framerate 4 -i "$out/frame_%04d.png" -c:v libx264 \
+      -pix_fmt yuv420p -f mp4 "$out/take.mp4.tmp" && mv "$out/take.mp4.tmp" "$out/take.mp4"; then
+    echo "romface demo:   $out/take.mp4  (the 24 frames at 4 per second)"
+  else
+    rm -f "$out/take.mp4.tmp"
+    echo "romface demo: ffmpeg could not write $out/take.mp4 (the frames are there)" >&2
+  fi
+else
+  echo "romface demo: (install ffmpeg for an MP4 of the frames: apt-get install ffmpeg)"
+fi

@@ -36,6 +36,7 @@ add_library(romface_viewer_model STATIC
   runtime_host.cpp
   marker_overlay.cpp
   mapping_tuner.cpp
+  contact_sheet.cpp
   viewer_options.cpp
 )
 target_include_directories(romface_viewer_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

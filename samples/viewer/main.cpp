@@ -25,6 +25,7 @@
 #include <romface/romface.h>
 
 #include "animation_sampler.h"
+#include "contact_sheet.h"
 #include "gltf_model.h"
 #include "mapping_tuner.h"
 #include "offscreen_target.h"
@@ -274,13 +275,15 @@ class HeadlessLabels {
 };
 
 bool render_to_png(Viewer& viewer, OffscreenTarget& target, const std::string& path,
-                   std::string& error, HeadlessLabels* labels = nullptr) {
+                   std::string& error, HeadlessLabels* labels = nullptr,
+                   ContactSheet* sheet = nullptr) {
   const ViewerOptions& options = *viewer.options;
   target.bind();
   viewer.scene.render(options.width, options.height, viewer.camera);
   if (labels) labels->draw(viewer, options.width, options.height);
   std::vector<unsigned char> pixels;
   target.read_rgba(pixels);
+  if (sheet) sheet->add(pixels);
   const GLenum gl_error = glGetError();
   if (gl_error != GL_NO_ERROR) {
     error = "GL error " + std::to_string(gl_error) + " rendering";
@@ -423,6 +426,7 @@ int run_headless(Viewer& viewer) {
   const double duration = host.source().duration();
   viewer.update_scene(0.0f, error);
   viewer.frame_camera(options.width, options.height);
+  ContactSheet sheet(options.width, options.height, static_cast<size_t>(options.frame_count));
   for (int index = 0; index < options.frame_count; ++index) {
     double time = options.fps > 0.0f        ? index / static_cast<double>(options.fps)
                   : options.frame_count > 1 ? duration * index / (options.frame_count - 1)
@@ -432,11 +436,18 @@ int run_headless(Viewer& viewer) {
     char name[32];
     std::snprintf(name, sizeof name, "frame_%04d.png", index);
     const std::string path = (std::filesystem::path(options.out_dir) / name).string();
-    if (!render_to_png(viewer, target, path, error, labels)) return fail(error);
+    if (!render_to_png(viewer, target, path, error, labels, &sheet)) return fail(error);
     std::printf("%s\n", path.c_str());
   }
+  const std::string sheet_path =
+      (std::filesystem::path(options.out_dir) / "contact_sheet.png").string();
+  if (!write_png(sheet_path, sheet.width(), sheet.height(), sheet.pixels(), error))
+    return fail(error);
   std::printf("romface_viewer: wrote %d frames (%dx%d) to %s\n", options.frame_count, options.width,
               options.height, options.out_dir.c_str());
+  std::printf("romface_viewer: contact sheet %s (%d x %d tiles of %dx%d)\n", sheet_path.c_str(),
+              sheet.columns(), (options.frame_count + sheet.columns() - 1) / sheet.columns(),
+              sheet.tile_width(), sheet.tile_height());
   viewer.print_solve_times();
   return 0;
 }

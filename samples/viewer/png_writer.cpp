@@ -1,5 +1,9 @@
 #include "png_writer.h"
 
+#include <unistd.h>
+
+#include <cstdio>
+
 #include <stb/stb_image_write.h>
 
 namespace romface_viewer {
@@ -11,8 +15,16 @@ bool write_png(const std::string& path, int width, int height,
     error = path + ": image size does not match its pixel data";
     return false;
   }
-  if (!stbi_write_png(path.c_str(), width, height, 4, rgba.data(), width * 4)) {
+  // A temporary beside it, renamed into place: never a half-written image.
+  const std::string temporary = path + ".tmp." + std::to_string(getpid());
+  if (!stbi_write_png(temporary.c_str(), width, height, 4, rgba.data(), width * 4)) {
+    std::remove(temporary.c_str());
     error = path + ": cannot write the PNG file";
+    return false;
+  }
+  if (std::rename(temporary.c_str(), path.c_str()) != 0) {
+    std::remove(temporary.c_str());
+    error = path + ": cannot write the PNG file (renaming its temporary failed)";
     return false;
   }
   return true;

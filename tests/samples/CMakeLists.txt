@@ -211,9 +211,15 @@ endif()
 add_test(NAME "viewer: --frames writes N numbered images and prints them"
   COMMAND ${CMAKE_COMMAND}
     "-DCOMMAND=${headless};$<TARGET_FILE:romface_viewer>;${model};--width;320;--height;240;${hosted};--frames;6;--out-dir;${shots}/frames"
-    "-DDIR=${shots}/frames" -DCOUNT=6 -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_frames.cmake)
+    "-DDIR=${shots}/frames" -DCOUNT=6 "-DSHEET=3 x 2 tiles of 320x240"
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_frames.cmake)
 set_tests_properties("viewer: --frames writes N numbered images and prints them" PROPERTIES
-  RESOURCE_LOCK xvfb TIMEOUT 120 FIXTURES_REQUIRED viewer_profile)
+  RESOURCE_LOCK xvfb TIMEOUT 120 FIXTURES_REQUIRED viewer_profile FIXTURES_SETUP viewer_frames)
+# The contact sheet's first tile is the first frame (tiles are frame-sized at 320 px).
+viewer_check("--frames: the contact sheet's first tile is frame 0" viewer_frames
+  tile ${shots}/frames/contact_sheet.png ${shots}/frames/frame_0000.png 0 0)
+viewer_check("--frames: the contact sheet's last tile is frame 5" viewer_frames
+  tile ${shots}/frames/contact_sheet.png ${shots}/frames/frame_0005.png 2 1)
 
 # ---- Live streams, on loopback only -----------------------------------------------------------
 # live_stream_driver runs the viewer on --listen 127.0.0.1:0 (a free port, which it prints) and

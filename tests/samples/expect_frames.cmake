@@ -1,6 +1,7 @@
 # Runs COMMAND (a ;-list) that must exit 0 and write COUNT files DIR/frame_NNNN.png, printing
-# each path (followed by what the regex FRAME_LINE matches, when given).
-# cmake -DCOMMAND=... -DDIR=... -DCOUNT=... [-DFRAME_LINE=regex] -P expect_frames.cmake
+# each path (followed by what the regex FRAME_LINE matches, when given); with SHEET, also
+# DIR/contact_sheet.png, its line saying "SHEET" ("3 x 2 tiles of 320x240").
+# cmake -DCOMMAND=... -DDIR=... -DCOUNT=... [-DFRAME_LINE=regex] [-DSHEET=text] -P expect_frames.cmake
 file(REMOVE_RECURSE "${DIR}")
 execute_process(COMMAND ${COMMAND} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 if(NOT rc EQUAL 0)
@@ -24,4 +25,13 @@ foreach(index 0 ${last})
     message(FATAL_ERROR "stdout does not name frame_${name}.png${FRAME_LINE}:\n${out}")
   endif()
 endforeach()
+if(DEFINED SHEET)
+  if(NOT EXISTS "${DIR}/contact_sheet.png")
+    message(FATAL_ERROR "${DIR}/contact_sheet.png is missing\nstdout: ${out}")
+  endif()
+  string(FIND "${out}" "contact sheet ${DIR}/contact_sheet.png (${SHEET})" at)
+  if(at EQUAL -1)
+    message(FATAL_ERROR "stdout does not name the contact sheet as ${SHEET}:\n${out}")
+  endif()
+endif()
 message(STATUS "${written} frames:\n${out}")

@@ -9,6 +9,8 @@
 //                                        image here, not of the face box) within [MIN, MAX]
 //   png_check pixels A B REGION MIN MAX  number of REGION's pixels (fractions of the whole image)
 //                                        that differ between A and B within [MIN, MAX]
+//   png_check tile SHEET FRAME COLUMN ROW  the contact sheet's tile (COLUMN, ROW), FRAME-sized,
+//                                        holds FRAME's pixels (within 2 levels: box filter)
 //   png_check inside WITH WITHOUT MIN_PIXELS MIN_FRACTION
 //                                        what WITH adds to WITHOUT (the same view with an
 //                                        overlay): at least MIN_PIXELS pixels, and at least
@@ -223,6 +225,22 @@ int pixels(const char* path_a, const char* path_b, const char* region_text, long
   return 0;
 }
 
+int tile(const char* sheet_path, const char* frame_path, int column, int row) {
+  Image sheet, frame;
+  if (!load(sheet_path, sheet) || !load(frame_path, frame)) return 1;
+  const int x0 = column * frame.width, y0 = row * frame.height;
+  if (x0 + frame.width > sheet.width || y0 + frame.height > sheet.height) {
+    std::fprintf(stderr, "png_check: tile (%d, %d) of %dx%d is outside %s (%dx%d)\n", column, row,
+                 frame.width, frame.height, sheet_path, sheet.width, sheet.height);
+    return 1;
+  }
+  long off = 0;
+  for (int y = 0; y < frame.height; ++y)
+    for (int x = 0; x < frame.width; ++x) off += difference(sheet.at(x0 + x, y0 + y), frame.at(x, y)) > 2;
+  std::printf("%s tile (%d, %d) vs %s: %ld pixels off\n", sheet_path, column, row, frame_path, off);
+  return off == 0 ? 0 : 1;
+}
+
 int inside(const char* path_with, const char* path_without, long min_pixels,
            double min_fraction) {
   Image with, without;
@@ -258,6 +276,8 @@ int main(int argc, char** argv) {
   if (mode == "identical" && argc == 4) return identical(argv[2], argv[3]);
   if (mode == "foreground" && argc == 6)
     return foreground(argv[2], argv[3], std::atof(argv[4]), std::atof(argv[5]));
+  if (mode == "tile" && argc == 6)
+    return tile(argv[2], argv[3], std::atoi(argv[4]), std::atoi(argv[5]));
   if (mode == "pixels" && argc == 7)
     return pixels(argv[2], argv[3], argv[4], std::atol(argv[5]), std::atol(argv[6]));
   if (mode == "inside" && argc == 6)
@@ -268,6 +288,7 @@ int main(int argc, char** argv) {
                "       png_check identical A B\n"
                "       png_check foreground IMAGE x0,y0,x1,y1 MIN MAX\n"
                "       png_check pixels A B x0,y0,x1,y1 MIN MAX\n"
+               "       png_check tile SHEET FRAME COLUMN ROW\n"
                "       png_check inside WITH WITHOUT MIN_PIXELS MIN_FRACTION\n");
   return 2;
 }

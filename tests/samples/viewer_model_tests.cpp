@@ -12,6 +12,7 @@
 #include <glm/gtc/quaternion.hpp>
 
 #include "animation_sampler.h"
+#include "contact_sheet.h"
 #include "gltf_model.h"
 #include "runtime_skeleton.h"
 #include "sample_data.h"
@@ -338,4 +339,38 @@ TEST_CASE("the head's joints become a runtime skeleton description") {
   }
   const size_t jaw = static_cast<size_t>(model.find_joint("jaw"));
   CHECK(desc.rest_pose[jaw].rotation[3] == 1.0f);  // (x, y, z, w): identity rest rotation
+}
+
+TEST_CASE("a contact sheet puts frames in a grid, shrunk by a box filter, in order") {
+  using romface_viewer::ContactSheet;
+  // 5 frames of 40x20 in a 3-column grid of tiles at most 60 / 3 = 20 px wide: 20x10 tiles.
+  ContactSheet sheet(40, 20, 5, 60);
+  CHECK(sheet.columns() == 3);
+  CHECK(sheet.tile_width() == 20);
+  CHECK(sheet.tile_height() == 10);
+  CHECK(sheet.width() == 60);
+  CHECK(sheet.height() == 20);
+  for (int frame = 0; frame < 5; ++frame) {
+    // Frame k: left half grey level 10k, right half 200; every other pixel row of the left half
+    // at 10k + 20 (the filter averages them to 10k + 10).
+    std::vector<unsigned char> rgba(40 * 20 * 4);
+    for (int y = 0; y < 20; ++y)
+      for (int x = 0; x < 40; ++x) {
+        const unsigned char level = x < 20 ? static_cast<unsigned char>(10 * frame + (y % 2) * 20) : 200;
+        unsigned char* p = &rgba[(size_t(y) * 40 + size_t(x)) * 4];
+        p[0] = p[1] = p[2] = level;
+        p[3] = 255;
+      }
+    sheet.add(rgba);
+  }
+  sheet.add(std::vector<unsigned char>(40 * 20 * 4, 7));  // a sixth frame: ignored
+  const auto at = [&](int x, int y) { return sheet.pixels()[(size_t(y) * 60 + size_t(x)) * 4]; };
+  for (int frame = 0; frame < 5; ++frame) {
+    INFO(frame);
+    const int x0 = (frame % 3) * 20, y0 = (frame / 3) * 10;
+    CHECK(int(at(x0 + 2, y0 + 4)) == 10 * frame + 10);
+    CHECK(int(at(x0 + 15, y0 + 4)) == 200);
+  }
+  // The empty sixth tile shows the first frame's background (its top-left pixel).
+  CHECK(int(at(45, 15)) == 0);
 }
