@@ -77,6 +77,7 @@ bool FaceDriver::bind(romface_profile* profile, const std::string& text, const s
   romface_solver_desc solver_desc = romface_default_solver_desc();
   solver_desc.stabilise = 1;
   solver_desc.refine.enabled = refine_ ? 1 : 0;
+  solver_desc.smoothing = smoothing_;
   romface_solver* solvers[kFaceCount] = {nullptr, nullptr};
   for (size_t index = 0; index < kFaceCount; ++index) {
     solver_desc.method = faces_[index].method;
@@ -109,6 +110,14 @@ bool FaceDriver::bind(romface_profile* profile, const std::string& text, const s
 bool FaceDriver::rebuild_mapping(const std::string& mapping_text, const std::string& source,
                                  std::string& error) {
   return bind(profile_, mapping_text, source, error);
+}
+
+bool FaceDriver::set_smoothing(const romface_smoothing_desc& smoothing, std::string& error) {
+  const romface_smoothing_desc before = smoothing_;
+  smoothing_ = smoothing;
+  if (bind(profile_, mapping_text_, mapping_source_, error)) return true;
+  smoothing_ = before;
+  return false;
 }
 
 bool FaceDriver::rebuild_profile(const std::string& profile_path, std::string& error) {

@@ -48,6 +48,9 @@ class FaceDriver {
                        std::string& error);
   bool rebuild_profile(const std::string& profile_path, std::string& error);
   const std::string& mapping_text() const { return mapping_text_; }
+  // The solvers' One-Euro smoothing (a solver setting, not part of the mapping): new solvers.
+  bool set_smoothing(const romface_smoothing_desc& smoothing, std::string& error);
+  const romface_smoothing_desc& smoothing() const { return smoothing_; }
 
   const romface_rig* rig() const { return rig_; }
   const romface_profile* profile() const { return profile_; }
@@ -74,6 +77,7 @@ class FaceDriver {
   Face faces_[kFaceCount];
   const romface_skeleton_desc* skeleton_ = nullptr;
   bool refine_ = false;
+  romface_smoothing_desc smoothing_ = romface_default_solver_desc().smoothing;
   std::string mapping_text_;
   std::string mapping_source_;
 };

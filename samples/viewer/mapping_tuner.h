@@ -27,6 +27,7 @@ class MappingTuner {
             std::string& error);
 
   const romface::pipeline::MappingDocument& document() const { return *document_; }
+  RuntimeHost& host() { return *host_; }
   const std::string& mapping_path() const { return mapping_path_; }
   // The last load or bind error, "" when the rig solves the document as it is.
   const std::string& error() const { return error_; }

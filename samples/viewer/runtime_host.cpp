@@ -74,6 +74,16 @@ bool RuntimeHost::reload_profile(const std::string& profile_path, std::string& e
   return true;
 }
 
+bool RuntimeHost::set_smoothing(const romface_smoothing_desc& smoothing, std::string& error) {
+  if (!driver_.set_smoothing(smoothing, error)) return false;
+  if (playback_) {
+    playback_->invalidate();
+    playback_->show(timeline_->frame());
+    frames_solved_ = playback_->frames_solved();
+  }
+  return true;
+}
+
 void RuntimeHost::update(double wall_seconds) {
   if (live()) {
     double time = 0.0;

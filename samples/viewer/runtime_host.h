@@ -32,6 +32,8 @@ class RuntimeHost {
   bool reload_mapping(const std::string& mapping_text, const std::string& source,
                       std::string& error);
   bool reload_profile(const std::string& profile_path, std::string& error);
+  // New solvers with this smoothing; a take replays to the frame it shows.
+  bool set_smoothing(const romface_smoothing_desc& smoothing, std::string& error);
 
   FaceDriver& driver() { return driver_; }
   const FaceDriver& driver() const { return driver_; }

@@ -263,6 +263,24 @@ void tuning_section(MappingTuner& tuner, UiState& state) {
     if (ImGui::SliderFloat("##knee", &knee, 0.05f, 0.95f, "knee %.2f"))
       tuner.set_saturation(entry, "soft", static_cast<double>(knee));
   }
+  // Smoothing is the solver's (every bone; the engine sets it in romface_solver_desc).
+  RuntimeHost& host = tuner.host();
+  romface_smoothing_desc smoothing = host.driver().smoothing();
+  bool enabled = smoothing.enabled != 0;
+  bool smoothing_changed = ImGui::Checkbox("smoothing (solver, all bones)", &enabled);
+  if (enabled) {
+    ImGui::SetNextItemWidth(110.0f);
+    smoothing_changed |=
+        ImGui::DragFloat("min cutoff Hz", &smoothing.min_cutoff, 0.02f, 0.05f, 30.0f, "%.2f");
+    ImGui::SameLine();
+    ImGui::SetNextItemWidth(110.0f);
+    smoothing_changed |= ImGui::DragFloat("beta", &smoothing.beta, 0.01f, 0.0f, 10.0f, "%.2f");
+  }
+  if (smoothing_changed) {
+    smoothing.enabled = enabled ? 1 : 0;
+    std::string error;
+    if (!host.set_smoothing(smoothing, error)) state.save_message = error;
+  }
   // History and saving.
   ImGui::BeginDisabled(!tuner.document().can_undo_bone(entry));
   if (ImGui::Button("undo bone")) tuner.undo_entry(entry);

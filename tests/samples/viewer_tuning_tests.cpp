@@ -182,3 +182,21 @@ TEST_CASE("tuning: hot reload keeps a broken file's last good mapping, then take
   // Without a change on disk nothing happens.
   CHECK_FALSE(s.tuner.poll_files());
 }
+
+TEST_CASE("tuning: smoothing is the solver's, rebuilt on the same frame, every bone") {
+  Session s("smoothing.mapping.json");
+  const std::vector<romface_transform> before = s.poses();
+  romface_smoothing_desc smoothing = s.host->driver().smoothing();
+  CHECK(smoothing.enabled == 0);
+  smoothing.enabled = 1;
+  smoothing.min_cutoff = 0.2f;  // heavy: the open jaw lags behind the chin
+  std::string error;
+  REQUIRE(s.host->set_smoothing(smoothing, error));
+  const std::vector<romface_transform> smoothed = s.poses();
+  const int jaw = s.joint("jaw");
+  CHECK(distance(smoothed[size_t(jaw)], before[size_t(jaw)]) > 1e-4);
+  smoothing.enabled = 0;
+  REQUIRE(s.host->set_smoothing(smoothing, error));
+  const std::vector<romface_transform> again = s.poses();
+  for (size_t bone = 0; bone < again.size(); ++bone) CHECK(same(again[bone], before[bone]));
+}
