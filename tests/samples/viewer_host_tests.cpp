@@ -246,6 +246,56 @@ TEST_CASE("the overlay fits the rest markers beside the head") {
   CHECK(placement.model_max.y > top.y);
 }
 
+TEST_CASE("markers on the face: the profile's rest markers land on the skin, Z-up as Y-up") {
+  romface_gltf::GltfModel model;
+  std::string error;
+  REQUIRE(romface_gltf::load_gltf_model(kSampleModel, model, error));
+  romface_profile* profile = nullptr;
+  romface_error runtime_error;
+  REQUIRE(romface_profile_load_file(romface_test::kSampleProfile.c_str(), nullptr, &profile,
+                                    &runtime_error) == ROMFACE_OK);
+  const size_t count = romface_profile_marker_count(profile);
+  std::vector<float> y_up(count * 3), z_up(count * 3);
+  for (size_t m = 0; m < count; ++m) {
+    romface_profile_marker_range(profile, m, &y_up[m * 3], nullptr, nullptr);
+    // The same capture with z up: (x, y, z) -> (x, -z, y).
+    z_up[m * 3] = y_up[m * 3];
+    z_up[m * 3 + 1] = -y_up[m * 3 + 2];
+    z_up[m * 3 + 2] = y_up[m * 3 + 1];
+  }
+  MappingOverlay identity, z_to_y;
+  REQUIRE(read_mapping_overlay(R"({"capture_to_model": {"axes": ["x", "y", "z"]}})", identity, error));
+  REQUIRE(read_mapping_overlay(R"({"capture_to_model": {"axes": ["x", "z", "-y"]}})", z_to_y, error));
+  const double metres = romface_profile_metres_per_unit(profile);
+  const OverlayPlacement a = place_on_face(model.mesh, y_up.data(), count, identity, metres);
+  const OverlayPlacement b = place_on_face(model.mesh, z_up.data(), count, z_to_y, metres);
+  CHECK(a.on_face);
+  CHECK(a.fit_rms < 0.008f);  // within 8 mm of the skin on average
+  for (size_t m = 0; m < count; ++m) {
+    const glm::vec3 pa = a.to_model(&y_up[m * 3]), pb = b.to_model(&z_up[m * 3]);
+    CHECK(glm::length(pa - pb) < 1e-4f);
+    // On the head: inside its box (with a 1 cm margin), in front of its middle.
+    CHECK(pa.x > model.mesh.bounds_min.x - 0.01f);
+    CHECK(pa.x < model.mesh.bounds_max.x + 0.01f);
+    CHECK(pa.y > model.mesh.bounds_min.y - 0.01f);
+    CHECK(pa.y < model.mesh.bounds_max.y + 0.01f);
+    CHECK(pa.z > 0.5f * (model.mesh.bounds_min.z + model.mesh.bounds_max.z));
+  }
+  // A mapping offset places them directly, with no fit.
+  MappingOverlay offset;
+  REQUIRE(read_mapping_overlay(
+      R"({"capture_to_model": {"axes": ["x", "y", "z"], "scale": 0.001, "offset": [0, 0.1, 0]}})",
+      offset, error));
+  const OverlayPlacement c = place_on_face(model.mesh, y_up.data(), count, offset, metres);
+  const glm::vec3 first = c.to_model(&y_up[0]);
+  CHECK(first.x == Approx(0.001f * y_up[0]));
+  CHECK(first.y == Approx(0.001f * y_up[1] + 0.1f));
+  CHECK(first.z == Approx(0.001f * y_up[2]));
+  CHECK_FALSE(read_mapping_overlay(R"({"capture_to_model": {"axes": ["x", "w", "z"]}})", offset, error));
+  CHECK(error == "capture_to_model.axes[1] is not a signed axis name");
+  romface_profile_destroy(profile);
+}
+
 TEST_CASE("a live source on loopback: status before and after frames, waiting, polling") {
   romface_gltf::GltfModel model;
   std::string error;
