@@ -27,6 +27,16 @@ bool read_file(const std::string& path, std::string& text, std::string& error) {
   return true;
 }
 
+// The profile at `path`, or null with the runtime's message in `error`.
+romface_profile* load_profile(const std::string& path, std::string& error) {
+  romface_error runtime_error;
+  romface_profile* profile = nullptr;
+  if (romface_profile_load_file(path.c_str(), nullptr, &profile, &runtime_error) == ROMFACE_OK)
+    return profile;
+  error = runtime_error.message;
+  return nullptr;
+}
+
 }  // namespace
 
 bool FaceDriver::create(const std::string& profile_path, const std::string& mapping_path,
@@ -36,13 +46,8 @@ bool FaceDriver::create(const std::string& profile_path, const std::string& mapp
   refine_ = refine;
   faces_[0].method = method;
   faces_[1].method = compare_method;
-  romface_error runtime_error;
-  romface_profile* profile = nullptr;
-  if (romface_profile_load_file(profile_path.c_str(), nullptr, &profile, &runtime_error) !=
-      ROMFACE_OK) {
-    error = runtime_error.message;
-    return false;
-  }
+  romface_profile* profile = load_profile(profile_path, error);
+  if (!profile) return false;
   std::string text;
   if (!read_file(mapping_path, text, error) || !bind(profile, text, mapping_path, error)) {
     romface_profile_destroy(profile);
@@ -121,13 +126,8 @@ bool FaceDriver::set_smoothing(const romface_smoothing_desc& smoothing, std::str
 }
 
 bool FaceDriver::rebuild_profile(const std::string& profile_path, std::string& error) {
-  romface_error runtime_error;
-  romface_profile* profile = nullptr;
-  if (romface_profile_load_file(profile_path.c_str(), nullptr, &profile, &runtime_error) !=
-      ROMFACE_OK) {
-    error = runtime_error.message;
-    return false;
-  }
+  romface_profile* profile = load_profile(profile_path, error);
+  if (!profile) return false;
   bool same = romface_profile_marker_count(profile) == romface_profile_marker_count(profile_);
   for (size_t m = 0; same && m < romface_profile_marker_count(profile); ++m)
     same = std::strcmp(romface_profile_marker_name(profile, m),
