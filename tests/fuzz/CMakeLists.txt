@@ -12,6 +12,8 @@
 #   fuzz_mapping_tools   the tools' readers of a mapping's JSON: mapping check's lint, mapping
 #                        limits (pipeline/clip_limits), bake's drives
 #   fuzz_legacy_mapping  the thesis' legacy mapping importer (pipeline/legacy_mapping)
+#   fuzz_mapping_document the tuning panel's mapping document: edits, undo, redo
+#                        (pipeline/mapping_document)
 # Not part of the top-level build or of the test command: the long fuzz run is one command,
 #
 #   sh tests/fuzz/run_all.sh SECONDS [JOBS]
@@ -118,6 +120,7 @@ if(TARGET romface_pipeline)
   romface_add_fuzzer(fuzz_gltf romface_gltf)
   romface_add_fuzzer(fuzz_profile_tools romface_pipeline)
   romface_add_fuzzer(fuzz_legacy_mapping romface_pipeline)
+  romface_add_fuzzer(fuzz_mapping_document romface_pipeline)
   # `mapping check`'s engine lives with the CLI (editor_tools/cli/mapping_check.cpp).
   romface_add_fuzzer(fuzz_mapping_tools romface_pipeline romface_runtime_shared)
   target_sources(fuzz_mapping_tools PRIVATE ${ROMFACE_FUZZ_SOURCE_DIR}/editor_tools/cli/mapping_check.cpp)

@@ -3,8 +3,8 @@
 # target without its fuzz_ prefix:
 #   sh tests/fuzz/make_seeds.sh <out-dir> [<shared data dir>]
 # json_loaders: every JSON file of tests/data and samples/data; profile_tools: the profiles
-# among them; mapping_tools: the mappings; legacy_mapping: tests/data/thesis's text files;
-# trc: the project's TRC test files (tests/data/trc-variants, tests/data/real-trc), two small
+# among them; mapping_tools and mapping_document: the mappings; legacy_mapping:
+# tests/data/thesis's text files; trc: the project's TRC test files (tests/data/trc-variants, tests/data/real-trc), two small
 # synthetic ones (comma-separated, extra columns, repeated times) and, when the shared data set
 # is there, its real TRC files (<shared>/real-marker-files/trc: 36 files of other people's
 # software); c3d: tests/data/real-c3d and the shared real C3D files; take, natnet, stream,
@@ -21,7 +21,7 @@ shared=${2:-$root/../shared/data}
 real=$shared/real-marker-files
 build=${ROMFACE_FUZZ_BUILD:-$root/build-fuzz}
 mkdir -p "$out"
-for d in json_loaders profile_tools mapping_tools legacy_mapping trc c3d take natnet stream gltf; do
+for d in json_loaders profile_tools mapping_tools mapping_document legacy_mapping trc c3d take natnet stream gltf; do
   rm -rf "${out:?}/$d"
   mkdir -p "$out/$d"
 done
@@ -43,7 +43,10 @@ json=$(find "$root/tests/data" "$root/samples/data" "$root/tests/samples/data" -
 copy json_loaders seed $json
 for f in $json; do
   if grep -q '"romface.profile"' "$f"; then copy profile_tools seed "$f"; fi
-  if grep -q '"romface.mapping"' "$f"; then copy mapping_tools seed "$f"; fi
+  if grep -q '"romface.mapping"' "$f"; then
+    copy mapping_tools seed "$f"
+    copy mapping_document seed "$f"
+  fi
 done
 copy legacy_mapping seed "$root"/tests/data/thesis/*.txt
 
@@ -77,7 +80,7 @@ seeds_of natnet_seeds "$out/natnet"
 seeds_of stream_seeds "$out/stream"
 seeds_of gltf_seeds "$out/gltf"
 
-for d in json_loaders profile_tools mapping_tools legacy_mapping trc c3d take natnet stream gltf; do
+for d in json_loaders profile_tools mapping_tools mapping_document legacy_mapping trc c3d take natnet stream gltf; do
   printf '%s: %s  ' "$d" "$(find "$out/$d" -type f | wc -l)"
 done
 echo "(seeds in $out)"

@@ -28,7 +28,8 @@ root=$(cd "$here/../.." && pwd)
 build=${ROMFACE_FUZZ_BUILD:-$root/build-fuzz}
 case "$build" in /*) ;; *) build=$(pwd)/$build ;; esac
 niceness=${ROMFACE_FUZZ_NICE:-19}
-all="take json_loaders solve trc c3d natnet stream gltf profile_tools mapping_tools legacy_mapping"
+all="take json_loaders solve trc c3d natnet stream gltf profile_tools mapping_tools legacy_mapping
+  mapping_document"
 targets=${ROMFACE_FUZZ_TARGETS:-$all}
 
 if ! command -v clang++-14 >/dev/null 2>&1; then
@@ -62,7 +63,8 @@ ROMFACE_FUZZ_BUILD=$build sh "$here/make_seeds.sh" "$build/seeds" "${ROMFACE_SHA
 options_of() {
   case "$1" in
     take) echo "-dict=$here/take.dict -max_len=16384" ;;
-    json_loaders | profile_tools | mapping_tools) echo "-dict=$here/json.dict -max_len=8192" ;;
+    json_loaders | profile_tools | mapping_tools | mapping_document)
+      echo "-dict=$here/json.dict -max_len=8192" ;;
     trc) echo "-dict=$here/trc.dict -max_len=16384" ;;
     c3d) echo "-max_len=40000" ;;  # the header and parameters of every seed are in its first 40 kB
     stream) echo "-dict=$here/stream.dict -max_len=8192" ;;
