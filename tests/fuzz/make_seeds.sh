@@ -2,17 +2,17 @@
 # Seed corpora for the fuzz targets (see CMakeLists.txt here), one folder per target, named as the
 # target without its fuzz_ prefix:
 #   sh tests/fuzz/make_seeds.sh <out-dir> [<shared data dir>]
-# json_loaders: every JSON file of tests/data and samples/data; profile_tools: the profiles
-# among them; mapping_tools and mapping_document: the mappings; legacy_mapping:
-# tests/data/thesis's text files; trc: the project's TRC test files (tests/data/trc-variants,
-# tests/data/real-trc), two small synthetic ones (comma-separated, extra columns, repeated times)
-# and, when the shared data set is there, its real TRC files (<shared>/real-marker-files/trc:
-# 36 files of other people's software); c3d: tests/data/real-c3d and the shared real C3D files; take, natnet, stream,
-# gltf: written by the seed programs take_seeds, natnet_seeds, stream_seeds and gltf_seeds of
-# the fuzz build ($ROMFACE_FUZZ_BUILD, default <source>/build-fuzz; a program not built there is
-# skipped with a note). solve has no seeds (its inputs are raw frames). The shared directory
-# defaults to ../shared/data next to the source tree. Files are copied under plain names (some
-# originals have spaces or Cyrillic letters).
+# json_loaders: every JSON file of tests/data and samples/data; profile_tools: the profiles among
+# them; mapping_tools and mapping_document: the mappings; legacy_mapping: tests/data/thesis's text
+# files; trc: the project's TRC test files (tests/data/trc-variants, tests/data/real-trc), two small
+# synthetic ones (comma-separated, extra columns, repeated times) and, when the shared data set is
+# there, its real TRC files (<shared>/real-marker-files/trc: 36 files of other people's software);
+# c3d: tests/data/real-c3d and the shared real C3D files; take, natnet, stream, gltf: written by the
+# seed programs take_seeds, natnet_seeds, stream_seeds and gltf_seeds of the fuzz build
+# ($ROMFACE_FUZZ_BUILD, default <source>/build-fuzz; a program not built there is skipped with a
+# note). solve has no seeds (its inputs are raw frames). The shared directory defaults to
+# ../shared/data next to the source tree. Files are copied under plain names (some originals have
+# spaces or Cyrillic letters).
 set -eu
 out=${1:?usage: make_seeds.sh <out-dir> [<shared data dir>]}
 here=$(cd "$(dirname "$0")" && pwd)
