@@ -7,8 +7,6 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <memory>
 #include <string>
 #include <utility>
@@ -47,18 +45,6 @@ int fail(const std::string& message) {
   return 1;
 }
 
-bool read_text(const std::string& path, std::string& text, std::string& why) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    why = "cannot read";
-    return false;
-  }
-  std::ostringstream all;
-  all << in.rdbuf();
-  text = all.str();
-  return true;
-}
-
 void print_glfw_error(int code, const char* description) {
   std::fprintf(stderr, "romface_viewer: GLFW error %d: %s\n", code, description);
 }
@@ -91,6 +77,7 @@ struct Viewer {
   int animation = -1;
   std::vector<MarkerRegion> regions;  // per rig marker
   OverlayPlacement face_placement, beside_placement;
+  std::string placed_mapping;  // the mapping text face_placement was made from
   MappingTuner tuner;
   bool tuning = false;
   std::vector<LocalTransform> locals;
@@ -121,24 +108,7 @@ struct Viewer {
         regions.push_back(marker_region(romface_rig_marker_name(host->driver().rig(), marker)));
       beside_placement = fit_overlay(host->rest_markers().data(), host->driver().marker_count(),
                                      scene.head_min(), scene.head_max());
-      // On the face: the mapping's capture_to_model, then a fit onto the skin.
-      MappingOverlay overlay;
-      std::string text, why;
-      if (!read_text(options->mapping_path, text, why) ||
-          !read_mapping_overlay(text, overlay, why)) {
-        error = options->mapping_path + ": " + why;
-        return false;
-      }
-      face_placement =
-          place_on_face(model.mesh, host->rest_markers().data(), host->driver().marker_count(),
-                        overlay, romface_profile_metres_per_unit(host->driver().profile()));
-      std::vector<std::pair<size_t, int>> drives;
-      for (const MappingOverlay::Drive& drive : overlay.drives) {
-        const int marker = romface_rig_marker_index(host->driver().rig(), drive.marker.c_str());
-        const int joint = model.find_joint(drive.bone);
-        if (marker >= 0 && joint >= 0) drives.push_back({static_cast<size_t>(marker), joint});
-      }
-      scene.set_overlay_drives(drives);
+      if (!place_markers(host->driver().mapping_text(), error)) return false;
       ui.overlay_beside = options->markers_beside;
       tuning = tuner.open(*host, options->mapping_path, options->profile_path, error);
       if (!tuning) return false;
@@ -163,6 +133,29 @@ struct Viewer {
     return true;
   }
 
+  // The markers on the face and the lines to their bones, from the mapping the rig solves with
+  // (again after a reload or an edit: its capture_to_model or drives may have changed).
+  bool place_markers(const std::string& mapping_text, std::string& error) {
+    MappingOverlay overlay;
+    std::string why;
+    if (!read_mapping_overlay(mapping_text, overlay, why)) {
+      error = options->mapping_path + ": " + why;
+      return false;
+    }
+    face_placement =
+        place_on_face(model.mesh, host->rest_markers().data(), host->driver().marker_count(),
+                      overlay, romface_profile_metres_per_unit(host->driver().profile()));
+    std::vector<std::pair<size_t, int>> drives;
+    for (const MappingOverlay::Drive& drive : overlay.drives) {
+      const int marker = romface_rig_marker_index(host->driver().rig(), drive.marker.c_str());
+      const int joint = model.find_joint(drive.bone);
+      if (marker >= 0 && joint >= 0) drives.push_back({static_cast<size_t>(marker), joint});
+    }
+    scene.set_overlay_drives(drives);
+    placed_mapping = mapping_text;
+    return true;
+  }
+
   // Poses the scene from the host's last solve (or the rest pose / animation at `time`).
   bool update_scene(float time, std::string& error) {
     const size_t faces = host && ui.compare ? 2 : 1;
@@ -183,6 +176,9 @@ struct Viewer {
     scene.set_selected_joint(tuning && ui.tune_entry < tuner.entry_count()
                                  ? model.find_joint(tuner.entry_bone(ui.tune_entry))
                                  : -1);
+    if (host && host->driver().mapping_text() != placed_mapping &&
+        !place_markers(host->driver().mapping_text(), error))
+      return false;
     if (host) {
       scene.set_overlay_placement(ui.overlay_beside ? beside_placement : face_placement);
       scene.set_overlay(ui.overlay, host->prepared_markers(), host->rest_markers(), regions);
