@@ -19,7 +19,13 @@ add_library(romface_imgui_backends STATIC
   ${ROMFACE_IMGUI_BACKEND_DIR}/imgui_impl_opengl3.cpp
 )
 target_include_directories(romface_imgui_backends SYSTEM PUBLIC ${ROMFACE_IMGUI_BACKEND_INCLUDE_DIR})
-target_link_libraries(romface_imgui_backends PUBLIC PkgConfig::IMGUI glfw ${CMAKE_DL_LIBS})
+target_link_libraries(romface_imgui_backends PUBLIC PkgConfig::IMGUI PkgConfig::EPOXY glfw
+                      ${CMAKE_DL_LIBS})
+# The OpenGL backend loads GL through libepoxy, as the viewer does, not through its own loader:
+# Debian's imgui 1.86 loader fills 54 entries of a 53-entry array (harmless in a union of 54
+# pointers, but undefined behaviour that the sanitizer build refuses).
+target_compile_definitions(romface_imgui_backends PRIVATE IMGUI_IMPL_OPENGL_LOADER_CUSTOM)
+target_compile_options(romface_imgui_backends PRIVATE -include epoxy/gl.h)
 
 # GL-free code (options, camera, playback, hosting the runtime), shared with the tests; glTF loading and
 # posing come from the editor tools' romface_gltf library (the same code the tools bake with),
