@@ -26,6 +26,8 @@ class Scanner {
  public:
   explicit Scanner(const std::string& text) : text_(text) {}
   Node document() {
+    if (text_.compare(0, 3, "\xEF\xBB\xBF") == 0)
+      at_ = 3;  // a UTF-8 byte order mark, as JSON parsers skip
     skip_space();
     Node root = value(0);
     return root;

@@ -173,6 +173,17 @@ TEST_CASE("mapping document: per-bone undo and redo leave the other bones' edits
   CHECK(doc.number("/bones/4/limits/max/2") == Approx(0.0043));
 }
 
+TEST_CASE("mapping document: a file with a UTF-8 byte order mark edits and keeps it",
+          "[mapping][document]") {
+  const std::string original = "\xEF\xBB\xBF" + read_text_file(kSampleMapping);
+  MappingDocument doc(original, kSampleMapping);
+  CHECK(doc.set_number("/bones/1/limits/max/1", 0.0065));
+  CHECK(doc.text().rfind("\xEF\xBB\xBF{", 0) == 0);
+  CHECK(doc.number("/bones/1/limits/max/1") == Approx(0.0065));
+  CHECK(doc.undo());
+  CHECK(doc.text() == original);
+}
+
 TEST_CASE("mapping document: bad edits and bad files are refused by name", "[mapping][document]") {
   MappingDocument doc(read_text_file(kSampleMapping), "m.json");
   const auto message = [&](auto&& edit) {
