@@ -2,10 +2,13 @@
 
 #include <tiny_gltf.h>
 
+#include <cstdint>
 #include <cstring>
 #include <exception>
 #include <fstream>
 #include <sstream>
+
+#include <nlohmann/json.hpp>
 
 #include "gltf_model.h"
 #include "gltf_readers.h"
@@ -189,6 +192,48 @@ class StringSink : public std::streambuf {
 };
 }  // namespace
 
+namespace {
+
+std::uint32_t read_le32(const std::string& bytes, size_t at) {
+  std::uint32_t value = 0;
+  for (int i = 3; i >= 0; --i) value = value << 8 | std::uint8_t(bytes[at + size_t(i)]);
+  return value;
+}
+
+void write_le32(std::string& bytes, size_t at, std::uint32_t value) {
+  for (int i = 0; i < 4; ++i) bytes[at + size_t(i)] = char((value >> (8 * i)) & 0xFF);
+}
+
+// tinygltf 2.7 writes an object with nothing to say (a scene without nodes, an empty node or
+// sampler: all valid glTF) as `null` in its top-level array, which readers (tinygltf's own)
+// refuse: such entries become {} again. Returns false when the GLB's JSON chunk is not there.
+bool restore_empty_objects(std::string& glb) {
+  if (glb.size() < 20 || read_le32(glb, 16) != 0x4E4F534Au) return false;  // "JSON"
+  const size_t json_length = read_le32(glb, 12);
+  if (20 + json_length > glb.size()) return false;
+  nlohmann::json json = nlohmann::json::parse(glb.substr(20, json_length), nullptr, false);
+  if (!json.is_object()) return false;
+  bool changed = false;
+  for (auto& [key, value] : json.items()) {
+    if (!value.is_array()) continue;
+    for (nlohmann::json& entry : value)
+      if (entry.is_null()) {
+        entry = nlohmann::json::object();
+        changed = true;
+      }
+  }
+  if (!changed) return true;
+  std::string text = json.dump();
+  while (text.size() % 4 != 0) text.push_back(' ');  // chunks are 4-byte aligned, JSON with spaces
+  std::string rebuilt = glb.substr(0, 20) + text + glb.substr(20 + json_length);
+  write_le32(rebuilt, 8, std::uint32_t(rebuilt.size()));
+  write_le32(rebuilt, 12, std::uint32_t(text.size()));
+  glb = std::move(rebuilt);
+  return true;
+}
+
+}  // namespace
+
 std::string glb_bytes(const tinygltf::Model& model) {
   std::string bytes;
   size_t buffer_bytes = 0;
@@ -198,6 +243,7 @@ std::string glb_bytes(const tinygltf::Model& model) {
   std::ostream stream(&sink);
   tinygltf::TinyGLTF writer;
   writer.WriteGltfSceneToStream(&model, stream, false, true);
+  restore_empty_objects(bytes);
   return bytes;
 }
 

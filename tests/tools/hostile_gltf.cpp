@@ -335,3 +335,35 @@ TEST_CASE("hostile glTF: JSON nested 10^5 and 10^6 levels is refused before tiny
                                        "syntax error while parsing object separator - unexpected "
                                        "string literal; expected ':'");
 }
+
+TEST_CASE("hostile glTF: a scene, node or sampler with nothing in it is written back as {}",
+          "[gltf][hostile]") {
+  // Found by fuzz_gltf (tests/data/fuzz-regressions/gltf_scene_without_nodes.gltf): tinygltf
+  // 2.7 writes such an object as null, which readers (its own) refuse, so bake wrote a GLB it
+  // could not read back.
+  tinygltf::Model model;
+  std::string error;
+  REQUIRE(romface_gltf::read_gltf(kSampleModel, model, error));
+  model.scenes.emplace_back();    // a scene without nodes
+  model.nodes.emplace_back();     // a node with nothing
+  model.samplers.emplace_back();  // a sampler with the defaults
+  const std::string path = write("empty_objects.glb", romface_gltf::glb_bytes(model));
+  tinygltf::Model again;
+  INFO(error);
+  REQUIRE(romface_gltf::read_gltf(path, again, error));
+  CHECK(again.scenes.size() == model.scenes.size());
+  CHECK(again.nodes.size() == model.nodes.size());
+  CHECK(again.samplers.size() == model.samplers.size());
+  romface_gltf::GltfModel loaded;
+  CHECK(romface_gltf::load_gltf_model(path, loaded, error));
+  // The fuzzer's input itself: read, baked, read back.
+  const std::string found = std::string(ROMFACE_TEST_DATA_DIR) +
+                            "/fuzz-regressions/gltf_scene_without_nodes.gltf";
+  tinygltf::Model fuzzed;
+  REQUIRE(romface_gltf::read_gltf(found, fuzzed, error));
+  tinygltf::Model baked_back;
+  REQUIRE(romface_gltf::read_gltf(write("fuzzed.glb", romface_gltf::glb_bytes(fuzzed)),
+                                  baked_back, error));
+  REQUIRE(baked_back.scenes.size() == 1);
+  CHECK(baked_back.scenes[0].nodes.empty());
+}
