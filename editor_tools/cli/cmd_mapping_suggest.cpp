@@ -28,8 +28,10 @@ struct SuggestCommandOptions {
   std::string axes = "x,y,z";
   std::vector<double> nudge_mm;
   std::vector<std::string> exclude;
+  std::vector<std::string> landmarks;  // MARKER=BONE
   double max_distance_mm = 20.0;
   bool no_fit = false;
+  bool no_landmark_names = false;
 };
 
 struct ProfileHandle {
@@ -71,6 +73,16 @@ int run_suggest(const SuggestCommandOptions& options) {
   suggest.max_distance = options.max_distance_mm / 1000.0;
   suggest.fit = !options.no_fit;
   suggest.exclude = options.exclude;
+  suggest.name_landmarks = !options.no_landmark_names;
+  for (const std::string& pair : options.landmarks) {
+    const size_t equals = pair.find('=');
+    if (equals == std::string::npos || equals == 0 || equals + 1 == pair.size() ||
+        pair.find('=', equals + 1) != std::string::npos)
+      throw UsageError{"--landmark \"" + pair + "\": expected MARKER=BONE"};
+    suggest.landmarks.emplace_back(pair.substr(0, equals), pair.substr(equals + 1));
+  }
+  if (!suggest.landmarks.empty() && options.no_fit)
+    throw UsageError{"--landmark and --no-fit: landmarks are a fit; give one of them"};
   if (!options.nudge_mm.empty()) {
     if (options.nudge_mm.size() != 3) throw UsageError{"--nudge: expected X,Y,Z in millimetres"};
     suggest.nudge =
@@ -104,13 +116,37 @@ int run_suggest(const SuggestCommandOptions& options) {
                 bone.distance * 1000.0, bone.rotation ? "  (rotation)" : "");
   for (const std::string& line : result.undriven_markers)
     std::printf("undriven: %s\n", line.c_str());
+  std::string how;
+  char text[160];
+  if (result.landmark_count > 0) {
+    std::snprintf(text, sizeof text, "by %zu landmarks%s (%.1f mm RMS at them)",
+                  result.landmark_count,
+                  result.landmarks_by_name ? " (marker names that are bone names)" : "",
+                  result.landmark_rms * 1000.0);
+    how = text;
+    if (result.axes != suggest.axes)
+      how += "; the capture's axes turned: capture_to_model.axes " + result.axes[0] + "," +
+             result.axes[1] + "," + result.axes[2];
+  } else if (options.no_fit) {
+    how = "by the nose tip only";
+  } else {
+    std::snprintf(text, sizeof text, "by a fit (%zu iterations)", result.fit_iterations);
+    how = text;
+  }
   std::printf(
-      "wrote %s: %zu bones driven; markers registered onto the skin %s (%zu iterations, %.1f mm "
-      "RMS, turned %.1f degrees, scale %.6g model units per %s); mapping check: 0 errors, %zu "
+      "wrote %s: %zu bones driven; markers registered onto the skin %s; %.1f mm RMS from the "
+      "skin, turned %.1f degrees, scale %.6g model units per %s; mapping check: 0 errors, %zu "
       "warning%s\n",
-      options.output.c_str(), result.bones.size(), options.no_fit ? "by centroids" : "by a fit",
-      result.fit_iterations, result.fit_rms * 1000.0, result.fit_rotation_deg, result.scale,
-      romface_profile_units(profile.profile), warnings, warnings == 1 ? "" : "s");
+      options.output.c_str(), result.bones.size(), how.c_str(), result.fit_rms * 1000.0,
+      result.fit_rotation_deg, result.scale, romface_profile_units(profile.profile), warnings,
+      warnings == 1 ? "" : "s");
+  if (result.landmark_count == 0 && result.fit_rotation_deg > 30.0)
+    std::fprintf(stderr,
+                 "romface mapping suggest: warning: the fit turned the markers %.1f degrees: the "
+                 "capture's axes may not be --axes %s,%s,%s (x,z,-y for a z-up capture); give "
+                 "--axes, or 3 --landmark pairs, which find the axes\n",
+                 result.fit_rotation_deg, result.axes[0].c_str(), result.axes[1].c_str(),
+                 result.axes[2].c_str());
   return kExitOk;
 }
 
@@ -119,9 +155,13 @@ const Registration registration(430, [](CLI::App& app) {
   CLI::App* sub = group.add_subcommand(
       "suggest", "Suggest a mapping from where the profile's markers sit on the model's face");
   sub->footer(
-      "The profile's rest markers, in the model's axes (--axes) and units, are placed on the "
+      "The profile's rest markers, in the model's axes (--axes) and units, are registered onto "
+      "the model by landmarks when there are 3 or more: the --landmark pairs (each marker onto "
+      "the skin its bone moves, or a node's rest position), else the markers named as bones "
+      "(case folded); a fit with rotation, translation and scale (a turn past 45 degrees "
+      "corrects the axes written in capture_to_model). Without landmarks they are placed on the "
       "front of the skin: the most forward marker on the nose tip, then an iterative closest "
-      "point fit (rotation, translation, a uniform scale within 0.8x-1.25x), then --nudge is "
+      "point fit (rotation, translation, a uniform scale within 0.8x-1.25x). Then --nudge is "
       "added. The jaw turns about x, "
       "driven by the chin (the profile's first jaw marker) moving down. Every other marker but "
       "the stable and jaw markers proposes the nearest bone not yet driven (nearest pairs first, "
@@ -147,7 +187,14 @@ const Registration registration(430, [](CLI::App& app) {
       ->expected(3)
       ->type_name("X,Y,Z");
   sub->add_option("--exclude", options->exclude, "Bones never proposed")->delimiter(',');
-  sub->add_flag("--no-fit", options->no_fit, "Place the markers by centroids only (no fit)");
+  sub->add_option("--landmark", options->landmarks,
+                  "Register by these markers on these bones or nodes (3 or more)")
+      ->delimiter(',')
+      ->type_name("MARKER=BONE");
+  sub->add_flag("--no-landmark-names", options->no_landmark_names,
+                "Do not register by markers named as bones (the skin fit unless --landmark)");
+  sub->add_flag("--no-fit", options->no_fit,
+                "Place the markers by the nose tip only (no fit, no landmarks)");
   return Command{sub, [options] { return run_suggest(*options); }};
 });
 

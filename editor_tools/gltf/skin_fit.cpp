@@ -40,6 +40,41 @@ double rms_to(const std::vector<glm::dvec3>& skin, const std::vector<glm::dvec3>
   return std::sqrt(sum / double(markers.size()));
 }
 
+// The least-squares rotation of the points `p` (capture units, times fit.scale) onto `y` (Horn's
+// quaternion method, romface_rigid_fit; a uniform scale does not change it), then for that
+// rotation the scale (when `fit_scale`, within [lo, hi]) and the translation. False when the
+// rotation cannot be fitted (fewer than 3 points, or all on a line).
+bool similarity_step(const std::vector<glm::dvec3>& p, const std::vector<glm::dvec3>& y,
+                     bool fit_scale, double lo, double hi, SkinFit& fit) {
+  std::vector<double> current, reference;
+  for (size_t i = 0; i < p.size(); ++i) {
+    const glm::dvec3 scaled = fit.scale * p[i];
+    current.insert(current.end(), {scaled.x, scaled.y, scaled.z});
+    reference.insert(reference.end(), {y[i].x, y[i].y, y[i].z});
+  }
+  romface_rigid rigid{};
+  if (romface_rigid_fit(current.data(), reference.data(), p.size(), &rigid) != ROMFACE_OK)
+    return false;
+  fit.rotation = glm::mat3_cast(
+      glm::dquat(rigid.rotation[3], rigid.rotation[0], rigid.rotation[1], rigid.rotation[2]));
+  glm::dvec3 pc(0.0), yc(0.0);
+  for (size_t i = 0; i < p.size(); ++i) {
+    pc += p[i] / double(p.size());
+    yc += y[i] / double(y.size());
+  }
+  if (fit_scale) {
+    double num = 0.0, den = 0.0;
+    for (size_t i = 0; i < p.size(); ++i) {
+      const glm::dvec3 q = fit.rotation * (p[i] - pc);
+      num += glm::dot(y[i] - yc, q);
+      den += glm::dot(q, q);
+    }
+    if (den > 0.0 && num > 0.0) fit.scale = std::clamp(num / den, lo, hi);
+  }
+  fit.translation = yc - fit.scale * (fit.rotation * pc);
+  return true;
+}
+
 }  // namespace
 
 double SkinFit::rotation_degrees() const {
@@ -67,50 +102,45 @@ SkinFit fit_markers_to_skin(const SkinnedMesh& mesh, const std::vector<glm::dvec
   if (!iterate || markers.size() < 3) return fit;
   // Every k-th marker when there are more than a rigid fit takes.
   const size_t step = (markers.size() + kMaxFitPoints - 1) / kMaxFitPoints;
-  std::vector<double> current, reference;
   std::vector<glm::dvec3> p_used, y_used;
   while (fit.iterations < kMaxFitIterations) {
-    current.clear();
-    reference.clear();
     p_used.clear();
     y_used.clear();
     for (size_t i = 0; i < markers.size(); i += step) {
       double d2 = 0.0;
-      const glm::dvec3 y = skin[nearest(skin, fit.apply(markers[i]), d2)];
       p_used.push_back(markers[i]);
-      y_used.push_back(y);
-      const glm::dvec3 scaled = fit.scale * markers[i];
-      current.insert(current.end(), {scaled.x, scaled.y, scaled.z});
-      reference.insert(reference.end(), {y.x, y.y, y.z});
+      y_used.push_back(skin[nearest(skin, fit.apply(markers[i]), d2)]);
     }
-    romface_rigid rigid{};
-    if (romface_rigid_fit(current.data(), reference.data(), p_used.size(), &rigid) != ROMFACE_OK)
-      break;
     SkinFit next = fit;
-    next.rotation = glm::mat3_cast(
-        glm::dquat(rigid.rotation[3], rigid.rotation[0], rigid.rotation[1], rigid.rotation[2]));
-    // The scale for that rotation (least squares over the centred points), kept near the start.
-    glm::dvec3 pc(0.0), yc(0.0);
-    for (size_t i = 0; i < p_used.size(); ++i) {
-      pc += p_used[i] / double(p_used.size());
-      yc += y_used[i] / double(y_used.size());
-    }
-    if (fit_scale) {
-      double num = 0.0, den = 0.0;
-      for (size_t i = 0; i < p_used.size(); ++i) {
-        const glm::dvec3 p = next.rotation * (p_used[i] - pc);
-        num += glm::dot(y_used[i] - yc, p);
-        den += glm::dot(p, p);
-      }
-      if (den > 0.0 && num > 0.0)
-        next.scale = std::clamp(num / den, kMinFitScale * scale, kMaxFitScale * scale);
-    }
-    next.translation = yc - next.scale * (next.rotation * pc);
+    if (!similarity_step(p_used, y_used, fit_scale, kMinFitScale * scale, kMaxFitScale * scale,
+                         next))
+      break;
     next.rms = rms_to(skin, markers, next);
     if (!(next.rms < fit.rms - 1e-9)) break;  // no better: stop at the best placement
     next.iterations = fit.iterations + 1;
     fit = next;
   }
+  return fit;
+}
+
+SkinFit fit_markers_to_points(const std::vector<glm::dvec3>& markers,
+                              const std::vector<glm::dvec3>& targets, double scale) {
+  SkinFit fit;
+  fit.scale = scale;
+  const size_t count = std::min(markers.size(), targets.size());
+  const size_t step = std::max<size_t>(1, (count + kMaxFitPoints - 1) / kMaxFitPoints);
+  std::vector<glm::dvec3> p, y;
+  for (size_t i = 0; i < count; i += step) {
+    p.push_back(markers[i]);
+    y.push_back(targets[i]);
+  }
+  if (!similarity_step(p, y, true, 0.0, std::numeric_limits<double>::max(), fit)) return SkinFit{};
+  double sum = 0.0;
+  for (size_t i = 0; i < count; ++i) {
+    const glm::dvec3 d = fit.apply(markers[i]) - targets[i];
+    sum += glm::dot(d, d);
+  }
+  fit.rms = count > 0 ? std::sqrt(sum / double(count)) : 0.0;
   return fit;
 }
 

@@ -32,4 +32,12 @@ struct SkinFit {
 SkinFit fit_markers_to_skin(const SkinnedMesh& mesh, const std::vector<glm::dvec3>& markers,
                             double scale, bool iterate = true, bool fit_scale = true);
 
+// The similarity (rotation, translation, uniform scale, least squares) that puts each marker on
+// its target: `markers[i]` (model axes, capture units) onto `targets[i]` (model space), for
+// landmarks the user or the marker names give. `scale` is where the scale starts (it is fitted,
+// not clamped); `rms` is the markers' distance to their targets. The caller gives 3 or more pairs
+// not on one line; otherwise (romface_rigid_fit refuses them) the identity at scale 1, rms 0.
+SkinFit fit_markers_to_points(const std::vector<glm::dvec3>& markers,
+                              const std::vector<glm::dvec3>& targets, double scale);
+
 }  // namespace romface_gltf

@@ -84,6 +84,73 @@ struct Axes {
   }
 };
 
+std::array<std::string, 3> axis_names(const Axes& axes) {
+  std::array<std::string, 3> names;
+  for (size_t j = 0; j < 3; ++j)
+    names[j] = std::string(axes.sign[j] < 0.0 ? "-" : "") + char('x' + axes.source[j]);
+  return names;
+}
+
+// The signed permutation nearest `rotation` (entries taken largest first, one per row and
+// column), joined to `axes` so that the new axes give what the rotation did: false when it is not
+// a proper one (a mirror), which a rotation near it never gives.
+bool turn_axes(const glm::dmat3& rotation, Axes& axes) {
+  int column_of_row[3] = {-1, -1, -1};
+  bool column_used[3] = {false, false, false};
+  for (int taken = 0; taken < 3; ++taken) {
+    double best = -1.0;
+    int best_row = 0, best_column = 0;
+    for (int row = 0; row < 3; ++row)
+      for (int column = 0; column < 3; ++column)
+        if (column_of_row[row] < 0 && !column_used[column] &&
+            std::abs(rotation[column][row]) > best) {
+          best = std::abs(rotation[column][row]);
+          best_row = row;
+          best_column = column;
+        }
+    column_of_row[best_row] = best_column;
+    column_used[best_column] = true;
+  }
+  glm::dmat3 p(0.0);
+  for (int row = 0; row < 3; ++row)
+    p[column_of_row[row]][row] = rotation[column_of_row[row]][row] < 0.0 ? -1.0 : 1.0;
+  if (glm::determinant(p) < 0.0) return false;
+  Axes turned{};
+  for (int row = 0; row < 3; ++row) {
+    const int k = column_of_row[row];
+    turned.source[row] = axes.source[k];
+    turned.sign[row] = p[k][row] * axes.sign[k];
+  }
+  axes = turned;
+  return true;
+}
+
+// True when the points span more than a line: some point lies off the line through the two
+// farthest apart by more than 1/1000 of their distance.
+bool spans_a_plane(const std::vector<glm::dvec3>& points) {
+  size_t a = 0, b = 0;
+  double widest = 0.0;
+  for (size_t i = 0; i < points.size(); ++i)
+    for (size_t k = i + 1; k < points.size(); ++k)
+      if (glm::length(points[k] - points[i]) > widest) {
+        widest = glm::length(points[k] - points[i]);
+        a = i;
+        b = k;
+      }
+  if (!(widest > 0.0)) return false;
+  const glm::dvec3 along = (points[b] - points[a]) / widest;
+  for (const glm::dvec3& q : points) {
+    const glm::dvec3 d = q - points[a];
+    if (glm::length(d - glm::dot(d, along) * along) > 1e-3 * widest) return true;
+  }
+  return false;
+}
+
+std::string lower(std::string text) {
+  for (char& c : text) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return text;
+}
+
 Axes parse_axes(const std::array<std::string, 3>& names) {
   Axes axes{};
   bool used[3] = {false, false, false};
@@ -167,7 +234,6 @@ std::string fixed(double value, int decimals) {
 SuggestResult suggest_mapping(const gltf::GltfModel& model, const romface_profile* profile,
                               const std::string& profile_text, const std::string& profile_path,
                               const SuggestOptions& options) {
-  const Axes axes = parse_axes(options.axes);
   const std::set<std::string> excluded(options.exclude.begin(), options.exclude.end());
   for (const std::string& name : excluded)
     if (model.find_joint(name) < 0)
@@ -205,21 +271,129 @@ SuggestResult suggest_mapping(const gltf::GltfModel& model, const romface_profil
   std::vector<std::string> names(marker_count);
   std::vector<glm::dvec3> rest(marker_count);
   std::vector<glm::dvec3> low(marker_count), high(marker_count);  // offsets from rest
-  for (size_t m = 0; m < marker_count; ++m) {
-    names[m] = romface_profile_marker_name(profile, m);
-    float r[3], lo[3], hi[3];
-    romface_profile_marker_range(profile, m, r, lo, hi);
-    rest[m] = axes.apply(r);
-    const double lo_offset[3] = {double(lo[0]) - double(r[0]), double(lo[1]) - double(r[1]),
-                                 double(lo[2]) - double(r[2])};
-    const double hi_offset[3] = {double(hi[0]) - double(r[0]), double(hi[1]) - double(r[1]),
-                                 double(hi[2]) - double(r[2])};
-    axes.range(lo_offset, hi_offset, low[m], high[m]);
-  }
+  Axes axes = parse_axes(options.axes);
+  const auto place_markers = [&] {
+    for (size_t m = 0; m < marker_count; ++m) {
+      names[m] = romface_profile_marker_name(profile, m);
+      float r[3], lo[3], hi[3];
+      romface_profile_marker_range(profile, m, r, lo, hi);
+      rest[m] = axes.apply(r);
+      const double lo_offset[3] = {double(lo[0]) - double(r[0]), double(lo[1]) - double(r[1]),
+                                   double(lo[2]) - double(r[2])};
+      const double hi_offset[3] = {double(hi[0]) - double(r[0]), double(hi[1]) - double(r[1]),
+                                   double(hi[2]) - double(r[2])};
+      axes.range(lo_offset, hi_offset, low[m], high[m]);
+    }
+  };
+  place_markers();
   const double unit_scale = romface_profile_metres_per_unit(profile);
-  const gltf::SkinFit fit = gltf::fit_markers_to_skin(mesh, rest, unit_scale, options.fit);
+  const auto marker_index = [&](const std::string& name) -> int {
+    for (size_t m = 0; m < marker_count; ++m)
+      if (names[m] == name) return int(m);
+    return -1;
+  };
 
+  // Landmarks: (marker index, where it goes on the model).
+  const auto landmark_target = [&](const std::string& name, glm::dvec3& at) {
+    const int j = model.find_joint(name);
+    if (j >= 0 && weight_sum[size_t(j)] > 0.0) {
+      at = weighted[size_t(j)] / weight_sum[size_t(j)];
+      return true;
+    }
+    for (size_t n = 0; n < model.nodes.size(); ++n)
+      if (model.nodes[n].name == name) {
+        at = glm::dvec3(world_matrix(model, int(n))[3]);
+        return true;
+      }
+    return false;
+  };
+  std::vector<size_t> landmark_markers;
+  std::vector<glm::dvec3> landmark_targets;
+  std::string landmark_list;  // "Mouth_Up on oris05, ..."
   SuggestResult result;
+  if (!options.landmarks.empty()) {
+    std::vector<std::string> target_names;
+    for (const gltf::Node& node : model.nodes) target_names.push_back(node.name);
+    for (const auto& [marker, target] : options.landmarks) {
+      const std::string pair = "--landmark " + marker + "=" + target;
+      const int m = marker_index(marker);
+      if (m < 0)
+        throw UsageError{pair + ": the profile has no marker \"" + marker + "\"" +
+                         did_you_mean(marker, names)};
+      if (std::find(landmark_markers.begin(), landmark_markers.end(), size_t(m)) !=
+          landmark_markers.end())
+        throw UsageError{pair + ": marker \"" + marker + "\" is a landmark twice"};
+      glm::dvec3 at(0.0);
+      if (!landmark_target(target, at))
+        throw UsageError{pair + ": the model has no bone or node \"" + target + "\"" +
+                         did_you_mean(target, target_names)};
+      landmark_markers.push_back(size_t(m));
+      landmark_targets.push_back(at);
+      landmark_list += (landmark_list.empty() ? "" : ", ") + marker + " on " + target;
+    }
+    if (landmark_markers.size() < 3)
+      throw UsageError{"--landmark: " + std::to_string(landmark_markers.size()) +
+                       " given; registering by landmarks takes 3 or more (or none: the skin fit)"};
+  } else if (options.name_landmarks && options.fit) {
+    for (size_t m = 0; m < marker_count; ++m) {
+      const std::string name = lower(names[m]);
+      std::string target;
+      for (const gltf::Node& node : model.nodes)
+        if (lower(node.name) == name) target = node.name;
+      glm::dvec3 at(0.0);
+      if (target.empty() || !landmark_target(target, at)) continue;
+      landmark_markers.push_back(m);
+      landmark_targets.push_back(at);
+      landmark_list += (landmark_list.empty() ? "" : ", ") + names[m] + " on " + target;
+    }
+    result.landmarks_by_name = true;
+  }
+  const auto landmark_rest = [&] {
+    std::vector<glm::dvec3> points;
+    for (size_t m : landmark_markers) points.push_back(rest[m]);
+    return points;
+  };
+  const bool by_landmarks = landmark_markers.size() >= 3 && spans_a_plane(landmark_rest()) &&
+                            spans_a_plane(landmark_targets);
+  if (!by_landmarks && !options.landmarks.empty())
+    throw UsageError{"--landmark: the landmarks (" + landmark_list +
+                     ") lie on one line, on the profile or on the model; give one off it"};
+
+  gltf::SkinFit fit;
+  if (by_landmarks) {
+    fit = gltf::fit_markers_to_points(landmark_rest(), landmark_targets, unit_scale);
+    // A turn past 45 degrees is the capture's axes, not the actor's pose: into the axes with it.
+    if (fit.rotation_degrees() > 45.0 && turn_axes(fit.rotation, axes)) {
+      place_markers();
+      fit = gltf::fit_markers_to_points(landmark_rest(), landmark_targets, unit_scale);
+    }
+    result.landmark_count = landmark_markers.size();
+    result.landmark_rms = fit.rms;
+    double sum = 0.0;  // as the skin fit reports it: to the nearest front vertex
+    size_t counted = 0;
+    for (size_t m = 0; m < marker_count; ++m) {
+      const glm::dvec3 at = fit.apply(rest[m]);
+      if (!std::isfinite(at.x) || !std::isfinite(at.y) || !std::isfinite(at.z)) continue;
+      double d2 = std::numeric_limits<double>::infinity();
+      for (size_t v = 0; v < mesh.positions.size() && v < mesh.normals.size(); ++v)
+        if (mesh.normals[v].z > 0.2f) {
+          const glm::dvec3 d = glm::dvec3(mesh.positions[v]) - at;
+          d2 = std::min(d2, glm::dot(d, d));
+        }
+      if (std::isfinite(d2)) {
+        sum += d2;
+        ++counted;
+      }
+    }
+    fit.rms = counted > 0 ? std::sqrt(sum / double(counted)) : 0.0;
+  } else {
+    result.landmarks_by_name = false;
+    fit = gltf::fit_markers_to_skin(mesh, rest, unit_scale, options.fit);
+  }
+  // The axes as given when the fit kept them (their spelling too), else as it turned them.
+  result.axes =
+      axis_names(axes) == axis_names(parse_axes(options.axes)) ? options.axes : axis_names(axes);
+
   result.scale = fit.scale;
   result.fit_rms = fit.rms;
   result.fit_iterations = fit.iterations;
@@ -231,11 +405,6 @@ SuggestResult suggest_mapping(const gltf::GltfModel& model, const romface_profil
   // Markers that drive nothing of their own.
   const ProfileRoles roles = profile_roles(profile_text, profile_path);
   std::vector<bool> marker_free(marker_count, true);
-  const auto marker_index = [&](const std::string& name) -> int {
-    for (size_t m = 0; m < marker_count; ++m)
-      if (names[m] == name) return int(m);
-    return -1;
-  };
   for (size_t m = 0; m < marker_count; ++m)
     if (roles.stable.count(names[m])) {
       marker_free[m] = false;
@@ -387,17 +556,28 @@ SuggestResult suggest_mapping(const gltf::GltfModel& model, const romface_profil
   mapping["format"] = "romface.mapping";
   mapping["version"] = 1;
   mapping["name"] = "Suggested from " + profile_path + " onto " + model.source_path;
-  mapping["_comment"] =
-      "Written by romface mapping suggest: the profile's rest markers registered onto the face's "
-      "skin (" +
-      std::string(options.fit ? std::to_string(fit.iterations) + " fit iterations, "
-                              : "centroids only, ") +
-      "markers " + mm(fit.rms) + " RMS from the skin, turned " + fixed(result.fit_rotation_deg, 1) +
-      " degrees, x" + fixed(scale / unit_scale, 3) +
-      " the capture's size), each marker paired "
-      "with the nearest bone not yet driven. Review each bone: its _comment says why.";
+  std::string registration;
+  if (result.landmark_count > 0) {
+    registration = "registered by " + std::to_string(result.landmark_count) + " landmarks (" +
+                   (result.landmarks_by_name ? "marker names that are bone names: " : "") +
+                   landmark_list + "; " + mm(result.landmark_rms) + " RMS at them), ";
+    if (result.axes != options.axes)
+      registration += "the capture's axes turned from " + options.axes[0] + "," + options.axes[1] +
+                      "," + options.axes[2] + " to " + result.axes[0] + "," + result.axes[1] + "," +
+                      result.axes[2] + ", ";
+  } else {
+    registration = "registered onto the face's skin (" +
+                   std::string(options.fit ? std::to_string(fit.iterations) + " fit iterations), "
+                                           : "the nose tip only), ");
+  }
+  mapping["_comment"] = "Written by romface mapping suggest: the profile's rest markers " +
+                        registration + "markers " + mm(fit.rms) + " RMS from the skin, turned " +
+                        fixed(result.fit_rotation_deg, 1) + " degrees, x" +
+                        fixed(scale / unit_scale, 3) +
+                        " the capture's size, each marker paired with the nearest bone not yet "
+                        "driven. Review each bone: its _comment says why.";
   mapping["method"] = "rom";
-  mapping["capture_to_model"] = {{"axes", {options.axes[0], options.axes[1], options.axes[2]}},
+  mapping["capture_to_model"] = {{"axes", {result.axes[0], result.axes[1], result.axes[2]}},
                                  {"scale", scale}};
   mapping["limits_space"] = "local";
   mapping["bones"] = bones;

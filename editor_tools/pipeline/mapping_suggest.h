@@ -1,11 +1,18 @@
 // `romface mapping suggest`: a first mapping from a performance profile and a skinned model, for
 // the designer to tune instead of typing one from nothing.
 //  1. Registration: the profile's neutral (rest) markers, in the model's axes (`axes`, a signed
-//     permutation as capture_to_model.axes) and units (the profile's metres per unit), are placed
-//     on the front of the model's skin (the vertices facing +z): the most forward marker on the
-//     most forward vertex (the nose tip, on both), then an iterative closest point fit onto those
-//     vertices (rotation, translation, and a uniform scale within 0.8x-1.25x of the units, the
-//     actor's face against the model's), then `nudge` (model units) added.
+//     permutation as capture_to_model.axes) and units (the profile's metres per unit), go onto
+//     the model by landmarks when there are 3 or more (not on one line): the pairs in
+//     `landmarks` (marker, bone or node), or else every marker whose name is a bone's name (case
+//     folded), each marker onto the weighted centre of the skin its bone moves (a node that
+//     moves no skin: its rest position); a similarity fit (rotation, translation, uniform
+//     scale). When that fit turns the capture by more than 45 degrees, the axes were wrong: the
+//     nearest signed permutation joins `axes` (a z-up capture given x,y,z becomes x,z,-y) and the
+//     fit is made again. Without landmarks, the markers are placed on the front of the model's
+//     skin (the vertices facing +z): the most forward marker on the most forward vertex (the nose
+//     tip, on both), then an iterative closest point fit onto those vertices (rotation,
+//     translation, and a uniform scale within 0.8x-1.25x of the units, the actor's face against
+//     the model's). Then `nudge` (model units) is added.
 //  2. Candidates: every skin joint that moves some vertex, except bones that are not the face's
 //     skin (name tokens root, spine, neck, head, eye, tongue, teeth, tooth; and `exclude`). Each
 //     bone's place is the weighted centre of the vertices it moves, on the skin where the markers
@@ -24,6 +31,7 @@
 
 #include <array>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -38,8 +46,11 @@ struct SuggestOptions {
   std::array<std::string, 3> axes = {"x", "y", "z"};  // capture_to_model.axes
   double max_distance = 0.02;                         // model units (metres): farther pairs drop
   glm::dvec3 nudge{0.0};                              // model units, added after the fit
-  bool fit = true;                                    // false: centroids only, no ICP
-  std::vector<std::string> exclude;                   // bone names never proposed
+  bool fit = true;  // false: the nose-tip placement only (no ICP, no landmarks by name)
+  std::vector<std::string> exclude;  // bone names never proposed
+  // (marker, bone or node) pairs to register by; empty: the marker names that are bone names.
+  std::vector<std::pair<std::string, std::string>> landmarks;
+  bool name_landmarks = true;  // false: never register by marker names
 };
 
 struct SuggestedBone {
@@ -58,11 +69,16 @@ struct SuggestResult {
   double fit_rms = 0.0;                // model units: markers to the nearest skin vertex
   double fit_rotation_deg = 0.0;       // the fit's turn away from the axes given
   size_t fit_iterations = 0;
+  std::array<std::string, 3> axes;  // capture_to_model.axes written: `axes`, or as the fit turned
+  size_t landmark_count = 0;        // 0: registered by the skin fit
+  bool landmarks_by_name = false;   // the landmarks were marker names that are bone names
+  double landmark_rms = 0.0;        // model units: landmark markers to their targets
 };
 
 // `profile` was loaded by the runtime from `profile_text` (its JSON, for the stable and jaw marker
-// names). Throws DataError naming the file when the model has no candidate bone or no skin, or an
-// axis name is not one.
+// names). Throws DataError naming the file when the model has no candidate bone or no skin;
+// UsageError when an axis name is not one, or a landmark names no marker, no bone or node, a
+// marker twice, or fewer than 3 pairs or pairs on one line.
 SuggestResult suggest_mapping(const romface_gltf::GltfModel& model, const romface_profile* profile,
                               const std::string& profile_text, const std::string& profile_path,
                               const SuggestOptions& options);

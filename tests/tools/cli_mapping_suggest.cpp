@@ -5,6 +5,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <fstream>
 #include <map>
 #include <set>
 #include <string>
@@ -49,6 +50,38 @@ const Suggested& suggested() {
   static const Suggested s;
   return s;
 }
+
+// The bundled profile with its markers renamed (`renames`), or seen by a z-up capture
+// (`z_up`: x stays, y is -z, z is y, as a capture whose up is z records the same face).
+std::string profile_variant(const std::string& name, const std::map<std::string, std::string>& renames,
+                            bool z_up) {
+  json profile = json::parse(read_text_file(kSampleProfile));
+  const auto up = [](const json& v) { return json::array({v[0], -v[2].get<double>(), v[1]}); };
+  for (json& marker : profile.at("markers")) {
+    const auto renamed = renames.find(marker.at("name").get<std::string>());
+    if (renamed != renames.end()) marker["name"] = renamed->second;
+    if (!z_up) continue;
+    const json lo = marker.at("min"), hi = marker.at("max");
+    marker["rest"] = up(marker.at("rest"));
+    marker["min"] = json::array({lo[0], -hi[2].get<double>(), lo[1]});
+    marker["max"] = json::array({hi[0], -lo[2].get<double>(), hi[1]});
+  }
+  for (json& child : profile.at("hierarchy").at("children")) {
+    const auto renamed = renames.find(child.get<std::string>());
+    if (renamed != renames.end()) child = renamed->second;
+  }
+  if (z_up) {
+    for (json& v : profile.at("stabilisation").at("reference")) v = up(v);
+    for (json& v : profile.at("hierarchy").at("jaw_reference")) v = up(v);
+  }
+  const std::string path = kTmp.file(name);
+  std::ofstream(path) << profile.dump(1);
+  return path;
+}
+
+// Four markers on the bones the hand-made mapping gives them.
+const char* const kLandmarks =
+    "--landmark Mouth_Up=oris05,Leye_Up=orbicularis03.L,Reye_Up=orbicularis03.R,Mouth_Down=oris01";
 
 std::set<std::pair<std::string, std::string>> pairs_of(const json& mapping) {
   std::set<std::pair<std::string, std::string>> pairs;
@@ -168,6 +201,69 @@ TEST_CASE("mapping suggest: the same inputs give the same bytes, and --exclude i
   CHECK(close.at("bones").size() < s.mapping.at("bones").size());
 }
 
+TEST_CASE("mapping suggest: landmarks register a z-up capture, turn its axes and give the same bones",
+          "[mapping][suggest]") {
+  const std::string upright = kTmp.file("landmarks.json");
+  const auto r = run_process(suggest_command(upright, kLandmarks));
+  INFO(r.out << r.err);
+  REQUIRE(r.exit_code == 0);
+  CHECK(r.out.find("registered onto the skin by 4 landmarks (") != std::string::npos);
+  CHECK(r.out.find("mapping check: 0 errors") != std::string::npos);
+  const json by_landmarks = json::parse(read_text_file(upright));
+  CHECK(by_landmarks.at("capture_to_model").at("axes") == json::array({"x", "y", "z"}));
+  CHECK(by_landmarks.at("_comment").get<std::string>().find(
+            "registered by 4 landmarks (Mouth_Up on oris05, Leye_Up on orbicularis03.L") !=
+        std::string::npos);
+  // Most of the hand-made pairs, as the skin fit finds them.
+  const auto hand = pairs_of(json::parse(read_text_file(kSampleMapping)));
+  size_t agreed = 0;
+  for (const auto& pair : pairs_of(by_landmarks)) agreed += hand.count(pair);
+  CHECK(agreed >= 13);  // measured: 13 (the skin fit: 14)
+
+  // The same face captured z-up, the axes left at x,y,z: the landmark fit turns 90 degrees, so
+  // the axes are wrong; they are turned to x,z,-y and the bones come out as from the y-up take.
+  const std::string z_up = profile_variant("z_up.profile.json", {}, true);
+  const std::string turned = kTmp.file("z_up.json");
+  const auto t = run_process(std::string(ROMFACE_CLI) + " mapping suggest --model " +
+                             shell_quote(kSampleModel) + " --profile " + shell_quote(z_up) +
+                             " -o " + shell_quote(turned) + " " + kLandmarks);
+  INFO(t.out << t.err);
+  REQUIRE(t.exit_code == 0);
+  CHECK(t.out.find("the capture's axes turned: capture_to_model.axes x,z,-y") != std::string::npos);
+  const json from_z_up = json::parse(read_text_file(turned));
+  CHECK(from_z_up.at("capture_to_model").at("axes") == json::array({"x", "z", "-y"}));
+  CHECK(from_z_up.at("bones") == by_landmarks.at("bones"));
+  CHECK(from_z_up.at("capture_to_model").at("scale") ==
+        by_landmarks.at("capture_to_model").at("scale"));
+  // Without landmarks the skin fit cannot turn that far: it warns.
+  const auto lost = run_process(std::string(ROMFACE_CLI) + " mapping suggest --model " +
+                                shell_quote(kSampleModel) + " --profile " + shell_quote(z_up) +
+                                " -o " + shell_quote(kTmp.file("z_up_fit.json")));
+  CHECK(lost.exit_code == 0);
+  CHECK(lost.err.find("warning: the fit turned the markers") != std::string::npos);
+  CHECK(lost.err.find("x,z,-y for a z-up capture") != std::string::npos);
+  CHECK(r.err.find("warning") == std::string::npos);
+
+  // Markers named as bones are landmarks without --landmark; --no-landmark-names keeps the fit.
+  const std::string named = profile_variant(
+      "named.profile.json",
+      {{"Mouth_Up", "oris05"}, {"Leye_Up", "orbicularis03.L"}, {"Reye_Up", "orbicularis03.R"},
+       {"Mouth_Down", "oris01"}},
+      false);
+  const auto n = run_process(std::string(ROMFACE_CLI) + " mapping suggest --model " +
+                             shell_quote(kSampleModel) + " --profile " + shell_quote(named) +
+                             " -o " + shell_quote(kTmp.file("named.json")));
+  INFO(n.out << n.err);
+  CHECK(n.exit_code == 0);
+  CHECK(n.out.find("by 4 landmarks (marker names that are bone names)") != std::string::npos);
+  const auto f = run_process(std::string(ROMFACE_CLI) + " mapping suggest --model " +
+                             shell_quote(kSampleModel) + " --profile " + shell_quote(named) +
+                             " -o " + shell_quote(kTmp.file("named_fit.json")) +
+                             " --no-landmark-names");
+  CHECK(f.exit_code == 0);
+  CHECK(f.out.find("by a fit (") != std::string::npos);
+}
+
 TEST_CASE("mapping suggest: bad options and inputs name the culprit", "[mapping][suggest]") {
   const std::string out = kTmp.file("never.json");
   struct Case {
@@ -181,6 +277,19 @@ TEST_CASE("mapping suggest: bad options and inputs name the culprit", "[mapping]
            Case{"--axes x,y,w", 2, "--axes: \"w\" is not a signed axis name"},
            Case{"--exclude jwa", 2, "--exclude: the model has no bone \"jwa\""},
            Case{"--max-distance 0", 2, "--max-distance"},
+           Case{"--landmark Mouth_Up", 2, "--landmark \"Mouth_Up\": expected MARKER=BONE"},
+           Case{"--landmark Mouth_Up=oris05=x", 2, "expected MARKER=BONE"},
+           Case{"--landmark Mouth_Upp=oris05,Leye_Up=orbicularis03.L,Reye_Up=orbicularis03.R", 2,
+                "--landmark Mouth_Upp=oris05: the profile has no marker \"Mouth_Upp\" (did you "
+                "mean \"Mouth_Up\"?)"},
+           Case{"--landmark Mouth_Up=oris5,Leye_Up=orbicularis03.L,Reye_Up=orbicularis03.R", 2,
+                "--landmark Mouth_Up=oris5: the model has no bone or node \"oris5\" (did you "
+                "mean"},
+           Case{"--landmark Mouth_Up=oris05,Mouth_Up=oris01,Reye_Up=orbicularis03.R", 2,
+                "--landmark Mouth_Up=oris01: marker \"Mouth_Up\" is a landmark twice"},
+           Case{"--landmark Mouth_Up=oris05,Leye_Up=orbicularis03.L", 2,
+                "--landmark: 2 given; registering by landmarks takes 3 or more"},
+           Case{std::string(kLandmarks) + " --no-fit", 2, "--landmark and --no-fit"},
        }) {
     INFO(c.extra);
     const auto r = run_process(suggest_command(out, c.extra));
@@ -193,4 +302,24 @@ TEST_CASE("mapping suggest: bad options and inputs name the culprit", "[mapping]
                                    shell_quote(out));
   CHECK(missing.exit_code == 1);
   CHECK(missing.err.find("nope.json") != std::string::npos);
+  // Landmarks on one line: three markers moved onto the x axis.
+  json profile = json::parse(read_text_file(kSampleProfile));
+  double x = 100.0;
+  for (json& marker : profile.at("markers"))
+    for (const char* name : {"Mouth_Up", "Leye_Up", "Reye_Up"})
+      if (marker.at("name") == name) {
+        marker["rest"] = marker["min"] = marker["max"] = json::array({x, 700.0, 50.0});
+        x += 30.0;
+      }
+  const std::string line = kTmp.file("on_a_line.profile.json");
+  std::ofstream(line) << profile.dump();
+  const auto on_a_line = run_process(
+      std::string(ROMFACE_CLI) + " mapping suggest --model " + shell_quote(kSampleModel) +
+      " --profile " + shell_quote(line) + " -o " + shell_quote(out) +
+      " --landmark Mouth_Up=oris05,Leye_Up=orbicularis03.L,Reye_Up=orbicularis03.R");
+  CHECK(on_a_line.exit_code == 2);
+  CHECK(on_a_line.err.find("--landmark: the landmarks (Mouth_Up on oris05, Leye_Up on "
+                           "orbicularis03.L, Reye_Up on orbicularis03.R) lie on one line") !=
+        std::string::npos);
+  CHECK_FALSE(std::ifstream(out).good());
 }
