@@ -1,7 +1,8 @@
 #!/bin/sh
 # The demo: the MakeHuman head performing the bundled AnimFace jaw take (rest -> open -> rest),
 # retargeted by the runtime with the rom method. Called by `sh cmake/bootstrap.sh demo`.
-#   sh samples/demo.sh BUILD_DIR      (ROMFACE_DEMO_PROFILE=... to use another profile)
+#   sh samples/demo.sh BUILD_DIR      (ROMFACE_DEMO_PROFILE=... to use another profile,
+#                                      ROMFACE_DEMO_OUT=DIR for the headless images' folder)
 # With a display ($DISPLAY or $WAYLAND_DISPLAY) it opens the viewer, looping; without one it
 # renders a short sequence offscreen under xvfb-run and prints where the images are.
 set -eu
@@ -33,13 +34,14 @@ if [ -n "${DISPLAY:-}" ] || [ -n "${WAYLAND_DISPLAY:-}" ]; then
   exec "$viewer" "$@" --loop
 fi
 
-out="$build/demo_frames"
+out="${ROMFACE_DEMO_OUT:-$build/demo_frames}"
 if ! command -v xvfb-run >/dev/null 2>&1; then
   echo "romface demo: no display and no xvfb-run (apt-get install xvfb xauth)" >&2
   exit 1
 fi
 echo "romface demo: no display: rendering 24 frames of the jaw take offscreen (xvfb-run)"
-rm -rf "$out"
+rm -rf "$out/video_frames"
+rm -f "$out"/frame_*.png "$out/contact_sheet.png" "$out/take.mp4"
 xvfb-run -a -s "-screen 0 1280x720x24" "$viewer" "$@" --markers --width 640 --height 480 \
   --frames 24 --out-dir "$out" >"$build/demo_frames.log"
 tail -n 1 "$build/demo_frames.log"
@@ -48,16 +50,24 @@ echo "romface demo:   $out/frame_0000.png  (rest)"
 echo "romface demo:   $out/frame_0006.png  (jaw open)"
 echo "romface demo:   $out/frame_0023.png  (rest again)"
 echo "romface demo:   $out/contact_sheet.png  (all 24 in one image)"
-# A video of the frames when ffmpeg is installed (Debian package ffmpeg; not needed otherwise):
-# 4 frames a second, written beside them and renamed into place when whole.
+# A video of the whole take when ffmpeg is installed (Debian package ffmpeg; not needed
+# otherwise): the take rendered again at 10 frames a second of its time (its rate and frame
+# count from the TRC header), encoded, renamed into place when whole; its frames then removed.
 if command -v ffmpeg >/dev/null 2>&1; then
-  if ffmpeg -loglevel error -y -framerate 4 -i "$out/frame_%04d.png" -c:v libx264 \
+  video="$out/video_frames"
+  count=$(awk 'NR == 3 { n = int($3 * 10 / $1); print (n < 1) ? 1 : n }' "$take")
+  seconds=$(awk 'NR == 3 { printf "%.1f", $3 / $1 }' "$take")
+  echo "romface demo: rendering the take at 10 frames a second for take.mp4 ($count frames)"
+  if xvfb-run -a -s "-screen 0 1280x720x24" "$viewer" "$@" --markers --width 640 --height 480 \
+      --frames "$count" --fps 10 --out-dir "$video" >"$build/demo_video.log" &&
+    ffmpeg -loglevel error -y -framerate 10 -i "$video/frame_%04d.png" -c:v libx264 \
       -pix_fmt yuv420p -f mp4 "$out/take.mp4.tmp" && mv "$out/take.mp4.tmp" "$out/take.mp4"; then
-    echo "romface demo:   $out/take.mp4  (the 24 frames at 4 per second)"
+    echo "romface demo:   $out/take.mp4  (the whole take, $seconds s, 10 frames a second)"
   else
     rm -f "$out/take.mp4.tmp"
     echo "romface demo: ffmpeg could not write $out/take.mp4 (the frames are there)" >&2
   fi
+  rm -rf "$video"
 else
-  echo "romface demo: (install ffmpeg for an MP4 of the frames: apt-get install ffmpeg)"
+  echo "romface demo: (install ffmpeg for an MP4 of the take: apt-get install ffmpeg)"
 fi

@@ -221,6 +221,15 @@ viewer_check("--frames: the contact sheet's first tile is frame 0" viewer_frames
 viewer_check("--frames: the contact sheet's last tile is frame 5" viewer_frames
   tile ${shots}/frames/contact_sheet.png ${shots}/frames/frame_0005.png 2 1)
 
+# The headless demo as README's first command ends: frames, contact sheet, and take.mp4 when
+# ffmpeg is installed (the test command installs it): 1590 frames at 60 Hz, 10 a second: 265.
+add_test(NAME "demo: headless, it writes 24 frames, a contact sheet and an MP4 of the take"
+  COMMAND ${CMAKE_COMMAND} "-DDEMO=${PROJECT_SOURCE_DIR}/samples/demo.sh" "-DBUILD=${CMAKE_BINARY_DIR}"
+    "-DDIR=${shots}/demo" -DFRAMES=265 -DWIDTH=640 -DHEIGHT=480
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_demo.cmake)
+set_tests_properties("demo: headless, it writes 24 frames, a contact sheet and an MP4 of the take"
+  PROPERTIES RESOURCE_LOCK xvfb TIMEOUT 600)
+
 # ---- Live streams, on loopback only -----------------------------------------------------------
 # live_stream_driver runs the viewer on --listen 127.0.0.1:0 (a free port, which it prints) and
 # feeds it with `romface stream`, restarting the sender until the viewer exits, so the tests do
