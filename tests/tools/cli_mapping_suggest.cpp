@@ -235,6 +235,18 @@ TEST_CASE("mapping suggest: landmarks register a z-up capture, turn its axes and
   CHECK(from_z_up.at("bones") == by_landmarks.at("bones"));
   CHECK(from_z_up.at("capture_to_model").at("scale") ==
         by_landmarks.at("capture_to_model").at("scale"));
+  // Wrong axes given for the y-up take (a z-up guess, turned half way round, swapped): the
+  // landmarks turn each back to x,y,z, with the same bones.
+  for (const char* wrong : {"x,z,-y", "-x,-y,z", "z,x,y", "-z,y,x"}) {
+    INFO("--axes " << wrong);
+    const std::string path = kTmp.file("wrong_axes.json");
+    const auto w = run_process(suggest_command(path, std::string("--axes=") + wrong + " " +
+                                                         kLandmarks));
+    REQUIRE(w.exit_code == 0);
+    const json fixed = json::parse(read_text_file(path));
+    CHECK(fixed.at("capture_to_model").at("axes") == json::array({"x", "y", "z"}));
+    CHECK(fixed.at("bones") == by_landmarks.at("bones"));
+  }
   // Without landmarks the skin fit cannot turn that far: it warns.
   const auto lost = run_process(std::string(ROMFACE_CLI) + " mapping suggest --model " +
                                 shell_quote(kSampleModel) + " --profile " + shell_quote(z_up) +
