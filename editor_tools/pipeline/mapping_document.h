@@ -26,6 +26,7 @@ class MappingDocument {
   const std::string& source() const { return source_; }
   bool modified() const { return text_ != saved_; }
   // The text last saved (or loaded): modified() compares with it.
+  const std::string& saved_text() const { return saved_; }
   void mark_saved() { saved_ = text_; }
 
   // The value's JSON text at `pointer`, or nullopt when absent.

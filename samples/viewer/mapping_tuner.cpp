@@ -140,9 +140,39 @@ bool MappingTuner::save(std::string& error) {
     return false;
   }
   document_->mark_saved();
+  conflict_.clear();
   mapping_stamp_ = stamp_of(mapping_path_);
   status_ = "saved " + mapping_path_ + " at " + clock_text();
   return true;
+}
+
+bool MappingTuner::load_text(const std::string& text) {
+  try {
+    auto document = std::make_unique<romface::pipeline::MappingDocument>(text, mapping_path_);
+    std::string why;
+    if (!host_->reload_mapping(text, mapping_path_, why)) {
+      error_ = why;
+      return false;
+    }
+    document_ = std::move(document);
+    error_.clear();
+    conflict_.clear();
+    status_ = "reloaded " + mapping_path_ + " at " + clock_text();
+    return true;
+  } catch (const romface::pipeline::DataError& e) {
+    error_ = e.message;
+    return false;
+  }
+}
+
+bool MappingTuner::revert() {
+  mapping_stamp_ = stamp_of(mapping_path_);
+  std::string text;
+  if (!read_file(mapping_path_, text)) {
+    error_ = mapping_path_ + ": cannot read (the last good mapping keeps solving)";
+    return false;
+  }
+  return load_text(text);
 }
 
 bool MappingTuner::poll_files(bool force) {
@@ -154,20 +184,14 @@ bool MappingTuner::poll_files(bool force) {
     std::string text;
     if (!read_file(mapping_path_, text)) {
       error_ = mapping_path_ + ": cannot read (the last good mapping keeps solving)";
+    } else if (document_->modified() && text != document_->saved_text() &&
+               text != document_->text()) {
+      // Edited here and there: keep the edits, say so; the designer chooses (save or revert).
+      conflict_ = mapping_path_ +
+                  " changed on disk while it has unsaved edits here: save writes the edits "
+                  "over it, revert loads the file and drops them";
     } else if (text != document_->text() || !error_.empty()) {
-      try {
-        auto document = std::make_unique<romface::pipeline::MappingDocument>(text, mapping_path_);
-        std::string why;
-        if (host_->reload_mapping(text, mapping_path_, why)) {
-          document_ = std::move(document);
-          error_.clear();
-          status_ = "reloaded " + mapping_path_ + " at " + clock_text();
-        } else {
-          error_ = why;
-        }
-      } catch (const romface::pipeline::DataError& e) {
-        error_ = e.message;
-      }
+      load_text(text);
     }
   }
   const Stamp profile = stamp_of(profile_path_);

@@ -67,7 +67,14 @@ class MappingTuner {
 
   // Hot reload: reloads what changed on disk since the last look (modification time or size;
   // `force`: both files regardless). Returns true when it reloaded or tried to (see error()).
+  // A mapping changed on disk while the document has unsaved edits is not reloaded: conflict()
+  // says so, the edits stay; save() then writes them over the file, revert() loads the file.
   bool poll_files(bool force = false);
+  // "" or what the file on disk and the unsaved edits disagree on, for the panel.
+  const std::string& conflict() const { return conflict_; }
+  // Loads the mapping file as it is on disk, dropping unsaved edits and their history. False when
+  // the file cannot be read or the runtime refuses it (error() says why; nothing is dropped).
+  bool revert();
 
  private:
   struct Stamp {
@@ -78,13 +85,14 @@ class MappingTuner {
   static Stamp stamp_of(const std::string& path);
   bool bind();  // the document into the host's rig
   bool edited(bool changed);
+  bool load_text(const std::string& text);  // a document and rig from the file's text
   static std::string entry_pointer(size_t entry) { return "/bones/" + std::to_string(entry); }
 
   RuntimeHost* host_ = nullptr;
   std::string mapping_path_, profile_path_;
   std::unique_ptr<romface::pipeline::MappingDocument> document_;
   Stamp mapping_stamp_, profile_stamp_;
-  std::string error_, status_;
+  std::string error_, status_, conflict_;
 };
 
 }  // namespace romface_viewer

@@ -184,6 +184,11 @@ void tuning_section(MappingTuner& tuner, UiState& state) {
     ImGui::TextWrapped("%s (the last good mapping keeps solving)", tuner.error().c_str());
     ImGui::PopStyleColor();
   }
+  if (!tuner.conflict().empty()) {
+    ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1.0f, 0.75f, 0.3f, 1.0f));
+    ImGui::TextWrapped("%s", tuner.conflict().c_str());
+    ImGui::PopStyleColor();
+  }
   if (!tuner.status().empty()) ImGui::TextDisabled("%s", tuner.status().c_str());
   const size_t entries = tuner.entry_count();
   std::string current =
@@ -303,6 +308,11 @@ void tuning_section(MappingTuner& tuner, UiState& state) {
     std::string error;
     state.save_message = tuner.save(error) ? tuner.status() : error;
   }
+  ImGui::SameLine();
+  if (ImGui::Button("revert")) tuner.revert();
+  if (ImGui::IsItemHovered())
+    ImGui::SetTooltip("load %s as it is on disk (unsaved edits are dropped)",
+                      tuner.mapping_path().c_str());
   ImGui::EndDisabled();
   if (tuner.modified()) ImGui::TextDisabled("unsaved changes to %s", tuner.mapping_path().c_str());
 }

@@ -2,7 +2,7 @@
 // calls): an edited limit rebuilds the rig on the same frame and moves that bone only; saving
 // writes one changed line per edited value; undo gives the old pose back; a mapping broken on
 // disk keeps the last good one solving and reports the file and JSON path; a good one reloads
-// and keeps the play head.
+// and keeps the play head; one changed on disk under unsaved edits waits for save or revert.
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -181,6 +181,53 @@ TEST_CASE("tuning: hot reload keeps a broken file's last good mapping, then take
     if (int(bone) != joint) CHECK(same(after[bone], before[bone]));
   // Without a change on disk nothing happens.
   CHECK_FALSE(s.tuner.poll_files());
+}
+
+TEST_CASE("tuning: a file changed on disk under unsaved edits keeps them until save or revert") {
+  Session s("conflict.mapping.json");
+  const std::string original = read_text_file(kSampleMapping);
+  const std::string pointer = "/bones/7/limits/max/1";
+  const double y_max = *s.tuner.number(pointer);
+  REQUIRE(s.tuner.set_limit(kLevator, true, 1, 0.5 * y_max));
+  const std::vector<romface_transform> edited = s.poses();
+  // Another editor saves the file (the oris07.R entry's comment changed): not reloaded.
+  std::string theirs = original;
+  const size_t at = theirs.find("\"bone\": \"oris07.R\"");
+  REQUIRE(at != std::string::npos);
+  theirs.insert(at, "\"_comment\": \"edited elsewhere\", ");
+  write_file(s.mapping, theirs);
+  CHECK(s.tuner.poll_files(true));
+  INFO(s.tuner.conflict());
+  CHECK(s.tuner.conflict().find("conflict.mapping.json changed on disk while it has unsaved edits") !=
+        std::string::npos);
+  CHECK(s.tuner.error().empty());
+  CHECK(s.tuner.modified());
+  CHECK(*s.tuner.number(pointer) == 0.5 * y_max);  // the edit is kept, and still solves
+  for (size_t bone = 0; bone < edited.size(); ++bone) CHECK(same(s.poses()[bone], edited[bone]));
+  // Save: the edits win, the conflict is over.
+  std::string error;
+  REQUIRE(s.tuner.save(error));
+  CHECK(s.tuner.conflict().empty());
+  CHECK(read_text_file(s.mapping) == s.tuner.document().text());
+  CHECK(read_text_file(s.mapping).find("edited elsewhere") == std::string::npos);
+  // Again, and this time revert: the file's text, no edits, the file's pose.
+  REQUIRE(s.tuner.set_limit(kLevator, true, 1, 0.25 * y_max));
+  write_file(s.mapping, theirs);
+  CHECK(s.tuner.poll_files(true));
+  CHECK_FALSE(s.tuner.conflict().empty());
+  REQUIRE(s.tuner.revert());
+  CHECK(s.tuner.conflict().empty());
+  CHECK_FALSE(s.tuner.modified());
+  CHECK(s.tuner.document().text() == theirs);
+  CHECK(*s.tuner.number(pointer) == y_max);
+  Session fresh("conflict_fresh.mapping.json", theirs);
+  const std::vector<romface_transform> reverted = s.poses(), expected = fresh.poses();
+  for (size_t bone = 0; bone < expected.size(); ++bone) CHECK(same(reverted[bone], expected[bone]));
+  // A file changed on disk while nothing is edited here still reloads at once.
+  write_file(s.mapping, original);
+  CHECK(s.tuner.poll_files(true));
+  CHECK(s.tuner.conflict().empty());
+  CHECK(s.tuner.document().text() == original);
 }
 
 TEST_CASE("tuning: smoothing is the solver's, rebuilt on the same frame, every bone") {
