@@ -22,9 +22,8 @@ packages="build-essential cmake pkg-config git ca-certificates
   libglm-dev nlohmann-json3-dev libtinygltf-dev catch2 libcli11-dev libfast-float-dev libstb-dev
   libbenchmark-dev libglfw3-dev libgl1-mesa-dev libgl1-mesa-dri libegl-mesa0 libepoxy-dev
   libimgui-dev xvfb xauth"
-# The tests' format check runs clang-format-14 over the product code; the demo's test checks
-# the MP4 it encodes when ffmpeg is installed.
-if [ "$mode" = test ]; then packages="$packages clang-format-14 ffmpeg"; fi
+# The tests' format check runs clang-format-14 over the product code.
+if [ "$mode" = test ]; then packages="$packages clang-format-14"; fi
 
 missing=""
 for p in $packages; do
@@ -42,6 +41,18 @@ if [ -n "$missing" ]; then
   apt-get update -q
   # shellcheck disable=SC2086
   apt-get install -y -q --no-install-recommends $missing
+fi
+
+# The demo's test checks the MP4 it encodes with ffmpeg, which nothing else needs: installed when
+# it can be, else that test checks the demo's hint and says the MP4 was not tested.
+if [ "$mode" = test ] && ! command -v ffmpeg >/dev/null 2>&1; then
+  if [ "$(id -u)" -eq 0 ]; then
+    echo "romface: installing the Debian package ffmpeg (optional: the demo's MP4)"
+    DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends ffmpeg ||
+      echo "romface: ffmpeg could not be installed: the demo's MP4 is not tested" >&2
+  else
+    echo "romface: ffmpeg is missing and not root: the demo's MP4 is not tested" >&2
+  fi
 fi
 
 # The tests check baked glTF files with the Khronos glTF Validator (npm package gltf-validator),
