@@ -123,6 +123,16 @@ SkinFit fit_markers_to_skin(const SkinnedMesh& mesh, const std::vector<glm::dvec
   return fit;
 }
 
+double skin_rms(const SkinnedMesh& mesh, const std::vector<glm::dvec3>& all_markers,
+                const SkinFit& fit) {
+  std::vector<glm::dvec3> markers, skin;
+  for (const glm::dvec3& p : all_markers)
+    if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) markers.push_back(p);
+  for (size_t v = 0; v < mesh.positions.size() && v < mesh.normals.size(); ++v)
+    if (mesh.normals[v].z > 0.2f) skin.push_back(glm::dvec3(mesh.positions[v]));
+  return markers.empty() || skin.empty() ? 0.0 : rms_to(skin, markers, fit);
+}
+
 SkinFit fit_markers_to_points(const std::vector<glm::dvec3>& markers,
                               const std::vector<glm::dvec3>& targets, double scale) {
   SkinFit fit;

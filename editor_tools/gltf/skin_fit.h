@@ -32,6 +32,11 @@ struct SkinFit {
 SkinFit fit_markers_to_skin(const SkinnedMesh& mesh, const std::vector<glm::dvec3>& markers,
                             double scale, bool iterate = true, bool fit_scale = true);
 
+// The RMS distance (model units) of the fitted markers (non-finite ones skipped) to their nearest
+// front-facing skin vertex, as fit_markers_to_skin reports it; 0 with no marker or no such vertex.
+double skin_rms(const SkinnedMesh& mesh, const std::vector<glm::dvec3>& markers,
+                const SkinFit& fit);
+
 // The similarity (rotation, translation, uniform scale, least squares) that puts each marker on
 // its target: `markers[i]` (model axes, capture units) onto `targets[i]` (model space), for
 // landmarks the user or the marker names give. `scale` is where the scale starts (it is fitted,

@@ -369,23 +369,7 @@ SuggestResult suggest_mapping(const gltf::GltfModel& model, const romface_profil
     }
     result.landmark_count = landmark_markers.size();
     result.landmark_rms = fit.rms;
-    double sum = 0.0;  // as the skin fit reports it: to the nearest front vertex
-    size_t counted = 0;
-    for (size_t m = 0; m < marker_count; ++m) {
-      const glm::dvec3 at = fit.apply(rest[m]);
-      if (!std::isfinite(at.x) || !std::isfinite(at.y) || !std::isfinite(at.z)) continue;
-      double d2 = std::numeric_limits<double>::infinity();
-      for (size_t v = 0; v < mesh.positions.size() && v < mesh.normals.size(); ++v)
-        if (mesh.normals[v].z > 0.2f) {
-          const glm::dvec3 d = glm::dvec3(mesh.positions[v]) - at;
-          d2 = std::min(d2, glm::dot(d, d));
-        }
-      if (std::isfinite(d2)) {
-        sum += d2;
-        ++counted;
-      }
-    }
-    fit.rms = counted > 0 ? std::sqrt(sum / double(counted)) : 0.0;
+    fit.rms = gltf::skin_rms(mesh, rest, fit);  // as the skin fit reports it
   } else {
     result.landmarks_by_name = false;
     fit = gltf::fit_markers_to_skin(mesh, rest, unit_scale, options.fit);
