@@ -67,8 +67,8 @@ void face_status(const RuntimeHost& host, const UiState& state, size_t face_inde
   const Face& face = host.driver().face(face_index);
   ImGui::Text("%s: solve %.0f ns (avg %.0f ns)", method_label(face.method), face.solve_nanoseconds,
               state.solve_nanoseconds_average[face_index]);
-  ImGui::Text("markers missing %u, held %u; bones clamped %u, in contact %u",
-              face.info.missing_markers, face.info.held_markers, face.info.clamped_bones,
+  ImGui::Text("markers missing %u, held %u", face.info.missing_markers, face.info.held_markers);
+  ImGui::Text("bones clamped %u, in contact %u", face.info.clamped_bones,
               face.info.constrained_bones);
   if (face.info.stabilised)
     ImGui::Text("head fit rms %.3f", static_cast<double>(face.info.stabilise_rms));
