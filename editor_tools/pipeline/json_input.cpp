@@ -25,6 +25,19 @@ nlohmann::ordered_json parse_ordered_json_text(const std::string& text, const st
   return parse_or_throw<nlohmann::ordered_json>(text, source);
 }
 
+nlohmann::ordered_json parse_ordered_json_text_unique_keys(const std::string& text,
+                                                           const std::string& source) {
+  using Builder = json_text::PathTrackingBuilder<nlohmann::ordered_json>;
+  nlohmann::ordered_json out;
+  Builder builder(out, Builder::Duplicates::refuse);
+  const json_text::ParseOutcome outcome =
+      json_text::parse_document(text.data(), text.size(), builder);
+  if (outcome.problem != json_text::ParseProblem::none)
+    throw DataError{json_text::located_message(source, outcome.line, outcome.column, outcome.path,
+                                               outcome.what)};
+  return out;
+}
+
 nlohmann::json read_json_file(const std::string& path) {
   return parse_json_text(read_input_file(path), path);
 }

@@ -13,6 +13,11 @@ namespace romface::pipeline {
 // "<source>:<line>:<column>: <reason>" ("... arrays and objects nested deeper than 1000 levels").
 nlohmann::json parse_json_text(const std::string& text, const std::string& source);
 nlohmann::ordered_json parse_ordered_json_text(const std::string& text, const std::string& source);
+// As parse_ordered_json_text, but a key twice in one object is refused as the runtime's loaders
+// refuse it: DataError "<source>: <path>: key \"k\" appears twice in the same object" (the
+// mapping document: an edit at a duplicated key would have no one place to go).
+nlohmann::ordered_json parse_ordered_json_text_unique_keys(const std::string& text,
+                                                           const std::string& source);
 
 // The file at `path` (read_input_file: "<path>: cannot read: <reason>"), parsed as above.
 nlohmann::json read_json_file(const std::string& path);

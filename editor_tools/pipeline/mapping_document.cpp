@@ -119,7 +119,7 @@ const Node* find(const Node& root, const std::vector<std::string>& tokens, size_
     if (node->kind == '{') {
       const Node* next = nullptr;
       for (size_t m = 0; m < node->keys.size(); ++m)
-        if (node->keys[m] == token) next = &node->children[m];  // the last of duplicates
+        if (node->keys[m] == token) next = &node->children[m];  // keys are unique (the constructor)
       node = next;
     } else if (node->kind == '[') {
       char* end = nullptr;
@@ -147,7 +147,7 @@ std::string indent_of_line(const std::string& text, size_t at) {
 
 MappingDocument::MappingDocument(std::string text, std::string source)
     : text_(std::move(text)), source_(std::move(source)) {
-  const nlohmann::ordered_json parsed = parse_ordered_json_text(text_, source_);
+  const nlohmann::ordered_json parsed = parse_ordered_json_text_unique_keys(text_, source_);
   if (!parsed.is_object()) throw DataError{source_ + ": the mapping is not a JSON object"};
   saved_ = text_;
 }

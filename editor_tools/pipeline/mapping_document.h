@@ -19,7 +19,9 @@ namespace romface::pipeline {
 
 class MappingDocument {
  public:
-  // Throws DataError "<source>:<line>:<column>: ..." when `text` is not JSON or not an object.
+  // Throws DataError "<source>:<line>:<column>: ..." when `text` is not JSON or not an object,
+  // "<source>: <path>: key \"k\" appears twice in the same object" for a duplicated key (the
+  // runtime refuses those too; an edit there would have no one place to go).
   MappingDocument(std::string text, std::string source);
 
   const std::string& text() const { return text_; }

@@ -5,6 +5,7 @@
 #include <catch2/catch.hpp>
 
 #include <filesystem>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -43,7 +44,9 @@ std::vector<std::string> changed_lines(const std::string& a, const std::string& 
 std::vector<std::string> all_mappings() {
   std::vector<std::string> files = {kSampleMapping};
   for (const auto& entry : std::filesystem::recursive_directory_iterator(ROMFACE_TEST_DATA_DIR)) {
-    if (entry.path().extension() != ".json") continue;
+    if (entry.path().extension() != ".json" ||
+        entry.path().parent_path().filename() == "fuzz-regressions")
+      continue;  // the fuzzers' finds are bad files on purpose
     const std::string text = read_text_file(entry.path().string());
     const nlohmann::json json = nlohmann::json::parse(text, nullptr, false);
     if (!json.is_discarded() && json.is_object() && json.contains("bones"))
@@ -58,10 +61,20 @@ TEST_CASE("mapping document: every mapping saves byte for byte when nothing chan
           "[mapping][document]") {
   const std::vector<std::string> files = all_mappings();
   REQUIRE(files.size() >= 8);
+  size_t refused = 0;
   for (const std::string& file : files) {
     INFO(file);
     const std::string original = read_text_file(file);
-    MappingDocument doc(original, file);
+    std::unique_ptr<MappingDocument> opened;
+    try {
+      opened = std::make_unique<MappingDocument>(original, file);
+    } catch (const DataError& e) {
+      // Only a key twice in one object (mapping-cases/duplicate_key), which the runtime refuses too.
+      CHECK(e.message.find("appears twice in the same object") != std::string::npos);
+      ++refused;
+      continue;
+    }
+    MappingDocument& doc = *opened;
     CHECK(doc.text() == original);
     CHECK_FALSE(doc.modified());
     // Setting a number to the value it has (whatever its spelling) changes nothing.
@@ -78,6 +91,7 @@ TEST_CASE("mapping document: every mapping saves byte for byte when nothing chan
     }
     CHECK(doc.text() == original);
   }
+  CHECK(refused == 1);
 }
 
 TEST_CASE("mapping document: an edited limit changes one line of the bundled mapping",
@@ -205,4 +219,20 @@ TEST_CASE("mapping document: bad edits and bad files are refused by name", "[map
   CHECK(message([&] { MappingDocument("[1, 2]", "list.json"); }) ==
         "list.json: the mapping is not a JSON object");
   CHECK(message([&] { MappingDocument("{\"a\": ", "cut.json"); }).rfind("cut.json:1:", 0) == 0);
+  // A key twice in one object: the runtime refuses the file, and an edit would have two places.
+  CHECK(message([&] { MappingDocument("{\"bones\": [{\"gain\": 1, \"gain\": 2}]}", "d.json"); }) ==
+        "d.json: bones[0].gain: key \"gain\" appears twice in the same object");
+}
+
+TEST_CASE("mapping document: fuzz_mapping_document's find, a duplicated key, is refused by name",
+          "[mapping][document]") {
+  // Found by the fuzzer (reduced): "version" twice at the top; removing it left the other one, so
+  // the edit did not do what it said.
+  const std::string path = std::string(ROMFACE_TEST_DATA_DIR) + "/fuzz-regressions/mapping_document_duplicate_key.json";
+  try {
+    MappingDocument doc(read_text_file(path), path);
+    FAIL("the document was accepted");
+  } catch (const DataError& e) {
+    CHECK(e.message == path + ": version: key \"version\" appears twice in the same object");
+  }
 }
