@@ -356,7 +356,7 @@ TEST_CASE("a contact sheet puts frames in a grid, shrunk by a box filter, in ord
     std::vector<unsigned char> rgba(40 * 20 * 4);
     for (int y = 0; y < 20; ++y)
       for (int x = 0; x < 40; ++x) {
-        const unsigned char level = x < 20 ? static_cast<unsigned char>(10 * frame + (y % 2) * 20) : 200;
+        const auto level = static_cast<unsigned char>(x < 20 ? 10 * frame + (y % 2) * 20 : 200);
         unsigned char* p = &rgba[(size_t(y) * 40 + size_t(x)) * 4];
         p[0] = p[1] = p[2] = level;
         p[3] = 255;
