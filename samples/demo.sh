@@ -39,10 +39,12 @@ if ! command -v xvfb-run >/dev/null 2>&1; then
   echo "romface demo: no display and no xvfb-run (apt-get install xvfb xauth)" >&2
   exit 1
 fi
+# -noreset: Xvfb resetting as the viewer leaves can make xvfb-run exit 5 after a good run.
+xvfb_screen="-screen 0 1280x720x24 -noreset"
 echo "romface demo: no display: rendering 24 frames of the jaw take offscreen (xvfb-run)"
 rm -rf "$out/video_frames"
 rm -f "$out"/frame_*.png "$out/contact_sheet.png" "$out/take.mp4"
-xvfb-run -a -s "-screen 0 1280x720x24" "$viewer" "$@" --markers --width 640 --height 480 \
+xvfb-run -a -s "$xvfb_screen" "$viewer" "$@" --markers --width 640 --height 480 \
   --frames 24 --out-dir "$out" >"$build/demo_frames.log"
 tail -n 1 "$build/demo_frames.log"
 echo "romface demo: 24 frames in $out/"
@@ -58,7 +60,7 @@ if command -v ffmpeg >/dev/null 2>&1; then
   count=$(awk 'NR == 3 { n = int($3 * 10 / $1); print (n < 1) ? 1 : n }' "$take")
   seconds=$(awk 'NR == 3 { printf "%.1f", $3 / $1 }' "$take")
   echo "romface demo: rendering the take at 10 frames a second for take.mp4 ($count frames)"
-  if xvfb-run -a -s "-screen 0 1280x720x24" "$viewer" "$@" --markers --width 640 --height 480 \
+  if xvfb-run -a -s "$xvfb_screen" "$viewer" "$@" --markers --width 640 --height 480 \
       --frames "$count" --fps 10 --out-dir "$video" >"$build/demo_video.log" &&
     ffmpeg -loglevel error -y -framerate 10 -i "$video/frame_%04d.png" -c:v libx264 \
       -pix_fmt yuv420p -f mp4 "$out/take.mp4.tmp" && mv "$out/take.mp4.tmp" "$out/take.mp4"; then

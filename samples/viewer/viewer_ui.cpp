@@ -70,9 +70,12 @@ void face_status(const RuntimeHost& host, const UiState& state, size_t face_inde
   ImGui::Text("markers missing %u, held %u", face.info.missing_markers, face.info.held_markers);
   ImGui::Text("bones clamped %u, in contact %u", face.info.clamped_bones,
               face.info.constrained_bones);
-  if (face.info.stabilised)
-    ImGui::Text("head fit rms %.3f", static_cast<double>(face.info.stabilise_rms));
-  else ImGui::Text("head fit: none this frame");
+  if (face.info.stabilised) {
+    const romface_profile* profile = host.driver().profile();
+    const char* units = profile != nullptr ? romface_profile_units(profile) : nullptr;
+    ImGui::Text("head fit rms %.3f %s", static_cast<double>(face.info.stabilise_rms),
+                units != nullptr ? units : "(capture units)");
+  } else ImGui::Text("head fit: none this frame");
   const romface_rig* rig = host.driver().rig();
   std::string clamped;
   for (size_t bone = 0; bone < face.clamped.size(); ++bone)

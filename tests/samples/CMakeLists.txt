@@ -16,9 +16,12 @@ target_link_libraries(png_check PRIVATE ${ROMFACE_STB_LIBRARY} m)  # Debian's li
 romface_target_warnings(png_check)
 
 # Renders run under Xvfb with Mesa. xvfb-run -a races when two start at once: one at a time.
+# -noreset: when its last client leaves, Xvfb resets and signals xvfb-run (SIGUSR1) again, and
+# when that lands during xvfb-run's clean-up, its `rm -r` of the auth folder counts as failed and
+# xvfb-run exits 5 whatever the viewer returned (3 of 30 runs here; 0 of 90 with -noreset).
 find_program(ROMFACE_XVFB_RUN xvfb-run)
 if(ROMFACE_XVFB_RUN)
-  set(headless ${ROMFACE_XVFB_RUN} -a -s "-screen 0 1280x720x24")
+  set(headless ${ROMFACE_XVFB_RUN} -a -s "-screen 0 1280x720x24 -noreset")
 else()
   message(STATUS "xvfb-run not found: viewer render tests need a display")
   set(headless)
