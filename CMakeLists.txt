@@ -67,9 +67,11 @@ endif()
 # ---- install: what the runtime installs (runtime/CMakeLists.txt), the tools and the viewer
 # (their CMakeLists.txt), and here the documentation and the bundled sample data with its
 # licence notes (the README's example and the demo run on it).
-# share/doc/romface: README.md and docs/ as in the source tree, so its links hold.
+# share/doc/romface: README.md and docs/ (pages and images) as in the source tree, so its links
+# hold.
 install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
-install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR}/docs FILES_MATCHING PATTERN "*.md")
+install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR}/docs FILES_MATCHING PATTERN "*.md"
+        PATTERN "*.png")
 if(ROMFACE_BUILD_TOOLS OR ROMFACE_BUILD_SAMPLES)
   install(DIRECTORY samples/data/ DESTINATION ${CMAKE_INSTALL_DATADIR}/romface/samples)
 endif()

@@ -1,5 +1,5 @@
 # Benchmarks (Google Benchmark): every bench/bench_*.cpp is one executable. Not tests: run them
-# in Release, e.g. build/bench/bench_solve. Figures are copied into the README.
+# in Release, e.g. build/bench/bench_solve. Figures are copied into docs/performance.md.
 find_package(benchmark REQUIRED)
 find_package(glm REQUIRED)
 file(GLOB ROMFACE_BENCHES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)

@@ -4,7 +4,7 @@
 # plus -fsanitize=float-cast-overflow with GCC when the list has "undefined" (GCC's undefined
 # leaves it out; clang's includes it). Any report aborts the process, so a test that trips one
 # fails. The whole CTest suite passes in this build (`sh cmake/bootstrap.sh test` runs it too
-# with ROMFACE_CI_SANITIZE=1, in build-sanitize); README "Fuzzing and sanitizers" says which
+# with ROMFACE_CI_SANITIZE=1, in build-sanitize); docs/testing.md "Sanitizers" says which
 # tests behave differently under it (the Xvfb renders: no leak check, tests/samples/CMakeLists.txt).
 if(NOT ROMFACE_SANITIZE)
   return()

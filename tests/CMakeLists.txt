@@ -47,6 +47,17 @@ add_test(NAME "format: product code follows .clang-format"
   COMMAND ${CMAKE_COMMAND} -DCLANG_FORMAT=${ROMFACE_CLANG_FORMAT} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
     -P ${PROJECT_SOURCE_DIR}/cmake/check_format.cmake)
 
+# The documentation: README.md at most 200 lines (the rest lives in docs/), and every relative link
+# and #anchor in README.md and docs/*.md pointing at a file and heading that exist. The checker
+# itself is tested on fixtures with broken links (tests/data/docs-check).
+add_test(NAME "docs: README.md is at most 200 lines and every link in it and docs/*.md holds"
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+    -P ${PROJECT_SOURCE_DIR}/cmake/check_docs.cmake)
+add_test(NAME "docs: the link checker names each broken link's file, line and link"
+  COMMAND ${CMAKE_COMMAND} -DCHECKER=${PROJECT_SOURCE_DIR}/cmake/check_docs.cmake
+    -DFIXTURES=${ROMFACE_TEST_DATA_DIR}/docs-check -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/tmp/docs-check
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/docs/check_docs_fixtures.cmake)
+
 # The JSON Schemas against ajv (strict) and the loaders (tests/schema/CMakeLists.txt).
 add_subdirectory(schema)
 

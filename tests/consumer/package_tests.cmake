@@ -33,7 +33,8 @@ set(pkg_files include/romface/romface.h ${CMAKE_INSTALL_LIBDIR}/pkgconfig/romfac
 file(GLOB pkg_schemas RELATIVE ${PROJECT_SOURCE_DIR}/runtime/schema
      ${PROJECT_SOURCE_DIR}/runtime/schema/*.schema.json)
 list(TRANSFORM pkg_schemas PREPEND ${CMAKE_INSTALL_DATADIR}/romface/schema/)
-file(GLOB pkg_docs RELATIVE ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/docs/*.md)
+file(GLOB pkg_docs RELATIVE ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/docs/*.md
+     ${PROJECT_SOURCE_DIR}/docs/images/*.png)
 list(TRANSFORM pkg_docs PREPEND ${CMAKE_INSTALL_DOCDIR}/)
 list(APPEND pkg_files ${pkg_schemas} ${pkg_docs})
 # This build's install adds the static library, the programs, the sample data and its licences.

@@ -41,7 +41,7 @@
 # clean, glTF, pipeline; no CLI, viewer or tests) from the source tree above, instrumented with
 # -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
 # (targets: -fsanitize=fuzzer,address,undefined; ROMFACE_FUZZ_SANITIZERS changes the list).
-# Speeds on this project's 2-core VM, one core each: README "Fuzzing and sanitizers".
+# Speeds on this project's 2-core VM, one core each: docs/testing.md "Fuzzing".
 # Added with add_subdirectory() from a project that already defines romface::runtime (and
 # romface_tools_core, romface_pipeline for the tools' targets), it only defines the targets
 # (instrument that project yourself with -fsanitize=fuzzer-no-link).

@@ -158,7 +158,7 @@ viewer_check("labels: the take time in the lower left corner" "viewer_take_compa
 viewer_check("labels: nothing else changes" "viewer_take_compare;viewer_take_compare_labels"
   pixels ${shots}/take_compare.png ${shots}/take_compare_labels.png 0.0,0.35,1.0,0.9 0 0)
 
-# The tuning panel open on a bone, as the README's screenshot shows it (the interactive window
+# The tuning panel open on a bone, as docs/viewer.md's screenshot shows it (the interactive window
 # with its panel, written after 60 frames); the tuning itself is tested without a window
 # (viewer_tuning_tests).
 viewer_take_render("the tuning panel open on levator05.L" viewer_tuning_panel
