@@ -556,25 +556,133 @@ bool write_window(const std::string& path, int width, int height) {
   return true;
 }
 
-// Over 80 lines: the window's set-up, then the frame loop (input, playback, solve, draw, UI) that
-// reads as one sequence; its parts are calls into Viewer and the UI.
-int run_interactive(GLFWwindow* window, Viewer& viewer) {
-  MouseState mouse;
-  mouse.camera = &viewer.camera;
+// The window's callbacks (mouse to the camera, picking) and Dear ImGui on it.
+void start_window_ui(GLFWwindow* window, MouseState& mouse) {
   glfwSetWindowUserPointer(window, &mouse);
   glfwSetMouseButtonCallback(window, on_mouse_button);
   glfwSetCursorPosCallback(window, on_cursor);
   glfwSetScrollCallback(window, on_scroll);
   glfwSwapInterval(1);
   glEnable(GL_MULTISAMPLE);
-
   IMGUI_CHECKVERSION();
   ImGui::CreateContext();
   ImGui::GetIO().IniFilename = nullptr;  // no imgui.ini beside the user's files
   ImGui::StyleColorsDark();
   ImGui_ImplGlfw_InitForOpenGL(window, true);
   ImGui_ImplOpenGL3_Init("#version 330 core");
+}
 
+void stop_window_ui() {
+  ImGui_ImplOpenGL3_Shutdown();
+  ImGui_ImplGlfw_Shutdown();
+  ImGui::DestroyContext();
+}
+
+// The window this frame: the faces go right of the panel; window and framebuffer pixels differ
+// on HiDPI screens.
+struct WindowLayout {
+  int width = 0, height = 0;                // framebuffer pixels
+  int window_width = 0, window_height = 0;  // window points
+  float panel_points = 0.0f;
+  int scene_left = 0;  // framebuffer pixels
+};
+
+WindowLayout window_layout(GLFWwindow* window) {
+  WindowLayout layout;
+  glfwGetFramebufferSize(window, &layout.width, &layout.height);
+  glfwGetWindowSize(window, &layout.window_width, &layout.window_height);
+  const float pixels_per_point =
+      layout.window_width > 0
+          ? static_cast<float>(layout.width) / static_cast<float>(layout.window_width)
+          : 1.0f;
+  layout.panel_points =
+      std::min(kPanelWidth + 16.0f, 0.5f * static_cast<float>(layout.window_width));
+  layout.scene_left = static_cast<int>(layout.panel_points * pixels_per_point);
+  return layout;
+}
+
+// A new UI frame, the keys, and (tuning) the files' hot reload: their times looked at twice a
+// second.
+void begin_ui_frame(Viewer& viewer, double now, double& last_file_check) {
+  ImGui_ImplOpenGL3_NewFrame();
+  ImGui_ImplGlfw_NewFrame();
+  ImGui::NewFrame();
+  handle_shortcuts(viewer.host.get(), viewer.ui);
+  if (!viewer.tuning) return;
+  handle_tuning_shortcuts(viewer.tuner, viewer.ui);
+  if (now - last_file_check > 0.5) {
+    viewer.tuner.poll_files();
+    last_file_check = now;
+  }
+}
+
+// A click (a press released where it went down) while tuning picks the bone under it.
+void pick_clicked_bone(Viewer& viewer, MouseState& mouse, const WindowLayout& layout) {
+  if (!mouse.clicked) return;
+  mouse.clicked = false;
+  if (!viewer.tuning) return;
+  const size_t entry = pick_entry(viewer, mouse.last_x, mouse.last_y, layout.window_width,
+                                  layout.window_height, layout.panel_points);
+  if (entry == SIZE_MAX) return;
+  viewer.ui.tune_entry = entry;
+  viewer.ui.tune_open = true;
+}
+
+// The face labels (compare), then the scene right of the panel and the UI over it.
+void draw_window(Viewer& viewer, const WindowLayout& layout) {
+  if (viewer.host && viewer.ui.compare && layout.window_width > 0 && layout.window_height > 0) {
+    glm::vec2 anchors[2];
+    face_label_anchors(viewer, layout.window_width - static_cast<int>(layout.panel_points),
+                       layout.window_height, anchors);
+    for (glm::vec2& anchor : anchors) anchor.x += layout.panel_points;
+    draw_face_labels(*viewer.host, viewer.ui, anchors, 2);
+  }
+  ImGui::Render();
+  if (layout.width > 0 && layout.height > 0) {
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    viewer.scene.render(layout.width, layout.height, viewer.camera, layout.scene_left);
+  }
+  ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+}
+
+// --ui-screenshot steps a fixed 1/60 s per frame so the picture does not depend on the machine,
+// and writes the window at frame 60. A live source counts the frames from the first live frame
+// (for --live-timeout at most).
+struct UiCapture {
+  bool on = false;
+  bool live = false;
+  double give_up = 0.0;  // glfwGetTime() past which no live frame came
+  int frame = 60;        // the frame to write; -1: live, no frame yet
+
+  explicit UiCapture(const Viewer& viewer)
+      : on(!viewer.options->ui_screenshot_path.empty()),
+        live(on && viewer.host && viewer.host->live()),
+        give_up(glfwGetTime() + static_cast<double>(viewer.options->live_timeout_seconds)),
+        frame(live ? -1 : 60) {}
+
+  // After drawing `drawn`: true when the run ends here, with its exit code in `result`.
+  bool finished(const Viewer& viewer, int drawn, const WindowLayout& layout, int& result) {
+    if (live && frame < 0) {
+      LiveStatus status;
+      viewer.host->live_status(status);
+      if (status.has_frame) frame = drawn + 60;
+      else if (glfwGetTime() > give_up) {
+        result = live_timeout(viewer, 0);
+        return true;
+      }
+    }
+    if (!on || drawn != frame) return false;
+    result = write_window(viewer.options->ui_screenshot_path, layout.width, layout.height) ? 0 : 1;
+    return true;
+  }
+};
+
+// The window's set-up, then the frame loop: input, playback and solve, the panel, the scene, the
+// drawing; then the UI's clean-up.
+int run_interactive(GLFWwindow* window, Viewer& viewer) {
+  MouseState mouse;
+  mouse.camera = &viewer.camera;
+  start_window_ui(window, mouse);
   viewer.print_faces();
   if (viewer.host && !viewer.host->live()) {
     viewer.host->timeline().seek(viewer.options->time_seconds);
@@ -586,31 +694,13 @@ int run_interactive(GLFWwindow* window, Viewer& viewer) {
   double last_file_check = last_time;
   bool first = true;
   int last_scene_left = -1;
-  // --ui-screenshot steps a fixed 1/60 s per frame so the picture does not depend on the machine.
-  // A live source counts the frames from the first live frame (for --live-timeout at most).
-  const bool capture = !viewer.options->ui_screenshot_path.empty();
-  const bool capture_live = capture && viewer.host && viewer.host->live();
-  const double capture_give_up =
-      glfwGetTime() + static_cast<double>(viewer.options->live_timeout_seconds);
-  int capture_frame = capture_live ? -1 : 60;
+  UiCapture capture(viewer);
   for (int frame = 0; !glfwWindowShouldClose(window) && !viewer.ui.quit; ++frame) {
     glfwPollEvents();
     const double now = glfwGetTime();
-    const double elapsed = first ? 0.0 : capture ? 1.0 / 60.0 : now - last_time;
+    const double elapsed = first ? 0.0 : capture.on ? 1.0 / 60.0 : now - last_time;
     last_time = now;
-
-    ImGui_ImplOpenGL3_NewFrame();
-    ImGui_ImplGlfw_NewFrame();
-    ImGui::NewFrame();
-    handle_shortcuts(viewer.host.get(), viewer.ui);
-    if (viewer.tuning) {
-      handle_tuning_shortcuts(viewer.tuner, viewer.ui);
-      // Hot reload: the files' times looked at twice a second.
-      if (now - last_file_check > 0.5) {
-        viewer.tuner.poll_files();
-        last_file_check = now;
-      }
-    }
+    begin_ui_frame(viewer, now, last_file_check);
     // Poll (live) or advance (take) and solve first, so the panel describes the frame it is
     // drawn with; the panel's own changes (method, seek) take effect on the next frame.
     if (viewer.host) {
@@ -626,63 +716,20 @@ int run_interactive(GLFWwindow* window, Viewer& viewer) {
       result = fail(error);
       break;
     }
-    int width = 0, height = 0, window_width = 0, window_height = 0;
-    glfwGetFramebufferSize(window, &width, &height);
-    glfwGetWindowSize(window, &window_width, &window_height);
-    // The faces go right of the panel; window and framebuffer pixels differ on HiDPI screens.
-    const float pixels_per_point =
-        window_width > 0 ? static_cast<float>(width) / static_cast<float>(window_width) : 1.0f;
-    const float panel_points =
-        std::min(kPanelWidth + 16.0f, 0.5f * static_cast<float>(window_width));
-    const int scene_left = static_cast<int>(panel_points * pixels_per_point);
-    if (first || viewer.ui.reframe || scene_left != last_scene_left) {
-      viewer.frame_camera(std::max(width - scene_left, 1), std::max(height, 1));
+    const WindowLayout layout = window_layout(window);
+    if (first || viewer.ui.reframe || layout.scene_left != last_scene_left) {
+      viewer.frame_camera(std::max(layout.width - layout.scene_left, 1),
+                          std::max(layout.height, 1));
       viewer.ui.reframe = false;
       first = false;
-      last_scene_left = scene_left;
+      last_scene_left = layout.scene_left;
     }
-    if (mouse.clicked) {
-      mouse.clicked = false;
-      if (viewer.tuning) {
-        const size_t entry = pick_entry(viewer, mouse.last_x, mouse.last_y, window_width,
-                                        window_height, panel_points);
-        if (entry != SIZE_MAX) {
-          viewer.ui.tune_entry = entry;
-          viewer.ui.tune_open = true;
-        }
-      }
-    }
-    if (viewer.host && viewer.ui.compare && window_width > 0 && window_height > 0) {
-      glm::vec2 anchors[2];
-      face_label_anchors(viewer, window_width - static_cast<int>(panel_points), window_height,
-                         anchors);
-      for (glm::vec2& anchor : anchors) anchor.x += panel_points;
-      draw_face_labels(*viewer.host, viewer.ui, anchors, 2);
-    }
-    ImGui::Render();
-    if (width > 0 && height > 0) {
-      glBindFramebuffer(GL_FRAMEBUFFER, 0);
-      viewer.scene.render(width, height, viewer.camera, scene_left);
-    }
-    ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
-    if (capture_live && capture_frame < 0) {
-      LiveStatus status;
-      viewer.host->live_status(status);
-      if (status.has_frame) capture_frame = frame + 60;
-      else if (glfwGetTime() > capture_give_up) {
-        result = live_timeout(viewer, 0);
-        break;
-      }
-    }
-    if (capture && frame == capture_frame) {
-      result = write_window(viewer.options->ui_screenshot_path, width, height) ? 0 : 1;
-      break;
-    }
+    pick_clicked_bone(viewer, mouse, layout);
+    draw_window(viewer, layout);
+    if (capture.finished(viewer, frame, layout, result)) break;
     glfwSwapBuffers(window);
   }
-  ImGui_ImplOpenGL3_Shutdown();
-  ImGui_ImplGlfw_Shutdown();
-  ImGui::DestroyContext();
+  stop_window_ui();
   return result;
 }
 

@@ -178,10 +178,8 @@ bool drag_value(const char* label, float& value, float speed, const char* format
 
 const char* const kBoneMethods[] = {"", "rom", "rom_thesis", "displacement", "direct"};
 
-void tuning_section(MappingTuner& tuner, UiState& state) {
-  ImGuiTreeNodeFlags flags = state.tune_open ? ImGuiTreeNodeFlags_DefaultOpen : 0;
-  if (!ImGui::CollapsingHeader("tune the mapping", flags)) return;
-  state.tune_open = true;
+// The tuner's error (the last good mapping keeps solving), an edit conflict and its status.
+void tuning_messages(const MappingTuner& tuner) {
   if (!tuner.error().empty()) {
     ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1.0f, 0.45f, 0.4f, 1.0f));
     ImGui::TextWrapped("%s (the last good mapping keeps solving)", tuner.error().c_str());
@@ -193,6 +191,10 @@ void tuning_section(MappingTuner& tuner, UiState& state) {
     ImGui::PopStyleColor();
   }
   if (!tuner.status().empty()) ImGui::TextDisabled("%s", tuner.status().c_str());
+}
+
+// The bone to tune, picked from the mapping's entries (or by a click on the face).
+void bone_picker(const MappingTuner& tuner, UiState& state) {
   const size_t entries = tuner.entry_count();
   std::string current =
       state.tune_entry < entries ? tuner.entry_bone(state.tune_entry) : "(a bone)";
@@ -205,14 +207,14 @@ void tuning_section(MappingTuner& tuner, UiState& state) {
     ImGui::EndCombo();
   }
   ImGui::TextDisabled("or click a bone on the face");
-  if (state.tune_entry >= entries) return;
-  const size_t entry = state.tune_entry;
-  const std::string base = "/bones/" + std::to_string(entry);
+}
+
+// Its marker and its method (empty: the mapping's).
+void bone_driver(MappingTuner& tuner, size_t entry, const std::string& base) {
   ImGui::Text("driven by %s",
               tuner.string(base + "/marker")
                   .value_or(tuner.string(base + "/markers/0").value_or("several markers"))
                   .c_str());
-  // Method.
   const std::string method = tuner.string(base + "/method").value_or("");
   if (ImGui::BeginCombo("method##bone", method.empty() ? "(the mapping's)" : method.c_str())) {
     for (const char* name : kBoneMethods)
@@ -220,25 +222,33 @@ void tuning_section(MappingTuner& tuner, UiState& state) {
         tuner.set_method(entry, name);
     ImGui::EndCombo();
   }
+}
+
+// Translation limits, per axis a min and a max box in mm (the mapping's are metres).
+void limit_boxes(MappingTuner& tuner, size_t entry, const std::string& base, UiState& state) {
+  if (tuner.entry_rotational(entry) && !tuner.number(base + "/limits/min/0")) return;
+  ImGui::TextUnformatted("limits, mm from rest (min, max)");
+  static const char* const kAxis[3] = {"x", "y", "z"};
   bool merge = false;
-  if (!tuner.entry_rotational(entry) || tuner.number(base + "/limits/min/0")) {
-    ImGui::TextUnformatted("limits, mm from rest (min, max)");
-    static const char* const kAxis[3] = {"x", "y", "z"};
-    for (int axis = 0; axis < 3; ++axis) {
-      for (bool max : {false, true}) {
-        const std::string pointer =
-            base + (max ? "/limits/max/" : "/limits/min/") + std::to_string(axis);
-        const std::optional<double> metres = tuner.number(pointer);
-        if (!metres) continue;
-        float mm = static_cast<float>(*metres * 1000.0);
-        if (max) ImGui::SameLine();
-        ImGui::SetNextItemWidth(110.0f);
-        const std::string label = std::string(max ? "max " : "min ") + kAxis[axis];
-        if (drag_value(label.c_str(), mm, 0.02f, "%.2f", state, merge))
-          tuner.set_limit(entry, max, axis, static_cast<double>(mm) / 1000.0, merge);
-      }
+  for (int axis = 0; axis < 3; ++axis) {
+    for (bool max : {false, true}) {
+      const std::string pointer =
+          base + (max ? "/limits/max/" : "/limits/min/") + std::to_string(axis);
+      const std::optional<double> metres = tuner.number(pointer);
+      if (!metres) continue;
+      float mm = static_cast<float>(*metres * 1000.0);
+      if (max) ImGui::SameLine();
+      ImGui::SetNextItemWidth(110.0f);
+      const std::string label = std::string(max ? "max " : "min ") + kAxis[axis];
+      if (drag_value(label.c_str(), mm, 0.02f, "%.2f", state, merge))
+        tuner.set_limit(entry, max, axis, static_cast<double>(mm) / 1000.0, merge);
     }
   }
+}
+
+// Per rotation channel: its axis and driver, and a min and a max box in degrees.
+void angle_boxes(MappingTuner& tuner, size_t entry, const std::string& base, UiState& state) {
+  bool merge = false;
   for (size_t channel = 0; channel < tuner.entry_channel_count(entry); ++channel) {
     const std::string pointer = base + "/rotation/" + std::to_string(channel);
     ImGui::Text("turn about %s, driven by %s (degrees)",
@@ -255,6 +265,12 @@ void tuning_section(MappingTuner& tuner, UiState& state) {
         tuner.set_angle(entry, channel, max, static_cast<double>(value), merge);
     }
   }
+}
+
+// The bone's gain and saturation (hard, or soft with its knee).
+void gain_and_saturation(MappingTuner& tuner, size_t entry, const std::string& base,
+                         UiState& state) {
+  bool merge = false;
   float gain = static_cast<float>(tuner.number(base + "/gain").value_or(1.0));
   ImGui::SetNextItemWidth(110.0f);
   if (drag_value("gain", gain, 0.01f, "%.2f", state, merge) && gain >= 0.0f)
@@ -271,8 +287,10 @@ void tuning_section(MappingTuner& tuner, UiState& state) {
     if (ImGui::SliderFloat("##knee", &knee, 0.05f, 0.95f, "knee %.2f"))
       tuner.set_saturation(entry, "soft", static_cast<double>(knee));
   }
-  // Smoothing is the solver's (every bone; the engine sets it in romface_solver_desc).
-  RuntimeHost& host = tuner.host();
+}
+
+// Smoothing is the solver's (every bone; the engine sets it in romface_solver_desc).
+void smoothing_controls(RuntimeHost& host, UiState& state) {
   romface_smoothing_desc smoothing = host.driver().smoothing();
   bool enabled = smoothing.enabled != 0;
   bool smoothing_changed = ImGui::Checkbox("smoothing (solver, all bones)", &enabled);
@@ -289,7 +307,10 @@ void tuning_section(MappingTuner& tuner, UiState& state) {
     std::string error;
     if (!host.set_smoothing(smoothing, error)) state.save_message = error;
   }
-  // History and saving.
+}
+
+// History (the bone's and the mapping's) and saving.
+void history_and_saving(MappingTuner& tuner, size_t entry, UiState& state) {
   ImGui::BeginDisabled(!tuner.document().can_undo_bone(entry));
   if (ImGui::Button("undo bone")) tuner.undo_entry(entry);
   ImGui::EndDisabled();
@@ -318,6 +339,23 @@ void tuning_section(MappingTuner& tuner, UiState& state) {
                       tuner.mapping_path().c_str());
   ImGui::EndDisabled();
   if (tuner.modified()) ImGui::TextDisabled("unsaved changes to %s", tuner.mapping_path().c_str());
+}
+
+void tuning_section(MappingTuner& tuner, UiState& state) {
+  ImGuiTreeNodeFlags flags = state.tune_open ? ImGuiTreeNodeFlags_DefaultOpen : 0;
+  if (!ImGui::CollapsingHeader("tune the mapping", flags)) return;
+  state.tune_open = true;
+  tuning_messages(tuner);
+  bone_picker(tuner, state);
+  if (state.tune_entry >= tuner.entry_count()) return;
+  const size_t entry = state.tune_entry;
+  const std::string base = "/bones/" + std::to_string(entry);
+  bone_driver(tuner, entry, base);
+  limit_boxes(tuner, entry, base, state);
+  angle_boxes(tuner, entry, base, state);
+  gain_and_saturation(tuner, entry, base, state);
+  smoothing_controls(tuner.host(), state);
+  history_and_saving(tuner, entry, state);
 }
 
 }  // namespace
