@@ -22,8 +22,9 @@ packages="build-essential cmake pkg-config git ca-certificates
   libglm-dev nlohmann-json3-dev libtinygltf-dev catch2 libcli11-dev libfast-float-dev libstb-dev
   libbenchmark-dev libglfw3-dev libgl1-mesa-dev libgl1-mesa-dri libegl-mesa0 libepoxy-dev
   libimgui-dev xvfb xauth"
-# The tests' format check runs clang-format-14 over the product code.
-if [ "$mode" = test ]; then packages="$packages clang-format-14"; fi
+# The tests' format check runs clang-format-14 over the product code, the function-length check
+# Universal Ctags.
+if [ "$mode" = test ]; then packages="$packages clang-format-14 universal-ctags"; fi
 
 missing=""
 for p in $packages; do

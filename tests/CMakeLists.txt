@@ -47,6 +47,30 @@ add_test(NAME "format: product code follows .clang-format"
   COMMAND ${CMAKE_COMMAND} -DCLANG_FORMAT=${ROMFACE_CLANG_FORMAT} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
     -P ${PROJECT_SOURCE_DIR}/cmake/check_format.cmake)
 
+# No product function over 120 lines unless a comment above it says why (// romface:
+# long-function: <why>); Universal Ctags measures them (`sh cmake/bootstrap.sh test` installs it).
+# The check is itself checked on two fixture trees: over/ (a 121-line function with a lambda, a C
+# one, a class member in a header, a marker a blank line away; a 120-line one not named) and
+# within/ (120 lines; over it with a reason, listed).
+find_program(ROMFACE_CTAGS NAMES ctags-universal universal-ctags ctags)
+set(function_length_check ${CMAKE_COMMAND} -DCTAGS=${ROMFACE_CTAGS})
+set(function_length_fixtures ${CMAKE_CURRENT_SOURCE_DIR}/data/function-length)
+add_test(NAME "function length: no product function over 120 lines"
+  COMMAND ${function_length_check} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+    -P ${PROJECT_SOURCE_DIR}/cmake/check_function_length.cmake)
+add_test(NAME "function length: the check fails naming each function over 120 lines"
+  COMMAND ${CMAKE_COMMAND}
+    "-DCOMMAND=${CMAKE_COMMAND};-DCTAGS=${ROMFACE_CTAGS};-DSOURCE_DIR=${function_length_fixtures}/over;-P;${PROJECT_SOURCE_DIR}/cmake/check_function_length.cmake"
+    "-DEXPECT=4 product functions are over 120 lines:[\r\n ]+editor_tools/over.cpp:5: long_steps, 121 lines[\r\n ]+editor_tools/over.cpp:251: parted, 150 lines[\r\n ]+runtime/over.c:4: c_steps, 125 lines[\r\n ]+samples/viewer/over.h:8: Panel::draw, 122 lines[\r\n ]+split each"
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/samples/expect_failure.cmake)
+add_test(NAME "function length: the check passes 120 lines and lists a longer one with its reason"
+  COMMAND ${function_length_check} -DSOURCE_DIR=${function_length_fixtures}/within
+    -P ${PROJECT_SOURCE_DIR}/cmake/check_function_length.cmake)
+set_tests_properties(
+  "function length: the check passes 120 lines and lists a longer one with its reason"
+  PROPERTIES PASS_REGULAR_EXPRESSION
+  "with a reason given \\(// romface: long-function:\\), 1:[\r\n ]+editor_tools/within.cpp:128: exempt_long, 130 lines: one table, row by row, reads best whole[\r\n ]+-- 3 functions in 2 product files: none over 120 lines but the 1 listed above")
+
 # The JSON Schemas against ajv (strict) and the loaders (tests/schema/CMakeLists.txt).
 add_subdirectory(schema)
 
