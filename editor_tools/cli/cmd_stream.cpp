@@ -50,6 +50,7 @@ struct Options {
   std::string marker_set = "Face";
   std::string multicast;
   std::string occluded = "flagged";
+  bool no_precision_timestamp = false;
   bool no_wait = false;
 };
 
@@ -87,6 +88,7 @@ int run_natnet(const Options& o, const tools::Take& take, std::size_t first, std
   so.marker_set = o.marker_set;
   so.marker_names = take.marker_names;
   so.frame_rate = float(rate);
+  so.precision_timestamp = !o.no_precision_timestamp;
   if (o.occluded == "flagged") so.labeled = tools::LabeledOcclusion::flagged;
   else if (o.occluded == "left-out") so.labeled = tools::LabeledOcclusion::left_out;
   else if (o.occluded == "none") so.labeled = tools::LabeledOcclusion::none;
@@ -100,8 +102,9 @@ int run_natnet(const Options& o, const tools::Take& take, std::size_t first, std
   std::printf("romface stream: %s: %zu markers, %zu frames at %g Hz (%s)\n", o.take_path.c_str(),
               markers, take.frame_count(), take.data_rate_hz, tools::unit_name(take.units));
   std::printf(
-      "NatNet %s server \"%s\" on %s: command port %u, data port %u, marker set \"%s\", %s\n",
-      o.bitstream.c_str(), so.application.c_str(), o.bind.c_str(), unsigned(server.command_port()),
+      "NatNet %s%s server \"%s\" on %s: command port %u, data port %u, marker set \"%s\", %s\n",
+      o.bitstream.c_str(), o.no_precision_timestamp ? " (without the precision timestamp)" : "",
+      so.application.c_str(), o.bind.c_str(), unsigned(server.command_port()),
       unsigned(server.data_port()), o.marker_set.c_str(),
       o.multicast.empty() ? "unicast to the clients that connect"
                           : ("multicast to " + o.multicast).c_str());
@@ -176,6 +179,17 @@ tools::StreamAddress check_stream_flags(const Options& o) {
     throw UsageError{"--to HOST:PORT (or --natnet-server) is required"};
   if (!o.natnet && !tools::parse_stream_address(o.to, false, to, error))
     throw UsageError{"--to: " + error};
+  if (o.no_precision_timestamp) {
+    tools::natnet::Version version;
+    tools::natnet::Layout layout = tools::natnet::Layout::v4_1;
+    if (!o.natnet) throw UsageError{"--no-precision-timestamp is for --natnet-server"};
+    if (tools::natnet::parse_version(o.bitstream, version) &&
+        (!tools::natnet::layout_of(version, layout) || layout != tools::natnet::Layout::v4_0))
+      throw UsageError{
+          "--no-precision-timestamp needs --bitstream 4.0: only NatNet 4.0 frames "
+          "come with or without the precision timestamp (3.x never has it, 4.1 "
+          "always)"};
+  }
   return to;
 }
 
@@ -350,6 +364,10 @@ const Registration registration(80, [](CLI::App& app) {
   sub->add_option("--occluded", options->occluded,
                   "--natnet-server: missing markers in the labeled list (4.1): flagged (default), "
                   "left-out or none");
+  sub->add_flag("--no-precision-timestamp", options->no_precision_timestamp,
+                "--natnet-server --bitstream 4.0: leave the precision timestamp out of the frames, "
+                "as the NatNet SDK's PacketClient.cpp reads 4.0 (default: in, as its "
+                "NatNetClient.py reads 4.0; docs/natnet.md)");
   sub->add_flag("--no-wait", options->no_wait,
                 "--natnet-server: play at once, without waiting for a client");
   add_take_read_flags(*sub, options->reading);

@@ -80,7 +80,9 @@ class NatNetInput final : public LiveInput {
            " not matching the models, " + n(c.control) + " control, " + n(c.truncated) +
            " truncated, " + n(c.malformed) + " malformed, " + n(c.unknown) + " unknown, " +
            n(c.foreign) + " from other hosts; " + n(c.model_reads) + " model reads, " +
-           n(c.restarts) + " restarts";
+           n(c.restarts) +
+           " restarts; frames with the precision timestamp: " + n(c.with_precision_timestamp) +
+           ", without: " + n(c.without_precision_timestamp);
   }
 
  private:

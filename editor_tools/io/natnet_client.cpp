@@ -511,27 +511,31 @@ uint32_t NatNetClient::write_markers(const natnet::FrameView& frame,
   return occluded;
 }
 
+// Decodes a frame in the server's layout, counting a failure (false) or the suffix's form.
+bool NatNetClient::decode_frame(const uint8_t* payload, std::size_t size,
+                                natnet::FrameView& frame) {
+  const natnet::DecodeStatus status = natnet::decode_frame(payload, size, layout_, frame);
+  if (status != natnet::DecodeStatus::ok) {
+    ++(status == natnet::DecodeStatus::truncated ? counters_.truncated : counters_.malformed);
+    return false;
+  }
+  ++(frame.has_precision_timestamp ? counters_.with_precision_timestamp
+                                   : counters_.without_precision_timestamp);
+  return true;
+}
+
 void NatNetClient::on_frame(const uint8_t* payload, std::size_t size, Clock::time_point now) {
+  natnet::FrameView frame;
   if (!has_server_info_ || !has_models_ || state_ != NatNetState::streaming) {
     // Decode anyway when the layout is known, so junk is counted as junk.
     if (has_server_info_) {
-      natnet::FrameView probe;
-      const natnet::DecodeStatus status = natnet::decode_frame(payload, size, layout_, probe);
-      if (status != natnet::DecodeStatus::ok) {
-        ++(status == natnet::DecodeStatus::truncated ? counters_.truncated : counters_.malformed);
-        return;
-      }
-      if (probe.models_changed() && !models_wanted_) request_models(now);
+      if (!decode_frame(payload, size, frame)) return;
+      if (frame.models_changed() && !models_wanted_) request_models(now);
     }
     ++counters_.before_models;
     return;
   }
-  natnet::FrameView frame;
-  const natnet::DecodeStatus status = natnet::decode_frame(payload, size, layout_, frame);
-  if (status != natnet::DecodeStatus::ok) {
-    ++(status == natnet::DecodeStatus::truncated ? counters_.truncated : counters_.malformed);
-    return;
-  }
+  if (!decode_frame(payload, size, frame)) return;
   natnet::MarkerSetView set;
   if (!frame.find_marker_set(set_name_, set) || set.marker_count != set_markers_.size()) {
     ++counters_.model_mismatch;
@@ -581,14 +585,15 @@ std::string NatNetClient::status_line(Clock::time_point now) const {
   const NatNetCounters& c = counters_;
   std::snprintf(text, sizeof text,
                 "natnet %s%s  %s  set %s %zu/%zu markers  frame %d  %.0f Hz  frames %llu lost %llu "
-                "occluded %llu  bad %llu/%llu foreign %llu",
+                "occluded %llu  bad %llu/%llu foreign %llu  precision timestamp %llu/%llu",
                 server_address().c_str(), options_.multicast ? " (multicast)" : "",
                 has_server_info_ ? server_description().c_str() : natnet_state_name(state_),
                 set_name_.empty() ? "-" : set_name_.c_str(), matched_, remap_.size(),
                 latest_.frame_number, frame_rate_hz(), (unsigned long long)c.frames,
                 (unsigned long long)c.dropped, (unsigned long long)latest_.occluded,
                 (unsigned long long)c.truncated, (unsigned long long)c.malformed,
-                (unsigned long long)c.foreign);
+                (unsigned long long)c.foreign, (unsigned long long)c.with_precision_timestamp,
+                (unsigned long long)c.without_precision_timestamp);
   std::string line = text;
   if (state_ == NatNetState::streaming && is_stale(now) && has_frame_) {
     std::snprintf(text, sizeof text, "  STALLED %.1f s", seconds_since_frame(now));

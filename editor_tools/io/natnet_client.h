@@ -23,7 +23,8 @@
 // Connection: open() sends NAT_CONNECT to the server's command port and keeps sending it once a
 // second until NAT_SERVERINFO answers (after connect_timeout_seconds without an answer the state
 // is no_answer, with a message saying what to check; it keeps trying). The server's NatNet
-// version picks the layout (3.0, 3.1, 4.0, 4.1; others fail with a message). Then
+// version picks the layout (3.0, 3.1, 4.0, 4.1; others fail with a message; 4.0 frames are read
+// with or without the precision timestamp, both forms counted in NatNetCounters). Then
 // NAT_REQUEST_MODELDEF (repeated until answered) gives the marker sets' marker names, and the
 // "FrameRate" request the nominal rate. Unicast: NAT_KEEPALIVE from the command socket every
 // keepalive_seconds; frames come to the command socket from the server's data port. Multicast:
@@ -109,6 +110,10 @@ struct NatNetCounters {
   uint64_t occluded = 0;       // missing marker samples in accepted frames
   uint64_t model_reads = 0;    // NAT_MODELDEF decoded
   uint64_t connects_sent = 0;  // NAT_CONNECT sent
+  // Frames that decoded (accepted or not), by the form of their suffix: 4.1 frames carry the
+  // precision timestamp, 3.x frames do not, 4.0 frames either way (natnet_packet.h).
+  uint64_t with_precision_timestamp = 0;
+  uint64_t without_precision_timestamp = 0;
 };
 
 struct NatNetFrame {
@@ -187,7 +192,8 @@ class NatNetClient {
   double seconds_since_frame(Clock::time_point now) const;
 
   // One line for a HUD: "natnet 127.0.0.1:1510 Motive 3.1.0.0 NatNet 4.1 set Face 41/41 markers
-  // frame 1234 120 Hz frames 1300 lost 2 occluded 15 bad 0/0 ..."
+  // frame 1234 120 Hz frames 1300 lost 2 occluded 15 bad 0/0 foreign 0 precision timestamp
+  // 1300/0 ..." (frames with/without it)
   std::string status_line(Clock::time_point now) const;
 
  private:
@@ -195,6 +201,7 @@ class NatNetClient {
   void on_server_info(const uint8_t* payload, std::size_t size, Clock::time_point now);
   void on_model_definitions(const uint8_t* payload, std::size_t size);
   void on_frame(const uint8_t* payload, std::size_t size, Clock::time_point now);
+  bool decode_frame(const uint8_t* payload, std::size_t size, natnet::FrameView& frame);
   bool accept_frame_number(int32_t frame_number);
   uint32_t write_markers(const natnet::FrameView& frame, const natnet::MarkerSetView& set);
   void bind_marker_set();

@@ -537,21 +537,36 @@ inline void skip_devices(Reader& r, uint32_t count) {
   }
 }
 
+// Whether the suffix carries the precision timestamp. 4.0 frames come either way (the SDK's
+// NatNetClient.py reads it from 4.0, PacketClient.cpp from 4.1); the suffix is the only part left,
+// and its two forms with or without the end tag are 42, 46, 50 and 54 bytes: exact, no guessing.
+inline bool suffix_has_precision_timestamp(Reader& r, Layout layout) {
+  if (layout != Layout::v4_0) return layout == Layout::v4_1;
+  const std::size_t without = kFrameSuffixSize, with = kFrameSuffixSize + kPrecisionTimestampSize;
+  const std::size_t left = r.left();
+  if (left == with || left == with + kEndOfDataTagSize) return true;
+  if (left > without && left != without + kEndOfDataTagSize) r.fail(DecodeStatus::bad_size);
+  return false;  // fewer than 42 bytes: the reads below say truncated
+}
+
 // Suffix: timecode, timestamps, parameters; then the payload's end.
 inline void read_frame_suffix(Reader& r, Layout layout, FrameView& out) {
+  if (!r.ok()) return;
+  const bool precision = suffix_has_precision_timestamp(r, layout);
   r.value(out.timecode);
   r.value(out.timecode_subframe);
   r.value(out.timestamp);
   r.value(out.stamp_mid_exposure);
   r.value(out.stamp_data_received);
   r.value(out.stamp_transmit);
-  if (layout != Layout::v3) {
+  if (precision) {
     r.value(out.precision_seconds);
     r.value(out.precision_fraction);
   }
   r.value(out.params);
+  out.has_precision_timestamp = precision;
   // The SDK's PacketClient reads a 4-byte end-of-data tag; servers that leave it out are fine.
-  if (r.ok() && r.left() == 4) r.skip(4);
+  if (r.ok() && r.left() == kEndOfDataTagSize) r.skip(kEndOfDataTagSize);
   if (r.ok() && r.left() != 0) r.fail(DecodeStatus::bad_size);
 }
 
@@ -791,7 +806,7 @@ bool encode_frame(const FrameContent& frame, Layout layout, std::vector<uint8_t>
   w.value(frame.stamp_mid_exposure);
   w.value(frame.stamp_data_received);
   w.value(frame.stamp_transmit);
-  if (layout != Layout::v3) {
+  if (layout == Layout::v4_1 || (layout == Layout::v4_0 && frame.precision_timestamp)) {
     w.value(frame.precision_seconds);
     w.value(frame.precision_fraction);
   }

@@ -6,8 +6,10 @@
 // *bitstream* version the server announces in NAT_SERVERINFO; this file reads and writes three:
 //   Layout::v3    NatNet 3.0 and 3.1 (identical frame and model layouts; the SDK's unpacking code
 //                 branches on major >= 3 only)
-//   Layout::v4_0  NatNet 4.0: + marker names in rigid body descriptions, + the precision
-//                 timestamp in the frame suffix
+//   Layout::v4_0  NatNet 4.0: + marker names in rigid body descriptions; the frame suffix with
+//                 or without the precision timestamp (the SDK's decoders disagree:
+//                 NatNetClient.py reads it from 4.0, PacketClient.cpp from 4.1), told apart by
+//                 the bytes left for the suffix (decode_frame)
 //   Layout::v4_1  NatNet 4.1: + a byte count after every section count of a frame and before
 //                 every model description, + assets (trained markersets) in frames and models
 //
@@ -66,6 +68,11 @@ inline constexpr std::size_t kServerInfoPayloadSize = 279;  // + clock, data por
 inline constexpr uint32_t kMaxMarkersPerSet = 10000;
 inline constexpr uint32_t kMaxModels = 2000;
 inline constexpr uint32_t kMaxItems = 100000;  // rigid bodies, labeled markers, channels, ...
+// The frame suffix: timecode, subframe, timestamp f64, three u64 clock stamps, params i16; then
+// the precision timestamp (2 x u32, before params) and the end-of-data tag (i32, optional).
+inline constexpr std::size_t kFrameSuffixSize = 42;
+inline constexpr std::size_t kPrecisionTimestampSize = 8;
+inline constexpr std::size_t kEndOfDataTagSize = 4;
 
 // Labeled marker params (sMarker.params).
 inline constexpr int16_t kMarkerOccluded = 0x01;
@@ -247,8 +254,9 @@ struct FrameView {
   uint32_t timecode = 0, timecode_subframe = 0;
   double timestamp = 0.0;  // seconds on the server's clock
   uint64_t stamp_mid_exposure = 0, stamp_data_received = 0, stamp_transmit = 0;  // clock ticks
-  uint32_t precision_seconds = 0, precision_fraction = 0;                        // 4.0+
-  int16_t params = 0;  // kFrameRecording, kFrameModelsChanged
+  uint32_t precision_seconds = 0, precision_fraction = 0;  // 0 without the precision timestamp
+  bool has_precision_timestamp = false;  // always in 4.1, never in 3.x, either way in 4.0
+  int16_t params = 0;                    // kFrameRecording, kFrameModelsChanged
 
   bool models_changed() const { return (params & kFrameModelsChanged) != 0; }
   // Marker set `index` (< marker_set_count): a walk from the first one.
@@ -264,6 +272,11 @@ struct FrameView {
 };
 inline constexpr std::size_t kLabeledMarkerSize = 26;  // id, xyz, size, params, residual
 
+// The whole payload must be the frame. A 4.0 frame comes in two forms, told apart by the bytes
+// left after its devices section: kFrameSuffixSize (42), or 46 with the end-of-data tag, is the
+// suffix without the precision timestamp (PacketClient.cpp's 4.0); 50, or 54 with the tag, with it
+// (NatNetClient.py's 4.0). Fewer than 42 bytes is truncated, any other count bad_size. A 3.x
+// suffix is 42 bytes, a 4.1 one 50, each + 4 with the tag: fewer is truncated, more bad_size.
 DecodeStatus decode_frame(const uint8_t* payload, std::size_t size, Layout layout, FrameView& out);
 
 // ---- encoding (servers, tests, fuzz seeds) ---------------------------------------------------
@@ -330,8 +343,12 @@ struct FrameContent {
   double timestamp = 0.0;
   uint64_t stamp_mid_exposure = 0, stamp_data_received = 0, stamp_transmit = 0;
   uint32_t precision_seconds = 0, precision_fraction = 0;
+  // 4.0 only: false leaves the precision timestamp out (PacketClient.cpp's form of 4.0). 3.x
+  // never carries it, 4.1 always.
+  bool precision_timestamp = true;
   int16_t params = 0;
 };
+// Writes the end-of-data tag too (as Motive).
 bool encode_frame(const FrameContent& frame, Layout layout, std::vector<uint8_t>& out);
 
 }  // namespace romface::tools::natnet

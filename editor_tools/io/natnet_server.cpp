@@ -22,6 +22,13 @@ bool NatNetServer::open(const NatNetServerOptions& options, std::string& error) 
             " is not one romface writes (" + natnet::supported_versions_text() + ")";
     return false;
   }
+  if (!options.precision_timestamp && layout_ != natnet::Layout::v4_0) {
+    error =
+        "--no-precision-timestamp: only NatNet 4.0 frames come with or without the precision "
+        "timestamp (3.x never has it, 4.1 always), not " +
+        natnet::short_string(options.bitstream);
+    return false;
+  }
   uint32_t address = 0;
   if (!parse_ipv4(options.address, address)) {
     error = "\"" + options.address + "\" is not an IPv4 address of this machine";
@@ -244,6 +251,7 @@ bool NatNetServer::send_frame(int32_t frame_number, double timestamp, const floa
   frame_.stamp_transmit = ticks + 30000;
   frame_.precision_seconds = uint32_t(t);
   frame_.precision_fraction = uint32_t((t - std::floor(t)) * 4294967295.0);
+  frame_.precision_timestamp = options_.precision_timestamp;
   if (models_changed_) frame_.params = int16_t(frame_.params | natnet::kFrameModelsChanged);
   models_changed_ = false;
   if (!natnet::encode_frame(frame_, layout_, out_)) {

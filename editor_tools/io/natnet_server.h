@@ -39,6 +39,10 @@ struct NatNetServerOptions {
   uint16_t command_port = natnet::kDefaultCommandPort;  // 0: any free port (see command_port())
   uint16_t data_port = natnet::kDefaultDataPort;        // 0: any free port
   natnet::Version bitstream{4, 1, 0, 0};
+  // 4.0 only: false sends frames without the precision timestamp, as the SDK's PacketClient.cpp
+  // reads 4.0 (true: with it, as NatNetClient.py reads 4.0). open() refuses false in 3.x (never
+  // carries it) and 4.1 (always does).
+  bool precision_timestamp = true;
   std::string application = "romface";
   natnet::Version application_version{0, 0, 0, 0};
   std::string multicast_group;  // "" = unicast to the clients that connected

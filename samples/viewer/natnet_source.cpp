@@ -97,7 +97,9 @@ class NatNetSource final : public FrameSource {
                      count(c.dropped) + " restarts " + count(c.restarts) + " bad " +
                      count(c.malformed) + "/" + count(c.truncated) + "/" + count(c.unknown) + "/" +
                      count(c.foreign) + " (malformed/truncated/unknown/foreign) models read " +
-                     count(c.model_reads);
+                     count(c.model_reads) + " precision timestamp " +
+                     count(c.with_precision_timestamp) + "/" +
+                     count(c.without_precision_timestamp) + " (with/without)";
     status.message = message(status);
     return true;
   }

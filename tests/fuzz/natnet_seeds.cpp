@@ -1,6 +1,7 @@
-// Writes fuzz_natnet seeds: for each bitstream version (byte 0 = 0..3), a frame datagram alone,
-// and sequences of length-prefixed datagrams (frames with every section, model definitions,
-// server info, truncated and forged ones). Usage: natnet_seeds <out-dir>
+// Writes fuzz_natnet seeds: for each bitstream version (byte 0 = 0..3), a frame datagram alone
+// (4.0: with and without the precision timestamp), and sequences of length-prefixed datagrams
+// (frames with every section, model definitions, server info, truncated and forged ones).
+// Usage: natnet_seeds <out-dir>
 #include <cstdint>
 #include <cstdio>
 #include <string>
@@ -63,6 +64,16 @@ int main(int argc, char** argv) {
     alone.insert(alone.end(), frame.begin(), frame.end());
     write(out + "/frame" + std::to_string(v), alone);
     ++written;
+    if (layouts[v] == natnet::Layout::v4_0) {  // 4.0's other form: without the precision timestamp
+      natnet::FrameContent without = f;
+      without.precision_timestamp = false;
+      std::vector<uint8_t> short_frame;
+      natnet::encode_frame(without, layouts[v], short_frame);
+      std::vector<uint8_t> short_alone = {v};
+      short_alone.insert(short_alone.end(), short_frame.begin(), short_frame.end());
+      write(out + "/frame" + std::to_string(v) + "_without_precision", short_alone);
+      ++written;
+    }
 
     natnet::ModelDefinitions models;
     models.marker_sets.push_back({"Face", {"A", "B", "C"}});

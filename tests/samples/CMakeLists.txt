@@ -295,6 +295,20 @@ if(TARGET romface_cli)
   viewer_check("a NatNet live frame renders as the take's same frame does"
     "viewer_take_open;viewer_natnet_screenshot"
     differ ${shots}/take_open.png ${shots}/natnet_screenshot.png 0,0,1,1 0.0 0.001)
+  # A 4.0 server that leaves the precision timestamp out of its frames (as the NatNet SDK's
+  # PacketClient.cpp reads 4.0): the same picture.
+  add_test(NAME "viewer: NatNet 4.0 without the precision timestamp --screenshot renders the jaw open"
+    COMMAND $<TARGET_FILE:live_stream_driver> --timeout 90 --server-first
+      --run ${natnet_viewer} --marker-set Face --screenshot ${shots}/natnet_4_0_screenshot.png
+      --sender $<TARGET_FILE:romface_cli> stream ${jaw_take} --natnet-server --command-port 0
+      --data-port 0 --bitstream 4.0 --no-precision-timestamp --start 405 --end 405 --loop)
+  set_tests_properties("viewer: NatNet 4.0 without the precision timestamp --screenshot renders the jaw open"
+    PROPERTIES RESOURCE_LOCK xvfb TIMEOUT 120 FIXTURES_REQUIRED viewer_profile
+    FIXTURES_SETUP viewer_natnet_4_0_screenshot
+    PASS_REGULAR_EXPRESSION "wrote [^\n]*natnet_4_0_screenshot\\.png \\(640x480, [0-9]+ MSAA samples, stream frame [0-9]+, solved")
+  viewer_check("a NatNet 4.0 frame without the precision timestamp renders as the take's same frame does"
+    "viewer_take_open;viewer_natnet_4_0_screenshot"
+    differ ${shots}/take_open.png ${shots}/natnet_4_0_screenshot.png 0,0,1,1 0.0 0.001)
   add_test(NAME "viewer: NatNet 3.0 --frames renders one image per arriving frame"
     COMMAND ${CMAKE_COMMAND}
       "-DCOMMAND=$<TARGET_FILE:live_stream_driver>;--timeout;90;--server-first;--run;${natnet_viewer};--frames;3;--out-dir;${shots}/natnet;--sender;$<TARGET_FILE:romface_cli>;stream;${jaw_take};--natnet-server;--command-port;0;--data-port;0;--bitstream;3.0;--start;400;--end;411;--loop"

@@ -17,6 +17,7 @@
 #include "gltf_model.h"
 #include "live_source.h"
 #include "marker_overlay.h"
+#include "natnet_server.h"
 #include "playback.h"
 #include "runtime_skeleton.h"
 #include "sample_data.h"
@@ -388,6 +389,68 @@ TEST_CASE("a live source on loopback: status before and after frames, waiting, p
   CHECK(status.message.rfind("stalled 0.", 0) == 0);
   REQUIRE(source->poll(markers.data(), time));
   CHECK(std::isnan(markers[0]));
+}
+
+TEST_CASE("NatNet source on loopback: 4.0 frames with or without the precision timestamp, the form in the Live status") {
+  romface_gltf::GltfModel model;
+  std::string error;
+  REQUIRE(romface_gltf::load_gltf_model(kSampleModel, model, error));
+  const romface_gltf::RuntimeSkeleton skeleton(model);
+  FaceDriver driver;
+  REQUIRE(driver.create(write_jaw_profile(), kSampleMapping, skeleton.desc(), ROMFACE_METHOD_ROM,
+                        ROMFACE_METHOD_DIRECT, error));
+  const romface_rig* rig = driver.rig();
+  const size_t rig_markers = romface_rig_marker_count(rig);
+  std::vector<std::string> names;
+  for (size_t marker = 0; marker < rig_markers; ++marker)
+    names.emplace_back(romface_rig_marker_name(rig, marker));
+  // The SDK's PacketClient.cpp reads 4.0 without the precision timestamp, NatNetClient.py with it.
+  for (bool precision : {false, true}) {
+    INFO("NatNet 4.0 " << (precision ? "with" : "without") << " the precision timestamp");
+    romface::tools::NatNetServerOptions server_options;
+    server_options.command_port = 0;
+    server_options.data_port = 0;
+    server_options.bitstream = {4, 0, 0, 0};
+    server_options.precision_timestamp = precision;
+    server_options.marker_names = names;
+    server_options.frame_rate = 60.0f;
+    romface::tools::NatNetServer server;
+    REQUIRE(server.open(server_options, error));
+    NatNetSourceOptions options;
+    options.address = "127.0.0.1:" + std::to_string(server.command_port());
+    const auto source =
+        open_natnet_source(options, rig, romface_profile_metres_per_unit(driver.profile()), error);
+    INFO(error);
+    REQUIRE(source);
+    LiveStatus status;
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+    // One thread: the server answers between the client's short waits.
+    std::vector<float> metres(rig_markers * 3);
+    for (size_t value = 0; value < metres.size(); ++value) metres[value] = 0.001f * float(value);
+    int32_t number = 0;
+    while (status.frames < 3 && std::chrono::steady_clock::now() < give_up) {
+      server.poll();
+      REQUIRE(source->live_status(status));
+      if (status.connected && server.has_ready_client() && number < 3) {
+        ++number;
+        REQUIRE(server.send_frame(number, number / 60.0, metres.data(), error));
+      }
+      source->wait_for_frame(0.01);
+      REQUIRE(source->live_status(status));
+    }
+    CHECK(status.connected);
+    CHECK(status.server == "romface 0.0.0.0, NatNet 4.0");
+    REQUIRE(status.frames == 3);
+    CHECK(status.markers_matched == rig_markers);
+    CHECK(status.last_frame_number == uint64_t(number));
+    const std::string form = precision ? "precision timestamp 3/0 (with/without)"
+                                       : "precision timestamp 0/3 (with/without)";
+    CHECK(status.details.find(form) != std::string::npos);
+    std::vector<float> markers(rig_markers * 3);
+    double time = 0.0;
+    REQUIRE(source->poll(markers.data(), time));
+    CHECK(markers[4] == Approx(4.0f));  // metres streamed, millimetres for the profile
+  }
 }
 
 namespace {

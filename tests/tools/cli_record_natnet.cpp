@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <string>
 
@@ -87,13 +88,24 @@ void check_recording(const Take& want, const Take& got, std::size_t frames) {
 
 TEST_CASE("romface record --natnet writes the jaw take back in every NatNet version, TRC C3D and .take") {
   const Take want = load(kSampleJawTrc);
-  const char* versions[] = {"3.0", "3.1", "4.0", "4.1"};
-  const char* extensions[] = {".trc", ".c3d", ".take", ".trc"};
-  for (int v = 0; v < 4; ++v) {
-    INFO("NatNet " << versions[v] << " to " << extensions[v]);
+  struct Case {
+    const char* version;
+    const char* server_flags;
+    const char* extension;
+    bool precision;  // the frames carry the precision timestamp
+  };
+  // 4.0 both ways: with the precision timestamp (NatNetClient.py's 4.0) and without
+  // (PacketClient.cpp's 4.0).
+  const Case cases[] = {{"3.0", "", ".trc", false},
+                        {"3.1", "", ".c3d", false},
+                        {"4.0", "", ".take", true},
+                        {"4.0", " --no-precision-timestamp", ".c3d", false},
+                        {"4.1", "", ".trc", true}};
+  for (const Case& c : cases) {
+    INFO("NatNet " << c.version << c.server_flags << " to " << c.extension);
     romface_test::TempDir dir("cli_record_natnet");
-    const std::string out = dir.file(std::string("jaw") + extensions[v]);
-    Server server(kSampleJawTrc, std::string("--bitstream ") + versions[v] + " --frames 150");
+    const std::string out = dir.file(std::string("jaw") + c.extension);
+    Server server(kSampleJawTrc, std::string("--bitstream ") + c.version + c.server_flags + " --frames 150");
     const ProcessResult r = run_process(kCli + " record --natnet " + server.address() +
                                         " --frames 120 --units mm --timeout 10 -o '" + out + "'");
     INFO(r.out << r.err);
@@ -101,12 +113,20 @@ TEST_CASE("romface record --natnet writes the jaw take back in every NatNet vers
     CHECK(r.out.find("romface record: listening on natnet " + server.address() + "; recording 120 frames") !=
           std::string::npos);
     CHECK(r.out.find("recorded 120 frames from natnet " + server.address() +
-                     ", marker set \"Face\" of romface stream 0.1.0.0, NatNet " + versions[v] +
+                     ", marker set \"Face\" of romface stream 0.1.0.0, NatNet " + c.version +
                      ": 41 markers, 60 Hz, m written as mm\n") != std::string::npos);
     CHECK(r.out.find("gaps: 0 frames lost in transit, in 0 holes (written as missing frames); occluded: 0 "
                      "marker samples\n") != std::string::npos);
-    CHECK(r.out.find(" 0 truncated, 0 malformed, 0 unknown, 0 from other hosts; 1 model reads, 0 restarts") !=
-          std::string::npos);
+    CHECK(r.out.find(" 0 truncated, 0 malformed, 0 unknown, 0 from other hosts; 1 model reads, 0 restarts; "
+                     "frames with the precision timestamp: ") != std::string::npos);
+    // Every decoded frame in the one form (at least the 120 recorded; the server sends 150).
+    const std::size_t at = r.out.find("frames with the precision timestamp: ");
+    REQUIRE(at != std::string::npos);
+    unsigned long long with = 0, without = 0;
+    REQUIRE(std::sscanf(r.out.c_str() + at, "frames with the precision timestamp: %llu, without: %llu", &with,
+                        &without) == 2);
+    CHECK((c.precision ? with : without) >= 120);
+    CHECK((c.precision ? without : with) == 0);
     check_recording(want, load(out), 120);
     CHECK(romface_test::no_temp_files_of(out));
   }
@@ -205,6 +225,15 @@ TEST_CASE("romface stream --natnet-server: bad flags are refused before serving"
        "--multicast: \"10.0.0.1\" is not a multicast group (224.0.0.0 to 239.255.255.255)", 1},
       {"--natnet-server --bind 10.1.2.3.4", "\"10.1.2.3.4\" is not an IPv4 address of this machine", 1},
       {"--natnet-server --start 10 --end 5", "--end: 5 is not a row from --start (10) to the take's last (1589)", 2},
+      {"--natnet-server --no-precision-timestamp",
+       "--no-precision-timestamp needs --bitstream 4.0: only NatNet 4.0 frames come with or without the "
+       "precision timestamp (3.x never has it, 4.1 always)",
+       2},
+      {"--natnet-server --bitstream 3.1 --no-precision-timestamp",
+       "--no-precision-timestamp needs --bitstream 4.0: only NatNet 4.0 frames come with or without the "
+       "precision timestamp (3.x never has it, 4.1 always)",
+       2},
+      {"--to 127.0.0.1:9763 --no-precision-timestamp", "--no-precision-timestamp is for --natnet-server", 2},
   };
   for (const Case& c : cases) {
     INFO(c.args);

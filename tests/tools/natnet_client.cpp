@@ -124,6 +124,89 @@ TEST_CASE("NatNet client: the jaw take streams back equal in every bitstream ver
   }
 }
 
+TEST_CASE("NatNet client: a 4.0 server's frames are read with or without the precision timestamp, each form counted") {
+  // The SDK's PacketClient.cpp reads the precision timestamp from 4.1 on, NatNetClient.py from 4.0:
+  // a 4.0 server may send either form, and a client that expects the one refuses every frame of
+  // the other.
+  struct Case {
+    const char* version;
+    bool precision;
+    uint64_t with, without;  // counted after 20 frames
+  };
+  const Case cases[] = {{"4.0", false, 0, 20}, {"4.0", true, 20, 0}, {"3.0", true, 0, 20}, {"4.1", true, 20, 0}};
+  for (const Case& c : cases) {
+    INFO("NatNet " << c.version << (c.precision ? "" : " without the precision timestamp"));
+    NatNetServerOptions o = server_options(c.version, {"A", "B"});
+    o.precision_timestamp = c.precision;
+    NatNetServer server;
+    std::string error;
+    REQUIRE(server.open(o, error));
+    NatNetClient client;
+    connect(client, server, client_options(server));
+    for (int32_t number = 1; number <= 20; ++number) {
+      const float xyz[6] = {0.001f * float(number), 0.2f, 0.3f, 0.4f, 0.5f, 0.6f};
+      REQUIRE(send_and_receive(client, server, number, xyz));
+      CHECK(client.latest().markers[0] == 0.001f * float(number));
+      CHECK(client.latest().markers[5] == 0.6f);
+    }
+    const auto& counters = client.counters();
+    CHECK(counters.frames == 20);
+    CHECK(counters.truncated == 0);
+    CHECK(counters.malformed == 0);
+    CHECK(counters.with_precision_timestamp == c.with);
+    CHECK(counters.without_precision_timestamp == c.without);
+    CHECK(client.status_line(Clock::now()).find("  precision timestamp " + std::to_string(c.with) + "/" +
+                                                std::to_string(c.without)) != std::string::npos);
+  }
+}
+
+TEST_CASE("NatNet client: one 4.0 stream may mix both forms, and a suffix of neither length is malformed") {
+  NatNetServer server;
+  std::string error;
+  REQUIRE(server.open(server_options("4.0", {"A"}), error));
+  NatNetClient client;
+  connect(client, server, client_options(server));
+  const float xyz[3] = {0.1f, 0.2f, 0.3f};
+  natnet::FrameContent f;
+  f.marker_sets.push_back({"Face", xyz, 1});
+  std::vector<uint8_t> d;
+  for (int32_t number = 1; number <= 4; ++number) {
+    f.frame_number = number;
+    f.precision_timestamp = number % 2 == 0;
+    REQUIRE(natnet::encode_frame(f, natnet::Layout::v4_0, d));
+    client.process_datagram(d.data(), d.size(), kLoopback, Clock::now());
+  }
+  CHECK(client.counters().frames == 4);
+  CHECK(client.counters().with_precision_timestamp == 2);
+  CHECK(client.counters().without_precision_timestamp == 2);
+  // 2 stray bytes after the tag: 48 suffix bytes are neither 42, 46, 50 nor 54.
+  f.frame_number = 5;
+  f.precision_timestamp = false;
+  REQUIRE(natnet::encode_frame(f, natnet::Layout::v4_0, d));
+  d.push_back(0);
+  d.push_back(0);
+  const uint16_t payload = uint16_t(d.size() - 4);
+  std::memcpy(d.data() + 2, &payload, 2);
+  client.process_datagram(d.data(), d.size(), kLoopback, Clock::now());
+  CHECK(client.counters().malformed == 1);
+  CHECK(client.counters().frames == 4);
+  CHECK(client.counters().without_precision_timestamp == 2);
+}
+
+TEST_CASE("NatNet server: frames without the precision timestamp are 4.0's form alone") {
+  for (const char* version : {"3.0", "3.1", "4.1"}) {
+    INFO(version);
+    NatNetServerOptions o = server_options(version, {"A"});
+    o.precision_timestamp = false;
+    NatNetServer server;
+    std::string error;
+    CHECK_FALSE(server.open(o, error));
+    CHECK(error == std::string("--no-precision-timestamp: only NatNet 4.0 frames come with or without the "
+                               "precision timestamp (3.x never has it, 4.1 always), not ") +
+                       version);
+  }
+}
+
 TEST_CASE("NatNet client: occluded markers are missing, whether flagged, left out or zero") {
   const std::vector<std::string> names = {"A", "B", "C"};
   for (LabeledOcclusion style : {LabeledOcclusion::flagged, LabeledOcclusion::left_out, LabeledOcclusion::none}) {

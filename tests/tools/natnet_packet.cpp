@@ -22,6 +22,18 @@ const char* layout_name(Layout l) {
   return l == Layout::v3 ? "3.x" : l == Layout::v4_0 ? "4.0" : "4.1";
 }
 
+// The frame forms on the wire: 4.0 comes with the precision timestamp (as the SDK's NatNetClient.py
+// reads it) or without (as its PacketClient.cpp reads it).
+struct Form {
+  Layout layout;
+  bool precision;
+  const char* name;
+};
+const Form kForms[] = {{Layout::v3, false, "3.x"},
+                       {Layout::v4_0, true, "4.0 with the precision timestamp"},
+                       {Layout::v4_0, false, "4.0 without the precision timestamp"},
+                       {Layout::v4_1, true, "4.1"}};
+
 // An independent little-endian appender for hand-built packets (not the encoder under test).
 struct Bytes {
   std::vector<uint8_t> b;
@@ -100,12 +112,15 @@ DecodeStatus decode_datagram_frame(const std::vector<uint8_t>& d, Layout layout,
 
 }  // namespace
 
-TEST_CASE("NatNet frames round-trip in every layout, every section kept") {
+TEST_CASE("NatNet frames round-trip in every layout and form, every section kept") {
   const std::vector<float> face = face_xyz(41, 0.1f), body = face_xyz(5, -0.5f);
-  for (Layout layout : kLayouts) {
-    INFO("layout " << layout_name(layout));
+  for (const Form& form : kForms) {
+    const Layout layout = form.layout;
+    INFO("layout " << form.name);
+    natnet::FrameContent content = rich_frame(face, body);
+    content.precision_timestamp = form.precision;
     std::vector<uint8_t> datagram;
-    REQUIRE(natnet::encode_frame(rich_frame(face, body), layout, datagram));
+    REQUIRE(natnet::encode_frame(content, layout, datagram));
     natnet::FrameView f;
     REQUIRE(decode_datagram_frame(datagram, layout, f) == DecodeStatus::ok);
     CHECK(f.frame_number == 123456);
@@ -123,8 +138,9 @@ TEST_CASE("NatNet frames round-trip in every layout, every section kept") {
     CHECK(f.stamp_mid_exposure == 111u);
     CHECK(f.stamp_data_received == 222u);
     CHECK(f.stamp_transmit == 333u);
-    CHECK(f.precision_seconds == (layout == Layout::v3 ? 0u : 1234u));
-    CHECK(f.precision_fraction == (layout == Layout::v3 ? 0u : 99u));
+    CHECK(f.has_precision_timestamp == form.precision);
+    CHECK(f.precision_seconds == (form.precision ? 1234u : 0u));
+    CHECK(f.precision_fraction == (form.precision ? 99u : 0u));
     CHECK(f.models_changed());
 
     natnet::MarkerSetView set;
@@ -151,15 +167,27 @@ TEST_CASE("NatNet frames round-trip in every layout, every section kept") {
   }
 }
 
-TEST_CASE("NatNet frame sizes are the SDK's: an empty frame is 78, 86 and 122 bytes of payload") {
+TEST_CASE("NatNet frame sizes are the SDK's: an empty frame is 78, 86 (or 78) and 122 bytes of payload") {
   // 3.x: frame number, 7 section counts, suffix (timecode 4+4, timestamp 8, three 8-byte
-  // stamps, params 2), end-of-data tag 4. 4.0 adds the precision timestamp (8). 4.1 adds the
-  // asset count and a byte count after each of the 8 section counts.
-  const std::size_t expected[] = {4 + 7 * 4 + 42 + 4, 4 + 7 * 4 + 50 + 4, 4 + 8 * 4 + 8 * 4 + 50 + 4};
-  for (std::size_t i = 0; i < 3; ++i) {
+  // stamps, params 2), end-of-data tag 4. 4.0 adds the precision timestamp (8), or does not. 4.1
+  // adds the asset count and a byte count after each of the 8 section counts.
+  const std::size_t expected[] = {4 + 7 * 4 + 42 + 4, 4 + 7 * 4 + 50 + 4, 4 + 7 * 4 + 42 + 4,
+                                  4 + 8 * 4 + 8 * 4 + 50 + 4};
+  for (std::size_t i = 0; i < 4; ++i) {
+    INFO(kForms[i].name);
+    natnet::FrameContent empty;
+    empty.precision_timestamp = kForms[i].precision;
     std::vector<uint8_t> d;
-    REQUIRE(natnet::encode_frame(natnet::FrameContent{}, kLayouts[i], d));
+    REQUIRE(natnet::encode_frame(empty, kForms[i].layout, d));
     CHECK(d.size() - natnet::kHeaderSize == expected[i]);
+  }
+  // The precision timestamp is 4.0's choice alone: 3.x never writes it, 4.1 always.
+  for (const Form& form : {kForms[0], kForms[3]}) {
+    natnet::FrameContent flipped;
+    flipped.precision_timestamp = !form.precision;
+    std::vector<uint8_t> d;
+    REQUIRE(natnet::encode_frame(flipped, form.layout, d));
+    CHECK(d.size() - natnet::kHeaderSize == expected[form.layout == Layout::v3 ? 0 : 3]);
   }
   // One marker set "F" of one marker, one labeled marker: +2 name +4 count +12, +26.
   const float xyz[3] = {1, 2, 3};
@@ -216,6 +244,102 @@ TEST_CASE("A NatNet 4.1 frame built by hand, byte by byte as the SDK reads it, d
   CHECK(std::vector<uint8_t>(d.begin() + 4, d.end()) == p.b);
 }
 
+namespace {
+
+// A 4.0 frame by hand, as the SDK reads it: one marker set "F" of one marker, every other section
+// empty, then the suffix (the precision timestamp 7 s + 0x80000000/2^32 when `precision`; params
+// kFrameModelsChanged; the end-of-data tag when `tag`).
+Bytes frame_4_0(bool precision, bool tag) {
+  Bytes p;
+  p.put<int32_t>(77);                                   // frame number
+  p.put<int32_t>(1).str("F").put<int32_t>(1).put(0.1f).put(0.2f).put(0.3f);  // marker sets
+  for (int section = 0; section < 6; ++section) p.put<int32_t>(0);  // unlabeled ... devices
+  p.put<uint32_t>(0x01020304).put<uint32_t>(3).put(7.25);          // timecode, subframe, time
+  p.put<uint64_t>(111).put<uint64_t>(222).put<uint64_t>(333);       // clock stamps
+  if (precision) p.put<uint32_t>(7).put<uint32_t>(0x80000000u);
+  p.put<int16_t>(natnet::kFrameModelsChanged);
+  if (tag) p.put<int32_t>(0);
+  return p;
+}
+
+}  // namespace
+
+TEST_CASE("A NatNet 4.0 frame decodes with or without the precision timestamp, as the SDK's two decoders read it") {
+  for (bool precision : {false, true}) {
+    for (bool tag : {true, false}) {
+      INFO((precision ? "with" : "without") << " the precision timestamp, " << (tag ? "with" : "without")
+                                            << " the end-of-data tag");
+      const Bytes p = frame_4_0(precision, tag);
+      natnet::FrameView f;
+      REQUIRE(natnet::decode_frame(p.b.data(), p.size(), Layout::v4_0, f) == DecodeStatus::ok);
+      CHECK(f.frame_number == 77);
+      CHECK(f.timecode == 0x01020304u);
+      CHECK(f.timecode_subframe == 3u);
+      CHECK(f.timestamp == 7.25);
+      CHECK(f.stamp_transmit == 333u);
+      CHECK(f.has_precision_timestamp == precision);
+      CHECK(f.precision_seconds == (precision ? 7u : 0u));
+      CHECK(f.precision_fraction == (precision ? 0x80000000u : 0u));
+      CHECK(f.models_changed());  // params read at the right place in both forms
+      natnet::MarkerSetView set;
+      REQUIRE(f.find_marker_set("F", set));
+      float xyz[3];
+      set.marker(0, xyz);
+      CHECK(xyz[2] == 0.3f);
+    }
+    // Our encoder writes exactly these bytes (with the tag).
+    natnet::FrameContent content;
+    const float one[3] = {0.1f, 0.2f, 0.3f};
+    content.frame_number = 77;
+    content.marker_sets.push_back({"F", one, 1});
+    content.timecode = 0x01020304;
+    content.timecode_subframe = 3;
+    content.timestamp = 7.25;
+    content.stamp_mid_exposure = 111;
+    content.stamp_data_received = 222;
+    content.stamp_transmit = 333;
+    content.precision_seconds = 7;
+    content.precision_fraction = 0x80000000u;
+    content.precision_timestamp = precision;
+    content.params = natnet::kFrameModelsChanged;
+    std::vector<uint8_t> d;
+    REQUIRE(natnet::encode_frame(content, Layout::v4_0, d));
+    CHECK(std::vector<uint8_t>(d.begin() + 4, d.end()) == frame_4_0(precision, true).b);
+  }
+}
+
+TEST_CASE("A NatNet 4.0 suffix of 42, 46, 50 or 54 bytes decodes, fewer is truncated, any other count bad_size") {
+  // The bytes after the devices section: 42 without the precision timestamp, 50 with it, each + 4
+  // with the end-of-data tag. Nothing else is a 4.0 frame, and 3.x and 4.1 keep their one form.
+  const Bytes whole = frame_4_0(true, true);
+  const std::size_t prefix = whole.size() - 54;
+  for (std::size_t suffix = 0; suffix <= 64; ++suffix) {
+    std::vector<uint8_t> p(whole.b.begin(), whole.b.begin() + long(prefix));
+    p.resize(prefix + suffix, 0);  // exactly this size on the heap
+    INFO(suffix << " suffix bytes");
+    struct Want {
+      Layout layout;
+      DecodeStatus status;
+    };
+    const DecodeStatus by_count = suffix == 42 || suffix == 46 || suffix == 50 || suffix == 54
+                                      ? DecodeStatus::ok
+                                      : suffix < 42 ? DecodeStatus::truncated : DecodeStatus::bad_size;
+    const DecodeStatus v3 = suffix == 42 || suffix == 46 ? DecodeStatus::ok
+                            : suffix < 42                ? DecodeStatus::truncated
+                                                         : DecodeStatus::bad_size;
+    for (const Want& want : {Want{Layout::v4_0, by_count}, Want{Layout::v3, v3}}) {
+      natnet::FrameView f;
+      INFO("layout " << layout_name(want.layout));
+      CHECK(natnet::decode_frame(p.data(), p.size(), want.layout, f) == want.status);
+      if (want.status == DecodeStatus::ok) {
+        CHECK(f.has_precision_timestamp == (suffix >= 50));
+      } else {
+        CHECK(f.frame_number == 0);  // nothing half-read
+      }
+    }
+  }
+}
+
 TEST_CASE("A 3.x frame without the end-of-data tag decodes, one with stray bytes is refused") {
   std::vector<uint8_t> d;
   REQUIRE(natnet::encode_frame(natnet::FrameContent{}, Layout::v3, d));
@@ -228,16 +352,26 @@ TEST_CASE("A 3.x frame without the end-of-data tag decodes, one with stray bytes
 
 TEST_CASE("Every truncation of a NatNet frame is refused, never read past its end") {
   const std::vector<float> face = face_xyz(41, 0.1f), body = face_xyz(5, -0.5f);
-  for (Layout layout : kLayouts) {
+  for (const Form& form : kForms) {
+    natnet::FrameContent content = rich_frame(face, body);
+    content.precision_timestamp = form.precision;
     std::vector<uint8_t> d;
-    REQUIRE(natnet::encode_frame(rich_frame(face, body), layout, d));
+    REQUIRE(natnet::encode_frame(content, form.layout, d));
     const std::vector<uint8_t> payload(d.begin() + 4, d.end());
+    // A 4.0 frame with the precision timestamp cut 12 or 8 bytes short has the length of the
+    // other form (without it, with or without the tag): it decodes so, as the only exceptions.
+    const std::size_t other_form[2] = {payload.size() - 12, payload.size() - 8};
     for (std::size_t n = 0; n + 4 < payload.size(); ++n) {  // the last 4 bytes are the optional tag
       // Exactly n bytes on the heap: AddressSanitizer catches any read beyond.
       std::vector<uint8_t> cut(payload.begin(), payload.begin() + long(n));
       natnet::FrameView f;
-      const DecodeStatus s = natnet::decode_frame(cut.data(), cut.size(), layout, f);
-      INFO("layout " << layout_name(layout) << ", " << n << " of " << payload.size() << " bytes");
+      const DecodeStatus s = natnet::decode_frame(cut.data(), cut.size(), form.layout, f);
+      INFO(form.name << ", " << n << " of " << payload.size() << " bytes");
+      if (form.layout == Layout::v4_0 && form.precision && (n == other_form[0] || n == other_form[1])) {
+        CHECK(s == DecodeStatus::ok);
+        CHECK_FALSE(f.has_precision_timestamp);
+        continue;
+      }
       CHECK(s != DecodeStatus::ok);
       CHECK(f.frame_number == 0);  // a failed decode leaves nothing half-read
     }
