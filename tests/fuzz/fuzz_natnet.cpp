@@ -2,7 +2,8 @@
 // of a datagram sequence (natnet_client.h). Input: byte 0 picks the bitstream (3.0, 3.1, 4.0,
 // 4.1); the rest is read two ways:
 //  1. as one datagram: header, then the payload as a frame, model definitions and server info in
-//     every layout (the decoders must never read outside it);
+//     every layout (the decoders must never read outside it; a frame that decodes as 3.x decodes
+//     as 4.0 without the precision timestamp and back, its layout being the same);
 //  2. as datagrams of [uint16 length][bytes] given in turn to a client that has been handed a
 //     valid server info and model definitions first: whatever arrives, its markers stay finite
 //     or NaN, its counters add up, and nothing crashes.
@@ -34,9 +35,16 @@ void decode_everything(const uint8_t* data, std::size_t size) {
   const std::size_t body_size = status == natnet::DecodeStatus::ok ? header.payload_size : size;
   // An exact-size heap copy, so AddressSanitizer sees any read past the end.
   std::vector<uint8_t> exact(body, body + body_size);
+  bool v3_frame = false, v4_0_frame_without_precision = false;
   for (natnet::Layout layout : {natnet::Layout::v3, natnet::Layout::v4_0, natnet::Layout::v4_1}) {
     natnet::FrameView frame;
     if (natnet::decode_frame(exact.data(), exact.size(), layout, frame) == natnet::DecodeStatus::ok) {
+      if (frame.has_precision_timestamp != (layout == natnet::Layout::v4_1) &&
+          layout != natnet::Layout::v4_0)
+        std::abort();  // 3.x never has the precision timestamp, 4.1 always
+      if (layout == natnet::Layout::v3) v3_frame = true;
+      if (layout == natnet::Layout::v4_0 && !frame.has_precision_timestamp)
+        v4_0_frame_without_precision = true;
       natnet::MarkerSetView set;
       for (std::size_t i = 0; i < frame.marker_set_count; ++i) {
         if (!frame.marker_set(i, set)) std::abort();  // a decoded frame walks again
@@ -48,6 +56,9 @@ void decode_everything(const uint8_t* data, std::size_t size) {
     natnet::ModelDefinitions models;
     (void)natnet::decode_model_definitions(exact.data(), exact.size(), layout, models);
   }
+  // 4.0 without the precision timestamp is byte for byte the 3.x frame layout: the suffix's length
+  // alone tells the 4.0 forms apart, so the same bytes decode in both or in neither.
+  if (v3_frame != v4_0_frame_without_precision) std::abort();
   natnet::ServerInfo info;
   (void)natnet::decode_server_info(exact.data(), exact.size(), info);
 }

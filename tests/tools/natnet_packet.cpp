@@ -610,27 +610,36 @@ TEST_CASE("NatNet versions: 3.0, 3.1, 4.0 and 4.1 have layouts, others do not") 
 TEST_CASE("10,000 random byte strings decode to a status in every layout, never a crash") {
   std::mt19937 random(12345);
   const std::vector<float> face = face_xyz(41, 0.1f), body = face_xyz(5, -0.5f);
-  std::vector<uint8_t> seed;
-  REQUIRE(natnet::encode_frame(rich_frame(face, body), Layout::v4_1, seed));
+  std::vector<uint8_t> seeds[4];  // a frame in each form
+  for (std::size_t i = 0; i < 4; ++i) {
+    natnet::FrameContent content = rich_frame(face, body);
+    content.precision_timestamp = kForms[i].precision;
+    REQUIRE(natnet::encode_frame(content, kForms[i].layout, seeds[i]));
+  }
   std::size_t ok = 0;
   for (int i = 0; i < 10000; ++i) {
-    std::vector<uint8_t> bytes = seed;
+    std::vector<uint8_t> bytes = seeds[(i / 2) % 4];
     if (i % 2) {  // random junk
       bytes.resize(random() % 600);
       for (uint8_t& b : bytes) b = uint8_t(random());
     } else {  // the seed with a few bytes flipped
       for (int k = 0; k < 3; ++k) bytes[random() % bytes.size()] = uint8_t(random());
     }
+    bool v3 = false, v4_0_without = false;
     for (Layout layout : kLayouts) {
       natnet::FrameView f;
       natnet::ModelDefinitions m;
       if (bytes.size() > 4 && natnet::decode_frame(bytes.data() + 4, bytes.size() - 4, layout, f) == DecodeStatus::ok) {
         ++ok;
+        if (layout == Layout::v3) v3 = true;
+        if (layout == Layout::v4_0 && !f.has_precision_timestamp) v4_0_without = true;
         natnet::MarkerSetView set;
         for (std::size_t s = 0; s < f.marker_set_count; ++s) REQUIRE(f.marker_set(s, set));
       }
       (void)natnet::decode_model_definitions(bytes.data(), bytes.size(), layout, m);
     }
+    // 4.0 without the precision timestamp is the 3.x layout byte for byte.
+    REQUIRE(v3 == v4_0_without);
   }
   CHECK(ok > 0);  // flipped floats still decode: the walk does not depend on values
 }
