@@ -353,49 +353,109 @@ float one_euro(float x, float& value, float& derivative, bool first, float dt,
   return value;
 }
 
-// How far (model units) bone `b` may move along the model axis `axis` (times `sign`) before one
-// of its limits stops it, and the change of its local translation per model unit of that move.
-float contact_room(const romface_solver* s, uint32_t b, uint32_t axis, float sign,
-                   float local_step[3]) {
+// One contact bone as the resolution sees it: how its signed model coordinate along the
+// contact's axis changes per unit of each limit-space offset component (`gradient`), how far
+// each component may move before a limit stops it, signed as the gradient (`reach`), and the
+// most the bone can gain along the axis inside its limit box (`room`, model units).
+struct ContactSide {
+  float gradient[3];
+  float reach[3];
+  float room;
+};
+
+// `direction` is +1 to raise the bone along the contact's signed axis, -1 to lower it. The box
+// is the bone's limits around its clamped offset, so moving back from the limit it was clamped
+// at is always inside it.
+ContactSide contact_side(const romface_solver* s, uint32_t b, uint32_t axis, float direction) {
   const romface_rig* rig = s->rig;
   const RigBone& bone = rig->bones[b];
   const DrivenBone& d = rig->driven[bone.driven];
-  float model_step[3] = {0.0f, 0.0f, 0.0f};
-  model_step[axis] = sign;
-  if (bone.parent < 0) {
-    std::memcpy(local_step, model_step, sizeof model_step);
-  } else {
-    float inverse[9];
-    inverse33(s->model_linear + 9 * size_t(bone.parent), inverse);
-    mul33v(inverse, model_step, local_step);
-  }
-  // Limits are boxes in limit space: local offsets move by local_step, model ones by model_step.
-  const float* step = d.space == LIMITS_LOCAL ? local_step : model_step;
   const float* offset = s->offsets + 3 * size_t(bone.driven);
-  float room = INFINITY;
+  ContactSide side{};
+  // Model limits and roots: offsets are model displacements. Local limits: the parent's model
+  // 3x3 carries them, so the gradient is that matrix' row `axis`.
+  const bool through_parent = d.space == LIMITS_LOCAL && bone.parent >= 0;
   for (int j = 0; j < 3; ++j) {
-    if (!(std::fabs(step[j]) > 1e-12f)) continue;
-    const float bound = step[j] > 0.0f ? d.offset_max[j] : d.offset_min[j];
-    const float r = (bound - offset[j]) / step[j];
-    room = r < room ? r : room;
+    const float g = through_parent ? s->model_linear[9 * size_t(bone.parent) + 3 * size_t(j) + axis]
+                                   : (uint32_t(j) == axis ? 1.0f : 0.0f);
+    side.gradient[j] = direction * g;
+    if (!(std::fabs(side.gradient[j]) > 1e-12f)) {
+      side.gradient[j] = 0.0f;
+      continue;
+    }
+    const float to_limit =
+        side.gradient[j] > 0.0f ? d.offset_max[j] - offset[j] : d.offset_min[j] - offset[j];
+    // A float step past a limit leaves no reach, not less.
+    side.reach[j] = to_limit * side.gradient[j] > 0.0f ? to_limit : 0.0f;
+    side.room += side.reach[j] * side.gradient[j];
   }
-  return room > 0.0f ? room : 0.0f;  // a float step past a limit leaves no room, not less
+  return side;
 }
 
-// Moves bone `b` by `distance` model units along its contact direction.
-void contact_move(romface_solver* s, uint32_t b, uint32_t axis, float sign, float distance,
-                  const float local_step[3], romface_transform* out_poses) {
+// The smallest limit-space change of the bone (Euclidean) that gains `gain` (0 < gain <= room)
+// along the axis inside its box: delta_j = clamp(lambda * gradient_j) to its reach, lambda
+// found exactly on the piecewise-linear path (each component stops at its limit in turn).
+// With a parent that only turns and scales uniformly, and no component at a limit, this is the
+// straight move along the model axis.
+void contact_delta(const ContactSide& side, float gain, float delta[3]) {
+  float stop[3];  // lambda at which each component reaches its limit (0: it cannot move)
+  int order[3] = {0, 1, 2};
+  for (int j = 0; j < 3; ++j)
+    stop[j] = side.gradient[j] != 0.0f ? side.reach[j] / side.gradient[j] : 0.0f;
+  for (int a = 1; a < 3; ++a)  // three elements, sorted by insertion: the same order every time
+    for (int k = a; k > 0 && stop[order[k]] < stop[order[k - 1]]; --k) {
+      const int moved = order[k];
+      order[k] = order[k - 1];
+      order[k - 1] = moved;
+    }
+  // Walk lambda up through the stops; between two, the gain grows by the sum of the squared
+  // gradients of the components still moving.
+  float lambda = 0.0f, gained = 0.0f;
+  for (int k = 0; k < 3 && gain < side.room; ++k) {
+    if (!(stop[order[k]] > lambda)) continue;
+    float slope = 0.0f;
+    for (int i = k; i < 3; ++i)
+      if (stop[order[i]] > lambda) slope += side.gradient[order[i]] * side.gradient[order[i]];
+    const float next = gained + slope * (stop[order[k]] - lambda);
+    if (next >= gain) {
+      lambda += (gain - gained) / slope;
+      break;
+    }
+    gained = next;
+    lambda = stop[order[k]];
+  }
+  for (int j = 0; j < 3; ++j) {
+    const float free_move = lambda * side.gradient[j];
+    const bool at_limit = gain >= side.room || std::fabs(free_move) >= std::fabs(side.reach[j]);
+    delta[j] = at_limit ? side.reach[j] : free_move;
+  }
+}
+
+// Moves bone `b` by `delta` (limit space): its offset, its local translation and its model
+// position.
+void contact_move(romface_solver* s, uint32_t b, const float delta[3],
+                  romface_transform* out_poses) {
   const romface_rig* rig = s->rig;
   const RigBone& bone = rig->bones[b];
   float* offset = s->offsets + 3 * size_t(bone.driven);
-  float* t = out_poses[b].translation;
   const bool local = rig->driven[bone.driven].space == LIMITS_LOCAL;
-  for (int j = 0; j < 3; ++j) {
-    t[j] += distance * local_step[j];
-    if (local) offset[j] += distance * local_step[j];
+  float local_delta[3] = {delta[0], delta[1], delta[2]},
+        model_delta[3] = {delta[0], delta[1], delta[2]};
+  if (bone.parent >= 0) {
+    const float* parent = s->model_linear + 9 * size_t(bone.parent);
+    if (local) {
+      mul33v(parent, delta, model_delta);
+    } else {
+      float inverse[9];
+      inverse33(parent, inverse);
+      mul33v(inverse, delta, local_delta);
+    }
   }
-  if (!local) offset[axis] += distance * sign;
-  s->model_t[3 * size_t(b) + axis] += distance * sign;
+  for (int j = 0; j < 3; ++j) {
+    offset[j] += delta[j];
+    out_poses[b].translation[j] += local_delta[j];
+    s->model_t[3 * size_t(b) + size_t(j)] += model_delta[j];
+  }
 }
 
 // Resolves one contact; returns the number of bones newly flagged ROMFACE_BONE_CONSTRAINED.
@@ -404,18 +464,24 @@ uint32_t resolve_contact(romface_solver* s, const RigContact& c, romface_transfo
   const float lower = c.sign * s->model_t[3 * size_t(c.lower) + c.axis];
   const float violation = lower + c.gap - upper;
   if (!(violation > 0.0f)) return 0;  // also skips NaN (never produced, but never spread)
-  float upper_step[3], lower_step[3];
-  const float upper_room = contact_room(s, c.upper, c.axis, c.sign, upper_step);
-  const float lower_room = contact_room(s, c.lower, c.axis, -c.sign, lower_step);
+  const ContactSide up_side = contact_side(s, c.upper, c.axis, c.sign);
+  const ContactSide down_side = contact_side(s, c.lower, c.axis, -c.sign);
   // The upper bone's share first; whatever a limit keeps one bone from taking, the other takes.
   float up = c.weight * violation;
-  up = up < upper_room ? up : upper_room;
+  up = up < up_side.room ? up : up_side.room;
   float down = violation - up;
-  down = down < lower_room ? down : lower_room;
+  down = down < down_side.room ? down : down_side.room;
   up = violation - down;
-  up = up < upper_room ? up : upper_room;
-  if (up > 0.0f) contact_move(s, c.upper, c.axis, c.sign, up, upper_step, out_poses);
-  if (down > 0.0f) contact_move(s, c.lower, c.axis, -c.sign, down, lower_step, out_poses);
+  up = up < up_side.room ? up : up_side.room;
+  float delta[3];
+  if (up > 0.0f) {
+    contact_delta(up_side, up, delta);
+    contact_move(s, c.upper, delta, out_poses);
+  }
+  if (down > 0.0f) {
+    contact_delta(down_side, down, delta);
+    contact_move(s, c.lower, delta, out_poses);
+  }
   uint32_t flagged = 0;
   for (const uint32_t b : {c.upper, c.lower}) {
     flagged += (s->status[b] & ROMFACE_BONE_CONSTRAINED) ? 0u : 1u;

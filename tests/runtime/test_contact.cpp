@@ -320,3 +320,126 @@ TEST_CASE("contact: smoothing and time do not let the bones cross", "[contact][s
     CHECK(r.along(poses, 1) >= r.along(poses, 2) + 0.001f - kTolerance);
   }
 }
+
+namespace {
+
+// Lips pressed beyond their ranges on a tilted head: the root "head" has a 25 degree rest turn
+// about x, "upper" hangs on it, "lower" on a jaw turned by the chin marker C (-2 degrees per mm
+// of C's y, limits +-20 degrees). Both lips have local limits +-0.01 m per axis (their markers'
+// +-10 mm, 1:1). At rest (jaw 0) the lips are 4.5 mm apart along model +y.
+struct PressedRig {
+  Skeleton skeleton;
+  Profile profile;
+  Mapping mapping;
+  Rig rig;
+  Solver solver;
+
+  explicit PressedRig(const json& constraints) {
+    skeleton.add("head", -1, glm::vec3(0.0f, 1.6f, 0.0f),
+                 glm::angleAxis(glm::radians(25.0f), glm::vec3(1.0f, 0.0f, 0.0f)));
+    skeleton.add("jaw", 0, glm::vec3(0.0f, -0.02f, -0.05f));
+    skeleton.add("upper", 0, glm::vec3(0.0f, 0.004f, 0.08f));
+    skeleton.add("lower", 1, glm::vec3(0.0f, 0.02f, 0.132f));
+    const json markers = json::array({marker_json("U", glm::vec3(0), glm::vec3(-10), glm::vec3(10)),
+                                      marker_json("L", glm::vec3(0), glm::vec3(-10), glm::vec3(10)),
+                                      marker_json("C", glm::vec3(0), glm::vec3(-10), glm::vec3(10))});
+    const json box = {{"min", {-0.01, -0.01, -0.01}}, {"max", {0.01, 0.01, 0.01}}};
+    json m = mapping_json(json::array(
+        {{{"bone", "jaw"}, {"drive", "rotation"}, {"marker", "C"},
+          {"rotation", json::array({{{"axis", "x"}, {"driver", "-y"}, {"min_deg", -20}, {"max_deg", 20}}})}},
+         {{"bone", "upper"}, {"marker", "U"}, {"limits", box}},
+         {{"bone", "lower"}, {"marker", "L"}, {"limits", box}}}));
+    m["constraints"] = constraints;
+    romface_error err{};
+    REQUIRE(load_profile(profile_json(markers), &profile.p, &err) == ROMFACE_OK);
+    REQUIRE(load_mapping(m, &mapping.m, &err) == ROMFACE_OK);
+    const romface_skeleton_desc sk = skeleton.desc();
+    INFO(err.message);
+    REQUIRE(romface_rig_create(profile.p, mapping.m, &sk, nullptr, &rig.r, &err) == ROMFACE_OK);
+    REQUIRE(romface_solver_create(rig.r, nullptr, &solver.s, &err) == ROMFACE_OK);
+  }
+
+  // The upper lip pressed down and back, the lower one up and forward, both 20 mm (twice their
+  // range: clamped at (0, -0.01, -0.01) and (0, 0.01, 0.01)); the jaw at `jaw_deg`.
+  std::vector<romface_transform> solve(float jaw_deg) {
+    const float frame_markers[9] = {0, -20, -20, 0, 20, 20, 0, -0.5f * jaw_deg, 0};
+    romface_frame frame{frame_markers, 3, 0.0, ROMFACE_FRAME_CLEANED};
+    std::vector<romface_transform> poses(4);
+    REQUIRE(romface_solve(solver.s, &frame, poses.data(), poses.size()) == ROMFACE_OK);
+    return poses;
+  }
+  // Model-space separation along +y, upper minus lower.
+  double separation(const std::vector<romface_transform>& poses) const {
+    const std::vector<glm::dmat4> model = compose(skeleton.parents, poses);
+    return model[2][3][1] - model[3][3][1];
+  }
+  double offset(const std::vector<romface_transform>& poses, int bone, int j) const {
+    return double(poses[size_t(bone)].translation[j]) - double(skeleton.rest[size_t(bone)].translation[j]);
+  }
+  void check_in_limits(const std::vector<romface_transform>& poses) const {
+    for (int bone : {2, 3})
+      for (int j = 0; j < 3; ++j) {
+        INFO("bone " << bone << " axis " << j);
+        CHECK(offset(poses, bone, j) >= -0.01 - 1e-6);
+        CHECK(offset(poses, bone, j) <= 0.01 + 1e-6);
+      }
+  }
+};
+
+const json kPressedContact = json::array(
+    {{{"type", "contact"}, {"upper", "upper"}, {"lower", "lower"}, {"axis", "+y"}, {"gap", 0.001}}});
+
+}  // namespace
+
+TEST_CASE("contact: both lips clamped in the crossing direction, tilted head, turned jaw",
+          "[contact][limits][hierarchy]") {
+  // Moving either lip straight along model +y would push it further through the limit it is
+  // clamped at on z (the head's tilt and the jaw's turn mix y and z), yet each can rise (fall)
+  // by moving back from its y limit: the contact must be resolved inside both boxes.
+  PressedRig free(json::array());
+  PressedRig pressed(kPressedContact);
+  for (float jaw_deg : {-5.0f, -2.5f, 0.0f, 2.0f}) {
+    INFO("jaw " << jaw_deg << " degrees");
+    const auto loose = free.solve(jaw_deg);
+    const uint32_t* loose_status = romface_solver_bone_status(free.solver.s);
+    REQUIRE((loose_status[2] & ROMFACE_BONE_CLAMPED) != 0);
+    REQUIRE((loose_status[3] & ROMFACE_BONE_CLAMPED) != 0);
+    REQUIRE(free.offset(loose, 2, 1) == Approx(-0.01).margin(1e-6));
+    REQUIRE(free.offset(loose, 3, 2) == Approx(0.01).margin(1e-6));
+    const double before = free.separation(loose);
+    REQUIRE(before < 0.001 - 1e-4);  // crossed (beyond the gap) without the constraint
+
+    const auto poses = pressed.solve(jaw_deg);
+    const double after = pressed.separation(poses);
+    WARN("jaw " << jaw_deg << " deg: lips " << 1000 * (before - 0.001) << " mm past the gap "
+                << "unconstrained, " << 1000 * (after - 0.001) << " mm with the contact");
+    CHECK(after >= 0.001 - 1e-6);
+    CHECK(after <= 0.001 + 1e-5);  // no further than the gap needs
+    pressed.check_in_limits(poses);
+    const uint32_t* status = romface_solver_bone_status(pressed.solver.s);
+    CHECK((status[2] & ROMFACE_BONE_CONSTRAINED) != 0);
+    CHECK((status[3] & ROMFACE_BONE_CONSTRAINED) != 0);
+  }
+}
+
+TEST_CASE("contact: when no pose inside both boxes meets the gap, each bone ends at its box's "
+          "farthest point along the axis", "[contact][limits][hierarchy]") {
+  // Jaw 10 degrees closed, gap 0.03: the most the boxes allow (upper at (0, 0.01, -0.01), lower
+  // at (0, -0.01, 0.01)) leaves the lips 7 mm apart along +y, short of the gap; that pose is kept.
+  json contact = kPressedContact;
+  contact[0]["gap"] = 0.03;
+  PressedRig r(contact);
+  const auto poses = r.solve(-10.0f);
+  const double expected[2][3] = {{0.0, 0.01, -0.01}, {0.0, -0.01, 0.01}};
+  for (int bone : {2, 3})
+    for (int j = 0; j < 3; ++j) {
+      INFO("bone " << bone << " axis " << j);
+      CHECK(r.offset(poses, bone, j) == Approx(expected[bone - 2][j]).margin(1e-6));
+    }
+  const double separation = r.separation(poses);
+  CHECK(separation < 0.03);
+  CHECK(separation == Approx(0.00719).margin(2e-5));
+  const uint32_t* status = romface_solver_bone_status(r.solver.s);
+  CHECK((status[2] & ROMFACE_BONE_CONSTRAINED) != 0);
+  CHECK((status[3] & ROMFACE_BONE_CONSTRAINED) != 0);
+}
