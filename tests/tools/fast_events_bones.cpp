@@ -470,3 +470,120 @@ TEST_CASE("fast events through the runtime solve: lid bones close, lip bones mee
     }
   }
 }
+
+namespace {
+
+// The rig above on a head bone turned 20 degrees about x at rest (a head bone that follows the
+// neck): every bone's local rest is its model rest in the head's axes, the limits stay the
+// markers' ranges in those axes. Model positions of the lips, metres.
+struct TiltedLips {
+  romface_test::Mat3 head;
+  Skeleton skeleton;
+
+  TiltedLips(const json& profile, double tilt_deg)
+      : head(romface_test::axis_angle({1, 0, 0}, tilt_deg * 3.14159265358979323846 / 180.0)),
+        skeleton(profile) {
+    const double half = 0.5 * tilt_deg * 3.14159265358979323846 / 180.0;
+    skeleton.rest[head_bone()].rotation[0] = float(std::sin(half));
+    skeleton.rest[head_bone()].rotation[3] = float(std::cos(half));
+    for (int b = lid_l; b < bone_count; ++b) {
+      const Vec3 parent = skeleton.model_rest[std::size_t(kParents[b])];
+      const Vec3 local = transpose_times(head, romface_test::sub(skeleton.model_rest[std::size_t(b)], parent));
+      for (int k = 0; k < 3; ++k) skeleton.rest[std::size_t(b)].translation[k] = float(local[std::size_t(k)]);
+    }
+  }
+  static std::size_t head_bone() { return std::size_t(Bone::head); }
+  static Vec3 transpose_times(const romface_test::Mat3& m, const Vec3& v) {
+    return {m.m[0][0] * v[0] + m.m[1][0] * v[1] + m.m[2][0] * v[2],
+            m.m[0][1] * v[0] + m.m[1][1] * v[1] + m.m[2][1] * v[2],
+            m.m[0][2] * v[0] + m.m[1][2] * v[1] + m.m[2][2] * v[2]};
+  }
+  // Upper lip minus lower lip along model +y.
+  double separation(const std::array<romface_transform, bone_count>& pose) const {
+    const Vec3 upper = head * translation(pose[lip_upper]);
+    const Vec3 lower_in_head =
+        romface_test::add(translation(pose[jaw]), rotate(pose[jaw].rotation, translation(pose[lip_lower])));
+    return upper[1] - (head * lower_in_head)[1];
+  }
+};
+
+// The truth take with the lips pressed during every B/P/M closure's hold, harder than the ROM
+// take ever did: the upper lip marker 3 mm down and 2 mm back, the lower one 3 mm up and 2 mm
+// forward (head frame), beyond their ranges. Returns the pressed frames.
+std::vector<std::size_t> press_lips(const FastEventFace& actor, Take& take) {
+  std::vector<std::size_t> frames;
+  const std::size_t upper = actor.face.index("LipUpper"), lower = actor.face.index("LipLower");
+  for (const FastEvent& e : actor.events) {
+    if (e.kind != FastEventKind::lip_closure) continue;
+    for (std::size_t f = frame_at(take, e.hold_start_s); f <= frame_at(take, e.hold_end_s); ++f) {
+      frames.push_back(f);
+      const Vec3 down = actor.face.head_rotation[f] * Vec3{0.0, -3.0, -2.0};
+      for (int k = 0; k < 3; ++k) {
+        take.position(f, upper)[k] += down[std::size_t(k)];
+        take.position(f, lower)[k] -= down[std::size_t(k)];
+      }
+    }
+  }
+  return frames;
+}
+
+}  // namespace
+
+TEST_CASE("lips pressed harder than the ROM take, both bones clamped: the contact still holds",
+          "[contact][limits]") {
+  romface_test::FastEventOptions options;
+  options.rate_hz = 120.0;
+  const FastEventFace actor = romface_test::make_fast_event_face(options);
+  romface_test::FastEventOptions rom_options = options;
+  rom_options.head_motion = false;
+  rom_options.seed = 2;
+  const FastEventFace rom = romface_test::make_fast_event_face(rom_options);
+  const json profile = rom_profile(rom, settings_for(FilterType::adaptive, JawMethod::rigid, options.rate_hz));
+  const TiltedLips rig(profile, 20.0);
+  const Limits limits = limits_of(profile);
+  const double gap = contact_gap(rig.skeleton);
+  Take pressed = actor.truth;
+  const std::vector<std::size_t> frames = press_lips(actor, pressed);
+  REQUIRE(frames.size() > 50);
+
+  Solve constrained(profile, mapping_text(limits, gap, true), rig.skeleton);
+  Solve unconstrained(profile, mapping_text(limits, gap, false), rig.skeleton);
+  const Poses with = constrained.run(pressed, ROMFACE_FRAME_RAW);
+  const Poses without = unconstrained.run(pressed, ROMFACE_FRAME_RAW);
+  double worst_before = 1e9, worst_after = 1e9;  // least (separation - gap) on the pressed frames
+  std::size_t crossed_before = 0, crossed_after = 0;
+  for (const std::size_t f : frames) {
+    const double before = rig.separation(without[f]) - gap, after = rig.separation(with[f]) - gap;
+    worst_before = std::min(worst_before, before);
+    worst_after = std::min(worst_after, after);
+    crossed_before += before < -1e-6 ? 1 : 0;
+    crossed_after += after < -1e-6 ? 1 : 0;
+    // Both lip bones clamped across the axis: the upper at its lowest y and its backmost z, the
+    // lower at its foremost z (the ROM take's lower lip rose 15.6 mm off its rest in the jaw's
+    // frame, so its y is not at a limit here). A straight move along model y would take each
+    // further through its z limit.
+    INFO("frame " << f);
+    const auto at = [&](const Poses& poses, int bone, int j, double limit) {
+      return double(poses[f][std::size_t(bone)].translation[j]) ==
+             Approx(double(rig.skeleton.rest[std::size_t(bone)].translation[j]) + limit).margin(1e-6);
+    };
+    CHECK(at(without, lip_upper, 1, limits.min[lip_upper][1]));
+    CHECK(at(without, lip_upper, 2, limits.min[lip_upper][2]));
+    CHECK(at(without, lip_lower, 2, limits.max[lip_lower][2]));
+    // Resolved inside both boxes.
+    for (int bone : {lip_upper, lip_lower})
+      for (int j = 0; j < 3; ++j) {
+        const double offset = double(with[f][std::size_t(bone)].translation[j]) -
+                              double(rig.skeleton.rest[std::size_t(bone)].translation[j]);
+        CHECK(offset >= limits.min[std::size_t(bone)][std::size_t(j)] - 1e-6);
+        CHECK(offset <= limits.max[std::size_t(bone)][std::size_t(j)] + 1e-6);
+      }
+  }
+  std::printf("pressed lips (tilted head, %zu frames): upper lip below lower + gap by %.2f mm at worst "
+              "without the contact (%zu frames), %.4f mm with it (%zu frames)\n",
+              frames.size(), -1000 * worst_before, crossed_before, -1000 * std::min(0.0, worst_after), crossed_after);
+  CHECK(crossed_before == frames.size());
+  CHECK(worst_before < -0.001);
+  CHECK(crossed_after == 0);
+  CHECK(worst_after >= -1e-6);
+}
