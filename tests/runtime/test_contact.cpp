@@ -1,6 +1,7 @@
 // Contact constraints (the mapping's "constraints"): a two-bone rig whose mapped positions cross
 // is pushed apart in model space after the mapping, split by the weight, within both bones'
-// limits (one at its limit: the other takes all; both: as far as they allow), flagged
+// limits (one at its limit: the other takes all; both: as far as they allow; both clamped in the
+// crossing direction under a tilted root and a turned jaw: resolved inside both boxes), flagged
 // ROMFACE_BONE_CONSTRAINED and counted; no effect when the bones do not cross; every signed axis;
 // binding refuses contact bones that carry other model-dependent bones.
 #include <catch2/catch.hpp>

@@ -225,19 +225,23 @@ romface_method romface_method_from_name(const char* name);
  *
  * CONTACT CONSTRAINTS (the mapping's optional "constraints" array, docs/formats.md)
  *   {"type": "contact", "upper": BONE, "lower": BONE, "axis": "+y", "gap": 0.0, "weight": 0.5}
- *   keeps, in model space (the skeleton roots' space, where model-space limits live) and along
- *   the signed axis, the upper bone's position at least `gap` (model units, >= 0, default 0)
- *   above the lower bone's: lips that never cross. Each frame, after every bone is mapped,
- *   clamped and smoothed, a violated contact moves the upper bone up by `weight` (0..1, default
- *   0.5) of the violation and the lower bone down by the rest, each within its own limits: when
- *   one bone reaches a limit the other takes what is left; when both do, the contact is resolved
- *   as far as the limits allow and left so (limits win). Contacts are resolved once each, in
- *   array order. Both bones are flagged ROMFACE_BONE_CONSTRAINED. Both must be position-driven
- *   entries of the mapping (drive "position" or "both": a rotation-only bone such as a jaw is
- *   refused, ROMFACE_ERROR_INVALID_VALUE). romface_rig_create also refuses
- *   (ROMFACE_ERROR_INVALID_VALUE) a contact bone that is an ancestor of the other contact bone,
- *   of another contact's bone or of a bone with model-space limits, whose targets a later
- *   correction would displace. */
+ *   keeps, in model space (the skeleton roots' space, where model-space limits live) and along the
+ *   signed axis, the upper bone's position at least `gap` (model units, >= 0, default 0) above the
+ *   lower bone's: lips that never cross. Each frame, after every bone is mapped, clamped and
+ *   smoothed, a violated contact moves the upper bone up by `weight` (0..1, default 0.5) of the
+ *   violation and the lower bone down by the rest, each within its own limits: when one bone
+ *   reaches a limit the other takes what is left. A bone moves by the smallest change of its
+ *   limit-space offset that gives its share: along the axis, or, where a limit stops one of the
+ *   offset's components (a lip clamped pressed back under a tilted head or turned jaw), with the
+ *   others, so a bone clamped in the crossing direction moves back from its limit. A contact is
+ *   thus resolved whenever some pose inside both bones' limits resolves it; when none does, each
+ *   bone ends at the point of its limits farthest along the axis and the contact stays short by the
+ *   rest (limits win). Contacts are resolved once each, in array order. Both bones are flagged
+ *   ROMFACE_BONE_CONSTRAINED. Both must be position-driven entries of the mapping (drive "position"
+ *   or "both": a rotation-only bone such as a jaw is refused, ROMFACE_ERROR_INVALID_VALUE).
+ *   romface_rig_create also refuses (ROMFACE_ERROR_INVALID_VALUE) a contact bone that is an
+ *   ancestor of the other contact bone, of another contact's bone or of a bone with model-space
+ *   limits, whose targets a later correction would displace. */
 romface_result romface_mapping_load_file(const char* path, const romface_load_desc* desc,
                                          romface_mapping** out_mapping, romface_error* error);
 romface_result romface_mapping_load_memory(const void* json, size_t size,
