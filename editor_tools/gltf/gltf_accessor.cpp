@@ -295,7 +295,55 @@ bool check_accessor(const tinygltf::Model& model, size_t index, std::string& err
   return !accessor.sparse.isSparse || sparse_data(model, accessor, where, indices, values, error);
 }
 
+// accessor's "VEC4 of UNSIGNED_BYTE" (", not normalized" for integer weights), when it breaks
+// the glTF 2.0 rule for JOINTS_n (VEC4 of UNSIGNED_BYTE or UNSIGNED_SHORT) or WEIGHTS_n (VEC4 of
+// FLOAT, or of UNSIGNED_BYTE or UNSIGNED_SHORT normalized); "" when it keeps it.
+std::string skin_attribute_fault(const tinygltf::Accessor& accessor, bool joints) {
+  const int c = accessor.componentType;
+  const bool small_unsigned =
+      c == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE || c == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT;
+  const bool ok =
+      accessor.type == TINYGLTF_TYPE_VEC4 &&
+      (joints ? small_unsigned
+              : c == TINYGLTF_COMPONENT_TYPE_FLOAT || (small_unsigned && accessor.normalized));
+  if (ok) return std::string();
+  const std::string what =
+      std::string(type_name(accessor.type)) + " of " +
+      (component_type_name(c) == std::string("unknown") ? "component type " + std::to_string(c)
+                                                        : std::string(component_type_name(c)));
+  return what + (!joints && small_unsigned && !accessor.normalized ? ", not normalized" : "");
+}
+
 }  // namespace
+
+bool check_skin_attributes(const tinygltf::Model& model, std::string& error) {
+  for (size_t m = 0; m < model.meshes.size(); ++m) {
+    const tinygltf::Mesh& mesh = model.meshes[m];
+    for (size_t p = 0; p < mesh.primitives.size(); ++p) {
+      for (const auto& [name, index] : mesh.primitives[p].attributes) {
+        const bool joints = name.rfind("JOINTS_", 0) == 0;
+        if (!joints && name.rfind("WEIGHTS_", 0) != 0) continue;
+        const std::string where = "meshes[" + std::to_string(m) + "]" +
+                                  (mesh.name.empty() ? "" : " (\"" + mesh.name + "\")") +
+                                  ".primitives[" + std::to_string(p) + "].attributes." + name +
+                                  ": accessors[" + std::to_string(index) + "]";
+        if (index < 0 || index >= static_cast<int>(model.accessors.size())) {
+          error = where + " does not exist";
+          return false;
+        }
+        const std::string fault =
+            skin_attribute_fault(model.accessors[static_cast<size_t>(index)], joints);
+        if (fault.empty()) continue;
+        error = where + " is " + fault + "; glTF allows " + (joints ? "JOINTS_n" : "WEIGHTS_n") +
+                " only as " +
+                (joints ? "VEC4 of UNSIGNED_BYTE or UNSIGNED_SHORT"
+                        : "VEC4 of FLOAT, or of UNSIGNED_BYTE or UNSIGNED_SHORT normalized");
+        return false;
+      }
+    }
+  }
+  return true;
+}
 
 std::string view_outside_buffer(size_t view, std::uint64_t offset, std::uint64_t length,
                                 size_t buffer, std::uint64_t buffer_bytes) {

@@ -40,6 +40,14 @@ std::string view_outside_buffer(size_t view, std::uint64_t offset, std::uint64_t
 // 640000000 bytes needed ...").
 bool check_buffer_bounds(const tinygltf::Model& model, std::string& error);
 
+// Every mesh primitive's JOINTS_n accessor a VEC4 of UNSIGNED_BYTE or UNSIGNED_SHORT, every
+// WEIGHTS_n a VEC4 of FLOAT or of normalized UNSIGNED_BYTE or UNSIGNED_SHORT (glTF 2.0).
+// load_tinygltf runs it before check_buffer_bounds, so a file with float joints is refused for
+// them ("meshes[0] ("Head").primitives[0].attributes.JOINTS_0: accessors[2] is VEC4 of FLOAT;
+// glTF allows JOINTS_n only as VEC4 of UNSIGNED_BYTE or UNSIGNED_SHORT"), not for the bytes its
+// buffer view then lacks.
+bool check_skin_attributes(const tinygltf::Model& model, std::string& error);
+
 // Returns false with `error` saying what is wrong ("accessors[3]: type VEC3, expected VEC4").
 bool read_accessor(const tinygltf::Model& model, int accessor_index,
                    std::initializer_list<int> allowed_types,

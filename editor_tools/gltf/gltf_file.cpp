@@ -247,7 +247,7 @@ bool load_tinygltf(const std::string& path, tinygltf::Model& gltf, std::string& 
     return false;
   }
   error.clear();
-  return check_buffer_bounds(gltf, error);
+  return check_skin_attributes(gltf, error) && check_buffer_bounds(gltf, error);
 }
 
 }  // namespace romface_gltf

@@ -19,7 +19,8 @@ struct SkinnedMesh;
 // regular file under 4 GiB; a GLB's header (version 2, total length == the file's size) and
 // chunks (JSON first, BIN second, each inside the file and 4-byte aligned); the JSON nested at
 // most 1000 levels, its syntax errors located; images in buffer views inside their buffers.
-// After: check_buffer_bounds (every buffer view and accessor inside its data). False with the
+// After: check_skin_attributes (JOINTS_n and WEIGHTS_n of the component types glTF allows), then
+// check_buffer_bounds (every buffer view and accessor inside its data). False with the
 // reason, without the path ("is a directory, not a file", "GLB chunk 1 (BIN) at byte 15984:
 // length 390968 runs 8 bytes past the end of the file (406944 bytes)", tinygltf's message);
 // tinygltf may throw.

@@ -187,6 +187,10 @@ bool load_take(const std::string& path, Take& take, TakeError& error,
   }
   const std::optional<TakeFormat> format = detect_take_format(head, got);
   if (!format) {
+    if (std::optional<std::string> utf16 = utf16_refusal(head, got)) {
+      error.message = std::move(*utf16);
+      return false;
+    }
     error.message =
         "not a take: neither C3D (no 0x50 key in byte 2), TRC (no \"PathFileType\" "
         "first line) nor .take (no RFTAKE magic); it starts with \"" +

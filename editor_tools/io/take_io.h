@@ -10,7 +10,7 @@
 //
 // The reader is picked by content, never by extension: C3D by its header's 0x50 key, the
 // runtime's .take by its "RFTAKE" magic, TRC by its first line ("PathFileType"); anything else is
-// refused naming what the file starts with.
+// refused naming what the file starts with (UTF-16 text is named as such: utf16_refusal, trc.h).
 //
 // Threading: every function is reentrant; nothing is global.
 #pragma once

@@ -486,6 +486,8 @@ class Parser {
       sep_ = ',';
     const std::vector<Token> tokens = split_whitespace(line.text, sep_);
     if (tokens.empty() || !iequals(tokens[0].text, "PathFileType")) {
+      if (std::optional<std::string> utf16 = utf16_refusal(line.text.data(), line.text.size()))
+        return fail(line.number, 1, std::move(*utf16));
       const std::string_view found = tokens.empty() ? line.text : tokens[0].text;
       return fail(line.number, tokens.empty() ? 1 : tokens[0].column,
                   "not a TRC file: expected \"PathFileType\" at the start, found \"" +
@@ -1564,6 +1566,49 @@ class Parser {
 };
 
 }  // namespace
+
+std::optional<std::string> utf16_refusal(const void* data, std::size_t size) {
+  const auto* bytes = static_cast<const unsigned char*>(data);
+  const auto unit = [&](std::size_t i, bool little) {
+    return little ? bytes[i] | (bytes[i + 1] << 8) : (bytes[i] << 8) | bytes[i + 1];
+  };
+  const auto ascii_units = [&](std::size_t from, bool little, std::size_t count) {
+    for (std::size_t i = from; i < from + 2 * count; i += 2)
+      if (i + 1 >= size || unit(i, little) < 0x09 || unit(i, little) > 0x7e) return false;
+    return true;
+  };
+  bool little = true;
+  std::size_t start = 0;
+  const char* mark = nullptr;
+  if (size >= 2 && bytes[0] == 0xFF && bytes[1] == 0xFE) {
+    mark = "FF FE";
+  } else if (size >= 2 && bytes[0] == 0xFE && bytes[1] == 0xFF) {
+    mark = "FE FF";
+    little = false;
+  } else if (!ascii_units(0, true, 4)) {
+    little = false;
+    if (!ascii_units(0, false, 4)) return std::nullopt;
+  }
+  if (mark) start = 2;
+  if (mark && size >= 4 && bytes[2] == 0 && bytes[3] == 0) return std::nullopt;  // UTF-32 LE
+  std::string first;  // the first characters after blanks, lower case, while ASCII
+  for (std::size_t i = start; i + 1 < size && first.size() < 12; i += 2) {
+    const unsigned c = static_cast<unsigned>(unit(i, little));
+    if (first.empty() && (c == ' ' || c == '\t')) continue;
+    if (c <= 0x20 || c > 0x7e) break;
+    first += static_cast<char>(c >= 'A' && c <= 'Z' ? c - 'A' + 'a' : c);
+  }
+  const std::string text = std::string("UTF-16 ") + (little ? "little" : "big") + "-endian text (" +
+                           (mark ? std::string("byte-order mark ") + mark : "no byte-order mark") +
+                           ")";
+  if (first == "pathfiletype")
+    return "a TRC file in " + text +
+           ": TRC files are read as UTF-8 (or ASCII) text; save it as UTF-8 (in Notepad: Save "
+           "as, Encoding UTF-8)";
+  return text +
+         ", not a take: takes are C3D, .take, or TRC in UTF-8 (or ASCII) text; save a "
+         "UTF-16 TRC as UTF-8";
+}
 
 bool parse_trc(std::string_view text, std::string_view file_name, Take& take, TakeError& error,
                Parallel* parallel, const TrcReadOptions& options) {

@@ -111,6 +111,14 @@ bool parse_trc(std::string_view text, std::string_view file_name, Take& take, Ta
 bool load_trc(const std::string& path, Take& take, TakeError& error, Parallel* parallel = nullptr,
               const TrcReadOptions& options = {});
 
+// When `data` starts as UTF-16 text (a byte-order mark FF FE or FE FF, or printable ASCII
+// alternating with zero bytes, as Windows tools write "Unicode" text), the refusal to give:
+// "a TRC file in UTF-16 little-endian text (byte-order mark FF FE): ... save it as UTF-8" when
+// its first characters are "PathFileType", else "UTF-16 ... text, not a take: ...". nullopt for
+// anything else (UTF-8, ASCII, binary). The readers read TRC as UTF-8 only; parse_trc, load_trc
+// and load_take give this message for such a file.
+std::optional<std::string> utf16_refusal(const void* data, std::size_t size);
+
 struct TrcWriteOptions {
   int decimals = 6;             // fixed decimals for positions; < 0: shortest round-trip form
   bool missing_as_nan = false;  // write missing samples as "NaN" instead of empty fields

@@ -1,5 +1,7 @@
 # Editor-tools core tests: every tests/tools/*.cpp is one Catch2 executable named tools_<file>.
 find_package(nlohmann_json 3.9 REQUIRED)
+# The tests that read the shared data set (ROMFACE_SHARED_DATA_DIR), skipped where it is missing.
+set(ROMFACE_SHARED_DATA_TESTS c3d_real_files trc_real_files)
 file(GLOB ROMFACE_TOOLS_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 foreach(src ${ROMFACE_TOOLS_TESTS})
   get_filename_component(name ${src} NAME_WE)
@@ -14,8 +16,22 @@ foreach(src ${ROMFACE_TOOLS_TESTS})
     add_dependencies(${target} romface_cli)
   endif()
   romface_target_warnings(${target})
-  catch_discover_tests(${target} TEST_PREFIX "tools_${name}: ")
+  if(name IN_LIST ROMFACE_SHARED_DATA_TESTS)
+    # A case whose shared data is missing prints this line and returns (tests/support/shared_data.h).
+    catch_discover_tests(${target} TEST_PREFIX "tools_${name}: "
+      PROPERTIES SKIP_REGULAR_EXPRESSION "romface-test: SKIPPED: ")
+  else()
+    catch_discover_tests(${target} TEST_PREFIX "tools_${name}: ")
+  endif()
 endforeach()
+
+# Without the shared data set (a fresh clone) the real-files tests report Skipped, naming the
+# folder they looked for, and none fails: run through CTest with ROMFACE_SHARED_DATA_DIR pointed
+# at a missing folder. The copies in tests/data/real-c3d and real-trc still run and pass.
+add_test(NAME "tools: without the shared data set the real-files tests report Skipped, naming the missing folder"
+  COMMAND ${CMAKE_COMMAND} -DCTEST=${CMAKE_CTEST_COMMAND} -DTEST_DIR=${CMAKE_CURRENT_BINARY_DIR}
+    -DMISSING=${CMAKE_CURRENT_BINARY_DIR}/no-shared-data -DEXPECT_SKIPPED=10 -DEXPECT_PASSED=7
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/shared_data_missing.cmake)
 
 # The take writers' --sync test calls the pipeline (editor_tools/pipeline) in process.
 if(TARGET tools_take_output_sync AND TARGET romface_pipeline)

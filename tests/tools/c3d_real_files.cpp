@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "c3d.h"
+#include "shared_data.h"
 #include "take_io.h"
 #include "temp_dir.h"
 
@@ -29,15 +30,9 @@ using P = romface::tools::C3dInfo::Processor;
 
 namespace {
 
-const std::string kSet = std::string(ROMFACE_SHARED_DATA_DIR) + "/real-marker-files/c3d/";
+const std::string kSet = romface_test::shared_data_dir() + "/real-marker-files/c3d/";
 const std::string kCopies = std::string(ROMFACE_TEST_DATA_DIR) + "/real-c3d/";
 
-// The set is read from shared/data (CI has it). Without it the test fails, saying where it looked.
-void require_set() {
-  INFO("the real marker files are not at " << kSet
-       << " (shared/data beside the checkout; set ROMFACE_SHARED_DATA_DIR)");
-  REQUIRE(std::filesystem::is_directory(kSet));
-}
 
 struct Read {
   const char* file;
@@ -166,7 +161,7 @@ std::size_t missing_point_frames(const Take& take) {
 }  // namespace
 
 TEST_CASE("every real C3D file in the set is read as it is, or refused naming the reason") {
-  require_set();
+  ROMFACE_NEEDS_SHARED_DATA(kSet);
   std::size_t files = 0;
   for (const auto& entry : std::filesystem::directory_iterator(kSet)) files += entry.is_regular_file();
   CHECK(files == std::size(kReads) + std::size(kRefused));  // the table covers the whole set
@@ -219,7 +214,7 @@ TEST_CASE("every real C3D file in the set is read as it is, or refused naming th
 }
 
 TEST_CASE("one take in six encodings (c3d.org sample01, sample02) reads to the same coordinates") {
-  require_set();
+  ROMFACE_NEEDS_SHARED_DATA(kSet);
   const auto compare = [](const std::string& reference, const std::vector<std::string>& others) {
     C3dInfo ref_info;
     const Take ref = load(kSet + reference, {}, &ref_info);
@@ -258,7 +253,7 @@ TEST_CASE("one take in six encodings (c3d.org sample01, sample02) reads to the s
 }
 
 TEST_CASE("hand-decoded coordinates: Intel, DEC and MIPS floats, int16 x scale, metres, analog skipped") {
-  require_set();
+  ROMFACE_NEEDS_SHARED_DATA(kSet);
   for (const char* file : {"btk_c3dorg_s01_Eb015pr.c3d", "btk_c3dorg_s01_Eb015vr.c3d", "btk_c3dorg_s01_Eb015sr.c3d"}) {
     INFO(file);
     const Take take = load(kSet + file);
@@ -309,29 +304,32 @@ TEST_CASE("hand-decoded coordinates: Intel, DEC and MIPS floats, int16 x scale, 
   }
 }
 
+TEST_CASE("missing points (copy): exact (0,0,0) with a valid residual is missing unless kept") {
+  // py-c3d stores sample01's 226 missing point-frames as (0,0,0) with residual 0.
+  C3dInfo info;
+  const Take looped = load(kCopies + "pyc3d_my-looped-motion.c3d", {}, &info);
+  CHECK(info.origin_samples == 452);
+  CHECK(missing_point_frames(looped) == 452);
+  CHECK(has_warning(looped, "452 point-frame(s) at exactly (0, 0, 0) with a valid residual read as missing"));
+  C3dReadOptions keep;
+  keep.origin_is_missing = false;
+  const Take kept = load(kCopies + "pyc3d_my-looped-motion.c3d", keep, &info);
+  CHECK(missing_point_frames(kept) == 0);
+  CHECK(has_warning(kept, "kept as data (--keep-origin)"));
+}
+
 TEST_CASE("missing points: negative residual, NaN, and exact (0,0,0) with a valid residual") {
+  ROMFACE_NEEDS_SHARED_DATA(kSet);
   {
-    // py-c3d stores sample01's 226 missing point-frames as (0,0,0) with residual 0: read as
-    // missing, they match sample01's own missing samples (negative residuals) one for one.
-    C3dInfo info;
-    const Take looped = load(kCopies + "pyc3d_my-looped-motion.c3d", {}, &info);
-    CHECK(info.origin_samples == 452);
-    CHECK(missing_point_frames(looped) == 452);
-    CHECK(has_warning(looped, "452 point-frame(s) at exactly (0, 0, 0) with a valid residual read as missing"));
-    C3dReadOptions keep;
-    keep.origin_is_missing = false;
-    const Take kept = load(kCopies + "pyc3d_my-looped-motion.c3d", keep, &info);
-    CHECK(missing_point_frames(kept) == 0);
-    CHECK(has_warning(kept, "kept as data (--keep-origin)"));
-    if (std::filesystem::is_directory(kSet)) {
-      const Take sample01 = load(kSet + "btk_c3dorg_s01_Eb015pi.c3d");
-      CHECK(missing_point_frames(sample01) == 226);
-      for (std::size_t f = 0; f < sample01.frame_count(); ++f)
-        for (std::size_t m = 0; m < sample01.marker_count(); ++m)
-          REQUIRE(sample01.present(f, m) == looped.present(f, m));
-    }
+    // Read as missing, py-c3d's (0,0,0) samples match sample01's own missing samples (negative
+    // residuals) one for one.
+    const Take looped = load(kCopies + "pyc3d_my-looped-motion.c3d");
+    const Take sample01 = load(kSet + "btk_c3dorg_s01_Eb015pi.c3d");
+    CHECK(missing_point_frames(sample01) == 226);
+    for (std::size_t f = 0; f < sample01.frame_count(); ++f)
+      for (std::size_t m = 0; m < sample01.marker_count(); ++m)
+        REQUIRE(sample01.present(f, m) == looped.present(f, m));
   }
-  require_set();
   {
     // Vicon Nexus + pyCGM2: 2,958 point-frames flagged valid hold NaN coordinates.
     const Take take = load(kSet + "c3dorg_s00_Vicon_pyCGM2 lower limb CGM24 Walking01.c3d");
@@ -345,7 +343,7 @@ TEST_CASE("missing points: negative residual, NaN, and exact (0,0,0) with a vali
 }
 
 TEST_CASE("subjects: one is stripped, several keep prefixes, --subject keeps one") {
-  require_set();
+  ROMFACE_NEEDS_SHARED_DATA(kSet);
   {
     C3dInfo info;
     const Take take = load(kSet + "btk_c3dorg_s04_sub_labels.c3d", {}, &info);
@@ -390,7 +388,7 @@ TEST_CASE("subjects: one is stripped, several keep prefixes, --subject keeps one
 }
 
 TEST_CASE("labels: duplicates made unique, NUL-padded and empty labels, descriptions kept") {
-  require_set();
+  ROMFACE_NEEDS_SHARED_DATA(kSet);
   {
     const Take take = load(kSet + "ktk_duplicate_labels.c3d");
     CHECK(take.find_marker("TEMPG").has_value());

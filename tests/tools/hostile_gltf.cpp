@@ -244,6 +244,48 @@ TEST_CASE("hostile glTF: 10^7 matrices over a 4 KB view are refused at load, by 
   expect_commands_refuse(path, message);
 }
 
+TEST_CASE("hostile glTF: JOINTS_n and WEIGHTS_n of a type glTF does not allow are refused for it",
+          "[gltf][hostile]") {
+  const json& base = head().doc;
+  const json& attributes = base["meshes"][0]["primitives"][0]["attributes"];
+  const auto accessor_of = [&](const char* attribute) { return attributes[attribute].get<size_t>(); };
+  const std::string primitive = "meshes[0] (\"MakeHumanHead\").primitives[0].attributes.";
+  const std::string joints_rule = "; glTF allows JOINTS_n only as VEC4 of UNSIGNED_BYTE or UNSIGNED_SHORT";
+  const std::string weights_rule =
+      "; glTF allows WEIGHTS_n only as VEC4 of FLOAT, or of UNSIGNED_BYTE or UNSIGNED_SHORT normalized";
+  const struct {
+    const char* name;
+    const char* attribute;
+    json patch;  // merged into the attribute's accessor
+    std::string fault;
+  } cases[] = {
+      // Float joints over the view written for UNSIGNED_SHORT: refused for the type, not for the
+      // 64608 bytes the view then lacks.
+      {"joints_float.glb", "JOINTS_0", {{"componentType", 5126}}, "VEC4 of FLOAT" + joints_rule},
+      {"joints_vec3.glb", "JOINTS_1", {{"type", "VEC3"}}, "VEC3 of UNSIGNED_SHORT" + joints_rule},
+      {"joints_uint.glb", "JOINTS_0", {{"componentType", 5125}}, "VEC4 of UNSIGNED_INT" + joints_rule},
+      {"weights_short.glb", "WEIGHTS_0", {{"componentType", 5123}},
+       "VEC4 of UNSIGNED_SHORT, not normalized" + weights_rule},
+      {"weights_byte.glb", "WEIGHTS_1", {{"componentType", 5120}, {"normalized", true}},
+       "VEC4 of BYTE" + weights_rule},
+  };
+  for (const auto& c : cases) {
+    INFO(c.name);
+    json doc = base;
+    const size_t accessor = accessor_of(c.attribute);
+    doc["accessors"][accessor].update(c.patch);
+    const std::string path = write(c.name, glb_of(doc));
+    const std::string message = path + ": " + primitive + c.attribute + ": accessors[" +
+                                std::to_string(accessor) + "] is " + c.fault;
+    CHECK(load_error(path) == message);
+    if (std::string(c.name) == "joints_float.glb") expect_commands_refuse(path, message);
+  }
+  json doc = base;
+  doc["meshes"][0]["primitives"][0]["attributes"]["WEIGHTS_1"] = 99;
+  const std::string path = write("weights_missing.glb", glb_of(doc));
+  CHECK_THAT(load_error(path), Catch::Contains("WEIGHTS_1") && Catch::Contains("99"));
+}
+
 TEST_CASE("hostile glTF: accessors no reader uses are checked too (bake copies them)",
           "[gltf][hostile]") {
   const json base = head().doc;

@@ -7,6 +7,9 @@
 #include <sstream>
 #include <string>
 
+#include "run_process.h"
+#include "take_io.h"
+#include "temp_dir.h"
 #include "trc.h"
 
 using romface::tools::Take;
@@ -42,6 +45,14 @@ std::string replaced(std::string text, const std::string& from, const std::strin
   REQUIRE(at != std::string::npos);
   text.replace(at, from.size(), to);
   return text;
+}
+
+// `ascii` as UTF-16, little- or big-endian, with or without a byte-order mark.
+std::string utf16(const std::string& ascii, bool little, bool mark) {
+  std::string out;
+  if (mark) out = little ? "\xFF\xFE" : "\xFE\xFF";
+  for (char c : ascii) out += little ? std::string{c, '\0'} : std::string{'\0', c};
+  return out;
 }
 
 std::string read_file(const std::string& path) {
@@ -422,4 +433,61 @@ TEST_CASE("the row limit: refused at the first row past it, after the rows befor
   options.max_samples = 6;
   CHECK(romface::tools::parse_trc(blanks, "take.trc", take, error, nullptr, options));
   CHECK(take.frame_count() == 3);
+}
+
+TEST_CASE("a UTF-16 TRC (LE or BE, with or without a byte-order mark) is refused as UTF-16 text") {
+  const romface_test::TempDir dir("trc_errors_utf16");
+  const struct {
+    bool little, mark;
+    const char* name;
+    const char* encoding;
+  } cases[] = {
+      {true, true, "le_bom.trc", "UTF-16 little-endian text (byte-order mark FF FE)"},
+      {false, true, "be_bom.trc", "UTF-16 big-endian text (byte-order mark FE FF)"},
+      {true, false, "le.trc", "UTF-16 little-endian text (no byte-order mark)"},
+      {false, false, "be.trc", "UTF-16 big-endian text (no byte-order mark)"},
+  };
+  for (const auto& c : cases) {
+    INFO(c.name);
+    const std::string text = utf16(kValid, c.little, c.mark);
+    const std::string message = std::string("a TRC file in ") + c.encoding +
+                                ": TRC files are read as UTF-8 (or ASCII) text; save it as UTF-8 "
+                                "(in Notepad: Save as, Encoding UTF-8)";
+    // The TRC reader, in memory and from a file.
+    const TakeError parsed = parse_error(text);
+    CHECK(parsed.to_string() == "take.trc:1:1: " + message);
+    const std::string path = dir.file(c.name);
+    std::ofstream(path, std::ios::binary) << text;
+    Take take;
+    TakeError error;
+    CHECK_FALSE(romface::tools::load_trc(path, take, error));
+    CHECK(error.to_string() == path + ":1:1: " + message);
+    // load_take (every command), and `romface inspect`.
+    CHECK_FALSE(romface::tools::load_take(path, take, error));
+    CHECK(error.to_string() == path + ": " + message);
+    const auto r = romface_test::run_process(romface_test::cli_command() + " inspect " +
+                                             romface_test::shell_quote(path));
+    CHECK(r.exit_code == 1);
+    CHECK(r.err == "romface inspect: " + path + ": " + message + "\n");
+    CHECK(r.out.empty());
+  }
+  // UTF-16 text that is no TRC, and UTF-16 with only a mark: named as UTF-16 too.
+  const std::string hello = dir.file("hello.txt");
+  std::ofstream(hello, std::ios::binary) << utf16("hello, world\r\n", true, true);
+  Take take;
+  TakeError error;
+  CHECK_FALSE(romface::tools::load_take(hello, take, error));
+  const std::string not_a_take =
+      ": UTF-16 little-endian text (byte-order mark FF FE), not a take: takes are C3D, .take, or "
+      "TRC in UTF-8 (or ASCII) text; save a UTF-16 TRC as UTF-8";
+  CHECK(error.to_string() == hello + not_a_take);
+  const std::string mark = dir.file("mark.trc");
+  std::ofstream(mark, std::ios::binary) << "\xFF\xFE";
+  CHECK_FALSE(romface::tools::load_take(mark, take, error));
+  CHECK(error.to_string() == mark + not_a_take);
+  // UTF-8 (with its mark) still reads; ASCII alternating with other bytes is not called UTF-16.
+  REQUIRE(romface::tools::parse_trc("\xEF\xBB\xBF" + kValid, "take.trc", take, error));
+  CHECK(take.frame_count() == 3);
+  CHECK_FALSE(romface::tools::utf16_refusal("P\x01" "a\0t\0h\0", 8));
+  CHECK_FALSE(romface::tools::utf16_refusal(kValid.data(), kValid.size()));
 }

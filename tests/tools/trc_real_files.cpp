@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "parallel.h"
+#include "shared_data.h"
 #include "trc.h"
 
 using romface::tools::LengthUnit;
@@ -31,7 +32,7 @@ using romface::tools::TrcReadOptions;
 
 namespace {
 
-const std::string kSharedDir = std::string(ROMFACE_SHARED_DATA_DIR) + "/real-marker-files/trc/";
+const std::string kSharedDir = romface_test::shared_data_dir() + "/real-marker-files/trc/";
 const std::string kCopies = std::string(ROMFACE_TEST_DATA_DIR) + "/real-trc/";
 const double kNaN = std::nan("");
 
@@ -284,15 +285,6 @@ std::string read_file(const std::string& path) {
   return ss.str();
 }
 
-// Fails (never skips) when the shared data set is not where the build says it is.
-void require_shared_dir() {
-  if (!std::filesystem::is_directory(kSharedDir)) {
-    FAIL("the real marker files are missing: looked for the directory " << kSharedDir
-         << " (ROMFACE_SHARED_DATA_DIR=" << ROMFACE_SHARED_DATA_DIR
-         << "/real-marker-files/trc, described in its SOURCES.md)");
-  }
-}
-
 bool same_double(double a, double b) { return a == b || (std::isnan(a) && std::isnan(b)); }
 
 void require_same(const Take& a, const Take& b) {
@@ -311,7 +303,7 @@ void require_same(const Take& a, const Take& b) {
 }  // namespace
 
 TEST_CASE("real TRC files: the table covers every file of the shared directory") {
-  require_shared_dir();
+  ROMFACE_NEEDS_SHARED_DATA(kSharedDir);
   std::set<std::string> present, listed;
   for (const auto& entry : std::filesystem::directory_iterator(kSharedDir))
     if (entry.path().extension() == ".trc") present.insert(entry.path().filename().string());
@@ -324,7 +316,7 @@ TEST_CASE("real TRC files: the table covers every file of the shared directory")
 }
 
 TEST_CASE("real TRC files: each is read as it really is, or refused saying why") {
-  require_shared_dir();
+  ROMFACE_NEEDS_SHARED_DATA(kSharedDir);
   std::size_t read_count = 0, refused_count = 0;
   for (const Expected& e : table()) {
     const std::string path = kSharedDir + e.file;
@@ -376,7 +368,7 @@ TEST_CASE("real TRC files: each is read as it really is, or refused saying why")
 }
 
 TEST_CASE("real TRC files: in memory, streamed and on 2 or 3 threads, the same take or error") {
-  require_shared_dir();
+  ROMFACE_NEEDS_SHARED_DATA(kSharedDir);
   Parallel two(2), three(3);
   for (const Expected& e : table()) {
     const std::string path = kSharedDir + e.file;
@@ -408,7 +400,7 @@ TEST_CASE("real TRC files: in memory, streamed and on 2 or 3 threads, the same t
 }
 
 TEST_CASE("real TRC files: --rate-from time changes only the rate, and only where the Time column disagrees") {
-  require_shared_dir();
+  ROMFACE_NEEDS_SHARED_DATA(kSharedDir);
   TrcReadOptions from_time;
   from_time.rate_from = RateSource::time;
   for (const Expected& e : table()) {
