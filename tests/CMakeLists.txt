@@ -13,6 +13,10 @@ target_compile_definitions(romface_test_main PUBLIC
   ROMFACE_TEST_TMP_DIR="${CMAKE_CURRENT_BINARY_DIR}/tmp"
   ROMFACE_SHARED_DATA_DIR="${ROMFACE_SHARED_DATA_DIR}")
 file(MAKE_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}/tmp")
+if(NOT IS_DIRECTORY "${ROMFACE_SHARED_DATA_DIR}/real-marker-files")
+  message(STATUS "romface: no shared data set at ${ROMFACE_SHARED_DATA_DIR}: the tests of the "
+                 "real marker files will report Skipped (set ROMFACE_SHARED_DATA_DIR to run them)")
+endif()
 
 # Runtime tests: every file tests/runtime/*.cpp is one Catch2 executable.
 file(GLOB ROMFACE_RUNTIME_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/runtime/*.cpp)

@@ -25,7 +25,8 @@
 //   - rows longer than the name row (Motion Analysis writes markers it has no name for): the
 //     named markers are read, the extra fields must be numbers or empty and are not kept; one
 //     warning gives the first such row, their count and the most extra fields.
-//   - LF or CRLF line endings; trailing tabs; a missing final newline.
+//   - LF or CRLF line endings; trailing tabs; a missing final newline. The text is UTF-8 (or
+//     ASCII); UTF-16 (Windows "Unicode" text) is refused as such (utf16_refusal).
 //   - NumFrames/NumMarkers that disagree with the rows/names present: the rows and names win and
 //     a warning is recorded in Take::warnings.
 //   - Units mm, cm or m (any letter case). Positions are kept in the file's units.

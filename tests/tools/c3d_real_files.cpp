@@ -4,7 +4,8 @@
 // it really holds (one row each in the table below; header values from SOURCES.md, corrected
 // where the data section says otherwise), or refused naming the file and the reason. Sample
 // coordinates were decoded by hand (python struct on the raw bytes at data_start + frame x
-// frame_bytes + point x 16).
+// frame_bytes + point x 16). Without the shared data (a fresh clone) the cases on it report
+// Skipped, naming the folder (shared_data.h); those on the copies in tests/data/real-c3d run.
 #include <catch2/catch.hpp>
 
 #include <algorithm>

@@ -7,7 +7,8 @@
 //
 // The oddities also have tests on the copies in tests/data/real-trc/ (Apache-2.0 files, so they
 // run without the shared data): the Time column at 25 Hz under DataRate 250 (--rate-from), a
-// repeated time, a comma-separated file.
+// repeated time, a comma-separated file. Without the shared data (a fresh clone) the cases on it
+// report Skipped, naming the folder (shared_data.h); those on the copies still run.
 #include <catch2/catch.hpp>
 
 #include <algorithm>
