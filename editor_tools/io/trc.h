@@ -25,7 +25,8 @@
 //   - rows longer than the name row (Motion Analysis writes markers it has no name for): the
 //     named markers are read, the extra fields must be numbers or empty and are not kept; one
 //     warning gives the first such row, their count and the most extra fields.
-//   - LF or CRLF line endings; trailing tabs; a missing final newline.
+//   - LF or CRLF line endings; trailing tabs; a missing final newline. The text is UTF-8 (or
+//     ASCII); UTF-16 (Windows "Unicode" text) is refused as such (utf16_refusal).
 //   - NumFrames/NumMarkers that disagree with the rows/names present: the rows and names win and
 //     a warning is recorded in Take::warnings.
 //   - Units mm, cm or m (any letter case). Positions are kept in the file's units.
@@ -110,6 +111,14 @@ bool parse_trc(std::string_view text, std::string_view file_name, Take& take, Ta
 // warnings and errors (with their line numbers) equal parse_trc's on the whole text.
 bool load_trc(const std::string& path, Take& take, TakeError& error, Parallel* parallel = nullptr,
               const TrcReadOptions& options = {});
+
+// When `data` starts as UTF-16 text (a byte-order mark FF FE or FE FF, or printable ASCII
+// alternating with zero bytes, as Windows tools write "Unicode" text), the refusal to give:
+// "a TRC file in UTF-16 little-endian text (byte-order mark FF FE): ... save it as UTF-8" when
+// its first characters are "PathFileType", else "UTF-16 ... text, not a take: ...". nullopt for
+// anything else (UTF-8, ASCII, binary). The readers read TRC as UTF-8 only; parse_trc, load_trc
+// and load_take give this message for such a file.
+std::optional<std::string> utf16_refusal(const void* data, std::size_t size);
 
 struct TrcWriteOptions {
   int decimals = 6;             // fixed decimals for positions; < 0: shortest round-trip form
