@@ -319,6 +319,54 @@ bool CleanSettings::operator==(const CleanSettings& o) const {
          rest == o.rest;
 }
 
+CleanSettings settings_for_rate(const CleanSettings& settings, double rate_hz) {
+  CleanSettings out = settings;
+  if (settings.default_filter)
+    out.cutoff_hz = rate_hz >= kDefaultFilterMinRateHz ? kDefaultCutoffHz : 0.0;
+  return out;
+}
+
+const char* filter_choice_name(const CleanSettings& settings) {
+  return settings.default_filter ? "default" : settings.cutoff_hz > 0.0 ? "given" : "off";
+}
+
+std::string default_filter_note(const CleanSettings& settings, double rate_hz) {
+  if (!settings.default_filter) return std::string();
+  char text[256];
+  if (rate_hz >= kDefaultFilterMinRateHz)
+    std::snprintf(text, sizeof text,
+                  "the default low-pass (%g Hz at rates of %g Hz and above, none below)",
+                  kDefaultCutoffHz, kDefaultFilterMinRateHz);
+  else
+    std::snprintf(text, sizeof text,
+                  "no low-pass: %g Hz is below %g Hz, the lowest rate the default %g Hz low-pass "
+                  "runs at (--cutoff HZ, below half the rate, filters it anyway)",
+                  rate_hz, kDefaultFilterMinRateHz, kDefaultCutoffHz);
+  return text;
+}
+
+bool same_filter_for_takes(const CleanSettings& settings, const std::vector<const Take*>& takes,
+                           const std::vector<std::string>& files, std::string& error) {
+  if (!settings.default_filter || takes.empty() || takes.size() != files.size()) return true;
+  const auto filters = [&](std::size_t t) {
+    return settings_for_rate(settings, takes[t]->data_rate_hz).cutoff_hz > 0.0;
+  };
+  for (std::size_t t = 1; t < takes.size(); ++t) {
+    if (filters(t) == filters(0)) continue;
+    const std::size_t low = filters(t) ? 0 : t, high = filters(t) ? t : 0;
+    char text[512];
+    std::snprintf(text, sizeof text,
+                  "%s: %g Hz is below %g Hz, where the default %g Hz low-pass does not run, but "
+                  "%s (%g Hz) gets it: one profile has one low-pass for all its takes; give "
+                  "--cutoff HZ (below half the lowest rate) or --no-filter",
+                  files[low].c_str(), takes[low]->data_rate_hz, kDefaultFilterMinRateHz,
+                  kDefaultCutoffHz, files[high].c_str(), takes[high]->data_rate_hz);
+    error = text;
+    return false;
+  }
+  return true;
+}
+
 double median_of(std::vector<float> values) {
   if (values.empty()) return 0.0;
   const std::size_t mid = values.size() / 2;
@@ -439,7 +487,8 @@ bool cleaning_from_json(const nlohmann::json& cleaning, CleanSettings& out, std:
   return true;
 }
 
-bool check_settings(const Take& take, const CleanSettings& s, std::string& error) {
+bool check_settings(const Take& take, const CleanSettings& settings, std::string& error) {
+  const CleanSettings s = settings_for_rate(settings, take.data_rate_hz);
   const std::size_t frames = take.frame_count();
   if (frames == 0) {
     error = "the take has no frames";
@@ -692,14 +741,19 @@ void clean_block(const SignalPass& pass, std::size_t b, SignalScratch& mine, Blo
 
 }  // namespace
 
-bool clean_signal(Take& take, const CleanSettings& s, CleanReport& report, std::string& error,
-                  Parallel* parallel) {
+bool clean_signal(Take& take, const CleanSettings& settings, CleanReport& report,
+                  std::string& error, Parallel* parallel) {
+  const CleanSettings s = settings_for_rate(settings, take.data_rate_hz);
   report.gaps.clear();
   report.gaps_filled = report.gaps_left = report.samples_filled = report.samples_left = 0;
   report.filter_runs = report.filter_runs_short = 0;
   report.filter_event_samples = 0;
   // Both steps treat the frames as evenly spaced: a time that stands still cannot be cleaned so.
-  if ((s.max_gap > 0 || s.cutoff_hz > 0.0) && !check_times_increase(take, error)) return false;
+  if ((s.max_gap > 0 || s.cutoff_hz > 0.0) && !check_times_increase(take, error)) {
+    if (s.default_filter && s.cutoff_hz > 0.0)
+      error += "; the low-pass is the default one: --no-filter turns it off";
+    return false;
+  }
   SignalPass pass(take, s);
   if (!prepare_signal_pass(pass, error)) return false;
 
@@ -1174,6 +1228,9 @@ nlohmann::ordered_json profile_provenance(const std::vector<const Take*>& takes,
     provenance["range"] = {{"method", "percentile"}, {"low", range.p}, {"high", 100.0 - range.p}};
     if (!minmax_names.empty()) provenance["range"]["minmax_markers"] = minmax_names;
   } else provenance["range"] = {{"method", "minmax"}};
+  provenance["filter"] = {{"choice", filter_choice_name(settings)}};
+  if (settings.default_filter)
+    provenance["filter"]["note"] = default_filter_note(settings, takes[0]->data_rate_hz);
   return provenance;
 }
 
@@ -1187,10 +1244,12 @@ bool build_profile(const std::vector<const Take*>& takes, const std::vector<std:
     error = "no takes to profile";
     return false;
   }
+  if (!same_filter_for_takes(settings, takes, files, error)) return false;
   const Take& first = *takes[0];
+  const CleanSettings s = settings_for_rate(settings, first.data_rate_hz);
   const std::size_t markers = first.marker_count();
-  if (settings.rest.last >= first.frame_count() || settings.rest.last < settings.rest.first) {
-    error = files[0] + ": rest " + frames_text(settings.rest) + " is outside the take (frames 0.." +
+  if (s.rest.last >= first.frame_count() || s.rest.last < s.rest.first) {
+    error = files[0] + ": rest " + frames_text(s.rest) + " is outside the take (frames 0.." +
             std::to_string(first.frame_count() - 1) + ")";
     return false;
   }
@@ -1202,11 +1261,10 @@ bool build_profile(const std::vector<const Take*>& takes, const std::vector<std:
   for (std::size_t m = 0; m < markers; ++m)
     minmax[m] = std::find(minmax_names.begin(), minmax_names.end(), first.marker_names[m]) !=
                 minmax_names.end();
-  const std::vector<MarkerRange> ranges =
-      marker_ranges(takes, columns, settings, range, minmax, parallel);
+  const std::vector<MarkerRange> ranges = marker_ranges(takes, columns, s, range, minmax, parallel);
   // The list, warnings and errors are assembled in marker order.
   nlohmann::ordered_json list;
-  if (!marker_list(first, files, settings, range, ranges, list, error, warnings)) return false;
+  if (!marker_list(first, files, s, range, ranges, list, error, warnings)) return false;
 
   nlohmann::ordered_json doc;
   doc["format"] = "romface.profile";
@@ -1216,8 +1274,8 @@ bool build_profile(const std::vector<const Take*>& takes, const std::vector<std:
   doc["markers"] = std::move(list);
   for (const char* block : {"stabilisation", "hierarchy"})
     if (const Json* b = member(preparation, block)) doc[block] = nlohmann::ordered_json(*b);
-  doc["cleaning"] = nlohmann::ordered_json(cleaning_to_json(settings));
-  doc["provenance"] = profile_provenance(takes, files, settings, range, minmax_names);
+  doc["cleaning"] = nlohmann::ordered_json(cleaning_to_json(s));
+  doc["provenance"] = profile_provenance(takes, files, s, range, minmax_names);
 
   // The profile must load in the runtime.
   ProfilePtr check;

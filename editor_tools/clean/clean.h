@@ -9,7 +9,8 @@
 //
 // Usage (what `romface profile` does; `romface clean` stops after clean_take):
 //   CleanSettings settings;                        // zero: no step runs
-//   settings.max_gap = 10; settings.cutoff_hz = 10; settings.stable = {...};
+//   settings.max_gap = 10; settings.stable = {...};
+//   settings.default_filter = true;                // the CLI's default low-pass (or cutoff_hz)
 //   nlohmann::json preparation;                    // references from take 1's rest choice
 //   clean_signal(take, settings, report, error);
 //   preparation_profile(take, settings, preparation, error);
@@ -92,20 +93,59 @@ const char* jaw_method_name(JawMethod method);
 const std::vector<std::string>& jaw_method_names();
 std::optional<JawMethod> jaw_method_from_name(std::string_view name);
 
+// The default low-pass, what `romface profile` and `clean` run unless --cutoff HZ or --no-filter
+// says otherwise (docs/method.md 2.2): 10 Hz, order 4, adaptive, on takes at data rates of at
+// least 40 Hz; none below. A face's motion (blinks and lip closures included, which the adaptive
+// filter keeps) lies below 10 Hz; marker jitter is white up to Nyquist. From 40 Hz the cutoff is
+// at most half of Nyquist; below, a 10 Hz low-pass cuts little jitter and flattens short blinks.
+// On the actor of tests/tools/fast_events.cpp (0.15 mm jitter), rest jitter cut / worst full
+// blink reached: 22 Hz 1.3x / 2 %, 30 Hz 1.7x / 30 %, 35 Hz 2.1x / 68 % (raw: 93-98 %), so none;
+// 40 Hz 2.5x / 75 %, 50 Hz 3.5x / 79 %, 60 Hz 4.6x / 94 %, 120 Hz 12.6x / 99 %. At 20 Hz and
+// below a 10 Hz low-pass cannot be designed at all.
+constexpr double kDefaultCutoffHz = 10.0;
+constexpr int kDefaultFilterOrder = 4;
+constexpr double kDefaultFilterMinRateHz = 40.0;
+
 struct CleanSettings {
-  std::size_t max_gap = 0;                   // frames; 0 = no gap filling
-  double cutoff_hz = 0.0;                    // 0 = no low-pass filter
-  int order = 4;                             // Butterworth order (1..12)
+  std::size_t max_gap = 0;  // frames; 0 = no gap filling
+  double cutoff_hz = 0.0;   // 0 = no low-pass filter (with default_filter: set per take's rate)
+  int order = kDefaultFilterOrder;           // Butterworth order (1..12)
   FilterType filter = FilterType::adaptive;  // with cutoff_hz > 0
+  // The default low-pass: cutoff_hz is kDefaultCutoffHz on a take at kDefaultFilterMinRateHz or
+  // more, 0 below (settings_for_rate; every function below applies it to its take). Recorded in a
+  // profile's provenance ("filter": {"choice": "default", ...}); the cleaning block holds the
+  // cutoff it came to, so re-cleaning with a profile (`bake`, `clean --profile`) does the same.
+  bool default_filter = false;
   std::vector<std::string> stable;     // stable (head-rigid) markers; empty = no stabilisation
   std::vector<std::string> jaw;        // chin, jaw L, jaw R (>= 3); empty = no hierarchy removal
   std::vector<std::string> lower_lip;  // markers riding on the jaw
   JawMethod jaw_method = JawMethod::rigid;
   RestChoice rest;
 
+  // Compares what takes effect (the filter's order and type only with a filter, the jaw method
+  // only with a jaw); default_filter is not compared: compare settings_for_rate's results.
   bool operator==(const CleanSettings& o) const;
   bool operator!=(const CleanSettings& o) const { return !(*this == o); }
 };
+
+// `settings` as they clean a take at `rate_hz`: with default_filter, cutoff_hz becomes
+// kDefaultCutoffHz at rate_hz >= kDefaultFilterMinRateHz and 0 below (default_filter stays set, as
+// the record of the choice); without, `settings` unchanged.
+CleanSettings settings_for_rate(const CleanSettings& settings, double rate_hz);
+
+// How the low-pass of `settings` was chosen: "default", "given" (a cutoff) or "off" (none asked).
+const char* filter_choice_name(const CleanSettings& settings);
+
+// With default_filter, one line on what the default does at `rate_hz`, e.g. "the default
+// low-pass (10 Hz order 4 at rates of 40 Hz and above)" or "no low-pass: 20 Hz is below 40 Hz,
+// the lowest rate the default 10 Hz low-pass runs at (--cutoff HZ below 10 Hz filters it)";
+// "" without.
+std::string default_filter_note(const CleanSettings& settings, double rate_hz);
+
+// With default_filter, true if the default low-pass runs on all of `takes` or on none (a profile
+// has one low-pass); else false, `error` naming a take it runs on and one it does not.
+bool same_filter_for_takes(const CleanSettings& settings, const std::vector<const Take*>& takes,
+                           const std::vector<std::string>& files, std::string& error);
 
 // What cleaning did, for the tools' reports.
 struct CleanReport {
@@ -189,12 +229,13 @@ struct TakeInfo {
 };
 
 // A performance profile from cleaned takes (the first take's markers; every other take must
-// have them all): rest from the rest choice of the first take (a marker missing there falls back
-// to its nearest valid frame, with a warning), min/max per axis over all frames of all takes
-// (absolute or percentile, widened to include the rest; minmax_range_markers keep min/max), the
-// preparation blocks, the cleaning
-// block and provenance (take files and frame counts, rest and range choice, tool version).
-// `warnings` (may be NULL) receives tolerated oddities.
+// have them all; with default_filter, the settings at the first take's rate, which must agree
+// with every take's: same_filter_for_takes): rest from the rest choice of the first take (a marker
+// missing there falls back to its nearest valid frame, with a warning), min/max per axis over all
+// frames of all takes (absolute or percentile, widened to include the rest; minmax_range_markers
+// keep min/max), the preparation blocks, the cleaning block and provenance (take files and frame
+// counts, rest and range choice, tool version). `warnings` (may be NULL) receives tolerated
+// oddities.
 bool build_profile(const std::vector<const Take*>& cleaned_takes,
                    const std::vector<std::string>& take_files, const CleanSettings& settings,
                    const nlohmann::json& preparation, const RangeChoice& range,

@@ -51,6 +51,23 @@ std::vector<tools::Gap> marker_gaps(const tools::CleanReport& report, bool fille
   return out;
 }
 
+// --cutoff, --no-filter, --order, --filter: the low-pass, or the default one when neither
+// --cutoff nor --no-filter is given.
+void low_pass_settings(const CleaningFlags& flags, tools::CleanSettings& s) {
+  const auto given = [](const CLI::Option* option) { return option && option->count() > 0; };
+  const bool off =
+      given(flags.no_filter_option) || (given(flags.cutoff_option) && flags.cutoff_hz == 0.0);
+  if (off)
+    for (const CLI::Option* option : {flags.order_option, flags.filter_option})
+      if (given(option))
+        throw UsageError{option->get_name() + " shapes the low-pass, and " +
+                         (given(flags.no_filter_option) ? "--no-filter" : "--cutoff 0") +
+                         " turns it off"};
+  s.default_filter = !off && !given(flags.cutoff_option);
+  s.cutoff_hz = off ? 0.0 : s.default_filter ? tools::kDefaultCutoffHz : flags.cutoff_hz;
+  s.order = flags.order;
+}
+
 }  // namespace
 
 const std::vector<std::string>& facerobot_stable_markers() {
@@ -73,7 +90,8 @@ const std::vector<std::string>& facerobot_lower_lip_markers() {
 }
 
 void add_cleaning_flags(CLI::App& app, CleaningFlags& flags) {
-  const std::string group = "Cleaning (in this order; a step runs only when asked for)";
+  const std::string group =
+      "Cleaning (in this order; the low-pass runs by default, the other steps when asked for)";
   auto add = [&](CLI::Option* option) {
     option->group(group);
     flags.options.push_back(option);
@@ -94,23 +112,26 @@ void add_cleaning_flags(CLI::App& app, CleaningFlags& flags) {
                                   "stay missing")
                        ->type_name("N"),
                    0, kMaxFrameCount));
-  CLI::Option* cutoff =
+  flags.cutoff_option =
       add(real_number(app.add_option("--cutoff", flags.cutoff_hz,
-                                     "Zero-phase low-pass at HZ (below half the take's rate); "
-                                     "--filter says which")
+                                     "Zero-phase low-pass at HZ (below half the take's rate; "
+                                     "--filter says which); 0: none. Default: 10 Hz on takes at "
+                                     "40 Hz and above, none below")
                           ->type_name("HZ"),
-                      0.0, 1e6, true));
-  add(whole_number(app.add_option("--order", flags.order, "Butterworth order (default 4)")
-                       ->type_name("N")
-                       ->needs(cutoff),
-                   1, 12));
-  add(app.add_option("--filter", flags.filter,
+                      0.0, 1e6));
+  flags.no_filter_option =
+      add(app.add_flag("--no-filter", flags.no_filter, "No low-pass (the same as --cutoff 0)")
+              ->excludes(flags.cutoff_option));
+  flags.order_option = add(whole_number(
+      app.add_option("--order", flags.order, "Butterworth order (default 4)")->type_name("N"), 1,
+      12));
+  flags.filter_option = add(
+      app.add_option("--filter", flags.filter,
                      "adaptive (default): the Butterworth at rest and in slow motion, a 3x wider "
                      "band (at most 0.8 Nyquist) inside fast events, so blinks close and lips "
                      "meet; butterworth: the plain Butterworth everywhere. Both zero-phase")
           ->type_name("adaptive|butterworth")
-          ->check(CLI::IsMember(tools::filter_type_names()))
-          ->needs(cutoff));
+          ->check(CLI::IsMember(tools::filter_type_names())));
   CLI::Option* stable =
       add_names("--stable", flags.stable,
                 "Head stabilisation: least-squares rigid fit of these head-rigid markers "
@@ -174,8 +195,7 @@ bool any_cleaning_flag_given(const CleaningFlags& flags) {
 tools::CleanSettings cleaning_settings(const CleaningFlags& flags) {
   tools::CleanSettings s;
   s.max_gap = flags.max_gap;
-  s.cutoff_hz = flags.cutoff_hz;
-  s.order = flags.order;
+  low_pass_settings(flags, s);
   s.filter = tools::filter_type_from_name(flags.filter).value_or(tools::FilterType::adaptive);
   s.stable = flags.stable_preset == "facerobot" ? facerobot_stable_markers() : flags.stable;
   if (flags.jaw_preset == "facerobot") {
@@ -218,8 +238,39 @@ void keep_heap_for_batch_work() {
 #endif
 }
 
-void print_clean_report(std::FILE* out, const tools::Take& take, const tools::CleanSettings& s,
-                        const tools::CleanReport& r) {
+namespace {
+
+// The low-pass line of print_clean_report (`s` at the take's rate).
+void print_low_pass(std::FILE* out, const tools::Take& take, const tools::CleanSettings& s,
+                    const tools::CleanReport& r) {
+  const char* chosen = s.default_filter ? "default; " : "";
+  if (s.cutoff_hz > 0.0 && s.filter == tools::FilterType::adaptive) {
+    tools::EventFilter events;
+    tools::design_event_filter(s.order, s.cutoff_hz, take.data_rate_hz, events, nullptr);
+    std::fprintf(out,
+                 "  low-pass (%sadaptive: Butterworth order %d, %g Hz, %g Hz in fast events, "
+                 "zero-phase): %zu runs filtered (%zu shorter than the padding), %zu samples "
+                 "in fast events\n",
+                 chosen, s.order, s.cutoff_hz, events.fast_cutoff_hz, r.filter_runs,
+                 r.filter_runs_short, r.filter_event_samples);
+  } else if (s.cutoff_hz > 0.0) {
+    std::fprintf(out,
+                 "  low-pass (%sButterworth order %d, %g Hz, zero-phase): %zu runs filtered "
+                 "(%zu shorter than the padding)\n",
+                 chosen, s.order, s.cutoff_hz, r.filter_runs, r.filter_runs_short);
+  } else if (s.default_filter) {
+    std::fprintf(out, "  low-pass: off (%s)\n",
+                 tools::default_filter_note(s, take.data_rate_hz).c_str());
+  } else {
+    std::fprintf(out, "  low-pass: off\n");
+  }
+}
+
+}  // namespace
+
+void print_clean_report(std::FILE* out, const tools::Take& take,
+                        const tools::CleanSettings& settings, const tools::CleanReport& r) {
+  const tools::CleanSettings s = tools::settings_for_rate(settings, take.data_rate_hz);
   const std::string unit = tools::unit_name(take.units);
   if (s.max_gap > 0)
     std::fprintf(out,
@@ -238,21 +289,7 @@ void print_clean_report(std::FILE* out, const tools::Take& take, const tools::Cl
                  gap_outcome_name(g.outcome));
   }
   if (left.size() > shown) std::fprintf(out, "    ... and %zu more\n", left.size() - shown);
-  if (s.cutoff_hz > 0.0 && s.filter == tools::FilterType::adaptive) {
-    tools::EventFilter events;
-    tools::design_event_filter(s.order, s.cutoff_hz, take.data_rate_hz, events, nullptr);
-    std::fprintf(out,
-                 "  low-pass (adaptive: Butterworth order %d, %g Hz, %g Hz in fast events, "
-                 "zero-phase): %zu runs filtered (%zu shorter than the padding), %zu samples "
-                 "in fast events\n",
-                 s.order, s.cutoff_hz, events.fast_cutoff_hz, r.filter_runs, r.filter_runs_short,
-                 r.filter_event_samples);
-  } else if (s.cutoff_hz > 0.0)
-    std::fprintf(out,
-                 "  low-pass (Butterworth order %d, %g Hz, zero-phase): %zu runs filtered "
-                 "(%zu shorter than the padding)\n",
-                 s.order, s.cutoff_hz, r.filter_runs, r.filter_runs_short);
-  else std::fprintf(out, "  low-pass: off\n");
+  print_low_pass(out, take, s, r);
   if (!s.stable.empty()) {
     std::fprintf(out,
                  "  stabilisation (%zu markers): %zu frames stabilised, %zu failed; residual "
@@ -276,8 +313,9 @@ void print_clean_report(std::FILE* out, const tools::Take& take, const tools::Cl
   else std::fprintf(out, "  jaw removal: off\n");
 }
 
-std::string clean_report_json(const tools::Take& take, const tools::CleanSettings& s,
+std::string clean_report_json(const tools::Take& take, const tools::CleanSettings& settings,
                               const tools::CleanReport& r) {
+  const tools::CleanSettings s = tools::settings_for_rate(settings, take.data_rate_hz);
   nlohmann::ordered_json j;
   j["frames"] = take.frame_count();
   j["markers"] = take.marker_count();
@@ -294,6 +332,8 @@ std::string clean_report_json(const tools::Take& take, const tools::CleanSetting
                                              {"runs_short_padding", r.filter_runs_short},
                                              {"event_samples", r.filter_event_samples}}
                     : nlohmann::ordered_json();
+  j["filter_choice"] = tools::filter_choice_name(s);
+  if (s.default_filter) j["filter_note"] = tools::default_filter_note(s, take.data_rate_hz);
   j["stabilisation"] =
       s.stable.empty() ? nlohmann::ordered_json()
                        : nlohmann::ordered_json{{"frames_stabilised", r.frames_stabilised},

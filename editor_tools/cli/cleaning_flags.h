@@ -27,7 +27,8 @@ using namespace romface::pipeline;
 
 struct CleaningFlags {
   std::size_t max_gap = 0;
-  double cutoff_hz = 0.0;
+  double cutoff_hz = 0.0;  // with neither --cutoff nor --no-filter: the default low-pass
+  bool no_filter = false;
   int order = 4;
   std::string filter = "adaptive";
   std::vector<std::string> stable;
@@ -40,13 +41,16 @@ struct CleaningFlags {
   std::string rest_range;
   // The options, to tell whether any was given.
   std::vector<CLI::Option*> options;
+  CLI::Option* cutoff_option = nullptr;
+  CLI::Option* no_filter_option = nullptr;
+  CLI::Option* order_option = nullptr;
+  CLI::Option* filter_option = nullptr;
   CLI::Option* rest_frame_option = nullptr;
   CLI::Option* rest_range_option = nullptr;
 };
 
-// --max-gap, --cutoff, --order, --filter, --stable, --stable-preset, --jaw, --lower-lip,
-// --jaw-preset,
-// --jaw-method, in a "Cleaning" group.
+// --max-gap, --cutoff, --no-filter, --order, --filter, --stable, --stable-preset, --jaw,
+// --lower-lip, --jaw-preset, --jaw-method, in a "Cleaning" group.
 void add_cleaning_flags(CLI::App& app, CleaningFlags& flags);
 // --rest-frame N | --rest-range A:B (0-based frames of the (first) take).
 void add_rest_flags(CLI::App& app, CleaningFlags& flags);
@@ -54,8 +58,11 @@ void add_rest_flags(CLI::App& app, CleaningFlags& flags);
 // True if any cleaning or rest flag was given on the command line.
 bool any_cleaning_flag_given(const CleaningFlags& flags);
 
-// The settings the flags describe. Throws UsageError for a malformed --rest-range, --jaw
-// without --lower-lip, and the like; marker names are checked against a take later.
+// The settings the flags describe. Without --cutoff and --no-filter, the default low-pass
+// (CleanSettings::default_filter: 10 Hz order 4 adaptive at 40 Hz and above, none below; --order
+// and --filter shape it); --cutoff 0 and --no-filter: none. Throws UsageError for a malformed
+// --rest-range, --jaw without --lower-lip, --order or --filter with no low-pass, and the like;
+// marker names are checked against a take later.
 tools::CleanSettings cleaning_settings(const CleaningFlags& flags);
 
 // The FaceRobot presets (tests/data/thesis/facerobot_markers.txt: the lines marked stable; the

@@ -111,8 +111,10 @@ const Registration registration(20, [](CLI::App& app) {
       "Clean a take (TRC or C3D): gap fill, low-pass, head stabilisation, jaw removal "
       "(in this order), and print what each step did");
   sub->footer(
+      "Without --cutoff the take gets the default low-pass: 10 Hz, order 4, adaptive, at 40 Hz "
+      "and above, none below (--cutoff 0 or --no-filter: none).\n"
       "Examples:\n"
-      "  romface clean take.trc -o take.clean.trc --max-gap 10 --cutoff 10 "
+      "  romface clean take.trc -o take.clean.trc --max-gap 10 "
       "--stable-preset facerobot --jaw-preset facerobot\n"
       "  romface clean take.c3d -o take.clean.c3d --profile actor.profile.json "
       "--take-out take.take");

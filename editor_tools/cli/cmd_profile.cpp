@@ -161,8 +161,11 @@ const Registration registration(30, [](CLI::App& app) {
   sub->footer(
       "With several takes, every take is stabilised to the first take's rest pose and the "
       "ranges span all of them.\n"
+      "Without --cutoff the takes get the default low-pass: 10 Hz, order 4, adaptive, on takes at "
+      "40 Hz and above, none below (--cutoff 0 or --no-filter: none); the profile records the "
+      "low-pass used and how it was chosen.\n"
       "Example:\n"
-      "  romface profile rom.trc speech.trc -o actor.profile.json --max-gap 10 --cutoff 10 "
+      "  romface profile rom.trc speech.trc -o actor.profile.json --max-gap 10 "
       "--stable-preset facerobot --jaw-preset facerobot --rest-range 0:59 --range "
       "percentile:0.5");
   auto o = std::make_shared<ProfileOptions>();

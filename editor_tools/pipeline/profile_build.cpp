@@ -16,6 +16,13 @@ tools::CleanReport ProfileBuilder::add_take(tools::Take& take, const std::string
   tools::CleanSettings checked = settings_;
   if (!first) checked.rest = tools::RestChoice{};  // the rest choice is the first take's
   if (!tools::check_settings(take, checked, error)) throw DataError{path + ": " + error};
+  if (!first) {
+    std::vector<const tools::Take*> takes = takes_;
+    std::vector<std::string> paths = paths_;
+    takes.push_back(&take);
+    paths.push_back(path);
+    if (!tools::same_filter_for_takes(settings_, takes, paths, error)) throw DataError{error};
+  }
   if (first)
     for (const std::string& name : range_.minmax_markers)
       if (!take.find_marker(name)) {

@@ -75,7 +75,7 @@ const char* kStableList =
 TEST_CASE("clean --help, and usage errors exit 2") {
   auto r = romface_test::run_process(cli() + " clean --help");
   CHECK(r.exit_code == 0);
-  for (const char* flag : {"--max-gap", "--cutoff", "--order", "--filter", "--stable", "--stable-preset", "--jaw",
+  for (const char* flag : {"--max-gap", "--cutoff", "--no-filter", "--order", "--filter", "--stable", "--stable-preset", "--jaw",
                            "--lower-lip", "--jaw-method", "--rest-frame", "--rest-range", "--take-out",
                            "--profile"})
     CHECK(r.out.find(flag) != std::string::npos);
@@ -87,8 +87,10 @@ TEST_CASE("clean --help, and usage errors exit 2") {
       {"", "take is required"},
       {q(kSampleJawTrc), "nothing to write: give -o OUT.trc|OUT.c3d|OUT.take and/or --take-out OUT.take"},
       {q(kSampleJawTrc) + " -o " + out + " --max-gap -3", "--max-gap"},
-      {q(kSampleJawTrc) + " -o " + out + " --cutoff 0", "--cutoff"},
-      {q(kSampleJawTrc) + " -o " + out + " --order 4", "--order requires --cutoff"},
+      {q(kSampleJawTrc) + " -o " + out + " --cutoff -1", "--cutoff"},
+      {q(kSampleJawTrc) + " -o " + out + " --cutoff 0 --order 4",
+       "--order shapes the low-pass, and --cutoff 0 turns it off"},
+      {q(kSampleJawTrc) + " -o " + out + " --no-filter --cutoff 4", "--cutoff excludes --no-filter"},
       {q(kSampleJawTrc) + " -o " + out + " --cutoff 6 --order 20", "--order"},
       {q(kSampleJawTrc) + " -o " + out + " --stable A,B", "--stable needs at least 3 markers, 2 given"},
       {q(kSampleJawTrc) + " -o " + out + " --stable-preset vicon", "--stable-preset"},
@@ -319,8 +321,9 @@ TEST_CASE("clean: the streamed writer writes exactly what format_trc writes") {
   const Fixture fixture;
   for (const char* decimals : {"6", "3"}) {
     const std::string out = tmp("face.same.trc");
+    // --no-filter: the take as it was read, through the writer.
     const auto r = romface_test::run_process(cli() + " clean " + q(fixture.path) + " -o " + q(out) +
-                                             " --decimals " + decimals);
+                                             " --no-filter --decimals " + decimals);
     REQUIRE(r.exit_code == 0);
     romface::tools::TrcWriteOptions options;
     options.decimals = std::stoi(decimals);
@@ -359,7 +362,7 @@ TEST_CASE("clean: the fast number writer matches to_chars on awkward values") {
     INFO("decimals " << decimals);
     const std::string out = tmp("awkward.out.trc");
     const auto r = romface_test::run_process(cli() + " clean " + q(path) + " -o " + q(out) +
-                                             " --decimals " + decimals);
+                                             " --no-filter --decimals " + decimals);
     REQUIRE(r.exit_code == 0);
     romface::tools::TrcWriteOptions options;
     options.decimals = std::stoi(decimals);

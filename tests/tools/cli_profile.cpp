@@ -90,7 +90,8 @@ TEST_CASE("profile --help, and usage errors exit 2 and write nothing") {
       {q(ramp) + " -o " + q(out) + " --range percentile:60", "expected minmax or percentile:P"},
       {q(ramp) + " -o " + q(out) + " --rest-range 3-9", "--rest-range \"3-9\": expected A:B"},
       {q(ramp) + " -o " + q(out) + " --rest-frame x", "--rest-frame"},
-      {q(ramp) + " -o " + q(out) + " --filter adaptive", "--filter requires --cutoff"},
+      {q(ramp) + " -o " + q(out) + " --no-filter --filter adaptive",
+       "--filter shapes the low-pass, and --no-filter turns it off"},
       {q(ramp) + " -o " + q(out) + " --cutoff 5 --filter bessel", "--filter"},
       {q(ramp) + " -o " + q(out) + " --minmax-markers A,,B", "--minmax-markers: empty marker name"},
       {q(ramp) + " -o " + q(ramp), "is also an input: refusing to overwrite it"},
@@ -143,8 +144,11 @@ TEST_CASE("profile: data errors exit 1, name the culprit and leave no output") {
 TEST_CASE("profile: min/rest/max on a known take (rest frame or range, minmax or percentile)") {
   const std::string ramp = write_ramp("ramp.trc");
   const std::string out = tmp("ramp.profile.json");
+  // The known values unfiltered: --no-filter (the default low-pass would round the ramp's ends
+  // and the spike).
   auto run = [&](const std::string& flags) {
-    const auto r = romface_test::run_process(cli() + " profile " + q(ramp) + " -o " + q(out) + " " + flags);
+    const auto r = romface_test::run_process(cli() + " profile " + q(ramp) + " -o " + q(out) +
+                                             " --no-filter " + flags);
     INFO(r.err);
     REQUIRE(r.exit_code == 0);
     return read_json(out);

@@ -256,3 +256,43 @@ TEST_CASE("fast events: a one-frame spike is not an event") {
               butterworth[at], adaptive[at]);
   CHECK(std::fabs(adaptive[at]) <= std::fabs(butterworth[at]));
 }
+
+TEST_CASE("fast events: the default low-pass runs from 40 Hz, where a 10 Hz filter helps") {
+  // The rule of clean.h (kDefaultFilterMinRateHz): below 40 Hz a 10 Hz low-pass cuts little
+  // jitter (the cutoff is over half Nyquist) and flattens the short blinks, which the median of 3
+  // and the wide band (0.8 Nyquist) can no longer tell from noise; from 40 Hz it cuts the jitter
+  // at least 2.4x. Between 40 and 60 Hz the shortest (80 ms) blink keeps 75-92 %; from 60 Hz
+  // every blink keeps >= 90 %. (Where the default runs none, the blink differs from raw only
+  // by the gap fill of recorded_with_gaps' 3-frame hole on the left lid's 150 ms blink.)
+  std::printf("the default cleaning by rate (gap fill 10; 10 Hz order 4 adaptive at >= 40 Hz) vs "
+              "10 Hz forced, worst full blink and rest jitter\n");
+  for (const double rate : {22.0, 30.0, 35.0, 40.0, 50.0, 59.94, 60.0, 120.0}) {
+    romface_test::FastEventOptions options;
+    options.rate_hz = rate;
+    const FastEventFace actor = romface_test::make_fast_event_face(options);
+    CleanSettings by_default;
+    by_default.max_gap = 10;
+    by_default.default_filter = true;
+    const CleanSettings at_rate = romface::tools::settings_for_rate(by_default, rate);
+    const Figures raw = measure(actor, actor.face.take);
+    const Figures chosen = measure(actor, cleaned(actor, by_default));
+    const Figures forced = measure(actor, cleaned(actor, default_cleaning()));
+    std::printf("  %6.2f Hz: default %s: blink %5.1f %%, jitter cut %4.1fx | 10 Hz: blink %5.1f %%, "
+                "jitter cut %4.1fx | raw blink %5.1f %%\n",
+                rate, at_rate.cutoff_hz > 0 ? "10 Hz" : "none ", 100 * chosen.worst_blink(),
+                raw.jitter / chosen.jitter, 100 * forced.worst_blink(), raw.jitter / forced.jitter,
+                100 * raw.worst_blink());
+    INFO("rate " << rate << " Hz");
+    if (rate < romface::tools::kDefaultFilterMinRateHz) {
+      CHECK(at_rate.cutoff_hz == 0.0);
+      CHECK(raw.jitter / forced.jitter < 2.2);
+      CHECK(forced.worst_blink() < 0.70);
+      CHECK(chosen.jitter == raw.jitter);
+    } else {
+      CHECK(at_rate.cutoff_hz == 10.0);
+      CHECK(chosen.jitter == forced.jitter);
+      CHECK(raw.jitter / chosen.jitter >= 2.4);
+      CHECK(chosen.worst_blink() >= (rate >= 60.0 ? 0.90 : 0.74));
+    }
+  }
+}

@@ -163,8 +163,14 @@ TEST_CASE("time axis: romface clean refuses a repeated time when it filters, wit
   CHECK(r.err.find("warning: " + path + ":10: 1 row repeats the previous row's time") !=
         std::string::npos);
   CHECK_FALSE(std::filesystem::exists(out));
-  // Without --cutoff and --max-gap the take is cleaned, its times kept as written.
+  // Without --cutoff the default low-pass refuses it too, and says how to turn it off.
   r = romface_test::run_process(cli() + " clean " + q(path) + " -o " + q(out));
+  CHECK(r.exit_code == 1);
+  CHECK(r.err.find("(they treat the frames as evenly spaced, 0.01 s apart); the low-pass is the "
+                   "default one: --no-filter turns it off") != std::string::npos);
+  CHECK_FALSE(std::filesystem::exists(out));
+  // With --no-filter and without --max-gap the take is cleaned, its times kept as written.
+  r = romface_test::run_process(cli() + " clean " + q(path) + " -o " + q(out) + " --no-filter");
   INFO(r.err);
   REQUIRE(r.exit_code == 0);
   Take cleaned;
