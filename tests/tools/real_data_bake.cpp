@@ -191,7 +191,7 @@ TEST_CASE("the bundled profile is the one the tools build from the four takes", 
                             "samples/data/animface/AnimFace_NoseMoCap.trc";
   const auto r = run_process(
       "cd " + kSampleData + "/../.. && " + std::string(ROMFACE_CLI) + " profile " + takes +
-      " --max-gap 10 --cutoff 8 --order 4 --stable NoseTop,NoseHead,Leye_Inside,Reye_Inside"
+      " --max-gap 10 --stable NoseTop,NoseHead,Leye_Inside,Reye_Inside"
       " --jaw Chin,Chin_L2,Chin_R2 --lower-lip Mouth_Down,Mouth_DownL,Mouth_DownR"
       " --rest-range 0:29 --range percentile:0.5 -o " + out);
   INFO(r.err);
@@ -206,4 +206,10 @@ TEST_CASE("the bundled profile is the one the tools build from the four takes", 
               Approx(bundled["markers"][m][key][k].get<double>()).margin(1e-4));
   CHECK(rebuilt["stabilisation"] == bundled["stabilisation"]);
   CHECK(rebuilt["hierarchy"] == bundled["hierarchy"]);
+  // The default low-pass (the command gives no --cutoff), and the profile says so.
+  CHECK(bundled["cleaning"] == rebuilt["cleaning"]);
+  CHECK(bundled["cleaning"]["filter"] ==
+        json{{"type", "adaptive"}, {"order", 4}, {"cutoff_hz", 10.0}, {"zero_phase", true}});
+  CHECK(bundled["provenance"]["filter"]["choice"] == "default");
+  CHECK(bundled["provenance"]["filter"] == rebuilt["provenance"]["filter"]);
 }

@@ -1,7 +1,8 @@
 // Issue 10 on real data: the four AnimFace ROM takes (samples/data/animface, 60 Hz, 41 markers).
 // Where the eyes close (the upper-lid marker Leye_Up / Reye_Up at its extreme toward the lower-lid
 // marker Leye_Down / Reye_Down) and where the mouth closes (Mouth_Up toward Mouth_Down), how far
-// does each cleaned take get, with the plain Butterworth and with the adaptive filter?
+// does each cleaned take get, with the plain Butterworth and with the adaptive filter (at the
+// default low-pass, 10 Hz at these takes' 60 Hz, and at 8 Hz)?
 //
 // The measure is the distance between the two markers (it does not depend on head motion). In
 // each take and for each pair: open = the median distance over the take (eyes are open most of
@@ -39,11 +40,14 @@ Take load(const std::string& name) {
   return take;
 }
 
+// Gap fill 10 and the low-pass: `cutoff_hz` order 4, or with cutoff_hz 0 the default one (what
+// `romface profile` and `clean` run without --cutoff: 10 Hz order 4 at these takes' 60 Hz).
 Take cleaned(const Take& raw, FilterType filter, double cutoff_hz) {
   Take take = raw;
   CleanSettings s;
   s.max_gap = 10;
   s.cutoff_hz = cutoff_hz;
+  s.default_filter = cutoff_hz == 0.0;
   s.order = 4;
   s.filter = filter;
   CleanReport report;
@@ -132,9 +136,10 @@ TEST_CASE("AnimFace: lids reach their raw closure with the adaptive filter", "[r
   const Pair pairs[] = {{"left eye", "Leye_Up", "Leye_Down", 0.5},
                         {"right eye", "Reye_Up", "Reye_Down", 0.5},
                         {"mouth", "Mouth_Up", "Mouth_Down", 0.9}};
-  for (const double cutoff : {8.0, 10.0}) {
-    std::printf("AnimFace closing events, cleaning gap fill 10, %g Hz order 4: depth reached "
-                "(cleaned / raw), Butterworth vs adaptive\n", cutoff);
+  for (const double cutoff : {0.0, 8.0}) {
+    std::printf("AnimFace closing events, cleaning gap fill 10, %s order 4: depth reached "
+                "(cleaned / raw), Butterworth vs adaptive\n",
+                cutoff == 0.0 ? "the default low-pass (10 Hz)" : "8 Hz");
     double sum_butterworth = 0, sum_adaptive = 0;
     std::size_t lid_events = 0;
     for (const char* name : takes) {
@@ -167,5 +172,40 @@ TEST_CASE("AnimFace: lids reach their raw closure with the adaptive filter", "[r
                 lid_events);
     // Slow closures: the two agree to within a percent on average.
     CHECK(sum_adaptive >= sum_butterworth - 0.01 * double(lid_events));
+  }
+}
+
+TEST_CASE("AnimFace: the default low-pass at rest", "[real]") {
+  // The jaw take's neutral half second (frames 0-29, the bundled profile's rest), over every marker
+  // axis: the RMS frame-to-frame change (first difference) and the RMS second difference (what
+  // white jitter dominates), raw against cleaned. These takes look smoothed upstream: nothing is
+  // left above 10 Hz (both 1.00x), and the default low-pass must add nothing (within 1 %).
+  const Take raw = load("AnimFace_JawMoCap");
+  CleanSettings by_default;
+  by_default.default_filter = true;
+  REQUIRE(romface::tools::settings_for_rate(by_default, raw.data_rate_hz).cutoff_hz == 10.0);
+  const auto rms_difference = [](const Take& take, int order) {
+    double sum = 0.0;
+    std::size_t n = 0;
+    for (std::size_t f = 0; f + 2 < 30; ++f)
+      for (std::size_t m = 0; m < take.marker_count(); ++m)
+        for (int k = 0; k < 3; ++k) {
+          const double a = take.position(f, m)[k], b = take.position(f + 1, m)[k],
+                       c = take.position(f + 2, m)[k];
+          const double d = order == 1 ? b - a : c - 2 * b + a;
+          if (std::isfinite(d)) {
+            sum += d * d;
+            ++n;
+          }
+        }
+    return std::sqrt(sum / double(n));
+  };
+  const Take after = cleaned(raw, FilterType::adaptive, 0.0);
+  for (const int order : {1, 2}) {
+    const double b = rms_difference(raw, order), a = rms_difference(after, order);
+    std::printf("AnimFace jaw take, rest frames 0-29, RMS %s difference: raw %.4f mm, default "
+                "low-pass %.4f mm (%.2fx cut)\n",
+                order == 1 ? "first" : "second", b, a, b / a);
+    CHECK(a <= 1.01 * b);
   }
 }
