@@ -194,7 +194,7 @@ TEST_CASE("profile without --cutoff runs the default low-pass, records it and cu
   CHECK(shaped.profile["provenance"]["filter"]["choice"] == "default");
 }
 
-TEST_CASE("--cutoff 0 and --no-filter give exactly the unfiltered take and profile") {
+TEST_CASE("profile with --cutoff 0 or --no-filter: exactly the unfiltered take and profile") {
   const romface_test::FastEventFace actor = actor_at(120.0);
   const std::string take = write_take("actor120.trc", actor.face.take);
   const Run zero = profile_of(take, "zero", " --cutoff 0");
