@@ -2,8 +2,10 @@
 // problem of a mapping against a model (and a profile), each with its JSON path: the runtime's
 // checker (its loader's rules, then binding to the model's skeleton and the profile's markers)
 // and the command's advice (mapping_check.h).
+#include <cmath>
 #include <cstdio>
 #include <memory>
+#include <string>
 
 #include "command.h"
 #include "gltf_model.h"
@@ -38,16 +40,21 @@ int run_check(const CheckCommandOptions& options) {
 
   std::vector<Problem> problems;
   ProfileHandle profile;
+  std::string profile_text;
   if (!options.profile.empty()) {
     romface_error error{};
     if (romface_profile_load_file(options.profile.c_str(), nullptr, &profile.profile, &error) !=
         ROMFACE_OK)
       problems.push_back(Problem{Severity::error, error.path, error.message, true});
+    else profile_text = read_input_file(options.profile);  // its stable and jaw markers
   }
   CheckOptions check;
   check.skeleton = &skeleton.desc();
   check.profile = profile.profile;
   check.verbose = options.verbose;
+  check.model = &model;
+  check.profile_text = &profile_text;
+  check.profile_path = options.profile;
   const std::vector<Problem> found = check_mapping_text(text, options.mapping, check);
   problems.insert(problems.end(), found.begin(), found.end());
 
@@ -92,15 +99,22 @@ const Registration registration(410, [](CLI::App& app) {
       "check",
       "List every problem of a mapping against a model (and a profile), then run it "
       "through the runtime");
+  const std::string far_mm = std::to_string(int(std::lround(kFarFromSkin * 1000.0)));
   sub->footer(
-      "Problems, each with its JSON path: JSON syntax (line:column), format and version, unknown "
-      "keys, wrong types and values, unknown bones (not skin joints of the model) and markers "
-      "(not in the profile) with a suggestion, min > max, rotational bones without angle "
-      "limits, bones driven twice, model-space limits that do not contain the bone's rest "
-      "position, local limits not containing 0 (errors); locked axes (warnings); markers "
-      "driving several bones and, with --verbose, model bones the mapping does not drive "
-      "(info). With no error, the mapping is loaded by the runtime and, with --profile, bound "
-      "to the model's skeleton; any runtime error is reported verbatim. Exit 1 if any error.");
+      "Problems, each with its JSON path: JSON syntax (line:column), format and version, "
+      "unknown keys, wrong types and values, unknown bones (not skin joints of the model) and "
+      "markers (not in the profile) with a suggestion, min > max, rotational bones without "
+      "angle limits, bones driven twice, model-space limits that do not contain the bone's "
+      "rest position, local limits not containing 0 (errors); locked axes, driven bones that "
+      "move no skin (no vertex weighted to them) and, with --profile (its rest markers "
+      "registered onto the model as `mapping suggest` registers them), markers far from the "
+      "skin their bone moves (more than " +
+      far_mm +
+      " mm from its weighted centre, or than that skin's RMS radius if larger) while another "
+      "driven bone's skin is a third nearer or more (warnings); markers driving several bones "
+      "and, with --verbose, model bones the mapping does not drive (info). With no error, the "
+      "mapping is loaded by the runtime and, with --profile, bound to the model's skeleton; "
+      "any runtime error is reported verbatim. Exit 1 if any error.");
   auto options = std::make_shared<CheckCommandOptions>();
   sub->add_option("mapping", options->mapping, "Mapping JSON to check")->required();
   sub->add_option("--model", options->model, "Skinned glTF model (.glb or .gltf)")->required();

@@ -97,6 +97,9 @@ int run_suggest(const SuggestCommandOptions& options) {
   CheckOptions check;
   check.skeleton = &skeleton.desc();
   check.profile = profile.profile;
+  check.model = &model;
+  check.profile_text = &profile_text;
+  check.profile_path = options.profile;
   std::string failures;
   size_t warnings = 0;
   for (const Problem& p : check_mapping_text(json, options.output, check)) {

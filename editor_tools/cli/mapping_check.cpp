@@ -7,12 +7,17 @@
 #include <cfloat>
 #include <climits>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <map>
 #include <set>
+#include <utility>
 
+#include "errors.h"
 #include "json_document.h"
 #include "mapping_json.h"
+#include "mapping_suggest.h"
+#include "skin_fit.h"
 
 namespace romface::cli {
 
@@ -102,6 +107,20 @@ std::string name_of(const Json* value) {
   return value && value->is_string() ? value->get<std::string>() : std::string();
 }
 
+std::string mm_text(double model_units) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.1f mm", model_units * 1000.0);
+  return text;
+}
+
+// A bone entry as the skin advice reads it.
+struct DrivenEntry {
+  size_t index = 0;
+  std::string bone;
+  std::string marker_path;                              // bones[j].marker or bones[j].markers
+  std::vector<std::pair<std::string, double>> markers;  // name, weight (each name once)
+};
+
 // What the runtime accepts but a designer wants to know.
 class Lint {
  public:
@@ -112,6 +131,7 @@ class Lint {
     if (!bones || !bones->is_array()) return;
     for (size_t j = 0; j < bones->size(); ++j) bone((*bones)[j], j);
     cross_checks();
+    if (options_.model) skin_checks(doc);
   }
 
  private:
@@ -125,6 +145,7 @@ class Lint {
     const std::string name = name_of(find(b, "bone"));
     const std::string who = "bone " + in_quotes(name.empty() ? "?" : name);
     if (!name.empty()) driven_.insert(name);
+    entries_.push_back(DrivenEntry{j, name, "", {}});
     markers(b, path);
     double lo[3], hi[3];
     const Json* limits = find(b, "limits");
@@ -167,6 +188,8 @@ class Lint {
     if (single && list) return;
     if (single) {
       use(name_of(single), path + ".marker", path);
+      if (!name_of(single).empty()) entries_.back().markers.push_back({name_of(single), 1.0});
+      entries_.back().marker_path = path + ".marker";
       return;
     }
     if (!list || !list->is_array()) return;
@@ -177,7 +200,11 @@ class Lint {
       if (name.empty() || std::find(names.begin(), names.end(), name) != names.end()) continue;
       names.push_back(name);
       use(name, path + ".markers[" + std::to_string(k) + "]", path);
+      double weight = 1.0;
+      if (item.is_object()) float_value(find(item, "weight"), weight);
+      entries_.back().markers.push_back({name, weight});
     }
+    entries_.back().marker_path = path + ".markers";
   }
 
   void use(const std::string& marker, const std::string& item_path, const std::string& bone_path) {
@@ -205,8 +232,116 @@ class Lint {
     }
   }
 
+  // The driven bones that move no skin, and the markers far from their bone's skin.
+  void skin_checks(const Json& doc) {
+    const romface_gltf::GltfModel& model = *options_.model;
+    skin_ = romface_gltf::joint_skin(model.mesh, model.joints.size());
+    for (const DrivenEntry& e : entries_) {
+      const int joint = model.find_joint(e.bone);
+      if (joint >= 0 && !(skin_[size_t(joint)].weight > 0.0))
+        add(Severity::warning, long(e.index), "bones[" + std::to_string(e.index) + "].bone",
+            "bone " + in_quotes(e.bone) +
+                " moves no skin (no vertex of the model is weighted to it): " +
+                carried_text(size_t(joint)));
+    }
+    const std::vector<glm::dvec3> registered = registered_markers(doc);
+    if (registered.empty()) return;
+    for (const DrivenEntry& e : entries_) far_marker(e, registered);
+  }
+
+  // What driving a bone without skin shows: the skin of its nearest descendants that have some.
+  std::string carried_text(size_t joint) const {
+    std::vector<std::string> carried;
+    std::vector<size_t> open = {joint};
+    while (!open.empty()) {
+      const size_t parent = open.back();
+      open.pop_back();
+      for (size_t k = 0; k < skin_.size(); ++k)
+        if (options_.model->joints[k].parent == int(parent)) {
+          if (skin_[k].weight > 0.0) carried.push_back(options_.model->joints[k].name);
+          else open.push_back(k);
+        }
+    }
+    if (carried.empty()) return "driving it shows nothing";
+    std::sort(carried.begin(), carried.end());
+    std::string list;
+    for (const std::string& name : carried) list += (list.empty() ? "" : ", ") + name;
+    return "driving it only carries the skin of the bones under it (" + list + ")";
+  }
+
+  // The profile's rest markers on the model, in the mapping's axes; none without the profile
+  // or when they cannot be registered (the runtime's checker reports bad axes).
+  std::vector<glm::dvec3> registered_markers(const Json& doc) const {
+    if (!options_.profile || !options_.profile_text) return {};
+    SuggestOptions registration;
+    const Json* capture = find(doc, "capture_to_model");
+    const Json* axes = capture ? find(*capture, "axes") : nullptr;
+    if (axes && axes->is_array() && axes->size() == 3)
+      for (size_t a = 0; a < 3; ++a) registration.axes[a] = name_of(&(*axes)[a]);
+    try {
+      return register_profile_markers(*options_.model, options_.profile, *options_.profile_text,
+                                      options_.profile_path, registration);
+    } catch (const DataError&) {
+      return {};
+    } catch (const UsageError&) {
+      return {};
+    }
+  }
+
+  // An entry's marker (of a markers list, the heaviest, the first of equals) on the model; false
+  // when it is not the profile's.
+  bool main_marker(const DrivenEntry& e, const std::vector<glm::dvec3>& registered,
+                   std::string& name, glm::dvec3& at) const {
+    double heaviest = -1.0;
+    for (const auto& [marker, weight] : e.markers)
+      if (weight > heaviest) {
+        heaviest = weight;
+        name = marker;
+      }
+    const int32_t m =
+        heaviest < 0.0 ? -1 : romface_profile_marker_index(options_.profile, name.c_str());
+    if (m < 0 || size_t(m) >= registered.size()) return false;
+    at = registered[size_t(m)];
+    return true;
+  }
+
+  void far_marker(const DrivenEntry& e, const std::vector<glm::dvec3>& registered) {
+    const romface_gltf::GltfModel& model = *options_.model;
+    const int joint = model.find_joint(e.bone);
+    std::string marker;
+    glm::dvec3 at(0.0);
+    if (joint < 0 || !(skin_[size_t(joint)].weight > 0.0) ||
+        !main_marker(e, registered, marker, at))
+      return;
+    const romface_gltf::JointSkin& own = skin_[size_t(joint)];
+    const double far = std::max(kFarFromSkin, own.radius);
+    const double distance = glm::length(at - own.centre);
+    if (!(distance > far)) return;
+    double nearest = kNearerFraction * distance;
+    std::string nearer;
+    for (const DrivenEntry& other : entries_) {
+      const int k = model.find_joint(other.bone);
+      if (k < 0 || k == joint || !(skin_[size_t(k)].weight > 0.0)) continue;
+      const double d = glm::length(at - skin_[size_t(k)].centre);
+      if (d <= nearest) {
+        nearest = d;
+        nearer = other.bone;
+      }
+    }
+    if (nearer.empty()) return;
+    add(Severity::warning, long(e.index), e.marker_path,
+        "bone " + in_quotes(e.bone) + ": marker " + in_quotes(marker) +
+            (e.markers.size() > 1 ? " (its heaviest)" : "") + " sits " + mm_text(distance) +
+            " from the centre of the skin the bone moves (far: more than " + mm_text(far) +
+            (far > kFarFromSkin ? ", that skin's RMS radius" : "") + ") and " + mm_text(nearest) +
+            " from the skin of " + in_quotes(nearer) +
+            ", another driven bone: check which of the two bones the marker belongs to");
+  }
+
   const CheckOptions& options_;
   std::vector<Ranked>& out_;
+  std::vector<DrivenEntry> entries_;                             // in entry order
+  std::vector<romface_gltf::JointSkin> skin_;                    // per model joint
   std::set<std::string> driven_;                                 // bone names the entries give
   std::map<std::string, std::vector<std::string>> marker_uses_;  // marker -> bones[j] using it
   std::map<std::string, std::string> marker_first_path_;

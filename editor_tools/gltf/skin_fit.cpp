@@ -154,4 +154,32 @@ SkinFit fit_markers_to_points(const std::vector<glm::dvec3>& markers,
   return fit;
 }
 
+std::vector<JointSkin> joint_skin(const SkinnedMesh& mesh, size_t joint_count) {
+  std::vector<JointSkin> skin(joint_count);
+  std::vector<double> spread(joint_count, 0.0);  // weighted squared distances from the centre
+  // Pass 0 sums the weights and centres, pass 1 the spread about them.
+  for (int pass = 0; pass < 2; ++pass) {
+    for (size_t v = 0; v < mesh.positions.size(); ++v)
+      for (int set = 0; set < 2; ++set)
+        for (int k = 0; k < 4; ++k) {
+          const size_t j = mesh.joints[set][v][k];
+          const double w = double(mesh.weights[set][v][k]);
+          if (w <= 0.0 || j >= joint_count) continue;
+          const glm::dvec3 p(mesh.positions[v]);
+          if (pass == 0) {
+            skin[j].weight += w;
+            skin[j].centre += w * p;
+          } else {
+            spread[j] += w * glm::dot(p - skin[j].centre, p - skin[j].centre);
+          }
+        }
+    for (size_t j = 0; j < joint_count; ++j) {
+      if (!(skin[j].weight > 0.0)) continue;
+      if (pass == 0) skin[j].centre /= skin[j].weight;
+      else skin[j].radius = std::sqrt(spread[j] / skin[j].weight);
+    }
+  }
+  return skin;
+}
+
 }  // namespace romface_gltf

@@ -3,7 +3,8 @@
 // are worn): the most forward marker onto the most forward vertex (the nose tip, on both), then
 // an iterative closest point fit onto those vertices (rotation and translation, and a uniform
 // scale when asked, within 0.8x-1.25x of the starting one: the actor's face against the
-// model's). `mapping suggest` and the viewer's markers-on-the-face both use it.
+// model's). `mapping suggest` and the viewer's markers-on-the-face both use it. And the skin each
+// joint moves, where `mapping suggest` places a bone and `mapping check` measures a marker to it.
 #pragma once
 
 #include <cstddef>
@@ -44,5 +45,15 @@ double skin_rms(const SkinnedMesh& mesh, const std::vector<glm::dvec3>& markers,
 // not on one line; otherwise (romface_rigid_fit refuses them) the identity at scale 1, rms 0.
 SkinFit fit_markers_to_points(const std::vector<glm::dvec3>& markers,
                               const std::vector<glm::dvec3>& targets, double scale);
+
+// The skin one joint moves: the rest-pose vertices weighted to it (every influence, JOINTS_0/1).
+struct JointSkin {
+  double weight = 0.0;     // the sum of its vertex weights; 0: the joint moves no vertex
+  glm::dvec3 centre{0.0};  // their weighted centre, model space (the origin when weight is 0)
+  double radius = 0.0;     // their weighted RMS distance from the centre, model units
+};
+
+// Per skin joint (`joint_count`, the model's joints; out-of-range joint indices are skipped).
+std::vector<JointSkin> joint_skin(const SkinnedMesh& mesh, size_t joint_count);
 
 }  // namespace romface_gltf

@@ -242,25 +242,15 @@ SuggestResult suggest_mapping(const gltf::GltfModel& model, const romface_profil
   // Candidate bones and the face's skin.
   const gltf::SkinnedMesh& mesh = model.mesh;
   const size_t joint_count = model.joints.size();
-  std::vector<double> weight_sum(joint_count, 0.0);
-  std::vector<glm::dvec3> weighted(joint_count, glm::dvec3(0.0));
+  const std::vector<gltf::JointSkin> skin = gltf::joint_skin(mesh, joint_count);
   std::vector<bool> candidate(joint_count, false);
   for (size_t j = 0; j < joint_count; ++j) {
     const std::string& name = model.joints[j].name;
     candidate[j] = !excluded.count(name) && (is_jaw(name) || !not_face_skin(name));
   }
-  for (size_t v = 0; v < mesh.positions.size(); ++v)
-    for (int set = 0; set < 2; ++set)
-      for (int k = 0; k < 4; ++k) {
-        const size_t j = mesh.joints[set][v][k];
-        const double w = double(mesh.weights[set][v][k]);
-        if (w <= 0.0 || j >= joint_count) continue;
-        weight_sum[j] += w;
-        weighted[j] += w * glm::dvec3(mesh.positions[v]);
-      }
   std::vector<Candidate> candidates;
   for (size_t j = 0; j < joint_count; ++j)
-    if (candidate[j] && weight_sum[j] > 0.0) candidates.push_back({j, weighted[j] / weight_sum[j]});
+    if (candidate[j] && skin[j].weight > 0.0) candidates.push_back({j, skin[j].centre});
   if (candidates.empty())
     throw DataError{model.source_path +
                     ": no facial bone moves the skin (bones named root, "
@@ -296,8 +286,8 @@ SuggestResult suggest_mapping(const gltf::GltfModel& model, const romface_profil
   // Landmarks: (marker index, where it goes on the model).
   const auto landmark_target = [&](const std::string& name, glm::dvec3& at) {
     const int j = model.find_joint(name);
-    if (j >= 0 && weight_sum[size_t(j)] > 0.0) {
-      at = weighted[size_t(j)] / weight_sum[size_t(j)];
+    if (j >= 0 && skin[size_t(j)].weight > 0.0) {
+      at = skin[size_t(j)].centre;
       return true;
     }
     for (size_t n = 0; n < model.nodes.size(); ++n)
@@ -566,6 +556,14 @@ SuggestResult suggest_mapping(const gltf::GltfModel& model, const romface_profil
   mapping["limits_space"] = "local";
   mapping["bones"] = bones;
   return result;
+}
+
+std::vector<glm::dvec3> register_profile_markers(const gltf::GltfModel& model,
+                                                 const romface_profile* profile,
+                                                 const std::string& profile_text,
+                                                 const std::string& profile_path,
+                                                 const SuggestOptions& options) {
+  return suggest_mapping(model, profile, profile_text, profile_path, options).registered;
 }
 
 }  // namespace romface::pipeline

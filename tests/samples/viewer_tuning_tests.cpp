@@ -167,8 +167,9 @@ TEST_CASE("tuning: hot reload keeps a broken file's last good mapping, then take
   // Fixed, with the levator's range halved on y: reloaded, the play head kept, that bone moved.
   std::string fixed = original;
   const std::string levator = "\"bone\": \"levator05.L\"";
-  const size_t y_min = fixed.find("-0.003", fixed.find(levator));
-  fixed.replace(y_min, 6, "-0.0015");
+  const size_t x_min = fixed.find("-0.005", fixed.find(levator));  // min: [-0.005, -0.005, ...]
+  const size_t y_min = fixed.find("-0.005", x_min + 6);
+  fixed.replace(y_min, 6, "-0.0025");
   write_file(s.mapping, fixed);
   CHECK(s.tuner.poll_files(true));
   CHECK(s.tuner.error().empty());

@@ -21,7 +21,9 @@
 using nlohmann::json;
 using romface_test::read_text_file;
 using romface_test::run_process;
+using romface_test::kSampleMapping;
 using romface_test::kSampleModel;
+using romface_test::kSampleProfile;
 
 namespace {
 
@@ -75,6 +77,8 @@ TEST_CASE("mapping check: --help exits 0 and lists what is checked") {
   CHECK(has(r.out, "--profile"));
   CHECK(has(r.out, "--json"));
   CHECK(has(r.out, "locked axes"));
+  CHECK(has(r.out, "driven bones that move no skin"));
+  CHECK(has(r.out, "more than 12 mm from its weighted centre"));
 }
 
 TEST_CASE("mapping check: a valid mapping passes, and passes the runtime with the profile") {
@@ -123,6 +127,7 @@ TEST_CASE("mapping check: every problem is listed with its path, severity and cu
       {"error", "bones[3].limits.max", "required field \"max\" is missing"},
       {"error", "bones[4].limits.min[1]", "bone \"oris03.L\": min y 0.005 is greater than max y 0.004"},
       {"error", "bones[4].gain", "gain -1 is negative"},
+      {"warning", "bones[3].marker", "bone \"oris01\": marker \"FaceRobot_LipUpper\" sits 21.2 mm from the centre of the skin the bone moves (far: more than 16.4 mm, that skin's RMS radius) and 8.1 mm from the skin of \"oris05\", another driven bone"},
       {"info", "bones[2].marker", "marker \"FaceRobot_LipUpper\" drives 2 bones (bones[2], bones[3])"},
   };
   const std::string file = kCases + "many_problems.mapping.json";
@@ -133,7 +138,7 @@ TEST_CASE("mapping check: every problem is listed with its path, severity and cu
     for (const Expected& e : expected)
       CHECK(has_line(r.out, std::string(e.severity) + ": " + file + ": " + e.path + ": ",
                      e.message_part));
-    CHECK(has(r.out, "11 errors, 0 warnings, 1 info"));
+    CHECK(has(r.out, "11 errors, 1 warning, 1 info"));
   }
   SECTION("--json") {
     const auto r = check(file, " --profile '" + kProfile + "' --json");
@@ -141,7 +146,7 @@ TEST_CASE("mapping check: every problem is listed with its path, severity and cu
     CHECK(r.exit_code == 1);
     const json out = json::parse(r.out);
     CHECK(out["errors"] == 11);
-    CHECK(out["warnings"] == 0);
+    CHECK(out["warnings"] == 1);
     REQUIRE(out["problems"].size() == expected.size());
     for (const json& p : out["problems"]) {
       CHECK(p.size() == 3);
@@ -376,6 +381,11 @@ TEST_CASE("mapping check: the runtime checker's every problem verbatim and the l
        {{"error", "bones[0].rotation[0].max_deg",
          "bone \"jw\": rotation about \"x\" has no angle limits (min_deg == max_deg == 0): the "
          "bone never turns; set them (e.g. with `romface mapping limits`)"},
+        {"warning", "bones[3].marker",
+         "bone \"oris01\": marker \"FaceRobot_LipUpper\" sits 21.2 mm from the centre of the "
+         "skin the bone moves (far: more than 16.4 mm, that skin's RMS radius) and 8.1 mm from "
+         "the skin of \"oris05\", another driven bone: check which of the two bones the marker "
+         "belongs to"},
         {"info", "bones[2].marker",
          "marker \"FaceRobot_LipUpper\" drives 2 bones (bones[2], bones[3])"}}},
       {"wrong_values.mapping.json", 14, {}},
@@ -421,4 +431,157 @@ TEST_CASE("mapping check: the runtime checker's every problem verbatim and the l
     CHECK(listed == c.lint);
   }
   romface_profile_destroy(profile);
+}
+
+// The skin advice (mapping_check.h): a driven bone no vertex is weighted to, and a marker far from
+// the skin its bone moves while another driven bone's is clearly nearer, the profile's rest
+// markers registered onto the model as `mapping suggest` registers them. The case is the bundled
+// mapping as it was (issue 24): the mouth's markers on the bones of the skin beside theirs.
+TEST_CASE("mapping check --model: the old bundled mapping's swapped mouth markers and skinless brows") {
+  const std::string old = kCases + "animface_swapped_mouth.mapping.json";
+  const std::string check_which =
+      ", another driven bone: check which of the two bones the marker belongs to";
+  const std::vector<Expected> expected = {
+      {"warning", "bones[5].marker",
+       "bone \"oris03.L\": marker \"Mouth_Lend\" sits 20.6 mm from the centre of the skin the bone "
+       "moves (far: more than 12.9 mm, that skin's RMS radius) and 7.9 mm from the skin of "
+       "\"levator05.L\""},
+      {"warning", "bones[6].marker",
+       "bone \"oris03.R\": marker \"Mouth_Rend\" sits 24.8 mm from the centre of the skin the bone "
+       "moves (far: more than 12.9 mm, that skin's RMS radius) and 12.3 mm from the skin of "
+       "\"levator05.R\""},
+      {"warning", "bones[7].marker",
+       "bone \"levator05.L\": marker \"Mouth_UpL1\" sits 20.0 mm from the centre of the skin the "
+       "bone moves (far: more than 14.6 mm, that skin's RMS radius) and 8.8 mm from the skin of "
+       "\"oris03.L\""},
+      {"warning", "bones[8].marker",
+       "bone \"levator05.R\": marker \"Mouth_UpR1\" sits 17.7 mm from the centre of the skin the "
+       "bone moves (far: more than 14.6 mm, that skin's RMS radius) and 8.6 mm from the skin of "
+       "\"oris03.R\""},
+      {"warning", "bones[11].bone",
+       "bone \"oculi02.L\" moves no skin (no vertex of the model is weighted to it): driving it "
+       "only carries the skin of the bones under it (oculi01.L)"},
+      {"warning", "bones[12].bone",
+       "bone \"oculi02.R\" moves no skin (no vertex of the model is weighted to it): driving it "
+       "only carries the skin of the bones under it (oculi01.R)"},
+  };
+  SECTION("text") {
+    const auto r = check(old, " --profile '" + kSampleProfile + "'");
+    INFO(r.out << r.err);
+    CHECK(r.exit_code == 0);
+    for (const Expected& e : expected)
+      CHECK(has_line(r.out, std::string(e.severity) + ": " + old + ": " + e.path + ": ",
+                     e.message_part));
+    CHECK(count_of(r.out, check_which) == 4);
+    CHECK(has(r.out, "0 errors, 6 warnings, 0 info"));
+  }
+  SECTION("--json") {
+    const auto r = check(old, " --profile '" + kSampleProfile + "' --json");
+    INFO(r.out << r.err);
+    CHECK(r.exit_code == 0);
+    const json out = json::parse(r.out);
+    CHECK(out["errors"] == 0);
+    CHECK(out["warnings"] == 6);
+    REQUIRE(out["problems"].size() == expected.size());
+    for (size_t k = 0; k < expected.size(); ++k) {
+      const json& p = out["problems"][k];
+      INFO(p.dump());
+      CHECK(p["severity"] == expected[k].severity);
+      CHECK(p["path"] == expected[k].path);
+      const std::string message = p["message"];
+      CHECK(message.rfind(expected[k].message_part, 0) == 0);
+      CHECK((k < 4 ? message.substr(message.size() - check_which.size()) == check_which : true));
+    }
+  }
+  SECTION("without the profile the markers are not registered: the skinless bones only") {
+    const auto r = check(old);
+    INFO(r.out << r.err);
+    CHECK(r.exit_code == 0);
+    CHECK(has_line(r.out, "warning: " + old + ": bones[11].bone: ", expected[4].message_part));
+    CHECK(has_line(r.out, "warning: " + old + ": bones[12].bone: ", expected[5].message_part));
+    CHECK(has(r.out, "0 errors, 2 warnings, 0 info"));
+  }
+}
+
+TEST_CASE("mapping check --model: the bundled mapping drives each bone from the marker on its skin") {
+  const auto r = check(kSampleMapping, " --profile '" + kSampleProfile + "' --json");
+  INFO(r.out << r.err);
+  CHECK(r.exit_code == 0);
+  const json out = json::parse(r.out);
+  CHECK(out["errors"] == 0);
+  CHECK(out["warnings"] == 0);
+  CHECK(out["problems"].empty());
+}
+
+namespace {
+
+// A glTF of three vertices skinned to four joints: head (root) moves vertex 0 and half of 2,
+// brow (under brow_root) vertex 1 and the other half of 2; brow_root and spare move none.
+std::string write_synthetic_model(const std::string& folder) {
+  std::filesystem::create_directories(folder);
+  const float positions[3][3] = {{0.0f, 0.0f, 0.0f}, {0.01f, 0.0f, 0.0f}, {0.0f, 0.01f, 0.0f}};
+  const unsigned char joints[3][4] = {{0, 0, 0, 0}, {2, 0, 0, 0}, {0, 2, 0, 0}};
+  const float weights[3][4] = {{1, 0, 0, 0}, {1, 0, 0, 0}, {0.5f, 0.5f, 0, 0}};
+  std::string bin(reinterpret_cast<const char*>(positions), sizeof positions);
+  bin.append(reinterpret_cast<const char*>(joints), sizeof joints);
+  bin.append(reinterpret_cast<const char*>(weights), sizeof weights);
+  std::ofstream(folder + "/synthetic.bin", std::ios::binary) << bin;
+  const json gltf = {
+      {"asset", {{"version", "2.0"}}},
+      {"scene", 0},
+      {"scenes", {{{"nodes", {0, 1}}}}},
+      {"nodes",
+       {{{"name", "face"}, {"mesh", 0}, {"skin", 0}},
+        {{"name", "head"}, {"children", {2, 4}}},
+        {{"name", "brow_root"}, {"children", {3}}},
+        {{"name", "brow"}, {"translation", {0.01, 0.0, 0.0}}},
+        {{"name", "spare"}}}},
+      {"skins", {{{"joints", {1, 2, 3, 4}}}}},
+      {"meshes",
+       {{{"primitives", {{{"attributes", {{"POSITION", 0}, {"JOINTS_0", 1}, {"WEIGHTS_0", 2}}}}}}}}},
+      {"buffers", {{{"uri", "synthetic.bin"}, {"byteLength", bin.size()}}}},
+      {"bufferViews",
+       {{{"buffer", 0}, {"byteOffset", 0}, {"byteLength", sizeof positions}},
+        {{"buffer", 0}, {"byteOffset", sizeof positions}, {"byteLength", sizeof joints}},
+        {{"buffer", 0},
+         {"byteOffset", sizeof positions + sizeof joints},
+         {"byteLength", sizeof weights}}}},
+      {"accessors",
+       {{{"bufferView", 0}, {"componentType", 5126}, {"count", 3}, {"type", "VEC3"},
+         {"min", {0.0, 0.0, 0.0}}, {"max", {0.01, 0.01, 0.0}}},
+        {{"bufferView", 1}, {"componentType", 5121}, {"count", 3}, {"type", "VEC4"}},
+        {{"bufferView", 2}, {"componentType", 5126}, {"count", 3}, {"type", "VEC4"}}}},
+  };
+  const std::string path = folder + "/synthetic.gltf";
+  std::ofstream(path) << gltf.dump(2);
+  return path;
+}
+
+}  // namespace
+
+TEST_CASE("mapping check --model: a driven bone that moves no skin, on a synthetic model") {
+  const std::string model = write_synthetic_model(kTmp + "/synthetic");
+  const std::string mapping = kTmp + "/synthetic/synthetic.mapping.json";
+  const json limits = {{"min", {-0.001, -0.001, -0.001}}, {"max", {0.001, 0.001, 0.001}}};
+  std::ofstream(mapping) << json{{"format", "romface.mapping"},
+                                 {"version", 1},
+                                 {"method", "rom"},
+                                 {"limits_space", "local"},
+                                 {"bones",
+                                  {{{"bone", "brow"}, {"marker", "Brow"}, {"limits", limits}},
+                                   {{"bone", "brow_root"}, {"marker", "BrowOut"}, {"limits", limits}},
+                                   {{"bone", "spare"}, {"marker", "Spare"}, {"limits", limits}}}}}
+                                .dump(2);
+  const auto r = run_process(std::string(ROMFACE_CLI) + " mapping check '" + mapping +
+                             "' --model '" + model + "'");
+  INFO(r.out << r.err);
+  CHECK(r.exit_code == 0);
+  CHECK(has_line(r.out, "warning: " + mapping + ": bones[1].bone: ",
+                 "bone \"brow_root\" moves no skin (no vertex of the model is weighted to it): "
+                 "driving it only carries the skin of the bones under it (brow)"));
+  CHECK(has_line(r.out, "warning: " + mapping + ": bones[2].bone: ",
+                 "bone \"spare\" moves no skin (no vertex of the model is weighted to it): driving "
+                 "it shows nothing"));
+  CHECK_FALSE(has(r.out, "\"brow\" moves no skin"));
+  CHECK(has(r.out, "0 errors, 2 warnings, 0 info"));
 }

@@ -1,6 +1,6 @@
 // `romface mapping suggest` on the bundled AnimFace profile and MakeHuman head: the suggestion
 // passes `mapping check`, bakes the jaw take with the jaw opening as the chin drops, agrees with
-// the hand-made mapping on most of its 21 (bone, marker) pairs, says why per bone, is the same
+// the hand-made mapping on most of its 19 (bone, marker) pairs, says why per bone, is the same
 // every run; bad options name the culprit.
 #include <catch2/catch.hpp>
 
@@ -145,12 +145,12 @@ TEST_CASE("mapping suggest: the jaw is rotational, driven by the chin, and opens
   CHECK(widest > 7.0);  // the jaw take opens the mouth wide
 }
 
-TEST_CASE("mapping suggest: most of the hand-made mapping's 21 pairs are proposed",
+TEST_CASE("mapping suggest: most of the hand-made mapping's 19 pairs are proposed",
           "[mapping][suggest]") {
   const Suggested& s = suggested();
   REQUIRE(s.result.exit_code == 0);
   const auto hand = pairs_of(json::parse(read_text_file(kSampleMapping)));
-  REQUIRE(hand.size() == 21);
+  REQUIRE(hand.size() == 19);
   const auto proposed = pairs_of(s.mapping);
   size_t agreed = 0;
   std::string differences;
@@ -158,8 +158,8 @@ TEST_CASE("mapping suggest: most of the hand-made mapping's 21 pairs are propose
     if (proposed.count(pair)) ++agreed;
     else differences += " " + pair.first + "<-" + pair.second;
   }
-  INFO("agreed " << agreed << " of 21; hand-made pairs not proposed:" << differences);
-  CHECK(agreed >= 14);  // measured: 14 (the mouth corners and the outer brows differ)
+  INFO("agreed " << agreed << " of 19; hand-made pairs not proposed:" << differences);
+  CHECK(agreed >= 18);  // measured: 18 (oculi01.L differs: the fit proposes Leyebrow_M)
   // No bone twice, no marker twice, no stable marker (NoseTop, NoseHead, Leye/Reye_Inside).
   std::set<std::string> bones, markers;
   for (const json& bone : s.mapping.at("bones")) {
@@ -218,7 +218,7 @@ TEST_CASE("mapping suggest: landmarks register a z-up capture, turn its axes and
   const auto hand = pairs_of(json::parse(read_text_file(kSampleMapping)));
   size_t agreed = 0;
   for (const auto& pair : pairs_of(by_landmarks)) agreed += hand.count(pair);
-  CHECK(agreed >= 13);  // measured: 13 (the skin fit: 14)
+  CHECK(agreed >= 17);  // measured: 17, the brows' Leyebrow_M, Reyebrow_M (the skin fit: 18)
 
   // The same face captured z-up, the axes left at x,y,z: the landmark fit turns 90 degrees, so
   // the axes are wrong; they are turned to x,z,-y and the bones come out as from the y-up take.

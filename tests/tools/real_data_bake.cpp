@@ -162,7 +162,7 @@ TEST_CASE("eyebrow take: the brows move, the jaw does not", "[real][bake]") {
     for (const glm::vec3& v : o) { lo = std::min(lo, v.y); hi = std::max(hi, v.y); }
     return hi - lo;
   };
-  for (const char* bone : {"oculi01.L", "oculi01.R", "oculi02.L", "oculi02.R"}) {
+  for (const char* bone : {"oculi01.L", "oculi01.R"}) {
     INFO(bone);
     REQUIRE(brows.offset.count(bone) == 1);
     CHECK(travel_y(brows.offset.at(bone)) > 0.002f);  // metres of vertical travel
