@@ -32,7 +32,7 @@ trap 'rm -rf "$work"' EXIT
 "$generate" generate --frames 5747 --out "$work/take.trc"
 "$generate" generate --frames 57470 --out "$work/take10.trc"
 # bake: the bundled AnimFace jaw take (41 markers, 60 Hz) looped to the thesis' 5747 frames,
-# with the bundled profile and 21-bone mapping onto the MakeHuman head.
+# with the bundled profile and 19-bone mapping onto the MakeHuman head.
 data="$root/samples/data"
 "$generate" loop "$data/animface/AnimFace_JawMoCap.trc" --frames 5747 --out "$work/jaw5747.trc"
 bake_cmd="$romface bake $work/jaw5747.trc --profile $data/animface.profile.json --mapping $data/animface-makehuman.mapping.json --model $data/makehuman/makehuman_head_default_rig.glb -o $work/jaw5747.glb"
@@ -104,7 +104,7 @@ printf '  %-58s %10s\n' "  the same on one thread (--threads 1)" "$profile1_ms"
 printf '  %-58s %10s\n' "  the same writing the cleaned TRC too (--clean-out)" "$both_out_ms"
 printf '  %-58s %10s\n' "romface clean (writes the cleaned TRC)" "$clean_ms"
 printf '  %-58s %10s\n' "romface clean, then romface profile (two processes)" "$both_ms"
-printf '  %-58s %10s\n' "romface bake, 5747 x 41 AnimFace frames, 21 bones (100 ms)" "$bake_ms"
+printf '  %-58s %10s\n' "romface bake, 5747 x 41 AnimFace frames, 19 bones (100 ms)" "$bake_ms"
 printf '  %-58s %10s\n' "  the same on one thread (--threads 1)" "$bake1_ms"
 printf '  %-58s %10s\n' "python peer: process (one pass, 5 runs)" "$peer_ms"
 printf '  %-58s %10s\n' "peer / romface profile (one pass each)" "$ratio"
