@@ -83,9 +83,10 @@ SuggestResult suggest_mapping(const romface_gltf::GltfModel& model, const romfac
                               const std::string& profile_text, const std::string& profile_path,
                               const SuggestOptions& options);
 
-// Step 1 alone: the profile's rest markers registered onto the model as suggest_mapping
-// registers them (SuggestResult::registered: model space, the profile's marker order), for
-// `mapping check`'s advice on markers far from their bone's skin. Throws as suggest_mapping.
+// The profile's rest markers registered onto the model as suggest_mapping registers them (step
+// 1; SuggestResult::registered: model space, the profile's marker order), for `mapping check`'s
+// advice on markers far from their bone's skin. It runs suggest_mapping and keeps that (a few ms
+// on the bundled head); it throws as suggest_mapping does.
 std::vector<glm::dvec3> register_profile_markers(const romface_gltf::GltfModel& model,
                                                  const romface_profile* profile,
                                                  const std::string& profile_text,
