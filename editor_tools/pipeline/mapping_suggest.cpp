@@ -229,29 +229,8 @@ std::string fixed(double value, int decimals) {
   return text;
 }
 
-// Per skin joint: the weight of the vertices it moves and their weighted sum, model space.
-struct SkinWeights {
-  std::vector<double> sum;
-  std::vector<glm::dvec3> weighted;
-  bool moves(size_t joint) const { return sum[joint] > 0.0; }
-  // The weighted centre of the vertices the joint moves.
-  glm::dvec3 centre(size_t joint) const { return weighted[joint] / sum[joint]; }
-};
-
-SkinWeights skin_weights(const gltf::SkinnedMesh& mesh, size_t joint_count) {
-  SkinWeights skin{std::vector<double>(joint_count, 0.0),
-                   std::vector<glm::dvec3>(joint_count, glm::dvec3(0.0))};
-  for (size_t v = 0; v < mesh.positions.size(); ++v)
-    for (int set = 0; set < 2; ++set)
-      for (int k = 0; k < 4; ++k) {
-        const size_t j = mesh.joints[set][v][k];
-        const double w = double(mesh.weights[set][v][k]);
-        if (w <= 0.0 || j >= joint_count) continue;
-        skin.sum[j] += w;
-        skin.weighted[j] += w * glm::dvec3(mesh.positions[v]);
-      }
-  return skin;
-}
+// Per skin joint, the skin it moves (gltf::joint_skin: weight, weighted centre, radius).
+using SkinWeights = std::vector<gltf::JointSkin>;
 
 std::set<std::string> excluded_bones(const gltf::GltfModel& model,
                                      const std::vector<std::string>& exclude) {
@@ -269,7 +248,7 @@ std::vector<Candidate> candidate_bones(const gltf::GltfModel& model, const SkinW
   for (size_t j = 0; j < model.joints.size(); ++j) {
     const std::string& name = model.joints[j].name;
     const bool face = !excluded.count(name) && (is_jaw(name) || !not_face_skin(name));
-    if (face && skin.moves(j)) candidates.push_back({j, skin.centre(j)});
+    if (face && skin[j].weight > 0.0) candidates.push_back({j, skin[j].centre});
   }
   if (candidates.empty())
     throw DataError{model.source_path +
@@ -333,8 +312,8 @@ struct Landmarks {
 bool landmark_target(const gltf::GltfModel& model, const SkinWeights& skin, const std::string& name,
                      glm::dvec3& at) {
   const int j = model.find_joint(name);
-  if (j >= 0 && skin.moves(size_t(j))) {
-    at = skin.centre(size_t(j));
+  if (j >= 0 && skin[size_t(j)].weight > 0.0) {
+    at = skin[size_t(j)].centre;
     return true;
   }
   for (size_t n = 0; n < model.nodes.size(); ++n)
@@ -695,7 +674,7 @@ SuggestResult suggest_mapping(const gltf::GltfModel& model, const romface_profil
                               const SuggestOptions& options) {
   // 2. Candidates (first: their errors name the model).
   const std::set<std::string> excluded = excluded_bones(model, options.exclude);
-  const SkinWeights skin = skin_weights(model.mesh, model.joints.size());
+  const SkinWeights skin = gltf::joint_skin(model.mesh, model.joints.size());
   const std::vector<Candidate> candidates = candidate_bones(model, skin, excluded);
 
   // 1. Registration.
@@ -727,6 +706,18 @@ SuggestResult suggest_mapping(const gltf::GltfModel& model, const romface_profil
       result, "Suggested from " + profile_path + " onto " + model.source_path,
       registration_comment(result, options, landmarks, fit), unit_scale, std::move(bones));
   return result;
+}
+
+std::vector<glm::dvec3> register_profile_markers(const gltf::GltfModel& model,
+                                                 const romface_profile* profile,
+                                                 const SuggestOptions& options) {
+  const SkinWeights skin = gltf::joint_skin(model.mesh, model.joints.size());
+  SuggestResult result;
+  Axes axes = parse_axes(options.axes);
+  ProfileMarkers markers = place_markers(profile, axes);
+  const Landmarks landmarks = find_landmarks(model, skin, markers, options);
+  register_markers(model.mesh, profile, landmarks, options, axes, markers, result);
+  return result.registered;
 }
 
 }  // namespace romface::pipeline

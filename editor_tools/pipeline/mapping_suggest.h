@@ -83,4 +83,11 @@ SuggestResult suggest_mapping(const romface_gltf::GltfModel& model, const romfac
                               const std::string& profile_text, const std::string& profile_path,
                               const SuggestOptions& options);
 
+// The profile's rest markers registered onto the model as suggest_mapping registers them (its
+// step 1 alone; SuggestResult::registered: model space, the profile's marker order), for
+// `mapping check`'s advice on markers far from their bone's skin. Throws as suggest_mapping does.
+std::vector<glm::dvec3> register_profile_markers(const romface_gltf::GltfModel& model,
+                                                 const romface_profile* profile,
+                                                 const SuggestOptions& options);
+
 }  // namespace romface::pipeline
