@@ -18,11 +18,12 @@ build="${1:-$root/build}"
 romface="$build/editor_tools/cli/romface"
 generate="$build/bench/bench_clean"
 exec="$build/bench/bench_exec"
+parse_bench="$build/bench/bench_trc_parse"
 peer="$root/../shared/peers/python_pipeline.py"
 python=/usr/bin/python3
 runs="${RUNS:-15}"
 
-for tool in "$romface" "$generate" "$exec"; do
+for tool in "$romface" "$generate" "$exec" "$parse_bench"; do
   [ -x "$tool" ] || { echo "missing $tool: build $build in Release first" >&2; exit 2; }
 done
 [ -x /usr/bin/time ] || { echo "missing /usr/bin/time: apt-get install -y time" >&2; exit 2; }
@@ -74,13 +75,66 @@ peak_mb() {
   bake_ms=$(median_ms "$runs" $bake_cmd)
   bake1_ms=$(median_ms "$runs" $bake_cmd --threads 1)
 }
-peer_ms="n/a"
-ratio="n/a"
-if [ "$have_peer" = 1 ]; then
+# The peer against romface profile with the low-pass (--cutoff 10: the adaptive filter, order 4,
+# what `profile` does by default once it filters by default) and without a --cutoff, interleaved
+# round by round (peer, filtered, unfiltered), so that the machine's load falls on all alike.
+profile_nf_cmd="$romface profile $work/take.trc -o $work/profile_nf.json $(echo "$flags" | sed 's/--cutoff 10 --order 4 //') --range percentile:0.5 -q"
+rounds="${ROUNDS:-5}"
+peer_list="" filtered_list="" unfiltered_list=""
+for _ in $(seq "$rounds"); do
   # shellcheck disable=SC2086
-  peer_ms=$(median_ms 5 $peer_cmd)
-  ratio=$(awk -v a="$peer_ms" -v b="$profile_ms" 'BEGIN {printf "%.1fx", a/b}')
+  {
+    [ "$have_peer" = 1 ] && peer_list="$peer_list $("$exec" --runs 1 --warmup 0 -- $peer_cmd | cut -d' ' -f1)"
+    filtered_list="$filtered_list $(median_ms 3 $profile_cmd)"
+    unfiltered_list="$unfiltered_list $(median_ms 3 $profile_nf_cmd)"
+  }
+done
+median_of() { echo "$@" | tr ' ' '\n' | grep . | sort -g | awk '{v[NR] = $1} END {if (NR % 2) print v[(NR + 1) / 2]; else printf "%.1f\n", (v[NR / 2] + v[NR / 2 + 1]) / 2}'; }
+filtered_ms=$(median_of $filtered_list)
+unfiltered_ms=$(median_of $unfiltered_list)
+peer_ms="n/a" ratio="n/a" ratio_nf="n/a"
+if [ "$have_peer" = 1 ]; then
+  peer_ms=$(median_of $peer_list)
+  ratio=$(awk -v a="$peer_ms" -v b="$filtered_ms" 'BEGIN {printf "%.1fx", a/b}')
+  ratio_nf=$(awk -v a="$peer_ms" -v b="$unfiltered_ms" 'BEGIN {printf "%.1fx", a/b}')
 fi
+
+# Stage rates. The tool's own stage laps (ROMFACE_TIMINGS=1, medians of the runs): its parse
+# lap (the file read and parsed, with the command line) in MB/s, its gap fill + filter lap in
+# ns per sample (frames x markers x 3); next to them the in-process benchmarks: bench_trc_parse
+# (in memory and from the file, a new Take each time) and bench_clean's stages (one thread).
+take_bytes=$(stat -c %s "$work/take.trc")
+samples=$((5747 * 37 * 3))
+lap_median() {  # the median of stage $1's lap over $runs runs of the filtered profile command
+  local list=""
+  for _ in $(seq "$runs"); do
+    # shellcheck disable=SC2086
+    list="$list $(ROMFACE_TIMINGS=1 $profile_cmd 2>&1 >/dev/null | awk -v s="$1" 'index($0, "timing: " s " ") {print $(NF - 3)}')"
+  done
+  median_of $list
+}
+parse_lap=$(lap_median parse)
+filter_lap=$(lap_median "gap fill + filter")
+parse_lap_mbs=$(awk -v b="$take_bytes" -v t="$parse_lap" 'BEGIN {printf "%.0f", b / 1e3 / t}')
+filter_lap_ns=$(awk -v s="$samples" -v t="$filter_lap" 'BEGIN {printf "%.1f", t * 1e6 / s}')
+bench_rate() {  # MB/s of bench_trc_parse's benchmark $1 (5747 frames, $2 threads)
+  "$parse_bench" --benchmark_filter="^$1/frames:5747/threads:$2/" --benchmark_repetitions=5 \
+    --benchmark_report_aggregates_only=true --benchmark_format=csv 2>/dev/null |
+    awk -F, '$1 ~ /_median"?$/ {printf "%.0f", $6 / 1e6}'
+}
+stage_ms() {  # bench_clean's stage $1, median of 5 repetitions, ms
+  "$generate" --benchmark_filter="^$1/" --benchmark_repetitions=5 \
+    --benchmark_report_aggregates_only=true --benchmark_format=csv 2>/dev/null |
+    awk -F, '$1 ~ /_median"?$/ {printf "%.2f", $3}'
+}
+mem1=$(bench_rate parse_trc_fresh_take 1)
+mem2=$(bench_rate parse_trc_fresh_take 2)
+file1=$(bench_rate load_trc_file 1)
+file2=$(bench_rate load_trc_file 2)
+gap_ms=$(stage_ms stage_gap_fill)
+adaptive_ms=$(stage_ms stage_filter)
+butter_ms=$(stage_ms stage_filter_butterworth)
+per_sample() { awk -v s="$samples" -v t="$1" 'BEGIN {printf "%.1f", t * 1e6 / s}'; }
 
 frames10=57470
 float_mb=$(awk -v f=$frames10 'BEGIN {printf "%.1f", f*37*3*4/1048576}')
@@ -106,8 +160,22 @@ printf '  %-58s %10s\n' "romface clean (writes the cleaned TRC)" "$clean_ms"
 printf '  %-58s %10s\n' "romface clean, then romface profile (two processes)" "$both_ms"
 printf '  %-58s %10s\n' "romface bake, 5747 x 41 AnimFace frames, 21 bones (100 ms)" "$bake_ms"
 printf '  %-58s %10s\n' "  the same on one thread (--threads 1)" "$bake1_ms"
-printf '  %-58s %10s\n' "python peer: process (one pass, 5 runs)" "$peer_ms"
-printf '  %-58s %10s\n' "peer / romface profile (one pass each)" "$ratio"
+echo
+echo "Side by side, interleaved: $rounds rounds of (peer once, each romface profile median of 3):"
+printf '  %-58s %10s\n' "python peer: process (one pass)" "$peer_ms"
+printf '  %-58s %10s\n' "romface profile --cutoff 10 (adaptive low-pass, order 4)" "$filtered_ms"
+printf '  %-58s %10s\n' "romface profile without --cutoff" "$unfiltered_ms"
+printf '  %-58s %10s\n' "peer / romface profile --cutoff 10" "$ratio"
+printf '  %-58s %10s\n' "peer / romface profile without --cutoff" "$ratio_nf"
+echo
+echo "Stages ($(awk -v b="$take_bytes" 'BEGIN {printf "%.1f", b / 1e6}') MB, $samples samples):"
+printf '  %-58s %10s\n' "romface profile's parse lap (file, all threads): MB/s" "$parse_lap_mbs"
+printf '  %-58s %10s\n' "bench_trc_parse in memory, 1 / 2 threads: MB/s" "$mem1 / $mem2"
+printf '  %-58s %10s\n' "bench_trc_parse from the file (load_trc), 1 / 2 threads: MB/s" "$file1 / $file2"
+printf '  %-58s %10s\n' "romface profile's gap fill + filter lap: ns/sample" "$filter_lap_ns"
+printf '  %-58s %10s\n' "bench_clean gap fill alone (1 thread): ns/sample" "$(per_sample "$gap_ms")"
+printf '  %-58s %10s\n' "bench_clean adaptive low-pass alone (1 thread): ns/sample" "$(per_sample "$adaptive_ms")"
+printf '  %-58s %10s\n' "bench_clean Butterworth low-pass alone (1 thread): ns/sample" "$(per_sample "$butter_ms")"
 echo
 echo "Peak RSS, 57,470 frames ($text_mb MB of text; float data $float_mb MB, budget 4x = $(awk -v f="$float_mb" 'BEGIN {printf "%.1f", 4*f}') MB):"
 printf '  %-58s %10s\n' "command" "peak MB"

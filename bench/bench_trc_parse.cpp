@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 
 #include "parallel.h"
@@ -78,6 +79,35 @@ void parse(benchmark::State& state, bool reuse_take) {
   state.counters["frames"] = static_cast<double>(frames_read);
 }
 
+// The file path (load_trc, what the tools call): the same text from a file (in the page cache
+// after the first run) into a new Take per load, as a process does once.
+void load_trc_file(benchmark::State& state) {
+  const std::size_t frames = static_cast<std::size_t>(state.range(0));
+  const std::string text = make_take(frames, 37);
+  char path[] = "/tmp/bench_trc_parse.XXXXXX";
+  const int fd = mkstemp(path);
+  std::FILE* f = fd >= 0 ? fdopen(fd, "wb") : nullptr;
+  if (!f || std::fwrite(text.data(), 1, text.size(), f) != text.size() || std::fclose(f) != 0) {
+    state.SkipWithError("cannot write the temporary take");
+    return;
+  }
+  romface::tools::TakeError error;
+  romface::tools::Parallel pool(static_cast<unsigned>(state.range(1)));
+  romface::tools::Parallel* parallel = state.range(1) > 1 ? &pool : nullptr;
+  for (auto _ : state) {
+    romface::tools::Take take;
+    if (!romface::tools::load_trc(path, take, error, parallel)) {
+      state.SkipWithError(error.to_string().c_str());
+      break;
+    }
+    benchmark::DoNotOptimize(take.positions.data());
+    benchmark::ClobberMemory();
+  }
+  std::remove(path);
+  state.SetBytesProcessed(static_cast<int64_t>(state.iterations()) * static_cast<int64_t>(text.size()));
+  state.counters["MB"] = static_cast<double>(text.size()) / 1e6;
+}
+
 void parse_trc_reuse_take(benchmark::State& state) { parse(state, true); }
 void parse_trc_fresh_take(benchmark::State& state) { parse(state, false); }
 
@@ -85,6 +115,11 @@ void parse_trc_fresh_take(benchmark::State& state) { parse(state, false); }
 
 // Arguments: frames, threads (1: no pool).
 BENCHMARK(parse_trc_reuse_take)
+    ->ArgNames({"frames", "threads"})
+    ->ArgsProduct({{5747, 57470}, {1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK(load_trc_file)
     ->ArgNames({"frames", "threads"})
     ->ArgsProduct({{5747, 57470}, {1, 2}})
     ->Unit(benchmark::kMillisecond)

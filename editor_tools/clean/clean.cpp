@@ -514,6 +514,7 @@ struct SignalScratch {
   BigVector<double> fast;      // adaptive: the same lanes through the wider band
   std::vector<double> series;  // one axis alone
   EventScratch event;
+  GapFillScratch gap_fill;
 };
 
 // What every block of clean_signal shares: the take, the settings, the designed filters.
@@ -606,7 +607,7 @@ void fill_block_gaps(const SignalPass& pass, Block& block, SignalScratch& mine, 
     load_series(pass, block, j, mine);
     const std::size_t first_gap = out.gaps.size();
     const GapFillStats g = fill_gaps_cubic(mine.series.data(), pass.frames, 1, pass.abscissa.data(),
-                                           pass.s.max_gap, &out.gaps);
+                                           pass.s.max_gap, &out.gaps, mine.gap_fill);
     for (std::size_t k = first_gap; k < out.gaps.size(); ++k) {
       out.gaps[k].marker = (block.first + j) / 3;
       out.gaps[k].axis = static_cast<int>((block.first + j) % 3);
@@ -659,7 +660,7 @@ void clean_single_axes(const SignalPass& pass, Block& block, SignalScratch& mine
     load_series(pass, block, j, mine);
     if (block.missing[j])
       fill_gaps_cubic(mine.series.data(), pass.frames, 1, pass.abscissa.data(), pass.s.max_gap,
-                      nullptr);
+                      nullptr, mine.gap_fill);
     const FilterStats fs =
         pass.adaptive ? event_filter_with_gaps(pass.events, mine.series.data(), pass.frames, 1,
                                                mine.event, &out.event_samples)

@@ -27,16 +27,34 @@ bool design_event_filter(int order, double cutoff_hz, double rate_hz, EventFilte
   return true;
 }
 
+namespace {
+
+// median3 of N lanes (values[j], lane j at values[i * stride + j]), a row at a time so that the
+// lanes of a row go together (the vector units take them at once).
+template <std::size_t N>
+void median3_lanes(double* values, std::size_t count, std::size_t n, std::size_t stride) {
+  double previous[N];
+  for (std::size_t j = 0; j < n; ++j) previous[j] = values[j];
+  for (std::size_t i = 1; i + 1 < count; ++i) {
+    double* row = values + i * stride;
+    const double* next = row + stride;
+    for (std::size_t j = 0; j < n; ++j) {
+      const double current = row[j];
+      row[j] = std::max(std::min(previous[j], current),
+                        std::min(std::max(previous[j], current), next[j]));
+      previous[j] = current;
+    }
+  }
+}
+
+}  // namespace
+
 void median3(double* values, std::size_t count, std::size_t lanes, std::size_t stride) {
   if (count < 3) return;
-  for (std::size_t j = 0; j < lanes; ++j) {
-    double previous = values[j];
-    for (std::size_t i = 1; i + 1 < count; ++i) {
-      const double current = values[i * stride + j], next = values[(i + 1) * stride + j];
-      values[i * stride + j] =
-          std::max(std::min(previous, current), std::min(std::max(previous, current), next));
-      previous = current;
-    }
+  constexpr std::size_t L = kFilterLanes;
+  for (std::size_t j = 0; j < lanes; j += L) {
+    if (lanes - j >= L) median3_lanes<L>(values + j, count, L, stride);
+    else median3_lanes<L>(values + j, count, lanes - j, stride);
   }
 }
 

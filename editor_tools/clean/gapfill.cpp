@@ -12,113 +12,129 @@ namespace romface::tools {
 
 namespace {
 
-struct Spline {
-  std::vector<double> t, y, m;  // knots, values, second derivatives
-
-  // Build from the knots in t, y (n >= 2).
-  void solve() {
-    const std::size_t n = t.size();
-    m.assign(n, 0.0);
-    if (n == 2) return;  // straight line
-    if (n == 3) {        // not-a-knot with 3 points: the parabola through them
-      const double d0 = (y[1] - y[0]) / (t[1] - t[0]);
-      const double d1 = (y[2] - y[1]) / (t[2] - t[1]);
-      const double second = 2.0 * (d1 - d0) / (t[2] - t[0]);
-      m.assign(3, second);
-      return;
-    }
-    std::vector<double> h(n - 1), slope(n - 1);
-    for (std::size_t i = 0; i + 1 < n; ++i) {
-      h[i] = t[i + 1] - t[i];
-      slope[i] = (y[i + 1] - y[i]) / h[i];
-    }
-    // Unknowns M_1 .. M_{n-2}: rows r = i - 1.
-    const std::size_t rows = n - 2;
-    std::vector<double> lower(rows, 0.0), diag(rows), upper(rows, 0.0), rhs(rows);
-    for (std::size_t i = 1; i + 1 < n; ++i) {
-      const std::size_t r = i - 1;
-      lower[r] = h[i - 1];
-      diag[r] = 2.0 * (h[i - 1] + h[i]);
-      upper[r] = h[i];
-      rhs[r] = 6.0 * (slope[i] - slope[i - 1]);
-    }
-    {  // M_0 = ((h0 + h1) M_1 - h0 M_2) / h1
-      const double h0 = h[0], h1 = h[1];
-      diag[0] = (h0 + h1) * (h0 + 2.0 * h1) / h1;
-      upper[0] = (h1 * h1 - h0 * h0) / h1;
-      lower[0] = 0.0;
-    }
-    {  // M_{n-1} = ((ha + hb) M_{n-2} - hb M_{n-3}) / ha, ha = h_{n-3}, hb = h_{n-2}
-      const double ha = h[n - 3], hb = h[n - 2];
-      const std::size_t r = rows - 1;
-      diag[r] = (ha + hb) * (2.0 * ha + hb) / ha;
-      lower[r] = (ha * ha - hb * hb) / ha;
-      upper[r] = 0.0;
-    }
-    // Thomas algorithm.
-    std::vector<double> c(rows), d(rows);
-    c[0] = upper[0] / diag[0];
-    d[0] = rhs[0] / diag[0];
-    for (std::size_t r = 1; r < rows; ++r) {
-      const double pivot = diag[r] - lower[r] * c[r - 1];
-      c[r] = upper[r] / pivot;
-      d[r] = (rhs[r] - lower[r] * d[r - 1]) / pivot;
-    }
-    m[rows] = d[rows - 1];
-    for (std::size_t r = rows - 1; r-- > 0;) m[r + 1] = d[r] - c[r] * m[r + 2];
-    m[0] = ((h[0] + h[1]) * m[1] - h[0] * m[2]) / h[1];
-    m[n - 1] = ((h[n - 3] + h[n - 2]) * m[n - 2] - h[n - 2] * m[n - 3]) / h[n - 3];
+// The spline's second derivatives M at the knots (scratch.knot_t, knot_y: n >= 2) into
+// scratch.second. One forward sweep builds each row of the tridiagonal system and eliminates it
+// at once (Thomas algorithm), then the back substitution; the same arithmetic, in the same
+// order, as building the whole system first.
+void solve_spline(GapFillScratch& scratch) {
+  const std::vector<double>& t = scratch.knot_t;
+  const std::vector<double>& y = scratch.knot_y;
+  std::vector<double>& m = scratch.second;
+  const std::size_t n = t.size();
+  m.assign(n, 0.0);
+  if (n == 2) return;  // straight line
+  if (n == 3) {        // not-a-knot with 3 points: the parabola through them
+    const double d0 = (y[1] - y[0]) / (t[1] - t[0]);
+    const double d1 = (y[2] - y[1]) / (t[2] - t[1]);
+    const double second = 2.0 * (d1 - d0) / (t[2] - t[0]);
+    m.assign(3, second);
+    return;
   }
-
-  // Value at x in [t[k], t[k+1]].
-  double eval(std::size_t k, double x) const {
-    const double hk = t[k + 1] - t[k];
-    const double a = t[k + 1] - x;
-    const double b = x - t[k];
-    return (m[k] * a * a * a + m[k + 1] * b * b * b) / (6.0 * hk) +
-           (y[k] / hk - m[k] * hk / 6.0) * a + (y[k + 1] / hk - m[k + 1] * hk / 6.0) * b;
+  // Unknowns M_1 .. M_{n-2}: row r = i - 1. The first row has M_0 = ((h0 + h1) M_1 - h0 M_2) /
+  // h1 eliminated, the last M_{n-1} = ((ha + hb) M_{n-2} - hb M_{n-3}) / ha (ha = h_{n-3}, hb =
+  // h_{n-2}).
+  const std::size_t rows = n - 2;
+  std::vector<double>& c = scratch.c;
+  std::vector<double>& d = scratch.d;
+  c.resize(rows);
+  d.resize(rows);
+  double h_before = t[1] - t[0];
+  double slope_before = (y[1] - y[0]) / h_before;
+  for (std::size_t i = 1; i + 1 < n; ++i) {
+    const std::size_t r = i - 1;
+    const double h = t[i + 1] - t[i];
+    const double slope = (y[i + 1] - y[i]) / h;
+    double lower = h_before, diag = 2.0 * (h_before + h), upper = h;
+    const double rhs = 6.0 * (slope - slope_before);
+    if (r == 0) {
+      diag = (h_before + h) * (h_before + 2.0 * h) / h;
+      upper = (h * h - h_before * h_before) / h;
+      lower = 0.0;
+    }
+    if (r == rows - 1) {
+      diag = (h_before + h) * (2.0 * h_before + h) / h_before;
+      lower = (h_before * h_before - h * h) / h_before;
+      upper = 0.0;
+    }
+    if (r == 0) {
+      c[0] = upper / diag;
+      d[0] = rhs / diag;
+    } else {
+      const double pivot = diag - lower * c[r - 1];
+      c[r] = upper / pivot;
+      d[r] = (rhs - lower * d[r - 1]) / pivot;
+    }
+    h_before = h;
+    slope_before = slope;
   }
-};
+  m[rows] = d[rows - 1];
+  for (std::size_t r = rows - 1; r-- > 0;) m[r + 1] = d[r] - c[r] * m[r + 2];
+  const double h0 = t[1] - t[0], h1 = t[2] - t[1];
+  const double ha = t[n - 2] - t[n - 3], hb = t[n - 1] - t[n - 2];
+  m[0] = ((h0 + h1) * m[1] - h0 * m[2]) / h1;
+  m[n - 1] = ((ha + hb) * m[n - 2] - hb * m[n - 3]) / ha;
+}
+
+// The spline's value at x in [t[k], t[k+1]].
+double eval_spline(const GapFillScratch& scratch, std::size_t k, double x) {
+  const std::vector<double>& t = scratch.knot_t;
+  const std::vector<double>& y = scratch.knot_y;
+  const std::vector<double>& m = scratch.second;
+  const double hk = t[k + 1] - t[k];
+  const double a = t[k + 1] - x;
+  const double b = x - t[k];
+  return (m[k] * a * a * a + m[k + 1] * b * b * b) / (6.0 * hk) +
+         (y[k] / hk - m[k] * hk / 6.0) * a + (y[k + 1] / hk - m[k + 1] * hk / 6.0) * b;
+}
 
 }  // namespace
 
 GapFillStats fill_gaps_cubic(double* values, std::size_t count, std::size_t stride,
                              const double* times, std::size_t max_gap, std::vector<Gap>* gaps) {
+  GapFillScratch scratch;
+  return fill_gaps_cubic(values, count, stride, times, max_gap, gaps, scratch);
+}
+
+GapFillStats fill_gaps_cubic(double* values, std::size_t count, std::size_t stride,
+                             const double* times, std::size_t max_gap, std::vector<Gap>* gaps,
+                             GapFillScratch& scratch) {
   assert(values != nullptr || count == 0);
   assert(stride >= 1);
   GapFillStats stats;
   auto at = [&](std::size_t i) -> double& { return values[i * stride]; };
   auto time_of = [&](std::size_t i) { return times ? times[i] : static_cast<double>(i); };
 
-  struct Run {
-    std::size_t start, length, knot_before;  // knot_before: index into the spline's knots
-    GapOutcome outcome;
-  };
-  std::vector<Run> runs;
-  Spline spline;
+  std::vector<double>& knot_t = scratch.knot_t;
+  std::vector<double>& knot_y = scratch.knot_y;
+  std::vector<GapFillScratch::Run>& runs = scratch.runs;
+  knot_t.clear();
+  knot_y.clear();
+  runs.clear();
+  knot_t.reserve(count);
+  knot_y.reserve(count);
   bool any_fillable = false;
   for (std::size_t i = 0; i < count;) {
     if (!std::isnan(at(i))) {
-      spline.t.push_back(time_of(i));
-      spline.y.push_back(at(i));
+      knot_t.push_back(time_of(i));
+      knot_y.push_back(at(i));
       ++i;
       continue;
     }
     std::size_t j = i;
     while (j < count && std::isnan(at(j))) ++j;
-    Run run{i, j - i, spline.t.empty() ? 0 : spline.t.size() - 1, GapOutcome::filled};
+    GapFillScratch::Run run{i, j - i, knot_t.empty() ? 0 : knot_t.size() - 1, GapOutcome::filled};
     if (i == 0 || j == count) run.outcome = GapOutcome::touches_edge;
     else if (run.length > max_gap) run.outcome = GapOutcome::too_long;
     any_fillable = any_fillable || run.outcome == GapOutcome::filled;
     runs.push_back(run);
     i = j;
   }
-  if (any_fillable) spline.solve();  // an interior gap implies at least 2 valid samples
+  if (any_fillable) solve_spline(scratch);  // an interior gap implies at least 2 valid samples
 
-  for (const Run& run : runs) {
+  for (const GapFillScratch::Run& run : runs) {
     if (run.outcome == GapOutcome::filled) {
       for (std::size_t i = run.start; i < run.start + run.length; ++i) {
-        at(i) = spline.eval(run.knot_before, time_of(i));
+        at(i) = eval_spline(scratch, run.knot_before, time_of(i));
       }
       ++stats.gaps_filled;
       stats.samples_filled += run.length;

@@ -46,6 +46,20 @@ struct GapFillStats {
 GapFillStats fill_gaps_cubic(double* values, std::size_t count, std::size_t stride,
                              const double* times, std::size_t max_gap, std::vector<Gap>* gaps);
 
+// Scratch of fill_gaps_cubic, reused across calls (no allocation once sized for the longest
+// series).
+struct GapFillScratch {
+  struct Run {
+    std::size_t start, length, knot_before;  // knot_before: index into the knots
+    GapOutcome outcome;
+  };
+  std::vector<double> knot_t, knot_y, second, c, d;  // knots, second derivatives, Thomas sweep
+  std::vector<Run> runs;
+};
+GapFillStats fill_gaps_cubic(double* values, std::size_t count, std::size_t stride,
+                             const double* times, std::size_t max_gap, std::vector<Gap>* gaps,
+                             GapFillScratch& scratch);
+
 // Fill every marker axis of a take in place. gaps may be NULL.
 GapFillStats fill_gaps_cubic(Take& take, std::size_t max_gap, std::vector<Gap>* gaps);
 

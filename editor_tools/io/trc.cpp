@@ -138,7 +138,15 @@ constexpr double kPow10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8
 constexpr std::uint64_t kPow10Int[] = {1,      10,      100,      1000,     10000,
                                        100000, 1000000, 10000000, 100000000};
 
-std::uint64_t load8(const char* p) {
+// The row loop's steps are small functions that must stay inlined into it (the TRC parse is a
+// hot path, bench/bench_trc_parse.cpp).
+#if defined(__GNUC__) || defined(__clang__)
+#define ROMFACE_TRC_INLINE inline __attribute__((always_inline))
+#else
+#define ROMFACE_TRC_INLINE inline
+#endif
+
+ROMFACE_TRC_INLINE std::uint64_t load8(const char* p) {
   std::uint64_t v;
   std::memcpy(&v, p, 8);
 #if defined(__BYTE_ORDER__) && defined(__ORDER_BIG_ENDIAN__) && \
@@ -149,7 +157,7 @@ std::uint64_t load8(const char* p) {
 }
 
 // Number of leading ASCII digits (0..8) in 8 characters loaded by load8.
-int leading_digits(std::uint64_t word) {
+ROMFACE_TRC_INLINE int leading_digits(std::uint64_t word) {
   const std::uint64_t x = word ^ 0x3030303030303030ull;  // digits become 0x00..0x09
   const std::uint64_t non_digit =
       (((x & 0x7F7F7F7F7F7F7F7Full) + 0x7676767676767676ull) | x) & 0x8080808080808080ull;
@@ -165,7 +173,7 @@ int leading_digits(std::uint64_t word) {
 
 // Value of the first n (0..8) digits of word (fast_float's 8-digit multiply trick after moving
 // the n digits to the top so the unused bytes become leading zeros).
-std::uint64_t digits_value(std::uint64_t word, int n) {
+ROMFACE_TRC_INLINE std::uint64_t digits_value(std::uint64_t word, int n) {
   if (n == 0) return 0;
   std::uint64_t v = (word - 0x3030303030303030ull) << (8 * (8 - n));
   v = (v * 10) + (v >> 8);
@@ -177,14 +185,6 @@ std::uint64_t digits_value(std::uint64_t word, int n) {
 
 // Errors after `empty`. out_of_range: finite but beyond a float's range (takes become floats).
 enum class NumberStatus { ok, empty, not_a_number, not_finite, out_of_range };
-
-// The row loop's steps are small functions that must stay inlined into it (the TRC parse is a
-// hot path, bench/bench_trc_parse.cpp).
-#if defined(__GNUC__) || defined(__clang__)
-#define ROMFACE_TRC_INLINE inline __attribute__((always_inline))
-#else
-#define ROMFACE_TRC_INLINE inline
-#endif
 
 // SWAR path (needs >= 24 bytes from p; it reads at most 17): [-]d{0,7}[.d{0,7}] read 8 bytes at
 // a time, digit runs counted and converted without a branch per character (the run lengths vary
@@ -1263,12 +1263,16 @@ class Parser {
     if (p != end && *p == Sep) {
       ++p;
       for (; c < columns; ++c) {
-        const char* number_begin = nullptr;
         const char* field_end = nullptr;
-        const NumberStatus status =
-            parse_number_field<Sep>(p, end, out[c], &number_begin, &field_end);
-        if (status > NumberStatus::empty) {
-          return field_error(status, line_begin, line_number, number_begin, c + 1, error);
+        // The usual field ([-]digits.digits, no spaces) inline; anything else (empty, NaN,
+        // E-notation, padding, junk) through the general field parser, which is not inlined.
+        if (!(end - p >= 24 && parse_swar<Sep>(p, out[c], &field_end))) {
+          const char* number_begin = nullptr;
+          const NumberStatus status =
+              parse_number_field<Sep>(p, end, out[c], &number_begin, &field_end);
+          if (status > NumberStatus::empty) {
+            return field_error(status, line_begin, line_number, number_begin, c + 1, error);
+          }
         }
         p = field_end;
         if (p != end && *p == Sep) {
