@@ -578,6 +578,12 @@ void load_series(const SignalPass& pass, const Block& block, std::size_t j, Sign
   for (std::size_t f = 0; f < pass.frames; ++f)
     mine.series[f] = pass.take.positions[f * pass.columns + block.first + j];
 }
+// The axis in lane j as gathered (8 axes to a cache line: far fewer misses than the take's
+// stride-3M column).
+void load_lane(const SignalPass& pass, const Block& block, std::size_t j, SignalScratch& mine) {
+  mine.series.resize(pass.frames);
+  for (std::size_t f = 0; f < pass.frames; ++f) mine.series[f] = block.body[f * L + j];
+}
 void store_series(const SignalPass& pass, Block& block, std::size_t j, const SignalScratch& mine) {
   for (std::size_t f = 0; f < pass.frames; ++f) block.body[f * L + j] = mine.series[f];
 }
@@ -604,7 +610,7 @@ void fill_block_gaps(const SignalPass& pass, Block& block, SignalScratch& mine, 
       continue;
     }
     // (max_gap 0 fills nothing but counts the gaps.)
-    load_series(pass, block, j, mine);
+    load_lane(pass, block, j, mine);
     const std::size_t first_gap = out.gaps.size();
     const GapFillStats g = fill_gaps_cubic(mine.series.data(), pass.frames, 1, pass.abscissa.data(),
                                            pass.s.max_gap, &out.gaps, mine.gap_fill);

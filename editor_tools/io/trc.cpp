@@ -313,20 +313,25 @@ void reserve_large(V& v, std::size_t n) {
 }
 
 // A file read in chunks into one buffer. The parser consumes whole lines and hands back the
-// unconsumed tail, so a take is never held whole as text (a 64 MB take costs its positions plus
-// about one chunk, not 64 MB more).
+// unconsumed tail, so a big take is never held whole as text (a 64 MB take costs its positions
+// plus about one chunk, not 64 MB more). A file of at most `whole_file_bytes` is read whole into
+// the first buffer: it is then one window, parsed exactly as a text in memory (no chunk
+// boundaries to wait at, no read-ahead sharing the threads).
 class ChunkSource {
  public:
   static constexpr std::size_t kChunk = std::size_t{1} << 20;  // within one huge page
 
-  explicit ChunkSource(std::FILE* file) : file_(file) {
+  ChunkSource(std::FILE* file, std::size_t whole_file_bytes) : file_(file) {
     std::setvbuf(file, nullptr, _IONBF, 0);  // fread straight into our buffers
-    buffer_.resize(kChunk);
     if (std::fseek(file, 0, SEEK_END) == 0) {
       const long size = std::ftell(file);
       if (size >= 0) file_size_ = static_cast<long long>(size);
       if (std::fseek(file, 0, SEEK_SET) != 0) file_size_ = -1;
     }
+    // One byte more than the file: the read that fills it meets the end of the file.
+    const bool whole =
+        file_size_ >= 0 && static_cast<unsigned long long>(file_size_) < whole_file_bytes;
+    buffer_.resize(whole ? static_cast<std::size_t>(file_size_) + 1 : kChunk);
   }
 
   // Moves [keep, data() + size()) to the front, then reads until the buffer is full or the file
@@ -1586,7 +1591,7 @@ bool load_trc(const std::string& path, Take& take, TakeError& error, Parallel* p
   }
   // The header is parsed from the first buffer, which holds its 5 lines (or the whole file);
   // the rows are then parsed chunk by chunk.
-  ChunkSource source(f);
+  ChunkSource source(f, options.whole_file_bytes);
   bool read_ok = source.refill(source.data());
   while (read_ok && !source.eof() &&
          std::count(source.data(), source.data() + source.size(), '\n') < 5)

@@ -89,6 +89,11 @@ struct TrcReadOptions {
   // into at most bytes / min_piece_bytes pieces). Results never depend on it; tests and the
   // fuzzer set it to 1 so that even a tiny file is cut between threads.
   std::size_t min_piece_bytes = std::size_t{96} << 10;
+  // load_trc reads a file smaller than this whole, then parses it as parse_trc does a text in
+  // memory (the fastest path: one window cut between the threads); a bigger file is read and
+  // parsed in 1 MiB chunks, so its text is never held whole. Results never depend on it; tests
+  // set 0 to stream even a small file.
+  std::size_t whole_file_bytes = std::size_t{8} << 20;
   // The limits (kTrcMaxMarkers ...); a file past one is refused at the first name or row too
   // many. Tests lower them to reach them with small files.
   std::size_t max_markers = kTrcMaxMarkers;

@@ -9,10 +9,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <string>
 
+#include "parallel.h"
 #include "run_process.h"
 #include "sample_data.h"
 #include "temp_dir.h"
@@ -22,6 +24,16 @@
 using nlohmann::json;
 using romface::tools::Take;
 using romface::tools::TakeError;
+
+namespace {
+// Read options that stream even a small file in 1 MiB chunks (by default a file under 8 MiB is
+// read whole and parsed as one window).
+romface::tools::TrcReadOptions streaming() {
+  romface::tools::TrcReadOptions options;
+  options.whole_file_bytes = 0;
+  return options;
+}
+}  // namespace
 using romface_test::kSampleTakes;
 
 namespace {
@@ -190,11 +202,21 @@ TEST_CASE("load_trc streams: a file of many chunks loads exactly as parse_trc pa
   }
   const std::string path = tmp("big.trc");
   write_text(path, text);
-  Take streamed, whole;
+  Take streamed, whole, read_whole;
   TakeError error;
-  REQUIRE(romface::tools::load_trc(path, streamed, error));
+  REQUIRE(romface::tools::load_trc(path, streamed, error, nullptr, streaming()));
   REQUIRE(romface::tools::parse_trc(text, path, whole, error));
   CHECK(streamed.frame_count() == 6000);
+  // Read whole (the file is under whole_file_bytes): the same as parsed in memory.
+  romface::tools::TrcReadOptions whole_file;
+  whole_file.whole_file_bytes = text.size() + 1;
+  romface::tools::Parallel pool(2);
+  REQUIRE(romface::tools::load_trc(path, read_whole, error, &pool, whole_file));
+  CHECK(read_whole.frame_numbers == whole.frame_numbers);
+  CHECK(read_whole.times == whole.times);
+  CHECK(read_whole.warnings == whole.warnings);
+  CHECK(std::memcmp(read_whole.positions.data(), whole.positions.data(),
+                    whole.positions.size() * sizeof(double)) == 0);
   CHECK(streamed.frame_numbers == whole.frame_numbers);
   CHECK(streamed.times == whole.times);
   REQUIRE(streamed.positions.size() == whole.positions.size());
@@ -220,7 +242,7 @@ TEST_CASE("load_trc streams: errors past the first chunk keep their line and col
   write_text(path, text);
   Take streamed, whole;
   TakeError streamed_error, whole_error;
-  CHECK_FALSE(romface::tools::load_trc(path, streamed, streamed_error));
+  CHECK_FALSE(romface::tools::load_trc(path, streamed, streamed_error, nullptr, streaming()));
   CHECK_FALSE(romface::tools::parse_trc(text, path, whole, whole_error));
   CHECK(streamed_error.to_string() == whole_error.to_string());
   CHECK(streamed_error.line == 2506);
@@ -229,7 +251,7 @@ TEST_CASE("load_trc streams: errors past the first chunk keep their line and col
   std::string truncated = big_take_text(3000);
   truncated.resize(truncated.size() - 200);
   write_text(path, truncated);
-  CHECK_FALSE(romface::tools::load_trc(path, streamed, streamed_error));
+  CHECK_FALSE(romface::tools::load_trc(path, streamed, streamed_error, nullptr, streaming()));
   CHECK_FALSE(romface::tools::parse_trc(truncated, path, whole, whole_error));
   CHECK(streamed_error.to_string() == whole_error.to_string());
   CHECK(streamed_error.message.find("file ends in the middle of a row") == 0);
@@ -251,7 +273,7 @@ TEST_CASE("load_trc streams: a line longer than a chunk, and a header-only file"
   write_text(path, text);
   Take take;
   TakeError error;
-  REQUIRE(romface::tools::load_trc(path, take, error));
+  REQUIRE(romface::tools::load_trc(path, take, error, nullptr, streaming()));
   CHECK(take.marker_count() == 10000);
   CHECK(take.frame_count() == 2);
   CHECK(take.position(1, 9999)[2] == 1.5);
