@@ -38,11 +38,18 @@ void lfilter(const IirFilter& f, const double* x, double* y, std::size_t count, 
   }
 }
 
+#if defined(__GNUC__) || defined(__clang__)
+#define ROMFACE_LANES_INLINE inline __attribute__((always_inline))
+#else
+#define ROMFACE_LANES_INLINE inline
+#endif
+
 // lfilter over kFilterLanes interleaved series, in place, rows first..last (backward: from the
 // last row down), state (n-1) x lanes. Per lane: exactly lfilter()'s arithmetic.
 template <std::size_t N>
-void lfilter_lanes_fixed(const double* b, const double* a, double* rows, std::size_t total,
-                         bool backward, double (*state)[kFilterLanes]) {
+ROMFACE_LANES_INLINE void lfilter_lanes_body(const double* b, const double* a, double* rows,
+                                             std::size_t total, bool backward,
+                                             double (*state)[kFilterLanes]) {
   constexpr std::size_t L = kFilterLanes;
   double s[N - 1][L];
   for (std::size_t k = 0; k + 1 < N; ++k)
@@ -58,12 +65,47 @@ void lfilter_lanes_fixed(const double* b, const double* a, double* rows, std::si
   }
 }
 
+template <std::size_t N>
+void lfilter_lanes_fixed(const double* b, const double* a, double* rows, std::size_t total,
+                         bool backward, double (*state)[kFilterLanes]) {
+  lfilter_lanes_body<N>(b, a, rows, total, backward, state);
+}
+
+// The same loop compiled for AVX2 (a row's 8 lanes in two 256-bit registers, not four 128-bit
+// ones), chosen at run time where the CPU has it. No FMA: every lane still does lfilter()'s
+// multiplies and adds, each rounded, so the results are the same bits on every machine.
+#if (defined(__GNUC__) || defined(__clang__)) && defined(__x86_64__)
+#define ROMFACE_LANES_AVX2 1
+template <std::size_t N>
+__attribute__((target("avx2"))) void lfilter_lanes_avx2(const double* b, const double* a,
+                                                        double* rows, std::size_t total,
+                                                        bool backward,
+                                                        double (*state)[kFilterLanes]) {
+  lfilter_lanes_body<N>(b, a, rows, total, backward, state);
+}
+#endif
+
 using LanesFn = void (*)(const double*, const double*, double*, std::size_t, bool,
                          double (*)[kFilterLanes]);
+
+bool cpu_has_avx2() {
+#ifdef ROMFACE_LANES_AVX2
+  static const bool has = __builtin_cpu_supports("avx2");
+  return has;
+#else
+  return false;
+#endif
+}
 
 template <std::size_t... N>
 LanesFn lanes_for(std::size_t n, std::index_sequence<N...>) {
   LanesFn fn = nullptr;
+#ifdef ROMFACE_LANES_AVX2
+  if (cpu_has_avx2()) {
+    ((n == N + 2 ? (fn = &lfilter_lanes_avx2<N + 2>, 0) : 0), ...);
+    return fn;
+  }
+#endif
   ((n == N + 2 ? (fn = &lfilter_lanes_fixed<N + 2>, 0) : 0), ...);
   return fn;
 }
