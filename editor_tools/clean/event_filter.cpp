@@ -29,10 +29,17 @@ bool design_event_filter(int order, double cutoff_hz, double rate_hz, EventFilte
 
 namespace {
 
-// median3 of N lanes (values[j], lane j at values[i * stride + j]), a row at a time so that the
-// lanes of a row go together (the vector units take them at once).
+// median3 of up to N lanes (values[j], lane j at values[i * stride + j]), a row at a time so
+// that the lanes of a row go together (the vector units take them at once).
+#if defined(__GNUC__) || defined(__clang__)
+#define ROMFACE_MEDIAN_INLINE inline __attribute__((always_inline))
+#else
+#define ROMFACE_MEDIAN_INLINE inline
+#endif
+
 template <std::size_t N>
-void median3_lanes(double* values, std::size_t count, std::size_t n, std::size_t stride) {
+ROMFACE_MEDIAN_INLINE void median3_lanes(double* values, std::size_t count, std::size_t n,
+                                         std::size_t stride) {
   double previous[N];
   for (std::size_t j = 0; j < n; ++j) previous[j] = values[j];
   for (std::size_t i = 1; i + 1 < count; ++i) {
@@ -47,14 +54,35 @@ void median3_lanes(double* values, std::size_t count, std::size_t n, std::size_t
   }
 }
 
+constexpr std::size_t L = kFilterLanes;
+
+void median3_block(double* values, std::size_t count, std::size_t stride) {
+  median3_lanes<L>(values, count, L, stride);
+}
+
+// The same for AVX2 where the CPU has it (min and max are exact: the same values).
+#if (defined(__GNUC__) || defined(__clang__)) && defined(__x86_64__)
+__attribute__((target("avx2"))) void median3_block_avx2(double* values, std::size_t count,
+                                                        std::size_t stride) {
+  median3_lanes<L>(values, count, L, stride);
+}
+#endif
+
 }  // namespace
 
 void median3(double* values, std::size_t count, std::size_t lanes, std::size_t stride) {
   if (count < 3) return;
-  constexpr std::size_t L = kFilterLanes;
+#if (defined(__GNUC__) || defined(__clang__)) && defined(__x86_64__)
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+#else
+  constexpr bool avx2 = false;
+#endif
   for (std::size_t j = 0; j < lanes; j += L) {
-    if (lanes - j >= L) median3_lanes<L>(values + j, count, L, stride);
-    else median3_lanes<L>(values + j, count, lanes - j, stride);
+    if (lanes - j < L) median3_lanes<L>(values + j, count, lanes - j, stride);
+#if (defined(__GNUC__) || defined(__clang__)) && defined(__x86_64__)
+    else if (avx2) median3_block_avx2(values + j, count, stride);
+#endif
+    else median3_block(values + j, count, stride);
   }
 }
 
