@@ -109,7 +109,7 @@ lap_median() {  # the median of stage $1's lap over $runs runs of the filtered p
   local list=""
   for _ in $(seq "$runs"); do
     # shellcheck disable=SC2086
-    list="$list $(ROMFACE_TIMINGS=1 $profile_cmd 2>&1 >/dev/null | awk -v s="$1" 'index($0, "timing: " s " ") {print $(NF - 3)}')"
+    list="$list $(ROMFACE_TIMINGS=1 $profile_cmd 2>&1 >/dev/null | awk -v s="$1" 'index($0, "timing: " s " ") {print $(NF - 4)}')"
   done
   median_of $list
 }

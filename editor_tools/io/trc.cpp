@@ -212,7 +212,8 @@ ROMFACE_TRC_INLINE bool parse_swar(const char* p, double& value, const char** fi
   const char t = *q;
   if (!(frac_digits < 8 && (int_digits + frac_digits) > 0 && (t == Sep || t == '\n' || t == '\r')))
     return false;
-  const double v = static_cast<double>(mantissa) / kPow10[frac_digits];
+  // (< 10^14: as a signed integer the conversion needs no unsigned fix-up; the same value)
+  const double v = static_cast<double>(static_cast<std::int64_t>(mantissa)) / kPow10[frac_digits];
   value = negative ? -v : v;
   *field_end = q;
   return true;
