@@ -4,8 +4,16 @@
 # noise, a few gaps), side by side in one run with the numpy/scipy peer
 # (../shared/peers/python_pipeline.py, run with /usr/bin/python3 as its README says), and peak
 # RSS on a 10x longer take (57,470 frames, ~64 MB of text) against its float data.
+# Side by side, interleaved round by round so that load falls on both alike: the peer's whole
+# process against `romface profile` with the low-pass (--cutoff 10: adaptive, order 4, what the
+# default filtering does) and without a --cutoff, as ratios. Stage rates: the file parse in MB/s
+# (the tool's ROMFACE_TIMINGS parse lap, and bench_trc_parse's load_trc from a file) next to
+# bench_trc_parse's in-memory rate, and the gap fill + filter in ns per sample (the tool's lap on
+# all threads, bench_clean's stages on one).
 #
-#   bench/bench_tools.sh [BUILD_DIR]       (default: build; a Release build with bench_clean)
+#   bench/bench_tools.sh [BUILD_DIR]       (default: build; a Release build with bench_clean,
+#                                           bench_exec and bench_trc_parse)
+#   RUNS=15 ROUNDS=5 (the defaults): runs per median, rounds of the interleaved comparison
 #
 # Needs: /usr/bin/time (apt-get install -y time); the peer needs python3-numpy python3-scipy
 # python3-pandas. Times are medians of whole-process runs measured by bench_exec (posix_spawn, no
@@ -78,7 +86,7 @@ peak_mb() {
 # The peer against romface profile with the low-pass (--cutoff 10: the adaptive filter, order 4,
 # what `profile` does by default once it filters by default) and without a --cutoff, interleaved
 # round by round (peer, filtered, unfiltered), so that the machine's load falls on all alike.
-profile_nf_cmd="$romface profile $work/take.trc -o $work/profile_nf.json $(echo "$flags" | sed 's/--cutoff 10 --order 4 //') --range percentile:0.5 -q"
+profile_nf_cmd="$romface profile $work/take.trc -o $work/profile_nf.json ${flags//--cutoff 10 --order 4 /} --range percentile:0.5 -q"
 rounds="${ROUNDS:-5}"
 peer_list="" filtered_list="" unfiltered_list=""
 for _ in $(seq "$rounds"); do
@@ -90,11 +98,11 @@ for _ in $(seq "$rounds"); do
   }
 done
 median_of() { echo "$@" | tr ' ' '\n' | grep . | sort -g | awk '{v[NR] = $1} END {if (NR % 2) print v[(NR + 1) / 2]; else printf "%.1f\n", (v[NR / 2] + v[NR / 2 + 1]) / 2}'; }
-filtered_ms=$(median_of $filtered_list)
-unfiltered_ms=$(median_of $unfiltered_list)
+filtered_ms=$(median_of "$filtered_list")
+unfiltered_ms=$(median_of "$unfiltered_list")
 peer_ms="n/a" ratio="n/a" ratio_nf="n/a"
 if [ "$have_peer" = 1 ]; then
-  peer_ms=$(median_of $peer_list)
+  peer_ms=$(median_of "$peer_list")
   ratio=$(awk -v a="$peer_ms" -v b="$filtered_ms" 'BEGIN {printf "%.1fx", a/b}')
   ratio_nf=$(awk -v a="$peer_ms" -v b="$unfiltered_ms" 'BEGIN {printf "%.1fx", a/b}')
 fi
@@ -111,7 +119,7 @@ lap_median() {  # the median of stage $1's lap over $runs runs of the filtered p
     # shellcheck disable=SC2086
     list="$list $(ROMFACE_TIMINGS=1 $profile_cmd 2>&1 >/dev/null | awk -v s="$1" 'index($0, "timing: " s " ") {print $(NF - 4)}')"
   done
-  median_of $list
+  median_of "$list"
 }
 parse_lap=$(lap_median parse)
 filter_lap=$(lap_median "gap fill + filter")
