@@ -563,6 +563,7 @@ struct SignalScratch {
   BigVector<double> fast;      // adaptive: the same lanes through the wider band
   std::vector<double> series;  // one axis alone
   EventScratch event;
+  GapFillScratch gap_fill;
 };
 
 // What every block of clean_signal shares: the take, the settings, the designed filters.
@@ -626,6 +627,12 @@ void load_series(const SignalPass& pass, const Block& block, std::size_t j, Sign
   for (std::size_t f = 0; f < pass.frames; ++f)
     mine.series[f] = pass.take.positions[f * pass.columns + block.first + j];
 }
+// The axis in lane j as gathered (8 axes to a cache line: far fewer misses than the take's
+// stride-3M column).
+void load_lane(const SignalPass& pass, const Block& block, std::size_t j, SignalScratch& mine) {
+  mine.series.resize(pass.frames);
+  for (std::size_t f = 0; f < pass.frames; ++f) mine.series[f] = block.body[f * L + j];
+}
 void store_series(const SignalPass& pass, Block& block, std::size_t j, const SignalScratch& mine) {
   for (std::size_t f = 0; f < pass.frames; ++f) block.body[f * L + j] = mine.series[f];
 }
@@ -652,10 +659,10 @@ void fill_block_gaps(const SignalPass& pass, Block& block, SignalScratch& mine, 
       continue;
     }
     // (max_gap 0 fills nothing but counts the gaps.)
-    load_series(pass, block, j, mine);
+    load_lane(pass, block, j, mine);
     const std::size_t first_gap = out.gaps.size();
     const GapFillStats g = fill_gaps_cubic(mine.series.data(), pass.frames, 1, pass.abscissa.data(),
-                                           pass.s.max_gap, &out.gaps);
+                                           pass.s.max_gap, &out.gaps, mine.gap_fill);
     for (std::size_t k = first_gap; k < out.gaps.size(); ++k) {
       out.gaps[k].marker = (block.first + j) / 3;
       out.gaps[k].axis = static_cast<int>((block.first + j) % 3);
@@ -708,7 +715,7 @@ void clean_single_axes(const SignalPass& pass, Block& block, SignalScratch& mine
     load_series(pass, block, j, mine);
     if (block.missing[j])
       fill_gaps_cubic(mine.series.data(), pass.frames, 1, pass.abscissa.data(), pass.s.max_gap,
-                      nullptr);
+                      nullptr, mine.gap_fill);
     const FilterStats fs =
         pass.adaptive ? event_filter_with_gaps(pass.events, mine.series.data(), pass.frames, 1,
                                                mine.event, &out.event_samples)
