@@ -566,6 +566,14 @@ struct SignalScratch {
   GapFillScratch gap_fill;
 };
 
+// A worker's lane block, sized once: its capacity at least kBigBlockBytes, so that it is mapped
+// with huge pages (big_alloc.h) and faults in as one or two pages, not ~90 small ones per block
+// of a 5,747-frame take (a page fault costs 5-20 us on a virtual machine).
+void resize_scratch(BigVector<double>& lanes, std::size_t count) {
+  lanes.reserve(std::max(count, kBigBlockBytes / sizeof(double)));
+  lanes.resize(count);
+}
+
 // What every block of clean_signal shares: the take, the settings, the designed filters.
 struct SignalPass {
   SignalPass(Take& take_in, const CleanSettings& settings) : take(take_in), s(settings) {}
@@ -685,7 +693,7 @@ void lowpass_lanes(const SignalPass& pass, Block& block, SignalScratch& mine, Bl
   const std::size_t frames = pass.frames, padlen = pass.padlen;
   if (pass.adaptive) {
     // The wide band has fewer taps, so a shorter padding: its pad rows end where the body starts.
-    if (mine.fast.empty()) mine.fast.resize(mine.block.size());
+    if (mine.fast.empty()) resize_scratch(mine.fast, mine.block.size());
     std::copy(block.body, block.body + frames * L, mine.fast.data() + padlen * L);
     median3(mine.fast.data() + padlen * L, frames, L, L);
     const std::size_t fast_padlen = default_padlen(pass.events.fast);
@@ -733,7 +741,7 @@ void clean_block(const SignalPass& pass, std::size_t b, SignalScratch& mine, Blo
   Block block;
   block.first = b * L;
   block.n = std::min(L, pass.columns - block.first);
-  if (mine.block.empty()) mine.block.resize((pass.frames + 2 * pass.padlen) * L);
+  if (mine.block.empty()) resize_scratch(mine.block, (pass.frames + 2 * pass.padlen) * L);
   block.body = mine.block.data() + pass.padlen * L;
   gather_block(pass, block);
   fill_block_gaps(pass, block, mine, out);
