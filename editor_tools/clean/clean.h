@@ -136,10 +136,10 @@ CleanSettings settings_for_rate(const CleanSettings& settings, double rate_hz);
 // How the low-pass of `settings` was chosen: "default", "given" (a cutoff) or "off" (none asked).
 const char* filter_choice_name(const CleanSettings& settings);
 
-// With default_filter, one line on what the default does at `rate_hz`, e.g. "the default
-// low-pass (10 Hz order 4 at rates of 40 Hz and above)" or "no low-pass: 20 Hz is below 40 Hz,
-// the lowest rate the default 10 Hz low-pass runs at (--cutoff HZ below 10 Hz filters it)";
-// "" without.
+// With default_filter, one line on what the default does at `rate_hz`: "the default low-pass
+// (10 Hz at rates of 40 Hz and above, none below)" or "no low-pass: 20 Hz is below 40 Hz, the
+// lowest rate the default 10 Hz low-pass runs at (--cutoff HZ, below half the rate, filters it
+// anyway)"; "" without.
 std::string default_filter_note(const CleanSettings& settings, double rate_hz);
 
 // With default_filter, true if the default low-pass runs on all of `takes` or on none (a profile
