@@ -873,10 +873,10 @@ bool preparation_profile(const Take& take, const CleanSettings& s, nlohmann::jso
                             {"children", s.lower_lip}};
   }
   doc["markers"] = markers_block();
-  // Load it once here so a bad setting (collinear references, a chin on the hinge) is reported
-  // by the runtime's own checks before any frame is touched.
-  ProfilePtr check;
-  if (!load_runtime_profile(doc, check, error)) return false;
+  // Not loaded here: prepare_take loads it before it touches a frame, so a bad setting
+  // (collinear references, a chin on the hinge) is still reported by the runtime's own checks
+  // first, and a profile built from it is loaded again at the end (build_profile). One load
+  // (a JSON text written and parsed, ~0.3 ms) less per profile.
   out = std::move(doc);
   return true;
 }

@@ -202,7 +202,8 @@ bool clean_signal(Take& take, const CleanSettings& settings, CleanReport& report
 // their reference positions (the mean of the stable markers over the rest choice of `take`), and
 // the hierarchy with its jaw reference (the jaw markers' mean over the rest frames once
 // stabilised). `take` must already be signal-cleaned. Markers get rest = min = max = their rest
-// choice mean (a provisional profile: ranges come later).
+// choice mean (a provisional profile: ranges come later). The runtime checks it (collinear
+// references, a chin on the hinge) when it is loaded: in prepare_take, before any frame.
 bool preparation_profile(const Take& take, const CleanSettings& settings, nlohmann::json& out,
                          std::string& error);
 

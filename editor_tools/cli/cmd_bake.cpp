@@ -119,7 +119,7 @@ int run_bake(const BakeOptions& options) {
   return kExitOk;
 }
 
-const Registration registration(60, [](CLI::App& app) {
+const Registration registration(60, "bake", [](CLI::App& app) {
   auto options = std::make_shared<BakeOptions>();
   CLI::App* sub = app.add_subcommand(
       "bake",

@@ -105,7 +105,7 @@ int run_clean(CleanOptions& o) {
   return kExitOk;
 }
 
-const Registration registration(20, [](CLI::App& app) {
+const Registration registration(20, "clean", [](CLI::App& app) {
   CLI::App* sub = app.add_subcommand(
       "clean",
       "Clean a take (TRC or C3D): gap fill, low-pass, head stabilisation, jaw removal "

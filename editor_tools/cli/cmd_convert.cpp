@@ -48,7 +48,7 @@ int run_convert(const ConvertOptions& o) {
   return kExitOk;
 }
 
-const Registration registration(15, [](CLI::App& app) {
+const Registration registration(15, "convert", [](CLI::App& app) {
   CLI::App* sub = app.add_subcommand(
       "convert",
       "Convert a take between TRC, C3D and the runtime's .take (the input's format from "

@@ -116,7 +116,7 @@ int run_inspect(const std::string& path, bool json, const TakeReadFlags& reading
   return kExitOk;
 }
 
-const Registration registration(10, [](CLI::App& app) {
+const Registration registration(10, "inspect", [](CLI::App& app) {
   CLI::App* sub = app.add_subcommand(
       "inspect",
       "Show a take's format, rate, frames, units and markers, with each marker's "

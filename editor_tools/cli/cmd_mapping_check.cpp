@@ -93,7 +93,7 @@ int run_check(const CheckCommandOptions& options) {
   return errors > 0 ? kExitData : kExitOk;
 }
 
-const Registration registration(410, [](CLI::App& app) {
+const Registration registration(410, "mapping", [](CLI::App& app) {
   CLI::App& group = mapping_group(app);
   CLI::App* sub = group.add_subcommand(
       "check",

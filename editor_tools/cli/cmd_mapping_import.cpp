@@ -54,7 +54,7 @@ int run_import(const ImportOptions& options) {
   return kExitOk;
 }
 
-const Registration registration(400, [](CLI::App& app) {
+const Registration registration(400, "mapping", [](CLI::App& app) {
   CLI::App& group = mapping_group(app);
   CLI::App* sub = group.add_subcommand(
       "import", "Convert the thesis' legacy mapping text (Appendix B) to mapping JSON");

@@ -85,7 +85,7 @@ int run_limits(const LimitsOptions& options) {
   return kExitOk;
 }
 
-const Registration registration(420, [](CLI::App& app) {
+const Registration registration(420, "mapping", [](CLI::App& app) {
   CLI::App& group = mapping_group(app);
   CLI::App* sub = group.add_subcommand(
       "limits", "Derive each mapped bone's limits from a range-of-motion clip in the model");

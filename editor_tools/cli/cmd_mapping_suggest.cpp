@@ -153,7 +153,7 @@ int run_suggest(const SuggestCommandOptions& options) {
   return kExitOk;
 }
 
-const Registration registration(430, [](CLI::App& app) {
+const Registration registration(430, "mapping", [](CLI::App& app) {
   CLI::App& group = mapping_group(app);
   CLI::App* sub = group.add_subcommand(
       "suggest", "Suggest a mapping from where the profile's markers sit on the model's face");

@@ -153,7 +153,7 @@ int run_profile(ProfileOptions& o) {
   return kExitOk;
 }
 
-const Registration registration(30, [](CLI::App& app) {
+const Registration registration(30, "profile", [](CLI::App& app) {
   CLI::App* sub = app.add_subcommand(
       "profile",
       "Build a performance profile (per marker rest, min and max after cleaning) "

@@ -370,7 +370,7 @@ int run(const Options& o) {
   return kExitOk;
 }
 
-const Registration registration(85, [](CLI::App& app) {
+const Registration registration(85, "record", [](CLI::App& app) {
   auto o = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand(
       "record",

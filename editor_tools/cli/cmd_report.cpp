@@ -60,7 +60,7 @@ int run_report(const ReportOptions& options) {
   return kExitOk;
 }
 
-const Registration registration(70, [](CLI::App& app) {
+const Registration registration(70, "report", [](CLI::App& app) {
   auto options = std::make_shared<ReportOptions>();
   CLI::App* sub = app.add_subcommand(
       "report",

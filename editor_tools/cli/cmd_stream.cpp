@@ -314,7 +314,7 @@ int run(const Options& o) {
   return kExitOk;
 }
 
-const Registration registration(80, [](CLI::App& app) {
+const Registration registration(80, "stream", [](CLI::App& app) {
   auto options = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand(
       "stream",

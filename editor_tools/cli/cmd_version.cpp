@@ -7,7 +7,7 @@
 namespace romface::cli {
 namespace {
 
-const Registration registration(900, [](CLI::App& app) {
+const Registration registration(900, "version", [](CLI::App& app) {
   CLI::App* sub = app.add_subcommand("version", "Print the romface version");
   return Command{sub, [] {
                    const uint32_t v = romface_version();

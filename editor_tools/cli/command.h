@@ -31,12 +31,16 @@ CLI::App& group_subcommand(CLI::App& app, const std::string& name, const std::st
 // The `mapping` group (import, check, limits), with its one description.
 CLI::App& mapping_group(CLI::App& app);
 
+// order: position in --help (10, 20, ...); word: the top-level command word the setup adds
+// ("profile", or "mapping" for a command in that group). A command line naming a known word
+// sets up only that word's commands (CLI11's set-up of all of them costs ~0.6 ms per run).
 struct Registration {
-  Registration(int order, Setup setup);  // order: position in --help (10, 20, ...)
+  Registration(int order, const char* word, Setup setup);
 };
 
 struct RegisteredCommand {
   int order;
+  const char* word;
   Setup setup;
 };
 std::vector<RegisteredCommand>& registry();

@@ -2,7 +2,10 @@
 #include <csignal>
 #include <cstdio>
 #include <algorithm>
+#include <string>
+#include <string_view>
 
+#include "big_alloc.h"
 #include "cli_io.h"
 #include "command.h"
 #include "number_flags.h"
@@ -16,9 +19,30 @@ std::vector<RegisteredCommand>& registry() {
   return commands;
 }
 
-Registration::Registration(int order, Setup setup) {
-  registry().push_back({order, std::move(setup)});
+Registration::Registration(int order, const char* word, Setup setup) {
+  registry().push_back({order, word, std::move(setup)});
 }
+
+namespace {
+
+// The command word of a command line: the first argument that is neither a global flag (--sync,
+// --threads N, --threads=N) nor its value; empty when another option comes first (--help, a
+// typo) or there is none, so that every command is set up for the help or the error.
+std::string command_word(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string_view arg = argv[i];
+    if (arg == "--sync" || arg.rfind("--threads=", 0) == 0) continue;
+    if (arg == "--threads") {
+      ++i;
+      continue;
+    }
+    if (!arg.empty() && arg[0] == '-') return {};
+    return std::string(arg);
+  }
+  return {};
+}
+
+}  // namespace
 
 CLI::App& group_subcommand(CLI::App& app, const std::string& name, const std::string& help) {
   for (CLI::App* existing : app.get_subcommands({}))
@@ -37,6 +61,8 @@ CLI::App& mapping_group(CLI::App& app) {
 int main(int argc, char** argv) {
   using namespace romface::cli;
   timing_lap("start");
+  romface::tools::populate_tool_image();  // big_alloc.h: the code mapped in one call
+  romface::tools::tune_tool_heap();       // big_alloc.h: huge pages for the heap's vectors
   // A file size limit (ulimit -f) fails a write with EFBIG, reported and cleaned up like a full
   // disk, instead of killing the process halfway through its outputs.
   std::signal(SIGXFSZ, SIG_IGN);
@@ -60,6 +86,12 @@ int main(int argc, char** argv) {
                0, 64);
   app.fallthrough();  // --sync and --threads may follow the subcommand
   std::vector<RegisteredCommand> commands = registry();
+  const std::string word = command_word(argc, argv);
+  if (std::any_of(commands.begin(), commands.end(),
+                  [&](const RegisteredCommand& c) { return word == c.word; }))
+    commands.erase(std::remove_if(commands.begin(), commands.end(),
+                                  [&](const RegisteredCommand& c) { return word != c.word; }),
+                   commands.end());
   std::stable_sort(
       commands.begin(), commands.end(),
       [](const RegisteredCommand& a, const RegisteredCommand& b) { return a.order < b.order; });

@@ -28,6 +28,20 @@ namespace romface::tools {
 void* big_allocate(std::size_t bytes);
 void big_free(void* block, std::size_t bytes);
 
+// For a short-lived tool process (the romface CLI calls it first thing in main): the heap that
+// malloc carves ordinary vectors from is grown once by 64 MiB and given huge pages, and every
+// thread allocates from it (glibc: one arena, a fixed 64 MiB mmap threshold, no trimming). A
+// profile of a 6.4 MB take otherwise takes ~260 page faults on fresh 4 KiB heap pages, 5-20 us
+// each on a virtual machine. The pad is address space: memory is only used where touched.
+// No effect other than speed, and none outside glibc on Linux. Not for a library's host.
+void tune_tool_heap();
+
+// Also for the tool process, first thing: maps the executable's code and constants (and writes
+// its data pages) in one call each (MADV_POPULATE_READ/WRITE, Linux >= 5.14) instead of ~80
+// page faults spread over the run (a 5.9 MB static tool: one fault per 64 KiB of code touched).
+// Advice only: nothing changes where the kernel refuses it.
+void populate_tool_image();
+
 // Blocks from this size up are mapped with huge pages.
 constexpr std::size_t kBigBlockBytes = std::size_t{1} << 20;
 

@@ -2,7 +2,34 @@
 
 #include <algorithm>
 
+#if defined(__x86_64__) || defined(__i386__)
+#include <immintrin.h>
+#endif
+
 namespace romface::tools {
+
+namespace {
+
+void cpu_relax() {
+#if defined(__x86_64__) || defined(__i386__)
+  _mm_pause();
+#else
+  std::this_thread::yield();
+#endif
+}
+
+// Polls `ready` for up to Parallel::kSpin (the clock read every 64 polls); true when it held.
+template <typename Ready>
+bool spin_until(const Ready& ready) {
+  const auto until = std::chrono::steady_clock::now() + Parallel::kSpin;
+  for (unsigned i = 1;; ++i) {
+    if (ready()) return true;
+    cpu_relax();
+    if (i % 64 == 0 && std::chrono::steady_clock::now() >= until) return false;
+  }
+}
+
+}  // namespace
 
 Parallel::Parallel(unsigned threads) {
   if (threads == 0) threads = default_threads();
@@ -32,7 +59,7 @@ void Parallel::run_chunks(unsigned worker) {
     const ChunkFn* fn = nullptr;
     {
       std::lock_guard<std::mutex> lock(mutex_);
-      if (next_ >= count_ || error_) return;
+      if (next_ >= count_ || failed_.load()) return;
       begin = next_;
       end = next_ = std::min(count_, next_ + grain_);
       fn = fn_;
@@ -42,6 +69,7 @@ void Parallel::run_chunks(unsigned worker) {
     } catch (...) {
       std::lock_guard<std::mutex> lock(mutex_);
       if (!error_) error_ = std::current_exception();
+      failed_.store(true);
     }
     std::lock_guard<std::mutex> lock(mutex_);
     if (--chunks_left_ == 0) done_.notify_all();
@@ -51,9 +79,10 @@ void Parallel::run_chunks(unsigned worker) {
 void Parallel::worker_loop(unsigned worker) {
   std::size_t seen = 0;
   for (;;) {
+    spin_until([&] { return stopping_.load() || generation_.load() != seen; });
     {
       std::unique_lock<std::mutex> lock(mutex_);
-      wake_.wait(lock, [&] { return stopping_ || generation_ != seen; });
+      wake_.wait(lock, [&] { return stopping_.load() || generation_.load() != seen; });
       if (stopping_) return;
       seen = generation_;
       ++busy_;
@@ -81,19 +110,25 @@ void Parallel::for_each(std::size_t count, std::size_t grain, const ChunkFn& fn)
     next_ = 0;
     chunks_left_ = chunks;
     error_ = nullptr;
+    failed_.store(false);
     ++generation_;
   }
   wake_.notify_all();
   run_chunks(0);
   std::exception_ptr error;
+  // Skipped chunks (after an error) never finish: wait for the busy workers instead.
+  const auto finished = [&] {
+    return (chunks_left_.load() == 0 || failed_.load()) && busy_.load() == 0;
+  };
+  spin_until(finished);
   {
     std::unique_lock<std::mutex> lock(mutex_);
-    // Skipped chunks (after an error) never finish: wait for the busy workers instead.
-    done_.wait(lock, [&] { return (chunks_left_ == 0 || error_) && busy_ == 0; });
+    done_.wait(lock, finished);
     fn_ = nullptr;
     count_ = next_ = 0;
     error = error_;
     error_ = nullptr;
+    failed_.store(false);
   }
   if (error) std::rethrow_exception(error);
 }

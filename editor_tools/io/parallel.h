@@ -13,8 +13,16 @@
 // `worker` is 0..threads()-1, stable within a chunk: index per-thread scratch with it. An
 // exception thrown by the function is rethrown by for_each (the first one; the remaining chunks
 // are skipped). One for_each at a time per pool; not reentrant.
+//
+// Waiting spins first: a worker polls for the next job, and for_each for the last chunk, for up
+// to kSpin before blocking on the condition variable. A tool's stages follow each other within
+// a millisecond, and a thread that blocks lets its (virtual) CPU halt: waking it again cost
+// 3-5 ms in one run of three on the project's 2-vCPU VM (the parse of a 6.4 MB take took 6.5 or
+// 10 ms, bimodally). An idle pool thus burns at most kSpin of CPU before it sleeps.
 #pragma once
 
+#include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <cstddef>
 #include <exception>
@@ -43,6 +51,9 @@ class Parallel {
   // The hardware's thread count, 1 if unknown, at most 64.
   static unsigned default_threads();
 
+  // How long a waiting thread polls before it blocks.
+  static constexpr std::chrono::microseconds kSpin{5000};
+
  private:
   void worker_loop(unsigned worker);
   void run_chunks(unsigned worker);
@@ -50,12 +61,15 @@ class Parallel {
   std::vector<std::thread> workers_;
   std::mutex mutex_;
   std::condition_variable wake_, done_;
-  std::size_t generation_ = 0;
-  bool stopping_ = false;
-  // The current job, all guarded by mutex_.
+  // Written under mutex_; atomic so that a spinning thread may poll them without it.
+  std::atomic<std::size_t> generation_{0};
+  std::atomic<bool> stopping_{false};
+  // The current job, guarded by mutex_ (the atomics: polled while spinning).
   const ChunkFn* fn_ = nullptr;
-  std::size_t count_ = 0, grain_ = 1, next_ = 0, chunks_left_ = 0;
-  unsigned busy_ = 0;  // workers inside run_chunks
+  std::size_t count_ = 0, grain_ = 1, next_ = 0;
+  std::atomic<std::size_t> chunks_left_{0};
+  std::atomic<unsigned> busy_{0};    // workers inside run_chunks
+  std::atomic<bool> failed_{false};  // error_ is set
   std::exception_ptr error_;
 };
 

@@ -13,6 +13,11 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <thread>
+
+#if defined(__unix__)
+#include <sys/stat.h>
+#endif
 
 #include "parallel.h"
 #include "run_process.h"
@@ -229,6 +234,56 @@ TEST_CASE("load_trc streams: a file of many chunks loads exactly as parse_trc pa
   CHECK(streamed.warnings == whole.warnings);
   // No copy-per-chunk growth: the estimate reserved about the final size.
   CHECK(streamed.positions.capacity() < whole.positions.size() * 11 / 10);
+}
+
+// A regular file under whole_file_bytes is mapped and parsed in place (trc.cpp MappedFile); a
+// pipe, an empty file and a file at the limit are read. All give what parse_trc gives.
+TEST_CASE("load_trc: a mapped file, a pipe and an empty file load as their text parses") {
+  const std::string text = big_take_text(1500);  // ~2 MB
+  Take parsed;
+  TakeError error;
+  REQUIRE(romface::tools::parse_trc(text, "take.trc", parsed, error));
+  const auto same = [&](const Take& take) {
+    CHECK(take.frame_numbers == parsed.frame_numbers);
+    CHECK(take.marker_names == parsed.marker_names);
+    REQUIRE(take.positions.size() == parsed.positions.size());
+    CHECK(std::memcmp(take.positions.data(), parsed.positions.data(),
+                      parsed.positions.size() * sizeof(double)) == 0);
+  };
+  const std::string path = tmp("mapped.trc");
+  write_text(path, text);
+  romface::tools::Parallel pool(2);
+  for (const std::size_t limit : {text.size() + 1, text.size()}) {  // mapped, then read
+    romface::tools::TrcReadOptions options;
+    options.whole_file_bytes = limit;
+    Take loaded;
+    REQUIRE(romface::tools::load_trc(path, loaded, error, &pool, options));
+    same(loaded);
+  }
+#if defined(__unix__)
+  const std::string fifo = tmp("take.fifo");
+  std::filesystem::remove(fifo);
+  REQUIRE(mkfifo(fifo.c_str(), 0600) == 0);
+  // A writer on its own thread: each end's open blocks until the other end is opened.
+  std::thread writer([&] {
+    std::ofstream out(fifo, std::ios::binary);
+    out << text;
+  });
+  Take piped;
+  const bool piped_ok = romface::tools::load_trc(fifo, piped, error, &pool);
+  writer.join();
+  REQUIRE(piped_ok);
+  same(piped);
+#endif
+  const std::string empty = tmp("empty.trc");
+  write_text(empty, "");
+  Take none, none_parsed;
+  TakeError from_file, from_text;
+  CHECK_FALSE(romface::tools::load_trc(empty, none, from_file));
+  CHECK_FALSE(romface::tools::parse_trc("", empty, none_parsed, from_text));
+  CHECK(from_file.message == from_text.message);
+  CHECK(from_file.line == from_text.line);
+  CHECK_FALSE(from_file.message.empty());
 }
 
 TEST_CASE("load_trc streams: errors past the first chunk keep their line and column") {

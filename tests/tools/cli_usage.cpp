@@ -110,6 +110,38 @@ TEST_CASE("usage: an unknown command is named with the closest command") {
     CHECK(usage_error(c.args).err == c.message + "\n");
 }
 
+// main.cpp sets up only the commands of the command word it finds after the global flags; the
+// command line must work the same as with every command set up.
+TEST_CASE("usage: the command word is found after the global flags, and --help still lists every command") {
+  for (const std::string& flags : {std::string(""), std::string("--threads 1 "),
+                                   std::string("--threads=2 --sync "), std::string("--sync ")}) {
+    const ProcessResult version = run_process(cli() + " " + flags + "version");
+    INFO(flags << "version: " << version.err);
+    CHECK(version.exit_code == 0);
+    CHECK(version.out.rfind("romface ", 0) == 0);
+    const ProcessResult inspect = run_process(cli() + " " + flags + "inspect " + q(kSampleJawTrc));
+    INFO(flags << "inspect: " << inspect.err);
+    CHECK(inspect.exit_code == 0);
+    CHECK(inspect.out.find("frames   1590") != std::string::npos);
+  }
+  // A flag the command owns after its word, and global flags after the command word.
+  const ProcessResult after = run_process(cli() + " inspect " + q(kSampleJawTrc) + " --threads 1");
+  CHECK(after.exit_code == 0);
+  for (const std::string& args : {std::string("--help"), std::string("--threads 1 --help")}) {
+    const ProcessResult help = run_process(cli() + " " + args);
+    INFO(args << ": " << help.err);
+    CHECK(help.exit_code == 0);
+    for (const char* command : {"inspect", "convert", "clean", "profile", "bake", "report",
+                                "stream", "record", "mapping", "version"})
+      CHECK(help.out.find(std::string("\n  ") + command) != std::string::npos);
+  }
+  // `mapping` sets up its four commands only: they are all there.
+  const ProcessResult mapping = run_process(cli() + " mapping --help");
+  CHECK(mapping.exit_code == 0);
+  for (const char* command : {"import", "check", "limits", "suggest"})
+    CHECK(mapping.out.find(std::string("\n  ") + command) != std::string::npos);
+}
+
 TEST_CASE("usage: the suggestions are the runtime's (romface_suggest_name)") {
   const char* const commands[] = {"inspect", "convert", "clean", "profile", "bake",
                                   "report",  "stream",  "record", "mapping", "version"};
