@@ -124,6 +124,24 @@ struct MappingContact {
   float weight;    // [0, 1]: the upper bone's share of the correction
 };
 
+// Where a capture marker sits on the character's skin (the mapping's optional "attachments"
+// block, written by `romface mapping attach`; docs/formats.md): the skin point's rest position in
+// model space (the skeleton roots' space, model units) and its skin weights (the skinning's own,
+// at most kMaxAttachmentWeights, each > 0, normalised to sum 1 by the loader). Names are checked
+// against the profile and the skeleton when the rig is created. The whole-face solve
+// ("method": "solve") fits the bones to these points.
+constexpr uint32_t kMaxAttachmentWeights = 8;
+
+struct MappingAttachment {
+  const char* marker;                        // profile marker name
+  float rest[3];                             // model space, model units
+  uint32_t weight_count;                     // 1..kMaxAttachmentWeights
+  const char* bones[kMaxAttachmentWeights];  // skeleton bone names (any bone, driven or not)
+  float weights[kMaxAttachmentWeights];      // > 0, sum 1
+  float distance;  // model units: the registered marker's distance to the skin (>= 0)
+  uint32_t entry;  // index in the file's "attachments.markers"
+};
+
 }  // namespace romface
 
 struct romface_mapping {
@@ -141,4 +159,9 @@ struct romface_mapping {
 
   uint32_t contact_count;
   const romface::MappingContact* contacts;
+
+  // "attachments" (absent: 0 markers). fit_rms: the registration's RMS (model units, >= 0).
+  uint32_t attachment_count;
+  const romface::MappingAttachment* attachments;
+  float attachment_fit_rms;
 };
