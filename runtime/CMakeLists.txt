@@ -22,6 +22,7 @@ add_library(romface_runtime ${ROMFACE_RUNTIME_TYPE}
   src/rom_map.cpp
   src/prepare.cpp
   src/rig.cpp
+  src/face_fit.cpp
   src/solver.cpp
 )
 add_library(romface::runtime ALIAS romface_runtime)

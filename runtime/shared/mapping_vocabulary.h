@@ -12,7 +12,8 @@
 namespace romface::mapping_vocabulary {
 
 inline const char* const kAxisNames[3] = {"x", "y", "z"};
-inline const std::vector<std::string> kMethods{"rom", "rom_thesis", "displacement", "direct"};
+inline const std::vector<std::string> kMethods{"rom", "rom_thesis", "displacement", "direct",
+                                               "solve"};
 inline const std::vector<std::string> kSpaces{"local", "model"};
 inline const std::vector<std::string> kDrives{"position", "rotation", "both"};
 inline const std::vector<std::string> kSaturations{"hard", "soft"};

@@ -15,8 +15,8 @@
 namespace romface {
 namespace {
 
-const char* const kMethodNames[ROMFACE_METHOD_COUNT_] = {"default", "rom", "rom_thesis",
-                                                         "displacement", "direct"};
+const char* const kMethodNames[ROMFACE_METHOD_COUNT_] = {"default",      "rom",    "rom_thesis",
+                                                         "displacement", "direct", "solve"};
 using namespace mapping_vocabulary;  // kMethods, kSignedAxes, ... (runtime/shared)
 
 romface_method method_at(size_t index) { return static_cast<romface_method>(index + 1); }
@@ -43,6 +43,12 @@ struct ParsedMapping {
   std::vector<ParsedBone> refused;         // (checking) entries refused, with the names they gave
   std::vector<std::string> contact_bones;  // upper, lower of each contact
   std::vector<MappingContact> contacts;    // everything but the names
+  std::vector<std::string> attachment_markers;
+  std::vector<std::vector<std::string>> attachment_bones;
+  std::vector<MappingAttachment> attachments;  // everything but the names
+  float attachment_fit_rms = 0.0f;
+  float solve_prior = 0.0f, solve_robust_scale = 0.0f;
+  uint32_t solve_iterations = 0;
 };
 
 class MappingParser {
@@ -53,9 +59,10 @@ class MappingParser {
   // checking): every top-level field, every bone entry, every constraint.
   ParsedMapping parse(const Json& doc) {
     r_.check_header(doc, "romface.mapping");
-    r_.check_keys(doc, "",
-                  {kSchemaKey, "format", "version", "name", "description", "method",
-                   "capture_to_model", "limits_space", "bones", "constraints"});
+    r_.check_keys(
+        doc, "",
+        {kSchemaKey, "format", "version", "name", "description", "method", "capture_to_model",
+         "limits_space", "bones", "constraints", "attachments", "solve"});
     ParsedMapping m;
     for (const char* text : {"name", "description"})
       r_.element([&] {
@@ -109,6 +116,13 @@ class MappingParser {
     r_.element([&] {
       if (const Json* constraints = Reader::optional(doc, "constraints"))
         parse_constraints(*constraints, seen, m);
+    });
+    r_.element([&] {
+      if (const Json* attachments = Reader::optional(doc, "attachments"))
+        parse_attachments(*attachments, m);
+    });
+    r_.element([&] {
+      if (const Json* solve = Reader::optional(doc, "solve")) parse_solve(*solve, m);
     });
     return m;
   }
@@ -579,6 +593,76 @@ class MappingParser {
     }
   }
 
+  // "solve": {"prior": 0.05, "robust_scale": 0.002, "iterations": 8}
+  void parse_solve(const Json& value, ParsedMapping& m) const {
+    r_.object(value, "solve");
+    r_.check_keys(value, "solve", {"prior", "robust_scale", "iterations"});
+    if (const Json* v = Reader::optional(value, "prior")) {
+      m.solve_prior = r_.number_float(*v, "solve.prior");
+      if (!(m.solve_prior >= 0.0f))
+        r_.fail(ROMFACE_ERROR_INVALID_VALUE, "solve.prior",
+                "prior " + number_text(v->get<double>()) + " is negative");
+    }
+    if (const Json* v = Reader::optional(value, "robust_scale")) {
+      m.solve_robust_scale = r_.number_float(*v, "solve.robust_scale");
+      if (!(m.solve_robust_scale > 0.0f))
+        r_.fail(
+            ROMFACE_ERROR_INVALID_VALUE, "solve.robust_scale",
+            "robust_scale " + number_text(v->get<double>()) + " must be positive (model units)");
+    }
+    if (const Json* v = Reader::optional(value, "iterations")) {
+      const double n = r_.number(*v, "solve.iterations");
+      if (!(n >= 1.0 && n <= 64.0 && n == std::floor(n)))
+        r_.fail(ROMFACE_ERROR_INVALID_VALUE, "solve.iterations",
+                "iterations " + number_text(n) + " must be a whole number from 1 to 64");
+      m.solve_iterations = uint32_t(n);
+    }
+  }
+
+  // "attachments": {"fit_rms": R, "markers": [{"marker", "position", "weights", "distance"}]}
+  void parse_attachments(const Json& value, ParsedMapping& m) const {
+    r_.object(value, "attachments");
+    r_.check_keys(value, "attachments", {"fit_rms", "markers"});
+    if (const Json* v = Reader::optional(value, "fit_rms"))
+      m.attachment_fit_rms = r_.number_float(*v, "attachments.fit_rms");
+    const Json& markers =
+        r_.array(r_.required(value, "attachments", "markers"), "attachments.markers", 1);
+    for (size_t i = 0; i < markers.size(); ++i) {
+      const std::string path = index_path("attachments.markers", i);
+      const Json& item = r_.object(markers[i], path);
+      r_.check_keys(item, path, {"marker", "position", "weights", "distance"});
+      MappingAttachment a{};
+      a.entry = uint32_t(i);
+      const std::string name =
+          r_.name(r_.required(item, path, "marker"), field_path(path, "marker"), "marker");
+      r_.vec3(r_.required(item, path, "position"), field_path(path, "position"), a.rest);
+      const std::string wpath = field_path(path, "weights");
+      const Json& weights = r_.object(r_.required(item, path, "weights"), wpath);
+      if (weights.empty() || weights.size() > kMaxAttachmentWeights)
+        r_.fail(ROMFACE_ERROR_INVALID_VALUE, wpath,
+                "expected 1 to 8 bone weights, found " + std::to_string(weights.size()));
+      std::vector<std::string> bones;
+      double sum = 0.0;
+      for (auto it = weights.begin(); it != weights.end(); ++it) {
+        const float w = r_.number_float(it.value(), field_path(wpath, it.key().c_str()));
+        if (!(w > 0.0f && w <= 1.0f))
+          r_.fail(ROMFACE_ERROR_INVALID_VALUE, field_path(wpath, it.key().c_str()),
+                  "weight " + number_text(double(w)) + " must lie in (0, 1]");
+        a.weights[bones.size()] = w;
+        bones.push_back(it.key());
+        sum += double(w);
+      }
+      a.weight_count = uint32_t(bones.size());
+      for (uint32_t k = 0; k < a.weight_count; ++k)
+        a.weights[k] = float(double(a.weights[k]) / sum);
+      if (const Json* d = Reader::optional(item, "distance"))
+        a.distance = r_.number_float(*d, field_path(path, "distance"));
+      m.attachment_markers.push_back(name);
+      m.attachment_bones.push_back(std::move(bones));
+      m.attachments.push_back(a);
+    }
+  }
+
   const Reader& r_;
   std::string current_bone_;                 // name of the bone entry being read, once known
   bool bone_ok_ = true;                      // (checking) no field of that entry failed
@@ -594,11 +678,15 @@ romface_result pack(const ParsedMapping& m, const std::string& source,
     for (const std::string& name : bone.marker_names) string_bytes += name.size() + 1;
   }
   for (const std::string& name : m.contact_bones) string_bytes += name.size() + 1;
+  for (const std::string& name : m.attachment_markers) string_bytes += name.size() + 1;
+  for (const auto& bones : m.attachment_bones)
+    for (const std::string& name : bones) string_bytes += name.size() + 1;
   Layout layout;
   const size_t at_mapping = layout.add<romface_mapping>(1);
   const size_t at_bones = layout.add<MappingBone>(m.bones.size());
   const size_t at_refs = layout.add<MarkerRef>(marker_total);
   const size_t at_contacts = layout.add<MappingContact>(m.contacts.size());
+  const size_t at_attachments = layout.add<MappingAttachment>(m.attachments.size());
   const size_t at_strings = layout.add<char>(string_bytes);
 
   const Allocator allocator = resolve_allocator(desc ? &desc->allocator : nullptr);
@@ -650,6 +738,21 @@ romface_result pack(const ParsedMapping& m, const std::string& source,
   }
   mapping->contact_count = static_cast<uint32_t>(m.contacts.size());
   mapping->contacts = contacts;
+
+  MappingAttachment* attachments =
+      m.attachments.empty() ? nullptr : reinterpret_cast<MappingAttachment*>(base + at_attachments);
+  for (size_t a = 0; a < m.attachments.size(); ++a) {
+    attachments[a] = m.attachments[a];
+    attachments[a].marker = store(m.attachment_markers[a]);
+    for (size_t k = 0; k < m.attachment_bones[a].size(); ++k)
+      attachments[a].bones[k] = store(m.attachment_bones[a][k]);
+  }
+  mapping->attachment_count = static_cast<uint32_t>(m.attachments.size());
+  mapping->attachments = attachments;
+  mapping->attachment_fit_rms = m.attachment_fit_rms;
+  mapping->solve_prior = m.solve_prior;
+  mapping->solve_robust_scale = m.solve_robust_scale;
+  mapping->solve_iterations = m.solve_iterations;
 
   *out = mapping;
   succeed(error);

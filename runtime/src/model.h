@@ -164,4 +164,9 @@ struct romface_mapping {
   uint32_t attachment_count;
   const romface::MappingAttachment* attachments;
   float attachment_fit_rms;
+
+  // "solve": the whole-face fit's settings (0: the default).
+  float solve_prior;          // >= 0
+  float solve_robust_scale;   // model units, > 0
+  uint32_t solve_iterations;  // 1..64
 };

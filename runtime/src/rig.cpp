@@ -154,6 +154,7 @@ struct Binding {
   std::vector<uint32_t> order;
   std::vector<SimpleDrive> simple;
   std::vector<uint32_t> active;
+  std::vector<RigAttachment> attachments;
 };
 
 void index_markers(const romface_profile& profile, Binding& binding) {
@@ -426,6 +427,37 @@ void plan_solve(const romface_profile& profile, const romface_skeleton_desc& ske
     if (used[m]) binding.active.push_back(m);
 }
 
+// The mapping's attachments: their markers in the profile, their bones in the skeleton.
+void bind_attachments(const romface_profile* profile, const romface_mapping& mapping,
+                      const SkeletonFacts& facts, const Reporter& reporter, Binding& binding) {
+  for (uint32_t k = 0; k < mapping.attachment_count; ++k)
+    reporter.element([&] {
+      const MappingAttachment& ma = mapping.attachments[k];
+      const std::string path = "attachments.markers[" + std::to_string(ma.entry) + "]";
+      RigAttachment ra{};
+      if (profile) {
+        const auto m = binding.marker_index.find(ma.marker);
+        if (m == binding.marker_index.end())
+          reporter.fail(ROMFACE_ERROR_UNKNOWN_MARKER, path + ".marker",
+                        string_printf("marker \"%s\" is not in the profile%s", ma.marker,
+                                      did_you_mean(ma.marker, binding.marker_names).c_str()));
+        ra.marker = m->second;
+      }
+      for (uint32_t i = 0; i < ma.weight_count; ++i) {
+        const auto b = facts.bone_index.find(ma.bones[i]);
+        if (b == facts.bone_index.end())
+          reporter.fail(ROMFACE_ERROR_UNKNOWN_BONE, path + ".weights." + ma.bones[i],
+                        string_printf("bone \"%s\" is not in the skeleton%s", ma.bones[i],
+                                      did_you_mean(ma.bones[i], facts.bone_names).c_str()));
+        ra.bones[i] = b->second;
+        ra.weights[i] = ma.weights[i];
+      }
+      ra.weight_count = ma.weight_count;
+      for (int j = 0; j < 3; ++j) ra.rest[j] = ma.rest[j];
+      binding.attachments.push_back(ra);
+    });
+}
+
 // Steps 1 to 3 over whatever is given: without a skeleton only the marker names are checked,
 // without a profile everything but them.
 void bind(const romface_profile* profile, const romface_mapping& mapping,
@@ -443,6 +475,7 @@ void bind(const romface_profile* profile, const romface_mapping& mapping,
   for (uint32_t i = 0; i < mapping.bone_count; ++i)
     reporter.element([&] { bind_entry(profile, mapping, i, *skeleton, facts, reporter, binding); });
   bind_contacts(mapping, *skeleton, facts, reporter, binding);
+  bind_attachments(profile, mapping, facts, reporter, binding);
 }
 
 // ---- step 5: pack (cannot fail but for memory) -------------------------------------------------
@@ -479,6 +512,7 @@ romface_result pack_rig(const romface_profile& profile, const romface_skeleton_d
   const size_t at_simple = layout.add<SimpleDrive>(binding.simple.size());
   const size_t at_active = layout.add<uint32_t>(binding.active.size());
   const size_t at_contacts = layout.add<RigContact>(binding.contacts.size());
+  const size_t at_attachments = layout.add<RigAttachment>(binding.attachments.size());
   const size_t at_marker_names = layout.add<const char*>(markers);
   const size_t at_marker_rest = layout.add<float>(3 * markers);
   const size_t at_marker_min = layout.add<float>(3 * markers);
@@ -561,6 +595,8 @@ romface_result pack_rig(const romface_profile& profile, const romface_skeleton_d
   rig->contacts = copy_into(block, at_contacts, binding.contacts);
   rig->active_marker_count = uint32_t(binding.active.size());
   rig->active_markers = copy_into(block, at_active, binding.active);
+  rig->attachment_count = uint32_t(binding.attachments.size());
+  rig->attachments = copy_into(block, at_attachments, binding.attachments);
   *out_rig = rig;
   succeed(error);
   return ROMFACE_OK;
@@ -576,7 +612,21 @@ romface_result create_rig(const romface_profile& profile, const romface_mapping&
   Binding binding;
   bind(&profile, mapping, &skeleton, reporter, facts, binding);
   plan_solve(profile, skeleton, facts, binding);
-  return pack_rig(profile, skeleton, facts, binding, desc, src, out_rig, error);
+  const romface_result packed =
+      pack_rig(profile, skeleton, facts, binding, desc, src, out_rig, error);
+  if (packed != ROMFACE_OK) return packed;
+  romface_rig* rig = *out_rig;
+  for (int j = 0; j < 3; ++j) {
+    rig->model_source[j] = mapping.axes.source[j];
+    rig->model_sign[j] = mapping.axes.sign[j];
+  }
+  rig->metres_per_unit = profile.metres_per_unit;
+  rig->model_scale = mapping.scale > 0.0f ? mapping.scale : float(profile.metres_per_unit);
+  rig->default_method = mapping.default_method;
+  rig->solve_prior = mapping.solve_prior;
+  rig->solve_robust_scale = mapping.solve_robust_scale;
+  rig->solve_iterations = mapping.solve_iterations;
+  return ROMFACE_OK;
 }
 
 }  // namespace

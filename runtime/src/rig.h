@@ -8,8 +8,9 @@
 
 namespace romface {
 
-constexpr int kMethodSlots = ROMFACE_METHOD_COUNT_ - 1;  // ROM, ROM_THESIS, DISPLACEMENT, DIRECT
-inline int method_slot(romface_method m) { return int(m) - 1; }
+// Per-bone lines: ROM, ROM_THESIS, DISPLACEMENT, DIRECT. SOLVE reads ROM's (its prior).
+constexpr int kMethodSlots = 4;
+inline int method_slot(romface_method m) { return m == ROMFACE_METHOD_SOLVE ? 0 : int(m) - 1; }
 
 struct RigBone {
   const char* name;
@@ -82,6 +83,15 @@ struct RigContact {
   float weight;   // the upper bone's share of the correction
 };
 
+// An attachment (MappingAttachment) bound to the rig: its profile marker and skeleton bones.
+struct RigAttachment {
+  uint32_t marker;                        // profile (rig) marker index
+  float rest[3];                          // model space, model units
+  uint32_t weight_count;                  // 1..kMaxAttachmentWeights
+  uint32_t bones[kMaxAttachmentWeights];  // skeleton indices
+  float weights[kMaxAttachmentWeights];   // sum 1
+};
+
 class Reporter;
 
 // The binding rules of romface_rig_create, every problem reported (each refusing its mapping
@@ -122,4 +132,16 @@ struct romface_rig {
   const uint32_t* active_markers;
 
   romface::PrepareSpec prepare;  // points into this rig's block
+
+  // The whole-face fit (method solve): the attachments, the capture-to-model axes and scale.
+  uint32_t attachment_count;
+  const romface::RigAttachment* attachments;
+  uint8_t model_source[3];  // capture axis feeding model axis j
+  float model_sign[3];
+  float model_scale;              // model units per capture unit
+  double metres_per_unit;         // the profile's
+  romface_method default_method;  // the mapping's
+  float solve_prior;              // the mapping's "solve" settings (0: default)
+  float solve_robust_scale;
+  uint32_t solve_iterations;
 };

@@ -6,6 +6,7 @@
 #include <cstring>
 #include <new>
 
+#include "face_fit.h"
 #include "rig.h"
 
 namespace romface {
@@ -133,6 +134,11 @@ struct romface_solver {
   romface::RefineAxis* refine;
   float* refined;
   float* offsets;  // 3 per driven bone: the clamped (smoothed) offset in limit space this frame
+  float* angles;   // 3 per driven bone: the clamped (smoothed) channel angles this frame (radians)
+  // The whole-face fit (method solve; NULL without attachments): which driven bones it fits.
+  romface::FaceFit* fit;
+  uint8_t* fitted;
+  bool any_fitted;
 
   romface_rigid last_head;
   bool has_head;
@@ -161,6 +167,7 @@ void reset_state(romface_solver* s) {
       r.hi = r.target_hi = rig->marker_max[i];
     }
   s->last_head = identity_rigid();
+  if (s->fit) face_fit_reset(s->fit);
   s->has_head = false;
   s->has_time = false;
   s->last_time = 0.0;
@@ -168,10 +175,24 @@ void reset_state(romface_solver* s) {
 }
 
 void set_methods(romface_solver* s, romface_method method) {
+  s->any_fitted = false;
   for (uint32_t d = 0; d < s->rig->driven_count; ++d) {
     const romface_method m = method == ROMFACE_METHOD_DEFAULT ? s->rig->driven[d].method : method;
     s->method_slot[d] = uint8_t(method_slot(m));
+    const bool fitted = m == ROMFACE_METHOD_SOLVE && s->fit;
+    if (s->fitted) s->fitted[d] = fitted ? 1 : 0;
+    s->any_fitted |= fitted;
   }
+}
+
+// Whether `method` can be used with this rig: solve needs the mapping's attachments.
+bool method_usable(const romface_rig* rig, romface_method method) {
+  if (rig->attachment_count > 0) return true;
+  if (method == ROMFACE_METHOD_SOLVE) return false;
+  if (method != ROMFACE_METHOD_DEFAULT) return true;
+  for (uint32_t d = 0; d < rig->driven_count; ++d)
+    if (rig->driven[d].method == ROMFACE_METHOD_SOLVE) return false;
+  return true;
 }
 
 // Missing markers hold, then ease to rest; markers coming back blend in. Fills marker_status
@@ -539,6 +560,9 @@ extern "C" romface_result romface_solver_create(const romface_rig* rig,
   if (bad)
     return fail(error, ROMFACE_ERROR_INVALID_VALUE, "romface_solver_desc", bad, 0, 0,
                 "solver setting %s is out of range", bad);
+  if (!method_usable(rig, d.method))
+    return fail(error, ROMFACE_ERROR_INVALID_VALUE, "romface_solver_desc", "method", 0, 0,
+                "method solve needs the mapping's attachments (romface mapping attach)");
 
   const size_t markers = rig->marker_count, bones = rig->bone_count, driven = rig->driven_count;
   Layout layout;
@@ -557,6 +581,10 @@ extern "C" romface_result romface_solver_create(const romface_rig* rig,
   const size_t at_refine = layout.add<RefineAxis>(refine_axes);
   const size_t at_refined = layout.add<float>(refine_axes);
   const size_t at_offsets = layout.add<float>(3 * driven);
+  const size_t at_angles = layout.add<float>(3 * driven);
+  const size_t at_fitted = layout.add<uint8_t>(driven);
+  const size_t fit_bytes = face_fit_bytes(rig);
+  const size_t at_fit = layout.add<char>(fit_bytes + 64);
   const Allocator allocator = resolve_allocator(&d.allocator);
   char* block = static_cast<char*>(allocator.alloc(layout.size(), 64));
   if (!block)
@@ -581,6 +609,17 @@ extern "C" romface_result romface_solver_create(const romface_rig* rig,
   s->refine = refine_axes ? reinterpret_cast<RefineAxis*>(block + at_refine) : nullptr;
   s->refined = refine_axes ? reinterpret_cast<float*>(block + at_refined) : nullptr;
   s->offsets = reinterpret_cast<float*>(block + at_offsets);
+  s->angles = reinterpret_cast<float*>(block + at_angles);
+  s->fitted = reinterpret_cast<uint8_t*>(block + at_fitted);
+  if (fit_bytes) {
+    FaceFitSettings fs;
+    if (rig->solve_prior > 0.0f) fs.prior = rig->solve_prior;
+    fs.robust_scale = rig->solve_robust_scale;
+    if (rig->solve_iterations > 0) fs.iterations = rig->solve_iterations;
+    char* at = block + at_fit;
+    at += (64 - reinterpret_cast<uintptr_t>(at) % 64) % 64;
+    s->fit = face_fit_init(at, rig, fs);
+  }
   set_methods(s, d.method);
   reset_state(s);
   *out_solver = s;
@@ -600,6 +639,9 @@ extern "C" void romface_solver_reset(romface_solver* solver) {
 }
 
 extern "C" romface_result romface_solver_set_method(romface_solver* solver, romface_method method) {
+  if (solver && method >= ROMFACE_METHOD_DEFAULT && method < ROMFACE_METHOD_COUNT_ &&
+      !method_usable(solver->rig, method))
+    return ROMFACE_ERROR_INVALID_VALUE;
   if (!solver || method < ROMFACE_METHOD_DEFAULT || method >= ROMFACE_METHOD_COUNT_)
     return ROMFACE_ERROR_INVALID_ARGUMENT;
   solver->desc.method = method;
@@ -835,6 +877,7 @@ void solve_ordered(romface_solver* s, const FrameContext& fc, romface_transform*
       float offset[3] = {0, 0, 0};
       float angle[3] = {0, 0, 0};
       const uint32_t status = drive_values(s, d, bone.driven, fc, offset, angle);
+      std::memcpy(s->angles + 3 * size_t(bone.driven), angle, sizeof angle);
       const bool rotated = rotate_bone(d, angle, pose);
       if (rotated) lin_changed = changed = true;
       if (d.drive & DRIVE_POSITION) {
@@ -856,6 +899,26 @@ void solve_ordered(romface_solver* s, const FrameContext& fc, romface_transform*
     s->lin_changed[b] = lin_changed;
     if (bone.needs_model) update_model(s, bone, b, p, changed, pose);
   }
+}
+
+// Step 3c: the whole-face fit over the bones whose method is solve, their ROM values the prior;
+// then the model transforms the contacts read.
+void fit_face(romface_solver* s, romface_transform* out_poses, romface_frame_info& info) {
+  const romface_rig* rig = s->rig;
+  for (uint32_t k = 0; k < rig->simple_count; ++k) {  // the tight loop keeps no offsets
+    const SimpleDrive& d = rig->simple[k];
+    for (int j = 0; j < 3; ++j)
+      s->offsets[3 * d.driven + j] =
+          out_poses[d.bone].translation[j] - rig->bones[d.bone].rest.translation[j];
+  }
+  const FaceFitResult r = face_fit_solve(s->fit, s->frame, s->fitted, s->offsets, s->angles,
+                                         out_poses, s->status, s->offsets);
+  info.fit_rms = r.rms;
+  info.fit_iterations = r.iterations;
+  info.clamped_bones = 0;
+  for (uint32_t b = 0; b < rig->bone_count; ++b)
+    info.clamped_bones += (s->status[b] & ROMFACE_BONE_CLAMPED) ? 1u : 0u;
+  face_fit_model_transforms(s->fit, s->model_linear, s->model_t);
 }
 
 }  // namespace
@@ -891,6 +954,8 @@ extern "C" romface_result romface_solve(romface_solver* s, const romface_frame* 
   std::memset(s->status, 0, sizeof(uint32_t) * rig->bone_count);
   solve_simple(s, fc, out_poses, info);
   solve_ordered(s, fc, out_poses, info);
+  // 3c. Method solve: the fitted bones at once, from their ROM poses.
+  if (s->any_fitted) fit_face(s, out_poses, info);
   // 4. Contacts: push crossing pairs apart in model space, within their limits.
   for (uint32_t c = 0; c < rig->contact_count; ++c)
     info.constrained_bones += resolve_contact(s, rig->contacts[c], out_poses);

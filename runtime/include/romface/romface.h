@@ -211,10 +211,13 @@ typedef enum romface_method {
   ROMFACE_METHOD_ROM_THESIS = 2,   /* the thesis' percentage formula (rest not anchored) */
   ROMFACE_METHOD_DISPLACEMENT = 3, /* bone_rest + gain * scale * (marker - marker_rest) */
   ROMFACE_METHOD_DIRECT = 4,       /* marker position converted to the model is the target */
+  ROMFACE_METHOD_SOLVE = 5,        /* every such bone fitted at once to the markers attached to
+                                      the skin (the mapping's "attachments"), pulled toward its
+                                      ROM pose: docs/method.md section 4.9 */
   ROMFACE_METHOD_COUNT_
 } romface_method;
 
-/* "rom", "rom_thesis", "displacement", "direct" ("default" for ROMFACE_METHOD_DEFAULT). */
+/* "rom", "rom_thesis", "displacement", "direct", "solve" ("default" for ROMFACE_METHOD_DEFAULT). */
 const char* romface_method_name(romface_method method);
 /* Parse a method name; returns ROMFACE_METHOD_COUNT_ if unknown. */
 romface_method romface_method_from_name(const char* name);
@@ -520,6 +523,9 @@ typedef struct romface_frame_info {
   int stabilised;             /* 1 if a head fit was computed this frame */
   float stabilise_rms;        /* RMS residual of that fit, capture units (0 if none) */
   uint32_t constrained_bones; /* bones with ROMFACE_BONE_CONSTRAINED */
+  float fit_rms;              /* method solve: RMS distance of the attached markers' skin points
+                                 from their targets after the fit, model units (0 otherwise) */
+  uint32_t fit_iterations;    /* method solve: cost evaluations the fit made (0 otherwise) */
 } romface_frame_info;
 
 /* Summary of the last solved frame. */

@@ -1,0 +1,815 @@
+// The whole-face fit (face_fit.h). Double precision inside; every array in the solver's block.
+#include "face_fit.h"
+
+#include <cmath>
+#include <cstring>
+#include <new>
+
+#include "rig.h"
+
+namespace romface {
+namespace {
+
+// A rigid-plus-linear transform: column-major 3x3 `m` and translation `t` (x' = m x + t).
+struct Affine {
+  double m[9];
+  double t[3];
+};
+
+void apply(const Affine& a, const double* x, double* out) {
+  for (int r = 0; r < 3; ++r)
+    out[r] = a.m[r] * x[0] + a.m[3 + r] * x[1] + a.m[6 + r] * x[2] + a.t[r];
+}
+void apply_linear(const double* m, const double* x, double* out) {
+  for (int r = 0; r < 3; ++r) out[r] = m[r] * x[0] + m[3 + r] * x[1] + m[6 + r] * x[2];
+}
+void compose(const Affine& a, const Affine& b, Affine& out) {  // out = a * b
+  Affine o;
+  for (int c = 0; c < 3; ++c) apply_linear(a.m, b.m + 3 * c, o.m + 3 * c);
+  apply(a, b.t, o.t);
+  out = o;
+}
+bool invert(const Affine& a, Affine& out) {
+  const double* m = a.m;
+  const double c0 = m[4] * m[8] - m[7] * m[5], c1 = m[7] * m[2] - m[1] * m[8],
+               c2 = m[1] * m[5] - m[4] * m[2];
+  const double det = m[0] * c0 + m[3] * c1 + m[6] * c2;
+  if (!(std::fabs(det) > 1e-300) || !std::isfinite(det)) return false;
+  const double k = 1.0 / det;
+  Affine o;
+  o.m[0] = c0 * k;
+  o.m[1] = c1 * k;
+  o.m[2] = c2 * k;
+  o.m[3] = (m[6] * m[5] - m[3] * m[8]) * k;
+  o.m[4] = (m[0] * m[8] - m[6] * m[2]) * k;
+  o.m[5] = (m[3] * m[2] - m[0] * m[5]) * k;
+  o.m[6] = (m[3] * m[7] - m[6] * m[4]) * k;
+  o.m[7] = (m[6] * m[1] - m[0] * m[7]) * k;
+  o.m[8] = (m[0] * m[4] - m[3] * m[1]) * k;
+  double t[3];
+  apply_linear(o.m, a.t, t);
+  for (int r = 0; r < 3; ++r) o.t[r] = -t[r];
+  out = o;
+  return true;
+}
+
+// Quaternion (x, y, z, w) product a * b, double.
+void qmul(const double* a, const double* b, double* out) {
+  const double x = a[3] * b[0] + a[0] * b[3] + a[1] * b[2] - a[2] * b[1];
+  const double y = a[3] * b[1] - a[0] * b[2] + a[1] * b[3] + a[2] * b[0];
+  const double z = a[3] * b[2] + a[0] * b[1] - a[1] * b[0] + a[2] * b[3];
+  const double w = a[3] * b[3] - a[0] * b[0] - a[1] * b[1] - a[2] * b[2];
+  out[0] = x;
+  out[1] = y;
+  out[2] = z;
+  out[3] = w;
+}
+void qrotate(const double* q, const double* v, double* out) {  // q v q*
+  const double p[4] = {v[0], v[1], v[2], 0.0}, c[4] = {-q[0], -q[1], -q[2], q[3]};
+  double a[4], b[4];
+  qmul(q, p, a);
+  qmul(a, c, b);
+  out[0] = b[0];
+  out[1] = b[1];
+  out[2] = b[2];
+}
+void local_affine(const double* t, const double* q, const float* s, Affine& out) {
+  const double x = q[0], y = q[1], z = q[2], w = q[3];
+  const double r[9] = {1 - 2 * (y * y + z * z), 2 * (x * y + z * w),     2 * (x * z - y * w),
+                       2 * (x * y - z * w),     1 - 2 * (x * x + z * z), 2 * (y * z + x * w),
+                       2 * (x * z + y * w),     2 * (y * z - x * w),     1 - 2 * (x * x + y * y)};
+  for (int c = 0; c < 3; ++c)
+    for (int k = 0; k < 3; ++k) out.m[3 * c + k] = r[3 * c + k] * double(s[c]);
+  for (int k = 0; k < 3; ++k) out.t[k] = t[k];
+}
+
+enum ParamKind : uint8_t { PARAM_POSITION = 0, PARAM_ROTATION = 1 };
+
+struct Param {
+  uint32_t driven;  // index into the rig's DrivenBone array
+  uint8_t kind;
+  uint8_t index;  // axis (position) or channel (rotation)
+  double lo, hi;  // limit-space offset (position) or radians (rotation)
+};
+
+struct Weight {
+  uint32_t bone;
+  double w;
+  double q[3];  // the skin point in the bone's rest frame
+};
+
+struct Attached {
+  uint32_t marker;
+  uint32_t weight_begin, weight_count;
+  double rest[3];                      // model space
+  double gain_plus[3], gain_minus[3];  // capture displacement -> model, per model axis and side
+  uint8_t child;                       // rides the jaw
+};
+
+}  // namespace
+
+struct FaceFit {
+  const romface_rig* rig;
+  FaceFitSettings settings;
+  double robust_scale;  // c, model units
+  double length;        // L, model units: the parameters' typical skin sweep
+  int32_t jaw_bone;     // skeleton bone the jaw children ride, or -1
+  uint32_t param_count, attached_count, bone_count;
+  Param* params;
+  uint32_t* first_param;  // per driven bone: its first parameter (position axes, then channels)
+  Attached* attached;
+  Weight* weights;
+  uint32_t* topo;          // every bone, parent before child
+  Affine* rest_inverse;    // per bone: inverse rest model transform
+  Affine* model;           // per bone: model transform of the current evaluation
+  Affine* parent_inverse;  // per bone: inverse of its parent's model transform (identity: root)
+  double* local_t;         // per bone: local translation of the current evaluation
+  double* local_q;         // per bone: local rotation of the current evaluation
+  // Per frame.
+  double *x, *trial, *prior, *gradient, *hessian, *factor, *step, *residual, *target, *robust;
+  double* jrow;       // 3 * param_count: one marker's Jacobian rows
+  uint32_t* touched;  // params in jrow
+  uint8_t* in_row;
+  uint32_t* free_params;
+  uint8_t *none_fitted, *all_fitted;  // driven_count each: the set-up's evaluations
+  int32_t* attachment_of;             // per rig marker: its attachment, or -1
+  double* prior_weight;               // per parameter: the prior's weight this iteration (0..1)
+  const uint8_t* active;
+  bool warm;
+};
+
+namespace {
+
+// Offsets into the block, 64-byte aligned; pointers only when the block is there.
+struct Carver {
+  char* base;
+  size_t at = 0;
+  template <typename T>
+  T* take(size_t count) {
+    T* p = base ? reinterpret_cast<T*>(base + at) : nullptr;
+    at += (sizeof(T) * count + 63) & ~size_t(63);
+    return p;
+  }
+};
+
+struct Counts {
+  uint32_t params, weights;
+};
+Counts counts_of(const romface_rig* rig) {
+  Counts c{0, 0};
+  for (uint32_t d = 0; d < rig->driven_count; ++d) {
+    const DrivenBone& db = rig->driven[d];
+    c.params += ((db.drive & DRIVE_POSITION) ? 3u : 0u) + db.rotation_count;
+  }
+  for (uint32_t k = 0; k < rig->attachment_count; ++k)
+    c.weights += rig->attachments[k].weight_count + 1;
+  return c;
+}
+
+size_t layout_bytes(const romface_rig* rig, char* base, FaceFit* fit) {
+  const Counts c = counts_of(rig);
+  const size_t P = c.params, K = rig->attachment_count, B = rig->bone_count;
+  Carver cv{base};
+  cv.take<FaceFit>(1);
+  FaceFit f{};
+  f.params = cv.take<Param>(P);
+  f.first_param = cv.take<uint32_t>(rig->driven_count);
+  f.attached = cv.take<Attached>(K);
+  f.weights = cv.take<Weight>(c.weights);
+  f.topo = cv.take<uint32_t>(B);
+  f.rest_inverse = cv.take<Affine>(B);
+  f.model = cv.take<Affine>(B);
+  f.parent_inverse = cv.take<Affine>(B);
+  f.local_t = cv.take<double>(3 * B);
+  f.local_q = cv.take<double>(4 * B);
+  double** vectors[10] = {&f.x,      &f.trial, &f.prior,    &f.gradient, &f.hessian,
+                          &f.factor, &f.step,  &f.residual, &f.target,   &f.robust};
+  const size_t sizes[10] = {P, P, P, P, P * P, P * P, P, 3 * K, 3 * K, K};
+  for (int i = 0; i < 10; ++i) *vectors[i] = cv.take<double>(sizes[i]);
+  f.jrow = cv.take<double>(3 * P);
+  f.touched = cv.take<uint32_t>(P);
+  f.in_row = cv.take<uint8_t>(P);
+  f.free_params = cv.take<uint32_t>(P);
+  f.none_fitted = cv.take<uint8_t>(rig->driven_count);
+  f.all_fitted = cv.take<uint8_t>(rig->driven_count);
+  f.attachment_of = cv.take<int32_t>(rig->marker_count);
+  f.prior_weight = cv.take<double>(P);
+  if (fit) {
+    f.rig = fit->rig;
+    f.settings = fit->settings;
+    f.param_count = c.params;
+    f.attached_count = uint32_t(K);
+    f.bone_count = uint32_t(B);
+    *fit = f;
+  }
+  return cv.at;
+}
+
+// ---- the pose of a parameter vector
+// --------------------------------------------------------------
+
+// Every bone, parent before child: the fitted bones' local poses from x (active ones), the
+// others from `poses`; their model transforms.
+void evaluate_pose(FaceFit* f, const double* x, const romface_transform* poses) {
+  const romface_rig* rig = f->rig;
+  for (uint32_t o = 0; o < f->bone_count; ++o) {
+    const uint32_t b = f->topo[o];
+    const RigBone& bone = rig->bones[b];
+    double* t = f->local_t + 3 * b;
+    double* q = f->local_q + 4 * b;
+    const int32_t p = bone.parent;
+    Affine identity{{1, 0, 0, 0, 1, 0, 0, 0, 1}, {0, 0, 0}};
+    f->parent_inverse[b] = identity;
+    if (p >= 0 && !invert(f->model[p], f->parent_inverse[b])) f->parent_inverse[b] = identity;
+    const bool fitted = bone.driven >= 0 && f->active[bone.driven];
+    const romface_transform& src = fitted ? bone.rest : poses[b];
+    for (int k = 0; k < 3; ++k) t[k] = double(src.translation[k]);
+    for (int k = 0; k < 4; ++k) q[k] = double(src.rotation[k]);
+    if (fitted) {
+      const DrivenBone& d = rig->driven[bone.driven];
+      const double* xp = x + f->first_param[bone.driven];
+      if (d.drive & DRIVE_POSITION) {
+        if (d.space == LIMITS_LOCAL) {
+          for (int k = 0; k < 3; ++k) t[k] += xp[k];
+        } else {
+          double target[3];
+          for (int k = 0; k < 3; ++k) target[k] = double(d.rest_model_t[k]) + xp[k];
+          apply(f->parent_inverse[b], target, t);
+        }
+        xp += 3;
+      }
+      for (uint32_t c = 0; c < d.rotation_count; ++c) {
+        const double half = 0.5 * xp[c], sh = std::sin(half);
+        const double r[4] = {double(d.rotation_axis[c][0]) * sh, double(d.rotation_axis[c][1]) * sh,
+                             double(d.rotation_axis[c][2]) * sh, std::cos(half)};
+        qmul(r, q, q);
+      }
+    }
+    Affine local;
+    local_affine(t, q, src.scale, local);
+    if (p >= 0) compose(f->model[p], local, f->model[b]);
+    else f->model[b] = local;
+  }
+}
+
+// The skin point of attachment k under the current pose.
+void skin_point(const FaceFit* f, const Attached& a, double* out) {
+  out[0] = out[1] = out[2] = 0.0;
+  for (uint32_t i = 0; i < a.weight_count; ++i) {
+    const Weight& w = f->weights[a.weight_begin + i];
+    double p[3];
+    apply(f->model[w.bone], w.q, p);
+    for (int k = 0; k < 3; ++k) out[k] += w.w * p[k];
+  }
+}
+
+// ---- set-up ------------------------------------------------------------------------------------
+
+void order_bones(FaceFit* f) {
+  const romface_rig* rig = f->rig;
+  // By depth (a parent is shallower than its children), stable: no allocation needed.
+  uint32_t n = 0;
+  for (uint32_t depth = 0; n < f->bone_count && depth <= f->bone_count; ++depth)
+    for (uint32_t b = 0; b < f->bone_count; ++b) {
+      uint32_t d = 0;
+      for (int32_t p = rig->bones[b].parent; p >= 0; p = rig->bones[p].parent) ++d;
+      if (d == depth) f->topo[n++] = b;
+    }
+}
+
+void lay_out_params(FaceFit* f) {
+  const romface_rig* rig = f->rig;
+  uint32_t n = 0;
+  for (uint32_t d = 0; d < rig->driven_count; ++d) {
+    const DrivenBone& db = rig->driven[d];
+    f->first_param[d] = n;
+    if (db.drive & DRIVE_POSITION)
+      for (uint8_t j = 0; j < 3; ++j)
+        f->params[n++] =
+            Param{d, PARAM_POSITION, j, double(db.offset_min[j]), double(db.offset_max[j])};
+    for (uint8_t c = 0; c < db.rotation_count; ++c)
+      f->params[n++] =
+          Param{d, PARAM_ROTATION, c, double(db.rotation_min[c]), double(db.rotation_max[c])};
+  }
+}
+
+// The driven bone the jaw's children ride: the rotation-driven bone its chin drives.
+int32_t jaw_bone_of(const romface_rig* rig) {
+  const PrepareSpec& prep = rig->prepare;
+  if (prep.jaw_count == 0 || prep.child_count == 0) return -1;
+  const uint32_t chin = prep.jaw_markers[0];
+  int32_t best = -1;
+  for (uint32_t d = 0; d < rig->driven_count; ++d) {
+    const DrivenBone& db = rig->driven[d];
+    for (uint32_t t = 0; t < db.term_count; ++t)
+      if (rig->terms[db.term_begin + t].marker == chin && (best < 0 || db.rotation_count > 0))
+        best = int32_t(db.bone);
+  }
+  return best;
+}
+
+void bind_attachments(FaceFit* f) {
+  const romface_rig* rig = f->rig;
+  for (uint32_t m = 0; m < rig->marker_count; ++m) f->attachment_of[m] = -1;
+  for (uint32_t k = 0; k < rig->attachment_count; ++k)
+    f->attachment_of[rig->attachments[k].marker] = int32_t(k);
+  uint32_t w = 0;
+  for (uint32_t k = 0; k < rig->attachment_count; ++k) {
+    const RigAttachment& ra = rig->attachments[k];
+    Attached& a = f->attached[k];
+    a.marker = ra.marker;
+    for (int j = 0; j < 3; ++j) a.rest[j] = double(ra.rest[j]);
+    a.weight_begin = w;
+    a.weight_count = ra.weight_count;
+    for (uint32_t i = 0; i < ra.weight_count; ++i) {
+      Weight& wt = f->weights[w++];
+      wt.bone = ra.bones[i];
+      wt.w = double(ra.weights[i]);
+      apply(f->rest_inverse[wt.bone], a.rest, wt.q);
+    }
+    f->weights[w] = Weight{f->jaw_bone >= 0 ? uint32_t(f->jaw_bone) : 0u, -1.0, {0, 0, 0}};
+    ++w;  // the jaw child's moving target (used when a.child)
+    a.child = 0;
+    for (uint32_t c = 0; f->jaw_bone >= 0 && c < rig->prepare.child_count; ++c)
+      if (rig->prepare.child_markers[c] == ra.marker) a.child = 1;
+  }
+}
+
+// Whether bone `b` is `ancestor` or below it.
+bool below(const romface_rig* rig, uint32_t b, uint32_t ancestor) {
+  for (int32_t p = int32_t(b); p >= 0; p = rig->bones[p].parent)
+    if (uint32_t(p) == ancestor) return true;
+  return false;
+}
+
+// The skin's sweep: each parameter alone at each of its limits; per attachment and model axis
+// the farthest the skin point goes each way; then the actor's range onto it (gain per side), and
+// L, the RMS over parameters of the farthest any skin point moves.
+void measure_sweeps(FaceFit* f, const romface_transform* rest_poses, double* x) {
+  const romface_rig* rig = f->rig;
+  const uint32_t K = f->attached_count, P = f->param_count;
+  double* plus = f->target;  // 3 K scratch each
+  double* minus = f->residual;
+  for (uint32_t i = 0; i < 3 * K; ++i) plus[i] = minus[i] = 0.0;
+  double sum_sq = 0.0;
+  uint32_t moving = 0;
+  for (uint32_t p = 0; p < P; ++p) {
+    double farthest = 0.0;
+    const uint32_t bone = rig->driven[f->params[p].driven].bone;
+    for (const double value : {f->params[p].lo, f->params[p].hi}) {
+      for (uint32_t i = 0; i < P; ++i) x[i] = 0.0;
+      x[p] = value;
+      evaluate_pose(f, x, rest_poses);
+      for (uint32_t k = 0; k < K; ++k) {
+        const Attached& a = f->attached[k];
+        // A jaw child's displacement has the jaw taken out: the jaw's sweep is not its own.
+        if (a.child && below(rig, uint32_t(f->jaw_bone), bone)) continue;
+        double pt[3];
+        skin_point(f, a, pt);
+        double d2 = 0.0;
+        for (int j = 0; j < 3; ++j) {
+          const double d = pt[j] - a.rest[j];
+          d2 += d * d;
+          if (d > plus[3 * k + j]) plus[3 * k + j] = d;
+          if (-d > minus[3 * k + j]) minus[3 * k + j] = -d;
+        }
+        farthest = std::fmax(farthest, std::sqrt(d2));
+      }
+    }
+    if (farthest > 0.0) {
+      sum_sq += farthest * farthest;
+      ++moving;
+    }
+  }
+  f->length = moving ? std::sqrt(sum_sq / moving) : 1.0;
+  for (uint32_t k = 0; k < K; ++k) {
+    Attached& a = f->attached[k];
+    const uint32_t m = a.marker;
+    for (int j = 0; j < 3; ++j) {
+      const int c = rig->model_source[j];
+      const double s = double(rig->model_sign[j]);
+      const double up = double(rig->marker_max[3 * m + c]) - double(rig->marker_rest[3 * m + c]);
+      const double down = double(rig->marker_rest[3 * m + c]) - double(rig->marker_min[3 * m + c]);
+      const double actor_plus = s > 0 ? up : down, actor_minus = s > 0 ? down : up;
+      // Capped at 4x the mapping's scale: an axis the actor barely moved must not blow up noise.
+      const double cap = 4.0 * double(rig->model_scale);
+      a.gain_plus[j] = actor_plus > 1e-9 ? std::fmin(plus[3 * k + j] / actor_plus, cap) : 0.0;
+      a.gain_minus[j] = actor_minus > 1e-9 ? std::fmin(minus[3 * k + j] / actor_minus, cap) : 0.0;
+    }
+  }
+}
+
+// ---- one frame
+// -----------------------------------------------------------------------------------
+
+// Targets from the frame: rest + the displacement in model axes, scaled per side (u_k). A jaw
+// child's target rides the jaw: its point in the jaw's rest frame (the pseudo-weight's q). False
+// for a missing marker (its robust weight is then 0).
+void set_targets(FaceFit* f, const float* frame) {
+  const romface_rig* rig = f->rig;
+  for (uint32_t k = 0; k < f->attached_count; ++k) {
+    Attached& a = f->attached[k];
+    const float* m = frame + 3 * size_t(a.marker);
+    double* u = f->target + 3 * k;
+    const bool present = std::isfinite(m[0]) && std::isfinite(m[1]) && std::isfinite(m[2]);
+    f->robust[k] = present ? 1.0 : 0.0;  // 0: left out of the sum
+    for (int j = 0; j < 3; ++j) {
+      const int c = rig->model_source[j];
+      const double d = present ? double(rig->model_sign[j]) *
+                                     (double(m[c]) - double(rig->marker_rest[3 * a.marker + c]))
+                               : 0.0;
+      u[j] = a.rest[j] + d * (d >= 0.0 ? a.gain_plus[j] : a.gain_minus[j]);
+    }
+    if (a.child)
+      apply(f->rest_inverse[f->jaw_bone], u, f->weights[a.weight_begin + a.weight_count].q);
+  }
+}
+
+// Residuals of the current pose (evaluate_pose first); the robust cost with the prior at x.
+double evaluate_cost(FaceFit* f, const double* x) {
+  const double c2 = f->robust_scale * f->robust_scale;
+  double cost = 0.0;
+  for (uint32_t k = 0; k < f->attached_count; ++k) {
+    const Attached& a = f->attached[k];
+    double* r = f->residual + 3 * k;
+    skin_point(f, a, r);
+    double t[3];
+    if (a.child) apply(f->model[f->jaw_bone], f->weights[a.weight_begin + a.weight_count].q, t);
+    for (int j = 0; j < 3; ++j) r[j] -= a.child ? t[j] : f->target[3 * k + j];
+    if (!(f->robust[k] > 0.0)) continue;
+    const double s = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+    cost += 0.5 * c2 * s / (c2 + s);  // Geman-McClure: a far outlier costs at most c^2/2
+  }
+  const double lambda = double(f->settings.prior) * f->length * f->length;
+  for (uint32_t p = 0; p < f->param_count; ++p) {
+    const Param& pp = f->params[p];
+    const double range = pp.hi - pp.lo;
+    if (!f->active[pp.driven] || !(range > 0.0)) continue;
+    const double u = (x[p] - f->prior[p]) / range;
+    cost += 0.5 * lambda * f->prior_weight[p] * u * u;
+  }
+  return cost;
+}
+
+// How a point moving with bone `b` (model position X) moves per unit of parameter p of b.
+void point_derivative(const FaceFit* f, const Param& pp, uint32_t b, const double* X, double* out) {
+  const romface_rig* rig = f->rig;
+  const RigBone& bone = rig->bones[b];
+  const DrivenBone& d = rig->driven[pp.driven];
+  const double* pm = bone.parent >= 0 ? f->model[bone.parent].m : nullptr;
+  if (pp.kind == PARAM_POSITION) {
+    double e[3] = {0, 0, 0};
+    e[pp.index] = 1.0;
+    if (d.space == LIMITS_LOCAL && pm) apply_linear(pm, e, out);
+    else std::memcpy(out, e, sizeof e);
+    return;
+  }
+  // The channel's axis in parent space, as the later channels turned it.
+  double axis[3] = {double(d.rotation_axis[pp.index][0]), double(d.rotation_axis[pp.index][1]),
+                    double(d.rotation_axis[pp.index][2])};
+  const double* xp = f->x + f->first_param[pp.driven] + ((d.drive & DRIVE_POSITION) ? 3 : 0);
+  for (uint32_t c = pp.index + 1u; c < d.rotation_count; ++c) {
+    const double half = 0.5 * xp[c], sh = std::sin(half);
+    const double q[4] = {double(d.rotation_axis[c][0]) * sh, double(d.rotation_axis[c][1]) * sh,
+                         double(d.rotation_axis[c][2]) * sh, std::cos(half)};
+    qrotate(q, axis, axis);
+  }
+  // X in parent space, about the bone's pivot: d/dtheta (t + R v) = axis x (R v).
+  double local[3];
+  apply(f->parent_inverse[b], X, local);
+  const double* t = f->local_t + 3 * b;
+  const double v[3] = {local[0] - t[0], local[1] - t[1], local[2] - t[2]};
+  const double w[3] = {axis[1] * v[2] - axis[2] * v[1], axis[2] * v[0] - axis[0] * v[2],
+                       axis[0] * v[1] - axis[1] * v[0]};
+  if (pm) apply_linear(pm, w, out);
+  else std::memcpy(out, w, sizeof w);
+}
+
+// One weight's point: every fitted ancestor's parameters (the bone itself included) in jrow.
+void add_point_rows(FaceFit* f, uint32_t bone, double weight, const double* q, uint32_t& touched) {
+  const romface_rig* rig = f->rig;
+  double X[3];
+  apply(f->model[bone], q, X);
+  for (int32_t b = int32_t(bone); b >= 0; b = rig->bones[b].parent) {
+    const int32_t dv = rig->bones[b].driven;
+    if (dv < 0 || !f->active[dv]) continue;
+    const DrivenBone& d = rig->driven[dv];
+    const uint32_t first = f->first_param[dv];
+    const uint32_t n = ((d.drive & DRIVE_POSITION) ? 3u : 0u) + d.rotation_count;
+    for (uint32_t p = first; p < first + n; ++p) {
+      double dx[3];
+      point_derivative(f, f->params[p], uint32_t(b), X, dx);
+      if (!f->in_row[p]) {
+        f->in_row[p] = 1;
+        f->touched[touched++] = p;
+        for (int j = 0; j < 3; ++j) f->jrow[3 * p + j] = 0.0;
+      }
+      for (int j = 0; j < 3; ++j) f->jrow[3 * p + j] += weight * dx[j];
+    }
+  }
+}
+
+// The IRLS weight of the Geman-McClure loss at residual r: c^4 / (c^2 + |r|^2)^2 (1 at 0,
+// 1e-4 at 10 c).
+double robust_weight(const double* r, double c2) {
+  const double d = c2 + r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+  return c2 * c2 / (d * d);
+}
+
+// Gauss-Newton normal equations at the current pose (IRLS weights of the robust loss).
+void build_normal_equations(FaceFit* f) {
+  const uint32_t P = f->param_count;
+  std::memset(f->hessian, 0, sizeof(double) * P * P);
+  std::memset(f->gradient, 0, sizeof(double) * P);
+  const double c2 = f->robust_scale * f->robust_scale;
+  for (uint32_t k = 0; k < f->attached_count; ++k) {
+    if (!(f->robust[k] > 0.0)) continue;
+    const Attached& a = f->attached[k];
+    const double* r = f->residual + 3 * k;
+    const double wk = robust_weight(r, c2);
+    uint32_t touched = 0;
+    for (uint32_t i = 0; i < a.weight_count; ++i) {
+      const Weight& w = f->weights[a.weight_begin + i];
+      add_point_rows(f, w.bone, w.w, w.q, touched);
+    }
+    if (a.child) {
+      const Weight& w = f->weights[a.weight_begin + a.weight_count];
+      add_point_rows(f, w.bone, -1.0, w.q, touched);
+    }
+    for (uint32_t i = 0; i < touched; ++i) {
+      const uint32_t p = f->touched[i];
+      const double* jp = f->jrow + 3 * p;
+      f->gradient[p] += wk * (jp[0] * r[0] + jp[1] * r[1] + jp[2] * r[2]);
+      for (uint32_t j2 = 0; j2 < touched; ++j2) {
+        const uint32_t q = f->touched[j2];
+        const double* jq = f->jrow + 3 * q;
+        f->hessian[size_t(p) * P + q] += wk * (jp[0] * jq[0] + jp[1] * jq[1] + jp[2] * jq[2]);
+      }
+    }
+    for (uint32_t i = 0; i < touched; ++i) f->in_row[f->touched[i]] = 0;
+  }
+  const double lambda = double(f->settings.prior) * f->length * f->length;
+  for (uint32_t p = 0; p < P; ++p) {
+    const Param& pp = f->params[p];
+    const double range = pp.hi - pp.lo;
+    if (!f->active[pp.driven] || !(range > 0.0)) continue;
+    const double w = lambda * f->prior_weight[p] / (range * range);
+    f->hessian[size_t(p) * P + p] += w;
+    f->gradient[p] += w * (f->x[p] - f->prior[p]);
+  }
+}
+
+// Solves (H_FF + mu diag) step_F = -g_F over the free parameters by Cholesky; false if not
+// positive definite.
+bool damped_step(FaceFit* f, uint32_t nfree, double mu) {
+  const uint32_t P = f->param_count;
+  double* L = f->factor;
+  for (uint32_t i = 0; i < nfree; ++i)
+    for (uint32_t j = 0; j <= i; ++j) {
+      const uint32_t pi = f->free_params[i], pj = f->free_params[j];
+      double v = f->hessian[size_t(pi) * P + pj];
+      if (i == j) v += mu * (v + 1e-12);
+      for (uint32_t k = 0; k < j; ++k) v -= L[size_t(i) * nfree + k] * L[size_t(j) * nfree + k];
+      if (i == j) {
+        if (!(v > 0.0)) return false;
+        L[size_t(i) * nfree + i] = std::sqrt(v);
+      } else {
+        L[size_t(i) * nfree + j] = v / L[size_t(j) * nfree + j];
+      }
+    }
+  double* y = f->step;  // forward, then back substitution in place (step indexed by free slot)
+  for (uint32_t i = 0; i < nfree; ++i) {
+    double v = -f->gradient[f->free_params[i]];
+    for (uint32_t k = 0; k < i; ++k) v -= L[size_t(i) * nfree + k] * y[k];
+    y[i] = v / L[size_t(i) * nfree + i];
+  }
+  for (uint32_t i = nfree; i-- > 0;) {
+    double v = y[i];
+    for (uint32_t k = i + 1; k < nfree; ++k) v -= L[size_t(k) * nfree + i] * y[k];
+    y[i] = v / L[size_t(i) * nfree + i];
+  }
+  return true;
+}
+
+// The free set: parameters not held at a limit by a gradient pushing out of it.
+uint32_t free_set(FaceFit* f) {
+  uint32_t n = 0;
+  for (uint32_t p = 0; p < f->param_count; ++p) {
+    const Param& pp = f->params[p];
+    if (!f->active[pp.driven] || !(pp.hi > pp.lo)) continue;
+    const double g = f->gradient[p];
+    if ((f->x[p] <= pp.lo && g > 0.0) || (f->x[p] >= pp.hi && g < 0.0)) continue;
+    f->free_params[n++] = p;
+  }
+  return n;
+}
+
+// The prior is rom's value, which its driving markers give: for a bone whose marker the fit
+// finds to be an outlier (a swap, a ghost: its robust weight at the start's residuals) it is the
+// last frame's fit instead, as much as the marker is not trusted (held, as a missing marker is).
+constexpr double kHoldWeight = 0.1;
+void blend_prior(FaceFit* f, const double* previous) {
+  const romface_rig* rig = f->rig;
+  const double c2 = f->robust_scale * f->robust_scale;
+  for (uint32_t p = 0; p < f->param_count; ++p) {
+    f->prior_weight[p] = 1.0;
+    const DrivenBone& d = rig->driven[f->params[p].driven];
+    double w = 1.0;
+    for (uint32_t t = 0; t < d.term_count; ++t) {
+      const int32_t k = f->attachment_of[rig->terms[d.term_begin + t].marker];
+      if (k >= 0 && f->robust[k] > 0.0) w = std::fmin(w, robust_weight(f->residual + 3 * k, c2));
+    }
+    // No last fit (a first frame): toward rest.
+    f->prior[p] = w * f->prior[p] + (1.0 - w) * (previous ? previous[p] : 0.0);
+    // Held faintly: the other markers on the bone's skin, if any, say where it is.
+    f->prior_weight[p] = w + (1.0 - w) * kHoldWeight;
+  }
+}
+
+// The start and the prior: rom's values, clamped; warm frames start from the last fit.
+void start_values(FaceFit* f, const float* rom_offset, const float* rom_angle) {
+  const romface_rig* rig = f->rig;
+  for (uint32_t p = 0; p < f->param_count; ++p) {
+    const Param& pp = f->params[p];
+    const double v = pp.kind == PARAM_POSITION ? double(rom_offset[3 * pp.driven + pp.index])
+                                               : double(rom_angle[3 * pp.driven + pp.index]);
+    const double prior = std::isfinite(v) ? std::fmin(std::fmax(v, pp.lo), pp.hi) : 0.0;
+    f->prior[p] = prior;
+    const bool keep = f->warm && f->active[pp.driven] && std::isfinite(f->x[p]);
+    f->x[p] = keep ? std::fmin(std::fmax(f->x[p], pp.lo), pp.hi) : prior;
+  }
+  (void)rig;
+}
+
+// The start: the last fit (warm) or rom's pose, whichever fits the frame better (a fast move
+// leaves the last fit far behind); then the prior blended (blend_prior). Returns the cost at x,
+// the pose evaluated there; `evaluations` counts the cost evaluations.
+double choose_start(FaceFit* f, const romface_transform* poses, uint32_t& evaluations) {
+  for (uint32_t p = 0; p < f->param_count; ++p) f->prior_weight[p] = 1.0;
+  evaluate_pose(f, f->prior, poses);
+  const double rom_cost = evaluate_cost(f, f->prior);
+  evaluations = 1;
+  if (!f->warm) {
+    std::memcpy(f->x, f->prior, sizeof(double) * f->param_count);
+    blend_prior(f, nullptr);
+    return evaluate_cost(f, f->x);
+  }
+  double* previous = f->step;  // scratch until the first step
+  std::memcpy(previous, f->x, sizeof(double) * f->param_count);
+  evaluate_pose(f, f->x, poses);
+  const double warm_cost = evaluate_cost(f, f->x);
+  ++evaluations;
+  if (rom_cost < warm_cost) std::memcpy(f->x, f->prior, sizeof(double) * f->param_count);
+  evaluate_pose(f, f->x, poses);
+  evaluate_cost(f, f->x);  // residuals at the start, for the blend
+  blend_prior(f, previous);
+  return evaluate_cost(f, f->x);
+}
+
+// Levenberg-Marquardt on the free set, each trial projected onto the limits; at most `cap` cost
+// evaluations. Leaves the pose evaluated at the final x. Returns the evaluations made.
+uint32_t minimise(FaceFit* f, const romface_transform* poses, uint32_t cap) {
+  const uint32_t P = f->param_count;
+  uint32_t evaluations = 0;
+  double cost = choose_start(f, poses, evaluations);
+  double mu = 1e-3;
+  while (evaluations < cap) {
+    build_normal_equations(f);
+    const uint32_t nfree = free_set(f);
+    if (nfree == 0) break;
+    bool accepted = false;
+    double largest = 0.0;
+    while (evaluations < cap && mu < 1e12) {
+      if (!damped_step(f, nfree, mu)) {
+        mu *= 10.0;
+        continue;
+      }
+      std::memcpy(f->trial, f->x, sizeof(double) * P);
+      largest = 0.0;
+      for (uint32_t i = 0; i < nfree; ++i) {
+        const uint32_t p = f->free_params[i];
+        const Param& pp = f->params[p];
+        const double v = std::fmin(std::fmax(f->x[p] + f->step[i], pp.lo), pp.hi);
+        largest = std::fmax(largest, std::fabs(v - f->x[p]) / (pp.hi - pp.lo));
+        f->trial[p] = v;
+      }
+      evaluate_pose(f, f->trial, poses);
+      const double trial_cost = evaluate_cost(f, f->trial);
+      ++evaluations;
+      if (trial_cost < cost) {
+        std::memcpy(f->x, f->trial, sizeof(double) * P);
+        cost = trial_cost;
+        mu = std::fmax(mu * 0.3, 1e-9);
+        accepted = true;
+        break;
+      }
+      mu *= 4.0;
+    }
+    if (!accepted) {
+      evaluate_pose(f, f->x, poses);  // back to x: the last evaluation was a refused trial
+      evaluate_cost(f, f->x);
+      break;
+    }
+    if (largest < 1e-5) break;
+  }
+  return evaluations;
+}
+
+}  // namespace
+
+FaceFitResult face_fit_solve(FaceFit* f, const float* frame, const uint8_t* active,
+                             const float* rom_offset, const float* rom_angle,
+                             romface_transform* poses, uint32_t* status, float* offsets_out) {
+  const romface_rig* rig = f->rig;
+  f->active = active;
+  start_values(f, rom_offset, rom_angle);
+  set_targets(f, frame);
+  FaceFitResult result{};
+  result.iterations = minimise(f, poses, f->settings.iterations < 1 ? 1 : f->settings.iterations);
+  // The fitted bones' local poses, offsets and limit flags.
+  for (uint32_t d = 0; d < rig->driven_count; ++d) {
+    if (!active[d]) continue;
+    const DrivenBone& db = rig->driven[d];
+    romface_transform& pose = poses[db.bone];
+    const double* t = f->local_t + 3 * db.bone;
+    const double* q = f->local_q + 4 * db.bone;
+    const double n = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+    for (int k = 0; k < 3; ++k) pose.translation[k] = float(t[k]);
+    for (int k = 0; k < 4; ++k) pose.rotation[k] = float(n > 0.0 ? q[k] / n : (k == 3 ? 1 : 0));
+    const uint32_t first = f->first_param[d];
+    const uint32_t count = ((db.drive & DRIVE_POSITION) ? 3u : 0u) + db.rotation_count;
+    bool clamped = false;
+    for (uint32_t p = first; p < first + count; ++p) {
+      const Param& pp = f->params[p];
+      const double eps = 1e-7 * (pp.hi - pp.lo);
+      clamped |= pp.hi > pp.lo && (f->x[p] <= pp.lo + eps || f->x[p] >= pp.hi - eps);
+    }
+    if (db.drive & DRIVE_POSITION)
+      for (int j = 0; j < 3; ++j) offsets_out[3 * d + j] = float(f->x[first + j]);
+    status[db.bone] = (status[db.bone] & ~uint32_t(ROMFACE_BONE_CLAMPED)) |
+                      (clamped ? uint32_t(ROMFACE_BONE_CLAMPED) : 0u);
+    result.clamped += clamped ? 1u : 0u;
+  }
+  double sum = 0.0;
+  uint32_t present = 0;
+  for (uint32_t k = 0; k < f->attached_count; ++k) {
+    if (!(f->robust[k] > 0.0)) continue;
+    const double* r = f->residual + 3 * k;
+    sum += r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+    ++present;
+  }
+  result.rms = present ? float(std::sqrt(sum / present)) : 0.0f;
+  f->warm = true;
+  return result;
+}
+
+void face_fit_model_transforms(const FaceFit* f, float* model_linear, float* model_t) {
+  for (uint32_t b = 0; b < f->bone_count; ++b) {
+    for (int k = 0; k < 9; ++k) model_linear[9 * b + k] = float(f->model[b].m[k]);
+    for (int k = 0; k < 3; ++k) model_t[3 * b + k] = float(f->model[b].t[k]);
+  }
+}
+
+size_t face_fit_bytes(const romface_rig* rig) {
+  if (!rig || rig->attachment_count == 0 || rig->driven_count == 0) return 0;
+  return layout_bytes(rig, nullptr, nullptr);
+}
+
+FaceFit* face_fit_init(void* block, const romface_rig* rig, const FaceFitSettings& settings) {
+  FaceFit* f = new (block) FaceFit{};
+  f->rig = rig;
+  f->settings = settings;
+  layout_bytes(rig, static_cast<char*>(block), f);
+  order_bones(f);
+  lay_out_params(f);
+  // Rest model transforms (the rig's, in double) and their inverses.
+  for (uint32_t d = 0; d < rig->driven_count; ++d) f->all_fitted[d] = 1;
+  f->active = f->none_fitted;
+  evaluate_pose(f, f->x, rig->rest_poses);
+  for (uint32_t b = 0; b < f->bone_count; ++b) {
+    Affine identity{{1, 0, 0, 0, 1, 0, 0, 0, 1}, {0, 0, 0}};
+    if (!invert(f->model[b], f->rest_inverse[b])) f->rest_inverse[b] = identity;
+  }
+  f->jaw_bone = jaw_bone_of(rig);
+  bind_attachments(f);
+  // Sweeps with every driven bone fitted (the parameters alone at their limits).
+  f->active = f->all_fitted;
+  measure_sweeps(f, rig->rest_poses, f->x);
+  for (uint32_t p = 0; p < f->param_count; ++p) f->x[p] = 0.0;
+  f->robust_scale = settings.robust_scale > 0.0f
+                        ? double(settings.robust_scale)
+                        : 2.0 * double(rig->model_scale) / (1000.0 * double(rig->metres_per_unit));
+  if (!(f->robust_scale > 0.0) || !std::isfinite(f->robust_scale)) f->robust_scale = 0.002;
+  f->warm = false;
+  return f;
+}
+
+void face_fit_reset(FaceFit* fit) {
+  if (fit) fit->warm = false;
+}
+void face_fit_set_prior(FaceFit* fit, float prior) {
+  if (fit) fit->settings.prior = prior;
+}
+float face_fit_prior(const FaceFit* fit) { return fit ? fit->settings.prior : 0.0f; }
+
+}  // namespace romface

@@ -1,0 +1,67 @@
+// The whole-face fit ("method": "solve", docs/method.md section 4.9): every driven bone fitted at
+// once to the markers attached to the character's skin (the mapping's "attachments").
+//
+// Per attached marker, its prepared displacement from rest is carried into model axes and scaled
+// per axis and side so that the actor's range (the profile) maps onto the range its skin point
+// sweeps on the character (each driven bone alone through its limits, computed here once): the
+// marker's target. Markers the profile lists as the jaw's children carry jaw-removed displacements:
+// their targets ride the fitted jaw. Each frame a bounded Levenberg-Marquardt with an active set
+// minimises
+//     sum_k  c^2/2 ln(1 + |p_k(x) - t_k(x)|^2 / c^2)                       (Cauchy: robust)
+//   + sum_p  prior * L^2 ((x_p - rom_p) / range_p)^2                       (pull toward rom)
+// over the bones' limit-space offsets and rotation-channel angles x, each inside its limits by
+// construction; p_k is the skin point under the pose (linear blend skinning of its weights), rom_p
+// what `rom` gives, L the bones' typical skin sweep (so a bone the markers barely see stays near
+// rom). Warm-started from the previous frame, at most FaceFitSettings::iterations evaluations.
+// All memory lives in the solver's block: nothing is allocated while solving.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "romface/romface.h"
+
+struct romface_rig;
+
+namespace romface {
+
+struct FaceFit;
+
+struct FaceFitSettings {
+  float prior = 0.05f;        // weight of the pull toward rom (per parameter, of L^2)
+  float robust_scale = 0.0f;  // c, model units; 0: 2 capture mm in model units
+  uint32_t iterations = 8;    // cost evaluations per frame, at most
+};
+
+struct FaceFitResult {
+  float rms;            // model units: the attached markers' RMS distance from their targets
+  uint32_t iterations;  // cost evaluations made
+  uint32_t clamped;     // bones with a parameter held at a limit by the fit
+};
+
+// Bytes the fit needs in the solver's block (0: the rig has no attachments).
+size_t face_fit_bytes(const romface_rig* rig);
+// Lays the fit out in `block` (face_fit_bytes(rig) bytes, 64-byte aligned, zeroed) and
+// precomputes what it needs from the rig (rest transforms, sweeps). Never fails.
+FaceFit* face_fit_init(void* block, const romface_rig* rig, const FaceFitSettings& settings);
+// Forget the previous frame (the next fit starts from rom).
+void face_fit_reset(FaceFit* fit);
+void face_fit_set_prior(FaceFit* fit, float prior);
+float face_fit_prior(const FaceFit* fit);
+
+// One frame. `frame`: the prepared markers (capture units, rig order; NaN = missing: left out).
+// `active[d]`: driven bone d is fitted (its method is solve); the others keep their poses.
+// `rom_offset` (3 per driven bone, limit space) and `rom_angle` (3 per driven bone, radians):
+// what rom gave this frame (the prior and, on a first frame, the start). `poses`: every bone's
+// local pose from the per-bone pass, overwritten for the fitted bones. `status` gets
+// ROMFACE_BONE_CLAMPED for a fitted bone held at a limit (cleared otherwise). `offsets_out`
+// (3 per driven bone) gets the fitted bones' limit-space offsets.
+FaceFitResult face_fit_solve(FaceFit* fit, const float* frame, const uint8_t* active,
+                             const float* rom_offset, const float* rom_angle,
+                             romface_transform* poses, uint32_t* status, float* offsets_out);
+
+// The model transforms of the last fit (3x3 column-major linear and translation, float) of every
+// bone, for the contacts that follow.
+void face_fit_model_transforms(const FaceFit* fit, float* model_linear, float* model_t);
+
+}  // namespace romface
