@@ -63,3 +63,9 @@ endif()
 if(TARGET tools_mapping_document)
   target_link_libraries(tools_mapping_document PRIVATE romface_pipeline)
 endif()
+
+# The round trip through the bundled MakeHuman head (tests/support/roundtrip.h).
+include(${PROJECT_SOURCE_DIR}/tests/support/roundtrip.cmake)
+if(TARGET tools_roundtrip_makehuman AND TARGET romface_roundtrip)
+  target_link_libraries(tools_roundtrip_makehuman PRIVATE romface_roundtrip)
+endif()

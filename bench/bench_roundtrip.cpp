@@ -1,0 +1,101 @@
+// Issue 25's round trip through the bundled MakeHuman head (tests/support/roundtrip.h): virtual
+// markers on the head's own skin under a known 20 s performance, a profile from a ROM take of
+// them, the performance solved back with the bundled mapping. Prints, per method given (default
+// rom), every driven channel's and bone's error (% of its range: RMS, p99, correlation with the
+// truth), the all-bone figures and the face's skin error (mm), then issue 25's quoted figures.
+//   build/bench/bench_roundtrip [METHOD ...] [--seconds S] [--noise MM] [--seed N] [--no-stabilise]
+//   [--stable A,B,C] (stable markers instead of the profile's) [--vertex] (markers on the nearest
+//   vertex, not the nearest skin point)
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "roundtrip.h"
+
+namespace {
+
+std::vector<std::string> split(const std::string& list) {
+  std::vector<std::string> names;
+  size_t start = 0;
+  for (size_t comma; (comma = list.find(',', start)) != std::string::npos; start = comma + 1)
+    names.push_back(list.substr(start, comma - start));
+  names.push_back(list.substr(start));
+  return names;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  romface_roundtrip::RoundTripOptions options;
+  options.sample_data_dir = ROMFACE_SAMPLE_DATA_DIR;
+  std::vector<std::string> methods;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg == "--seconds" && i + 1 < argc) options.performance_seconds = std::atof(argv[++i]);
+    else if (arg == "--noise" && i + 1 < argc) options.noise_mm = std::atof(argv[++i]);
+    else if (arg == "--seed" && i + 1 < argc) options.seed = uint32_t(std::atol(argv[++i]));
+    else if (arg == "--no-stabilise") options.stabilise = false;
+    else if (arg == "--vertex") options.attach_to_vertex = true;
+    else if (arg == "--stable" && i + 1 < argc) options.stable_markers = split(argv[++i]);
+    else if (!arg.empty() && arg[0] != '-') methods.push_back(arg);
+    else {
+      std::fprintf(stderr,
+                   "usage: %s [METHOD ...] [--seconds S] [--noise MM] [--seed N] "
+                   "[--no-stabilise] [--stable A,B,C] [--vertex]\n",
+                   argv[0]);
+      return 2;
+    }
+  }
+  if (methods.empty()) methods.push_back("rom");
+  std::printf(
+      "round trip: MakeHuman head, %g s performance at %g Hz, noise %g mm, seed %u, "
+      "stabilisation %s%s, markers on the nearest %s\n",
+      options.performance_seconds, options.rate_hz, options.noise_mm, options.seed,
+      options.stabilise ? "on" : "off",
+      options.stable_markers.empty() || !options.stabilise ? "" : " (given markers)",
+      options.attach_to_vertex ? "vertex" : "skin point");
+  for (const std::string& name : methods) {
+    options.method = romface_method_from_name(name.c_str());
+    if (options.method == ROMFACE_METHOD_COUNT_) {
+      std::fprintf(stderr, "bench_roundtrip: unknown method \"%s\"\n", name.c_str());
+      return 2;
+    }
+    try {
+      const auto start = std::chrono::steady_clock::now();
+      const romface_roundtrip::RoundTripResult result = romface_roundtrip::run_round_trip(options);
+      const double seconds =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      std::printf("%s", romface_roundtrip::format_result(result, name).c_str());
+      std::printf(
+          "  checks: LBS at rest %.2g m, LBS vs SkeletonPoser %.2g m, ROM reach %.4f, "
+          "profile rest %.3f mm, contact shortfall %zu frames, registration %.2f mm RMS\n",
+          result.rest_lbs_error_m, result.lbs_vs_poser_error_m, result.rom_reach_min,
+          result.profile_rest_error_mm, result.performance_contact_shortfall,
+          result.scene.fit_rms_m * 1e3);
+      std::printf("  stable markers' largest motion:");
+      for (const auto& [marker, mm] : result.stable_motion_mm)
+        std::printf(" %s %.3f mm", marker.c_str(), mm);
+      std::printf(
+          "\n  markers on the skin (distance from the registered marker; strongest weights):\n");
+      for (const romface_roundtrip::SkinAttachment& a : result.scene.attachments) {
+        std::printf("    %-18s %5.2f mm ", a.marker.c_str(), a.distance * 1e3);
+        for (size_t k = 0; k < a.bones.size() && k < 3; ++k)
+          std::printf(" %s %.2f", a.bones[k].c_str(), a.weights[k]);
+        std::printf("\n");
+      }
+      std::printf("  (%.2f s)\n", seconds);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "bench_roundtrip: %s\n", e.what());
+      return 1;
+    }
+  }
+  std::printf(
+      "issue 25 quotes: rom: skin 0.32 mm RMS, 1.06 mm p99 (face motion 2.0 mm RMS), bones 7.3 %% "
+      "RMS / 30.4 %% p99, lips' sides 10-15 %% RMS with correlation 0.3-0.6 (oris07 15 %%, "
+      "levator05 16 %%); solve: skin 0.083 mm RMS / 0.22 mm p99, bones 3.9 %% / 14.7 %%\n");
+  return 0;
+}

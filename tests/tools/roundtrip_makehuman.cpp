@@ -1,0 +1,152 @@
+// Issue 25's round trip through the bundled MakeHuman head (tests/support/roundtrip.h) for the
+// per-bone `rom` method: what is true of it today, and the harness's own checks. Uses samples/data
+// only. The full table: build/bench/bench_roundtrip.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "roundtrip.h"
+#include "sample_data.h"
+
+namespace {
+
+using romface_roundtrip::RoundTripOptions;
+using romface_roundtrip::RoundTripResult;
+
+const RoundTripResult& rom_result() {
+  static const RoundTripResult result = [] {
+    RoundTripOptions options;
+    options.sample_data_dir = romface_test::kSampleData;
+    options.method = ROMFACE_METHOD_ROM;
+    return romface_roundtrip::run_round_trip(options);
+  }();
+  return result;
+}
+
+}  // namespace
+
+TEST_CASE("round trip, rom: every bone stays inside its limits on every frame") {
+  const RoundTripResult& r = rom_result();
+  REQUIRE(r.frames == 1200);  // 20 s at 60 Hz
+  REQUIRE(r.bones.size() == 19);
+  for (const auto& bone : r.bones) {
+    INFO(bone.bone);
+    CHECK(bone.limit_violations == 0);
+  }
+  CHECK(r.limit_violations == 0);
+}
+
+TEST_CASE("round trip, rom: the face's skin comes back nearer the truth than rest is") {
+  const RoundTripResult& r = rom_result();
+  std::printf("%s", romface_roundtrip::format_result(r, "rom").c_str());
+  REQUIRE(r.face_vertex_count > 1000);
+  REQUIRE(std::isfinite(r.skin_rms_mm));
+  REQUIRE(std::isfinite(r.skin_p99_mm));
+  CHECK(r.skin_true_motion_rms_mm > 0.5);
+  CHECK(r.skin_rms_mm < r.skin_true_motion_rms_mm);
+  CHECK(r.skin_p99_mm >= r.skin_rms_mm);
+  CHECK(std::isfinite(r.bones_rms_pct));
+  // Every bone follows its truth (a retarget that helps): positively correlated on average.
+  for (const auto& bone : r.bones) {
+    INFO(bone.bone << " correlation " << bone.correlation);
+    CHECK(bone.correlation > 0.0);
+  }
+}
+
+TEST_CASE("round trip harness: markers ride the skin as the head's own skinning moves it") {
+  const RoundTripResult& r = rom_result();
+  // The LBS of the rest pose gives each marker's skin point back.
+  CHECK(r.rest_lbs_error_m < 1e-6);
+  // The harness's double LBS agrees with the tools' SkeletonPoser (float) on every vertex.
+  CHECK(r.lbs_vs_poser_error_m < 1e-5);
+  // Every marker has a skin point with the skinning's own weights (at most 8, summing to 1), on
+  // the skin where the registration put it: the fit's RMS is a few millimetres (the nose's two
+  // markers stand 10-12 mm off this head's nose).
+  REQUIRE(r.scene.attachments.size() == 41);
+  CHECK(r.scene.fit_rms_m < 0.005);
+  for (const auto& a : r.scene.attachments) {
+    INFO(a.marker << " " << a.distance * 1e3 << " mm from its skin point");
+    CHECK(a.distance < 0.015);
+    REQUIRE(!a.joints.empty());
+    CHECK(a.joints.size() <= 8);
+    double sum = 0.0;
+    for (double w : a.weights) sum += w;
+    CHECK(sum == Approx(1.0).epsilon(1e-12));
+  }
+}
+
+TEST_CASE("round trip harness: the stable markers the skin keeps still, and the one it moves") {
+  const RoundTripResult& r = rom_result();
+  // The bundled profile stabilises by NoseTop, NoseHead, Leye_Inside, Reye_Inside. On this head
+  // NoseHead (the nose tip) is weighted to levator06.L/.R, which the mapping drives: it moves,
+  // and the stabilisation takes part of the nose's motion for the head's (bench_roundtrip
+  // --no-stabilise measures without). The other three stay within the noise.
+  REQUIRE(r.stable_motion_mm.size() == 4);
+  for (const auto& [marker, mm] : r.stable_motion_mm) {
+    INFO(marker << " moves " << mm << " mm");
+    if (marker == "NoseHead") CHECK(mm > 0.5);
+    else CHECK(mm < 0.1);
+  }
+}
+
+TEST_CASE(
+    "round trip harness: the ROM take reaches every limit, the profile's rest is the skin's") {
+  const RoundTripResult& r = rom_result();
+  CHECK(r.rom_reach_min == Approx(1.0).epsilon(1e-12));
+  // The profile built from the ROM take rests where the virtual markers rest, within the noise
+  // (0.05 mm per coordinate, averaged over the 30 rest frames; the stabilisation's fit adds some).
+  CHECK(r.profile_rest_error_mm < 0.1);
+  CHECK(r.performance_contact_shortfall == 0);
+}
+
+TEST_CASE("round trip harness: deterministic, and its hooks reach the rig and the solve") {
+  const RoundTripResult& clean = rom_result();
+  RoundTripOptions options;
+  options.sample_data_dir = romface_test::kSampleData;
+  SECTION("the same options give the same bits") {
+    const RoundTripResult again = romface_roundtrip::run_round_trip(options);
+    CHECK(again.solved == clean.solved);
+    CHECK(again.truth == clean.truth);
+    CHECK(again.skin_rms_mm == clean.skin_rms_mm);
+  }
+  SECTION("a mapping edit: the jaw opens at most 7 degrees, in the truth and the solve") {
+    options.edit_mapping = [](nlohmann::json& mapping, const romface_roundtrip::RoundTripScene&) {
+      mapping["bones"][0]["rotation"][0]["max_deg"] = 7;
+    };
+    const RoundTripResult r = romface_roundtrip::run_round_trip(options);
+    REQUIRE(r.specs[0].label() == "jaw r0");
+    CHECK(r.specs[0].max == 7.0);
+    double widest = 0.0, widest_true = 0.0;
+    for (size_t f = 0; f < r.frames; ++f) {
+      widest = std::max(widest, r.solved[f * r.specs.size()]);
+      widest_true = std::max(widest_true, r.truth[f * r.specs.size()]);
+    }
+    CHECK(widest_true <= 7.0);
+    CHECK(widest <= 7.0 + 1e-4);
+    CHECK(widest > 0.5 * widest_true);
+    CHECK(r.limit_violations == 0);
+  }
+  SECTION("a corrupted performance: two lower-lip sides swapped, a 20 mm ghost on a cheek") {
+    options.corrupt_performance = [](romface::tools::Take& take) {
+      romface_roundtrip::swap_markers(take, "Mouth_DownL", "Mouth_DownR", 300, 30);
+      romface_roundtrip::offset_marker(take, "Lcheek_Up", {0.0, 20.0, 0.0}, 600, 30);
+    };
+    const RoundTripResult r = romface_roundtrip::run_round_trip(options);
+    REQUIRE(r.truth == clean.truth);
+    const auto moved = [&](const std::string& label, size_t first, size_t last) {
+      size_t s = 0;
+      while (r.specs[s].label() != label) ++s;
+      double most = 0.0;
+      for (size_t f = first; f < last; ++f)
+        most = std::max(most, std::fabs(r.solved[f * r.specs.size() + s] -
+                                        clean.solved[f * r.specs.size() + s]) /
+                                  (r.specs[s].max - r.specs[s].min));
+      return most;
+    };
+    CHECK(moved("oris07.L tx", 300, 330) > 0.05);
+    CHECK(moved("risorius03.L ty", 600, 630) > 0.05);
+    CHECK(moved("risorius03.L ty", 900, 1200) < 1e-4);
+  }
+}
