@@ -40,12 +40,13 @@ int main(int argc, char** argv) {
     else if (arg == "--seed" && i + 1 < argc) options.seed = uint32_t(std::atol(argv[++i]));
     else if (arg == "--no-stabilise") options.stabilise = false;
     else if (arg == "--vertex") options.attach_to_vertex = true;
+    else if (arg == "--attachments") options.edit_mapping = romface_roundtrip::add_skin_attachments;
     else if (arg == "--stable" && i + 1 < argc) options.stable_markers = split(argv[++i]);
     else if (!arg.empty() && arg[0] != '-') methods.push_back(arg);
     else {
       std::fprintf(stderr,
                    "usage: %s [METHOD ...] [--seconds S] [--noise MM] [--seed N] "
-                   "[--no-stabilise] [--stable A,B,C] [--vertex]\n",
+                   "[--no-stabilise] [--stable A,B,C] [--vertex] [--attachments]\n",
                    argv[0]);
       return 2;
     }

@@ -444,6 +444,22 @@ RoundTripResult run(const RoundTripOptions& options) {
 
 }  // namespace
 
+void add_skin_attachments(nlohmann::json& mapping, const RoundTripScene& scene) {
+  nlohmann::json markers = nlohmann::json::array();
+  for (const SkinAttachment& a : scene.attachments) {
+    nlohmann::json weights = nlohmann::json::object();
+    for (size_t k = 0; k < a.bones.size(); ++k) weights[a.bones[k]] = a.weights[k];
+    markers.push_back({{"marker", a.marker},
+                       {"position", {a.rest.x, a.rest.y, a.rest.z}},
+                       {"weights", weights},
+                       {"distance", a.distance}});
+  }
+  mapping["attachments"] = {
+      {"_comment", "the round trip's skin points (tests/support/roundtrip.h)"},
+      {"fit_rms", scene.fit_rms_m},
+      {"markers", markers}};
+}
+
 void swap_markers(tools::Take& take, const std::string& a, const std::string& b, size_t first_frame,
                   size_t frame_count) {
   const auto ia = take.find_marker(a), ib = take.find_marker(b);

@@ -97,6 +97,14 @@ struct BoneError {
   size_t limit_violations = 0;   // frames x channels outside [min, max] by more than 1e-5 range
 };
 
+// An edit_mapping hook: the mapping's "attachments" block (/work/wt/ATTACH_FORMAT.md, issue 25
+// item 1) with the scene's skin points, exactly where the virtual markers ride: per marker its rest
+// position (model space, metres), its weights by bone name and its distance from the registered
+// marker; fit_rms the scene's. Replaces any "attachments" block. For the whole-face solve:
+//   options.method = ROMFACE_METHOD_SOLVE;
+//   options.edit_mapping = romface_roundtrip::add_skin_attachments;
+void add_skin_attachments(nlohmann::json& mapping, const RoundTripScene& scene);
+
 // Corrupting the performance's raw virtual capture before it is cleaned (robustness).
 void swap_markers(romface::tools::Take& take, const std::string& a, const std::string& b,
                   size_t first_frame, size_t frame_count);

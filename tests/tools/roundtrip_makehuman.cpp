@@ -150,3 +150,19 @@ TEST_CASE("round trip harness: deterministic, and its hooks reach the rig and th
     CHECK(moved("risorius03.L ty", 900, 1200) < 1e-4);
   }
 }
+
+TEST_CASE("round trip harness: the skin points as the mapping's attachments block") {
+  const RoundTripResult& r = rom_result();
+  nlohmann::json mapping = {{"attachments", "old"}};
+  romface_roundtrip::add_skin_attachments(mapping, r.scene);
+  const nlohmann::json& block = mapping.at("attachments");
+  CHECK(block.at("fit_rms").get<double>() == r.scene.fit_rms_m);
+  REQUIRE(block.at("markers").size() == 41);
+  const nlohmann::json& first = block.at("markers")[0];
+  const romface_roundtrip::SkinAttachment& a = r.scene.attachments[0];
+  CHECK(first.at("marker") == a.marker);
+  CHECK(first.at("position")[1].get<double>() == a.rest.y);
+  CHECK(first.at("weights").size() == a.bones.size());
+  CHECK(first.at("weights").at(a.bones[0]).get<double>() == a.weights[0]);
+  CHECK(first.at("distance").get<double>() == a.distance);
+}
