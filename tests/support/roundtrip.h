@@ -17,9 +17,10 @@
 //     (weights: the three vertices' blended by the barycentric coordinates, the 8 largest kept and
 //     renormalised);
 //  c. two takes at rate_hz: the performance (every driven channel a smooth sum of sines at once,
-//     each side reaching a random 0.2-0.9 of its range, the mapping's contacts kept; rest at both
-//     ends) and the ROM take (rest, then each driven bone alone to each limit and back: each
-//     axis, each side, a raised cosine);
+//     each side reaching a random 0.2-0.9 of its range, the mapping's contacts kept as the runtime
+//     resolves them, so the truth is a pose the mapping allows; rest at both ends) and the ROM
+//     take (rest, then each driven bone alone to each limit and back: each axis, each side, a
+//     raised cosine; contacts not kept: the skin points do not collide, the take is for ranges);
 //  d. virtual capture: the skin points under each pose, model -> capture by inverting the
 //     mapping's capture_to_model (axes; scale, or the profile's metres per unit), head transform
 //     identity, Gaussian noise (noise_mm per coordinate, seed), names as the profile's;
@@ -30,7 +31,10 @@
 //     frame by frame as ROMFACE_FRAME_CLEANED by a solver of romface_default_solver_desc() with
 //     `method` (as `bake --method` does), on the rig of the GLB's skeleton (RuntimeSkeleton), the
 //     mapping (after edit_mapping) and the ROM-take profile;
-//  g. the metrics below.
+//  g. the metrics below. The face's skin: every vertex with a weight on a driven bone.
+// On the bundled data, the stable marker NoseHead is weighted 0.47 to the driven levator06 bones:
+// it moves 0.85 mm, and the stabilisation takes part of the nose's motion for the head's
+// (stabilise = false, or stable_markers without it, measures without that).
 // Throws std::runtime_error naming the file or step when something cannot be done.
 #pragma once
 
@@ -154,7 +158,8 @@ struct RoundTripResult {
   double lbs_vs_poser_error_m = 0.0;   // max |harness LBS - SkeletonPoser skinning| of vertices
   double rom_reach_min = 0.0;          // the least share of a channel's limit the ROM take reaches
   double profile_rest_error_mm = 0.0;  // max |built profile's rest - noiseless virtual rest|
-  std::vector<std::pair<std::string, double>> stable_motion_mm;  // max motion of each stable marker
+  // The bundled profile's stable markers, each one's largest motion from rest over both takes.
+  std::vector<std::pair<std::string, double>> stable_motion_mm;
   size_t performance_contact_shortfall = 0;  // true frames where a contact stays violated
   std::vector<std::string> profile_warnings;
   nlohmann::ordered_json profile;  // the profile built from the ROM take
