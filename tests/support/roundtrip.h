@@ -81,7 +81,7 @@ struct ChannelSpec {
   int axis = 0;  // position: 0..2; rotation: the channel's index in the bone's list
   glm::dvec3 rotation_axis{1.0, 0.0, 0.0};  // rotation: unit, parent space
   double min = 0.0, max = 0.0;              // metres or degrees, around rest (0)
-  std::string label() const;                // "oris07.L tx", "jaw rx0"
+  std::string label() const;                // "oris07.L tx", "jaw r0" (rotation channel 0)
 };
 
 struct ChannelError {
@@ -101,7 +101,7 @@ struct BoneError {
   size_t limit_violations = 0;   // frames x channels outside [min, max] by more than 1e-5 range
 };
 
-// An edit_mapping hook: the mapping's "attachments" block (/work/wt/ATTACH_FORMAT.md, issue 25
+// An edit_mapping hook: the mapping's "attachments" block (docs/formats.md, issue 25
 // item 1) with the scene's skin points, exactly where the virtual markers ride: per marker its rest
 // position (model space, metres), its weights by bone name and its distance from the registered
 // marker; fit_rms the scene's. Replaces any "attachments" block. For the whole-face solve:
