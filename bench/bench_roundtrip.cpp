@@ -33,6 +33,7 @@ int main(int argc, char** argv) {
   romface_roundtrip::RoundTripOptions options;
   options.sample_data_dir = ROMFACE_SAMPLE_DATA_DIR;
   std::vector<std::string> methods;
+  nlohmann::json solve_settings;  // --solve '{"prior": 0.01}': the mapping's "solve" block
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "--seconds" && i + 1 < argc) options.performance_seconds = std::atof(argv[++i]);
@@ -41,17 +42,26 @@ int main(int argc, char** argv) {
     else if (arg == "--no-stabilise") options.stabilise = false;
     else if (arg == "--vertex") options.attach_to_vertex = true;
     else if (arg == "--attachments") options.edit_mapping = romface_roundtrip::add_skin_attachments;
+    else if (arg == "--solve" && i + 1 < argc) solve_settings = nlohmann::json::parse(argv[++i]);
     else if (arg == "--stable" && i + 1 < argc) options.stable_markers = split(argv[++i]);
     else if (!arg.empty() && arg[0] != '-') methods.push_back(arg);
     else {
       std::fprintf(stderr,
                    "usage: %s [METHOD ...] [--seconds S] [--noise MM] [--seed N] "
-                   "[--no-stabilise] [--stable A,B,C] [--vertex] [--attachments]\n",
+                   "[--no-stabilise] [--stable A,B,C] [--vertex] [--attachments] [--solve JSON]\n",
                    argv[0]);
       return 2;
     }
   }
   if (methods.empty()) methods.push_back("rom");
+  if (!solve_settings.is_null()) {
+    const auto attach = options.edit_mapping;
+    options.edit_mapping = [attach, solve_settings](nlohmann::json& mapping,
+                                                    const romface_roundtrip::RoundTripScene& scene) {
+      if (attach) attach(mapping, scene);
+      mapping["solve"] = solve_settings;
+    };
+  }
   std::printf(
       "round trip: MakeHuman head, %g s performance at %g Hz, noise %g mm, seed %u, "
       "stabilisation %s%s, markers on the nearest %s\n",

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstring>
 #include <new>
+#include <cstdio>
+#include <cstdlib>
 
 #include "rig.h"
 
@@ -134,6 +136,7 @@ struct FaceFit {
   uint8_t *none_fitted, *all_fitted;  // driven_count each: the set-up's evaluations
   int32_t* attachment_of;             // per rig marker: its attachment, or -1
   double* prior_weight;               // per parameter: the prior's weight this iteration (0..1)
+  double* prior_scale;     // per parameter: (L / its skin sweep)^2 in [1, kMaxPriorScale]
   const uint8_t* active;
   bool warm;
 };
@@ -194,6 +197,7 @@ size_t layout_bytes(const romface_rig* rig, char* base, FaceFit* fit) {
   f.all_fitted = cv.take<uint8_t>(rig->driven_count);
   f.attachment_of = cv.take<int32_t>(rig->marker_count);
   f.prior_weight = cv.take<double>(P);
+  f.prior_scale = cv.take<double>(P);
   if (fit) {
     f.rig = fit->rig;
     f.settings = fit->settings;
@@ -335,12 +339,17 @@ void bind_attachments(FaceFit* f) {
   }
 }
 
-// Whether bone `b` is `ancestor` or below it.
-bool below(const romface_rig* rig, uint32_t b, uint32_t ancestor) {
-  for (int32_t p = int32_t(b); p >= 0; p = rig->bones[p].parent)
-    if (uint32_t(p) == ancestor) return true;
-  return false;
+// `point` (model space) with the jaw's motion from rest taken out: (G_jaw G_jaw,rest^-1)^-1.
+void jaw_removed(const FaceFit* f, double* point) {
+  Affine motion, undo;
+  compose(f->model[f->jaw_bone], f->rest_inverse[f->jaw_bone], motion);
+  if (!invert(motion, undo)) return;
+  double out[3];
+  apply(undo, point, out);
+  for (int j = 0; j < 3; ++j) point[j] = out[j];
 }
+
+constexpr double kMaxPriorScale = 25.0;
 
 // The skin's sweep: each parameter alone at each of its limits; per attachment and model axis
 // the farthest the skin point goes each way; then the actor's range onto it (gain per side), and
@@ -355,17 +364,16 @@ void measure_sweeps(FaceFit* f, const romface_transform* rest_poses, double* x) 
   uint32_t moving = 0;
   for (uint32_t p = 0; p < P; ++p) {
     double farthest = 0.0;
-    const uint32_t bone = rig->driven[f->params[p].driven].bone;
     for (const double value : {f->params[p].lo, f->params[p].hi}) {
       for (uint32_t i = 0; i < P; ++i) x[i] = 0.0;
       x[p] = value;
       evaluate_pose(f, x, rest_poses);
       for (uint32_t k = 0; k < K; ++k) {
         const Attached& a = f->attached[k];
-        // A jaw child's displacement has the jaw taken out: the jaw's sweep is not its own.
-        if (a.child && below(rig, uint32_t(f->jaw_bone), bone)) continue;
         double pt[3];
         skin_point(f, a, pt);
+        // A jaw child's displacement has the jaw's motion taken out, as the profile's was.
+        if (a.child) jaw_removed(f, pt);
         double d2 = 0.0;
         for (int j = 0; j < 3; ++j) {
           const double d = pt[j] - a.rest[j];
@@ -376,12 +384,19 @@ void measure_sweeps(FaceFit* f, const romface_transform* rest_poses, double* x) 
         farthest = std::fmax(farthest, std::sqrt(d2));
       }
     }
+    f->prior_scale[p] = farthest;  // the sweep for now; the scale once L is known
     if (farthest > 0.0) {
       sum_sq += farthest * farthest;
       ++moving;
     }
   }
   f->length = moving ? std::sqrt(sum_sq / moving) : 1.0;
+  // A parameter the markers barely see is held nearer rom: its data is mostly others' error.
+  for (uint32_t p = 0; p < P; ++p) {
+    const double seen = f->prior_scale[p] / f->length;
+    f->prior_scale[p] = seen > 0.0 ? std::fmin(std::fmax(1.0 / (seen * seen), 1.0), kMaxPriorScale)
+                                   : kMaxPriorScale;
+  }
   for (uint32_t k = 0; k < K; ++k) {
     Attached& a = f->attached[k];
     const uint32_t m = a.marker;
@@ -446,7 +461,7 @@ double evaluate_cost(FaceFit* f, const double* x) {
     const double range = pp.hi - pp.lo;
     if (!f->active[pp.driven] || !(range > 0.0)) continue;
     const double u = (x[p] - f->prior[p]) / range;
-    cost += 0.5 * lambda * f->prior_weight[p] * u * u;
+    cost += 0.5 * lambda * f->prior_weight[p] * f->prior_scale[p] * u * u;
   }
   return cost;
 }
@@ -553,7 +568,7 @@ void build_normal_equations(FaceFit* f) {
     const Param& pp = f->params[p];
     const double range = pp.hi - pp.lo;
     if (!f->active[pp.driven] || !(range > 0.0)) continue;
-    const double w = lambda * f->prior_weight[p] / (range * range);
+    const double w = lambda * f->prior_weight[p] * f->prior_scale[p] / (range * range);
     f->hessian[size_t(p) * P + p] += w;
     f->gradient[p] += w * (f->x[p] - f->prior[p]);
   }
@@ -759,6 +774,11 @@ FaceFitResult face_fit_solve(FaceFit* f, const float* frame, const uint8_t* acti
     ++present;
   }
   result.rms = present ? float(std::sqrt(sum / present)) : 0.0f;
+  if (std::getenv("FIT_DEBUG")) {  // DEBUG
+    static double acc[64]; static int frames = 0; ++frames;
+    for (uint32_t k = 0; k < f->attached_count && k < 64; ++k) { const double* r = f->residual + 3*k; acc[k] += r[0]*r[0]+r[1]*r[1]+r[2]*r[2]; }
+    if (frames % 1200 == 0) { for (uint32_t k = 0; k < f->attached_count && k < 64; ++k) std::fprintf(stderr, "%s%s %.2f\n", rig->marker_names[f->attached[k].marker], f->attached[k].child ? "*" : "", 1000*std::sqrt(acc[k]/frames)); }
+  }
   f->warm = true;
   return result;
 }
