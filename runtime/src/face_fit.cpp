@@ -8,6 +8,7 @@
 #include <cstdlib>
 
 #include "rig.h"
+#include "rigid.h"
 
 namespace romface {
 namespace {
@@ -85,7 +86,13 @@ void local_affine(const double* t, const double* q, const float* s, Affine& out)
   for (int k = 0; k < 3; ++k) out.t[k] = t[k];
 }
 
-enum ParamKind : uint8_t { PARAM_POSITION = 0, PARAM_ROTATION = 1 };
+enum ParamKind : uint8_t {
+  PARAM_POSITION = 0,
+  PARAM_ROTATION = 1,
+  PARAM_HEAD_T = 2,  // the head correction's translation (model units) ...
+  PARAM_HEAD_R = 3,  // ... and rotation vector (radians), about the attachments' centre
+};
+constexpr uint32_t kHeadParam = 0xffffffffu;  // Param::driven of the head correction
 
 struct Param {
   uint32_t driven;  // index into the rig's DrivenBone array
@@ -137,6 +144,19 @@ struct FaceFit {
   int32_t* attachment_of;             // per rig marker: its attachment, or -1
   double* prior_weight;               // per parameter: the prior's weight this iteration (0..1)
   double* prior_scale;     // per parameter: (L / its skin sweep)^2 in [1, kMaxPriorScale]
+  // The jaw as the profile saw it: the rigid motion of its markers' skin points (when 3 or more
+  // are attached), from rest (jaw_redo) and back (jaw_undo); else the jaw bone's motion.
+  uint32_t jaw_point_count;
+  uint32_t jaw_points[kMaxFitPoints];  // attachment indices
+  Affine jaw_redo, jaw_undo;
+  // The head correction (when the profile stabilises): a small rigid motion of every target that
+  // the fit finds, taking up what the stabilisation left (a stable marker on moving skin).
+  uint32_t head_first;  // its 6 parameters' index, or kHeadParam
+  bool head_on;         // fitted this frame
+  double centre[3];
+  Affine head;  // of the current evaluation
+  const float* frame;  // this frame's markers
+  uint8_t* swapped;    // per attachment: read as its swap partner this frame
   const uint8_t* active;
   bool warm;
 };
@@ -166,6 +186,7 @@ Counts counts_of(const romface_rig* rig) {
   }
   for (uint32_t k = 0; k < rig->attachment_count; ++k)
     c.weights += rig->attachments[k].weight_count + 1;
+  if (rig->prepare.stable_count > 0) c.params += 6;
   return c;
 }
 
@@ -198,6 +219,7 @@ size_t layout_bytes(const romface_rig* rig, char* base, FaceFit* fit) {
   f.attachment_of = cv.take<int32_t>(rig->marker_count);
   f.prior_weight = cv.take<double>(P);
   f.prior_scale = cv.take<double>(P);
+  f.swapped = cv.take<uint8_t>(K);
   if (fit) {
     f.rig = fit->rig;
     f.settings = fit->settings;
@@ -210,6 +232,37 @@ size_t layout_bytes(const romface_rig* rig, char* base, FaceFit* fit) {
 }
 
 // ---- the pose of a parameter vector
+
+void update_jaw_frame(FaceFit* f);
+
+bool param_active(const FaceFit* f, const Param& pp) {
+  return pp.driven == kHeadParam ? f->head_on : f->active[pp.driven] != 0;
+}
+
+// The head correction of x: H(p) = R (p - centre) + centre + t (identity when off).
+void head_of(FaceFit* f, const double* x) {
+  Affine h{{1, 0, 0, 0, 1, 0, 0, 0, 1}, {0, 0, 0}};
+  if (f->head_first != kHeadParam && f->head_on) {
+    const double* t = x + f->head_first;
+    const double* w = t + 3;
+    const double angle = std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]);
+    double q[4] = {0, 0, 0, 1};
+    if (angle > 0.0) {
+      const double sh = std::sin(0.5 * angle) / angle;
+      q[0] = w[0] * sh;
+      q[1] = w[1] * sh;
+      q[2] = w[2] * sh;
+      q[3] = std::cos(0.5 * angle);
+    }
+    const float one[3] = {1, 1, 1};
+    const double zero[3] = {0, 0, 0};
+    local_affine(zero, q, one, h);
+    double rc[3];
+    apply_linear(h.m, f->centre, rc);
+    for (int j = 0; j < 3; ++j) h.t[j] = f->centre[j] - rc[j] + t[j];
+  }
+  f->head = h;
+}
 // --------------------------------------------------------------
 
 // Every bone, parent before child: the fitted bones' local poses from x (active ones), the
@@ -254,6 +307,8 @@ void evaluate_pose(FaceFit* f, const double* x, const romface_transform* poses) 
     if (p >= 0) compose(f->model[p], local, f->model[b]);
     else f->model[b] = local;
   }
+  if (f->jaw_bone >= 0) update_jaw_frame(f);
+  head_of(f, x);
 }
 
 // The skin point of attachment k under the current pose.
@@ -265,6 +320,31 @@ void skin_point(const FaceFit* f, const Attached& a, double* out) {
     apply(f->model[w.bone], w.q, p);
     for (int k = 0; k < 3; ++k) out[k] += w.w * p[k];
   }
+}
+
+// The jaw's motion from rest as the profile measures it: a rigid fit of its markers' skin points
+// onto their rest (what remove_jaw_rigid undoes); with fewer than 3 attached, the jaw bone's.
+void update_jaw_frame(FaceFit* f) {
+  if (f->jaw_point_count >= 3) {
+    double current[3 * kMaxFitPoints], reference[3 * kMaxFitPoints];
+    for (uint32_t i = 0; i < f->jaw_point_count; ++i) {
+      const Attached& a = f->attached[f->jaw_points[i]];
+      skin_point(f, a, current + 3 * i);
+      for (int j = 0; j < 3; ++j) reference[3 * i + j] = a.rest[j];
+    }
+    const FitInput input{nullptr, nullptr, current, reference, f->jaw_point_count};
+    romface_rigid rigid;
+    if (fit_rigid(input, &rigid) == ROMFACE_OK) {
+      const RigidMatrix m = rigid_matrix(rigid);  // current -> rest, row-major
+      for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 3; ++c) f->jaw_undo.m[3 * c + r] = m.m[3 * r + c];
+        f->jaw_undo.t[r] = m.t[r];
+      }
+      if (invert(f->jaw_undo, f->jaw_redo)) return;
+    }
+  }
+  compose(f->model[f->jaw_bone], f->rest_inverse[f->jaw_bone], f->jaw_redo);
+  if (!invert(f->jaw_redo, f->jaw_undo)) f->jaw_undo = f->jaw_redo;
 }
 
 // ---- set-up ------------------------------------------------------------------------------------
@@ -295,6 +375,14 @@ void lay_out_params(FaceFit* f) {
       f->params[n++] =
           Param{d, PARAM_ROTATION, c, double(db.rotation_min[c]), double(db.rotation_max[c])};
   }
+  f->head_first = kHeadParam;
+  if (rig->prepare.stable_count == 0) return;
+  // At most 5 capture mm and 5.7 degrees.
+  const double mm = double(rig->model_scale) / (1000.0 * rig->metres_per_unit);
+  const double t = std::isfinite(mm) && mm > 0.0 ? 5.0 * mm : 0.005;
+  f->head_first = n;
+  for (uint8_t j = 0; j < 3; ++j) f->params[n++] = Param{kHeadParam, PARAM_HEAD_T, j, -t, t};
+  for (uint8_t j = 0; j < 3; ++j) f->params[n++] = Param{kHeadParam, PARAM_HEAD_R, j, -0.1, 0.1};
 }
 
 // The driven bone the jaw's children ride: the rotation-driven bone its chin drives.
@@ -337,15 +425,17 @@ void bind_attachments(FaceFit* f) {
     for (uint32_t c = 0; f->jaw_bone >= 0 && c < rig->prepare.child_count; ++c)
       if (rig->prepare.child_markers[c] == ra.marker) a.child = 1;
   }
+  f->jaw_point_count = 0;
+  for (uint32_t j = 0; f->jaw_bone >= 0 && j < rig->prepare.jaw_count; ++j) {
+    const int32_t k = f->attachment_of[rig->prepare.jaw_markers[j]];
+    if (k >= 0 && f->jaw_point_count < kMaxFitPoints) f->jaw_points[f->jaw_point_count++] = uint32_t(k);
+  }
 }
 
-// `point` (model space) with the jaw's motion from rest taken out: (G_jaw G_jaw,rest^-1)^-1.
+// `point` (model space) with the jaw's motion from rest taken out, as the profile's was.
 void jaw_removed(const FaceFit* f, double* point) {
-  Affine motion, undo;
-  compose(f->model[f->jaw_bone], f->rest_inverse[f->jaw_bone], motion);
-  if (!invert(motion, undo)) return;
   double out[3];
-  apply(undo, point, out);
+  apply(f->jaw_undo, point, out);
   for (int j = 0; j < 3; ++j) point[j] = out[j];
 }
 
@@ -393,6 +483,10 @@ void measure_sweeps(FaceFit* f, const romface_transform* rest_poses, double* x) 
   f->length = moving ? std::sqrt(sum_sq / moving) : 1.0;
   // A parameter the markers barely see is held nearer rom: its data is mostly others' error.
   for (uint32_t p = 0; p < P; ++p) {
+    if (f->params[p].driven == kHeadParam) {
+      f->prior_scale[p] = 1.0;
+      continue;
+    }
     const double seen = f->prior_scale[p] / f->length;
     f->prior_scale[p] = seen > 0.0 ? std::fmin(std::fmax(1.0 / (seen * seen), 1.0), kMaxPriorScale)
                                    : kMaxPriorScale;
@@ -420,24 +514,87 @@ void measure_sweeps(FaceFit* f, const romface_transform* rest_poses, double* x) 
 // Targets from the frame: rest + the displacement in model axes, scaled per side (u_k). A jaw
 // child's target rides the jaw: its point in the jaw's rest frame (the pseudo-weight's q). False
 // for a missing marker (its robust weight is then 0).
-void set_targets(FaceFit* f, const float* frame) {
+// Attachment k's target from the frame's marker `source` (k's own, or its swap partner's):
+// rest + the displacement from k's rest, in model axes, scaled per side. False when missing.
+bool target_from(FaceFit* f, uint32_t k, const float* m, double* u) {
   const romface_rig* rig = f->rig;
-  for (uint32_t k = 0; k < f->attached_count; ++k) {
-    Attached& a = f->attached[k];
-    const float* m = frame + 3 * size_t(a.marker);
-    double* u = f->target + 3 * k;
-    const bool present = std::isfinite(m[0]) && std::isfinite(m[1]) && std::isfinite(m[2]);
-    f->robust[k] = present ? 1.0 : 0.0;  // 0: left out of the sum
-    for (int j = 0; j < 3; ++j) {
-      const int c = rig->model_source[j];
-      const double d = present ? double(rig->model_sign[j]) *
-                                     (double(m[c]) - double(rig->marker_rest[3 * a.marker + c]))
-                               : 0.0;
-      u[j] = a.rest[j] + d * (d >= 0.0 ? a.gain_plus[j] : a.gain_minus[j]);
-    }
-    if (a.child)
-      apply(f->rest_inverse[f->jaw_bone], u, f->weights[a.weight_begin + a.weight_count].q);
+  const Attached& a = f->attached[k];
+  const bool present = std::isfinite(m[0]) && std::isfinite(m[1]) && std::isfinite(m[2]);
+  for (int j = 0; j < 3; ++j) {
+    const int c = rig->model_source[j];
+    const double d = present ? double(rig->model_sign[j]) *
+                                   (double(m[c]) - double(rig->marker_rest[3 * a.marker + c]))
+                             : 0.0;
+    u[j] = a.rest[j] + d * (d >= 0.0 ? a.gain_plus[j] : a.gain_minus[j]);
   }
+  return present;
+}
+
+void set_target(FaceFit* f, uint32_t k, const float* m) {
+  Attached& a = f->attached[k];
+  double* u = f->target + 3 * k;
+  f->robust[k] = target_from(f, k, m, u) ? 1.0 : 0.0;  // 0: left out of the sum
+  if (a.child)
+    apply(f->rest_inverse[f->jaw_bone], u, f->weights[a.weight_begin + a.weight_count].q);
+}
+
+void set_targets(FaceFit* f, const float* frame) {
+  for (uint32_t k = 0; k < f->attached_count; ++k) {
+    set_target(f, k, frame + 3 * size_t(f->attached[k].marker));
+    f->swapped[k] = 0;
+  }
+}
+
+double robust_weight(const double* r, double c2);
+
+// Whether attachment k's skin point (current evaluation) is near the target marker m would give
+// it: within 3 robust scales.
+bool swap_fits(FaceFit* f, uint32_t k, const float* m) {
+  const Attached& a = f->attached[k];
+  double u[3], p[3], t[3];
+  if (!target_from(f, k, m, u)) return false;
+  if (a.child) {
+    apply(f->jaw_redo, u, t);
+  } else {
+    apply(f->head, u, t);
+  }
+  skin_point(f, a, p);
+  const double d2 = (p[0] - t[0]) * (p[0] - t[0]) + (p[1] - t[1]) * (p[1] - t[1]) +
+                    (p[2] - t[2]) * (p[2] - t[2]);
+  return d2 < 9.0 * f->robust_scale * f->robust_scale;
+}
+
+// Target k under the current evaluation: a jaw child's rides the jaw; the others take the head
+// correction. (A child's displacement is measured in the jaw's frame, fitted to the stabilised
+// jaw markers: what the stabilisation got wrong cancels out of it.)
+void target_of(const FaceFit* f, uint32_t k, double* out) {
+  if (f->attached[k].child) apply(f->jaw_redo, f->target + 3 * k, out);
+  else apply(f->head, f->target + 3 * k, out);
+}
+
+// A label swap, the commonest fault of optical capture: two outliers (far from their targets at
+// the start pose) that each fit the other's place read each other's data this frame. Their rom
+// values, which came from the swapped labels, no longer pull their bones (blend_prior).
+constexpr uint32_t kMaxSwapCandidates = 16;
+bool repair_swaps(FaceFit* f) {
+  const double c2 = f->robust_scale * f->robust_scale;
+  uint32_t outliers[kMaxSwapCandidates], n = 0;
+  for (uint32_t k = 0; k < f->attached_count && n < kMaxSwapCandidates; ++k)
+    if (f->robust[k] > 0.0 && robust_weight(f->residual + 3 * k, c2) < 0.01) outliers[n++] = k;
+  bool any = false;
+  for (uint32_t i = 0; i < n; ++i)
+    for (uint32_t j = i + 1; j < n; ++j) {
+      const uint32_t a = outliers[i], b = outliers[j];
+      if (f->swapped[a] || f->swapped[b]) continue;
+      const float* ma = f->frame + 3 * size_t(f->attached[a].marker);
+      const float* mb = f->frame + 3 * size_t(f->attached[b].marker);
+      if (!swap_fits(f, a, mb) || !swap_fits(f, b, ma)) continue;
+      set_target(f, a, mb);
+      set_target(f, b, ma);
+      f->swapped[a] = f->swapped[b] = 1;
+      any = true;
+    }
+  return any;
 }
 
 // Residuals of the current pose (evaluate_pose first); the robust cost with the prior at x.
@@ -449,8 +606,8 @@ double evaluate_cost(FaceFit* f, const double* x) {
     double* r = f->residual + 3 * k;
     skin_point(f, a, r);
     double t[3];
-    if (a.child) apply(f->model[f->jaw_bone], f->weights[a.weight_begin + a.weight_count].q, t);
-    for (int j = 0; j < 3; ++j) r[j] -= a.child ? t[j] : f->target[3 * k + j];
+    target_of(f, k, t);
+    for (int j = 0; j < 3; ++j) r[j] -= t[j];
     if (!(f->robust[k] > 0.0)) continue;
     const double s = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
     cost += 0.5 * c2 * s / (c2 + s);  // Geman-McClure: a far outlier costs at most c^2/2
@@ -459,7 +616,7 @@ double evaluate_cost(FaceFit* f, const double* x) {
   for (uint32_t p = 0; p < f->param_count; ++p) {
     const Param& pp = f->params[p];
     const double range = pp.hi - pp.lo;
-    if (!f->active[pp.driven] || !(range > 0.0)) continue;
+    if (!param_active(f, pp) || !(range > 0.0)) continue;
     const double u = (x[p] - f->prior[p]) / range;
     cost += 0.5 * lambda * f->prior_weight[p] * f->prior_scale[p] * u * u;
   }
@@ -524,6 +681,29 @@ void add_point_rows(FaceFit* f, uint32_t bone, double weight, const double* q, u
   }
 }
 
+// The head correction's rows for target k: -dT/dt = -I, -dT/dw_j = -(e_j x (T - centre)).
+void add_head_rows(FaceFit* f, uint32_t k, uint32_t& touched) {
+  double t[3];
+  target_of(f, k, t);
+  const double v[3] = {t[0] - f->centre[0], t[1] - f->centre[1], t[2] - f->centre[2]};
+  for (uint32_t i = 0; i < 6; ++i) {
+    const uint32_t p = f->head_first + i;
+    double* row = f->jrow + 3 * p;
+    if (i < 3) {
+      row[0] = row[1] = row[2] = 0.0;
+      row[i] = -1.0;
+    } else {
+      const int j = int(i - 3);
+      const double e[3] = {j == 0 ? 1.0 : 0.0, j == 1 ? 1.0 : 0.0, j == 2 ? 1.0 : 0.0};
+      row[0] = -(e[1] * v[2] - e[2] * v[1]);
+      row[1] = -(e[2] * v[0] - e[0] * v[2]);
+      row[2] = -(e[0] * v[1] - e[1] * v[0]);
+    }
+    f->in_row[p] = 1;
+    f->touched[touched++] = p;
+  }
+}
+
 // The IRLS weight of the Geman-McClure loss at residual r: c^4 / (c^2 + |r|^2)^2 (1 at 0,
 // 1e-4 at 10 c).
 double robust_weight(const double* r, double c2) {
@@ -551,6 +731,7 @@ void build_normal_equations(FaceFit* f) {
       const Weight& w = f->weights[a.weight_begin + a.weight_count];
       add_point_rows(f, w.bone, -1.0, w.q, touched);
     }
+    if (f->head_first != kHeadParam && f->head_on && !a.child) add_head_rows(f, k, touched);
     for (uint32_t i = 0; i < touched; ++i) {
       const uint32_t p = f->touched[i];
       const double* jp = f->jrow + 3 * p;
@@ -567,7 +748,7 @@ void build_normal_equations(FaceFit* f) {
   for (uint32_t p = 0; p < P; ++p) {
     const Param& pp = f->params[p];
     const double range = pp.hi - pp.lo;
-    if (!f->active[pp.driven] || !(range > 0.0)) continue;
+    if (!param_active(f, pp) || !(range > 0.0)) continue;
     const double w = lambda * f->prior_weight[p] * f->prior_scale[p] / (range * range);
     f->hessian[size_t(p) * P + p] += w;
     f->gradient[p] += w * (f->x[p] - f->prior[p]);
@@ -611,7 +792,7 @@ uint32_t free_set(FaceFit* f) {
   uint32_t n = 0;
   for (uint32_t p = 0; p < f->param_count; ++p) {
     const Param& pp = f->params[p];
-    if (!f->active[pp.driven] || !(pp.hi > pp.lo)) continue;
+    if (!param_active(f, pp) || !(pp.hi > pp.lo)) continue;
     const double g = f->gradient[p];
     if ((f->x[p] <= pp.lo && g > 0.0) || (f->x[p] >= pp.hi && g < 0.0)) continue;
     f->free_params[n++] = p;
@@ -622,17 +803,20 @@ uint32_t free_set(FaceFit* f) {
 // The prior is rom's value, which its driving markers give: for a bone whose marker the fit
 // finds to be an outlier (a swap, a ghost: its robust weight at the start's residuals) it is the
 // last frame's fit instead, as much as the marker is not trusted (held, as a missing marker is).
-constexpr double kHoldWeight = 0.1;
+constexpr double kHoldWeight = 3.0;
 void blend_prior(FaceFit* f, const double* previous) {
   const romface_rig* rig = f->rig;
   const double c2 = f->robust_scale * f->robust_scale;
   for (uint32_t p = 0; p < f->param_count; ++p) {
     f->prior_weight[p] = 1.0;
+    if (f->params[p].driven == kHeadParam) continue;
     const DrivenBone& d = rig->driven[f->params[p].driven];
     double w = 1.0;
     for (uint32_t t = 0; t < d.term_count; ++t) {
       const int32_t k = f->attachment_of[rig->terms[d.term_begin + t].marker];
-      if (k >= 0 && f->robust[k] > 0.0) w = std::fmin(w, robust_weight(f->residual + 3 * k, c2));
+      if (k >= 0 && f->swapped[k]) w = 0.0;  // its rom value came from the other label
+      else if (k >= 0 && f->robust[k] > 0.0)
+        w = std::fmin(w, robust_weight(f->residual + 3 * k, c2));
     }
     // No last fit (a first frame): toward rest.
     f->prior[p] = w * f->prior[p] + (1.0 - w) * (previous ? previous[p] : 0.0);
@@ -646,11 +830,12 @@ void start_values(FaceFit* f, const float* rom_offset, const float* rom_angle) {
   const romface_rig* rig = f->rig;
   for (uint32_t p = 0; p < f->param_count; ++p) {
     const Param& pp = f->params[p];
-    const double v = pp.kind == PARAM_POSITION ? double(rom_offset[3 * pp.driven + pp.index])
-                                               : double(rom_angle[3 * pp.driven + pp.index]);
+    const double v = pp.driven == kHeadParam     ? 0.0
+                     : pp.kind == PARAM_POSITION ? double(rom_offset[3 * pp.driven + pp.index])
+                                                 : double(rom_angle[3 * pp.driven + pp.index]);
     const double prior = std::isfinite(v) ? std::fmin(std::fmax(v, pp.lo), pp.hi) : 0.0;
     f->prior[p] = prior;
-    const bool keep = f->warm && f->active[pp.driven] && std::isfinite(f->x[p]);
+    const bool keep = f->warm && param_active(f, pp) && std::isfinite(f->x[p]);
     f->x[p] = keep ? std::fmin(std::fmax(f->x[p], pp.lo), pp.hi) : prior;
   }
   (void)rig;
@@ -666,6 +851,7 @@ double choose_start(FaceFit* f, const romface_transform* poses, uint32_t& evalua
   evaluations = 1;
   if (!f->warm) {
     std::memcpy(f->x, f->prior, sizeof(double) * f->param_count);
+    if (repair_swaps(f)) evaluate_cost(f, f->x);
     blend_prior(f, nullptr);
     return evaluate_cost(f, f->x);
   }
@@ -676,7 +862,8 @@ double choose_start(FaceFit* f, const romface_transform* poses, uint32_t& evalua
   ++evaluations;
   if (rom_cost < warm_cost) std::memcpy(f->x, f->prior, sizeof(double) * f->param_count);
   evaluate_pose(f, f->x, poses);
-  evaluate_cost(f, f->x);  // residuals at the start, for the blend
+  evaluate_cost(f, f->x);  // residuals at the start, for the swaps and the blend
+  if (repair_swaps(f)) evaluate_cost(f, f->x);
   blend_prior(f, previous);
   return evaluate_cost(f, f->x);
 }
@@ -737,6 +924,9 @@ FaceFitResult face_fit_solve(FaceFit* f, const float* frame, const uint8_t* acti
                              romface_transform* poses, uint32_t* status, float* offsets_out) {
   const romface_rig* rig = f->rig;
   f->active = active;
+  f->frame = frame;
+  f->head_on = false;
+  for (uint32_t d = 0; d < rig->driven_count; ++d) f->head_on = f->head_on || active[d] != 0;
   start_values(f, rom_offset, rom_angle);
   set_targets(f, frame);
   FaceFitResult result{};
@@ -774,6 +964,15 @@ FaceFitResult face_fit_solve(FaceFit* f, const float* frame, const uint8_t* acti
     ++present;
   }
   result.rms = present ? float(std::sqrt(sum / present)) : 0.0f;
+  if (std::getenv("FIT_DEBUG2")) {  // DEBUG
+    static int frame_no = 0; ++frame_no;
+    if (frame_no % 1200 == 620) {
+      for (uint32_t k = 0; k < f->attached_count; ++k) { const double* r = f->residual + 3*k; const double d = 1000*std::sqrt(r[0]*r[0]+r[1]*r[1]+r[2]*r[2]); if (d > 0.3) std::fprintf(stderr, "%s %.2f sw%d; ", rig->marker_names[f->attached[k].marker], d, f->swapped[k]); }
+      std::fprintf(stderr, " it=%u\n", result.iterations);
+      for (uint32_t p = f->head_first; f->head_first != kHeadParam && p < f->head_first + 6; ++p) std::fprintf(stderr, "h%u=%.5f ", p - f->head_first, f->x[p]);
+      std::fprintf(stderr, "\n");
+    }
+  }
   if (std::getenv("FIT_DEBUG")) {  // DEBUG
     static double acc[64]; static int frames = 0; ++frames;
     for (uint32_t k = 0; k < f->attached_count && k < 64; ++k) { const double* r = f->residual + 3*k; acc[k] += r[0]*r[0]+r[1]*r[1]+r[2]*r[2]; }
@@ -800,6 +999,7 @@ FaceFit* face_fit_init(void* block, const romface_rig* rig, const FaceFitSetting
   f->rig = rig;
   f->settings = settings;
   layout_bytes(rig, static_cast<char*>(block), f);
+  f->jaw_bone = -1;  // until the rest transforms are known
   order_bones(f);
   lay_out_params(f);
   // Rest model transforms (the rig's, in double) and their inverses.
@@ -812,6 +1012,8 @@ FaceFit* face_fit_init(void* block, const romface_rig* rig, const FaceFitSetting
   }
   f->jaw_bone = jaw_bone_of(rig);
   bind_attachments(f);
+  for (uint32_t k = 0; k < f->attached_count; ++k)
+    for (int j = 0; j < 3; ++j) f->centre[j] += f->attached[k].rest[j] / double(f->attached_count);
   // Sweeps with every driven bone fitted (the parameters alone at their limits).
   f->active = f->all_fitted;
   measure_sweeps(f, rig->rest_poses, f->x);

@@ -261,7 +261,7 @@ TEST_CASE("face fit: bones sharing skin come back where rom cannot separate them
   Built rom, fit, exact;
   build(mouth, "rom", rom);
   build(mouth, "solve", fit);
-  build(mouth, "solve", exact, 0.001);
+  build(mouth, "solve", exact, 0.00002);
   const Solved by_rom = solve_all(mouth, rom, perf);
   const Solved by_fit = solve_all(mouth, fit, perf);
   const Solved by_exact = solve_all(mouth, exact, perf);
@@ -273,7 +273,7 @@ TEST_CASE("face fit: bones sharing skin come back where rom cannot separate them
   CHECK(by_fit.errors.rms() < 0.5 * by_rom.errors.rms());  // the issue's bar (4.9 %)
   CHECK(by_fit.inside);
   CHECK(by_fit.worst_fit_rms < 0.0005);  // half a millimetre
-  // With a faint prior the fit finds the pose the markers say (0.18 %).
+  // With a fainter prior the fit finds the pose the markers say.
   CHECK(by_exact.errors.rms() < 0.005);
   CHECK(by_exact.worst_fit_rms < 0.00002);
   CHECK(by_exact.inside);

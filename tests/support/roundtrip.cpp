@@ -430,6 +430,7 @@ RoundTripResult run(const RoundTripOptions& options) {
 
   if (options.corrupt_performance) options.corrupt_performance(performance);
   pipeline::clean_take_like_profile(performance, "roundtrip_performance.trc", profile);
+  if (options.corrupt_cleaned) options.corrupt_cleaned(performance);
   const std::vector<romface_transform> poses =
       solve_performance(performance, in, mapping, profile, options.method);
   const size_t bones = in.model.joints.size();

@@ -132,6 +132,9 @@ struct RoundTripOptions {
   std::function<void(nlohmann::json& mapping, const RoundTripScene& scene)> edit_mapping;
   // Applied to the performance's raw virtual capture (capture units) before it is cleaned.
   std::function<void(romface::tools::Take& performance)> corrupt_performance;
+  // Applied to the cleaned performance (prepared capture units) the solver reads: a wrong marker
+  // as the solver meets it, not smeared by the low-pass.
+  std::function<void(romface::tools::Take& performance)> corrupt_cleaned;
 };
 
 struct RoundTripResult {

@@ -1,6 +1,7 @@
-// Issue 25's round trip through the bundled MakeHuman head (tests/support/roundtrip.h) for the
-// per-bone `rom` method: what is true of it today, and the harness's own checks. Uses samples/data
-// only. The full table: build/bench/bench_roundtrip.
+// Issue 25's round trip through the bundled MakeHuman head (tests/support/roundtrip.h): the
+// per-bone `rom` method, the whole-face `solve` against it on the same take (the markers attached
+// where they ride the skin), the solve's robustness, and the harness's own checks. Uses
+// samples/data only. The full table: build/bench/bench_roundtrip rom solve --attachments.
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -25,7 +26,76 @@ const RoundTripResult& rom_result() {
   return result;
 }
 
+RoundTripOptions solve_options() {
+  RoundTripOptions options;
+  options.sample_data_dir = romface_test::kSampleData;
+  options.method = ROMFACE_METHOD_SOLVE;
+  options.edit_mapping = romface_roundtrip::add_skin_attachments;
+  return options;
+}
+
+const RoundTripResult& solve_result() {
+  static const RoundTripResult result = romface_roundtrip::run_round_trip(solve_options());
+  return result;
+}
+
+// The largest move of any channel, as a share of its range, between two solves of one take.
+double largest_move(const RoundTripResult& a, const RoundTripResult& b) {
+  double most = 0.0;
+  const size_t n = a.specs.size();
+  for (size_t f = 0; f < a.frames; ++f)
+    for (size_t s = 0; s < n; ++s)
+      most = std::max(most, std::fabs(a.solved[f * n + s] - b.solved[f * n + s]) /
+                                (a.specs[s].max - a.specs[s].min));
+  return most;
+}
+
 }  // namespace
+
+TEST_CASE("round trip, solve: the skin at most half as far from the truth as rom's, no bone worse") {
+  const RoundTripResult& rom = rom_result();
+  const RoundTripResult& solve = solve_result();
+  std::printf("%s", romface_roundtrip::format_result(solve, "solve").c_str());
+  INFO("skin RMS / p99 mm: rom " << rom.skin_rms_mm << " / " << rom.skin_p99_mm << ", solve "
+                                 << solve.skin_rms_mm << " / " << solve.skin_p99_mm);
+  CHECK(solve.skin_rms_mm <= 0.5 * rom.skin_rms_mm);
+  CHECK(solve.skin_p99_mm <= 0.5 * rom.skin_p99_mm);
+  INFO("bones RMS / p99 %: rom " << rom.bones_rms_pct << " / " << rom.bones_p99_pct << ", solve "
+                                 << solve.bones_rms_pct << " / " << solve.bones_p99_pct);
+  CHECK(solve.bones_rms_pct <= rom.bones_rms_pct);
+  CHECK(solve.bones_p99_pct <= rom.bones_p99_pct);
+  CHECK(solve.limit_violations == 0);
+  REQUIRE(solve.bones.size() == rom.bones.size());
+  for (size_t b = 0; b < rom.bones.size(); ++b) {
+    INFO(rom.bones[b].bone << ": rom " << rom.bones[b].rms_pct << " %, solve "
+                           << solve.bones[b].rms_pct << " %");
+    CHECK(solve.bones[b].rms_pct <= rom.bones[b].rms_pct + 1.0);  // the issue's aim
+  }
+}
+
+// The wrong markers as the solver meets them (in the cleaned take: the bake's low-pass would turn
+// a swap's jumps into 0.1 s ramps through plausible places first).
+TEST_CASE("round trip, solve: two lip markers swapped for 30 frames and a 20 mm ghost move no bone 5 %") {
+  RoundTripOptions options = solve_options();
+  options.corrupt_cleaned = [](romface::tools::Take& take) {
+    romface_roundtrip::swap_markers(take, "Mouth_DownL", "Mouth_DownR", 300, 30);
+    romface_roundtrip::offset_marker(take, "Lcheek_Up", {0.0, 20.0, 0.0}, 600, 30);
+  };
+  const RoundTripResult corrupted = romface_roundtrip::run_round_trip(options);
+  const double moved = largest_move(solve_result(), corrupted);
+  {  // DEBUG
+    const RoundTripResult& a = solve_result();
+    const size_t n = a.specs.size();
+    for (size_t s = 0; s < n; ++s) {
+      double most = 0; size_t at = 0;
+      for (size_t f = 0; f < a.frames; ++f) { const double d = std::fabs(a.solved[f * n + s] - corrupted.solved[f * n + s]) / (a.specs[s].max - a.specs[s].min); if (d > most) { most = d; at = f; } }
+      if (most > 0.02) std::printf("%s: %.1f %% at frame %zu\n", a.specs[s].label().c_str(), 100 * most, at);
+    }
+  }
+  INFO("largest move from the clean solve: " << 100 * moved << " % of a range");
+  CHECK(moved <= 0.05);
+  CHECK(corrupted.limit_violations == 0);
+}
 
 TEST_CASE("round trip, rom: every bone stays inside its limits on every frame") {
   const RoundTripResult& r = rom_result();
