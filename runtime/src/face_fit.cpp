@@ -4,8 +4,6 @@
 #include <cmath>
 #include <cstring>
 #include <new>
-#include <cstdio>
-#include <cstdlib>
 
 #include "rig.h"
 #include "rigid.h"
@@ -143,7 +141,7 @@ struct FaceFit {
   uint8_t *none_fitted, *all_fitted;  // driven_count each: the set-up's evaluations
   int32_t* attachment_of;             // per rig marker: its attachment, or -1
   double* prior_weight;               // per parameter: the prior's weight this iteration (0..1)
-  double* prior_scale;     // per parameter: (L / its skin sweep)^2 in [1, kMaxPriorScale]
+  double* prior_scale;  // per parameter: (L / its skin sweep)^2 in [1, kMaxPriorScale]
   // The jaw as the profile saw it: the rigid motion of its markers' skin points (when 3 or more
   // are attached), from rest (jaw_redo) and back (jaw_undo); else the jaw bone's motion.
   uint32_t jaw_point_count;
@@ -154,7 +152,7 @@ struct FaceFit {
   uint32_t head_first;  // its 6 parameters' index, or kHeadParam
   bool head_on;         // fitted this frame
   double centre[3];
-  Affine head;  // of the current evaluation
+  Affine head;         // of the current evaluation
   const float* frame;  // this frame's markers
   uint8_t* swapped;    // per attachment: read as its swap partner this frame
   const uint8_t* active;
@@ -428,7 +426,8 @@ void bind_attachments(FaceFit* f) {
   f->jaw_point_count = 0;
   for (uint32_t j = 0; f->jaw_bone >= 0 && j < rig->prepare.jaw_count; ++j) {
     const int32_t k = f->attachment_of[rig->prepare.jaw_markers[j]];
-    if (k >= 0 && f->jaw_point_count < kMaxFitPoints) f->jaw_points[f->jaw_point_count++] = uint32_t(k);
+    if (k >= 0 && f->jaw_point_count < kMaxFitPoints)
+      f->jaw_points[f->jaw_point_count++] = uint32_t(k);
   }
 }
 
@@ -559,8 +558,8 @@ bool swap_fits(FaceFit* f, uint32_t k, const float* m) {
     apply(f->head, u, t);
   }
   skin_point(f, a, p);
-  const double d2 = (p[0] - t[0]) * (p[0] - t[0]) + (p[1] - t[1]) * (p[1] - t[1]) +
-                    (p[2] - t[2]) * (p[2] - t[2]);
+  const double d2 =
+      (p[0] - t[0]) * (p[0] - t[0]) + (p[1] - t[1]) * (p[1] - t[1]) + (p[2] - t[2]) * (p[2] - t[2]);
   return d2 < 9.0 * f->robust_scale * f->robust_scale;
 }
 
@@ -803,7 +802,7 @@ uint32_t free_set(FaceFit* f) {
 // The prior is rom's value, which its driving markers give: for a bone whose marker the fit
 // finds to be an outlier (a swap, a ghost: its robust weight at the start's residuals) it is the
 // last frame's fit instead, as much as the marker is not trusted (held, as a missing marker is).
-constexpr double kHoldWeight = 3.0;
+constexpr double kHoldWeight = 0.1;
 void blend_prior(FaceFit* f, const double* previous) {
   const romface_rig* rig = f->rig;
   const double c2 = f->robust_scale * f->robust_scale;
@@ -964,20 +963,6 @@ FaceFitResult face_fit_solve(FaceFit* f, const float* frame, const uint8_t* acti
     ++present;
   }
   result.rms = present ? float(std::sqrt(sum / present)) : 0.0f;
-  if (std::getenv("FIT_DEBUG2")) {  // DEBUG
-    static int frame_no = 0; ++frame_no;
-    if (frame_no % 1200 == 620) {
-      for (uint32_t k = 0; k < f->attached_count; ++k) { const double* r = f->residual + 3*k; const double d = 1000*std::sqrt(r[0]*r[0]+r[1]*r[1]+r[2]*r[2]); if (d > 0.3) std::fprintf(stderr, "%s %.2f sw%d; ", rig->marker_names[f->attached[k].marker], d, f->swapped[k]); }
-      std::fprintf(stderr, " it=%u\n", result.iterations);
-      for (uint32_t p = f->head_first; f->head_first != kHeadParam && p < f->head_first + 6; ++p) std::fprintf(stderr, "h%u=%.5f ", p - f->head_first, f->x[p]);
-      std::fprintf(stderr, "\n");
-    }
-  }
-  if (std::getenv("FIT_DEBUG")) {  // DEBUG
-    static double acc[64]; static int frames = 0; ++frames;
-    for (uint32_t k = 0; k < f->attached_count && k < 64; ++k) { const double* r = f->residual + 3*k; acc[k] += r[0]*r[0]+r[1]*r[1]+r[2]*r[2]; }
-    if (frames % 1200 == 0) { for (uint32_t k = 0; k < f->attached_count && k < 64; ++k) std::fprintf(stderr, "%s%s %.2f\n", rig->marker_names[f->attached[k].marker], f->attached[k].child ? "*" : "", 1000*std::sqrt(acc[k]/frames)); }
-  }
   f->warm = true;
   return result;
 }
