@@ -34,6 +34,12 @@ struct ParsedBone {
   MappingBone bone_data{};  // everything but the pointers
 };
 
+struct ParsedAttachment {
+  std::string marker;
+  std::vector<std::string> bones;
+  MappingAttachment data{};  // everything but the names
+};
+
 struct ParsedMapping {
   romface_method default_method = ROMFACE_METHOD_ROM;
   AxisMap axes{{0, 1, 2}, {1.0f, 1.0f, 1.0f}};
@@ -43,6 +49,8 @@ struct ParsedMapping {
   std::vector<ParsedBone> refused;         // (checking) entries refused, with the names they gave
   std::vector<std::string> contact_bones;  // upper, lower of each contact
   std::vector<MappingContact> contacts;    // everything but the names
+  std::vector<ParsedAttachment> attachments;
+  float attachment_fit_rms = 0.0f;
 };
 
 class MappingParser {
@@ -55,7 +63,7 @@ class MappingParser {
     r_.check_header(doc, "romface.mapping");
     r_.check_keys(doc, "",
                   {kSchemaKey, "format", "version", "name", "description", "method",
-                   "capture_to_model", "limits_space", "bones", "constraints"});
+                   "capture_to_model", "limits_space", "bones", "constraints", "attachments"});
     ParsedMapping m;
     for (const char* text : {"name", "description"})
       r_.element([&] {
@@ -76,7 +84,20 @@ class MappingParser {
 
     const Json* bones = nullptr;
     r_.element([&] { bones = &r_.array(r_.required(doc, "", "bones"), "bones"); });
-    if (!bones) return m;  // (checking) constraints name bones: nothing to check them against
+    // (checking) without bones, constraints (which name them) have nothing to be checked against
+    if (bones) parse_bones(doc, *bones, default_space, m);
+    r_.element([&] {
+      if (const Json* attachments = Reader::optional(doc, "attachments"))
+        parse_attachments(*attachments, m);
+    });
+    return m;
+  }
+
+ private:
+  // Every bone entry (each its own element), then the constraints that name them.
+  void parse_bones(const Json& doc, const Json& bones_value, LimitSpace default_space,
+                   ParsedMapping& m) {
+    const Json* bones = &bones_value;
     std::unordered_map<std::string, size_t> seen;         // bone name -> index in m.bones
     std::unordered_map<std::string, size_t> first_entry;  // bone name -> first entry naming it
     for (size_t j = 0; j < bones->size(); ++j) {
@@ -110,10 +131,105 @@ class MappingParser {
       if (const Json* constraints = Reader::optional(doc, "constraints"))
         parse_constraints(*constraints, seen, m);
     });
-    return m;
   }
 
- private:
+  // "attachments": {"fit_rms": 0.0012, "markers": [{"marker", "position", "weights",
+  // "distance"}]} (docs/formats.md). Each marker entry its own element, each of its fields a part.
+  void parse_attachments(const Json& value, ParsedMapping& m) const {
+    const std::string path = "attachments";
+    const Json& block = r_.object(value, path);
+    r_.check_keys(block, path, {"fit_rms", "markers"});
+    r_.element([&] {
+      if (const Json* rms = Reader::optional(block, "fit_rms"))
+        m.attachment_fit_rms = non_negative(*rms, field_path(path, "fit_rms"), "fit_rms");
+    });
+    const std::string list_path = field_path(path, "markers");
+    const Json& markers = r_.array(r_.required(block, path, "markers"), list_path, 1);
+    std::unordered_map<std::string, size_t> first;  // marker name -> first entry naming it
+    for (size_t i = 0; i < markers.size(); ++i)
+      r_.element([&] { parse_attachment(markers[i], index_path(list_path, i), i, first, m); });
+  }
+
+  float non_negative(const Json& value, const std::string& path, const char* what) const {
+    const float v = r_.number_float(value, path);
+    if (v < 0.0f)
+      r_.fail(ROMFACE_ERROR_INVALID_VALUE, path,
+              std::string(what) + " " + number_text(value.get<double>()) +
+                  " is negative (a distance in model units)");
+    return v;
+  }
+
+  void parse_attachment(const Json& value, const std::string& path, size_t i,
+                        std::unordered_map<std::string, size_t>& first, ParsedMapping& m) const {
+    const Json& item = r_.object(value, path);
+    r_.check_keys(item, path, {"marker", "position", "weights", "distance"});
+    ParsedAttachment a;
+    a.data.entry = static_cast<uint32_t>(i);
+    bool ok = true;
+    const auto part = [&](auto&& body) {
+      if (!r_.element(body)) ok = false;
+    };
+    part([&] {
+      const std::string marker_path = field_path(path, "marker");
+      a.marker = r_.name(r_.required(item, path, "marker"), marker_path, "marker name");
+      const auto earlier = first.emplace(a.marker, i).first;
+      if (earlier->second != i)
+        r_.fail(ROMFACE_ERROR_DUPLICATE_NAME, marker_path,
+                "marker " + in_quotes(a.marker) + " is attached twice (also " +
+                    field_path(index_path("attachments.markers", earlier->second), "marker") + ")");
+    });
+    part([&] {
+      r_.vec3(r_.required(item, path, "position"), field_path(path, "position"), a.data.rest);
+    });
+    part([&] { parse_skin_weights(r_.required(item, path, "weights"), path, a); });
+    part([&] {
+      if (const Json* d = Reader::optional(item, "distance"))
+        a.data.distance = non_negative(*d, field_path(path, "distance"), "distance");
+    });
+    if (!ok) r_.skip();  // reported field by field
+    m.attachments.push_back(std::move(a));
+  }
+
+  // "weights": {"bone": w, ...}: 1 to kMaxAttachmentWeights bones, each weight in (0, 1] (each
+  // its own element); normalised to sum 1.
+  void parse_skin_weights(const Json& value, const std::string& path, ParsedAttachment& a) const {
+    const std::string weights_path = field_path(path, "weights");
+    const Json& weights = r_.object(value, weights_path);
+    size_t count = 0;
+    for (auto it = weights.begin(); it != weights.end(); ++it) count += it.key()[0] == '_' ? 0 : 1;
+    if (count == 0)
+      r_.fail(ROMFACE_ERROR_INVALID_VALUE, weights_path,
+              "marker " + in_quotes(a.marker) + " has no bone weights (give 1 to " +
+                  std::to_string(kMaxAttachmentWeights) + ")");
+    if (count > kMaxAttachmentWeights)
+      r_.fail(ROMFACE_ERROR_INVALID_VALUE, weights_path,
+              "marker " + in_quotes(a.marker) + " has " + std::to_string(count) +
+                  " bone weights; at most " + std::to_string(kMaxAttachmentWeights) +
+                  " (keep the largest)");
+    bool ok = true;
+    double sum = 0.0;
+    for (auto it = weights.begin(); it != weights.end(); ++it) {
+      if (it.key()[0] == '_') continue;  // a comment
+      ok = r_.element([&] {
+        const std::string bone_path = field_path(weights_path, it.key());
+        if (it.key().empty())
+          r_.fail(ROMFACE_ERROR_INVALID_VALUE, bone_path, "a bone name is empty");
+        const float w = r_.number_float(it.value(), bone_path);
+        if (!(w > 0.0f && w <= 1.0f))
+          r_.fail(ROMFACE_ERROR_INVALID_VALUE, bone_path,
+                  "weight " + number_text(it.value().get<double>()) + " of bone " +
+                      in_quotes(it.key()) + " must be greater than 0 and at most 1");
+        a.data.weights[a.bones.size()] = w;
+        a.bones.push_back(it.key());
+        sum += double(w);
+      }) && ok;
+    }
+    if (!ok) r_.skip();  // reported weight by weight
+    a.data.weight_count = static_cast<uint32_t>(a.bones.size());
+    for (uint32_t k = 0; k < a.data.weight_count; ++k)
+      a.data.weights[k] = static_cast<float>(double(a.data.weights[k]) / sum);
+  }
+
   SignedAxis signed_axis(const Json& value, const std::string& path, const char* what) const {
     const size_t i = r_.choice(value, path, what, kSignedAxes);
     return SignedAxis{static_cast<uint8_t>(i % 3), i >= 6 ? -1.0f : 1.0f};
@@ -594,11 +710,16 @@ romface_result pack(const ParsedMapping& m, const std::string& source,
     for (const std::string& name : bone.marker_names) string_bytes += name.size() + 1;
   }
   for (const std::string& name : m.contact_bones) string_bytes += name.size() + 1;
+  for (const ParsedAttachment& a : m.attachments) {
+    string_bytes += a.marker.size() + 1;
+    for (const std::string& name : a.bones) string_bytes += name.size() + 1;
+  }
   Layout layout;
   const size_t at_mapping = layout.add<romface_mapping>(1);
   const size_t at_bones = layout.add<MappingBone>(m.bones.size());
   const size_t at_refs = layout.add<MarkerRef>(marker_total);
   const size_t at_contacts = layout.add<MappingContact>(m.contacts.size());
+  const size_t at_attachments = layout.add<MappingAttachment>(m.attachments.size());
   const size_t at_strings = layout.add<char>(string_bytes);
 
   const Allocator allocator = resolve_allocator(desc ? &desc->allocator : nullptr);
@@ -650,6 +771,18 @@ romface_result pack(const ParsedMapping& m, const std::string& source,
   }
   mapping->contact_count = static_cast<uint32_t>(m.contacts.size());
   mapping->contacts = contacts;
+
+  MappingAttachment* attachments =
+      m.attachments.empty() ? nullptr : reinterpret_cast<MappingAttachment*>(base + at_attachments);
+  for (size_t i = 0; i < m.attachments.size(); ++i) {
+    attachments[i] = m.attachments[i].data;
+    attachments[i].marker = store(m.attachments[i].marker);
+    for (size_t k = 0; k < m.attachments[i].bones.size(); ++k)
+      attachments[i].bones[k] = store(m.attachments[i].bones[k]);
+  }
+  mapping->attachment_count = static_cast<uint32_t>(m.attachments.size());
+  mapping->attachments = attachments;
+  mapping->attachment_fit_rms = m.attachment_fit_rms;
 
   *out = mapping;
   succeed(error);

@@ -149,6 +149,8 @@ struct Binding {
   std::vector<int32_t> driven_of;        // skeleton bone -> index in driven, or -1
   std::vector<int32_t> driven_of_entry;  // mapping entry -> index in driven, or -1 (refused)
   std::vector<RigContact> contacts;
+  std::vector<RigAttachment> attachments;
+  float attachment_fit_rms = 0.0f;
   // Solver plan (step 4).
   std::vector<uint32_t> needs_model;
   std::vector<uint32_t> order;
@@ -374,6 +376,46 @@ void bind_contacts(const romface_mapping& mapping, const romface_skeleton_desc& 
   }
 }
 
+// Step 3b: every attachment's marker in the profile and its weights' bones in the skeleton (each
+// unknown name reported, with a suggestion); the resolved indices for the solver. Either may be
+// NULL: its names are not checked (and nothing is kept).
+void bind_attachments(const romface_profile* profile, const romface_mapping& mapping,
+                      const SkeletonFacts* facts, const Reporter& reporter, Binding& binding) {
+  binding.attachment_fit_rms = mapping.attachment_fit_rms;
+  for (uint32_t i = 0; i < mapping.attachment_count; ++i) {
+    const MappingAttachment& ma = mapping.attachments[i];
+    const std::string path = "attachments.markers[" + std::to_string(ma.entry) + "]";
+    RigAttachment ra{};
+    bool known = reporter.element([&] {
+      if (!profile) return;
+      const auto m = binding.marker_index.find(ma.marker);
+      if (m == binding.marker_index.end())
+        reporter.fail(ROMFACE_ERROR_UNKNOWN_MARKER, path + ".marker",
+                      string_printf("marker \"%s\" is not in the profile%s", ma.marker,
+                                    did_you_mean(ma.marker, binding.marker_names).c_str()));
+      ra.marker = m->second;
+    });
+    for (uint32_t k = 0; k < ma.weight_count; ++k)
+      known = reporter.element([&] {
+        if (!facts) return;
+        const auto b = facts->bone_index.find(ma.bones[k]);
+        if (b == facts->bone_index.end())
+          reporter.fail(ROMFACE_ERROR_UNKNOWN_BONE, path + ".weights." + ma.bones[k],
+                        string_printf("bone \"%s\" (a skin weight of marker \"%s\") is not in "
+                                      "the skeleton%s",
+                                      ma.bones[k], ma.marker,
+                                      did_you_mean(ma.bones[k], facts->bone_names).c_str()));
+        ra.bones[k] = b->second;
+        ra.weights[k] = ma.weights[k];
+      }) && known;
+    if (!known || !profile || !facts) continue;
+    std::copy(ma.rest, ma.rest + 3, ra.rest);
+    ra.weight_count = ma.weight_count;
+    ra.distance = ma.distance;
+    binding.attachments.push_back(ra);
+  }
+}
+
 // ---- step 4: which bones the solver visits, parent before child --------------------------------
 
 void plan_solve(const romface_profile& profile, const romface_skeleton_desc& skeleton,
@@ -436,6 +478,7 @@ void bind(const romface_profile* profile, const romface_mapping& mapping,
   if (!skeleton) {
     for (uint32_t i = 0; i < mapping.bone_count; ++i)
       check_marker_names(mapping.bones[i], binding, reporter);
+    bind_attachments(profile, mapping, nullptr, reporter, binding);
     return;
   }
   facts = check_skeleton(*skeleton, reporter.for_source("skeleton"));
@@ -443,6 +486,7 @@ void bind(const romface_profile* profile, const romface_mapping& mapping,
   for (uint32_t i = 0; i < mapping.bone_count; ++i)
     reporter.element([&] { bind_entry(profile, mapping, i, *skeleton, facts, reporter, binding); });
   bind_contacts(mapping, *skeleton, facts, reporter, binding);
+  bind_attachments(profile, mapping, &facts, reporter, binding);
 }
 
 // ---- step 5: pack (cannot fail but for memory) -------------------------------------------------
@@ -479,6 +523,7 @@ romface_result pack_rig(const romface_profile& profile, const romface_skeleton_d
   const size_t at_simple = layout.add<SimpleDrive>(binding.simple.size());
   const size_t at_active = layout.add<uint32_t>(binding.active.size());
   const size_t at_contacts = layout.add<RigContact>(binding.contacts.size());
+  const size_t at_attachments = layout.add<RigAttachment>(binding.attachments.size());
   const size_t at_marker_names = layout.add<const char*>(markers);
   const size_t at_marker_rest = layout.add<float>(3 * markers);
   const size_t at_marker_min = layout.add<float>(3 * markers);
@@ -559,6 +604,9 @@ romface_result pack_rig(const romface_profile& profile, const romface_skeleton_d
   rig->simple = copy_into(block, at_simple, binding.simple);
   rig->contact_count = uint32_t(binding.contacts.size());
   rig->contacts = copy_into(block, at_contacts, binding.contacts);
+  rig->attachment_count = uint32_t(binding.attachments.size());
+  rig->attachments = copy_into(block, at_attachments, binding.attachments);
+  rig->attachment_fit_rms = binding.attachment_fit_rms;
   rig->active_marker_count = uint32_t(binding.active.size());
   rig->active_markers = copy_into(block, at_active, binding.active);
   *out_rig = rig;

@@ -82,6 +82,18 @@ struct RigContact {
   float weight;   // the upper bone's share of the correction
 };
 
+// An attachment of the mapping (MappingAttachment) bound to the profile and the skeleton, for the
+// whole-face solve: the profile marker riding the skin point, the point's rest position and the
+// skeleton bones that move it with their skin weights (linear blend skinning of the point).
+struct RigAttachment {
+  uint32_t marker;                        // index into the profile's (and the rig's) markers
+  float rest[3];                          // model space (the skeleton roots'), model units
+  uint32_t weight_count;                  // 1..kMaxAttachmentWeights
+  uint32_t bones[kMaxAttachmentWeights];  // skeleton bone indices
+  float weights[kMaxAttachmentWeights];   // > 0, sum 1
+  float distance;                         // model units: the registered marker to the point
+};
+
 class Reporter;
 
 // The binding rules of romface_rig_create, every problem reported (each refusing its mapping
@@ -118,6 +130,9 @@ struct romface_rig {
   const romface::SimpleDrive* simple;
   uint32_t contact_count;  // contact constraints, resolved in this order after the mapping
   const romface::RigContact* contacts;
+  uint32_t attachment_count;  // the mapping's attachments, in its order (0: none)
+  const romface::RigAttachment* attachments;
+  float attachment_fit_rms;      // model units: the registration's RMS (the mapping's fit_rms)
   uint32_t active_marker_count;  // markers that drive a bone (they keep hold/ease state)
   const uint32_t* active_markers;
 

@@ -241,7 +241,26 @@ romface_method romface_method_from_name(const char* name);
  *   or "both": a rotation-only bone such as a jaw is refused, ROMFACE_ERROR_INVALID_VALUE).
  *   romface_rig_create also refuses (ROMFACE_ERROR_INVALID_VALUE) a contact bone that is an
  *   ancestor of the other contact bone, of another contact's bone or of a bone with model-space
- *   limits, whose targets a later correction would displace. */
+ *   limits, whose targets a later correction would displace.
+ *
+ * ATTACHMENTS (the mapping's optional "attachments" object, docs/formats.md; written by
+ * `romface mapping attach` and `romface mapping suggest`)
+ *   {"fit_rms": 0.0012, "markers": [{"marker": M, "position": [x, y, z],
+ *                                    "weights": {BONE: w, ...}, "distance": 0.0008}, ...]}
+ *   says where each capture marker sits on the character's skin at rest: `position`, the skin
+ *   point's rest position in model space (the skeleton roots' space, as model-space limits and
+ *   contacts), model units; `weights`, the skin weights of that point (the skinning's own): 1 to 8
+ *   skeleton bones, driven or not, each weight > 0 and <= 1, normalised here to sum 1 (kept in
+ *   bone-name order); `distance` (>= 0, default 0), how far the registered marker was from that
+ *   point, and `fit_rms` (>= 0, default 0), the registration's RMS, both model units. "markers"
+ *   has at least 1 entry and names each marker once (ROMFACE_ERROR_DUPLICATE_NAME, naming the
+ *   other entry); an empty "weights" or one of more than 8 bones is ROMFACE_ERROR_INVALID_VALUE
+ *   at "attachments.markers[i].weights", a bad weight at "attachments.markers[i].weights.BONE".
+ *   romface_rig_create refuses a marker not in the profile (ROMFACE_ERROR_UNKNOWN_MARKER, path
+ *   "attachments.markers[i].marker") and a weight's bone not in the skeleton
+ *   (ROMFACE_ERROR_UNKNOWN_BONE, "attachments.markers[i].weights.BONE"), with a suggestion; the
+ *   checkers list every such problem. The per-bone methods ignore the block: it is for the
+ *   whole-face solve, which fits the bones to these skin points. */
 romface_result romface_mapping_load_file(const char* path, const romface_load_desc* desc,
                                          romface_mapping** out_mapping, romface_error* error);
 romface_result romface_mapping_load_memory(const void* json, size_t size,
