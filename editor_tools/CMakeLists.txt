@@ -112,6 +112,7 @@ add_library(romface_pipeline STATIC
   pipeline/method_names.cpp
   pipeline/bake.cpp
   pipeline/mapping_suggest.cpp
+  pipeline/mapping_attach.cpp
   pipeline/mapping_document.cpp
 )
 target_include_directories(romface_pipeline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/pipeline)

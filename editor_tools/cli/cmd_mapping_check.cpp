@@ -111,7 +111,10 @@ const Registration registration(410, "mapping", [](CLI::App& app) {
       "skin their bone moves (more than " +
       far_mm +
       " mm from its weighted centre, or than that skin's RMS radius if larger) while another "
-      "driven bone's skin is a third nearer or more (warnings); markers driving several bones "
+      "driven bone's skin is a third nearer or more; of the \"attachments\" (as `mapping attach` "
+      "judges them), a marker registered more than 5 mm from the skin, a position more than 5 mm "
+      "from the model's rest skin, a marker (but the profile's stable ones) on skin no driven "
+      "bone moves (warnings); markers driving several bones "
       "and, with --verbose, model bones the mapping does not drive (info). With no error, the "
       "mapping is loaded by the runtime and, with --profile, bound to the model's skeleton; "
       "any runtime error is reported verbatim. Exit 1 if any error.");

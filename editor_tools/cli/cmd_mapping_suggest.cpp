@@ -143,6 +143,16 @@ int run_suggest(const SuggestCommandOptions& options) {
       options.output.c_str(), result.bones.size(), how.c_str(), result.fit_rms * 1000.0,
       result.fit_rotation_deg, result.scale, romface_profile_units(profile.profile), warnings,
       warnings == 1 ? "" : "s");
+  const AttachResult& attached = result.attachments;
+  for (const std::string& warning : attached.warnings)
+    std::fprintf(stderr, "romface mapping suggest: warning: %s\n", warning.c_str());
+  std::printf(
+      "attachments: %zu markers, %.1f mm RMS from the skin, farthest %s %.1f mm; %zu "
+      "warning%s\n",
+      attached.markers.size(), attached.fit_rms * 1000.0,
+      attached.markers[attached.farthest].marker.c_str(),
+      attached.markers[attached.farthest].distance * 1000.0, attached.warnings.size(),
+      attached.warnings.size() == 1 ? "" : "s");
   if (result.landmark_count == 0 && result.fit_rotation_deg > 30.0)
     std::fprintf(stderr,
                  "romface mapping suggest: warning: the fit turned the markers %.1f degrees: the "
@@ -171,7 +181,8 @@ const Registration registration(430, "mapping", [](CLI::App& app) {
       "up to --max-distance), measured to the weighted centre of the skin the bone moves; its "
       "limits are the marker's range in the profile scaled to the model. Bones named root, "
       "spine, neck, head, eye, tongue or teeth are never proposed. The mapping passes `mapping "
-      "check` and says in a _comment per bone why.");
+      "check` and says in a _comment per bone why. It also holds the \"attachments\" `mapping "
+      "attach` writes: where each marker sits on the skin, with its skin weights.");
   auto options = std::make_shared<SuggestCommandOptions>();
   sub->add_option("--model", options->model, "Skinned glTF model")->required();
   sub->add_option("--profile", options->profile, "Performance profile JSON")->required();

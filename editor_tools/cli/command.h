@@ -28,7 +28,7 @@ using Setup = std::function<Command(CLI::App& app)>;
 
 // The group subcommand `name` (e.g. "mapping"), created on first use.
 CLI::App& group_subcommand(CLI::App& app, const std::string& name, const std::string& help);
-// The `mapping` group (import, check, limits), with its one description.
+// The `mapping` group (import, check, limits, attach, suggest), with its one description.
 CLI::App& mapping_group(CLI::App& app);
 
 // order: position in --help (10, 20, ...); word: the top-level command word the setup adds

@@ -15,6 +15,7 @@
 
 #include "errors.h"
 #include "json_document.h"
+#include "mapping_attach.h"
 #include "mapping_json.h"
 #include "mapping_suggest.h"
 #include "skin_fit.h"
@@ -132,6 +133,7 @@ class Lint {
     for (size_t j = 0; j < bones->size(); ++j) bone((*bones)[j], j);
     cross_checks();
     if (options_.model) skin_checks(doc);
+    if (options_.model) attachment_checks(doc);
   }
 
  private:
@@ -278,6 +280,9 @@ class Lint {
     const Json* axes = capture ? find(*capture, "axes") : nullptr;
     if (axes && axes->is_array() && axes->size() == 3)
       for (size_t a = 0; a < 3; ++a) registration.axes[a] = name_of(&(*axes)[a]);
+    double scale = 0.0;
+    if (capture && float_value(find(*capture, "scale"), scale) && scale > 0.0)
+      registration.scale = scale;
     try {
       return register_profile_markers(*options_.model, options_.profile, registration);
     } catch (const DataError&) {
@@ -335,6 +340,79 @@ class Lint {
             (far > kFarFromSkin ? ", that skin's RMS radius" : "") + ") and " + mm_text(nearest) +
             " from the skin of " + in_quotes(nearer) +
             ", another driven bone: check which of the two bones the marker belongs to");
+  }
+
+  // `mapping attach`'s rules over the "attachments" the mapping holds (each entry the runtime
+  // accepted): a marker registered far from the skin, a position far from this model's rest skin
+  // (the attachments are of another model, or it changed), skin no driven bone moves.
+  void attachment_checks(const Json& doc) {
+    const Json* block = find(doc, "attachments");
+    const Json* markers = block ? find(*block, "markers") : nullptr;
+    if (!markers || !markers->is_array()) return;
+    const std::vector<std::string> driven = driven_bones(doc);
+    const std::vector<std::string> stable =
+        options_.profile_text && !options_.profile_text->empty()
+            ? profile_stable_markers(*options_.profile_text, options_.profile_path)
+            : std::vector<std::string>{};
+    std::vector<glm::dvec3> points;
+    std::vector<size_t> at;
+    for (size_t i = 0; i < markers->size(); ++i) {
+      double p[3];
+      if (float3(find((*markers)[i], "position"), p)) {
+        points.push_back(glm::dvec3(p[0], p[1], p[2]));
+        at.push_back(i);
+      }
+    }
+    std::vector<double> off_skin;
+    try {
+      off_skin = distances_to_rest_skin(*options_.model, points);
+    } catch (const DataError&) {  // no triangles: the model is warned about elsewhere
+    }
+    for (size_t k = 0; k < off_skin.size(); ++k)
+      if (off_skin[k] > kAttachFarFromSkin)
+        add(Severity::warning, LONG_MAX, attachment_path(at[k], "position"),
+            "marker " + in_quotes(name_of(find((*markers)[at[k]], "marker"))) + " sits " +
+                mm_text(off_skin[k]) + " from the model's rest skin (more than " +
+                mm_text(kAttachFarFromSkin) +
+                "): the attachments are not of this model, or it changed; run `romface mapping "
+                "attach` again");
+    for (size_t i = 0; i < markers->size(); ++i)
+      attachment_advice((*markers)[i], i, driven, stable);
+  }
+
+  static std::string attachment_path(size_t i, const char* key) {
+    return "attachments.markers[" + std::to_string(i) + "]." + key;
+  }
+
+  void attachment_advice(const Json& entry, size_t i, const std::vector<std::string>& driven,
+                         const std::vector<std::string>& stable) {
+    const std::string marker = name_of(find(entry, "marker"));
+    double distance = 0.0;
+    if (float_value(find(entry, "distance"), distance) && distance > kAttachFarFromSkin)
+      add(Severity::warning, LONG_MAX, attachment_path(i, "distance"),
+          "marker " + in_quotes(marker) + " was registered " + mm_text(distance) +
+              " from the skin (more than " + mm_text(kAttachFarFromSkin) +
+              "): the registration is off there, or the marker is not on the face");
+    const Json* weights = find(entry, "weights");
+    if (!weights || !weights->is_object() ||
+        std::find(stable.begin(), stable.end(), marker) != stable.end())
+      return;
+    std::vector<std::pair<std::string, double>> list;
+    double total = 0.0;
+    for (auto it = weights->begin(); it != weights->end(); ++it) {
+      double w = 0.0;
+      if (it.key().empty() || it.key()[0] == '_' || !float_value(&it.value(), w) || !(w > 0.0))
+        continue;
+      list.push_back({it.key(), w});
+      total += w;
+    }
+    if (list.empty() || !(total > 0.0)) return;
+    for (auto& item : list) item.second /= total;
+    if (driven_share(*options_.model, list, driven) < kAttachDrivenShare)
+      add(Severity::warning, LONG_MAX, attachment_path(i, "weights"),
+          "marker " + in_quotes(marker) +
+              " sits on skin no driven bone moves (none of its weights is on a driven bone or a "
+              "bone under one): no bone of the mapping can follow it");
   }
 
   const CheckOptions& options_;

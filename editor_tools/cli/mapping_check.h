@@ -4,7 +4,9 @@
 // rotation channels without angle limits, markers driving several bones, undriven bones and,
 // with the model's skin, driven bones that move no skin and markers far from their bone's skin
 // while another driven bone's skin is nearer (the markers registered onto the model as `mapping
-// suggest` registers them).
+// suggest` registers them), and `mapping attach`'s rules over the mapping's "attachments" (a
+// marker registered far from the skin, a position far from the model's rest skin, skin no driven
+// bone moves).
 // tests/tools/cli_mapping_check.cpp requires every problem of the runtime's checker among these.
 #pragma once
 

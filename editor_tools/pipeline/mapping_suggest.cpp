@@ -383,7 +383,8 @@ Landmarks find_landmarks(const gltf::GltfModel& model, const SkinWeights& skin,
 gltf::SkinFit register_markers(const gltf::SkinnedMesh& mesh, const romface_profile* profile,
                                const Landmarks& landmarks, const SuggestOptions& options,
                                Axes& axes, ProfileMarkers& markers, SuggestResult& result) {
-  const double unit_scale = romface_profile_metres_per_unit(profile);
+  const double unit_scale =
+      options.scale > 0.0 ? options.scale : romface_profile_metres_per_unit(profile);
   const bool by_landmarks = landmarks.markers.size() >= 3 &&
                             spans_a_plane(landmarks.rest(markers)) &&
                             spans_a_plane(landmarks.targets);
@@ -402,7 +403,8 @@ gltf::SkinFit register_markers(const gltf::SkinnedMesh& mesh, const romface_prof
     result.landmark_rms = fit.rms;
     fit.rms = gltf::skin_rms(mesh, markers.rest, fit);  // as the skin fit reports it
   } else {
-    fit = gltf::fit_markers_to_skin(mesh, markers.rest, unit_scale, options.fit);
+    fit = gltf::fit_markers_to_skin(mesh, markers.rest, unit_scale, options.fit,
+                                    !(options.scale > 0.0));
   }
   result.landmarks_by_name = by_landmarks && landmarks.by_name;
   // The axes as given when the fit kept them (their spelling too), else as it turned them.
@@ -705,19 +707,51 @@ SuggestResult suggest_mapping(const gltf::GltfModel& model, const romface_profil
   result.mapping = mapping_json(
       result, "Suggested from " + profile_path + " onto " + model.source_path,
       registration_comment(result, options, landmarks, fit), unit_scale, std::move(bones));
+
+  // Where every marker sits on the skin, as `mapping attach` writes it.
+  result.attachments = attach_registered(model, markers.names, result.registered);
+  result.attachments.how = registration_text(result, options);
+  std::vector<std::string> driven, stable(roles.stable.begin(), roles.stable.end());
+  for (const SuggestedBone& bone : result.bones) driven.push_back(bone.bone);
+  result.attachments.warnings = attach_warnings(model, result.attachments.markers, driven, stable);
+  result.mapping["attachments"] = attachments_json(result.attachments);
   return result;
 }
 
-std::vector<glm::dvec3> register_profile_markers(const gltf::GltfModel& model,
-                                                 const romface_profile* profile,
-                                                 const SuggestOptions& options) {
+SuggestResult register_profile(const gltf::GltfModel& model, const romface_profile* profile,
+                               const SuggestOptions& options) {
   const SkinWeights skin = gltf::joint_skin(model.mesh, model.joints.size());
   SuggestResult result;
   Axes axes = parse_axes(options.axes);
   ProfileMarkers markers = place_markers(profile, axes);
   const Landmarks landmarks = find_landmarks(model, skin, markers, options);
   register_markers(model.mesh, profile, landmarks, options, axes, markers, result);
-  return result.registered;
+  return result;
+}
+
+std::vector<glm::dvec3> register_profile_markers(const gltf::GltfModel& model,
+                                                 const romface_profile* profile,
+                                                 const SuggestOptions& options) {
+  return register_profile(model, profile, options).registered;
+}
+
+std::string registration_text(const SuggestResult& result, const SuggestOptions& options) {
+  char text[160];
+  if (result.landmark_count > 0) {
+    std::snprintf(text, sizeof text, "by %zu landmarks%s (%.1f mm RMS at them)",
+                  result.landmark_count,
+                  result.landmarks_by_name ? " (marker names that are bone names)" : "",
+                  result.landmark_rms * 1000.0);
+    return text;
+  }
+  if (!options.fit) return "by the nose tip only";
+  std::snprintf(text, sizeof text, "by the skin fit (%zu iterations)", result.fit_iterations);
+  return text;
+}
+
+std::vector<std::string> profile_stable_markers(const std::string& text, const std::string& path) {
+  const ProfileRoles roles = profile_roles(text, path);
+  return std::vector<std::string>(roles.stable.begin(), roles.stable.end());
 }
 
 }  // namespace romface::pipeline

@@ -26,7 +26,9 @@
 //     driven: pairs taken nearest first, one bone per marker, none farther than max_distance.
 //     Limits: the marker's range in the profile (min and max around rest), in model axes and
 //     scaled to the model (the fit's scale), in the bone's parent space (limits_space "local").
-// The mapping has a `_comment` per bone saying why, and one at the top with the fit.
+// The mapping has a `_comment` per bone saying why, and one at the top with the fit; and the
+// "attachments" of every profile marker (mapping_attach.h), as `romface mapping attach` writes
+// them.
 #pragma once
 
 #include <array>
@@ -37,6 +39,7 @@
 #include <glm/glm.hpp>
 
 #include "gltf_model.h"
+#include "mapping_attach.h"
 #include "mapping_json.h"
 #include "romface/romface.h"
 
@@ -51,6 +54,9 @@ struct SuggestOptions {
   // (marker, bone or node) pairs to register by; empty: the marker names that are bone names.
   std::vector<std::pair<std::string, std::string>> landmarks;
   bool name_landmarks = true;  // false: never register by marker names
+  // capture_to_model.scale (model units per capture unit) when the mapping gives one: the skin
+  // fit keeps it (landmarks still fit a scale from it); 0: the profile's metres per unit, fitted.
+  double scale = 0.0;
 };
 
 struct SuggestedBone {
@@ -73,6 +79,7 @@ struct SuggestResult {
   size_t landmark_count = 0;        // 0: registered by the skin fit
   bool landmarks_by_name = false;   // the landmarks were marker names that are bone names
   double landmark_rms = 0.0;        // model units: landmark markers to their targets
+  AttachResult attachments;         // the mapping's "attachments", and their warnings
 };
 
 // `profile` was loaded by the runtime from `profile_text` (its JSON, for the stable and jaw marker
@@ -89,5 +96,15 @@ SuggestResult suggest_mapping(const romface_gltf::GltfModel& model, const romfac
 std::vector<glm::dvec3> register_profile_markers(const romface_gltf::GltfModel& model,
                                                  const romface_profile* profile,
                                                  const SuggestOptions& options);
+// The same, with the registration's account: the SuggestResult's registered, scale, fit_rms,
+// fit_rotation_deg, fit_iterations, axes, landmark_count, landmarks_by_name and landmark_rms.
+SuggestResult register_profile(const romface_gltf::GltfModel& model, const romface_profile* profile,
+                               const SuggestOptions& options);
+// How the registration went, for a summary or a _comment: "by the skin fit (9 iterations)",
+// "by 3 landmarks (2.1 mm RMS at them)", "by the nose tip only".
+std::string registration_text(const SuggestResult& result, const SuggestOptions& options);
+
+// The profile JSON's stable markers (stabilisation.markers; `text` validated by the runtime).
+std::vector<std::string> profile_stable_markers(const std::string& text, const std::string& path);
 
 }  // namespace romface::pipeline

@@ -254,7 +254,7 @@ TEST_CASE("mapping suggest: landmarks register a z-up capture, turn its axes and
   CHECK(lost.exit_code == 0);
   CHECK(lost.err.find("warning: the fit turned the markers") != std::string::npos);
   CHECK(lost.err.find("x,z,-y for a z-up capture") != std::string::npos);
-  CHECK(r.err.find("warning") == std::string::npos);
+  CHECK(r.err.find("warning: the fit turned") == std::string::npos);  // (attachments may warn)
 
   // Markers named as bones are landmarks without --landmark; --no-landmark-names keeps the fit.
   const std::string named = profile_variant(

@@ -103,9 +103,9 @@ TEST_CASE("usage: an unknown command is named with the closest command") {
            Case{"mapping chek m.json", "romface mapping: unknown command \"chek\" (did you mean \"check\"?)"},
            Case{"mapping imprt", "romface mapping: unknown command \"imprt\" (did you mean \"import\"?)"},
            Case{"frobnicate", "romface: unknown command \"frobnicate\" (the commands: " + kCommands + ")"},
-           Case{"mapping bake", "romface mapping: unknown command \"bake\" (the commands: import, check, limits, suggest)"},
+           Case{"mapping bake", "romface mapping: unknown command \"bake\" (the commands: import, check, limits, attach, suggest)"},
            Case{"", "romface: give a command: " + kCommands + " (see romface --help)"},
-           Case{"mapping", "romface mapping: give a command: import, check, limits, suggest (see romface mapping --help)"},
+           Case{"mapping", "romface mapping: give a command: import, check, limits, attach, suggest (see romface mapping --help)"},
        })
     CHECK(usage_error(c.args).err == c.message + "\n");
 }
