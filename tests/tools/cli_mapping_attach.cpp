@@ -327,3 +327,64 @@ TEST_CASE("mapping attach: usage and data errors, nothing written", "[attach]") 
   const std::string renamed_path = write_json("renamed.mapping.json", renamed);
   CHECK(data(attach_command(renamed_path, out)).find("Mouth_Dwn") != std::string::npos);
 }
+
+namespace {
+
+// The bundled head with its skeleton's root under a new node "Armature" moved by `lift` (y, model
+// units), as an exporter's armature object puts it: the glTF's world moves, the runtime's model
+// space (the roots' parent space) and the skinned mesh's bind pose do not.
+std::string lifted_head(double lift) {
+  const std::string glb = read_text_file(kSampleModel);
+  const auto u32 = [&](size_t at) {
+    return uint32_t(uint8_t(glb[at])) | uint32_t(uint8_t(glb[at + 1])) << 8 |
+           uint32_t(uint8_t(glb[at + 2])) << 16 | uint32_t(uint8_t(glb[at + 3])) << 24;
+  };
+  const uint32_t json_length = u32(12);
+  json doc = json::parse(glb.substr(20, json_length));
+  const size_t armature = doc["nodes"].size();
+  json& roots = doc["scenes"][0]["nodes"];
+  for (json& root : roots)
+    if (root == 0) root = armature;
+  doc["nodes"].push_back({{"name", "Armature"}, {"translation", {0.0, lift, 0.0}}, {"children", {0}}});
+  std::string text = doc.dump();
+  while (text.size() % 4) text += ' ';
+  const std::string bin = glb.substr(20 + json_length);
+  const auto put = [](std::string& out, uint32_t v) {
+    for (int k = 0; k < 4; ++k) out += char((v >> (8 * k)) & 0xff);
+  };
+  std::string out = "glTF";
+  put(out, 2);
+  put(out, uint32_t(12 + 8 + text.size() + bin.size()));
+  put(out, uint32_t(text.size()));
+  out += "JSON" + text + bin;
+  const std::string path = kTmp.file("lifted_head.glb");
+  std::ofstream(path, std::ios::binary) << out;
+  return path;
+}
+
+}  // namespace
+
+TEST_CASE("mapping attach: a node above the skeleton's root is taken off (roots' space)",
+          "[attach]") {
+  const std::string model = lifted_head(1.0);
+  const std::string out = kTmp.file("lifted.json");
+  const auto r = run_process(std::string(ROMFACE_CLI) + " mapping attach " +
+                             shell_quote(kSampleMapping) + " --model " + shell_quote(model) +
+                             " --profile " + shell_quote(kSampleProfile) + " -o " +
+                             shell_quote(out));
+  INFO(r.out << r.err);
+  REQUIRE(r.exit_code == 0);
+  const json lifted = json::parse(read_text_file(out)).at("attachments").at("markers");
+  const json& straight = attached().mapping.at("attachments").at("markers");
+  REQUIRE(lifted.size() == straight.size());
+  for (size_t m = 0; m < lifted.size(); ++m) {
+    CHECK(lifted[m].at("weights") == straight[m].at("weights"));
+    for (int k = 0; k < 3; ++k)
+      CHECK(lifted[m].at("position")[k].get<double>() ==
+            Approx(straight[m].at("position")[k].get<double>()).margin(2e-6));
+  }
+  // and mapping check finds them on that model's rest skin
+  const auto check = run_process(std::string(ROMFACE_CLI) + " mapping check " + shell_quote(out) +
+                                 " --model " + shell_quote(model));
+  CHECK(check.out.find(".position: ") == std::string::npos);
+}
