@@ -25,7 +25,10 @@ struct Scene {
   size_t markers = 0;
 
   // face_markers: markers besides the 8 stable ones (at least bone_count; default 29: 37 in all).
-  Scene(int bone_count, bool rotational, bool stabilise, int solver_count, int face_markers = 29) {
+  // solve: the mapping's method is "solve", every marker attached to the skin (a face marker to
+  // its bone 0.6, the next bone 0.3 and the head 0.1; a stable marker to the head).
+  Scene(int bone_count, bool rotational, bool stabilise, int solver_count, int face_markers = 29,
+        bool solve = false) {
     const int face = bone_count > face_markers ? bone_count : face_markers;
     std::string p = R"({"format":"romface.profile","version":1,"units":"mm","rate_hz":120,"markers":[)";
     std::string stable = "[";
@@ -57,7 +60,28 @@ struct Scene {
                       b ? "," : "", b, 8 + b);
       m += buf;
     }
-    m += "]}";
+    m += "]";
+    if (solve) {
+      m += R"(,"method":"solve","attachments":{"markers":[)";
+      for (int i = 0; i < 8 + face; ++i) {
+        char buf[320];
+        const float* r = &rest[3 * size_t(i)];
+        const int b = (i - 8) % bone_count, next = (i - 7) % bone_count;
+        if (i < 8)
+          std::snprintf(buf, sizeof buf,
+                        R"(%s{"marker":"m%d","position":[%g,%g,%g],"weights":{"head":1}})",
+                        i ? "," : "", i, 0.001 * double(r[0]), 0.001 * double(r[1]),
+                        0.001 * double(r[2]));
+        else
+          std::snprintf(buf, sizeof buf,
+                        R"(,{"marker":"m%d","position":[%g,%g,%g],"weights":{"b%d":0.6,"b%d":0.3,"head":0.1}})",
+                        i, 0.001 * double(r[0]), 0.001 * double(r[1]), 0.001 * double(r[2]), b,
+                        next == b ? (b + 1) % bone_count : next);
+        m += buf;
+      }
+      m += "]}";
+    }
+    m += "}";
     romface_error err{};
     if (romface_profile_load_memory(p.data(), p.size(), nullptr, &profile, &err) ||
         romface_mapping_load_memory(m.data(), m.size(), nullptr, &mapping, &err)) {

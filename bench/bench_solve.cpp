@@ -56,6 +56,43 @@ BENCHMARK(BM_Solve)
     ->Args({21, 1, 1, 1})
     ->Args({21, 0, 0, 1000})->Args({60, 0, 0, 1000})->Args({21, 0, 1, 1000});
 
+// Method solve (docs/method.md 4.9): every bone fitted at once to the attached markers (a face
+// marker on skin its bone and the next one share), next to rom on the same scene and frames.
+// Counters: ns per frame and per bone-frame, the fit's cost evaluations per frame.
+void BM_SolveFit(benchmark::State& state) {
+  const int bone_count = int(state.range(0));
+  const int face_markers = int(state.range(1));
+  const bool fit = state.range(2) != 0;
+  Scene scene(bone_count, false, false, 1, face_markers, true);
+  if (!fit) romface_solver_set_method(scene.solvers[0], ROMFACE_METHOD_ROM);
+  std::vector<romface_transform> poses(scene.bones);
+  size_t f = 0;
+  double time = 0.0, evaluations = 0.0;
+  for (auto _ : state) {
+    const std::vector<float>& markers = scene.frames[f++ & 63];
+    romface_frame frame{markers.data(), scene.markers, time, ROMFACE_FRAME_CLEANED};
+    romface_solve(scene.solvers[0], &frame, poses.data(), poses.size());
+    benchmark::DoNotOptimize(poses.data());
+    romface_frame_info info{};
+    romface_solver_frame_info(scene.solvers[0], &info);
+    evaluations += double(info.fit_iterations);
+    time += 1.0 / 120.0;
+  }
+  state.counters["ns_per_frame"] = benchmark::Counter(
+      double(state.iterations()), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["ns_per_bone_frame"] = benchmark::Counter(
+      double(state.iterations()) * double(bone_count),
+      benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["evaluations"] = evaluations / double(state.iterations());
+  state.counters["solver_bytes"] = double(romface_solver_memory_size(scene.solvers[0]));
+  state.SetLabel(std::string(fit ? "solve" : "rom") + ", " + std::to_string(scene.markers) +
+                 " markers");
+}
+BENCHMARK(BM_SolveFit)
+    ->ArgNames({"bones", "face_markers", "solve"})
+    ->Args({21, 33, 0})->Args({21, 33, 1})
+    ->Args({60, 60, 0})->Args({60, 60, 1});
+
 // The bare loop: the same positional rest-anchored ROM math (3 axes: pick slope, multiply, add,
 // clamp, add to rest) over plain arrays, no API, no status, no dropout handling.
 void BM_BareLoop(benchmark::State& state) {

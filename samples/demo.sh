@@ -1,6 +1,7 @@
 #!/bin/sh
-# The demo: the MakeHuman head performing the bundled AnimFace jaw take (rest -> open -> rest),
-# retargeted by the runtime with the rom method. Called by `sh cmake/bootstrap.sh demo`.
+# The demo: the MakeHuman head performing the four bundled AnimFace takes (jaw, brows, cheeks,
+# nose), retargeted by the runtime twice side by side: per bone (rom, left) and by the whole-face
+# fit to the markers on the skin (solve, right). Called by `sh cmake/bootstrap.sh demo`.
 #   sh samples/demo.sh BUILD_DIR      (ROMFACE_DEMO_PROFILE=... to use another profile,
 #                                      ROMFACE_DEMO_OUT=DIR for the headless images' folder)
 # With a display ($DISPLAY or $WAYLAND_DISPLAY) it opens the viewer, looping; without one it
@@ -14,6 +15,8 @@ model="$data/makehuman/makehuman_head_default_rig.glb"
 profile="${ROMFACE_DEMO_PROFILE:-$data/animface.profile.json}"  # override to try another
 mapping="$data/animface-makehuman.mapping.json"
 take="$data/animface/AnimFace_JawMoCap.trc"
+also="$data/animface/AnimFace_EyebrowsMoCap.trc $data/animface/AnimFace_CheeksMoCap.trc
+$data/animface/AnimFace_NoseMoCap.trc"
 
 if [ ! -x "$viewer" ]; then
   echo "romface demo: $viewer is not built (cmake --build $build --target romface_viewer)" >&2
@@ -27,7 +30,8 @@ if [ ! -f "$profile" ]; then
   exit 1
 fi
 
-set -- "$model" --profile "$profile" --mapping "$mapping" --take "$take" --method rom
+set -- "$model" --profile "$profile" --mapping "$mapping" --take "$take" --method rom \
+  --compare solve
 
 if [ -n "${DISPLAY:-}" ] || [ -n "${WAYLAND_DISPLAY:-}" ]; then
   echo "romface demo: opening the viewer (Space play/pause, M method, C compare, O markers, Esc quit)"
@@ -41,30 +45,38 @@ if ! command -v xvfb-run >/dev/null 2>&1; then
 fi
 # -noreset: Xvfb resetting as the viewer leaves can make xvfb-run exit 5 after a good run.
 xvfb_screen="-screen 0 1280x720x24 -noreset"
-echo "romface demo: no display: rendering 24 frames of the jaw take offscreen (xvfb-run)"
+echo "romface demo: no display: rendering 24 frames of the four takes offscreen (xvfb-run)"
 rm -rf "$out/video_frames"
 rm -f "$out"/frame_*.png "$out/contact_sheet.png" "$out/take.mp4"
-xvfb-run -a -s "$xvfb_screen" "$viewer" "$@" --markers --width 640 --height 480 \
+takes=""
+for t in $also; do takes="$takes --also-take $t"; done
+# shellcheck disable=SC2086  # $takes is a word list on purpose
+xvfb-run -a -s "$xvfb_screen" "$viewer" "$@" $takes --markers --width 640 --height 480 \
   --frames 24 --out-dir "$out" >"$build/demo_frames.log"
 tail -n 1 "$build/demo_frames.log"
-echo "romface demo: 24 frames in $out/"
-echo "romface demo:   $out/frame_0000.png  (rest)"
-echo "romface demo:   $out/frame_0006.png  (jaw open)"
-echo "romface demo:   $out/frame_0023.png  (rest again)"
+echo "romface demo: 24 frames in $out/ (6 of each take; rom left, solve right)"
+echo "romface demo:   $out/frame_0000.png  (the jaw take at rest)"
+echo "romface demo:   $out/frame_0002.png  (jaw open)"
+echo "romface demo:   $out/frame_0006.png  (the brows take)"
+echo "romface demo:   $out/frame_0023.png  (the nose take at its end)"
 echo "romface demo:   $out/contact_sheet.png  (all 24 in one image)"
-# A video of the whole take when ffmpeg is installed (Debian package ffmpeg; not needed
-# otherwise): the take rendered again at 10 frames a second of its time (its rate and frame
-# count from the TRC header), encoded, renamed into place when whole; its frames then removed.
+# A video of the four takes when ffmpeg is installed (Debian package ffmpeg; not needed
+# otherwise): the takes rendered again one after another at 10 frames a second of their time
+# (each take's rate and frame count from its TRC header: floor((frames - 1) / rate * 10) + 1
+# frames), encoded, renamed into place when whole; its frames then removed.
 if command -v ffmpeg >/dev/null 2>&1; then
   video="$out/video_frames"
-  count=$(awk 'NR == 3 { n = int($3 * 10 / $1); print (n < 1) ? 1 : n }' "$take")
-  seconds=$(awk 'NR == 3 { printf "%.1f", $3 / $1 }' "$take")
-  echo "romface demo: rendering the take at 10 frames a second for take.mp4 ($count frames)"
-  if xvfb-run -a -s "$xvfb_screen" "$viewer" "$@" --markers --width 640 --height 480 \
+  # shellcheck disable=SC2086
+  count=$(awk 'FNR == 3 { n += int(($3 - 1) * 10 / $1 + 1e-9) + 1 } END { print n }' "$take" $also)
+  # shellcheck disable=SC2086
+  seconds=$(awk 'FNR == 3 { s += ($3 - 1) / $1 } END { printf "%.1f", s }' "$take" $also)
+  echo "romface demo: rendering the takes at 10 frames a second for take.mp4 ($count frames)"
+  # shellcheck disable=SC2086
+  if xvfb-run -a -s "$xvfb_screen" "$viewer" "$@" $takes --markers --width 640 --height 480 \
       --frames "$count" --fps 10 --out-dir "$video" >"$build/demo_video.log" &&
     ffmpeg -loglevel error -y -framerate 10 -i "$video/frame_%04d.png" -c:v libx264 \
       -pix_fmt yuv420p -f mp4 "$out/take.mp4.tmp" && mv "$out/take.mp4.tmp" "$out/take.mp4"; then
-    echo "romface demo:   $out/take.mp4  (the whole take, $seconds s, 10 frames a second)"
+    echo "romface demo:   $out/take.mp4  (the four takes, $seconds s, 10 frames a second)"
   else
     rm -f "$out/take.mp4.tmp"
     echo "romface demo: ffmpeg could not write $out/take.mp4 (the frames are there)" >&2

@@ -37,6 +37,21 @@ std::string file_stem(const std::string& path) {
   return name;
 }
 
+// Method solve: how far the attached markers' skin points ended from their targets (model units,
+// shown in mm for a metre model), RMS over frames, median and worst frame.
+void print_fit_residual(std::vector<float> fit_rms, size_t evaluations) {
+  if (fit_rms.empty()) return;
+  double sum = 0.0;
+  for (const float r : fit_rms) sum += double(r) * double(r);
+  const double rms = std::sqrt(sum / double(fit_rms.size()));
+  std::sort(fit_rms.begin(), fit_rms.end());
+  std::printf(
+      "  skin fit residual (model units x 1000): RMS %.3f, median frame %.3f, worst %.3f; %.1f "
+      "cost evaluations per frame\n",
+      1000.0 * rms, 1000.0 * double(fit_rms[fit_rms.size() / 2]), 1000.0 * double(fit_rms.back()),
+      double(evaluations) / double(fit_rms.size()));
+}
+
 // The summary on stdout: frames, cleaning, each bone's channels and clamped frames, timing.
 void print_bake_summary(const BakeOptions& options, const BakeRig& rig, const tools::Take& take,
                         const tools::CleanReport& clean_report, const BakeResult& result) {
@@ -63,6 +78,7 @@ void print_bake_summary(const BakeOptions& options, const BakeRig& rig, const to
         100.0 * static_cast<double>(result.clamped_frames[b]) / static_cast<double>(frames));
   }
   std::printf("  frames with any bone clamped: %zu of %zu\n", result.frames_any_clamped, frames);
+  print_fit_residual(result.fit_rms, result.fit_evaluations);
   std::printf("solve: %zu frames in %.2f ms (%.2f us per frame)\n", frames,
               result.solve_seconds * 1e3, result.solve_seconds * 1e6 / static_cast<double>(frames));
   std::printf("wrote %s (animation \"%s\", %zu channels)\n", options.out_path.c_str(),

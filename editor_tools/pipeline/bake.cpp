@@ -181,6 +181,10 @@ BakeResult solve_take(const BakeRig& rig, const tools::Take& take, const RigMark
       }
     }
     result.frames_any_clamped += any_clamped ? 1 : 0;
+    romface_frame_info info{};
+    romface_solver_frame_info(rig.solver.get(), &info);
+    if (info.fit_iterations > 0) result.fit_rms.push_back(info.fit_rms);
+    result.fit_evaluations += info.fit_iterations;
     if ((frame & 255) == 0) progress.update(frame);
   }
   progress.finish();

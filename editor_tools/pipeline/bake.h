@@ -93,6 +93,9 @@ struct BakeResult {
   std::vector<size_t> clamped_frames;  // per driven bone: frames it was clamped
   size_t frames_any_clamped = 0;
   double solve_seconds = 0.0;  // inside romface_solve
+  // Method solve: the fit's RMS residual per frame (model units; empty for the other methods).
+  std::vector<float> fit_rms;
+  size_t fit_evaluations = 0;  // method solve: the fit's cost evaluations over all frames
 };
 // Solves every frame of `take` (cleaned: ROMFACE_FRAME_CLEANED). Throws DataError "<take_path>:
 // frame N: <result>" when the solver fails. Key times that are not the take's are warned about

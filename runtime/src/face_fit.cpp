@@ -122,6 +122,7 @@ struct FaceFit {
   double length;        // L, model units: the parameters' typical skin sweep
   int32_t jaw_bone;     // skeleton bone the jaw children ride, or -1
   uint32_t param_count, attached_count, bone_count;
+  uint32_t fk_count;  // the first fk_count bones of topo: those a skin point or a fitted bone needs
   Param* params;
   uint32_t* first_param;  // per driven bone: its first parameter (position axes, then channels)
   Attached* attached;
@@ -210,7 +211,7 @@ size_t layout_bytes(const romface_rig* rig, char* base, FaceFit* fit) {
   for (int i = 0; i < 10; ++i) *vectors[i] = cv.take<double>(sizes[i]);
   f.jrow = cv.take<double>(3 * P);
   f.touched = cv.take<uint32_t>(P);
-  f.in_row = cv.take<uint8_t>(P);
+  f.in_row = cv.take<uint8_t>(P > B ? P : B);
   f.free_params = cv.take<uint32_t>(P);
   f.none_fitted = cv.take<uint8_t>(rig->driven_count);
   f.all_fitted = cv.take<uint8_t>(rig->driven_count);
@@ -267,16 +268,17 @@ void head_of(FaceFit* f, const double* x) {
 // others from `poses`; their model transforms.
 void evaluate_pose(FaceFit* f, const double* x, const romface_transform* poses) {
   const romface_rig* rig = f->rig;
-  for (uint32_t o = 0; o < f->bone_count; ++o) {
+  for (uint32_t o = 0; o < f->fk_count; ++o) {
     const uint32_t b = f->topo[o];
     const RigBone& bone = rig->bones[b];
     double* t = f->local_t + 3 * b;
     double* q = f->local_q + 4 * b;
     const int32_t p = bone.parent;
-    Affine identity{{1, 0, 0, 0, 1, 0, 0, 0, 1}, {0, 0, 0}};
-    f->parent_inverse[b] = identity;
-    if (p >= 0 && !invert(f->model[p], f->parent_inverse[b])) f->parent_inverse[b] = identity;
     const bool fitted = bone.driven >= 0 && f->active[bone.driven];
+    if (fitted) {  // a fitted bone's derivatives and model-space limits need its parent's inverse
+      const Affine identity{{1, 0, 0, 0, 1, 0, 0, 0, 1}, {0, 0, 0}};
+      if (p < 0 || !invert(f->model[p], f->parent_inverse[b])) f->parent_inverse[b] = identity;
+    }
     const romface_transform& src = fitted ? bone.rest : poses[b];
     for (int k = 0; k < 3; ++k) t[k] = double(src.translation[k]);
     for (int k = 0; k < 4; ++k) q[k] = double(src.rotation[k]);
@@ -357,6 +359,26 @@ void order_bones(FaceFit* f) {
       for (int32_t p = rig->bones[b].parent; p >= 0; p = rig->bones[p].parent) ++d;
       if (d == depth) f->topo[n++] = b;
     }
+}
+
+// Keeps, in topo order, only the bones the fit evaluates: the driven bones, the attachments'
+// bones and every ancestor of them (the others never move a skin point).
+void keep_needed_bones(FaceFit* f) {
+  const romface_rig* rig = f->rig;
+  uint8_t* needed = f->in_row;  // scratch: at least bone_count bytes (see the layout)
+  for (uint32_t b = 0; b < f->bone_count; ++b) needed[b] = 0;
+  const auto mark = [&](uint32_t b) {
+    for (int32_t p = int32_t(b); p >= 0 && !needed[p]; p = rig->bones[p].parent) needed[p] = 1;
+  };
+  for (uint32_t d = 0; d < rig->driven_count; ++d) mark(rig->driven[d].bone);
+  for (uint32_t k = 0; k < rig->attachment_count; ++k)
+    for (uint32_t i = 0; i < rig->attachments[k].weight_count; ++i)
+      mark(rig->attachments[k].bones[i]);
+  uint32_t n = 0;
+  for (uint32_t o = 0; o < f->bone_count; ++o)
+    if (needed[f->topo[o]]) f->topo[n++] = f->topo[o];
+  f->fk_count = n;
+  for (uint32_t b = 0; b < f->bone_count; ++b) needed[b] = 0;
 }
 
 void lay_out_params(FaceFit* f) {
@@ -735,8 +757,9 @@ void build_normal_equations(FaceFit* f) {
       const uint32_t p = f->touched[i];
       const double* jp = f->jrow + 3 * p;
       f->gradient[p] += wk * (jp[0] * r[0] + jp[1] * r[1] + jp[2] * r[2]);
-      for (uint32_t j2 = 0; j2 < touched; ++j2) {
+      for (uint32_t j2 = 0; j2 < touched; ++j2) {  // the lower triangle: damped_step reads no other
         const uint32_t q = f->touched[j2];
+        if (q > p) continue;
         const double* jq = f->jrow + 3 * q;
         f->hessian[size_t(p) * P + q] += wk * (jp[0] * jq[0] + jp[1] * jq[1] + jp[2] * jq[2]);
       }
@@ -859,9 +882,11 @@ double choose_start(FaceFit* f, const romface_transform* poses, uint32_t& evalua
   evaluate_pose(f, f->x, poses);
   const double warm_cost = evaluate_cost(f, f->x);
   ++evaluations;
-  if (rom_cost < warm_cost) std::memcpy(f->x, f->prior, sizeof(double) * f->param_count);
-  evaluate_pose(f, f->x, poses);
-  evaluate_cost(f, f->x);  // residuals at the start, for the swaps and the blend
+  if (rom_cost < warm_cost) {  // back to rom's pose: its residuals, for the swaps and the blend
+    std::memcpy(f->x, f->prior, sizeof(double) * f->param_count);
+    evaluate_pose(f, f->x, poses);
+    evaluate_cost(f, f->x);
+  }
   if (repair_swaps(f)) evaluate_cost(f, f->x);
   blend_prior(f, previous);
   return evaluate_cost(f, f->x);
@@ -911,7 +936,7 @@ uint32_t minimise(FaceFit* f, const romface_transform* poses, uint32_t cap) {
       evaluate_cost(f, f->x);
       break;
     }
-    if (largest < 1e-5) break;
+    if (largest < 1e-3) break;  // a thousandth of every range: converged
   }
   return evaluations;
 }
@@ -968,7 +993,8 @@ FaceFitResult face_fit_solve(FaceFit* f, const float* frame, const uint8_t* acti
 }
 
 void face_fit_model_transforms(const FaceFit* f, float* model_linear, float* model_t) {
-  for (uint32_t b = 0; b < f->bone_count; ++b) {
+  for (uint32_t o = 0; o < f->fk_count; ++o) {
+    const uint32_t b = f->topo[o];
     for (int k = 0; k < 9; ++k) model_linear[9 * b + k] = float(f->model[b].m[k]);
     for (int k = 0; k < 3; ++k) model_t[3 * b + k] = float(f->model[b].t[k]);
   }
@@ -986,6 +1012,7 @@ FaceFit* face_fit_init(void* block, const romface_rig* rig, const FaceFitSetting
   layout_bytes(rig, static_cast<char*>(block), f);
   f->jaw_bone = -1;  // until the rest transforms are known
   order_bones(f);
+  keep_needed_bones(f);
   lay_out_params(f);
   // Rest model transforms (the rig's, in double) and their inverses.
   for (uint32_t d = 0; d < rig->driven_count; ++d) f->all_fitted[d] = 1;

@@ -30,7 +30,7 @@ struct FaceFit;
 struct FaceFitSettings {
   float prior = 0.001f;       // weight of the pull toward rom (per parameter, of L^2)
   float robust_scale = 0.0f;  // c, model units; 0: 2 capture mm in model units
-  uint32_t iterations = 24;   // cost evaluations per frame, at most
+  uint32_t iterations = 8;    // cost evaluations per frame, at most
 };
 
 struct FaceFitResult {

@@ -649,6 +649,17 @@ extern "C" romface_result romface_solver_set_method(romface_solver* solver, romf
   return ROMFACE_OK;
 }
 
+extern "C" romface_result romface_solver_set_solve_prior(romface_solver* solver, float prior) {
+  if (!solver) return ROMFACE_ERROR_INVALID_ARGUMENT;
+  if (!solver->fit || !std::isfinite(prior) || prior < 0.0f) return ROMFACE_ERROR_INVALID_VALUE;
+  face_fit_set_prior(solver->fit, prior);
+  return ROMFACE_OK;
+}
+
+extern "C" float romface_solver_solve_prior(const romface_solver* solver) {
+  return solver ? face_fit_prior(solver->fit) : 0.0f;
+}
+
 extern "C" size_t romface_solver_memory_size(const romface_solver* solver) {
   return solver ? solver->memory_size : 0;
 }

@@ -147,10 +147,21 @@ bool FaceDriver::rebuild_profile(const std::string& profile_path, std::string& e
   return true;
 }
 
-void FaceDriver::set_method(size_t face, romface_method method) {
+bool FaceDriver::set_method(size_t face, romface_method method) {
+  // solve needs the mapping's attachments: the runtime refuses it without, the face keeps its own.
+  if (romface_solver_set_method(faces_[face].solver, method) != ROMFACE_OK) return false;
   faces_[face].method = method;
-  romface_solver_set_method(faces_[face].solver, method);
+  return true;
 }
+
+bool FaceDriver::set_solve_prior(float prior) {
+  bool ok = true;
+  for (Face& face : faces_)
+    ok = romface_solver_set_solve_prior(face.solver, prior) == ROMFACE_OK && ok;
+  return ok;
+}
+
+float FaceDriver::solve_prior() const { return romface_solver_solve_prior(faces_[0].solver); }
 
 void FaceDriver::reset() {
   for (Face& face : faces_) romface_solver_reset(face.solver);

@@ -57,7 +57,11 @@ class FaceDriver {
   size_t marker_count() const { return romface_rig_marker_count(rig_); }
   size_t bone_count() const { return romface_rig_bone_count(rig_); }
 
-  void set_method(size_t face, romface_method method);
+  // False (nothing changes) when the runtime refuses the method (solve without attachments).
+  bool set_method(size_t face, romface_method method);
+  // Method solve's pull toward rom, on every face (docs/method.md 4.9); false without attachments.
+  bool set_solve_prior(float prior);
+  float solve_prior() const;  // 0 without attachments
   // Forget every solver's history (the time jumped backwards).
   void reset();
   // Solves `markers` (marker_count() * 3 floats, rig order) for every face.

@@ -253,10 +253,14 @@ class HeadlessLabels {
       draw_face_labels(*viewer.host, viewer.ui, anchors, 2);
     }
     if (viewer.host && !viewer.host->live()) {
-      char text[64];
+      char text[160];
       const size_t frame = viewer.host->shown_frame();
-      std::snprintf(text, sizeof text, "%.2f s  frame %zu", viewer.host->source().frame_time(frame),
-                    frame);
+      const std::string take =
+          viewer.options->also_takes.empty()
+              ? std::string()
+              : std::filesystem::path(viewer.host->take_path()).stem().string() + "  ";
+      std::snprintf(text, sizeof text, "%s%.2f s  frame %zu", take.c_str(),
+                    viewer.host->source().frame_time(frame), frame);
       const ImVec2 size = ImGui::CalcTextSize(text);
       const ImVec2 at(8.0f, static_cast<float>(height) - size.y - 8.0f);
       draw_list->AddText(ImVec2(at.x + 1.0f, at.y + 1.0f), IM_COL32(0, 0, 0, 200), text);
@@ -286,6 +290,53 @@ bool render_to_png(Viewer& viewer, OffscreenTarget& target, const std::string& p
     return false;
   }
   return write_png(path, options.width, options.height, pixels, error);
+}
+
+// The --frames of the take, then of each --also-take in turn (numbered on, one contact sheet):
+// without --fps, each take's share of the frames spread over it; with --fps, the takes one after
+// another at that rate (a take of duration d gives floor(d fps) + 1 frames).
+bool render_take_frames(Viewer& viewer, OffscreenTarget& target, HeadlessLabels* labels,
+                        ContactSheet& sheet, std::string& error) {
+  const ViewerOptions& options = *viewer.options;
+  RuntimeHost& host = *viewer.host;
+  const size_t takes = options.also_takes.size() + 1;
+  size_t take = 0, first_of_take = 0;
+  double offset = 0.0;  // --fps: the frame time the current take starts at
+  for (int index = 0; index < options.frame_count; ++index) {
+    const size_t share = size_t(options.frame_count) / takes +
+                         (take < size_t(options.frame_count) % takes ? 1u : 0u);
+    double time = 0.0;
+    bool next = false;
+    if (options.fps > 0.0f) {
+      time = index / static_cast<double>(options.fps) - offset;
+      next = time > host.source().duration() + 1e-9 && take + 1 < takes;
+    } else {
+      next = size_t(index) - first_of_take >= share;
+    }
+    if (next) {
+      std::string warning;
+      if (!host.open_take(options, options.also_takes[take], warning, error)) return false;
+      if (!warning.empty()) std::fprintf(stderr, "romface_viewer: warning: %s\n", warning.c_str());
+      ++take;
+      first_of_take = size_t(index);
+      offset = index / static_cast<double>(options.fps > 0.0f ? options.fps : 1.0f);
+      time = 0.0;
+    }
+    const double duration = host.source().duration();
+    if (options.fps <= 0.0f) {
+      const size_t n = size_t(options.frame_count) / takes +
+                       (take < size_t(options.frame_count) % takes ? 1u : 0u);
+      time = n > 1 ? duration * double(size_t(index) - first_of_take) / double(n - 1) : 0.0;
+    }
+    host.show_time(std::min(time, duration));
+    if (!viewer.update_scene(static_cast<float>(time), error)) return false;
+    char name[32];
+    std::snprintf(name, sizeof name, "frame_%04d.png", index);
+    const std::string path = (std::filesystem::path(options.out_dir) / name).string();
+    if (!render_to_png(viewer, target, path, error, labels, &sheet)) return false;
+    std::printf("%s\n", path.c_str());
+  }
+  return true;
 }
 
 unsigned long long stream_frame(const RuntimeHost& host) {
@@ -418,23 +469,10 @@ int run_headless(Viewer& viewer) {
     viewer.print_solve_times();
     return 0;
   }
-  RuntimeHost& host = *viewer.host;
-  const double duration = host.source().duration();
   viewer.update_scene(0.0f, error);
   viewer.frame_camera(options.width, options.height);
   ContactSheet sheet(options.width, options.height, static_cast<size_t>(options.frame_count));
-  for (int index = 0; index < options.frame_count; ++index) {
-    double time = options.fps > 0.0f        ? index / static_cast<double>(options.fps)
-                  : options.frame_count > 1 ? duration * index / (options.frame_count - 1)
-                                            : 0.0;
-    host.show_time(std::min(time, duration));
-    if (!viewer.update_scene(static_cast<float>(time), error)) return fail(error);
-    char name[32];
-    std::snprintf(name, sizeof name, "frame_%04d.png", index);
-    const std::string path = (std::filesystem::path(options.out_dir) / name).string();
-    if (!render_to_png(viewer, target, path, error, labels, &sheet)) return fail(error);
-    std::printf("%s\n", path.c_str());
-  }
+  if (!render_take_frames(viewer, target, labels, sheet, error)) return fail(error);
   const std::string sheet_path =
       (std::filesystem::path(options.out_dir) / "contact_sheet.png").string();
   if (!write_png(sheet_path, sheet.width(), sheet.height(), sheet.pixels(), error))

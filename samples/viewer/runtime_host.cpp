@@ -28,25 +28,38 @@ bool RuntimeHost::open(const ViewerOptions& options, std::string& warning, std::
     if (!source_) return false;
     live_markers_.resize(driver_.marker_count() * 3);
     live_prepared_.resize(driver_.marker_count() * 3);
-  } else {
-    romface::tools::TakeReadOptions read_options;
-    read_options.subject = options.subject;
-    read_options.rate_from = options.rate_from == "time" ? romface::tools::RateSource::time
-                                                         : romface::tools::RateSource::header;
-    read_options.origin_is_missing = !options.keep_origin;
-    source_ = open_take_source(options.take_path, driver_.rig(), metres_per_unit, warning, error,
-                               read_options);
-    if (!source_) return false;
-    timeline_ = std::make_unique<Timeline>(*source_);
-    timeline_->set_speed(options.speed);
-    timeline_->set_loop(options.loop);
-    playback_ = std::make_unique<TakePlayback>(*source_, driver_);
+  } else if (!open_take(options, options.take_path, warning, error)) {
+    return false;
   }
   // Rig markers are the profile's, in its order.
   rest_markers_.resize(driver_.marker_count() * 3);
   for (size_t marker = 0; marker < driver_.marker_count(); ++marker)
     romface_profile_marker_range(driver_.profile(), marker, &rest_markers_[marker * 3], nullptr,
                                  nullptr);
+  return true;
+}
+
+bool RuntimeHost::open_take(const ViewerOptions& options, const std::string& path,
+                            std::string& warning, std::string& error) {
+  romface::tools::TakeReadOptions read_options;
+  read_options.subject = options.subject;
+  read_options.rate_from = options.rate_from == "time" ? romface::tools::RateSource::time
+                                                       : romface::tools::RateSource::header;
+  read_options.origin_is_missing = !options.keep_origin;
+  const double metres_per_unit = romface_profile_metres_per_unit(driver_.profile());
+  std::unique_ptr<FrameSource> source =
+      open_take_source(path, driver_.rig(), metres_per_unit, warning, error, read_options);
+  if (!source) return false;
+  playback_.reset();
+  timeline_.reset();
+  source_ = std::move(source);
+  take_path_ = path;
+  timeline_ = std::make_unique<Timeline>(*source_);
+  timeline_->set_speed(options.speed);
+  timeline_->set_loop(options.loop);
+  playback_ = std::make_unique<TakePlayback>(*source_, driver_);
+  driver_.reset();  // a new take: no history from the last one
+  frames_solved_ = 0;
   return true;
 }
 

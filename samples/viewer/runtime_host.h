@@ -25,6 +25,12 @@ class RuntimeHost {
 
   // Loads what `options` names. `warning` receives notes (markers the take lacks).
   bool open(const ViewerOptions& options, std::string& warning, std::string& error);
+  // Plays another take (TRC, C3D or .take) with the same rig, from its start, the solvers' history
+  // forgotten; the old one stays on error. (The headless --also-take sequence.)
+  bool open_take(const ViewerOptions& options, const std::string& path, std::string& warning,
+                 std::string& error);
+  // The take being played ("" when live).
+  const std::string& take_path() const { return take_path_; }
 
   // The mapping (JSON text) or the profile (a file) replaced while playing: the rig and the
   // solvers are rebuilt and a take replays up to the frame it shows (the play head stays). On
@@ -68,6 +74,7 @@ class RuntimeHost {
   romface_gltf::RuntimeSkeleton skeleton_;
   FaceDriver driver_;
   std::unique_ptr<FrameSource> source_;
+  std::string take_path_;
   std::unique_ptr<Timeline> timeline_;
   std::unique_ptr<TakePlayback> playback_;
   std::vector<float> rest_markers_;

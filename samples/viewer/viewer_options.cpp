@@ -87,6 +87,16 @@ bool check_combinations(const ViewerOptions& options, std::string& error) {
     error = "--frames needs a take (--take) or a live source (--listen or --natnet)";
     return false;
   }
+  if (!options.also_takes.empty() && (options.take_path.empty() || options.frame_count == 0)) {
+    error = "--also-take is for headless --frames of a --take";
+    return false;
+  }
+  if (!options.also_takes.empty() && options.fps <= 0.0f &&
+      options.frame_count < int(options.also_takes.size() + 1)) {
+    error = "--frames " + std::to_string(options.frame_count) + " is fewer than the " +
+            std::to_string(options.also_takes.size() + 1) + " takes (--take and --also-take)";
+    return false;
+  }
   if (options.live() && options.fps > 0.0f) {
     error = "--fps is for takes: with " + live + ", --frames renders one image per arriving frame";
     return false;
@@ -184,6 +194,11 @@ Parsed parse_input_option(Args& a, ViewerOptions& options, std::string& error) {
   const std::string& argument = a.argument;
   const char* const* argv = a.argv;
   int& index = a.index;
+  if (argument == "--also-take") {
+    if (!a.has_value()) return value_missing(a, error);
+    options.also_takes.push_back(argv[++index]);
+    return Parsed::ok;
+  }
   if (argument == "--profile" || argument == "--mapping" || argument == "--take" ||
       argument == "--listen" || argument == "--out-dir" || argument == "--natnet" ||
       argument == "--marker-set" || argument == "--local" || argument == "--multicast") {
@@ -268,6 +283,10 @@ const char* viewer_usage() {
          "  --mapping M.json      mapping from the profile's markers to the model's bones\n"
          "  --take T.trc|T.c3d|T.take  marker take to play: a TRC or C3D (raw frames, stabilised\n"
          "                        by the solver) or a baked .take (romface bake)\n"
+         "  --also-take T         (repeatable) headless --frames: these takes after --take, the\n"
+         "                        frames shared out among them (with --fps: each take at that\n"
+         "                        rate), numbered on, in one contact sheet, labelled with the "
+         "take\n"
          "  --subject NAME        C3D: play this subject's points (a file with several subjects)\n"
          "  --rate-from header|time  TRC: the rate from DataRate (default) or the Time column\n"
          "  --keep-origin         C3D: samples at exactly (0, 0, 0) are data, not missing\n"

@@ -33,7 +33,11 @@ struct ViewerOptions {
   // Hosting the runtime: all three of profile, mapping and a source (take or listen) together.
   std::string profile_path;
   std::string mapping_path;
-  std::string take_path;               // .trc or .c3d (raw frames) or .take (baked)
+  std::string take_path;  // .trc or .c3d (raw frames) or .take (baked)
+  // --also-take PATH (repeatable; headless --frames only): after --take, these takes in turn, the
+  // frames shared out among all of them (or, with --fps, each take at that rate), numbered on
+  // and in one contact sheet; each frame's label names its take.
+  std::vector<std::string> also_takes;
   std::string subject;                 // --subject NAME: one subject's points of a C3D
   std::string rate_from = "header";    // --rate-from header|time (TRC)
   bool keep_origin = false;            // --keep-origin: C3D (0, 0, 0) samples are data

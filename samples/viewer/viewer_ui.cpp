@@ -13,9 +13,9 @@
 namespace romface_viewer {
 namespace {
 
-constexpr romface_method kMethods[] = {ROMFACE_METHOD_DEFAULT, ROMFACE_METHOD_ROM,
+constexpr romface_method kMethods[] = {ROMFACE_METHOD_DEFAULT,    ROMFACE_METHOD_ROM,
                                        ROMFACE_METHOD_ROM_THESIS, ROMFACE_METHOD_DISPLACEMENT,
-                                       ROMFACE_METHOD_DIRECT};
+                                       ROMFACE_METHOD_DIRECT,     ROMFACE_METHOD_SOLVE};
 constexpr int kMethodCount = static_cast<int>(sizeof kMethods / sizeof kMethods[0]);
 
 int method_slot(romface_method method) {
@@ -70,6 +70,9 @@ void face_status(const RuntimeHost& host, const UiState& state, size_t face_inde
   ImGui::Text("markers missing %u, held %u", face.info.missing_markers, face.info.held_markers);
   ImGui::Text("bones clamped %u, in contact %u", face.info.clamped_bones,
               face.info.constrained_bones);
+  if (face.info.fit_iterations > 0)  // method solve: the skin points' distance from the targets
+    ImGui::Text("skin fit rms %.3f mm (%u evaluations)",
+                1000.0 * static_cast<double>(face.info.fit_rms), face.info.fit_iterations);
   if (face.info.stabilised) {
     const romface_profile* profile = host.driver().profile();
     const char* units = profile != nullptr ? romface_profile_units(profile) : nullptr;
@@ -146,8 +149,12 @@ void handle_shortcuts(RuntimeHost* host, UiState& state) {
     state.reframe = true;
   }
   if (ImGui::IsKeyPressed(GLFW_KEY_M, false)) {
-    const int next = (method_slot(host->driver().face(0).method) + 1) % kMethodCount;
-    host->driver().set_method(0, kMethods[next]);
+    // The next method the runtime takes (solve needs the mapping's attachments).
+    int next = method_slot(host->driver().face(0).method);
+    for (int tries = 0; tries < kMethodCount; ++tries) {
+      next = (next + 1) % kMethodCount;
+      if (host->driver().set_method(0, kMethods[next])) break;
+    }
   }
   if (host->live()) return;
   Timeline& timeline = host->timeline();
@@ -397,6 +404,11 @@ void draw_panel(RuntimeHost* host, UiState& state, MappingTuner* tuner) {
     ImGui::SetNextItemWidth(-1.0f);
     method_combo("##compare method", *host, 1);
   }
+  // Method solve's pull toward rom (docs/method.md 4.9), live on every face: only with attachments.
+  float prior = host->driver().solve_prior();
+  if (prior > 0.0f &&
+      ImGui::SliderFloat("solve prior", &prior, 1e-5f, 1.0f, "%.5f", ImGuiSliderFlags_Logarithmic))
+    host->driver().set_solve_prior(prior);
   if (ImGui::Checkbox("marker overlay", &state.overlay)) state.reframe = true;
   if (state.overlay) {
     ImGui::SameLine();

@@ -379,6 +379,8 @@ TEST_CASE("face fit: solve needs attachments; the mapping's solve settings are c
     Solver s;
     REQUIRE(romface_solver_create(rig.r, nullptr, &s.s, &err) == ROMFACE_OK);
     CHECK(romface_solver_set_method(s.s, ROMFACE_METHOD_SOLVE) == ROMFACE_ERROR_INVALID_VALUE);
+    CHECK(romface_solver_set_solve_prior(s.s, 0.1f) == ROMFACE_ERROR_INVALID_VALUE);
+    CHECK(romface_solver_solve_prior(s.s) == 0.0f);
     CHECK(romface_solver_set_method(s.s, ROMFACE_METHOD_ROM) == ROMFACE_OK);
     romface_solver_desc desc = romface_default_solver_desc();
     desc.method = ROMFACE_METHOD_SOLVE;
@@ -410,6 +412,21 @@ TEST_CASE("face fit: solve needs attachments; the mapping's solve settings are c
     Mapping m;
     CHECK(load_mapping(doc, &m.m, &err) == ROMFACE_ERROR_INVALID_VALUE);
     CHECK(std::string(err.path) == c.path);
+  }
+  {  // the prior, live
+    Built fit;
+    build(mouth, "solve", fit);
+    Solver s;
+    REQUIRE(romface_solver_create(fit.rig.r, nullptr, &s.s, &err) == ROMFACE_OK);
+    CHECK(romface_solver_solve_prior(s.s) == Approx(0.001f));
+    CHECK(romface_solver_set_solve_prior(s.s, 0.05f) == ROMFACE_OK);
+    CHECK(romface_solver_solve_prior(s.s) == Approx(0.05f));
+    CHECK(romface_solver_set_solve_prior(s.s, -1.0f) == ROMFACE_ERROR_INVALID_VALUE);
+    CHECK(romface_solver_set_solve_prior(s.s, std::numeric_limits<float>::quiet_NaN()) ==
+          ROMFACE_ERROR_INVALID_VALUE);
+    CHECK(romface_solver_set_solve_prior(nullptr, 0.1f) == ROMFACE_ERROR_INVALID_ARGUMENT);
+    CHECK(romface_solver_solve_prior(s.s) == Approx(0.05f));
+    CHECK(romface_solver_solve_prior(nullptr) == 0.0f);
   }
   {  // a solver on a solve mapping switches to rom and back
     Built fit;

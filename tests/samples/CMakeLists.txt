@@ -228,7 +228,7 @@ viewer_check("--frames: the contact sheet's last tile is frame 5" viewer_frames
 # ffmpeg is installed (the test command installs it): 1590 frames at 60 Hz, 10 a second: 265.
 add_test(NAME "demo: headless, it writes 24 frames, a contact sheet and an MP4 of the take"
   COMMAND ${CMAKE_COMMAND} "-DDEMO=${PROJECT_SOURCE_DIR}/samples/demo.sh" "-DBUILD=${CMAKE_BINARY_DIR}"
-    "-DDIR=${shots}/demo" -DFRAMES=265 -DWIDTH=640 -DHEIGHT=480
+    "-DDIR=${shots}/demo" -DFRAMES=827 -DSECONDS=82.5 -DWIDTH=640 -DHEIGHT=480
     -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_demo.cmake)
 set_tests_properties("demo: headless, it writes 24 frames, a contact sheet and an MP4 of the take"
   PROPERTIES RESOURCE_LOCK xvfb TIMEOUT 600)

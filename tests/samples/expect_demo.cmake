@@ -1,8 +1,8 @@
 # The headless demo as a newcomer runs it (no display): samples/demo.sh BUILD must exit 0 and
 # write 24 frames and a contact sheet into DIR, naming them; with ffmpeg on the PATH, also
-# DIR/take.mp4 holding the whole take (FRAMES frames of WIDTHxHEIGHT at 10 a second, checked with
+# DIR/take.mp4 holding the four takes one after another (FRAMES frames of WIDTHxHEIGHT at 10 a second, checked with
 # ffprobe) and no leftover video frames; without ffmpeg, the line saying how to get one.
-# cmake -DDEMO=samples/demo.sh -DBUILD=... -DDIR=... -DFRAMES=265 -P expect_demo.cmake
+# cmake -DDEMO=samples/demo.sh -DBUILD=... -DDIR=... -DFRAMES=827 -DSECONDS=82.5 -P expect_demo.cmake
 file(REMOVE_RECURSE "${DIR}")
 execute_process(
   COMMAND env -u DISPLAY -u WAYLAND_DISPLAY "ROMFACE_DEMO_OUT=${DIR}" sh "${DEMO}" "${BUILD}"
@@ -15,7 +15,7 @@ list(LENGTH frames written)
 if(NOT written EQUAL 24)
   message(FATAL_ERROR "expected 24 frames in ${DIR}, found ${written}\nstdout: ${out}")
 endif()
-foreach(name frame_0000.png frame_0006.png frame_0023.png contact_sheet.png)
+foreach(name frame_0000.png frame_0002.png frame_0006.png frame_0023.png contact_sheet.png)
   if(NOT EXISTS "${DIR}/${name}")
     message(FATAL_ERROR "${DIR}/${name} is missing\nstdout: ${out}")
   endif()
@@ -38,7 +38,7 @@ if(NOT EXISTS "${DIR}/take.mp4" OR EXISTS "${DIR}/take.mp4.tmp" OR EXISTS "${DIR
   message(FATAL_ERROR "expected ${DIR}/take.mp4 and no take.mp4.tmp or video_frames\n"
                       "stdout: ${out}\nstderr: ${err}")
 endif()
-string(FIND "${out}" "${DIR}/take.mp4  (the whole take, 26.5 s, 10 frames a second)" at)
+string(FIND "${out}" "${DIR}/take.mp4  (the four takes, ${SECONDS} s, 10 frames a second)" at)
 if(at EQUAL -1)
   message(FATAL_ERROR "the demo does not print ${DIR}/take.mp4 with the take's length:\n${out}")
 endif()

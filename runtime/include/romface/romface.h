@@ -263,7 +263,18 @@ romface_method romface_method_from_name(const char* name);
  *   "attachments.markers[i].marker") and a weight's bone not in the skeleton
  *   (ROMFACE_ERROR_UNKNOWN_BONE, "attachments.markers[i].weights.BONE"), with a suggestion; the
  *   checkers list every such problem. The per-bone methods ignore the block: it is for the
- *   whole-face solve, which fits the bones to these skin points. */
+ *   whole-face solve, which fits the bones to these skin points.
+ *
+ * METHOD "solve" (the mapping's "method", a bone's, or romface_solver_desc.method /
+ * romface_solver_set_method: ROMFACE_METHOD_SOLVE; docs/method.md section 4.9)
+ *   fits every bone whose method is solve at once to the attached markers' targets, each bone
+ *   inside its limits, pulled toward its rom pose; bones with another method keep theirs. It
+ *   needs the attachments: romface_solver_create and romface_solver_set_method refuse it without
+ *   (ROMFACE_ERROR_INVALID_VALUE). Its settings, the optional "solve" object:
+ *   {"prior": 0.001, "robust_scale": 0.002, "iterations": 8}: prior (>= 0) the pull toward rom,
+ *   robust_scale (> 0, model units; default 2 capture mm) the distance beyond which a marker
+ *   counts as wrong, iterations (1..64) the most cost evaluations per frame; each out of range is
+ *   ROMFACE_ERROR_INVALID_VALUE at "solve.<key>". */
 romface_result romface_mapping_load_file(const char* path, const romface_load_desc* desc,
                                          romface_mapping** out_mapping, romface_error* error);
 romface_result romface_mapping_load_memory(const void* json, size_t size,
@@ -482,6 +493,14 @@ void romface_solver_reset(romface_solver* solver);
 /* Switch the method of every bone (ROMFACE_METHOD_DEFAULT: back to the mapping's). */
 romface_result romface_solver_set_method(romface_solver* solver, romface_method method);
 size_t romface_solver_memory_size(const romface_solver* solver);
+/* Method solve (docs/method.md section 4.9): the weight of the pull toward each bone's ROM pose,
+ * for this solver (the mapping's "solve.prior", default 0.001): larger holds the bones nearer
+ * `rom`, smaller trusts the markers on the skin more. Takes effect from the next frame.
+ * ROMFACE_ERROR_INVALID_ARGUMENT for a NULL solver, ROMFACE_ERROR_INVALID_VALUE for a negative or
+ * non-finite weight or a rig without attachments (nothing changes). */
+romface_result romface_solver_set_solve_prior(romface_solver* solver, float prior);
+/* The solve prior in use; 0 for a NULL solver or a rig without attachments. */
+float romface_solver_solve_prior(const romface_solver* solver);
 /* The range the solver maps marker `marker` (rig order) with, per axis, in prepared capture
  * space: the profile's, or wider with romface_solver_desc.refine. ROMFACE_ERROR_INVALID_ARGUMENT
  * for a NULL solver or output, or a marker out of range. */
