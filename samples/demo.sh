@@ -55,10 +55,11 @@ xvfb-run -a -s "$xvfb_screen" "$viewer" "$@" $takes --markers --width 640 --heig
   --frames 24 --out-dir "$out" >"$build/demo_frames.log"
 tail -n 1 "$build/demo_frames.log"
 echo "romface demo: 24 frames in $out/ (6 of each take; rom left, solve right)"
-echo "romface demo:   $out/frame_0000.png  (the jaw take at rest)"
-echo "romface demo:   $out/frame_0002.png  (jaw open)"
-echo "romface demo:   $out/frame_0006.png  (the brows take)"
-echo "romface demo:   $out/frame_0023.png  (the nose take at its end)"
+echo "romface demo:   $out/frame_0000.png  (the jaw take, frames 0-5)"
+echo "romface demo:   $out/frame_0006.png  (the brows take, 6-11)"
+echo "romface demo:   $out/frame_0012.png  (the cheeks take, 12-17)"
+echo "romface demo:   $out/frame_0018.png  (the nose take, 18-23)"
+echo "romface demo:   $out/frame_0023.png  (the nose take's end)"
 echo "romface demo:   $out/contact_sheet.png  (all 24 in one image)"
 # A video of the four takes when ffmpeg is installed (Debian package ffmpeg; not needed
 # otherwise): the takes rendered again one after another at 10 frames a second of their time

@@ -7,7 +7,7 @@
 
 namespace romface::pipeline {
 
-// "rom", "rom_thesis", "displacement", "direct" in enum order; "default" first with
+// "rom", "rom_thesis", "displacement", "direct", "solve" in enum order; "default" first with
 // `with_default` (the solver's "each bone's method in the mapping").
 std::vector<std::string> method_names(bool with_default);
 

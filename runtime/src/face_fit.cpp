@@ -1,6 +1,7 @@
 // The whole-face fit (face_fit.h). Double precision inside; every array in the solver's block.
 #include "face_fit.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <new>
@@ -142,6 +143,9 @@ struct FaceFit {
   uint8_t *none_fitted, *all_fitted;  // driven_count each: the set-up's evaluations
   int32_t* attachment_of;             // per rig marker: its attachment, or -1
   double* prior_weight;               // per parameter: the prior's weight this iteration (0..1)
+  // The normal equations' envelope: H[p][q] can be non-zero only for first_coupled[p] <= q <= p
+  // (the parameters no marker links are never summed: a face's lips do not meet its brows).
+  uint32_t* first_coupled;
   double* prior_scale;  // per parameter: (L / its skin sweep)^2 in [1, kMaxPriorScale]
   // The jaw as the profile saw it: the rigid motion of its markers' skin points (when 3 or more
   // are attached), from rest (jaw_redo) and back (jaw_undo); else the jaw bone's motion.
@@ -218,6 +222,7 @@ size_t layout_bytes(const romface_rig* rig, char* base, FaceFit* fit) {
   f.attachment_of = cv.take<int32_t>(rig->marker_count);
   f.prior_weight = cv.take<double>(P);
   f.prior_scale = cv.take<double>(P);
+  f.first_coupled = cv.take<uint32_t>(P);
   f.swapped = cv.take<uint8_t>(K);
   if (fit) {
     f.rig = fit->rig;
@@ -450,6 +455,41 @@ void bind_attachments(FaceFit* f) {
     const int32_t k = f->attachment_of[rig->prepare.jaw_markers[j]];
     if (k >= 0 && f->jaw_point_count < kMaxFitPoints)
       f->jaw_points[f->jaw_point_count++] = uint32_t(k);
+  }
+}
+
+// The parameters of bone b's fitted ancestors (b included), each passed to `visit`.
+template <typename Visit>
+void ancestor_params(const FaceFit* f, uint32_t b, const Visit& visit) {
+  const romface_rig* rig = f->rig;
+  for (int32_t a = int32_t(b); a >= 0; a = rig->bones[a].parent) {
+    const int32_t dv = rig->bones[a].driven;
+    if (dv < 0) continue;
+    const DrivenBone& d = rig->driven[dv];
+    const uint32_t first = f->first_param[dv];
+    const uint32_t n = ((d.drive & DRIVE_POSITION) ? 3u : 0u) + d.rotation_count;
+    for (uint32_t p = first; p < first + n; ++p) visit(p);
+  }
+}
+
+// Every marker links the parameters that move its point or its target: the envelope.
+void measure_envelope(FaceFit* f) {
+  for (uint32_t p = 0; p < f->param_count; ++p) f->first_coupled[p] = p;
+  for (uint32_t k = 0; k < f->attached_count; ++k) {
+    const Attached& a = f->attached[k];
+    uint32_t lowest = f->param_count;
+    const auto low = [&](uint32_t p) { lowest = p < lowest ? p : lowest; };
+    const uint32_t extra = a.child ? 1u : 0u;  // the jaw's pseudo-weight
+    for (uint32_t i = 0; i < a.weight_count + extra; ++i)
+      ancestor_params(f, f->weights[a.weight_begin + i].bone, low);
+    const bool head = f->head_first != kHeadParam && !a.child;
+    for (uint32_t i = 0; head && i < 6; ++i) low(f->head_first + i);
+    const auto lower = [&](uint32_t p) {
+      f->first_coupled[p] = lowest < f->first_coupled[p] ? lowest : f->first_coupled[p];
+    };
+    for (uint32_t i = 0; i < a.weight_count + extra; ++i)
+      ancestor_params(f, f->weights[a.weight_begin + i].bone, lower);
+    for (uint32_t i = 0; head && i < 6; ++i) lower(f->head_first + i);
   }
 }
 
@@ -735,7 +775,9 @@ double robust_weight(const double* r, double c2) {
 // Gauss-Newton normal equations at the current pose (IRLS weights of the robust loss).
 void build_normal_equations(FaceFit* f) {
   const uint32_t P = f->param_count;
-  std::memset(f->hessian, 0, sizeof(double) * P * P);
+  for (uint32_t p = 0; p < P; ++p)  // the envelope only: nothing else is summed or read
+    std::memset(f->hessian + size_t(p) * P + f->first_coupled[p], 0,
+                sizeof(double) * (p - f->first_coupled[p] + 1));
   std::memset(f->gradient, 0, sizeof(double) * P);
   const double c2 = f->robust_scale * f->robust_scale;
   for (uint32_t k = 0; k < f->attached_count; ++k) {
@@ -782,12 +824,20 @@ void build_normal_equations(FaceFit* f) {
 bool damped_step(FaceFit* f, uint32_t nfree, double mu) {
   const uint32_t P = f->param_count;
   double* L = f->factor;
+  // Free slot i's envelope starts at the first free slot at or after its first coupled parameter
+  // (the envelope of a Cholesky factor is the matrix's: no fill outside it).
+  uint32_t* start = f->touched;         // scratch, nfree entries
+  for (uint32_t i = 0; i < nfree; ++i)  // free_params ascends
+    start[i] = uint32_t(
+        std::lower_bound(f->free_params, f->free_params + i, f->first_coupled[f->free_params[i]]) -
+        f->free_params);
   for (uint32_t i = 0; i < nfree; ++i)
-    for (uint32_t j = 0; j <= i; ++j) {
+    for (uint32_t j = start[i]; j <= i; ++j) {
       const uint32_t pi = f->free_params[i], pj = f->free_params[j];
       double v = f->hessian[size_t(pi) * P + pj];
       if (i == j) v += mu * (v + 1e-12);
-      for (uint32_t k = 0; k < j; ++k) v -= L[size_t(i) * nfree + k] * L[size_t(j) * nfree + k];
+      for (uint32_t k = start[i] > start[j] ? start[i] : start[j]; k < j; ++k)
+        v -= L[size_t(i) * nfree + k] * L[size_t(j) * nfree + k];
       if (i == j) {
         if (!(v > 0.0)) return false;
         L[size_t(i) * nfree + i] = std::sqrt(v);
@@ -798,12 +848,13 @@ bool damped_step(FaceFit* f, uint32_t nfree, double mu) {
   double* y = f->step;  // forward, then back substitution in place (step indexed by free slot)
   for (uint32_t i = 0; i < nfree; ++i) {
     double v = -f->gradient[f->free_params[i]];
-    for (uint32_t k = 0; k < i; ++k) v -= L[size_t(i) * nfree + k] * y[k];
+    for (uint32_t k = start[i]; k < i; ++k) v -= L[size_t(i) * nfree + k] * y[k];
     y[i] = v / L[size_t(i) * nfree + i];
   }
   for (uint32_t i = nfree; i-- > 0;) {
     double v = y[i];
-    for (uint32_t k = i + 1; k < nfree; ++k) v -= L[size_t(k) * nfree + i] * y[k];
+    for (uint32_t k = i + 1; k < nfree; ++k)
+      if (start[k] <= i) v -= L[size_t(k) * nfree + i] * y[k];
     y[i] = v / L[size_t(i) * nfree + i];
   }
   return true;
@@ -905,31 +956,33 @@ uint32_t minimise(FaceFit* f, const romface_transform* poses, uint32_t cap) {
     if (nfree == 0) break;
     bool accepted = false;
     double largest = 0.0;
-    while (evaluations < cap && mu < 1e12) {
+    while (evaluations < cap && mu < 1e12 && !accepted) {
       if (!damped_step(f, nfree, mu)) {
         mu *= 10.0;
         continue;
       }
-      std::memcpy(f->trial, f->x, sizeof(double) * P);
-      largest = 0.0;
-      for (uint32_t i = 0; i < nfree; ++i) {
-        const uint32_t p = f->free_params[i];
-        const Param& pp = f->params[p];
-        const double v = std::fmin(std::fmax(f->x[p] + f->step[i], pp.lo), pp.hi);
-        largest = std::fmax(largest, std::fabs(v - f->x[p]) / (pp.hi - pp.lo));
-        f->trial[p] = v;
+      // The step, then a quarter of it, before more damping: one factorisation serves both.
+      for (double share = 1.0; share > 0.2 && evaluations < cap && !accepted; share *= 0.25) {
+        std::memcpy(f->trial, f->x, sizeof(double) * P);
+        largest = 0.0;
+        for (uint32_t i = 0; i < nfree; ++i) {
+          const uint32_t p = f->free_params[i];
+          const Param& pp = f->params[p];
+          const double v = std::fmin(std::fmax(f->x[p] + share * f->step[i], pp.lo), pp.hi);
+          largest = std::fmax(largest, std::fabs(v - f->x[p]) / (pp.hi - pp.lo));
+          f->trial[p] = v;
+        }
+        evaluate_pose(f, f->trial, poses);
+        const double trial_cost = evaluate_cost(f, f->trial);
+        ++evaluations;
+        if (trial_cost < cost) {
+          std::memcpy(f->x, f->trial, sizeof(double) * P);
+          cost = trial_cost;
+          mu = std::fmax(mu * (share == 1.0 ? 0.3 : 1.0), 1e-9);
+          accepted = true;
+        }
       }
-      evaluate_pose(f, f->trial, poses);
-      const double trial_cost = evaluate_cost(f, f->trial);
-      ++evaluations;
-      if (trial_cost < cost) {
-        std::memcpy(f->x, f->trial, sizeof(double) * P);
-        cost = trial_cost;
-        mu = std::fmax(mu * 0.3, 1e-9);
-        accepted = true;
-        break;
-      }
-      mu *= 4.0;
+      if (!accepted) mu *= 4.0;
     }
     if (!accepted) {
       evaluate_pose(f, f->x, poses);  // back to x: the last evaluation was a refused trial
@@ -1024,6 +1077,7 @@ FaceFit* face_fit_init(void* block, const romface_rig* rig, const FaceFitSetting
   }
   f->jaw_bone = jaw_bone_of(rig);
   bind_attachments(f);
+  measure_envelope(f);
   for (uint32_t k = 0; k < f->attached_count; ++k)
     for (int j = 0; j < 3; ++j) f->centre[j] += f->attached[k].rest[j] / double(f->attached_count);
   // Sweeps with every driven bone fitted (the parameters alone at their limits).

@@ -376,11 +376,36 @@ void bind_contacts(const romface_mapping& mapping, const romface_skeleton_desc& 
   }
 }
 
+// Whether every attachment's names resolve (nothing reported).
+bool attachments_bind(const romface_profile* profile, const romface_mapping& mapping,
+                      const SkeletonFacts* facts, const Binding& binding) {
+  for (uint32_t i = 0; i < mapping.attachment_count; ++i) {
+    const MappingAttachment& ma = mapping.attachments[i];
+    if (profile && binding.marker_index.find(ma.marker) == binding.marker_index.end()) return false;
+    for (uint32_t k = 0; facts && k < ma.weight_count; ++k)
+      if (facts->bone_index.find(ma.bones[k]) == facts->bone_index.end()) return false;
+  }
+  return true;
+}
+
+// Whether any bone of the mapping is solved by the whole-face fit (its own or the default method).
+bool uses_solve(const romface_mapping& mapping) {
+  if (mapping.default_method == ROMFACE_METHOD_SOLVE) return true;
+  for (uint32_t i = 0; i < mapping.bone_count; ++i)
+    if (mapping.bones[i].method == ROMFACE_METHOD_SOLVE) return true;
+  return false;
+}
+
 // Step 3b: every attachment's marker in the profile and its weights' bones in the skeleton (each
 // unknown name reported, with a suggestion); the resolved indices for the solver. Either may be
-// NULL: its names are not checked (and nothing is kept).
+// NULL: its names are not checked (and nothing is kept). Creating a rig for a mapping no bone of
+// which is solved, an unknown name is not an error: the rig keeps no attachments (the per-bone
+// methods do not read them; method solve is then refused by the solver). The checkers report it.
 void bind_attachments(const romface_profile* profile, const romface_mapping& mapping,
                       const SkeletonFacts* facts, const Reporter& reporter, Binding& binding) {
+  if (!reporter.collecting() && !uses_solve(mapping) &&
+      !attachments_bind(profile, mapping, facts, binding))
+    return;
   binding.attachment_fit_rms = mapping.attachment_fit_rms;
   for (uint32_t i = 0; i < mapping.attachment_count; ++i) {
     const MappingAttachment& ma = mapping.attachments[i];

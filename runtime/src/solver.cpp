@@ -562,7 +562,8 @@ extern "C" romface_result romface_solver_create(const romface_rig* rig,
                 "solver setting %s is out of range", bad);
   if (!method_usable(rig, d.method))
     return fail(error, ROMFACE_ERROR_INVALID_VALUE, "romface_solver_desc", "method", 0, 0,
-                "method solve needs the mapping's attachments (romface mapping attach)");
+                "method solve needs the mapping's attachments (romface mapping attach), every "
+                "marker and bone they name in the profile and the skeleton");
 
   const size_t markers = rig->marker_count, bones = rig->bone_count, driven = rig->driven_count;
   Layout layout;

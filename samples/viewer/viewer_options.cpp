@@ -31,7 +31,7 @@ bool parse_int(const char* text, int minimum, int maximum, int& value) {
 
 bool is_method_name(const std::string& name, bool allow_default) {
   return (allow_default && name == "default") || name == "rom" || name == "rom_thesis" ||
-         name == "displacement" || name == "direct";
+         name == "displacement" || name == "direct" || name == "solve";
 }
 
 bool check_combinations(const ViewerOptions& options, std::string& error) {
@@ -222,7 +222,7 @@ Parsed parse_input_option(Args& a, ViewerOptions& options, std::string& error) {
     if (!is_method_name(name, argument == "--method"))
       return fail(argument + ": \"" + name + "\" is not a method (" +
                       (argument == "--method" ? "default, " : "") +
-                      "rom, rom_thesis, displacement, direct)",
+                      "rom, rom_thesis, displacement, direct, solve)",
                   error);
     (argument == "--method" ? options.method : options.compare_method) = name;
   } else if (argument == "--tune") {

@@ -48,8 +48,9 @@ struct ViewerOptions {
   std::string natnet_multicast;        // --multicast GROUP (NatNet)
   float live_timeout_seconds = 10.0f;  // --live-timeout: headless live renders give up after it
   bool live_timeout_given = false;
-  std::string method = "default";  // default (the mapping's), rom, rom_thesis, displacement, direct
-  std::string compare_method;      // empty: one face
+  std::string method =
+      "default";  // default (the mapping's), rom, rom_thesis, displacement, direct, solve
+  std::string compare_method;  // empty: one face
   float speed = 1.0f;
   bool loop = false;
   bool markers = false;         // marker overlay (on the face)

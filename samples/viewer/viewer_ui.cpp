@@ -183,7 +183,7 @@ bool drag_value(const char* label, float& value, float speed, const char* format
   return changed;
 }
 
-const char* const kBoneMethods[] = {"", "rom", "rom_thesis", "displacement", "direct"};
+const char* const kBoneMethods[] = {"", "rom", "rom_thesis", "displacement", "direct", "solve"};
 
 // The tuner's error (the last good mapping keeps solving), an edit conflict and its status.
 void tuning_messages(const MappingTuner& tuner) {

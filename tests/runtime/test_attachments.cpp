@@ -245,9 +245,24 @@ TEST_CASE("attachments: rig creation resolves the names, or refuses them with a 
   doc["attachments"]["markers"][1]["weights"] = {{"hed", 0.5}, {"lips", 0.5}};
   Mapping mapping;
   REQUIRE(load_mapping(doc, &mapping.m, &err) == ROMFACE_OK);
-  SECTION("the first unknown name stops romface_rig_create") {
+  SECTION("a per-bone mapping: the rig keeps no attachments, the solver refuses solve") {
     Rig rig;
-    CHECK(romface_rig_create(face.profile.p, mapping.m, &sk, nullptr, &rig.r, &err) ==
+    REQUIRE(romface_rig_create(face.profile.p, mapping.m, &sk, nullptr, &rig.r, &err) ==
+            ROMFACE_OK);
+    CHECK(rig.r->attachment_count == 0);
+    romface_solver_desc desc = romface_default_solver_desc();
+    desc.method = ROMFACE_METHOD_SOLVE;
+    Solver solver;
+    CHECK(romface_solver_create(rig.r, &desc, &solver.s, &err) == ROMFACE_ERROR_INVALID_VALUE);
+    CHECK(std::string(err.message).find("attachments") != std::string::npos);
+  }
+  SECTION("with method solve, the first unknown name stops romface_rig_create") {
+    json solved = doc;
+    solved["method"] = "solve";
+    Mapping solve_mapping;
+    REQUIRE(load_mapping(solved, &solve_mapping.m, &err) == ROMFACE_OK);
+    Rig rig;
+    CHECK(romface_rig_create(face.profile.p, solve_mapping.m, &sk, nullptr, &rig.r, &err) ==
           ROMFACE_ERROR_UNKNOWN_MARKER);
     CHECK(rig.r == nullptr);
     CHECK(std::string(err.path) == "attachments.markers[0].marker");

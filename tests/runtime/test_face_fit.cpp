@@ -364,7 +364,7 @@ TEST_CASE("face fit: deterministic, reset starts over, no allocation while solvi
   CHECK(std::memcmp(p1.data(), p2.data(), sizeof(romface_transform) * n) == 0);
 }
 
-TEST_CASE("face fit: solve needs attachments; the mapping's solve settings are checked") {
+TEST_CASE("face fit: solve needs attachments, the mapping's solve settings are checked, the prior is set live") {
   const Mouth mouth;
   romface_error err{};
   Profile profile;

@@ -110,7 +110,7 @@ using Counter = romface_test::AllocationCounter;
 // --------------------------------------------------------------------------------
 
 TEST_CASE("mapping: method names round-trip", "[mapping]") {
-  const char* names[] = {"default", "rom", "rom_thesis", "displacement", "direct"};
+  const char* names[] = {"default", "rom", "rom_thesis", "displacement", "direct", "solve"};
   for (int i = 0; i < ROMFACE_METHOD_COUNT_; ++i) {
     const romface_method method = static_cast<romface_method>(i);
     CHECK(std::string(romface_method_name(method)) == names[i]);
@@ -401,7 +401,7 @@ TEST_CASE("mapping: top-level fields", "[mapping]") {
     CHECK(loaded.code == ROMFACE_ERROR_INVALID_VALUE);
     CHECK(std::string(loaded.error.message) ==
           "face.mapping.json: method: method \"rom_thesys\" is not one of rom, rom_thesis, "
-          "displacement, direct (did you mean \"rom_thesis\"?)");
+          "displacement, direct, solve (did you mean \"rom_thesis\"?)");
   }
   SECTION("method \"default\" is not a file value") {
     expect_failure(with([](json& d) { d["method"] = "default"; }), ROMFACE_ERROR_INVALID_VALUE,

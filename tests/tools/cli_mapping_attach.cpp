@@ -139,7 +139,9 @@ TEST_CASE("mapping attach: every profile marker on the bundled head's skin", "[a
   SECTION("the rest of the mapping is kept, in its order") {
     json rest = json::parse(read_text_file(a.path));
     rest.erase("attachments");
-    CHECK(rest == json::parse(read_text_file(kSampleMapping)));
+    json bundled = json::parse(read_text_file(kSampleMapping));
+    bundled.erase("attachments");  // the bundled mapping carries the block this command writes
+    CHECK(rest == bundled);
     const std::string text = read_text_file(a.path);
     CHECK(text.find("\"constraints\"") < text.find("\"attachments\""));
     CHECK(text.find("\"format\"") < text.find("\"bones\""));

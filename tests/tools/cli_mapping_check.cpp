@@ -178,7 +178,7 @@ TEST_CASE("mapping check: wrong types and values, each with its path") {
   CHECK(r.exit_code == 1);
   const std::vector<std::pair<const char*, const char*>> expected = {
       {"extras", "expected an object, found a number"},
-      {"method", "method \"rom_thesiss\" is not one of rom, rom_thesis, displacement, direct (did you mean \"rom_thesis\"?)"},
+      {"method", "method \"rom_thesiss\" is not one of rom, rom_thesis, displacement, direct, solve (did you mean \"rom_thesis\"?)"},
       {"capture_to_model.axes[1]", "capture axis x is already used by capture_to_model.axes[0]"},
       {"capture_to_model.scale", "scale -1 must be greater than 0"},
       {"bones[0]", "expected an object, found a string"},
@@ -509,8 +509,18 @@ TEST_CASE("mapping check --model: the bundled mapping drives each bone from the 
   CHECK(r.exit_code == 0);
   const json out = json::parse(r.out);
   CHECK(out["errors"] == 0);
-  CHECK(out["warnings"] == 0);
-  CHECK(out["problems"].empty());
+  // Its attachments (romface mapping attach): three markers registered more than 5 mm from the
+  // head's skin (the actor's nose stands out further than the head's), nothing else.
+  CHECK(out["warnings"] == 3);
+  REQUIRE(out["problems"].size() == 3);
+  const char* const far[] = {"NoseTop", "NoseHead", "Reye_Outside"};
+  for (size_t i = 0; i < 3; ++i) {
+    const std::string message = out["problems"][i]["message"].get<std::string>();
+    INFO(message);
+    CHECK(message.find(std::string("marker \"") + far[i] + "\" was registered") !=
+          std::string::npos);
+    CHECK(out["problems"][i]["path"].get<std::string>().find(".distance") != std::string::npos);
+  }
 }
 
 namespace {
