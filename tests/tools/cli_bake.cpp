@@ -9,6 +9,7 @@
 #include <sys/resource.h>
 #include <sys/time.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -277,6 +278,52 @@ TEST_CASE("bake: the jaw opens as the chin drops", "[bake]") {
   }
   CHECK(largest > 7.0);  // the take opens the mouth wide
   CHECK(correlation(angle, drop) > 0.9);
+}
+
+// The bundled data as the README's demo plays it: the jaw take onto the head with the bundled
+// mapping (its attachments), per bone and by the whole-face fit.
+TEST_CASE("bake --method solve: the bundled jaw take opens the jaw as rom does, a valid GLB", "[bake]") {
+  fixture();  // makes the folder
+  std::vector<double> angle[2];
+  const char* const methods[] = {"rom", "solve"};
+  std::string solve_glb;
+  for (int m = 0; m < 2; ++m) {
+    const std::string glb = kTmp + "/bundled_" + methods[m] + ".glb";
+    const romface_test::ProcessResult r = romface_test::run_process(
+        std::string(ROMFACE_CLI) + " bake " + shell_quote(kSampleJawTrc) + " --profile " +
+        shell_quote(romface_test::kSampleProfile) + " --mapping " +
+        shell_quote(romface_test::kSampleMapping) + " --model " +
+        shell_quote(kSampleModel) + " -o " + shell_quote(glb) + " --method " + methods[m]);
+    INFO(r.out << r.err);
+    REQUIRE(r.exit_code == 0);
+    // The fit's residual is reported for solve only.
+    CHECK((r.out.find("skin fit residual") != std::string::npos) == (m == 1));
+    romface_gltf::GltfModel model;
+    std::string error;
+    REQUIRE(romface_gltf::load_gltf_model(glb, model, error));
+    const auto* jaw = find_channel(model, "jaw", romface_gltf::AnimationPath::rotation);
+    REQUIRE(jaw);
+    for (size_t f = 0; f < jaw->times.size(); ++f)
+      angle[m].push_back(2.0 * std::atan2(double(jaw->values[f * 4]), double(jaw->values[f * 4 + 3])) *
+                         180.0 / M_PI);
+    if (m == 1) solve_glb = glb;
+  }
+  REQUIRE(angle[0].size() == angle[1].size());
+  const double rom_widest = *std::max_element(angle[0].begin(), angle[0].end());
+  const double solve_widest = *std::max_element(angle[1].begin(), angle[1].end());
+  INFO("widest jaw: rom " << rom_widest << " degrees, solve " << solve_widest);
+  CHECK(rom_widest > 7.0);
+  CHECK(solve_widest > 0.8 * rom_widest);
+  CHECK(solve_widest < 1.25 * rom_widest);
+  CHECK(correlation(angle[0], angle[1]) > 0.95);
+#if defined(ROMFACE_NODE) && defined(ROMFACE_GLTF_VALIDATOR_DIR)
+  const romface_test::ProcessResult validated = romface_test::run_process(
+      std::string(ROMFACE_NODE) + " " + shell_quote(ROMFACE_VALIDATE_GLTF_JS) + " " +
+      shell_quote(ROMFACE_GLTF_VALIDATOR_DIR) + " " + shell_quote(solve_glb));
+  INFO(validated.out << validated.err);
+  CHECK(validated.exit_code == 0);
+  CHECK(validated.out.find("0 errors") != std::string::npos);
+#endif
 }
 
 TEST_CASE("bake: every translation stays within its limits", "[bake]") {
