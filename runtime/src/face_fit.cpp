@@ -900,7 +900,6 @@ void blend_prior(FaceFit* f, const double* previous) {
 
 // The start and the prior: rom's values, clamped; warm frames start from the last fit.
 void start_values(FaceFit* f, const float* rom_offset, const float* rom_angle) {
-  const romface_rig* rig = f->rig;
   for (uint32_t p = 0; p < f->param_count; ++p) {
     const Param& pp = f->params[p];
     const double v = pp.driven == kHeadParam     ? 0.0
@@ -911,7 +910,6 @@ void start_values(FaceFit* f, const float* rom_offset, const float* rom_angle) {
     const bool keep = f->warm && param_active(f, pp) && std::isfinite(f->x[p]);
     f->x[p] = keep ? std::fmin(std::fmax(f->x[p], pp.lo), pp.hi) : prior;
   }
-  (void)rig;
 }
 
 // The start: the last fit (warm) or rom's pose, whichever fits the frame better (a fast move

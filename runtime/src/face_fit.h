@@ -5,14 +5,16 @@
 // per axis and side so that the actor's range (the profile) maps onto the range its skin point
 // sweeps on the character (each driven bone alone through its limits, computed here once): the
 // marker's target. Markers the profile lists as the jaw's children carry jaw-removed displacements:
-// their targets ride the fitted jaw. Each frame a bounded Levenberg-Marquardt with an active set
-// minimises
-//     sum_k  c^2/2 ln(1 + |p_k(x) - t_k(x)|^2 / c^2)                       (Cauchy: robust)
-//   + sum_p  prior * L^2 ((x_p - rom_p) / range_p)^2                       (pull toward rom)
-// over the bones' limit-space offsets and rotation-channel angles x, each inside its limits by
-// construction; p_k is the skin point under the pose (linear blend skinning of its weights), rom_p
-// what `rom` gives, L the bones' typical skin sweep (so a bone the markers barely see stays near
-// rom). Warm-started from the previous frame, at most FaceFitSettings::iterations evaluations.
+// their targets ride the jaw as the profile measured it. Each frame a bounded Levenberg-Marquardt
+// with an active set minimises
+//     sum_k  c^2/2 |r_k|^2 / (c^2 + |r_k|^2)     r_k = p_k(x) - H t_k(x)    (Geman-McClure: robust)
+//   + sum_p  prior w_p a_p L^2 ((x_p - rom_p) / range_p)^2                  (pull toward rom)
+// over the bones' limit-space offsets and rotation-channel angles x (and, when the profile
+// stabilises, a small rigid head correction H), each inside its limits by construction; p_k is the
+// skin point under the pose (linear blend skinning of its weights), rom_p what `rom` gives, L the
+// parameters' typical skin sweep, a_p larger for a parameter the markers barely see, w_p smaller
+// for a bone whose own marker is rejected (its prior becomes the last fit). A label swap is read
+// back. Warm-started, at most FaceFitSettings::iterations evaluations. docs/method.md 4.9.
 // All memory lives in the solver's block: nothing is allocated while solving.
 #pragma once
 
