@@ -795,13 +795,13 @@ void build_normal_equations(FaceFit* f) {
       add_point_rows(f, w.bone, -1.0, w.q, touched);
     }
     if (f->head_first != kHeadParam && f->head_on && !a.child) add_head_rows(f, k, touched);
+    std::sort(f->touched, f->touched + touched);  // then the lower triangle is j2 <= i
     for (uint32_t i = 0; i < touched; ++i) {
       const uint32_t p = f->touched[i];
       const double* jp = f->jrow + 3 * p;
       f->gradient[p] += wk * (jp[0] * r[0] + jp[1] * r[1] + jp[2] * r[2]);
-      for (uint32_t j2 = 0; j2 < touched; ++j2) {  // the lower triangle: damped_step reads no other
+      for (uint32_t j2 = 0; j2 <= i; ++j2) {  // the lower triangle: damped_step reads no other
         const uint32_t q = f->touched[j2];
-        if (q > p) continue;
         const double* jq = f->jrow + 3 * q;
         f->hessian[size_t(p) * P + q] += wk * (jp[0] * jq[0] + jp[1] * jq[1] + jp[2] * jq[2]);
       }
@@ -912,16 +912,29 @@ void start_values(FaceFit* f, const float* rom_offset, const float* rom_angle) {
   }
 }
 
+// The RMS of the present markers' residuals at the current evaluation (model units).
+double residual_rms(const FaceFit* f) {
+  double sum = 0.0;
+  uint32_t present = 0;
+  for (uint32_t k = 0; k < f->attached_count; ++k) {
+    if (!(f->robust[k] > 0.0)) continue;
+    const double* r = f->residual + 3 * k;
+    sum += r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+    ++present;
+  }
+  return present ? std::sqrt(sum / present) : 0.0;
+}
+
 // The start: the last fit (warm) or rom's pose, whichever fits the frame better (a fast move
 // leaves the last fit far behind); then the prior blended (blend_prior). Returns the cost at x,
 // the pose evaluated there; `evaluations` counts the cost evaluations.
 double choose_start(FaceFit* f, const romface_transform* poses, uint32_t& evaluations) {
   for (uint32_t p = 0; p < f->param_count; ++p) f->prior_weight[p] = 1.0;
-  evaluate_pose(f, f->prior, poses);
-  const double rom_cost = evaluate_cost(f, f->prior);
   evaluations = 1;
   if (!f->warm) {
     std::memcpy(f->x, f->prior, sizeof(double) * f->param_count);
+    evaluate_pose(f, f->x, poses);
+    evaluate_cost(f, f->x);
     if (repair_swaps(f)) evaluate_cost(f, f->x);
     blend_prior(f, nullptr);
     return evaluate_cost(f, f->x);
@@ -930,11 +943,17 @@ double choose_start(FaceFit* f, const romface_transform* poses, uint32_t& evalua
   std::memcpy(previous, f->x, sizeof(double) * f->param_count);
   evaluate_pose(f, f->x, poses);
   const double warm_cost = evaluate_cost(f, f->x);
-  ++evaluations;
-  if (rom_cost < warm_cost) {  // back to rom's pose: its residuals, for the swaps and the blend
-    std::memcpy(f->x, f->prior, sizeof(double) * f->param_count);
-    evaluate_pose(f, f->x, poses);
-    evaluate_cost(f, f->x);
+  // rom's pose is tried only when the last fit no longer fits (a fast move, a marker back).
+  if (!(residual_rms(f) < f->robust_scale)) {
+    evaluate_pose(f, f->prior, poses);
+    const double rom_cost = evaluate_cost(f, f->prior);
+    ++evaluations;
+    if (rom_cost < warm_cost) {
+      std::memcpy(f->x, f->prior, sizeof(double) * f->param_count);
+    } else {  // back to the last fit: its residuals, for the swaps and the blend
+      evaluate_pose(f, f->x, poses);
+      evaluate_cost(f, f->x);
+    }
   }
   if (repair_swaps(f)) evaluate_cost(f, f->x);
   blend_prior(f, previous);
@@ -1030,15 +1049,7 @@ FaceFitResult face_fit_solve(FaceFit* f, const float* frame, const uint8_t* acti
                       (clamped ? uint32_t(ROMFACE_BONE_CLAMPED) : 0u);
     result.clamped += clamped ? 1u : 0u;
   }
-  double sum = 0.0;
-  uint32_t present = 0;
-  for (uint32_t k = 0; k < f->attached_count; ++k) {
-    if (!(f->robust[k] > 0.0)) continue;
-    const double* r = f->residual + 3 * k;
-    sum += r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
-    ++present;
-  }
-  result.rms = present ? float(std::sqrt(sum / present)) : 0.0f;
+  result.rms = float(residual_rms(f));
   f->warm = true;
   return result;
 }
