@@ -29,61 +29,6 @@ Influences vertex_influences(const gltf::SkinnedMesh& mesh, size_t vertex) {
   return out;
 }
 
-// The closest point of triangle abc to p (Ericson, Real-Time Collision Detection 5.1.5), as
-// barycentric weights of a, b, c.
-glm::dvec3 closest_on_triangle(const glm::dvec3& p, const glm::dvec3& a, const glm::dvec3& b,
-                               const glm::dvec3& c) {
-  const glm::dvec3 ab = b - a, ac = c - a, ap = p - a;
-  const double d1 = glm::dot(ab, ap), d2 = glm::dot(ac, ap);
-  if (d1 <= 0.0 && d2 <= 0.0) return {1.0, 0.0, 0.0};
-  const glm::dvec3 bp = p - b;
-  const double d3 = glm::dot(ab, bp), d4 = glm::dot(ac, bp);
-  if (d3 >= 0.0 && d4 <= d3) return {0.0, 1.0, 0.0};
-  const double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) {
-    const double v = d1 / (d1 - d3);
-    return {1.0 - v, v, 0.0};
-  }
-  const glm::dvec3 cp = p - c;
-  const double d5 = glm::dot(ab, cp), d6 = glm::dot(ac, cp);
-  if (d6 >= 0.0 && d5 <= d6) return {0.0, 0.0, 1.0};
-  const double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) {
-    const double w = d2 / (d2 - d6);
-    return {1.0 - w, 0.0, w};
-  }
-  const double va = d3 * d6 - d5 * d4;
-  if (va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0) {
-    const double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-    return {0.0, 1.0 - w, w};
-  }
-  const double denom = 1.0 / (va + vb + vc);
-  if (!std::isfinite(denom)) return {1.0, 0.0, 0.0};  // a degenerate triangle: its first corner
-  const double v = vb * denom, w = vc * denom;
-  return {1.0 - v - w, v, w};
-}
-
-// The nearest point of the mesh's triangles (bind-pose positions) to p.
-struct SkinPoint {
-  size_t triangle = 0;  // first index into mesh.indices
-  glm::dvec3 bary{1.0, 0.0, 0.0};
-  double distance = std::numeric_limits<double>::infinity();
-};
-
-SkinPoint nearest_skin_point(const gltf::SkinnedMesh& mesh, const std::vector<glm::dvec3>& at,
-                             const glm::dvec3& p) {
-  SkinPoint best;
-  for (size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
-    const glm::dvec3& a = at[mesh.indices[t]];
-    const glm::dvec3& b = at[mesh.indices[t + 1]];
-    const glm::dvec3& c = at[mesh.indices[t + 2]];
-    const glm::dvec3 bary = closest_on_triangle(p, a, b, c);
-    const double d = glm::length(bary.x * a + bary.y * b + bary.z * c - p);
-    if (d < best.distance) best = {t, bary, d};
-  }
-  return best;
-}
-
 std::vector<glm::dvec3> bind_positions(const gltf::GltfModel& model) {
   std::vector<glm::dvec3> at(model.mesh.positions.size());
   for (size_t v = 0; v < at.size(); ++v) at[v] = glm::dvec3(model.mesh.positions[v]);
@@ -131,27 +76,12 @@ std::vector<glm::dvec3> rest_model_positions(const gltf::GltfModel& model) {
   return out;
 }
 
-// The skin point's weights: its corners' blended by `bary`, the 8 largest (none below 1e-6),
-// renormalised, largest first (equal ones by joint index).
+// The skin point's weights, by bone name (blended_joint_weights).
 std::vector<std::pair<std::string, double>> blended_weights(const gltf::GltfModel& model,
-                                                            const SkinPoint& point) {
-  std::map<int, double> sum;
-  for (int corner = 0; corner < 3; ++corner)
-    for (const auto& [j, w] :
-         vertex_influences(model.mesh, model.mesh.indices[point.triangle + size_t(corner)]))
-      if (j >= 0 && size_t(j) < model.joints.size()) sum[j] += point.bary[corner] * w;
-  std::vector<std::pair<int, double>> sorted(sum.begin(), sum.end());
-  std::stable_sort(sorted.begin(), sorted.end(),
-                   [](const auto& a, const auto& b) { return a.second > b.second; });
-  if (sorted.size() > 8) sorted.resize(8);
-  double total = 0.0;
-  for (const auto& [j, w] : sorted) total += w;
+                                                            const MeshPoint& point) {
   std::vector<std::pair<std::string, double>> out;
-  for (const auto& [j, w] : sorted)
-    if (w / total >= 1e-6) out.push_back({model.joints[size_t(j)].name, w / total});
-  total = 0.0;
-  for (const auto& [bone, w] : out) total += w;
-  for (auto& [bone, w] : out) w /= total;
+  for (const auto& [j, w] : blended_joint_weights(model.mesh, model.joints.size(), point))
+    out.push_back({model.joints[size_t(j)].name, w});
   return out;
 }
 
@@ -165,6 +95,75 @@ std::string mm_text(double model_units) {
 
 }  // namespace
 
+glm::dvec3 closest_on_triangle(const glm::dvec3& p, const glm::dvec3& a, const glm::dvec3& b,
+                               const glm::dvec3& c) {
+  const glm::dvec3 ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = glm::dot(ab, ap), d2 = glm::dot(ac, ap);
+  if (d1 <= 0.0 && d2 <= 0.0) return {1.0, 0.0, 0.0};
+  const glm::dvec3 bp = p - b;
+  const double d3 = glm::dot(ab, bp), d4 = glm::dot(ac, bp);
+  if (d3 >= 0.0 && d4 <= d3) return {0.0, 1.0, 0.0};
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0) {
+    const double v = d1 / (d1 - d3);
+    return {1.0 - v, v, 0.0};
+  }
+  const glm::dvec3 cp = p - c;
+  const double d5 = glm::dot(ab, cp), d6 = glm::dot(ac, cp);
+  if (d6 >= 0.0 && d5 <= d6) return {0.0, 0.0, 1.0};
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0) {
+    const double w = d2 / (d2 - d6);
+    return {1.0 - w, 0.0, w};
+  }
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0.0 && (d4 - d3) >= 0.0 && (d5 - d6) >= 0.0) {
+    const double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+    return {0.0, 1.0 - w, w};
+  }
+  const double denom = 1.0 / (va + vb + vc);
+  if (!std::isfinite(denom)) return {1.0, 0.0, 0.0};  // a degenerate triangle: its first corner
+  const double v = vb * denom, w = vc * denom;
+  return {1.0 - v - w, v, w};
+}
+
+MeshPoint nearest_skin_point(const gltf::SkinnedMesh& mesh, const std::vector<glm::dvec3>& at,
+                             const glm::dvec3& p) {
+  MeshPoint best;
+  for (size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
+    const glm::dvec3& a = at[mesh.indices[t]];
+    const glm::dvec3& b = at[mesh.indices[t + 1]];
+    const glm::dvec3& c = at[mesh.indices[t + 2]];
+    const glm::dvec3 bary = closest_on_triangle(p, a, b, c);
+    const double d = glm::length(bary.x * a + bary.y * b + bary.z * c - p);
+    if (d < best.distance) best = {t, bary, d};
+  }
+  return best;
+}
+
+std::vector<std::pair<int, double>> blended_joint_weights(const gltf::SkinnedMesh& mesh,
+                                                          size_t joint_count,
+                                                          const MeshPoint& point) {
+  std::map<int, double> sum;
+  for (int corner = 0; corner < 3; ++corner)
+    for (const auto& [j, w] :
+         vertex_influences(mesh, mesh.indices[point.triangle + size_t(corner)]))
+      if (j >= 0 && size_t(j) < joint_count) sum[j] += point.bary[corner] * w;
+  std::vector<std::pair<int, double>> sorted(sum.begin(), sum.end());
+  std::stable_sort(sorted.begin(), sorted.end(),
+                   [](const auto& a, const auto& b) { return a.second > b.second; });
+  if (sorted.size() > 8) sorted.resize(8);
+  double total = 0.0;
+  for (const auto& [j, w] : sorted) total += w;
+  std::vector<std::pair<int, double>> out;
+  for (const auto& [j, w] : sorted)
+    if (w / total >= 1e-6) out.push_back({j, w / total});
+  total = 0.0;
+  for (const auto& [j, w] : out) total += w;
+  for (auto& [j, w] : out) w /= total;
+  return out;
+}
+
 AttachResult attach_registered(const gltf::GltfModel& model, const std::vector<std::string>& names,
                                const std::vector<glm::dvec3>& registered) {
   const std::vector<glm::dvec3> bind = bind_positions(model);
@@ -175,7 +174,7 @@ AttachResult attach_registered(const gltf::GltfModel& model, const std::vector<s
   AttachResult result;
   double sum_squares = 0.0;
   for (size_t m = 0; m < names.size() && m < registered.size(); ++m) {
-    const SkinPoint point = nearest_skin_point(model.mesh, bind, registered[m]);
+    const MeshPoint point = nearest_skin_point(model.mesh, bind, registered[m]);
     AttachedMarker attached;
     attached.marker = names[m];
     for (int corner = 0; corner < 3; ++corner)

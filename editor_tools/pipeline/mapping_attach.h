@@ -18,6 +18,7 @@
 // profile's stable markers, which ride the head by design, are not warned).
 #pragma once
 
+#include <limits>
 #include <string>
 #include <utility>
 #include <vector>
@@ -53,6 +54,27 @@ struct AttachResult {
   std::vector<std::string> warnings;    // each names its marker
   std::string how;                      // "by the skin fit (12 iterations)", "by 3 landmarks ..."
 };
+
+// The closest point of triangle abc to p (Ericson, Real-Time Collision Detection 5.1.5), as
+// barycentric weights of a, b, c (a degenerate triangle: its first corner).
+glm::dvec3 closest_on_triangle(const glm::dvec3& p, const glm::dvec3& a, const glm::dvec3& b,
+                               const glm::dvec3& c);
+
+// A point on the skinned mesh's triangles.
+struct MeshPoint {
+  size_t triangle = 0;  // first index into mesh.indices
+  glm::dvec3 bary{1.0, 0.0, 0.0};
+  double distance = std::numeric_limits<double>::infinity();
+};
+// The nearest point of the mesh's triangles to p, the vertices at `at` (the bind pose, or any
+// other placing of the mesh's vertices).
+MeshPoint nearest_skin_point(const romface_gltf::SkinnedMesh& mesh,
+                             const std::vector<glm::dvec3>& at, const glm::dvec3& p);
+// Its skin weights: the three corners' blended by `bary`, the 8 largest (none below 1e-6 of the
+// sum), renormalised, largest first (equal ones by joint index); joints below `joint_count`.
+std::vector<std::pair<int, double>> blended_joint_weights(const romface_gltf::SkinnedMesh& mesh,
+                                                          size_t joint_count,
+                                                          const MeshPoint& point);
 
 // Steps 2 and 3 for markers already registered (`registered[m]`: profile marker m, model space of
 // the mesh). Throws DataError naming the model when it has no triangles.

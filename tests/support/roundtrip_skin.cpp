@@ -1,5 +1,7 @@
 #include "roundtrip_skin.h"
 
+#include "mapping_attach.h"
+
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -25,38 +27,6 @@ glm::dmat4 matrix_of(const DoubleTransform& t) {
   for (int c = 0; c < 3; ++c) m[c] *= t.scale[c];
   m[3] = glm::dvec4(t.translation, 1.0);
   return m;
-}
-
-// Ericson's closest point on triangle (a, b, c) to p, as barycentric weights.
-glm::dvec3 closest_barycentric(const glm::dvec3& p, const glm::dvec3& a, const glm::dvec3& b,
-                               const glm::dvec3& c) {
-  const glm::dvec3 ab = b - a, ac = c - a, ap = p - a;
-  const double d1 = glm::dot(ab, ap), d2 = glm::dot(ac, ap);
-  if (d1 <= 0 && d2 <= 0) return {1, 0, 0};
-  const glm::dvec3 bp = p - b;
-  const double d3 = glm::dot(ab, bp), d4 = glm::dot(ac, bp);
-  if (d3 >= 0 && d4 <= d3) return {0, 1, 0};
-  const double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0 && d1 >= 0 && d3 <= 0) {
-    const double v = d1 / (d1 - d3);
-    return {1 - v, v, 0};
-  }
-  const glm::dvec3 cp = p - c;
-  const double d5 = glm::dot(ab, cp), d6 = glm::dot(ac, cp);
-  if (d6 >= 0 && d5 <= d6) return {0, 0, 1};
-  const double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0 && d2 >= 0 && d6 <= 0) {
-    const double w = d2 / (d2 - d6);
-    return {1 - w, 0, w};
-  }
-  const double va = d3 * d6 - d5 * d4;
-  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
-    const double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-    return {0, 1 - w, w};
-  }
-  const double denom = 1.0 / (va + vb + vc);
-  const double v = vb * denom, w = vc * denom;
-  return {1 - v - w, v, w};
 }
 
 glm::dvec3 signed_axis_vector(const nlohmann::json& axis) {
@@ -213,36 +183,21 @@ SkinPoint vertex_point(const romface_gltf::SkinnedMesh& mesh, size_t vertex) {
   return point;
 }
 
+// The product's own (romface mapping attach): the nearest point of the triangles, its weights.
 SkinPoint attach_to_skin(const romface_gltf::SkinnedMesh& mesh, const glm::dvec3& p) {
-  double best = 1e300;
-  size_t best_triangle = 0;
-  glm::dvec3 best_bary(1, 0, 0);
-  for (size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
-    const glm::dvec3 a(mesh.positions[mesh.indices[t]]), b(mesh.positions[mesh.indices[t + 1]]),
-        c(mesh.positions[mesh.indices[t + 2]]);
-    const glm::dvec3 bary = closest_barycentric(p, a, b, c);
-    const glm::dvec3 q = bary[0] * a + bary[1] * b + bary[2] * c;
-    const double d = glm::dot(q - p, q - p);
-    if (d < best) best = d, best_triangle = t, best_bary = bary;
-  }
-  std::map<int, double> blended;
+  std::vector<glm::dvec3> bind(mesh.positions.size());
+  for (size_t v = 0; v < bind.size(); ++v) bind[v] = glm::dvec3(mesh.positions[v]);
+  const romface::pipeline::MeshPoint near = romface::pipeline::nearest_skin_point(mesh, bind, p);
   SkinPoint point;
-  for (int corner = 0; corner < 3; ++corner) {
-    const SkinPoint v = vertex_point(mesh, mesh.indices[best_triangle + size_t(corner)]);
-    point.rest += best_bary[corner] * v.rest;
-    for (size_t k = 0; k < v.joints.size(); ++k)
-      blended[v.joints[k]] += best_bary[corner] * v.weights[k];
-  }
-  std::vector<std::pair<double, int>> sorted;
-  for (const auto& [joint, weight] : blended)
-    if (weight > 0.0) sorted.emplace_back(-weight, joint);
-  std::sort(sorted.begin(), sorted.end());
-  if (sorted.size() > 8) sorted.resize(8);
-  double sum = 0.0;
-  for (const auto& entry : sorted) sum -= entry.first;
-  for (const auto& [weight, joint] : sorted) {
+  for (int corner = 0; corner < 3; ++corner)
+    point.rest += near.bary[corner] * bind[mesh.indices[near.triangle + size_t(corner)]];
+  size_t joints = 0;
+  for (int set = 0; set < 2; ++set)
+    for (const auto& j : mesh.joints[set])
+      for (int k = 0; k < 4; ++k) joints = std::max(joints, size_t(j[k]) + 1);
+  for (const auto& [joint, weight] : romface::pipeline::blended_joint_weights(mesh, joints, near)) {
     point.joints.push_back(joint);
-    point.weights.push_back(-weight / sum);
+    point.weights.push_back(weight);
   }
   return point;
 }
