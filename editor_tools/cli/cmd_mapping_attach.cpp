@@ -14,6 +14,7 @@
 #include "mapping_json.h"
 #include "mapping_suggest.h"
 #include "output_set.h"
+#include "registration_flags.h"
 #include "romface/romface.h"
 #include "runtime_skeleton.h"
 
@@ -25,9 +26,7 @@ struct AttachCommandOptions {
   std::string model;
   std::string profile;
   std::string output;
-  std::vector<std::string> landmarks;  // MARKER=BONE
-  bool no_fit = false;
-  bool no_landmark_names = false;
+  RegistrationFlags registration;  // --landmark, --no-landmark-names, --no-fit
 };
 
 struct Handles {
@@ -44,17 +43,7 @@ struct Handles {
 // The registration's options from the flags and the mapping's capture_to_model.
 SuggestOptions registration_options(const AttachCommandOptions& options, const OrderedJson& doc) {
   SuggestOptions registration;
-  registration.fit = !options.no_fit;
-  registration.name_landmarks = !options.no_landmark_names;
-  for (const std::string& pair : options.landmarks) {
-    const size_t equals = pair.find('=');
-    if (equals == std::string::npos || equals == 0 || equals + 1 == pair.size() ||
-        pair.find('=', equals + 1) != std::string::npos)
-      throw UsageError{"--landmark \"" + pair + "\": expected MARKER=BONE"};
-    registration.landmarks.emplace_back(pair.substr(0, equals), pair.substr(equals + 1));
-  }
-  if (!registration.landmarks.empty() && options.no_fit)
-    throw UsageError{"--landmark and --no-fit: landmarks are a fit; give one of them"};
+  apply_registration_flags(options.registration, registration);
   // The runtime loaded the mapping: capture_to_model's axes and scale are valid when present.
   const auto capture = doc.find("capture_to_model");
   if (capture == doc.end()) return registration;
@@ -168,14 +157,7 @@ const Registration registration(425, "mapping", [](CLI::App& app) {
   sub->add_option("--model", options->model, "Skinned glTF model")->required();
   sub->add_option("--profile", options->profile, "Performance profile JSON")->required();
   sub->add_option("-o,--output", options->output, "Mapping JSON to write")->required();
-  sub->add_option("--landmark", options->landmarks,
-                  "Register by these markers on these bones or nodes (3 or more)")
-      ->delimiter(',')
-      ->type_name("MARKER=BONE");
-  sub->add_flag("--no-landmark-names", options->no_landmark_names,
-                "Do not register by markers named as bones (the skin fit unless --landmark)");
-  sub->add_flag("--no-fit", options->no_fit,
-                "Place the markers by the nose tip only (no fit, no landmarks)");
+  add_registration_flags(*sub, options->registration);
   return Command{sub, [options] { return run_attach(*options); }};
 });
 

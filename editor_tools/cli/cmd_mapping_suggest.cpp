@@ -15,6 +15,7 @@
 #include "mapping_suggest.h"
 #include "number_flags.h"
 #include "output_set.h"
+#include "registration_flags.h"
 #include "romface/romface.h"
 #include "runtime_skeleton.h"
 
@@ -28,10 +29,8 @@ struct SuggestCommandOptions {
   std::string axes = "x,y,z";
   std::vector<double> nudge_mm;
   std::vector<std::string> exclude;
-  std::vector<std::string> landmarks;  // MARKER=BONE
   double max_distance_mm = 20.0;
-  bool no_fit = false;
-  bool no_landmark_names = false;
+  RegistrationFlags registration;  // --landmark, --no-landmark-names, --no-fit
 };
 
 struct ProfileHandle {
@@ -71,18 +70,8 @@ int run_suggest(const SuggestCommandOptions& options) {
   pipeline::SuggestOptions suggest;
   suggest.axes = split_axes(options.axes);
   suggest.max_distance = options.max_distance_mm / 1000.0;
-  suggest.fit = !options.no_fit;
   suggest.exclude = options.exclude;
-  suggest.name_landmarks = !options.no_landmark_names;
-  for (const std::string& pair : options.landmarks) {
-    const size_t equals = pair.find('=');
-    if (equals == std::string::npos || equals == 0 || equals + 1 == pair.size() ||
-        pair.find('=', equals + 1) != std::string::npos)
-      throw UsageError{"--landmark \"" + pair + "\": expected MARKER=BONE"};
-    suggest.landmarks.emplace_back(pair.substr(0, equals), pair.substr(equals + 1));
-  }
-  if (!suggest.landmarks.empty() && options.no_fit)
-    throw UsageError{"--landmark and --no-fit: landmarks are a fit; give one of them"};
+  apply_registration_flags(options.registration, suggest);
   if (!options.nudge_mm.empty()) {
     if (options.nudge_mm.size() != 3) throw UsageError{"--nudge: expected X,Y,Z in millimetres"};
     suggest.nudge =
@@ -130,7 +119,7 @@ int run_suggest(const SuggestCommandOptions& options) {
     if (result.axes != suggest.axes)
       how += "; the capture's axes turned: capture_to_model.axes " + result.axes[0] + "," +
              result.axes[1] + "," + result.axes[2];
-  } else if (options.no_fit) {
+  } else if (options.registration.no_fit) {
     how = "by the nose tip only";
   } else {
     std::snprintf(text, sizeof text, "by a fit (%zu iterations)", result.fit_iterations);
@@ -201,14 +190,7 @@ const Registration registration(430, "mapping", [](CLI::App& app) {
       ->expected(3)
       ->type_name("X,Y,Z");
   sub->add_option("--exclude", options->exclude, "Bones never proposed")->delimiter(',');
-  sub->add_option("--landmark", options->landmarks,
-                  "Register by these markers on these bones or nodes (3 or more)")
-      ->delimiter(',')
-      ->type_name("MARKER=BONE");
-  sub->add_flag("--no-landmark-names", options->no_landmark_names,
-                "Do not register by markers named as bones (the skin fit unless --landmark)");
-  sub->add_flag("--no-fit", options->no_fit,
-                "Place the markers by the nose tip only (no fit, no landmarks)");
+  add_registration_flags(*sub, options->registration);
   return Command{sub, [options] { return run_suggest(*options); }};
 });
 
