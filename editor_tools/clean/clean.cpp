@@ -635,12 +635,6 @@ void load_series(const SignalPass& pass, const Block& block, std::size_t j, Sign
   for (std::size_t f = 0; f < pass.frames; ++f)
     mine.series[f] = pass.take.positions[f * pass.columns + block.first + j];
 }
-// The axis in lane j as gathered (8 axes to a cache line: far fewer misses than the take's
-// stride-3M column).
-void load_lane(const SignalPass& pass, const Block& block, std::size_t j, SignalScratch& mine) {
-  mine.series.resize(pass.frames);
-  for (std::size_t f = 0; f < pass.frames; ++f) mine.series[f] = block.body[f * L + j];
-}
 void store_series(const SignalPass& pass, Block& block, std::size_t j, const SignalScratch& mine) {
   for (std::size_t f = 0; f < pass.frames; ++f) block.body[f * L + j] = mine.series[f];
 }
@@ -666,10 +660,10 @@ void fill_block_gaps(const SignalPass& pass, Block& block, SignalScratch& mine, 
       block.single[j] = !pass.lanes_fit && pass.filtering;  // too short for the lanes' padding
       continue;
     }
-    // (max_gap 0 fills nothing but counts the gaps.)
-    load_lane(pass, block, j, mine);
+    // In its lane (the fill's window walks a few hundred samples, not the column); max_gap 0
+    // fills nothing but counts the gaps.
     const std::size_t first_gap = out.gaps.size();
-    const GapFillStats g = fill_gaps_cubic(mine.series.data(), pass.frames, 1, pass.abscissa.data(),
+    const GapFillStats g = fill_gaps_cubic(block.body + j, pass.frames, L, pass.abscissa.data(),
                                            pass.s.max_gap, &out.gaps, mine.gap_fill);
     for (std::size_t k = first_gap; k < out.gaps.size(); ++k) {
       out.gaps[k].marker = (block.first + j) / 3;
@@ -679,12 +673,8 @@ void fill_block_gaps(const SignalPass& pass, Block& block, SignalScratch& mine, 
     out.fill.gaps_left += g.gaps_left;
     out.fill.samples_filled += g.samples_filled;
     out.fill.samples_left += g.samples_left;
-    if ((g.gaps_left == 0 && pass.lanes_fit) || !pass.filtering) {
-      store_series(pass, block, j,
-                   mine);  // whole now: low-passed in its lane (or no filter at all)
-    } else {
-      block.single[j] = true;
-    }
+    // Whole now: low-passed in its lane (or no filter at all); else redone alone.
+    block.single[j] = !((g.gaps_left == 0 && pass.lanes_fit) || !pass.filtering);
   }
 }
 

@@ -5,6 +5,7 @@
 // diagonally dominant for any knot spacing).
 #include "gapfill.h"
 
+#include <algorithm>
 #include <cassert>
 #include <cmath>
 
@@ -95,6 +96,52 @@ GapFillStats fill_gaps_cubic(double* values, std::size_t count, std::size_t stri
   return fill_gaps_cubic(values, count, stride, times, max_gap, gaps, scratch);
 }
 
+namespace {
+
+// The missing runs of a series, in order, with their outcome (scratch.runs; knot_before unused).
+// True when one of them is to be filled.
+template <typename At>
+bool find_runs(const At& at, std::size_t count, std::size_t max_gap, GapFillScratch& scratch) {
+  std::vector<GapFillScratch::Run>& runs = scratch.runs;
+  runs.clear();
+  bool any_fillable = false;
+  for (std::size_t i = 0; i < count;) {
+    if (!std::isnan(at(i))) {
+      ++i;
+      continue;
+    }
+    std::size_t j = i;
+    while (j < count && std::isnan(at(j))) ++j;
+    GapFillScratch::Run run{i, j - i, 0, GapOutcome::filled};
+    if (i == 0 || j == count) run.outcome = GapOutcome::touches_edge;
+    else if (run.length > max_gap) run.outcome = GapOutcome::too_long;
+    any_fillable = any_fillable || run.outcome == GapOutcome::filled;
+    runs.push_back(run);
+    i = j;
+  }
+  return any_fillable;
+}
+
+// The sample `window` valid samples before `from` (or the first sample), walking back from
+// from - 1; and the end of the `window` valid samples from `to` on (or the series' end).
+template <typename At>
+std::size_t window_begin(const At& at, std::size_t from, std::size_t window) {
+  std::size_t i = from, valid = 0;
+  while (i > 0 && valid < window) valid += std::isnan(at(--i)) ? 0 : 1;
+  return i;
+}
+template <typename At>
+std::size_t window_end(const At& at, std::size_t to, std::size_t count, std::size_t window) {
+  std::size_t i = to, valid = 0;
+  while (i < count && valid < window) valid += std::isnan(at(i++)) ? 0 : 1;
+  return i;
+}
+
+}  // namespace
+
+// Each cluster of fillable gaps (gaps whose windows overlap) is filled from the spline through
+// the valid samples of its window: scratch.window valid samples before its first gap and after
+// its last (or up to the series' ends, where the spline's own end conditions apply).
 GapFillStats fill_gaps_cubic(double* values, std::size_t count, std::size_t stride,
                              const double* times, std::size_t max_gap, std::vector<Gap>* gaps,
                              GapFillScratch& scratch) {
@@ -103,39 +150,42 @@ GapFillStats fill_gaps_cubic(double* values, std::size_t count, std::size_t stri
   GapFillStats stats;
   auto at = [&](std::size_t i) -> double& { return values[i * stride]; };
   auto time_of = [&](std::size_t i) { return times ? times[i] : static_cast<double>(i); };
-
-  std::vector<double>& knot_t = scratch.knot_t;
-  std::vector<double>& knot_y = scratch.knot_y;
+  find_runs(at, count, max_gap, scratch);
   std::vector<GapFillScratch::Run>& runs = scratch.runs;
-  knot_t.clear();
-  knot_y.clear();
-  runs.clear();
-  knot_t.reserve(count);
-  knot_y.reserve(count);
-  bool any_fillable = false;
-  for (std::size_t i = 0; i < count;) {
-    if (!std::isnan(at(i))) {
-      knot_t.push_back(time_of(i));
-      knot_y.push_back(at(i));
-      ++i;
+  for (std::size_t r = 0; r < runs.size();) {
+    if (runs[r].outcome != GapOutcome::filled) {
+      ++r;
       continue;
     }
-    std::size_t j = i;
-    while (j < count && std::isnan(at(j))) ++j;
-    GapFillScratch::Run run{i, j - i, knot_t.empty() ? 0 : knot_t.size() - 1, GapOutcome::filled};
-    if (i == 0 || j == count) run.outcome = GapOutcome::touches_edge;
-    else if (run.length > max_gap) run.outcome = GapOutcome::too_long;
-    any_fillable = any_fillable || run.outcome == GapOutcome::filled;
-    runs.push_back(run);
-    i = j;
+    // The cluster: runs r .. last - 1 (fillable ones filled, the others only walked over).
+    const std::size_t w = std::max<std::size_t>(scratch.window, 2);
+    const std::size_t begin = window_begin(at, runs[r].start, w);
+    std::size_t last = r + 1, end = window_end(at, runs[r].start + runs[r].length, count, w);
+    while (last < runs.size() && runs[last].start < end) {
+      if (runs[last].outcome == GapOutcome::filled)
+        end = std::max(end, window_end(at, runs[last].start + runs[last].length, count, w));
+      ++last;
+    }
+    std::vector<double>& knot_t = scratch.knot_t;
+    std::vector<double>& knot_y = scratch.knot_y;
+    knot_t.clear();
+    knot_y.clear();
+    for (std::size_t i = begin, k = r; i < end; ++i) {
+      if (k < last && i == runs[k].start) runs[k++].knot_before = knot_t.size() - 1;
+      if (std::isnan(at(i))) continue;
+      knot_t.push_back(time_of(i));
+      knot_y.push_back(at(i));
+    }
+    solve_spline(scratch);  // an interior gap has a valid sample on each side: n >= 2
+    for (; r < last; ++r) {
+      const GapFillScratch::Run& run = runs[r];
+      if (run.outcome != GapOutcome::filled) continue;
+      for (std::size_t i = run.start; i < run.start + run.length; ++i)
+        at(i) = eval_spline(scratch, run.knot_before, time_of(i));
+    }
   }
-  if (any_fillable) solve_spline(scratch);  // an interior gap implies at least 2 valid samples
-
   for (const GapFillScratch::Run& run : runs) {
     if (run.outcome == GapOutcome::filled) {
-      for (std::size_t i = run.start; i < run.start + run.length; ++i) {
-        at(i) = eval_spline(scratch, run.knot_before, time_of(i));
-      }
       ++stats.gaps_filled;
       stats.samples_filled += run.length;
     } else {

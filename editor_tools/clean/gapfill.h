@@ -1,6 +1,11 @@
 // Gap fill (docs/method.md section 2.1): per marker axis, an interpolating cubic spline with
-// not-a-knot end conditions through ALL valid samples of the axis (scipy.interpolate.CubicSpline
-// semantics), evaluated in interior gaps of at most max_gap frames. Valid samples are never
+// not-a-knot end conditions through all valid samples of the axis (scipy.interpolate.CubicSpline
+// semantics), evaluated in interior gaps of at most max_gap frames. It is computed from a window
+// of kGapFillWindow valid samples on each side of a gap (or of a cluster of nearby gaps): a
+// sample's pull on the spline's second derivatives falls by 2 - sqrt(3) = 0.27 per knot on a
+// regular abscissa (by at least 1/2 on any), so the samples past the window change the filled
+// values by less than 2^-64 of the data's curvature, below double rounding. The cost is
+// O(gap + window) per gap instead of O(series). Valid samples are never
 // changed; longer gaps and gaps touching the first or last frame stay missing (NaN) and are
 // reported. With exactly 2 valid samples the spline is the straight line, with 3 the parabola
 // through them (as scipy does).
@@ -40,6 +45,9 @@ struct GapFillStats {
   std::size_t samples_left = 0;
 };
 
+// Valid samples each side of a gap that the fill's spline goes through (the default).
+constexpr std::size_t kGapFillWindow = 64;
+
 // Fill one series in place. values[i * stride] is sample i (NaN = missing), times[i] its abscissa
 // (strictly increasing; times may be NULL for 0, 1, 2, ...). gaps may be NULL; otherwise every gap
 // found is appended (marker and axis left 0 for the caller to set).
@@ -55,6 +63,9 @@ struct GapFillScratch {
   };
   std::vector<double> knot_t, knot_y, second, c, d;  // knots, second derivatives, Thomas sweep
   std::vector<Run> runs;
+  // Valid samples each side of a gap the spline goes through (at least 2; SIZE_MAX: the whole
+  // series, as scipy computes it).
+  std::size_t window = kGapFillWindow;
 };
 GapFillStats fill_gaps_cubic(double* values, std::size_t count, std::size_t stride,
                              const double* times, std::size_t max_gap, std::vector<Gap>* gaps,

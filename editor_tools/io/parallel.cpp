@@ -2,6 +2,11 @@
 
 #include <algorithm>
 
+#if defined(__linux__)
+#include <pthread.h>
+#include <sched.h>
+#endif
+
 #if defined(__x86_64__) || defined(__i386__)
 #include <immintrin.h>
 #endif
@@ -29,6 +34,29 @@ bool spin_until(const Ready& ready) {
   }
 }
 
+// Binds each worker to its own CPU, none of them the calling thread's (parallel.h: Placement);
+// nothing when the process may run on fewer CPUs than the pool has threads, or off Linux.
+void place_workers(std::vector<std::thread>& workers) {
+#if defined(__linux__)
+  cpu_set_t allowed;
+  CPU_ZERO(&allowed);
+  if (sched_getaffinity(0, sizeof allowed, &allowed) != 0) return;
+  const int here = sched_getcpu();
+  std::vector<int> others;
+  for (int c = 0; c < CPU_SETSIZE; ++c)
+    if (CPU_ISSET(c, &allowed) && c != here) others.push_back(c);
+  if (here < 0 || !CPU_ISSET(here, &allowed) || others.size() < workers.size()) return;
+  for (std::size_t w = 0; w < workers.size(); ++w) {
+    cpu_set_t one;
+    CPU_ZERO(&one);
+    CPU_SET(others[w], &one);
+    pthread_setaffinity_np(workers[w].native_handle(), sizeof one, &one);  // advice: may fail
+  }
+#else
+  (void)workers;
+#endif
+}
+
 }  // namespace
 
 Parallel::Parallel(unsigned threads) {
@@ -36,6 +64,7 @@ Parallel::Parallel(unsigned threads) {
   threads = std::min(threads, 64u);
   workers_.reserve(threads - 1);
   for (unsigned w = 1; w < threads; ++w) workers_.emplace_back([this, w] { worker_loop(w); });
+  place_workers(workers_);
 }
 
 Parallel::~Parallel() {

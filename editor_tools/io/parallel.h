@@ -19,6 +19,13 @@
 // a millisecond, and a thread that blocks lets its (virtual) CPU halt: waking it again cost
 // 3-5 ms in one run of three on the project's 2-vCPU VM (the parse of a 6.4 MB take took 6.5 or
 // 10 ms, bimodally). An idle pool thus burns at most kSpin of CPU before it sleeps.
+//
+// Placement (Linux): when the process may run on at least `threads` CPUs, worker w is bound to
+// the w-th of them other than the one the constructing thread runs on (the calling thread itself
+// stays free). Left alone, the scheduler often started the worker on the caller's CPU and moved
+// it only milliseconds later: in about half the runs on the 2-vCPU VM the two halves of a parse
+// ran one after the other (8.6 ms instead of 4.9). A bound worker on a busy CPU costs only its
+// chunks: the calling thread takes chunks too, and results do not depend on who ran which.
 #pragma once
 
 #include <atomic>

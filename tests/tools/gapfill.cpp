@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <fstream>
 #include <limits>
@@ -192,4 +193,62 @@ TEST_CASE("small valid counts: 2 samples give the line, 3 the parabola, 0 or 1 f
     CHECK(v[4] == Approx(2.0).margin(1e-12));
     CHECK(v[5] == 9.0);
   }
+}
+
+TEST_CASE("the windowed spline equals the whole series' spline on a long noisy take axis") {
+  // 6,000 samples of a noisy signal on an abscissa with dropped frames, 60 gaps: isolated ones,
+  // clusters closer than the window, a gap too long to fill between two short ones, gaps at both
+  // ends. The default window (kGapFillWindow valid samples each side) against the spline through
+  // every valid sample (scipy's), computed by the same function with an unbounded window.
+  const std::size_t n = 6000;
+  std::vector<double> time(n), input(n);
+  double t = 0.0;
+  std::uint32_t state = 12345u;
+  auto noise = [&state] {
+    state = state * 1664525u + 1013904223u;
+    return static_cast<double>(state >> 8) / 16777216.0 - 0.5;
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    t += (i % 97 == 0) ? 3.0 : 1.0;  // a dropped frame now and then: uneven spacing
+    time[i] = t;
+    input[i] = 40.0 * std::sin(t * 0.013) + 5.0 * std::sin(t * 0.21) + 0.4 * noise();
+  }
+  auto gap = [&input](std::size_t start, std::size_t length) {
+    for (std::size_t i = start; i < start + length; ++i) input[i] = kNaN;
+  };
+  gap(0, 3);
+  gap(n - 4, 4);
+  for (std::size_t k = 0; k < 40; ++k) gap(100 + k * 140, 1 + k % 10);  // isolated
+  for (std::size_t k = 0; k < 12; ++k) gap(2050 + k * 9, 1 + k % 4);    // a cluster
+  gap(4000, 5);
+  gap(4010, 30);  // too long for max_gap 10: walked over, not filled
+  gap(4045, 7);
+  std::vector<double> windowed = input, whole = input;
+  romface::tools::GapFillScratch scratch;
+  std::vector<Gap> gaps_windowed, gaps_whole;
+  const GapFillStats a = romface::tools::fill_gaps_cubic(windowed.data(), n, 1, time.data(), 10,
+                                                         &gaps_windowed, scratch);
+  scratch.window = SIZE_MAX;
+  const GapFillStats b =
+      romface::tools::fill_gaps_cubic(whole.data(), n, 1, time.data(), 10, &gaps_whole, scratch);
+  CHECK(a.gaps_filled == b.gaps_filled);
+  CHECK(a.gaps_left == 3);  // both ends and the long gap
+  CHECK(a.samples_filled == b.samples_filled);
+  REQUIRE(gaps_windowed.size() == gaps_whole.size());
+  double max_diff = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    REQUIRE(std::isnan(windowed[i]) == std::isnan(whole[i]));
+    if (!std::isnan(whole[i])) max_diff = std::max(max_diff, std::abs(windowed[i] - whole[i]));
+  }
+  std::printf("gapfill window %zu vs whole series: max |difference| %.3g over %zu samples\n",
+              romface::tools::kGapFillWindow, max_diff, a.samples_filled);
+  CHECK(max_diff <= 1e-10);
+  // The window is what decides: with 2 samples each side the fill is a different curve.
+  std::vector<double> narrow = input;
+  scratch.window = 2;
+  romface::tools::fill_gaps_cubic(narrow.data(), n, 1, time.data(), 10, nullptr, scratch);
+  double narrow_diff = 0.0;
+  for (std::size_t i = 0; i < n; ++i)
+    if (!std::isnan(whole[i])) narrow_diff = std::max(narrow_diff, std::abs(narrow[i] - whole[i]));
+  CHECK(narrow_diff > 1e-3);
 }
