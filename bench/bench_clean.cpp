@@ -253,11 +253,18 @@ void stage(benchmark::State& state, int which) {
   std::string error;
   romface::tools::Take signal = parsed;
   romface::tools::clean_signal(signal, settings, report, error);
+  // The filter stages start from the take gap filled (no low-pass), as the pipeline's filter
+  // sees it: the axes whole after the fill go through the lanes, the few with a gap too long to
+  // fill (3 of 111 here) run by run on their own.
+  romface::tools::Take filled = parsed;
+  romface::tools::CleanSettings fill_only = settings;
+  fill_only.cutoff_hz = 0;
+  romface::tools::clean_signal(filled, fill_only, report, error);
   nlohmann::json preparation;
   romface::tools::preparation_profile(signal, settings, preparation, error);
   for (auto _ : state) {
     state.PauseTiming();
-    romface::tools::Take take = which <= 1 || which == 4 ? parsed : signal;
+    romface::tools::Take take = which == 0 ? parsed : which == 1 || which == 4 ? filled : signal;
     romface::tools::CleanSettings s = settings;
     if (which == 0) s.cutoff_hz = 0;
     if (which == 1 || which == 4) s.max_gap = 0;
