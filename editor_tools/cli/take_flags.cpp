@@ -1,5 +1,7 @@
 #include "take_flags.h"
 
+#include <sys/stat.h>
+
 #include <cstdio>
 
 #include "cli_io.h"
@@ -43,6 +45,8 @@ bool given(const CLI::Option* option) { return option && option->count() > 0; }
 }  // namespace
 
 std::optional<tools::TakeFormat> sniff_take_format(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0 || !S_ISREG(st.st_mode)) return std::nullopt;  // a pipe
   std::FILE* file = std::fopen(path.c_str(), "rb");
   if (!file) return std::nullopt;
   unsigned char head[512];

@@ -39,8 +39,9 @@ void add_take_read_flags(CLI::App& app, TakeReadFlags& flags);
 // The reader options the flags describe.
 tools::TakeReadOptions take_read_options(const TakeReadFlags& flags);
 
-// The format of the file at `path` from its first bytes; nullopt when it cannot be read or is no
-// take (tools::load_take then says why).
+// The format of the file at `path` from its first bytes; nullopt when it cannot be read, is no
+// take (tools::load_take then says why) or is no regular file (a pipe: reading its first bytes
+// would take them from the reader).
 std::optional<tools::TakeFormat> sniff_take_format(const std::string& path);
 
 // What read_take prints after reading: a warning for each flag given that does not apply to

@@ -3,6 +3,9 @@
 
 #include <romface/romface.h>
 
+#include <sys/stat.h>
+
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -42,15 +45,29 @@ std::string describe_start(const unsigned char* data, std::size_t size) {
   return out;
 }
 
-bool load_baked(const std::string& path, Take& take, TakeError& error) {
+bool take_from_baked(romface_take* loaded, Take& take, TakeError& error);
+
+// A .take from a file, or (data != NULL) from its bytes in memory, named `path` in messages.
+bool load_baked(const std::string& path, Take& take, TakeError& error,
+                const std::string* data = nullptr) {
   romface_take* loaded = nullptr;
   romface_error runtime_error{};
-  if (romface_take_load_file(path.c_str(), nullptr, &loaded, &runtime_error) != ROMFACE_OK) {
+  romface_load_desc desc{};
+  desc.source_name = path.c_str();
+  const romface_result result =
+      data ? romface_take_load_memory(data->data(), data->size(), &desc, &loaded, &runtime_error)
+           : romface_take_load_file(path.c_str(), nullptr, &loaded, &runtime_error);
+  if (result != ROMFACE_OK) {
     error.message = runtime_error.message;
     // The runtime's messages already name the file; keep them as they are.
     error.file.clear();
     return false;
   }
+  return take_from_baked(loaded, take, error);
+}
+
+// The tools' Take of a loaded .take (which it releases).
+bool take_from_baked(romface_take* loaded, Take& take, TakeError& error) {
   const BakedTake baked(loaded);
   const std::size_t markers = romface_take_marker_count(loaded);
   const std::size_t frames = romface_take_frame_count(loaded);
@@ -160,27 +177,88 @@ std::optional<TakeFormat> take_format_for_path(std::string_view path) {
   return std::nullopt;
 }
 
+namespace {
+
+// A stream that is not a regular file (a pipe, `<(gunzip -c take.trc.gz)`, /dev/stdin) read
+// whole into `data`: its first bytes, once read to tell the format, cannot be read again.
+bool read_stream(std::FILE* file, std::string& data, TakeError& error) {
+  char buffer[1 << 16];
+  for (;;) {
+    const std::size_t got = std::fread(buffer, 1, sizeof buffer, file);
+    if (data.size() + got > kTakeStreamMaxBytes) {
+      error.message = "more than " + std::to_string(kTakeStreamMaxBytes >> 20) +
+                      " MiB from a stream (not a regular file): the readers' limit there; save it "
+                      "to a file";
+      return false;
+    }
+    data.append(buffer, got);
+    if (got < sizeof buffer) break;
+  }
+  if (std::ferror(file)) {
+    error.message = std::string("read error: ") + std::strerror(errno);
+    return false;
+  }
+  return true;
+}
+
+// The first bytes of `path` (or, when it is no regular file, all of it into `stream`).
+bool read_head(const std::string& path, unsigned char* head, std::size_t size, std::size_t& got,
+               std::string& stream, bool& streamed, TakeError& error) {
+  std::FILE* file = std::fopen(path.c_str(), "rb");
+  if (!file) {
+    error.message = std::string("cannot open: ") + std::strerror(errno);
+    return false;
+  }
+  struct stat st {};
+  streamed = ::fstat(fileno(file), &st) == 0 && !S_ISREG(st.st_mode);
+  bool ok = true;
+  if (streamed) {
+    ok = read_stream(file, stream, error);
+    got = std::min(size, stream.size());
+    std::memcpy(head, stream.data(), got);
+  } else {
+    got = std::fread(head, 1, size, file);
+    if (std::ferror(file) != 0) {
+      error.message = std::string("read error: ") + std::strerror(errno);
+      ok = false;
+    }
+  }
+  std::fclose(file);
+  return ok;
+}
+
+// A take read whole from a stream: parsed from memory by its reader.
+bool parse_stream(const std::string& path, const std::string& data, TakeFormat format, Take& take,
+                  TakeError& error, const TakeReadOptions& options, Parallel* parallel) {
+  switch (format) {
+    case TakeFormat::trc: {
+      TrcReadOptions trc;
+      trc.rate_from = options.rate_from;
+      return parse_trc(data, path, take, error, parallel, trc);
+    }
+    case TakeFormat::c3d: {
+      C3dReadOptions c3d;
+      c3d.subject = options.subject;
+      c3d.origin_is_missing = options.origin_is_missing;
+      return parse_c3d(data.data(), data.size(), path, take, error, c3d);
+    }
+    case TakeFormat::baked:
+      return load_baked(path, take, error, &data);
+  }
+  return false;
+}
+
+}  // namespace
+
 bool load_take(const std::string& path, Take& take, TakeError& error,
                const TakeReadOptions& options, Parallel* parallel) {
   error = TakeError{};
   error.file = path;
   unsigned char head[512];
   std::size_t got = 0;
-  {
-    std::FILE* file = std::fopen(path.c_str(), "rb");
-    if (!file) {
-      error.message = std::string("cannot open: ") + std::strerror(errno);
-      return false;
-    }
-    got = std::fread(head, 1, sizeof head, file);
-    const bool failed = std::ferror(file) != 0;
-    const int saved = errno;
-    std::fclose(file);
-    if (failed) {
-      error.message = std::string("read error: ") + std::strerror(saved);
-      return false;
-    }
-  }
+  std::string stream;
+  bool streamed = false;
+  if (!read_head(path, head, sizeof head, got, stream, streamed, error)) return false;
   if (got == 0) {
     error.message = "empty file (0 bytes): not a take";
     return false;
@@ -198,6 +276,11 @@ bool load_take(const std::string& path, Take& take, TakeError& error,
     return false;
   }
   bool ok = false;
+  if (streamed) {
+    ok = parse_stream(path, stream, *format, take, error, options, parallel);
+    if (ok) take.format = *format;
+    return ok;
+  }
   switch (*format) {
     case TakeFormat::trc: {
       TrcReadOptions trc;

@@ -48,9 +48,14 @@ std::optional<TakeFormat> detect_take_format(const void* data, std::size_t size)
 // nullopt for any other.
 std::optional<TakeFormat> take_format_for_path(std::string_view path);
 
+// The most a stream that is not a regular file (a pipe) may hold: load_take reads one whole.
+constexpr std::size_t kTakeStreamMaxBytes = std::size_t{2} << 30;
+
 // Opens `path`, detects its format and reads it with that format's reader. take.format says
 // which. On failure returns false and fills error (file, line/column or byte offset, culprit).
-// A subject given for a file that is not C3D is ignored.
+// A subject given for a file that is not C3D is ignored. A path that is no regular file (a pipe,
+// `<(gunzip -c take.trc.gz)`, /dev/stdin) is read whole first (at most kTakeStreamMaxBytes),
+// then parsed in memory: the same take, warnings and errors as from a file.
 bool load_take(const std::string& path, Take& take, TakeError& error,
                const TakeReadOptions& options = {}, Parallel* parallel = nullptr);
 

@@ -824,11 +824,8 @@ class Parser {
   }
 
   bool parse_rows() {
-    if (!source_) {
-      // Upper bound on the rows: one per remaining newline, plus an unterminated last line.
-      reserve_rows(count_newlines(cursor_, end_) + 1);
+    if (!source_)  // one window: its pieces count their rows, make_room reserves them
       return parse_window(end_, true, false);
-    }
     bool reserved = false;
     for (;;) {
       const bool final = source_->eof();
@@ -842,11 +839,9 @@ class Parser {
         }
         window_end = last_nl;
       }
-      if (!reserved) {
-        reserve_rows(final ? count_newlines(cursor_, end_) + 1
-                           : estimate_rows(cursor_, window_end));
-        reserved = true;
-      }
+      if (!reserved && !final)  // (a final window's pieces count its rows: make_room)
+        reserve_rows(estimate_rows(cursor_, window_end));
+      reserved = true;
       // With a pool, the next chunk is read while this window is parsed.
       const bool read_ahead = !final && parallel_ && parallel_->threads() > 1;
       if (!parse_window(window_end, final, read_ahead)) return false;
@@ -925,6 +920,7 @@ class Parser {
     const char* end = nullptr;
     std::size_t first_line = 0;  // line number of the line before `begin`
     std::size_t first_row = 0;
+    std::size_t newlines = 0;
     std::size_t max_rows = 0;   // newlines in the piece (+1 for an unterminated last line)
     std::size_t rows = 0;       // rows parsed
     std::size_t last_line = 0;  // line number of the piece's last line
@@ -1049,7 +1045,6 @@ class Parser {
     std::vector<Piece>& pieces = pieces_;
     pieces.assign(count, Piece{});
     const char* at = cursor_;
-    std::size_t line = line_number_, row = rows_before;
     for (std::size_t k = 0; k < count; ++k) {
       Piece& piece = pieces[k];
       piece.begin = at;
@@ -1060,14 +1055,27 @@ class Parser {
         const void* nl = std::memchr(cut, '\n', static_cast<std::size_t>(window_end - cut));
         piece.end = nl ? static_cast<const char*>(nl) + 1 : window_end;
       }
+      at = piece.end;
+    }
+    // Each piece's lines and slots, counted on the pool: the count is the first pass over a
+    // freshly mapped text, which costs its cache misses (6.4 MB: ~3 ms on one thread).
+    auto count_piece = [&](Piece& piece) {
+      piece.newlines = count_newlines(piece.begin, piece.end);
+      const bool open_end = piece.end != piece.begin && piece.end[-1] != '\n';
+      piece.max_rows =
+          exact ? count_rows(piece.begin, piece.end) : piece.newlines + (open_end ? 1 : 0);
+    };
+    if (count == 1) count_piece(pieces[0]);
+    else
+      parallel_->for_each(count, 1, [&](std::size_t begin, std::size_t end, unsigned) {
+        for (std::size_t k = begin; k < end; ++k) count_piece(pieces[k]);
+      });
+    std::size_t line = line_number_, row = rows_before;
+    for (Piece& piece : pieces) {
       piece.first_line = line;
       piece.first_row = row;
-      const std::size_t newlines = count_newlines(piece.begin, piece.end);
-      const bool open_end = piece.end != piece.begin && piece.end[-1] != '\n';
-      piece.max_rows = exact ? count_rows(piece.begin, piece.end) : newlines + (open_end ? 1 : 0);
-      line += newlines;
+      line += piece.newlines;
       row += piece.max_rows;
-      at = piece.end;
     }
     return row;
   }

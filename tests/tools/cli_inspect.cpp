@@ -24,6 +24,7 @@
 #include "sample_data.h"
 #include "temp_dir.h"
 #include "synthetic_face.h"
+#include "take_io.h"
 #include "trc.h"
 
 using nlohmann::json;
@@ -285,6 +286,58 @@ TEST_CASE("load_trc: a mapped file, a pipe and an empty file load as their text 
   CHECK(from_file.line == from_text.line);
   CHECK_FALSE(from_file.message.empty());
 }
+
+#if defined(__unix__)
+// `source | romface ARGS` in a shell of its own (run_process gives its command /dev/null as input).
+romface_test::ProcessResult piped_into(const std::string& source, const std::string& args) {
+  return romface_test::run_process("sh -c " +
+                                   romface_test::shell_quote(source + " | " + cli() + args));
+}
+
+TEST_CASE("load_take and inspect read a pipe: TRC, C3D and .take as from the file") {
+  // A pipe's first bytes, once read to tell the format, are gone: the stream is read whole, then
+  // parsed in memory by the same readers.
+  const std::string c3d = std::string(ROMFACE_TEST_DATA_DIR) + "/real-c3d/pyc3d_my-looped-motion.c3d";
+  romface::tools::Parallel pool(2);
+  for (const std::string& file : {romface_test::kSampleJawTrc, c3d, romface_test::kSampleJawTake}) {
+    INFO(file);
+    Take from_file, piped;
+    TakeError error, piped_error;
+    REQUIRE(romface::tools::load_take(file, from_file, error, {}, &pool));
+    const std::string fifo = tmp("take_io.fifo");
+    std::filesystem::remove(fifo);
+    REQUIRE(mkfifo(fifo.c_str(), 0600) == 0);
+    std::thread writer([&] {
+      std::ifstream in(file, std::ios::binary);
+      std::ofstream out(fifo, std::ios::binary);
+      out << in.rdbuf();
+    });
+    const bool ok = romface::tools::load_take(fifo, piped, piped_error, {}, &pool);
+    writer.join();
+    INFO(piped_error.to_string());
+    REQUIRE(ok);
+    CHECK(piped.format == from_file.format);
+    CHECK(piped.marker_names == from_file.marker_names);
+    CHECK(piped.times == from_file.times);
+    REQUIRE(piped.positions.size() == from_file.positions.size());
+    CHECK(std::memcmp(piped.positions.data(), from_file.positions.data(),
+                      from_file.positions.size() * sizeof(double)) == 0);
+    // `cat FILE | romface inspect /dev/stdin` prints what `romface inspect FILE` does.
+    const auto direct = romface_test::run_process(cli() + " inspect '" + file + "' --json");
+    const auto through = piped_into("cat '" + file + "'", " inspect /dev/stdin --json");
+    INFO(through.err);
+    REQUIRE(through.exit_code == 0);
+    CHECK(nlohmann::json::parse(direct.out) == nlohmann::json::parse(through.out));
+  }
+  // A stream that is no take, or empty, is refused naming it and the cause.
+  const auto garbage = piped_into("printf garbage", " inspect /dev/stdin");
+  CHECK(garbage.exit_code == 1);
+  CHECK(garbage.err.find("/dev/stdin: not a take") != std::string::npos);
+  const auto empty = piped_into("printf ''", " inspect /dev/stdin");
+  CHECK(empty.exit_code == 1);
+  CHECK(empty.err.find("/dev/stdin: empty file (0 bytes)") != std::string::npos);
+}
+#endif
 
 TEST_CASE("load_trc streams: errors past the first chunk keep their line and column") {
   std::string text = big_take_text(3000);
