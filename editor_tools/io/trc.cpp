@@ -1653,6 +1653,10 @@ namespace {
 class MappedFile {
  public:
   MappedFile(const std::string& path, std::size_t whole_file_bytes) {
+    // Only a regular file is opened here: opening a FIFO to look at it, then closing it, would
+    // let its writer meet no reader (SIGPIPE) before the caller opens it again to read it.
+    struct stat before {};
+    if (::stat(path.c_str(), &before) != 0 || !S_ISREG(before.st_mode)) return;
     const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
     if (fd < 0) return;
     struct stat st {};
