@@ -658,6 +658,13 @@ bool repair_swaps(FaceFit* f) {
   return any;
 }
 
+// The prior's weight of parameter pp (times its prior_weight and prior_scale): its bone's own
+// "prior" when the mapping gives one, else the solver's; in the cost's units (L^2 per range^2).
+double prior_lambda(const FaceFit* f, const Param& pp) {
+  const float own = pp.driven == kHeadParam ? -1.0f : f->rig->driven[pp.driven].solve_prior;
+  return double(own >= 0.0f ? own : f->settings.prior) * f->length * f->length;
+}
+
 // Residuals of the current pose (evaluate_pose first); the robust cost with the prior at x.
 double evaluate_cost(FaceFit* f, const double* x) {
   const double c2 = f->robust_scale * f->robust_scale;
@@ -673,13 +680,12 @@ double evaluate_cost(FaceFit* f, const double* x) {
     const double s = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
     cost += 0.5 * c2 * s / (c2 + s);  // Geman-McClure: a far outlier costs at most c^2/2
   }
-  const double lambda = double(f->settings.prior) * f->length * f->length;
   for (uint32_t p = 0; p < f->param_count; ++p) {
     const Param& pp = f->params[p];
     const double range = pp.hi - pp.lo;
     if (!param_active(f, pp) || !(range > 0.0)) continue;
     const double u = (x[p] - f->prior[p]) / range;
-    cost += 0.5 * lambda * f->prior_weight[p] * f->prior_scale[p] * u * u;
+    cost += 0.5 * prior_lambda(f, pp) * f->prior_weight[p] * f->prior_scale[p] * u * u;
   }
   return cost;
 }
@@ -808,12 +814,11 @@ void build_normal_equations(FaceFit* f) {
     }
     for (uint32_t i = 0; i < touched; ++i) f->in_row[f->touched[i]] = 0;
   }
-  const double lambda = double(f->settings.prior) * f->length * f->length;
   for (uint32_t p = 0; p < P; ++p) {
     const Param& pp = f->params[p];
     const double range = pp.hi - pp.lo;
     if (!param_active(f, pp) || !(range > 0.0)) continue;
-    const double w = lambda * f->prior_weight[p] * f->prior_scale[p] / (range * range);
+    const double w = prior_lambda(f, pp) * f->prior_weight[p] * f->prior_scale[p] / (range * range);
     f->hessian[size_t(p) * P + p] += w;
     f->gradient[p] += w * (f->x[p] - f->prior[p]);
   }

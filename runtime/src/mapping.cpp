@@ -302,7 +302,7 @@ class MappingParser {
     bone_ok_ = true;
     r_.check_keys(b, path,
                   {"bone", "drive", "marker", "markers", "method", "limits", "gain", "saturation",
-                   "axes", "rotation"});
+                   "axes", "rotation", "prior"});
     ParsedBone bone;
     MappingBone& data = bone.bone_data;
     bone.bone = "?";  // in messages while its name is unknown
@@ -352,6 +352,11 @@ class MappingParser {
     part([&] {
       if (const Json* axes = Reader::optional(b, "axes"))
         data.axes = axis_map(*axes, field_path(path, "axes"));
+    });
+    data.solve_prior = -1.0f;
+    part([&] {
+      if (const Json* prior = Reader::optional(b, "prior"))
+        data.solve_prior = solve_prior_value(*prior, field_path(path, "prior"));
     });
     const Json* rotation = Reader::optional(b, "rotation");
     const std::string rotation_path = field_path(path, "rotation");
@@ -501,6 +506,15 @@ class MappingParser {
     if (g < 0.0f)
       r_.fail(ROMFACE_ERROR_INVALID_VALUE, path, "gain " + number_text(g) + " is negative");
     for (size_t a = 0; a < 3; ++a) data.gain[a] = g;
+  }
+
+  // A prior (solve.prior, a bone's "prior"): a number >= 0.
+  float solve_prior_value(const Json& value, const std::string& path) const {
+    const float prior = r_.number_float(value, path);
+    if (!(prior >= 0.0f))
+      r_.fail(ROMFACE_ERROR_INVALID_VALUE, path,
+              "prior " + number_text(value.get<double>()) + " is negative");
+    return prior;
   }
 
   void parse_saturation(const Json& value, const std::string& path, MappingBone& data) const {
@@ -706,10 +720,7 @@ class MappingParser {
     r_.object(value, "solve");
     r_.check_keys(value, "solve", {"prior", "robust_scale", "iterations"});
     if (const Json* v = Reader::optional(value, "prior")) {
-      m.solve_prior = r_.number_float(*v, "solve.prior");
-      if (!(m.solve_prior >= 0.0f))
-        r_.fail(ROMFACE_ERROR_INVALID_VALUE, "solve.prior",
-                "prior " + number_text(v->get<double>()) + " is negative");
+      m.solve_prior = solve_prior_value(*v, "solve.prior");
     }
     if (const Json* v = Reader::optional(value, "robust_scale")) {
       m.solve_robust_scale = r_.number_float(*v, "solve.robust_scale");

@@ -104,6 +104,7 @@ struct MappingBone {
   Saturation saturation;  // how the gained offset meets the limit
   float soft_knee;        // SATURATION_SOFT: fraction of the range that stays linear (0.8)
   AxisMap axes;           // capture-to-limit-space axes for this bone (mapping's by default)
+  float solve_prior;      // the whole-face fit's pull toward rom for this bone; < 0: the mapping's
 
   uint32_t rotation_count;  // 0..3, when drive has DRIVE_ROTATION
   RotationChannel rotation[3];

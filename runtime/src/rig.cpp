@@ -283,6 +283,7 @@ void bind_entry(const romface_profile* profile, const romface_mapping& mapping, 
   d.saturation = mb.saturation;
   d.method = mb.method;
   d.soft_knee = mb.soft_knee;
+  d.solve_prior = mb.solve_prior;
   d.term_begin = uint32_t(binding.terms.size());
   d.term_count = mb.marker_count;
   const int32_t parent = skeleton.parents[b];

@@ -54,6 +54,7 @@ struct DrivenBone {
   float rotation_sign[3];      // driver sign (model sign times the mapping's driver sign)
   float rotation_min[3];       // radians
   float rotation_max[3];
+  float solve_prior;  // the bone's own pull toward rom in the whole-face fit; < 0: the solver's
 };
 
 // The common case, packed for a tight loop: one marker, position only, local limits, hard clamp,

@@ -438,3 +438,70 @@ TEST_CASE("face fit: solve needs attachments, the mapping's solve settings are c
     CHECK(romface_solver_set_method(s.s, ROMFACE_METHOD_SOLVE) == ROMFACE_OK);
   }
 }
+
+namespace {
+// The mouth's rig with bones[2] (mouth.driven[2]) given its own "prior".
+void build_with_own_prior(const Mouth& mouth, double own, Built& b) {
+  romface_error err{};
+  json doc = mouth.mapping("solve");
+  doc["bones"][2]["prior"] = own;
+  REQUIRE(load_profile(mouth.profile(), &b.profile.p, &err) == ROMFACE_OK);
+  REQUIRE(load_mapping(doc, &b.mapping.m, &err) == ROMFACE_OK);
+  b.skeleton = mouth.skeleton;
+  const romface_skeleton_desc sd = b.skeleton.desc();
+  REQUIRE(romface_rig_create(b.profile.p, b.mapping.m, &sd, nullptr, &b.rig.r, &err) ==
+          ROMFACE_OK);
+}
+
+// RMS distance (share of the range) of bone driven[2] and of the other lip bones from rom's pose,
+// solving `b` with the solver's prior set to `prior`.
+void off_rom(const Mouth& mouth, const Built& b, const Performance& perf, const Solved& by_rom,
+             float prior, Errors& own, Errors& others) {
+  romface_solver_desc desc = romface_default_solver_desc();
+  desc.stabilise = 0;
+  Solver s;
+  REQUIRE(romface_solver_create(b.rig.r, &desc, &s.s, nullptr) == ROMFACE_OK);
+  REQUIRE(romface_solver_set_solve_prior(s.s, prior) == ROMFACE_OK);
+  const size_t n = mouth.skeleton.names.size();
+  for (size_t f = 0; f < perf.markers.size(); ++f) {
+    std::vector<romface_transform> pose(n);
+    const romface_frame frame{perf.markers[f].data(), mouth.points.size(), double(f) / 60.0,
+                              ROMFACE_FRAME_CLEANED};
+    REQUIRE(romface_solve(s.s, &frame, pose.data(), n) == ROMFACE_OK);
+    for (size_t i = 1; i < mouth.driven.size(); ++i)
+      for (int j = 0; j < 3; ++j) {
+        const size_t bone = mouth.driven[i];
+        const double d = double(pose[bone].translation[j]) -
+                         double(by_rom.poses[f][bone].translation[j]);
+        (i == 2 ? own : others).add(d / (2 * mouth.limit));
+      }
+  }
+}
+}  // namespace
+
+// A bone's own "prior" replaces the solver's for that bone: strong, it keeps the bone near rom's
+// pose (up to the frames where its own marker looks wrong and the prior holds the last fit);
+// faint, it lets the bone follow the markers while the solver's prior holds the others.
+TEST_CASE("face fit: a bone's own prior replaces the solver's for that bone") {
+  const Mouth mouth;
+  const Performance perf = perform(mouth, 120);
+  Built rom, fit, held, free;
+  build(mouth, "rom", rom);
+  build(mouth, "solve", fit);
+  build_with_own_prior(mouth, 1000.0, held);
+  build_with_own_prior(mouth, 0.00002, free);
+  const Solved by_rom = solve_all(mouth, rom, perf);
+  Errors fit_own, fit_others, held_own, held_others, free_own, free_others;
+  off_rom(mouth, fit, perf, by_rom, 0.001f, fit_own, fit_others);
+  off_rom(mouth, held, perf, by_rom, 0.001f, held_own, held_others);
+  off_rom(mouth, free, perf, by_rom, 1000.0f, free_own, free_others);
+  INFO("bone " << mouth.skeleton.names[mouth.driven[2]] << " from rom's pose (RMS): solve "
+               << 100 * fit_own.rms() << " %, its own prior 1000: " << 100 * held_own.rms()
+               << " %; the solver's prior 1000 and its own 0.00002: " << 100 * free_own.rms()
+               << " % (the other bones " << 100 * free_others.rms() << " %)");
+  CHECK(fit_own.rms() > 0.10);                     // the solve moves it off rom's pose (24.7 %)
+  CHECK(held_own.rms() < 0.25 * fit_own.rms());    // its own strong prior holds it (3.2 %)
+  CHECK(free_others.rms() < 0.5 * fit_others.rms());  // the solver's strong prior holds the rest
+  CHECK(free_own.rms() > 3.0 * free_others.rms());    // (16 -> 6.5 %), not the one with its own
+                                                      // faint prior (35.9 %)
+}

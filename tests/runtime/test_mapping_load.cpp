@@ -316,6 +316,25 @@ TEST_CASE("mapping: every option as written", "[mapping]") {
   CHECK(brow.soft_knee == 0.8f);
 }
 
+TEST_CASE("mapping: a bone's own solve prior", "[mapping]") {
+  json doc = base_mapping();
+  doc["bones"][1]["prior"] = 0.02;
+  doc["bones"][2]["prior"] = 0;
+  Loaded loaded{};
+  load_text(doc.dump(), loaded);
+  INFO(loaded.error.message);
+  REQUIRE(loaded.code == ROMFACE_OK);
+  CHECK(bone_of(loaded, 0).solve_prior < 0.0f);  // none: the mapping's solve.prior
+  CHECK(bone_of(loaded, 1).solve_prior == 0.02f);
+  CHECK(bone_of(loaded, 2).solve_prior == 0.0f);
+  expect_failure(with([](json& d) { d["bones"][1]["prior"] = -0.5; }), ROMFACE_ERROR_INVALID_VALUE,
+                 "bones[1].prior", {"prior -0.5 is negative"});
+  expect_failure(with([](json& d) { d["bones"][1]["prior"] = "strong"; }),
+                 ROMFACE_ERROR_WRONG_TYPE, "bones[1].prior", {"found a string"});
+  expect_failure(with([](json& d) { d["bones"][1]["prior"] = 1e40; }), ROMFACE_ERROR_NOT_FINITE,
+                 "bones[1].prior", {"1e+40"});
+}
+
 TEST_CASE("mapping: an empty bone list is a valid mapping", "[mapping]") {
   Loaded loaded{};
   load_text(R"({"format": "romface.mapping", "version": 1, "bones": []})", loaded);

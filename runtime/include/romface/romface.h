@@ -274,7 +274,9 @@ romface_method romface_method_from_name(const char* name);
  *   {"prior": 0.001, "robust_scale": 0.002, "iterations": 8}: prior (>= 0) the pull toward rom,
  *   robust_scale (> 0, model units; default 2 capture mm) the distance beyond which a marker
  *   counts as wrong, iterations (1..64) the most cost evaluations per frame; each out of range is
- *   ROMFACE_ERROR_INVALID_VALUE at "solve.<key>". */
+ *   ROMFACE_ERROR_INVALID_VALUE at "solve.<key>". A bone entry's "prior" (>= 0) is that bone's
+ *   pull instead of "solve.prior" (a negative one: ROMFACE_ERROR_INVALID_VALUE at
+ *   "bones[i].prior"); romface_solver_set_solve_prior changes the others. */
 romface_result romface_mapping_load_file(const char* path, const romface_load_desc* desc,
                                          romface_mapping** out_mapping, romface_error* error);
 romface_result romface_mapping_load_memory(const void* json, size_t size,
@@ -495,7 +497,8 @@ romface_result romface_solver_set_method(romface_solver* solver, romface_method 
 size_t romface_solver_memory_size(const romface_solver* solver);
 /* Method solve (docs/method.md section 4.9): the weight of the pull toward each bone's ROM pose,
  * for this solver (the mapping's "solve.prior", default 0.001): larger holds the bones nearer
- * `rom`, smaller trusts the markers on the skin more. Takes effect from the next frame.
+ * `rom`, smaller trusts the markers on the skin more. A bone with its own "prior" in the mapping
+ * keeps it. Takes effect from the next frame.
  * ROMFACE_ERROR_INVALID_ARGUMENT for a NULL solver, ROMFACE_ERROR_INVALID_VALUE for a negative or
  * non-finite weight or a rig without attachments (nothing changes). */
 romface_result romface_solver_set_solve_prior(romface_solver* solver, float prior);
