@@ -109,9 +109,18 @@ struct Weight {
 struct Attached {
   uint32_t marker;
   uint32_t weight_begin, weight_count;
+  uint32_t param_begin, param_count;   // the parameters that move its point or target, ascending
   double rest[3];                      // model space
   double gain_plus[3], gain_minus[3];  // capture displacement -> model, per model axis and side
   uint8_t child;                       // rides the jaw
+};
+
+// How a point X moving with a parameter's bone moves per unit of it: G X + g0 (G is zero for a
+// position axis), model space; set per Gauss-Newton step.
+struct ParamMotion {
+  double G[9];  // column-major
+  double g0[3];
+  bool linear;  // G is non-zero (a rotation channel)
 };
 
 }  // namespace
@@ -136,9 +145,20 @@ struct FaceFit {
   double* local_q;         // per bone: local rotation of the current evaluation
   // Per frame.
   double *x, *trial, *prior, *gradient, *hessian, *factor, *step, *residual, *target, *robust;
-  double* jrow;       // 3 * param_count: one marker's Jacobian rows
-  uint32_t* touched;  // params in jrow
-  uint8_t* in_row;
+  double* jrow;             // 3 * param_count: one marker's Jacobian rows (x, y, z blocks)
+  uint32_t* slot_of;        // per parameter: its row in jrow for the marker being summed
+  uint32_t* marker_params;  // every attachment's parameters (Attached::param_begin)
+  ParamMotion* motion;      // per parameter, at the current step's pose
+  uint32_t* free_start;     // per free slot: the first free slot its envelope holds
+  double* inv_diagonal;     // per free slot: 1 / the Cholesky factor's diagonal
+  uint8_t* in_row;          // scratch, at least max(param_count, bone_count)
+  // The bones the fit moves this frame (fitted, or below a fitted bone), in topo order: once the
+  // frame's first pose is evaluated, only they are evaluated again (the others keep theirs).
+  uint32_t* moving_topo;
+  uint8_t* moving;  // per bone
+  uint32_t moving_count;
+  bool in_frame;    // evaluating within one frame's solve
+  bool pose_ready;  // the non-moving bones' model transforms are this frame's
   uint32_t* free_params;
   uint8_t *none_fitted, *all_fitted;  // driven_count each: the set-up's evaluations
   int32_t* attachment_of;             // per rig marker: its attachment, or -1
@@ -179,16 +199,35 @@ struct Carver {
 };
 
 struct Counts {
-  uint32_t params, weights;
+  uint32_t params, weights, marker_params;
 };
+// Parameters of bone b and its driven ancestors.
+uint32_t chain_params(const romface_rig* rig, int32_t b) {
+  uint32_t n = 0;
+  for (; b >= 0; b = rig->bones[b].parent) {
+    const int32_t dv = rig->bones[b].driven;
+    if (dv < 0) continue;
+    const DrivenBone& db = rig->driven[dv];
+    n += ((db.drive & DRIVE_POSITION) ? 3u : 0u) + db.rotation_count;
+  }
+  return n;
+}
+int32_t jaw_bone_of(const romface_rig* rig);
 Counts counts_of(const romface_rig* rig) {
-  Counts c{0, 0};
+  Counts c{0, 0, 0};
   for (uint32_t d = 0; d < rig->driven_count; ++d) {
     const DrivenBone& db = rig->driven[d];
     c.params += ((db.drive & DRIVE_POSITION) ? 3u : 0u) + db.rotation_count;
   }
-  for (uint32_t k = 0; k < rig->attachment_count; ++k)
-    c.weights += rig->attachments[k].weight_count + 1;
+  const int32_t jaw = jaw_bone_of(rig);
+  for (uint32_t k = 0; k < rig->attachment_count; ++k) {
+    const RigAttachment& ra = rig->attachments[k];
+    c.weights += ra.weight_count + 1;
+    // An upper bound: the weights' chains, the jaw's (a child's target) and the head's 6.
+    c.marker_params += (jaw >= 0 ? chain_params(rig, jaw) : 0u) + 6u;
+    for (uint32_t i = 0; i < ra.weight_count; ++i)
+      c.marker_params += chain_params(rig, int32_t(ra.bones[i]));
+  }
   if (rig->prepare.stable_count > 0) c.params += 6;
   return c;
 }
@@ -214,8 +253,14 @@ size_t layout_bytes(const romface_rig* rig, char* base, FaceFit* fit) {
   const size_t sizes[10] = {P, P, P, P, P * P, P * P, P, 3 * K, 3 * K, K};
   for (int i = 0; i < 10; ++i) *vectors[i] = cv.take<double>(sizes[i]);
   f.jrow = cv.take<double>(3 * P);
-  f.touched = cv.take<uint32_t>(P);
+  f.slot_of = cv.take<uint32_t>(P);
+  f.marker_params = cv.take<uint32_t>(c.marker_params);
+  f.motion = cv.take<ParamMotion>(P);
+  f.free_start = cv.take<uint32_t>(P);
+  f.inv_diagonal = cv.take<double>(P);
   f.in_row = cv.take<uint8_t>(P > B ? P : B);
+  f.moving_topo = cv.take<uint32_t>(B);
+  f.moving = cv.take<uint8_t>(B);
   f.free_params = cv.take<uint32_t>(P);
   f.none_fitted = cv.take<uint8_t>(rig->driven_count);
   f.all_fitted = cv.take<uint8_t>(rig->driven_count);
@@ -269,18 +314,18 @@ void head_of(FaceFit* f, const double* x) {
 }
 // --------------------------------------------------------------
 
-// Every bone, parent before child: the fitted bones' local poses from x (active ones), the
-// others from `poses`; their model transforms.
-void evaluate_pose(FaceFit* f, const double* x, const romface_transform* poses) {
+// Bone b's local pose (a fitted bone's from x, another's from `poses`) and model transform.
+void pose_bone(FaceFit* f, uint32_t b, const double* x, const romface_transform* poses) {
   const romface_rig* rig = f->rig;
-  for (uint32_t o = 0; o < f->fk_count; ++o) {
-    const uint32_t b = f->topo[o];
+  {
     const RigBone& bone = rig->bones[b];
     double* t = f->local_t + 3 * b;
     double* q = f->local_q + 4 * b;
     const int32_t p = bone.parent;
     const bool fitted = bone.driven >= 0 && f->active[bone.driven];
-    if (fitted) {  // a fitted bone's derivatives and model-space limits need its parent's inverse
+    // A fitted bone's derivatives and model-space limits need its parent's inverse (kept while
+    // the parent does not move).
+    if (fitted && !(f->pose_ready && p >= 0 && !f->moving[p])) {
       const Affine identity{{1, 0, 0, 0, 1, 0, 0, 0, 1}, {0, 0, 0}};
       if (p < 0 || !invert(f->model[p], f->parent_inverse[b])) f->parent_inverse[b] = identity;
     }
@@ -312,8 +357,32 @@ void evaluate_pose(FaceFit* f, const double* x, const romface_transform* poses) 
     if (p >= 0) compose(f->model[p], local, f->model[b]);
     else f->model[b] = local;
   }
+}
+
+// Every needed bone, parent before child (within a frame, after its first pose, only the
+// moving ones); the jaw's frame and the head correction.
+void evaluate_pose(FaceFit* f, const double* x, const romface_transform* poses) {
+  if (f->pose_ready) {
+    for (uint32_t o = 0; o < f->moving_count; ++o) pose_bone(f, f->moving_topo[o], x, poses);
+  } else {
+    for (uint32_t o = 0; o < f->fk_count; ++o) pose_bone(f, f->topo[o], x, poses);
+    f->pose_ready = f->in_frame;
+  }
   if (f->jaw_bone >= 0) update_jaw_frame(f);
   head_of(f, x);
+}
+
+// This frame's moving bones: the fitted ones and every bone below one.
+void find_moving_bones(FaceFit* f) {
+  const romface_rig* rig = f->rig;
+  f->moving_count = 0;
+  for (uint32_t o = 0; o < f->fk_count; ++o) {
+    const uint32_t b = f->topo[o];
+    const RigBone& bone = rig->bones[b];
+    const bool fitted = bone.driven >= 0 && f->active[bone.driven];
+    f->moving[b] = uint8_t(fitted || (bone.parent >= 0 && f->moving[bone.parent]));
+    if (f->moving[b]) f->moving_topo[f->moving_count++] = b;
+  }
 }
 
 // The skin point of attachment k under the current pose.
@@ -490,6 +559,30 @@ void measure_envelope(FaceFit* f) {
     for (uint32_t i = 0; i < a.weight_count + extra; ++i)
       ancestor_params(f, f->weights[a.weight_begin + i].bone, lower);
     for (uint32_t i = 0; head && i < 6; ++i) lower(f->head_first + i);
+  }
+}
+
+// Per attachment, the parameters that move its point or its target (those measure_envelope links),
+// ascending: the rows its Jacobian has.
+void list_marker_params(FaceFit* f) {
+  uint8_t* mark = f->in_row;  // scratch: at least param_count bytes
+  for (uint32_t p = 0; p < f->param_count; ++p) mark[p] = 0;
+  uint32_t n = 0;
+  for (uint32_t k = 0; k < f->attached_count; ++k) {
+    Attached& a = f->attached[k];
+    const auto set = [&](uint32_t p) { mark[p] = 1; };
+    const uint32_t extra = a.child ? 1u : 0u;  // the jaw's pseudo-weight
+    for (uint32_t i = 0; i < a.weight_count + extra; ++i)
+      ancestor_params(f, f->weights[a.weight_begin + i].bone, set);
+    const bool head = f->head_first != kHeadParam && !a.child;
+    for (uint32_t i = 0; head && i < 6; ++i) set(f->head_first + i);
+    a.param_begin = n;
+    for (uint32_t p = 0; p < f->param_count; ++p)
+      if (mark[p]) {
+        f->marker_params[n++] = p;
+        mark[p] = 0;
+      }
+    a.param_count = n - a.param_begin;
   }
 }
 
@@ -684,20 +777,24 @@ double evaluate_cost(FaceFit* f, const double* x) {
   return cost;
 }
 
-// How a point moving with bone `b` (model position X) moves per unit of parameter p of b.
-void point_derivative(const FaceFit* f, const Param& pp, uint32_t b, const double* X, double* out) {
+// How a point X moving with parameter p's bone moves per unit of p, at the current pose:
+// G X + g0. A position axis moves every point alike (its parent's axis, or the model's); a
+// rotation channel turns X about the bone's pivot: d/dtheta (t + R v) = axis x (R v) in parent
+// space, v = parent_inverse X - t, the axis as the later channels turned it.
+void param_motion(const FaceFit* f, uint32_t p, ParamMotion& out) {
+  const Param& pp = f->params[p];
   const romface_rig* rig = f->rig;
-  const RigBone& bone = rig->bones[b];
   const DrivenBone& d = rig->driven[pp.driven];
-  const double* pm = bone.parent >= 0 ? f->model[bone.parent].m : nullptr;
+  const uint32_t b = d.bone;
+  const int32_t parent = rig->bones[b].parent;
+  static const double identity[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+  const double* pm = parent >= 0 ? f->model[parent].m : identity;
   if (pp.kind == PARAM_POSITION) {
-    double e[3] = {0, 0, 0};
-    e[pp.index] = 1.0;
-    if (d.space == LIMITS_LOCAL && pm) apply_linear(pm, e, out);
-    else std::memcpy(out, e, sizeof e);
+    out.linear = false;
+    const bool local = d.space == LIMITS_LOCAL && parent >= 0;
+    for (int j = 0; j < 3; ++j) out.g0[j] = local ? pm[3 * pp.index + j] : (j == pp.index);
     return;
   }
-  // The channel's axis in parent space, as the later channels turned it.
   double axis[3] = {double(d.rotation_axis[pp.index][0]), double(d.rotation_axis[pp.index][1]),
                     double(d.rotation_axis[pp.index][2])};
   const double* xp = f->x + f->first_param[pp.driven] + ((d.drive & DRIVE_POSITION) ? 3 : 0);
@@ -707,20 +804,23 @@ void point_derivative(const FaceFit* f, const Param& pp, uint32_t b, const doubl
                          double(d.rotation_axis[c][2]) * sh, std::cos(half)};
     qrotate(q, axis, axis);
   }
-  // X in parent space, about the bone's pivot: d/dtheta (t + R v) = axis x (R v).
-  double local[3];
-  apply(f->parent_inverse[b], X, local);
+  // [axis]x, column-major; then G = pm [axis]x inverse_linear, g0 = pm [axis]x (inverse_t - t).
+  const double cross[9] = {0, axis[2], -axis[1], -axis[2], 0, axis[0], axis[1], -axis[0], 0};
+  double pc[9];
+  for (int c = 0; c < 3; ++c) apply_linear(pm, cross + 3 * c, pc + 3 * c);
+  const Affine& inverse = f->parent_inverse[b];
+  for (int c = 0; c < 3; ++c) apply_linear(pc, inverse.m + 3 * c, out.G + 3 * c);
   const double* t = f->local_t + 3 * b;
-  const double v[3] = {local[0] - t[0], local[1] - t[1], local[2] - t[2]};
-  const double w[3] = {axis[1] * v[2] - axis[2] * v[1], axis[2] * v[0] - axis[0] * v[2],
-                       axis[0] * v[1] - axis[1] * v[0]};
-  if (pm) apply_linear(pm, w, out);
-  else std::memcpy(out, w, sizeof w);
+  const double v[3] = {inverse.t[0] - t[0], inverse.t[1] - t[1], inverse.t[2] - t[2]};
+  apply_linear(pc, v, out.g0);
+  out.linear = true;
 }
 
-// One weight's point: every fitted ancestor's parameters (the bone itself included) in jrow.
-void add_point_rows(FaceFit* f, uint32_t bone, double weight, const double* q, uint32_t& touched) {
+// One weight's point: every fitted ancestor's parameters (the bone itself included) in jrow
+// (x, y and z rows P apart), at their slots.
+void add_point_rows(FaceFit* f, uint32_t bone, double weight, const double* q) {
   const romface_rig* rig = f->rig;
+  const uint32_t P = f->param_count;
   double X[3];
   apply(f->model[bone], q, X);
   for (int32_t b = int32_t(bone); b >= 0; b = rig->bones[b].parent) {
@@ -730,38 +830,28 @@ void add_point_rows(FaceFit* f, uint32_t bone, double weight, const double* q, u
     const uint32_t first = f->first_param[dv];
     const uint32_t n = ((d.drive & DRIVE_POSITION) ? 3u : 0u) + d.rotation_count;
     for (uint32_t p = first; p < first + n; ++p) {
-      double dx[3];
-      point_derivative(f, f->params[p], uint32_t(b), X, dx);
-      if (!f->in_row[p]) {
-        f->in_row[p] = 1;
-        f->touched[touched++] = p;
-        for (int j = 0; j < 3; ++j) f->jrow[3 * p + j] = 0.0;
-      }
-      for (int j = 0; j < 3; ++j) f->jrow[3 * p + j] += weight * dx[j];
+      const ParamMotion& m = f->motion[p];
+      double dx[3] = {m.g0[0], m.g0[1], m.g0[2]};
+      if (m.linear)
+        for (int j = 0; j < 3; ++j) dx[j] += m.G[j] * X[0] + m.G[3 + j] * X[1] + m.G[6 + j] * X[2];
+      double* row = f->jrow + f->slot_of[p];
+      for (int j = 0; j < 3; ++j) row[j * P] += weight * dx[j];
     }
   }
 }
 
 // The head correction's rows for target k: -dT/dt = -I, -dT/dw_j = -(e_j x (T - centre)).
-void add_head_rows(FaceFit* f, uint32_t k, uint32_t& touched) {
+void add_head_rows(FaceFit* f, uint32_t k) {
+  const uint32_t P = f->param_count;
   double t[3];
   target_of(f, k, t);
   const double v[3] = {t[0] - f->centre[0], t[1] - f->centre[1], t[2] - f->centre[2]};
+  // Rows x, y, z of the 6 columns: -I, then -[e_j x v] = [v]x e_j.
+  const double rows[3][6] = {
+      {-1, 0, 0, 0, -v[2], v[1]}, {0, -1, 0, v[2], 0, -v[0]}, {0, 0, -1, -v[1], v[0], 0}};
   for (uint32_t i = 0; i < 6; ++i) {
-    const uint32_t p = f->head_first + i;
-    double* row = f->jrow + 3 * p;
-    if (i < 3) {
-      row[0] = row[1] = row[2] = 0.0;
-      row[i] = -1.0;
-    } else {
-      const int j = int(i - 3);
-      const double e[3] = {j == 0 ? 1.0 : 0.0, j == 1 ? 1.0 : 0.0, j == 2 ? 1.0 : 0.0};
-      row[0] = -(e[1] * v[2] - e[2] * v[1]);
-      row[1] = -(e[2] * v[0] - e[0] * v[2]);
-      row[2] = -(e[0] * v[1] - e[1] * v[0]);
-    }
-    f->in_row[p] = 1;
-    f->touched[touched++] = p;
+    double* row = f->jrow + f->slot_of[f->head_first + i];
+    for (int j = 0; j < 3; ++j) row[j * P] = rows[j][i];
   }
 }
 
@@ -772,6 +862,38 @@ double robust_weight(const double* r, double c2) {
   return c2 * c2 / (d * d);
 }
 
+// Attachment k's Jacobian rows (its parameters' slots) and their sum into the normal equations,
+// weighted by wk: the lower triangle of the envelope (damped_step reads no other).
+void add_marker(FaceFit* f, uint32_t k, double wk) {
+  const uint32_t P = f->param_count;
+  const Attached& a = f->attached[k];
+  const uint32_t* list = f->marker_params + a.param_begin;
+  const uint32_t T = a.param_count;
+  double *jx = f->jrow, *jy = f->jrow + P, *jz = f->jrow + 2 * P;
+  for (uint32_t i = 0; i < T; ++i) {
+    f->slot_of[list[i]] = i;
+    jx[i] = jy[i] = jz[i] = 0.0;
+  }
+  for (uint32_t i = 0; i < a.weight_count; ++i) {
+    const Weight& w = f->weights[a.weight_begin + i];
+    add_point_rows(f, w.bone, w.w, w.q);
+  }
+  if (a.child) {
+    const Weight& w = f->weights[a.weight_begin + a.weight_count];
+    add_point_rows(f, w.bone, -1.0, w.q);
+  }
+  if (f->head_first != kHeadParam && f->head_on && !a.child) add_head_rows(f, k);
+  const double* r = f->residual + 3 * k;
+  for (uint32_t i = 0; i < T; ++i) {
+    const uint32_t p = list[i];
+    const double wx = wk * jx[i], wy = wk * jy[i], wz = wk * jz[i];
+    if (wx == 0.0 && wy == 0.0 && wz == 0.0) continue;  // an inactive parameter
+    f->gradient[p] += wx * r[0] + wy * r[1] + wz * r[2];
+    double* row = f->hessian + size_t(p) * P;
+    for (uint32_t j = 0; j <= i; ++j) row[list[j]] += wx * jx[j] + wy * jy[j] + wz * jz[j];
+  }
+}
+
 // Gauss-Newton normal equations at the current pose (IRLS weights of the robust loss).
 void build_normal_equations(FaceFit* f) {
   const uint32_t P = f->param_count;
@@ -779,35 +901,12 @@ void build_normal_equations(FaceFit* f) {
     std::memset(f->hessian + size_t(p) * P + f->first_coupled[p], 0,
                 sizeof(double) * (p - f->first_coupled[p] + 1));
   std::memset(f->gradient, 0, sizeof(double) * P);
+  for (uint32_t p = 0; p < P; ++p)
+    if (f->params[p].driven != kHeadParam && param_active(f, f->params[p]))
+      param_motion(f, p, f->motion[p]);
   const double c2 = f->robust_scale * f->robust_scale;
-  for (uint32_t k = 0; k < f->attached_count; ++k) {
-    if (!(f->robust[k] > 0.0)) continue;
-    const Attached& a = f->attached[k];
-    const double* r = f->residual + 3 * k;
-    const double wk = robust_weight(r, c2);
-    uint32_t touched = 0;
-    for (uint32_t i = 0; i < a.weight_count; ++i) {
-      const Weight& w = f->weights[a.weight_begin + i];
-      add_point_rows(f, w.bone, w.w, w.q, touched);
-    }
-    if (a.child) {
-      const Weight& w = f->weights[a.weight_begin + a.weight_count];
-      add_point_rows(f, w.bone, -1.0, w.q, touched);
-    }
-    if (f->head_first != kHeadParam && f->head_on && !a.child) add_head_rows(f, k, touched);
-    std::sort(f->touched, f->touched + touched);  // then the lower triangle is j2 <= i
-    for (uint32_t i = 0; i < touched; ++i) {
-      const uint32_t p = f->touched[i];
-      const double* jp = f->jrow + 3 * p;
-      f->gradient[p] += wk * (jp[0] * r[0] + jp[1] * r[1] + jp[2] * r[2]);
-      for (uint32_t j2 = 0; j2 <= i; ++j2) {  // the lower triangle: damped_step reads no other
-        const uint32_t q = f->touched[j2];
-        const double* jq = f->jrow + 3 * q;
-        f->hessian[size_t(p) * P + q] += wk * (jp[0] * jq[0] + jp[1] * jq[1] + jp[2] * jq[2]);
-      }
-    }
-    for (uint32_t i = 0; i < touched; ++i) f->in_row[f->touched[i]] = 0;
-  }
+  for (uint32_t k = 0; k < f->attached_count; ++k)
+    if (f->robust[k] > 0.0) add_marker(f, k, robust_weight(f->residual + 3 * k, c2));
   const double lambda = double(f->settings.prior) * f->length * f->length;
   for (uint32_t p = 0; p < P; ++p) {
     const Param& pp = f->params[p];
@@ -819,48 +918,49 @@ void build_normal_equations(FaceFit* f) {
   }
 }
 
-// Solves (H_FF + mu diag) step_F = -g_F over the free parameters by Cholesky; false if not
+// Solves (H_FF + mu diag) step_F = -g_F over the free parameters by Cholesky (row i of the factor
+// held from free_start[i]: the envelope of a Cholesky factor is the matrix's); false if not
 // positive definite.
 bool damped_step(FaceFit* f, uint32_t nfree, double mu) {
   const uint32_t P = f->param_count;
   double* L = f->factor;
-  // Free slot i's envelope starts at the first free slot at or after its first coupled parameter
-  // (the envelope of a Cholesky factor is the matrix's: no fill outside it).
-  uint32_t* start = f->touched;         // scratch, nfree entries
-  for (uint32_t i = 0; i < nfree; ++i)  // free_params ascends
-    start[i] = uint32_t(
-        std::lower_bound(f->free_params, f->free_params + i, f->first_coupled[f->free_params[i]]) -
-        f->free_params);
-  for (uint32_t i = 0; i < nfree; ++i)
-    for (uint32_t j = start[i]; j <= i; ++j) {
-      const uint32_t pi = f->free_params[i], pj = f->free_params[j];
-      double v = f->hessian[size_t(pi) * P + pj];
-      if (i == j) v += mu * (v + 1e-12);
-      for (uint32_t k = start[i] > start[j] ? start[i] : start[j]; k < j; ++k)
-        v -= L[size_t(i) * nfree + k] * L[size_t(j) * nfree + k];
-      if (i == j) {
-        if (!(v > 0.0)) return false;
-        L[size_t(i) * nfree + i] = std::sqrt(v);
-      } else {
-        L[size_t(i) * nfree + j] = v / L[size_t(j) * nfree + j];
-      }
+  const uint32_t* start = f->free_start;
+  double* inv = f->inv_diagonal;
+  for (uint32_t i = 0; i < nfree; ++i) {
+    const uint32_t pi = f->free_params[i], si = start[i];
+    const double* hi = f->hessian + size_t(pi) * P;
+    double* li = L + size_t(i) * nfree;
+    for (uint32_t j = si; j < i; ++j) {
+      const double* lj = L + size_t(j) * nfree;
+      double v = hi[f->free_params[j]];
+      for (uint32_t k = si > start[j] ? si : start[j]; k < j; ++k) v -= li[k] * lj[k];
+      li[j] = v * inv[j];
     }
+    double v = hi[pi];
+    v += mu * (v + 1e-12);
+    for (uint32_t k = si; k < i; ++k) v -= li[k] * li[k];
+    if (!(v > 0.0)) return false;
+    li[i] = std::sqrt(v);
+    inv[i] = 1.0 / li[i];
+  }
   double* y = f->step;  // forward, then back substitution in place (step indexed by free slot)
   for (uint32_t i = 0; i < nfree; ++i) {
+    const double* li = L + size_t(i) * nfree;
     double v = -f->gradient[f->free_params[i]];
-    for (uint32_t k = start[i]; k < i; ++k) v -= L[size_t(i) * nfree + k] * y[k];
-    y[i] = v / L[size_t(i) * nfree + i];
+    for (uint32_t k = start[i]; k < i; ++k) v -= li[k] * y[k];
+    y[i] = v * inv[i];
   }
-  for (uint32_t i = nfree; i-- > 0;) {
-    double v = y[i];
-    for (uint32_t k = i + 1; k < nfree; ++k)
-      if (start[k] <= i) v -= L[size_t(k) * nfree + i] * y[k];
-    y[i] = v / L[size_t(i) * nfree + i];
+  for (uint32_t i = nfree; i-- > 0;) {  // by columns of L^T: row i of L, once y[i] is final
+    const double* li = L + size_t(i) * nfree;
+    const double yi = y[i] * inv[i];
+    y[i] = yi;
+    for (uint32_t k = start[i]; k < i; ++k) y[k] -= li[k] * yi;
   }
   return true;
 }
 
-// The free set: parameters not held at a limit by a gradient pushing out of it.
+// The free set: parameters not held at a limit by a gradient pushing out of it; and each free
+// slot's envelope start: the first free slot at or after its first coupled parameter.
 uint32_t free_set(FaceFit* f) {
   uint32_t n = 0;
   for (uint32_t p = 0; p < f->param_count; ++p) {
@@ -870,6 +970,10 @@ uint32_t free_set(FaceFit* f) {
     if ((f->x[p] <= pp.lo && g > 0.0) || (f->x[p] >= pp.hi && g < 0.0)) continue;
     f->free_params[n++] = p;
   }
+  for (uint32_t i = 0; i < n; ++i)  // free_params ascends
+    f->free_start[i] = uint32_t(
+        std::lower_bound(f->free_params, f->free_params + i, f->first_coupled[f->free_params[i]]) -
+        f->free_params);
   return n;
 }
 
@@ -1021,10 +1125,14 @@ FaceFitResult face_fit_solve(FaceFit* f, const float* frame, const uint8_t* acti
   f->frame = frame;
   f->head_on = false;
   for (uint32_t d = 0; d < rig->driven_count; ++d) f->head_on = f->head_on || active[d] != 0;
+  find_moving_bones(f);
+  f->in_frame = true;
+  f->pose_ready = false;
   start_values(f, rom_offset, rom_angle);
   set_targets(f, frame);
   FaceFitResult result{};
   result.iterations = minimise(f, poses, f->settings.iterations < 1 ? 1 : f->settings.iterations);
+  f->in_frame = f->pose_ready = false;
   // The fitted bones' local poses, offsets and limit flags.
   for (uint32_t d = 0; d < rig->driven_count; ++d) {
     if (!active[d]) continue;
@@ -1087,6 +1195,7 @@ FaceFit* face_fit_init(void* block, const romface_rig* rig, const FaceFitSetting
   f->jaw_bone = jaw_bone_of(rig);
   bind_attachments(f);
   measure_envelope(f);
+  list_marker_params(f);
   for (uint32_t k = 0; k < f->attached_count; ++k)
     for (int j = 0; j < 3; ++j) f->centre[j] += f->attached[k].rest[j] / double(f->attached_count);
   // Sweeps with every driven bone fitted (the parameters alone at their limits).
