@@ -87,6 +87,8 @@ int main(int argc, char** argv) {
           result.rest_lbs_error_m, result.lbs_vs_poser_error_m, result.rom_reach_min,
           result.profile_rest_error_mm, result.performance_contact_shortfall,
           result.scene.fit_rms_m * 1e3);
+      std::printf("  romface_solve: %.2f us per frame, %.2f cost evaluations per frame\n",
+                  result.solve_us_per_frame, result.fit_evaluations_per_frame);
       std::printf("  stable markers' largest motion:");
       for (const auto& [marker, mm] : result.stable_motion_mm)
         std::printf(" %s %.3f mm", marker.c_str(), mm);

@@ -92,6 +92,7 @@ enum ParamKind : uint8_t {
   PARAM_HEAD_R = 3,  // ... and rotation vector (radians), about the attachments' centre
 };
 constexpr uint32_t kHeadParam = 0xffffffffu;  // Param::driven of the head correction
+constexpr uint32_t kMaxLinked = 64;           // driven bones one marker links, at most, for order
 
 struct Param {
   uint32_t driven;  // index into the rig's DrivenBone array
@@ -161,6 +162,9 @@ struct FaceFit {
   bool pose_ready;  // the non-moving bones' model transforms are this frame's
   uint32_t* free_params;
   uint8_t *none_fitted, *all_fitted;  // driven_count each: the set-up's evaluations
+  uint32_t* driven_order;             // the driven bones in parameter order (order_driven)
+  uint32_t* driven_degree;            // set-up scratch, driven_count
+  uint8_t* driven_link;               // set-up scratch, driven_count^2
   int32_t* attachment_of;             // per rig marker: its attachment, or -1
   double* prior_weight;               // per parameter: the prior's weight this iteration (0..1)
   // The normal equations' envelope: H[p][q] can be non-zero only for first_coupled[p] <= q <= p
@@ -263,6 +267,9 @@ size_t layout_bytes(const romface_rig* rig, char* base, FaceFit* fit) {
   f.moving = cv.take<uint8_t>(B);
   f.free_params = cv.take<uint32_t>(P);
   f.none_fitted = cv.take<uint8_t>(rig->driven_count);
+  f.driven_order = cv.take<uint32_t>(rig->driven_count);
+  f.driven_degree = cv.take<uint32_t>(rig->driven_count);
+  f.driven_link = cv.take<uint8_t>(size_t(rig->driven_count) * rig->driven_count);
   f.all_fitted = cv.take<uint8_t>(rig->driven_count);
   f.attachment_of = cv.take<int32_t>(rig->marker_count);
   f.prior_weight = cv.take<double>(P);
@@ -455,10 +462,68 @@ void keep_needed_bones(FaceFit* f) {
   for (uint32_t b = 0; b < f->bone_count; ++b) needed[b] = 0;
 }
 
+// The driven bones a marker links: those of its weights' chains (and the jaw's for a jaw child),
+// pairwise in `link` (driven_count^2 bytes).
+void link_driven(const romface_rig* rig, uint8_t* link) {
+  const uint32_t D = rig->driven_count;
+  std::memset(link, 0, size_t(D) * D);
+  const int32_t jaw = jaw_bone_of(rig);
+  for (uint32_t k = 0; k < rig->attachment_count; ++k) {
+    const RigAttachment& ra = rig->attachments[k];
+    bool child = false;
+    for (uint32_t c = 0; jaw >= 0 && c < rig->prepare.child_count; ++c)
+      child = child || rig->prepare.child_markers[c] == ra.marker;
+    uint32_t seen[kMaxLinked], n = 0;
+    for (uint32_t i = 0; i <= ra.weight_count; ++i) {
+      int32_t b = i < ra.weight_count ? int32_t(ra.bones[i]) : (child ? jaw : -1);
+      for (; b >= 0 && n < kMaxLinked; b = rig->bones[b].parent)
+        if (rig->bones[b].driven >= 0) seen[n++] = uint32_t(rig->bones[b].driven);
+    }
+    for (uint32_t i = 0; i < n; ++i)
+      for (uint32_t j = 0; j < n; ++j) link[size_t(seen[i]) * D + seen[j]] = 1;
+  }
+}
+
+// The driven bones' order in the parameter vector: reverse Cuthill-McKee over the bones the
+// markers link, which keeps the normal equations' envelope narrow (a bone most markers link,
+// the jaw, comes late rather than first, where every later row's envelope would reach it).
+void order_driven(const romface_rig* rig, uint8_t* link, uint32_t* degree, uint8_t* done,
+                  uint32_t* order) {
+  const uint32_t D = rig->driven_count;
+  link_driven(rig, link);
+  for (uint32_t d = 0; d < D; ++d) {
+    degree[d] = 0;
+    done[d] = 0;
+    for (uint32_t e = 0; e < D; ++e) degree[d] += e != d ? link[size_t(d) * D + e] : 0u;
+  }
+  const auto before = [&](uint32_t a, uint32_t b) {
+    return degree[a] < degree[b] || (degree[a] == degree[b] && a < b);
+  };
+  uint32_t n = 0;
+  for (uint32_t head = 0; n < D;) {
+    if (head == n) {  // a new component: from its least linked bone
+      uint32_t start = D;
+      for (uint32_t d = 0; d < D; ++d)
+        if (!done[d] && (start == D || before(d, start))) start = d;
+      done[start] = 1;
+      order[n++] = start;
+    }
+    const uint32_t u = order[head++], first = n;
+    for (uint32_t e = 0; e < D; ++e)
+      if (!done[e] && link[size_t(u) * D + e]) {
+        done[e] = 1;
+        order[n++] = e;
+      }
+    std::sort(order + first, order + n, before);
+  }
+  std::reverse(order, order + D);
+}
+
 void lay_out_params(FaceFit* f) {
   const romface_rig* rig = f->rig;
   uint32_t n = 0;
-  for (uint32_t d = 0; d < rig->driven_count; ++d) {
+  for (uint32_t o = 0; o < rig->driven_count; ++o) {
+    const uint32_t d = f->driven_order[o];
     const DrivenBone& db = rig->driven[d];
     f->first_param[d] = n;
     if (db.drive & DRIVE_POSITION)
@@ -918,6 +983,21 @@ void build_normal_equations(FaceFit* f) {
   }
 }
 
+// sum a[k] b[k] over [begin, end), in four independent sums (the head's long rows are bound by
+// the adds' latency otherwise).
+double dot_range(const double* a, const double* b, uint32_t begin, uint32_t end) {
+  double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+  uint32_t k = begin;
+  for (; k + 4 <= end; k += 4) {
+    s0 += a[k] * b[k];
+    s1 += a[k + 1] * b[k + 1];
+    s2 += a[k + 2] * b[k + 2];
+    s3 += a[k + 3] * b[k + 3];
+  }
+  for (; k < end; ++k) s0 += a[k] * b[k];
+  return (s0 + s1) + (s2 + s3);
+}
+
 // Solves (H_FF + mu diag) step_F = -g_F over the free parameters by Cholesky (row i of the factor
 // held from free_start[i]: the envelope of a Cholesky factor is the matrix's); false if not
 // positive definite.
@@ -932,13 +1012,12 @@ bool damped_step(FaceFit* f, uint32_t nfree, double mu) {
     double* li = L + size_t(i) * nfree;
     for (uint32_t j = si; j < i; ++j) {
       const double* lj = L + size_t(j) * nfree;
-      double v = hi[f->free_params[j]];
-      for (uint32_t k = si > start[j] ? si : start[j]; k < j; ++k) v -= li[k] * lj[k];
-      li[j] = v * inv[j];
+      li[j] =
+          (hi[f->free_params[j]] - dot_range(li, lj, si > start[j] ? si : start[j], j)) * inv[j];
     }
     double v = hi[pi];
     v += mu * (v + 1e-12);
-    for (uint32_t k = si; k < i; ++k) v -= li[k] * li[k];
+    v -= dot_range(li, li, si, i);
     if (!(v > 0.0)) return false;
     li[i] = std::sqrt(v);
     inv[i] = 1.0 / li[i];
@@ -946,9 +1025,7 @@ bool damped_step(FaceFit* f, uint32_t nfree, double mu) {
   double* y = f->step;  // forward, then back substitution in place (step indexed by free slot)
   for (uint32_t i = 0; i < nfree; ++i) {
     const double* li = L + size_t(i) * nfree;
-    double v = -f->gradient[f->free_params[i]];
-    for (uint32_t k = start[i]; k < i; ++k) v -= li[k] * y[k];
-    y[i] = v * inv[i];
+    y[i] = (-f->gradient[f->free_params[i]] - dot_range(li, y, start[i], i)) * inv[i];
   }
   for (uint32_t i = nfree; i-- > 0;) {  // by columns of L^T: row i of L, once y[i] is final
     const double* li = L + size_t(i) * nfree;
@@ -1064,19 +1141,28 @@ double choose_start(FaceFit* f, const romface_transform* poses, uint32_t& evalua
   return evaluate_cost(f, f->x);
 }
 
+// A step that lowers the cost by less than this, per present marker, in units of c^2, ends the
+// fit: a mean squared residual change of (0.045 c)^2, 0.09 mm at the default c, below what a
+// capture's noise lets one see.
+constexpr double kGainFloor = 1e-3;
+
 // Levenberg-Marquardt on the free set, each trial projected onto the limits; at most `cap` cost
-// evaluations. Leaves the pose evaluated at the final x. Returns the evaluations made.
+// evaluations, and it stops once a step gains less than kGainFloor. Leaves the pose evaluated
+// at the final x. Returns the evaluations made.
 uint32_t minimise(FaceFit* f, const romface_transform* poses, uint32_t cap) {
   const uint32_t P = f->param_count;
   uint32_t evaluations = 0;
   double cost = choose_start(f, poses, evaluations);
+  uint32_t present = 0;
+  for (uint32_t k = 0; k < f->attached_count; ++k) present += f->robust[k] > 0.0 ? 1u : 0u;
+  const double floor = kGainFloor * f->robust_scale * f->robust_scale * double(present);
   double mu = 1e-3;
   while (evaluations < cap) {
     build_normal_equations(f);
     const uint32_t nfree = free_set(f);
     if (nfree == 0) break;
     bool accepted = false;
-    double largest = 0.0;
+    double largest = 0.0, gain = 0.0;
     while (evaluations < cap && mu < 1e12 && !accepted) {
       if (!damped_step(f, nfree, mu)) {
         mu *= 10.0;
@@ -1098,6 +1184,7 @@ uint32_t minimise(FaceFit* f, const romface_transform* poses, uint32_t cap) {
         ++evaluations;
         if (trial_cost < cost) {
           std::memcpy(f->x, f->trial, sizeof(double) * P);
+          gain = cost - trial_cost;
           cost = trial_cost;
           mu = std::fmax(mu * (share == 1.0 ? 0.3 : 1.0), 1e-9);
           accepted = true;
@@ -1111,6 +1198,7 @@ uint32_t minimise(FaceFit* f, const romface_transform* poses, uint32_t cap) {
       break;
     }
     if (largest < 1e-3) break;  // a thousandth of every range: converged
+    if (gain < floor) break;    // below the noise: another step would not show
   }
   return evaluations;
 }
@@ -1183,6 +1271,8 @@ FaceFit* face_fit_init(void* block, const romface_rig* rig, const FaceFitSetting
   f->jaw_bone = -1;  // until the rest transforms are known
   order_bones(f);
   keep_needed_bones(f);
+  order_driven(rig, f->driven_link, f->driven_degree, f->none_fitted, f->driven_order);
+  for (uint32_t d = 0; d < rig->driven_count; ++d) f->none_fitted[d] = 0;
   lay_out_params(f);
   // Rest model transforms (the rig's, in double) and their inverses.
   for (uint32_t d = 0; d < rig->driven_count; ++d) f->all_fitted[d] = 1;

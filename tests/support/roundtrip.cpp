@@ -1,6 +1,7 @@
 #include "roundtrip.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -175,11 +176,12 @@ struct RigDeleter {
   void operator()(romface_solver* s) const { romface_solver_destroy(s); }
 };
 
-// The cleaned performance solved frame by frame as `bake` solves it: poses frames x bones.
+// The cleaned performance solved frame by frame as `bake` solves it: poses frames x bones. The
+// time inside romface_solve and the fit's cost evaluations go to `r`.
 std::vector<romface_transform> solve_performance(const tools::Take& take, const Inputs& in,
                                                  const nlohmann::json& mapping_json,
                                                  const pipeline::LoadedProfile& profile,
-                                                 romface_method method) {
+                                                 romface_method method, RoundTripResult& r) {
   const std::string text = mapping_json.dump();
   romface_load_desc desc{};
   desc.source_name = "animface-makehuman.mapping.json (round trip)";
@@ -211,17 +213,28 @@ std::vector<romface_transform> solve_performance(const tools::Take& take, const 
   }
   std::vector<float> frame(markers * 3);
   std::vector<romface_transform> poses(take.frame_count() * bones);
+  double solve_seconds = 0.0;
+  size_t evaluations = 0;
   for (size_t f = 0; f < take.frame_count(); ++f) {
     for (size_t m = 0; m < markers; ++m)
       for (int j = 0; j < 3; ++j)
         frame[m * 3 + size_t(j)] =
             take_marker[m] < 0 ? std::nanf("") : float(take.position(f, size_t(take_marker[m]))[j]);
     const romface_frame input = {frame.data(), markers, take.times[f], ROMFACE_FRAME_CLEANED};
+    const auto start = std::chrono::steady_clock::now();
     const romface_result solved = romface_solve(solver.get(), &input, &poses[f * bones], bones);
+    solve_seconds +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    romface_frame_info info{};
+    romface_solver_frame_info(solver.get(), &info);
+    evaluations += info.fit_iterations;
     if (solved != ROMFACE_OK)
       throw std::runtime_error("round trip: frame " + std::to_string(f + 1) + ": " +
                                romface_result_string(solved));
   }
+  const double frames = double(std::max<size_t>(take.frame_count(), 1));
+  r.solve_us_per_frame = 1e6 * solve_seconds / frames;
+  r.fit_evaluations_per_frame = double(evaluations) / frames;
   return poses;
 }
 
@@ -432,7 +445,7 @@ RoundTripResult run(const RoundTripOptions& options) {
   pipeline::clean_take_like_profile(performance, "roundtrip_performance.trc", profile);
   if (options.corrupt_cleaned) options.corrupt_cleaned(performance);
   const std::vector<romface_transform> poses =
-      solve_performance(performance, in, mapping, profile, options.method);
+      solve_performance(performance, in, mapping, profile, options.method, r);
   const size_t bones = in.model.joints.size();
   r.solved.resize(r.truth.size());
   for (size_t f = 0; f < r.frames; ++f)

@@ -151,6 +151,8 @@ struct RoundTripResult {
   double bones_rms_pct = 0.0, bones_p99_pct = 0.0;
   // (iii) channels outside their limits, summed over frames (tolerance 1e-5 of the range).
   size_t limit_violations = 0;
+  // (iv) the performance's solve: time inside romface_solve and the fit's cost evaluations.
+  double solve_us_per_frame = 0.0, fit_evaluations_per_frame = 0.0;
 
   // Per frame x channel (specs order), the performance's true and solved values.
   size_t frames = 0;
