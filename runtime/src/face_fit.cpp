@@ -152,7 +152,14 @@ struct FaceFit {
   ParamMotion* motion;      // per parameter, at the current step's pose
   uint32_t* free_start;     // per free slot: the first free slot its envelope holds
   double* inv_diagonal;     // per free slot: 1 / the Cholesky factor's diagonal
-  uint8_t* in_row;          // scratch, at least max(param_count, bone_count)
+  // The head correction's part of the normal equations: its coupling to each bone parameter
+  // (6 per parameter), its own block (row-major 6 x 6) from the moments of the targets about the
+  // centre, and W = L^-1 coupling (6 per free slot) for its Schur complement.
+  double* head_coupling;
+  double* head_solve;
+  double head_hessian[36];
+  double head_moments[10];
+  uint8_t* in_row;  // scratch, at least max(param_count, bone_count)
   // The bones the fit moves this frame (fitted, or below a fitted bone), in topo order: once the
   // frame's first pose is evaluated, only they are evaluated again (the others keep theirs).
   uint32_t* moving_topo;
@@ -262,6 +269,8 @@ size_t layout_bytes(const romface_rig* rig, char* base, FaceFit* fit) {
   f.motion = cv.take<ParamMotion>(P);
   f.free_start = cv.take<uint32_t>(P);
   f.inv_diagonal = cv.take<double>(P);
+  f.head_coupling = cv.take<double>(6 * P);
+  f.head_solve = cv.take<double>(6 * P);
   f.in_row = cv.take<uint8_t>(P > B ? P : B);
   f.moving_topo = cv.take<uint32_t>(B);
   f.moving = cv.take<uint8_t>(B);
@@ -627,8 +636,8 @@ void measure_envelope(FaceFit* f) {
   }
 }
 
-// Per attachment, the parameters that move its point or its target (those measure_envelope links),
-// ascending: the rows its Jacobian has.
+// Per attachment, the bone parameters that move its point or its target (those measure_envelope
+// links), ascending: the rows its Jacobian has (the head correction's are handled apart).
 void list_marker_params(FaceFit* f) {
   uint8_t* mark = f->in_row;  // scratch: at least param_count bytes
   for (uint32_t p = 0; p < f->param_count; ++p) mark[p] = 0;
@@ -639,8 +648,6 @@ void list_marker_params(FaceFit* f) {
     const uint32_t extra = a.child ? 1u : 0u;  // the jaw's pseudo-weight
     for (uint32_t i = 0; i < a.weight_count + extra; ++i)
       ancestor_params(f, f->weights[a.weight_begin + i].bone, set);
-    const bool head = f->head_first != kHeadParam && !a.child;
-    for (uint32_t i = 0; head && i < 6; ++i) set(f->head_first + i);
     a.param_begin = n;
     for (uint32_t p = 0; p < f->param_count; ++p)
       if (mark[p]) {
@@ -905,21 +912,6 @@ void add_point_rows(FaceFit* f, uint32_t bone, double weight, const double* q) {
   }
 }
 
-// The head correction's rows for target k: -dT/dt = -I, -dT/dw_j = -(e_j x (T - centre)).
-void add_head_rows(FaceFit* f, uint32_t k) {
-  const uint32_t P = f->param_count;
-  double t[3];
-  target_of(f, k, t);
-  const double v[3] = {t[0] - f->centre[0], t[1] - f->centre[1], t[2] - f->centre[2]};
-  // Rows x, y, z of the 6 columns: -I, then -[e_j x v] = [v]x e_j.
-  const double rows[3][6] = {
-      {-1, 0, 0, 0, -v[2], v[1]}, {0, -1, 0, v[2], 0, -v[0]}, {0, 0, -1, -v[1], v[0], 0}};
-  for (uint32_t i = 0; i < 6; ++i) {
-    double* row = f->jrow + f->slot_of[f->head_first + i];
-    for (int j = 0; j < 3; ++j) row[j * P] = rows[j][i];
-  }
-}
-
 // The IRLS weight of the Geman-McClure loss at residual r: c^4 / (c^2 + |r|^2)^2 (1 at 0,
 // 1e-4 at 10 c).
 double robust_weight(const double* r, double c2) {
@@ -927,8 +919,11 @@ double robust_weight(const double* r, double c2) {
   return c2 * c2 / (d * d);
 }
 
-// Attachment k's Jacobian rows (its parameters' slots) and their sum into the normal equations,
-// weighted by wk: the lower triangle of the envelope (damped_step reads no other).
+// Attachment k's Jacobian rows (its bone parameters' slots) and their sum into the normal
+// equations, weighted by wk: the lower triangle of the envelope (damped_step reads no other).
+// The head correction's columns are -I and [v]x (v = target - centre; -dT/dw_j = v x e_j): its
+// coupling to each bone parameter (-J, J x v) goes to head_coupling, its own block to moments of
+// v (head_block), its gradient (-r, r x v) directly.
 void add_marker(FaceFit* f, uint32_t k, double wk) {
   const uint32_t P = f->param_count;
   const Attached& a = f->attached[k];
@@ -947,8 +942,23 @@ void add_marker(FaceFit* f, uint32_t k, double wk) {
     const Weight& w = f->weights[a.weight_begin + a.weight_count];
     add_point_rows(f, w.bone, -1.0, w.q);
   }
-  if (f->head_first != kHeadParam && f->head_on && !a.child) add_head_rows(f, k);
   const double* r = f->residual + 3 * k;
+  const bool head = f->head_first != kHeadParam && f->head_on && !a.child;
+  double v[3] = {0, 0, 0};
+  if (head) {
+    target_of(f, k, v);
+    for (int j = 0; j < 3; ++j) v[j] -= f->centre[j];
+    const double moments[10] = {1,           v[0],        v[1],        v[2],        v[0] * v[0],
+                                v[0] * v[1], v[0] * v[2], v[1] * v[1], v[1] * v[2], v[2] * v[2]};
+    for (int j = 0; j < 10; ++j) f->head_moments[j] += wk * moments[j];
+    const double rv[3] = {r[1] * v[2] - r[2] * v[1], r[2] * v[0] - r[0] * v[2],
+                          r[0] * v[1] - r[1] * v[0]};
+    double* g = f->gradient + f->head_first;
+    for (int j = 0; j < 3; ++j) {
+      g[j] -= wk * r[j];
+      g[3 + j] += wk * rv[j];
+    }
+  }
   for (uint32_t i = 0; i < T; ++i) {
     const uint32_t p = list[i];
     const double wx = wk * jx[i], wy = wk * jy[i], wz = wk * jz[i];
@@ -956,35 +966,65 @@ void add_marker(FaceFit* f, uint32_t k, double wk) {
     f->gradient[p] += wx * r[0] + wy * r[1] + wz * r[2];
     double* row = f->hessian + size_t(p) * P;
     for (uint32_t j = 0; j <= i; ++j) row[list[j]] += wx * jx[j] + wy * jy[j] + wz * jz[j];
+    if (!head) continue;
+    double* b = f->head_coupling + 6 * size_t(p);
+    b[0] -= wx;
+    b[1] -= wy;
+    b[2] -= wz;
+    b[3] += wy * v[2] - wz * v[1];
+    b[4] += wz * v[0] - wx * v[2];
+    b[5] += wx * v[1] - wy * v[0];
   }
+}
+
+// The head correction's 6 x 6 block from the moments of v (sum w, w v, w v v^T):
+// [[sum w I, -[sum w v]x], [[sum w v]x, tr(S) I - S]], S = sum w v v^T.
+void head_block(FaceFit* f) {
+  const double* m = f->head_moments;
+  const double s[3] = {m[1], m[2], m[3]};
+  const double S[9] = {m[4], m[5], m[6], m[5], m[7], m[8], m[6], m[8], m[9]};
+  const double skew[9] = {0, s[2], -s[1], -s[2], 0, s[0], s[1], -s[0], 0};  // [s]x, column-major
+  double* C = f->head_hessian;                                              // row-major 6 x 6
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) {
+      const double sk = skew[3 * c + r];  // [s]x (r, c)
+      C[6 * r + c] = r == c ? m[0] : 0.0;
+      C[6 * r + 3 + c] = -sk;
+      C[6 * (3 + r) + c] = sk;
+      C[6 * (3 + r) + 3 + c] = (r == c ? m[4] + m[7] + m[9] : 0.0) - S[3 * r + c];
+    }
 }
 
 // Gauss-Newton normal equations at the current pose (IRLS weights of the robust loss).
 void build_normal_equations(FaceFit* f) {
   const uint32_t P = f->param_count;
-  for (uint32_t p = 0; p < P; ++p)  // the envelope only: nothing else is summed or read
+  const uint32_t bones_end = f->head_first == kHeadParam ? P : f->head_first;
+  for (uint32_t p = 0; p < bones_end; ++p)  // the envelope only: nothing else is summed or read
     std::memset(f->hessian + size_t(p) * P + f->first_coupled[p], 0,
                 sizeof(double) * (p - f->first_coupled[p] + 1));
   std::memset(f->gradient, 0, sizeof(double) * P);
-  for (uint32_t p = 0; p < P; ++p)
-    if (f->params[p].driven != kHeadParam && param_active(f, f->params[p]))
-      param_motion(f, p, f->motion[p]);
+  std::memset(f->head_coupling, 0, sizeof(double) * 6 * bones_end);
+  std::memset(f->head_moments, 0, sizeof f->head_moments);
+  for (uint32_t p = 0; p < bones_end; ++p)
+    if (param_active(f, f->params[p])) param_motion(f, p, f->motion[p]);
   const double c2 = f->robust_scale * f->robust_scale;
   for (uint32_t k = 0; k < f->attached_count; ++k)
     if (f->robust[k] > 0.0) add_marker(f, k, robust_weight(f->residual + 3 * k, c2));
+  head_block(f);
   const double lambda = double(f->settings.prior) * f->length * f->length;
   for (uint32_t p = 0; p < P; ++p) {
     const Param& pp = f->params[p];
     const double range = pp.hi - pp.lo;
     if (!param_active(f, pp) || !(range > 0.0)) continue;
     const double w = lambda * f->prior_weight[p] * f->prior_scale[p] / (range * range);
-    f->hessian[size_t(p) * P + p] += w;
+    if (p < bones_end) f->hessian[size_t(p) * P + p] += w;
+    else f->head_hessian[7 * (p - bones_end)] += w;
     f->gradient[p] += w * (f->x[p] - f->prior[p]);
   }
 }
 
-// sum a[k] b[k] over [begin, end), in four independent sums (the head's long rows are bound by
-// the adds' latency otherwise).
+// sum a[k] b[k] over [begin, end), in four independent sums (long rows are bound by the adds'
+// latency otherwise).
 double dot_range(const double* a, const double* b, uint32_t begin, uint32_t end) {
   double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
   uint32_t k = begin;
@@ -998,20 +1038,20 @@ double dot_range(const double* a, const double* b, uint32_t begin, uint32_t end)
   return (s0 + s1) + (s2 + s3);
 }
 
-// Solves (H_FF + mu diag) step_F = -g_F over the free parameters by Cholesky (row i of the factor
-// held from free_start[i]: the envelope of a Cholesky factor is the matrix's); false if not
-// positive definite.
-bool damped_step(FaceFit* f, uint32_t nfree, double mu) {
+// The bones' block A (free slots [0, n)) factored in place, A + mu diag = L L^T, row i of L held
+// from free_start[i] (the envelope of a Cholesky factor is the matrix's); false if not positive
+// definite.
+bool factor_bones(FaceFit* f, uint32_t n, uint32_t stride, double mu) {
   const uint32_t P = f->param_count;
   double* L = f->factor;
   const uint32_t* start = f->free_start;
   double* inv = f->inv_diagonal;
-  for (uint32_t i = 0; i < nfree; ++i) {
+  for (uint32_t i = 0; i < n; ++i) {
     const uint32_t pi = f->free_params[i], si = start[i];
     const double* hi = f->hessian + size_t(pi) * P;
-    double* li = L + size_t(i) * nfree;
+    double* li = L + size_t(i) * stride;
     for (uint32_t j = si; j < i; ++j) {
-      const double* lj = L + size_t(j) * nfree;
+      const double* lj = L + size_t(j) * stride;
       li[j] =
           (hi[f->free_params[j]] - dot_range(li, lj, si > start[j] ? si : start[j], j)) * inv[j];
     }
@@ -1022,16 +1062,90 @@ bool damped_step(FaceFit* f, uint32_t nfree, double mu) {
     li[i] = std::sqrt(v);
     inv[i] = 1.0 / li[i];
   }
-  double* y = f->step;  // forward, then back substitution in place (step indexed by free slot)
-  for (uint32_t i = 0; i < nfree; ++i) {
-    const double* li = L + size_t(i) * nfree;
-    y[i] = (-f->gradient[f->free_params[i]] - dot_range(li, y, start[i], i)) * inv[i];
+  return true;
+}
+
+// The head's free columns eliminated (a Schur complement): W = L^-1 B (all 6 columns, n rows),
+// then S = C + mu diag - W^T W over the nh free head columns `hc`, factored into `ls` (nh x nh,
+// row-major). False if not positive definite.
+bool factor_head(FaceFit* f, uint32_t n, uint32_t stride, const uint32_t* hc, uint32_t nh,
+                 double mu, double* ls) {
+  const double* L = f->factor;
+  double* W = f->head_solve;
+  for (uint32_t i = 0; i < n; ++i) {
+    const double* li = L + size_t(i) * stride;
+    double w[6];
+    std::memcpy(w, f->head_coupling + 6 * size_t(f->free_params[i]), sizeof w);
+    for (uint32_t k = f->free_start[i]; k < i; ++k)
+      for (int c = 0; c < 6; ++c) w[c] -= li[k] * W[6 * k + c];
+    for (int c = 0; c < 6; ++c) W[6 * i + c] = w[c] * f->inv_diagonal[i];
   }
-  for (uint32_t i = nfree; i-- > 0;) {  // by columns of L^T: row i of L, once y[i] is final
+  double WW[36] = {};  // W^T W, all 6 columns, row by row (36 independent sums)
+  for (uint32_t i = 0; i < n; ++i)
+    for (int a = 0; a < 6; ++a)
+      for (int b = 0; b < 6; ++b) WW[6 * a + b] += W[6 * i + a] * W[6 * i + b];
+  double S[36];
+  for (uint32_t a = 0; a < nh; ++a)
+    for (uint32_t b = 0; b <= a; ++b) {
+      double v = f->head_hessian[6 * hc[a] + hc[b]];
+      if (a == b) v += mu * (v + 1e-12);
+      S[6 * a + b] = v - WW[6 * hc[a] + hc[b]];
+    }
+  for (uint32_t a = 0; a < nh; ++a) {
+    for (uint32_t b = 0; b < a; ++b) {
+      double v = S[6 * a + b];
+      for (uint32_t k = 0; k < b; ++k) v -= ls[6 * a + k] * ls[6 * b + k];
+      ls[6 * a + b] = v / ls[6 * b + b];
+    }
+    double v = S[6 * a + a];
+    for (uint32_t k = 0; k < a; ++k) v -= ls[6 * a + k] * ls[6 * a + k];
+    if (!(v > 0.0)) return false;
+    ls[6 * a + a] = std::sqrt(v);
+  }
+  return true;
+}
+
+// Solves (H_FF + mu diag) step_F = -g_F over the free parameters: the bones' block by its
+// envelope Cholesky, the head's free columns by their Schur complement; false if not positive
+// definite. step is indexed by free slot (the head's last).
+bool damped_step(FaceFit* f, uint32_t nfree, double mu) {
+  uint32_t n = 0;  // free bone slots (free_params ascends: the head's come last)
+  while (n < nfree && f->params[f->free_params[n]].driven != kHeadParam) ++n;
+  const uint32_t nh = nfree - n;
+  uint32_t hc[6];
+  for (uint32_t j = 0; j < nh; ++j) hc[j] = f->free_params[n + j] - f->head_first;
+  double ls[36];
+  if (!factor_bones(f, n, nfree, mu) || (nh > 0 && !factor_head(f, n, nfree, hc, nh, mu, ls)))
+    return false;
+  const double* L = f->factor;
+  const double* W = f->head_solve;
+  const double* inv = f->inv_diagonal;
+  double* y = f->step;
+  for (uint32_t i = 0; i < n; ++i) {  // L y = -g
+    const double* li = L + size_t(i) * nfree;
+    y[i] = (-f->gradient[f->free_params[i]] - dot_range(li, y, f->free_start[i], i)) * inv[i];
+  }
+  double z[6], wy[6] = {};
+  for (uint32_t i = 0; i < n; ++i)
+    for (int c = 0; c < 6; ++c) wy[c] += W[6 * i + c] * y[i];
+  for (uint32_t a = 0; a < nh; ++a) {  // the head: Ls z = -g_h - W^T y, Ls^T x_h = z
+    double v = -f->gradient[f->free_params[n + a]] - wy[hc[a]];
+    for (uint32_t k = 0; k < a; ++k) v -= ls[6 * a + k] * z[k];
+    z[a] = v / ls[6 * a + a];
+  }
+  for (uint32_t a = nh; a-- > 0;) {
+    double v = z[a];
+    for (uint32_t k = a + 1; k < nh; ++k) v -= ls[6 * k + a] * z[k];
+    z[a] = v / ls[6 * a + a];
+    y[n + a] = z[a];
+  }
+  for (uint32_t i = 0; i < n; ++i)  // L^T x = y - W x_h
+    for (uint32_t a = 0; a < nh; ++a) y[i] -= W[6 * i + hc[a]] * z[a];
+  for (uint32_t i = n; i-- > 0;) {  // by columns of L^T: row i of L, once y[i] is final
     const double* li = L + size_t(i) * nfree;
     const double yi = y[i] * inv[i];
     y[i] = yi;
-    for (uint32_t k = start[i]; k < i; ++k) y[k] -= li[k] * yi;
+    for (uint32_t k = f->free_start[i]; k < i; ++k) y[k] -= li[k] * yi;
   }
   return true;
 }
