@@ -146,6 +146,8 @@ struct FaceFit {
   double* local_q;         // per bone: local rotation of the current evaluation
   // Per frame.
   double *x, *trial, *prior, *gradient, *hessian, *factor, *step, *residual, *target, *robust;
+  double* point;            // 3 per attachment: its skin point under the current evaluation
+  double* static_point;     // 3 per attachment: its weights on bones that do not move this frame
   double* jrow;             // 3 * param_count: one marker's Jacobian rows (x, y, z blocks)
   uint32_t* slot_of;        // per parameter: its row in jrow for the marker being summed
   uint32_t* marker_params;  // every attachment's parameters (Attached::param_begin)
@@ -165,8 +167,9 @@ struct FaceFit {
   uint32_t* moving_topo;
   uint8_t* moving;  // per bone
   uint32_t moving_count;
-  bool in_frame;    // evaluating within one frame's solve
-  bool pose_ready;  // the non-moving bones' model transforms are this frame's
+  bool in_frame;      // evaluating within one frame's solve
+  bool pose_ready;    // the non-moving bones' model transforms are this frame's
+  bool static_ready;  // static_point is this frame's
   uint32_t* free_params;
   uint8_t *none_fitted, *all_fitted;  // driven_count each: the set-up's evaluations
   uint32_t* driven_order;             // the driven bones in parameter order (order_driven)
@@ -264,6 +267,8 @@ size_t layout_bytes(const romface_rig* rig, char* base, FaceFit* fit) {
   const size_t sizes[10] = {P, P, P, P, P * P, P * P, P, 3 * K, 3 * K, K};
   for (int i = 0; i < 10; ++i) *vectors[i] = cv.take<double>(sizes[i]);
   f.jrow = cv.take<double>(3 * P);
+  f.point = cv.take<double>(3 * K);
+  f.static_point = cv.take<double>(3 * K);
   f.slot_of = cv.take<uint32_t>(P);
   f.marker_params = cv.take<uint32_t>(c.marker_params);
   f.motion = cv.take<ParamMotion>(P);
@@ -777,14 +782,14 @@ double robust_weight(const double* r, double c2);
 // it: within 3 robust scales.
 bool swap_fits(FaceFit* f, uint32_t k, const float* m) {
   const Attached& a = f->attached[k];
-  double u[3], p[3], t[3];
+  double u[3], t[3];
   if (!target_from(f, k, m, u)) return false;
   if (a.child) {
     apply(f->jaw_redo, u, t);
   } else {
     apply(f->head, u, t);
   }
-  skin_point(f, a, p);
+  const double* p = f->point + 3 * size_t(k);
   const double d2 =
       (p[0] - t[0]) * (p[0] - t[0]) + (p[1] - t[1]) * (p[1] - t[1]) + (p[2] - t[2]) * (p[2] - t[2]);
   return d2 < 9.0 * f->robust_scale * f->robust_scale;
@@ -823,17 +828,17 @@ bool repair_swaps(FaceFit* f) {
   return any;
 }
 
-// Residuals of the current pose (evaluate_pose first); the robust cost with the prior at x.
-double evaluate_cost(FaceFit* f, const double* x) {
+// The residuals from the current evaluation's skin points and targets, and the robust cost with
+// the prior at x (the pose unchanged: after a swap or a new prior).
+double refresh_cost(FaceFit* f, const double* x) {
   const double c2 = f->robust_scale * f->robust_scale;
   double cost = 0.0;
   for (uint32_t k = 0; k < f->attached_count; ++k) {
-    const Attached& a = f->attached[k];
     double* r = f->residual + 3 * k;
-    skin_point(f, a, r);
+    const double* point = f->point + 3 * k;
     double t[3];
     target_of(f, k, t);
-    for (int j = 0; j < 3; ++j) r[j] -= t[j];
+    for (int j = 0; j < 3; ++j) r[j] = point[j] - t[j];
     if (!(f->robust[k] > 0.0)) continue;
     const double s = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
     cost += 0.5 * c2 * s / (c2 + s);  // Geman-McClure: a far outlier costs at most c^2/2
@@ -847,6 +852,41 @@ double evaluate_cost(FaceFit* f, const double* x) {
     cost += 0.5 * lambda * f->prior_weight[p] * f->prior_scale[p] * u * u;
   }
   return cost;
+}
+
+// Attachment k's weights on the bones that move this frame (moving = 1) or on the others (0),
+// summed onto `out`.
+void add_weights(const FaceFit* f, const Attached& a, uint8_t moving, double* out) {
+  for (uint32_t i = 0; i < a.weight_count; ++i) {
+    const Weight& w = f->weights[a.weight_begin + i];
+    if (f->moving[w.bone] != moving) continue;
+    double p[3];
+    apply(f->model[w.bone], w.q, p);
+    for (int j = 0; j < 3; ++j) out[j] += w.w * p[j];
+  }
+}
+
+// The skin points of the current pose (evaluate_pose first), then refresh_cost. Within a frame,
+// the weights on bones that do not move are summed once (static_point).
+double evaluate_cost(FaceFit* f, const double* x) {
+  if (f->pose_ready && !f->static_ready) {
+    for (uint32_t k = 0; k < f->attached_count; ++k) {
+      double* out = f->static_point + 3 * k;
+      out[0] = out[1] = out[2] = 0.0;
+      add_weights(f, f->attached[k], 0, out);
+    }
+    f->static_ready = true;
+  }
+  for (uint32_t k = 0; k < f->attached_count; ++k) {
+    double* out = f->point + 3 * k;
+    if (!f->static_ready) {
+      skin_point(f, f->attached[k], out);
+      continue;
+    }
+    for (int j = 0; j < 3; ++j) out[j] = f->static_point[3 * k + j];
+    add_weights(f, f->attached[k], 1, out);
+  }
+  return refresh_cost(f, x);
 }
 
 // How a point X moving with parameter p's bone moves per unit of p, at the current pose:
@@ -893,6 +933,7 @@ void param_motion(const FaceFit* f, uint32_t p, ParamMotion& out) {
 void add_point_rows(FaceFit* f, uint32_t bone, double weight, const double* q) {
   const romface_rig* rig = f->rig;
   const uint32_t P = f->param_count;
+  if (!f->moving[bone]) return;  // no fitted bone above it
   double X[3];
   apply(f->model[bone], q, X);
   for (int32_t b = int32_t(bone); b >= 0; b = rig->bones[b].parent) {
@@ -1023,24 +1064,10 @@ void build_normal_equations(FaceFit* f) {
   }
 }
 
-// sum a[k] b[k] over [begin, end), in four independent sums (long rows are bound by the adds'
-// latency otherwise).
-double dot_range(const double* a, const double* b, uint32_t begin, uint32_t end) {
-  double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
-  uint32_t k = begin;
-  for (; k + 4 <= end; k += 4) {
-    s0 += a[k] * b[k];
-    s1 += a[k + 1] * b[k + 1];
-    s2 += a[k + 2] * b[k + 2];
-    s3 += a[k + 3] * b[k + 3];
-  }
-  for (; k < end; ++k) s0 += a[k] * b[k];
-  return (s0 + s1) + (s2 + s3);
-}
-
 // The bones' block A (free slots [0, n)) factored in place, A + mu diag = L L^T, row i of L held
 // from free_start[i] (the envelope of a Cholesky factor is the matrix's); false if not positive
-// definite.
+// definite. Each row by column updates (each L[i][j] found is taken from the row's later entries
+// at once): independent updates, not a chain of short dot products.
 bool factor_bones(FaceFit* f, uint32_t n, uint32_t stride, double mu) {
   const uint32_t P = f->param_count;
   double* L = f->factor;
@@ -1050,14 +1077,16 @@ bool factor_bones(FaceFit* f, uint32_t n, uint32_t stride, double mu) {
     const uint32_t pi = f->free_params[i], si = start[i];
     const double* hi = f->hessian + size_t(pi) * P;
     double* li = L + size_t(i) * stride;
-    for (uint32_t j = si; j < i; ++j) {
-      const double* lj = L + size_t(j) * stride;
-      li[j] =
-          (hi[f->free_params[j]] - dot_range(li, lj, si > start[j] ? si : start[j], j)) * inv[j];
-    }
+    for (uint32_t j = si; j < i; ++j) li[j] = hi[f->free_params[j]];
     double v = hi[pi];
     v += mu * (v + 1e-12);
-    v -= dot_range(li, li, si, i);
+    for (uint32_t j = si; j < i; ++j) {
+      const double lij = li[j] * inv[j];
+      li[j] = lij;
+      v -= lij * lij;
+      for (uint32_t k = j + 1; k < i; ++k)
+        if (start[k] <= j) li[k] -= lij * L[size_t(k) * stride + j];
+    }
     if (!(v > 0.0)) return false;
     li[i] = std::sqrt(v);
     inv[i] = 1.0 / li[i];
@@ -1123,7 +1152,9 @@ bool damped_step(FaceFit* f, uint32_t nfree, double mu) {
   double* y = f->step;
   for (uint32_t i = 0; i < n; ++i) {  // L y = -g
     const double* li = L + size_t(i) * nfree;
-    y[i] = (-f->gradient[f->free_params[i]] - dot_range(li, y, f->free_start[i], i)) * inv[i];
+    double v = -f->gradient[f->free_params[i]];
+    for (uint32_t k = f->free_start[i]; k < i; ++k) v -= li[k] * y[k];
+    y[i] = v * inv[i];
   }
   double z[6], wy[6] = {};
   for (uint32_t i = 0; i < n; ++i)
@@ -1230,9 +1261,9 @@ double choose_start(FaceFit* f, const romface_transform* poses, uint32_t& evalua
     std::memcpy(f->x, f->prior, sizeof(double) * f->param_count);
     evaluate_pose(f, f->x, poses);
     evaluate_cost(f, f->x);
-    if (repair_swaps(f)) evaluate_cost(f, f->x);
+    if (repair_swaps(f)) refresh_cost(f, f->x);
     blend_prior(f, nullptr);
-    return evaluate_cost(f, f->x);
+    return refresh_cost(f, f->x);
   }
   double* previous = f->step;  // scratch until the first step
   std::memcpy(previous, f->x, sizeof(double) * f->param_count);
@@ -1250,9 +1281,9 @@ double choose_start(FaceFit* f, const romface_transform* poses, uint32_t& evalua
       evaluate_cost(f, f->x);
     }
   }
-  if (repair_swaps(f)) evaluate_cost(f, f->x);
+  if (repair_swaps(f)) refresh_cost(f, f->x);
   blend_prior(f, previous);
-  return evaluate_cost(f, f->x);
+  return refresh_cost(f, f->x);
 }
 
 // A step that lowers the cost by less than this, per present marker, in units of c^2, ends the
@@ -1329,12 +1360,12 @@ FaceFitResult face_fit_solve(FaceFit* f, const float* frame, const uint8_t* acti
   for (uint32_t d = 0; d < rig->driven_count; ++d) f->head_on = f->head_on || active[d] != 0;
   find_moving_bones(f);
   f->in_frame = true;
-  f->pose_ready = false;
+  f->pose_ready = f->static_ready = false;
   start_values(f, rom_offset, rom_angle);
   set_targets(f, frame);
   FaceFitResult result{};
   result.iterations = minimise(f, poses, f->settings.iterations < 1 ? 1 : f->settings.iterations);
-  f->in_frame = f->pose_ready = false;
+  f->in_frame = f->pose_ready = f->static_ready = false;
   // The fitted bones' local poses, offsets and limit flags.
   for (uint32_t d = 0; d < rig->driven_count; ++d) {
     if (!active[d]) continue;
