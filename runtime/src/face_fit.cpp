@@ -153,7 +153,13 @@ struct FaceFit {
   uint32_t* marker_params;  // every attachment's parameters (Attached::param_begin)
   ParamMotion* motion;      // per parameter, at the current step's pose
   uint32_t* free_start;     // per free slot: the first free slot its envelope holds
-  double* inv_diagonal;     // per free slot: 1 / the Cholesky factor's diagonal
+  // Per frame: which parameters' point motion (motion_fixed) and which markers' Jacobian rows
+  // (rows_fixed; kept in marker_jacobian, 3 per marker parameter) stay the same all frame.
+  uint8_t* motion_fixed;
+  uint8_t* rows_fixed;
+  double* marker_jacobian;
+  bool rows_ready;       // marker_jacobian and the fixed motions are this frame's
+  double* inv_diagonal;  // per free slot: 1 / the Cholesky factor's diagonal
   // The head correction's part of the normal equations: its coupling to each bone parameter
   // (6 per parameter), its own block (row-major 6 x 6) from the moments of the targets about the
   // centre, and W = L^-1 coupling (6 per free slot) for its Schur complement.
@@ -273,6 +279,9 @@ size_t layout_bytes(const romface_rig* rig, char* base, FaceFit* fit) {
   f.marker_params = cv.take<uint32_t>(c.marker_params);
   f.motion = cv.take<ParamMotion>(P);
   f.free_start = cv.take<uint32_t>(P);
+  f.motion_fixed = cv.take<uint8_t>(P);
+  f.rows_fixed = cv.take<uint8_t>(K);
+  f.marker_jacobian = cv.take<double>(3 * size_t(c.marker_params));
   f.inv_diagonal = cv.take<double>(P);
   f.head_coupling = cv.take<double>(6 * P);
   f.head_solve = cv.take<double>(6 * P);
@@ -404,6 +413,24 @@ void find_moving_bones(FaceFit* f) {
     f->moving[b] = uint8_t(fitted || (bone.parent >= 0 && f->moving[bone.parent]));
     if (f->moving[b]) f->moving_topo[f->moving_count++] = b;
   }
+  // A position axis under a bone that does not move moves every point alike all frame.
+  for (uint32_t p = 0; p < f->param_count; ++p) {
+    const Param& pp = f->params[p];
+    const int32_t parent =
+        pp.driven == kHeadParam ? -1 : rig->bones[rig->driven[pp.driven].bone].parent;
+    f->motion_fixed[p] = uint8_t(pp.driven != kHeadParam && pp.kind == PARAM_POSITION &&
+                                 (parent < 0 || !f->moving[parent]));
+  }
+  for (uint32_t k = 0; k < f->attached_count; ++k) {
+    const Attached& a = f->attached[k];
+    bool fixed = true;
+    for (uint32_t i = 0; i < a.param_count && fixed; ++i) {
+      const uint32_t p = f->marker_params[a.param_begin + i];
+      fixed = f->motion_fixed[p] || !param_active(f, f->params[p]);
+    }
+    f->rows_fixed[k] = uint8_t(fixed);
+  }
+  f->rows_ready = false;
 }
 
 // The skin point of attachment k under the current pose.
@@ -928,11 +955,12 @@ void param_motion(const FaceFit* f, uint32_t p, ParamMotion& out) {
   out.linear = true;
 }
 
-// One weight's point: every fitted ancestor's parameters (the bone itself included) in jrow
-// (x, y and z rows P apart), at their slots.
-void add_point_rows(FaceFit* f, uint32_t bone, double weight, const double* q) {
+// One weight's point: every fitted ancestor's parameters (the bone itself included) in `rows`
+// (x, y and z rows `stride` apart), at their slots.
+void add_point_rows(FaceFit* f, uint32_t bone, double weight, const double* q, double* rows,
+                    uint32_t stride) {
   const romface_rig* rig = f->rig;
-  const uint32_t P = f->param_count;
+  const uint32_t P = stride;
   if (!f->moving[bone]) return;  // no fitted bone above it
   double X[3];
   apply(f->model[bone], q, X);
@@ -947,7 +975,7 @@ void add_point_rows(FaceFit* f, uint32_t bone, double weight, const double* q) {
       double dx[3] = {m.g0[0], m.g0[1], m.g0[2]};
       if (m.linear)
         for (int j = 0; j < 3; ++j) dx[j] += m.G[j] * X[0] + m.G[3 + j] * X[1] + m.G[6 + j] * X[2];
-      double* row = f->jrow + f->slot_of[p];
+      double* row = rows + f->slot_of[p];
       for (int j = 0; j < 3; ++j) row[j * P] += weight * dx[j];
     }
   }
@@ -965,24 +993,38 @@ double robust_weight(const double* r, double c2) {
 // The head correction's columns are -I and [v]x (v = target - centre; -dT/dw_j = v x e_j): its
 // coupling to each bone parameter (-J, J x v) goes to head_coupling, its own block to moments of
 // v (head_block), its gradient (-r, r x v) directly.
+// Attachment k's Jacobian rows (x, y, z blocks `stride` apart) at the current pose.
+void marker_rows(FaceFit* f, const Attached& a, double* rows, uint32_t stride) {
+  const uint32_t* list = f->marker_params + a.param_begin;
+  for (uint32_t i = 0; i < a.param_count; ++i) {
+    f->slot_of[list[i]] = i;
+    rows[i] = rows[stride + i] = rows[2 * stride + i] = 0.0;
+  }
+  for (uint32_t i = 0; i < a.weight_count; ++i) {
+    const Weight& w = f->weights[a.weight_begin + i];
+    add_point_rows(f, w.bone, w.w, w.q, rows, stride);
+  }
+  if (a.child) {
+    const Weight& w = f->weights[a.weight_begin + a.weight_count];
+    add_point_rows(f, w.bone, -1.0, w.q, rows, stride);
+  }
+}
+
 void add_marker(FaceFit* f, uint32_t k, double wk) {
   const uint32_t P = f->param_count;
   const Attached& a = f->attached[k];
   const uint32_t* list = f->marker_params + a.param_begin;
   const uint32_t T = a.param_count;
-  double *jx = f->jrow, *jy = f->jrow + P, *jz = f->jrow + 2 * P;
-  for (uint32_t i = 0; i < T; ++i) {
-    f->slot_of[list[i]] = i;
-    jx[i] = jy[i] = jz[i] = 0.0;
+  // A marker whose rows stay the same all frame (every parameter a position axis under a bone
+  // that does not move) keeps them from the frame's first step.
+  double* rows = f->jrow;
+  uint32_t stride = P;
+  if (f->rows_fixed[k]) {
+    rows = f->marker_jacobian + 3 * size_t(a.param_begin);
+    stride = T;
   }
-  for (uint32_t i = 0; i < a.weight_count; ++i) {
-    const Weight& w = f->weights[a.weight_begin + i];
-    add_point_rows(f, w.bone, w.w, w.q);
-  }
-  if (a.child) {
-    const Weight& w = f->weights[a.weight_begin + a.weight_count];
-    add_point_rows(f, w.bone, -1.0, w.q);
-  }
+  if (!f->rows_fixed[k] || !f->rows_ready) marker_rows(f, a, rows, stride);
+  const double *jx = rows, *jy = rows + stride, *jz = rows + 2 * stride;
   const double* r = f->residual + 3 * k;
   const bool head = f->head_first != kHeadParam && f->head_on && !a.child;
   double v[3] = {0, 0, 0};
@@ -1047,10 +1089,17 @@ void build_normal_equations(FaceFit* f) {
   std::memset(f->head_coupling, 0, sizeof(double) * 6 * bones_end);
   std::memset(f->head_moments, 0, sizeof f->head_moments);
   for (uint32_t p = 0; p < bones_end; ++p)
-    if (param_active(f, f->params[p])) param_motion(f, p, f->motion[p]);
+    if (param_active(f, f->params[p]) && !(f->rows_ready && f->motion_fixed[p]))
+      param_motion(f, p, f->motion[p]);
   const double c2 = f->robust_scale * f->robust_scale;
-  for (uint32_t k = 0; k < f->attached_count; ++k)
+  for (uint32_t k = 0; k < f->attached_count; ++k) {
+    // A marker left out this step still gets its fixed rows for the next.
     if (f->robust[k] > 0.0) add_marker(f, k, robust_weight(f->residual + 3 * k, c2));
+    else if (f->rows_fixed[k] && !f->rows_ready)
+      marker_rows(f, f->attached[k], f->marker_jacobian + 3 * size_t(f->attached[k].param_begin),
+                  f->attached[k].param_count);
+  }
+  f->rows_ready = f->in_frame;
   head_block(f);
   const double lambda = double(f->settings.prior) * f->length * f->length;
   for (uint32_t p = 0; p < P; ++p) {
