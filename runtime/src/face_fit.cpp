@@ -173,9 +173,11 @@ struct FaceFit {
   uint32_t* moving_topo;
   uint8_t* moving;  // per bone
   uint32_t moving_count;
-  bool in_frame;      // evaluating within one frame's solve
-  bool pose_ready;    // the non-moving bones' model transforms are this frame's
-  bool static_ready;  // static_point is this frame's
+  int32_t inverted_parent;  // this pass: the last parent inverted (-1: none yet) ...
+  uint32_t inverted_for;    // ... into this bone's parent_inverse
+  bool in_frame;            // evaluating within one frame's solve
+  bool pose_ready;          // the non-moving bones' model transforms are this frame's
+  bool static_ready;        // static_point is this frame's
   uint32_t* free_params;
   uint8_t *none_fitted, *all_fitted;  // driven_count each: the set-up's evaluations
   uint32_t* driven_order;             // the driven bones in parameter order (order_driven)
@@ -357,7 +359,13 @@ void pose_bone(FaceFit* f, uint32_t b, const double* x, const romface_transform*
     // the parent does not move).
     if (fitted && !(f->pose_ready && p >= 0 && !f->moving[p])) {
       const Affine identity{{1, 0, 0, 0, 1, 0, 0, 0, 1}, {0, 0, 0}};
-      if (p < 0 || !invert(f->model[p], f->parent_inverse[b])) f->parent_inverse[b] = identity;
+      if (p >= 0 && p == f->inverted_parent) {  // a sibling's, this pass: the same parent
+        f->parent_inverse[b] = f->parent_inverse[f->inverted_for];
+      } else if (p < 0 || !invert(f->model[p], f->parent_inverse[b])) {
+        f->parent_inverse[b] = identity;
+      }
+      f->inverted_parent = p;
+      f->inverted_for = b;
     }
     const romface_transform& src = fitted ? bone.rest : poses[b];
     for (int k = 0; k < 3; ++k) t[k] = double(src.translation[k]);
@@ -392,6 +400,7 @@ void pose_bone(FaceFit* f, uint32_t b, const double* x, const romface_transform*
 // Every needed bone, parent before child (within a frame, after its first pose, only the
 // moving ones); the jaw's frame and the head correction.
 void evaluate_pose(FaceFit* f, const double* x, const romface_transform* poses) {
+  f->inverted_parent = -1;
   if (f->pose_ready) {
     for (uint32_t o = 0; o < f->moving_count; ++o) pose_bone(f, f->moving_topo[o], x, poses);
   } else {
@@ -805,20 +814,47 @@ void set_targets(FaceFit* f, const float* frame) {
 
 double robust_weight(const double* r, double c2);
 
-// Whether attachment k's skin point (current evaluation) is near the target marker m would give
-// it: within 3 robust scales.
-bool swap_fits(FaceFit* f, uint32_t k, const float* m) {
+// A swap candidate: its marker in model axes (m_j = sign_j marker[source_j]), its marker's rest
+// likewise, and where its rest target lands under the current evaluation, less its skin point.
+struct SwapCandidate {
+  uint32_t k;
+  double marker[3], marker_rest[3], offset[3];
+  const double* linear;  // the target's motion (the head correction's or the jaw's)
+};
+
+SwapCandidate swap_candidate(const FaceFit* f, uint32_t k) {
+  const romface_rig* rig = f->rig;
   const Attached& a = f->attached[k];
-  double u[3], t[3];
-  if (!target_from(f, k, m, u)) return false;
-  if (a.child) {
-    apply(f->jaw_redo, u, t);
-  } else {
-    apply(f->head, u, t);
+  SwapCandidate c{k, {}, {}, {}, nullptr};
+  const float* m = f->frame + 3 * size_t(a.marker);
+  for (int j = 0; j < 3; ++j) {
+    const int src = rig->model_source[j];
+    const double sign = double(rig->model_sign[j]);
+    c.marker[j] = sign * double(m[src]);
+    c.marker_rest[j] = sign * double(rig->marker_rest[3 * a.marker + src]);
   }
-  const double* p = f->point + 3 * size_t(k);
-  const double d2 =
-      (p[0] - t[0]) * (p[0] - t[0]) + (p[1] - t[1]) * (p[1] - t[1]) + (p[2] - t[2]) * (p[2] - t[2]);
+  const Affine& motion = a.child ? f->jaw_redo : f->head;
+  double t[3];
+  apply(motion, a.rest, t);
+  for (int j = 0; j < 3; ++j) c.offset[j] = t[j] - f->point[3 * size_t(k) + j];
+  c.linear = motion.m;
+  return c;
+}
+
+// Whether candidate a's skin point (current evaluation) is near the target candidate b's marker
+// would give it (target_from's displacement, gained per side, under the target's motion): within
+// 3 robust scales.
+bool swap_fits(const FaceFit* f, const SwapCandidate& a, const SwapCandidate& b) {
+  const Attached& at = f->attached[a.k];
+  double e[3];
+  for (int j = 0; j < 3; ++j) {
+    const double d = b.marker[j] - a.marker_rest[j];
+    e[j] = d * (d >= 0.0 ? at.gain_plus[j] : at.gain_minus[j]);
+  }
+  double moved[3];
+  apply_linear(a.linear, e, moved);
+  double d2 = 0.0;
+  for (int j = 0; j < 3; ++j) d2 += (moved[j] + a.offset[j]) * (moved[j] + a.offset[j]);
   return d2 < 9.0 * f->robust_scale * f->robust_scale;
 }
 
@@ -836,17 +872,20 @@ void target_of(const FaceFit* f, uint32_t k, double* out) {
 constexpr uint32_t kMaxSwapCandidates = 16;
 bool repair_swaps(FaceFit* f) {
   const double c2 = f->robust_scale * f->robust_scale;
-  uint32_t outliers[kMaxSwapCandidates], n = 0;
+  SwapCandidate outliers[kMaxSwapCandidates];
+  uint32_t n = 0;  // present (robust > 0), so their markers are finite
   for (uint32_t k = 0; k < f->attached_count && n < kMaxSwapCandidates; ++k)
-    if (f->robust[k] > 0.0 && robust_weight(f->residual + 3 * k, c2) < 0.01) outliers[n++] = k;
+    if (f->robust[k] > 0.0 && robust_weight(f->residual + 3 * k, c2) < 0.01)
+      outliers[n++] = swap_candidate(f, k);
   bool any = false;
   for (uint32_t i = 0; i < n; ++i)
     for (uint32_t j = i + 1; j < n; ++j) {
-      const uint32_t a = outliers[i], b = outliers[j];
+      const uint32_t a = outliers[i].k, b = outliers[j].k;
       if (f->swapped[a] || f->swapped[b]) continue;
       const float* ma = f->frame + 3 * size_t(f->attached[a].marker);
       const float* mb = f->frame + 3 * size_t(f->attached[b].marker);
-      if (!swap_fits(f, a, mb) || !swap_fits(f, b, ma)) continue;
+      if (!swap_fits(f, outliers[i], outliers[j]) || !swap_fits(f, outliers[j], outliers[i]))
+        continue;
       set_target(f, a, mb);
       set_target(f, b, ma);
       f->swapped[a] = f->swapped[b] = 1;
@@ -1350,7 +1389,7 @@ uint32_t minimise(FaceFit* f, const romface_transform* poses, uint32_t cap) {
   uint32_t present = 0;
   for (uint32_t k = 0; k < f->attached_count; ++k) present += f->robust[k] > 0.0 ? 1u : 0u;
   const double floor = kGainFloor * f->robust_scale * f->robust_scale * double(present);
-  double mu = 1e-3;
+  double mu = 1e-3, last_gain = 0.0;
   while (evaluations < cap) {
     build_normal_equations(f);
     const uint32_t nfree = free_set(f);
@@ -1393,6 +1432,10 @@ uint32_t minimise(FaceFit* f, const romface_transform* poses, uint32_t cap) {
     }
     if (largest < 1e-3) break;  // a thousandth of every range: converged
     if (gain < floor) break;    // below the noise: another step would not show
+    // Steps gaining less each time by a ratio q leave about gain q / (1 - q) to gain.
+    const double q = last_gain > 0.0 ? gain / last_gain : 1.0;
+    if (q < 0.5 && gain * q < floor * (1.0 - q)) break;
+    last_gain = gain;
   }
   return evaluations;
 }
