@@ -346,55 +346,72 @@ void head_of(FaceFit* f, const double* x) {
 }
 // --------------------------------------------------------------
 
+// A fitted bone's local translation from its offsets x (limit space: the parent's axes, or the
+// model's through its parent's inverse), onto its rest translation t.
+void bone_translation(const FaceFit* f, uint32_t b, const DrivenBone& d, const double* xp,
+                      double* t) {
+  if (d.space == LIMITS_LOCAL) {
+    for (int k = 0; k < 3; ++k) t[k] += xp[k];
+    return;
+  }
+  double target[3];
+  for (int k = 0; k < 3; ++k) target[k] = double(d.rest_model_t[k]) + xp[k];
+  apply(f->parent_inverse[b], target, t);
+}
+
+// A fitted bone's parent's inverse (its derivatives and model-space limits need it), kept while
+// the parent does not move; a sibling's of this pass when they share the parent.
+void invert_parent(FaceFit* f, uint32_t b, int32_t p) {
+  if (f->pose_ready && p >= 0 && !f->moving[p]) return;
+  const Affine identity{{1, 0, 0, 0, 1, 0, 0, 0, 1}, {0, 0, 0}};
+  if (p >= 0 && p == f->inverted_parent) {
+    f->parent_inverse[b] = f->parent_inverse[f->inverted_for];
+  } else if (p < 0 || !invert(f->model[p], f->parent_inverse[b])) {
+    f->parent_inverse[b] = identity;
+  }
+  f->inverted_parent = p;
+  f->inverted_for = b;
+}
+
 // Bone b's local pose (a fitted bone's from x, another's from `poses`) and model transform.
+// Within a frame, a fitted bone without rotation channels under a bone that does not move keeps
+// its model rotation and scale: only its translation is posed again.
 void pose_bone(FaceFit* f, uint32_t b, const double* x, const romface_transform* poses) {
   const romface_rig* rig = f->rig;
-  {
-    const RigBone& bone = rig->bones[b];
-    double* t = f->local_t + 3 * b;
-    double* q = f->local_q + 4 * b;
-    const int32_t p = bone.parent;
-    const bool fitted = bone.driven >= 0 && f->active[bone.driven];
-    // A fitted bone's derivatives and model-space limits need its parent's inverse (kept while
-    // the parent does not move).
-    if (fitted && !(f->pose_ready && p >= 0 && !f->moving[p])) {
-      const Affine identity{{1, 0, 0, 0, 1, 0, 0, 0, 1}, {0, 0, 0}};
-      if (p >= 0 && p == f->inverted_parent) {  // a sibling's, this pass: the same parent
-        f->parent_inverse[b] = f->parent_inverse[f->inverted_for];
-      } else if (p < 0 || !invert(f->model[p], f->parent_inverse[b])) {
-        f->parent_inverse[b] = identity;
-      }
-      f->inverted_parent = p;
-      f->inverted_for = b;
+  const RigBone& bone = rig->bones[b];
+  double* t = f->local_t + 3 * b;
+  double* q = f->local_q + 4 * b;
+  const int32_t p = bone.parent;
+  const bool fitted = bone.driven >= 0 && f->active[bone.driven];
+  if (fitted) invert_parent(f, b, p);
+  const romface_transform& src = fitted ? bone.rest : poses[b];
+  for (int k = 0; k < 3; ++k) t[k] = double(src.translation[k]);
+  if (fitted) {
+    const DrivenBone& d = rig->driven[bone.driven];
+    const double* xp = x + f->first_param[bone.driven];
+    if (d.drive & DRIVE_POSITION) {
+      bone_translation(f, b, d, xp, t);
+      xp += 3;
     }
-    const romface_transform& src = fitted ? bone.rest : poses[b];
-    for (int k = 0; k < 3; ++k) t[k] = double(src.translation[k]);
+    if (d.rotation_count == 0 && f->pose_ready && (p < 0 || !f->moving[p])) {
+      if (p >= 0) apply(f->model[p], t, f->model[b].t);  // its rest rotation: linear unchanged
+      else std::memcpy(f->model[b].t, t, sizeof(double) * 3);
+      return;
+    }
     for (int k = 0; k < 4; ++k) q[k] = double(src.rotation[k]);
-    if (fitted) {
-      const DrivenBone& d = rig->driven[bone.driven];
-      const double* xp = x + f->first_param[bone.driven];
-      if (d.drive & DRIVE_POSITION) {
-        if (d.space == LIMITS_LOCAL) {
-          for (int k = 0; k < 3; ++k) t[k] += xp[k];
-        } else {
-          double target[3];
-          for (int k = 0; k < 3; ++k) target[k] = double(d.rest_model_t[k]) + xp[k];
-          apply(f->parent_inverse[b], target, t);
-        }
-        xp += 3;
-      }
-      for (uint32_t c = 0; c < d.rotation_count; ++c) {
-        const double half = 0.5 * xp[c], sh = std::sin(half);
-        const double r[4] = {double(d.rotation_axis[c][0]) * sh, double(d.rotation_axis[c][1]) * sh,
-                             double(d.rotation_axis[c][2]) * sh, std::cos(half)};
-        qmul(r, q, q);
-      }
+    for (uint32_t c = 0; c < d.rotation_count; ++c) {
+      const double half = 0.5 * xp[c], sh = std::sin(half);
+      const double r[4] = {double(d.rotation_axis[c][0]) * sh, double(d.rotation_axis[c][1]) * sh,
+                           double(d.rotation_axis[c][2]) * sh, std::cos(half)};
+      qmul(r, q, q);
     }
-    Affine local;
-    local_affine(t, q, src.scale, local);
-    if (p >= 0) compose(f->model[p], local, f->model[b]);
-    else f->model[b] = local;
+  } else {
+    for (int k = 0; k < 4; ++k) q[k] = double(src.rotation[k]);
   }
+  Affine local;
+  local_affine(t, q, src.scale, local);
+  if (p >= 0) compose(f->model[p], local, f->model[b]);
+  else f->model[b] = local;
 }
 
 // Every needed bone, parent before child (within a frame, after its first pose, only the
@@ -1197,16 +1214,16 @@ bool factor_head(FaceFit* f, uint32_t n, uint32_t stride, const uint32_t* hc, ui
       for (int c = 0; c < 6; ++c) w[c] -= li[k] * W[6 * k + c];
     for (int c = 0; c < 6; ++c) W[6 * i + c] = w[c] * f->inv_diagonal[i];
   }
-  double WW[36] = {};  // W^T W, all 6 columns, row by row (36 independent sums)
+  double WW[36] = {};  // W^T W's lower triangle, all 6 columns, row by row (independent sums)
   for (uint32_t i = 0; i < n; ++i)
     for (int a = 0; a < 6; ++a)
-      for (int b = 0; b < 6; ++b) WW[6 * a + b] += W[6 * i + a] * W[6 * i + b];
+      for (int b = 0; b <= a; ++b) WW[6 * a + b] += W[6 * i + a] * W[6 * i + b];
   double S[36];
   for (uint32_t a = 0; a < nh; ++a)
     for (uint32_t b = 0; b <= a; ++b) {
       double v = f->head_hessian[6 * hc[a] + hc[b]];
       if (a == b) v += mu * (v + 1e-12);
-      S[6 * a + b] = v - WW[6 * hc[a] + hc[b]];
+      S[6 * a + b] = v - WW[6 * hc[a] + hc[b]];  // hc ascends: hc[a] >= hc[b]
     }
   for (uint32_t a = 0; a < nh; ++a) {
     for (uint32_t b = 0; b < a; ++b) {
