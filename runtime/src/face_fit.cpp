@@ -199,9 +199,10 @@ struct FaceFit {
   uint32_t head_first;  // its 6 parameters' index, or kHeadParam
   bool head_on;         // fitted this frame
   double centre[3];
-  Affine head;         // of the current evaluation
-  const float* frame;  // this frame's markers
-  uint8_t* swapped;    // per attachment: read as its swap partner this frame
+  Affine head;              // of the current evaluation
+  const float* frame;       // this frame's markers
+  const uint8_t* measured;  // per rig marker: a sample, not a hold (NULL: all)
+  uint8_t* swapped;         // per attachment: read as its swap partner this frame
   const uint8_t* active;
   bool warm;
 };
@@ -824,7 +825,9 @@ void set_target(FaceFit* f, uint32_t k, const float* m) {
 
 void set_targets(FaceFit* f, const float* frame) {
   for (uint32_t k = 0; k < f->attached_count; ++k) {
-    set_target(f, k, frame + 3 * size_t(f->attached[k].marker));
+    const uint32_t m = f->attached[k].marker;
+    set_target(f, k, frame + 3 * size_t(m));
+    if (f->measured && !f->measured[m]) f->robust[k] = 0.0;  // a hold, not a sample: left out
     f->swapped[k] = 0;
   }
 }
@@ -1318,9 +1321,11 @@ void blend_prior(FaceFit* f, const double* previous) {
     double w = 1.0;
     for (uint32_t t = 0; t < d.term_count; ++t) {
       const int32_t k = f->attachment_of[rig->terms[d.term_begin + t].marker];
-      if (k >= 0 && f->swapped[k]) w = 0.0;  // its rom value came from the other label
-      else if (k >= 0 && f->robust[k] > 0.0)
-        w = std::fmin(w, robust_weight(f->residual + 3 * k, c2));
+      if (k < 0) continue;
+      // Swapped (its rom value came from the other label) or missing (rom's is a hold or an
+      // ease to rest): not trusted at all.
+      if (f->swapped[k]) w = 0.0;
+      else if (f->robust[k] > 0.0) w = std::fmin(w, robust_weight(f->residual + 3 * k, c2));
     }
     // No last fit (a first frame): toward rest.
     f->prior[p] = w * f->prior[p] + (1.0 - w) * (previous ? previous[p] : 0.0);
@@ -1459,12 +1464,13 @@ uint32_t minimise(FaceFit* f, const romface_transform* poses, uint32_t cap) {
 
 }  // namespace
 
-FaceFitResult face_fit_solve(FaceFit* f, const float* frame, const uint8_t* active,
-                             const float* rom_offset, const float* rom_angle,
+FaceFitResult face_fit_solve(FaceFit* f, const float* frame, const uint8_t* measured,
+                             const uint8_t* active, const float* rom_offset, const float* rom_angle,
                              romface_transform* poses, uint32_t* status, float* offsets_out) {
   const romface_rig* rig = f->rig;
   f->active = active;
   f->frame = frame;
+  f->measured = measured;
   f->head_on = false;
   for (uint32_t d = 0; d < rig->driven_count; ++d) f->head_on = f->head_on || active[d] != 0;
   find_moving_bones(f);

@@ -52,14 +52,17 @@ void face_fit_set_prior(FaceFit* fit, float prior);
 float face_fit_prior(const FaceFit* fit);
 
 // One frame. `frame`: the prepared markers (capture units, rig order; NaN = missing: left out).
+// `measured` (per rig marker, NULL: all): 0 for a marker whose value is the solver's hold or ease
+// of a missing one, not a sample: left out too (rom's hold and ease of it reach the fit through
+// rom's pose, the prior).
 // `active[d]`: driven bone d is fitted (its method is solve); the others keep their poses.
 // `rom_offset` (3 per driven bone, limit space) and `rom_angle` (3 per driven bone, radians):
 // what rom gave this frame (the prior and, on a first frame, the start). `poses`: every bone's
 // local pose from the per-bone pass, overwritten for the fitted bones. `status` gets
 // ROMFACE_BONE_CLAMPED for a fitted bone held at a limit (cleared otherwise). `offsets_out`
 // (3 per driven bone) gets the fitted bones' limit-space offsets.
-FaceFitResult face_fit_solve(FaceFit* fit, const float* frame, const uint8_t* active,
-                             const float* rom_offset, const float* rom_angle,
+FaceFitResult face_fit_solve(FaceFit* fit, const float* frame, const uint8_t* measured,
+                             const uint8_t* active, const float* rom_offset, const float* rom_angle,
                              romface_transform* poses, uint32_t* status, float* offsets_out);
 
 // The model transforms of the last fit (3x3 column-major linear and translation, float) of every

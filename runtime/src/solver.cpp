@@ -119,6 +119,7 @@ struct romface_solver {
   // per marker
   romface::MarkerState* markers;
   uint32_t* marker_status;  // ROMFACE_BONE_HELD / _EASING of every marker this frame
+  uint8_t* measured;        // per marker: 0 when this frame's value is a hold, an ease or a blend
   float* frame;             // prepared frame, marker_count * 3
   // per bone
   uint32_t* status;
@@ -210,6 +211,7 @@ uint32_t update_markers(romface_solver* s, double time, uint32_t& missing) {
     // One comparison per coordinate rejects NaN, infinities and absurd values alike.
     const bool valid =
         std::fabs(p[0]) <= limit && std::fabs(p[1]) <= limit && std::fabs(p[2]) <= limit;
+    s->measured[m] = valid ? 1 : 0;
     if (valid && st.mode == MARKER_LIVE && st.blend_seconds == 0.0f) {  // the common case
       st.out[0] = p[0];
       st.out[1] = p[1];
@@ -240,6 +242,7 @@ uint32_t update_markers(romface_solver* s, double time, uint32_t& missing) {
       }
       for (int k = 0; k < 3; ++k) st.out[k] = p[k];
       s->marker_status[m] = status;
+      s->measured[m] = status == 0 ? 1 : 0;  // blending back in: part hold
       continue;
     }
     ++missing;
@@ -570,6 +573,7 @@ extern "C" romface_result romface_solver_create(const romface_rig* rig,
   const size_t at_solver = layout.add<romface_solver>(1);
   const size_t at_markers = layout.add<MarkerState>(markers);
   const size_t at_marker_status = layout.add<uint32_t>(markers);
+  const size_t at_measured = layout.add<uint8_t>(markers);
   const size_t at_frame = layout.add<float>(3 * markers);
   const size_t at_status = layout.add<uint32_t>(bones);
   const size_t at_changed = layout.add<uint8_t>(bones);
@@ -599,6 +603,8 @@ extern "C" romface_result romface_solver_create(const romface_rig* rig,
   s->desc = d;
   s->markers = reinterpret_cast<MarkerState*>(block + at_markers);
   s->marker_status = reinterpret_cast<uint32_t*>(block + at_marker_status);
+  s->measured = reinterpret_cast<uint8_t*>(block + at_measured);
+  std::memset(s->measured, 1, markers);
   s->frame = reinterpret_cast<float*>(block + at_frame);
   s->status = reinterpret_cast<uint32_t*>(block + at_status);
   s->changed = reinterpret_cast<uint8_t*>(block + at_changed);
@@ -923,8 +929,8 @@ void fit_face(romface_solver* s, romface_transform* out_poses, romface_frame_inf
       s->offsets[3 * d.driven + j] =
           out_poses[d.bone].translation[j] - rig->bones[d.bone].rest.translation[j];
   }
-  const FaceFitResult r = face_fit_solve(s->fit, s->frame, s->fitted, s->offsets, s->angles,
-                                         out_poses, s->status, s->offsets);
+  const FaceFitResult r = face_fit_solve(s->fit, s->frame, s->measured, s->fitted, s->offsets,
+                                         s->angles, out_poses, s->status, s->offsets);
   info.fit_rms = r.rms;
   info.fit_iterations = r.iterations;
   info.clamped_bones = 0;

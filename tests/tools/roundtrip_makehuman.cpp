@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -108,6 +109,21 @@ TEST_CASE("round trip, solve: a 20 mm ghost for 30 frames moves no other bone 5 
                                              << 100 * all << " % (all)");
   CHECK(others <= 0.05);
   CHECK(all <= 0.1);  // 5.9 % measured, on risorius03.L
+}
+
+// A marker missing for 30 frames: the solver holds it, then eases it to rest, for rom; the fit
+// leaves it out (and blends it back in as rom does) and lets the other markers on its skin say
+// where its bones are. Its own bone moves most (12.7 % for Lcheek_Up's risorius03.L and 48.9 %
+// for Mouth_Lend's levator05.L when the hold and ease were fitted as if they were samples).
+TEST_CASE("round trip, solve: a marker missing for 30 frames moves no bone 8 % of its range") {
+  for (const char* marker : {"Lcheek_Up", "Mouth_Lend"}) {
+    const double gone = std::numeric_limits<double>::quiet_NaN();
+    const double moved = moved_by([marker, gone](romface::tools::Take& take) {
+      romface_roundtrip::offset_marker(take, marker, {gone, gone, gone}, 600, 30);
+    });
+    INFO(marker << " missing: largest move from the clean solve " << 100 * moved << " % of a range");
+    CHECK(moved <= 0.08);  // 5.8 % (risorius03.L), 7.8 % (levator05.L) measured
+  }
 }
 
 TEST_CASE("round trip, rom: every bone stays inside its limits on every frame") {

@@ -268,13 +268,18 @@ romface_method romface_method_from_name(const char* name);
  * METHOD "solve" (the mapping's "method", a bone's, or romface_solver_desc.method /
  * romface_solver_set_method: ROMFACE_METHOD_SOLVE; docs/method.md section 4.9)
  *   fits every bone whose method is solve at once to the attached markers' targets, each bone
- *   inside its limits, pulled toward its rom pose; bones with another method keep theirs. It
- *   needs the attachments: romface_solver_create and romface_solver_set_method refuse it without
- *   (ROMFACE_ERROR_INVALID_VALUE). Its settings, the optional "solve" object:
+ *   inside its limits, pulled toward its rom pose; bones with another method keep theirs. A
+ *   missing marker is left out of the fit while the solver holds, eases or blends it back in
+ *   (romface_solver_desc.hold_seconds): those substitutes reach it only through the rom pose of
+ *   the bones that marker drives. It needs the attachments: romface_solver_create and
+ *   romface_solver_set_method refuse it without (ROMFACE_ERROR_INVALID_VALUE). Its settings, the
+ *   optional "solve" object:
  *   {"prior": 0.001, "robust_scale": 0.002, "iterations": 8}: prior (>= 0) the pull toward rom,
  *   robust_scale (> 0, model units; default 2 capture mm) the distance beyond which a marker
- *   counts as wrong, iterations (1..64) the most cost evaluations per frame; each out of range is
- *   ROMFACE_ERROR_INVALID_VALUE at "solve.<key>". */
+ *   counts as wrong, iterations (1..64) the most cost evaluations per frame (the fit stops
+ *   sooner once a step gains less than 0.001 robust_scale^2 per present marker, below what the
+ *   capture's noise lets one see); each out of range is ROMFACE_ERROR_INVALID_VALUE at
+ *   "solve.<key>". */
 romface_result romface_mapping_load_file(const char* path, const romface_load_desc* desc,
                                          romface_mapping** out_mapping, romface_error* error);
 romface_result romface_mapping_load_memory(const void* json, size_t size,
@@ -465,7 +470,8 @@ typedef struct romface_solver_desc {
    * profile's stable markers to their reference (the same code the tools use). */
   int stabilise;
   /* A missing marker holds its last valid position for `hold_seconds`, then eases to its rest
-   * over `ease_seconds` (smoothstep). A marker that comes back blends in over `ease_seconds`. */
+   * over `ease_seconds` (smoothstep). A marker that comes back blends in over `ease_seconds`.
+   * (Method solve leaves a held, eased or blending marker out of its fit.) */
   float hold_seconds;
   float ease_seconds;
   /* Coordinates whose magnitude exceeds this (capture units) count as missing (some capture
