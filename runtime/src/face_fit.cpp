@@ -6,6 +6,7 @@
 #include <cstring>
 #include <new>
 
+#include "quaternion.h"
 #include "rig.h"
 #include "rigid.h"
 
@@ -55,22 +56,11 @@ bool invert(const Affine& a, Affine& out) {
   return true;
 }
 
-// Quaternion (x, y, z, w) product a * b, double.
-void qmul(const double* a, const double* b, double* out) {
-  const double x = a[3] * b[0] + a[0] * b[3] + a[1] * b[2] - a[2] * b[1];
-  const double y = a[3] * b[1] - a[0] * b[2] + a[1] * b[3] + a[2] * b[0];
-  const double z = a[3] * b[2] + a[0] * b[1] - a[1] * b[0] + a[2] * b[3];
-  const double w = a[3] * b[3] - a[0] * b[0] - a[1] * b[1] - a[2] * b[2];
-  out[0] = x;
-  out[1] = y;
-  out[2] = z;
-  out[3] = w;
-}
 void qrotate(const double* q, const double* v, double* out) {  // q v q*
   const double p[4] = {v[0], v[1], v[2], 0.0}, c[4] = {-q[0], -q[1], -q[2], q[3]};
   double a[4], b[4];
-  qmul(q, p, a);
-  qmul(a, c, b);
+  quat_mul(q, p, a);
+  quat_mul(a, c, b);
   out[0] = b[0];
   out[1] = b[1];
   out[2] = b[2];
@@ -404,7 +394,7 @@ void pose_bone(FaceFit* f, uint32_t b, const double* x, const romface_transform*
       const double half = 0.5 * xp[c], sh = std::sin(half);
       const double r[4] = {double(d.rotation_axis[c][0]) * sh, double(d.rotation_axis[c][1]) * sh,
                            double(d.rotation_axis[c][2]) * sh, std::cos(half)};
-      qmul(r, q, q);
+      quat_mul(r, q, q);
     }
   } else {
     for (int k = 0; k < 4; ++k) q[k] = double(src.rotation[k]);

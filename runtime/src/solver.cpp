@@ -7,6 +7,7 @@
 #include <new>
 
 #include "face_fit.h"
+#include "quaternion.h"
 #include "rig.h"
 
 namespace romface {
@@ -94,17 +95,6 @@ void linear_of(const romface_transform& t, float* out) {
                       2 * (x * z + y * w),     2 * (y * z - x * w),     1 - 2 * (x * x + y * y)};
   for (int c = 0; c < 3; ++c)
     for (int k = 0; k < 3; ++k) out[3 * c + k] = r[3 * c + k] * t.scale[c];
-}
-// q = a * b (x, y, z, w)
-void quat_mul(const float* a, const float* b, float* out) {
-  const float x = a[3] * b[0] + a[0] * b[3] + a[1] * b[2] - a[2] * b[1];
-  const float y = a[3] * b[1] - a[0] * b[2] + a[1] * b[3] + a[2] * b[0];
-  const float z = a[3] * b[2] + a[0] * b[1] - a[1] * b[0] + a[2] * b[3];
-  const float w = a[3] * b[3] - a[0] * b[0] - a[1] * b[1] - a[2] * b[2];
-  out[0] = x;
-  out[1] = y;
-  out[2] = z;
-  out[3] = w;
 }
 
 }  // namespace
