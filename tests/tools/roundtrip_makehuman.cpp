@@ -94,11 +94,13 @@ TEST_CASE("round trip, solve: two lip markers swapped for 30 frames move no bone
     romface_roundtrip::swap_markers(take, "Mouth_DownL", "Mouth_DownR", 300, 30);
   });
   INFO("largest move from the clean solve: " << 100 * moved << " % of a range");
-  CHECK(moved <= 0.05);  // 4.7 % measured: the swap is read swapped back
+  CHECK(moved <= 0.05);  // 4.4 % measured: the swap is read swapped back
 }
 
 // A ghost is left out; the bone it drove (its own marker, risorius03.L) is then seen only through
-// the skin its neighbours' markers share, and moves more than the others.
+// the skin its neighbours' markers share, and moves more than the others: as much as with the
+// marker missing altogether (5.8 %), what those markers cannot see of it (neither the robust
+// scale nor the hold's weight changes it: docs/method.md 4.9).
 TEST_CASE("round trip, solve: a 20 mm ghost for 30 frames moves no other bone 5 % of its range") {
   const auto ghost = [](romface::tools::Take& take) {
     romface_roundtrip::offset_marker(take, "Lcheek_Up", {0.0, 20.0, 0.0}, 600, 30);
@@ -108,7 +110,7 @@ TEST_CASE("round trip, solve: a 20 mm ghost for 30 frames moves no other bone 5 
   INFO("largest move from the clean solve: " << 100 * others << " % (other bones), "
                                              << 100 * all << " % (all)");
   CHECK(others <= 0.05);
-  CHECK(all <= 0.1);  // 5.9 % measured, on risorius03.L
+  CHECK(all <= 0.1);  // 5.9 % measured, on risorius03.L (the others 3.6 %)
 }
 
 // A marker missing for 30 frames: the solver holds it, then eases it to rest, for rom; the fit
