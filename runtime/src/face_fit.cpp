@@ -1312,9 +1312,7 @@ void blend_prior(FaceFit* f, const double* previous) {
     for (uint32_t t = 0; t < d.term_count; ++t) {
       const int32_t k = f->attachment_of[rig->terms[d.term_begin + t].marker];
       if (k < 0) continue;
-      // Swapped (its rom value came from the other label) or missing (rom's is a hold or an
-      // ease to rest): not trusted at all.
-      if (f->swapped[k]) w = 0.0;
+      if (f->swapped[k]) w = 0.0;  // its rom value came from the other label
       else if (f->robust[k] > 0.0) w = std::fmin(w, robust_weight(f->residual + 3 * k, c2));
     }
     // No last fit (a first frame): toward rest.
