@@ -1009,7 +1009,6 @@ void param_motion(const FaceFit* f, uint32_t p, ParamMotion& out) {
 void add_point_rows(FaceFit* f, uint32_t bone, double weight, const double* q, double* rows,
                     uint32_t stride) {
   const romface_rig* rig = f->rig;
-  const uint32_t P = stride;
   if (!f->moving[bone]) return;  // no fitted bone above it
   double X[3];
   apply(f->model[bone], q, X);
@@ -1025,7 +1024,7 @@ void add_point_rows(FaceFit* f, uint32_t bone, double weight, const double* q, d
       if (m.linear)
         for (int j = 0; j < 3; ++j) dx[j] += m.G[j] * X[0] + m.G[3 + j] * X[1] + m.G[6 + j] * X[2];
       double* row = rows + f->slot_of[p];
-      for (int j = 0; j < 3; ++j) row[j * P] += weight * dx[j];
+      for (int j = 0; j < 3; ++j) row[j * stride] += weight * dx[j];
     }
   }
 }

@@ -14,7 +14,8 @@
 // skin point under the pose (linear blend skinning of its weights), rom_p what `rom` gives, L the
 // parameters' typical skin sweep, a_p larger for a parameter the markers barely see, w_p smaller
 // for a bone whose own marker is rejected (its prior becomes the last fit). A label swap is read
-// back. Warm-started, at most FaceFitSettings::iterations evaluations. docs/method.md 4.9.
+// back. Warm-started, at most FaceFitSettings::iterations evaluations, fewer once a step gains
+// less than a capture's noise could show. docs/method.md 4.9.
 // All memory lives in the solver's block: nothing is allocated while solving.
 #pragma once
 
