@@ -307,7 +307,7 @@ TEST_CASE("face fit: a ghost 20 mm away and two markers swapped for 30 frames ba
       }
   INFO("largest move from the clean solve: other bones " << 100 * others << " %, the two bones "
                                                          << 100 * swapped << " %");
-  CHECK(others < 0.2);  // 15.2 % measured (the two bones: 41.6 %)
+  CHECK(others < 0.2);  // 1.4 % measured (the two bones: 2.4 %), as before issue 25's speed work
   CHECK(b.inside);
 }
 
