@@ -201,7 +201,6 @@ uint32_t update_markers(romface_solver* s, double time, uint32_t& missing) {
     // One comparison per coordinate rejects NaN, infinities and absurd values alike.
     const bool valid =
         std::fabs(p[0]) <= limit && std::fabs(p[1]) <= limit && std::fabs(p[2]) <= limit;
-    s->measured[m] = valid ? 1 : 0;
     if (valid && st.mode == MARKER_LIVE && st.blend_seconds == 0.0f) {  // the common case
       st.out[0] = p[0];
       st.out[1] = p[1];
@@ -232,7 +231,6 @@ uint32_t update_markers(romface_solver* s, double time, uint32_t& missing) {
       }
       for (int k = 0; k < 3; ++k) st.out[k] = p[k];
       s->marker_status[m] = status;
-      s->measured[m] = status == 0 ? 1 : 0;  // blending back in: part hold
       continue;
     }
     ++missing;
@@ -918,6 +916,11 @@ void fit_face(romface_solver* s, romface_transform* out_poses, romface_frame_inf
     for (int j = 0; j < 3; ++j)
       s->offsets[3 * d.driven + j] =
           out_poses[d.bone].translation[j] - rig->bones[d.bone].rest.translation[j];
+  }
+  // A sample only when live and not blending back in (update_markers): the others are stand-ins.
+  for (uint32_t a = 0; a < rig->active_marker_count; ++a) {
+    const uint32_t m = rig->active_markers[a];
+    s->measured[m] = uint8_t(s->markers[m].mode == MARKER_LIVE && s->marker_status[m] == 0);
   }
   const FaceFitResult r = face_fit_solve(s->fit, s->frame, s->measured, s->fitted, s->offsets,
                                          s->angles, out_poses, s->status, s->offsets);
