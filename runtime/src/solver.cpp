@@ -7,6 +7,7 @@
 #include <new>
 
 #include "face_fit.h"
+#include "quaternion.h"
 #include "rig.h"
 
 namespace romface {
@@ -95,17 +96,6 @@ void linear_of(const romface_transform& t, float* out) {
   for (int c = 0; c < 3; ++c)
     for (int k = 0; k < 3; ++k) out[3 * c + k] = r[3 * c + k] * t.scale[c];
 }
-// q = a * b (x, y, z, w)
-void quat_mul(const float* a, const float* b, float* out) {
-  const float x = a[3] * b[0] + a[0] * b[3] + a[1] * b[2] - a[2] * b[1];
-  const float y = a[3] * b[1] - a[0] * b[2] + a[1] * b[3] + a[2] * b[0];
-  const float z = a[3] * b[2] + a[0] * b[1] - a[1] * b[0] + a[2] * b[3];
-  const float w = a[3] * b[3] - a[0] * b[0] - a[1] * b[1] - a[2] * b[2];
-  out[0] = x;
-  out[1] = y;
-  out[2] = z;
-  out[3] = w;
-}
 
 }  // namespace
 }  // namespace romface
@@ -119,6 +109,7 @@ struct romface_solver {
   // per marker
   romface::MarkerState* markers;
   uint32_t* marker_status;  // ROMFACE_BONE_HELD / _EASING of every marker this frame
+  uint8_t* measured;        // per marker: 0 when this frame's value is a hold, an ease or a blend
   float* frame;             // prepared frame, marker_count * 3
   // per bone
   uint32_t* status;
@@ -570,6 +561,7 @@ extern "C" romface_result romface_solver_create(const romface_rig* rig,
   const size_t at_solver = layout.add<romface_solver>(1);
   const size_t at_markers = layout.add<MarkerState>(markers);
   const size_t at_marker_status = layout.add<uint32_t>(markers);
+  const size_t at_measured = layout.add<uint8_t>(markers);
   const size_t at_frame = layout.add<float>(3 * markers);
   const size_t at_status = layout.add<uint32_t>(bones);
   const size_t at_changed = layout.add<uint8_t>(bones);
@@ -599,6 +591,8 @@ extern "C" romface_result romface_solver_create(const romface_rig* rig,
   s->desc = d;
   s->markers = reinterpret_cast<MarkerState*>(block + at_markers);
   s->marker_status = reinterpret_cast<uint32_t*>(block + at_marker_status);
+  s->measured = reinterpret_cast<uint8_t*>(block + at_measured);
+  std::memset(s->measured, 1, markers);
   s->frame = reinterpret_cast<float*>(block + at_frame);
   s->status = reinterpret_cast<uint32_t*>(block + at_status);
   s->changed = reinterpret_cast<uint8_t*>(block + at_changed);
@@ -923,8 +917,13 @@ void fit_face(romface_solver* s, romface_transform* out_poses, romface_frame_inf
       s->offsets[3 * d.driven + j] =
           out_poses[d.bone].translation[j] - rig->bones[d.bone].rest.translation[j];
   }
-  const FaceFitResult r = face_fit_solve(s->fit, s->frame, s->fitted, s->offsets, s->angles,
-                                         out_poses, s->status, s->offsets);
+  // A sample only when live and not blending back in (update_markers): the others are stand-ins.
+  for (uint32_t a = 0; a < rig->active_marker_count; ++a) {
+    const uint32_t m = rig->active_markers[a];
+    s->measured[m] = uint8_t(s->markers[m].mode == MARKER_LIVE && s->marker_status[m] == 0);
+  }
+  const FaceFitResult r = face_fit_solve(s->fit, s->frame, s->measured, s->fitted, s->offsets,
+                                         s->angles, out_poses, s->status, s->offsets);
   info.fit_rms = r.rms;
   info.fit_iterations = r.iterations;
   info.clamped_bones = 0;

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -93,11 +94,13 @@ TEST_CASE("round trip, solve: two lip markers swapped for 30 frames move no bone
     romface_roundtrip::swap_markers(take, "Mouth_DownL", "Mouth_DownR", 300, 30);
   });
   INFO("largest move from the clean solve: " << 100 * moved << " % of a range");
-  CHECK(moved <= 0.05);  // 4.7 % measured: the swap is read swapped back
+  CHECK(moved <= 0.05);  // 4.4 % measured: the swap is read swapped back
 }
 
 // A ghost is left out; the bone it drove (its own marker, risorius03.L) is then seen only through
-// the skin its neighbours' markers share, and moves more than the others.
+// the skin its neighbours' markers share, and moves more than the others: as much as with the
+// marker missing altogether (5.8 %), what those markers cannot see of it (neither the robust
+// scale nor the hold's weight changes it: docs/method.md 4.9).
 TEST_CASE("round trip, solve: a 20 mm ghost for 30 frames moves no other bone 5 % of its range") {
   const auto ghost = [](romface::tools::Take& take) {
     romface_roundtrip::offset_marker(take, "Lcheek_Up", {0.0, 20.0, 0.0}, 600, 30);
@@ -107,7 +110,22 @@ TEST_CASE("round trip, solve: a 20 mm ghost for 30 frames moves no other bone 5 
   INFO("largest move from the clean solve: " << 100 * others << " % (other bones), "
                                              << 100 * all << " % (all)");
   CHECK(others <= 0.05);
-  CHECK(all <= 0.1);  // 5.9 % measured, on risorius03.L
+  CHECK(all <= 0.1);  // 5.9 % measured, on risorius03.L (the others 3.6 %)
+}
+
+// A marker missing for 30 frames: the solver holds it, then eases it to rest, for rom; the fit
+// leaves it out (and blends it back in as rom does) and lets the other markers on its skin say
+// where its bones are. Its own bone moves most (12.7 % for Lcheek_Up's risorius03.L and 48.9 %
+// for Mouth_Lend's levator05.L when the hold and ease were fitted as if they were samples).
+TEST_CASE("round trip, solve: a marker missing for 30 frames moves no bone 8 % of its range") {
+  for (const char* marker : {"Lcheek_Up", "Mouth_Lend"}) {
+    const double gone = std::numeric_limits<double>::quiet_NaN();
+    const double moved = moved_by([marker, gone](romface::tools::Take& take) {
+      romface_roundtrip::offset_marker(take, marker, {gone, gone, gone}, 600, 30);
+    });
+    INFO(marker << " missing: largest move from the clean solve " << 100 * moved << " % of a range");
+    CHECK(moved <= 0.08);  // 5.8 % (risorius03.L), 7.8 % (levator05.L) measured
+  }
 }
 
 TEST_CASE("round trip, rom: every bone stays inside its limits on every frame") {
