@@ -220,11 +220,13 @@ struct Solved {
   double worst_fit_rms = 0.0;
   bool inside = true;
 };
-Solved solve_all(const Mouth& mouth, const Built& b, const Performance& perf) {
+// `prior` >= 0: the solver's solve prior set to it first.
+Solved solve_all(const Mouth& mouth, const Built& b, const Performance& perf, float prior = -1.0f) {
   romface_solver_desc desc = romface_default_solver_desc();
   desc.stabilise = 0;
   Solver s;
   REQUIRE(romface_solver_create(b.rig.r, &desc, &s.s, nullptr) == ROMFACE_OK);
+  if (prior >= 0.0f) REQUIRE(romface_solver_set_solve_prior(s.s, prior) == ROMFACE_OK);
   Solved out;
   const size_t n = mouth.skeleton.names.size();
   for (size_t f = 0; f < perf.markers.size(); ++f) {
@@ -457,25 +459,15 @@ void build_with_own_prior(const Mouth& mouth, double own, Built& b) {
 // solving `b` with the solver's prior set to `prior`.
 void off_rom(const Mouth& mouth, const Built& b, const Performance& perf, const Solved& by_rom,
              float prior, Errors& own, Errors& others) {
-  romface_solver_desc desc = romface_default_solver_desc();
-  desc.stabilise = 0;
-  Solver s;
-  REQUIRE(romface_solver_create(b.rig.r, &desc, &s.s, nullptr) == ROMFACE_OK);
-  REQUIRE(romface_solver_set_solve_prior(s.s, prior) == ROMFACE_OK);
-  const size_t n = mouth.skeleton.names.size();
-  for (size_t f = 0; f < perf.markers.size(); ++f) {
-    std::vector<romface_transform> pose(n);
-    const romface_frame frame{perf.markers[f].data(), mouth.points.size(), double(f) / 60.0,
-                              ROMFACE_FRAME_CLEANED};
-    REQUIRE(romface_solve(s.s, &frame, pose.data(), n) == ROMFACE_OK);
+  const Solved solved = solve_all(mouth, b, perf, prior);
+  for (size_t f = 0; f < perf.markers.size(); ++f)
     for (size_t i = 1; i < mouth.driven.size(); ++i)
       for (int j = 0; j < 3; ++j) {
         const size_t bone = mouth.driven[i];
-        const double d = double(pose[bone].translation[j]) -
+        const double d = double(solved.poses[f][bone].translation[j]) -
                          double(by_rom.poses[f][bone].translation[j]);
         (i == 2 ? own : others).add(d / (2 * mouth.limit));
       }
-  }
 }
 }  // namespace
 
