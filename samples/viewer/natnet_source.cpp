@@ -110,9 +110,20 @@ class NatNetSource final : public FrameSource {
     if (status.markers_matched == 0)
       return "the marker set \"" + client_.marker_set_name() + "\" carries none of the rig's " +
              std::to_string(marker_count_) + " markers: is it the performer's face (--marker-set)?";
-    if (!status.has_frame) return "model definitions received, waiting for frames";
+    if (!status.has_frame) return waiting_message();
     if (status.stale) return stalled_message(status.seconds_since_frame);
     return std::string();
+  }
+
+  // No frame yet: waiting, or (when frames came and each was refused) how many and why.
+  std::string waiting_message() const {
+    const auto& c = client_.counters();
+    const uint64_t refused = c.truncated + c.malformed + c.model_mismatch;
+    if (refused == 0) return "model definitions received, waiting for frames";
+    return "model definitions received; every frame packet so far refused (" + count(c.truncated) +
+           " truncated, " + count(c.malformed) + " malformed, " + count(c.model_mismatch) +
+           " without the marker set or with another marker count): is the server's NatNet "
+           "version the one it announced? (Live details)";
   }
 
   NatNetClient client_;

@@ -453,6 +453,54 @@ TEST_CASE("NatNet source on loopback: 4.0 frames with or without the precision t
   }
 }
 
+TEST_CASE("NatNet source on loopback: when every frame is refused, the Live status says how many and why") {
+  romface_gltf::GltfModel model;
+  std::string error;
+  REQUIRE(romface_gltf::load_gltf_model(kSampleModel, model, error));
+  const romface_gltf::RuntimeSkeleton skeleton(model);
+  FaceDriver driver;
+  REQUIRE(driver.create(write_jaw_profile(), kSampleMapping, skeleton.desc(), ROMFACE_METHOD_ROM,
+                        ROMFACE_METHOD_DIRECT, error));
+  const romface_rig* rig = driver.rig();
+  romface::tools::NatNetServerOptions server_options;
+  server_options.command_port = 0;
+  server_options.data_port = 0;
+  for (size_t marker = 0; marker < romface_rig_marker_count(rig); ++marker)
+    server_options.marker_names.emplace_back(romface_rig_marker_name(rig, marker));
+  server_options.frame_rate = 60.0f;
+  romface::tools::NatNetServer server;
+  REQUIRE(server.open(server_options, error));
+  NatNetSourceOptions options;
+  options.address = "127.0.0.1:" + std::to_string(server.command_port());
+  const auto source =
+      open_natnet_source(options, rig, romface_profile_metres_per_unit(driver.profile()), error);
+  INFO(error);
+  REQUIRE(source);
+  LiveStatus status;
+  // A frame of data (message 7) whose size says 64 bytes, with 4 of them: truncated.
+  const std::vector<uint8_t> truncated = {7, 0, 64, 0, 1, 2, 3, 4};
+  int sent = 0;
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (std::chrono::steady_clock::now() < give_up) {
+    server.poll();
+    REQUIRE(source->live_status(status));
+    if (status.connected && server.has_ready_client() && sent < 3) {
+      REQUIRE(server.send_raw(truncated, error));
+      ++sent;
+    }
+    source->wait_for_frame(0.01);
+    REQUIRE(source->live_status(status));
+    if (sent == 3 && status.details.find("bad 0/3/") != std::string::npos) break;
+  }
+  INFO(status.details);
+  CHECK(status.frames == 0);
+  CHECK_FALSE(status.has_frame);
+  CHECK(status.message ==
+        "model definitions received; every frame packet so far refused (3 truncated, 0 malformed, "
+        "0 without the marker set or with another marker count): is the server's NatNet version "
+        "the one it announced? (Live details)");
+}
+
 namespace {
 
 // Parses `arguments` (after the program name) into `options`; the error when it fails.
