@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <memory>
 #include <string>
 #include <thread>
 #include <vector>
@@ -391,15 +392,24 @@ TEST_CASE("a live source on loopback: status before and after frames, waiting, p
   CHECK(std::isnan(markers[0]));
 }
 
-TEST_CASE("NatNet source on loopback: 4.0 frames with or without the precision timestamp, the form in the Live status") {
+// The bundled head driven by the jaw profile (rom, direct), for the NatNet source's tests.
+struct JawHead {
   romface_gltf::GltfModel model;
-  std::string error;
-  REQUIRE(romface_gltf::load_gltf_model(kSampleModel, model, error));
-  const romface_gltf::RuntimeSkeleton skeleton(model);
+  std::unique_ptr<romface_gltf::RuntimeSkeleton> skeleton;
   FaceDriver driver;
-  REQUIRE(driver.create(write_jaw_profile(), kSampleMapping, skeleton.desc(), ROMFACE_METHOD_ROM,
-                        ROMFACE_METHOD_DIRECT, error));
-  const romface_rig* rig = driver.rig();
+  JawHead() {
+    std::string error;
+    REQUIRE(romface_gltf::load_gltf_model(kSampleModel, model, error));
+    skeleton = std::make_unique<romface_gltf::RuntimeSkeleton>(model);
+    REQUIRE(driver.create(write_jaw_profile(), kSampleMapping, skeleton->desc(),
+                          ROMFACE_METHOD_ROM, ROMFACE_METHOD_DIRECT, error));
+  }
+};
+
+TEST_CASE("NatNet source on loopback: 4.0 frames with or without the precision timestamp, the form in the Live status") {
+  JawHead head;
+  std::string error;
+  const romface_rig* rig = head.driver.rig();
   const size_t rig_markers = romface_rig_marker_count(rig);
   std::vector<std::string> names;
   for (size_t marker = 0; marker < rig_markers; ++marker)
@@ -419,7 +429,7 @@ TEST_CASE("NatNet source on loopback: 4.0 frames with or without the precision t
     NatNetSourceOptions options;
     options.address = "127.0.0.1:" + std::to_string(server.command_port());
     const auto source =
-        open_natnet_source(options, rig, romface_profile_metres_per_unit(driver.profile()), error);
+        open_natnet_source(options, rig, romface_profile_metres_per_unit(head.driver.profile()), error);
     INFO(error);
     REQUIRE(source);
     LiveStatus status;
@@ -454,14 +464,9 @@ TEST_CASE("NatNet source on loopback: 4.0 frames with or without the precision t
 }
 
 TEST_CASE("NatNet source on loopback: when every frame is refused, the Live status says how many and why") {
-  romface_gltf::GltfModel model;
+  JawHead head;
   std::string error;
-  REQUIRE(romface_gltf::load_gltf_model(kSampleModel, model, error));
-  const romface_gltf::RuntimeSkeleton skeleton(model);
-  FaceDriver driver;
-  REQUIRE(driver.create(write_jaw_profile(), kSampleMapping, skeleton.desc(), ROMFACE_METHOD_ROM,
-                        ROMFACE_METHOD_DIRECT, error));
-  const romface_rig* rig = driver.rig();
+  const romface_rig* rig = head.driver.rig();
   romface::tools::NatNetServerOptions server_options;
   server_options.command_port = 0;
   server_options.data_port = 0;
@@ -473,7 +478,7 @@ TEST_CASE("NatNet source on loopback: when every frame is refused, the Live stat
   NatNetSourceOptions options;
   options.address = "127.0.0.1:" + std::to_string(server.command_port());
   const auto source =
-      open_natnet_source(options, rig, romface_profile_metres_per_unit(driver.profile()), error);
+      open_natnet_source(options, rig, romface_profile_metres_per_unit(head.driver.profile()), error);
   INFO(error);
   REQUIRE(source);
   LiveStatus status;
