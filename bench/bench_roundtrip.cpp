@@ -30,45 +30,65 @@ std::vector<std::string> split(const std::string& list) {
 }
 
 // The robustness check of the round-trip test: the performance solved clean and with a fault in
-// its cleaned take (a 20 mm ghost on one marker or two markers swapped, 30 frames); per bone, the
-// largest move of any of its channels from the clean solve, % of the channel's range.
-int print_moves(romface_roundtrip::RoundTripOptions options, const std::string& ghost,
-                const std::string& swap, bool missing) {
-  const std::vector<std::string> pair = split(swap);
-  if (!swap.empty() && pair.size() != 2) {
+// its cleaned take (a 20 mm ghost on one marker, or it missing, or two markers swapped, 30 frames
+// from frame `at`); per bone, the largest move of any of its channels from the clean solve, % of
+// the channel's range; with `trace`, that bone's channels frame by frame over the fault.
+struct Fault {
+  std::string ghost, swap, trace;
+  bool missing = false;
+  long at = -1;  // default: frame 600 (ghost), 300 (swap), the tests' frames
+};
+
+void print_trace(const romface_roundtrip::RoundTripResult& clean,
+                 const romface_roundtrip::RoundTripResult& bad, size_t first, size_t end,
+                 size_t from) {
+  const size_t n = clean.specs.size();
+  std::printf("      frame: per channel truth / clean / faulty, %% of range\n");
+  for (size_t f = from; f < from + 45 && f < clean.frames; ++f) {
+    std::printf("      %5zu", f);
+    for (size_t c = first; c < end; ++c) {
+      const double range = clean.specs[c].max - clean.specs[c].min;
+      std::printf("  %7.2f %7.2f %7.2f", 100 * clean.truth[f * n + c] / range,
+                  100 * clean.solved[f * n + c] / range, 100 * bad.solved[f * n + c] / range);
+    }
+    std::printf("\n");
+  }
+}
+
+int print_moves(romface_roundtrip::RoundTripOptions options, const Fault& fault) {
+  const std::vector<std::string> pair = split(fault.swap);
+  if (!fault.swap.empty() && pair.size() != 2) {
     std::fprintf(stderr, "bench_roundtrip: --swap A,B\n");
     return 2;
   }
+  const size_t at = size_t(fault.at >= 0 ? fault.at : (fault.swap.empty() ? 600 : 300));
   const romface_roundtrip::RoundTripResult clean = romface_roundtrip::run_round_trip(options);
   options.corrupt_cleaned = [&](romface::tools::Take& take) {
-    if (!ghost.empty() && missing)
-      romface_roundtrip::offset_marker(take, ghost, {NAN, NAN, NAN}, 600, 30);
-    else if (!ghost.empty())
-      romface_roundtrip::offset_marker(take, ghost, {0.0, 20.0, 0.0}, 600, 30);
-    if (!swap.empty()) romface_roundtrip::swap_markers(take, pair[0], pair[1], 300, 30);
+    if (!fault.ghost.empty() && fault.missing)
+      romface_roundtrip::offset_marker(take, fault.ghost, {NAN, NAN, NAN}, at, 30);
+    else if (!fault.ghost.empty())
+      romface_roundtrip::offset_marker(take, fault.ghost, {0.0, 20.0, 0.0}, at, 30);
+    if (!fault.swap.empty()) romface_roundtrip::swap_markers(take, pair[0], pair[1], at, 30);
   };
   const romface_roundtrip::RoundTripResult bad = romface_roundtrip::run_round_trip(options);
-  std::printf("  %s: largest move from the clean solve (%% of range)\n",
-              ghost.empty() ? ("swap " + swap).c_str()
-                            : ((missing ? "missing " : "20 mm ghost on ") + ghost).c_str());
+  const std::string what = fault.ghost.empty()
+                               ? "swap " + fault.swap
+                               : (fault.missing ? "missing " : "20 mm ghost on ") + fault.ghost;
+  std::printf("  %s from frame %zu: largest move from the clean solve (%% of range)\n",
+              what.c_str(), at);
   const size_t n = clean.specs.size();
   double worst = 0.0;
   std::string worst_bone;
   for (size_t s = 0; s < n;) {
     const std::string& bone = clean.specs[s].bone;
+    const size_t first = s;
     double most = 0.0;
     for (; s < n && clean.specs[s].bone == bone; ++s)
       for (size_t f = 0; f < clean.frames; ++f)
         most = std::max(most, std::fabs(clean.solved[f * n + s] - bad.solved[f * n + s]) /
                                   (clean.specs[s].max - clean.specs[s].min));
     std::printf("    %-18s %6.2f\n", bone.c_str(), 100.0 * most);
-    if (std::getenv("RT_TRACE") && bone == std::getenv("RT_TRACE"))
-      for (size_t f = 590; f < 660 && f < clean.frames; ++f) {
-        std::printf("      f%zu", f);
-        for (size_t c = s - 3; c < s; ++c)
-          std::printf("  truth %6.2f clean %6.2f bad %6.2f", 100 * clean.truth[f * n + c] / (clean.specs[c].max - clean.specs[c].min), 100 * clean.solved[f * n + c] / (clean.specs[c].max - clean.specs[c].min), 100 * bad.solved[f * n + c] / (clean.specs[c].max - clean.specs[c].min));
-        std::printf("\n");
-      }
+    if (bone == fault.trace) print_trace(clean, bad, first, s, at >= 5 ? at - 5 : 0);
     if (most > worst) worst = most, worst_bone = bone;
   }
   std::printf("  largest: %.2f %% (%s)\n", 100.0 * worst, worst_bone.c_str());
@@ -82,8 +102,7 @@ int main(int argc, char** argv) {
   options.sample_data_dir = ROMFACE_SAMPLE_DATA_DIR;
   std::vector<std::string> methods;
   nlohmann::json solve_settings;  // --solve '{"prior": 0.01}': the mapping's "solve" block
-  std::string ghost, swap;        // --ghost MARKER, --swap A,B: the robustness check instead
-  bool missing = false;           // --missing: the --ghost marker missing (NaN) instead
+  Fault fault;  // --ghost MARKER [--missing] | --swap A,B [--at FRAME] [--trace BONE]
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "--seconds" && i + 1 < argc) options.performance_seconds = std::atof(argv[++i]);
@@ -94,15 +113,17 @@ int main(int argc, char** argv) {
     else if (arg == "--attachments") options.edit_mapping = romface_roundtrip::add_skin_attachments;
     else if (arg == "--solve" && i + 1 < argc) solve_settings = nlohmann::json::parse(argv[++i]);
     else if (arg == "--stable" && i + 1 < argc) options.stable_markers = split(argv[++i]);
-    else if (arg == "--ghost" && i + 1 < argc) ghost = argv[++i];
-    else if (arg == "--swap" && i + 1 < argc) swap = argv[++i];
-    else if (arg == "--missing") missing = true;
+    else if (arg == "--ghost" && i + 1 < argc) fault.ghost = argv[++i];
+    else if (arg == "--swap" && i + 1 < argc) fault.swap = argv[++i];
+    else if (arg == "--missing") fault.missing = true;
+    else if (arg == "--at" && i + 1 < argc) fault.at = std::atol(argv[++i]);
+    else if (arg == "--trace" && i + 1 < argc) fault.trace = argv[++i];
     else if (!arg.empty() && arg[0] != '-') methods.push_back(arg);
     else {
       std::fprintf(stderr,
                    "usage: %s [METHOD ...] [--seconds S] [--noise MM] [--seed N] "
                    "[--no-stabilise] [--stable A,B,C] [--vertex] [--attachments] [--solve JSON] "
-                   "[--ghost MARKER [--missing] | --swap A,B]\n",
+                   "[--ghost MARKER [--missing] | --swap A,B] [--at FRAME] [--trace BONE]\n",
                    argv[0]);
       return 2;
     }
@@ -130,9 +151,9 @@ int main(int argc, char** argv) {
       return 2;
     }
     try {
-      if (!ghost.empty() || !swap.empty()) {
+      if (!fault.ghost.empty() || !fault.swap.empty()) {
         std::printf("method %s\n", name.c_str());
-        if (const int failed = print_moves(options, ghost, swap, missing)) return failed;
+        if (const int failed = print_moves(options, fault)) return failed;
         continue;
       }
       const auto start = std::chrono::steady_clock::now();

@@ -111,6 +111,11 @@ struct Scene {
     }
     romface_solver_desc desc = romface_default_solver_desc();
     desc.stabilise = stabilise ? 1 : 0;
+    // The frames are no face's (each marker up to 7 mm past its range, a 0.63 rad head turn in
+    // cleaned frames): the outlier gate would hold most markers. Off, every sample is read, the
+    // workload the figures in docs/performance.md have always measured (the gate's test still
+    // runs).
+    desc.outlier_gate = 0.0f;
     for (int s = 0; s < solver_count; ++s) {
       romface_solver* solver = nullptr;
       romface_solver_create(rig, &desc, &solver, &err);

@@ -185,6 +185,8 @@ BakeResult solve_take(const BakeRig& rig, const tools::Take& take, const RigMark
     romface_solver_frame_info(rig.solver.get(), &info);
     if (info.fit_iterations > 0) result.fit_rms.push_back(info.fit_rms);
     result.fit_evaluations += info.fit_iterations;
+    result.outlier_samples += info.outlier_markers;
+    result.outlier_frames += info.outlier_markers > 0 ? 1 : 0;
     if ((frame & 255) == 0) progress.update(frame);
   }
   progress.finish();

@@ -189,10 +189,12 @@ struct FaceFit {
   uint32_t head_first;  // its 6 parameters' index, or kHeadParam
   bool head_on;         // fitted this frame
   double centre[3];
-  Affine head;              // of the current evaluation
-  const float* frame;       // this frame's markers
-  const uint8_t* measured;  // per rig marker: a sample, not a hold (NULL: all)
-  uint8_t* swapped;         // per attachment: read as its swap partner this frame
+  Affine head;                 // of the current evaluation
+  const float* frame;          // this frame's markers
+  const uint8_t* measured;     // per rig marker: its FitSample (NULL: all samples)
+  const float* sample;         // per rig marker: a stand-in's sample (FIT_OUTLIER, FIT_BLENDING)
+  const float* sample_weight;  // per rig marker: a blending marker's weight
+  uint8_t* fault;              // per attachment: this frame's Fault
   const uint8_t* active;
   bool warm;
 };
@@ -291,7 +293,7 @@ size_t layout_bytes(const romface_rig* rig, char* base, FaceFit* fit) {
   f.prior_weight = cv.take<double>(P);
   f.prior_scale = cv.take<double>(P);
   f.first_coupled = cv.take<uint32_t>(P);
-  f.swapped = cv.take<uint8_t>(K);
+  f.fault = cv.take<uint8_t>(K);
   if (fit) {
     f.rig = fit->rig;
     f.settings = fit->settings;
@@ -786,6 +788,13 @@ void measure_sweeps(FaceFit* f, const romface_transform* rest_poses, double* x) 
 // ---- one frame
 // -----------------------------------------------------------------------------------
 
+// What a frame's fit found wrong with an attachment's marker.
+enum Fault : uint8_t {
+  kFaultNone = 0,
+  kFaultSwapped = 1,  // read as its swap partner's marker this frame (repair_swaps)
+  kFaultBeyond = 2,   // an outlier (FIT_OUTLIER) no swap explains: left out
+};
+
 // Targets from the frame: rest + the displacement in model axes, scaled per side (u_k). A jaw
 // child's target rides the jaw: its point in the jaw's rest frame (the pseudo-weight's q). False
 // for a missing marker (its robust weight is then 0).
@@ -813,12 +822,22 @@ void set_target(FaceFit* f, uint32_t k, const float* m) {
     apply(f->rest_inverse[f->jaw_bone], u, f->weights[a.weight_begin + a.weight_count].q);
 }
 
-void set_targets(FaceFit* f, const float* frame) {
+// Marker m's sample this frame (an outlier's, a blending marker's: the frame holds a stand-in).
+const float* sample_of(const FaceFit* f, uint32_t m) {
+  const bool apart = f->measured && f->measured[m] >= FIT_OUTLIER;
+  return (apart ? f->sample : f->frame) + 3 * size_t(m);
+}
+
+// Stand-ins are left out; an outlier (beyond the solver's outlier gate: a ghost, a swap) is not
+// weighed by its residual, which a small gain could make look like plausible skin motion: it is a
+// swap candidate (repair_swaps), else left out.
+void set_targets(FaceFit* f) {
   for (uint32_t k = 0; k < f->attached_count; ++k) {
     const uint32_t m = f->attached[k].marker;
-    set_target(f, k, frame + 3 * size_t(m));
-    if (f->measured && !f->measured[m]) f->robust[k] = 0.0;  // a hold, not a sample: left out
-    f->swapped[k] = 0;
+    const uint8_t sample = f->measured ? f->measured[m] : uint8_t(FIT_SAMPLE);
+    set_target(f, k, sample_of(f, m));
+    if (sample == FIT_STAND_IN) f->robust[k] = 0.0;
+    f->fault[k] = sample == FIT_OUTLIER && f->robust[k] > 0.0 ? kFaultBeyond : kFaultNone;
   }
 }
 
@@ -836,7 +855,7 @@ SwapCandidate swap_candidate(const FaceFit* f, uint32_t k) {
   const romface_rig* rig = f->rig;
   const Attached& a = f->attached[k];
   SwapCandidate c{k, {}, {}, {}, nullptr};
-  const float* m = f->frame + 3 * size_t(a.marker);
+  const float* m = sample_of(f, a.marker);
   for (int j = 0; j < 3; ++j) {
     const int src = rig->model_source[j];
     const double sign = double(rig->model_sign[j]);
@@ -885,20 +904,27 @@ bool repair_swaps(FaceFit* f) {
   SwapCandidate outliers[kMaxSwapCandidates];
   uint32_t n = 0;  // present (robust > 0), so their markers are finite
   for (uint32_t k = 0; k < f->attached_count && n < kMaxSwapCandidates; ++k)
-    if (f->robust[k] > 0.0 && robust_weight(f->residual + 3 * k, c2) < 0.01)
+    if (f->robust[k] > 0.0 &&
+        (f->fault[k] == kFaultBeyond || robust_weight(f->residual + 3 * k, c2) < 0.01))
       outliers[n++] = swap_candidate(f, k);
   bool any = false;
   for (uint32_t i = 0; i < n; ++i)
     for (uint32_t j = i + 1; j < n; ++j) {
       const uint32_t a = outliers[i].k, b = outliers[j].k;
-      if (f->swapped[a] || f->swapped[b]) continue;
-      const float* ma = f->frame + 3 * size_t(f->attached[a].marker);
-      const float* mb = f->frame + 3 * size_t(f->attached[b].marker);
+      if (f->fault[a] == kFaultSwapped || f->fault[b] == kFaultSwapped) continue;
+      const float* ma = sample_of(f, f->attached[a].marker);
+      const float* mb = sample_of(f, f->attached[b].marker);
       if (!swap_fits(f, outliers[i], outliers[j]) || !swap_fits(f, outliers[j], outliers[i]))
         continue;
       set_target(f, a, mb);
       set_target(f, b, ma);
-      f->swapped[a] = f->swapped[b] = 1;
+      f->fault[a] = f->fault[b] = kFaultSwapped;
+      any = true;
+    }
+  // Beyond the range and no swap to explain it: left out.
+  for (uint32_t k = 0; k < f->attached_count; ++k)
+    if (f->fault[k] == kFaultBeyond && f->robust[k] > 0.0) {
+      f->robust[k] = 0.0;
       any = true;
     }
   return any;
@@ -1314,10 +1340,17 @@ void blend_prior(FaceFit* f, const double* previous) {
     const DrivenBone& d = rig->driven[f->params[p].driven];
     double w = 1.0;
     for (uint32_t t = 0; t < d.term_count; ++t) {
-      const int32_t k = f->attachment_of[rig->terms[d.term_begin + t].marker];
+      const uint32_t m = rig->terms[d.term_begin + t].marker;
+      const int32_t k = f->attachment_of[m];
       if (k < 0) continue;
-      if (f->swapped[k]) w = 0.0;  // its rom value came from the other label
-      else if (f->robust[k] > 0.0) w = std::fmin(w, robust_weight(f->residual + 3 * k, c2));
+      // rom read the other label, or held its outlier while the fit reads it back: stale.
+      if (f->fault[k] == kFaultSwapped) w = 0.0;
+      // rom's input blends from its hold to the sample: trusted as much as the sample is in it.
+      else if (f->measured && f->measured[m] == FIT_BLENDING)
+        w = std::fmin(w, double(f->sample_weight[m]));
+      // rom held a stand-in (an outlier's too, as a missing marker's): its value is no sample's.
+      else if (f->robust[k] > 0.0 && !(f->measured && f->measured[m] != FIT_SAMPLE))
+        w = std::fmin(w, robust_weight(f->residual + 3 * k, c2));
     }
     // No last fit (a first frame): toward rest.
     f->prior[p] = w * f->prior[p] + (1.0 - w) * (previous ? previous[p] : 0.0);
@@ -1456,20 +1489,21 @@ uint32_t minimise(FaceFit* f, const romface_transform* poses, uint32_t cap) {
 
 }  // namespace
 
-FaceFitResult face_fit_solve(FaceFit* f, const float* frame, const uint8_t* measured,
-                             const uint8_t* active, const float* rom_offset, const float* rom_angle,
+FaceFitResult face_fit_solve(FaceFit* f, const FaceFitFrame& in, const uint8_t* active,
                              romface_transform* poses, uint32_t* status, float* offsets_out) {
   const romface_rig* rig = f->rig;
   f->active = active;
-  f->frame = frame;
-  f->measured = measured;
+  f->frame = in.frame;
+  f->measured = in.measured;
+  f->sample = in.sample;
+  f->sample_weight = in.sample_weight;
   f->head_on = false;
   for (uint32_t d = 0; d < rig->driven_count; ++d) f->head_on = f->head_on || active[d] != 0;
   find_moving_bones(f);
   f->in_frame = true;
   f->pose_ready = f->static_ready = false;
-  start_values(f, rom_offset, rom_angle);
-  set_targets(f, frame);
+  start_values(f, in.rom_offset, in.rom_angle);
+  set_targets(f);
   FaceFitResult result{};
   result.iterations = minimise(f, poses, f->settings.iterations < 1 ? 1 : f->settings.iterations);
   f->in_frame = f->pose_ready = f->static_ready = false;

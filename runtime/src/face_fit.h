@@ -52,18 +52,37 @@ void face_fit_reset(FaceFit* fit);
 void face_fit_set_prior(FaceFit* fit, float prior);
 float face_fit_prior(const FaceFit* fit);
 
-// One frame. `frame`: the prepared markers (capture units, rig order; NaN = missing: left out).
-// `measured` (per rig marker, NULL: all): 0 for a marker whose value is the solver's hold or ease
-// of a missing one, not a sample: left out too (rom's hold and ease of it reach the fit through
-// rom's pose, the prior).
-// `active[d]`: driven bone d is fitted (its method is solve); the others keep their poses.
-// `rom_offset` (3 per driven bone, limit space) and `rom_angle` (3 per driven bone, radians):
-// what rom gave this frame (the prior and, on a first frame, the start). `poses`: every bone's
-// local pose from the per-bone pass, overwritten for the fitted bones. `status` gets
-// ROMFACE_BONE_CLAMPED for a fitted bone held at a limit (cleared otherwise). `offsets_out`
-// (3 per driven bone) gets the fitted bones' limit-space offsets.
-FaceFitResult face_fit_solve(FaceFit* fit, const float* frame, const uint8_t* measured,
-                             const uint8_t* active, const float* rom_offset, const float* rom_angle,
+// What a marker's value is this frame, for the fit (FaceFitFrame::measured).
+enum FitSample : uint8_t {
+  FIT_STAND_IN = 0,  // the solver's hold or ease of a missing marker: left out (rom's hold and
+                     // ease of it reach the fit through rom's pose, the prior)
+  FIT_SAMPLE = 1,    // a sample
+  FIT_OUTLIER = 2,   // a stand-in too, for a sample beyond the outlier gate (in `sample`): left
+                     // out, unless it is a label swap the fit reads back
+  FIT_BLENDING = 3,  // a stand-in blending back to a marker come back: its sample (in `sample`)
+                     // is fitted; `sample_weight` (0 to 1), its share in rom's input, says how
+                     // far rom's value is to be trusted
+};
+
+// One frame's input. `frame`: the prepared markers (capture units, rig order; NaN = missing:
+// left out). `measured` (per rig marker, NULL: all samples): FitSample. `sample` (3 per rig
+// marker) and `sample_weight` (1 per rig marker): see FitSample. `rom_offset` (3 per driven bone,
+// limit space) and `rom_angle` (3 per driven bone, radians): what rom gave this frame (the prior
+// and, on a first frame, the start).
+struct FaceFitFrame {
+  const float* frame;
+  const uint8_t* measured;
+  const float* sample;
+  const float* sample_weight;
+  const float* rom_offset;
+  const float* rom_angle;
+};
+
+// One frame. `active[d]`: driven bone d is fitted (its method is solve); the others keep their
+// poses. `poses`: every bone's local pose from the per-bone pass, overwritten for the fitted
+// bones. `status` gets ROMFACE_BONE_CLAMPED for a fitted bone held at a limit (cleared
+// otherwise). `offsets_out` (3 per driven bone) gets the fitted bones' limit-space offsets.
+FaceFitResult face_fit_solve(FaceFit* fit, const FaceFitFrame& in, const uint8_t* active,
                              romface_transform* poses, uint32_t* status, float* offsets_out);
 
 // The model transforms of the last fit (3x3 column-major linear and translation, float) of every

@@ -109,8 +109,13 @@ struct romface_solver {
   // per marker
   romface::MarkerState* markers;
   uint32_t* marker_status;  // ROMFACE_BONE_HELD / _EASING of every marker this frame
-  uint8_t* measured;        // per marker: 0 when this frame's value is a hold, an ease or a blend
+  uint8_t* measured;        // per marker: this frame's FitSample (what the fit may use)
   float* frame;             // prepared frame, marker_count * 3
+  float* gate_reach;        // per marker: how far outside its profile's box a sample may be
+  float* gate_box;          // per marker: its profile's box, then that box widened by the reach (lo
+                            // xyz, hi xyz each), within max_abs_coordinate
+  float* sample;            // per marker axis: the sample where the frame holds a stand-in
+  float* sample_weight;     // per marker: a blending marker's share of its sample
   // per bone
   uint32_t* status;
   uint8_t* changed;      // pose differs from rest (self or an ancestor) this frame
@@ -186,21 +191,76 @@ bool method_usable(const romface_rig* rig, romface_method method) {
   return true;
 }
 
-// Missing markers hold, then ease to rest; markers coming back blend in. Fills marker_status
-// and returns the number of markers substituted this frame.
-uint32_t update_markers(romface_solver* s, double time, uint32_t& missing) {
+// How far outside the box of its profile's ranges a marker may be (outlier_gate > 0): the gate
+// times its largest range plus 5 mm (lips pressed 3 mm past a ROM take's 1.3 mm stay samples); with
+// live refinement the wider of its gate and this one (no widening refinement accepts is an
+// outlier). gate_box: the box, then the box widened by the reach on every axis, both within
+// max_abs_coordinate (the quick tests).
+void set_gates(romface_solver* s) {
+  const romface_rig* rig = s->rig;
+  const romface_solver_desc& d = s->desc;
+  const float limit = d.max_abs_coordinate;
+  const float gate = std::fmax(d.outlier_gate, d.refine.enabled ? d.refine.gate : 0.0f);
+  const float margin = float(0.005 / rig->metres_per_unit);  // 5 mm in capture units
+  for (uint32_t m = 0; m < rig->marker_count; ++m) {
+    const float *lo = rig->marker_min + 3 * size_t(m), *hi = rig->marker_max + 3 * size_t(m);
+    const float largest = std::fmax(std::fmax(hi[0] - lo[0], hi[1] - lo[1]), hi[2] - lo[2]);
+    const float reach = d.outlier_gate > 0.0f ? gate * largest + margin : INFINITY;
+    s->gate_reach[m] = reach;
+    float* box = s->gate_box + 12 * size_t(m);
+    const bool gated = d.outlier_gate > 0.0f;  // else the first box is the limit's alone
+    for (int c = 0; c < 3; ++c) {
+      box[c] = gated ? std::fmax(lo[c], -limit) : -limit;
+      box[3 + c] = gated ? std::fmin(hi[c], limit) : limit;
+      box[6 + c] = std::fmax(lo[c] - reach, -limit);
+      box[9 + c] = std::fmin(hi[c] + reach, limit);
+    }
+  }
+}
+
+// Whether marker m's sample p, within the widened box, is within the gate's reach of the box.
+bool near_box(const romface_solver* s, uint32_t m, const float* p) {
+  const float *lo = s->rig->marker_min + 3 * size_t(m), *hi = s->rig->marker_max + 3 * size_t(m);
+  float d2 = 0.0f;
+  for (int c = 0; c < 3; ++c) {
+    const float out = std::fmax(std::fmax(lo[c] - p[c], p[c] - hi[c]), 0.0f);
+    d2 += out * out;
+  }
+  const float reach = s->gate_reach[m];
+  return d2 <= reach * reach;
+}
+
+// Whether marker m's sample p is a number within max_abs_coordinate and the outlier gate. Most
+// are inside the profile's box: six comparisons (NaN fails them all).
+inline bool in_box(const float* box, const float* p) {  // box: lo xyz, hi xyz; no branches
+  return bool(int(p[0] >= box[0]) & int(p[1] >= box[1]) & int(p[2] >= box[2]) &
+              int(p[0] <= box[3]) & int(p[1] <= box[4]) & int(p[2] <= box[5]));
+}
+inline bool plausible(const romface_solver* s, uint32_t m, const float* p) {
+  if (in_box(s->gate_box + 12 * size_t(m), p)) return true;
+  return in_box(s->gate_box + 12 * size_t(m) + 6, p) &&
+         (!std::isfinite(s->gate_reach[m]) || near_box(s, m, p));
+}
+
+// Whether a sample the gate refuses is still a number within max_abs_coordinate: then an outlier
+// (a ghost, a swap), not an occlusion.
+bool within_limit(const float* p, float limit) {
+  return std::fabs(p[0]) <= limit && std::fabs(p[1]) <= limit && std::fabs(p[2]) <= limit;
+}
+
+// Missing markers, and outliers the gate refuses, hold, then ease to rest; markers
+// coming back blend in. Fills marker_status and measured, and returns the number of markers
+// substituted this frame.
+uint32_t update_markers(romface_solver* s, double time, romface_frame_info& info) {
   const romface_rig* rig = s->rig;
   const float hold = s->desc.hold_seconds, ease = s->desc.ease_seconds;
-  const float limit = s->desc.max_abs_coordinate;
   uint32_t substituted = 0;
-  missing = 0;
+  std::memset(s->measured, FIT_SAMPLE, rig->marker_count);  // a byte store in the loop aliases all
   for (uint32_t a = 0; a < rig->active_marker_count; ++a) {
     const uint32_t m = rig->active_markers[a];
     MarkerState& st = s->markers[m];
     float* p = s->frame + 3 * size_t(m);
-    // One comparison per coordinate rejects NaN, infinities and absurd values alike.
-    const bool valid =
-        std::fabs(p[0]) <= limit && std::fabs(p[1]) <= limit && std::fabs(p[2]) <= limit;
+    const bool valid = plausible(s, m, p);
     if (valid && st.mode == MARKER_LIVE && st.blend_seconds == 0.0f) {  // the common case
       st.out[0] = p[0];
       st.out[1] = p[1];
@@ -208,6 +268,7 @@ uint32_t update_markers(romface_solver* s, double time, uint32_t& missing) {
       s->marker_status[m] = 0;
       continue;
     }
+    s->measured[m] = FIT_STAND_IN;
     if (valid) {
       uint32_t status = 0;
       if (st.mode == MARKER_MISSING) {
@@ -224,6 +285,10 @@ uint32_t update_markers(romface_solver* s, double time, uint32_t& missing) {
           st.blend_seconds = 0.0f;
         } else {
           const float w = smoothstep(u);
+          // The fit reads the sample itself; rom's value is trusted as the sample blends in.
+          s->measured[m] = FIT_BLENDING;
+          s->sample_weight[m] = w;
+          for (int k = 0; k < 3; ++k) s->sample[3 * size_t(m) + k] = p[k];
           for (int k = 0; k < 3; ++k) p[k] = st.from[k] + (p[k] - st.from[k]) * w;
           ++substituted;
           status = ROMFACE_BONE_EASING;
@@ -231,9 +296,15 @@ uint32_t update_markers(romface_solver* s, double time, uint32_t& missing) {
       }
       for (int k = 0; k < 3; ++k) st.out[k] = p[k];
       s->marker_status[m] = status;
+      if (status == 0) s->measured[m] = FIT_SAMPLE;
       continue;
     }
-    ++missing;
+    if (within_limit(p, s->desc.max_abs_coordinate)) {
+      ++info.outlier_markers;
+      s->measured[m] = FIT_OUTLIER;  // the fit may read it as a swap's partner
+      for (int k = 0; k < 3; ++k) s->sample[3 * size_t(m) + k] = p[k];
+    }
+    ++info.missing_markers;
     ++substituted;
     if (st.mode == MARKER_LIVE) {
       st.mode = MARKER_MISSING;
@@ -522,6 +593,7 @@ extern "C" romface_solver_desc romface_default_solver_desc(void) {
   d.refine.confirm_seconds = 0.1f;
   d.refine.gate = 1.0f;
   d.refine.blend_seconds = 0.5f;
+  d.outlier_gate = 0.5f;
   return d;
 }
 
@@ -538,6 +610,7 @@ extern "C" romface_result romface_solver_create(const romface_rig* rig,
   else if (!std::isfinite(d.hold_seconds) || d.hold_seconds < 0.0f) bad = "hold_seconds";
   else if (!std::isfinite(d.ease_seconds) || d.ease_seconds < 0.0f) bad = "ease_seconds";
   else if (!(d.max_abs_coordinate > 0.0f)) bad = "max_abs_coordinate";
+  else if (!std::isfinite(d.outlier_gate) || d.outlier_gate < 0.0f) bad = "outlier_gate";
   else if (d.smoothing.enabled &&
            (!(d.smoothing.min_cutoff > 0.0f) || !std::isfinite(d.smoothing.min_cutoff) ||
             !(d.smoothing.beta >= 0.0f) || !std::isfinite(d.smoothing.beta) ||
@@ -563,6 +636,10 @@ extern "C" romface_result romface_solver_create(const romface_rig* rig,
   const size_t at_marker_status = layout.add<uint32_t>(markers);
   const size_t at_measured = layout.add<uint8_t>(markers);
   const size_t at_frame = layout.add<float>(3 * markers);
+  const size_t at_gate_reach = layout.add<float>(markers);
+  const size_t at_gate_box = layout.add<float>(12 * markers);
+  const size_t at_sample = layout.add<float>(3 * markers);
+  const size_t at_sample_weight = layout.add<float>(markers);
   const size_t at_status = layout.add<uint32_t>(bones);
   const size_t at_changed = layout.add<uint8_t>(bones);
   const size_t at_lin = layout.add<uint8_t>(bones);
@@ -594,6 +671,11 @@ extern "C" romface_result romface_solver_create(const romface_rig* rig,
   s->measured = reinterpret_cast<uint8_t*>(block + at_measured);
   std::memset(s->measured, 1, markers);
   s->frame = reinterpret_cast<float*>(block + at_frame);
+  s->gate_reach = reinterpret_cast<float*>(block + at_gate_reach);
+  s->gate_box = reinterpret_cast<float*>(block + at_gate_box);
+  s->sample = reinterpret_cast<float*>(block + at_sample);
+  s->sample_weight = reinterpret_cast<float*>(block + at_sample_weight);
+  set_gates(s);
   s->status = reinterpret_cast<uint32_t*>(block + at_status);
   s->changed = reinterpret_cast<uint8_t*>(block + at_changed);
   s->lin_changed = reinterpret_cast<uint8_t*>(block + at_lin);
@@ -918,12 +1000,8 @@ void fit_face(romface_solver* s, romface_transform* out_poses, romface_frame_inf
           out_poses[d.bone].translation[j] - rig->bones[d.bone].rest.translation[j];
   }
   // A sample only when live and not blending back in (update_markers): the others are stand-ins.
-  for (uint32_t a = 0; a < rig->active_marker_count; ++a) {
-    const uint32_t m = rig->active_markers[a];
-    s->measured[m] = uint8_t(s->markers[m].mode == MARKER_LIVE && s->marker_status[m] == 0);
-  }
-  const FaceFitResult r = face_fit_solve(s->fit, s->frame, s->measured, s->fitted, s->offsets,
-                                         s->angles, out_poses, s->status, s->offsets);
+  const FaceFitFrame in{s->frame, s->measured, s->sample, s->sample_weight, s->offsets, s->angles};
+  const FaceFitResult r = face_fit_solve(s->fit, in, s->fitted, out_poses, s->status, s->offsets);
   info.fit_rms = r.rms;
   info.fit_iterations = r.iterations;
   info.clamped_bones = 0;
@@ -955,7 +1033,7 @@ extern "C" romface_result romface_solve(romface_solver* s, const romface_frame* 
   romface_frame_info info{};
   fc.frame_flags = prepare_input(s, *frame, info);
   // 2. Hold / ease / blend missing markers.
-  info.held_markers = update_markers(s, time, info.missing_markers);
+  info.held_markers = update_markers(s, time, info);
   // 2b. Live ROM refinement: the ROM methods read the frame in the profile's ranges.
   if (s->refine) refine_markers(s, time, fc.dt);
   fc.rom_frame = s->refine ? s->refined : s->frame;

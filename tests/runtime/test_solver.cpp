@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
 
 #include "test_rigs.h"
 
@@ -374,6 +375,87 @@ TEST_CASE("a missing marker holds, then eases to rest, and blends back: never a 
   CHECK(previous == Approx(0.009f).margin(1e-6));
   // Largest frame-to-frame change: well below the 9 mm (-> 9 mm of bone) jump.
   CHECK(max_step < 0.0006f);
+}
+
+// One bone driven by one marker whose profile box is [-10, 10] mm on every axis: the outlier
+// gate's reach is 0.5 x 20 mm + 5 mm = 15 mm outside that box.
+struct GatedLip {
+  Profile p;
+  Mapping m;
+  Rig r;
+  Solver s;
+  double t = 0.0;
+  explicit GatedLip(const romface_solver_desc& desc) {
+    Skeleton sk;
+    sk.add("lip", -1, glm::vec3(0.0f, 0.0f, 0.1f));
+    json markers = json::array({marker_json("m", glm::vec3(0), glm::vec3(-10), glm::vec3(10))});
+    json bones = json::array(
+        {{{"bone", "lip"}, {"marker", "m"},
+          {"limits", {{"min", {-0.01, -0.01, -0.01}}, {"max", {0.01, 0.01, 0.01}}}}}});
+    romface_error err{};
+    REQUIRE(load_profile(profile_json(markers), &p.p, &err) == ROMFACE_OK);
+    REQUIRE(load_mapping(mapping_json(bones), &m.m, &err) == ROMFACE_OK);
+    const romface_skeleton_desc d = sk.desc();
+    REQUIRE(romface_rig_create(p.p, m.m, &d, nullptr, &r.r, &err) == ROMFACE_OK);
+    REQUIRE(romface_solver_create(r.r, &desc, &s.s, &err) == ROMFACE_OK);
+  }
+  // The bone's y after a frame with the marker at (x, y, 0), and the frame's info.
+  float step(float x, float y, romface_frame_info& info) {
+    const float xyz[3] = {x, y, 0.0f};
+    romface_frame frame{xyz, 1, t, ROMFACE_FRAME_CLEANED};
+    romface_transform pose;
+    REQUIRE(romface_solve(s.s, &frame, &pose, 1) == ROMFACE_OK);
+    romface_solver_frame_info(s.s, &info);
+    t += 1.0 / 120.0;
+    return pose.translation[1];
+  }
+};
+
+TEST_CASE("a marker beyond the outlier gate is held as a missing one, counted as an outlier",
+          "[solver][dropout][outlier]") {
+  GatedLip lip(romface_default_solver_desc());
+  romface_frame_info info{};
+  const float held = lip.step(0.0f, 5.0f, info);
+  CHECK(held == Approx(0.005f).margin(1e-6f));
+  CHECK(info.outlier_markers == 0);
+  // 16 mm above the box (reach 15 mm): a ghost; held, counted missing and outlier.
+  CHECK(lip.step(0.0f, 26.0f, info) == held);
+  CHECK(info.missing_markers == 1);
+  CHECK(info.outlier_markers == 1);
+  CHECK((romface_solver_bone_status(lip.s.s)[0] & ROMFACE_BONE_HELD) != 0);
+  // 11 mm outside on two axes: 15.6 mm from the box, though each axis alone is within reach.
+  CHECK(lip.step(21.0f, 21.0f, info) == held);
+  CHECK(info.outlier_markers == 1);
+  // A NaN is missing, not an outlier.
+  CHECK(lip.step(NAN, NAN, info) == held);
+  CHECK(info.missing_markers == 1);
+  CHECK(info.outlier_markers == 0);
+  // 14 mm beyond the box: a sample (past the ROM take: the bone at its limit, after the blend).
+  for (int i = 0; i < 120; ++i) lip.step(0.0f, 24.0f, info);
+  CHECK(info.missing_markers == 0);
+  CHECK(info.outlier_markers == 0);
+  CHECK(lip.step(0.0f, 24.0f, info) == Approx(0.01f).margin(1e-6f));
+}
+
+TEST_CASE("outlier_gate 0 reads every finite sample, and a negative or NaN gate is refused",
+          "[solver][outlier][errors]") {
+  romface_solver_desc desc = romface_default_solver_desc();
+  CHECK(desc.outlier_gate == 0.5f);
+  desc.outlier_gate = 0.0f;
+  GatedLip lip(desc);
+  romface_frame_info info{};
+  CHECK(lip.step(0.0f, 500.0f, info) == Approx(0.01f).margin(1e-6f));  // clamped, not held
+  CHECK(info.outlier_markers == 0);
+  CHECK(info.missing_markers == 0);
+  for (const float bad : {-0.5f, NAN, INFINITY}) {
+    romface_solver_desc d = romface_default_solver_desc();
+    d.outlier_gate = bad;
+    romface_solver* s = nullptr;
+    romface_error err{};
+    CHECK(romface_solver_create(lip.r.r, &d, &s, &err) == ROMFACE_ERROR_INVALID_VALUE);
+    CHECK(s == nullptr);
+    CHECK(std::string(err.message).find("outlier_gate") != std::string::npos);
+  }
 }
 
 TEST_CASE("children of a rotated jaw follow it", "[solver][hierarchy]") {

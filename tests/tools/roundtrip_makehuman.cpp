@@ -97,10 +97,11 @@ TEST_CASE("round trip, solve: two lip markers swapped for 30 frames move no bone
   CHECK(moved <= 0.05);  // 4.4 % measured: the swap is read swapped back
 }
 
-// A ghost is left out; the bone it drove (its own marker, risorius03.L) is then seen only through
-// the skin its neighbours' markers share, and moves more than the others: as much as with the
-// marker missing altogether (5.8 %), what those markers cannot see of it (neither the robust
-// scale nor the hold's weight changes it: docs/method.md 4.9).
+// A ghost is refused by the solver's outlier gate (romface_solver_desc.outlier_gate) and left out
+// as a missing marker is; the bone it drove (its own marker, risorius03.L) is then seen only
+// through the skin its neighbours' markers share, and moves more than the others: exactly as much
+// as with the marker missing (5.8 % here; 3.6-6.9 % over 11 windows of the take, rom 14-40 %:
+// docs/method.md 4.9).
 TEST_CASE("round trip, solve: a 20 mm ghost for 30 frames moves no other bone 5 % of its range") {
   const auto ghost = [](romface::tools::Take& take) {
     romface_roundtrip::offset_marker(take, "Lcheek_Up", {0.0, 20.0, 0.0}, 600, 30);
@@ -110,13 +111,40 @@ TEST_CASE("round trip, solve: a 20 mm ghost for 30 frames moves no other bone 5 
   INFO("largest move from the clean solve: " << 100 * others << " % (other bones), "
                                              << 100 * all << " % (all)");
   CHECK(others <= 0.05);
-  CHECK(all <= 0.1);  // 5.9 % measured, on risorius03.L (the others 3.6 %)
+  CHECK(all <= 0.1);  // 5.8 % measured, on risorius03.L (the others 3.5 %)
+}
+
+// The gate makes a ghost exactly a gap, for both methods: the same poses, to the bit, as with the
+// marker missing. Before it, a ghost on the upper lip's side or a lower lid was read as skin
+// motion by a small gain (the lid's 20 mm became plausible millimetres): Mouth_UpL1's ghost moved
+// oris03.L 58 % of its range (missing: 21.6 %), Reye_Down's its lid 83 % (missing: 59 %).
+TEST_CASE("round trip: a 20 mm ghost poses every bone as the marker missing would, both methods") {
+  for (const romface_method method : {ROMFACE_METHOD_ROM, ROMFACE_METHOD_SOLVE}) {
+    for (const char* marker : {"Lcheek_Up", "Mouth_UpL1", "Reye_Down"}) {
+      INFO((method == ROMFACE_METHOD_ROM ? "rom" : "solve") << ", " << marker);
+      RoundTripOptions options = solve_options();
+      options.method = method;
+      const auto solved = [&](const glm::dvec3& offset) {
+        options.corrupt_cleaned = [&](romface::tools::Take& take) {
+          romface_roundtrip::offset_marker(take, marker, offset, 600, 30);
+        };
+        return romface_roundtrip::run_round_trip(options).solved;
+      };
+      const double gone = std::numeric_limits<double>::quiet_NaN();
+      const std::vector<double> ghost = solved({0.0, 20.0, 0.0}), missing = solved({gone, gone, gone});
+      REQUIRE(ghost.size() == missing.size());
+      size_t differ = 0;
+      for (size_t i = 0; i < ghost.size(); ++i) differ += ghost[i] != missing[i] ? 1u : 0u;
+      CHECK(differ == 0);
+    }
+  }
 }
 
 // A marker missing for 30 frames: the solver holds it, then eases it to rest, for rom; the fit
-// leaves it out (and blends it back in as rom does) and lets the other markers on its skin say
-// where its bones are. Its own bone moves most (12.7 % for Lcheek_Up's risorius03.L and 48.9 %
-// for Mouth_Lend's levator05.L when the hold and ease were fitted as if they were samples).
+// leaves it out, lets the other markers on its skin say where its bones are, and reads it again
+// from its first sample back (rom's input blends in). Its own bone moves most (12.7 % for
+// Lcheek_Up's risorius03.L and 48.9 % for Mouth_Lend's levator05.L when the hold and ease were
+// fitted as if they were samples; 7.8 % for Mouth_Lend while the fit left out the blend back).
 TEST_CASE("round trip, solve: a marker missing for 30 frames moves no bone 8 % of its range") {
   for (const char* marker : {"Lcheek_Up", "Mouth_Lend"}) {
     const double gone = std::numeric_limits<double>::quiet_NaN();
@@ -124,7 +152,7 @@ TEST_CASE("round trip, solve: a marker missing for 30 frames moves no bone 8 % o
       romface_roundtrip::offset_marker(take, marker, {gone, gone, gone}, 600, 30);
     });
     INFO(marker << " missing: largest move from the clean solve " << 100 * moved << " % of a range");
-    CHECK(moved <= 0.08);  // 5.8 % (risorius03.L), 7.8 % (levator05.L) measured
+    CHECK(moved <= 0.08);  // 5.8 % (risorius03.L), 5.8 % (levator05.L) measured
   }
 }
 

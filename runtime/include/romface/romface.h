@@ -481,12 +481,19 @@ typedef struct romface_solver_desc {
   float max_abs_coordinate;
   romface_smoothing_desc smoothing;
   romface_refine_desc refine;
+  /* A marker farther outside the box of its profile's ranges (min to max per axis) than
+   * outlier_gate times its largest range plus 5 mm is no face's motion (a ghost, a label swap,
+   * a marker knocked off): it counts as missing this frame, held then eased like one, and in
+   * romface_frame_info.outlier_markers. Method solve may still read it as its swap partner's
+   * marker (docs/method.md 4.9). With live refinement the wider of its gate and this one
+   * applies. 0 turns the check off. Default 0.5. */
+  float outlier_gate;
 } romface_solver_desc;
 
 /* Defaults: method DEFAULT, stabilise 1, hold 0.25 s, ease 0.5 s, max_abs_coordinate 1e6,
  * smoothing disabled (min_cutoff 1.5 Hz, beta 0.5, d_cutoff 1.0 when enabled), refinement
- * disabled (confirm 0.1 s, gate 1, blend 0.5 s when enabled). Zero is a real value for several
- * fields, so start from this rather than from a zeroed struct. */
+ * disabled (confirm 0.1 s, gate 1, blend 0.5 s when enabled), outlier_gate 0.5. Zero is a real
+ * value for several fields, so start from this rather than from a zeroed struct. */
 romface_solver_desc romface_default_solver_desc(void);
 
 typedef struct romface_solver romface_solver;
@@ -564,7 +571,7 @@ romface_result romface_solve(romface_solver* solver, const romface_frame* frame,
 const uint32_t* romface_solver_bone_status(const romface_solver* solver);
 
 typedef struct romface_frame_info {
-  uint32_t missing_markers;   /* markers missing in the input frame */
+  uint32_t missing_markers;   /* markers missing in the input frame, or outliers */
   uint32_t held_markers;      /* markers substituted by hold or ease */
   uint32_t clamped_bones;     /* bones with ROMFACE_BONE_CLAMPED */
   int stabilised;             /* 1 if a head fit was computed this frame */
@@ -573,6 +580,8 @@ typedef struct romface_frame_info {
   float fit_rms;              /* method solve: RMS distance of the attached markers' skin points
                                  from their targets after the fit, model units (0 otherwise) */
   uint32_t fit_iterations;    /* method solve: cost evaluations the fit made (0 otherwise) */
+  uint32_t outlier_markers;   /* of missing_markers: numbers beyond the outlier gate (a ghost,
+                                 a swap), not occlusions */
 } romface_frame_info;
 
 /* Summary of the last solved frame. */
