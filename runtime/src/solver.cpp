@@ -223,7 +223,8 @@ bool near_box(const romface_solver* s, uint32_t m, const float* p) {
   const float *lo = s->rig->marker_min + 3 * size_t(m), *hi = s->rig->marker_max + 3 * size_t(m);
   float d2 = 0.0f;
   for (int c = 0; c < 3; ++c) {
-    const float out = std::fmax(std::fmax(lo[c] - p[c], p[c] - hi[c]), 0.0f);
+    const float below = lo[c] - p[c], above = p[c] - hi[c];  // at most one is positive
+    const float out = below > 0.0f ? below : (above > 0.0f ? above : 0.0f);
     d2 += out * out;
   }
   const float reach = s->gate_reach[m];

@@ -67,7 +67,8 @@ void face_status(const RuntimeHost& host, const UiState& state, size_t face_inde
   const Face& face = host.driver().face(face_index);
   ImGui::Text("%s: solve %.0f ns (avg %.0f ns)", method_label(face.method), face.solve_nanoseconds,
               state.solve_nanoseconds_average[face_index]);
-  ImGui::Text("markers missing %u, held %u", face.info.missing_markers, face.info.held_markers);
+  ImGui::Text("markers missing %u (outliers %u), held %u", face.info.missing_markers,
+              face.info.outlier_markers, face.info.held_markers);
   ImGui::Text("bones clamped %u, in contact %u", face.info.clamped_bones,
               face.info.constrained_bones);
   if (face.info.fit_iterations > 0)  // method solve: the skin points' distance from the targets
