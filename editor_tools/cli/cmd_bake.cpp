@@ -80,9 +80,11 @@ void print_bake_summary(const BakeOptions& options, const BakeRig& rig, const to
   std::printf("  frames with any bone clamped: %zu of %zu\n", result.frames_any_clamped, frames);
   if (result.outlier_samples)
     std::printf(
-        "  outliers (a ghost, a swap: beyond the profile's ranges, held as missing): %zu "
+        "  outliers (a ghost: beyond the profile's ranges, held as missing): %zu "
         "marker-frames in %zu frames\n",
         result.outlier_samples, result.outlier_frames);
+  if (result.swapped_samples)
+    std::printf("  label swaps read back: %zu marker-frames\n", result.swapped_samples);
   print_fit_residual(result.fit_rms, result.fit_evaluations);
   std::printf("solve: %zu frames in %.2f ms (%.2f us per frame)\n", frames,
               result.solve_seconds * 1e3, result.solve_seconds * 1e6 / static_cast<double>(frames));

@@ -187,6 +187,7 @@ BakeResult solve_take(const BakeRig& rig, const tools::Take& take, const RigMark
     result.fit_evaluations += info.fit_iterations;
     result.outlier_samples += info.outlier_markers;
     result.outlier_frames += info.outlier_markers > 0 ? 1 : 0;
+    result.swapped_samples += info.swapped_markers;
     if ((frame & 255) == 0) progress.update(frame);
   }
   progress.finish();

@@ -97,8 +97,8 @@ struct BakeResult {
   std::vector<float> fit_rms;
   size_t fit_evaluations = 0;  // method solve: the fit's cost evaluations over all frames
   // Marker-frames the solver's outlier gate refused (romface_frame_info.outlier_markers), and
-  // the frames with any.
-  size_t outlier_samples = 0, outlier_frames = 0;
+  // the frames with any; marker-frames read back as a label swap (swapped_markers).
+  size_t outlier_samples = 0, outlier_frames = 0, swapped_samples = 0;
 };
 // Solves every frame of `take` (cleaned: ROMFACE_FRAME_CLEANED). Throws DataError "<take_path>:
 // frame N: <result>" when the solver fails. Key times that are not the take's are warned about

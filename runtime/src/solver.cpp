@@ -114,6 +114,7 @@ struct romface_solver {
   float* gate_reach;        // per marker: how far outside its profile's box a sample may be
   float* gate_box;          // per marker: its profile's box, then that box widened by the reach (lo
                             // xyz, hi xyz each), within max_abs_coordinate
+  uint8_t* valid;           // per marker: this frame's sample is plausible (check_markers)
   float* sample;            // per marker axis: the sample where the frame holds a stand-in
   float* sample_weight;     // per marker: a blending marker's share of its sample
   // per bone
@@ -252,16 +253,44 @@ bool within_limit(const float* p, float limit) {
 // Missing markers, and outliers the gate refuses, hold, then ease to rest; markers
 // coming back blend in. Fills marker_status and measured, and returns the number of markers
 // substituted this frame.
+// Which markers' samples are plausible (s->valid); a label swap, the commonest fault of optical
+// capture, is read back first: two outliers each plausible where the other should be trade
+// samples. Returns the markers so read.
+constexpr uint32_t kMaxSwapCandidates = 16;
+uint32_t check_markers(romface_solver* s) {
+  const romface_rig* rig = s->rig;
+  uint32_t outliers[kMaxSwapCandidates], n = 0;
+  for (uint32_t a = 0; a < rig->active_marker_count; ++a) {
+    const uint32_t m = rig->active_markers[a];
+    const float* p = s->frame + 3 * size_t(m);
+    s->valid[m] = plausible(s, m, p) ? 1 : 0;
+    if (!s->valid[m] && n < kMaxSwapCandidates && within_limit(p, s->desc.max_abs_coordinate))
+      outliers[n++] = m;
+  }
+  uint32_t swapped = 0;
+  for (uint32_t i = 0; i < n; ++i)
+    for (uint32_t j = i + 1; j < n; ++j) {
+      const uint32_t a = outliers[i], b = outliers[j];
+      float *pa = s->frame + 3 * size_t(a), *pb = s->frame + 3 * size_t(b);
+      if (s->valid[a] || s->valid[b] || !plausible(s, b, pa) || !plausible(s, a, pb)) continue;
+      for (int k = 0; k < 3; ++k) std::swap(pa[k], pb[k]);
+      s->valid[a] = s->valid[b] = 1;
+      swapped += 2;
+    }
+  return swapped;
+}
+
 uint32_t update_markers(romface_solver* s, double time, romface_frame_info& info) {
   const romface_rig* rig = s->rig;
   const float hold = s->desc.hold_seconds, ease = s->desc.ease_seconds;
   uint32_t substituted = 0;
   std::memset(s->measured, FIT_SAMPLE, rig->marker_count);  // a byte store in the loop aliases all
+  info.swapped_markers = check_markers(s);
   for (uint32_t a = 0; a < rig->active_marker_count; ++a) {
     const uint32_t m = rig->active_markers[a];
     MarkerState& st = s->markers[m];
     float* p = s->frame + 3 * size_t(m);
-    const bool valid = plausible(s, m, p);
+    const bool valid = s->valid[m] != 0;
     if (valid && st.mode == MARKER_LIVE && st.blend_seconds == 0.0f) {  // the common case
       st.out[0] = p[0];
       st.out[1] = p[1];
@@ -639,6 +668,7 @@ extern "C" romface_result romface_solver_create(const romface_rig* rig,
   const size_t at_frame = layout.add<float>(3 * markers);
   const size_t at_gate_reach = layout.add<float>(markers);
   const size_t at_gate_box = layout.add<float>(12 * markers);
+  const size_t at_valid = layout.add<uint8_t>(markers);
   const size_t at_sample = layout.add<float>(3 * markers);
   const size_t at_sample_weight = layout.add<float>(markers);
   const size_t at_status = layout.add<uint32_t>(bones);
@@ -674,6 +704,7 @@ extern "C" romface_result romface_solver_create(const romface_rig* rig,
   s->frame = reinterpret_cast<float*>(block + at_frame);
   s->gate_reach = reinterpret_cast<float*>(block + at_gate_reach);
   s->gate_box = reinterpret_cast<float*>(block + at_gate_box);
+  s->valid = reinterpret_cast<uint8_t*>(block + at_valid);
   s->sample = reinterpret_cast<float*>(block + at_sample);
   s->sample_weight = reinterpret_cast<float*>(block + at_sample_weight);
   set_gates(s);

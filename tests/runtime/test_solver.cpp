@@ -7,6 +7,8 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "test_rigs.h"
 
@@ -456,6 +458,61 @@ TEST_CASE("outlier_gate 0 reads every finite sample, and a negative or NaN gate 
     CHECK(s == nullptr);
     CHECK(std::string(err.message).find("outlier_gate") != std::string::npos);
   }
+}
+
+TEST_CASE("two markers swapped are read back: each outlier within the other's gate",
+          "[solver][outlier][swap]") {
+  // Two lips 100 mm apart, each box [-10, 10] mm about its rest; a third marker, the chin, 50 mm
+  // below. A frame with the lips' labels swapped poses every bone as the frame itself.
+  Skeleton sk;
+  sk.add("upper", -1, glm::vec3(0.0f, 0.0f, 0.1f));
+  sk.add("lower", -1, glm::vec3(0.1f, 0.0f, 0.1f));
+  sk.add("chin", -1, glm::vec3(0.05f, -0.05f, 0.1f));
+  const glm::vec3 rests[3] = {glm::vec3(0), glm::vec3(100, 0, 0), glm::vec3(50, -50, 0)};
+  const char* names[3] = {"a", "b", "c"};
+  json markers = json::array(), bones = json::array();
+  for (int i = 0; i < 3; ++i) {
+    markers.push_back(marker_json(names[i], rests[i], rests[i] - glm::vec3(10), rests[i] + glm::vec3(10)));
+    bones.push_back({{"bone", sk.names[size_t(i)]}, {"marker", names[i]},
+                     {"limits", {{"min", {-0.01, -0.01, -0.01}}, {"max", {0.01, 0.01, 0.01}}}}});
+  }
+  Profile p;
+  Mapping m;
+  Rig r;
+  Solver s, reference;
+  romface_error err{};
+  REQUIRE(load_profile(profile_json(markers), &p.p, &err) == ROMFACE_OK);
+  REQUIRE(load_mapping(mapping_json(bones), &m.m, &err) == ROMFACE_OK);
+  const romface_skeleton_desc d = sk.desc();
+  REQUIRE(romface_rig_create(p.p, m.m, &d, nullptr, &r.r, &err) == ROMFACE_OK);
+  REQUIRE(romface_solver_create(r.r, nullptr, &s.s, &err) == ROMFACE_OK);
+  REQUIRE(romface_solver_create(r.r, nullptr, &reference.s, &err) == ROMFACE_OK);
+  const auto solve_frame = [](romface_solver* solver, const std::vector<float>& xyz, double t) {
+    std::vector<romface_transform> poses(3);
+    romface_frame frame{xyz.data(), 3, t, ROMFACE_FRAME_CLEANED};
+    REQUIRE(romface_solve(solver, &frame, poses.data(), poses.size()) == ROMFACE_OK);
+    romface_frame_info info{};
+    romface_solver_frame_info(solver, &info);
+    return std::make_pair(poses, info);
+  };
+  for (int f = 0; f < 30; ++f) {
+    const float y = 6.0f * std::sin(0.2f * float(f));
+    const std::vector<float> truth = {0, y, 0, 100, -y, 0, 50, -50 + 0.5f * y, 0};
+    std::vector<float> swapped = truth;
+    for (int k = 0; k < 3; ++k) std::swap(swapped[size_t(k)], swapped[size_t(3 + k)]);
+    const auto expected = solve_frame(reference.s, truth, f / 60.0);
+    const auto got = solve_frame(s.s, f >= 10 && f < 20 ? swapped : truth, f / 60.0);
+    INFO("frame " << f);
+    for (size_t b = 0; b < 3; ++b) CHECK(same_transform(got.first[b], expected.first[b]));
+    CHECK(got.second.swapped_markers == (f >= 10 && f < 20 ? 2u : 0u));
+    CHECK(got.second.outlier_markers == 0);
+    CHECK(got.second.missing_markers == 0);
+  }
+  // One outlier, or two that do not fit each other's places: no swap, both held.
+  const std::vector<float> ghosts = {0, 40, 0, 100, 40, 0, 50, -50, 0};
+  const auto held = solve_frame(s.s, ghosts, 0.6);
+  CHECK(held.second.swapped_markers == 0);
+  CHECK(held.second.outlier_markers == 2);
 }
 
 TEST_CASE("children of a rotated jaw follow it", "[solver][hierarchy]") {

@@ -89,12 +89,25 @@ static double moved_by(const std::function<void(romface::tools::Take&)>& corrupt
   return most;
 }
 
-TEST_CASE("round trip, solve: two lip markers swapped for 30 frames move no bone 5 % of its range") {
-  const double moved = moved_by([](romface::tools::Take& take) {
-    romface_roundtrip::swap_markers(take, "Mouth_DownL", "Mouth_DownR", 300, 30);
-  });
-  INFO("largest move from the clean solve: " << 100 * moved << " % of a range");
-  CHECK(moved <= 0.05);  // 4.4 % measured: the swap is read swapped back
+// Two lower-lip markers swapped for 30 frames: each beyond its outlier gate and within the other's,
+// so the solver reads them back before any method sees them: every bone posed as from the clean
+// take, to the bit, for both methods (the fit's own read-back, before the gate, left 4.4 % here
+// and 3.9-7.9 % over 11 windows; rom's 26-47 %).
+TEST_CASE("round trip: two lip markers swapped for 30 frames are read back, both methods") {
+  for (const romface_method method : {ROMFACE_METHOD_ROM, ROMFACE_METHOD_SOLVE}) {
+    INFO((method == ROMFACE_METHOD_ROM ? "rom" : "solve"));
+    RoundTripOptions options = solve_options();
+    options.method = method;
+    const std::vector<double> clean = romface_roundtrip::run_round_trip(options).solved;
+    options.corrupt_cleaned = [](romface::tools::Take& take) {
+      romface_roundtrip::swap_markers(take, "Mouth_DownL", "Mouth_DownR", 300, 30);
+    };
+    const std::vector<double> swapped = romface_roundtrip::run_round_trip(options).solved;
+    REQUIRE(clean.size() == swapped.size());
+    size_t differ = 0;
+    for (size_t i = 0; i < clean.size(); ++i) differ += clean[i] != swapped[i] ? 1u : 0u;
+    CHECK(differ == 0);
+  }
 }
 
 // A ghost is refused by the solver's outlier gate (romface_solver_desc.outlier_gate) and left out

@@ -484,9 +484,10 @@ typedef struct romface_solver_desc {
   /* A marker farther outside the box of its profile's ranges (min to max per axis) than
    * outlier_gate times its largest range plus 5 mm is no face's motion (a ghost, a label swap,
    * a marker knocked off): it counts as missing this frame, held then eased like one, and in
-   * romface_frame_info.outlier_markers. Method solve may still read it as its swap partner's
-   * marker (docs/method.md 4.9). With live refinement the wider of its gate and this one
-   * applies. 0 turns the check off. Default 0.5. */
+   * romface_frame_info.outlier_markers; but two such markers each within the other's gate are a
+   * label swap, read back (romface_frame_info.swapped_markers). Method solve may still read an
+   * outlier as its swap partner's marker (docs/method.md 4.9). With live refinement the wider of
+   * its gate and this one applies. 0 turns the check off. Default 0.5. */
   float outlier_gate;
 } romface_solver_desc;
 
@@ -582,6 +583,8 @@ typedef struct romface_frame_info {
   uint32_t fit_iterations;    /* method solve: cost evaluations the fit made (0 otherwise) */
   uint32_t outlier_markers;   /* of missing_markers: numbers beyond the outlier gate (a ghost,
                                  a swap), not occlusions */
+  uint32_t swapped_markers;   /* markers read as their swap partner's label this frame: two
+                                 outliers each within the other's gate trade samples */
 } romface_frame_info;
 
 /* Summary of the last solved frame. */
