@@ -160,6 +160,21 @@ glm::dquat quat_of(const romface_transform& t) {
                     double(t.rotation[2]));
 }
 
+// A hand-made rig: its profile markers, mapping bones (method rom) and skeleton.
+struct SmallRig {
+  Profile p;
+  Mapping m;
+  Rig r;
+  SmallRig(const json& markers, const json& bones, Skeleton sk) {
+    romface_error err{};
+    INFO(err.message);
+    REQUIRE(load_profile(profile_json(markers), &p.p, &err) == ROMFACE_OK);
+    REQUIRE(load_mapping(mapping_json(bones), &m.m, &err) == ROMFACE_OK);
+    const romface_skeleton_desc d = sk.desc();
+    REQUIRE(romface_rig_create(p.p, m.m, &d, nullptr, &r.r, &err) == ROMFACE_OK);
+  }
+};
+
 }  // namespace
 
 TEST_CASE("a rest frame puts every bone exactly at rest", "[solver]") {
@@ -381,25 +396,23 @@ TEST_CASE("a missing marker holds, then eases to rest, and blends back: never a 
 
 // One bone driven by one marker whose profile box is [-10, 10] mm on every axis: the outlier
 // gate's reach is 0.5 x 20 mm + 5 mm = 15 mm outside that box.
+Skeleton one_lip() {
+  Skeleton sk;
+  sk.add("lip", -1, glm::vec3(0.0f, 0.0f, 0.1f));
+  return sk;
+}
+
 struct GatedLip {
-  Profile p;
-  Mapping m;
-  Rig r;
+  SmallRig rig{json::array({marker_json("m", glm::vec3(0), glm::vec3(-10), glm::vec3(10))}),
+               json::array({{{"bone", "lip"},
+                             {"marker", "m"},
+                             {"limits", {{"min", {-0.01, -0.01, -0.01}}, {"max", {0.01, 0.01, 0.01}}}}}}),
+               one_lip()};
   Solver s;
   double t = 0.0;
   explicit GatedLip(const romface_solver_desc& desc) {
-    Skeleton sk;
-    sk.add("lip", -1, glm::vec3(0.0f, 0.0f, 0.1f));
-    json markers = json::array({marker_json("m", glm::vec3(0), glm::vec3(-10), glm::vec3(10))});
-    json bones = json::array(
-        {{{"bone", "lip"}, {"marker", "m"},
-          {"limits", {{"min", {-0.01, -0.01, -0.01}}, {"max", {0.01, 0.01, 0.01}}}}}});
     romface_error err{};
-    REQUIRE(load_profile(profile_json(markers), &p.p, &err) == ROMFACE_OK);
-    REQUIRE(load_mapping(mapping_json(bones), &m.m, &err) == ROMFACE_OK);
-    const romface_skeleton_desc d = sk.desc();
-    REQUIRE(romface_rig_create(p.p, m.m, &d, nullptr, &r.r, &err) == ROMFACE_OK);
-    REQUIRE(romface_solver_create(r.r, &desc, &s.s, &err) == ROMFACE_OK);
+    REQUIRE(romface_solver_create(rig.r.r, &desc, &s.s, &err) == ROMFACE_OK);
   }
   // The bone's y after a frame with the marker at (x, y, 0), and the frame's info.
   float step(float x, float y, romface_frame_info& info) {
@@ -454,7 +467,7 @@ TEST_CASE("outlier_gate 0 reads every finite sample, and a negative or NaN gate 
     d.outlier_gate = bad;
     romface_solver* s = nullptr;
     romface_error err{};
-    CHECK(romface_solver_create(lip.r.r, &d, &s, &err) == ROMFACE_ERROR_INVALID_VALUE);
+    CHECK(romface_solver_create(lip.rig.r.r, &d, &s, &err) == ROMFACE_ERROR_INVALID_VALUE);
     CHECK(s == nullptr);
     CHECK(std::string(err.message).find("outlier_gate") != std::string::npos);
   }
@@ -476,17 +489,11 @@ TEST_CASE("two markers swapped are read back: each outlier within the other's ga
     bones.push_back({{"bone", sk.names[size_t(i)]}, {"marker", names[i]},
                      {"limits", {{"min", {-0.01, -0.01, -0.01}}, {"max", {0.01, 0.01, 0.01}}}}});
   }
-  Profile p;
-  Mapping m;
-  Rig r;
+  const SmallRig rig(markers, bones, sk);
   Solver s, reference;
   romface_error err{};
-  REQUIRE(load_profile(profile_json(markers), &p.p, &err) == ROMFACE_OK);
-  REQUIRE(load_mapping(mapping_json(bones), &m.m, &err) == ROMFACE_OK);
-  const romface_skeleton_desc d = sk.desc();
-  REQUIRE(romface_rig_create(p.p, m.m, &d, nullptr, &r.r, &err) == ROMFACE_OK);
-  REQUIRE(romface_solver_create(r.r, nullptr, &s.s, &err) == ROMFACE_OK);
-  REQUIRE(romface_solver_create(r.r, nullptr, &reference.s, &err) == ROMFACE_OK);
+  REQUIRE(romface_solver_create(rig.r.r, nullptr, &s.s, &err) == ROMFACE_OK);
+  REQUIRE(romface_solver_create(rig.r.r, nullptr, &reference.s, &err) == ROMFACE_OK);
   const auto solve_frame = [](romface_solver* solver, const std::vector<float>& xyz, double t) {
     std::vector<romface_transform> poses(3);
     romface_frame frame{xyz.data(), 3, t, ROMFACE_FRAME_CLEANED};
