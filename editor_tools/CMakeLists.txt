@@ -124,3 +124,13 @@ romface_target_warnings(romface_pipeline)
 if(ROMFACE_BUILD_TOOLS AND EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/cli/CMakeLists.txt")
   add_subdirectory(cli)
 endif()
+
+# The Python module links the static libraries into a shared object: they are position
+# independent.
+set_target_properties(romface_io romface_clean romface_gltf romface_pipeline PROPERTIES
+                      POSITION_INDEPENDENT_CODE ON)
+if(ROMFACE_BUILD_TOOLS)
+  add_subdirectory(python)
+  set(ROMFACE_PYTHON_MODULE ${ROMFACE_PYTHON_MODULE} PARENT_SCOPE)
+  set(ROMFACE_PYTHON_EXECUTABLE ${ROMFACE_PYTHON_EXECUTABLE} PARENT_SCOPE)
+endif()

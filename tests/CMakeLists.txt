@@ -95,5 +95,8 @@ endif()
 if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/samples/CMakeLists.txt" AND ROMFACE_BUILD_SAMPLES)
   add_subdirectory(samples)
 endif()
+if(ROMFACE_PYTHON_MODULE)
+  add_subdirectory(python)
+endif()
 
 include(${CMAKE_CURRENT_SOURCE_DIR}/consumer/package_tests.cmake)

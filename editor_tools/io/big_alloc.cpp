@@ -25,16 +25,19 @@ std::size_t round_up(std::size_t bytes) { return (bytes + kHuge - 1) & ~(kHuge -
 }  // namespace
 
 #if ROMFACE_BIG_MMAP && defined(__GLIBC__)
+// The linker's, in an executable; weak, so a shared object linking this (the Python module) gets
+// null for them and populate_tool_image does nothing.
 extern "C" {
-extern const char __executable_start[];  // the linker's: the first byte of the image
-extern char __data_start[];              // the first byte of .data
-extern char end[];                       // one past .bss
+extern const char __executable_start[] __attribute__((weak));  // the first byte of the image
+extern char __data_start[] __attribute__((weak));              // the first byte of .data
+extern char end[] __attribute__((weak));                       // one past .bss
 }
 #endif
 
 void populate_tool_image() {
 #if ROMFACE_BIG_MMAP && defined(__GLIBC__) && defined(MADV_POPULATE_READ) && \
     defined(MADV_POPULATE_WRITE)
+  if (!__executable_start || !__data_start || !end) return;  // not an executable's image
   const std::uintptr_t page = static_cast<std::uintptr_t>(sysconf(_SC_PAGESIZE));
   const std::uintptr_t image = reinterpret_cast<std::uintptr_t>(__executable_start) & ~(page - 1);
   const std::uintptr_t data = reinterpret_cast<std::uintptr_t>(__data_start) & ~(page - 1);
