@@ -2,6 +2,13 @@
 # python3-dev, python3-numpy), built when they are found. In the build tree it is importable with
 # PYTHONPATH=build/python; `cmake --install` puts it into the prefix's Python package folder.
 # Debian's interpreter (/usr/bin/python3) is preferred: it is the one Blender links.
+# A sanitizer build's module could not be imported by an interpreter built without the
+# sanitizers' runtime: the sanitizer suite (docs/testing.md) leaves it out.
+if(ROMFACE_SANITIZE)
+  message(STATUS "romface: the Python module is not built in a sanitizer build")
+  set(ROMFACE_PYTHON_MODULE OFF PARENT_SCOPE)
+  return()
+endif()
 if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
   set(Python3_EXECUTABLE /usr/bin/python3)
 endif()
