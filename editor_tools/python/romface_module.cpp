@@ -15,6 +15,7 @@
 
 #include "bake.h"
 #include "errors.h"
+#include "profile_cleaning.h"
 #include "romface/romface.h"
 #include "take_io.h"
 
@@ -70,6 +71,9 @@ py::array_t<float> float_array(const py::handle& value, const char* name, py::ss
 // ---- takes
 
 struct PyTake {
+  std::shared_ptr<const romface::tools::Take> source;  // as read (doubles), for clean and save
+  std::string path;
+  bool cleaned = false;
   std::vector<std::string> names;
   double rate = 0.0;
   std::string units;
@@ -96,16 +100,14 @@ struct PyTake {
   }
 };
 
-PyTake load_take(const std::string& path) {
-  romface::tools::Take take;
-  romface::tools::TakeError error;
-  bool ok = false;
-  {
-    py::gil_scoped_release release;
-    ok = romface::tools::load_take(path, take, error);
-  }
-  if (!ok) raise_error(0, error.file, error.to_string());
+// The Python view of a tools' take: float32 positions (NaN where missing), float64 times.
+PyTake take_view(std::shared_ptr<const romface::tools::Take> source, const std::string& path,
+                 bool cleaned) {
+  const romface::tools::Take& take = *source;
   PyTake out;
+  out.source = std::move(source);
+  out.path = path;
+  out.cleaned = cleaned;
   out.names = take.marker_names;
   out.rate = take.data_rate_hz;
   out.units = take.units_text;
@@ -116,6 +118,32 @@ PyTake load_take(const std::string& path) {
   float* p = out.positions.mutable_data();
   for (size_t i = 0; i < frames * markers * 3; ++i) p[i] = float(take.positions[i]);
   return out;
+}
+
+PyTake load_take(const std::string& path) {
+  auto take = std::make_shared<romface::tools::Take>();
+  romface::tools::TakeError error;
+  bool ok = false;
+  {
+    py::gil_scoped_release release;
+    ok = romface::tools::load_take(path, *take, error);
+  }
+  if (!ok) raise_error(0, error.file, error.to_string());
+  return take_view(std::move(take), path, false);
+}
+
+// Writes the take as read (or as cleaned) by the path's extension (.trc, .c3d, .take),
+// atomically.
+void save_take(const PyTake& take, const std::string& path) {
+  romface::tools::TakeError error;
+  romface::tools::TakeWriteOptions options;
+  options.cleaned = take.cleaned;
+  bool ok = false;
+  {
+    py::gil_scoped_release release;
+    ok = romface::tools::save_take(path, *take.source, error, options);
+  }
+  if (!ok) raise_error(0, path, error.to_string());
 }
 
 // ---- profile, mapping, rig, solver
@@ -143,6 +171,20 @@ struct PyProfile {
     return names;
   }
 };
+
+// The take cleaned exactly as `romface bake` cleans it before solving: the profile's "cleaning"
+// block, its stabilisation and jaw hierarchy (solve it with cleaned=True).
+PyTake clean(const PyTake& take, const PyProfile& profile) {
+  auto cleaned = std::make_shared<romface::tools::Take>(*take.source);
+  try {
+    const romface::pipeline::LoadedProfile loaded = romface::pipeline::load_profile(profile.path);
+    py::gil_scoped_release release;
+    romface::pipeline::clean_take_like_profile(*cleaned, take.path, loaded);
+  } catch (const romface::pipeline::DataError& e) {
+    raise_error(0, profile.path, e.message);
+  }
+  return take_view(std::move(cleaned), take.path, true);
+}
 
 struct PyMapping {
   std::string path;
@@ -325,17 +367,23 @@ PYBIND11_MODULE(romface, m) {
       .def_readonly("times", &PyTake::times, "Seconds, one per frame (float64).")
       .def_readonly("positions", &PyTake::positions,
                     "frames x markers x 3 (float32), NaN where a marker is missing.")
+      .def_readonly("cleaned", &PyTake::cleaned, "Made by romface.clean.")
       .def("positions_for", &PyTake::positions_for, py::arg("names"),
            "The positions of these markers in this order (e.g. rig.marker_names), NaN for a "
            "name the take lacks.");
   m.def("load_take", &load_take, py::arg("path"),
         "Reads a TRC, C3D or .take file (its format from its bytes). Raises romface.Error naming "
         "the file, line and culprit.");
+  m.def("save_take", &save_take, py::arg("take"), py::arg("path"),
+        "Writes the take in the format of the path's extension (.trc, .c3d, .take), atomically.");
 
   py::class_<PyProfile>(m, "Profile", "A performance profile (romface profile's JSON).")
       .def(py::init<const std::string&>(), py::arg("path"))
       .def_readonly("path", &PyProfile::path)
       .def_property_readonly("marker_names", &PyProfile::marker_names);
+  m.def("clean", &clean, py::arg("take"), py::arg("profile"),
+        "The take cleaned as romface bake cleans it (the profile's cleaning block, stabilisation "
+        "and jaw hierarchy); solve it with cleaned=True.");
   py::class_<PyMapping>(m, "Mapping", "A mapping JSON: which marker drives which bone.")
       .def(py::init<const std::string&>(), py::arg("path"))
       .def_readonly("path", &PyMapping::path);

@@ -4,7 +4,8 @@ set(romface_python_env
   "PYTHONPATH=${CMAKE_BINARY_DIR}/python"
   "MYPYPATH=${CMAKE_BINARY_DIR}/python"
   "PYTHONDONTWRITEBYTECODE=1"
-  "ROMFACE_SAMPLE_DATA=${ROMFACE_SAMPLE_DATA_DIR}")
+  "ROMFACE_SAMPLE_DATA=${ROMFACE_SAMPLE_DATA_DIR}"
+  "ROMFACE_CLI=$<TARGET_FILE:romface_cli>")
 add_test(NAME "python: the module reads takes, solves them and refuses bad input (pytest)"
   COMMAND ${ROMFACE_PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider
           ${CMAKE_CURRENT_SOURCE_DIR}/test_module.py)

@@ -3,6 +3,7 @@
 Run by CTest with PYTHONPATH=<build>/python and ROMFACE_SAMPLE_DATA=samples/data.
 """
 import os
+import subprocess
 import threading
 import time
 
@@ -132,3 +133,36 @@ def test_solve_releases_the_interpreter_lock(take, rig):
     inside = [t for t in ticks if start + 0.02 < t < end - 0.02]
     assert end - start > 0.1
     assert len(inside) > 100
+
+
+def test_save_take_writes_each_format_atomically_and_reads_back(take, tmp_path):
+    baked = str(tmp_path / "jaw.take")
+    romface.save_take(take, baked)
+    again = romface.load_take(baked)
+    assert again.names == take.names
+    assert numpy.array_equal(again.positions, take.positions)  # .take stores float32
+    trc = str(tmp_path / "jaw.trc")
+    romface.save_take(take, trc)
+    assert numpy.allclose(romface.load_take(trc).positions, take.positions, atol=1e-5, equal_nan=True)
+    with pytest.raises(romface.Error) as caught:
+        romface.save_take(take, str(tmp_path / "jaw.xyz"))
+    assert "jaw.xyz" in caught.value.message
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["jaw.take", "jaw.trc"]  # no temp left
+
+
+def test_clean_equals_the_take_romface_bake_cleans_to_the_bit(take, rig, tmp_path):
+    cleaned = romface.clean(take, romface.Profile(PROFILE))
+    assert cleaned.cleaned and not take.cleaned
+    assert cleaned.positions.shape == take.positions.shape
+    assert not numpy.array_equal(cleaned.positions, take.positions)  # stabilised, filtered
+    out = tmp_path / "jaw.glb"
+    baked_take = tmp_path / "jaw_cleaned.take"
+    subprocess.run(
+        [os.environ["ROMFACE_CLI"], "bake", JAW, "--profile", PROFILE, "--mapping", MAPPING,
+         "--model", MODEL, "-o", str(out), "--take-out", str(baked_take)],
+        check=True, capture_output=True)
+    by_bake = romface.load_take(str(baked_take))
+    assert by_bake.names == cleaned.names
+    assert numpy.array_equal(by_bake.positions, cleaned.positions, equal_nan=True)
+    poses = romface.Solver(rig).solve(cleaned.positions_for(rig.marker_names), cleaned.times, cleaned=True)
+    assert numpy.isfinite(poses).all()
