@@ -58,11 +58,9 @@ py::array_t<float> float_array(const py::handle& value, const char* name, py::ss
     throw py::type_error(std::string(name) + " must be float32, not " +
                          std::string(py::str(a.dtype())));
   if (a.ndim() != ndim || (last > 0 && a.shape(ndim - 1) != last))
-    throw py::value_error(
-        std::string(name) + " must have " + std::to_string(ndim) + " dimensions" +
-        (last > 0 ? ", the last of " + std::to_string(last) : "") + ", not shape " +
-        std::string(py::str(
-            py::tuple(py::cast(std::vector<py::ssize_t>(a.shape(), a.shape() + a.ndim()))))));
+    throw py::value_error(std::string(name) + " must have " + std::to_string(ndim) + " dimensions" +
+                          (last > 0 ? ", the last of " + std::to_string(last) : "") +
+                          ", not shape " + std::string(py::str(value.attr("shape"))));
   if (!(a.flags() & py::array::c_style))
     throw py::value_error(std::string(name) + " must be C-contiguous (numpy.ascontiguousarray)");
   return py::reinterpret_borrow<py::array_t<float>>(a);

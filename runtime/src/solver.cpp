@@ -114,7 +114,7 @@ struct romface_solver {
   float* gate_reach;        // per marker: how far outside its profile's box a sample may be
   float* gate_box;          // per marker: its profile's box, then that box widened by the reach (lo
                             // xyz, hi xyz each), within max_abs_coordinate
-  uint8_t* valid;           // per marker: this frame's sample is plausible (check_markers)
+  uint8_t* valid;           // per marker: this frame's SampleCheck (check_markers)
   float* sample;            // per marker axis: the sample where the frame holds a stand-in
   float* sample_weight;     // per marker: a blending marker's share of its sample
   // per bone
@@ -253,6 +253,13 @@ bool within_limit(const float* p, float limit) {
 // Missing markers, and outliers the gate refuses, hold, then ease to rest; markers
 // coming back blend in. Fills marker_status and measured, and returns the number of markers
 // substituted this frame.
+// What check_markers found of a marker's sample this frame (s->valid).
+enum SampleCheck : uint8_t {
+  SAMPLE_MISSING = 0,    // not a number within max_abs_coordinate (an occlusion)
+  SAMPLE_PLAUSIBLE = 1,  // within the outlier gate (or read back from its swap partner)
+  SAMPLE_OUTLIER = 2,    // a number the gate refuses (a ghost, a swap without its partner)
+};
+
 // Which markers' samples are plausible (s->valid); a label swap, the commonest fault of optical
 // capture, is read back first: two outliers each plausible where the other should be trade
 // samples. Returns the markers so read.
@@ -263,18 +270,21 @@ uint32_t check_markers(romface_solver* s) {
   for (uint32_t a = 0; a < rig->active_marker_count; ++a) {
     const uint32_t m = rig->active_markers[a];
     const float* p = s->frame + 3 * size_t(m);
-    s->valid[m] = plausible(s, m, p) ? 1 : 0;
-    if (!s->valid[m] && n < kMaxSwapCandidates && within_limit(p, s->desc.max_abs_coordinate))
-      outliers[n++] = m;
+    s->valid[m] = plausible(s, m, p)                            ? SAMPLE_PLAUSIBLE
+                  : within_limit(p, s->desc.max_abs_coordinate) ? SAMPLE_OUTLIER
+                                                                : SAMPLE_MISSING;
+    if (s->valid[m] == SAMPLE_OUTLIER && n < kMaxSwapCandidates) outliers[n++] = m;
   }
   uint32_t swapped = 0;
   for (uint32_t i = 0; i < n; ++i)
     for (uint32_t j = i + 1; j < n; ++j) {
       const uint32_t a = outliers[i], b = outliers[j];
       float *pa = s->frame + 3 * size_t(a), *pb = s->frame + 3 * size_t(b);
-      if (s->valid[a] || s->valid[b] || !plausible(s, b, pa) || !plausible(s, a, pb)) continue;
+      if (s->valid[a] != SAMPLE_OUTLIER || s->valid[b] != SAMPLE_OUTLIER || !plausible(s, b, pa) ||
+          !plausible(s, a, pb))
+        continue;
       for (int k = 0; k < 3; ++k) std::swap(pa[k], pb[k]);
-      s->valid[a] = s->valid[b] = 1;
+      s->valid[a] = s->valid[b] = SAMPLE_PLAUSIBLE;
       swapped += 2;
     }
   return swapped;
@@ -290,7 +300,7 @@ uint32_t update_markers(romface_solver* s, double time, romface_frame_info& info
     const uint32_t m = rig->active_markers[a];
     MarkerState& st = s->markers[m];
     float* p = s->frame + 3 * size_t(m);
-    const bool valid = s->valid[m] != 0;
+    const bool valid = s->valid[m] == SAMPLE_PLAUSIBLE;
     if (valid && st.mode == MARKER_LIVE && st.blend_seconds == 0.0f) {  // the common case
       st.out[0] = p[0];
       st.out[1] = p[1];
@@ -329,7 +339,7 @@ uint32_t update_markers(romface_solver* s, double time, romface_frame_info& info
       if (status == 0) s->measured[m] = FIT_SAMPLE;
       continue;
     }
-    if (within_limit(p, s->desc.max_abs_coordinate)) {
+    if (s->valid[m] == SAMPLE_OUTLIER) {
       ++info.outlier_markers;
       s->measured[m] = FIT_OUTLIER;  // the fit may read it as a swap's partner
       for (int k = 0; k < 3; ++k) s->sample[3 * size_t(m) + k] = p[k];

@@ -404,34 +404,41 @@ struct JawHead {
     REQUIRE(driver.create(write_jaw_profile(), kSampleMapping, skeleton->desc(),
                           ROMFACE_METHOD_ROM, ROMFACE_METHOD_DIRECT, error));
   }
+  // Opens `server` on loopback (ports the system picks, the rig's marker names, 60 Hz) and the
+  // viewer's NatNet source connected to it.
+  std::unique_ptr<FrameSource> natnet(romface::tools::NatNetServerOptions server_options,
+                                      romface::tools::NatNetServer& server) const {
+    std::string error;
+    const romface_rig* rig = driver.rig();
+    server_options.command_port = 0;
+    server_options.data_port = 0;
+    server_options.marker_names.clear();
+    for (size_t marker = 0; marker < romface_rig_marker_count(rig); ++marker)
+      server_options.marker_names.emplace_back(romface_rig_marker_name(rig, marker));
+    server_options.frame_rate = 60.0f;
+    REQUIRE(server.open(server_options, error));
+    NatNetSourceOptions options;
+    options.address = "127.0.0.1:" + std::to_string(server.command_port());
+    auto source =
+        open_natnet_source(options, rig, romface_profile_metres_per_unit(driver.profile()), error);
+    INFO(error);
+    REQUIRE(source);
+    return source;
+  }
 };
 
 TEST_CASE("NatNet source on loopback: 4.0 frames with or without the precision timestamp, the form in the Live status") {
   JawHead head;
   std::string error;
-  const romface_rig* rig = head.driver.rig();
-  const size_t rig_markers = romface_rig_marker_count(rig);
-  std::vector<std::string> names;
-  for (size_t marker = 0; marker < rig_markers; ++marker)
-    names.emplace_back(romface_rig_marker_name(rig, marker));
+  const size_t rig_markers = romface_rig_marker_count(head.driver.rig());
   // The SDK's PacketClient.cpp reads 4.0 without the precision timestamp, NatNetClient.py with it.
   for (bool precision : {false, true}) {
     INFO("NatNet 4.0 " << (precision ? "with" : "without") << " the precision timestamp");
     romface::tools::NatNetServerOptions server_options;
-    server_options.command_port = 0;
-    server_options.data_port = 0;
     server_options.bitstream = {4, 0, 0, 0};
     server_options.precision_timestamp = precision;
-    server_options.marker_names = names;
-    server_options.frame_rate = 60.0f;
     romface::tools::NatNetServer server;
-    REQUIRE(server.open(server_options, error));
-    NatNetSourceOptions options;
-    options.address = "127.0.0.1:" + std::to_string(server.command_port());
-    const auto source =
-        open_natnet_source(options, rig, romface_profile_metres_per_unit(head.driver.profile()), error);
-    INFO(error);
-    REQUIRE(source);
+    const auto source = head.natnet(server_options, server);
     LiveStatus status;
     const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(5);
     // One thread: the server answers between the client's short waits.
@@ -466,21 +473,8 @@ TEST_CASE("NatNet source on loopback: 4.0 frames with or without the precision t
 TEST_CASE("NatNet source on loopback: when every frame is refused, the Live status says how many and why") {
   JawHead head;
   std::string error;
-  const romface_rig* rig = head.driver.rig();
-  romface::tools::NatNetServerOptions server_options;
-  server_options.command_port = 0;
-  server_options.data_port = 0;
-  for (size_t marker = 0; marker < romface_rig_marker_count(rig); ++marker)
-    server_options.marker_names.emplace_back(romface_rig_marker_name(rig, marker));
-  server_options.frame_rate = 60.0f;
   romface::tools::NatNetServer server;
-  REQUIRE(server.open(server_options, error));
-  NatNetSourceOptions options;
-  options.address = "127.0.0.1:" + std::to_string(server.command_port());
-  const auto source =
-      open_natnet_source(options, rig, romface_profile_metres_per_unit(head.driver.profile()), error);
-  INFO(error);
-  REQUIRE(source);
+  const auto source = head.natnet({}, server);
   LiveStatus status;
   // A frame of data (message 7) whose size says 64 bytes, with 4 of them: truncated.
   const std::vector<uint8_t> truncated = {7, 0, 64, 0, 1, 2, 3, 4};
