@@ -25,9 +25,10 @@ packages="build-essential cmake pkg-config git ca-certificates
 # The tests' format check runs clang-format-14 over the product code, the function-length check
 # Universal Ctags.
 if [ "$mode" = test ]; then packages="$packages clang-format-14 universal-ctags"; fi
-# The Python module (editor_tools/python) and its tests: pybind11 and NumPy, pytest, mypy.
+# The Python module (editor_tools/python) and its tests: pybind11 and NumPy, pytest, mypy; the
+# Blender add-on's tests run in Debian's Blender (about 35 s to install, 87 MB).
 if [ "$mode" = test ]; then
-  packages="$packages pybind11-dev python3-dev python3-numpy python3-pytest mypy"
+  packages="$packages pybind11-dev python3-dev python3-numpy python3-pytest mypy blender"
 fi
 
 missing=""

@@ -133,4 +133,8 @@ if(ROMFACE_BUILD_TOOLS)
   add_subdirectory(python)
   set(ROMFACE_PYTHON_MODULE ${ROMFACE_PYTHON_MODULE} PARENT_SCOPE)
   set(ROMFACE_PYTHON_EXECUTABLE ${ROMFACE_PYTHON_EXECUTABLE} PARENT_SCOPE)
+  if(ROMFACE_PYTHON_MODULE)
+    add_subdirectory(blender)  # the Blender add-on, on the module
+    set(ROMFACE_BLENDER_ZIP ${ROMFACE_BLENDER_ZIP} PARENT_SCOPE)
+  endif()
 endif()

@@ -97,6 +97,7 @@ if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/samples/CMakeLists.txt" AND ROMFACE_BUILD
 endif()
 if(ROMFACE_PYTHON_MODULE)
   add_subdirectory(python)
+  add_subdirectory(blender)
 endif()
 
 include(${CMAKE_CURRENT_SOURCE_DIR}/consumer/package_tests.cmake)

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <utility>
 
 #include "cli_io.h"
 #include "errors.h"
@@ -69,9 +70,13 @@ void gather_frame(const tools::Take& take, const RigMarkerRemap& remap, size_t f
 }  // namespace
 
 BakeRig load_bake_rig(const BakeSettings& settings) {
+  return load_bake_rig(settings, load_profile(settings.profile_path));
+}
+
+BakeRig load_bake_rig(const BakeSettings& settings, LoadedProfile profile) {
   BakeRig out;
   const romface_method method = romface_method_from_name(settings.method.c_str());
-  out.profile = load_profile(settings.profile_path);
+  out.profile = std::move(profile);
   romface_error error;
   romface_mapping* mapping = nullptr;
   if (romface_mapping_load_file(settings.mapping_path.c_str(), nullptr, &mapping, &error) !=
@@ -119,6 +124,12 @@ RigMarkerRemap remap_rig_markers(const BakeRig& rig, const tools::Take& take,
     throw DataError{take_path + ": the take has none of the profile's markers (e.g. \"" +
                     romface_rig_marker_name(rig.rig.get(), 0) + "\")"};
   return remap;
+}
+
+void key_rotation(const float rotation[4], float key[4]) {
+  const float length = std::sqrt(rotation[0] * rotation[0] + rotation[1] * rotation[1] +
+                                 rotation[2] * rotation[2] + rotation[3] * rotation[3]);
+  for (int c = 0; c < 4; ++c) key[c] = length > 0.0f ? rotation[c] / length : (c == 3);
 }
 
 std::vector<double> key_times(const tools::Take& take, std::string* replaced) {
@@ -174,10 +185,7 @@ BakeResult solve_take(const BakeRig& rig, const tools::Take& take, const RigMark
       }
       if (channel_of_rotation[b] != size_t(-1)) {
         float* key = &animation.channels[channel_of_rotation[b]].values[frame * 4];
-        const float length =
-            std::sqrt(pose.rotation[0] * pose.rotation[0] + pose.rotation[1] * pose.rotation[1] +
-                      pose.rotation[2] * pose.rotation[2] + pose.rotation[3] * pose.rotation[3]);
-        for (int c = 0; c < 4; ++c) key[c] = length > 0.0f ? pose.rotation[c] / length : (c == 3);
+        key_rotation(pose.rotation, key);
       }
     }
     result.frames_any_clamped += any_clamped ? 1 : 0;

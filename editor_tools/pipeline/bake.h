@@ -68,6 +68,9 @@ struct BakeRig {
 
 // Loads the profile, the mapping and the model, binds the rig, creates the solver.
 BakeRig load_bake_rig(const BakeSettings& settings);
+// The same with a profile already loaded (settings.profile_path unused): the Python module's
+// in-memory profiles.
+BakeRig load_bake_rig(const BakeSettings& settings, LoadedProfile profile);
 
 // Rig marker i comes from take marker `take_marker[i]` (-1: the take lacks it; solved as
 // missing); `lacking` names those, comma separated. Throws DataError "<take_path>: the take has
@@ -84,6 +87,11 @@ RigMarkerRemap remap_rig_markers(const BakeRig& rig, const tools::Take& take,
 // (as floats: glTF key times must increase strictly), and then `replaced` (may be NULL) says
 // why (tools::times_from_zero), else it is cleared.
 std::vector<double> key_times(const tools::Take& take, std::string* replaced = nullptr);
+
+// A rotation key as the bake writes it: the solved quaternion divided by its float length (the
+// identity for a zero one). The Python module's Solver.solve(normalize=True) uses it too, so its
+// poses are the bake's keys to the bit.
+void key_rotation(const float rotation[4], float key[4]);
 
 // The solved take: the animation (a channel per driven bone property) and per-bone clamp counts.
 struct BakeResult {
