@@ -114,6 +114,19 @@ def test_solve_refuses_wrong_dtypes_and_shapes_naming_the_argument(take, rig):
         romface.Solver(rig, method="magic")
 
 
+def test_arrays_are_shared_not_copied(take, rig):
+    # A take's arrays are made once: every access is the same buffer (no copy per access).
+    assert take.positions is take.positions and take.times is take.times
+    assert numpy.shares_memory(take.positions, take.positions)
+    # The solve reads its input in place: what it cannot read in place (another dtype, a strided
+    # view) is refused above rather than copied behind the caller's back; the poses are one array
+    # the runtime wrote into, owning its memory.
+    positions = take.positions_for(rig.marker_names)
+    poses = romface.Solver(rig).solve(positions, take.times)
+    assert poses.flags.owndata and poses.flags.c_contiguous and poses.dtype == numpy.float32
+    assert not numpy.shares_memory(poses, positions)
+
+
 def test_solve_releases_the_interpreter_lock(take, rig):
     positions = numpy.repeat(take.positions_for(rig.marker_names), 8, axis=0)
     times = numpy.arange(positions.shape[0], dtype=numpy.float64) / 60.0
