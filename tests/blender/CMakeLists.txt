@@ -31,3 +31,17 @@ foreach(t
     ENVIRONMENT "ROMFACE_TEST_DIR=${dir};BLENDER_USER_SCRIPTS=${dir}/scripts;BLENDER_USER_CONFIG=${dir}/config;ROMFACE_SAMPLE_DATA=${ROMFACE_SAMPLE_DATA_DIR};ROMFACE_BLENDER_ZIP=${ROMFACE_BLENDER_ZIP};ROMFACE_CLI=$<TARGET_FILE:romface_cli>;PYTHONDONTWRITEBYTECODE=1"
     TIMEOUT 300)
 endforeach()
+
+# The installed package (the package tests' fixture: this build installed, then moved). Debian's
+# Blender ignores BLENDER_SYSTEM_SCRIPTS (its system folder is /usr/share/blender/scripts, where
+# a /usr install puts the add-on): the install's scripts folder is given as the user's instead,
+# the same folder layout.
+set(installed ${CMAKE_BINARY_DIR}/tests/package/static/moved)
+set(what "blender: the installed add-on and module (cmake --install) enable and bake the jaw take")
+add_test(NAME "${what}" COMMAND ${headless} ${CMAKE_CURRENT_SOURCE_DIR}/test_installed.py)
+set(dir ${CMAKE_CURRENT_BINARY_DIR}/installed)
+file(MAKE_DIRECTORY ${dir})
+set_tests_properties("${what}" PROPERTIES
+  FIXTURES_REQUIRED romface_static_install
+  ENVIRONMENT "ROMFACE_TEST_DIR=${dir};BLENDER_USER_SCRIPTS=${installed}/share/blender/scripts;BLENDER_USER_CONFIG=${dir}/config;PYTHONPATH=${installed}/lib/python3/dist-packages;ROMFACE_INSTALL_PREFIX=${installed};ROMFACE_SAMPLE_DATA=${ROMFACE_SAMPLE_DATA_DIR};ROMFACE_BLENDER_ZIP=${ROMFACE_BLENDER_ZIP};ROMFACE_CLI=$<TARGET_FILE:romface_cli>;PYTHONDONTWRITEBYTECODE=1"
+  TIMEOUT 300)
