@@ -433,6 +433,12 @@ void register_takes(py::module_& m) {
       .def_readonly("path", &PyProfile::path,
                     "Its file; \"\" for a profile built in memory until it is saved.")
       .def_property_readonly("marker_names", &PyProfile::marker_names)
+      .def_property_readonly(
+          "units", [](const PyProfile& p) { return std::string(romface_profile_units(p.runtime())); },
+          "Capture units as the profile says: \"mm\", \"cm\" or \"m\" (a live stream's too).")
+      .def_property_readonly(
+          "rate", [](const PyProfile& p) { return romface_profile_rate_hz(p.runtime()); },
+          "The capture rate it was built at (Hz), 0 if unknown.")
       .def("save", &PyProfile::save, py::arg("path"),
            "Writes the profile's JSON to path atomically (a profile from profile_from_takes: "
            "the bytes romface profile writes); path becomes the profile's path.");

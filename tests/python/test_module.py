@@ -388,6 +388,7 @@ def test_an_in_memory_profile_cleans_and_rigs_as_its_saved_file(tmp_path, take):
     saved = tmp_path / "p.json"
     romface.profile_from_takes([JAW, BROWS], **README_FLAGS).save(str(saved))
     from_file = romface.Profile(str(saved))
+    assert profile.units == from_file.units == "mm" and profile.rate == from_file.rate == 60.0
     cleaned = romface.clean(take, profile)
     assert numpy.array_equal(cleaned.positions, romface.clean(take, from_file).positions, equal_nan=True)
     assert not numpy.array_equal(cleaned.positions, take.positions)

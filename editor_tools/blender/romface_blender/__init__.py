@@ -9,7 +9,6 @@ bl_info = {
     "location": "File > Import > Face mocap (romface); View3D > Sidebar > romface",
     "description": "Bake optical face mocap onto bone-based faces by ROM matching, or preview "
                    "a live NatNet stream",
-    "doc_url": "https://github.com/romface/romface/blob/main/docs/blender.md",
     "category": "Animation",
 }
 
@@ -28,14 +27,12 @@ def _restore_numpy_bool():
     return True
 
 
-if "bpy" in locals():  # Blender's "Reload Scripts"
+if "ui" in locals():  # Blender's "Reload Scripts": the submodules again, in their order
     import importlib
     for _m in (retarget, keys, engine, ui):  # noqa: F821
         importlib.reload(_m)
 else:
-    from . import retarget, keys, engine, ui
-
-import bpy  # noqa: E402
+    from . import retarget, keys, engine, ui  # noqa: F401
 
 
 def register():

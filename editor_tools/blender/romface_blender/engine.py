@@ -122,9 +122,9 @@ class LiveSession:
 
     def __init__(self, armature, profile, mapping, model, method, server, marker_set):
         self.character = Character(armature, profile, mapping, model, method)
-        units = getattr(self.character.profile, "units", "") or "mm"
+        # Frames in the profile's units (NatNet streams metres).
         self.client = _call("NatNet " + server, romface.NatNetClient, server, marker_set,
-                            units=units)
+                            units=self.character.profile.units)
         self.client.set_marker_order(self.character.rig.marker_names)
         self.frames = 0
         self.polls = 0

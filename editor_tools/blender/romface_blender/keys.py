@@ -19,11 +19,16 @@ def continuous(q):
 
 
 def scene_frames(times, rate, start):
-    """Whole scene frames for take times at the take's rate, the first at `start`."""
+    """Whole scene frames for take times at the take's rate, the first at `start` (a dropped
+    frame leaves its frame without a key); one after another when the times do not give distinct
+    frames (no rate, times that repeat or go back)."""
     t = numpy.asarray(times, dtype=numpy.float64)
     if len(t) == 0:
         return numpy.zeros(0)
-    return start + numpy.rint((t - t[0]) * rate)
+    frames = numpy.rint((t - t[0]) * rate) if rate > 0 else numpy.zeros(len(t))
+    if len(t) > 1 and not numpy.all(numpy.diff(frames) > 0):
+        frames = numpy.arange(len(t), dtype=numpy.float64)
+    return start + frames
 
 
 def set_scene_rate(scene, rate):
