@@ -1289,4 +1289,23 @@ bool build_profile(const std::vector<const Take*>& takes, const std::vector<std:
   return true;
 }
 
+const std::vector<std::string>& facerobot_stable_markers() {
+  static const std::vector<std::string> names{
+      "FaceRobot_LEar",      "FaceRobot_REar",      "FaceRobot_RBHD",       "FaceRobot_LBHD",
+      "FaceRobot_LForehead", "FaceRobot_RForehead", "FaceRobot_NoseBridge", "FaceRobot_NoseTip"};
+  return names;
+}
+
+const std::vector<std::string>& facerobot_jaw_markers() {
+  static const std::vector<std::string> names{"FaceRobot_Chin", "FaceRobot_LJawEnd",
+                                              "FaceRobot_RJawEnd"};
+  return names;
+}
+
+const std::vector<std::string>& facerobot_lower_lip_markers() {
+  static const std::vector<std::string> names{"FaceRobot_LipLower", "FaceRobot_LLipLowerBend",
+                                              "FaceRobot_RLipLowerBend"};
+  return names;
+}
+
 }  // namespace romface::tools

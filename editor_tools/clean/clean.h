@@ -247,4 +247,11 @@ bool build_profile(const std::vector<const Take*>& cleaned_takes,
 std::string range_choice_to_string(const RangeChoice& range);
 bool range_choice_from_string(const std::string& text, RangeChoice& out, std::string& error);
 
+// The FaceRobot marker set's presets (tests/data/thesis/facerobot_markers.txt: the lines marked
+// stable; the jaw markers and the lower lip): `--stable-preset facerobot`, `--jaw-preset
+// facerobot` and the Python module's stable_preset / jaw_preset.
+const std::vector<std::string>& facerobot_stable_markers();
+const std::vector<std::string>& facerobot_jaw_markers();
+const std::vector<std::string>& facerobot_lower_lip_markers();
+
 }  // namespace romface::tools

@@ -70,25 +70,6 @@ void low_pass_settings(const CleaningFlags& flags, tools::CleanSettings& s) {
 
 }  // namespace
 
-const std::vector<std::string>& facerobot_stable_markers() {
-  static const std::vector<std::string> names{
-      "FaceRobot_LEar",      "FaceRobot_REar",      "FaceRobot_RBHD",       "FaceRobot_LBHD",
-      "FaceRobot_LForehead", "FaceRobot_RForehead", "FaceRobot_NoseBridge", "FaceRobot_NoseTip"};
-  return names;
-}
-
-const std::vector<std::string>& facerobot_jaw_markers() {
-  static const std::vector<std::string> names{"FaceRobot_Chin", "FaceRobot_LJawEnd",
-                                              "FaceRobot_RJawEnd"};
-  return names;
-}
-
-const std::vector<std::string>& facerobot_lower_lip_markers() {
-  static const std::vector<std::string> names{"FaceRobot_LipLower", "FaceRobot_LLipLowerBend",
-                                              "FaceRobot_RLipLowerBend"};
-  return names;
-}
-
 void add_cleaning_flags(CLI::App& app, CleaningFlags& flags) {
   const std::string group =
       "Cleaning (in this order; the low-pass runs by default, the other steps when asked for)";
@@ -197,10 +178,10 @@ tools::CleanSettings cleaning_settings(const CleaningFlags& flags) {
   s.max_gap = flags.max_gap;
   low_pass_settings(flags, s);
   s.filter = tools::filter_type_from_name(flags.filter).value_or(tools::FilterType::adaptive);
-  s.stable = flags.stable_preset == "facerobot" ? facerobot_stable_markers() : flags.stable;
+  s.stable = flags.stable_preset == "facerobot" ? tools::facerobot_stable_markers() : flags.stable;
   if (flags.jaw_preset == "facerobot") {
-    s.jaw = facerobot_jaw_markers();
-    s.lower_lip = facerobot_lower_lip_markers();
+    s.jaw = tools::facerobot_jaw_markers();
+    s.lower_lip = tools::facerobot_lower_lip_markers();
   } else {
     s.jaw = flags.jaw;
     s.lower_lip = flags.lower_lip;

@@ -65,12 +65,6 @@ bool any_cleaning_flag_given(const CleaningFlags& flags);
 // marker names are checked against a take later.
 tools::CleanSettings cleaning_settings(const CleaningFlags& flags);
 
-// The FaceRobot presets (tests/data/thesis/facerobot_markers.txt: the lines marked stable; the
-// jaw markers and the lower lip).
-const std::vector<std::string>& facerobot_stable_markers();
-const std::vector<std::string>& facerobot_jaw_markers();
-const std::vector<std::string>& facerobot_lower_lip_markers();
-
 // Prints what cleaning did, one line per step, to `out`:
 //   gap fill (cubic spline, max 10 frames): 12 gaps filled (61 samples), 2 left (14 samples)
 //   stabilisation (8 markers): 5747 frames, 0 failed; residual RMS median 0.212, max 0.451 mm

@@ -23,19 +23,12 @@ endif()
 set(ROMFACE_PYTHON_MODULE ON PARENT_SCOPE)
 set(ROMFACE_PYTHON_EXECUTABLE ${Python3_EXECUTABLE} PARENT_SCOPE)
 
-# The cleaning flags' FaceRobot presets come from the CLI's own file (cli/cleaning_flags.cpp, with
-# the number checks it uses), so profile_from_takes's presets are the command's.
-find_package(CLI11 REQUIRED)
-pybind11_add_module(romface_python MODULE romface_module.cpp module_profile.cpp module_natnet.cpp
-                    ${PROJECT_SOURCE_DIR}/editor_tools/cli/cleaning_flags.cpp
-                    ${PROJECT_SOURCE_DIR}/editor_tools/cli/number_flags.cpp)
-target_include_directories(romface_python PRIVATE ${PROJECT_SOURCE_DIR}/editor_tools/cli)
+pybind11_add_module(romface_python MODULE romface_module.cpp module_profile.cpp module_natnet.cpp)
 set_target_properties(romface_python PROPERTIES
   OUTPUT_NAME romface
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python
   CXX_VISIBILITY_PRESET hidden)
-target_link_libraries(romface_python PRIVATE romface_pipeline romface_runtime Python3::NumPy
-                      CLI11::CLI11)
+target_link_libraries(romface_python PRIVATE romface_pipeline romface_runtime Python3::NumPy)
 romface_target_warnings(romface_python)
 # The type stubs beside the module (stubtest checks them against it: tests/python); CMake copies
 # them again whenever they change.

@@ -12,11 +12,10 @@
 #include <optional>
 #include <utility>
 
-#include "cleaning_flags.h"  // the FaceRobot presets
+#include "clean.h"  // the FaceRobot presets
 #include "cli_io.h"
 #include "errors.h"
 #include "module.h"
-#include "number_flags.h"  // kMaxFrameCount
 #include "profile_build.h"
 
 namespace romface_python {
@@ -24,6 +23,10 @@ namespace {
 
 namespace tools = romface::tools;
 namespace pipeline = romface::pipeline;
+
+// The largest frame count or 0-based frame index a keyword takes: the tools' (2^31 - 1,
+// cli/number_flags.h kMaxFrameCount).
+constexpr long long kMaxFrameCount = 2147483647;
 
 // ---- reading flags
 
@@ -146,11 +149,11 @@ void marker_lists(const CleaningArgs& a, tools::CleanSettings& s) {
   exclusive(bool(a.lower_lip), "lower_lip", bool(a.jaw_preset), "jaw_preset");
   if (a.stable_preset) one_of(*a.stable_preset, "stable_preset", {"facerobot"});
   if (a.jaw_preset) one_of(*a.jaw_preset, "jaw_preset", {"facerobot"});
-  s.stable = a.stable_preset ? romface::cli::facerobot_stable_markers()
+  s.stable = a.stable_preset ? romface::tools::facerobot_stable_markers()
                              : (a.stable ? *a.stable : std::vector<std::string>{});
-  s.jaw = a.jaw_preset ? romface::cli::facerobot_jaw_markers()
+  s.jaw = a.jaw_preset ? romface::tools::facerobot_jaw_markers()
                        : (a.jaw ? *a.jaw : std::vector<std::string>{});
-  s.lower_lip = a.jaw_preset ? romface::cli::facerobot_lower_lip_markers()
+  s.lower_lip = a.jaw_preset ? romface::tools::facerobot_lower_lip_markers()
                              : (a.lower_lip ? *a.lower_lip : std::vector<std::string>{});
   const std::pair<const char*, const std::vector<std::string>*> lists[] = {
       {"stable", &s.stable}, {"jaw", &s.jaw}, {"lower_lip", &s.lower_lip}};
@@ -171,7 +174,7 @@ void marker_lists(const CleaningArgs& a, tools::CleanSettings& s) {
 
 // rest_frame=N or rest_range="A:B" / (A, B).
 void rest_choice(const CleaningArgs& a, tools::CleanSettings& s) {
-  const long long max = romface::cli::kMaxFrameCount;
+  const long long max = kMaxFrameCount;
   exclusive(bool(a.rest_frame), "rest_frame", !a.rest_range.is_none(), "rest_range");
   if (a.rest_range.is_none()) {
     s.rest.first = s.rest.last = std::size_t(whole(a.rest_frame.value_or(0), "rest_frame", 0, max));
@@ -243,7 +246,7 @@ PyProfile build_profile(const std::vector<std::string>& paths, const CleaningArg
                         const ReadingFlags& reading) {
   if (paths.empty()) throw py::value_error("paths: no take given");
   tools::CleanSettings settings;
-  settings.max_gap = std::size_t(whole(args.max_gap, "max_gap", 0, romface::cli::kMaxFrameCount));
+  settings.max_gap = std::size_t(whole(args.max_gap, "max_gap", 0, kMaxFrameCount));
   low_pass(args, settings);
   marker_lists(args, settings);
   rest_choice(args, settings);

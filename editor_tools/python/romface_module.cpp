@@ -434,7 +434,8 @@ void register_takes(py::module_& m) {
                     "Its file; \"\" for a profile built in memory until it is saved.")
       .def_property_readonly("marker_names", &PyProfile::marker_names)
       .def_property_readonly(
-          "units", [](const PyProfile& p) { return std::string(romface_profile_units(p.runtime())); },
+          "units",
+          [](const PyProfile& p) { return std::string(romface_profile_units(p.runtime())); },
           "Capture units as the profile says: \"mm\", \"cm\" or \"m\" (a live stream's too).")
       .def_property_readonly(
           "rate", [](const PyProfile& p) { return romface_profile_rate_hz(p.runtime()); },
