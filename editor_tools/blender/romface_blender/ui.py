@@ -23,14 +23,25 @@ def _issues(summary, key, at_most=6):
     return text + (" and %d more" % (len(rows) - at_most) if len(rows) > at_most else "")
 
 
+FILES = {  # the panel's file settings, which the import operator's arguments default to
+    "profile": ("Profile", "Performance profile (romface profile's .json)"),
+    "mapping": ("Mapping", "Mapping (.json): which marker drives which bone"),
+    "model": ("Model", "The glTF the armature was imported from: the mapping's bone axes are its "
+                       "nodes'. Empty: the armature's own bones"),
+}
+
+
+def _file(prop, operator=False):
+    name, description = FILES[prop]
+    return StringProperty(name=name, subtype='FILE_PATH',
+                          description="Empty: the romface panel's. " + description if operator
+                          else description)
+
+
 class RomfaceSettings(bpy.types.PropertyGroup):
-    profile: StringProperty(name="Profile", subtype='FILE_PATH',
-                            description="Performance profile (romface profile's .json)")
-    mapping: StringProperty(name="Mapping", subtype='FILE_PATH',
-                            description="Mapping (.json): which marker drives which bone")
-    model: StringProperty(name="Model", subtype='FILE_PATH',
-                          description="The glTF the armature was imported from: the mapping's "
-                                      "bone axes are its nodes'. Empty: the armature's own bones")
+    profile: _file("profile")
+    mapping: _file("mapping")
+    model: _file("model")
     method: EnumProperty(name="Method", items=METHODS, default="default")
     server: StringProperty(name="Server", default="127.0.0.1",
                            description="NatNet server (Motive's machine), HOST or HOST:PORT")
@@ -56,13 +67,9 @@ class ROMFACE_OT_import_take(bpy.types.Operator, ImportHelper):
     bl_options = {'REGISTER', 'UNDO'}
 
     filter_glob: StringProperty(default="*.trc;*.c3d;*.take", options={'HIDDEN'})
-    profile: StringProperty(name="Profile", subtype='FILE_PATH',
-                            description="Empty: the romface panel's")
-    mapping: StringProperty(name="Mapping", subtype='FILE_PATH',
-                            description="Empty: the romface panel's")
-    model: StringProperty(name="Model", subtype='FILE_PATH',
-                          description="Empty: the romface panel's (empty there too: the "
-                                      "armature's own bones)")
+    profile: _file("profile", operator=True)
+    mapping: _file("mapping", operator=True)
+    model: _file("model", operator=True)
     method: EnumProperty(name="Method", items=[("PANEL", "Panel's", "The romface panel's")] + METHODS,
                          default="PANEL")
 
