@@ -20,24 +20,30 @@ armature = bt.import_head()
 bt.check(len(armature.pose.bones) > 50, "the head's armature has %d bones" % len(armature.pose.bones))
 
 # Refusals are reports with the runtime's message; nothing is keyed.
+def refusal(**arguments):
+    """The error report of an import_take that must fail."""
+    try:
+        bpy.ops.romface.import_take(**arguments)
+    except RuntimeError as e:
+        return str(e)
+    raise AssertionError("import_take(%s) was not refused" % arguments)
+
+
 bad = os.path.join(bt.WORK, "unknown_bone.mapping.json")
 with open(bt.MAPPING) as f:
     text = f.read()
 with open(bad, "w") as f:
     f.write(text.replace('"jaw"', '"no_such_bone"', 1))
-try:
-    bpy.ops.romface.import_take(filepath=bt.JAW, profile=bt.PROFILE, mapping=bad, model=bt.MODEL)
-    refused = ""
-except RuntimeError as e:
-    refused = str(e)
+refused = refusal(filepath=bt.JAW, profile=bt.PROFILE, mapping=bad, model=bt.MODEL)
 bt.check("no_such_bone" in refused, "a mapping naming an unknown bone is refused: %s" % refused.strip())
-try:
-    bpy.ops.romface.import_take(filepath=bt.JAW, profile=bt.PROFILE, mapping=bt.PROFILE, model=bt.MODEL)
-    refused = ""
-except RuntimeError as e:
-    refused = str(e)
+refused = refusal(filepath=bt.JAW, profile=bt.PROFILE, mapping=bt.PROFILE, model=bt.MODEL)
 bt.check(bt.PROFILE.split(os.sep)[-1] in refused or "mapping" in refused,
          "a profile given as the mapping is refused: %s" % refused.strip())
+other = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "data", "real-c3d",
+                     "pyc3d_my-looped-motion.c3d")
+refused = refusal(filepath=other, profile=bt.PROFILE, mapping=bt.MAPPING, model=bt.MODEL)
+bt.check("none of the profile's markers" in refused and "pyc3d_my-looped-motion.c3d" in refused,
+         "a take without the face's markers is refused: %s" % refused.strip())
 bt.check(len(bpy.data.actions) == 0, "nothing was keyed by the refusals")
 
 scene = bpy.context.scene
@@ -127,4 +133,16 @@ bpy.ops.romface.import_take(filepath=bt.JAW, profile=bt.PROFILE, mapping=bt.MAPP
                             model=bt.MODEL, method="solve")
 bt.check(armature.animation_data.action.name == "AnimFace_JawMoCap.001",
          "a second import is a second Action (%s)" % armature.animation_data.action.name)
+
+# Without a model the armature's own bones are the skeleton (Blender's bone axes): it binds
+# exactly (every bone at rest gives the identity) and bakes the same bones.
+scene.romface.model = ""
+bpy.ops.romface.import_take(filepath=bt.JAW, profile=bt.PROFILE, mapping=bt.MAPPING, method="rom")
+own = armature.animation_data.action
+bt.check(own.name == "AnimFace_JawMoCap.002" and sorted({fc.group.name for fc in own.fcurves}) == driven,
+         "without a model, the armature's own bones: %s keys the same %d bones" % (own.name, len(driven)))
+character = addon.engine.Character(armature, bt.PROFILE, bt.MAPPING, "", "rom")
+at_rest = character.binding.basis(character.rig.rest[numpy.newaxis])
+bt.check(numpy.abs(at_rest - numpy.eye(4)).max() < 1e-6,
+         "the armature's own rest binds to the identity (%.1g)" % numpy.abs(at_rest - numpy.eye(4)).max())
 print("test_import: passed", flush=True)
