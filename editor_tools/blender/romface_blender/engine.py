@@ -90,9 +90,11 @@ def import_take(scene, armature, filepath, profile, mapping, model="", method="d
     frames = len(take.times)
     chunk = max(1, frames // 20)
     poses, status = [], []
+    # As `romface bake` solves: at the take's times from 0, rotations normalised as its keys.
+    times = cleaned.times - cleaned.times[0]
     for at in range(0, frames, chunk):  # in chunks for the progress bar: the same solver state
         p, s = _call(path, character.solver.solve, positions[at:at + chunk],
-                     cleaned.times[at:at + chunk], cleaned=True, status=True)
+                     times[at:at + chunk], cleaned=True, status=True, normalize=True)
         poses.append(p)
         status.append(s)
         if progress:
@@ -130,7 +132,7 @@ class LiveSession:
         self.polls = 0
         self.last_status = None
         self.recording = False
-        self.recorded = []  # (frame number, time, poses)
+        self.recorded = []  # (frame number, time, the keyed bones' transforms)
 
     @property
     def state(self):
@@ -152,8 +154,9 @@ class LiveSession:
         solver = self.character.solver
         for frame in frames:
             pose = _call("NatNet frame", solver.solve_frame, frame.positions, frame.time)
-            if self.recording:
-                self.recorded.append((frame.frame_number, frame.time, pose))
+            if self.recording:  # the keyed bones only: an hour at 120 Hz of 19 bones is 330 MB
+                self.recorded.append((frame.frame_number, frame.time,
+                                      retarget.keyed_only(self.character.binding, pose)))
         self.last_status = numpy.array(solver.bone_status)
         keys.pose_now(self.character.armature, self.character.binding, pose)
         self.frames += len(frames)
@@ -182,7 +185,7 @@ class LiveSession:
         # The source's frame numbers place the keys (a dropped frame leaves a gap, no key).
         frames = scene.frame_start + (numbers - numbers[0])
         action = keys.write_action(self.character.armature, self.character.binding, poses,
-                                   frames, name)
+                                   frames, name, keyed=True)
         scene.frame_end = int(frames[-1])
         self.recorded = []
         return action

@@ -54,11 +54,12 @@ def _curve(action, path, index, group, frames, values):
     fc.update()
 
 
-def write_action(armature, binding, poses, frames, name, progress=None):
+def write_action(armature, binding, poses, frames, name, progress=None, keyed=False):
     """An Action named `name` (a new one; Blender suffixes a taken name) with the keyed bones'
     location, rotation_quaternion and, where it is not 1, scale at `frames`; made the armature's
-    active action. `progress(i, n)` is called per bone."""
-    basis = binding.basis(poses)
+    active action. `poses`: frames x rig bones x 10 (keyed: only the keyed bones').
+    `progress(i, n)` is called per bone."""
+    basis = binding.basis(poses, keyed)
     loc, quat, scale = retarget.decompose(basis)
     quat = continuous(quat)
     # A bone's location and rotation are keyed where they move (as `romface bake` writes only

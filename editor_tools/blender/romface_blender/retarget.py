@@ -129,10 +129,17 @@ class Binding:
         self.left = left    # len(bones) x 4 x 4: inv(ml_b) @ T @ R_p
         self.right = right  # len(bones) x 4 x 4: inv(R_b) @ inv(T) @ ml_b
 
-    def basis(self, poses):
-        """frames x rig bones x 10 -> frames x keyed bones x 4 x 4 matrix_basis."""
-        local = matrices_from_transforms(numpy.asarray(poses)[:, self.bones, :])
+    def basis(self, poses, keyed=False):
+        """frames x rig bones x 10 (keyed: frames x keyed bones x 10, as `keyed_only` makes)
+        -> frames x keyed bones x 4 x 4 matrix_basis."""
+        poses = numpy.asarray(poses)
+        local = matrices_from_transforms(poses if keyed else poses[:, self.bones, :])
         return self.left @ local @ self.right
+
+
+def keyed_only(binding, pose):
+    """The keyed bones' transforms of one solved frame (a recording keeps only these)."""
+    return numpy.asarray(pose)[binding.bones]
 
 
 def armature_skeleton(armature):
