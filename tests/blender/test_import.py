@@ -145,4 +145,15 @@ character = addon.engine.Character(armature, bt.PROFILE, bt.MAPPING, "", "rom")
 at_rest = character.binding.basis(character.rig.rest[numpy.newaxis])
 bt.check(numpy.abs(at_rest - numpy.eye(4)).max() < 1e-6,
          "the armature's own rest binds to the identity (%.1g)" % numpy.abs(at_rest - numpy.eye(4)).max())
+
+# File > Import lists the operator; the add-on disables cleanly.
+menu = [getattr(f, "__name__", "") for f in bpy.types.TOPBAR_MT_file_import._dyn_ui_initialize()]
+bt.check("_menu_import" in menu and "import_take" in dir(bpy.ops.romface),
+         "File > Import has the romface entry")
+bpy.ops.preferences.addon_disable(module="romface_blender")
+bt.check("import_take" not in dir(bpy.ops.romface),
+         "disabling the add-on removes its operators")
+bt.check("_menu_import" not in [getattr(f, "__name__", "") for f in
+                                bpy.types.TOPBAR_MT_file_import._dyn_ui_initialize()],
+         "and its File > Import entry")
 print("test_import: passed", flush=True)
