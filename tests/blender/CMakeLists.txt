@@ -14,7 +14,7 @@ if(NOT ROMFACE_BLENDER_EXECUTABLE OR NOT ROMFACE_XVFB_RUN)
 endif()
 
 set(headless ${ROMFACE_BLENDER_EXECUTABLE} -b --factory-startup --python-exit-code 1 --python)
-set(windowed ${ROMFACE_XVFB_RUN} -a -s "-screen 0 1600x900x24" ${ROMFACE_BLENDER_EXECUTABLE}
+set(windowed ${ROMFACE_XVFB_RUN} -a -s "-screen 0 1600x900x24 -noreset" ${ROMFACE_BLENDER_EXECUTABLE}
              --factory-startup --enable-event-simulate --python-exit-code 1 --python)
 foreach(t
     "import|headless|the add-on's zip installs and import_take bakes the jaw take as romface bake poses it"
